@@ -1,0 +1,39 @@
+# The entry points of the README. Each installs missing Debian packages first (scripts/install-deps
+# is quick when nothing is missing), then configures and builds with the CMake presets.
+
+JOBS ?= 2
+SCENARIO ?=
+
+.PHONY: all deps build run test test-debug test-tsan bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+# Release build: the command line at build/bin/mrs and the benchmark programs in build/bin/.
+build: deps
+	cmake --preset release >/dev/null
+	cmake --build --preset release -j $(JOBS)
+
+run: build
+	build/bin/mrs run $(SCENARIO)
+
+# The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan.
+test: test-debug test-tsan
+
+test-debug: deps
+	cmake --preset debug >/dev/null
+	cmake --build --preset debug -j $(JOBS)
+	ctest --preset debug
+
+test-tsan: deps
+	cmake --preset tsan >/dev/null
+	cmake --build --preset tsan -j $(JOBS)
+	ctest --preset tsan
+
+bench: build
+	@for b in build/bin/bench_*; do echo "== $$b"; $$b || exit 1; done
+
+clean:
+	rm -rf build

@@ -1,0 +1,856 @@
+#pragma once
+
+/// The actor model of MRS: typed protocols, typed addresses, actors, and the runtime interface the
+/// two schedulers (`ThreadPoolRuntime`, `DeterministicRuntime`) implement.
+///
+/// An actor is a class deriving from `Actor<Protocol>`, where `Protocol` is a `std::variant` of
+/// message types, with one `on(...)` overload per message type. A message type that declares
+/// `using Reply = R;` is a request: its handler returns an `R` (or takes a `Promise<R>` as a second
+/// argument to answer later). A missing handler is a compile error, so adding a message to a
+/// protocol breaks the build wherever it is not handled.
+///
+/// This header does not include Asio: only the runtimes' sources do.
+
+#include <atomic>
+#include <cassert>
+#include <concepts>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "mrs/actors/detail/type_name.hpp"
+#include "mrs/actors/detail/unique_function.hpp"
+#include "mrs/actors/types.hpp"
+
+namespace mrs::actors {
+
+class Runtime;
+class CellBase;
+template <typename P>
+class ProtocolCell;
+template <typename P>
+class Actor;
+
+namespace detail {
+
+template <typename T, typename Variant>
+struct IsAlternative : std::false_type {};
+template <typename T, typename... Ts>
+struct IsAlternative<T, std::variant<Ts...>> : std::bool_constant<(std::is_same_v<T, Ts> || ...)> {
+};
+
+/// A reply value in transit, type-erased so that one system-message type carries every reply.
+struct Box {
+  virtual ~Box() = default;
+};
+template <typename T>
+struct TypedBox final : Box {
+  explicit TypedBox(T v) : value(std::move(v)) {}
+  T value;
+};
+
+/// Where a request's reply goes: the requesting actor's cell and the request's number there.
+struct ReplyTo {
+  std::shared_ptr<CellBase> requester;
+  std::uint64_t request_id = 0;
+};
+
+struct SysStart {};
+struct SysReply {
+  std::uint64_t request_id = 0;
+  std::unique_ptr<Box> payload;
+  std::optional<ActorError> error;
+};
+struct SysTimer {
+  std::uint64_t timer_id = 0;
+};
+struct SysDown {
+  ActorId who;
+  std::string reason;
+};
+struct SysMonitor {
+  std::shared_ptr<CellBase> watcher;
+};
+struct SysChildFailed {
+  ActorId child;
+  std::string what;
+};
+struct SysRestart {};
+struct SysStop {
+  std::string reason;
+};
+
+/// Control traffic between cells and the runtime. Never counted against a mailbox bound and never
+/// dropped while the receiver runs.
+using SystemMessage = std::variant<SysStart, SysReply, SysTimer, SysDown, SysMonitor,
+                                   SysChildFailed, SysRestart, SysStop>;
+
+struct SystemEnvelope {
+  ActorId sender;
+  SystemMessage msg;
+};
+
+template <typename P>
+struct Envelope {
+  ActorId sender;
+  P msg;
+  std::optional<ReplyTo> reply_to;
+};
+
+/// A user message taken out of a mailbox by the deterministic runtime (to deliver it, hold it back
+/// or drop it), with the receiver's protocol erased.
+struct ErasedEnvelope {
+  virtual ~ErasedEnvelope() = default;
+  [[nodiscard]] virtual ActorId sender() const = 0;
+  [[nodiscard]] virtual std::string_view type() const = 0;
+};
+template <typename P>
+struct TypedErasedEnvelope final : ErasedEnvelope {
+  explicit TypedErasedEnvelope(Envelope<P> e) : env(std::move(e)) {}
+  [[nodiscard]] ActorId sender() const override { return env.sender; }
+  [[nodiscard]] std::string_view type() const override {
+    return std::visit([](const auto& m) { return type_name<std::decay_t<decltype(m)>>(); },
+                      env.msg);
+  }
+  Envelope<P> env;
+};
+
+/// Per-runtime data a cell carries (the thread-pool runtime keeps the cell's strand here).
+struct RuntimeSlot {
+  virtual ~RuntimeSlot() = default;
+};
+
+/// A runtime's handle on an armed timer; meaning is private to the runtime that armed it.
+struct TimerToken {
+  std::shared_ptr<void> handle;
+  std::uint64_t key = 0;
+};
+
+/// The cell whose handler runs on this thread right now, or null outside any handler.
+inline thread_local CellBase* tl_current_cell = nullptr;
+
+class CurrentCellScope {
+ public:
+  explicit CurrentCellScope(CellBase* c) noexcept : prev_(tl_current_cell) { tl_current_cell = c; }
+  ~CurrentCellScope() { tl_current_cell = prev_; }
+  CurrentCellScope(const CurrentCellScope&) = delete;
+  CurrentCellScope& operator=(const CurrentCellScope&) = delete;
+
+ private:
+  CellBase* prev_;
+};
+
+}  // namespace detail
+
+/// The instance part of an actor that the runtime sees without knowing its protocol: the
+/// lifecycle hooks. User code derives from `Actor<P>`, not from this.
+class ActorBase {
+ public:
+  ActorBase() = default;
+  ActorBase(const ActorBase&) = delete;
+  ActorBase& operator=(const ActorBase&) = delete;
+  virtual ~ActorBase() = default;
+
+  /// Runs first on the actor's strand, after spawn and after each restart.
+  virtual void on_start() {}
+  /// Runs last, when the actor stops or this instance is replaced by a restart.
+  virtual void on_stop() {}
+  /// A monitored actor stopped.
+  virtual void on_down(ActorId /*who*/, const std::string& /*reason*/) {}
+  /// A child of this actor failed; called before its policy is applied.
+  virtual void on_child_failed(ActorId /*child*/, const std::string& /*what*/) {}
+
+ private:
+  friend class CellBase;
+  CellBase* cell_ = nullptr;
+
+ protected:
+  [[nodiscard]] CellBase& cell() const noexcept { return *cell_; }
+};
+
+/// Untyped handle on an actor: enough to stop it, monitor it, or read its metrics. Holding one
+/// keeps the actor's cell (not its instance) alive, so it is always safe to use.
+class ActorRef {
+ public:
+  ActorRef() = default;
+  explicit ActorRef(std::shared_ptr<CellBase> cell) : cell_(std::move(cell)) {}
+
+  [[nodiscard]] ActorId id() const noexcept;
+  [[nodiscard]] bool valid() const noexcept { return cell_ != nullptr; }
+  /// Asks the actor to stop; queued messages are dropped, queued requests get an error reply.
+  void stop(std::string reason = "stopped by request") const;
+  [[nodiscard]] ActorMetrics metrics() const;
+  [[nodiscard]] const std::shared_ptr<CellBase>& cell() const noexcept { return cell_; }
+
+ private:
+  std::shared_ptr<CellBase> cell_;
+};
+
+/// The part of an actor's cell that does not depend on its protocol: system messages, lifecycle,
+/// supervision, timers, pending requests, metrics. Everything except the mailbox queues and the
+/// counters is touched only from the cell's strand (or the deterministic runtime's one thread).
+class CellBase : public std::enable_shared_from_this<CellBase> {
+ public:
+  /// kStarting until the first instance exists: user messages queue but are not delivered.
+  enum class State { kStarting, kRunning, kSuspended, kStopped };
+
+  CellBase(Runtime& rt, ActorId id, SpawnOptions options, std::shared_ptr<CellBase> supervisor);
+  CellBase(const CellBase&) = delete;
+  CellBase& operator=(const CellBase&) = delete;
+  virtual ~CellBase();
+
+  [[nodiscard]] ActorId id() const noexcept { return id_; }
+  [[nodiscard]] const std::string& name() const noexcept { return options_.name; }
+  [[nodiscard]] Runtime& runtime() const noexcept { return *runtime_; }
+  [[nodiscard]] const SpawnOptions& options() const noexcept { return options_; }
+
+  // ---- Any thread.
+
+  /// Queues a system message; false if the cell has stopped (the message is then discarded).
+  bool enqueue_system(detail::SystemEnvelope env);
+  [[nodiscard]] bool stopped() const;
+  [[nodiscard]] ActorMetrics metrics() const;
+
+  // ---- Runtimes only.
+
+  /// Handles up to `max_batch` queued messages, system messages first (thread-pool runtime).
+  virtual void drain(std::size_t max_batch) = 0;
+  /// Deterministic runtime: true if a system message is queued.
+  [[nodiscard]] bool has_system();
+  /// Deterministic runtime: handles the oldest system message.
+  void deliver_one_system();
+  /// Deterministic runtime: distinct senders of deliverable user messages, in queue order.
+  virtual void user_senders(std::vector<ActorId>& out) = 0;
+  /// Deterministic runtime: removes the oldest user message from `sender`.
+  virtual std::unique_ptr<detail::ErasedEnvelope> extract_user_from(ActorId sender) = 0;
+  /// Deterministic runtime: handles an extracted message; `inject_crash` makes the handler fail.
+  virtual void deliver_extracted(detail::ErasedEnvelope& env, bool inject_crash) = 0;
+  /// Deterministic runtime: puts a held-back message at the back of the mailbox.
+  virtual void requeue(std::unique_ptr<detail::ErasedEnvelope> env) = 0;
+  /// Deterministic runtime: re-arms scheduling when nothing is deliverable. Returns true if the
+  /// cell still has something deliverable (and stays scheduled).
+  bool settle_idle();
+
+  template <typename Slot>
+  Slot& slot() noexcept {
+    return static_cast<Slot&>(*slot_);
+  }
+  void set_slot(std::unique_ptr<detail::RuntimeSlot> s) { slot_ = std::move(s); }
+
+  // ---- The running instance (its strand only).
+
+  /// Sends a request on behalf of this actor; `on_reply` runs on this actor's strand.
+  void register_request(std::uint64_t id, Duration timeout,
+                        detail::UniqueFunction<void(detail::SysReply&)> on_reply);
+  [[nodiscard]] std::uint64_t next_request_id() noexcept { return ++request_seq_; }
+  std::uint64_t start_timer(Duration after, detail::UniqueFunction<void()> fn);
+  void cancel_timer(std::uint64_t timer_id);
+  void monitor(const std::shared_ptr<CellBase>& target);
+  void request_stop() noexcept { stop_requested_ = true; }
+  void adopt_child(std::shared_ptr<CellBase> child);
+
+  /// Sends a reply (or error) to a requester; safe from any thread.
+  static void send_reply(const detail::ReplyTo& to, ActorId from, std::unique_ptr<detail::Box> value,
+                         std::optional<ActorError> error);
+
+ protected:
+  using Factory = detail::UniqueFunction<std::unique_ptr<ActorBase>()>;
+
+  void set_factory(Factory f) { factory_ = std::move(f); }
+  [[nodiscard]] ActorBase* instance() const noexcept { return instance_.get(); }
+
+  void handle_system(detail::SystemEnvelope& env);
+  /// Runs a user handler with failure handling, metrics and tracing around it.
+  template <typename F>
+  void run_user_handler(ActorId sender, std::string_view type,
+                        const std::optional<detail::ReplyTo>& reply_to, bool inject_crash, F&& fn);
+  /// Called with the mailbox lock held, after a state change to stopped: the typed part drops its
+  /// queued user messages and returns their reply addresses.
+  virtual std::size_t take_all_user_locked(std::vector<detail::ReplyTo>& requests) = 0;
+  [[nodiscard]] virtual std::size_t user_size_locked() const = 0;
+  /// Marks the cell scheduled; returns true if the caller must ask the runtime to schedule it.
+  bool mark_scheduled_locked() noexcept {
+    if (scheduled_) return false;
+    scheduled_ = true;
+    return true;
+  }
+  void schedule();
+  void note_enqueued_locked(std::size_t user_size) noexcept;
+  void trace(ActorId sender, std::string_view type, bool system, Duration start, Duration duration);
+
+  mutable std::mutex mu_;  // guards the two queues, state_ and scheduled_
+  std::deque<detail::SystemEnvelope> sys_;
+  State state_ = State::kStarting;
+  bool scheduled_ = false;
+
+  std::atomic<std::uint64_t> handled_{0};
+  std::atomic<std::uint64_t> system_handled_{0};
+  std::atomic<std::size_t> high_water_{0};
+  std::atomic<std::int64_t> handler_ns_{0};
+  std::atomic<std::uint64_t> rejected_full_{0};
+  std::atomic<std::uint64_t> dropped_oldest_{0};
+  std::atomic<std::uint64_t> dropped_on_stop_{0};
+  std::atomic<std::uint64_t> late_replies_{0};
+  std::atomic<std::uint64_t> timeouts_{0};
+  std::atomic<std::uint64_t> failures_{0};
+  std::atomic<std::uint64_t> restarts_{0};
+
+ private:
+  struct PendingRequest {
+    detail::UniqueFunction<void(detail::SysReply&)> on_reply;
+    std::uint64_t timer_id = 0;
+  };
+  struct Timer {
+    detail::UniqueFunction<void()> fn;
+    detail::TimerToken token;
+  };
+
+  void handle_failure(const std::string& what);
+  void do_start();
+  void do_restart();
+  void do_stop(const std::string& reason);
+  void on_child_failed(ActorId child, const std::string& what);
+  void retire_instance();
+  void call_hook(const char* hook, detail::UniqueFunction<void()> fn);
+  void finish_handler();
+
+  Runtime* runtime_;
+  ActorId id_;
+  SpawnOptions options_;
+  std::weak_ptr<CellBase> supervisor_;
+  std::unique_ptr<detail::RuntimeSlot> slot_;
+
+  // Strand-only state.
+  Factory factory_;
+  std::unique_ptr<ActorBase> instance_;
+  bool stop_requested_ = false;
+  std::uint64_t request_seq_ = 0;
+  std::uint64_t timer_seq_ = 0;
+  std::unordered_map<std::uint64_t, PendingRequest> pending_;
+  std::unordered_map<std::uint64_t, Timer> timers_;
+  std::vector<std::weak_ptr<CellBase>> watchers_;
+  std::vector<std::shared_ptr<CellBase>> children_;
+  std::unordered_map<ActorId, std::vector<Duration>> child_restarts_;
+
+  friend class Runtime;
+  friend class ActorBase;
+};
+
+/// Typed address of an actor with protocol `P`: it accepts exactly the alternatives of `P`.
+/// Copyable and cheap; keeps the actor's cell alive (never its instance). Sending to a stopped
+/// actor is safe and reports `kStopped`.
+template <typename P>
+class Address {
+ public:
+  using Protocol = P;
+
+  Address() = default;
+  explicit Address(std::shared_ptr<ProtocolCell<P>> cell) : cell_(std::move(cell)) {}
+
+  [[nodiscard]] ActorId id() const noexcept { return cell_ ? cell_->id() : ActorId{}; }
+  [[nodiscard]] bool valid() const noexcept { return cell_ != nullptr; }
+  [[nodiscard]] ActorRef ref() const { return ActorRef{cell_}; }
+
+  /// Fire-and-forget. The sender is the actor whose handler is running on this thread, if any.
+  template <typename M>
+    requires detail::IsAlternative<std::decay_t<M>, P>::value
+  SendStatus send(M&& msg) const {
+    assert(cell_ && "send on an empty Address");
+    return cell_->enqueue(detail::Envelope<P>{current_sender(), P{std::forward<M>(msg)}, {}});
+  }
+
+  [[nodiscard]] const std::shared_ptr<ProtocolCell<P>>& cell() const noexcept { return cell_; }
+
+  friend bool operator==(const Address& a, const Address& b) noexcept { return a.cell_ == b.cell_; }
+
+ private:
+  static ActorId current_sender() noexcept;
+
+  std::shared_ptr<ProtocolCell<P>> cell_;
+};
+
+/// A request's answer, to be given later (from this actor, another actor, or any thread).
+/// If it is destroyed unanswered, the requester gets a `kDropped` error, so nothing waits forever.
+template <typename R>
+class Promise {
+ public:
+  Promise(detail::ReplyTo to, ActorId responder)
+      : to_(std::move(to)), responder_(responder), unwinding_at_(std::uncaught_exceptions()) {}
+  Promise(Promise&& other) noexcept
+      : to_(std::exchange(other.to_, std::nullopt)),
+        responder_(other.responder_),
+        unwinding_at_(other.unwinding_at_) {}
+  Promise& operator=(Promise&& other) noexcept {
+    if (this != &other) {
+      abandon();
+      to_ = std::exchange(other.to_, std::nullopt);
+      responder_ = other.responder_;
+      unwinding_at_ = other.unwinding_at_;
+    }
+    return *this;
+  }
+  Promise(const Promise&) = delete;
+  Promise& operator=(const Promise&) = delete;
+  ~Promise() { abandon(); }
+
+  [[nodiscard]] bool pending() const noexcept { return to_.has_value(); }
+
+  void deliver(R value) {
+    if (!to_) return;
+    CellBase::send_reply(*to_, responder_, std::make_unique<detail::TypedBox<R>>(std::move(value)),
+                         std::nullopt);
+    to_.reset();
+  }
+  void fail(ActorError error) {
+    if (!to_) return;
+    CellBase::send_reply(*to_, responder_, nullptr, std::move(error));
+    to_.reset();
+  }
+
+ private:
+  void abandon() {
+    // Destroyed by an exception out of the handler: the runtime answers kHandlerFailed instead.
+    if (std::uncaught_exceptions() > unwinding_at_) return;
+    if (to_) fail(ActorError{ErrorCode::kDropped, "the request was never answered"});
+  }
+
+  std::optional<detail::ReplyTo> to_;
+  ActorId responder_;
+  int unwinding_at_ = 0;
+};
+
+template <typename M>
+concept RequestMessage = requires { typename M::Reply; };
+
+/// Base of every actor with protocol `P` (a `std::variant` of message types).
+///
+/// State lives in the derived class and is touched only from handlers, which the runtime runs one
+/// at a time on the actor's strand: no locks in actor code. The constructor must not send; use
+/// `on_start`, which runs on the strand.
+template <typename P>
+class Actor : public ActorBase {
+ public:
+  using Protocol = P;
+
+ protected:
+  [[nodiscard]] Address<P> self() const {
+    return Address<P>{std::static_pointer_cast<ProtocolCell<P>>(cell().shared_from_this())};
+  }
+  [[nodiscard]] ActorId id() const noexcept { return cell().id(); }
+  [[nodiscard]] Duration now() const;
+  [[nodiscard]] Runtime& runtime() const noexcept { return cell().runtime(); }
+
+  /// Sends `msg` to `to` and calls `on_reply(Reply<M::Reply>)` on this actor's strand exactly once:
+  /// with the reply, or with an error (timeout, receiver stopped, mailbox full, handler failed).
+  /// A reply that arrives after the timeout is discarded and counted as a late reply.
+  template <typename Q, typename M, typename F>
+    requires RequestMessage<std::decay_t<M>> && detail::IsAlternative<std::decay_t<M>, Q>::value &&
+             std::invocable<F&, Reply<typename std::decay_t<M>::Reply>>
+  void request(const Address<Q>& to, M&& msg, Duration timeout, F&& on_reply) {
+    using R = typename std::decay_t<M>::Reply;
+    CellBase& me = cell();
+    const auto rid = me.next_request_id();
+    me.register_request(rid, timeout,
+                        [f = std::forward<F>(on_reply)](detail::SysReply& r) mutable {
+                          if (r.error) {
+                            f(Reply<R>{core::Failure{std::move(*r.error)}});
+                          } else {
+                            auto& box = static_cast<detail::TypedBox<R>&>(*r.payload);
+                            f(Reply<R>{std::move(box.value)});
+                          }
+                        });
+    to.cell()->enqueue(detail::Envelope<Q>{me.id(), Q{std::forward<M>(msg)},
+                                           detail::ReplyTo{me.shared_from_this(), rid}});
+  }
+
+  /// Runs `fn` on this actor's strand after `delay` (virtual time on the deterministic runtime).
+  std::uint64_t after(Duration delay, detail::UniqueFunction<void()> fn) {
+    return cell().start_timer(delay, std::move(fn));
+  }
+  void cancel_timer(std::uint64_t timer_id) { cell().cancel_timer(timer_id); }
+
+  /// Asks to be told (`on_down`) when `target` stops; at once if it already has.
+  void monitor(const ActorRef& target) { cell().monitor(target.cell()); }
+  template <typename Q>
+  void monitor(const Address<Q>& target) {
+    cell().monitor(target.cell());
+  }
+
+  /// Stops this actor when the current handler returns.
+  void stop() noexcept { cell().request_stop(); }
+
+  /// Spawns an actor supervised by this one.
+  template <typename D, typename... Args>
+  Address<typename D::Protocol> spawn_child(SpawnOptions options, Args&&... args);
+};
+
+/// The typed half of a cell: the user mailbox of protocol `P`.
+template <typename P>
+class ProtocolCell : public CellBase {
+ public:
+  using CellBase::CellBase;
+
+  SendStatus enqueue(detail::Envelope<P>&& env);
+
+  void drain(std::size_t max_batch) override;
+  void user_senders(std::vector<ActorId>& out) override;
+  std::unique_ptr<detail::ErasedEnvelope> extract_user_from(ActorId sender) override;
+  void deliver_extracted(detail::ErasedEnvelope& env, bool inject_crash) override;
+  void requeue(std::unique_ptr<detail::ErasedEnvelope> env) override;
+
+ protected:
+  /// Runs the handler for `env.msg` (exhaustive visit in `Cell<D>`).
+  virtual void dispatch(detail::Envelope<P>& env) = 0;
+  std::size_t take_all_user_locked(std::vector<detail::ReplyTo>& requests) override;
+  [[nodiscard]] std::size_t user_size_locked() const override { return user_.size(); }
+
+ private:
+  void handle_user(detail::Envelope<P>& env, bool inject_crash);
+  SendStatus reject(detail::Envelope<P>& env, ErrorCode code, const char* why);
+
+  std::deque<detail::Envelope<P>> user_;
+};
+
+/// The concrete cell of actor type `D`: knows `D` statically, so the visit over the protocol calls
+/// `D::on` directly (no virtual call per message type).
+template <typename D>
+class Cell final : public ProtocolCell<typename D::Protocol> {
+  using P = typename D::Protocol;
+
+ public:
+  template <typename... Args>
+  Cell(Runtime& rt, ActorId id, SpawnOptions options, std::shared_ptr<CellBase> supervisor,
+       Args&&... args)
+      : ProtocolCell<P>(rt, id, std::move(options), std::move(supervisor)) {
+    // Restart builds a fresh instance from copies of the spawn arguments.
+    this->set_factory([... a = args]() mutable -> std::unique_ptr<ActorBase> {
+      return std::make_unique<D>(a...);
+    });
+  }
+
+ private:
+  void dispatch(detail::Envelope<P>& env) override {
+    D& actor = static_cast<D&>(*this->instance());
+    std::visit([&](auto& msg) { invoke(actor, msg, env); }, env.msg);
+  }
+
+  template <typename M>
+  void invoke(D& actor, M& msg, detail::Envelope<P>& env) {
+    if constexpr (RequestMessage<M>) {
+      using R = typename M::Reply;
+      if constexpr (requires { actor.on(std::move(msg), std::declval<Promise<R>>()); }) {
+        if (env.reply_to) {
+          actor.on(std::move(msg), Promise<R>{*env.reply_to, this->id()});
+        } else {
+          actor.on(std::move(msg), Promise<R>{detail::ReplyTo{}, this->id()});
+        }
+      } else {
+        static_assert(requires { { actor.on(std::move(msg)) } -> std::convertible_to<R>; },
+                      "actor has no handler for this request: define `Reply on(Msg)` or "
+                      "`void on(Msg, Promise<Reply>)`");
+        R reply = actor.on(std::move(msg));
+        if (env.reply_to) {
+          CellBase::send_reply(*env.reply_to, this->id(),
+                               std::make_unique<detail::TypedBox<R>>(std::move(reply)),
+                               std::nullopt);
+        }
+      }
+    } else {
+      static_assert(requires { actor.on(std::move(msg)); },
+                    "actor has no handler for this message type: define `void on(Msg)`");
+      actor.on(std::move(msg));
+    }
+  }
+};
+
+/// What every runtime provides to cells and to the code that builds an actor system. The two
+/// implementations differ only in how deliveries are scheduled and how time passes.
+class Runtime {
+ public:
+  Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+  virtual ~Runtime();
+
+  /// Creates actor `D` (constructed from copies of `args`, again on each restart) under the root
+  /// supervisor. Safe from any thread and from handlers.
+  template <typename D, typename... Args>
+  Address<typename D::Protocol> spawn(SpawnOptions options, Args&&... args) {
+    return spawn_under<D>(nullptr, std::move(options), std::forward<Args>(args)...);
+  }
+
+  /// Time since the runtime started (virtual on the deterministic runtime).
+  [[nodiscard]] virtual Duration now() const = 0;
+
+  /// Installs the delivery trace hook. Call before spawning; not thread-safe against deliveries.
+  void set_trace_hook(TraceHook hook) {
+    trace_hook_ = std::move(hook);
+    tracing_ = tracing_ || static_cast<bool>(trace_hook_);
+  }
+  /// True if deliveries are reported to `record` (a hook is set, or the runtime digests traces).
+  [[nodiscard]] bool tracing() const noexcept { return tracing_; }
+  /// Reports one delivery: to the hook, and to the runtime's own digest where it keeps one.
+  virtual void record(const TraceEvent& event);
+
+  /// Snapshot of every actor's counters, in spawn order. Safe from any thread.
+  [[nodiscard]] std::vector<ActorMetrics> metrics() const;
+  /// Failures that reached the root supervisor with an escalate policy (or too many restarts).
+  [[nodiscard]] std::uint64_t escalations() const noexcept { return escalations_.load(); }
+  /// False once shutdown has begun: sends from outside any actor are then refused.
+  [[nodiscard]] bool accepting() const noexcept { return accepting_.load(); }
+
+  // ---- For cells.
+  /// A cell went from idle to having work.
+  virtual void schedule(CellBase& cell) = 0;
+  /// A cell used up its batch with work left (thread-pool runtime).
+  virtual void resume(CellBase& cell) = 0;
+  /// A cell ran out of deliverable work (thread-pool runtime).
+  virtual void on_idle(CellBase& cell) = 0;
+  virtual detail::TimerToken arm_timer(CellBase& cell, std::uint64_t timer_id, Duration after) = 0;
+  virtual void disarm_timer(CellBase& cell, detail::TimerToken& token) = 0;
+  virtual void on_cell_stopped(CellBase& cell);
+  void root_supervise(CellBase& child, const std::string& what);
+
+ protected:
+  template <typename D, typename... Args>
+  Address<typename D::Protocol> spawn_under(std::shared_ptr<CellBase> supervisor,
+                                            SpawnOptions options, Args&&... args);
+  /// Cells in spawn order (copy of the list; cells stay alive until the runtime is destroyed).
+  [[nodiscard]] std::vector<std::shared_ptr<CellBase>> cells() const;
+  /// Lets a runtime give a new cell its scheduling data before it can receive anything.
+  virtual void prepare_cell(CellBase& cell) = 0;
+  void stop_accepting() noexcept { accepting_.store(false); }
+  void enable_tracing() noexcept { tracing_ = true; }
+
+ private:
+  void register_cell(std::shared_ptr<CellBase> cell);
+
+  TraceHook trace_hook_;
+  bool tracing_ = false;
+  mutable std::mutex registry_mu_;
+  std::vector<std::shared_ptr<CellBase>> cells_;
+  std::unordered_map<ActorId, std::vector<Duration>> root_restarts_;
+  std::atomic<std::uint32_t> next_id_{0};
+  std::atomic<std::uint64_t> escalations_{0};
+  std::atomic<bool> accepting_{true};
+
+  template <typename Q>
+  friend class Actor;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Template definitions.
+
+template <typename P>
+ActorId Address<P>::current_sender() noexcept {
+  return detail::tl_current_cell != nullptr ? detail::tl_current_cell->id() : ActorId{};
+}
+
+template <typename P>
+Duration Actor<P>::now() const {
+  return cell().runtime().now();
+}
+
+template <typename P>
+template <typename D, typename... Args>
+Address<typename D::Protocol> Actor<P>::spawn_child(SpawnOptions options, Args&&... args) {
+  auto addr = cell().runtime().template spawn_under<D>(cell().shared_from_this(),
+                                                       std::move(options),
+                                                       std::forward<Args>(args)...);
+  cell().adopt_child(addr.cell());
+  return addr;
+}
+
+template <typename D, typename... Args>
+Address<typename D::Protocol> Runtime::spawn_under(std::shared_ptr<CellBase> supervisor,
+                                                   SpawnOptions options, Args&&... args) {
+  static_assert(std::is_base_of_v<Actor<typename D::Protocol>, D>,
+                "an actor derives from mrs::actors::Actor<Protocol>");
+  const ActorId id{next_id_.fetch_add(1) + 1};
+  auto cell = std::make_shared<Cell<D>>(*this, id, std::move(options), std::move(supervisor),
+                                        std::forward<Args>(args)...);
+  prepare_cell(*cell);
+  register_cell(cell);
+  cell->enqueue_system(detail::SystemEnvelope{ActorId{}, detail::SysStart{}});
+  return Address<typename D::Protocol>{std::move(cell)};
+}
+
+template <typename F>
+void CellBase::run_user_handler(ActorId sender, std::string_view type,
+                                const std::optional<detail::ReplyTo>& reply_to, bool inject_crash,
+                                F&& fn) {
+  const bool tracing = runtime_->tracing();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Duration start = tracing ? runtime_->now() : Duration{0};
+  {
+    detail::CurrentCellScope scope(this);
+    try {
+      if (inject_crash) throw std::runtime_error("injected fault");
+      fn();
+    } catch (const std::exception& e) {
+      if (reply_to) {
+        send_reply(*reply_to, id_, nullptr,
+                   ActorError{ErrorCode::kHandlerFailed,
+                              std::string("handler of ") + name() + " failed: " + e.what()});
+      }
+      handle_failure(std::string(type) + ": " + e.what());
+    } catch (...) {
+      if (reply_to) {
+        send_reply(*reply_to, id_, nullptr,
+                   ActorError{ErrorCode::kHandlerFailed, "handler of " + name() + " failed"});
+      }
+      handle_failure(std::string(type) + ": unknown exception");
+    }
+  }
+  handled_.store(handled_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+  const auto spent = std::chrono::steady_clock::now() - t0;
+  handler_ns_.store(handler_ns_.load(std::memory_order_relaxed) +
+                        std::chrono::duration_cast<Duration>(spent).count(),
+                    std::memory_order_relaxed);
+  if (tracing) trace(sender, type, false, start, runtime_->now() - start);
+  finish_handler();
+}
+
+template <typename P>
+SendStatus ProtocolCell<P>::reject(detail::Envelope<P>& env, ErrorCode code, const char* why) {
+  if (env.reply_to) {
+    send_reply(*env.reply_to, this->id(), nullptr, ActorError{code, this->name() + ": " + why});
+  }
+  return code == ErrorCode::kMailboxFull ? SendStatus::kMailboxFull : SendStatus::kStopped;
+}
+
+template <typename P>
+SendStatus ProtocolCell<P>::enqueue(detail::Envelope<P>&& env) {
+  std::optional<detail::Envelope<P>> dropped;
+  bool must_schedule = false;
+  {
+    std::unique_lock lock(this->mu_);
+    if (this->state_ == State::kStopped ||
+        (!env.sender.valid() && !this->runtime().accepting())) {
+      lock.unlock();
+      return reject(env, ErrorCode::kActorStopped, "actor has stopped");
+    }
+    const auto& mb = this->options().mailbox;
+    if (mb.capacity != 0 && user_.size() >= mb.capacity) {
+      if (mb.overflow == OverflowPolicy::kReject) {
+        this->rejected_full_.fetch_add(1, std::memory_order_relaxed);
+        lock.unlock();
+        return reject(env, ErrorCode::kMailboxFull, "mailbox is full");
+      }
+      dropped.emplace(std::move(user_.front()));
+      user_.pop_front();
+      this->dropped_oldest_.fetch_add(1, std::memory_order_relaxed);
+    }
+    user_.push_back(std::move(env));
+    this->note_enqueued_locked(user_.size());
+    must_schedule = this->state_ == State::kRunning && this->mark_scheduled_locked();
+  }
+  if (dropped && dropped->reply_to) {
+    send_reply(*dropped->reply_to, this->id(), nullptr,
+               ActorError{ErrorCode::kDropped, this->name() + ": dropped by a full mailbox"});
+  }
+  if (must_schedule) this->schedule();
+  return SendStatus::kOk;
+}
+
+template <typename P>
+void ProtocolCell<P>::handle_user(detail::Envelope<P>& env, bool inject_crash) {
+  const std::string_view type =
+      std::visit([](const auto& m) { return detail::type_name<std::decay_t<decltype(m)>>(); },
+                 env.msg);
+  this->run_user_handler(env.sender, type, env.reply_to, inject_crash,
+                         [&] { dispatch(env); });
+}
+
+template <typename P>
+void ProtocolCell<P>::drain(std::size_t max_batch) {
+  for (std::size_t i = 0; i < max_batch; ++i) {
+    std::unique_lock lock(this->mu_);
+    if (!this->sys_.empty()) {
+      detail::SystemEnvelope s = std::move(this->sys_.front());
+      this->sys_.pop_front();
+      lock.unlock();
+      this->handle_system(s);
+      continue;
+    }
+    if (this->state_ == State::kRunning && !user_.empty()) {
+      detail::Envelope<P> e = std::move(user_.front());
+      user_.pop_front();
+      lock.unlock();
+      handle_user(e, false);
+      continue;
+    }
+    this->scheduled_ = false;
+    lock.unlock();
+    this->runtime().on_idle(*this);
+    return;
+  }
+  // Batch used up with work left: go to the back of the executor's queue, for fairness.
+  this->runtime().resume(*this);
+}
+
+template <typename P>
+void ProtocolCell<P>::user_senders(std::vector<ActorId>& out) {
+  std::lock_guard lock(this->mu_);
+  if (this->state_ != State::kRunning) return;
+  for (const auto& e : user_) {
+    bool seen = false;
+    for (const auto s : out) seen = seen || s == e.sender;
+    if (!seen) out.push_back(e.sender);
+  }
+}
+
+template <typename P>
+std::unique_ptr<detail::ErasedEnvelope> ProtocolCell<P>::extract_user_from(ActorId sender) {
+  std::lock_guard lock(this->mu_);
+  for (auto it = user_.begin(); it != user_.end(); ++it) {
+    if (it->sender == sender) {
+      auto out = std::make_unique<detail::TypedErasedEnvelope<P>>(std::move(*it));
+      user_.erase(it);
+      return out;
+    }
+  }
+  return nullptr;
+}
+
+template <typename P>
+void ProtocolCell<P>::deliver_extracted(detail::ErasedEnvelope& env, bool inject_crash) {
+  handle_user(static_cast<detail::TypedErasedEnvelope<P>&>(env).env, inject_crash);
+}
+
+template <typename P>
+void ProtocolCell<P>::requeue(std::unique_ptr<detail::ErasedEnvelope> env) {
+  auto& typed = static_cast<detail::TypedErasedEnvelope<P>&>(*env);
+  bool must_schedule = false;
+  {
+    std::lock_guard lock(this->mu_);
+    if (this->state_ == State::kStopped) {
+      this->dropped_on_stop_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      user_.push_back(std::move(typed.env));
+      this->note_enqueued_locked(user_.size());
+      must_schedule = this->state_ == State::kRunning && this->mark_scheduled_locked();
+    }
+  }
+  if (must_schedule) this->schedule();
+}
+
+template <typename P>
+std::size_t ProtocolCell<P>::take_all_user_locked(std::vector<detail::ReplyTo>& requests) {
+  const std::size_t n = user_.size();
+  for (auto& e : user_) {
+    if (e.reply_to) requests.push_back(std::move(*e.reply_to));
+  }
+  user_.clear();
+  return n;
+}
+
+}  // namespace mrs::actors

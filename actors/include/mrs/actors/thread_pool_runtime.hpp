@@ -1,0 +1,56 @@
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <memory>
+
+#include "mrs/actors/actor.hpp"
+
+namespace mrs::actors {
+
+/// Runs actors on a pool of `threads` threads over one Asio `io_context`; each actor's handlers
+/// run on its own `boost::asio::strand<any_io_executor>`, so an actor never runs on two threads
+/// at once while different actors run in parallel.
+///
+/// A message sent from inside a handler is scheduled as a continuation (`asio::defer`): it stays
+/// on the sending thread when that thread is about to be free, so a conversation between two
+/// actors does not pay a cross-thread wake-up per hop. Messages from outside the pool are posted
+/// and wake an idle thread.
+class ThreadPoolRuntime final : public Runtime {
+ public:
+  struct ShutdownOptions {
+    bool drain = true;  ///< Let queued messages be handled first (bounded by `drain_timeout`).
+    std::chrono::milliseconds drain_timeout{5000};
+  };
+
+  explicit ThreadPoolRuntime(std::size_t threads);
+  ~ThreadPoolRuntime() override;
+
+  [[nodiscard]] Duration now() const override;
+  [[nodiscard]] std::size_t threads() const noexcept;
+
+  /// Blocks until no actor has a message queued or being handled (armed timers do not count),
+  /// or until `timeout` of wall time. Returns true if the system went idle. Call from outside
+  /// the pool.
+  bool wait_idle(std::chrono::milliseconds timeout);
+
+  /// Orderly shutdown: refuse outside messages, drain (or not), stop actors in reverse spawn
+  /// order, join the threads. Idempotent; the destructor calls it. Call from outside the pool.
+  void shutdown(ShutdownOptions options);
+  void shutdown() { shutdown(ShutdownOptions{}); }
+
+  void schedule(CellBase& cell) override;
+  void resume(CellBase& cell) override;
+  void on_idle(CellBase& cell) override;
+  detail::TimerToken arm_timer(CellBase& cell, std::uint64_t timer_id, Duration after) override;
+  void disarm_timer(CellBase& cell, detail::TimerToken& token) override;
+  void on_cell_stopped(CellBase& cell) override;
+
+ private:
+  void prepare_cell(CellBase& cell) override;
+
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrs::actors

@@ -1,0 +1,24 @@
+# One INTERFACE target carries the project's warnings and sanitizer flags; every MRS target links
+# it privately, so nothing leaks to consumers and no global compile options are set.
+add_library(mrs_build_flags INTERFACE)
+add_library(mrs::build_flags ALIAS mrs_build_flags)
+
+target_compile_options(mrs_build_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
+  -Wimplicit-fallthrough -Wcast-qual -Wmissing-declarations
+  # Designated initializers that leave members at their defaults are the idiom for options.
+  -Wno-missing-field-initializers)
+if(MRS_WERROR)
+  target_compile_options(mrs_build_flags INTERFACE -Werror)
+endif()
+
+if(MRS_SANITIZE)
+  string(REPLACE ";" "," _mrs_san "${MRS_SANITIZE}")
+  target_compile_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  target_link_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san})
+  if("thread" IN_LIST MRS_SANITIZE)
+    # GCC's TSan warns about Asio's atomic_thread_fence; it is not a bug in our code.
+    target_compile_options(mrs_build_flags INTERFACE -Wno-tsan)
+  endif()
+endif()

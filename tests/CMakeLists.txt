@@ -1,0 +1,21 @@
+include(GoogleTest)
+
+# Deterministic tests: every module's logic, and actors on the deterministic runtime.
+add_executable(mrs_tests
+  core/result_test.cpp
+  core/strong_id_test.cpp
+  actors/deterministic_runtime_test.cpp
+  actors/protocol_seeds_test.cpp
+  actors/supervision_test.cpp
+  actors/mailbox_test.cpp
+  actors/trace_test.cpp)
+target_link_libraries(mrs_tests PRIVATE mrs::actors GTest::gtest_main nlohmann_json::nlohmann_json
+  mrs::build_flags)
+gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# Tests on real threads: the thread-pool runtime, stress. These also run under TSan.
+add_executable(mrs_concurrency_tests
+  actors/thread_pool_runtime_test.cpp
+  actors/stress_test.cpp)
+target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors GTest::gtest_main mrs::build_flags)
+gtest_discover_tests(mrs_concurrency_tests PROPERTIES LABELS "concurrency" DISCOVERY_TIMEOUT 60)
