@@ -7,7 +7,10 @@ target_compile_options(mrs_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
   -Wimplicit-fallthrough -Wcast-qual -Wmissing-declarations
   # Designated initializers that leave members at their defaults are the idiom for options.
-  -Wno-missing-field-initializers)
+  -Wno-missing-field-initializers
+  # GCC 12 at -O2/-O3 reports false "may be used uninitialized" inside std::variant holding a
+  # std::string (our Result and Reply types); the sanitizer builds check the real thing.
+  -Wno-maybe-uninitialized)
 if(MRS_WERROR)
   target_compile_options(mrs_build_flags INTERFACE -Werror)
 endif()

@@ -1,0 +1,9 @@
+# Benchmark programs, built by the release preset into build/bin/. See bench/README.md.
+
+find_path(MRS_CAF_INCLUDE caf/all.hpp REQUIRED)
+find_library(MRS_CAF_CORE caf_core REQUIRED)
+
+add_executable(bench_actors bench_actors.cpp)
+target_include_directories(bench_actors SYSTEM PRIVATE ${MRS_CAF_INCLUDE})
+target_link_libraries(bench_actors PRIVATE mrs::actors Boost::headers CLI11::CLI11 spdlog::spdlog
+  ${MRS_CAF_CORE} mrs::build_flags)
