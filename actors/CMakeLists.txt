@@ -1,5 +1,6 @@
 add_library(mrs_actors
   src/actor.cpp
+  src/cycle_clock.cpp
   src/deterministic_runtime.cpp
   src/thread_pool_runtime.cpp
   src/trace.cpp)

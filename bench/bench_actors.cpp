@@ -23,6 +23,7 @@
 #include <chrono>
 #include <functional>
 #include <future>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -415,7 +416,7 @@ class Client : public caf::event_based_actor {
       quit();
       return;
     }
-    request(server_, caf::infinite, n).then([this](std::int64_t r) { next(r); });
+    request(server_, std::chrono::seconds(60), n).then([this](std::int64_t r) { next(r); });
   }
   caf::actor server_;
   std::int64_t total_;
@@ -454,7 +455,26 @@ int main(int argc, char** argv) {
   app.add_option("--fanin-per-sender", cfg.fanin_per_sender, "Messages per fan-in sender");
   app.add_option("--reps", cfg.reps, "Runs per case; the median is reported")
       ->check(CLI::PositiveNumber);
+  std::string only;
+  app.add_option("--only", only,
+                 "Run one measurement and print it, e.g. pingpong_same_thread_mrs (for profiling)");
   CLI11_PARSE(app, argc, argv);
+
+  if (!only.empty()) {
+    const std::map<std::string, std::function<double()>> cases{
+        {"pingpong_same_thread_mrs", [&] { return mrs_bench::pingpong(1, cfg.round_trips); }},
+        {"pingpong_cross_thread_mrs", [&] { return mrs_bench::pingpong(2, cfg.round_trips); }},
+        {"fanin_mrs", [&] { return mrs_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); }},
+        {"request_reply_mrs", [&] { return mrs_bench::request_reply(cfg.requests); }},
+    };
+    const auto it = cases.find(only);
+    if (it == cases.end()) {
+      fmt::print(stderr, "bench_actors: unknown case '{}'\n", only);
+      return 2;
+    }
+    result(only, median_of(cfg.reps, it->second), "1/s");
+    return 0;
+  }
 
   fmt::print("bench_actors: {} hardware threads, median of {} runs\n",
              std::thread::hardware_concurrency(), cfg.reps);

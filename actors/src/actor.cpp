@@ -110,7 +110,7 @@ ActorMetrics CellBase::metrics() const {
   m.handled = handled_.load(kRelaxed);
   m.system_handled = system_handled_.load(kRelaxed);
   m.mailbox_high_water = high_water_.load(kRelaxed);
-  m.handler_time = Duration{handler_ns_.load(kRelaxed)};
+  m.handler_time = detail::cycles_to_duration(handler_cycles_.load(kRelaxed));
   m.rejected_full = rejected_full_.load(kRelaxed);
   m.dropped_oldest = dropped_oldest_.load(kRelaxed);
   m.dropped_on_stop = dropped_on_stop_.load(kRelaxed);
@@ -421,7 +421,7 @@ void CellBase::adopt_child(std::shared_ptr<CellBase> child) {
 
 // ---- Runtime
 
-Runtime::Runtime() = default;
+Runtime::Runtime() { detail::start_cycle_calibration(); }
 Runtime::~Runtime() = default;
 
 void Runtime::record(const TraceEvent& event) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "timer_queue.hpp"
+
 namespace mrs::actors {
 namespace {
 
@@ -13,7 +15,8 @@ bool type_matches(std::string_view pattern, std::string_view type) {
 
 }  // namespace
 
-DeterministicRuntime::DeterministicRuntime(std::uint64_t seed) : seed_(seed), rng_(seed) {
+DeterministicRuntime::DeterministicRuntime(std::uint64_t seed)
+    : seed_(seed), rng_(seed), timers_(std::make_unique<detail::TimerQueue>()) {
   enable_tracing();  // every delivery feeds the digest
 }
 
@@ -79,7 +82,7 @@ bool DeterministicRuntime::step() {
     }
     digest_.mix(std::string_view("fault:delay"));
     digest_.mix(env->type());
-    held_.emplace(std::make_pair(now_ + fault->delay, ++event_seq_),
+    held_.emplace(std::make_pair(now_ + fault->delay, timers_->next_seq()),
                   Held{pick.cell->shared_from_this(), std::move(env)});
     return true;
   }
@@ -101,18 +104,17 @@ void DeterministicRuntime::advance(Duration by) {
   const Duration target = now_ + by;
   run_until_idle();
   for (;;) {
-    const bool has_timer = !timers_.empty() && timers_.begin()->first.first <= target;
+    const auto next_timer = timers_->next_due();
+    const bool has_timer = next_timer && *next_timer <= target;
     const bool has_held = !held_.empty() && held_.begin()->first.first <= target;
     if (!has_timer && !has_held) break;
     // Whichever is due first; at equal times, whichever was armed first.
     const bool timer_first =
-        has_timer && (!has_held || timers_.begin()->first < held_.begin()->first);
+        has_timer && (!has_held || timers_->next_key() < held_.begin()->first);
     if (timer_first) {
-      auto node = timers_.extract(timers_.begin());
-      now_ = node.key().first;
-      timer_due_.erase(node.mapped().timer_id);
-      node.mapped().cell->enqueue_system(
-          detail::SystemEnvelope{ActorId{}, detail::SysTimer{node.mapped().timer_id}});
+      now_ = *next_timer;
+      const auto due = timers_->pop();
+      due.cell->enqueue_system(detail::SystemEnvelope{ActorId{}, detail::SysTimer{due.timer_id}});
     } else {
       auto node = held_.extract(held_.begin());
       now_ = node.key().first;
@@ -125,18 +127,12 @@ void DeterministicRuntime::advance(Duration by) {
 
 detail::TimerToken DeterministicRuntime::arm_timer(CellBase& cell, std::uint64_t timer_id,
                                                    Duration after) {
-  const auto seq = ++event_seq_;
-  const Duration due = now_ + std::max(after, Duration{0});
-  timers_.emplace(std::make_pair(due, seq), DueTimer{&cell, timer_id});
-  timer_due_.emplace(seq, due);
-  return detail::TimerToken{nullptr, seq};
+  const auto key = timers_->arm(now_ + std::max(after, Duration{0}), &cell, timer_id);
+  return detail::TimerToken{nullptr, key};
 }
 
 void DeterministicRuntime::disarm_timer(CellBase& /*cell*/, detail::TimerToken& token) {
-  auto it = timer_due_.find(token.key);
-  if (it == timer_due_.end()) return;
-  timers_.erase(std::make_pair(it->second, token.key));
-  timer_due_.erase(it);
+  timers_->disarm(token.key);
 }
 
 void DeterministicRuntime::drop_message(MessageMatch match) {
@@ -162,8 +158,7 @@ void DeterministicRuntime::shutdown(bool drain) {
     run_until_idle();
   }
   held_.clear();
-  timers_.clear();
-  timer_due_.clear();
+  timers_->clear();
 }
 
 }  // namespace mrs::actors

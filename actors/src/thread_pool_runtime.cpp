@@ -2,11 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <condition_variable>
 #include <thread>
 #include <vector>
 
 #include "asio.hpp"
+#include "timer_queue.hpp"
 
 namespace asio = boost::asio;
 
@@ -41,6 +43,36 @@ struct ThreadPoolRuntime::Impl {
   std::mutex stop_mu;
   std::condition_variable stop_cv;
   bool shut_down = false;
+
+  // One thread fires every actor timer: arming is a map insert under a mutex, and the thread is
+  // woken only when a new timer is due before all others.
+  std::mutex timer_mu;
+  std::condition_variable timer_cv;
+  detail::TimerQueue timers;
+  bool timers_stop = false;
+  std::thread timer_thread;
+
+  void run_timers() {
+    std::vector<detail::TimerQueue::Due> due;
+    std::unique_lock lock(timer_mu);
+    while (!timers_stop) {
+      const auto next = timers.next_due();
+      const auto now = std::chrono::steady_clock::now() - epoch;
+      if (next && *next <= now) {
+        timers.pop_due(std::chrono::duration_cast<Duration>(now), due);
+        lock.unlock();
+        for (const auto& d : due) {
+          d.cell->enqueue_system(detail::SystemEnvelope{ActorId{}, detail::SysTimer{d.timer_id}});
+        }
+        due.clear();
+        lock.lock();
+      } else if (next) {
+        timer_cv.wait_until(lock, epoch + *next);
+      } else {
+        timer_cv.wait(lock);
+      }
+    }
+  }
 };
 
 ThreadPoolRuntime::ThreadPoolRuntime(std::size_t threads)
@@ -48,6 +80,7 @@ ThreadPoolRuntime::ThreadPoolRuntime(std::size_t threads)
   for (std::size_t i = 0; i < impl_->thread_count; ++i) {
     impl_->threads.emplace_back([this] { impl_->io.run(); });
   }
+  impl_->timer_thread = std::thread([this] { impl_->run_timers(); });
 }
 
 ThreadPoolRuntime::~ThreadPoolRuntime() {
@@ -93,17 +126,22 @@ void ThreadPoolRuntime::on_idle(CellBase& /*cell*/) {
 
 detail::TimerToken ThreadPoolRuntime::arm_timer(CellBase& cell, std::uint64_t timer_id,
                                                 Duration after) {
-  auto timer = std::make_shared<asio::steady_timer>(cell.slot<PoolSlot>().strand, after);
-  timer->async_wait([c = &cell, timer_id](const boost::system::error_code& ec) {
-    if (ec) return;  // cancelled
-    c->enqueue_system(detail::SystemEnvelope{ActorId{}, detail::SysTimer{timer_id}});
-  });
-  return detail::TimerToken{std::move(timer), timer_id};
+  const Duration due = now() + std::max(after, Duration{0});
+  std::uint64_t key = 0;
+  bool earliest = false;
+  {
+    std::lock_guard lock(impl_->timer_mu);
+    const auto before = impl_->timers.next_due();
+    key = impl_->timers.arm(due, &cell, timer_id);
+    earliest = !before || due < *before;
+  }
+  if (earliest) impl_->timer_cv.notify_one();
+  return detail::TimerToken{nullptr, key};
 }
 
 void ThreadPoolRuntime::disarm_timer(CellBase& /*cell*/, detail::TimerToken& token) {
-  if (token.handle) static_cast<asio::steady_timer*>(token.handle.get())->cancel();
-  token.handle.reset();
+  std::lock_guard lock(impl_->timer_mu);
+  impl_->timers.disarm(token.key);
 }
 
 void ThreadPoolRuntime::on_cell_stopped(CellBase& /*cell*/) {
@@ -140,6 +178,12 @@ void ThreadPoolRuntime::shutdown(ShutdownOptions options) {
                     cell.name(), options.drain_timeout.count());
     }
   }
+  {
+    std::lock_guard lock(impl_->timer_mu);
+    impl_->timers_stop = true;
+  }
+  impl_->timer_cv.notify_one();
+  impl_->timer_thread.join();
   impl_->work.reset();
   impl_->io.stop();
   for (auto& t : impl_->threads) t.join();

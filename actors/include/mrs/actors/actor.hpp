@@ -26,6 +26,8 @@
 #include <variant>
 #include <vector>
 
+#include "mrs/actors/detail/cycle_clock.hpp"
+#include "mrs/actors/detail/spin_lock.hpp"
 #include "mrs/actors/detail/type_name.hpp"
 #include "mrs/actors/detail/unique_function.hpp"
 #include "mrs/actors/types.hpp"
@@ -286,7 +288,7 @@ class CellBase : public std::enable_shared_from_this<CellBase> {
   void note_enqueued_locked(std::size_t user_size) noexcept;
   void trace(ActorId sender, std::string_view type, bool system, Duration start, Duration duration);
 
-  mutable std::mutex mu_;  // guards the two queues, state_ and scheduled_
+  mutable detail::SpinLock mu_;  // guards the two queues, state_ and scheduled_
   std::deque<detail::SystemEnvelope> sys_;
   State state_ = State::kStarting;
   bool scheduled_ = false;
@@ -294,7 +296,7 @@ class CellBase : public std::enable_shared_from_this<CellBase> {
   std::atomic<std::uint64_t> handled_{0};
   std::atomic<std::uint64_t> system_handled_{0};
   std::atomic<std::size_t> high_water_{0};
-  std::atomic<std::int64_t> handler_ns_{0};
+  std::atomic<std::uint64_t> handler_cycles_{0};  // ticks of detail::cycle_now()
   std::atomic<std::uint64_t> rejected_full_{0};
   std::atomic<std::uint64_t> dropped_oldest_{0};
   std::atomic<std::uint64_t> dropped_on_stop_{0};
@@ -688,7 +690,7 @@ void CellBase::run_user_handler(ActorId sender, std::string_view type,
                                 const std::optional<detail::ReplyTo>& reply_to, bool inject_crash,
                                 F&& fn) {
   const bool tracing = runtime_->tracing();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = detail::cycle_now();
   const Duration start = tracing ? runtime_->now() : Duration{0};
   {
     detail::CurrentCellScope scope(this);
@@ -711,10 +713,8 @@ void CellBase::run_user_handler(ActorId sender, std::string_view type,
     }
   }
   handled_.store(handled_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  const auto spent = std::chrono::steady_clock::now() - t0;
-  handler_ns_.store(handler_ns_.load(std::memory_order_relaxed) +
-                        std::chrono::duration_cast<Duration>(spent).count(),
-                    std::memory_order_relaxed);
+  handler_cycles_.store(handler_cycles_.load(std::memory_order_relaxed) + (detail::cycle_now() - t0),
+                        std::memory_order_relaxed);
   if (tracing) trace(sender, type, false, start, runtime_->now() - start);
   finish_handler();
 }

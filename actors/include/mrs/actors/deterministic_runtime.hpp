@@ -13,6 +13,9 @@
 #include "mrs/actors/trace.hpp"
 
 namespace mrs::actors {
+namespace detail {
+class TimerQueue;
+}  // namespace detail
 
 /// Runs actors on the calling thread, one delivery at a time, in an order chosen by a seeded
 /// generator: the same seed gives the same schedule and the same trace digest, bit for bit;
@@ -84,10 +87,6 @@ class DeterministicRuntime final : public Runtime {
     Duration delay{0};
     std::uint64_t seen = 0;
   };
-  struct DueTimer {
-    CellBase* cell;
-    std::uint64_t timer_id;
-  };
   struct Held {
     std::shared_ptr<CellBase> cell;
     std::unique_ptr<detail::ErasedEnvelope> env;
@@ -105,9 +104,7 @@ class DeterministicRuntime final : public Runtime {
 
   std::vector<CellBase*> ready_;  // cells that may have something deliverable
   // Armed timers and held-back messages, by (due time, arming order).
-  std::uint64_t event_seq_ = 0;
-  std::map<std::pair<Duration, std::uint64_t>, DueTimer> timers_;
-  std::unordered_map<std::uint64_t, Duration> timer_due_;
+  std::unique_ptr<detail::TimerQueue> timers_;
   std::map<std::pair<Duration, std::uint64_t>, Held> held_;
 
   std::vector<Fault> faults_;
