@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <cstdlib>
 #include <thread>
 #include <vector>
 
@@ -149,7 +150,20 @@ void ThreadPoolRuntime::on_cell_stopped(CellBase& /*cell*/) {
   impl_->stop_cv.notify_all();
 }
 
+namespace {
+
+// Waiting for the pool from one of its own handlers would wait for itself.
+void require_outside(const ThreadPoolRuntime& rt, const char* what) {
+  if (detail::tl_current_cell != nullptr && &detail::tl_current_cell->runtime() == &rt) {
+    spdlog::critical("ThreadPoolRuntime::{} called from a handler on its own pool", what);
+    std::abort();
+  }
+}
+
+}  // namespace
+
 bool ThreadPoolRuntime::wait_idle(std::chrono::milliseconds timeout) {
+  require_outside(*this, "wait_idle");
   std::unique_lock lock(impl_->idle_mu);
   return impl_->idle_cv.wait_for(lock, timeout, [&] {
     return impl_->busy.load(std::memory_order_acquire) == 0;
@@ -157,6 +171,7 @@ bool ThreadPoolRuntime::wait_idle(std::chrono::milliseconds timeout) {
 }
 
 void ThreadPoolRuntime::shutdown(ShutdownOptions options) {
+  require_outside(*this, "shutdown");
   {
     std::lock_guard lock(impl_->stop_mu);
     if (impl_->shut_down) return;

@@ -37,21 +37,31 @@ class Sender : public Actor<SenderProtocol> {
   Address<RecorderProtocol> to_;
 };
 
+struct TwoSendersRun {
+  std::vector<Note> received;
+  std::uint64_t digest;
+};
+
+TwoSendersRun run_two_senders(std::uint64_t seed) {
+  DeterministicRuntime rt(seed);
+  auto log = std::make_shared<std::vector<Note>>();
+  auto rec = rt.spawn<Recorder>({}, log);
+  auto a = rt.spawn<Sender>({}, 1, rec);
+  auto b = rt.spawn<Sender>({}, 2, rec);
+  a.send(Burst{});
+  b.send(Burst{});
+  rt.run_until_idle();
+  return {*log, rt.trace_digest()};
+}
+
 TEST(DeterministicRuntimeTest, KeepsFifoPerSenderReceiverPairAndExploresInterleavings) {
   std::set<std::vector<int>> interleavings;
   for (std::uint64_t seed = 0; seed < 100; ++seed) {
-    DeterministicRuntime rt(seed);
-    auto log = std::make_shared<std::vector<Note>>();
-    auto rec = rt.spawn<Recorder>({}, log);
-    auto a = rt.spawn<Sender>({}, 1, rec);
-    auto b = rt.spawn<Sender>({}, 2, rec);
-    a.send(Burst{});
-    b.send(Burst{});
-    rt.run_until_idle();
-    ASSERT_EQ(log->size(), 10U);
+    const auto run = run_two_senders(seed);
+    ASSERT_EQ(run.received.size(), 10U);
     int next[3] = {0, 0, 0};
     std::vector<int> order;
-    for (const auto& n : *log) {
+    for (const auto& n : run.received) {
       EXPECT_EQ(n.value, next[n.from]++) << "seed " << seed;
       order.push_back(n.from);
     }
@@ -196,17 +206,7 @@ TEST(DeterministicRuntimeTest, MonitorIsToldWhenPeerStopsOrHasStopped) {
 }
 
 TEST(DeterministicRuntimeTest, SameSeedGivesSameDigestAndSeedsDiffer) {
-  auto run = [](std::uint64_t seed) {
-    DeterministicRuntime rt(seed);
-    auto log = std::make_shared<std::vector<Note>>();
-    auto rec = rt.spawn<Recorder>({}, log);
-    auto a = rt.spawn<Sender>({}, 1, rec);
-    auto b = rt.spawn<Sender>({}, 2, rec);
-    a.send(Burst{});
-    b.send(Burst{});
-    rt.run_until_idle();
-    return rt.trace_digest();
-  };
+  auto run = [](std::uint64_t seed) { return run_two_senders(seed).digest; };
   EXPECT_EQ(run(42), run(42));
   std::set<std::uint64_t> digests;
   for (std::uint64_t s = 0; s < 20; ++s) digests.insert(run(s));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <limits>
 #include <thread>
 
 #include "mrs/actors/thread_pool_runtime.hpp"
@@ -36,7 +37,9 @@ class Hopper : public Actor<HopperProtocol> {
     const std::uint64_t next = h.salt * 6364136223846793005ULL + 1442695040888963407ULL;
     const auto& to = (*peers_)[static_cast<std::size_t>(next >> 33) % peers_->size()];
     totals_->sent.fetch_add(1, std::memory_order_relaxed);
-    ASSERT_EQ(to.send(Hop{h.ttl - 1, next}), SendStatus::kOk);
+    const auto status = to.send(Hop{h.ttl - 1, next});
+    // Only during a shutdown may a peer have stopped.
+    ASSERT_TRUE(status == SendStatus::kOk || status == SendStatus::kStopped);
   }
 
  private:
@@ -67,6 +70,32 @@ TEST(StressTest, ManyActorsMillionsOfMessagesNoneLost) {
   for (const auto& m : rt.metrics()) handled += m.handled;
   EXPECT_EQ(handled, totals->sent.load());
   rt.shutdown();
+}
+
+TEST(StressTest, ShutdownWhileActorsAreBusyStopsEverythingWithoutDraining) {
+  auto totals = std::make_shared<Totals>();
+  auto peers = std::make_shared<std::vector<Address<HopperProtocol>>>();
+  {
+    ThreadPoolRuntime rt(2);
+    for (int i = 0; i < 16; ++i) peers->push_back(rt.spawn<Hopper>({}, peers, totals));
+    // Chains far too long to finish: shutdown must cut them off, not wait for them.
+    for (int c = 0; c < 64; ++c) {
+      (*peers)[static_cast<std::size_t>(c % 16)].send(
+          Hop{std::numeric_limits<std::uint32_t>::max(), static_cast<std::uint64_t>(c)});
+    }
+    rt.shutdown({.drain = false});
+  }
+  std::uint64_t handled = 0;
+  std::uint64_t dropped = 0;
+  for (const auto& p : *peers) {
+    const auto m = p.ref().metrics();
+    EXPECT_TRUE(m.stopped);
+    handled += m.handled;
+    dropped += m.dropped_on_stop;
+  }
+  EXPECT_GT(handled, 0U);
+  // A hop is either handled, dropped at stop, or refused because its receiver had stopped.
+  EXPECT_LE(handled + dropped, totals->sent.load() + 64U);
 }
 
 struct Tick {};
