@@ -1,4 +1,5 @@
 add_library(mrs_core
+  src/diagnostics.cpp
   src/log.cpp
   src/version.cpp)
 add_library(mrs::core ALIAS mrs_core)
