@@ -27,9 +27,12 @@ find_package(Boost 1.74 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(actors)
+add_subdirectory(deduction)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

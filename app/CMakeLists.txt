@@ -1,2 +1,3 @@
-add_executable(mrs main.cpp)
-target_link_libraries(mrs PRIVATE mrs::core CLI11::CLI11 mrs::build_flags)
+add_executable(mrs main.cpp nets_command.cpp)
+target_link_libraries(mrs PRIVATE mrs::core mrs::deduction CLI11::CLI11 spdlog::spdlog
+  mrs::build_flags)

@@ -8,6 +8,7 @@
 
 #include "mrs/core/log.hpp"
 #include "mrs/core/version.hpp"
+#include "nets_command.hpp"
 
 namespace {
 
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
       "run", "Run a scenario: deduce, plan and execute (not built yet in this version)");
   run->add_option("scenario", scenario, "Scenario file (default: the shipped case study)");
 
+  int exit_code = 0;
+  mrs::app::add_nets_commands(app, exit_code);
+
   CLI11_PARSE(app, argc, argv);
 
   mrs::core::setup_logging(quiet          ? mrs::core::Verbosity::kQuiet
@@ -46,6 +50,6 @@ int main(int argc, char** argv) {
               << "; this version provides the actor runtime only.\n";
     return kExitNotBuilt;
   }
-  std::cout << app.help();
-  return 0;
+  if (app.get_subcommands().empty()) std::cout << app.help();
+  return exit_code;
 }

@@ -10,7 +10,10 @@ target_compile_options(mrs_build_flags INTERFACE
   -Wno-missing-field-initializers
   # GCC 12 at -O2/-O3 reports false "may be used uninitialized" inside std::variant holding a
   # std::string (our Result and Reply types); the sanitizer builds check the real thing.
-  -Wno-maybe-uninitialized)
+  -Wno-maybe-uninitialized
+  # GCC 12 at -O3 also reports false -Wrestrict overlaps in std::string concatenation (GCC bug
+  # 105329).
+  -Wno-restrict)
 if(MRS_WERROR)
   target_compile_options(mrs_build_flags INTERFACE -Werror)
 endif()

@@ -1,6 +1,7 @@
 add_library(mrs_core
   src/diagnostics.cpp
   src/log.cpp
+  src/spelling.cpp
   src/version.cpp)
 add_library(mrs::core ALIAS mrs_core)
 target_include_directories(mrs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mrs/deduction/pt_net.hpp"
+
+namespace mrs::deduction {
+
+struct ReachabilityOptions {
+  /// Exploration stops after this many markings; the report then says it is incomplete.
+  std::uint64_t max_states = 20'000'000;
+};
+
+/// What the reachability graph of a net says about it. Counts follow the Model Checking Contest:
+/// `edges` counts labelled edges m -t-> m' (one per enabled transition per marking).
+///
+/// When `complete` is false the state limit was hit: counts and bounds are lower bounds, a found
+/// deadlock is real, but "no deadlock", liveness and dead transitions are not established.
+struct ReachabilityReport {
+  bool complete = true;
+  std::uint64_t states = 0;
+  std::uint64_t edges = 0;
+  std::uint32_t max_tokens_in_place = 0;
+  std::uint64_t max_tokens_per_marking = 0;
+  std::vector<std::uint32_t> place_bounds;  ///< Max tokens seen per place.
+
+  bool deadlock = false;
+  /// Shortest firing sequence (transition indices) from the initial marking to a deadlock.
+  std::vector<std::uint32_t> deadlock_witness;
+  Marking deadlock_marking;
+
+  std::vector<std::uint32_t> dead_transitions;  ///< Never enabled in any reachable marking.
+  bool quasi_live = false;  ///< No dead transition.
+  bool live = false;        ///< Every terminal SCC holds an edge of every transition.
+  std::uint64_t terminal_sccs = 0;
+  bool one_safe = false;
+};
+
+/// Explores the reachability graph breadth-first (so witnesses are shortest) with markings packed
+/// into 8-, 16- or 32-bit cells (the narrowest that holds the net's bounds, found by trying).
+[[nodiscard]] ReachabilityReport analyse_reachability(const PtNet& net,
+                                                      const ReachabilityOptions& options = {});
+
+}  // namespace mrs::deduction

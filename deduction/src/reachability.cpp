@@ -1,0 +1,299 @@
+#include "mrs/deduction/reachability.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <optional>
+
+namespace mrs::deduction {
+namespace {
+
+// Transitions as flat index/weight arrays, for the inner loop.
+struct FlatNet {
+  explicit FlatNet(const PtNet& net) {
+    pre_begin.push_back(0);
+    post_begin.push_back(0);
+    for (const auto& t : net.transitions) {
+      for (const auto& a : t.pre) pre.push_back(a);
+      for (const auto& a : t.post) post.push_back(a);
+      pre_begin.push_back(static_cast<std::uint32_t>(pre.size()));
+      post_begin.push_back(static_cast<std::uint32_t>(post.size()));
+    }
+  }
+  std::vector<ArcEnd> pre, post;
+  std::vector<std::uint32_t> pre_begin, post_begin;
+};
+
+std::uint64_t hash_bytes(const unsigned char* p, std::size_t n) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL ^ n;
+  while (n >= 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    h = (h ^ w) * 0xff51afd7ed558ccdULL;
+    h ^= h >> 32;
+    p += 8;
+    n -= 8;
+  }
+  std::uint64_t w = 0;
+  std::memcpy(&w, p, n);
+  h = (h ^ w) * 0xc4ceb9fe1a85ec53ULL;
+  return h ^ (h >> 29);
+}
+
+struct Graph {
+  std::vector<std::uint64_t> offsets;  // per state, into targets/labels
+  std::vector<std::uint32_t> targets;
+  std::vector<std::uint32_t> labels;
+  std::vector<std::uint32_t> parent;  // BFS tree, for witnesses
+  std::vector<std::uint32_t> parent_transition;
+};
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Explores with cells of type C. Returns nullopt if some place exceeds C's range.
+template <typename C>
+std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOptions& options,
+                                          Graph& g, std::vector<C>& arena) {
+  const std::size_t n = net.places.size();
+  const FlatNet flat(net);
+  const std::uint64_t cell_max = std::numeric_limits<C>::max();
+  ReachabilityReport r;
+  r.place_bounds.assign(n, 0);
+  arena.clear();
+  g = Graph{};
+
+  std::vector<std::uint32_t> table(1024, kNone);
+  std::uint64_t count = 0;
+  const auto state_ptr = [&](std::uint64_t s) { return arena.data() + s * n; };
+  const auto grow_table = [&] {
+    std::vector<std::uint32_t> bigger(table.size() * 2, kNone);
+    const std::size_t mask = bigger.size() - 1;
+    for (std::uint64_t s = 0; s < count; ++s) {
+      auto h = hash_bytes(reinterpret_cast<const unsigned char*>(state_ptr(s)), n * sizeof(C));
+      while (bigger[h & mask] != kNone) ++h;
+      bigger[h & mask] = static_cast<std::uint32_t>(s);
+    }
+    table.swap(bigger);
+  };
+  // Finds `m` or adds it; returns its index, and whether it is new.
+  const auto intern = [&](const C* m) -> std::pair<std::uint32_t, bool> {
+    const std::size_t mask = table.size() - 1;
+    auto h = hash_bytes(reinterpret_cast<const unsigned char*>(m), n * sizeof(C));
+    for (;; ++h) {
+      const std::uint32_t s = table[h & mask];
+      if (s == kNone) break;
+      if (std::memcmp(state_ptr(s), m, n * sizeof(C)) == 0) return {s, false};
+    }
+    table[h & mask] = static_cast<std::uint32_t>(count);
+    arena.insert(arena.end(), m, m + n);
+    ++count;
+    if (count * 2 > table.size()) grow_table();
+    return {static_cast<std::uint32_t>(count - 1), true};
+  };
+
+  std::vector<C> next(n);
+  std::vector<C> current(n);
+  std::vector<C> initial(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    if (net.places[p].initial > cell_max) return std::nullopt;
+    initial[p] = static_cast<C>(net.places[p].initial);
+  }
+  intern(initial.data());
+  g.parent.push_back(kNone);
+  g.parent_transition.push_back(kNone);
+
+  std::vector<bool> fired(net.transitions.size(), false);
+  std::optional<std::uint32_t> first_deadlock;
+  const std::uint32_t nt = static_cast<std::uint32_t>(net.transitions.size());
+  std::uint64_t s = 0;
+  for (; s < count; ++s) {
+    g.offsets.push_back(g.targets.size());
+    // Copy: interning may grow the arena and move the current marking.
+    std::memcpy(current.data(), state_ptr(s), n * sizeof(C));
+    std::uint64_t tokens = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      tokens += current[p];
+      r.place_bounds[p] = std::max<std::uint32_t>(r.place_bounds[p], current[p]);
+    }
+    r.max_tokens_per_marking = std::max(r.max_tokens_per_marking, tokens);
+    bool any = false;
+    for (std::uint32_t t = 0; t < nt; ++t) {
+      bool en = true;
+      for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
+        if (current[flat.pre[i].place] < flat.pre[i].weight) {
+          en = false;
+          break;
+        }
+      }
+      if (!en) continue;
+      any = true;
+      fired[t] = true;
+      std::memcpy(next.data(), current.data(), n * sizeof(C));
+      for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
+        next[flat.pre[i].place] = static_cast<C>(next[flat.pre[i].place] - flat.pre[i].weight);
+      }
+      for (auto i = flat.post_begin[t]; i < flat.post_begin[t + 1]; ++i) {
+        const std::uint64_t v = std::uint64_t{next[flat.post[i].place]} + flat.post[i].weight;
+        if (v > cell_max) return std::nullopt;
+        next[flat.post[i].place] = static_cast<C>(v);
+      }
+      if (count >= options.max_states) {
+        // Only already-known successors may still be linked.
+        const std::size_t mask = table.size() - 1;
+        auto h = hash_bytes(reinterpret_cast<const unsigned char*>(next.data()), n * sizeof(C));
+        std::uint32_t found = kNone;
+        for (;; ++h) {
+          const std::uint32_t k = table[h & mask];
+          if (k == kNone) break;
+          if (std::memcmp(state_ptr(k), next.data(), n * sizeof(C)) == 0) {
+            found = k;
+            break;
+          }
+        }
+        if (found == kNone) {
+          r.complete = false;
+          continue;
+        }
+        g.targets.push_back(found);
+        g.labels.push_back(t);
+        continue;
+      }
+      const auto [target, fresh] = intern(next.data());
+      if (fresh) {
+        g.parent.push_back(static_cast<std::uint32_t>(s));
+        g.parent_transition.push_back(t);
+      }
+      g.targets.push_back(target);
+      g.labels.push_back(t);
+    }
+    if (!any && !first_deadlock) first_deadlock = static_cast<std::uint32_t>(s);
+  }
+  g.offsets.push_back(g.targets.size());
+
+  r.states = count;
+  r.edges = g.targets.size();
+  r.max_tokens_in_place =
+      r.place_bounds.empty() ? 0 : *std::max_element(r.place_bounds.begin(), r.place_bounds.end());
+  r.one_safe = r.max_tokens_in_place <= 1;
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    if (!fired[t]) r.dead_transitions.push_back(t);
+  }
+  r.quasi_live = r.dead_transitions.empty();
+  if (first_deadlock) {
+    r.deadlock = true;
+    for (std::uint32_t v = *first_deadlock; g.parent[v] != kNone; v = g.parent[v]) {
+      r.deadlock_witness.push_back(g.parent_transition[v]);
+    }
+    std::reverse(r.deadlock_witness.begin(), r.deadlock_witness.end());
+    const C* m = state_ptr(*first_deadlock);
+    r.deadlock_marking.assign(m, m + n);
+  }
+  return r;
+}
+
+// Terminal strongly connected components (iterative Tarjan); `live` if each holds an edge of
+// every transition.
+void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transitions,
+                    ReachabilityReport& r) {
+  std::vector<std::uint32_t> index(states, kNone), low(states, 0), comp(states, kNone);
+  std::vector<bool> on_stack(states, false);
+  std::vector<std::uint32_t> stack;
+  struct Frame {
+    std::uint32_t v;
+    std::uint64_t edge;
+  };
+  std::vector<Frame> call;
+  std::uint32_t next_index = 0;
+  std::uint32_t comps = 0;
+  bool live = true;
+  std::vector<std::uint32_t> seen_mark(transitions, kNone);
+
+  for (std::uint32_t root = 0; root < states; ++root) {
+    if (index[root] != kNone) continue;
+    call.push_back({root, g.offsets[root]});
+    index[root] = low[root] = next_index++;
+    stack.push_back(root);
+    on_stack[root] = true;
+    while (!call.empty()) {
+      Frame& f = call.back();
+      if (f.edge < g.offsets[f.v + 1]) {
+        const std::uint32_t w = g.targets[f.edge++];
+        if (index[w] == kNone) {
+          index[w] = low[w] = next_index++;
+          stack.push_back(w);
+          on_stack[w] = true;
+          call.push_back({w, g.offsets[w]});
+        } else if (on_stack[w]) {
+          low[f.v] = std::min(low[f.v], index[w]);
+        }
+        continue;
+      }
+      const std::uint32_t v = f.v;
+      call.pop_back();
+      if (!call.empty()) low[call.back().v] = std::min(low[call.back().v], low[v]);
+      if (low[v] != index[v]) continue;
+      // v is the root of a component: pop it, then see whether any edge leaves it.
+      const std::uint32_t c = comps++;
+      std::vector<std::uint32_t> members;
+      std::uint32_t w;
+      do {
+        w = stack.back();
+        stack.pop_back();
+        on_stack[w] = false;
+        comp[w] = c;
+        members.push_back(w);
+      } while (w != v);
+      bool terminal = true;
+      std::uint32_t labels_seen = 0;
+      for (const auto m : members) {
+        for (auto e = g.offsets[m]; e < g.offsets[m + 1]; ++e) {
+          if (comp[g.targets[e]] != c) {
+            terminal = false;
+            break;
+          }
+          if (seen_mark[g.labels[e]] != c) {
+            seen_mark[g.labels[e]] = c;
+            ++labels_seen;
+          }
+        }
+        if (!terminal) break;
+      }
+      if (terminal) {
+        ++r.terminal_sccs;
+        if (labels_seen != transitions) live = false;
+      }
+    }
+  }
+  r.live = live && transitions > 0;
+}
+
+}  // namespace
+
+ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOptions& options) {
+  Graph g;
+  std::optional<ReachabilityReport> r;
+  {
+    std::vector<std::uint8_t> arena;
+    r = explore<std::uint8_t>(net, options, g, arena);
+  }
+  if (!r) {
+    std::vector<std::uint16_t> arena;
+    r = explore<std::uint16_t>(net, options, g, arena);
+  }
+  if (!r) {
+    std::vector<std::uint32_t> arena;
+    r = explore<std::uint32_t>(net, options, g, arena);
+  }
+  if (!r) {
+    // Beyond 2^32 tokens in a place: report what a 32-bit exploration cannot say.
+    ReachabilityReport out;
+    out.complete = false;
+    return out;
+  }
+  if (r->complete) {
+    check_liveness(g, r->states, static_cast<std::uint32_t>(net.transitions.size()), *r);
+  }
+  return std::move(*r);
+}
+
+}  // namespace mrs::deduction
