@@ -8,9 +8,18 @@ add_executable(mrs_tests
   actors/protocol_seeds_test.cpp
   actors/supervision_test.cpp
   actors/mailbox_test.cpp
-  actors/trace_test.cpp)
-target_link_libraries(mrs_tests PRIVATE mrs::actors GTest::gtest_main nlohmann_json::nlohmann_json
-  mrs::build_flags)
+  actors/trace_test.cpp
+  deduction/mcc_test.cpp
+  deduction/pnml_test.cpp
+  deduction/task_net_test.cpp)
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction GTest::gtest_main
+  nlohmann_json::nlohmann_json mrs::build_flags)
+# Tests read real inputs from ../shared/data (present in CI too) and run the command line.
+target_compile_definitions(mrs_tests PRIVATE
+  MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRS_CLI="$<TARGET_FILE:mrs>")
+add_dependencies(mrs_tests mrs)
 gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
 # Tests on real threads: the thread-pool runtime, stress. These also run under TSan.

@@ -1,0 +1,128 @@
+// Every model of the Model Checking Contest validation set gives exactly the numbers in its
+// EXPECTED.tsv, through the same JSON the command line prints.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "mrs/deduction/net_report.hpp"
+#include "mrs/deduction/pnml.hpp"
+#include "mrs/deduction/reachability.hpp"
+
+namespace mrs::deduction {
+namespace {
+
+const std::string kMcc = std::string(MRS_SHARED_DATA) + "/mcc";
+
+struct Expected {
+  std::string model;
+  std::uint64_t states, edges, max_in_place, max_per_marking;
+  bool deadlock, quasi_live, live, one_safe;
+};
+
+std::vector<Expected> read_expected() {
+  std::ifstream in(kMcc + "/EXPECTED.tsv");
+  std::vector<Expected> out;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::vector<std::string> f;
+    for (std::string cell; std::getline(row, cell, '\t');) f.push_back(cell);
+    if (f.size() < 14) continue;
+    out.push_back({f[0], std::stoull(f[6]), std::stoull(f[7]), std::stoull(f[8]),
+                   std::stoull(f[9]), f[10] == "TRUE", f[11] == "TRUE", f[12] == "TRUE",
+                   f[13] == "TRUE"});
+  }
+  return out;
+}
+
+class MccTest : public ::testing::TestWithParam<Expected> {};
+
+TEST_P(MccTest, ReachabilityMatchesTheContestAnswers) {
+  const Expected& e = GetParam();
+  auto net = read_pnml_file(kMcc + "/" + e.model + "/model.pnml");
+  ASSERT_TRUE(net) << net.error().to_string();
+  const auto j = reachability_json(*net, analyse_reachability(*net));
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_EQ(j["states"].get<std::uint64_t>(), e.states);
+  EXPECT_EQ(j["edges"].get<std::uint64_t>(), e.edges);
+  EXPECT_EQ(j["max_tokens_in_place"].get<std::uint64_t>(), e.max_in_place);
+  EXPECT_EQ(j["max_tokens_per_marking"].get<std::uint64_t>(), e.max_per_marking);
+  EXPECT_EQ(j["deadlock"].get<bool>(), e.deadlock);
+  EXPECT_EQ(j["dead_transitions"].empty(), e.quasi_live);
+  EXPECT_EQ(j["live"].get<bool>(), e.live);
+  EXPECT_EQ(j["one_safe"].get<bool>(), e.one_safe);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, MccTest, ::testing::ValuesIn(read_expected()),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.model;
+                           for (auto& c : n) {
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           }
+                           return n;
+                         });
+
+TEST(MccSetTest, AllTwentyModelsAreListed) { EXPECT_EQ(read_expected().size(), 20U); }
+
+TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
+  auto net = read_pnml_file(kMcc + "/ResAllocation-PT-R002C002/model.pnml");
+  ASSERT_TRUE(net);
+  const auto r = analyse_reachability(*net);
+  ASSERT_TRUE(r.deadlock);
+  // Replaying the witness from the initial marking reaches a marking that enables nothing.
+  Marking m = net->initial_marking();
+  for (const auto t : r.deadlock_witness) {
+    ASSERT_TRUE(net->enabled(m, t));
+    m = net->fire(m, t);
+  }
+  EXPECT_EQ(m, r.deadlock_marking);
+  for (std::uint32_t t = 0; t < net->transitions.size(); ++t) EXPECT_FALSE(net->enabled(m, t));
+}
+
+TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
+  auto net = read_pnml_file(kMcc + "/SwimmingPool-PT-01/model.pnml");
+  ASSERT_TRUE(net);
+  const auto r = analyse_reachability(*net, {.max_states = 1000});
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.states, 1000U);
+  EXPECT_NE(reachability_text(*net, r).find("INCOMPLETE"), std::string::npos);
+}
+
+TEST(ReachabilityTest, WideTokenCountsAreExploredExactly) {
+  // 300 tokens do not fit in an 8-bit cell: the exploration must widen, not wrap.
+  PtNet net;
+  const auto a = net.add_place("a", 300);
+  const auto b = net.add_place("b");
+  const auto t = net.add_transition("t");
+  net.add_input(t, a);
+  net.add_output(t, b);
+  const auto r = analyse_reachability(net);
+  EXPECT_EQ(r.states, 301U);
+  EXPECT_EQ(r.max_tokens_in_place, 300U);
+  EXPECT_TRUE(r.deadlock);
+  EXPECT_EQ(r.deadlock_witness.size(), 300U);
+}
+
+TEST(NetsCommandTest, CheckJsonOnTheCommandLine) {
+  const std::string cmd = std::string(MRS_CLI) + " nets check --json " + kMcc +
+                          "/ERK-PT-000001/model.pnml";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  ASSERT_TRUE(pipe);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (const auto n = fread(buf.data(), 1, buf.size(), pipe.get())) out.append(buf.data(), n);
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["states"], 13);
+  EXPECT_EQ(j["edges"], 30);
+  EXPECT_EQ(j["live"], true);
+}
+
+}  // namespace
+}  // namespace mrs::deduction
