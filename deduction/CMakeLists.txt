@@ -1,4 +1,5 @@
 add_library(mrs_deduction
+  src/deduction_actors.cpp
   src/dot.cpp
   src/net_report.cpp
   src/pnml.cpp

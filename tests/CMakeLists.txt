@@ -9,10 +9,11 @@ add_executable(mrs_tests
   actors/supervision_test.cpp
   actors/mailbox_test.cpp
   actors/trace_test.cpp
+  deduction/deduction_actors_test.cpp
   deduction/mcc_test.cpp
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp)
-target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction GTest::gtest_main
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read real inputs from ../shared/data (present in CI too) and run the command line.
 target_compile_definitions(mrs_tests PRIVATE

@@ -1,0 +1,184 @@
+#pragma once
+
+/// The Task Deduction Component's units as actors (thesis chapter 3, DESIGN.md section 4):
+///
+///   PhysicalEvent -> UserActionDetector -> Messenger -> TaskManager -> TaskInterpreter
+///                        |                                  |              |-> TaskDescription
+///                        '-> RejectedEvent                  '-> (TaskDBase)  '-> RejectedEvent
+///
+/// Each is a thin adapter; the tracing itself is `CompiledTaskNet::on_event`.
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <variant>
+#include <vector>
+
+#include "mrs/actors/actor.hpp"
+#include "mrs/actors/sink.hpp"
+#include "mrs/core/events.hpp"
+#include "mrs/core/world_query.hpp"
+#include "mrs/deduction/task_net.hpp"
+
+namespace mrs::deduction {
+
+/// A logical event (thesis: GRASP/RELEASE with the object's tag).
+struct LogicalMessage {
+  LogicalEvent event = LogicalEvent::kGrasp;
+  std::string object;
+  std::string operator_id;
+  Eigen::Vector3d wireframe = Eigen::Vector3d::Zero();  ///< Where it was let go (RELEASE).
+  double time_s = 0;
+  std::uint64_t event_seq = 0;
+};
+
+/// What flows through the Messenger, in order: logical events and new objects.
+using MessengerItem = std::variant<LogicalMessage, core::ObjectCreated>;
+
+/// All task nets, keyed by object kind. Immutable once built; a reload builds a new one and
+/// swaps it in whole.
+class TaskDBase {
+ public:
+  /// Fails if two nets claim the same object kind.
+  static core::Result<std::shared_ptr<const TaskDBase>, core::Diagnostics> build(
+      std::vector<std::shared_ptr<const CompiledTaskNet>> nets);
+  [[nodiscard]] std::shared_ptr<const CompiledTaskNet> net_for(const std::string& kind) const;
+
+ private:
+  std::unordered_map<std::string, std::shared_ptr<const CompiledTaskNet>> by_kind_;
+};
+
+// ---- TaskInterpreter
+
+/// Load `net` for `object` and trace `message` through it.
+struct Interpret {
+  std::shared_ptr<const CompiledTaskNet> net;
+  LogicalMessage message;
+};
+/// Start tracking an object in its net's initial state (a composite: in the composite state).
+struct Track {
+  std::shared_ptr<const CompiledTaskNet> net;
+  core::ObjectCreated created;
+};
+using InterpreterProtocol = std::variant<Interpret, Track>;
+
+/// Traces task nets, keeping each object's state across tasks, and emits task descriptions.
+/// Position conditions are asked of the world, each at most once per event.
+class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
+ public:
+  TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
+                       actors::Sink<core::TaskDescription> tasks,
+                       actors::Sink<core::RejectedEvent> rejected);
+  void on(Interpret m);
+  void on(Track m);
+
+ private:
+  struct ObjectState {
+    std::shared_ptr<const CompiledTaskNet> net;
+    CompiledTaskNet::StateId state;
+  };
+  std::shared_ptr<const core::WorldQuery> world_;
+  actors::Sink<core::TaskDescription> tasks_;
+  actors::Sink<core::RejectedEvent> rejected_;
+  std::unordered_map<std::string, ObjectState> objects_;
+  std::uint64_t next_task_seq_ = 1;
+};
+
+// ---- TaskManager
+
+/// A batch taken from the Messenger.
+struct Batch {
+  std::vector<MessengerItem> items;
+};
+using ManagerProtocol = std::variant<Batch>;
+
+// ---- Messenger
+
+/// Put an item at the back of the buffer.
+struct Put {
+  MessengerItem item;
+};
+/// The TaskManager can take `n` more items; they go to `to`.
+struct Demand {
+  std::size_t n = 0;
+  actors::Address<ManagerProtocol> to;
+};
+using MessengerProtocol = std::variant<Put, Demand>;
+
+/// The FIFO buffer between the detector and the TaskManager. It grows and shrinks; only the
+/// TaskManager takes from it, as much as it has asked for (credit), so nothing is lost and the
+/// manager is never flooded.
+class MessengerActor : public actors::Actor<MessengerProtocol> {
+ public:
+  void on(Put m);
+  void on(Demand m);
+
+ private:
+  void flush();
+  std::deque<MessengerItem> buffer_;
+  std::size_t credit_ = 0;
+  actors::Address<ManagerProtocol> manager_;
+};
+
+/// Takes messages from the Messenger, finds each object's net in the TaskDBase (by the object's
+/// kind), and loads it into the TaskInterpreter with the event. The only path to the TaskDBase
+/// and the Messenger.
+class TaskManagerActor : public actors::Actor<ManagerProtocol> {
+ public:
+  /// How many items the manager asks the Messenger for at a time.
+  static constexpr std::size_t kWindow = 256;
+
+  TaskManagerActor(std::shared_ptr<const TaskDBase> db, actors::Address<MessengerProtocol> messenger,
+                   actors::Address<InterpreterProtocol> interpreter,
+                   actors::Sink<core::RejectedEvent> rejected);
+  void on_start() override;
+  void on(Batch b);
+
+ private:
+  std::shared_ptr<const TaskDBase> db_;
+  actors::Address<MessengerProtocol> messenger_;
+  actors::Address<InterpreterProtocol> interpreter_;
+  actors::Sink<core::RejectedEvent> rejected_;
+  std::unordered_map<std::string, std::string> kind_of_;
+};
+
+// ---- UserActionDetector
+
+using DetectorProtocol = std::variant<core::PhysicalEvent, core::ObjectCreated>;
+
+/// Turns physical events (select, drag, release from an operator) into GRASP/RELEASE for the
+/// Messenger, and rejects invalid sequences with a reason: GRASP of an object already held,
+/// RELEASE of an object not held (or held by someone else), any event on an unknown object.
+class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
+ public:
+  UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
+                          actors::Sink<core::RejectedEvent> rejected);
+  void on(core::PhysicalEvent e);
+  void on(core::ObjectCreated c);
+
+ private:
+  void reject(const core::PhysicalEvent& e, std::string reason);
+
+  actors::Address<MessengerProtocol> messenger_;
+  actors::Sink<core::RejectedEvent> rejected_;
+  std::unordered_map<std::string, std::string> held_by_;  // object -> operator ("" = free)
+};
+
+/// The four units wired together, for the runner and for tests.
+struct DeductionPipeline {
+  actors::Address<DetectorProtocol> detector;
+  actors::Address<MessengerProtocol> messenger;
+  actors::Address<ManagerProtocol> manager;
+  actors::Address<InterpreterProtocol> interpreter;
+};
+
+/// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
+/// given sinks. `mailbox` bounds the detector's mailbox (0: unbounded).
+DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const TaskDBase> db,
+                                  std::shared_ptr<const core::WorldQuery> world,
+                                  actors::Sink<core::TaskDescription> tasks,
+                                  actors::Sink<core::RejectedEvent> rejected,
+                                  std::size_t detector_mailbox = 0);
+
+}  // namespace mrs::deduction

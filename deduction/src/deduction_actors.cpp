@@ -1,0 +1,291 @@
+#include "mrs/deduction/deduction_actors.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+namespace mrs::deduction {
+namespace {
+
+/// The thesis's position conditions for one release, asked of the world. Records the other
+/// objects a holding condition refers to (the partner of a weld), which join the task.
+class WorldConditions final : public ConditionEvaluator {
+ public:
+  WorldConditions(const core::WorldQuery& world, const std::string& object,
+                  const Eigen::Vector3d& point)
+      : world_(world), object_(object), point_(point) {}
+
+  bool holds(const std::string& condition) override {
+    if (condition == "TwoObjectsInWeldingPosition") return !others_at_welding().empty() && pair();
+    if (condition == "OneObjectInWeldingPosition") {
+      return welding_location() && others_at_welding().empty();
+    }
+    if (condition == "InsideWorkspace") return world_.inside_any_workspace(point_);
+    if (condition == "AnyOtherPosition") return !world_.inside_any_workspace(point_);
+    spdlog::warn("task net asks for unknown position condition '{}'; taken as false", condition);
+    return false;
+  }
+
+  [[nodiscard]] const std::vector<std::string>& related() const noexcept { return related_; }
+
+ private:
+  bool pair() {
+    related_ = others_at_welding();
+    return true;
+  }
+  const std::optional<std::string>& welding_location() {
+    if (!location_looked_up_) {
+      location_ = world_.welding_location_at(point_);
+      location_looked_up_ = true;
+    }
+    return location_;
+  }
+  const std::vector<std::string>& others_at_welding() {
+    if (!others_looked_up_) {
+      others_looked_up_ = true;
+      if (welding_location()) {
+        for (auto& o : world_.wireframes_at(*location_)) {
+          if (o != object_) others_.push_back(std::move(o));
+        }
+      }
+    }
+    return others_;
+  }
+
+  const core::WorldQuery& world_;
+  const std::string& object_;
+  const Eigen::Vector3d& point_;
+  bool location_looked_up_ = false;
+  std::optional<std::string> location_;
+  bool others_looked_up_ = false;
+  std::vector<std::string> others_;
+  std::vector<std::string> related_;
+};
+
+// Grasps never ask the world: the metal-part net has no guard on them. A net that does guard a
+// grasp gets the same answers as for a release at the object's last wireframe position.
+core::RejectedEvent rejection(const LogicalMessage& m, std::string reason) {
+  return core::RejectedEvent{m.event_seq, m.time_s, m.operator_id,
+                             m.event == LogicalEvent::kGrasp ? "GRASP" : "RELEASE", m.object,
+                             std::move(reason)};
+}
+
+}  // namespace
+
+// ---- TaskDBase
+
+core::Result<std::shared_ptr<const TaskDBase>, core::Diagnostics> TaskDBase::build(
+    std::vector<std::shared_ptr<const CompiledTaskNet>> nets) {
+  auto db = std::make_shared<TaskDBase>();
+  core::Diagnostics diags;
+  for (auto& n : nets) {
+    for (const auto& kind : n->net().object_kinds) {
+      if (!db->by_kind_.emplace(kind, n).second) {
+        diags.add(n->net().name, 0, 0,
+                  "object kind '" + kind + "' already has task net '" +
+                      db->by_kind_[kind]->net().name + "'");
+      }
+    }
+  }
+  if (!diags.empty()) return core::Failure{std::move(diags)};
+  return std::shared_ptr<const TaskDBase>(std::move(db));
+}
+
+std::shared_ptr<const CompiledTaskNet> TaskDBase::net_for(const std::string& kind) const {
+  const auto it = by_kind_.find(kind);
+  return it == by_kind_.end() ? nullptr : it->second;
+}
+
+// ---- TaskInterpreter
+
+TaskInterpreterActor::TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
+                                           actors::Sink<core::TaskDescription> tasks,
+                                           actors::Sink<core::RejectedEvent> rejected)
+    : world_(std::move(world)), tasks_(std::move(tasks)), rejected_(std::move(rejected)) {}
+
+void TaskInterpreterActor::on(Track m) {
+  for (const auto& part : m.created.parts) objects_.erase(part);
+  const auto& net = m.net->net();
+  const auto state = m.created.composite && !net.composite_initial_state.empty()
+                         ? *m.net->state(net.composite_initial_state)
+                         : m.net->initial_state();
+  objects_[m.created.object] = ObjectState{std::move(m.net), state};
+}
+
+void TaskInterpreterActor::on(Interpret m) {
+  const LogicalMessage& msg = m.message;
+  auto it = objects_.find(msg.object);
+  if (it == objects_.end()) {
+    rejected_.send(rejection(msg, "the object has no task state (never created, or welded)"));
+    return;
+  }
+  ObjectState& obj = it->second;
+  WorldConditions conditions(*world_, msg.object, msg.wireframe);
+  const auto trace = obj.net->on_event(obj.state, msg.event, conditions);
+  if (!trace.accepted) {
+    rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name +
+                                      "' takes no " + to_string(msg.event) + " in state '" +
+                                      obj.net->state_name(obj.state) + "'"));
+    return;
+  }
+  spdlog::debug("{}: {} -> {}", msg.object, obj.net->state_name(obj.state),
+                obj.net->state_name(trace.state));
+  obj.state = trace.state;
+  for (std::uint8_t i = 0; i < trace.action_count; ++i) {
+    core::TaskDescription task;
+    task.seq = next_task_seq_++;
+    task.action = obj.net->action_of(trace.actions[i]);
+    task.objects = conditions.related();
+    task.objects.push_back(msg.object);
+    if (msg.event == LogicalEvent::kRelease) task.goal = msg.wireframe;
+    task.time_s = msg.time_s;
+    task.operator_id = msg.operator_id;
+    task.event_seq = msg.event_seq;
+    spdlog::debug("deduced {} of {} at t={:.3f} s", task.action, fmt::join(task.objects, ", "),
+                 task.time_s);
+    tasks_.send(std::move(task));
+  }
+}
+
+// ---- Messenger
+
+void MessengerActor::on(Put m) {
+  buffer_.push_back(std::move(m.item));
+  flush();
+}
+
+void MessengerActor::on(Demand m) {
+  credit_ += m.n;
+  manager_ = std::move(m.to);
+  flush();
+}
+
+void MessengerActor::flush() {
+  if (credit_ == 0 || buffer_.empty() || !manager_.valid()) return;
+  const std::size_t n = std::min(credit_, buffer_.size());
+  Batch batch;
+  batch.items.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    batch.items.push_back(std::move(buffer_.front()));
+    buffer_.pop_front();
+  }
+  credit_ -= n;
+  manager_.send(std::move(batch));
+}
+
+// ---- TaskManager
+
+TaskManagerActor::TaskManagerActor(std::shared_ptr<const TaskDBase> db,
+                                   actors::Address<MessengerProtocol> messenger,
+                                   actors::Address<InterpreterProtocol> interpreter,
+                                   actors::Sink<core::RejectedEvent> rejected)
+    : db_(std::move(db)),
+      messenger_(std::move(messenger)),
+      interpreter_(std::move(interpreter)),
+      rejected_(std::move(rejected)) {}
+
+void TaskManagerActor::on_start() { messenger_.send(Demand{kWindow, self()}); }
+
+void TaskManagerActor::on(Batch b) {
+  for (auto& item : b.items) {
+    if (auto* created = std::get_if<core::ObjectCreated>(&item)) {
+      auto net = db_->net_for(created->kind);
+      kind_of_[created->object] = created->kind;
+      for (const auto& p : created->parts) kind_of_.erase(p);
+      if (!net) {
+        spdlog::warn("no task net for object kind '{}' ({}): its moves deduce nothing",
+                     created->kind, created->object);
+        continue;
+      }
+      interpreter_.send(Track{std::move(net), std::move(*created)});
+      continue;
+    }
+    auto& msg = std::get<LogicalMessage>(item);
+    const auto kind = kind_of_.find(msg.object);
+    auto net = kind == kind_of_.end() ? nullptr : db_->net_for(kind->second);
+    if (!net) {
+      rejected_.send(rejection(msg, "no task net for this object's kind"));
+      continue;
+    }
+    interpreter_.send(Interpret{std::move(net), std::move(msg)});
+  }
+  messenger_.send(Demand{b.items.size(), self()});
+}
+
+// ---- UserActionDetector
+
+UserActionDetectorActor::UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
+                                                 actors::Sink<core::RejectedEvent> rejected)
+    : messenger_(std::move(messenger)), rejected_(std::move(rejected)) {}
+
+void UserActionDetectorActor::reject(const core::PhysicalEvent& e, std::string reason) {
+  spdlog::warn("rejected {} of {} by operator {} at t={:.3f} s: {}", core::to_string(e.kind),
+               e.object, e.operator_id, e.time_s, reason);
+  rejected_.send(core::RejectedEvent{e.seq, e.time_s, e.operator_id, core::to_string(e.kind),
+                                     e.object, std::move(reason)});
+}
+
+void UserActionDetectorActor::on(core::ObjectCreated c) {
+  for (const auto& p : c.parts) held_by_.erase(p);
+  held_by_[c.object] = "";
+  messenger_.send(Put{std::move(c)});
+}
+
+void UserActionDetectorActor::on(core::PhysicalEvent e) {
+  auto it = held_by_.find(e.object);
+  if (it == held_by_.end()) {
+    reject(e, "unknown object");
+    return;
+  }
+  std::string& holder = it->second;
+  switch (e.kind) {
+    case core::PhysicalEvent::Kind::kSelect:
+      if (!holder.empty()) {
+        reject(e, "GRASP while the object is already held by operator " + holder);
+        return;
+      }
+      holder = e.operator_id;
+      messenger_.send(Put{LogicalMessage{LogicalEvent::kGrasp, e.object, e.operator_id,
+                                         e.position, e.time_s, e.seq}});
+      return;
+    case core::PhysicalEvent::Kind::kDrag:
+      // Dragging moves the wireframe (the world shows it); it is no logical event.
+      if (holder != e.operator_id) {
+        reject(e, holder.empty() ? "drag of an object that is not held"
+                                 : "drag of an object held by operator " + holder);
+      }
+      return;
+    case core::PhysicalEvent::Kind::kRelease:
+      if (holder.empty()) {
+        reject(e, "RELEASE of an object that is not held");
+        return;
+      }
+      if (holder != e.operator_id) {
+        reject(e, "RELEASE of an object held by operator " + holder);
+        return;
+      }
+      holder.clear();
+      messenger_.send(Put{LogicalMessage{LogicalEvent::kRelease, e.object, e.operator_id,
+                                         e.position, e.time_s, e.seq}});
+      return;
+  }
+}
+
+DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const TaskDBase> db,
+                                  std::shared_ptr<const core::WorldQuery> world,
+                                  actors::Sink<core::TaskDescription> tasks,
+                                  actors::Sink<core::RejectedEvent> rejected,
+                                  std::size_t detector_mailbox) {
+  DeductionPipeline p;
+  p.interpreter = rt.spawn<TaskInterpreterActor>({.name = "task_interpreter"}, std::move(world),
+                                                 std::move(tasks), rejected);
+  p.messenger = rt.spawn<MessengerActor>({.name = "messenger"});
+  p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager"}, std::move(db), p.messenger,
+                                         p.interpreter, rejected);
+  p.detector = rt.spawn<UserActionDetectorActor>(
+      {.name = "user_action_detector", .mailbox = {.capacity = detector_mailbox}}, p.messenger,
+      std::move(rejected));
+  return p;
+}
+
+}  // namespace mrs::deduction
