@@ -7,3 +7,10 @@ add_executable(bench_actors bench_actors.cpp)
 target_include_directories(bench_actors SYSTEM PRIVATE ${MRS_CAF_INCLUDE})
 target_link_libraries(bench_actors PRIVATE mrs::actors Boost::headers CLI11::CLI11 spdlog::spdlog
   ${MRS_CAF_CORE} mrs::build_flags)
+
+add_executable(bench_deduction bench_deduction.cpp)
+target_link_libraries(bench_deduction PRIVATE mrs::deduction mrs::actors CLI11::CLI11
+  spdlog::spdlog mrs::build_flags)
+target_compile_definitions(bench_deduction PRIVATE
+  MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -168,6 +168,21 @@ bool CellBase::settle_idle() {
   return deliverable;
 }
 
+bool CellBase::notify_if_drained() {
+  {
+    std::lock_guard lock(mu_);
+    if (state_ != State::kRunning || !sys_.empty() || user_size_locked() != 0) return false;
+  }
+  if (!instance_) return false;
+  {
+    detail::CurrentCellScope scope(this);
+    call_hook("on_drained", [&] { instance_->on_drained(); });
+  }
+  finish_handler();
+  std::lock_guard lock(mu_);
+  return !sys_.empty() || (state_ == State::kRunning && user_size_locked() != 0);
+}
+
 // ---- CellBase: the cell's strand
 
 void CellBase::handle_system(detail::SystemEnvelope& env) {

@@ -69,6 +69,7 @@ bool DeterministicRuntime::step() {
   ++steps_;
   if (pick.system) {
     pick.cell->deliver_one_system();
+    pick.cell->notify_if_drained();
     return true;
   }
   auto env = pick.cell->extract_user_from(pick.sender);
@@ -91,6 +92,7 @@ bool DeterministicRuntime::step() {
   const bool inject = crash != crash_at_.end() && crash->second == n;
   if (inject) ++faults_applied_;
   pick.cell->deliver_extracted(*env, inject);
+  pick.cell->notify_if_drained();
   return true;
 }
 

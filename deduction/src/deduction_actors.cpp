@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace mrs::deduction {
 namespace {
@@ -112,6 +113,10 @@ void TaskInterpreterActor::on(Track m) {
   objects_[m.created.object] = ObjectState{std::move(m.net), state};
 }
 
+void TaskInterpreterActor::on(InterpretBatch m) {
+  for (auto& item : m.items) std::visit([this](auto& x) { on(std::move(x)); }, item);
+}
+
 void TaskInterpreterActor::on(Interpret m) {
   const LogicalMessage& msg = m.message;
   auto it = objects_.find(msg.object);
@@ -150,7 +155,7 @@ void TaskInterpreterActor::on(Interpret m) {
 // ---- Messenger
 
 void MessengerActor::on(Put m) {
-  buffer_.push_back(std::move(m.item));
+  for (auto& item : m.items) buffer_.push_back(std::move(item));
   flush();
 }
 
@@ -190,26 +195,31 @@ void TaskManagerActor::on(Batch b) {
   for (auto& item : b.items) {
     if (auto* created = std::get_if<core::ObjectCreated>(&item)) {
       auto net = db_->net_for(created->kind);
-      kind_of_[created->object] = created->kind;
-      for (const auto& p : created->parts) kind_of_.erase(p);
+      net_of_[created->object] = net;
+      for (const auto& p : created->parts) net_of_.erase(p);
       if (!net) {
         spdlog::warn("no task net for object kind '{}' ({}): its moves deduce nothing",
                      created->kind, created->object);
         continue;
       }
-      interpreter_.send(Track{std::move(net), std::move(*created)});
+      pending_.items.emplace_back(Track{std::move(net), std::move(*created)});
       continue;
     }
     auto& msg = std::get<LogicalMessage>(item);
-    const auto kind = kind_of_.find(msg.object);
-    auto net = kind == kind_of_.end() ? nullptr : db_->net_for(kind->second);
+    const auto known = net_of_.find(msg.object);
+    auto net = known == net_of_.end() ? nullptr : known->second;
     if (!net) {
       rejected_.send(rejection(msg, "no task net for this object's kind"));
       continue;
     }
-    interpreter_.send(Interpret{std::move(net), std::move(msg)});
+    pending_.items.emplace_back(Interpret{std::move(net), std::move(msg)});
   }
   messenger_.send(Demand{b.items.size(), self()});
+}
+
+void TaskManagerActor::on_drained() {
+  if (pending_.items.empty()) return;
+  interpreter_.send(std::exchange(pending_, InterpretBatch{}));
 }
 
 // ---- UserActionDetector
@@ -228,7 +238,12 @@ void UserActionDetectorActor::reject(const core::PhysicalEvent& e, std::string r
 void UserActionDetectorActor::on(core::ObjectCreated c) {
   for (const auto& p : c.parts) held_by_.erase(p);
   held_by_[c.object] = "";
-  messenger_.send(Put{std::move(c)});
+  pending_.items.emplace_back(std::move(c));
+}
+
+void UserActionDetectorActor::on_drained() {
+  if (pending_.items.empty()) return;
+  messenger_.send(std::exchange(pending_, Put{}));
 }
 
 void UserActionDetectorActor::on(core::PhysicalEvent e) {
@@ -245,8 +260,9 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
         return;
       }
       holder = e.operator_id;
-      messenger_.send(Put{LogicalMessage{LogicalEvent::kGrasp, e.object, e.operator_id,
-                                         e.position, e.time_s, e.seq}});
+      pending_.items.emplace_back(LogicalMessage{LogicalEvent::kGrasp, std::move(e.object),
+                                                 std::move(e.operator_id), e.position, e.time_s,
+                                                 e.seq});
       return;
     case core::PhysicalEvent::Kind::kDrag:
       // Dragging moves the wireframe (the world shows it); it is no logical event.
@@ -265,8 +281,9 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
         return;
       }
       holder.clear();
-      messenger_.send(Put{LogicalMessage{LogicalEvent::kRelease, e.object, e.operator_id,
-                                         e.position, e.time_s, e.seq}});
+      pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
+                                                 std::move(e.operator_id), e.position, e.time_s,
+                                                 e.seq});
       return;
   }
 }

@@ -62,29 +62,45 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
   arena.clear();
   g = Graph{};
 
-  std::vector<std::uint32_t> table(1024, kNone);
+  // Open addressing; each slot holds the top 32 bits of the marking's hash and its index, so
+  // most probes are settled without touching the arena.
+  constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> table(1024, kEmpty);
   std::uint64_t count = 0;
   const auto state_ptr = [&](std::uint64_t s) { return arena.data() + s * n; };
+  const auto hash_of = [&](const C* m) {
+    return hash_bytes(reinterpret_cast<const unsigned char*>(m), n * sizeof(C));
+  };
+  const auto same = [&](const C* a, const C* b) { return std::equal(a, a + n, b); };
   const auto grow_table = [&] {
-    std::vector<std::uint32_t> bigger(table.size() * 2, kNone);
+    std::vector<std::uint64_t> bigger(table.size() * 2, kEmpty);
     const std::size_t mask = bigger.size() - 1;
-    for (std::uint64_t s = 0; s < count; ++s) {
-      auto h = hash_bytes(reinterpret_cast<const unsigned char*>(state_ptr(s)), n * sizeof(C));
-      while (bigger[h & mask] != kNone) ++h;
-      bigger[h & mask] = static_cast<std::uint32_t>(s);
+    for (const auto slot : table) {
+      if (slot == kEmpty) continue;
+      auto h = hash_of(state_ptr(slot & 0xffffffffU));
+      while (bigger[h & mask] != kEmpty) ++h;
+      bigger[h & mask] = slot;
     }
     table.swap(bigger);
   };
+  // Finds `m`; kNone if absent. `hash` and `slot` say where it would go.
+  const auto find = [&](const C* m, std::uint64_t& h) -> std::uint32_t {
+    const std::size_t mask = table.size() - 1;
+    const std::uint64_t tag = h >> 32;
+    for (;; ++h) {
+      const std::uint64_t slot = table[h & mask];
+      if (slot == kEmpty) return kNone;
+      if ((slot >> 32) == tag && same(state_ptr(slot & 0xffffffffU), m)) {
+        return static_cast<std::uint32_t>(slot & 0xffffffffU);
+      }
+    }
+  };
   // Finds `m` or adds it; returns its index, and whether it is new.
   const auto intern = [&](const C* m) -> std::pair<std::uint32_t, bool> {
-    const std::size_t mask = table.size() - 1;
-    auto h = hash_bytes(reinterpret_cast<const unsigned char*>(m), n * sizeof(C));
-    for (;; ++h) {
-      const std::uint32_t s = table[h & mask];
-      if (s == kNone) break;
-      if (std::memcmp(state_ptr(s), m, n * sizeof(C)) == 0) return {s, false};
-    }
-    table[h & mask] = static_cast<std::uint32_t>(count);
+    const std::uint64_t h0 = hash_of(m);
+    std::uint64_t h = h0;
+    if (const auto s = find(m, h); s != kNone) return {s, false};
+    table[h & (table.size() - 1)] = ((h0 >> 32) << 32) | count;
     arena.insert(arena.end(), m, m + n);
     ++count;
     if (count * 2 > table.size()) grow_table();
@@ -139,17 +155,8 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
       }
       if (count >= options.max_states) {
         // Only already-known successors may still be linked.
-        const std::size_t mask = table.size() - 1;
-        auto h = hash_bytes(reinterpret_cast<const unsigned char*>(next.data()), n * sizeof(C));
-        std::uint32_t found = kNone;
-        for (;; ++h) {
-          const std::uint32_t k = table[h & mask];
-          if (k == kNone) break;
-          if (std::memcmp(state_ptr(k), next.data(), n * sizeof(C)) == 0) {
-            found = k;
-            break;
-          }
-        }
+        std::uint64_t h = hash_of(next.data());
+        const std::uint32_t found = find(next.data(), h);
         if (found == kNone) {
           r.complete = false;
           continue;
@@ -196,7 +203,7 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
 void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transitions,
                     ReachabilityReport& r) {
   std::vector<std::uint32_t> index(states, kNone), low(states, 0), comp(states, kNone);
-  std::vector<bool> on_stack(states, false);
+  std::vector<std::uint8_t> on_stack(states, 0);
   std::vector<std::uint32_t> stack;
   struct Frame {
     std::uint32_t v;
@@ -213,7 +220,7 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
     call.push_back({root, g.offsets[root]});
     index[root] = low[root] = next_index++;
     stack.push_back(root);
-    on_stack[root] = true;
+    on_stack[root] = 1;
     while (!call.empty()) {
       Frame& f = call.back();
       if (f.edge < g.offsets[f.v + 1]) {
@@ -221,7 +228,7 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
         if (index[w] == kNone) {
           index[w] = low[w] = next_index++;
           stack.push_back(w);
-          on_stack[w] = true;
+          on_stack[w] = 1;
           call.push_back({w, g.offsets[w]});
         } else if (on_stack[w]) {
           low[f.v] = std::min(low[f.v], index[w]);
@@ -239,7 +246,7 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
       do {
         w = stack.back();
         stack.pop_back();
-        on_stack[w] = false;
+        on_stack[w] = 0;
         comp[w] = c;
         members.push_back(w);
       } while (w != v);
@@ -269,7 +276,9 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
 
 }  // namespace
 
-ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOptions& options) {
+ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOptions& user_options) {
+  ReachabilityOptions options = user_options;
+  options.max_states = std::min<std::uint64_t>(options.max_states, kNone - 1);  // 32-bit indexes
   Graph g;
   std::optional<ReachabilityReport> r;
   {

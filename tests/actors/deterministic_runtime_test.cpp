@@ -276,3 +276,38 @@ TEST(DeterministicRuntimeTest, ShutdownDrainsOrDropsQueuedMessages) {
 
 }  // namespace
 }  // namespace mrs::actors::testing
+
+namespace mrs::actors::testing {
+namespace {
+
+// Counts messages and records, each time its mailbox runs empty, how many it handled since.
+class Batcher : public Actor<CounterProtocol> {
+ public:
+  explicit Batcher(std::shared_ptr<std::vector<int>> batches) : batches_(std::move(batches)) {}
+  void on(Increment) { ++since_; }
+  int on(GetCount) const { return since_; }
+  void on(Explode) {}
+  void on_drained() override {
+    if (since_ > 0) batches_->push_back(since_);
+    since_ = 0;
+  }
+
+ private:
+  std::shared_ptr<std::vector<int>> batches_;
+  int since_ = 0;
+};
+
+TEST(DeterministicRuntimeTest, OnDrainedRunsWhenTheMailboxRunsEmpty) {
+  DeterministicRuntime rt(1);
+  auto batches = std::make_shared<std::vector<int>>();
+  auto b = rt.spawn<Batcher>({}, batches);
+  rt.run_until_idle();
+  for (int i = 0; i < 10; ++i) b.send(Increment{});
+  rt.run_until_idle();
+  b.send(Increment{});
+  rt.run_until_idle();
+  EXPECT_EQ(*batches, (std::vector<int>{10, 1}));
+}
+
+}  // namespace
+}  // namespace mrs::actors::testing

@@ -169,6 +169,9 @@ class ActorBase {
   virtual void on_down(ActorId /*who*/, const std::string& /*reason*/) {}
   /// A child of this actor failed; called before its policy is applied.
   virtual void on_child_failed(ActorId /*child*/, const std::string& /*what*/) {}
+  /// The mailbox has just run empty after handling messages: the moment to flush work an actor
+  /// batches up (one message downstream for many upstream), without adding latency when idle.
+  virtual void on_drained() {}
 
  private:
   friend class CellBase;
@@ -240,6 +243,9 @@ class CellBase : public std::enable_shared_from_this<CellBase> {
   /// Deterministic runtime: re-arms scheduling when nothing is deliverable. Returns true if the
   /// cell still has something deliverable (and stays scheduled).
   bool settle_idle();
+  /// Calls the instance's `on_drained` if nothing is queued any more (the runtimes call this
+  /// after deliveries). Returns true if the hook queued new work for this actor.
+  bool notify_if_drained();
 
   template <typename Slot>
   Slot& slot() noexcept {
@@ -772,6 +778,7 @@ void ProtocolCell<P>::handle_user(detail::Envelope<P>& env, bool inject_crash) {
 
 template <typename P>
 void ProtocolCell<P>::drain(std::size_t max_batch) {
+  bool drained_notified = false;
   for (std::size_t i = 0; i < max_batch; ++i) {
     std::unique_lock lock(this->mu_);
     if (!this->sys_.empty()) {
@@ -788,6 +795,14 @@ void ProtocolCell<P>::drain(std::size_t max_batch) {
       handle_user(e, false);
       continue;
     }
+    lock.unlock();
+    // Give the actor its chance to flush what it batched; that may queue more work for it.
+    if (!drained_notified && this->notify_if_drained()) {
+      drained_notified = true;
+      continue;
+    }
+    lock.lock();
+    if (!this->sys_.empty() || (this->state_ == State::kRunning && !user_.empty())) continue;
     this->scheduled_ = false;
     lock.unlock();
     this->runtime().on_idle(*this);

@@ -61,7 +61,11 @@ struct Track {
   std::shared_ptr<const CompiledTaskNet> net;
   core::ObjectCreated created;
 };
-using InterpreterProtocol = std::variant<Interpret, Track>;
+/// Several of the above, in order (what the TaskManager sends after each batch it takes).
+struct InterpretBatch {
+  std::vector<std::variant<Interpret, Track>> items;
+};
+using InterpreterProtocol = std::variant<Interpret, Track, InterpretBatch>;
 
 /// Traces task nets, keeping each object's state across tasks, and emits task descriptions.
 /// Position conditions are asked of the world, each at most once per event.
@@ -72,6 +76,7 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
                        actors::Sink<core::RejectedEvent> rejected);
   void on(Interpret m);
   void on(Track m);
+  void on(InterpretBatch m);
 
  private:
   struct ObjectState {
@@ -95,9 +100,9 @@ using ManagerProtocol = std::variant<Batch>;
 
 // ---- Messenger
 
-/// Put an item at the back of the buffer.
+/// Put items at the back of the buffer, in order.
 struct Put {
-  MessengerItem item;
+  std::vector<MessengerItem> items;
 };
 /// The TaskManager can take `n` more items; they go to `to`.
 struct Demand {
@@ -134,13 +139,16 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
                    actors::Sink<core::RejectedEvent> rejected);
   void on_start() override;
   void on(Batch b);
+  void on_drained() override;
 
  private:
   std::shared_ptr<const TaskDBase> db_;
+  InterpretBatch pending_;
   actors::Address<MessengerProtocol> messenger_;
   actors::Address<InterpreterProtocol> interpreter_;
   actors::Sink<core::RejectedEvent> rejected_;
-  std::unordered_map<std::string, std::string> kind_of_;
+  // Each object's net, looked up in the TaskDBase by kind once, when the object appears.
+  std::unordered_map<std::string, std::shared_ptr<const CompiledTaskNet>> net_of_;
 };
 
 // ---- UserActionDetector
@@ -156,10 +164,13 @@ class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
                           actors::Sink<core::RejectedEvent> rejected);
   void on(core::PhysicalEvent e);
   void on(core::ObjectCreated c);
+  /// Hands everything accepted since the last flush to the Messenger in one message.
+  void on_drained() override;
 
  private:
   void reject(const core::PhysicalEvent& e, std::string reason);
 
+  Put pending_;
   actors::Address<MessengerProtocol> messenger_;
   actors::Sink<core::RejectedEvent> rejected_;
   std::unordered_map<std::string, std::string> held_by_;  // object -> operator ("" = free)

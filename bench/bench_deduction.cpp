@@ -1,0 +1,280 @@
+// bench_deduction: the Task Deduction Component's speed.
+//
+//   trace_engine_events_per_s   CompiledTaskNet::on_event alone, one core, metal-part net,
+//                               grasp/release cycles ending in each of its outcomes
+//   pipeline_events_per_s       physical events through detector -> messenger -> manager ->
+//                               interpreter on ThreadPoolRuntime(2), many objects and operators
+//   pipeline_p50/p99_latency_us physical release sent -> task description received, at half the
+//                               measured throughput
+//   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
+//                               on the six models of shared/data/mcc-large
+//
+// Output: `RESULT <name> <value> <unit>` lines.
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <thread>
+
+#include "mrs/actors/thread_pool_runtime.hpp"
+#include "mrs/deduction/deduction_actors.hpp"
+#include "mrs/deduction/pnml.hpp"
+#include "mrs/deduction/reachability.hpp"
+#include "mrs/deduction/task_net_yaml.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace mrs;
+
+void result(const std::string& name, double value, const char* unit) {
+  fmt::print("RESULT {} {:.4g} {}\n", name, value, unit);
+  std::fflush(stdout);
+}
+
+std::shared_ptr<const deduction::CompiledTaskNet> metal_part_net(const std::string& source_dir) {
+  auto tn = deduction::load_task_net_file(source_dir + "/config/nets/metal_part.yaml");
+  if (!tn) throw std::runtime_error(tn.error().to_string());
+  auto c = deduction::CompiledTaskNet::build(std::move(*tn));
+  if (!c) throw std::runtime_error(c.error().to_string());
+  return *c;
+}
+
+// Position answers decided up front, cycling through the net's four release outcomes.
+class CyclingConditions final : public deduction::ConditionEvaluator {
+ public:
+  int outcome = 0;  // 0 two at welding, 1 one at welding, 2 inside workspace, 3 outside
+  bool holds(const std::string& c) override {
+    switch (c[0]) {
+      case 'T': return outcome == 0;  // TwoObjectsInWeldingPosition
+      case 'O': return outcome == 1;  // OneObjectInWeldingPosition
+      case 'I': return outcome == 2;  // InsideWorkspace
+      default: return false;
+    }
+  }
+};
+
+double trace_engine(const deduction::CompiledTaskNet& net, std::uint64_t events) {
+  CyclingConditions cond;
+  auto state = net.initial_state();
+  std::uint64_t actions = 0;
+  const auto t0 = Clock::now();
+  for (std::uint64_t i = 0; i < events; i += 2) {
+    cond.outcome = static_cast<int>((i >> 1) & 3);
+    const auto g = net.on_event(state, deduction::LogicalEvent::kGrasp, cond);
+    const auto r = net.on_event(g.state, deduction::LogicalEvent::kRelease, cond);
+    state = r.state;
+    actions += r.action_count;
+  }
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (actions != events / 4) throw std::runtime_error("trace engine produced the wrong actions");
+  return static_cast<double>(events) / s;
+}
+
+// Every release is inside the workspace and nowhere near a welding location: a move.
+class OpenWorld final : public core::WorldQuery {
+ public:
+  bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
+  std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {
+    return std::nullopt;
+  }
+  std::vector<std::string> wireframes_at(const std::string&) const override { return {}; }
+};
+
+struct Probe {
+  std::atomic<std::uint64_t> tasks{0};
+  std::atomic<std::uint64_t> rejected{0};
+  std::uint64_t expected = 0;
+  std::promise<void> done;
+  std::vector<Clock::time_point> sent;  // by event seq, written before the event is sent
+  std::vector<double> latency_us;       // written by the probe actor only
+};
+
+using ProbeProtocol = std::variant<core::TaskDescription, core::RejectedEvent>;
+class ProbeActor : public actors::Actor<ProbeProtocol> {
+ public:
+  explicit ProbeActor(Probe* p) : p_(p) {}
+  void on(core::TaskDescription t) {
+    if (!p_->sent.empty()) {
+      p_->latency_us.push_back(
+          std::chrono::duration<double, std::micro>(Clock::now() - p_->sent[t.event_seq]).count());
+    }
+    if (p_->tasks.fetch_add(1) + 1 == p_->expected) p_->done.set_value();
+  }
+  void on(core::RejectedEvent) { p_->rejected.fetch_add(1); }
+
+ private:
+  Probe* p_;
+};
+
+struct PipelineRun {
+  double events_per_s = 0;
+  double p50_us = 0;
+  double p99_us = 0;
+  std::uint64_t rejected = 0;
+};
+
+// Replays one operator's script: select and release each of its objects in turn, 64 events per
+// handler (as an operator-script actor of the runner would). Paced to a rate if set: each
+// handler sends what is due by now, then sleeps on a 200 us timer (never busy-waits a pool thread).
+struct Continue {};
+using OperatorProtocol = std::variant<Continue>;
+class OperatorActor : public actors::Actor<OperatorProtocol> {
+ public:
+  OperatorActor(std::string op, std::vector<std::string> objects, std::uint64_t events,
+                std::uint64_t first_seq, std::uint64_t seq_stride, double rate_per_s,
+                Clock::time_point t0, Probe* probe, actors::Address<deduction::DetectorProtocol> d)
+      : op_(std::move(op)), objects_(std::move(objects)), events_(events), seq_(first_seq),
+        stride_(seq_stride), rate_(rate_per_s), t0_(t0), probe_(probe), detector_(std::move(d)) {}
+  void on(Continue) {
+    const Eigen::Vector3d goal{0.5, 0.2, 0.0};
+    const auto now = Clock::now();
+    for (int n = 0; n < 64 && sent_ < events_; ++n, ++sent_) {
+      const bool select = sent_ % 2 == 0;
+      const auto& obj = objects_[(sent_ / 2) % objects_.size()];
+      if (rate_ > 0) {
+        const auto due = t0_ + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double>(static_cast<double>(seq_) / rate_));
+        if (due > now) break;
+        probe_->sent[seq_] = Clock::now();
+      }
+      const auto status = detector_.send(core::PhysicalEvent{
+          seq_, 0.0, op_,
+          select ? core::PhysicalEvent::Kind::kSelect : core::PhysicalEvent::Kind::kRelease, obj,
+          goal});
+      if (status == actors::SendStatus::kMailboxFull) {
+        // Backpressure: the detector's bounded mailbox is full; try this event again shortly.
+        ++retries_;
+        after(std::chrono::microseconds(50), [this] { self().send(Continue{}); });
+        return;
+      }
+      seq_ += stride_;
+    }
+    if (sent_ >= events_) return;
+    if (rate_ > 0) {
+      after(std::chrono::microseconds(200), [this] { self().send(Continue{}); });
+    } else {
+      self().send(Continue{});
+    }
+  }
+
+ private:
+  std::string op_;
+  std::vector<std::string> objects_;
+  std::uint64_t events_;
+  std::uint64_t sent_ = 0;
+  std::uint64_t retries_ = 0;
+  std::uint64_t seq_;
+  std::uint64_t stride_;
+  double rate_;
+  Clock::time_point t0_;
+  Probe* probe_;
+  actors::Address<deduction::DetectorProtocol> detector_;
+};
+
+// `rate_per_s` 0: as fast as possible; otherwise events are paced to that rate in total.
+PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int operators,
+                     int objects_per_operator, std::uint64_t events, double rate_per_s) {
+  actors::ThreadPoolRuntime rt(2);
+  auto db = *deduction::TaskDBase::build({std::move(net)});
+  Probe probe;
+  const std::uint64_t per_operator = events / static_cast<std::uint64_t>(operators) / 2 * 2;
+  events = per_operator * static_cast<std::uint64_t>(operators);
+  probe.expected = events / 2;
+  if (rate_per_s > 0) probe.sent.resize(events + 1);
+  probe.latency_us.reserve(events / 2);
+  auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
+  // The detector's mailbox is bounded, as a cell under load should be: operators back off.
+  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096);
+  std::vector<std::vector<std::string>> names(static_cast<std::size_t>(operators));
+  for (int o = 0; o < operators; ++o) {
+    for (int k = 0; k < objects_per_operator; ++k) {
+      names[static_cast<std::size_t>(o)].push_back(fmt::format("part_{}_{}", o, k));
+      p.detector.send(core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part",
+                                          false, {}});
+    }
+  }
+  rt.wait_idle(std::chrono::seconds(10));
+  auto fut = probe.done.get_future();
+  const auto t0 = Clock::now();
+  // Operator o sends sequence numbers o+1, o+1+K, o+1+2K...: one global order for pacing.
+  std::vector<actors::Address<OperatorProtocol>> ops;
+  for (int o = 0; o < operators; ++o) {
+    ops.push_back(rt.spawn<OperatorActor>(
+        {.name = fmt::format("operator_{}", o)}, fmt::format("op{}", o),
+        names[static_cast<std::size_t>(o)], per_operator, static_cast<std::uint64_t>(o) + 1,
+        static_cast<std::uint64_t>(operators), rate_per_s, t0, &probe, p.detector));
+  }
+  for (auto& op : ops) op.send(Continue{});
+  fut.wait();
+  PipelineRun run;
+  run.events_per_s =
+      static_cast<double>(events) / std::chrono::duration<double>(Clock::now() - t0).count();
+  run.rejected = probe.rejected.load();
+  rt.shutdown();
+  if (!probe.latency_us.empty()) {
+    auto& l = probe.latency_us;
+    std::sort(l.begin(), l.end());
+    run.p50_us = l[l.size() / 2];
+    run.p99_us = l[l.size() * 99 / 100];
+  }
+  return run;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string source_dir = MRS_SOURCE_DIR;
+  std::string data_dir = MRS_SHARED_DATA;
+  std::uint64_t engine_events = 50'000'000;
+  std::uint64_t pipeline_events = 2'000'000;
+  int operators = 8;
+  int objects = 100;
+  bool skip_large = false;
+  CLI::App app{"Task deduction speed: trace engine, actor pipeline, reachability"};
+  app.add_option("--engine-events", engine_events, "Events for the trace engine");
+  app.add_option("--pipeline-events", pipeline_events, "Physical events through the pipeline");
+  app.add_option("--operators", operators, "Operators in the pipeline run");
+  app.add_option("--objects-per-operator", objects, "Objects each operator moves");
+  app.add_flag("--skip-large", skip_large, "Skip the mcc-large reachability runs");
+  app.add_option("--data", data_dir, "The shared data folder (with mcc-large/)");
+  CLI11_PARSE(app, argc, argv);
+
+  auto net = metal_part_net(source_dir);
+  result("trace_engine_events_per_s", trace_engine(*net, engine_events), "1/s");
+
+  const auto full = pipeline(net, operators, objects, pipeline_events, 0);
+  result("pipeline_events_per_s", full.events_per_s, "1/s");
+  const auto half = pipeline(net, operators, objects, pipeline_events / 4, full.events_per_s / 2);
+  result("pipeline_half_load_events_per_s", half.events_per_s, "1/s");
+  result("pipeline_p50_latency_us", half.p50_us, "us");
+  result("pipeline_p99_latency_us", half.p99_us, "us");
+  result("pipeline_rejected_events", static_cast<double>(full.rejected + half.rejected), "count");
+
+  if (!skip_large) {
+    std::uint64_t states = 0;
+    double seconds = 0;
+    for (const char* model : {"Dekker-PT-015", "ResAllocation-PT-R003C010", "NeoElection-PT-3",
+                              "Kanban-PT-00005", "FMS-PT-00005", "SwimmingPool-PT-02"}) {
+      auto pt = deduction::read_pnml_file(data_dir + "/mcc-large/" + model + "/model.pnml");
+      if (!pt) {
+        fmt::print(stderr, "{}", pt.error().to_string());
+        return 2;
+      }
+      const auto t0 = Clock::now();
+      const auto r = deduction::analyse_reachability(*pt);
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      fmt::print("{}: {} states, {} edges, {:.2f} s\n", model, r.states, r.edges, s);
+      result(fmt::format("reachability_states_per_s_{}", model), static_cast<double>(r.states) / s,
+             "1/s");
+      states += r.states;
+      seconds += s;
+    }
+    result("reachability_states_per_s", static_cast<double>(states) / seconds, "1/s");
+  }
+  return 0;
+}
