@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <optional>
 
 namespace mrs::deduction {
@@ -19,9 +20,21 @@ struct FlatNet {
       pre_begin.push_back(static_cast<std::uint32_t>(pre.size()));
       post_begin.push_back(static_cast<std::uint32_t>(post.size()));
     }
+    // A transition can only be enabled where its first input place is marked: index them by
+    // that place, so a sparse marking checks few transitions.
+    by_first_input.resize(net.places.size());
+    for (std::uint32_t t = 0; t < net.transitions.size(); ++t) {
+      if (net.transitions[t].pre.empty()) {
+        always.push_back(t);
+      } else {
+        by_first_input[net.transitions[t].pre.front().place].push_back(t);
+      }
+    }
   }
   std::vector<ArcEnd> pre, post;
   std::vector<std::uint32_t> pre_begin, post_begin;
+  std::vector<std::vector<std::uint32_t>> by_first_input;
+  std::vector<std::uint32_t> always;
 };
 
 std::uint64_t hash_bytes(const unsigned char* p, std::size_t n) {
@@ -40,12 +53,55 @@ std::uint64_t hash_bytes(const unsigned char* p, std::size_t n) {
   return h ^ (h >> 29);
 }
 
+// Append-only storage in fixed chunks: growing never copies what is stored (with millions of
+// markings, doubling a vector spent most of the exploration in memmove and page faults).
+template <typename T, unsigned kChunkBits = 20>
+class Chunked {
+ public:
+  void push_back(T v) {
+    if ((size_ & kMask) == 0 && (size_ >> kChunkBits) == chunks_.size()) {
+      chunks_.push_back(std::make_unique_for_overwrite<T[]>(std::size_t{1} << kChunkBits));
+    }
+    chunks_[size_ >> kChunkBits][size_ & kMask] = v;
+    ++size_;
+  }
+  T operator[](std::uint64_t i) const { return chunks_[i >> kChunkBits][i & kMask]; }
+  [[nodiscard]] std::uint64_t size() const noexcept { return size_; }
+
+ private:
+  static constexpr std::uint64_t kMask = (std::uint64_t{1} << kChunkBits) - 1;
+  std::vector<std::unique_ptr<T[]>> chunks_;
+  std::uint64_t size_ = 0;
+};
+
+// Markings of n cells each, 4096 markings per chunk.
+template <typename C>
+class MarkingStore {
+ public:
+  explicit MarkingStore(std::size_t n) : n_(n) {}
+  void push(const C* m) {
+    if ((count_ & kMask) == 0) {
+      chunks_.push_back(std::make_unique_for_overwrite<C[]>((kMask + 1) * std::max<std::size_t>(n_, 1)));
+    }
+    std::memcpy(at(count_), m, n_ * sizeof(C));
+    ++count_;
+  }
+  [[nodiscard]] C* at(std::uint64_t s) const { return chunks_[s >> kBits].get() + (s & kMask) * n_; }
+
+ private:
+  static constexpr unsigned kBits = 12;
+  static constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
+  std::size_t n_;
+  std::uint64_t count_ = 0;
+  std::vector<std::unique_ptr<C[]>> chunks_;
+};
+
 struct Graph {
-  std::vector<std::uint64_t> offsets;  // per state, into targets/labels
-  std::vector<std::uint32_t> targets;
-  std::vector<std::uint32_t> labels;
-  std::vector<std::uint32_t> parent;  // BFS tree, for witnesses
-  std::vector<std::uint32_t> parent_transition;
+  Chunked<std::uint64_t> offsets;  // per state, into targets/labels
+  Chunked<std::uint32_t> targets;
+  Chunked<std::uint32_t> labels;
+  Chunked<std::uint32_t> parent;  // BFS tree, for witnesses
+  Chunked<std::uint32_t> parent_transition;
 };
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
@@ -53,13 +109,13 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // Explores with cells of type C. Returns nullopt if some place exceeds C's range.
 template <typename C>
 std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOptions& options,
-                                          Graph& g, std::vector<C>& arena) {
+                                          Graph& g) {
   const std::size_t n = net.places.size();
+  MarkingStore<C> arena(n);
   const FlatNet flat(net);
   const std::uint64_t cell_max = std::numeric_limits<C>::max();
   ReachabilityReport r;
   r.place_bounds.assign(n, 0);
-  arena.clear();
   g = Graph{};
 
   // Open addressing; each slot holds the top 32 bits of the marking's hash and its index, so
@@ -67,7 +123,7 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
   constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   std::vector<std::uint64_t> table(1024, kEmpty);
   std::uint64_t count = 0;
-  const auto state_ptr = [&](std::uint64_t s) { return arena.data() + s * n; };
+  const auto state_ptr = [&](std::uint64_t s) { return arena.at(s); };
   const auto hash_of = [&](const C* m) {
     return hash_bytes(reinterpret_cast<const unsigned char*>(m), n * sizeof(C));
   };
@@ -101,7 +157,7 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
     std::uint64_t h = h0;
     if (const auto s = find(m, h); s != kNone) return {s, false};
     table[h & (table.size() - 1)] = ((h0 >> 32) << 32) | count;
-    arena.insert(arena.end(), m, m + n);
+    arena.push(m);
     ++count;
     if (count * 2 > table.size()) grow_table();
     return {static_cast<std::uint32_t>(count - 1), true};
@@ -109,6 +165,10 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
 
   std::vector<C> next(n);
   std::vector<C> current(n);
+  std::vector<std::uint32_t> candidates;
+  std::vector<C> succ;  // this marking's successors, n cells each
+  std::vector<std::uint64_t> succ_hash;
+  std::vector<std::uint32_t> succ_label;
   std::vector<C> initial(n);
   for (std::size_t p = 0; p < n; ++p) {
     if (net.places[p].initial > cell_max) return std::nullopt;
@@ -124,7 +184,6 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
   std::uint64_t s = 0;
   for (; s < count; ++s) {
     g.offsets.push_back(g.targets.size());
-    // Copy: interning may grow the arena and move the current marking.
     std::memcpy(current.data(), state_ptr(s), n * sizeof(C));
     std::uint64_t tokens = 0;
     for (std::size_t p = 0; p < n; ++p) {
@@ -133,7 +192,20 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
     }
     r.max_tokens_per_marking = std::max(r.max_tokens_per_marking, tokens);
     bool any = false;
-    for (std::uint32_t t = 0; t < nt; ++t) {
+    candidates.assign(flat.always.begin(), flat.always.end());
+    for (std::size_t p = 0; p < n; ++p) {
+      if (current[p] != 0) {
+        candidates.insert(candidates.end(), flat.by_first_input[p].begin(),
+                          flat.by_first_input[p].end());
+      }
+    }
+    // Transition order fixes the order of edges and of new states: keep it by index.
+    std::sort(candidates.begin(), candidates.end());
+    std::memcpy(next.data(), current.data(), n * sizeof(C));
+    succ.clear();
+    succ_hash.clear();
+    succ_label.clear();
+    for (const std::uint32_t t : candidates) {
       bool en = true;
       for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
         if (current[flat.pre[i].place] < flat.pre[i].weight) {
@@ -144,33 +216,52 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
       if (!en) continue;
       any = true;
       fired[t] = true;
-      std::memcpy(next.data(), current.data(), n * sizeof(C));
+      // Fire into `next` (a copy of `current`), then put the touched places back.
+      bool overflow = false;
       for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
         next[flat.pre[i].place] = static_cast<C>(next[flat.pre[i].place] - flat.pre[i].weight);
       }
       for (auto i = flat.post_begin[t]; i < flat.post_begin[t + 1]; ++i) {
         const std::uint64_t v = std::uint64_t{next[flat.post[i].place]} + flat.post[i].weight;
-        if (v > cell_max) return std::nullopt;
+        if (v > cell_max) overflow = true;
         next[flat.post[i].place] = static_cast<C>(v);
       }
-      if (count >= options.max_states) {
-        // Only already-known successors may still be linked.
-        std::uint64_t h = hash_of(next.data());
-        const std::uint32_t found = find(next.data(), h);
-        if (found == kNone) {
-          r.complete = false;
-          continue;
-        }
+      if (overflow) return std::nullopt;
+      // Keep the successor and its hash, and start fetching its table slot: the probes of
+      // all of this marking's successors then overlap instead of missing the cache in turn.
+      const std::uint64_t h = hash_of(next.data());
+      __builtin_prefetch(&table[h & (table.size() - 1)]);
+      succ.insert(succ.end(), next.begin(), next.end());
+      succ_hash.push_back(h);
+      succ_label.push_back(t);
+      for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
+        next[flat.pre[i].place] = current[flat.pre[i].place];
+      }
+      for (auto i = flat.post_begin[t]; i < flat.post_begin[t + 1]; ++i) {
+        next[flat.post[i].place] = current[flat.post[i].place];
+      }
+    }
+    for (std::size_t k = 0; k < succ_label.size(); ++k) {
+      const C* m = succ.data() + k * n;
+      const std::uint32_t t = succ_label[k];
+      std::uint64_t h = succ_hash[k];
+      const std::uint32_t found = find(m, h);
+      if (found != kNone) {
         g.targets.push_back(found);
         g.labels.push_back(t);
         continue;
       }
-      const auto [target, fresh] = intern(next.data());
-      if (fresh) {
-        g.parent.push_back(static_cast<std::uint32_t>(s));
-        g.parent_transition.push_back(t);
+      if (count >= options.max_states) {
+        r.complete = false;  // a new marking beyond the limit: not explored
+        continue;
       }
-      g.targets.push_back(target);
+      table[h & (table.size() - 1)] = ((succ_hash[k] >> 32) << 32) | count;
+      arena.push(m);
+      ++count;
+      if (count * 2 > table.size()) grow_table();
+      g.parent.push_back(static_cast<std::uint32_t>(s));
+      g.parent_transition.push_back(t);
+      g.targets.push_back(static_cast<std::uint32_t>(count - 1));
       g.labels.push_back(t);
     }
     if (!any && !first_deadlock) first_deadlock = static_cast<std::uint32_t>(s);
@@ -281,18 +372,9 @@ ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOpti
   options.max_states = std::min<std::uint64_t>(options.max_states, kNone - 1);  // 32-bit indexes
   Graph g;
   std::optional<ReachabilityReport> r;
-  {
-    std::vector<std::uint8_t> arena;
-    r = explore<std::uint8_t>(net, options, g, arena);
-  }
-  if (!r) {
-    std::vector<std::uint16_t> arena;
-    r = explore<std::uint16_t>(net, options, g, arena);
-  }
-  if (!r) {
-    std::vector<std::uint32_t> arena;
-    r = explore<std::uint32_t>(net, options, g, arena);
-  }
+  r = explore<std::uint8_t>(net, options, g);
+  if (!r) r = explore<std::uint16_t>(net, options, g);
+  if (!r) r = explore<std::uint32_t>(net, options, g);
   if (!r) {
     // Beyond 2^32 tokens in a place: report what a 32-bit exploration cannot say.
     ReachabilityReport out;
