@@ -63,11 +63,11 @@ class WorldConditions final : public ConditionEvaluator {
   std::vector<std::string> related_;
 };
 
-// Grasps never ask the world: the metal-part net has no guard on them. A net that does guard a
-// grasp gets the same answers as for a release at the object's last wireframe position.
 core::RejectedEvent rejection(const LogicalMessage& m, std::string reason) {
-  return core::RejectedEvent{m.event_seq, m.time_s, m.operator_id,
-                             m.event == LogicalEvent::kGrasp ? "GRASP" : "RELEASE", m.object,
+  const char* event = m.event == LogicalEvent::kGrasp ? "GRASP" : "RELEASE";
+  spdlog::warn("rejected {} of {} by operator {} at t={:.3f} s: {}", event, m.object,
+               m.operator_id, m.time_s, reason);
+  return core::RejectedEvent{m.event_seq, m.time_s, m.operator_id, event, m.object,
                              std::move(reason)};
 }
 
