@@ -74,26 +74,54 @@ class Chunked {
   std::uint64_t size_ = 0;
 };
 
-// Markings of n cells each, 4096 markings per chunk.
-template <typename C>
+// Markings of `bytes` bytes each, 4096 markings per chunk.
 class MarkingStore {
  public:
-  explicit MarkingStore(std::size_t n) : n_(n) {}
-  void push(const C* m) {
+  explicit MarkingStore(std::size_t bytes) : bytes_(std::max<std::size_t>(bytes, 1)) {}
+  void push(const std::uint8_t* m) {
     if ((count_ & kMask) == 0) {
-      chunks_.push_back(std::make_unique_for_overwrite<C[]>((kMask + 1) * std::max<std::size_t>(n_, 1)));
+      chunks_.push_back(std::make_unique_for_overwrite<std::uint8_t[]>((kMask + 1) * bytes_));
     }
-    std::memcpy(at(count_), m, n_ * sizeof(C));
+    std::memcpy(at(count_), m, bytes_);
     ++count_;
   }
-  [[nodiscard]] C* at(std::uint64_t s) const { return chunks_[s >> kBits].get() + (s & kMask) * n_; }
+  [[nodiscard]] std::uint8_t* at(std::uint64_t s) const {
+    return chunks_[s >> kBits].get() + (s & kMask) * bytes_;
+  }
 
  private:
   static constexpr unsigned kBits = 12;
   static constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
-  std::size_t n_;
+  std::size_t bytes_;
   std::uint64_t count_ = 0;
-  std::vector<std::unique_ptr<C[]>> chunks_;
+  std::vector<std::unique_ptr<std::uint8_t[]>> chunks_;
+};
+
+// How a marking is packed: one bit per place (one-safe nets: most MCC models), or 8-, 16- or
+// 32-bit cells. Smaller markings hash, compare and cache better.
+struct BitCells {
+  static constexpr std::uint64_t kMax = 1;
+  static std::size_t bytes(std::size_t n) { return (n + 7) / 8; }
+  static std::uint32_t get(const std::uint8_t* m, std::uint32_t p) {
+    return (m[p >> 3] >> (p & 7)) & 1U;
+  }
+  static void set(std::uint8_t* m, std::uint32_t p, std::uint64_t v) {
+    m[p >> 3] = static_cast<std::uint8_t>((m[p >> 3] & ~(1U << (p & 7))) | (v << (p & 7)));
+  }
+};
+template <typename C>
+struct WordCells {
+  static constexpr std::uint64_t kMax = std::numeric_limits<C>::max();
+  static std::size_t bytes(std::size_t n) { return n * sizeof(C); }
+  static std::uint32_t get(const std::uint8_t* m, std::uint32_t p) {
+    C v;
+    std::memcpy(&v, m + std::size_t{p} * sizeof(C), sizeof(C));
+    return v;
+  }
+  static void set(std::uint8_t* m, std::uint32_t p, std::uint64_t v) {
+    const C c = static_cast<C>(v);
+    std::memcpy(m + std::size_t{p} * sizeof(C), &c, sizeof(C));
+  }
 };
 
 struct Graph {
@@ -106,14 +134,14 @@ struct Graph {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// Explores with cells of type C. Returns nullopt if some place exceeds C's range.
-template <typename C>
+// Explores with markings packed by `Cells`. Returns nullopt if some place exceeds its range.
+template <typename Cells>
 std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOptions& options,
                                           Graph& g) {
   const std::size_t n = net.places.size();
-  MarkingStore<C> arena(n);
+  const std::size_t bytes = Cells::bytes(n);
+  MarkingStore arena(bytes);
   const FlatNet flat(net);
-  const std::uint64_t cell_max = std::numeric_limits<C>::max();
   ReachabilityReport r;
   r.place_bounds.assign(n, 0);
   g = Graph{};
@@ -123,92 +151,86 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
   constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
   std::vector<std::uint64_t> table(1024, kEmpty);
   std::uint64_t count = 0;
-  const auto state_ptr = [&](std::uint64_t s) { return arena.at(s); };
-  const auto hash_of = [&](const C* m) {
-    return hash_bytes(reinterpret_cast<const unsigned char*>(m), n * sizeof(C));
-  };
-  const auto same = [&](const C* a, const C* b) { return std::equal(a, a + n, b); };
+  const auto hash_of = [&](const std::uint8_t* m) { return hash_bytes(m, bytes); };
   const auto grow_table = [&] {
     std::vector<std::uint64_t> bigger(table.size() * 2, kEmpty);
     const std::size_t mask = bigger.size() - 1;
     for (const auto slot : table) {
       if (slot == kEmpty) continue;
-      auto h = hash_of(state_ptr(slot & 0xffffffffU));
+      auto h = hash_of(arena.at(slot & 0xffffffffU));
       while (bigger[h & mask] != kEmpty) ++h;
       bigger[h & mask] = slot;
     }
     table.swap(bigger);
   };
-  // Finds `m`; kNone if absent. `hash` and `slot` say where it would go.
-  const auto find = [&](const C* m, std::uint64_t& h) -> std::uint32_t {
+  // Finds `m`; kNone if absent. On return `h` is the slot where it is, or would go.
+  const auto find = [&](const std::uint8_t* m, std::uint64_t& h) -> std::uint32_t {
     const std::size_t mask = table.size() - 1;
     const std::uint64_t tag = h >> 32;
     for (;; ++h) {
       const std::uint64_t slot = table[h & mask];
       if (slot == kEmpty) return kNone;
-      if ((slot >> 32) == tag && same(state_ptr(slot & 0xffffffffU), m)) {
+      if ((slot >> 32) == tag && std::memcmp(arena.at(slot & 0xffffffffU), m, bytes) == 0) {
         return static_cast<std::uint32_t>(slot & 0xffffffffU);
       }
     }
   };
-  // Finds `m` or adds it; returns its index, and whether it is new.
-  const auto intern = [&](const C* m) -> std::pair<std::uint32_t, bool> {
-    const std::uint64_t h0 = hash_of(m);
-    std::uint64_t h = h0;
-    if (const auto s = find(m, h); s != kNone) return {s, false};
-    table[h & (table.size() - 1)] = ((h0 >> 32) << 32) | count;
+  // Adds `m`, not yet present, whose probe ended at `h`.
+  const auto insert = [&](const std::uint8_t* m, std::uint64_t hash, std::uint64_t h) {
+    table[h & (table.size() - 1)] = ((hash >> 32) << 32) | count;
     arena.push(m);
     ++count;
     if (count * 2 > table.size()) grow_table();
-    return {static_cast<std::uint32_t>(count - 1), true};
+    return static_cast<std::uint32_t>(count - 1);
   };
 
-  std::vector<C> next(n);
-  std::vector<C> current(n);
+  std::vector<std::uint8_t> current(bytes, 0);
+  std::vector<std::uint8_t> next(bytes, 0);
   std::vector<std::uint32_t> candidates;
-  std::vector<C> succ;  // this marking's successors, n cells each
+  std::vector<std::uint8_t> succ;  // this marking's successors, `bytes` each
   std::vector<std::uint64_t> succ_hash;
   std::vector<std::uint32_t> succ_label;
-  std::vector<C> initial(n);
-  for (std::size_t p = 0; p < n; ++p) {
-    if (net.places[p].initial > cell_max) return std::nullopt;
-    initial[p] = static_cast<C>(net.places[p].initial);
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (net.places[p].initial > Cells::kMax) return std::nullopt;
+    Cells::set(current.data(), p, net.places[p].initial);
   }
-  intern(initial.data());
+  {
+    const auto h0 = hash_of(current.data());
+    std::uint64_t h = h0;
+    (void)find(current.data(), h);
+    insert(current.data(), h0, h);
+  }
   g.parent.push_back(kNone);
   g.parent_transition.push_back(kNone);
 
   std::vector<bool> fired(net.transitions.size(), false);
   std::optional<std::uint32_t> first_deadlock;
-  const std::uint32_t nt = static_cast<std::uint32_t>(net.transitions.size());
-  std::uint64_t s = 0;
-  for (; s < count; ++s) {
+  for (std::uint64_t s = 0; s < count; ++s) {
     g.offsets.push_back(g.targets.size());
-    std::memcpy(current.data(), state_ptr(s), n * sizeof(C));
+    std::memcpy(current.data(), arena.at(s), bytes);
     std::uint64_t tokens = 0;
-    for (std::size_t p = 0; p < n; ++p) {
-      tokens += current[p];
-      r.place_bounds[p] = std::max<std::uint32_t>(r.place_bounds[p], current[p]);
+    candidates.assign(flat.always.begin(), flat.always.end());
+    for (std::uint32_t p = 0; p < n; ++p) {
+      const std::uint32_t v = Cells::get(current.data(), p);
+      if (v == 0) continue;
+      tokens += v;
+      r.place_bounds[p] = std::max(r.place_bounds[p], v);
+      // Only transitions whose first input place is marked can be enabled.
+      candidates.insert(candidates.end(), flat.by_first_input[p].begin(),
+                        flat.by_first_input[p].end());
     }
     r.max_tokens_per_marking = std::max(r.max_tokens_per_marking, tokens);
-    bool any = false;
-    candidates.assign(flat.always.begin(), flat.always.end());
-    for (std::size_t p = 0; p < n; ++p) {
-      if (current[p] != 0) {
-        candidates.insert(candidates.end(), flat.by_first_input[p].begin(),
-                          flat.by_first_input[p].end());
-      }
-    }
     // Transition order fixes the order of edges and of new states: keep it by index.
     std::sort(candidates.begin(), candidates.end());
-    std::memcpy(next.data(), current.data(), n * sizeof(C));
+    std::memcpy(next.data(), current.data(), bytes);
     succ.clear();
     succ_hash.clear();
     succ_label.clear();
+    bool any = false;
     for (const std::uint32_t t : candidates) {
       bool en = true;
       for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
-        if (current[flat.pre[i].place] < flat.pre[i].weight) {
+        if (Cells::get(current.data(), flat.pre[i].place) < flat.pre[i].weight) {
           en = false;
           break;
         }
@@ -216,58 +238,52 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
       if (!en) continue;
       any = true;
       fired[t] = true;
-      // Fire into `next` (a copy of `current`), then put the touched places back.
-      bool overflow = false;
+      // Fire into `next` (a copy of `current`), keep the successor, put the places back.
       for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
-        next[flat.pre[i].place] = static_cast<C>(next[flat.pre[i].place] - flat.pre[i].weight);
+        const auto p = flat.pre[i].place;
+        Cells::set(next.data(), p, Cells::get(next.data(), p) - flat.pre[i].weight);
       }
       for (auto i = flat.post_begin[t]; i < flat.post_begin[t + 1]; ++i) {
-        const std::uint64_t v = std::uint64_t{next[flat.post[i].place]} + flat.post[i].weight;
-        if (v > cell_max) overflow = true;
-        next[flat.post[i].place] = static_cast<C>(v);
+        const auto p = flat.post[i].place;
+        const std::uint64_t v = std::uint64_t{Cells::get(next.data(), p)} + flat.post[i].weight;
+        if (v > Cells::kMax) return std::nullopt;
+        Cells::set(next.data(), p, v);
       }
-      if (overflow) return std::nullopt;
-      // Keep the successor and its hash, and start fetching its table slot: the probes of
-      // all of this marking's successors then overlap instead of missing the cache in turn.
+      // Hash now and prefetch the slot: the probes of all successors then overlap.
       const std::uint64_t h = hash_of(next.data());
       __builtin_prefetch(&table[h & (table.size() - 1)]);
       succ.insert(succ.end(), next.begin(), next.end());
       succ_hash.push_back(h);
       succ_label.push_back(t);
       for (auto i = flat.pre_begin[t]; i < flat.pre_begin[t + 1]; ++i) {
-        next[flat.pre[i].place] = current[flat.pre[i].place];
+        Cells::set(next.data(), flat.pre[i].place, Cells::get(current.data(), flat.pre[i].place));
       }
       for (auto i = flat.post_begin[t]; i < flat.post_begin[t + 1]; ++i) {
-        next[flat.post[i].place] = current[flat.post[i].place];
+        Cells::set(next.data(), flat.post[i].place, Cells::get(current.data(), flat.post[i].place));
       }
     }
     for (std::size_t k = 0; k < succ_label.size(); ++k) {
-      const C* m = succ.data() + k * n;
+      const std::uint8_t* m = succ.data() + k * bytes;
       const std::uint32_t t = succ_label[k];
       std::uint64_t h = succ_hash[k];
-      const std::uint32_t found = find(m, h);
-      if (found != kNone) {
-        g.targets.push_back(found);
-        g.labels.push_back(t);
-        continue;
+      std::uint32_t target = find(m, h);
+      if (target == kNone) {
+        if (count >= options.max_states) {
+          r.complete = false;  // a new marking beyond the limit: not explored
+          continue;
+        }
+        target = insert(m, succ_hash[k], h);
+        g.parent.push_back(static_cast<std::uint32_t>(s));
+        g.parent_transition.push_back(t);
       }
-      if (count >= options.max_states) {
-        r.complete = false;  // a new marking beyond the limit: not explored
-        continue;
-      }
-      table[h & (table.size() - 1)] = ((succ_hash[k] >> 32) << 32) | count;
-      arena.push(m);
-      ++count;
-      if (count * 2 > table.size()) grow_table();
-      g.parent.push_back(static_cast<std::uint32_t>(s));
-      g.parent_transition.push_back(t);
-      g.targets.push_back(static_cast<std::uint32_t>(count - 1));
+      g.targets.push_back(target);
       g.labels.push_back(t);
     }
     if (!any && !first_deadlock) first_deadlock = static_cast<std::uint32_t>(s);
   }
   g.offsets.push_back(g.targets.size());
 
+  const std::uint32_t nt = static_cast<std::uint32_t>(net.transitions.size());
   r.states = count;
   r.edges = g.targets.size();
   r.max_tokens_in_place =
@@ -283,8 +299,9 @@ std::optional<ReachabilityReport> explore(const PtNet& net, const ReachabilityOp
       r.deadlock_witness.push_back(g.parent_transition[v]);
     }
     std::reverse(r.deadlock_witness.begin(), r.deadlock_witness.end());
-    const C* m = state_ptr(*first_deadlock);
-    r.deadlock_marking.assign(m, m + n);
+    const std::uint8_t* m = arena.at(*first_deadlock);
+    r.deadlock_marking.resize(n);
+    for (std::uint32_t p = 0; p < n; ++p) r.deadlock_marking[p] = Cells::get(m, p);
   }
   return r;
 }
@@ -299,6 +316,7 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
   struct Frame {
     std::uint32_t v;
     std::uint64_t edge;
+    std::uint64_t end;
   };
   std::vector<Frame> call;
   std::uint32_t next_index = 0;
@@ -308,19 +326,21 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
 
   for (std::uint32_t root = 0; root < states; ++root) {
     if (index[root] != kNone) continue;
-    call.push_back({root, g.offsets[root]});
+    call.push_back({root, g.offsets[root], g.offsets[root + 1]});
     index[root] = low[root] = next_index++;
     stack.push_back(root);
     on_stack[root] = 1;
     while (!call.empty()) {
       Frame& f = call.back();
-      if (f.edge < g.offsets[f.v + 1]) {
+      if (f.edge < f.end) {
+        // The targets' indexes are random accesses into a large array: ask for them early.
+        if (f.edge + 4 < f.end) __builtin_prefetch(&index[g.targets[f.edge + 4]]);
         const std::uint32_t w = g.targets[f.edge++];
         if (index[w] == kNone) {
           index[w] = low[w] = next_index++;
           stack.push_back(w);
           on_stack[w] = 1;
-          call.push_back({w, g.offsets[w]});
+          call.push_back({w, g.offsets[w], g.offsets[w + 1]});
         } else if (on_stack[w]) {
           low[f.v] = std::min(low[f.v], index[w]);
         }
@@ -372,9 +392,10 @@ ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOpti
   options.max_states = std::min<std::uint64_t>(options.max_states, kNone - 1);  // 32-bit indexes
   Graph g;
   std::optional<ReachabilityReport> r;
-  r = explore<std::uint8_t>(net, options, g);
-  if (!r) r = explore<std::uint16_t>(net, options, g);
-  if (!r) r = explore<std::uint32_t>(net, options, g);
+  r = explore<BitCells>(net, options, g);
+  if (!r) r = explore<WordCells<std::uint8_t>>(net, options, g);
+  if (!r) r = explore<WordCells<std::uint16_t>>(net, options, g);
+  if (!r) r = explore<WordCells<std::uint32_t>>(net, options, g);
   if (!r) {
     // Beyond 2^32 tokens in a place: report what a 32-bit exploration cannot say.
     ReachabilityReport out;

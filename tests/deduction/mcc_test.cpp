@@ -13,11 +13,12 @@
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/reachability.hpp"
+#include "test_data.hpp"
 
 namespace mrs::deduction {
 namespace {
 
-const std::string kMcc = std::string(MRS_SHARED_DATA) + "/mcc";
+const std::string kMcc = mrs::testing::shared_data() + "/mcc";
 
 struct Expected {
   std::string model;
@@ -69,7 +70,11 @@ INSTANTIATE_TEST_SUITE_P(Models, MccTest, ::testing::ValuesIn(read_expected()),
                            return n;
                          });
 
-TEST(MccSetTest, AllTwentyModelsAreListed) { EXPECT_EQ(read_expected().size(), 20U); }
+TEST(MccSetTest, AllTwentyModelsAreListed) {
+  ASSERT_EQ(read_expected().size(), 20U)
+      << "cannot read " << kMcc << "/EXPECTED.tsv: the shared data is expected at "
+      << "../shared/data next to the source tree, or set MRS_SHARED_DATA";
+}
 
 TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
   auto net = read_pnml_file(kMcc + "/ResAllocation-PT-R002C002/model.pnml");

@@ -4,11 +4,12 @@
 
 #include "mrs/deduction/reachability.hpp"
 #include "mrs/deduction/task_net.hpp"
+#include "test_data.hpp"
 
 namespace mrs::deduction {
 namespace {
 
-const std::string kDialects = std::string(MRS_SHARED_DATA) + "/pnml-dialects/";
+const std::string kDialects = mrs::testing::shared_data() + "/pnml-dialects/";
 
 // The net of files 01-05, in a form independent of ids and order.
 struct Shape {

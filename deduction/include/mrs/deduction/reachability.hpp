@@ -38,7 +38,8 @@ struct ReachabilityReport {
 };
 
 /// Explores the reachability graph breadth-first (so witnesses are shortest) with markings packed
-/// into 8-, 16- or 32-bit cells (the narrowest that holds the net's bounds, found by trying).
+/// one bit per place for one-safe nets, else into 8-, 16- or 32-bit cells (the narrowest that
+/// holds the net's bounds, found by trying).
 [[nodiscard]] ReachabilityReport analyse_reachability(const PtNet& net,
                                                       const ReachabilityOptions& options = {});
 
