@@ -12,7 +12,7 @@
 
 namespace {
 
-constexpr int kExitNotBuilt = 3;
+constexpr int kExitNotBuilt = 3;  // `mrs run` until the scenario runner exists
 
 }  // namespace
 
@@ -38,7 +38,12 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   mrs::app::add_nets_commands(app, exit_code);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end here with 0; a usage error is bad input: exit code 2.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   mrs::core::setup_logging(quiet          ? mrs::core::Verbosity::kQuiet
                            : verbose >= 2 ? mrs::core::Verbosity::kTrace

@@ -265,15 +265,9 @@ core::Result<PtNet, core::Diagnostics> read_pnml(const std::string& text,
 }
 
 core::Result<PtNet, core::Diagnostics> read_pnml_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    core::Diagnostics d;
-    d.add(path, 0, 0, "cannot open the file");
-    return core::Failure{std::move(d)};
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return read_pnml(ss.str(), path);
+  auto text = core::read_text_file(path);
+  if (!text) return core::Failure{std::move(text).error()};
+  return read_pnml(*text, path);
 }
 
 std::string write_pnml(const PtNet& net) {

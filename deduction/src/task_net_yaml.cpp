@@ -172,15 +172,9 @@ core::Result<TaskNet, core::Diagnostics> load_task_net(const std::string& text,
 }
 
 core::Result<TaskNet, core::Diagnostics> load_task_net_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    core::Diagnostics d;
-    d.add(path, 0, 0, "cannot open the file");
-    return core::Failure{std::move(d)};
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return load_task_net(ss.str(), path);
+  auto text = core::read_text_file(path);
+  if (!text) return core::Failure{std::move(text).error()};
+  return load_task_net(*text, path);
 }
 
 }  // namespace mrs::deduction

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sys/wait.h>
 #include <sstream>
 
 #include "mrs/deduction/net_report.hpp"
@@ -115,15 +116,41 @@ TEST(ReachabilityTest, WideTokenCountsAreExploredExactly) {
   EXPECT_EQ(r.deadlock_witness.size(), 300U);
 }
 
-TEST(NetsCommandTest, CheckJsonOnTheCommandLine) {
-  const std::string cmd = std::string(MRS_CLI) + " nets check --json " + kMcc +
-                          "/ERK-PT-000001/model.pnml";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  ASSERT_TRUE(pipe);
+struct CommandOutput {
+  int exit_code;
+  std::string out;  // stdout and stderr
+};
+
+CommandOutput run_mrs(const std::string& args) {
+  const std::string cmd = std::string(MRS_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
-  while (const auto n = fread(buf.data(), 1, buf.size(), pipe.get())) out.append(buf.data(), n);
-  const auto j = nlohmann::json::parse(out);
+  while (const auto n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(NetsCommandTest, BadInputExitsWithTwoAndAPlace) {
+  const std::string path = ::testing::TempDir() + "/bad_net.yaml";
+  {
+    std::ofstream f(path);
+    f << "task_net: x\ninitial_state: A\nconditions: []\nquadruples:\n  - [A, Grab, ~, B]\n";
+  }
+  const auto bad = run_mrs("nets check " + path);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find(path + ":5:"), std::string::npos) << bad.out;
+  const auto missing = run_mrs("nets check /no/such/file.pnml");
+  EXPECT_EQ(missing.exit_code, 2) << missing.out;
+  const auto usage = run_mrs("nets frobnicate");
+  EXPECT_EQ(usage.exit_code, 2) << usage.out;
+  EXPECT_EQ(run_mrs("--version").exit_code, 0);
+}
+
+TEST(NetsCommandTest, CheckJsonOnTheCommandLine) {
+  const auto r = run_mrs("nets check --json " + kMcc + "/ERK-PT-000001/model.pnml");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["states"], 13);
   EXPECT_EQ(j["edges"], 30);
   EXPECT_EQ(j["live"], true);

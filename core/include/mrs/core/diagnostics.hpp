@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "mrs/core/result.hpp"
+
 namespace mrs::core {
 
 /// One problem found in an input file, located for a person: `file:line:column: message`.
@@ -34,5 +36,12 @@ class Diagnostics {
  private:
   std::vector<Diagnostic> items_;
 };
+
+}  // namespace mrs::core
+
+namespace mrs::core {
+
+/// The whole content of a file, or a diagnostic saying it cannot be read.
+[[nodiscard]] Result<std::string, Diagnostics> read_text_file(const std::string& path);
 
 }  // namespace mrs::core
