@@ -30,10 +30,13 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(actors)
 add_subdirectory(deduction)
+add_subdirectory(sim)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

@@ -29,7 +29,7 @@ test-debug: deps
 
 test-tsan: deps
 	cmake --preset tsan >/dev/null
-	cmake --build --preset tsan -j $(JOBS)
+	cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests
 	ctest --preset tsan
 
 bench: build

@@ -23,6 +23,13 @@ if(MRS_SANITIZE)
   target_compile_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
   target_link_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san})
+  if("address" IN_LIST MRS_SANITIZE)
+    # Under ASan, Eigen stops trusting glibc's 16-byte malloc alignment and over-allocates by
+    # hand, while liborocos-kdl (built without ASan) frees Eigen blocks with plain free():
+    # "bad-free" inside KDL's IK solver. glibc's malloc is 16-byte aligned on x86-64, which is
+    # all Eigen needs without AVX, so keep Eigen on malloc as the library does.
+    target_compile_definitions(mrs_build_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
   if("thread" IN_LIST MRS_SANITIZE)
     # GCC's TSan warns about Asio's atomic_thread_fence; it is not a bug in our code.
     target_compile_options(mrs_build_flags INTERFACE -Wno-tsan)

@@ -1,0 +1,82 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "mrs/core/diagnostics.hpp"
+#include "mrs/core/result.hpp"
+
+namespace mrs::sim {
+
+/// One moving joint of a robot's base-to-tool chain, with its limits from the URDF.
+struct JointInfo {
+  std::string name;
+  bool prismatic = false;
+  double lower = 0;         ///< rad or m; continuous joints get [-pi, pi]
+  double upper = 0;
+  double max_velocity = 0;  ///< rad/s or m/s; 0 when the URDF gives none
+};
+
+/// A serial robot arm loaded from URDF: the kinematic chain from its base link to its tool
+/// frame, joint limits and velocity limits, forward and inverse kinematics (orocos-kdl).
+///
+/// The URDF is checked beyond what urdfdom checks: a link with two parents, a zero joint axis,
+/// a lower limit above the upper one, a negative or zero mass on a moving link, a missing
+/// base-to-tool chain. Missing mesh files are not an error (the simulation uses capsules).
+/// Immutable after loading and safe to share between threads (solvers are made per call).
+class RobotModel {
+ public:
+  struct IkOptions {
+    int restarts = 30;                    ///< Random restarts within the joint limits.
+    double position_tolerance_m = 1e-4;
+    double angle_tolerance_rad = 1e-3;
+  };
+
+  static core::Result<RobotModel, core::Diagnostics> load(const std::string& urdf_path,
+                                                         const std::string& base = "base_link",
+                                                         const std::string& tip = "tool0");
+  static core::Result<RobotModel, core::Diagnostics> parse(const std::string& urdf_xml,
+                                                          const std::string& file,
+                                                          const std::string& base = "base_link",
+                                                          const std::string& tip = "tool0");
+
+  RobotModel(RobotModel&&) noexcept;
+  RobotModel& operator=(RobotModel&&) noexcept;
+  RobotModel(const RobotModel&) = delete;
+  RobotModel& operator=(const RobotModel&) = delete;
+  ~RobotModel();
+
+  [[nodiscard]] const std::string& name() const noexcept;
+  [[nodiscard]] std::size_t dof() const noexcept;
+  [[nodiscard]] const std::vector<JointInfo>& joints() const noexcept;
+
+  /// The tool frame in the base frame for joint values `q` (dof() entries).
+  [[nodiscard]] Eigen::Isometry3d forward(const Eigen::VectorXd& q) const;
+
+  /// Joint values within the limits that put the tool at `target` (base frame), starting from
+  /// `seed` and then from random configurations drawn with `rng`; nothing if none is found.
+  [[nodiscard]] std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& target,
+                                                       const Eigen::VectorXd& seed,
+                                                       std::mt19937_64& rng,
+                                                       const IkOptions& options) const;
+  [[nodiscard]] std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& target,
+                                                       const Eigen::VectorXd& seed,
+                                                       std::mt19937_64& rng) const {
+    return inverse(target, seed, rng, IkOptions{});
+  }
+
+  /// Uniformly random joint values within the limits.
+  [[nodiscard]] Eigen::VectorXd random_configuration(std::mt19937_64& rng) const;
+
+ private:
+  struct Impl;
+  explicit RobotModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrs::sim

@@ -1,0 +1,121 @@
+#include "mrs/sim/robot_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_data.hpp"
+
+namespace mrs::sim {
+namespace {
+
+const std::string kUrdf = mrs::testing::shared_data() + "/urdf/";
+
+class RealRobotTest : public ::testing::TestWithParam<std::string> {};
+
+// Every real industrial model loads, and IK finds a configuration for at least 95% of random
+// reachable targets: sample joint values, take their forward kinematics as the target, solve
+// from another random configuration, and check the answer's pose within 1 mm and 0.01 rad.
+TEST_P(RealRobotTest, LoadsAndSolvesInverseKinematicsForReachableTargets) {
+  auto robot = RobotModel::load(kUrdf + GetParam());
+  ASSERT_TRUE(robot) << robot.error().to_string();
+  EXPECT_GE(robot->dof(), 6U);
+  std::mt19937_64 rng(20261213);
+  constexpr int kTargets = 100;
+  int solved = 0;
+  for (int i = 0; i < kTargets; ++i) {
+    const Eigen::VectorXd q = robot->random_configuration(rng);
+    const Eigen::Isometry3d target = robot->forward(q);
+    const auto answer = robot->inverse(target, robot->random_configuration(rng), rng);
+    if (!answer) continue;
+    const Eigen::Isometry3d got = robot->forward(*answer);
+    const double dp = (got.translation() - target.translation()).norm();
+    const double da = Eigen::AngleAxisd(got.linear().transpose() * target.linear()).angle();
+    ASSERT_LE(dp, 1e-3);
+    ASSERT_LE(da, 0.01);
+    for (std::size_t j = 0; j < robot->dof(); ++j) {
+      ASSERT_GE((*answer)[static_cast<Eigen::Index>(j)], robot->joints()[j].lower - 1e-9);
+      ASSERT_LE((*answer)[static_cast<Eigen::Index>(j)], robot->joints()[j].upper + 1e-9);
+    }
+    ++solved;
+  }
+  EXPECT_GE(solved, 95) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Urdf, RealRobotTest,
+    ::testing::Values("abb_irb2400.urdf", "abb_irb6640_185_280.urdf", "fanuc_lrmate200ic.urdf",
+                      "kuka_kr16_2.urdf", "kuka_kr210l150.urdf", "kuka_lbr_iiwa_14_r820.urdf",
+                      "ur10_robot.urdf", "ur5_robot_2015.urdf"),
+    [](const auto& param_info) {
+      std::string n = param_info.param.substr(0, param_info.param.find('.'));
+      for (auto& c : n) {
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      }
+      return n;
+    });
+
+// A two-joint arm, spoiled in the ways urdfdom lets through.
+std::string arm(const std::string& joint2_axis, const std::string& joint2_limits,
+                const std::string& link2_mass, bool extra_parent = false) {
+  std::string x = R"(<robot name="bad">
+  <link name="base_link"/>
+  <link name="link1"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="tool0"><inertial><mass value=")" + link2_mass + R"("/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base_link"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="tool0"/>
+    <origin xyz="0 0 0.5"/><axis xyz=")" + joint2_axis + R"("/>)" + joint2_limits + R"(</joint>
+)";
+  if (extra_parent) {
+    x += R"(  <joint name="j3" type="fixed"><parent link="base_link"/><child link="tool0"/></joint>
+)";
+  }
+  return x + "</robot>\n";
+}
+const std::string kGoodLimits = R"(<limit lower="-2" upper="2" effort="1" velocity="2"/>)";
+
+TEST(RobotModelTest, ASmallGoodArmLoadsWithItsLimits) {
+  auto robot = RobotModel::parse(arm("0 1 0", kGoodLimits, "1"), "arm.urdf");
+  ASSERT_TRUE(robot) << robot.error().to_string();
+  ASSERT_EQ(robot->dof(), 2U);
+  EXPECT_EQ(robot->joints()[1].name, "j2");
+  EXPECT_DOUBLE_EQ(robot->joints()[1].upper, 2.0);
+  EXPECT_DOUBLE_EQ(robot->joints()[1].max_velocity, 2.0);
+  const auto home = robot->forward(Eigen::VectorXd::Zero(2));
+  EXPECT_NEAR(home.translation().z(), 0.5, 1e-12);
+}
+
+TEST(RobotModelTest, WhatUrdfdomLetsThroughIsReportedByName) {
+  struct Case {
+    std::string xml;
+    std::string expect;
+  };
+  const Case cases[] = {
+      {arm("0 0 0", kGoodLimits, "1"), "joint 'j2': zero joint axis"},
+      {arm("0 1 0", R"(<limit lower="2" upper="-2" effort="1" velocity="1"/>)", "1"),
+       "joint 'j2': lower limit 2 is above upper limit -2"},
+      {arm("0 1 0", kGoodLimits, "-3"), "link 'tool0': mass -3 on a moving link"},
+      {arm("0 1 0", kGoodLimits, "0"), "link 'tool0': mass 0 on a moving link"},
+      {arm("0 1 0", kGoodLimits, "1", true), "link 'tool0': has two parents (joints 'j2' and 'j3')"},
+  };
+  for (const auto& c : cases) {
+    auto robot = RobotModel::parse(c.xml, "bad.urdf");
+    ASSERT_FALSE(robot) << c.expect;
+    const auto msg = robot.error().to_string();
+    EXPECT_NE(msg.find("bad.urdf:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+  }
+}
+
+TEST(RobotModelTest, MissingChainAndBrokenFilesAreErrors) {
+  auto no_tip = RobotModel::parse(arm("0 1 0", kGoodLimits, "1"), "arm.urdf", "base_link", "flange");
+  ASSERT_FALSE(no_tip);
+  EXPECT_NE(no_tip.error().to_string().find("no kinematic chain from link 'base_link' to link 'flange'"),
+            std::string::npos);
+  EXPECT_FALSE(RobotModel::parse("", "empty.urdf"));
+  EXPECT_FALSE(RobotModel::parse("<robot name='x'><link name='a'/>", "truncated.urdf"));
+  EXPECT_FALSE(RobotModel::parse("<robot name='x'><joint name='j' type='revolute'/></robot>", "j.urdf"));
+  EXPECT_FALSE(RobotModel::load("/no/such/robot.urdf"));
+}
+
+}  // namespace
+}  // namespace mrs::sim
