@@ -1,5 +1,6 @@
 add_library(mrs_sim
-  src/robot_model.cpp)
+  src/robot_model.cpp
+  src/workcell.cpp)
 add_library(mrs::sim ALIAS mrs_sim)
 target_include_directories(mrs_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # orocos-kdl has no imported target on Debian: its variables, privately (KDL stays out of our
@@ -7,5 +8,5 @@ target_include_directories(mrs_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(mrs_sim SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(mrs_sim
   PUBLIC mrs::core mrs::actors
-  PRIVATE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} tinyxml2::tinyxml2 spdlog::spdlog
+  PRIVATE PkgConfig::ODE urdfdom::urdfdom_model ${orocos_kdl_LIBRARIES} tinyxml2::tinyxml2 spdlog::spdlog
           mrs::build_flags)

@@ -1,0 +1,76 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrs/core/result.hpp"
+#include "mrs/sim/robot_model.hpp"
+
+namespace mrs::sim {
+
+/// The physical workcell in ODE: objects as rigid boxes with mass on a floor (z = 0), robots
+/// as kinematic arms driven from forward kinematics, grasp/release/weld.
+///
+/// Every object has a *solid* pose (the physics) and a *wireframe* pose (the operator's intent,
+/// which never collides). Not thread-safe, like ODE itself: one actor (one strand) owns a
+/// Workcell and every call to it. Deterministic: the same calls with the same seed give the same
+/// poses bit for bit (fixed step `dWorldStep`, `dRandSetSeed` at construction).
+///
+/// Units: metres, kilograms, seconds; poses in the workcell frame (z up).
+class Workcell {
+ public:
+  explicit Workcell(std::uint64_t seed);
+  Workcell(const Workcell&) = delete;
+  Workcell& operator=(const Workcell&) = delete;
+  ~Workcell();
+
+  // ---- Objects
+  core::Status add_object(const std::string& id, const Eigen::Vector3d& size_m, double mass_kg,
+                          const Eigen::Isometry3d& pose);
+  [[nodiscard]] bool has_object(const std::string& id) const;
+  [[nodiscard]] std::vector<std::string> objects() const;
+  [[nodiscard]] Eigen::Isometry3d solid_pose(const std::string& id) const;
+  [[nodiscard]] Eigen::Isometry3d wireframe_pose(const std::string& id) const;
+  void set_wireframe_pose(const std::string& id, const Eigen::Isometry3d& pose);
+  /// Objects whose solid geometry overlaps the box `size_m` centred at `center`.
+  [[nodiscard]] std::vector<std::string> objects_in(const Eigen::Isometry3d& center,
+                                                    const Eigen::Vector3d& size_m) const;
+  /// Moves an object by hand (teleport), e.g. an operator moving it during execution.
+  void place(const std::string& id, const Eigen::Isometry3d& pose);
+
+  // ---- Robots
+  core::Status add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
+                         const Eigen::Isometry3d& base);
+  void set_joints(const std::string& robot, const Eigen::VectorXd& q);
+  [[nodiscard]] const Eigen::VectorXd& joints(const std::string& robot) const;
+  [[nodiscard]] Eigen::Isometry3d tool_pose(const std::string& robot) const;
+  [[nodiscard]] const RobotModel& model(const std::string& robot) const;
+  [[nodiscard]] const Eigen::Isometry3d& base(const std::string& robot) const;
+
+  /// Attaches `object` to the robot's tool at their relative pose of this moment; it then
+  /// follows the tool. Fails if the robot holds something or the object is held.
+  core::Status grasp(const std::string& robot, const std::string& object);
+  /// Lets go of what the robot holds; the object is a free rigid body again.
+  core::Status release(const std::string& robot);
+  [[nodiscard]] std::optional<std::string> held_by(const std::string& robot) const;
+  /// Fuses `a` and `b` into one rigid body `composite` (their relative pose kept); the parts
+  /// cease to exist. A robot holding a part holds the composite.
+  core::Status weld(const std::string& a, const std::string& b, const std::string& composite);
+  /// The parts a composite was welded from (empty for a plain object).
+  [[nodiscard]] std::vector<std::string> parts_of(const std::string& composite) const;
+
+  /// Advances the physics by one fixed step.
+  void step(double dt_s);
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double time_s_ = 0;
+};
+
+}  // namespace mrs::sim

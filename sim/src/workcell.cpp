@@ -1,0 +1,352 @@
+#include "mrs/sim/workcell.hpp"
+
+#include <ode/ode.h>
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+namespace mrs::sim {
+namespace {
+
+Eigen::Isometry3d pose_of(dBodyID b) {
+  const dReal* p = dBodyGetPosition(b);
+  const dReal* q = dBodyGetQuaternion(b);  // w, x, y, z
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  out.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  return out;
+}
+
+void set_pose(dBodyID b, const Eigen::Isometry3d& pose) {
+  const Eigen::Quaterniond q(pose.linear());
+  const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+  dBodySetPosition(b, pose.translation().x(), pose.translation().y(), pose.translation().z());
+  dBodySetQuaternion(b, dq);
+  dBodySetLinearVel(b, 0, 0, 0);
+  dBodySetAngularVel(b, 0, 0, 0);
+}
+
+Eigen::Isometry3d geom_world_pose(dGeomID g) {
+  const dReal* p = dGeomGetPosition(g);
+  dQuaternion q;
+  dGeomGetQuaternion(g, q);
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  out.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  return out;
+}
+
+core::Status fail(std::string message) { return core::Failure{core::Error{std::move(message)}}; }
+
+}  // namespace
+
+struct Workcell::Impl {
+  struct Part {
+    dGeomID geom;
+    double mass_kg;
+    Eigen::Vector3d size_m;
+  };
+  struct Object {
+    dBodyID body = nullptr;
+    std::vector<Part> geoms;
+    Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();
+    std::vector<std::string> parts;  // for composites
+  };
+  struct Robot {
+    std::shared_ptr<const RobotModel> model;
+    Eigen::Isometry3d base;
+    Eigen::VectorXd q;
+    std::optional<std::string> holding;
+    Eigen::Isometry3d held_relative = Eigen::Isometry3d::Identity();  // tool^-1 * object
+  };
+
+  dWorldID world = nullptr;
+  dSpaceID space = nullptr;
+  dJointGroupID contacts = nullptr;
+  dGeomID floor = nullptr;
+  std::map<std::string, Object> objects;  // ordered: deterministic iteration
+  std::map<std::string, Robot> robots;
+
+  Object& object(const std::string& id) {
+    auto it = objects.find(id);
+    if (it == objects.end()) throw std::invalid_argument("unknown object '" + id + "'");
+    return it->second;
+  }
+  const Object& object(const std::string& id) const {
+    return const_cast<Impl*>(this)->object(id);
+  }
+  Robot& robot(const std::string& id) {
+    auto it = robots.find(id);
+    if (it == robots.end()) throw std::invalid_argument("unknown robot '" + id + "'");
+    return it->second;
+  }
+  const Robot& robot(const std::string& id) const { return const_cast<Impl*>(this)->robot(id); }
+
+  Eigen::Isometry3d tool(const Robot& r) const { return r.base * r.model->forward(r.q); }
+
+  // Held objects are kinematic: they go exactly where the tool takes them.
+  void follow_tools() {
+    for (auto& [id, r] : robots) {
+      if (r.holding) set_pose(objects.at(*r.holding).body, tool(r) * r.held_relative);
+    }
+  }
+
+  static void near_callback(void* data, dGeomID a, dGeomID b) {
+    auto* self = static_cast<Impl*>(data);
+    dBodyID ba = dGeomGetBody(a);
+    dBodyID bb = dGeomGetBody(b);
+    if (ba == bb) return;
+    const bool a_static = !ba || dBodyIsKinematic(ba);
+    const bool b_static = !bb || dBodyIsKinematic(bb);
+    if (a_static && b_static) return;
+    dContact contact[8];
+    const int n = dCollide(a, b, 8, &contact[0].geom, sizeof(dContact));
+    for (int i = 0; i < n; ++i) {
+      contact[i].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
+      contact[i].surface.mu = 0.9;
+      contact[i].surface.soft_erp = 0.2;
+      contact[i].surface.soft_cfm = 1e-6;
+      dJointID j = dJointCreateContact(self->world, self->contacts, &contact[i]);
+      dJointAttach(j, ba, bb);
+    }
+  }
+};
+
+Workcell::Workcell(std::uint64_t seed) : impl_(std::make_unique<Impl>()) {
+  static std::once_flag once;
+  std::call_once(once, [] { dInitODE2(0); });
+  // dWorldQuickStep would reshuffle constraints from ODE's process-wide generator; seed it per
+  // workcell anyway so that nothing random depends on what ran before.
+  dRandSetSeed(static_cast<unsigned long>(seed));
+  impl_->world = dWorldCreate();
+  dWorldSetGravity(impl_->world, 0, 0, -9.81);
+  dWorldSetERP(impl_->world, 0.2);
+  dWorldSetCFM(impl_->world, 1e-7);
+  impl_->space = dSimpleSpaceCreate(nullptr);  // deterministic pair order
+  impl_->contacts = dJointGroupCreate(0);
+  impl_->floor = dCreatePlane(impl_->space, 0, 0, 1, 0);
+}
+
+Workcell::~Workcell() {
+  dJointGroupDestroy(impl_->contacts);
+  dSpaceDestroy(impl_->space);  // destroys the geoms in it
+  dWorldDestroy(impl_->world);  // destroys the bodies
+}
+
+core::Status Workcell::add_object(const std::string& id, const Eigen::Vector3d& size_m,
+                                  double mass_kg, const Eigen::Isometry3d& pose) {
+  if (impl_->objects.count(id)) return fail("object '" + id + "' exists already");
+  if (mass_kg <= 0 || (size_m.array() <= 0).any()) {
+    return fail("object '" + id + "' needs a positive mass and size");
+  }
+  Impl::Object o;
+  o.body = dBodyCreate(impl_->world);
+  dMass m;
+  dMassSetBoxTotal(&m, mass_kg, size_m.x(), size_m.y(), size_m.z());
+  dBodySetMass(o.body, &m);
+  dGeomID g = dCreateBox(impl_->space, size_m.x(), size_m.y(), size_m.z());
+  dGeomSetBody(g, o.body);
+  o.geoms.push_back({g, mass_kg, size_m});
+  set_pose(o.body, pose);
+  o.wireframe = pose;
+  impl_->objects.emplace(id, std::move(o));
+  return core::ok();
+}
+
+bool Workcell::has_object(const std::string& id) const { return impl_->objects.count(id) != 0; }
+
+std::vector<std::string> Workcell::objects() const {
+  std::vector<std::string> out;
+  for (const auto& [id, o] : impl_->objects) out.push_back(id);
+  return out;
+}
+
+Eigen::Isometry3d Workcell::solid_pose(const std::string& id) const {
+  return pose_of(impl_->object(id).body);
+}
+
+Eigen::Isometry3d Workcell::wireframe_pose(const std::string& id) const {
+  return impl_->object(id).wireframe;
+}
+
+void Workcell::set_wireframe_pose(const std::string& id, const Eigen::Isometry3d& pose) {
+  impl_->object(id).wireframe = pose;
+}
+
+void Workcell::place(const std::string& id, const Eigen::Isometry3d& pose) {
+  set_pose(impl_->object(id).body, pose);
+}
+
+std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
+                                              const Eigen::Vector3d& size_m) const {
+  // A probe box outside any space, tested against each object's geoms.
+  dGeomID probe = dCreateBox(nullptr, size_m.x(), size_m.y(), size_m.z());
+  const Eigen::Quaterniond q(center.linear());
+  const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+  dGeomSetPosition(probe, center.translation().x(), center.translation().y(),
+                   center.translation().z());
+  dGeomSetQuaternion(probe, dq);
+  std::vector<std::string> out;
+  for (const auto& [id, o] : impl_->objects) {
+    for (const auto& part : o.geoms) {
+      dContactGeom c;
+      if (dCollide(probe, part.geom, 1, &c, sizeof(dContactGeom)) > 0) {
+        out.push_back(id);
+        break;
+      }
+    }
+  }
+  dGeomDestroy(probe);
+  return out;
+}
+
+core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
+                                 const Eigen::Isometry3d& base) {
+  if (impl_->robots.count(id)) return fail("robot '" + id + "' exists already");
+  Impl::Robot r;
+  r.q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->dof()));
+  r.model = std::move(model);
+  r.base = base;
+  impl_->robots.emplace(id, std::move(r));
+  return core::ok();
+}
+
+void Workcell::set_joints(const std::string& robot, const Eigen::VectorXd& q) {
+  auto& r = impl_->robot(robot);
+  if (q.size() != r.q.size()) throw std::invalid_argument("joint vector of the wrong size");
+  r.q = q;
+  impl_->follow_tools();
+}
+
+const Eigen::VectorXd& Workcell::joints(const std::string& robot) const {
+  return impl_->robot(robot).q;
+}
+
+Eigen::Isometry3d Workcell::tool_pose(const std::string& robot) const {
+  return impl_->tool(impl_->robot(robot));
+}
+
+const RobotModel& Workcell::model(const std::string& robot) const {
+  return *impl_->robot(robot).model;
+}
+
+const Eigen::Isometry3d& Workcell::base(const std::string& robot) const {
+  return impl_->robot(robot).base;
+}
+
+core::Status Workcell::grasp(const std::string& robot, const std::string& object) {
+  auto& r = impl_->robot(robot);
+  if (r.holding) return fail(robot + " already holds " + *r.holding);
+  if (!impl_->objects.count(object)) return fail("no object '" + object + "' to grasp");
+  for (const auto& [id, other] : impl_->robots) {
+    if (other.holding == object) return fail(object + " is held by " + id);
+  }
+  auto& o = impl_->object(object);
+  r.holding = object;
+  r.held_relative = impl_->tool(r).inverse() * pose_of(o.body);
+  dBodySetKinematic(o.body);
+  return core::ok();
+}
+
+core::Status Workcell::release(const std::string& robot) {
+  auto& r = impl_->robot(robot);
+  if (!r.holding) return fail(robot + " holds nothing");
+  dBodySetDynamic(impl_->object(*r.holding).body);
+  r.holding.reset();
+  return core::ok();
+}
+
+std::optional<std::string> Workcell::held_by(const std::string& robot) const {
+  return impl_->robot(robot).holding;
+}
+
+std::vector<std::string> Workcell::parts_of(const std::string& composite) const {
+  return impl_->object(composite).parts;
+}
+
+core::Status Workcell::weld(const std::string& a, const std::string& b,
+                            const std::string& composite) {
+  if (a == b) return fail("cannot weld " + a + " to itself");
+  if (!impl_->objects.count(a) || !impl_->objects.count(b)) {
+    return fail("weld needs two existing objects (" + a + ", " + b + ")");
+  }
+  if (impl_->objects.count(composite)) return fail("object '" + composite + "' exists already");
+  auto& oa = impl_->object(a);
+  auto& ob = impl_->object(b);
+  Impl::Object c;
+  c.body = dBodyCreate(impl_->world);
+  const Eigen::Isometry3d frame = pose_of(oa.body);
+  set_pose(c.body, frame);
+  dMass total;
+  dMassSetZero(&total);
+  for (auto* part : {&oa, &ob}) {
+    for (const auto& g : part->geoms) {
+      // Keep each box where it is in the world, now as part of the composite body.
+      const Eigen::Isometry3d world = geom_world_pose(g.geom);
+      dGeomSetBody(g.geom, c.body);
+      const Eigen::Quaterniond q(world.linear());
+      const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+      dGeomSetOffsetWorldPosition(g.geom, world.translation().x(), world.translation().y(),
+                                  world.translation().z());
+      dGeomSetOffsetWorldQuaternion(g.geom, dq);
+      const Eigen::Isometry3d local = frame.inverse() * world;
+      dMass m;
+      dMassSetBoxTotal(&m, g.mass_kg, g.size_m.x(), g.size_m.y(), g.size_m.z());
+      dMatrix3 rot;
+      const Eigen::Matrix3d lr = local.linear();
+      for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < 3; ++k) rot[i * 4 + k] = lr(i, k);
+        rot[i * 4 + 3] = 0;
+      }
+      dMassRotate(&m, rot);
+      dMassTranslate(&m, local.translation().x(), local.translation().y(), local.translation().z());
+      dMassAdd(&total, &m);
+      c.geoms.push_back(g);
+    }
+  }
+  // ODE wants the centre of mass at the body origin: shift the body, keep the geoms in place.
+  const Eigen::Vector3d com(total.c[0], total.c[1], total.c[2]);
+  dMassTranslate(&total, -com.x(), -com.y(), -com.z());
+  Eigen::Isometry3d centred = frame;
+  centred.translation() = frame * com;
+  std::vector<Eigen::Isometry3d> keep;
+  for (const auto& g : c.geoms) keep.push_back(geom_world_pose(g.geom));
+  set_pose(c.body, centred);
+  for (std::size_t i = 0; i < c.geoms.size(); ++i) {
+    const Eigen::Quaterniond q(keep[i].linear());
+    const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+    dGeomSetOffsetWorldPosition(c.geoms[i].geom, keep[i].translation().x(),
+                                keep[i].translation().y(), keep[i].translation().z());
+    dGeomSetOffsetWorldQuaternion(c.geoms[i].geom, dq);
+  }
+  dBodySetMass(c.body, &total);
+  c.wireframe = pose_of(c.body);
+  c.parts = {a, b};
+  // A robot that held a part now holds the composite.
+  bool held = false;
+  for (auto& [id, r] : impl_->robots) {
+    if (r.holding == a || r.holding == b) {
+      r.holding = composite;
+      r.held_relative = impl_->tool(r).inverse() * pose_of(c.body);
+      held = true;
+    }
+  }
+  if (held) dBodySetKinematic(c.body);
+  dBodyDestroy(oa.body);
+  dBodyDestroy(ob.body);
+  impl_->objects.erase(a);
+  impl_->objects.erase(b);
+  impl_->objects.emplace(composite, std::move(c));
+  return core::ok();
+}
+
+void Workcell::step(double dt_s) {
+  impl_->follow_tools();
+  dSpaceCollide(impl_->space, impl_.get(), &Impl::near_callback);
+  dWorldStep(impl_->world, dt_s);
+  dJointGroupEmpty(impl_->contacts);
+  time_s_ += dt_s;
+}
+
+}  // namespace mrs::sim

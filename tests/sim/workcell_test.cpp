@@ -1,0 +1,128 @@
+#include "mrs/sim/workcell.hpp"
+
+#include <gtest/gtest.h>
+
+#include "test_data.hpp"
+
+namespace mrs::sim {
+namespace {
+
+std::shared_ptr<const RobotModel> ur5() {
+  auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+  EXPECT_TRUE(m) << m.error().to_string();
+  return std::make_shared<const RobotModel>(std::move(*m));
+}
+
+Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+void settle(Workcell& w, int steps = 1000) {
+  for (int i = 0; i < steps; ++i) w.step(0.001);
+}
+
+const Eigen::Vector3d kBox{0.1, 0.1, 0.1};
+
+TEST(WorkcellTest, ABoxOnTheFloorStaysPut) {
+  Workcell w(1);
+  ASSERT_TRUE(w.add_object("part", kBox, 1.0, at(0.5, 0, 0.05)));
+  settle(w);
+  EXPECT_LT((w.solid_pose("part").translation() - Eigen::Vector3d(0.5, 0, 0.05)).norm(), 1e-3);
+}
+
+TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
+  Workcell w(2);
+  ASSERT_TRUE(w.add_robot("robot", ur5(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_object("part", kBox, 1.0, at(0.5, 0.1, 0.05)));
+  settle(w, 200);
+  Eigen::VectorXd q0(6);
+  q0 << 0.1, -1.0, 1.2, -0.5, 1.5, 0.0;
+  w.set_joints("robot", q0);
+  ASSERT_TRUE(w.grasp("robot", "part"));
+  const Eigen::Isometry3d relative = w.tool_pose("robot").inverse() * w.solid_pose("part");
+  Eigen::VectorXd q1 = q0;
+  q1[0] += 0.8;
+  w.set_joints("robot", q1);
+  settle(w, 100);
+  const Eigen::Isometry3d expected = w.tool_pose("robot") * relative;
+  EXPECT_LT((w.solid_pose("part").translation() - expected.translation()).norm(), 1e-9);
+  EXPECT_GT((w.solid_pose("part").translation() - Eigen::Vector3d(0.5, 0.1, 0.05)).norm(), 0.1);
+  // Back to where it was picked up, let go: it rests there.
+  w.set_joints("robot", q0);
+  const Eigen::Vector3d placed = w.solid_pose("part").translation();
+  ASSERT_TRUE(w.release("robot"));
+  settle(w);
+  EXPECT_LT((w.solid_pose("part").translation() - placed).norm(), 1e-3);
+  EXPECT_FALSE(w.release("robot"));  // holds nothing now
+}
+
+TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
+  Workcell w(3);
+  ASSERT_TRUE(w.add_robot("robot", ur5(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.05)));
+  ASSERT_TRUE(w.add_object("b", kBox, 2.0, at(0.6, 0.0, 0.05)));
+  settle(w, 200);
+  const Eigen::Isometry3d a0 = w.solid_pose("a");
+  const Eigen::Isometry3d b0 = w.solid_pose("b");
+  ASSERT_TRUE(w.weld("a", "b", "ab"));
+  EXPECT_FALSE(w.has_object("a"));
+  EXPECT_EQ(w.parts_of("ab"), (std::vector<std::string>{"a", "b"}));
+  // The composite's centre of mass lies two thirds of the way towards the heavier part.
+  EXPECT_NEAR(w.solid_pose("ab").translation().x(), (a0.translation().x() + 2 * b0.translation().x()) / 3, 1e-6);
+  Eigen::VectorXd q(6);
+  q << 0.1, -1.0, 1.2, -0.5, 1.5, 0.0;
+  w.set_joints("robot", q);
+  ASSERT_TRUE(w.grasp("robot", "ab"));
+  const Eigen::Isometry3d c0 = w.solid_pose("ab");
+  q[0] += 0.5;
+  w.set_joints("robot", q);
+  settle(w, 100);
+  // Carried by one robot: both former parts moved by the same rigid motion.
+  const Eigen::Isometry3d motion = w.solid_pose("ab") * c0.inverse();
+  EXPECT_GT((w.solid_pose("ab").translation() - c0.translation()).norm(), 0.1);
+  const auto boxes = w.objects_in(motion * b0, Eigen::Vector3d(0.02, 0.02, 0.02));
+  EXPECT_EQ(boxes, std::vector<std::string>{"ab"});
+  EXPECT_TRUE(w.objects_in(b0, Eigen::Vector3d(0.02, 0.02, 0.02)).empty());
+}
+
+TEST(WorkcellTest, BlockedLocationSeesTheObstacleUntilItIsMoved) {
+  Workcell w(4);
+  ASSERT_TRUE(w.add_object("obstacle", kBox, 1.0, at(1.0, 0.0, 0.05)));
+  const Eigen::Isometry3d welding = at(1.0, 0.0, 0.05);
+  const Eigen::Vector3d region{0.2, 0.2, 0.2};
+  EXPECT_EQ(w.objects_in(welding, region), std::vector<std::string>{"obstacle"});
+  w.place("obstacle", at(0.0, 1.0, 0.05));
+  EXPECT_TRUE(w.objects_in(welding, region).empty());
+}
+
+TEST(WorkcellTest, GraspRulesAreChecked) {
+  Workcell w(5);
+  ASSERT_TRUE(w.add_robot("r1", ur5(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_robot("r2", ur5(), at(1, 0, 0)));
+  ASSERT_TRUE(w.add_object("p", kBox, 1.0, at(0.5, 0, 0.05)));
+  ASSERT_TRUE(w.grasp("r1", "p"));
+  EXPECT_FALSE(w.grasp("r2", "p"));
+  EXPECT_FALSE(w.grasp("r1", "p"));
+  EXPECT_FALSE(w.grasp("r2", "missing"));
+  EXPECT_FALSE(w.add_object("p", kBox, 1.0, at(0, 0, 0)));
+  EXPECT_FALSE(w.add_object("q", kBox, -1.0, at(0, 0, 0)));
+}
+
+TEST(WorkcellTest, SameSeedSameCallsGiveBitIdenticalPoses) {
+  auto run = [] {
+    Workcell w(42);
+    EXPECT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.3)));  // falls and lands
+    EXPECT_TRUE(w.add_object("b", kBox, 1.0, at(0.52, 0.03, 0.5)));  // lands on a, tips over
+    settle(w, 2000);
+    return std::pair{w.solid_pose("a").matrix(), w.solid_pose("b").matrix()};
+  };
+  const auto first = run();
+  const auto second = run();
+  EXPECT_TRUE(first.first == second.first);  // exact, not approximate
+  EXPECT_TRUE(first.second == second.second);
+}
+
+}  // namespace
+}  // namespace mrs::sim
