@@ -1,4 +1,5 @@
 add_library(mrs_sim
+  src/execution.cpp
   src/robot_model.cpp
   src/workcell.cpp)
 add_library(mrs::sim ALIAS mrs_sim)

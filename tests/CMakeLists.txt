@@ -14,6 +14,7 @@ add_executable(mrs_tests
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
   sim/robot_model_test.cpp
+  sim/execution_test.cpp
   sim/workcell_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim spdlog::spdlog GTest::gtest_main

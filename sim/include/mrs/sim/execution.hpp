@@ -1,0 +1,216 @@
+#pragma once
+
+/// Robots executing planned primitives concurrently in simulated time.
+///
+///   Executive --(RunStep)--> RobotActor --(Perform)--> SimulationActor (owns the Workcell)
+///       ^                        |                          | steps the world, drives joints
+///       '------(StepDone)--------'<-----(reply)-------------'
+///
+/// The executive takes a plan as a partial order of steps and releases each step when the steps
+/// it waits for are done, so independent steps of different robots run at the same simulated
+/// time. The motion itself (`Motion`) is plain C++.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <unordered_map>
+#include <variant>
+#include <vector>
+
+#include "mrs/actors/actor.hpp"
+#include "mrs/actors/sink.hpp"
+#include "mrs/sim/workcell.hpp"
+
+namespace mrs::sim {
+
+/// One primitive action of a robot (thesis: the output of the task planner).
+struct Primitive {
+  enum class Kind { kMoveTo, kGrasp, kRelease, kHold, kWeld };
+  Kind kind = Kind::kMoveTo;
+  std::string object;                                   ///< grasp/weld: the object
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
+  std::string other;                                    ///< weld: the second object
+  std::string composite;                                ///< weld: the new object's id
+  double duration_s = 0;                                ///< hold: how long; weld: weld time
+};
+
+[[nodiscard]] const char* to_string(Primitive::Kind k) noexcept;
+
+/// A joint-space motion from `from` to `to`: straight in joint space with a cubic time scaling,
+/// as fast as the URDF velocity limits allow (peak speed 1.5 x the mean).
+class Motion {
+ public:
+  Motion(Eigen::VectorXd from, Eigen::VectorXd to, const RobotModel& model);
+  [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
+  [[nodiscard]] Eigen::VectorXd at(double t_s) const;
+
+ private:
+  Eigen::VectorXd from_, to_;
+  double duration_s_ = 0;
+};
+
+/// How a step ended, in simulated time.
+struct StepOutcome {
+  bool ok = true;
+  std::string reason;  ///< why it failed
+  double start_s = 0;
+  double end_s = 0;
+};
+
+// ---- SimulationActor
+
+/// Perform `primitive` with `robot`; the reply comes when it is done in simulated time.
+struct Perform {
+  using Reply = StepOutcome;
+  std::string robot;
+  Primitive primitive;
+  /// Sent on behalf of an executive that acknowledges each outcome (see `Expect`).
+  bool coordinated = false;
+};
+/// From the executive: it has handled one coordinated outcome (`ack`) and released `steps` new
+/// steps, whose Performs are on their way. Simulated time stands still until they have all
+/// arrived and every coordinated outcome is acknowledged, so steps released together start
+/// at the same simulated time, and a step released by a completion starts when it completed.
+struct Expect {
+  int steps = 0;
+  bool ack = false;
+};
+/// Internal: advance the world (the actor sends it to itself while anything is in motion).
+struct Advance {};
+/// Read the workcell (on the simulation's strand): poses for reports and tests.
+struct Snapshot {
+  struct Object {
+    std::string id;
+    Eigen::Vector3d solid;
+    Eigen::Vector3d wireframe;
+  };
+  using Reply = std::vector<Object>;
+};
+using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect>;
+
+/// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
+/// step while any robot is moving, as fast as possible, and answers each Perform when its
+/// primitive is complete.
+class SimulationActor : public actors::Actor<SimulationProtocol> {
+ public:
+  struct Options {
+    double step_s = 0.001;
+    int steps_per_turn = 200;  ///< world steps per handler before other messages get a turn
+    std::uint64_t ik_seed = 1;
+  };
+  SimulationActor(std::shared_ptr<Workcell> world, Options options);
+  void on(Perform p, actors::Promise<StepOutcome> done);
+  void on(Advance);
+  Snapshot::Reply on(Snapshot) const;
+  void on(Expect e);
+
+ private:
+  struct Active {
+    std::string robot;
+    Primitive primitive;
+    std::optional<Motion> motion;
+    double start_s;
+    double end_s;
+    actors::Promise<StepOutcome> done;
+    bool coordinated;
+  };
+  void resume();
+  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0; }
+  void start(Perform p, actors::Promise<StepOutcome> done);
+  void finish(Active& a, bool ok, std::string reason);
+
+  std::shared_ptr<Workcell> world_;
+  Options options_;
+  std::mt19937_64 ik_rng_;
+  std::vector<Active> active_;
+  bool advancing_ = false;
+  int expected_ = 0;  // announced minus arrived coordinated Performs (either may come first)
+  int unacked_ = 0;   // coordinated outcomes the executive has not acknowledged yet
+};
+
+// ---- RobotActor
+
+struct StepDone {
+  std::string step_id;
+  std::string robot;
+  StepOutcome outcome;
+};
+/// Execute `primitive`; report the outcome to `report`.
+struct RunStep {
+  std::string step_id;
+  Primitive primitive;
+  actors::Sink<StepDone> report;
+  bool coordinated = false;  ///< passed on to the simulation (see `Expect`)
+};
+using RobotProtocol = std::variant<RunStep>;
+
+/// One per robot: executes its primitives through the simulation and reports each to whoever
+/// asked (the executive).
+class RobotActor : public actors::Actor<RobotProtocol> {
+ public:
+  RobotActor(std::string robot, actors::Address<SimulationProtocol> sim);
+  void on(RunStep s);
+
+ private:
+  std::string robot_;
+  actors::Address<SimulationProtocol> sim_;
+};
+
+// ---- Executive
+
+/// One step of a plan: a robot's primitive and the steps it waits for.
+struct PlanStep {
+  std::string id;
+  std::string robot;
+  Primitive primitive;
+  std::vector<std::string> after;
+};
+
+struct ExecutionReport {
+  struct Step {
+    std::string id;
+    std::string robot;
+    std::string primitive;
+    StepOutcome outcome;
+  };
+  std::vector<Step> steps;  ///< in completion order
+  double makespan_s = 0;
+  double sequential_s = 0;  ///< sum of step durations
+  bool ok = true;
+  std::string failure;  ///< the first failed step and why
+};
+
+struct ExecutePlan {
+  std::vector<PlanStep> steps;
+};
+using ExecutiveProtocol = std::variant<ExecutePlan, StepDone>;
+
+/// Releases each step when the steps it waits for are done; reports the execution when every
+/// step has ended, or when a step failed (the steps that depend on it are not started).
+class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
+ public:
+  ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
+                 actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report);
+  void on(ExecutePlan p);
+  void on(StepDone d);
+
+ private:
+  /// Steps whose predecessors are all done and that have not started.
+  int count_ready();
+  /// Releases them; returns how many.
+  int release_ready();
+  void finish_if_done();
+
+  std::unordered_map<std::string, actors::Address<RobotProtocol>> robots_;
+  actors::Address<SimulationProtocol> sim_;
+  actors::Sink<ExecutionReport> report_;
+  std::vector<PlanStep> plan_;
+  std::unordered_map<std::string, int> state_;  // 0 waiting, 1 running, 2 done, 3 failed
+  ExecutionReport current_;
+  bool running_ = false;
+};
+
+}  // namespace mrs::sim

@@ -1,0 +1,279 @@
+#include "mrs/sim/execution.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace mrs::sim {
+namespace {
+
+constexpr double kDefaultJointSpeed = 1.0;  // rad/s or m/s, when the URDF gives no limit
+
+}  // namespace
+
+const char* to_string(Primitive::Kind k) noexcept {
+  switch (k) {
+    case Primitive::Kind::kMoveTo: return "move_to";
+    case Primitive::Kind::kGrasp: return "grasp";
+    case Primitive::Kind::kRelease: return "release";
+    case Primitive::Kind::kHold: return "hold";
+    case Primitive::Kind::kWeld: return "weld";
+  }
+  return "?";
+}
+
+// ---- Motion
+
+Motion::Motion(Eigen::VectorXd from, Eigen::VectorXd to, const RobotModel& model)
+    : from_(std::move(from)), to_(std::move(to)) {
+  // Cubic time scaling s(t) = 3 (t/T)^2 - 2 (t/T)^3 peaks at 1.5 / T: the slowest joint sets T.
+  for (std::size_t i = 0; i < model.dof(); ++i) {
+    const double v = model.joints()[i].max_velocity > 0 ? model.joints()[i].max_velocity
+                                                        : kDefaultJointSpeed;
+    const auto k = static_cast<Eigen::Index>(i);
+    duration_s_ = std::max(duration_s_, 1.5 * std::abs(to_[k] - from_[k]) / v);
+  }
+}
+
+Eigen::VectorXd Motion::at(double t_s) const {
+  if (duration_s_ <= 0) return to_;
+  const double u = std::clamp(t_s / duration_s_, 0.0, 1.0);
+  const double s = u * u * (3.0 - 2.0 * u);
+  return from_ + s * (to_ - from_);
+}
+
+// ---- SimulationActor
+
+SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options options)
+    : world_(std::move(world)), options_(options), ik_rng_(options.ik_seed) {}
+
+void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
+  // Counted down even before its announcement arrives (the two come from different senders):
+  // `expected_` below zero means Performs that are still to be announced.
+  if (p.coordinated) --expected_;
+  start(std::move(p), std::move(done));
+  resume();
+}
+
+void SimulationActor::on(Expect e) {
+  expected_ += e.steps;
+  if (e.ack) --unacked_;
+  resume();
+}
+
+void SimulationActor::resume() {
+  if (!active_.empty() && !advancing_ && may_advance()) {
+    advancing_ = true;
+    self().send(Advance{});
+  }
+}
+
+void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
+  const double now = world_->time_s();
+  const bool coordinated = p.coordinated;
+  const auto reply = [&](bool ok, std::string reason) {
+    if (coordinated) ++unacked_;
+    done.deliver(StepOutcome{ok, std::move(reason), now, now});
+  };
+  const auto& prim = p.primitive;
+  const std::string what = std::string(to_string(prim.kind)) + " by " + p.robot;
+  try {
+    switch (prim.kind) {
+      case Primitive::Kind::kMoveTo: {
+        const auto& model = world_->model(p.robot);
+        const Eigen::Isometry3d in_base = world_->base(p.robot).inverse() * prim.target;
+        const Eigen::VectorXd& q = world_->joints(p.robot);
+        auto goal = model.inverse(in_base, q, ik_rng_);
+        if (!goal) {
+          reply(false, what + ": no inverse kinematics solution for the target (unreachable)");
+          return;
+        }
+        Motion motion(q, *goal, model);
+        active_.push_back({p.robot, prim, std::move(motion), now, now, std::move(done), coordinated});
+        active_.back().end_s = now + active_.back().motion->duration_s();
+        return;
+      }
+      case Primitive::Kind::kGrasp: {
+        const auto s = world_->grasp(p.robot, prim.object);
+        reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
+        return;
+      }
+      case Primitive::Kind::kRelease: {
+        const auto s = world_->release(p.robot);
+        reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
+        return;
+      }
+      case Primitive::Kind::kHold:
+      case Primitive::Kind::kWeld:
+        if (prim.kind == Primitive::Kind::kWeld &&
+            (!world_->has_object(prim.object) || !world_->has_object(prim.other))) {
+          reply(false, what + ": " + prim.object + " and " + prim.other + " must both be there");
+          return;
+        }
+        active_.push_back({p.robot, prim, std::nullopt, now, now + prim.duration_s,
+                           std::move(done), coordinated});
+        return;
+    }
+  } catch (const std::invalid_argument& e) {
+    reply(false, what + ": " + e.what());
+  }
+}
+
+void SimulationActor::finish(Active& a, bool ok, std::string reason) {
+  if (a.coordinated) ++unacked_;
+  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s()});
+}
+
+void SimulationActor::on(Advance) {
+  for (int i = 0; i < options_.steps_per_turn; ++i) {
+    // Stop when nothing moves, or when the executive still has to react to an outcome.
+    if (active_.empty() || !may_advance()) {
+      advancing_ = false;
+      return;
+    }
+    world_->step(options_.step_s);
+    const double t = world_->time_s();
+    for (auto& a : active_) {
+      if (a.motion) world_->set_joints(a.robot, a.motion->at(t - a.start_s));
+    }
+    // Completed primitives, in the order they were started (deterministic).
+    for (auto it = active_.begin(); it != active_.end();) {
+      if (t + 1e-9 < it->end_s) {
+        ++it;
+        continue;
+      }
+      if (it->primitive.kind == Primitive::Kind::kWeld) {
+        const auto s = world_->weld(it->primitive.object, it->primitive.other,
+                                    it->primitive.composite);
+        finish(*it, static_cast<bool>(s), s ? "" : "weld: " + s.error().message);
+      } else {
+        finish(*it, true, "");
+      }
+      it = active_.erase(it);
+    }
+  }
+  self().send(Advance{});
+}
+
+Snapshot::Reply SimulationActor::on(Snapshot) const {
+  Snapshot::Reply out;
+  for (const auto& id : world_->objects()) {
+    out.push_back({id, world_->solid_pose(id).translation(), world_->wireframe_pose(id).translation()});
+  }
+  return out;
+}
+
+// ---- RobotActor
+
+RobotActor::RobotActor(std::string robot, actors::Address<SimulationProtocol> sim)
+    : robot_(std::move(robot)), sim_(std::move(sim)) {}
+
+void RobotActor::on(RunStep s) {
+  // The simulation answers when the primitive is done in simulated time; the timeout is a
+  // safety net against a lost simulation, in the runtime's time.
+  request(sim_, Perform{robot_, s.primitive, s.coordinated}, std::chrono::minutes(10),
+          [this, id = s.step_id, report = s.report](actors::Reply<StepOutcome> r) {
+            StepOutcome out = r ? *r : StepOutcome{false, robot_ + ": " + r.error().message, 0, 0};
+            report.send(StepDone{id, robot_, std::move(out)});
+          });
+}
+
+// ---- ExecutiveActor
+
+ExecutiveActor::ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
+                               actors::Address<SimulationProtocol> sim,
+                               actors::Sink<ExecutionReport> report)
+    : robots_(std::move(robots)), sim_(std::move(sim)), report_(std::move(report)) {}
+
+void ExecutiveActor::on(ExecutePlan p) {
+  plan_ = std::move(p.steps);
+  state_.clear();
+  current_ = ExecutionReport{};
+  running_ = true;
+  for (const auto& s : plan_) state_[s.id] = 0;
+  for (const auto& s : plan_) {
+    for (const auto& d : s.after) {
+      if (!state_.count(d)) {
+        current_.ok = false;
+        current_.failure = "step " + s.id + " waits for unknown step " + d;
+      }
+    }
+    if (!robots_.count(s.robot)) {
+      current_.ok = false;
+      current_.failure = "step " + s.id + " is for unknown robot " + s.robot;
+    }
+  }
+  if (!current_.ok) {
+    running_ = false;
+    report_.send(current_);
+    return;
+  }
+  // Announce the steps before releasing them, so the simulation waits for all of them.
+  sim_.send(Expect{count_ready(), false});
+  release_ready();
+  finish_if_done();
+}
+
+int ExecutiveActor::count_ready() {
+  int n = 0;
+  for (const auto& s : plan_) {
+    if (state_[s.id] != 0) continue;
+    if (std::all_of(s.after.begin(), s.after.end(),
+                    [&](const std::string& d) { return state_[d] == 2; })) {
+      ++n;
+    }
+  }
+  return n;
+}
+
+int ExecutiveActor::release_ready() {
+  int n = 0;
+  for (const auto& s : plan_) {
+    if (state_[s.id] != 0) continue;
+    const bool ready = std::all_of(s.after.begin(), s.after.end(),
+                                   [&](const std::string& d) { return state_[d] == 2; });
+    if (!ready) continue;
+    state_[s.id] = 1;
+    ++n;
+    robots_.at(s.robot).send(RunStep{s.id, s.primitive, self(), true});
+  }
+  return n;
+}
+
+void ExecutiveActor::on(StepDone d) {
+  if (!running_ || !state_.count(d.step_id)) return;
+  state_[d.step_id] = d.outcome.ok ? 2 : 3;
+  const auto it = std::find_if(plan_.begin(), plan_.end(),
+                               [&](const PlanStep& s) { return s.id == d.step_id; });
+  current_.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
+  if (!d.outcome.ok && current_.ok) {
+    current_.ok = false;
+    current_.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
+    spdlog::warn("{}", current_.failure);
+  }
+  // Acknowledge the outcome and announce what it releases, in one message.
+  sim_.send(Expect{count_ready(), true});
+  release_ready();
+  finish_if_done();
+}
+
+void ExecutiveActor::finish_if_done() {
+  for (const auto& [id, st] : state_) {
+    if (st == 1) return;  // still running
+  }
+  running_ = false;
+  double first = 0;
+  double last = 0;
+  bool any = false;
+  for (const auto& s : current_.steps) {
+    current_.sequential_s += s.outcome.end_s - s.outcome.start_s;
+    first = any ? std::min(first, s.outcome.start_s) : s.outcome.start_s;
+    last = any ? std::max(last, s.outcome.end_s) : s.outcome.end_s;
+    any = true;
+  }
+  current_.makespan_s = last - first;
+  report_.send(current_);
+}
+
+}  // namespace mrs::sim

@@ -1,0 +1,178 @@
+// Robots executing a plan concurrently in simulated time, on the deterministic runtime.
+
+#include "mrs/sim/execution.hpp"
+
+#include <gtest/gtest.h>
+
+#include "mrs/actors/deterministic_runtime.hpp"
+#include "test_data.hpp"
+
+namespace mrs::sim {
+namespace {
+
+using ReportProtocol = std::variant<ExecutionReport>;
+class ReportProbe : public actors::Actor<ReportProtocol> {
+ public:
+  explicit ReportProbe(std::shared_ptr<std::vector<ExecutionReport>> out) : out_(std::move(out)) {}
+  void on(ExecutionReport r) { out_->push_back(std::move(r)); }
+
+ private:
+  std::shared_ptr<std::vector<ExecutionReport>> out_;
+};
+
+Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+struct Cell {
+  explicit Cell(std::uint64_t seed) : rt(seed), world(std::make_shared<Workcell>(seed)) {
+    auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+    EXPECT_TRUE(m) << m.error().to_string();
+    model = std::make_shared<const RobotModel>(std::move(*m));
+    EXPECT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));
+    EXPECT_TRUE(world->add_robot("robot_2", model, at(2, 0, 0)));
+    EXPECT_TRUE(world->add_object("part", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.4, 0.2, 0.05)));
+    reports = std::make_shared<std::vector<ExecutionReport>>();
+    sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
+    std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
+    for (const char* r : {"robot_1", "robot_2"}) {
+      robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
+    }
+    auto probe = rt.spawn<ReportProbe>({.name = "probe"}, reports);
+    executive = rt.spawn<ExecutiveActor>({.name = "executive"}, robots, sim, probe);
+  }
+  // A tool pose robot `r` can reach: the forward kinematics of some joint values.
+  Eigen::Isometry3d reachable(const std::string& r, double j0) {
+    Eigen::VectorXd q(6);
+    q << j0, -1.2, 1.4, -0.6, 1.5, 0.2;
+    return world->base(r) * model->forward(q);
+  }
+
+  actors::DeterministicRuntime rt;
+  std::shared_ptr<Workcell> world;
+  std::shared_ptr<const RobotModel> model;
+  std::shared_ptr<std::vector<ExecutionReport>> reports;
+  actors::Address<SimulationProtocol> sim;
+  actors::Address<ExecutiveProtocol> executive;
+};
+
+Primitive move_to(const Eigen::Isometry3d& target) {
+  Primitive p;
+  p.kind = Primitive::Kind::kMoveTo;
+  p.target = target;
+  return p;
+}
+
+TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
+  Cell cell(1);
+  std::vector<PlanStep> plan{
+      {"s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
+      {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
+      {"s3", "robot_1", move_to(cell.reachable("robot_1", 1.0)), {"s1"}},
+  };
+  cell.executive.send(ExecutePlan{plan});
+  cell.rt.run_until_idle();
+  ASSERT_EQ(cell.reports->size(), 1U);
+  const auto& r = cell.reports->front();
+  ASSERT_TRUE(r.ok) << r.failure;
+  ASSERT_EQ(r.steps.size(), 3U);
+  EXPECT_LT(r.makespan_s, r.sequential_s);
+  std::map<std::string, StepOutcome> by_id;
+  for (const auto& s : r.steps) by_id[s.id] = s.outcome;
+  EXPECT_DOUBLE_EQ(by_id["s1"].start_s, by_id["s2"].start_s);  // released together
+  EXPECT_GE(by_id["s3"].start_s, by_id["s1"].end_s);           // waited for s1
+  // The robot really is where it was sent, within 1 mm.
+  const auto tool = cell.world->tool_pose("robot_1");
+  EXPECT_LT((tool.translation() - cell.reachable("robot_1", 1.0).translation()).norm(), 1e-3);
+}
+
+TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) {
+  Cell cell(2);
+  std::vector<PlanStep> plan{
+      {"far", "robot_1", move_to(at(10, 0, 0)), {}},
+      {"then", "robot_1", move_to(cell.reachable("robot_1", 0.3)), {"far"}},
+  };
+  cell.executive.send(ExecutePlan{plan});
+  cell.rt.run_until_idle();
+  ASSERT_EQ(cell.reports->size(), 1U);
+  const auto& r = cell.reports->front();
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.failure.find("unreachable"), std::string::npos) << r.failure;
+  ASSERT_EQ(r.steps.size(), 1U);
+}
+
+TEST(ExecutionTest, ARobotCarriesAPart) {
+  Cell cell(3);
+  Primitive grasp;
+  grasp.kind = Primitive::Kind::kGrasp;
+  grasp.object = "part";
+  Primitive release;
+  release.kind = Primitive::Kind::kRelease;
+  const Eigen::Vector3d before = cell.world->solid_pose("part").translation();
+  std::vector<PlanStep> plan{
+      {"g", "robot_1", grasp, {}},
+      {"m", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"g"}},
+      {"r", "robot_1", release, {"m"}},
+  };
+  cell.executive.send(ExecutePlan{plan});
+  cell.rt.run_until_idle();
+  ASSERT_EQ(cell.reports->size(), 1U);
+  ASSERT_TRUE(cell.reports->front().ok) << cell.reports->front().failure;
+  EXPECT_GT((cell.world->solid_pose("part").translation() - before).norm(), 0.1);
+  EXPECT_FALSE(cell.world->held_by("robot_1"));
+}
+
+TEST(ExecutionTest, SameSeedSamePosesAndTrace) {
+  auto run = [](std::uint64_t seed) {
+    Cell cell(seed);
+    std::vector<PlanStep> plan{
+        {"s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
+        {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
+    };
+    cell.executive.send(ExecutePlan{plan});
+    cell.rt.run_until_idle();
+    return std::tuple{cell.world->joints("robot_1"), cell.world->joints("robot_2"),
+                      cell.rt.trace_digest()};
+  };
+  const auto a = run(7);
+  const auto b = run(7);
+  EXPECT_TRUE(std::get<0>(a) == std::get<0>(b));
+  EXPECT_TRUE(std::get<1>(a) == std::get<1>(b));
+  EXPECT_EQ(std::get<2>(a), std::get<2>(b));
+}
+
+}  // namespace
+}  // namespace mrs::sim
+
+namespace mrs::sim {
+namespace {
+
+TEST(ExecutionTest, StepsReleasedTogetherStartTogetherUnderEveryInterleaving) {
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    Cell cell(seed);
+    std::vector<PlanStep> plan{
+        {"a1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
+        {"b1", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
+        {"a2", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"a1"}},
+        {"b2", "robot_2", move_to(cell.reachable("robot_2", -0.1)), {"a1"}},
+    };
+    cell.executive.send(ExecutePlan{plan});
+    cell.rt.run_until_idle();
+    ASSERT_EQ(cell.reports->size(), 1U);
+    const auto& r = cell.reports->front();
+    ASSERT_TRUE(r.ok) << r.failure;
+    std::map<std::string, StepOutcome> by_id;
+    for (const auto& s : r.steps) by_id[s.id] = s.outcome;
+    EXPECT_DOUBLE_EQ(by_id["a1"].start_s, 0.0) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(by_id["b1"].start_s, 0.0) << "seed " << seed;
+    // Both released by a1's completion, at the step a1 completed in.
+    EXPECT_DOUBLE_EQ(by_id["a2"].start_s, by_id["a1"].end_s) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(by_id["b2"].start_s, by_id["a1"].end_s) << "seed " << seed;
+    EXPECT_LT(r.makespan_s, r.sequential_s);
+  }
+}
+
+}  // namespace
+}  // namespace mrs::sim
