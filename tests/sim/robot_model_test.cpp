@@ -15,7 +15,7 @@ class RealRobotTest : public ::testing::TestWithParam<std::string> {};
 // reachable targets: sample joint values, take their forward kinematics as the target, solve
 // from another random configuration, and check the answer's pose within 1 mm and 0.01 rad.
 TEST_P(RealRobotTest, LoadsAndSolvesInverseKinematicsForReachableTargets) {
-  auto robot = RobotModel::load(kUrdf + GetParam());
+  auto robot = RobotModel::load(GetParam());
   ASSERT_TRUE(robot) << robot.error().to_string();
   EXPECT_GE(robot->dof(), 6U);
   std::mt19937_64 rng(20261213);
@@ -40,18 +40,31 @@ TEST_P(RealRobotTest, LoadsAndSolvesInverseKinematicsForReachableTargets) {
   EXPECT_GE(solved, 95) << GetParam();
 }
 
+std::string test_name(const ::testing::TestParamInfo<std::string>& param_info) {
+  const auto& path = param_info.param;
+  const auto slash = path.rfind('/');
+  std::string n = path.substr(slash + 1, path.rfind('.') - slash - 1);
+  for (auto& c : n) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return n;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Urdf, RealRobotTest,
-    ::testing::Values("abb_irb2400.urdf", "abb_irb6640_185_280.urdf", "fanuc_lrmate200ic.urdf",
-                      "kuka_kr16_2.urdf", "kuka_kr210l150.urdf", "kuka_lbr_iiwa_14_r820.urdf",
-                      "ur10_robot.urdf", "ur5_robot_2015.urdf"),
-    [](const auto& param_info) {
-      std::string n = param_info.param.substr(0, param_info.param.find('.'));
-      for (auto& c : n) {
-        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-      }
-      return n;
-    });
+    ::testing::Values(kUrdf + "abb_irb2400.urdf", kUrdf + "abb_irb6640_185_280.urdf",
+                      kUrdf + "fanuc_lrmate200ic.urdf", kUrdf + "kuka_kr16_2.urdf",
+                      kUrdf + "kuka_kr210l150.urdf", kUrdf + "kuka_lbr_iiwa_14_r820.urdf",
+                      kUrdf + "ur10_robot.urdf", kUrdf + "ur5_robot_2015.urdf"),
+    test_name);
+
+// The product's own robots (config/robots), held to the same standard.
+const std::string kShipped = std::string(MRS_SOURCE_DIR) + "/config/robots/";
+INSTANTIATE_TEST_SUITE_P(Shipped, RealRobotTest,
+                         ::testing::Values(kShipped + "mrs_arm_gripper_s.urdf",
+                                           kShipped + "mrs_arm_gripper_m.urdf",
+                                           kShipped + "mrs_arm_welder.urdf"),
+                         test_name);
 
 // A two-joint arm, spoiled in the ways urdfdom lets through.
 std::string arm(const std::string& joint2_axis, const std::string& joint2_limits,
