@@ -14,3 +14,10 @@ target_link_libraries(bench_deduction PRIVATE mrs::deduction mrs::actors CLI11::
 target_compile_definitions(bench_deduction PRIVATE
   MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE mrs::sim mrs::actors PkgConfig::ODE CLI11::CLI11
+  spdlog::spdlog mrs::build_flags)
+target_compile_definitions(bench_sim PRIVATE
+  MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
