@@ -1,5 +1,6 @@
 #include "mrs/sim/execution.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -136,6 +137,17 @@ void SimulationActor::on(Advance) {
     const double t = world_->time_s();
     for (auto& a : active_) {
       if (a.motion) world_->set_joints(a.robot, a.motion->at(t - a.start_s));
+    }
+    // A moving robot that touches something stops there, and its move fails with the reason.
+    for (const auto& c : world_->collisions()) {
+      for (auto it = active_.begin(); it != active_.end(); ++it) {
+        if (it->robot != c.robot || !it->motion) continue;
+        finish(*it, false,
+               fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot,
+                           c.link, c.other, t));
+        active_.erase(it);
+        break;
+      }
     }
     // Completed primitives, in the order they were started (deterministic).
     for (auto it = active_.begin(); it != active_.end();) {

@@ -229,18 +229,75 @@ core::Result<RobotModel, core::Diagnostics> RobotModel::parse(const std::string&
   return RobotModel(std::move(impl));
 }
 
-Eigen::Isometry3d RobotModel::forward(const Eigen::VectorXd& q) const {
-  KDL::ChainFkSolverPos_recursive fk(impl_->chain);
-  KDL::JntArray jq(static_cast<unsigned>(dof()));
-  for (std::size_t i = 0; i < dof(); ++i) jq(static_cast<unsigned>(i)) = q[static_cast<Eigen::Index>(i)];
-  KDL::Frame f;
-  fk.JntToCart(jq, f);
+namespace {
+
+Eigen::Isometry3d to_eigen(const KDL::Frame& f) {
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.linear()(r, c) = f.M(static_cast<unsigned>(r), static_cast<unsigned>(c));
-    out.translation()[r] = f.p[static_cast<unsigned>(r)];
+  for (unsigned r = 0; r < 3; ++r) {
+    for (unsigned c = 0; c < 3; ++c) out.linear()(r, c) = f.M(r, c);
+    out.translation()[r] = f.p[r];
   }
   return out;
+}
+
+KDL::JntArray to_kdl(const Eigen::VectorXd& q) {
+  KDL::JntArray jq(static_cast<unsigned>(q.size()));
+  for (Eigen::Index i = 0; i < q.size(); ++i) jq(static_cast<unsigned>(i)) = q[i];
+  return jq;
+}
+
+}  // namespace
+
+Eigen::Isometry3d RobotModel::forward(const Eigen::VectorXd& q) const {
+  KDL::ChainFkSolverPos_recursive fk(impl_->chain);
+  KDL::Frame f;
+  fk.JntToCart(to_kdl(q), f);
+  return to_eigen(f);
+}
+
+std::vector<Eigen::Isometry3d> RobotModel::segment_frames(const Eigen::VectorXd& q) const {
+  // One pass down the chain (JntToCart per segment would redo the whole prefix each time).
+  std::vector<Eigen::Isometry3d> out;
+  out.reserve(impl_->chain.getNrOfSegments());
+  KDL::Frame f = KDL::Frame::Identity();
+  unsigned j = 0;
+  for (const auto& seg : impl_->chain.segments) {
+    const bool moving = seg.getJoint().getType() != KDL::Joint::None;
+    f = f * seg.pose(moving ? q[j] : 0.0);
+    if (moving) ++j;
+    out.push_back(to_eigen(f));
+  }
+  return out;
+}
+
+std::vector<std::string> RobotModel::segment_names() const {
+  std::vector<std::string> out;
+  for (const auto& seg : impl_->chain.segments) out.push_back(seg.getName());
+  return out;
+}
+
+bool RobotModel::can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
+                                 double tolerance_m) const {
+  // Position only: the LMA solver with no weight on orientation.
+  Eigen::Matrix<double, 6, 1> weights;
+  weights << 1, 1, 1, 0, 0, 0;
+  KDL::ChainIkSolverPos_LMA ik(impl_->chain, weights, 1e-6, 500, 1e-15);
+  KDL::Frame goal(KDL::Vector(point.x(), point.y(), point.z()));
+  const auto n = static_cast<unsigned>(dof());
+  KDL::JntArray out(n);
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    const KDL::JntArray start = to_kdl(random_configuration(rng));
+    if (ik.CartToJnt(start, goal, out) < 0) continue;
+    Eigen::VectorXd q(n);
+    bool within = true;
+    for (unsigned i = 0; i < n; ++i) {
+      const auto& jt = impl_->joints[i];
+      q[i] = jt.prismatic ? out(i) : wrap_into(out(i), jt.lower, jt.upper);
+      within = within && q[i] >= jt.lower - 1e-9 && q[i] <= jt.upper + 1e-9;
+    }
+    if (within && (forward(q).translation() - point).norm() <= tolerance_m) return true;
+  }
+  return false;
 }
 
 Eigen::VectorXd RobotModel::random_configuration(std::mt19937_64& rng) const {

@@ -2,6 +2,7 @@
 
 #include <ode/ode.h>
 
+#include <cmath>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -42,6 +43,21 @@ core::Status fail(std::string message) { return core::Failure{core::Error{std::m
 }  // namespace
 
 struct Workcell::Impl {
+  // What a geom is, for the collision filter (set as the geom's ODE data).
+  struct GeomInfo {
+    enum class Kind { kFloor, kObject, kArm } kind;
+    std::string owner;  // object id or robot id
+    int link = -1;
+    std::string link_name;
+    bool tool = false;
+  };
+  struct ArmLink {
+    dBodyID body;
+    dGeomID geom;
+    int segment;  // index into the chain's segment frames
+    double length;
+    std::unique_ptr<GeomInfo> info;
+  };
   struct Part {
     dGeomID geom;
     double mass_kg;
@@ -54,6 +70,7 @@ struct Workcell::Impl {
     std::vector<std::string> parts;  // for composites
   };
   struct Robot {
+    std::vector<ArmLink> links;
     std::shared_ptr<const RobotModel> model;
     Eigen::Isometry3d base;
     Eigen::VectorXd q;
@@ -67,6 +84,32 @@ struct Workcell::Impl {
   dGeomID floor = nullptr;
   std::map<std::string, Object> objects;  // ordered: deterministic iteration
   std::map<std::string, Robot> robots;
+  std::vector<Collision> collisions;
+  GeomInfo floor_info{GeomInfo::Kind::kFloor, "", -1, "", false};
+  std::map<dGeomID, std::unique_ptr<GeomInfo>> object_info;
+
+  void tag_object_geom(dGeomID g, const std::string& id) {
+    auto info = std::make_unique<GeomInfo>(GeomInfo{GeomInfo::Kind::kObject, id, -1, "", false});
+    dGeomSetData(g, info.get());
+    object_info[g] = std::move(info);
+  }
+
+  // Puts each link capsule between the origins of consecutive segment frames.
+  void place_arm(Robot& r) {
+    const auto frames = r.model->segment_frames(r.q);
+    for (auto& l : r.links) {
+      const Eigen::Vector3d a = (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
+                                                          : frames[static_cast<std::size_t>(l.segment - 1)]))
+                                    .translation();
+      const Eigen::Vector3d b = (r.base * frames[static_cast<std::size_t>(l.segment)]).translation();
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.translation() = (a + b) / 2;
+      pose.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized())
+              .toRotationMatrix();
+      set_pose(l.body, pose);
+    }
+  }
 
   Object& object(const std::string& id) {
     auto it = objects.find(id);
@@ -92,8 +135,34 @@ struct Workcell::Impl {
     }
   }
 
+  bool holds(const std::string& robot, const std::string& object) const {
+    const auto it = robots.find(robot);
+    return it != robots.end() && it->second.holding == object;
+  }
+
   static void near_callback(void* data, dGeomID a, dGeomID b) {
     auto* self = static_cast<Impl*>(data);
+    const auto* ia = static_cast<const GeomInfo*>(dGeomGetData(a));
+    const auto* ib = static_cast<const GeomInfo*>(dGeomGetData(b));
+    using K = GeomInfo::Kind;
+    if (ia->kind == K::kArm || ib->kind == K::kArm) {
+      if (ia->kind != K::kArm) std::swap(ia, ib), std::swap(a, b);
+      // ia is an arm link.
+      if (ia->tool) return;  // the tool may touch what it works on
+      if (ib->kind == K::kArm) {
+        if (ib->tool) return;
+        if (ia->owner == ib->owner && std::abs(ia->link - ib->link) <= 2) return;
+      }
+      if (ib->kind == K::kFloor && ia->link <= 1) return;
+      if (ib->kind == K::kObject && self->holds(ia->owner, ib->owner)) return;
+      dContactGeom c;
+      if (dCollide(a, b, 1, &c, sizeof(dContactGeom)) == 0) return;
+      std::string other = ib->kind == K::kArm ? ib->owner + "/" + ib->link_name
+                          : ib->kind == K::kFloor ? std::string("floor")
+                                                  : ib->owner;
+      self->collisions.push_back({ia->owner, ia->link_name, std::move(other)});
+      return;
+    }
     dBodyID ba = dGeomGetBody(a);
     dBodyID bb = dGeomGetBody(b);
     if (ba == bb) return;
@@ -126,6 +195,7 @@ Workcell::Workcell(std::uint64_t seed) : impl_(std::make_unique<Impl>()) {
   impl_->space = dSimpleSpaceCreate(nullptr);  // deterministic pair order
   impl_->contacts = dJointGroupCreate(0);
   impl_->floor = dCreatePlane(impl_->space, 0, 0, 1, 0);
+  dGeomSetData(impl_->floor, &impl_->floor_info);
 }
 
 Workcell::~Workcell() {
@@ -147,6 +217,7 @@ core::Status Workcell::add_object(const std::string& id, const Eigen::Vector3d& 
   dBodySetMass(o.body, &m);
   dGeomID g = dCreateBox(impl_->space, size_m.x(), size_m.y(), size_m.z());
   dGeomSetBody(g, o.body);
+  impl_->tag_object_geom(g, id);
   o.geoms.push_back({g, mass_kg, size_m});
   set_pose(o.body, pose);
   o.wireframe = pose;
@@ -208,7 +279,31 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
   r.q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->dof()));
   r.model = std::move(model);
   r.base = base;
-  impl_->robots.emplace(id, std::move(r));
+  // A capsule along every segment long enough to matter (wrist segments can be empty).
+  const auto frames = r.model->segment_frames(r.q);
+  const auto names = r.model->segment_names();
+  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Eigen::Vector3d p = frames[i].translation();
+    const double length = (p - prev).norm();
+    prev = p;
+    if (length < 0.02) continue;
+    const bool tool = i + 1 == frames.size();
+    const double radius = tool ? 0.03 : 0.05;
+    Impl::ArmLink l;
+    l.body = dBodyCreate(impl_->world);
+    dBodySetKinematic(l.body);
+    l.geom = dCreateCapsule(impl_->space, radius, std::max(length - 2 * radius, 1e-3));
+    dGeomSetBody(l.geom, l.body);
+    l.segment = static_cast<int>(i);
+    l.length = length;
+    l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{
+        Impl::GeomInfo::Kind::kArm, id, static_cast<int>(i), names[i], tool});
+    dGeomSetData(l.geom, l.info.get());
+    r.links.push_back(std::move(l));
+  }
+  auto& placed = impl_->robots.emplace(id, std::move(r)).first->second;
+  impl_->place_arm(placed);
   return core::ok();
 }
 
@@ -216,6 +311,7 @@ void Workcell::set_joints(const std::string& robot, const Eigen::VectorXd& q) {
   auto& r = impl_->robot(robot);
   if (q.size() != r.q.size()) throw std::invalid_argument("joint vector of the wrong size");
   r.q = q;
+  impl_->place_arm(r);
   impl_->follow_tools();
 }
 
@@ -285,6 +381,7 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
       // Keep each box where it is in the world, now as part of the composite body.
       const Eigen::Isometry3d world = geom_world_pose(g.geom);
       dGeomSetBody(g.geom, c.body);
+      impl_->object_info.at(g.geom)->owner = composite;
       const Eigen::Quaterniond q(world.linear());
       const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
       dGeomSetOffsetWorldPosition(g.geom, world.translation().x(), world.translation().y(),
@@ -341,8 +438,13 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   return core::ok();
 }
 
+const std::vector<Workcell::Collision>& Workcell::collisions() const noexcept {
+  return impl_->collisions;
+}
+
 void Workcell::step(double dt_s) {
   impl_->follow_tools();
+  impl_->collisions.clear();
   dSpaceCollide(impl_->space, impl_.get(), &Impl::near_callback);
   dWorldStep(impl_->world, dt_s);
   dJointGroupEmpty(impl_->contacts);

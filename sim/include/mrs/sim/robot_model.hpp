@@ -57,6 +57,14 @@ class RobotModel {
 
   /// The tool frame in the base frame for joint values `q` (dof() entries).
   [[nodiscard]] Eigen::Isometry3d forward(const Eigen::VectorXd& q) const;
+  /// The frame at the end of every segment of the chain (base frame), base to tool: where the
+  /// simulation puts the arm's collision capsules. The last one is the tool frame.
+  [[nodiscard]] std::vector<Eigen::Isometry3d> segment_frames(const Eigen::VectorXd& q) const;
+  /// The links the segments end in (URDF link names), in the same order.
+  [[nodiscard]] std::vector<std::string> segment_names() const;
+  /// Whether the tool can put its centre point at `point` (base frame) in some orientation.
+  [[nodiscard]] bool can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
+                                     double tolerance_m = 1e-3) const;
 
   /// Joint values within the limits that put the tool at `target` (base frame), starting from
   /// `seed` and then from random configurations drawn with `rng`; nothing if none is found.

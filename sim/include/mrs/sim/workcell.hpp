@@ -13,7 +13,9 @@
 namespace mrs::sim {
 
 /// The physical workcell in ODE: objects as rigid boxes with mass on a floor (z = 0), robots
-/// as kinematic arms driven from forward kinematics, grasp/release/weld.
+/// as kinematic arms driven from forward kinematics (a capsule along each link of the chain,
+/// 5 cm radius, 3 cm for the tool), grasp/release/weld. Links within two of each other on the
+/// same arm never collide (they meet at joints); nor do an arm's first two links and the floor.
 ///
 /// Every object has a *solid* pose (the physics) and a *wireframe* pose (the operator's intent,
 /// which never collides). Not thread-safe, like ODE itself: one actor (one strand) owns a
@@ -63,8 +65,17 @@ class Workcell {
   /// The parts a composite was welded from (empty for a plain object).
   [[nodiscard]] std::vector<std::string> parts_of(const std::string& composite) const;
 
+  /// A robot link (not its tool) touching an object or another robot, seen in the last step.
+  struct Collision {
+    std::string robot;
+    std::string link;
+    std::string other;  ///< an object id, or "robot_x/link_y"
+  };
   /// Advances the physics by one fixed step.
   void step(double dt_s);
+  /// What the arms touched during the last step (arms are kinematic: they push nothing, and a
+  /// touch is reported, not simulated). The tool may touch what it works on.
+  [[nodiscard]] const std::vector<Collision>& collisions() const noexcept;
   [[nodiscard]] double time_s() const noexcept { return time_s_; }
 
  private:
