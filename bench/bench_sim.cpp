@@ -111,6 +111,20 @@ std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> waypoints(const CellSet
   return out;
 }
 
+// The robots' joint values at step s: each shuttles between its two waypoints.
+std::vector<Eigen::VectorXd> joints_at(const CellSetup& c, const std::vector<sim::Motion>& there,
+                                       const std::vector<sim::Motion>& back, int s) {
+  std::vector<Eigen::VectorXd> out;
+  const double t = s * 0.001;
+  for (std::size_t i = 0; i < c.robots.size(); ++i) {
+    const double period = there[i].duration_s() * 2;
+    const double phase = std::fmod(t, period);
+    out.push_back(phase < there[i].duration_s() ? there[i].at(phase)
+                                                : back[i].at(phase - there[i].duration_s()));
+  }
+  return out;
+}
+
 double workcell_steps_per_s(const CellSetup& c, int steps) {
   auto w = make_cell(c);
   const auto wp = waypoints(c);
@@ -119,16 +133,12 @@ double workcell_steps_per_s(const CellSetup& c, int steps) {
     there.emplace_back(wp[i].first, wp[i].second, *c.robots[i].second);
     back.emplace_back(wp[i].second, wp[i].first, *c.robots[i].second);
   }
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < c.robots.size(); ++i) names.push_back("robot_" + std::to_string(i + 1));
   const auto t0 = Clock::now();
   for (int s = 0; s < steps; ++s) {
-    const double t = s * 0.001;
-    for (std::size_t i = 0; i < c.robots.size(); ++i) {
-      const double period = there[i].duration_s() * 2;
-      const double phase = std::fmod(t, period);
-      w->set_joints("robot_" + std::to_string(i + 1),
-                    phase < there[i].duration_s() ? there[i].at(phase)
-                                                  : back[i].at(phase - there[i].duration_s()));
-    }
+    const auto q = joints_at(c, there, back, s);
+    for (std::size_t i = 0; i < c.robots.size(); ++i) w->set_joints(names[i], q[i]);
     w->step(0.001);
   }
   return steps / seconds_since(t0);
@@ -139,6 +149,9 @@ void bare_near(void* data, dGeomID a, dGeomID b) {
   dBodyID ba = dGeomGetBody(a);
   dBodyID bb = dGeomGetBody(b);
   if (ba == bb) return;
+  const bool a_static = !ba || dBodyIsKinematic(ba);
+  const bool b_static = !bb || dBodyIsKinematic(bb);
+  if (a_static && b_static) return;
   dContact contact[8];
   const int n = dCollide(a, b, 8, &contact[0].geom, sizeof(dContact));
   for (int i = 0; i < n; ++i) {
@@ -150,8 +163,39 @@ void bare_near(void* data, dGeomID a, dGeomID b) {
   }
 }
 
-// The same bodies in plain ODE: four boxes on a plane, the same contact settings, no MRS.
+// The same bodies in plain ODE: four boxes on a plane and the arms' capsules as kinematic
+// bodies, moved to poses computed before the timed loop; the same contact settings; no MRS.
 double bare_ode_steps_per_s(const CellSetup& c, int steps) {
+  const auto wp = waypoints(c);
+  std::vector<sim::Motion> there, back;
+  for (std::size_t i = 0; i < c.robots.size(); ++i) {
+    there.emplace_back(wp[i].first, wp[i].second, *c.robots[i].second);
+    back.emplace_back(wp[i].second, wp[i].first, *c.robots[i].second);
+  }
+  // Capsule poses per step: midpoint and direction between consecutive segment origins.
+  struct Capsule {
+    Eigen::Vector3d mid;
+    Eigen::Quaterniond rot;
+  };
+  std::vector<std::vector<Capsule>> poses(static_cast<std::size_t>(steps));
+  std::size_t capsules = 0;
+  for (int s = 0; s < steps; ++s) {
+    const auto q = joints_at(c, there, back, s);
+    for (std::size_t i = 0; i < c.robots.size(); ++i) {
+      const auto frames = c.robots[i].second->segment_frames(q[i]);
+      Eigen::Vector3d prev = c.bases[i].translation();
+      for (const auto& f : frames) {
+        const Eigen::Vector3d p = (c.bases[i] * f).translation();
+        if ((p - prev).norm() >= 0.02) {
+          poses[static_cast<std::size_t>(s)].push_back(
+              {(p + prev) / 2, Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(),
+                                                                   (p - prev).normalized())});
+        }
+        prev = p;
+      }
+    }
+    capsules = poses[static_cast<std::size_t>(s)].size();
+  }
   dInitODE2(0);
   dWorldID world = dWorldCreate();
   dWorldSetGravity(world, 0, 0, -9.81);
@@ -168,9 +212,22 @@ double bare_ode_steps_per_s(const CellSetup& c, int steps) {
     dGeomSetBody(dCreateBox(space, 0.1, 0.1, 0.1), b);
     dBodySetPosition(b, p.translation().x(), p.translation().y(), p.translation().z());
   }
+  std::vector<dBodyID> arm;
+  for (std::size_t k = 0; k < capsules; ++k) {
+    dBodyID b = dBodyCreate(world);
+    dBodySetKinematic(b);
+    dGeomSetBody(dCreateCapsule(space, 0.05, 0.2), b);
+    arm.push_back(b);
+  }
   std::pair<dWorldID, dJointGroupID> ctx{world, contacts};
   const auto t0 = Clock::now();
   for (int s = 0; s < steps; ++s) {
+    const auto& ps = poses[static_cast<std::size_t>(s)];
+    for (std::size_t k = 0; k < arm.size(); ++k) {
+      const dQuaternion dq = {ps[k].rot.w(), ps[k].rot.x(), ps[k].rot.y(), ps[k].rot.z()};
+      dBodySetPosition(arm[k], ps[k].mid.x(), ps[k].mid.y(), ps[k].mid.z());
+      dBodySetQuaternion(arm[k], dq);
+    }
     dSpaceCollide(space, &ctx, &bare_near);
     dWorldStep(world, 0.001);
     dJointGroupEmpty(contacts);
