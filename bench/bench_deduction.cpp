@@ -76,7 +76,7 @@ double trace_engine(const deduction::CompiledTaskNet& net, std::uint64_t events)
 }
 
 // Every release is inside the workspace and nowhere near a welding location: a move.
-class OpenWorld final : public core::WorldQuery {
+class OpenWorld final : public core::EmptyWorld {
  public:
   bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
   std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {

@@ -1,7 +1,8 @@
 add_library(mrs_sim
   src/execution.cpp
   src/robot_model.cpp
-  src/workcell.cpp)
+  src/workcell.cpp
+  src/world_snapshot.cpp)
 add_library(mrs::sim ALIAS mrs_sim)
 target_include_directories(mrs_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # orocos-kdl has no imported target on Debian: its variables, privately (KDL stays out of our

@@ -47,13 +47,33 @@ Eigen::VectorXd Motion::at(double t_s) const {
 // ---- SimulationActor
 
 SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options options)
-    : world_(std::move(world)), options_(options), ik_rng_(options.ik_seed) {}
+    : world_(std::move(world)), options_(std::move(options)), ik_rng_(options_.ik_seed) {
+  publish();
+}
+
+void SimulationActor::publish() {
+  if (options_.publish_to) options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_));
+}
+
+void SimulationActor::continue_advancing() {
+  if (!options_.realtime) {
+    self().send(Advance{});
+    return;
+  }
+  // Paced: the next turn when the runtime's clock has caught up with simulated time.
+  if (!pace_origin_) pace_origin_ = std::pair{now(), world_->time_s()};
+  const auto due = pace_origin_->first + std::chrono::duration_cast<actors::Duration>(
+                                             std::chrono::duration<double>(world_->time_s() - pace_origin_->second));
+  const auto wait = due > now() ? due - now() : actors::Duration{0};
+  after(wait, [this] { self().send(Advance{}); });
+}
 
 void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
   // Counted down even before its announcement arrives (the two come from different senders):
   // `expected_` below zero means Performs that are still to be announced.
   if (p.coordinated) --expected_;
   start(std::move(p), std::move(done));
+  publish();
   resume();
 }
 
@@ -131,6 +151,8 @@ void SimulationActor::on(Advance) {
     // Stop when nothing moves, or when the executive still has to react to an outcome.
     if (active_.empty() || !may_advance()) {
       advancing_ = false;
+      pace_origin_.reset();
+      publish();
       return;
     }
     world_->step(options_.step_s);
@@ -165,7 +187,8 @@ void SimulationActor::on(Advance) {
       it = active_.erase(it);
     }
   }
-  self().send(Advance{});
+  publish();
+  continue_advancing();
 }
 
 Snapshot::Reply SimulationActor::on(Snapshot) const {

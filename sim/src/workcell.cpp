@@ -85,6 +85,7 @@ struct Workcell::Impl {
   std::map<std::string, Object> objects;  // ordered: deterministic iteration
   std::map<std::string, Robot> robots;
   std::vector<Collision> collisions;
+  std::vector<Location> locations;
   GeomInfo floor_info{GeomInfo::Kind::kFloor, "", -1, "", false};
   std::map<dGeomID, std::unique_ptr<GeomInfo>> object_info;
 
@@ -272,6 +273,32 @@ std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
   return out;
 }
 
+bool Workcell::Location::contains(const Eigen::Vector3d& point) const {
+  const Eigen::Vector3d local = center.inverse() * point;
+  return (local.cwiseAbs().array() <= (size_m / 2).array()).all();
+}
+
+core::Status Workcell::add_location(Location location) {
+  for (const auto& l : impl_->locations) {
+    if (l.name == location.name) return fail("location '" + location.name + "' exists already");
+  }
+  if ((location.size_m.array() <= 0).any()) {
+    return fail("location '" + location.name + "' needs a positive size");
+  }
+  impl_->locations.push_back(std::move(location));
+  return core::ok();
+}
+
+const std::vector<Workcell::Location>& Workcell::locations() const noexcept {
+  return impl_->locations;
+}
+
+std::vector<std::string> Workcell::robots() const {
+  std::vector<std::string> out;
+  for (const auto& [id, r] : impl_->robots) out.push_back(id);
+  return out;
+}
+
 core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
                                  const Eigen::Isometry3d& base) {
   if (impl_->robots.count(id)) return fail("robot '" + id + "' exists already");
@@ -325,6 +352,10 @@ Eigen::Isometry3d Workcell::tool_pose(const std::string& robot) const {
 
 const RobotModel& Workcell::model(const std::string& robot) const {
   return *impl_->robot(robot).model;
+}
+
+std::shared_ptr<const RobotModel> Workcell::shared_model(const std::string& robot) const {
+  return impl_->robot(robot).model;
 }
 
 const Eigen::Isometry3d& Workcell::base(const std::string& robot) const {

@@ -20,7 +20,7 @@ using Kind = core::PhysicalEvent::Kind;
 
 // A workcell seen through the world-query interface: one welding location (a 10 cm sphere at
 // x = 1), a pallet at x = -1, every robot's workspace |x| < 2; wireframes where the test puts them.
-class FakeWorld final : public core::WorldQuery {
+class FakeWorld final : public core::EmptyWorld {
  public:
   std::map<std::string, Eigen::Vector3d> wireframes;
 

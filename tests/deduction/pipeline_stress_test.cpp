@@ -16,7 +16,7 @@
 namespace mrs::deduction {
 namespace {
 
-class OpenWorld final : public core::WorldQuery {
+class OpenWorld final : public core::EmptyWorld {
  public:
   bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
   std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mrs/actors/deterministic_runtime.hpp"
+#include "mrs/sim/world_snapshot.hpp"
 #include "test_data.hpp"
 
 namespace mrs::sim {
@@ -193,6 +194,70 @@ TEST(ExecutionTest, StepsReleasedTogetherStartTogetherUnderEveryInterleaving) {
     EXPECT_DOUBLE_EQ(by_id["b2"].start_s, by_id["a1"].end_s) << "seed " << seed;
     EXPECT_LT(r.makespan_s, r.sequential_s);
   }
+}
+
+}  // namespace
+}  // namespace mrs::sim
+
+namespace mrs::sim {
+namespace {
+
+TEST(WorldSnapshotTest, AnswersTheWorldQueriesFromOneInstant) {
+  Cell cell(5);
+  ASSERT_TRUE(cell.world->add_location({"welding", "welding", at(0.5, -0.3, 0.1), {0.3, 0.3, 0.2}}));
+  ASSERT_TRUE(cell.world->add_location({"pallet", "pallet", at(-0.5, 0.0, 0.1), {0.4, 0.4, 0.2}}));
+  ASSERT_TRUE(cell.world->add_object("obstacle", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, -0.3, 0.05)));
+  cell.world->set_wireframe_pose("part", at(0.55, -0.3, 0.05));  // the operator's intent
+  const WorldSnapshot snap(*cell.world);
+  EXPECT_EQ(snap.objects_at("welding"), std::vector<std::string>{"obstacle"});
+  EXPECT_TRUE(snap.objects_at("pallet").empty());
+  EXPECT_EQ(snap.welding_location_at(Eigen::Vector3d(0.55, -0.35, 0.1)), "welding");
+  EXPECT_FALSE(snap.welding_location_at(Eigen::Vector3d(-0.5, 0, 0.1)));
+  const auto wf = snap.wireframes_at("welding");
+  EXPECT_NE(std::find(wf.begin(), wf.end(), "part"), wf.end());
+  EXPECT_TRUE(snap.can_reach("robot_1", cell.reachable("robot_1", 0.4)));
+  EXPECT_FALSE(snap.can_reach("robot_1", at(5, 5, 0)));
+  EXPECT_TRUE(snap.inside_workspace("robot_1", Eigen::Vector3d(0.4, 0.2, 0.3)));
+  EXPECT_FALSE(snap.inside_workspace("robot_1", Eigen::Vector3d(3, 0, 0.3)));
+  EXPECT_TRUE(snap.inside_any_workspace(Eigen::Vector3d(2.3, 0.2, 0.3)));  // robot_2's
+  EXPECT_FALSE(snap.held_by("robot_1"));
+  EXPECT_TRUE(snap.object_pose("part"));
+  EXPECT_FALSE(snap.object_pose("nothing"));
+}
+
+TEST(WorldSnapshotTest, TheSimulationPublishesAsItRuns) {
+  actors::DeterministicRuntime rt(1);
+  auto world = std::make_shared<Workcell>(1);
+  auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+  ASSERT_TRUE(m);
+  auto model = std::make_shared<const RobotModel>(std::move(*m));
+  ASSERT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));
+  Eigen::VectorXd home(6);
+  home << 0, -1.57, 0, -1.57, 0, 0;
+  world->set_joints("robot_1", home);
+  auto published = std::make_shared<PublishedWorld>();
+  SimulationActor::Options options;
+  options.publish_to = published;
+  options.realtime = true;  // paced to the runtime's clock: virtual time here
+  auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, options);
+  rt.run_until_idle();
+  ASSERT_TRUE(published->current());
+  EXPECT_EQ(published->current()->time_s(), 0.0);
+  Eigen::VectorXd q = home;
+  q[0] = 1.0;
+  Primitive p;
+  p.kind = Primitive::Kind::kMoveTo;
+  p.target = model->forward(q);
+  sim.send(Perform{"robot_1", p});
+  rt.run_until_idle();
+  const double t0 = published->current()->time_s();
+  rt.advance(std::chrono::milliseconds(300));
+  // Paced: about as much simulated time has passed as virtual time, not the whole move at once.
+  const double t1 = published->current()->time_s();
+  EXPECT_GT(t1, t0);
+  EXPECT_LE(t1, 0.3 + 0.2 + 1e-9);  // at most one turn (200 steps) ahead of the clock
+  rt.advance(std::chrono::seconds(10));
+  EXPECT_LT((published->current()->tool_pose("robot_1")->translation() - p.target.translation()).norm(), 1e-3);
 }
 
 }  // namespace

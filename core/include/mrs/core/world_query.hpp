@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,44 @@ class WorldQuery {
       const Eigen::Vector3d& point) const = 0;
   /// The objects whose wireframe (the operator's intent) is at location `name`.
   [[nodiscard]] virtual std::vector<std::string> wireframes_at(const std::string& name) const = 0;
+
+  /// The objects whose solid body occupies location `name` (what blocks it), sorted.
+  [[nodiscard]] virtual std::vector<std::string> objects_at(const std::string& name) const = 0;
+  /// Whether `point` is in robot `robot`'s workspace: its tool can reach it in some orientation.
+  [[nodiscard]] virtual bool inside_workspace(const std::string& robot,
+                                              const Eigen::Vector3d& point) const = 0;
+  /// Whether robot `robot` can put its tool frame at `pose` (inverse kinematics, its URDF).
+  [[nodiscard]] virtual bool can_reach(const std::string& robot,
+                                       const Eigen::Isometry3d& pose) const = 0;
+  [[nodiscard]] virtual std::optional<Eigen::Isometry3d> object_pose(
+      const std::string& id) const = 0;
+  [[nodiscard]] virtual std::optional<Eigen::Isometry3d> tool_pose(
+      const std::string& robot) const = 0;
+  /// What robot `robot` holds, if anything.
+  [[nodiscard]] virtual std::optional<std::string> held_by(const std::string& robot) const = 0;
+};
+
+/// A world with nothing in it: every query answers "no" or "none". Test doubles derive from it
+/// and answer the questions their test is about.
+class EmptyWorld : public WorldQuery {
+ public:
+  bool inside_any_workspace(const Eigen::Vector3d&) const override { return false; }
+  std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {
+    return std::nullopt;
+  }
+  std::vector<std::string> wireframes_at(const std::string&) const override { return {}; }
+  std::vector<std::string> objects_at(const std::string&) const override { return {}; }
+  bool inside_workspace(const std::string&, const Eigen::Vector3d&) const override {
+    return false;
+  }
+  bool can_reach(const std::string&, const Eigen::Isometry3d&) const override { return false; }
+  std::optional<Eigen::Isometry3d> object_pose(const std::string&) const override {
+    return std::nullopt;
+  }
+  std::optional<Eigen::Isometry3d> tool_pose(const std::string&) const override {
+    return std::nullopt;
+  }
+  std::optional<std::string> held_by(const std::string&) const override { return std::nullopt; }
 };
 
 }  // namespace mrs::core

@@ -23,6 +23,7 @@
 #include "mrs/actors/actor.hpp"
 #include "mrs/actors/sink.hpp"
 #include "mrs/sim/workcell.hpp"
+#include "mrs/sim/world_snapshot.hpp"
 
 namespace mrs::sim {
 
@@ -100,6 +101,11 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     double step_s = 0.001;
     int steps_per_turn = 200;  ///< world steps per handler before other messages get a turn
     std::uint64_t ik_seed = 1;
+    /// Where to publish a snapshot of the world after every turn (none: no publishing).
+    std::shared_ptr<PublishedWorld> publish_to;
+    /// Pace simulated time to the runtime's clock (the wall clock on the thread-pool runtime)
+    /// instead of running as fast as possible.
+    bool realtime = false;
   };
   SimulationActor(std::shared_ptr<Workcell> world, Options options);
   void on(Perform p, actors::Promise<StepOutcome> done);
@@ -118,6 +124,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     bool coordinated;
   };
   void resume();
+  void publish();
+  void continue_advancing();
   [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0; }
   void start(Perform p, actors::Promise<StepOutcome> done);
   void finish(Active& a, bool ok, std::string reason);
@@ -128,6 +136,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::vector<Active> active_;
   bool advancing_ = false;
   int expected_ = 0;  // announced minus arrived coordinated Performs (either may come first)
+  std::optional<std::pair<actors::Duration, double>> pace_origin_;  // (clock, sim time) when pacing began
   int unacked_ = 0;   // coordinated outcomes the executive has not acknowledged yet
 };
 

@@ -44,6 +44,18 @@ class Workcell {
   /// Moves an object by hand (teleport), e.g. an operator moving it during execution.
   void place(const std::string& id, const Eigen::Isometry3d& pose);
 
+  // ---- Locations (welding, pallet, parking...): named boxes in the workcell
+  struct Location {
+    std::string name;
+    std::string kind;  ///< "welding", "pallet", "parking", or another name the scenario uses
+    Eigen::Isometry3d center = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+    /// Whether `point` lies inside the location's box.
+    [[nodiscard]] bool contains(const Eigen::Vector3d& point) const;
+  };
+  core::Status add_location(Location location);
+  [[nodiscard]] const std::vector<Location>& locations() const noexcept;
+
   // ---- Robots
   core::Status add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
                          const Eigen::Isometry3d& base);
@@ -51,7 +63,9 @@ class Workcell {
   [[nodiscard]] const Eigen::VectorXd& joints(const std::string& robot) const;
   [[nodiscard]] Eigen::Isometry3d tool_pose(const std::string& robot) const;
   [[nodiscard]] const RobotModel& model(const std::string& robot) const;
+  [[nodiscard]] std::shared_ptr<const RobotModel> shared_model(const std::string& robot) const;
   [[nodiscard]] const Eigen::Isometry3d& base(const std::string& robot) const;
+  [[nodiscard]] std::vector<std::string> robots() const;
 
   /// Attaches `object` to the robot's tool at their relative pose of this moment; it then
   /// follows the tool. Fails if the robot holds something or the object is held.

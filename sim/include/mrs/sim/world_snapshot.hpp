@@ -1,0 +1,92 @@
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mrs/core/world_query.hpp"
+#include "mrs/sim/workcell.hpp"
+
+namespace mrs::sim {
+
+/// An immutable picture of the workcell at one simulated instant, answering the world-query
+/// interface from any thread without touching ODE. What needs the physics (which objects block
+/// each location) is computed when the snapshot is taken, on the simulation's strand.
+class WorldSnapshot final : public core::WorldQuery {
+ public:
+  /// Takes a snapshot of `w` (call on the strand that owns it).
+  explicit WorldSnapshot(const Workcell& w);
+
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
+
+  bool inside_any_workspace(const Eigen::Vector3d& point) const override;
+  std::optional<std::string> welding_location_at(const Eigen::Vector3d& point) const override;
+  std::vector<std::string> wireframes_at(const std::string& name) const override;
+  std::vector<std::string> objects_at(const std::string& name) const override;
+  bool inside_workspace(const std::string& robot, const Eigen::Vector3d& point) const override;
+  bool can_reach(const std::string& robot, const Eigen::Isometry3d& pose) const override;
+  std::optional<Eigen::Isometry3d> object_pose(const std::string& id) const override;
+  std::optional<Eigen::Isometry3d> tool_pose(const std::string& robot) const override;
+  std::optional<std::string> held_by(const std::string& robot) const override;
+
+ private:
+  struct Robot {
+    std::shared_ptr<const RobotModel> model;
+    Eigen::Isometry3d base;
+    Eigen::VectorXd q;
+    Eigen::Isometry3d tool;
+    std::optional<std::string> holding;
+  };
+  struct Object {
+    Eigen::Isometry3d solid;
+    Eigen::Isometry3d wireframe;
+  };
+  double time_s_ = 0;
+  std::map<std::string, Robot> robots_;
+  std::map<std::string, Object> objects_;
+  std::vector<Workcell::Location> locations_;
+  std::map<std::string, std::vector<std::string>> blocking_;  // location -> objects in it
+};
+
+/// The latest snapshot, swapped in whole by the simulation and read by anyone: a WorldQuery
+/// whose answers are always from one consistent instant.
+class PublishedWorld final : public core::WorldQuery {
+ public:
+  void publish(std::shared_ptr<const WorldSnapshot> s) { current_.store(std::move(s)); }
+  [[nodiscard]] std::shared_ptr<const WorldSnapshot> current() const { return current_.load(); }
+
+  bool inside_any_workspace(const Eigen::Vector3d& p) const override {
+    return current()->inside_any_workspace(p);
+  }
+  std::optional<std::string> welding_location_at(const Eigen::Vector3d& p) const override {
+    return current()->welding_location_at(p);
+  }
+  std::vector<std::string> wireframes_at(const std::string& n) const override {
+    return current()->wireframes_at(n);
+  }
+  std::vector<std::string> objects_at(const std::string& n) const override {
+    return current()->objects_at(n);
+  }
+  bool inside_workspace(const std::string& r, const Eigen::Vector3d& p) const override {
+    return current()->inside_workspace(r, p);
+  }
+  bool can_reach(const std::string& r, const Eigen::Isometry3d& pose) const override {
+    return current()->can_reach(r, pose);
+  }
+  std::optional<Eigen::Isometry3d> object_pose(const std::string& id) const override {
+    return current()->object_pose(id);
+  }
+  std::optional<Eigen::Isometry3d> tool_pose(const std::string& r) const override {
+    return current()->tool_pose(r);
+  }
+  std::optional<std::string> held_by(const std::string& r) const override {
+    return current()->held_by(r);
+  }
+
+ private:
+  std::atomic<std::shared_ptr<const WorldSnapshot>> current_;
+};
+
+}  // namespace mrs::sim
