@@ -14,6 +14,7 @@ add_executable(mrs_tests
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
   sim/robot_model_test.cpp
+  sim/determinism_test.cpp
   sim/execution_test.cpp
   sim/workcell_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -24,7 +25,12 @@ target_compile_definitions(mrs_tests PRIVATE
   MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRS_CLI="$<TARGET_FILE:mrs>")
-add_dependencies(mrs_tests mrs)
+add_dependencies(mrs_tests mrs mrs_sim_probe)
+
+# Runs the determinism scene in a process of its own (tests/sim/determinism_test.cpp).
+add_executable(mrs_sim_probe sim/sim_probe.cpp)
+target_link_libraries(mrs_sim_probe PRIVATE mrs::sim mrs::actors spdlog::spdlog mrs::build_flags)
+target_compile_definitions(mrs_tests PRIVATE MRS_SIM_PROBE="$<TARGET_FILE:mrs_sim_probe>")
 gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
 # Tests on real threads: the thread-pool runtime, stress. These also run under TSan.

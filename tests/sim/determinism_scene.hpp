@@ -1,0 +1,85 @@
+#pragma once
+
+// One fixed scene, run to the end on the deterministic runtime: two robots carry parts, one
+// welds them, the composite falls into place. Its result, printed exactly (hex floats), must be
+// the same in one process and in two.
+
+#include <fmt/format.h>
+
+#include <string>
+
+#include "mrs/actors/deterministic_runtime.hpp"
+#include "mrs/sim/execution.hpp"
+
+namespace mrs::sim::testing {
+
+inline std::string run_determinism_scene(const std::string& shared_data, std::uint64_t seed) {
+  auto at = [](double x, double y, double z) {
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    p.translation() = Eigen::Vector3d(x, y, z);
+    return p;
+  };
+  actors::DeterministicRuntime rt(seed);
+  auto world = std::make_shared<Workcell>(seed);
+  auto m = RobotModel::load(shared_data + "/urdf/ur5_robot_2015.urdf");
+  if (!m) return "cannot load the robot: " + m.error().to_string();
+  auto model = std::make_shared<const RobotModel>(std::move(*m));
+  (void)world->add_robot("robot_1", model, at(0, 0, 0));
+  (void)world->add_robot("robot_2", model, at(1.2, 0, 0));
+  Eigen::VectorXd home(6);
+  home << 0, -1.57, 0, -1.57, 0, 0;
+  world->set_joints("robot_1", home);
+  world->set_joints("robot_2", home);
+  (void)world->add_object("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, 0.3, 0.25));
+  (void)world->add_object("b", Eigen::Vector3d(0.1, 0.1, 0.1), 1.5, at(0.7, 0.3, 0.45));
+  auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
+  std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
+  for (const char* r : {"robot_1", "robot_2"}) robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
+  struct Sink : actors::Actor<std::variant<ExecutionReport>> {
+    explicit Sink(std::shared_ptr<ExecutionReport> o) : out(std::move(o)) {}
+    void on(ExecutionReport r) { *out = std::move(r); }
+    std::shared_ptr<ExecutionReport> out;
+  };
+  auto report = std::make_shared<ExecutionReport>();
+  auto sink = rt.spawn<Sink>({}, report);
+  auto exec = rt.spawn<ExecutiveActor>({.name = "executive"}, robots, sim, sink);
+  auto move = [&](const std::string& robot, double j0) {
+    Eigen::VectorXd q = home;
+    q[0] = j0;
+    q[1] = -1.2;
+    Primitive p;
+    p.kind = Primitive::Kind::kMoveTo;
+    p.target = world->base(robot) * model->forward(q);
+    return p;
+  };
+  Primitive grasp_a{Primitive::Kind::kGrasp, "a"};
+  Primitive grasp_b{Primitive::Kind::kGrasp, "b"};
+  Primitive weld{Primitive::Kind::kWeld, "a", Eigen::Isometry3d::Identity(), "b", "ab", 0.5};
+  Primitive release{Primitive::Kind::kRelease};
+  std::vector<PlanStep> plan{
+      {"g1", "robot_1", grasp_a, {}},          {"g2", "robot_2", grasp_b, {}},
+      {"m1", "robot_1", move("robot_1", 0.4), {"g1"}}, {"m2", "robot_2", move("robot_2", 2.6), {"g2"}},
+      {"w", "robot_1", weld, {"m1", "m2"}},    {"r1", "robot_1", release, {"w"}},
+      {"r2", "robot_2", release, {"w"}},       {"m3", "robot_1", move("robot_1", -0.5), {"r1", "r2"}},
+  };
+  exec.send(ExecutePlan{plan});
+  rt.run_until_idle();
+  // Let the released composite settle (no primitive runs, so step the world directly).
+  for (int i = 0; i < 500; ++i) world->step(0.001);
+  std::string out = fmt::format("ok={} failure='{}' makespan={:a}\n", report->ok, report->failure,
+                                report->makespan_s);
+  for (const auto& id : world->objects()) {
+    const auto m4 = world->solid_pose(id).matrix();
+    out += id;
+    for (int i = 0; i < 12; ++i) out += fmt::format(" {:a}", m4(i % 3, i / 3));
+    out += '\n';
+  }
+  for (const auto& r : world->robots()) {
+    out += r;
+    for (Eigen::Index i = 0; i < world->joints(r).size(); ++i) out += fmt::format(" {:a}", world->joints(r)[i]);
+    out += '\n';
+  }
+  return out + fmt::format("trace_digest={:016x}\n", rt.trace_digest());
+}
+
+}  // namespace mrs::sim::testing
