@@ -68,6 +68,7 @@ struct Workcell::Impl {
     std::vector<Part> geoms;
     Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();
     std::vector<std::string> parts;  // for composites
+    Workcell::ObjectSpec spec;
   };
   struct Robot {
     std::vector<ArmLink> links;
@@ -207,6 +208,28 @@ Workcell::~Workcell() {
 
 core::Status Workcell::add_object(const std::string& id, const Eigen::Vector3d& size_m,
                                   double mass_kg, const Eigen::Isometry3d& pose) {
+  ObjectSpec spec;
+  spec.size_m = size_m;
+  spec.mass_kg = mass_kg;
+  return add_object(id, spec, pose);
+}
+
+const Workcell::ObjectSpec& Workcell::spec(const std::string& id) const {
+  return impl_->object(id).spec;
+}
+
+std::vector<Workcell::GripPoint> Workcell::grip_points_world(const std::string& id) const {
+  const auto& o = impl_->object(id);
+  const Eigen::Isometry3d pose = pose_of(o.body);
+  std::vector<GripPoint> out;
+  for (const auto& g : o.spec.grip_points) out.push_back({g.name, pose * g.pose});
+  return out;
+}
+
+core::Status Workcell::add_object(const std::string& id, const ObjectSpec& spec,
+                                  const Eigen::Isometry3d& pose) {
+  const Eigen::Vector3d& size_m = spec.size_m;
+  const double mass_kg = spec.mass_kg;
   if (impl_->objects.count(id)) return fail("object '" + id + "' exists already");
   if (mass_kg <= 0 || (size_m.array() <= 0).any()) {
     return fail("object '" + id + "' needs a positive mass and size");
@@ -222,6 +245,7 @@ core::Status Workcell::add_object(const std::string& id, const Eigen::Vector3d& 
   o.geoms.push_back({g, mass_kg, size_m});
   set_pose(o.body, pose);
   o.wireframe = pose;
+  o.spec = spec;
   impl_->objects.emplace(id, std::move(o));
   return core::ok();
 }
@@ -451,6 +475,17 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   dBodySetMass(c.body, &total);
   c.wireframe = pose_of(c.body);
   c.parts = {a, b};
+  // The composite keeps its parts' grip points and welding spots, now in its own frame.
+  const Eigen::Isometry3d to_c = pose_of(c.body).inverse();
+  c.spec.kind = "composite";
+  c.spec.mass_kg = oa.spec.mass_kg + ob.spec.mass_kg;
+  for (const auto* part : {&oa, &ob}) {
+    const Eigen::Isometry3d part_pose = pose_of(part->body);
+    for (const auto& gp : part->spec.grip_points) {
+      c.spec.grip_points.push_back({gp.name, to_c * part_pose * gp.pose});
+    }
+    for (const auto& ws : part->spec.welding_spots) c.spec.welding_spots.push_back(to_c * part_pose * ws);
+  }
   // A robot that held a part now holds the composite.
   bool held = false;
   for (auto& [id, r] : impl_->robots) {

@@ -87,6 +87,31 @@ TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   EXPECT_TRUE(w.objects_in(b0, Eigen::Vector3d(0.02, 0.02, 0.02)).empty());
 }
 
+TEST(WorkcellTest, GripPointsAndWeldingSpotsFollowTheObjectAndSurviveAWeld) {
+  Workcell w(6);
+  Workcell::ObjectSpec spec;
+  spec.kind = "metal_part";
+  spec.size_m = kBox;
+  spec.mass_kg = 2.0;
+  Eigen::Isometry3d top = Eigen::Isometry3d::Identity();
+  top.translation() = Eigen::Vector3d(0, 0, 0.05);
+  spec.grip_points = {{"top", top}};
+  spec.welding_spots = {Eigen::Vector3d(0.05, 0, 0)};
+  ASSERT_TRUE(w.add_object("p1", spec, at(0.5, 0, 0.05)));
+  ASSERT_TRUE(w.add_object("p2", spec, at(0.6, 0, 0.05)));
+  EXPECT_EQ(w.spec("p1").kind, "metal_part");
+  const auto g = w.grip_points_world("p1");
+  ASSERT_EQ(g.size(), 1U);
+  EXPECT_LT((g[0].pose.translation() - Eigen::Vector3d(0.5, 0, 0.1)).norm(), 1e-6);
+  ASSERT_TRUE(w.weld("p1", "p2", "c"));
+  EXPECT_EQ(w.spec("c").kind, "composite");
+  EXPECT_DOUBLE_EQ(w.spec("c").mass_kg, 4.0);
+  const auto gc = w.grip_points_world("c");
+  ASSERT_EQ(gc.size(), 2U);
+  EXPECT_LT((gc[1].pose.translation() - Eigen::Vector3d(0.6, 0, 0.1)).norm(), 1e-6);
+  EXPECT_EQ(w.spec("c").welding_spots.size(), 2U);
+}
+
 TEST(WorkcellTest, BlockedLocationSeesTheObstacleUntilItIsMoved) {
   Workcell w(4);
   ASSERT_TRUE(w.add_object("obstacle", kBox, 1.0, at(1.0, 0.0, 0.05)));

@@ -31,8 +31,28 @@ class Workcell {
   ~Workcell();
 
   // ---- Objects
+  /// Where a gripper may take an object, in the object's frame (x: approach direction).
+  struct GripPoint {
+    std::string name;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  };
+  /// What an object is, beyond its pose: a box of `size_m`, its mass, its grip points and the
+  /// spots where it may be welded (both in the object's frame).
+  struct ObjectSpec {
+    std::string kind;
+    Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.1);
+    double mass_kg = 1.0;
+    std::vector<GripPoint> grip_points;
+    std::vector<Eigen::Vector3d> welding_spots;
+  };
+  core::Status add_object(const std::string& id, const ObjectSpec& spec,
+                          const Eigen::Isometry3d& pose);
   core::Status add_object(const std::string& id, const Eigen::Vector3d& size_m, double mass_kg,
                           const Eigen::Isometry3d& pose);
+  /// The object's spec; a composite has its parts' grip points and welding spots, in its frame.
+  [[nodiscard]] const ObjectSpec& spec(const std::string& id) const;
+  /// Grip points in the workcell frame, at the object's current solid pose.
+  [[nodiscard]] std::vector<GripPoint> grip_points_world(const std::string& id) const;
   [[nodiscard]] bool has_object(const std::string& id) const;
   [[nodiscard]] std::vector<std::string> objects() const;
   [[nodiscard]] Eigen::Isometry3d solid_pose(const std::string& id) const;
