@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "test_data.hpp"
 
 namespace mrs::sim {
@@ -128,6 +130,49 @@ TEST(RobotModelTest, MissingChainAndBrokenFilesAreErrors) {
   EXPECT_FALSE(RobotModel::parse("<robot name='x'><link name='a'/>", "truncated.urdf"));
   EXPECT_FALSE(RobotModel::parse("<robot name='x'><joint name='j' type='revolute'/></robot>", "j.urdf"));
   EXPECT_FALSE(RobotModel::load("/no/such/robot.urdf"));
+}
+
+}  // namespace
+}  // namespace mrs::sim
+
+namespace mrs::sim {
+namespace {
+
+// The case-study layout the shipped robots are sized for (docs/robots.md): reach by IK, with the
+// tool pointing straight down onto the top of each object.
+TEST(ShippedRobotsTest, ReachesGiveTheCaseStudysAssignments) {
+  const std::string dir = std::string(MRS_SOURCE_DIR) + "/config/robots/";
+  struct Placed {
+    RobotModel model;
+    Eigen::Isometry3d base;
+  };
+  auto place = [&](const char* file, double x, double y) {
+    auto m = RobotModel::load(dir + file);
+    EXPECT_TRUE(m) << m.error().to_string();
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    base.translation() = Eigen::Vector3d(x, y, 0);
+    return Placed{std::move(*m), base};
+  };
+  const Placed robot_1 = place("mrs_arm_gripper_s.urdf", 0.0, 0.0);
+  const Placed robot_2 = place("mrs_arm_gripper_m.urdf", 1.5, 0.35);
+  const Placed robot_3 = place("mrs_arm_welder.urdf", 0.8, 1.1);
+  auto reaches = [](const Placed& r, double x, double y) {
+    Eigen::Isometry3d top = Eigen::Isometry3d::Identity();
+    top.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    top.translation() = Eigen::Vector3d(x, y, 0.10);  // the top of a 10 cm part
+    std::mt19937_64 rng(3);
+    return r.model.inverse(r.base.inverse() * top, r.model.random_configuration(rng), rng)
+        .has_value();
+  };
+  const double welding[2] = {0.8, 0.0};  // where the obstacle stands at the start
+  const double part_1[2] = {2.2, -0.4};
+  const double part_2[2] = {0.3, -0.7};
+  EXPECT_TRUE(reaches(robot_1, welding[0], welding[1]));
+  EXPECT_TRUE(reaches(robot_2, welding[0], welding[1]));
+  EXPECT_TRUE(reaches(robot_3, welding[0], welding[1]));
+  EXPECT_FALSE(reaches(robot_1, part_1[0], part_1[1]));  // so robot_2 must move part 1
+  EXPECT_TRUE(reaches(robot_2, part_1[0], part_1[1]));
+  EXPECT_TRUE(reaches(robot_1, part_2[0], part_2[1]));   // robot_1 moves part 2 and the obstacle
 }
 
 }  // namespace
