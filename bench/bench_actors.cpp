@@ -28,13 +28,16 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.hpp"
 #include "mrs/actors/thread_pool_runtime.hpp"
 
 namespace asio = boost::asio;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using mrs::bench::Clock;
+using mrs::bench::result;
+using mrs::bench::seconds_since;
 
 struct Config {
   std::int64_t round_trips = 1'000'000;
@@ -44,9 +47,6 @@ struct Config {
   int reps = 5;
 };
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Median of `reps` runs of `fn`, which returns the messages per second of one run.
 double median_of(int reps, const std::function<double()>& fn) {
@@ -440,10 +440,6 @@ double request_reply(std::int64_t requests) {
 
 }  // namespace caf_bench
 
-void result(const std::string& name, double value, const char* unit) {
-  fmt::print("RESULT {} {:.4g} {}\n", name, value, unit);
-  std::fflush(stdout);
-}
 
 }  // namespace
 

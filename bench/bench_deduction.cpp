@@ -20,6 +20,7 @@
 #include <future>
 #include <thread>
 
+#include "bench_common.hpp"
 #include "mrs/actors/thread_pool_runtime.hpp"
 #include "mrs/deduction/deduction_actors.hpp"
 #include "mrs/deduction/pnml.hpp"
@@ -28,13 +29,11 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using mrs::bench::Clock;
+using mrs::bench::result;
+using mrs::bench::seconds_since;
 using namespace mrs;
 
-void result(const std::string& name, double value, const char* unit) {
-  fmt::print("RESULT {} {:.4g} {}\n", name, value, unit);
-  std::fflush(stdout);
-}
 
 std::shared_ptr<const deduction::CompiledTaskNet> metal_part_net(const std::string& source_dir) {
   auto tn = deduction::load_task_net_file(source_dir + "/config/nets/metal_part.yaml");

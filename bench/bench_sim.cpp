@@ -17,22 +17,18 @@
 #include <filesystem>
 #include <future>
 
+#include "bench_common.hpp"
 #include "mrs/actors/thread_pool_runtime.hpp"
 #include "mrs/sim/execution.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using mrs::bench::Clock;
+using mrs::bench::result;
+using mrs::bench::seconds_since;
 using namespace mrs;
 
-void result(const std::string& name, double value, const char* unit) {
-  fmt::print("RESULT {} {:.4g} {}\n", name, value, unit);
-  std::fflush(stdout);
-}
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 Eigen::Isometry3d at(double x, double y, double z) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();

@@ -151,6 +151,19 @@ double wrap_into(double v, double lo, double hi) {
   return v;
 }
 
+// The solver's answer with revolute angles wrapped into the joint limits; nothing if a joint is
+// still outside them (the LMA solver knows no limits).
+std::optional<Eigen::VectorXd> within_limits(const KDL::JntArray& out,
+                                             const std::vector<JointInfo>& joints) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(joints.size()));
+  for (unsigned i = 0; i < joints.size(); ++i) {
+    const auto& j = joints[i];
+    q[i] = j.prismatic ? out(i) : wrap_into(out(i), j.lower, j.upper);
+    if (q[i] < j.lower - 1e-9 || q[i] > j.upper + 1e-9) return std::nullopt;
+  }
+  return q;
+}
+
 }  // namespace
 
 struct RobotModel::Impl {
@@ -288,14 +301,8 @@ bool RobotModel::can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& 
   for (int attempt = 0; attempt < 20; ++attempt) {
     const KDL::JntArray start = to_kdl(random_configuration(rng));
     if (ik.CartToJnt(start, goal, out) < 0) continue;
-    Eigen::VectorXd q(n);
-    bool within = true;
-    for (unsigned i = 0; i < n; ++i) {
-      const auto& jt = impl_->joints[i];
-      q[i] = jt.prismatic ? out(i) : wrap_into(out(i), jt.lower, jt.upper);
-      within = within && q[i] >= jt.lower - 1e-9 && q[i] <= jt.upper + 1e-9;
-    }
-    if (within && (forward(q).translation() - point).norm() <= tolerance_m) return true;
+    const auto q = within_limits(out, impl_->joints);
+    if (q && (forward(*q).translation() - point).norm() <= tolerance_m) return true;
   }
   return false;
 }
@@ -325,19 +332,13 @@ std::optional<Eigen::VectorXd> RobotModel::inverse(const Eigen::Isometry3d& targ
     const Eigen::VectorXd s = attempt == 0 ? seed : random_configuration(rng);
     for (unsigned i = 0; i < n; ++i) start(i) = s[i];
     if (ik.CartToJnt(start, goal, out) < 0) continue;
-    Eigen::VectorXd q(n);
-    bool within = true;
-    for (unsigned i = 0; i < n; ++i) {
-      const auto& j = impl_->joints[i];
-      q[i] = j.prismatic ? out(i) : wrap_into(out(i), j.lower, j.upper);
-      within = within && q[i] >= j.lower - 1e-9 && q[i] <= j.upper + 1e-9;
-    }
-    if (!within) continue;
+    const auto q = within_limits(out, impl_->joints);
+    if (!q) continue;
     // The solver's own convergence test is not ours: check the pose it found.
-    const Eigen::Isometry3d got = forward(q);
+    const Eigen::Isometry3d got = forward(*q);
     const double dp = (got.translation() - target.translation()).norm();
     const double da = Eigen::AngleAxisd(got.linear().transpose() * target.linear()).angle();
-    if (dp <= options.position_tolerance_m && da <= options.angle_tolerance_rad) return q;
+    if (dp <= options.position_tolerance_m && da <= options.angle_tolerance_rad) return *q;
   }
   return std::nullopt;
 }
