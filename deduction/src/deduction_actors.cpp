@@ -195,8 +195,12 @@ void TaskManagerActor::on(Batch b) {
   for (auto& item : b.items) {
     if (auto* created = std::get_if<core::ObjectCreated>(&item)) {
       auto net = db_->net_for(created->kind);
-      net_of_[created->object] = net;
-      for (const auto& p : created->parts) net_of_.erase(p);
+      for (const auto& p : created->parts) traced_.erase(p);
+      if (net) {
+        traced_.insert(created->object);
+      } else {
+        traced_.erase(created->object);
+      }
       if (!net) {
         spdlog::warn("no task net for object kind '{}' ({}): its moves deduce nothing",
                      created->kind, created->object);
@@ -206,13 +210,11 @@ void TaskManagerActor::on(Batch b) {
       continue;
     }
     auto& msg = std::get<LogicalMessage>(item);
-    const auto known = net_of_.find(msg.object);
-    auto net = known == net_of_.end() ? nullptr : known->second;
-    if (!net) {
+    if (!traced_.count(msg.object)) {
       rejected_.send(rejection(msg, "no task net for this object's kind"));
       continue;
     }
-    pending_.items.emplace_back(Interpret{std::move(net), std::move(msg)});
+    pending_.items.emplace_back(Interpret{std::move(msg)});
   }
   messenger_.send(Demand{b.items.size(), self()});
 }

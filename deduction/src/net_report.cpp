@@ -31,7 +31,7 @@ nlohmann::json reachability_json(const PtNet& net, const ReachabilityReport& r) 
       {"quasi_live", r.quasi_live},
       {"live", r.live},
       {"one_safe", r.one_safe},
-      {"terminal_sccs", r.terminal_sccs},
+      {"terminal_sccs", r.terminal_sccs ? nlohmann::json(*r.terminal_sccs) : nlohmann::json(nullptr)},
   };
 }
 
@@ -62,9 +62,11 @@ std::string reachability_text(const PtNet& net, const ReachabilityReport& r) {
     out += fmt::format("dead transitions: {}\n",
                        fmt::join(transition_ids(net, r.dead_transitions), " "));
   }
-  if (r.complete) {
+  if (r.complete && r.terminal_sccs) {
     out += fmt::format("live: {} ({} terminal strongly connected component(s))\n",
-                       r.live ? "yes" : "no", r.terminal_sccs);
+                       r.live ? "yes" : "no", *r.terminal_sccs);
+  } else if (r.complete) {
+    out += fmt::format("live: no ({})\n", r.deadlock ? "it can deadlock" : "a transition is dead");
   }
   return out;
 }

@@ -321,6 +321,7 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
   std::vector<Frame> call;
   std::uint32_t next_index = 0;
   std::uint32_t comps = 0;
+  std::uint64_t terminals = 0;
   bool live = true;
   std::vector<std::uint32_t> seen_mark(transitions, kNone);
 
@@ -377,12 +378,13 @@ void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transiti
         if (!terminal) break;
       }
       if (terminal) {
-        ++r.terminal_sccs;
+        ++terminals;
         if (labels_seen != transitions) live = false;
       }
     }
   }
   r.live = live && transitions > 0;
+  r.terminal_sccs = terminals;
 }
 
 }  // namespace
@@ -403,7 +405,11 @@ ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOpti
     return out;
   }
   if (r->complete) {
-    check_liveness(g, r->states, static_cast<std::uint32_t>(net.transitions.size()), *r);
+    if (r->deadlock || !r->dead_transitions.empty()) {
+      r->live = false;  // decided without the SCC pass
+    } else {
+      check_liveness(g, r->states, static_cast<std::uint32_t>(net.transitions.size()), *r);
+    }
   }
   return std::move(*r);
 }

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <variant>
 #include <vector>
 
@@ -51,12 +52,13 @@ class TaskDBase {
 
 // ---- TaskInterpreter
 
-/// Load `net` for `object` and trace `message` through it.
+/// Trace `message` through the net loaded for its object.
 struct Interpret {
-  std::shared_ptr<const CompiledTaskNet> net;
   LogicalMessage message;
 };
-/// Start tracking an object in its net's initial state (a composite: in the composite state).
+/// Load `net` for an object and start tracking it in the net's initial state (a composite: in
+/// the composite state). The net stays loaded for the object's later events, so an event does
+/// not carry (and reference-count across threads) the net again.
 struct Track {
   std::shared_ptr<const CompiledTaskNet> net;
   core::ObjectCreated created;
@@ -147,8 +149,8 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
   actors::Address<MessengerProtocol> messenger_;
   actors::Address<InterpreterProtocol> interpreter_;
   actors::Sink<core::RejectedEvent> rejected_;
-  // Each object's net, looked up in the TaskDBase by kind once, when the object appears.
-  std::unordered_map<std::string, std::shared_ptr<const CompiledTaskNet>> net_of_;
+  // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
+  std::unordered_set<std::string> traced_;
 };
 
 // ---- UserActionDetector

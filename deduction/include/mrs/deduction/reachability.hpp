@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "mrs/deduction/pt_net.hpp"
@@ -33,7 +34,9 @@ struct ReachabilityReport {
   std::vector<std::uint32_t> dead_transitions;  ///< Never enabled in any reachable marking.
   bool quasi_live = false;  ///< No dead transition.
   bool live = false;        ///< Every terminal SCC holds an edge of every transition.
-  std::uint64_t terminal_sccs = 0;
+  /// Counted only when liveness needs the SCCs: a reachable deadlock (a terminal SCC without
+  /// edges) or a dead transition already makes the net not live.
+  std::optional<std::uint64_t> terminal_sccs;
   bool one_safe = false;
 };
 
