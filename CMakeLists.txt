@@ -39,6 +39,8 @@ add_subdirectory(core)
 add_subdirectory(actors)
 add_subdirectory(deduction)
 add_subdirectory(sim)
+add_subdirectory(planner)
+add_subdirectory(config)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

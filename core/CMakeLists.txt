@@ -3,8 +3,10 @@ add_library(mrs_core
   src/events.cpp
   src/log.cpp
   src/spelling.cpp
-  src/version.cpp)
+  src/version.cpp
+  src/workcell_model.cpp
+  src/yaml_reader.cpp)
 add_library(mrs::core ALIAS mrs_core)
 target_include_directories(mrs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mrs_core PUBLIC spdlog::spdlog Eigen3::Eigen PRIVATE mrs::build_flags)
+target_link_libraries(mrs_core PUBLIC spdlog::spdlog Eigen3::Eigen yaml-cpp PRIVATE mrs::build_flags)
 target_compile_definitions(mrs_core PRIVATE MRS_VERSION_STRING="${PROJECT_VERSION}")

@@ -1,5 +1,6 @@
 add_library(mrs_sim
   src/execution.cpp
+  src/kinematics_cache.cpp
   src/robot_model.cpp
   src/workcell.cpp
   src/world_snapshot.cpp)

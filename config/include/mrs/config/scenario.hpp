@@ -1,0 +1,67 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrs/core/diagnostics.hpp"
+#include "mrs/core/events.hpp"
+#include "mrs/core/result.hpp"
+#include "mrs/core/workcell_model.hpp"
+#include "mrs/deduction/task_net.hpp"
+#include "mrs/planner/pattern.hpp"
+#include "mrs/sim/robot_model.hpp"
+
+namespace mrs::config {
+
+/// One timed physical event of the operator's script.
+struct ScriptEvent {
+  double time_s = 0;
+  std::string operator_id;
+  core::PhysicalEvent::Kind kind = core::PhysicalEvent::Kind::kSelect;
+  std::string object;
+  /// drag: a location (its floor, plus `offset_m`) or an explicit `position` (the object's
+  /// centre). The object rests on the location's floor: z is raised by half its height.
+  std::string location;
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> position;
+  int line = 0;  ///< in the scenario file, for messages
+};
+
+/// A scenario file, loaded and checked whole (docs/scenario-format.md): the workcell, the robot
+/// models, the task nets, the action patterns, the operator's script.
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string file;
+  std::uint64_t seed = 1;
+  double step_s = 0.001;
+  core::WorkcellModel model;  ///< poses of the start; tool poses from `home`
+  std::map<std::string, std::shared_ptr<const sim::RobotModel>> robot_models;
+  std::map<std::string, Eigen::VectorXd> home;  ///< joint values at the start, per robot
+  std::vector<deduction::TaskNet> task_nets;
+  std::vector<std::string> task_net_files;
+  std::shared_ptr<const planner::PatternSet> patterns;
+  std::string patterns_dir;
+  std::vector<ScriptEvent> script;  ///< in time order
+
+  /// Where a drag puts object `object` (its centre) given its height.
+  [[nodiscard]] Eigen::Vector3d drag_position(const ScriptEvent& e, double object_height_m) const;
+};
+
+/// Loads `path` and everything it names. Every problem is reported, as
+/// `file:line:column: what is wrong`; nothing is returned half-loaded.
+[[nodiscard]] core::Result<Scenario, core::Diagnostics> load_scenario(const std::string& path);
+/// From text (tests); relative paths resolve against `dir`.
+[[nodiscard]] core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
+                                                                      const std::string& file,
+                                                                      const std::string& dir);
+
+/// The shipped case study (config/scenarios/weld_cell.yaml under `source_dir`).
+[[nodiscard]] std::string shipped_scenario(const std::string& source_dir);
+
+}  // namespace mrs::config

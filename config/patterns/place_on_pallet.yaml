@@ -1,0 +1,138 @@
+# Place a composite on the pallet (thesis figure 5-4, tables 5-7, 5-8 and 5-9).
+# Format: docs/patterns.md.
+pattern: place_on_pallet
+description: Carry a welded composite to where its wireframe lies on the pallet.
+
+variables:
+  - name: ?compound_object
+    input: true
+  - name: ?goal_position
+    input: true
+  - name: ?pallet
+    value: location_of_kind(pallet)
+  - name: ?actual_position
+    value: solid_pose(?compound_object)
+  - name: ?agent
+    candidates: robots_with(grasp)
+  - name: ?end_effector
+    candidates: tools_of(?agent, gripper)
+  - name: ?grip_point
+    candidates: grip_points(?compound_object)
+
+unary:
+  - constraint: IsAgentAvailable
+    args: ?agent
+    rule:
+      reassign: ?agent
+  - constraint: IsActualPositionBlocked
+    args: ?compound_object
+    rule:
+      invoke: move_object
+      bind:
+        ?object: blocker_on(?compound_object)
+        ?goal_position: free_places(blocker_on(?compound_object))
+  - constraint: IsCompound_Safe
+    args: ?compound_object
+    rule:
+      ask_user: "{?compound_object} is not a welded composite; check the weld"
+  - constraint: IsPallet_InPosition
+    args: ?goal_position, ?pallet
+    rule:
+      ask_user: "the wireframe of {?compound_object} is not on {?pallet}"
+  - constraint: IsPalletBlocked
+    args: ?compound_object, ?pallet
+    rule:
+      invoke: move_object
+      bind:
+        ?object: blocker_in(?compound_object, ?pallet)
+        ?goal_position: free_places(blocker_in(?compound_object, ?pallet))
+
+binary:
+  - group: ?agent
+    constraints:
+      - constraint: AgentCompound_CanCarry
+        args: ?agent, ?compound_object
+        rule:
+          reassign: ?agent
+      - constraint: AgentEndEffector_Attached
+        args: ?agent, gripper
+        rule:
+          reassign: ?agent
+      - constraint: AgentCompound_Safe
+        args: ?agent, ?end_effector, ?compound_object
+        rule:
+          reassign: ?end_effector, ?agent
+      - constraint: AgentActualPos_WithinReach
+        args: ?agent, ?compound_object, ?grip_point
+        rule:
+          reassign: ?grip_point, ?agent
+      - constraint: AgentPallet_WithinReach
+        args: ?agent, ?compound_object, ?goal_position, ?grip_point
+        rule:
+          reassign: ?grip_point, ?agent
+  - group: ?end_effector
+    constraints:
+      - constraint: EndEffectorObject_Occupied
+        args: ?agent, ?compound_object
+        rule:
+          reassign: ?agent
+      - constraint: EndEffectorAgent_Attached
+        args: ?end_effector, ?agent
+        rule:
+          reassign: ?end_effector, ?agent
+      - constraint: EndEffectorGripPoint_Suitable
+        args: ?agent, ?end_effector, ?compound_object, ?grip_point
+        rule:
+          reassign: ?grip_point, ?end_effector, ?agent
+  - group: ?grip_point
+    constraints:
+      - constraint: GripPointEndEffector_Suitable
+        args: ?compound_object, ?grip_point, ?agent
+        rule:
+          reassign: ?grip_point, ?agent
+      - constraint: GripPointObject_AllowedPoint
+        args: ?compound_object, ?grip_point
+        rule:
+          reassign: ?grip_point
+
+steps:
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?actual_position
+    grip: ?grip_point
+    approach: true
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?actual_position
+    grip: ?grip_point
+  - robot: ?agent
+    do: grasp
+    object: ?compound_object
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?actual_position
+    grip: ?grip_point
+    approach: true
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?goal_position
+    grip: ?grip_point
+    approach: true
+    after: repairs:IsPalletBlocked
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?goal_position
+    grip: ?grip_point
+  - robot: ?agent
+    do: release
+  - robot: ?agent
+    do: move_to
+    object: ?compound_object
+    at: ?goal_position
+    grip: ?grip_point
+    approach: true

@@ -1,0 +1,414 @@
+#include "mrs/config/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "mrs/core/spelling.hpp"
+#include "mrs/core/yaml_reader.hpp"
+#include "mrs/deduction/task_net_yaml.hpp"
+
+namespace mrs::config {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Failure;
+
+class ScenarioReader {
+ public:
+  ScenarioReader(std::string file, std::string dir) : r_(std::move(file)), dir_(std::move(dir)) {}
+
+  core::Result<Scenario, core::Diagnostics> read(const std::string& text) {
+    auto doc = r_.parse(text);
+    if (!doc) return Failure{std::move(r_.diagnostics())};
+    const YAML::Node root = *doc;
+    if (!root.IsMap()) {
+      r_.diagnostics().add(r_.file(), 1, 1,
+                           "a scenario file is a YAML mapping with scenario, robots, objects, "
+                           "locations, task_nets, patterns and operator_script");
+      return Failure{std::move(r_.diagnostics())};
+    }
+    r_.check_keys(root, {"scenario", "description", "seed", "step_s", "robots", "objects",
+                         "locations", "task_nets", "patterns", "operator_script"},
+                  "a scenario");
+    s_.file = r_.file();
+    s_.name = r_.text(root, "scenario");
+    s_.description = r_.text(root, "description", false);
+    const double seed = r_.number(root, "seed", 1);
+    if (seed < 0 || seed != static_cast<double>(static_cast<std::uint64_t>(seed))) {
+      r_.error(root["seed"], "seed must be a whole number >= 0");
+    }
+    s_.seed = static_cast<std::uint64_t>(std::max(0.0, seed));
+    s_.step_s = r_.number(root, "step_s", 0.001, "s");
+    if (s_.step_s <= 0 || s_.step_s > 0.05) r_.error(root["step_s"], "step_s must be in (0, 0.05] s");
+    each(root, "robots", [&](const YAML::Node& n) { robot(n); });
+    each(root, "objects", [&](const YAML::Node& n) { object(n); });
+    each(root, "locations", [&](const YAML::Node& n) { location(n); });
+    task_nets(root);
+    patterns(root);
+    each(root, "operator_script", [&](const YAML::Node& n) { event(n); });
+    std::stable_sort(s_.script.begin(), s_.script.end(),
+                     [](const ScriptEvent& a, const ScriptEvent& b) { return a.time_s < b.time_s; });
+    if (!r_.ok()) return Failure{std::move(r_.diagnostics())};
+    return std::move(s_);
+  }
+
+ private:
+  template <typename F>
+  void each(const YAML::Node& root, const char* key, F f) {
+    const auto n = root[key];
+    if (!n) {
+      r_.error(root, std::string("'") + key + "' is missing");
+      return;
+    }
+    if (!n.IsSequence()) {
+      r_.error(n, std::string("'") + key + "' must be a list");
+      return;
+    }
+    for (const auto& e : n) {
+      if (!e.IsMap()) {
+        r_.error(e, std::string("each entry of '") + key + "' is a mapping");
+        continue;
+      }
+      f(e);
+    }
+  }
+
+  std::string resolve(const std::string& p) const {
+    const fs::path path(p);
+    return (path.is_absolute() ? path : fs::path(dir_) / path).lexically_normal().string();
+  }
+
+  Eigen::Vector3d vec3(const YAML::Node& map, const char* key, const Eigen::Vector3d& fallback,
+                       bool required = false) {
+    const auto n = map[key];
+    if (!n) {
+      if (required) r_.error(map, std::string("'") + key + "' is missing");
+      return fallback;
+    }
+    auto v = r_.numbers(n, 3, key);
+    return v ? Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]) : fallback;
+  }
+
+  Eigen::Isometry3d pose(const YAML::Node& map, const char* key, bool required) {
+    const auto n = map[key];
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    if (!n) {
+      if (required) r_.error(map, std::string("'") + key + "' is missing ({xyz: [x, y, z], rpy: [r, p, y]})");
+      return out;
+    }
+    if (!n.IsMap()) {
+      r_.error(n, std::string(key) + " is {xyz: [x, y, z] (m), rpy: [roll, pitch, yaw] (rad)}");
+      return out;
+    }
+    r_.check_keys(n, {"xyz", "rpy"}, key);
+    out.translation() = vec3(n, "xyz", Eigen::Vector3d::Zero(), true);
+    out.linear() = rpy(vec3(n, "rpy", Eigen::Vector3d::Zero()));
+    return out;
+  }
+
+  static Eigen::Matrix3d rpy(const Eigen::Vector3d& a) {
+    return (Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX()))
+        .toRotationMatrix();
+  }
+
+  bool fresh_id(const YAML::Node& n, const std::string& id, const char* what) {
+    if (id.empty()) return false;
+    if (!ids_.insert(id).second) {
+      r_.error(n["id"] ? n["id"] : n["name"], std::string(what) + " '" + id + "': the name is already used");
+      return false;
+    }
+    return true;
+  }
+
+  void robot(const YAML::Node& n) {
+    r_.check_keys(n, {"id", "urdf", "base", "home", "tools", "payload_kg", "capabilities", "available",
+                      "base_link", "tip_link"},
+                  "a robot");
+    core::RobotSpec spec;
+    spec.id = r_.text(n, "id");
+    fresh_id(n, spec.id, "robot");
+    spec.base = pose(n, "base", false);
+    spec.payload_kg = r_.number(n, "payload_kg", 0, "kg");
+    if (spec.payload_kg < 0) r_.error(n["payload_kg"], "payload_kg must be >= 0");
+    spec.available = r_.flag(n, "available", true);
+    spec.capabilities = r_.texts(n, "capabilities");
+    static const std::vector<std::string> known_caps = {"grasp", "weld"};
+    for (const auto& c : spec.capabilities) {
+      if (std::find(known_caps.begin(), known_caps.end(), c) == known_caps.end()) {
+        std::string msg = "unknown capability '" + c + "' (grasp, weld)";
+        if (auto near = core::closest_match(c, known_caps)) msg += "; did you mean '" + *near + "'?";
+        r_.error(n["capabilities"], msg);
+      }
+    }
+    if (const auto tools = n["tools"]; tools && tools.IsSequence()) {
+      for (const auto& t : tools) tool(t, spec);
+    } else if (tools) {
+      r_.error(tools, "tools must be a list of {name, kind, processes, max_object_m}");
+    }
+    for (const auto& [cap, kind] : {std::pair{"grasp", "gripper"}, std::pair{"weld", "welding_torch"}}) {
+      if (spec.can(cap) && std::none_of(spec.tools.begin(), spec.tools.end(),
+                                        [&](const core::ToolSpec& t) { return t.kind == kind; })) {
+        r_.error(n["capabilities"], spec.id + " may " + cap + " but has no " + kind);
+      }
+    }
+    spec.urdf = r_.text(n, "urdf");
+    if (!spec.urdf.empty()) {
+      const auto path = resolve(spec.urdf);
+      if (!fs::exists(path)) {
+        r_.error(n["urdf"], "URDF file '" + path + "' does not exist");
+      } else {
+        const auto base_link = r_.text(n, "base_link", false);
+        const auto tip_link = r_.text(n, "tip_link", false);
+        auto m = sim::RobotModel::load(path, base_link.empty() ? "base_link" : base_link,
+                                       tip_link.empty() ? "tool0" : tip_link);
+        if (!m) {
+          r_.error(n["urdf"], "robot " + spec.id + ": the URDF cannot be used:");
+          for (const auto& d : m.error().items()) r_.diagnostics().add(d);
+        } else {
+          auto model = std::make_shared<const sim::RobotModel>(std::move(*m));
+          Eigen::VectorXd q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->dof()));
+          if (const auto h = n["home"]) {
+            if (auto v = r_.numbers(h, model->dof(), "home (rad, one per joint)")) {
+              for (std::size_t i = 0; i < model->dof(); ++i) {
+                q[static_cast<Eigen::Index>(i)] = (*v)[i];
+                const auto& j = model->joints()[i];
+                if ((*v)[i] < j.lower - 1e-9 || (*v)[i] > j.upper + 1e-9) {
+                  r_.error(h, "home: joint " + j.name + " = " + std::to_string((*v)[i]) + " is outside [" +
+                                  std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
+                }
+              }
+            }
+          }
+          spec.tool_pose = spec.base * model->forward(q);
+          s_.robot_models[spec.id] = std::move(model);
+          s_.home[spec.id] = q;
+        }
+      }
+    }
+    s_.model.robots.push_back(std::move(spec));
+  }
+
+  void tool(const YAML::Node& t, core::RobotSpec& spec) {
+    if (!t.IsMap()) {
+      r_.error(t, "a tool is {name, kind: gripper|welding_torch, processes, max_object_m}");
+      return;
+    }
+    r_.check_keys(t, {"name", "kind", "processes", "max_object_m"}, "a tool");
+    core::ToolSpec tool;
+    tool.name = r_.text(t, "name");
+    tool.kind = r_.text(t, "kind");
+    static const std::vector<std::string> kinds = {"gripper", "welding_torch"};
+    if (!tool.kind.empty() && std::find(kinds.begin(), kinds.end(), tool.kind) == kinds.end()) {
+      std::string msg = "unknown tool kind '" + tool.kind + "' (gripper, welding_torch)";
+      if (auto near = core::closest_match(tool.kind, kinds)) msg += "; did you mean '" + *near + "'?";
+      r_.error(t["kind"], msg);
+    }
+    tool.processes = r_.texts(t, "processes");
+    tool.max_object_m = r_.number(t, "max_object_m", 1.0, "m");
+    if (tool.max_object_m <= 0) r_.error(t["max_object_m"], "max_object_m must be > 0");
+    if (spec.tool(tool.name)) r_.error(t["name"], "robot " + spec.id + " has two tools named '" + tool.name + "'");
+    spec.tools.push_back(std::move(tool));
+  }
+
+  void object(const YAML::Node& n) {
+    r_.check_keys(n, {"id", "kind", "size_m", "mass_kg", "pose", "grip_points", "welding_spots", "fixed"},
+                  "an object");
+    core::ObjectSpec o;
+    o.id = r_.text(n, "id");
+    fresh_id(n, o.id, "object");
+    if (o.id.find('+') != std::string::npos) r_.error(n["id"], "'+' is kept for composites' ids");
+    o.kind = r_.text(n, "kind");
+    o.size_m = vec3(n, "size_m", Eigen::Vector3d::Constant(0.1), true);
+    if ((o.size_m.array() <= 0).any()) r_.error(n["size_m"], "size_m must be > 0 on every axis");
+    o.mass_kg = r_.number(n, "mass_kg", 1.0, "kg");
+    if (o.mass_kg <= 0) r_.error(n["mass_kg"], "mass_kg must be > 0");
+    o.fixed = r_.flag(n, "fixed", false);
+    o.pose = pose(n, "pose", true);
+    o.wireframe = o.pose;
+    if (const auto gps = n["grip_points"]; gps && gps.IsSequence()) {
+      for (const auto& g : gps) {
+        if (!g.IsMap()) {
+          r_.error(g, "a grip point is {name, xyz, approach: down|up|+x|-x|+y|-y, tools}");
+          continue;
+        }
+        r_.check_keys(g, {"name", "xyz", "approach", "tools"}, "a grip point");
+        core::GripPointSpec gp;
+        gp.name = r_.text(g, "name");
+        gp.pose.translation() = vec3(g, "xyz", Eigen::Vector3d::Zero(), true);
+        const auto approach = r_.text(g, "approach", false);
+        static const std::map<std::string, Eigen::Vector3d> dirs = {
+            {"down", -Eigen::Vector3d::UnitZ()}, {"up", Eigen::Vector3d::UnitZ()},
+            {"+x", Eigen::Vector3d::UnitX()},    {"-x", -Eigen::Vector3d::UnitX()},
+            {"+y", Eigen::Vector3d::UnitY()},    {"-y", -Eigen::Vector3d::UnitY()}};
+        auto it = dirs.find(approach.empty() ? "down" : approach);
+        if (it == dirs.end()) {
+          r_.error(g["approach"], "approach must be down, up, +x, -x, +y or -y");
+        } else {
+          // Tool x along the approach; z chosen so a top grasp matches the tool pointing down.
+          gp.pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), it->second).toRotationMatrix();
+          if (approach.empty() || approach == "down") {
+            gp.pose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+          }
+        }
+        gp.tools = r_.texts(g, "tools");
+        o.grip_points.push_back(std::move(gp));
+      }
+    } else if (gps) {
+      r_.error(gps, "grip_points must be a list");
+    }
+    if (const auto ws = n["welding_spots"]; ws && ws.IsSequence()) {
+      for (const auto& w : ws) {
+        if (!w.IsMap()) {
+          r_.error(w, "a welding spot is {name, xyz, process}");
+          continue;
+        }
+        r_.check_keys(w, {"name", "xyz", "process"}, "a welding spot");
+        core::WeldingSpotSpec spot;
+        spot.name = r_.text(w, "name");
+        spot.position = vec3(w, "xyz", Eigen::Vector3d::Zero(), true);
+        const auto process = r_.text(w, "process", false);
+        if (!process.empty()) spot.process = process;
+        o.welding_spots.push_back(std::move(spot));
+      }
+    } else if (ws) {
+      r_.error(ws, "welding_spots must be a list");
+    }
+    s_.model.objects.push_back(std::move(o));
+  }
+
+  void location(const YAML::Node& n) {
+    r_.check_keys(n, {"name", "kind", "at", "size_m"}, "a location");
+    core::LocationSpec l;
+    l.name = r_.text(n, "name");
+    if (!l.name.empty() && !locations_.insert(l.name).second) r_.error(n["name"], "location '" + l.name + "' is declared twice");
+    l.kind = r_.text(n, "kind");
+    const Eigen::Vector3d at = vec3(n, "at", Eigen::Vector3d::Zero(), true);
+    l.size_m = vec3(n, "size_m", Eigen::Vector3d(0.3, 0.3, 0.3), false);
+    if ((l.size_m.array() <= 0).any()) r_.error(n["size_m"], "size_m must be > 0 on every axis");
+    l.center.translation() = at + Eigen::Vector3d(0, 0, l.size_m.z() / 2);
+    s_.model.locations.push_back(std::move(l));
+  }
+
+  void task_nets(const YAML::Node& root) {
+    for (const auto& f : r_.texts(root, "task_nets")) {
+      const auto path = resolve(f);
+      auto net = deduction::load_task_net_file(path);
+      if (!net) {
+        r_.error(root["task_nets"], "task net '" + path + "' cannot be loaded:");
+        for (const auto& d : net.error().items()) r_.diagnostics().add(d);
+        continue;
+      }
+      s_.task_nets.push_back(std::move(*net));
+      s_.task_net_files.push_back(path);
+    }
+    if (!root["task_nets"]) r_.error(root, "'task_nets' is missing (e.g. [../nets/metal_part.yaml])");
+  }
+
+  void patterns(const YAML::Node& root) {
+    const auto dir = r_.text(root, "patterns");
+    if (dir.empty()) return;
+    s_.patterns_dir = resolve(dir);
+    if (!fs::is_directory(s_.patterns_dir)) {
+      r_.error(root["patterns"], "pattern directory '" + s_.patterns_dir + "' does not exist");
+      return;
+    }
+    auto set = planner::PatternSet::load_dir(s_.patterns_dir);
+    if (!set) {
+      r_.error(root["patterns"], "the action patterns in '" + s_.patterns_dir + "' cannot be loaded:");
+      for (const auto& d : set.error().items()) r_.diagnostics().add(d);
+      return;
+    }
+    s_.patterns = std::make_shared<const planner::PatternSet>(std::move(*set));
+  }
+
+  bool known_object(const std::string& id) const {
+    if (s_.model.object(id)) return true;
+    const auto plus = id.find('+');
+    return plus != std::string::npos && known_object(id.substr(0, plus)) && known_object(id.substr(plus + 1));
+  }
+
+  void event(const YAML::Node& n) {
+    r_.check_keys(n, {"time_s", "operator", "event", "object", "to", "offset_m", "position"}, "a script event");
+    ScriptEvent e;
+    e.line = n.Mark().line + 1;
+    e.time_s = r_.number(n, "time_s", 0, "s");
+    if (!n["time_s"]) r_.error(n, "'time_s' is missing");
+    if (e.time_s < 0) r_.error(n["time_s"], "time_s must be >= 0");
+    e.operator_id = r_.text(n, "operator");
+    const auto kind = r_.text(n, "event");
+    static const std::vector<std::string> kinds = {"select", "drag", "release"};
+    if (kind == "select") {
+      e.kind = core::PhysicalEvent::Kind::kSelect;
+    } else if (kind == "drag") {
+      e.kind = core::PhysicalEvent::Kind::kDrag;
+    } else if (kind == "release") {
+      e.kind = core::PhysicalEvent::Kind::kRelease;
+    } else if (!kind.empty()) {
+      std::string msg = "unknown event '" + kind + "' (select, drag, release)";
+      if (auto near = core::closest_match(kind, kinds)) msg += "; did you mean '" + *near + "'?";
+      r_.error(n["event"], msg);
+    }
+    e.object = r_.text(n, "object");
+    if (!e.object.empty() && !known_object(e.object)) {
+      std::vector<std::string> ids;
+      for (const auto& o : s_.model.objects) ids.push_back(o.id);
+      std::string msg = "unknown object '" + e.object + "'";
+      if (auto near = core::closest_match(e.object, ids)) msg += "; did you mean '" + *near + "'?";
+      r_.error(n["object"], msg);
+    }
+    if (e.kind == core::PhysicalEvent::Kind::kDrag) {
+      e.location = r_.text(n, "to", false);
+      if (n["position"]) e.position = vec3(n, "position", Eigen::Vector3d::Zero());
+      e.offset_m = vec3(n, "offset_m", Eigen::Vector3d::Zero());
+      if (e.location.empty() == !e.position) r_.error(n, "a drag needs exactly one of 'to' (a location) and 'position'");
+      if (!e.location.empty() && !s_.model.location(e.location)) {
+        std::vector<std::string> names;
+        for (const auto& l : s_.model.locations) names.push_back(l.name);
+        std::string msg = "unknown location '" + e.location + "'";
+        if (auto near = core::closest_match(e.location, names)) msg += "; did you mean '" + *near + "'?";
+        r_.error(n["to"], msg);
+      }
+    } else if (n["to"] || n["position"] || n["offset_m"]) {
+      r_.error(n, "only a drag has 'to', 'position' or 'offset_m'");
+    }
+    s_.script.push_back(std::move(e));
+  }
+
+  core::YamlReader r_;
+  std::string dir_;
+  Scenario s_;
+  std::set<std::string> ids_, locations_;
+};
+
+}  // namespace
+
+Eigen::Vector3d Scenario::drag_position(const ScriptEvent& e, double object_height_m) const {
+  if (e.position) return *e.position + e.offset_m;
+  const auto* loc = model.location(e.location);
+  Eigen::Vector3d floor = loc->center.translation();
+  floor.z() -= loc->size_m.z() / 2;
+  return floor + e.offset_m + Eigen::Vector3d(0, 0, object_height_m / 2);
+}
+
+core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text, const std::string& file,
+                                                        const std::string& dir) {
+  return ScenarioReader(file, dir).read(text);
+}
+
+core::Result<Scenario, core::Diagnostics> load_scenario(const std::string& path) {
+  auto text = core::read_text_file(path);
+  if (!text) return Failure{std::move(text).error()};
+  const auto dir = fs::path(path).parent_path().string();
+  return parse_scenario(*text, path, dir.empty() ? "." : dir);
+}
+
+std::string shipped_scenario(const std::string& source_dir) {
+  return (fs::path(source_dir) / "config" / "scenarios" / "weld_cell.yaml").string();
+}
+
+}  // namespace mrs::config

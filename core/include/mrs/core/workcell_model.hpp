@@ -1,0 +1,102 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mrs::core {
+
+/// A workcell as plain data: what the scenario declares (robots' tools, payloads and
+/// capabilities; objects' sizes, masses, grip points and welding spots; named locations) and the
+/// state of one instant (poses, what each robot holds). The simulation produces it from the
+/// physics; the planner copies it into a projection and plans against that. No behaviour beyond
+/// lookups: geometry that needs the robots' kinematics goes through `core::Kinematics`.
+///
+/// Units: metres, kilograms, seconds; poses in the workcell frame, z up.
+
+/// An end effector mounted on a robot.
+struct ToolSpec {
+  std::string name;  ///< e.g. "gripper", "torch"
+  std::string kind;  ///< "gripper" or "welding_torch" (grip points and spots name kinds)
+  /// Welding processes a torch can do (e.g. "arc"); empty for a gripper.
+  std::vector<std::string> processes;
+  /// The largest object (longest side) the tool may carry safely.
+  double max_object_m = 1.0;
+};
+
+struct RobotSpec {
+  std::string id;
+  std::string urdf;  ///< the URDF file it was loaded from (for reports)
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  std::vector<ToolSpec> tools;
+  double payload_kg = 0;
+  /// What the robot may be asked to do: "grasp", "weld", ...
+  std::vector<std::string> capabilities;
+  bool available = true;
+  // State of the instant.
+  Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
+  std::optional<std::string> holding;
+
+  [[nodiscard]] bool can(const std::string& capability) const;
+  [[nodiscard]] const ToolSpec* tool(const std::string& name) const;
+};
+
+/// Where a gripper may take an object, in the object's frame; x is the approach direction (a
+/// top grasp has x pointing down).
+struct GripPointSpec {
+  std::string name;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  /// Tool kinds that may use it; empty means any gripper.
+  std::vector<std::string> tools;
+};
+
+/// A spot where an object may be welded, in the object's frame.
+struct WeldingSpotSpec {
+  std::string name;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::string process = "arc";
+};
+
+struct ObjectSpec {
+  std::string id;
+  std::string kind;  ///< "metal_part", "composite", "obstacle", "pallet", ...
+  Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.1);  ///< a box, centred on its pose
+  double mass_kg = 1;
+  std::vector<GripPointSpec> grip_points;
+  std::vector<WeldingSpotSpec> welding_spots;
+  std::vector<std::string> parts;  ///< a composite: the objects it was welded from
+  bool fixed = false;              ///< part of the cell (a pallet): never moved, never blocks
+  // State of the instant.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();       ///< the solid (physical) body
+  Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();  ///< the operator's intent
+};
+
+/// A named box in the cell: a welding location, a pallet, a parking place.
+struct LocationSpec {
+  std::string name;
+  std::string kind;  ///< "welding", "pallet", "parking", ...
+  Eigen::Isometry3d center = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+
+  [[nodiscard]] bool contains(const Eigen::Vector3d& point) const;
+};
+
+struct WorkcellModel {
+  std::vector<RobotSpec> robots;
+  std::vector<ObjectSpec> objects;
+  std::vector<LocationSpec> locations;
+
+  [[nodiscard]] const RobotSpec* robot(const std::string& id) const;
+  [[nodiscard]] const ObjectSpec* object(const std::string& id) const;
+  [[nodiscard]] const LocationSpec* location(const std::string& name) const;
+  [[nodiscard]] RobotSpec* robot(const std::string& id);
+  [[nodiscard]] ObjectSpec* object(const std::string& id);
+};
+
+/// The id a weld gives the composite of `a` and `b` ("a+b"): the planner names it in the weld
+/// step, the simulation creates it, deduction starts tracking it.
+[[nodiscard]] std::string composite_id(const std::string& a, const std::string& b);
+
+}  // namespace mrs::core

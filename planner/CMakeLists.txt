@@ -1,0 +1,12 @@
+add_library(mrs_planner
+  src/library.cpp
+  src/pattern.cpp
+  src/plan_json.cpp
+  src/projection.cpp
+  src/solver.cpp
+  src/value.cpp)
+add_library(mrs::planner ALIAS mrs_planner)
+target_include_directories(mrs_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mrs_planner
+  PUBLIC mrs::core mrs::actors nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp spdlog::spdlog mrs::build_flags)

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mrs/core/kinematics.hpp"
+#include "mrs/core/result.hpp"
+#include "mrs/planner/projection.hpp"
+#include "mrs/planner/value.hpp"
+
+namespace mrs::planner {
+
+/// The task being planned, as the dispatcher's bindings see it.
+struct TaskView {
+  std::string action;
+  std::vector<std::string> objects;
+};
+
+/// What a constraint or a function may look at: the projected workcell, the robots'
+/// kinematics, the task (the thesis's ActionPlanUtil, DESIGN.md section 5: "Utility").
+struct EvalContext {
+  const Projection& world;
+  const core::Kinematics& kinematics;
+  const TaskView& task;
+};
+
+/// The answer of one constraint: whether the condition the pattern needs holds, why (for the
+/// explanation), and the objects it is about (for the operator when it cannot be repaired).
+struct Check {
+  bool holds = false;
+  std::string detail;
+  std::vector<std::string> objects;
+};
+
+using Args = std::vector<Value>;
+
+/// A named predicate over the world (thesis tables 5-5, 5-6, 5-9 and the unary constraints of
+/// 5.3-5.5). `holds` is true when the pattern can go on: `IsGoalPositionBlocked` holds when
+/// the goal is free, as in the thesis ("(3) is false, since we placed the obstacle there").
+struct ConstraintDef {
+  std::string name;
+  std::vector<std::string> params;  ///< names, for documentation and arity
+  std::string doc;
+  std::function<Check(const Args&, const EvalContext&)> check;
+};
+
+/// A utility function for variable values and rule bindings: one value, or (`set`) a candidate
+/// set, e.g. `robots_with(grasp)` or `free_places(?object)`.
+struct FunctionDef {
+  std::string name;
+  std::vector<std::string> params;
+  std::string doc;
+  bool set = false;
+  std::function<core::Result<std::vector<Value>>(const Args&, const EvalContext&)> eval;
+};
+
+/// The constraints and functions patterns may name. A new pattern that needs a new predicate
+/// adds one `ConstraintDef`; the solver does not change.
+class Library {
+ public:
+  /// Every constraint and function MRS ships (docs/patterns.md lists them).
+  static const Library& standard();
+
+  void add(ConstraintDef c);
+  void add(FunctionDef f);
+  [[nodiscard]] const ConstraintDef* constraint(const std::string& name) const;
+  [[nodiscard]] const FunctionDef* function(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> constraint_names() const;
+  [[nodiscard]] std::vector<std::string> function_names() const;
+
+ private:
+  std::map<std::string, ConstraintDef> constraints_;
+  std::map<std::string, FunctionDef> functions_;
+};
+
+/// How far a gripper backs off along its approach axis before grasping and after releasing, and
+/// a torch above a welding spot: both the reach constraints and the steps use it.
+inline constexpr double kApproachM = 0.10;
+
+/// The tool pose that takes grip point `grip` of an object at `at` (backed off by
+/// `kApproachM` along the approach axis when `approach`).
+[[nodiscard]] Pose grip_tool_pose(const Pose& at, const core::GripPointSpec& grip, bool approach);
+/// The torch pose over a welding spot at `spot` (world), pointing down.
+[[nodiscard]] Pose torch_pose(const Eigen::Vector3d& spot, bool approach);
+/// Where object `i`'s welding spots meet another's: the midpoint of the closest pair, if within
+/// 1 cm.
+[[nodiscard]] std::optional<Eigen::Vector3d> weld_point(const Projection& w, int a, int b);
+
+}  // namespace mrs::planner

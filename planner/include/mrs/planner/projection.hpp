@@ -1,0 +1,75 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "mrs/core/workcell_model.hpp"
+
+namespace mrs::planner {
+
+/// The planner's copy of the workcell (DESIGN.md section 5): it starts as a snapshot of the
+/// world and takes the effects of every step planned so far (an object moved, a robot now
+/// holding a part, two parts welded into a composite), so constraints checked later in the
+/// search see the world as it will be. Cheap to copy: the scenario's static data is shared.
+class Projection {
+ public:
+  explicit Projection(std::shared_ptr<const core::WorkcellModel> model);
+
+  struct RobotState {
+    const core::RobotSpec* spec = nullptr;
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+    int holding = -1;           ///< object index
+    std::string grip_point;     ///< where it holds it
+    Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();  ///< object in the tool frame
+    bool reserved = false;      ///< bound by a pattern higher up the plan tree
+  };
+  struct ObjectState {
+    const core::ObjectSpec* spec = nullptr;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();
+    bool exists = true;  ///< false once welded into a composite
+  };
+
+  [[nodiscard]] const core::WorkcellModel& model() const noexcept { return *model_; }
+  [[nodiscard]] int robot_index(const std::string& id) const;
+  [[nodiscard]] int object_index(const std::string& id) const;  ///< -1 if unknown or gone
+  [[nodiscard]] const std::vector<RobotState>& robots() const noexcept { return robots_; }
+  [[nodiscard]] const std::vector<ObjectState>& objects() const noexcept { return objects_; }
+  [[nodiscard]] const RobotState& robot(int i) const { return robots_.at(static_cast<std::size_t>(i)); }
+  [[nodiscard]] const ObjectState& object(int i) const { return objects_.at(static_cast<std::size_t>(i)); }
+  [[nodiscard]] RobotState& robot(int i) { return robots_.at(static_cast<std::size_t>(i)); }
+  /// Robots holding object `i`, in scenario order.
+  [[nodiscard]] std::vector<int> holders(int object) const;
+  /// The grip point `name` of object `i`, if it has one.
+  [[nodiscard]] const core::GripPointSpec* grip_point(int object, const std::string& name) const;
+
+  /// Existing objects other than `object` (and not fixed, when `include_fixed` is false) whose
+  /// box would overlap `object`'s box at `pose` (boxes shrunk by 5 mm, so touching is free).
+  [[nodiscard]] std::vector<int> blockers(int object, const Eigen::Isometry3d& pose,
+                                          bool include_fixed = true) const;
+  /// Existing, non-fixed objects other than `except` whose centre lies in location `loc`.
+  [[nodiscard]] std::vector<int> objects_in(const core::LocationSpec& loc, int except) const;
+
+  // Effects of steps.
+  void move_tool(int robot, const Eigen::Isometry3d& tool);
+  void grasp(int robot, int object, const std::string& grip_point);
+  void release(int robot);
+  /// Fuses `a` and `b` into a new composite `id` (frame: `a`'s orientation at the parts' centre
+  /// of mass, as the simulation does); robots holding either now hold the composite.
+  int weld(int a, int b, const std::string& id);
+  void set_reserved(int robot, bool reserved) { robots_.at(static_cast<std::size_t>(robot)).reserved = reserved; }
+
+ private:
+  std::shared_ptr<const core::WorkcellModel> model_;
+  std::vector<RobotState> robots_;
+  std::vector<ObjectState> objects_;
+  std::vector<std::shared_ptr<const core::ObjectSpec>> made_;  // composites made while planning
+  std::shared_ptr<const std::unordered_map<std::string, int>> robot_ids_, object_ids_;
+  std::unordered_map<std::string, int> made_ids_;
+};
+
+}  // namespace mrs::planner

@@ -1,0 +1,87 @@
+#include "mrs/planner/plan_json.hpp"
+
+namespace mrs::planner {
+namespace {
+
+nlohmann::json position(const Pose& p) {
+  const auto& t = p.translation();
+  return {t.x(), t.y(), t.z()};
+}
+
+void tree_lines(const PlanNode& n, std::string& out) {
+  out += std::string(static_cast<std::size_t>(2 * (n.level - 1)), ' ') + std::to_string(n.order) + ". " + n.pattern +
+         " (level " + std::to_string(n.level) + ")";
+  if (!n.cause.empty()) out += " <- " + n.cause;
+  for (const auto& [k, v] : n.bindings) {
+    if (k == "?agent" || k == "?object" || k == "?object_1" || k == "?object_2" || k == "?compound_object") {
+      out += "  " + k + "=" + v;
+    }
+  }
+  out += "\n";
+  for (const auto& c : n.children) tree_lines(c, out);
+}
+
+}  // namespace
+
+nlohmann::json to_json(const PlanNode& node) {
+  nlohmann::json bindings = nlohmann::json::object();
+  for (const auto& [k, v] : node.bindings) bindings[k] = v;
+  nlohmann::json children = nlohmann::json::array();
+  for (const auto& c : node.children) children.push_back(to_json(c));
+  return {{"pattern", node.pattern}, {"level", node.level},   {"order", node.order},
+          {"cause", node.cause},     {"bindings", bindings}, {"steps", node.steps},
+          {"children", children}};
+}
+
+nlohmann::json to_json(const Plan& plan) {
+  nlohmann::json j;
+  j["task_seq"] = plan.task_seq;
+  j["action"] = plan.action;
+  j["pattern"] = plan.pattern;
+  j["status"] = to_string(plan.status);
+  j["tree"] = to_json(plan.tree);
+  auto& ex = j["explanation"] = nlohmann::json::array();
+  for (const auto& e : plan.explanation) {
+    ex.push_back({{"pattern", e.pattern}, {"level", e.level}, {"constraint", e.constraint}, {"holds", e.holds},
+                  {"detail", e.detail}, {"rule", e.rule}, {"solution", e.solution}});
+  }
+  auto& steps = j["steps"] = nlohmann::json::array();
+  for (const auto& s : plan.steps) {
+    nlohmann::json step = {{"id", s.id},         {"robot", s.robot},   {"primitive", to_string(s.kind)},
+                           {"object", s.object}, {"after", s.after},   {"pattern", s.pattern},
+                           {"level", s.level},   {"estimated_start_s", s.start_s},
+                           {"estimated_end_s", s.end_s}};
+    if (s.kind == StepKind::kMoveTo) step["target"] = position(s.target);
+    if (s.kind == StepKind::kWeld) {
+      step["other"] = s.other;
+      step["composite"] = s.composite;
+    }
+    if (s.kind == StepKind::kHold || s.kind == StepKind::kWeld) step["duration_s"] = s.duration_s;
+    steps.push_back(std::move(step));
+  }
+  if (plan.user_request) {
+    const auto& u = *plan.user_request;
+    j["user_request"] = {{"pattern", u.pattern},       {"level", u.level},     {"constraint", u.constraint},
+                         {"variable", u.variable},     {"objects", u.objects}, {"message", u.message},
+                         {"bypassable", u.bypassable}, {"chain", u.chain}};
+  }
+  if (!plan.failure.empty()) j["failure"] = plan.failure;
+  j["estimated_makespan_s"] = plan.makespan_s;
+  j["estimated_sequential_s"] = plan.sequential_s;
+  auto& alts = j["alternatives"] = nlohmann::json::array();
+  for (const auto& a : plan.alternatives) {
+    nlohmann::json aj = to_json(a);
+    aj.erase("alternatives");
+    aj.erase("explanation");
+    alts.push_back(std::move(aj));
+  }
+  return j;
+}
+
+std::string tree_text(const PlanNode& node) {
+  std::string out;
+  tree_lines(node, out);
+  return out;
+}
+
+}  // namespace mrs::planner

@@ -1,0 +1,167 @@
+#include "mrs/planner/projection.hpp"
+
+#include <algorithm>
+
+namespace mrs::planner {
+namespace {
+
+/// Half extents of the axis-aligned box around a box of `size` at `pose`.
+Eigen::Vector3d half_extent(const Eigen::Isometry3d& pose, const Eigen::Vector3d& size) {
+  return pose.linear().cwiseAbs() * (size / 2);
+}
+
+}  // namespace
+
+Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model_(std::move(model)) {
+  auto robot_ids = std::make_shared<std::unordered_map<std::string, int>>();
+  auto object_ids = std::make_shared<std::unordered_map<std::string, int>>();
+  for (const auto& r : model_->robots) {
+    RobotState s;
+    s.spec = &r;
+    s.tool = r.tool_pose;
+    robot_ids->emplace(r.id, static_cast<int>(robots_.size()));
+    robots_.push_back(s);
+  }
+  for (const auto& o : model_->objects) {
+    object_ids->emplace(o.id, static_cast<int>(objects_.size()));
+    objects_.push_back({&o, o.pose, o.wireframe, true});
+  }
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const auto& held = model_->robots[i].holding;
+    if (!held) continue;
+    if (auto it = object_ids->find(*held); it != object_ids->end()) {
+      robots_[i].holding = it->second;
+      robots_[i].grasp = robots_[i].tool.inverse() * objects_[static_cast<std::size_t>(it->second)].pose;
+    }
+  }
+  robot_ids_ = std::move(robot_ids);
+  object_ids_ = std::move(object_ids);
+}
+
+int Projection::robot_index(const std::string& id) const {
+  auto it = robot_ids_->find(id);
+  return it == robot_ids_->end() ? -1 : it->second;
+}
+
+int Projection::object_index(const std::string& id) const {
+  int i = -1;
+  if (auto it = object_ids_->find(id); it != object_ids_->end()) {
+    i = it->second;
+  } else if (auto m = made_ids_.find(id); m != made_ids_.end()) {
+    i = m->second;
+  }
+  return i >= 0 && objects_[static_cast<std::size_t>(i)].exists ? i : -1;
+}
+
+std::vector<int> Projection::holders(int object) const {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    if (robots_[i].holding == object) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+const core::GripPointSpec* Projection::grip_point(int object, const std::string& name) const {
+  const auto& gps = objects_.at(static_cast<std::size_t>(object)).spec->grip_points;
+  auto it = std::find_if(gps.begin(), gps.end(), [&](const auto& g) { return g.name == name; });
+  return it == gps.end() ? nullptr : &*it;
+}
+
+std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
+                                      bool include_fixed) const {
+  constexpr double kShrink = 0.005;
+  const auto& me = objects_.at(static_cast<std::size_t>(object));
+  const Eigen::Vector3d mine = half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
+  std::vector<int> out;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const auto& o = objects_[i];
+    if (static_cast<int>(i) == object || !o.exists || (o.spec->fixed && !include_fixed)) continue;
+    const Eigen::Vector3d theirs = half_extent(o.pose, o.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
+    const Eigen::Vector3d gap = (o.pose.translation() - pose.translation()).cwiseAbs();
+    if ((gap.array() < (mine + theirs).array()).all()) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+std::vector<int> Projection::objects_in(const core::LocationSpec& loc, int except) const {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const auto& o = objects_[i];
+    if (static_cast<int>(i) == except || !o.exists || o.spec->fixed) continue;
+    if (loc.contains(o.pose.translation())) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+void Projection::move_tool(int robot, const Eigen::Isometry3d& tool) {
+  auto& r = robots_.at(static_cast<std::size_t>(robot));
+  r.tool = tool;
+  if (r.holding >= 0) objects_[static_cast<std::size_t>(r.holding)].pose = tool * r.grasp;
+}
+
+void Projection::grasp(int robot, int object, const std::string& grip_point) {
+  auto& r = robots_.at(static_cast<std::size_t>(robot));
+  r.holding = object;
+  r.grip_point = grip_point;
+  r.grasp = r.tool.inverse() * objects_.at(static_cast<std::size_t>(object)).pose;
+}
+
+void Projection::release(int robot) {
+  auto& r = robots_.at(static_cast<std::size_t>(robot));
+  r.holding = -1;
+  r.grip_point.clear();
+}
+
+int Projection::weld(int a, int b, const std::string& id) {
+  auto& oa = objects_.at(static_cast<std::size_t>(a));
+  auto& ob = objects_.at(static_cast<std::size_t>(b));
+  auto spec = std::make_shared<core::ObjectSpec>();
+  spec->id = id;
+  spec->kind = "composite";
+  spec->mass_kg = oa.spec->mass_kg + ob.spec->mass_kg;
+  spec->parts = {oa.spec->id, ob.spec->id};
+  Eigen::Isometry3d frame = oa.pose;
+  frame.translation() = (oa.pose.translation() * oa.spec->mass_kg +
+                         ob.pose.translation() * ob.spec->mass_kg) / spec->mass_kg;
+  // The composite's box: the bounding box of both parts in its frame.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const auto* part : {&oa, &ob}) {
+    const Eigen::Isometry3d local = frame.inverse() * part->pose;
+    const Eigen::Vector3d h = half_extent(local, part->spec->size_m);
+    lo = lo.cwiseMin(local.translation() - h);
+    hi = hi.cwiseMax(local.translation() + h);
+    for (auto g : part->spec->grip_points) {
+      g.name = part->spec->id + "/" + g.name;
+      g.pose = local * g.pose;
+      spec->grip_points.push_back(std::move(g));
+    }
+    for (auto w : part->spec->welding_spots) {
+      w.name = part->spec->id + "/" + w.name;
+      w.position = local * w.position;
+      spec->welding_spots.push_back(std::move(w));
+    }
+  }
+  spec->size_m = hi - lo;
+  frame.translation() += frame.linear() * ((lo + hi) / 2);
+  for (auto& g : spec->grip_points) g.pose.translation() -= (lo + hi) / 2;
+  for (auto& w : spec->welding_spots) w.position -= (lo + hi) / 2;
+  spec->pose = frame;
+  spec->wireframe = frame;
+  oa.exists = false;
+  ob.exists = false;
+  const int c = static_cast<int>(objects_.size());
+  objects_.push_back({spec.get(), frame, frame, true});
+  made_ids_[id] = c;
+  made_.push_back(std::move(spec));
+  for (auto& r : robots_) {
+    if (r.holding == a || r.holding == b) {
+      const auto& part = objects_[static_cast<std::size_t>(r.holding)];
+      r.grip_point = part.spec->id + "/" + r.grip_point;
+      r.holding = c;
+      r.grasp = r.tool.inverse() * frame;
+    }
+  }
+  return c;
+}
+
+}  // namespace mrs::planner

@@ -1,0 +1,72 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <shared_mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "mrs/core/kinematics.hpp"
+#include "mrs/sim/robot_model.hpp"
+
+namespace mrs::sim {
+
+/// `core::Kinematics` for the planner: inverse kinematics against each robot's URDF, with a
+/// cache of solutions so a plan that asks the same pose many times (and the next plan) pays
+/// for the solver once.
+///
+/// Poses are quantized (0.5 mm, about 0.001 in each quaternion component) and the solver is run
+/// on the quantized pose, seeded from the robot's home configuration and then from restarts
+/// drawn from a generator seeded by the pose itself: an answer depends on the pose alone, never
+/// on which thread asked first. Thread-safe (a shared lock for hits).
+class KinematicsCache final : public core::Kinematics {
+ public:
+  struct Arm {
+    std::shared_ptr<const RobotModel> model;
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    Eigen::VectorXd home;  ///< the IK seed; zeros when empty
+  };
+  explicit KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t seed = 1);
+
+  bool reachable(const std::string& robot, const Eigen::Isometry3d& tool) const override;
+  double travel_time_s(const std::string& robot, const Eigen::Isometry3d& from,
+                       const Eigen::Isometry3d& to) const override;
+  /// Joint values putting the tool at `tool` (the cached solution), if reachable.
+  [[nodiscard]] std::optional<Eigen::VectorXd> solve(const std::string& robot,
+                                                     const Eigen::Isometry3d& tool) const;
+
+  struct Stats {
+    std::uint64_t hits = 0;
+    std::uint64_t misses = 0;
+  };
+  [[nodiscard]] Stats stats() const noexcept { return {hits_.load(), misses_.load()}; }
+
+ private:
+  struct Key {
+    std::uint32_t robot;
+    std::int32_t p[3];
+    std::int16_t q[4];
+    friend bool operator==(const Key&, const Key&) = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const noexcept;
+  };
+  struct Entry {
+    std::string id;
+    Arm arm;
+  };
+
+  std::vector<Entry> arms_;
+  std::uint64_t seed_;
+  mutable std::shared_mutex mu_;
+  mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
+  mutable std::atomic<std::uint64_t> hits_{0}, misses_{0};
+};
+
+}  // namespace mrs::sim

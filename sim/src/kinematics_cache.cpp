@@ -1,0 +1,94 @@
+#include "mrs/sim/kinematics_cache.hpp"
+
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <random>
+
+#include "mrs/sim/execution.hpp"
+
+namespace mrs::sim {
+namespace {
+
+constexpr double kPositionStep = 0.0005;  // m
+constexpr double kRotationStep = 0.001;   // per quaternion component
+
+std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  return h;
+}
+
+}  // namespace
+
+std::size_t KinematicsCache::KeyHash::operator()(const Key& k) const noexcept {
+  std::uint64_t h = k.robot;
+  for (auto v : k.p) h = mix(h, static_cast<std::uint32_t>(v));
+  for (auto v : k.q) h = mix(h, static_cast<std::uint16_t>(v));
+  return static_cast<std::size_t>(h);
+}
+
+KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t seed)
+    : seed_(seed) {
+  for (auto& [id, arm] : arms) {
+    if (arm.home.size() == 0) arm.home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(arm.model->dof()));
+    arms_.push_back({id, std::move(arm)});
+  }
+}
+
+std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
+                                                      const Eigen::Isometry3d& tool) const {
+  std::uint32_t index = 0;
+  while (index < arms_.size() && arms_[index].id != robot) ++index;
+  if (index == arms_.size()) return std::nullopt;
+  const Arm& arm = arms_[index].arm;
+
+  Key key{};
+  key.robot = index;
+  for (int i = 0; i < 3; ++i) {
+    key.p[i] = static_cast<std::int32_t>(std::lround(tool.translation()[i] / kPositionStep));
+  }
+  Eigen::Quaterniond q(tool.linear());
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const double c[4] = {q.w(), q.x(), q.y(), q.z()};
+  for (int i = 0; i < 4; ++i) key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
+  {
+    std::shared_lock lock(mu_);
+    if (auto it = cache_.find(key); it != cache_.end()) {
+      hits_.fetch_add(1, std::memory_order_relaxed);
+      return it->second;
+    }
+  }
+  misses_.fetch_add(1, std::memory_order_relaxed);
+  // Solve for the quantized pose, so the answer is the bucket's, not the first caller's.
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.translation() = Eigen::Vector3d(key.p[0], key.p[1], key.p[2]) * kPositionStep;
+  target.linear() = Eigen::Quaterniond(key.q[0] * kRotationStep, key.q[1] * kRotationStep,
+                                       key.q[2] * kRotationStep, key.q[3] * kRotationStep)
+                        .normalized()
+                        .toRotationMatrix();
+  std::mt19937_64 rng(mix(seed_, KeyHash{}(key)));
+  RobotModel::IkOptions options;
+  options.restarts = 12;
+  auto solution = arm.model->inverse(arm.base.inverse() * target, arm.home, rng, options);
+  std::unique_lock lock(mu_);
+  cache_.emplace(key, solution);
+  return solution;
+}
+
+bool KinematicsCache::reachable(const std::string& robot, const Eigen::Isometry3d& tool) const {
+  return solve(robot, tool).has_value();
+}
+
+double KinematicsCache::travel_time_s(const std::string& robot, const Eigen::Isometry3d& from,
+                                      const Eigen::Isometry3d& to) const {
+  const auto a = solve(robot, from);
+  const auto b = solve(robot, to);
+  if (!a || !b) return std::numeric_limits<double>::infinity();
+  for (const auto& e : arms_) {
+    if (e.id == robot) return Motion(*a, *b, *e.arm.model).duration_s();
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+}  // namespace mrs::sim

@@ -1,0 +1,55 @@
+#pragma once
+
+// The shipped case study, loaded for planner tests: the scenario (which a test may edit before
+// planning), the robots' kinematics, and the workcell as the operator's script leaves it.
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <memory>
+
+#include "mrs/config/scenario.hpp"
+#include "mrs/planner/projection.hpp"
+#include "mrs/planner/solver.hpp"
+#include "mrs/sim/kinematics_cache.hpp"
+
+namespace mrs::testing {
+
+struct CaseStudy {
+  config::Scenario scenario;
+  std::unique_ptr<sim::KinematicsCache> kinematics;
+
+  /// Loads config/scenarios/weld_cell.yaml, lets `edit` change it, builds the kinematics.
+  static CaseStudy load(const std::function<void(config::Scenario&)>& edit = {}) {
+    auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+    if (!s) {
+      ADD_FAILURE() << s.error().to_string();
+      return {};
+    }
+    CaseStudy c{std::move(*s), nullptr};
+    if (edit) edit(c.scenario);
+    std::map<std::string, sim::KinematicsCache::Arm> arms;
+    for (const auto& r : c.scenario.model.robots) {
+      arms[r.id] = {c.scenario.robot_models.at(r.id), r.base, c.scenario.home.at(r.id)};
+    }
+    c.kinematics = std::make_unique<sim::KinematicsCache>(std::move(arms), c.scenario.seed);
+    return c;
+  }
+
+  /// The workcell after the script's drags up to `until_s`: wireframes where the operator put
+  /// them, solids where they were.
+  [[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_at(double until_s) const {
+    auto m = std::make_shared<core::WorkcellModel>(scenario.model);
+    for (const auto& e : scenario.script) {
+      if (e.time_s > until_s || e.kind != core::PhysicalEvent::Kind::kDrag) continue;
+      if (auto* o = m->object(e.object)) {
+        o->wireframe.translation() = scenario.drag_position(e, o->size_m.z());
+      }
+    }
+    return m;
+  }
+
+  [[nodiscard]] planner::Projection world_at(double until_s) const { return planner::Projection(model_at(until_s)); }
+};
+
+}  // namespace mrs::testing
