@@ -258,11 +258,6 @@ class Frame {
       signature += " " + name + "=" + text;
       inputs.emplace_back(name, std::move(*v));
     }
-    run_.chain.push_back(p_.name + "." + c.name);
-    struct Pop {
-      Run& r;
-      ~Pop() { r.chain.pop_back(); }
-    } pop{run_};
     if (std::find(run_.active.begin(), run_.active.end(), signature) != run_.active.end()) {
       return request(c, check.objects, "", "rule cycle: " + c.name + " invokes " + c.rule.pattern +
                                                " with the same bindings as a pattern still being planned");
@@ -275,6 +270,11 @@ class Frame {
       return request(c, check.objects, "", "the search invoked " + std::to_string(run_.invocations) +
                                                " patterns without a plan");
     }
+    run_.chain.push_back(p_.name + "." + c.name);
+    struct Pop {
+      Run& r;
+      ~Pop() { r.chain.pop_back(); }
+    } pop{run_};
     run_.active.push_back(signature);
     sub_begin_ = run_.steps.size();
     Frame child(run_, *target, std::move(inputs), level_ + 1, c.name,
@@ -642,8 +642,12 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
                                              std::move(exclusions), {}, {}, {}, {}, {}}));
     Run& run = *runs.back();
     std::vector<std::pair<std::string, std::vector<Value>>> inputs;
-    for (const auto& [n, v] : call.inputs) inputs.emplace_back(n, std::vector<Value>{v});
-    run.active.push_back(call.pattern);
+    std::string signature = call.pattern;
+    for (const auto& [n, v] : call.inputs) {
+      inputs.emplace_back(n, std::vector<Value>{v});
+      signature += " " + n + "=" + v.to_string() + ";";
+    }
+    run.active.push_back(signature);
     Frame frame(run, *root, std::move(inputs), 1, "", call.pattern);
     auto out = frame.solve();
     Plan p;
