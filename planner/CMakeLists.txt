@@ -2,6 +2,7 @@ add_library(mrs_planner
   src/library.cpp
   src/pattern.cpp
   src/plan_json.cpp
+  src/planner_actors.cpp
   src/projection.cpp
   src/solver.cpp
   src/value.cpp)

@@ -18,7 +18,8 @@ add_executable(mrs_tests
   sim/execution_test.cpp
   sim/workcell_test.cpp
   planner/case_study_test.cpp
-  planner/pattern_test.cpp)
+  planner/pattern_test.cpp
+  planner/planner_actors_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)

@@ -1,0 +1,129 @@
+#pragma once
+
+/// The Task Planning Component as actors (DESIGN.md section 5, thesis chapter 4):
+///
+///   task --PlanTask--> ActionController --Dispatch--> ActionDispatcher --PlanPattern--> planner
+///                            ^                                                   (one per pattern)
+///                            '-------------------- Planned ---------------------------'
+///
+/// Each actor is a thin adapter: the controller's validity checks and usage log, the
+/// dispatcher's `dispatch()`, a pattern planner's `Solver::plan` (which holds the rule table and
+/// plans the sub-patterns a repair invokes on the same projection, synchronously, so the
+/// search stays one deterministic computation).
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "mrs/actors/actor.hpp"
+#include "mrs/actors/sink.hpp"
+#include "mrs/core/events.hpp"
+#include "mrs/core/kinematics.hpp"
+#include "mrs/core/workcell_model.hpp"
+#include "mrs/planner/solver.hpp"
+
+namespace mrs::planner {
+
+/// A task description to plan, against a snapshot of the workcell.
+struct PlanTask {
+  core::TaskDescription task;
+  std::shared_ptr<const core::WorkcellModel> world;
+};
+
+/// A finished planning request: a plan (planned, needs_user) or a rejection (failed, with the
+/// reason in `plan.failure`).
+struct PlanReady {
+  core::TaskDescription task;
+  Plan plan;
+};
+
+/// Who used which pattern when (the ActionController's log, thesis 4.3.1).
+struct PatternUse {
+  std::uint64_t task_seq = 0;
+  std::string operator_id;
+  double time_s = 0;
+  std::string pattern;
+  int level = 1;
+  int order = 1;
+};
+struct GetUsageLog {
+  using Reply = std::vector<PatternUse>;
+};
+
+struct Planned {
+  PlanTask request;
+  Plan plan;
+};
+using ControllerProtocol = std::variant<PlanTask, Planned, GetUsageLog>;
+
+struct Dispatch {
+  PlanTask request;
+  actors::Address<ControllerProtocol> reply_to;
+};
+using DispatcherProtocol = std::variant<Dispatch>;
+
+struct PlanPattern {
+  Invocation call;
+  PlanTask request;
+  actors::Address<ControllerProtocol> reply_to;
+};
+using PatternPlannerProtocol = std::variant<PlanPattern>;
+
+class ActionControllerActor : public actors::Actor<ControllerProtocol> {
+ public:
+  ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
+                        actors::Address<DispatcherProtocol> dispatcher, actors::Sink<PlanReady> out);
+  /// Rejects at once a task no dispatch rule names, a task about objects the workcell does not
+  /// have, and a task about objects another plan is being made for.
+  void on(PlanTask t);
+  void on(Planned p);
+  GetUsageLog::Reply on(GetUsageLog) const { return log_; }
+
+ private:
+  void reject(const PlanTask& t, std::string reason);
+
+  std::shared_ptr<const PatternSet> patterns_;
+  actors::Address<DispatcherProtocol> dispatcher_;
+  actors::Sink<PlanReady> out_;
+  std::map<std::string, std::uint64_t> planning_;  // object -> task being planned
+  std::vector<PatternUse> log_;
+};
+
+class ActionDispatcherActor : public actors::Actor<DispatcherProtocol> {
+ public:
+  ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns, const core::Kinematics& kinematics,
+                        std::map<std::string, actors::Address<PatternPlannerProtocol>> planners);
+  void on(Dispatch d);
+
+ private:
+  std::shared_ptr<const PatternSet> patterns_;
+  const core::Kinematics& kinematics_;
+  std::map<std::string, actors::Address<PatternPlannerProtocol>> planners_;
+};
+
+class PatternPlannerActor : public actors::Actor<PatternPlannerProtocol> {
+ public:
+  explicit PatternPlannerActor(std::shared_ptr<const Solver> solver);
+  void on(PlanPattern p);
+
+ private:
+  std::shared_ptr<const Solver> solver_;
+};
+
+struct PlannerPipeline {
+  actors::Address<ControllerProtocol> controller;
+  actors::Address<DispatcherProtocol> dispatcher;
+  std::map<std::string, actors::Address<PatternPlannerProtocol>> planners;
+  std::shared_ptr<const Solver> solver;
+};
+
+/// Spawns the controller, the dispatcher and one planner per pattern. `patterns` and
+/// `kinematics` must outlive the actors.
+PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const PatternSet> patterns,
+                              const core::Kinematics& kinematics, SolverOptions options,
+                              actors::Sink<PlanReady> out);
+
+}  // namespace mrs::planner

@@ -1,0 +1,100 @@
+#include "mrs/planner/planner_actors.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <functional>
+
+namespace mrs::planner {
+
+ActionControllerActor::ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
+                                             actors::Address<DispatcherProtocol> dispatcher,
+                                             actors::Sink<PlanReady> out)
+    : patterns_(std::move(patterns)), dispatcher_(std::move(dispatcher)), out_(std::move(out)) {}
+
+void ActionControllerActor::reject(const PlanTask& t, std::string reason) {
+  spdlog::warn("planner: task {} ({}) rejected: {}", t.task.seq, t.task.action, reason);
+  Plan p;
+  p.task_seq = t.task.seq;
+  p.action = t.task.action;
+  p.status = Plan::Status::kFailed;
+  p.failure = std::move(reason);
+  out_.send(PlanReady{t.task, std::move(p)});
+}
+
+void ActionControllerActor::on(PlanTask t) {
+  const auto& rules = patterns_->dispatch();
+  if (std::none_of(rules.begin(), rules.end(), [&](const DispatchRule& r) { return r.task == t.task.action; })) {
+    return reject(t, "no action pattern plans " + t.task.action);
+  }
+  if (t.task.objects.empty()) return reject(t, t.task.action + " names no object");
+  if (!t.world) return reject(t, "no snapshot of the workcell to plan against");
+  for (const auto& o : t.task.objects) {
+    if (!t.world->object(o)) return reject(t, "the workcell has no object '" + o + "'");
+    if (auto it = planning_.find(o); it != planning_.end()) {
+      return reject(t, o + " is already being planned for task " + std::to_string(it->second));
+    }
+  }
+  for (const auto& o : t.task.objects) planning_[o] = t.task.seq;
+  dispatcher_.send(Dispatch{std::move(t), self()});
+}
+
+void ActionControllerActor::on(Planned p) {
+  for (const auto& o : p.request.task.objects) {
+    if (auto it = planning_.find(o); it != planning_.end() && it->second == p.request.task.seq) planning_.erase(it);
+  }
+  std::function<void(const PlanNode&)> record = [&](const PlanNode& n) {
+    if (n.pattern.empty()) return;
+    log_.push_back({p.request.task.seq, p.request.task.operator_id, p.request.task.time_s, n.pattern, n.level, n.order});
+    for (const auto& c : n.children) record(c);
+  };
+  record(p.plan.tree);
+  p.plan.task_seq = p.request.task.seq;
+  out_.send(PlanReady{std::move(p.request.task), std::move(p.plan)});
+}
+
+ActionDispatcherActor::ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns,
+                                             const core::Kinematics& kinematics,
+                                             std::map<std::string, actors::Address<PatternPlannerProtocol>> planners)
+    : patterns_(std::move(patterns)), kinematics_(kinematics), planners_(std::move(planners)) {}
+
+void ActionDispatcherActor::on(Dispatch d) {
+  const TaskView view{d.request.task.action, d.request.task.objects};
+  const Projection world(d.request.world);
+  auto call = dispatch(*patterns_, view, world, kinematics_);
+  auto it = call ? planners_.find(call->pattern) : planners_.end();
+  if (!call || it == planners_.end()) {
+    Plan p;
+    p.action = d.request.task.action;
+    p.status = Plan::Status::kFailed;
+    p.failure = call ? "no planner for pattern " + call->pattern : call.error().message;
+    d.reply_to.send(Planned{std::move(d.request), std::move(p)});
+    return;
+  }
+  it->second.send(PlanPattern{std::move(*call), std::move(d.request), std::move(d.reply_to)});
+}
+
+PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const Solver> solver) : solver_(std::move(solver)) {}
+
+void PatternPlannerActor::on(PlanPattern p) {
+  const TaskView view{p.request.task.action, p.request.task.objects};
+  Plan plan = solver_->plan(p.call, view, Projection(p.request.world));
+  p.reply_to.send(Planned{std::move(p.request), std::move(plan)});
+}
+
+PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const PatternSet> patterns,
+                              const core::Kinematics& kinematics, SolverOptions options,
+                              actors::Sink<PlanReady> out) {
+  PlannerPipeline p;
+  p.solver = std::make_shared<const Solver>(*patterns, kinematics, std::move(options));
+  for (const auto& name : patterns->names()) {
+    p.planners[name] = rt.spawn<PatternPlannerActor>({.name = "planner:" + name}, p.solver);
+  }
+  p.dispatcher = rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher"}, patterns, std::cref(kinematics),
+                                                 p.planners);
+  p.controller = rt.spawn<ActionControllerActor>({.name = "action_controller"}, std::move(patterns), p.dispatcher,
+                                                 std::move(out));
+  return p;
+}
+
+}  // namespace mrs::planner
