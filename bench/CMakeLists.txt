@@ -21,3 +21,8 @@ target_link_libraries(bench_sim PRIVATE mrs::sim mrs::actors PkgConfig::ODE CLI1
 target_compile_definitions(bench_sim PRIVATE
   MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_planner bench_planner.cpp)
+target_link_libraries(bench_planner PRIVATE mrs::config mrs::planner mrs::sim CLI11::CLI11
+  spdlog::spdlog mrs::build_flags)
+target_compile_definitions(bench_planner PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -407,6 +407,25 @@ core::Result<Scenario, core::Diagnostics> load_scenario(const std::string& path)
   return parse_scenario(*text, path, dir.empty() ? "." : dir);
 }
 
+std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s) {
+  std::map<std::string, sim::KinematicsCache::Arm> arms;
+  for (const auto& r : s.model.robots) {
+    auto m = s.robot_models.find(r.id);
+    if (m == s.robot_models.end()) continue;
+    arms[r.id] = {m->second, r.base, s.home.at(r.id)};
+  }
+  return std::make_unique<sim::KinematicsCache>(std::move(arms), s.seed);
+}
+
+std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, double until_s) {
+  auto m = std::make_shared<core::WorkcellModel>(s.model);
+  for (const auto& e : s.script) {
+    if (e.time_s > until_s || e.kind != core::PhysicalEvent::Kind::kDrag) continue;
+    if (auto* o = m->object(e.object)) o->wireframe.translation() = s.drag_position(e, o->size_m.z());
+  }
+  return m;
+}
+
 std::string shipped_scenario(const std::string& source_dir) {
   return (fs::path(source_dir) / "config" / "scenarios" / "weld_cell.yaml").string();
 }

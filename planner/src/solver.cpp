@@ -57,6 +57,7 @@ class Frame {
     values_.assign(n, Value());
     cands_.assign(n, {});
     idx_.assign(n, 0);
+    var_changed_at_.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
       if (auto fail = assign(static_cast<int>(i))) return *fail;
     }
@@ -71,7 +72,20 @@ class Frame {
     std::size_t ci = 0;
     int checks = 0;
     int repaired = -1;  // the constraint whose repair just ran
+    // A constraint that held, on variables that have not changed since, in a world no repair has
+    // changed since, still holds: after a reassignment it is not checked again.
+    std::vector<long> held_at(p_.constraints.size(), -1);
+    auto still_holds = [&](std::size_t k) {
+      if (held_at[k] < 0 || held_at[k] < world_changed_at_) return false;
+      const auto& reads = p_.constraints[k].reads;
+      return std::none_of(reads.begin(), reads.end(),
+                          [&](int v) { return var_changed_at_[static_cast<std::size_t>(v)] > held_at[k]; });
+    };
     while (!out && ci < p_.constraints.size()) {
+      if (still_holds(ci)) {
+        ++ci;
+        continue;
+      }
       if (++checks > 20000) {
         out = request(p_.constraints[ci], {}, "", "the search checked 20000 constraints without a plan");
         break;
@@ -91,10 +105,12 @@ class Frame {
       }
       if (check.holds) {
         run_.explanation.push_back(std::move(e));
+        held_at[ci] = ++stamp_;
         ++ci;
         repaired = -1;
         continue;
       }
+      held_at[ci] = -1;
       switch (c.rule.kind) {
         case Rule::Kind::kReassign: {
           e.rule = "reassign";
@@ -114,7 +130,7 @@ class Frame {
           }
           e.solution = std::get<std::string>(*next);
           run_.explanation.push_back(std::move(e));
-          ci = 0;  // check everything again with the new values
+          ci = 0;  // check again from the top what the new values may change
           repaired = -1;
           break;
         }
@@ -144,6 +160,7 @@ class Frame {
           node_.children.push_back(std::move(child));
           child_ranges_.push_back({c.name, sub_begin_, run_.steps.size()});
           repaired = static_cast<int>(ci);
+          world_changed_at_ = ++stamp_;
           break;
         }
         case Rule::Kind::kAskUser: {
@@ -194,6 +211,7 @@ class Frame {
     cands_[static_cast<std::size_t>(i)] = std::move(cands);
     idx_[static_cast<std::size_t>(i)] = 0;
     values_[static_cast<std::size_t>(i)] = cands_[static_cast<std::size_t>(i)].front();
+    var_changed_at_[static_cast<std::size_t>(i)] = ++stamp_;
     return std::nullopt;
   }
 
@@ -208,11 +226,13 @@ class Frame {
       if (idx_[v] + 1 < cands_[v].size()) {
         ++idx_[v];
         values_[v] = cands_[v][idx_[v]];
+        var_changed_at_[v] = ++stamp_;
         std::vector<int> changed = {vars[k]};
         for (std::size_t j = 0; j < k; ++j) {  // the faster ones start over
           const auto w = static_cast<std::size_t>(vars[j]);
           idx_[w] = 0;
           values_[w] = cands_[w].front();
+          var_changed_at_[w] = ++stamp_;
           changed.push_back(vars[j]);
         }
         if (auto fail = recompute(changed)) return *fail;
@@ -222,7 +242,7 @@ class Frame {
     return std::nullopt;
   }
 
-  std::optional<UserRequest> recompute(std::vector<int> changed) {
+  std::optional<UserRequest> recompute(std::vector<int>& changed) {
     for (std::size_t i = 0; i < p_.variables.size(); ++i) {
       const auto& d = p_.variables[i].depends_on;
       const bool hit = std::any_of(d.begin(), d.end(), [&](int x) {
@@ -551,6 +571,9 @@ class Frame {
   std::map<std::size_t, std::vector<std::string>> rejected_;
   std::vector<ChildRange> child_ranges_;
   std::size_t sub_begin_ = 0;
+  long stamp_ = 0;              // counts checks, value changes and repairs
+  long world_changed_at_ = 0;   // stamp of the last repair
+  std::vector<long> var_changed_at_;
 };
 
 /// Sequential and critical-path times of the estimated schedule.

@@ -31,7 +31,17 @@ KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t 
     : seed_(seed) {
   for (auto& [id, arm] : arms) {
     if (arm.home.size() == 0) arm.home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(arm.model->dof()));
-    arms_.push_back({id, std::move(arm)});
+    // Link lengths do not change as revolute joints turn; a prismatic joint adds its travel.
+    double bound = 0;
+    Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+    for (const auto& f : arm.model->segment_frames(arm.home)) {
+      bound += (f.translation() - previous).norm();
+      previous = f.translation();
+    }
+    for (const auto& j : arm.model->joints()) {
+      if (j.prismatic) bound += std::max(std::abs(j.lower), std::abs(j.upper));
+    }
+    arms_.push_back({id, std::move(arm), bound});
   }
 }
 
@@ -41,6 +51,9 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   while (index < arms_.size() && arms_[index].id != robot) ++index;
   if (index == arms_.size()) return std::nullopt;
   const Arm& arm = arms_[index].arm;
+  if ((tool.translation() - arm.base.translation()).norm() > arms_[index].reach_bound_m + 0.01) {
+    return std::nullopt;
+  }
 
   Key key{};
   key.robot = index;

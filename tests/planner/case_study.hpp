@@ -28,25 +28,14 @@ struct CaseStudy {
     }
     CaseStudy c{std::move(*s), nullptr};
     if (edit) edit(c.scenario);
-    std::map<std::string, sim::KinematicsCache::Arm> arms;
-    for (const auto& r : c.scenario.model.robots) {
-      arms[r.id] = {c.scenario.robot_models.at(r.id), r.base, c.scenario.home.at(r.id)};
-    }
-    c.kinematics = std::make_unique<sim::KinematicsCache>(std::move(arms), c.scenario.seed);
+    c.kinematics = config::make_kinematics(c.scenario);
     return c;
   }
 
   /// The workcell after the script's drags up to `until_s`: wireframes where the operator put
   /// them, solids where they were.
   [[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_at(double until_s) const {
-    auto m = std::make_shared<core::WorkcellModel>(scenario.model);
-    for (const auto& e : scenario.script) {
-      if (e.time_s > until_s || e.kind != core::PhysicalEvent::Kind::kDrag) continue;
-      if (auto* o = m->object(e.object)) {
-        o->wireframe.translation() = scenario.drag_position(e, o->size_m.z());
-      }
-    }
-    return m;
+    return config::model_after_drags(scenario, until_s);
   }
 
   [[nodiscard]] planner::Projection world_at(double until_s) const { return planner::Projection(model_at(until_s)); }

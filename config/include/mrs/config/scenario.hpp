@@ -14,6 +14,7 @@
 #include "mrs/core/workcell_model.hpp"
 #include "mrs/deduction/task_net.hpp"
 #include "mrs/planner/pattern.hpp"
+#include "mrs/sim/kinematics_cache.hpp"
 #include "mrs/sim/robot_model.hpp"
 
 namespace mrs::config {
@@ -60,6 +61,14 @@ struct Scenario {
 [[nodiscard]] core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
                                                                       const std::string& file,
                                                                       const std::string& dir);
+
+/// The robots' kinematics for the planner (IK against each URDF, cached), seeded by the
+/// scenario's seed.
+[[nodiscard]] std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s);
+
+/// The workcell after the script's drags up to `until_s` (wireframes where the operator put
+/// them, solids where they were): what the planner sees when no robot has moved yet.
+[[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, double until_s);
 
 /// The shipped case study (config/scenarios/weld_cell.yaml under `source_dir`).
 [[nodiscard]] std::string shipped_scenario(const std::string& source_dir);

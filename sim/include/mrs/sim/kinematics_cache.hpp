@@ -24,7 +24,8 @@ namespace mrs::sim {
 /// Poses are quantized (0.5 mm, about 0.001 in each quaternion component) and the solver is run
 /// on the quantized pose, seeded from the robot's home configuration and then from restarts
 /// drawn from a generator seeded by the pose itself: an answer depends on the pose alone, never
-/// on which thread asked first. Thread-safe (a shared lock for hits).
+/// on which thread asked first. Thread-safe (a shared lock for hits). A pose further from the
+/// base than the sum of the chain's link lengths is refused without running the solver.
 class KinematicsCache final : public core::Kinematics {
  public:
   struct Arm {
@@ -60,6 +61,7 @@ class KinematicsCache final : public core::Kinematics {
   struct Entry {
     std::string id;
     Arm arm;
+    double reach_bound_m;  ///< no point of the chain is further from the base origin
   };
 
   std::vector<Entry> arms_;

@@ -1,0 +1,123 @@
+// bench_planner: the Task Planning Component's speed (issue: planning).
+//
+//   casestudy_first_plan_ms       the case-study weld plan with an empty IK cache
+//   casestudy_plans_per_s         the same plan again and again (IK cache warm), with up to 3
+//                                 alternatives ranked by cost (the default)            target >= 1000
+//   casestudy_plans_per_s_no_alternatives   the first valid plan only
+//   scale_r<N>_plans_per_s        a weld task in a generated cell of N robots and 10 N parts
+//   scale_r<N>_first_plan_ms      the same with an empty IK cache
+//
+// Usage: bench_planner [--seconds S]
+
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+
+#include "bench_common.hpp"
+#include "mrs/config/generate.hpp"
+#include "mrs/config/scenario.hpp"
+#include "mrs/planner/solver.hpp"
+
+namespace {
+
+using mrs::bench::Clock;
+using mrs::bench::result;
+using mrs::bench::seconds_since;
+using namespace mrs;
+
+struct Measured {
+  double first_ms;
+  double per_s;
+  planner::Plan plan;
+};
+
+Measured measure(const config::Scenario& s, const planner::TaskView& task, double until_s, int alternatives,
+                 double seconds) {
+  auto kin = config::make_kinematics(s);
+  planner::SolverOptions options;
+  options.alternatives = alternatives;
+  planner::Solver solver(*s.patterns, *kin, options);
+  const planner::Projection world(config::model_after_drags(s, until_s));
+  auto t0 = Clock::now();
+  Measured m{0, 0, solver.plan(task, world)};
+  m.first_ms = seconds_since(t0) * 1e3;
+  int n = 0;
+  t0 = Clock::now();
+  do {
+    auto p = solver.plan(task, world);
+    if (p.status != m.plan.status) {
+      fmt::print(stderr, "bench_planner: the plan changed between runs\n");
+      std::exit(1);
+    }
+    ++n;
+  } while (seconds_since(t0) < seconds);
+  m.per_s = n / seconds_since(t0);
+  return m;
+}
+
+config::Scenario load(const std::string& path) {
+  auto s = config::load_scenario(path);
+  if (!s) {
+    fmt::print(stderr, "{}", s.error().to_string());
+    std::exit(2);
+  }
+  return std::move(*s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_planner: plans per second for the case study and for generated cells"};
+  double seconds = 1.0;
+  app.add_option("--seconds", seconds, "how long to repeat each plan")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  const auto cs = load(config::shipped_scenario(MRS_SOURCE_DIR));
+  const planner::TaskView weld{"Weld_Metal_Part", {"metal_part_1", "metal_part_2"}};
+  const auto with = measure(cs, weld, 4.0, 3, seconds);
+  if (with.plan.status != planner::Plan::Status::kPlanned) {
+    fmt::print(stderr, "bench_planner: the case study did not plan\n");
+    return 1;
+  }
+  const auto without = measure(cs, weld, 4.0, 0, seconds);
+  fmt::print("case study: {} steps, {} alternatives, {} pattern invocations per plan (with alternatives)\n",
+             with.plan.steps.size(), with.plan.alternatives.size(), with.plan.invocations);
+  result("casestudy_first_plan_ms", with.first_ms, "ms");
+  result("casestudy_plans_per_s_no_alternatives", without.per_s, "1/s");
+
+  const auto dir = std::filesystem::temp_directory_path() / "mrs_bench_planner";
+  std::filesystem::create_directories(dir);
+  for (int robots : {3, 10, 30, 100}) {
+    config::GenerateOptions g;
+    g.robots = robots;
+    g.parts = 10 * robots;
+    g.seed = 1;
+    g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
+    const auto path = dir / fmt::format("cell_r{}.yaml", robots);
+    {
+      std::FILE* f = std::fopen(path.c_str(), "w");
+      const auto text = config::generate_scenario(g);
+      std::fwrite(text.data(), 1, text.size(), f);
+      std::fclose(f);
+    }
+    const auto s = load(path.string());
+    // The first assembly: the first two drags of the script.
+    std::vector<std::string> parts;
+    double until = 0;
+    for (const auto& e : s.script) {
+      if (e.kind == core::PhysicalEvent::Kind::kDrag && parts.size() < 2) {
+        parts.push_back(e.object);
+        until = e.time_s;
+      }
+    }
+    const planner::TaskView task{"Weld_Metal_Part", parts};
+    const auto m = measure(s, task, until, 3, seconds);
+    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations\n", robots, s.model.objects.size(),
+               planner::to_string(m.plan.status), m.plan.steps.size(), m.plan.invocations);
+    result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");
+    result(fmt::format("scale_r{}_plans_per_s", robots), m.per_s, "1/s");
+  }
+  result("casestudy_plans_per_s", with.per_s, "1/s");
+  return 0;
+}
