@@ -1,6 +1,7 @@
 #include "mrs/planner/projection.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace mrs::planner {
 namespace {
@@ -36,6 +37,44 @@ Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model
   }
   robot_ids_ = std::move(robot_ids);
   object_ids_ = std::move(object_ids);
+  auto grid = std::make_shared<Grid>();
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const auto& o = objects_[i];
+    const Eigen::Vector3d h = half_extent(o.pose, o.spec->size_m);
+    const Eigen::Vector3d lo = o.pose.translation() - h, hi = o.pose.translation() + h;
+    for (long ix = static_cast<long>(std::floor(lo.x() / grid->cell)); ix <= static_cast<long>(std::floor(hi.x() / grid->cell)); ++ix) {
+      for (long iy = static_cast<long>(std::floor(lo.y() / grid->cell)); iy <= static_cast<long>(std::floor(hi.y() / grid->cell)); ++iy) {
+        grid->cells[grid->key(ix, iy)].push_back(static_cast<int>(i));
+      }
+    }
+  }
+  grid_ = std::move(grid);
+  moved_.assign(objects_.size(), 0);
+}
+
+template <typename F>
+void Projection::near(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& visit) const {
+  const double c = grid_->cell;
+  std::vector<int> seen;
+  for (long ix = static_cast<long>(std::floor(lo.x() / c)); ix <= static_cast<long>(std::floor(hi.x() / c)); ++ix) {
+    for (long iy = static_cast<long>(std::floor(lo.y() / c)); iy <= static_cast<long>(std::floor(hi.y() / c)); ++iy) {
+      auto it = grid_->cells.find(grid_->key(ix, iy));
+      if (it == grid_->cells.end()) continue;
+      for (int i : it->second) {
+        if (moved_[static_cast<std::size_t>(i)] || std::find(seen.begin(), seen.end(), i) != seen.end()) continue;
+        seen.push_back(i);
+        visit(i);
+      }
+    }
+  }
+  for (int i : moved_list_) visit(i);
+}
+
+void Projection::mark_moved(int object) {
+  auto& m = moved_.at(static_cast<std::size_t>(object));
+  if (m) return;
+  m = 1;
+  moved_list_.push_back(object);
 }
 
 int Projection::robot_index(const std::string& id) const {
@@ -73,30 +112,36 @@ std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
   const auto& me = objects_.at(static_cast<std::size_t>(object));
   const Eigen::Vector3d mine = half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
   std::vector<int> out;
-  for (std::size_t i = 0; i < objects_.size(); ++i) {
-    const auto& o = objects_[i];
-    if (static_cast<int>(i) == object || !o.exists || (o.spec->fixed && !include_fixed)) continue;
+  near(pose.translation() - mine, pose.translation() + mine, [&](int i) {
+    const auto& o = objects_[static_cast<std::size_t>(i)];
+    if (i == object || !o.exists || (o.spec->fixed && !include_fixed)) return;
     const Eigen::Vector3d theirs = half_extent(o.pose, o.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
     const Eigen::Vector3d gap = (o.pose.translation() - pose.translation()).cwiseAbs();
-    if ((gap.array() < (mine + theirs).array()).all()) out.push_back(static_cast<int>(i));
-  }
+    if ((gap.array() < (mine + theirs).array()).all()) out.push_back(i);
+  });
+  std::sort(out.begin(), out.end());
   return out;
 }
 
 std::vector<int> Projection::objects_in(const core::LocationSpec& loc, int except) const {
   std::vector<int> out;
-  for (std::size_t i = 0; i < objects_.size(); ++i) {
-    const auto& o = objects_[i];
-    if (static_cast<int>(i) == except || !o.exists || o.spec->fixed) continue;
-    if (loc.contains(o.pose.translation())) out.push_back(static_cast<int>(i));
-  }
+  const Eigen::Vector3d h = half_extent(loc.center, loc.size_m);
+  near(loc.center.translation() - h, loc.center.translation() + h, [&](int i) {
+    const auto& o = objects_[static_cast<std::size_t>(i)];
+    if (i == except || !o.exists || o.spec->fixed) return;
+    if (loc.contains(o.pose.translation())) out.push_back(i);
+  });
+  std::sort(out.begin(), out.end());
   return out;
 }
 
 void Projection::move_tool(int robot, const Eigen::Isometry3d& tool) {
   auto& r = robots_.at(static_cast<std::size_t>(robot));
   r.tool = tool;
-  if (r.holding >= 0) objects_[static_cast<std::size_t>(r.holding)].pose = tool * r.grasp;
+  if (r.holding >= 0) {
+    objects_[static_cast<std::size_t>(r.holding)].pose = tool * r.grasp;
+    mark_moved(r.holding);
+  }
 }
 
 void Projection::grasp(int robot, int object, const std::string& grip_point) {
@@ -151,6 +196,8 @@ int Projection::weld(int a, int b, const std::string& id) {
   ob.exists = false;
   const int c = static_cast<int>(objects_.size());
   objects_.push_back({spec.get(), frame, frame, true});
+  moved_.push_back(0);
+  mark_moved(c);
   made_ids_[id] = c;
   made_.push_back(std::move(spec));
   for (auto& r : robots_) {

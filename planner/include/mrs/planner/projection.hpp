@@ -14,7 +14,8 @@ namespace mrs::planner {
 /// The planner's copy of the workcell (DESIGN.md section 5): it starts as a snapshot of the
 /// world and takes the effects of every step planned so far (an object moved, a robot now
 /// holding a part, two parts welded into a composite), so constraints checked later in the
-/// search see the world as it will be. Cheap to copy: the scenario's static data is shared.
+/// search see the world as it will be. Cheap to copy: the scenario's static data and a grid of
+/// where objects stood at the start are shared; objects moved since are kept in a short list.
 class Projection {
  public:
   explicit Projection(std::shared_ptr<const core::WorkcellModel> model);
@@ -70,6 +71,22 @@ class Projection {
   std::vector<std::shared_ptr<const core::ObjectSpec>> made_;  // composites made while planning
   std::shared_ptr<const std::unordered_map<std::string, int>> robot_ids_, object_ids_;
   std::unordered_map<std::string, int> made_ids_;
+
+  /// Objects by floor cell (0.5 m), as they stood when the projection was made.
+  struct Grid {
+    double cell = 0.5;
+    std::unordered_map<std::uint64_t, std::vector<int>> cells;
+    [[nodiscard]] std::uint64_t key(long ix, long iy) const noexcept {
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) | static_cast<std::uint32_t>(iy);
+    }
+  };
+  /// Objects near the box [lo, hi] (x, y): from the grid, and every object moved since.
+  template <typename F>
+  void near(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& visit) const;
+  void mark_moved(int object);
+  std::shared_ptr<const Grid> grid_;
+  std::vector<std::uint8_t> moved_;  // per object: not where the grid has it
+  std::vector<int> moved_list_;
 };
 
 }  // namespace mrs::planner
