@@ -6,8 +6,9 @@
 //   casestudy_plans_per_s_no_alternatives   the first valid plan only
 //   scale_r<N>_plans_per_s        a weld task in a generated cell of N robots and 10 N parts
 //   scale_r<N>_first_plan_ms      the same with an empty IK cache
+//   scale_r<N>_plans_per_s_no_alternatives  the first valid plan only
 //
-// Usage: bench_planner [--seconds S]
+// Usage: bench_planner [--seconds S] [--cells N...]
 
 #include <fmt/format.h>
 
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
   CLI::App app{"bench_planner: plans per second for the case study and for generated cells"};
   double seconds = 1.0;
   app.add_option("--seconds", seconds, "how long to repeat each plan")->check(CLI::PositiveNumber);
+  std::vector<int> cells = {3, 10, 30, 100};
+  app.add_option("--cells", cells, "robots in each generated cell (10 parts per robot)");
   CLI11_PARSE(app, argc, argv);
 
   const auto cs = load(config::shipped_scenario(MRS_SOURCE_DIR));
@@ -88,7 +91,7 @@ int main(int argc, char** argv) {
 
   const auto dir = std::filesystem::temp_directory_path() / "mrs_bench_planner";
   std::filesystem::create_directories(dir);
-  for (int robots : {3, 10, 30, 100}) {
+  for (int robots : cells) {
     config::GenerateOptions g;
     g.robots = robots;
     g.parts = 10 * robots;
@@ -117,6 +120,8 @@ int main(int argc, char** argv) {
                planner::to_string(m.plan.status), m.plan.steps.size(), m.plan.invocations);
     result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");
     result(fmt::format("scale_r{}_plans_per_s", robots), m.per_s, "1/s");
+    const auto first = measure(s, task, until, 0, seconds);
+    result(fmt::format("scale_r{}_plans_per_s_no_alternatives", robots), first.per_s, "1/s");
   }
   result("casestudy_plans_per_s", with.per_s, "1/s");
   return 0;

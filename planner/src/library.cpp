@@ -424,8 +424,11 @@ core::Result<Values> free_places(const Args& a, const EvalContext& c) {
     found.emplace_back((p.translation() - s.pose.translation()).norm(), p);
   }
   std::stable_sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  // The nearest few: no robot carries an obstacle across the hall, and a search that has to
+  // try every place of a large cell for every robot would be slow for nothing.
+  constexpr std::size_t kNearest = 8;
   Values out;
-  for (auto& f : found) out.emplace_back(f.second);
+  for (std::size_t i = 0; i < found.size() && i < kNearest; ++i) out.emplace_back(found[i].second);
   return out;
 }
 
@@ -586,7 +589,7 @@ const Library& Library::standard() {
     f("robots_with", {"capability"}, "robots with the capability, not reserved, in scenario order", true, robots_with);
     f("tools_of", {"robot", "tool_kind"}, "the robot's tools of that kind", true, tools_of);
     f("grip_points", {"object"}, "the object's grip points", true, grip_points);
-    f("free_places", {"object"}, "parking locations where the object fits, nearest first", true, free_places);
+    f("free_places", {"object"}, "the 8 nearest parking locations where the object fits, nearest first", true, free_places);
     f("welding_spots", {"object"}, "the object's welding spots (one set)", false, welding_spots);
     f("solid_pose", {"object"}, "where the solid object is", false, solid_pose);
     f("wireframe_pose", {"object"}, "where the operator put its wireframe", false, wireframe_pose);

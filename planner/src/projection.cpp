@@ -23,10 +23,12 @@ Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model
     robot_ids->emplace(r.id, static_cast<int>(robots_.size()));
     robots_.push_back(s);
   }
+  std::vector<ObjectState> objects;
   for (const auto& o : model_->objects) {
-    object_ids->emplace(o.id, static_cast<int>(objects_.size()));
-    objects_.push_back({&o, o.pose, o.wireframe, true});
+    object_ids->emplace(o.id, static_cast<int>(objects.size()));
+    objects.push_back({&o, o.pose, o.wireframe, true});
   }
+  objects_.init(std::move(objects));
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     const auto& held = model_->robots[i].holding;
     if (!held) continue;
@@ -101,7 +103,7 @@ std::vector<int> Projection::holders(int object) const {
 }
 
 const core::GripPointSpec* Projection::grip_point(int object, const std::string& name) const {
-  const auto& gps = objects_.at(static_cast<std::size_t>(object)).spec->grip_points;
+  const auto& gps = objects_[static_cast<std::size_t>(object)].spec->grip_points;
   auto it = std::find_if(gps.begin(), gps.end(), [&](const auto& g) { return g.name == name; });
   return it == gps.end() ? nullptr : &*it;
 }
@@ -109,7 +111,7 @@ const core::GripPointSpec* Projection::grip_point(int object, const std::string&
 std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
                                       bool include_fixed) const {
   constexpr double kShrink = 0.005;
-  const auto& me = objects_.at(static_cast<std::size_t>(object));
+  const auto& me = objects_[static_cast<std::size_t>(object)];
   const Eigen::Vector3d mine = half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
   std::vector<int> out;
   near(pose.translation() - mine, pose.translation() + mine, [&](int i) {
@@ -139,7 +141,7 @@ void Projection::move_tool(int robot, const Eigen::Isometry3d& tool) {
   auto& r = robots_.at(static_cast<std::size_t>(robot));
   r.tool = tool;
   if (r.holding >= 0) {
-    objects_[static_cast<std::size_t>(r.holding)].pose = tool * r.grasp;
+    objects_.edit(static_cast<std::size_t>(r.holding)).pose = tool * r.grasp;
     mark_moved(r.holding);
   }
 }
@@ -148,7 +150,7 @@ void Projection::grasp(int robot, int object, const std::string& grip_point) {
   auto& r = robots_.at(static_cast<std::size_t>(robot));
   r.holding = object;
   r.grip_point = grip_point;
-  r.grasp = r.tool.inverse() * objects_.at(static_cast<std::size_t>(object)).pose;
+  r.grasp = r.tool.inverse() * objects_[static_cast<std::size_t>(object)].pose;
 }
 
 void Projection::release(int robot) {
@@ -158,8 +160,8 @@ void Projection::release(int robot) {
 }
 
 int Projection::weld(int a, int b, const std::string& id) {
-  auto& oa = objects_.at(static_cast<std::size_t>(a));
-  auto& ob = objects_.at(static_cast<std::size_t>(b));
+  const ObjectState oa = objects_[static_cast<std::size_t>(a)];
+  const ObjectState ob = objects_[static_cast<std::size_t>(b)];
   auto spec = std::make_shared<core::ObjectSpec>();
   spec->id = id;
   spec->kind = "composite";
@@ -192,8 +194,8 @@ int Projection::weld(int a, int b, const std::string& id) {
   for (auto& w : spec->welding_spots) w.position -= (lo + hi) / 2;
   spec->pose = frame;
   spec->wireframe = frame;
-  oa.exists = false;
-  ob.exists = false;
+  objects_.edit(static_cast<std::size_t>(a)).exists = false;
+  objects_.edit(static_cast<std::size_t>(b)).exists = false;
   const int c = static_cast<int>(objects_.size());
   objects_.push_back({spec.get(), frame, frame, true});
   moved_.push_back(0);

@@ -144,8 +144,9 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
   ASSERT_NE(drag, cs.scenario.script.end());
   composite.wireframe = composite.pose;
   composite.wireframe.translation() = cs.scenario.drag_position(*drag, composite.size_m.z());
-  for (const auto& o : world.objects()) {
-    if (!o.exists || o.spec == world.object(c).spec) continue;
+  for (int i = 0; i < world.object_count(); ++i) {
+    const auto& o = world.object(i);
+    if (!o.exists || i == c) continue;
     auto* m = model->object(o.spec->id);
     if (m) m->pose = o.pose;
   }

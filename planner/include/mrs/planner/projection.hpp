@@ -39,9 +39,10 @@ class Projection {
   [[nodiscard]] int robot_index(const std::string& id) const;
   [[nodiscard]] int object_index(const std::string& id) const;  ///< -1 if unknown or gone
   [[nodiscard]] const std::vector<RobotState>& robots() const noexcept { return robots_; }
-  [[nodiscard]] const std::vector<ObjectState>& objects() const noexcept { return objects_; }
+  /// Objects by index, composites made while planning included (check `exists`).
+  [[nodiscard]] int object_count() const noexcept { return static_cast<int>(objects_.size()); }
   [[nodiscard]] const RobotState& robot(int i) const { return robots_.at(static_cast<std::size_t>(i)); }
-  [[nodiscard]] const ObjectState& object(int i) const { return objects_.at(static_cast<std::size_t>(i)); }
+  [[nodiscard]] const ObjectState& object(int i) const { return objects_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] RobotState& robot(int i) { return robots_.at(static_cast<std::size_t>(i)); }
   /// Robots holding object `i`, in scenario order.
   [[nodiscard]] std::vector<int> holders(int object) const;
@@ -65,9 +66,39 @@ class Projection {
   void set_reserved(int robot, bool reserved) { robots_.at(static_cast<std::size_t>(robot)).reserved = reserved; }
 
  private:
+  /// The objects as the snapshot had them, shared between copies, with the few a plan changed
+  /// kept apart: copying a projection of a thousand objects copies a handful.
+  class ObjectTable {
+   public:
+    void init(std::vector<ObjectState> base) {
+      base_ = std::make_shared<const std::vector<ObjectState>>(std::move(base));
+    }
+    [[nodiscard]] std::size_t size() const noexcept { return base_->size() + extra_.size(); }
+    const ObjectState& operator[](std::size_t i) const {
+      if (i >= base_->size()) return extra_.at(i - base_->size());
+      for (const auto& [k, v] : changed_) {
+        if (k == i) return v;
+      }
+      return (*base_)[i];
+    }
+    ObjectState& edit(std::size_t i) {
+      if (i >= base_->size()) return extra_.at(i - base_->size());
+      for (auto& [k, v] : changed_) {
+        if (k == i) return v;
+      }
+      return changed_.emplace_back(i, (*base_)[i]).second;
+    }
+    void push_back(ObjectState s) { extra_.push_back(std::move(s)); }
+
+   private:
+    std::shared_ptr<const std::vector<ObjectState>> base_;
+    std::vector<std::pair<std::size_t, ObjectState>> changed_;
+    std::vector<ObjectState> extra_;
+  };
+
   std::shared_ptr<const core::WorkcellModel> model_;
   std::vector<RobotState> robots_;
-  std::vector<ObjectState> objects_;
+  ObjectTable objects_;
   std::vector<std::shared_ptr<const core::ObjectSpec>> made_;  // composites made while planning
   std::shared_ptr<const std::unordered_map<std::string, int>> robot_ids_, object_ids_;
   std::unordered_map<std::string, int> made_ids_;
