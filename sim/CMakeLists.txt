@@ -3,6 +3,7 @@ add_library(mrs_sim
   src/kinematics_cache.cpp
   src/robot_model.cpp
   src/workcell.cpp
+  src/world_model.cpp
   src/world_snapshot.cpp)
 add_library(mrs::sim ALIAS mrs_sim)
 target_include_directories(mrs_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

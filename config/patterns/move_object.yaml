@@ -91,6 +91,10 @@ binary:
         args: ?object, ?grip_point
         rule:
           reassign: ?grip_point
+      - constraint: AgentGoalPos_Clear           # two grippers side by side, a torch between
+        args: ?agent, ?object, ?goal_position, ?grip_point
+        rule:
+          reassign: ?grip_point, ?agent
 
 # Each step waits for the one before it, unless it says otherwise.
 steps:
@@ -137,4 +141,8 @@ steps:
     at: ?goal_position
     grip: ?grip_point
     approach: true
+    when: ?release
+  - robot: ?agent
+    do: move_to
+    home: true
     when: ?release

@@ -136,3 +136,6 @@ steps:
     at: ?goal_position
     grip: ?grip_point
     approach: true
+  - robot: ?agent
+    do: move_to
+    home: true

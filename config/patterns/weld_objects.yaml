@@ -139,25 +139,38 @@ steps:
     weld_point: true
     approach: true
     after: weld
+  - robot: ?agent
+    do: move_to
+    home: true
   - id: release_1
     robot: holder(?object_1)
     do: release
     after: weld, hold_1
-  - robot: holder(?object_1)
+  - id: retreat_1
+    robot: holder(?object_1)
     do: move_to
     object: ?object_1
     at: solid_pose(?object_1)
     grip: holder_grip(?object_1)
     approach: true
     after: release_1
+  - robot: holder(?object_1)
+    do: move_to
+    home: true
+    after: retreat_1
   - id: release_2
     robot: holder(?object_2)
     do: release
     after: weld, hold_2
-  - robot: holder(?object_2)
+  - id: retreat_2
+    robot: holder(?object_2)
     do: move_to
     object: ?object_2
     at: solid_pose(?object_2)
     grip: holder_grip(?object_2)
     approach: true
     after: release_2
+  - robot: holder(?object_2)
+    do: move_to
+    home: true
+    after: retreat_2

@@ -14,21 +14,21 @@ robots:
   - id: robot_1
     urdf: ../robots/mrs_arm_gripper_s.urdf
     base: {xyz: [0.0, 0.0, 0.0]}
-    home: [0.0, 0.3, -0.9, 0.0, -0.6, 0.0]
+    home: [0.0, -0.2, 0.5, 0.0, 1.2, 0.0]
     tools: [{name: gripper_1, kind: gripper, max_object_m: 0.5}]
     payload_kg: 5
     capabilities: [grasp]
   - id: robot_2
     urdf: ../robots/mrs_arm_gripper_m.urdf
     base: {xyz: [1.5, 0.35, 0.0]}
-    home: [2.9, 0.3, -0.9, 0.0, -0.6, 0.0]
+    home: [0.0, -0.2, 0.5, 0.0, 1.2, 0.0]
     tools: [{name: gripper_2, kind: gripper, max_object_m: 0.5}]
     payload_kg: 10
     capabilities: [grasp]
   - id: robot_3
     urdf: ../robots/mrs_arm_welder.urdf
     base: {xyz: [0.8, 1.1, 0.0]}
-    home: [-1.57, 0.3, -0.9, 0.0, -0.6, 0.0]
+    home: [-1.57, -0.2, 0.5, 0.0, 1.2, 0.0]
     tools: [{name: torch, kind: welding_torch, processes: [arc]}]
     payload_kg: 2
     capabilities: [weld]
@@ -36,22 +36,26 @@ robots:
 objects:
   - id: metal_part_1
     kind: metal_part
-    size_m: [0.1, 0.1, 0.1]
+    size_m: [0.16, 0.08, 0.08]
     mass_kg: 1.5
-    pose: {xyz: [2.2, -0.4, 0.05]}
-    grip_points: [{name: top, xyz: [0, 0, 0.05], approach: down, tools: [gripper]}]
+    pose: {xyz: [2.2, -0.4, 0.04]}
+    grip_points:
+      - {name: east_top, xyz: [0.04, 0, 0.04], approach: down, tools: [gripper]}
+      - {name: west_top, xyz: [-0.04, 0, 0.04], approach: down, tools: [gripper]}
     welding_spots:
-      - {name: west_edge, xyz: [-0.05, 0, 0.05], process: arc}
-      - {name: east_edge, xyz: [0.05, 0, 0.05], process: arc}
+      - {name: west_edge, xyz: [-0.08, 0, 0.04], process: arc}
+      - {name: east_edge, xyz: [0.08, 0, 0.04], process: arc}
   - id: metal_part_2
     kind: metal_part
-    size_m: [0.1, 0.1, 0.1]
+    size_m: [0.16, 0.08, 0.08]
     mass_kg: 1.5
-    pose: {xyz: [0.3, -0.7, 0.05]}
-    grip_points: [{name: top, xyz: [0, 0, 0.05], approach: down, tools: [gripper]}]
+    pose: {xyz: [0.3, -0.7, 0.04]}
+    grip_points:
+      - {name: east_top, xyz: [0.04, 0, 0.04], approach: down, tools: [gripper]}
+      - {name: west_top, xyz: [-0.04, 0, 0.04], approach: down, tools: [gripper]}
     welding_spots:
-      - {name: west_edge, xyz: [-0.05, 0, 0.05], process: arc}
-      - {name: east_edge, xyz: [0.05, 0, 0.05], process: arc}
+      - {name: west_edge, xyz: [-0.08, 0, 0.04], process: arc}
+      - {name: east_edge, xyz: [0.08, 0, 0.04], process: arc}
   - id: obstacle
     kind: obstacle
     size_m: [0.12, 0.12, 0.12]
@@ -78,10 +82,10 @@ patterns: ../patterns
 # weld is done, the composite to the pallet.
 operator_script:
   - {time_s: 1.0, operator: operator_1, event: select, object: metal_part_1}
-  - {time_s: 1.5, operator: operator_1, event: drag, object: metal_part_1, to: welding_location, offset_m: [0.05, 0, 0]}
+  - {time_s: 1.5, operator: operator_1, event: drag, object: metal_part_1, to: welding_location, offset_m: [0.08, 0, 0]}
   - {time_s: 2.0, operator: operator_1, event: release, object: metal_part_1}
   - {time_s: 3.0, operator: operator_1, event: select, object: metal_part_2}
-  - {time_s: 3.5, operator: operator_1, event: drag, object: metal_part_2, to: welding_location, offset_m: [-0.05, 0, 0]}
+  - {time_s: 3.5, operator: operator_1, event: drag, object: metal_part_2, to: welding_location, offset_m: [-0.08, 0, 0]}
   - {time_s: 4.0, operator: operator_1, event: release, object: metal_part_2}
   - {time_s: 60.0, operator: operator_1, event: select, object: metal_part_1+metal_part_2}
   - {time_s: 60.5, operator: operator_1, event: drag, object: metal_part_1+metal_part_2, to: pallet_top}

@@ -107,8 +107,8 @@ std::string generate_scenario(const GenerateOptions& o) {
   int robot = 0;
   const char* urdf[] = {"mrs_arm_gripper_s.urdf", "mrs_arm_gripper_m.urdf", "mrs_arm_welder.urdf"};
   const double at[][2] = {{0.0, 0.0}, {1.5, 0.35}, {0.8, 1.1}};
-  const char* home[] = {"[0.0, 0.3, -0.9, 0.0, -0.6, 0.0]", "[2.9, 0.3, -0.9, 0.0, -0.6, 0.0]",
-                        "[-1.57, 0.3, -0.9, 0.0, -0.6, 0.0]"};
+  const char* home[] = {"[0.0, -0.2, 0.5, 0.0, 1.2, 0.0]", "[0.0, -0.2, 0.5, 0.0, 1.2, 0.0]",
+                        "[-1.57, -0.2, 0.5, 0.0, 1.2, 0.0]"};
   for (std::size_t s = 0; s < l.stations.size(); ++s) {
     const auto& st = l.stations[s];
     for (int k = 0; k < st.robots; ++k) {

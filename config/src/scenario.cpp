@@ -185,6 +185,7 @@ class ScenarioReader {
             }
           }
           spec.tool_pose = spec.base * model->forward(q);
+          spec.home_tool_pose = spec.tool_pose;
           s_.robot_models[spec.id] = std::move(model);
           s_.home[spec.id] = q;
         }

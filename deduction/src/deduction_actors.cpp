@@ -3,18 +3,21 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <functional>
 #include <utility>
 
 namespace mrs::deduction {
 namespace {
 
 /// The thesis's position conditions for one release, asked of the world. Records the other
-/// objects a holding condition refers to (the partner of a weld), which join the task.
+/// objects a holding condition refers to (the partner of a weld), which join the task. Only
+/// objects `partner` accepts count as being in welding position (an obstacle standing on the
+/// welding location is no partner: "any other object that metal part 1 can be welded with").
 class WorldConditions final : public ConditionEvaluator {
  public:
   WorldConditions(const core::WorldQuery& world, const std::string& object,
-                  const Eigen::Vector3d& point)
-      : world_(world), object_(object), point_(point) {}
+                  const Eigen::Vector3d& point, std::function<bool(const std::string&)> partner)
+      : world_(world), object_(object), point_(point), partner_(std::move(partner)) {}
 
   bool holds(const std::string& condition) override {
     if (condition == "TwoObjectsInWeldingPosition") return !others_at_welding().empty() && pair();
@@ -46,7 +49,7 @@ class WorldConditions final : public ConditionEvaluator {
       others_looked_up_ = true;
       if (welding_location()) {
         for (auto& o : world_.wireframes_at(*location_)) {
-          if (o != object_) others_.push_back(std::move(o));
+          if (o != object_ && partner_(o)) others_.push_back(std::move(o));
         }
       }
     }
@@ -56,6 +59,7 @@ class WorldConditions final : public ConditionEvaluator {
   const core::WorldQuery& world_;
   const std::string& object_;
   const Eigen::Vector3d& point_;
+  std::function<bool(const std::string&)> partner_;
   bool location_looked_up_ = false;
   std::optional<std::string> location_;
   bool others_looked_up_ = false;
@@ -125,7 +129,11 @@ void TaskInterpreterActor::on(Interpret m) {
     return;
   }
   ObjectState& obj = it->second;
-  WorldConditions conditions(*world_, msg.object, msg.wireframe);
+  // Partners of a weld: objects traced with the same task net.
+  WorldConditions conditions(*world_, msg.object, msg.wireframe, [this, net = obj.net.get()](const std::string& o) {
+    auto p = objects_.find(o);
+    return p != objects_.end() && p->second.net.get() == net;
+  });
   const auto trace = obj.net->on_event(obj.state, msg.event, conditions);
   if (!trace.accepted) {
     rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name +

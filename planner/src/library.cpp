@@ -250,6 +250,32 @@ Check reach_goal(const Args& a, const EvalContext& c) {
   return reach_grip(c, r, o, a[3].id(), a[2].pose(), "at the goal");
 }
 
+/// How far a tool at its goal must stay from every other robot's tool: two wrists (5 cm
+/// capsules) with a torch between them.
+constexpr double kToolClearanceM = 0.20;
+
+Check goal_clear(const Args& a, const EvalContext& c) {
+  const int r = robot_arg(a[0], c);
+  const int o = object_arg(a[1], c);
+  if (r < 0 || o < 0 || !a[2].is_pose() || !a[3].is_id()) {
+    return bad_args("needs a robot, an object, a goal pose, a grip point");
+  }
+  const auto* g = c.world.grip_point(o, a[3].id());
+  if (!g) return bad_args("no grip point '" + a[3].id() + "'");
+  const Eigen::Vector3d tool = grip_tool_pose(a[2].pose(), *g, false).translation();
+  const auto& rid = c.world.robot(r).spec->id;
+  for (int i = 0; i < static_cast<int>(c.world.robots().size()); ++i) {
+    if (i == r) continue;
+    const auto& other = c.world.robot(i);
+    const double d = (other.tool.translation() - tool).norm();
+    if (d < kToolClearanceM) {
+      return result(false, rid + "'s tool at " + a[3].id() + " would be " + fmt(d) + " m from " + other.spec->id +
+                               "'s (at least " + fmt(kToolClearanceM) + " m)", {rid, other.spec->id});
+    }
+  }
+  return result(true, rid + "'s tool at " + a[3].id() + " keeps clear of the other robots' tools", {rid});
+}
+
 Check compound_fits_tool(const Args& a, const EvalContext& c) {
   const auto* tool = tool_arg(a[0], a[1], c);
   const int o = object_arg(a[2], c);
@@ -559,6 +585,8 @@ const Library& Library::standard() {
       "inverse kinematics reaches the grip point, and the approach, with the object at the goal", reach_goal);
     c("AgentPallet_WithinReach", {"robot", "object", "goal", "grip_point"},
       "as AgentGoalPos_WithinReach, the goal being on the pallet", reach_goal);
+    c("AgentGoalPos_Clear", {"robot", "object", "goal", "grip_point"},
+      "the tool at the goal keeps 0.2 m from every other robot's tool (where the projection has it)", goal_clear);
     c("AgentObject_Suitable", {"robot", "object"}, "the object's mass is within the robot's payload", can_carry);
     c("AgentCompound_CanCarry", {"robot", "object"}, "the composite's mass (its parts') is within the payload", can_carry);
     c("AgentCompound_Safe", {"robot", "tool", "object"}, "the composite's longest side is within what the tool carries", compound_fits_tool);

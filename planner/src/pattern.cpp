@@ -394,7 +394,7 @@ class PatternReader {
         continue;
       }
       r_.check_keys(s, {"id", "robot", "do", "object", "other", "composite", "duration_s", "at", "grip",
-                        "weld_point", "approach", "when", "after"}, "a step");
+                        "weld_point", "home", "approach", "when", "after"}, "a step");
       StepTemplate t;
       t.label = r_.text(s, "id", false);
       const auto kind = r_.text(s, "do");
@@ -420,7 +420,9 @@ class PatternReader {
       switch (t.kind) {
         case StepKind::kMoveTo:
           t.weld_point = r_.flag(s, "weld_point", false);
+          t.home = r_.flag(s, "home", false);
           t.approach = r_.flag(s, "approach", false);
+          if (t.home) break;
           need("object", t.object);
           if (t.weld_point) {
             need("other", t.other);

@@ -78,6 +78,64 @@ nlohmann::json to_json(const Plan& plan) {
   return j;
 }
 
+namespace {
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void dot_node(const PlanNode& n, std::string& out) {
+  std::string label = std::to_string(n.order) + ". " + n.pattern + "\\nlevel " + std::to_string(n.level);
+  for (const auto& [k, v] : n.bindings) {
+    if (k == "?agent" || k == "?object" || k == "?compound_object") label += "\\n" + k + " = " + v;
+  }
+  out += "  n" + std::to_string(n.order) + " [label=" + quote(label) + "];\n";
+  for (const auto& c : n.children) {
+    dot_node(c, out);
+    out += "  n" + std::to_string(n.order) + " -> n" + std::to_string(c.order) + " [label=" + quote(c.cause) + "];\n";
+  }
+}
+
+}  // namespace
+
+std::string plan_dot(const Plan& plan) {
+  std::string out = "digraph plan {\n  rankdir=TB;\n  node [shape=box, fontname=Helvetica];\n";
+  dot_node(plan.tree, out);
+  return out + "}\n";
+}
+
+std::string pattern_dot(const Pattern& p) {
+  std::string out = "digraph " + quote(p.name) + " {\n  rankdir=LR;\n  node [fontname=Helvetica];\n";
+  for (std::size_t i = 0; i < p.variables.size(); ++i) {
+    const auto& v = p.variables[i];
+    const char* how = v.source == VariableDecl::Source::kInput ? "input"
+                      : v.source == VariableDecl::Source::kValue ? v.expr.text.c_str()
+                                                                 : v.expr.text.c_str();
+    out += "  v" + std::to_string(i) + " [shape=ellipse, label=" + quote(v.name + "\\n" + how) + "];\n";
+  }
+  for (std::size_t i = 0; i < p.constraints.size(); ++i) {
+    const auto& c = p.constraints[i];
+    std::string rule;
+    switch (c.rule.kind) {
+      case Rule::Kind::kReassign:
+        rule = "reassign";
+        for (int v : c.rule.reassign) rule += " " + p.variables[static_cast<std::size_t>(v)].name;
+        break;
+      case Rule::Kind::kInvoke: rule = "invoke " + c.rule.pattern; break;
+      case Rule::Kind::kAskUser: rule = "ask_user"; break;
+    }
+    const std::string group = c.group.empty() ? "unary" : "group " + c.group;
+    out += "  c" + std::to_string(i) + " [shape=box, label=" + quote(c.name + "\\n(" + group + ")\\n" + rule) + "];\n";
+    for (int v : c.reads) out += "  v" + std::to_string(v) + " -> c" + std::to_string(i) + " [arrowhead=none];\n";
+  }
+  return out + "}\n";
+}
+
 std::string tree_text(const PlanNode& node) {
   std::string out;
   tree_lines(node, out);

@@ -423,6 +423,10 @@ class Frame {
       };
       switch (t.kind) {
         case StepKind::kMoveTo: {
+          if (t.home) {
+            r.step.target = run_.world.robot(r.robot).spec->home_tool_pose;
+            break;
+          }
           std::string obj;
           if (auto f = object_of(t.object, obj)) return f;
           const int o = run_.world.object_index(obj);

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mrs/sim/world_model.hpp"
+
 namespace mrs::sim {
 namespace {
 
@@ -84,10 +86,29 @@ void SimulationActor::on(Expect e) {
 }
 
 void SimulationActor::resume() {
-  if (!active_.empty() && !advancing_ && may_advance()) {
+  const bool more = !active_.empty() || world_->time_s() < horizon_ - 1e-9;
+  if (more && !advancing_ && may_advance()) {
     advancing_ = true;
     self().send(Advance{});
   }
+}
+
+void SimulationActor::on(RunUntil r) {
+  horizon_ = r.time_s;
+  resume();
+}
+
+void SimulationActor::on(SetWireframe w) {
+  if (!world_->has_object(w.object)) return;
+  // The runner gives where the object's box is; a composite's body origin is its centre of mass.
+  Eigen::Isometry3d wire = world_->wireframe_pose(w.object);
+  wire.translation() = w.position - wire.linear() * world_->bounding_box(w.object).center;
+  world_->set_wireframe_pose(w.object, wire);
+  publish();
+}
+
+Describe::Reply SimulationActor::on(Describe) {
+  return options_.model ? describe(*world_, *options_.model, composites_) : core::WorkcellModel{};
 }
 
 void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
@@ -147,9 +168,17 @@ void SimulationActor::finish(Active& a, bool ok, std::string reason) {
 }
 
 void SimulationActor::on(Advance) {
+  const bool bounded = std::isfinite(horizon_);
   for (int i = 0; i < options_.steps_per_turn; ++i) {
-    // Stop when nothing moves, or when the executive still has to react to an outcome.
-    if (active_.empty() || !may_advance()) {
+    // Stop when nothing moves (and no horizon is ahead), at the horizon, or when the executive
+    // still has to react to an outcome.
+    const bool at_horizon = bounded && world_->time_s() >= horizon_ - 1e-9;
+    bool stop = !may_advance() || at_horizon || (active_.empty() && !bounded);
+    if (!stop && active_.empty() && !options_.realtime && world_->at_rest()) {
+      world_->skip_to(horizon_);  // nothing would change: jump
+      stop = true;
+    }
+    if (stop) {
       advancing_ = false;
       pace_origin_.reset();
       publish();

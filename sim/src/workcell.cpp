@@ -508,6 +508,34 @@ const std::vector<Workcell::Collision>& Workcell::collisions() const noexcept {
   return impl_->collisions;
 }
 
+bool Workcell::at_rest() const {
+  for (const auto& [id, o] : impl_->objects) {
+    if (dBodyIsKinematic(o.body) || !dBodyIsEnabled(o.body)) continue;
+    const dReal* v = dBodyGetLinearVel(o.body);
+    const dReal* w = dBodyGetAngularVel(o.body);
+    if (std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]) > 1e-3) return false;
+    if (std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2]) > 1e-2) return false;
+  }
+  return true;
+}
+
+void Workcell::skip_to(double t_s) {
+  if (t_s > time_s_) time_s_ = t_s;
+}
+
+Workcell::Box Workcell::bounding_box(const std::string& id) const {
+  const auto& o = impl_->object(id);
+  const Eigen::Isometry3d to_local = pose_of(o.body).inverse();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const auto& g : o.geoms) {
+    const Eigen::Isometry3d local = to_local * geom_world_pose(g.geom);
+    const Eigen::Vector3d h = local.linear().cwiseAbs() * (g.size_m / 2);
+    lo = lo.cwiseMin(local.translation() - h);
+    hi = hi.cwiseMax(local.translation() + h);
+  }
+  return {(lo + hi) / 2, hi - lo};
+}
+
 void Workcell::step(double dt_s) {
   impl_->follow_tools();
   impl_->collisions.clear();

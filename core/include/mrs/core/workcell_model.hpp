@@ -35,6 +35,9 @@ struct RobotSpec {
   /// What the robot may be asked to do: "grasp", "weld", ...
   std::vector<std::string> capabilities;
   bool available = true;
+  /// Where the tool is with the joints at home (the scenario's `home`): where a robot goes
+  /// to be out of the way.
+  Eigen::Isometry3d home_tool_pose = Eigen::Isometry3d::Identity();
   // State of the instant.
   Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
   std::optional<std::string> holding;

@@ -74,6 +74,7 @@ struct StepTemplate {
   Expr at;
   Expr grip;
   bool weld_point = false;
+  bool home = false;  ///< move_to the robot's home tool pose (out of the way)
   bool approach = false;
   std::optional<Expr> when;    ///< emitted only when true
   /// Labels of this pattern's steps it waits for (default: the previous emitted step);

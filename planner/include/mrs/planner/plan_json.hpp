@@ -16,4 +16,11 @@ namespace mrs::planner {
 /// `1 weld_objects (level 1) ?agent=robot_3 ...` and `  2 move_object (level 2) <- IsObj_1_InPosition`.
 [[nodiscard]] std::string tree_text(const PlanNode& node);
 
+/// Graphviz DOT of a plan tree (thesis figure 5-6): one box per pattern invocation (order,
+/// level, agent), edges labelled with the constraint that invoked it.
+[[nodiscard]] std::string plan_dot(const Plan& plan);
+/// Graphviz DOT of a pattern's constraint net: variables as ellipses, constraints as boxes
+/// joined to the variables they read, labelled with their rule.
+[[nodiscard]] std::string pattern_dot(const Pattern& pattern);
+
 }  // namespace mrs::planner

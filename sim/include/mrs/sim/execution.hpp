@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <random>
@@ -22,6 +24,7 @@
 
 #include "mrs/actors/actor.hpp"
 #include "mrs/actors/sink.hpp"
+#include "mrs/core/workcell_model.hpp"
 #include "mrs/sim/workcell.hpp"
 #include "mrs/sim/world_snapshot.hpp"
 
@@ -90,7 +93,23 @@ struct Snapshot {
   };
   using Reply = std::vector<Object>;
 };
-using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect>;
+/// Advance the world to `time_s` and hold it there (even with robots mid-motion) until the next
+/// RunUntil: how a runner keeps the operator's script and the robots on one clock. While no arm
+/// moves and every object is at rest, the clock jumps instead of stepping. +infinity: run while
+/// anything moves, then stop (the default).
+struct RunUntil {
+  double time_s = 0;
+};
+/// The operator moved an object's wireframe: its box centre is now at `position`.
+struct SetWireframe {
+  std::string object;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
+/// The workcell as the planner sees it (`describe()`, world_model.hpp), from the physics.
+struct Describe {
+  using Reply = core::WorkcellModel;
+};
+using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -106,12 +125,19 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     /// Pace simulated time to the runtime's clock (the wall clock on the thread-pool runtime)
     /// instead of running as fast as possible.
     bool realtime = false;
+    /// The scenario's workcell, for `Describe` (robots' tools and payloads, objects' specs).
+    std::shared_ptr<const core::WorkcellModel> model;
   };
   SimulationActor(std::shared_ptr<Workcell> world, Options options);
   void on(Perform p, actors::Promise<StepOutcome> done);
   void on(Advance);
   Snapshot::Reply on(Snapshot) const;
   void on(Expect e);
+  void on(RunUntil r);
+  void on(SetWireframe w);
+  Describe::Reply on(Describe);
+  /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
+  [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
  private:
   struct Active {
@@ -138,6 +164,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   int expected_ = 0;  // announced minus arrived coordinated Performs (either may come first)
   std::optional<std::pair<actors::Duration, double>> pace_origin_;  // (clock, sim time) when pacing began
   int unacked_ = 0;   // coordinated outcomes the executive has not acknowledged yet
+  double horizon_ = std::numeric_limits<double>::infinity();
+  std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
 };
 
 // ---- RobotActor

@@ -63,6 +63,13 @@ class Workcell {
                                                     const Eigen::Vector3d& size_m) const;
   /// Moves an object by hand (teleport), e.g. an operator moving it during execution.
   void place(const std::string& id, const Eigen::Isometry3d& pose);
+  /// The box around an object's geometry in its own frame: its centre and size (a part: its
+  /// box; a composite: the box around its parts).
+  struct Box {
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  };
+  [[nodiscard]] Box bounding_box(const std::string& id) const;
 
   // ---- Locations (welding, pallet, parking...): named boxes in the workcell
   struct Location {
@@ -111,6 +118,11 @@ class Workcell {
   /// touch is reported, not simulated). The tool may touch what it works on.
   [[nodiscard]] const std::vector<Collision>& collisions() const noexcept;
   [[nodiscard]] double time_s() const noexcept { return time_s_; }
+  /// Whether no free object moves (every body below 1 mm/s and 0.01 rad/s).
+  [[nodiscard]] bool at_rest() const;
+  /// Moves the clock to `t_s` without stepping: only when `at_rest()` and no arm moves, when
+  /// stepping would change nothing.
+  void skip_to(double t_s);
 
  private:
   struct Impl;

@@ -1,0 +1,516 @@
+#include "runner.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "mrs/actors/deterministic_runtime.hpp"
+#include "mrs/actors/thread_pool_runtime.hpp"
+#include "mrs/actors/trace.hpp"
+#include "mrs/deduction/deduction_actors.hpp"
+#include "mrs/deduction/dot.hpp"
+#include "mrs/planner/plan_json.hpp"
+#include "mrs/planner/planner_actors.hpp"
+#include "mrs/sim/world_model.hpp"
+#include "mrs/sim/world_snapshot.hpp"
+
+namespace mrs::app {
+namespace {
+
+using namespace std::chrono_literals;
+
+sim::Primitive::Kind primitive_kind(planner::StepKind k) {
+  switch (k) {
+    case planner::StepKind::kMoveTo: return sim::Primitive::Kind::kMoveTo;
+    case planner::StepKind::kGrasp: return sim::Primitive::Kind::kGrasp;
+    case planner::StepKind::kRelease: return sim::Primitive::Kind::kRelease;
+    case planner::StepKind::kHold: return sim::Primitive::Kind::kHold;
+    case planner::StepKind::kWeld: return sim::Primitive::Kind::kWeld;
+  }
+  return sim::Primitive::Kind::kHold;
+}
+
+std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
+  std::vector<sim::PlanStep> out;
+  for (const auto& s : plan.steps) {
+    sim::Primitive p;
+    p.kind = primitive_kind(s.kind);
+    p.object = s.object;
+    p.target = s.target;
+    p.other = s.other;
+    p.composite = s.composite;
+    p.duration_s = s.duration_s;
+    out.push_back({s.id, s.robot, std::move(p), s.after});
+  }
+  return out;
+}
+
+/// What the run collects; written by the coordinator, read by the driver when the runtime is idle.
+struct Log {
+  std::vector<core::TaskDescription> deduced;
+  std::vector<core::RejectedEvent> rejected;
+  std::vector<TaskRun> tasks;
+};
+
+using CoordinatorProtocol =
+    std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady, sim::ExecutionReport>;
+
+/// Glue between the components: plans each deduced task against a description of the physical
+/// workcell, one at a time in the order deduced, executes each plan, and announces the
+/// composites a weld made to deduction.
+class Coordinator : public actors::Actor<CoordinatorProtocol> {
+ public:
+  struct Wiring {
+    actors::Address<sim::SimulationProtocol> sim;
+    actors::Address<sim::ExecutiveProtocol> executive;
+    actors::Address<planner::ControllerProtocol> planner;
+    actors::Address<deduction::DetectorProtocol> detector;
+  };
+  Coordinator(std::shared_ptr<Log> log, std::shared_ptr<Wiring> wiring)
+      : log_(std::move(log)), wiring_(std::move(wiring)) {}
+
+  void on(core::TaskDescription t) {
+    spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action, fmt::join(t.objects, ", "), t.seq);
+    log_->deduced.push_back(t);
+    queue_.push_back(std::move(t));
+    pump();
+  }
+  void on(core::RejectedEvent r) {
+    spdlog::debug("rejection recorded: {} of {} at t={:.1f}s", r.event, r.object, r.time_s);
+    log_->rejected.push_back(std::move(r));
+  }
+  void on(planner::PlanReady r) {
+    TaskRun run{r.task, std::move(r.plan), std::nullopt, now_s_};
+    const auto& p = run.plan;
+    if (p.status == planner::Plan::Status::kPlanned) {
+      spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action, p.task_seq,
+                   p.pattern, p.steps.size(), p.makespan_s);
+      wiring_->executive.send(sim::ExecutePlan{to_sim(p)});
+      log_->tasks.push_back(std::move(run));
+      return;
+    }
+    if (p.user_request) {
+      spdlog::warn("{} (task {}) needs the operator: {} [{}]", p.action, p.task_seq, p.user_request->message,
+                   p.user_request->constraint);
+    } else {
+      spdlog::warn("{} (task {}) cannot be planned: {}", p.action, p.task_seq, p.failure);
+    }
+    log_->tasks.push_back(std::move(run));
+    busy_ = false;
+    pump();
+  }
+  void on(sim::ExecutionReport e) {
+    auto& run = log_->tasks.back();
+    if (e.ok) {
+      spdlog::info("executed task {}: makespan {:.2f} s, {} steps", run.task.seq, e.makespan_s, e.steps.size());
+    } else {
+      spdlog::warn("execution of task {} failed: {}", run.task.seq, e.failure);
+    }
+    // A weld made a composite: deduction starts tracking it.
+    for (const auto& s : e.steps) {
+      if (!s.outcome.ok) continue;
+      for (const auto& ps : run.plan.steps) {
+        if (ps.id == s.id && ps.kind == planner::StepKind::kWeld) {
+          wiring_->detector.send(core::ObjectCreated{ps.composite, "composite", true, {ps.object, ps.other}});
+        }
+      }
+    }
+    run.execution = std::move(e);
+    busy_ = false;
+    pump();
+  }
+
+ private:
+  void pump() {
+    if (busy_ || queue_.empty()) return;
+    busy_ = true;
+    auto task = std::move(queue_.front());
+    queue_.pop_front();
+    now_s_ = task.time_s;
+    request(wiring_->sim, sim::Describe{}, actors::Duration{10min},
+            [this, task](actors::Reply<core::WorkcellModel> m) mutable {
+              if (!m) {
+                planner::Plan p;
+                p.action = task.action;
+                p.failure = "the workcell could not be described: " + m.error().message;
+                on(planner::PlanReady{std::move(task), std::move(p)});
+                return;
+              }
+              wiring_->planner.send(planner::PlanTask{std::move(task),
+                                                      std::make_shared<const core::WorkcellModel>(std::move(*m))});
+            });
+  }
+
+  std::shared_ptr<Log> log_;
+  std::shared_ptr<Wiring> wiring_;
+  std::deque<core::TaskDescription> queue_;
+  bool busy_ = false;
+  double now_s_ = 0;
+};
+
+std::string state_of(const sim::Workcell& w, const std::string& id, const std::vector<core::LocationSpec>& locations,
+                     bool fixed) {
+  if (fixed) return "fixed";
+  for (const auto& r : w.robots()) {
+    if (w.held_by(r) == id) return "held by " + r;
+  }
+  const Eigen::Vector3d p = w.solid_pose(id).translation();
+  for (const auto& l : locations) {
+    if (l.contains(p)) return "on " + l.name;
+  }
+  return "free";
+}
+
+void write_dot(const config::Scenario& s, const RunResult& r, const std::string& dir, std::vector<std::string>& files) {
+  std::filesystem::create_directories(dir);
+  auto put = [&](const std::string& name, const std::string& text) {
+    const auto path = (std::filesystem::path(dir) / name).string();
+    std::ofstream(path) << text;
+    files.push_back(path);
+  };
+  for (const auto& net : s.task_nets) put("net_" + net.name + ".dot", deduction::task_net_dot(net));
+  for (const auto& name : s.patterns->names()) put("pattern_" + name + ".dot", planner::pattern_dot(*s.patterns->find(name)));
+  for (const auto& t : r.tasks) {
+    if (t.plan.status == planner::Plan::Status::kPlanned) {
+      put(fmt::format("plan_task{}.dot", t.task.seq), planner::plan_dot(t.plan));
+    }
+  }
+}
+
+void write_trace(const std::string& path, const actors::ChromeTraceRecorder& rec,
+                 const std::vector<actors::ActorMetrics>& metrics, const RunResult& r) {
+  // Actor deliveries from the recorder, then robot steps as spans on a track per robot (in
+  // simulated time, as a process of their own).
+  std::ostringstream actors_json;
+  rec.write(actors_json, metrics);
+  auto j = nlohmann::json::parse(actors_json.str());
+  auto& events = j.is_array() ? j : j["traceEvents"];
+  constexpr int kRobotsPid = 2;
+  events.push_back({{"ph", "M"}, {"pid", kRobotsPid}, {"name", "process_name"},
+                    {"args", {{"name", "robots (simulated time)"}}}});
+  std::map<std::string, int> tid;
+  for (const auto& t : r.tasks) {
+    if (!t.execution) continue;
+    for (const auto& s : t.execution->steps) {
+      auto [it, fresh] = tid.emplace(s.robot, static_cast<int>(tid.size()) + 1);
+      if (fresh) {
+        events.push_back({{"ph", "M"}, {"pid", kRobotsPid}, {"tid", it->second}, {"name", "thread_name"},
+                          {"args", {{"name", s.robot}}}});
+      }
+      events.push_back({{"ph", "X"},
+                        {"pid", kRobotsPid},
+                        {"tid", it->second},
+                        {"name", s.primitive},
+                        {"ts", s.outcome.start_s * 1e6},
+                        {"dur", std::max(1.0, (s.outcome.end_s - s.outcome.start_s) * 1e6)},
+                        {"args", {{"step", s.id}, {"task", t.task.seq}, {"ok", s.outcome.ok}, {"reason", s.outcome.reason}}}});
+    }
+  }
+  std::ofstream(path) << j.dump();
+}
+
+}  // namespace
+
+core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunResult r;
+  r.scenario = s.name;
+  r.file = s.file;
+  r.seed = o.seed.value_or(s.seed);
+  r.runtime = o.deterministic ? "deterministic" : "threads";
+  r.threads = o.deterministic ? 1 : o.threads;
+  r.locations = s.model.locations;
+
+  auto workcell = std::make_shared<sim::Workcell>(r.seed);
+  if (auto st = sim::populate(*workcell, s.model, s.robot_models, s.home); !st) {
+    return core::Failure{core::Error{"the workcell cannot be built: " + st.error().message}};
+  }
+  auto kinematics = config::make_kinematics(s);
+  std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+  for (const auto& n : s.task_nets) {
+    auto c = deduction::CompiledTaskNet::build(n);
+    if (!c) return core::Failure{core::Error{"task net " + n.name + ": " + c.error().to_string()}};
+    nets.push_back(*c);
+  }
+  auto db = deduction::TaskDBase::build(nets);
+  if (!db) return core::Failure{core::Error{db.error().to_string()}};
+
+  // Declared before the runtimes: their destructors still deliver (stop messages) to the hook.
+  actors::ChromeTraceRecorder recorder;
+  std::mutex digest_mu;
+  actors::TraceDigest thread_digest;
+  std::unique_ptr<actors::DeterministicRuntime> det;
+  std::unique_ptr<actors::ThreadPoolRuntime> pool;
+  actors::Runtime* rt = nullptr;
+  if (o.deterministic) {
+    det = std::make_unique<actors::DeterministicRuntime>(r.seed);
+    rt = det.get();
+  } else {
+    pool = std::make_unique<actors::ThreadPoolRuntime>(static_cast<std::size_t>(std::max(1, o.threads)));
+    rt = pool.get();
+  }
+  if (!o.trace_file.empty()) {
+    rt->set_trace_hook([&](const actors::TraceEvent& e) {
+      recorder.add(e);
+      if (!det) {
+        std::lock_guard lock(digest_mu);
+        thread_digest.add(e);
+      }
+    });
+  } else if (!det) {
+    rt->set_trace_hook([&](const actors::TraceEvent& e) {
+      std::lock_guard lock(digest_mu);
+      thread_digest.add(e);
+    });
+  }
+
+  auto published = std::make_shared<sim::PublishedWorld>();
+  sim::SimulationActor::Options sim_options;
+  sim_options.step_s = s.step_s;
+  sim_options.ik_seed = r.seed;
+  sim_options.publish_to = published;
+  sim_options.realtime = o.realtime;
+  sim_options.model = std::make_shared<const core::WorkcellModel>(s.model);
+  auto log = std::make_shared<Log>();
+  auto wiring = std::make_shared<Coordinator::Wiring>();
+  auto coordinator = rt->spawn<Coordinator>({.name = "coordinator"}, log, wiring);
+  wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);
+  std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
+  for (const auto& robot : s.model.robots) {
+    robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
+  }
+  wiring->executive = rt->spawn<sim::ExecutiveActor>({.name = "executive"}, robots, wiring->sim,
+                                                     actors::Sink<sim::ExecutionReport>(coordinator));
+  wiring->planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, coordinator).controller;
+  const auto deduction = deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator);
+  wiring->detector = deduction.detector;
+
+  auto settle = [&](double until) {
+    if (det) {
+      det->run_until_idle();
+      return;
+    }
+    // Paced simulation waits on timers, which do not count as work: wait for the clock too.
+    for (;;) {
+      pool->wait_idle(std::chrono::milliseconds(600'000));
+      if (!o.realtime || !std::isfinite(until) || published->current()->time_s() >= until - 1e-6) return;
+      std::this_thread::sleep_for(1ms);
+    }
+  };
+  for (const auto& obj : s.model.objects) deduction.detector.send(core::ObjectCreated{obj.id, obj.kind, false, {}});
+  settle(0);
+
+  std::map<std::string, Eigen::Vector3d> wireframe;  // where the driver put each wireframe
+  std::uint64_t seq = 0;
+  const auto& script = s.script;
+  for (std::size_t i = 0; i < script.size();) {
+    const double t = script[i].time_s;
+    wiring->sim.send(sim::RunUntil{t});
+    settle(t);
+    spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(), workcell->objects().size());
+    for (; i < script.size() && script[i].time_s == t; ++i) {
+      const auto& e = script[i];
+      core::PhysicalEvent pe;
+      pe.seq = ++seq;
+      pe.time_s = e.time_s;
+      pe.operator_id = e.operator_id;
+      pe.kind = e.kind;
+      pe.object = e.object;
+      // The runtime is idle: reading the workcell from here races with nobody.
+      if (workcell->has_object(e.object)) {
+        if (e.kind == core::PhysicalEvent::Kind::kDrag) {
+          const auto box = workcell->bounding_box(e.object);
+          const double height = (workcell->solid_pose(e.object).linear().cwiseAbs() * box.size_m).z();
+          wireframe[e.object] = s.drag_position(e, height);
+          wiring->sim.send(sim::SetWireframe{e.object, wireframe[e.object]});
+          settle(t);
+        } else if (!wireframe.count(e.object)) {
+          wireframe[e.object] = workcell->wireframe_pose(e.object) * workcell->bounding_box(e.object).center;
+        }
+        pe.position = wireframe[e.object];
+      }
+      spdlog::info("t={:.1f}s {} {}s {}", e.time_s, e.operator_id, core::to_string(e.kind), e.object);
+      deduction.detector.send(std::move(pe));
+      ++r.events_sent;
+      settle(t);
+    }
+  }
+  wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
+  settle(std::numeric_limits<double>::infinity());
+
+  // Everything has stopped: collect.
+  r.deduced = log->deduced;
+  r.rejected = log->rejected;
+  r.tasks = log->tasks;
+  r.sim_time_s = workcell->time_s();
+  for (const auto& id : workcell->objects()) {
+    const auto box = workcell->bounding_box(id);
+    r.objects.push_back({id, workcell->solid_pose(id) * box.center, workcell->wireframe_pose(id) * box.center,
+                         state_of(*workcell, id, s.model.locations, s.model.object(id) && s.model.object(id)->fixed)});
+    if (const auto parts = workcell->parts_of(id); !parts.empty()) r.composites.emplace_back(id, parts);
+  }
+  for (const auto& t : r.tasks) {
+    if (!t.execution) continue;
+    r.makespan_s += t.execution->makespan_s;
+    r.sequential_s += t.execution->sequential_s;
+  }
+  r.metrics = rt->metrics();
+  if (det) {
+    r.trace_digest = det->trace_digest();
+  } else {
+    std::lock_guard lock(digest_mu);
+    r.trace_digest = thread_digest.value();
+  }
+  if (pool) pool->shutdown();
+  if (!o.dot_dir.empty()) write_dot(s, r, o.dot_dir, r.files_written);
+  if (!o.trace_file.empty()) {
+    write_trace(o.trace_file, recorder, r.metrics, r);
+    r.files_written.push_back(o.trace_file);
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+nlohmann::json report_json(const RunResult& r) {
+  using nlohmann::json;
+  auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json j;
+  j["scenario"] = r.scenario;
+  j["file"] = r.file;
+  j["seed"] = r.seed;
+  j["runtime"] = r.runtime;
+  j["threads"] = r.threads;
+  j["trace_digest"] = actors::digest_hex(r.trace_digest);
+  j["locations"] = json::object();
+  for (const auto& l : r.locations) j["locations"][l.name] = vec(l.center.translation());
+  auto& deduced = j["deduced_tasks"] = json::array();
+  for (const auto& t : r.deduced) {
+    deduced.push_back({{"seq", t.seq}, {"action", t.action}, {"objects", t.objects}, {"time_s", t.time_s},
+                       {"operator", t.operator_id}});
+  }
+  auto& rejected = j["rejected_events"] = json::array();
+  for (const auto& e : r.rejected) {
+    rejected.push_back({{"time_s", e.time_s}, {"operator", e.operator_id}, {"event", e.event}, {"object", e.object},
+                        {"reason", e.reason}});
+  }
+  auto& plans = j["plans"] = json::array();
+  for (const auto& t : r.tasks) {
+    json p = planner::to_json(t.plan);
+    p["task_seq"] = t.task.seq;
+    p["planned_at_s"] = t.planned_at_s;
+    // The executed times of each step, next to the plan's.
+    std::map<std::string, const sim::ExecutionReport::Step*> done;
+    if (t.execution) {
+      for (const auto& s : t.execution->steps) done[s.id] = &s;
+    }
+    for (auto& s : p["steps"]) {
+      auto it = done.find(s["id"].get<std::string>());
+      if (it == done.end()) {
+        s["start_s"] = nullptr;
+        s["end_s"] = nullptr;
+        s["ok"] = nullptr;
+        continue;
+      }
+      s["start_s"] = it->second->outcome.start_s;
+      s["end_s"] = it->second->outcome.end_s;
+      s["ok"] = it->second->outcome.ok;
+      if (!it->second->outcome.ok) s["reason"] = it->second->outcome.reason;
+    }
+    if (t.execution) {
+      p["execution"] = {{"ok", t.execution->ok}, {"makespan_s", t.execution->makespan_s},
+                        {"sequential_s", t.execution->sequential_s}, {"failure", t.execution->failure}};
+    }
+    plans.push_back(std::move(p));
+  }
+  json objects = json::object();
+  for (const auto& o : r.objects) {
+    objects[o.id] = {{"solid", vec(o.solid)}, {"wireframe", vec(o.wireframe)}, {"state", o.state}};
+  }
+  json composites = json::array();
+  for (const auto& [id, parts] : r.composites) composites.push_back({{"id", id}, {"parts", parts}});
+  j["execution"] = {{"makespan_s", r.makespan_s}, {"sequential_s", r.sequential_s}, {"objects", objects},
+                    {"composites", composites}, {"sim_time_s", r.sim_time_s}};
+  json metrics = json::object();
+  for (const auto& m : r.metrics) {
+    metrics[m.name] = {{"handled", m.handled}, {"mailbox_high_water", m.mailbox_high_water},
+                       {"failures", m.failures}, {"restarts", m.restarts}};
+  }
+  j["metrics"] = metrics;
+  j["events_sent"] = r.events_sent;
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+std::string summary_text(const RunResult& r) {
+  std::string out;
+  auto line = [&](const std::string& s) { out += s + "\n"; };
+  line(fmt::format("scenario {} (seed {}, {} runtime{})", r.scenario, r.seed, r.runtime,
+                   r.runtime == "threads" ? fmt::format(", {} threads", r.threads) : ""));
+  line("");
+  line("Deduced:");
+  if (r.deduced.empty()) line("  nothing");
+  for (const auto& t : r.deduced) {
+    line(fmt::format("  t={:>6.1f}s  task {}  {} of {}", t.time_s, t.seq, t.action, fmt::join(t.objects, ", ")));
+  }
+  if (!r.rejected.empty()) {
+    line("Rejected operator events:");
+    for (const auto& e : r.rejected) {
+      line(fmt::format("  t={:>6.1f}s  {} {} of {}: {}", e.time_s, e.operator_id, e.event, e.object, e.reason));
+    }
+  }
+  for (const auto& t : r.tasks) {
+    line("");
+    line(fmt::format("Task {} {}: {}", t.task.seq, t.plan.action, planner::to_string(t.plan.status)));
+    if (t.plan.status == planner::Plan::Status::kPlanned) {
+      std::string tree = planner::tree_text(t.plan.tree);
+      for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size(); p += 3) {
+        tree.insert(p + 1, "  ");
+      }
+      out += "  " + tree;
+      if (!t.plan.alternatives.empty()) {
+        line(fmt::format("  estimated makespan {:.1f} s; {} alternative(s), the next at {:.1f} s", t.plan.makespan_s,
+                         t.plan.alternatives.size(), t.plan.alternatives.front().makespan_s));
+      }
+    } else if (t.plan.user_request) {
+      const auto& u = *t.plan.user_request;
+      line(fmt::format("  NEEDS THE OPERATOR: {} ({} in {}, level {})", u.message, u.constraint, u.pattern, u.level));
+    } else {
+      line("  " + t.plan.failure);
+    }
+    if (t.execution) {
+      line(fmt::format("  executed: {}, makespan {:.2f} s (steps one after another: {:.2f} s)",
+                       t.execution->ok ? "ok" : "FAILED: " + t.execution->failure, t.execution->makespan_s,
+                       t.execution->sequential_s));
+      std::map<std::string, std::vector<const sim::ExecutionReport::Step*>> by_robot;
+      for (const auto& s : t.execution->steps) by_robot[s.robot].push_back(&s);
+      for (auto& [robot, steps] : by_robot) {
+        std::sort(steps.begin(), steps.end(), [](auto* a, auto* b) { return a->outcome.start_s < b->outcome.start_s; });
+        std::string tl;
+        for (const auto* s : steps) {
+          tl += fmt::format(" {}[{:.1f}-{:.1f}]{}", s->primitive, s->outcome.start_s, s->outcome.end_s,
+                            s->outcome.ok ? "" : "!");
+        }
+        line(fmt::format("    {:<8}{}", robot, tl));
+      }
+    }
+  }
+  line("");
+  line("Final state:");
+  for (const auto& o : r.objects) {
+    line(fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(), o.solid.y(), o.solid.z(),
+                     o.state));
+  }
+  line(fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one after another: {:.1f} s).",
+                   r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
+  for (const auto& f : r.files_written) line("wrote " + f);
+  return out;
+}
+
+}  // namespace mrs::app

@@ -1,0 +1,81 @@
+#pragma once
+
+// `mrs run`: the whole pipeline on one runtime. The operator's script drives deduction; each
+// deduced task is planned against a description of the physical workcell and executed by the
+// robots in the simulation; a composite a weld makes is announced to deduction.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrs/actors/types.hpp"
+#include "mrs/config/scenario.hpp"
+#include "mrs/core/events.hpp"
+#include "mrs/planner/solver.hpp"
+#include "mrs/sim/execution.hpp"
+
+namespace mrs::app {
+
+struct RunOptions {
+  std::optional<std::uint64_t> seed;  ///< default: the scenario's
+  bool deterministic = false;         ///< the deterministic runtime instead of the thread pool
+  int threads = 2;
+  bool realtime = false;              ///< pace simulated time to the wall clock
+  std::string trace_file;             ///< Chrome trace events, if set
+  std::string dot_dir;                ///< DOT of nets, patterns and plan trees, if set
+  planner::SolverOptions solver;
+};
+
+/// One task's planning and execution.
+struct TaskRun {
+  core::TaskDescription task;
+  planner::Plan plan;
+  std::optional<sim::ExecutionReport> execution;
+  double planned_at_s = 0;  ///< simulated time
+};
+
+struct ObjectState {
+  std::string id;
+  Eigen::Vector3d solid = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wireframe = Eigen::Vector3d::Zero();
+  std::string state;  ///< "free", "on <location>", "held by <robot>"
+};
+
+struct RunResult {
+  std::string scenario;
+  std::string file;
+  std::uint64_t seed = 0;
+  std::string runtime;  ///< "deterministic" or "threads"
+  int threads = 1;
+  std::uint64_t trace_digest = 0;
+  std::vector<core::LocationSpec> locations;
+  std::vector<core::TaskDescription> deduced;
+  std::vector<core::RejectedEvent> rejected;
+  std::vector<TaskRun> tasks;
+  std::vector<ObjectState> objects;
+  std::vector<std::pair<std::string, std::vector<std::string>>> composites;
+  std::vector<actors::ActorMetrics> metrics;
+  std::size_t events_sent = 0;
+  double sim_time_s = 0;
+  double wall_s = 0;
+  std::vector<std::string> files_written;
+  /// Sum over tasks of each execution's makespan, and of every step's duration.
+  double makespan_s = 0;
+  double sequential_s = 0;
+};
+
+/// Runs `scenario` to the end. Fails (with a message) only when the runtime itself cannot be
+/// set up (e.g. the workcell cannot be built); a task that cannot be planned or executed is part
+/// of the result.
+[[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario, const RunOptions& options);
+
+/// The report (docs/report-format.md).
+[[nodiscard]] nlohmann::json report_json(const RunResult& r);
+/// What a person reads at the end of `mrs run`.
+[[nodiscard]] std::string summary_text(const RunResult& r);
+
+}  // namespace mrs::app
