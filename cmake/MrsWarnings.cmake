@@ -29,6 +29,9 @@ if(MRS_SANITIZE)
     # "bad-free" inside KDL's IK solver. glibc's malloc is 16-byte aligned on x86-64, which is
     # all Eigen needs without AVX, so keep Eigen on malloc as the library does.
     target_compile_definitions(mrs_build_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    # -O1, as the ASan documentation advises: Eigen and ODE at -O0 made whole-scenario tests
+    # 15x slower than release; at -O1 the reports keep their line numbers.
+    target_compile_options(mrs_build_flags INTERFACE -O1)
   endif()
   if("thread" IN_LIST MRS_SANITIZE)
     # GCC's TSan warns about Asio's atomic_thread_fence; it is not a bug in our code.

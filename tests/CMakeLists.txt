@@ -19,9 +19,11 @@ add_executable(mrs_tests
   sim/workcell_test.cpp
   planner/case_study_test.cpp
   planner/pattern_test.cpp
-  planner/planner_actors_test.cpp)
+  planner/planner_actors_test.cpp
+  app/run_test.cpp
+  app/scenario_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config spdlog::spdlog GTest::gtest_main
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs_runner spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read real inputs from ../shared/data (present in CI too) and run the command line.
 target_compile_definitions(mrs_tests PRIVATE

@@ -210,7 +210,7 @@ void TaskManagerActor::on(Batch b) {
         traced_.erase(created->object);
       }
       if (!net) {
-        spdlog::warn("no task net for object kind '{}' ({}): its moves deduce nothing",
+        spdlog::info("no task net for object kind '{}' ({}): its moves deduce nothing",
                      created->kind, created->object);
         continue;
       }

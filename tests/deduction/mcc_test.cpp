@@ -14,6 +14,7 @@
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/reachability.hpp"
+#include "cli.hpp"
 #include "test_data.hpp"
 
 namespace mrs::deduction {
@@ -116,20 +117,7 @@ TEST(ReachabilityTest, WideTokenCountsAreExploredExactly) {
   EXPECT_EQ(r.deadlock_witness.size(), 300U);
 }
 
-struct CommandOutput {
-  int exit_code;
-  std::string out;  // stdout and stderr
-};
-
-CommandOutput run_mrs(const std::string& args) {
-  const std::string cmd = std::string(MRS_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (const auto n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using mrs::testing::run_mrs;
 
 TEST(NetsCommandTest, BadInputExitsWithTwoAndAPlace) {
   const std::string path = ::testing::TempDir() + "/bad_net.yaml";

@@ -1,0 +1,133 @@
+// `mrs run` end to end (issue "mrs run"): the case study runs to the end, with the same plans
+// and final state for every seed and both runtimes.
+
+#include "runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "mrs/planner/plan_json.hpp"
+
+namespace mrs::app {
+namespace {
+
+const config::Scenario& case_study() {
+  static const config::Scenario s = [] {
+    auto r = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+    EXPECT_TRUE(r) << r.error().to_string();
+    return std::move(*r);
+  }();
+  return s;
+}
+
+RunResult run_case_study(RunOptions o) {
+  auto r = run(case_study(), o);
+  EXPECT_TRUE(r) << r.error().message;
+  return std::move(*r);
+}
+
+/// What must not depend on the seed or the runtime: the plans (trees and steps) and where
+/// every object ends up (to the millimetre).
+std::string outcome(const RunResult& r) {
+  std::string out;
+  for (const auto& t : r.tasks) {
+    out += t.task.action + " " + planner::to_string(t.plan.status) + " " + planner::tree_text(t.plan.tree);
+    for (const auto& s : t.plan.steps) out += s.id + ":" + s.robot + ":" + planner::to_string(s.kind) + ":" + s.object + " ";
+    out += t.execution && t.execution->ok ? " executed\n" : " NOT executed\n";
+  }
+  for (const auto& o : r.objects) {
+    out += fmt::format("{} [{:.3f} {:.3f} {:.3f}] {}\n", o.id, o.solid.x(), o.solid.y(), o.solid.z(), o.state);
+  }
+  return out;
+}
+
+TEST(RunTest, TheCaseStudyRunsToTheEnd) {
+  RunOptions o;
+  o.deterministic = true;
+  const auto r = run_case_study(o);
+  // Deduced: the weld after part 2's release, then the composite's move.
+  ASSERT_EQ(r.deduced.size(), 2u);
+  EXPECT_EQ(r.deduced[0].action, "Weld_Metal_Part");
+  EXPECT_EQ(r.deduced[0].objects, (std::vector<std::string>{"metal_part_1", "metal_part_2"}));
+  EXPECT_DOUBLE_EQ(r.deduced[0].time_s, 4.0);
+  EXPECT_EQ(r.deduced[1].action, "Move_Metal_Part");
+  EXPECT_EQ(r.deduced[1].objects, (std::vector<std::string>{"metal_part_1+metal_part_2"}));
+  EXPECT_TRUE(r.rejected.empty());
+
+  ASSERT_EQ(r.tasks.size(), 2u);
+  const auto& weld = r.tasks[0];
+  ASSERT_EQ(weld.plan.status, planner::Plan::Status::kPlanned);
+  EXPECT_EQ(planner::tree_text(weld.plan.tree),
+            "1. weld_objects (level 1)  ?object_1=metal_part_1  ?object_2=metal_part_2  ?agent=robot_3\n"
+            "  2. move_object (level 2) <- IsObj_1_InPosition  ?object=metal_part_1  ?agent=robot_2\n"
+            "    3. move_object (level 3) <- IsGoalPositionBlocked  ?object=obstacle  ?agent=robot_1\n"
+            "  4. move_object (level 2) <- IsObj_2_InPosition  ?object=metal_part_2  ?agent=robot_1\n");
+  ASSERT_TRUE(weld.execution);
+  EXPECT_TRUE(weld.execution->ok) << weld.execution->failure;
+  EXPECT_EQ(weld.execution->steps.size(), weld.plan.steps.size());
+  const auto& place = r.tasks[1];
+  EXPECT_EQ(place.plan.pattern, "place_on_pallet");
+  ASSERT_TRUE(place.execution);
+  EXPECT_TRUE(place.execution->ok) << place.execution->failure;
+
+  // The composite's solid is on the pallet; the obstacle is off the welding location.
+  const auto find = [&](const std::string& id) {
+    return std::find_if(r.objects.begin(), r.objects.end(), [&](const ObjectState& s) { return s.id == id; });
+  };
+  const auto composite = find("metal_part_1+metal_part_2");
+  ASSERT_NE(composite, r.objects.end());
+  EXPECT_TRUE(case_study().model.location("pallet_top")->contains(composite->solid)) << composite->solid.transpose();
+  EXPECT_EQ(composite->state, "on pallet_top");
+  const auto obstacle = find("obstacle");
+  ASSERT_NE(obstacle, r.objects.end());
+  EXPECT_FALSE(case_study().model.location("welding_location")->contains(obstacle->solid));
+  EXPECT_EQ(find("metal_part_1"), r.objects.end());  // welded into the composite
+  ASSERT_EQ(r.composites.size(), 1u);
+  EXPECT_EQ(r.composites[0].second, (std::vector<std::string>{"metal_part_1", "metal_part_2"}));
+  // The robots worked at the same time.
+  EXPECT_GT(r.makespan_s, 0);
+  EXPECT_LT(r.makespan_s, r.sequential_s);
+
+  const auto report = report_json(r);
+  for (const char* key : {"scenario", "seed", "runtime", "threads", "trace_digest", "locations", "deduced_tasks",
+                          "rejected_events", "plans", "execution", "metrics"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  EXPECT_EQ(report["plans"][0]["tree"]["children"][0]["bindings"]["?agent"], "robot_2");
+  EXPECT_EQ(report["execution"]["objects"]["metal_part_1+metal_part_2"]["state"], "on pallet_top");
+  EXPECT_GT(report["metrics"]["simulation"]["handled"].get<int>(), 0);
+}
+
+TEST(RunTest, EverySeedGivesTheSamePlansAndFinalState) {
+  RunOptions o;
+  o.deterministic = true;
+  o.seed = 1;
+  const auto first = run_case_study(o);
+  const std::string expected = outcome(first);
+  for (std::uint64_t seed = 2; seed <= 12; ++seed) {
+    o.seed = seed;
+    EXPECT_EQ(outcome(run_case_study(o)), expected) << "seed " << seed;
+  }
+  // The same seed, the same delivery trace.
+  o.seed = 1;
+  EXPECT_EQ(run_case_study(o).trace_digest, first.trace_digest);
+  o.seed = 2;
+  EXPECT_NE(run_case_study(o).trace_digest, first.trace_digest);
+}
+
+TEST(RunTest, TheThreadPoolGivesTheSameOutcome) {
+  RunOptions det;
+  det.deterministic = true;
+  RunOptions threads;
+  threads.threads = 2;
+  const auto r = run_case_study(threads);
+  EXPECT_EQ(r.runtime, "threads");
+  EXPECT_EQ(r.threads, 2);
+  EXPECT_EQ(outcome(r), outcome(run_case_study(det)));
+}
+
+}  // namespace
+}  // namespace mrs::app
