@@ -10,6 +10,7 @@
 #include <iostream>
 #include <string>
 
+#include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
 #include "mrs/core/log.hpp"
 #include "mrs/core/version.hpp"
@@ -147,6 +148,18 @@ int main(int argc, char** argv) {
   auto* check_cmd = app.add_subcommand("check", "Check a scenario file and everything it names; run nothing");
   check_cmd->add_option("scenario", check_path, "Scenario file")->required();
 
+  mrs::config::GenerateOptions gen;
+  std::string gen_out;
+  auto* gen_cmd = app.add_subcommand(
+      "generate", "Write a scenario of weld stations on a grid (the case study's unit, 3.5 m apart): robots, "
+                  "parts within reach, welding locations (some blocked by an obstacle), pallets, parking places, "
+                  "and a script of operators building welded assemblies. The same options give the same file.");
+  gen_cmd->add_option("--robots", gen.robots, "Robots (3 per station)")->check(CLI::Range(1, 3000))->default_val(3);
+  gen_cmd->add_option("--parts", gen.parts, "Parts")->check(CLI::Range(0, 100000))->default_val(30);
+  gen_cmd->add_option("--operators", gen.operators, "Operators")->check(CLI::Range(1, 1000))->default_val(1);
+  gen_cmd->add_option("--seed", gen.seed, "Seed of the layout")->default_val(1);
+  gen_cmd->add_option("-o,--output", gen_out, "Output file (default: standard output)");
+
   int exit_code = 0;
   mrs::app::add_nets_commands(app, exit_code);
 
@@ -164,6 +177,15 @@ int main(int argc, char** argv) {
 
   if (run_cmd->parsed()) return run(run_args);
   if (check_cmd->parsed()) return check(check_path);
+  if (gen_cmd->parsed()) {
+    gen.config_dir = std::filesystem::absolute(config_dir()).lexically_normal().string();
+    const auto text = mrs::config::generate_scenario(gen);
+    if (gen_out.empty()) {
+      std::cout << text;
+      return kExitOk;
+    }
+    return write_file(gen_out, text);
+  }
   if (app.get_subcommands().empty()) std::cout << app.help();
   return exit_code;
 }

@@ -126,11 +126,13 @@ std::string generate_scenario(const GenerateOptions& o) {
   }
   y << "\nobjects:\n";
   for (const auto& [id, p] : l.parts) {
-    y << "  - id: " << id << "\n    kind: metal_part\n    size_m: [0.1, 0.1, 0.1]\n    mass_kg: 1.5\n"
-      << "    pose: {xyz: [" << num(p.first) << ", " << num(p.second) << ", 0.05]}\n"
-      << "    grip_points: [{name: top, xyz: [0, 0, 0.05], approach: down, tools: [gripper]}]\n"
-      << "    welding_spots:\n      - {name: west_edge, xyz: [-0.05, 0, 0.05], process: arc}\n"
-      << "      - {name: east_edge, xyz: [0.05, 0, 0.05], process: arc}\n";
+    // The case study's bars: grip points at either end, so two grippers side by side keep clear.
+    y << "  - id: " << id << "\n    kind: metal_part\n    size_m: [0.16, 0.08, 0.08]\n    mass_kg: 1.5\n"
+      << "    pose: {xyz: [" << num(p.first) << ", " << num(p.second) << ", 0.04]}\n"
+      << "    grip_points:\n      - {name: east_top, xyz: [0.04, 0, 0.04], approach: down, tools: [gripper]}\n"
+      << "      - {name: west_top, xyz: [-0.04, 0, 0.04], approach: down, tools: [gripper]}\n"
+      << "    welding_spots:\n      - {name: west_edge, xyz: [-0.08, 0, 0.04], process: arc}\n"
+      << "      - {name: east_edge, xyz: [0.08, 0, 0.04], process: arc}\n";
   }
   for (std::size_t s = 0; s < l.stations.size(); ++s) {
     const auto& st = l.stations[s];
@@ -185,10 +187,10 @@ std::string generate_scenario(const GenerateOptions& o) {
           << "}\n";
       };
       line(t, "select", a);
-      line(t + 0.5, "drag", a, ", to: " + weld + ", offset_m: [0.05, 0, 0]");
+      line(t + 0.5, "drag", a, ", to: " + weld + ", offset_m: [0.08, 0, 0]");
       line(t + 1.0, "release", a);
       line(t + 2.0, "select", b);
-      line(t + 2.5, "drag", b, ", to: " + weld + ", offset_m: [-0.05, 0, 0]");
+      line(t + 2.5, "drag", b, ", to: " + weld + ", offset_m: [-0.08, 0, 0]");
       line(t + 3.0, "release", b);
       const std::string c = a + "+" + b;
       line(t + o.assembly_period_s * 0.75, "select", c);

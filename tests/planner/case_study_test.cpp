@@ -73,9 +73,10 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   EXPECT_EQ(binding(move_2, "?object"), "metal_part_2");
   EXPECT_EQ(binding(move_2, "?agent"), "robot_1");
 
-  // robot_1 was tried for metal_part_1 first and rejected for reach (DESIGN.md section 5).
+  // robot_1 was tried for metal_part_1 first and rejected for reach at both grip points
+  // (DESIGN.md section 5).
   const auto rejected = std::find_if(plan.explanation.begin(), plan.explanation.end(), [](const auto& e) {
-    return e.constraint == "AgentActualPos_WithinReach(robot_1, metal_part_1, top)";
+    return e.constraint == "AgentActualPos_WithinReach(robot_1, metal_part_1, west_top)";
   });
   ASSERT_NE(rejected, plan.explanation.end());
   EXPECT_FALSE(rejected->holds);
