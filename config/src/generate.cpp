@@ -51,7 +51,8 @@ Layout layout(const GenerateOptions& o) {
   for (int s = 0; s < n_stations; ++s) {
     const auto& st = l.stations[static_cast<std::size_t>(s)];
     const double keep_out[][2] = {{0.8, 0.0}, {0.35, 0.45}, {1.2, -0.6}, {0.2, 0.8}, {0.0, 0.0}, {1.5, 0.35}, {0.8, 1.1}};
-    for (double dx = -0.9; dx <= 2.5; dx += 0.15) {
+    // Bars 0.16 x 0.08: slots 0.25 m apart along x, 0.15 m along y.
+    for (double dx = -0.9; dx <= 2.5; dx += 0.25) {
       for (double dy = -1.2; dy <= 0.3; dy += 0.15) {
         bool clear = true;
         for (const auto& k : keep_out) clear = clear && std::hypot(dx - k[0], dy - k[1]) > 0.32;

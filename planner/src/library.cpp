@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <cstdio>
 
 namespace mrs::planner {
 namespace {
@@ -12,11 +12,9 @@ using core::Failure;
 using Values = std::vector<Value>;
 
 std::string fmt(double v, int digits = 2) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
 }
 
 /// The id an argument names, or "" when it is not an id.
@@ -30,8 +28,12 @@ int robot_arg(const Value& v, const EvalContext& c) { return c.world.robot_index
 
 Check bad_args(const std::string& what) { return {false, "cannot check: " + what, {}}; }
 
-Check result(bool holds, std::string detail, std::vector<std::string> objects) {
-  return {holds, std::move(detail), std::move(objects)};
+/// The answer, with its explanation written only when the search keeps one (formatting the
+/// detail is most of a check's cost).
+template <typename Detail>
+Check result(const EvalContext& c, bool holds, Detail&& detail, std::vector<std::string> objects) {
+  if (!c.explain) return {holds, {}, std::move(objects)};
+  return {holds, detail(), std::move(objects)};
 }
 
 // ---- Constraint bodies
@@ -40,9 +42,14 @@ Check agent_available(const Args& a, const EvalContext& c) {
   const int r = robot_arg(a[0], c);
   if (r < 0) return bad_args("no robot '" + id_of(a[0]) + "'");
   const auto& s = c.world.robot(r);
-  if (!s.spec->available) return result(false, s.spec->id + " is marked unavailable", {s.spec->id});
-  if (s.reserved) return result(false, s.spec->id + " is reserved by a pattern above", {s.spec->id});
-  return result(true, s.spec->id + " is available", {s.spec->id});
+  if (!s.spec->available)
+    return result(c, false, [&] { return std::string(s.spec->id + " is marked unavailable"); },
+                  {s.spec->id});
+  if (s.reserved)
+    return result(c, false,
+                  [&] { return std::string(s.spec->id + " is reserved by a pattern above"); },
+                  {s.spec->id});
+  return result(c, true, [&] { return std::string(s.spec->id + " is available"); }, {s.spec->id});
 }
 
 std::string names(const Projection& w, const std::vector<int>& objects) {
@@ -72,10 +79,12 @@ Check actual_position_free(const Args& a, const EvalContext& c) {
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto in_way = on_top_of(c.world, o);
   const auto& id = c.world.object(o).spec->id;
-  if (in_way.empty()) return result(true, id + " is free to be taken", {id});
+  if (in_way.empty())
+    return result(c, true, [&] { return std::string(id + " is free to be taken"); }, {id});
   auto objs = ids(c.world, in_way);
   objs.insert(objs.begin(), id);
-  return result(false, id + " is blocked by " + names(c.world, in_way), objs);
+  return result(
+      c, false, [&] { return std::string(id + " is blocked by " + names(c.world, in_way)); }, objs);
 }
 
 Check goal_position_free(const Args& a, const EvalContext& c) {
@@ -84,19 +93,31 @@ Check goal_position_free(const Args& a, const EvalContext& c) {
   if (!a[1].is_pose()) return bad_args("the goal is not a pose");
   const auto in_way = c.world.blockers(o, a[1].pose(), true);
   const auto& id = c.world.object(o).spec->id;
-  if (in_way.empty()) return result(true, "the goal of " + id + " at " + a[1].to_string() + " is free", {id});
+  if (in_way.empty())
+    return result(
+        c, true,
+        [&] { return std::string("the goal of " + id + " at " + a[1].to_string() + " is free"); },
+        {id});
   auto objs = ids(c.world, in_way);
   objs.insert(objs.begin(), id);
-  return result(false, "the goal of " + id + " at " + a[1].to_string() + " is blocked by " +
-                           names(c.world, in_way), objs);
+  return result(
+      c, false,
+      [&] {
+        return std::string("the goal of " + id + " at " + a[1].to_string() + " is blocked by " +
+                           names(c.world, in_way));
+      },
+      objs);
 }
 
 Check object_movable(const Args& a, const EvalContext& c) {
   const int o = object_arg(a[0], c);
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto& s = *c.world.object(o).spec;
-  if (s.fixed) return result(false, s.id + " is part of the cell and cannot be moved", {s.id});
-  return result(true, s.id + " can be moved", {s.id});
+  if (s.fixed)
+    return result(c, false,
+                  [&] { return std::string(s.id + " is part of the cell and cannot be moved"); },
+                  {s.id});
+  return result(c, true, [&] { return std::string(s.id + " can be moved"); }, {s.id});
 }
 
 Check obj_in_position(const Args& a, const EvalContext& c) {
@@ -104,11 +125,16 @@ Check obj_in_position(const Args& a, const EvalContext& c) {
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto& s = c.world.object(o);
   const double d = (s.pose.translation() - s.wireframe.translation()).norm();
-  const double angle = Eigen::AngleAxisd(s.pose.linear().transpose() * s.wireframe.linear()).angle();
+  const double angle =
+      Eigen::AngleAxisd(s.pose.linear().transpose() * s.wireframe.linear()).angle();
   const bool there = d <= 0.01 && angle <= 0.05;
-  return result(there,
-                s.spec->id + (there ? " is at its wireframe" : " is " + fmt(d, 3) + " m from its wireframe"),
-                {s.spec->id});
+  return result(
+      c, there,
+      [&] {
+        return std::string(s.spec->id + (there ? " is at its wireframe"
+                                               : " is " + fmt(d, 3) + " m from its wireframe"));
+      },
+      {s.spec->id});
 }
 
 Check compound_safe(const Args& a, const EvalContext& c) {
@@ -116,8 +142,13 @@ Check compound_safe(const Args& a, const EvalContext& c) {
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto& s = *c.world.object(o).spec;
   const bool ok = s.parts.size() >= 2;
-  return result(ok, ok ? s.id + " is welded from " + std::to_string(s.parts.size()) + " parts"
-                       : s.id + " is not a welded composite", {s.id});
+  return result(c, ok,
+                [&] {
+                  return std::string(ok ? s.id + " is welded from " +
+                                              std::to_string(s.parts.size()) + " parts"
+                                        : s.id + " is not a welded composite");
+                },
+                {s.id});
 }
 
 const core::LocationSpec* location_arg(const Value& v, const EvalContext& c) {
@@ -129,7 +160,11 @@ Check pallet_in_position(const Args& a, const EvalContext& c) {
   if (!loc) return bad_args("no location '" + id_of(a[1]) + "'");
   if (!a[0].is_pose()) return bad_args("the goal is not a pose");
   const bool on = loc->contains(a[0].pose().translation());
-  return result(on, "the goal " + a[0].to_string() + (on ? " is on " : " is not on ") + loc->name,
+  return result(c, on,
+                [&] {
+                  return std::string("the goal " + a[0].to_string() +
+                                     (on ? " is on " : " is not on ") + loc->name);
+                },
                 {loc->name});
 }
 
@@ -138,10 +173,13 @@ Check pallet_free(const Args& a, const EvalContext& c) {
   const auto* loc = location_arg(a[1], c);
   if (o < 0 || !loc) return bad_args("needs an object and a location");
   const auto in = c.world.objects_in(*loc, o);
-  if (in.empty()) return result(true, loc->name + " is free", {loc->name});
+  if (in.empty())
+    return result(c, true, [&] { return std::string(loc->name + " is free"); }, {loc->name});
   auto objs = ids(c.world, in);
   objs.insert(objs.begin(), loc->name);
-  return result(false, loc->name + " is blocked by " + names(c.world, in), objs);
+  return result(
+      c, false, [&] { return std::string(loc->name + " is blocked by " + names(c.world, in)); },
+      objs);
 }
 
 Check can_carry(const Args& a, const EvalContext& c) {
@@ -151,8 +189,12 @@ Check can_carry(const Args& a, const EvalContext& c) {
   const auto& rs = *c.world.robot(r).spec;
   const auto& os = *c.world.object(o).spec;
   const bool ok = os.mass_kg <= rs.payload_kg + 1e-9;
-  return result(ok, os.id + " weighs " + fmt(os.mass_kg) + " kg; " + rs.id + " carries " +
-                        (ok ? "up to " : "at most ") + fmt(rs.payload_kg) + " kg",
+  return result(c, ok,
+                [&] {
+                  return std::string(os.id + " weighs " + fmt(os.mass_kg) + " kg; " + rs.id +
+                                     " carries " + (ok ? "up to " : "at most ") +
+                                     fmt(rs.payload_kg) + " kg");
+                },
                 {rs.id, os.id});
 }
 
@@ -162,7 +204,9 @@ Check has_tool_kind(const Args& a, const EvalContext& c) {
   const auto& rs = *c.world.robot(r).spec;
   const bool ok = std::any_of(rs.tools.begin(), rs.tools.end(),
                               [&](const core::ToolSpec& t) { return t.kind == a[1].id(); });
-  return result(ok, rs.id + (ok ? " has a " : " has no ") + a[1].id(), {rs.id});
+  return result(c, ok,
+                [&] { return std::string(rs.id + (ok ? " has a " : " has no ") + a[1].id()); },
+                {rs.id});
 }
 
 Check tool_mounted(const Args& a, const EvalContext& c) {
@@ -170,7 +214,12 @@ Check tool_mounted(const Args& a, const EvalContext& c) {
   if (r < 0 || !a[0].is_id()) return bad_args("needs a tool and a robot");
   const auto& rs = *c.world.robot(r).spec;
   const bool ok = rs.tool(a[0].id()) != nullptr;
-  return result(ok, a[0].id() + (ok ? " is mounted on " : " is not mounted on ") + rs.id, {rs.id});
+  return result(
+      c, ok,
+      [&] {
+        return std::string(a[0].id() + (ok ? " is mounted on " : " is not mounted on ") + rs.id);
+      },
+      {rs.id});
 }
 
 Check tool_free(const Args& a, const EvalContext& c) {
@@ -179,9 +228,12 @@ Check tool_free(const Args& a, const EvalContext& c) {
   if (r < 0 || o < 0) return bad_args("needs a robot and an object");
   const auto& rs = c.world.robot(r);
   const bool ok = rs.holding < 0 || rs.holding == o;
-  if (ok) return result(true, rs.spec->id + "'s gripper is free", {rs.spec->id});
+  if (ok)
+    return result(c, true, [&] { return std::string(rs.spec->id + "'s gripper is free"); },
+                  {rs.spec->id});
   const auto& held = c.world.object(rs.holding).spec->id;
-  return result(false, rs.spec->id + " holds " + held, {rs.spec->id, held});
+  return result(c, false, [&] { return std::string(rs.spec->id + " holds " + held); },
+                {rs.spec->id, held});
 }
 
 const core::ToolSpec* tool_arg(const Value& robot, const Value& tool, const EvalContext& c) {
@@ -192,12 +244,18 @@ const core::ToolSpec* tool_arg(const Value& robot, const Value& tool, const Eval
 Check tool_suits_grip(const Args& a, const EvalContext& c) {
   const auto* tool = tool_arg(a[0], a[1], c);
   const int o = object_arg(a[2], c);
-  if (!tool || o < 0 || !a[3].is_id()) return bad_args("needs a robot, its tool, an object, a grip point");
+  if (!tool || o < 0 || !a[3].is_id())
+    return bad_args("needs a robot, its tool, an object, a grip point");
   const auto* g = c.world.grip_point(o, a[3].id());
   if (!g) return bad_args("no grip point '" + a[3].id() + "'");
-  const bool ok = g->tools.empty() ? tool->kind == "gripper"
-                                   : std::find(g->tools.begin(), g->tools.end(), tool->kind) != g->tools.end();
-  return result(ok, tool->name + " (" + tool->kind + (ok ? ") may take " : ") may not take ") + a[3].id(),
+  const bool ok = g->tools.empty()
+                      ? tool->kind == "gripper"
+                      : std::find(g->tools.begin(), g->tools.end(), tool->kind) != g->tools.end();
+  return result(c, ok,
+                [&] {
+                  return std::string(tool->name + " (" + tool->kind +
+                                     (ok ? ") may take " : ") may not take ") + a[3].id());
+                },
                 {c.world.object(o).spec->id});
 }
 
@@ -207,11 +265,14 @@ Check grip_point_unused(const Args& a, const EvalContext& c) {
   if (o < 0 || r < 0 || !a[1].is_id()) return bad_args("needs an object, a grip point, a robot");
   for (int h : c.world.holders(o)) {
     if (h != r && c.world.robot(h).grip_point == a[1].id()) {
-      return result(false, a[1].id() + " is taken by " + c.world.robot(h).spec->id,
-                    {c.world.object(o).spec->id, c.world.robot(h).spec->id});
+      return result(
+          c, false,
+          [&] { return std::string(a[1].id() + " is taken by " + c.world.robot(h).spec->id); },
+          {c.world.object(o).spec->id, c.world.robot(h).spec->id});
     }
   }
-  return result(true, a[1].id() + " is free", {c.world.object(o).spec->id});
+  return result(c, true, [&] { return std::string(a[1].id() + " is free"); },
+                {c.world.object(o).spec->id});
 }
 
 Check grip_point_of(const Args& a, const EvalContext& c) {
@@ -219,7 +280,12 @@ Check grip_point_of(const Args& a, const EvalContext& c) {
   if (o < 0 || !a[1].is_id()) return bad_args("needs an object and a grip point");
   const bool ok = c.world.grip_point(o, a[1].id()) != nullptr;
   const auto& id = c.world.object(o).spec->id;
-  return result(ok, id + (ok ? " may be taken at " : " has no grip point ") + a[1].id(), {id});
+  return result(
+      c, ok,
+      [&] {
+        return std::string(id + (ok ? " may be taken at " : " has no grip point ") + a[1].id());
+      },
+      {id});
 }
 
 Check reach_grip(const EvalContext& c, int r, int o, const std::string& grip, const Pose& at,
@@ -230,8 +296,12 @@ Check reach_grip(const EvalContext& c, int r, int o, const std::string& grip, co
   if (!g) return bad_args("no grip point '" + grip + "'");
   const bool ok = c.kinematics.reachable(rid, grip_tool_pose(at, *g, false)) &&
                   c.kinematics.reachable(rid, grip_tool_pose(at, *g, true));
-  return result(ok, rid + (ok ? " reaches " : " cannot reach ") + oid + " (" + grip + ") " + where +
-                        " " + Value(at).to_string(), {rid, oid});
+  return result(c, ok,
+                [&] {
+                  return std::string(rid + (ok ? " reaches " : " cannot reach ") + oid + " (" +
+                                     grip + ") " + where + " " + Value(at).to_string());
+                },
+                {rid, oid});
 }
 
 Check reach_actual(const Args& a, const EvalContext& c) {
@@ -269,11 +339,21 @@ Check goal_clear(const Args& a, const EvalContext& c) {
     const auto& other = c.world.robot(i);
     const double d = (other.tool.translation() - tool).norm();
     if (d < kToolClearanceM) {
-      return result(false, rid + "'s tool at " + a[3].id() + " would be " + fmt(d) + " m from " + other.spec->id +
-                               "'s (at least " + fmt(kToolClearanceM) + " m)", {rid, other.spec->id});
+      return result(c, false,
+                    [&] {
+                      return std::string(rid + "'s tool at " + a[3].id() + " would be " + fmt(d) +
+                                         " m from " + other.spec->id + "'s (at least " +
+                                         fmt(kToolClearanceM) + " m)");
+                    },
+                    {rid, other.spec->id});
     }
   }
-  return result(true, rid + "'s tool at " + a[3].id() + " keeps clear of the other robots' tools", {rid});
+  return result(c, true,
+                [&] {
+                  return std::string(rid + "'s tool at " + a[3].id() +
+                                     " keeps clear of the other robots' tools");
+                },
+                {rid});
 }
 
 Check compound_fits_tool(const Args& a, const EvalContext& c) {
@@ -283,8 +363,12 @@ Check compound_fits_tool(const Args& a, const EvalContext& c) {
   const auto& s = *c.world.object(o).spec;
   const double longest = s.size_m.maxCoeff();
   const bool ok = longest <= tool->max_object_m + 1e-9;
-  return result(ok, s.id + " is " + fmt(longest) + " m long; " + tool->name + " carries up to " +
-                        fmt(tool->max_object_m) + " m", {s.id});
+  return result(c, ok,
+                [&] {
+                  return std::string(s.id + " is " + fmt(longest) + " m long; " + tool->name +
+                                     " carries up to " + fmt(tool->max_object_m) + " m");
+                },
+                {s.id});
 }
 
 Check reach_spots(const Args& a, const EvalContext& c) {
@@ -293,16 +377,25 @@ Check reach_spots(const Args& a, const EvalContext& c) {
   if (r < 0 || o < 0) return bad_args("needs a robot and an object");
   const auto& rid = c.world.robot(r).spec->id;
   const auto& os = c.world.object(o);
-  if (os.spec->welding_spots.empty()) return result(false, os.spec->id + " has no welding spots", {os.spec->id});
+  if (os.spec->welding_spots.empty())
+    return result(c, false, [&] { return std::string(os.spec->id + " has no welding spots"); },
+                  {os.spec->id});
   for (const auto& s : os.spec->welding_spots) {
     const Eigen::Vector3d p = os.pose * s.position;
     if (!c.kinematics.reachable(rid, torch_pose(p, false)) ||
         !c.kinematics.reachable(rid, torch_pose(p, true))) {
-      return result(false, rid + " cannot reach welding spot " + s.name + " of " + os.spec->id + " at " +
-                               Value(Pose(Eigen::Translation3d(p))).to_string(), {rid, os.spec->id});
+      return result(c, false,
+                    [&] {
+                      return std::string(rid + " cannot reach welding spot " + s.name + " of " +
+                                         os.spec->id + " at " +
+                                         Value(Pose(Eigen::Translation3d(p))).to_string());
+                    },
+                    {rid, os.spec->id});
     }
   }
-  return result(true, rid + " reaches every welding spot of " + os.spec->id, {rid, os.spec->id});
+  return result(c, true,
+                [&] { return std::string(rid + " reaches every welding spot of " + os.spec->id); },
+                {rid, os.spec->id});
 }
 
 Check spots_suitable(const Args& a, const EvalContext& c) {
@@ -311,12 +404,19 @@ Check spots_suitable(const Args& a, const EvalContext& c) {
   if (!tool || o < 0) return bad_args("needs a robot, its tool, an object");
   const auto& os = *c.world.object(o).spec;
   for (const auto& s : os.welding_spots) {
-    if (std::find(tool->processes.begin(), tool->processes.end(), s.process) == tool->processes.end()) {
-      return result(false, tool->name + " cannot do " + s.process + " welding (spot " + s.name + " of " +
-                               os.id + ")", {os.id});
+    if (std::find(tool->processes.begin(), tool->processes.end(), s.process) ==
+        tool->processes.end()) {
+      return result(c, false,
+                    [&] {
+                      return std::string(tool->name + " cannot do " + s.process +
+                                         " welding (spot " + s.name + " of " + os.id + ")");
+                    },
+                    {os.id});
     }
   }
-  return result(true, tool->name + " does the welding " + os.id + " needs", {os.id});
+  return result(c, true,
+                [&] { return std::string(tool->name + " does the welding " + os.id + " needs"); },
+                {os.id});
 }
 
 Check spots_aligned(const Args& a, const EvalContext& c) {
@@ -326,10 +426,17 @@ Check spots_aligned(const Args& a, const EvalContext& c) {
   const auto& n1 = c.world.object(o1).spec->id;
   const auto& n2 = c.world.object(o2).spec->id;
   if (auto p = weld_point(c.world, o1, o2)) {
-    return result(true, "welding spots of " + n1 + " and " + n2 + " meet at " +
-                            Value(Pose(Eigen::Translation3d(*p))).to_string(), {n1, n2});
+    return result(c, true,
+                  [&] {
+                    return std::string("welding spots of " + n1 + " and " + n2 + " meet at " +
+                                       Value(Pose(Eigen::Translation3d(*p))).to_string());
+                  },
+                  {n1, n2});
   }
-  return result(false, "no welding spot of " + n1 + " is within 1 cm of one of " + n2, {n1, n2});
+  return result(
+      c, false,
+      [&] { return std::string("no welding spot of " + n1 + " is within 1 cm of one of " + n2); },
+      {n1, n2});
 }
 
 Check has_spots(const Args& a, const EvalContext& c) {
@@ -337,7 +444,12 @@ Check has_spots(const Args& a, const EvalContext& c) {
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto& s = *c.world.object(o).spec;
   const bool ok = !s.welding_spots.empty();
-  return result(ok, s.id + " has " + std::to_string(s.welding_spots.size()) + " welding spot(s)", {s.id});
+  return result(c, ok,
+                [&] {
+                  return std::string(s.id + " has " + std::to_string(s.welding_spots.size()) +
+                                     " welding spot(s)");
+                },
+                {s.id});
 }
 
 Check objects_match(const Args& a, const EvalContext& c) {
@@ -346,15 +458,24 @@ Check objects_match(const Args& a, const EvalContext& c) {
   if (o1 < 0 || o2 < 0) return bad_args("needs two objects");
   const auto& s1 = *c.world.object(o1).spec;
   const auto& s2 = *c.world.object(o2).spec;
-  if (o1 == o2) return result(false, s1.id + " cannot be welded to itself", {s1.id});
+  if (o1 == o2)
+    return result(c, false, [&] { return std::string(s1.id + " cannot be welded to itself"); },
+                  {s1.id});
   for (const auto& w1 : s1.welding_spots) {
     for (const auto& w2 : s2.welding_spots) {
       if (w1.process == w2.process) {
-        return result(true, s1.id + " and " + s2.id + " both take " + w1.process + " welding", {s1.id, s2.id});
+        return result(
+            c, true,
+            [&] {
+              return std::string(s1.id + " and " + s2.id + " both take " + w1.process + " welding");
+            },
+            {s1.id, s2.id});
       }
     }
   }
-  return result(false, s1.id + " and " + s2.id + " share no welding process", {s1.id, s2.id});
+  return result(c, false,
+                [&] { return std::string(s1.id + " and " + s2.id + " share no welding process"); },
+                {s1.id, s2.id});
 }
 
 // ---- Functions
@@ -425,7 +546,8 @@ core::Result<Values> blocker_on(const Args& a, const EvalContext& c) {
 core::Result<Values> blocker_at(const Args& a, const EvalContext& c) {
   const int o = object_arg(a[0], c);
   if (o < 0 || !a[1].is_pose()) return fail("needs an object and a pose");
-  return first_id(c.world, c.world.blockers(o, a[1].pose(), true), "blocks the goal of " + id_of(a[0]));
+  return first_id(c.world, c.world.blockers(o, a[1].pose(), true),
+                  "blocks the goal of " + id_of(a[0]));
 }
 
 core::Result<Values> blocker_in(const Args& a, const EvalContext& c) {
@@ -449,7 +571,8 @@ core::Result<Values> free_places(const Args& a, const EvalContext& c) {
     if (!c.world.blockers(o, p, true).empty()) continue;
     found.emplace_back((p.translation() - s.pose.translation()).norm(), p);
   }
-  std::stable_sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   // The nearest few: no robot carries an obstacle across the hall, and a search that has to
   // try every place of a large cell for every robot would be slow for nothing.
   constexpr std::size_t kNearest = 8;
@@ -568,67 +691,100 @@ const Library& Library::standard() {
       l.add(ConstraintDef{std::move(name), std::move(params), std::move(doc), fn});
     };
     // Unary (thesis 5.3-5.5)
-    c("IsAgentAvailable", {"robot"}, "the robot is available and not reserved by a pattern above", agent_available);
-    c("IsActualPositionBlocked", {"object"}, "holds when nothing stands on or in the object", actual_position_free);
-    c("IsGoalPositionBlocked", {"object", "goal"}, "holds when the object's box at the goal overlaps nothing", goal_position_free);
-    c("IsObjectMovable", {"object"}, "the object is not part of the cell (a pallet)", object_movable);
+    c("IsAgentAvailable", {"robot"}, "the robot is available and not reserved by a pattern above",
+      agent_available);
+    c("IsActualPositionBlocked", {"object"}, "holds when nothing stands on or in the object",
+      actual_position_free);
+    c("IsGoalPositionBlocked", {"object", "goal"},
+      "holds when the object's box at the goal overlaps nothing", goal_position_free);
+    c("IsObjectMovable", {"object"}, "the object is not part of the cell (a pallet)",
+      object_movable);
     for (const char* n : {"IsObj_1_InPosition", "IsObj_2_InPosition", "IsObjInPosition"}) {
       c(n, {"object"}, "the solid object is at its wireframe (1 cm, 0.05 rad)", obj_in_position);
     }
-    c("IsCompound_Safe", {"object"}, "the object is a composite welded from two or more parts", compound_safe);
-    c("IsPallet_InPosition", {"goal", "location"}, "the goal lies on the pallet location", pallet_in_position);
-    c("IsPalletBlocked", {"object", "location"}, "holds when no other object is on the pallet", pallet_free);
+    c("IsCompound_Safe", {"object"}, "the object is a composite welded from two or more parts",
+      compound_safe);
+    c("IsPallet_InPosition", {"goal", "location"}, "the goal lies on the pallet location",
+      pallet_in_position);
+    c("IsPalletBlocked", {"object", "location"}, "holds when no other object is on the pallet",
+      pallet_free);
     // Binary: moving (table 5-5) and placing on the pallet (table 5-9)
     c("AgentActualPos_WithinReach", {"robot", "object", "grip_point"},
-      "inverse kinematics reaches the grip point, and the approach above it, where the object is", reach_actual);
+      "inverse kinematics reaches the grip point, and the approach above it, where the object is",
+      reach_actual);
     c("AgentGoalPos_WithinReach", {"robot", "object", "goal", "grip_point"},
-      "inverse kinematics reaches the grip point, and the approach, with the object at the goal", reach_goal);
+      "inverse kinematics reaches the grip point, and the approach, with the object at the goal",
+      reach_goal);
     c("AgentPallet_WithinReach", {"robot", "object", "goal", "grip_point"},
       "as AgentGoalPos_WithinReach, the goal being on the pallet", reach_goal);
     c("AgentGoalPos_Clear", {"robot", "object", "goal", "grip_point"},
-      "the tool at the goal keeps 0.2 m from every other robot's tool (where the projection has it)", goal_clear);
-    c("AgentObject_Suitable", {"robot", "object"}, "the object's mass is within the robot's payload", can_carry);
-    c("AgentCompound_CanCarry", {"robot", "object"}, "the composite's mass (its parts') is within the payload", can_carry);
-    c("AgentCompound_Safe", {"robot", "tool", "object"}, "the composite's longest side is within what the tool carries", compound_fits_tool);
-    c("AgentEndEffector_Attached", {"robot", "tool_kind"}, "the robot has a tool of that kind", has_tool_kind);
-    c("EndEffectorAgent_Attached", {"tool", "robot"}, "the tool is mounted on the robot", tool_mounted);
-    c("EndEffectorObject_Occupied", {"robot", "object"}, "holds when the robot's gripper holds nothing else", tool_free);
-    c("EndEffectorGripPoint_Suitable", {"robot", "tool", "object", "grip_point"}, "the grip point admits the tool's kind", tool_suits_grip);
+      "the tool at the goal keeps 0.2 m from every other robot's tool (where the projection has "
+      "it)",
+      goal_clear);
+    c("AgentObject_Suitable", {"robot", "object"},
+      "the object's mass is within the robot's payload", can_carry);
+    c("AgentCompound_CanCarry", {"robot", "object"},
+      "the composite's mass (its parts') is within the payload", can_carry);
+    c("AgentCompound_Safe", {"robot", "tool", "object"},
+      "the composite's longest side is within what the tool carries", compound_fits_tool);
+    c("AgentEndEffector_Attached", {"robot", "tool_kind"}, "the robot has a tool of that kind",
+      has_tool_kind);
+    c("EndEffectorAgent_Attached", {"tool", "robot"}, "the tool is mounted on the robot",
+      tool_mounted);
+    c("EndEffectorObject_Occupied", {"robot", "object"},
+      "holds when the robot's gripper holds nothing else", tool_free);
+    c("EndEffectorGripPoint_Suitable", {"robot", "tool", "object", "grip_point"},
+      "the grip point admits the tool's kind", tool_suits_grip);
     for (const char* n : {"GripPointEndEffector_AllowedPoint", "GripPointEndEffector_Suitable"}) {
-      c(n, {"object", "grip_point", "robot"}, "no other robot holds the object at that grip point", grip_point_unused);
+      c(n, {"object", "grip_point", "robot"}, "no other robot holds the object at that grip point",
+        grip_point_unused);
     }
-    c("GripPointObject_AllowedPoint", {"object", "grip_point"}, "the object has that grip point", grip_point_of);
+    c("GripPointObject_AllowedPoint", {"object", "grip_point"}, "the object has that grip point",
+      grip_point_of);
     // Binary: welding (table 5-6)
     for (const char* n : {"AgentWeldingSpots_1_WithinReach", "AgentWeldingSpots_2_WithinReach"}) {
-      c(n, {"robot", "object"}, "the torch reaches every welding spot of the object where it will be, from above", reach_spots);
+      c(n, {"robot", "object"},
+        "the torch reaches every welding spot of the object where it will be, from above",
+        reach_spots);
     }
     for (const char* n : {"AgentWeldingSpots_1_Suitable", "AgentWeldingSpots_2_Suitable"}) {
-      c(n, {"robot", "tool", "object"}, "the torch does every welding process the object's spots need", spots_suitable);
+      c(n, {"robot", "tool", "object"},
+        "the torch does every welding process the object's spots need", spots_suitable);
     }
-    c("Aligned", {"object", "object"}, "a welding spot of one is within 1 cm of one of the other", spots_aligned);
-    for (const char* n : {"Object1Set_Welding_Spots_1_Allowed", "Object2Set_Welding_Spots_2_Allowed"}) {
+    c("Aligned", {"object", "object"}, "a welding spot of one is within 1 cm of one of the other",
+      spots_aligned);
+    for (const char* n :
+         {"Object1Set_Welding_Spots_1_Allowed", "Object2Set_Welding_Spots_2_Allowed"}) {
       c(n, {"object"}, "the object has welding spots", has_spots);
     }
-    c("Object1Object2_Matching", {"object", "object"}, "two different objects sharing a welding process", objects_match);
+    c("Object1Object2_Matching", {"object", "object"},
+      "two different objects sharing a welding process", objects_match);
 
-    auto f = [&](std::string name, std::vector<std::string> params, std::string doc, bool set, auto fn) {
+    auto f = [&](std::string name, std::vector<std::string> params, std::string doc, bool set,
+                 auto fn) {
       l.add(FunctionDef{std::move(name), std::move(params), std::move(doc), set, fn});
     };
-    f("robots_with", {"capability"}, "robots with the capability, not reserved, in scenario order", true, robots_with);
+    f("robots_with", {"capability"}, "robots with the capability, not reserved, in scenario order",
+      true, robots_with);
     f("tools_of", {"robot", "tool_kind"}, "the robot's tools of that kind", true, tools_of);
     f("grip_points", {"object"}, "the object's grip points", true, grip_points);
-    f("free_places", {"object"}, "the 8 nearest parking locations where the object fits, nearest first", true, free_places);
+    f("free_places", {"object"},
+      "the 8 nearest parking locations where the object fits, nearest first", true, free_places);
     f("welding_spots", {"object"}, "the object's welding spots (one set)", false, welding_spots);
     f("solid_pose", {"object"}, "where the solid object is", false, solid_pose);
     f("wireframe_pose", {"object"}, "where the operator put its wireframe", false, wireframe_pose);
     f("blocker_on", {"object"}, "the first object standing on the object", false, blocker_on);
-    f("blocker_at", {"object", "goal"}, "the first object in the way of the object at the goal", false, blocker_at);
-    f("blocker_in", {"object", "location"}, "the first other object in the location", false, blocker_in);
+    f("blocker_at", {"object", "goal"}, "the first object in the way of the object at the goal",
+      false, blocker_at);
+    f("blocker_in", {"object", "location"}, "the first other object in the location", false,
+      blocker_in);
     f("location_of_kind", {"kind"}, "the first location of that kind", false, location_of_kind);
     f("holder", {"object"}, "the first robot holding the object (none if nobody)", false, holder);
-    f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false, holder_grip);
+    f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false,
+      holder_grip);
     f("is_held", {"object"}, "whether a robot holds the object", false, is_held);
-    f("composite_of", {"object", "object"}, "the id a weld gives the composite", false, composite_of);
+    f("composite_of", {"object", "object"}, "the id a weld gives the composite", false,
+      composite_of);
     f("task_object", {"index"}, "the task description's objects, from 0", false, task_object);
     return l;
   }();

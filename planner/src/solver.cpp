@@ -35,8 +35,9 @@ struct Run {
   std::vector<std::string> active;  // signatures of the frames in progress
   std::map<std::string, std::string> last_of_robot;
   std::map<std::string, std::string> last_of_object;
+  bool explain = true;  // write the explanation (alternatives' searches do not)
 
-  EvalContext ctx() const { return EvalContext{world, kin, task}; }
+  EvalContext ctx() const { return EvalContext{world, kin, task, explain}; }
 };
 
 using Outcome = std::variant<PlanNode, UserRequest>;
@@ -97,7 +98,8 @@ class Frame {
         break;
       }
       Check check = c.def->check(*args, run_.ctx());
-      ExplanationEntry e{p_.name, level_, render(c.name, *args), check.holds, check.detail, "", ""};
+      ExplanationEntry e{p_.name, level_, run_.explain ? render(c.name, *args) : c.name, check.holds,
+                         run_.explain ? check.detail : std::string(), "", ""};
       if (!check.holds && c.bypassable && run_.options.bypass.count(c.name)) {
         e.rule = "bypass";
         e.solution = "bypassed by the operator";
@@ -257,7 +259,17 @@ class Frame {
 
   core::Result<Args> arguments(const ConstraintUse& c) {
     Args args;
+    args.reserve(c.args.size());
     for (const auto& a : c.args) {
+      // Most arguments are variables or literals: no evaluation, no allocation.
+      if (a.kind == Expr::Kind::kVariable) {
+        args.push_back(values_[static_cast<std::size_t>(a.variable)]);
+        continue;
+      }
+      if (a.kind == Expr::Kind::kLiteral) {
+        args.push_back(a.literal);
+        continue;
+      }
       auto v = evaluate(a, values_, run_.ctx());
       if (!v) return Failure{v.error()};
       if (v->size() != 1) return Failure{Error{a.text + " is a set"}};
@@ -664,9 +676,9 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     return best;
   }
   auto search = [&](std::map<std::string, std::set<std::string>> exclusions, Run*& keep,
-                    std::vector<std::unique_ptr<Run>>& runs) {
+                    std::vector<std::unique_ptr<Run>>& runs, bool explain) {
     runs.push_back(std::make_unique<Run>(Run{patterns_, kinematics_, task, options_, world, {}, {}, 0,
-                                             std::move(exclusions), {}, {}, {}, {}, {}}));
+                                             std::move(exclusions), {}, {}, {}, {}, {}, explain}));
     Run& run = *runs.back();
     std::vector<std::pair<std::string, std::vector<Value>>> inputs;
     std::string signature = call.pattern;
@@ -689,7 +701,7 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     } else {
       p.status = Plan::Status::kPlanned;
       p.tree = std::move(std::get<PlanNode>(out));
-      p.steps = run.steps;
+      p.steps = std::move(run.steps);
     }
     finish_times(p);
     keep = &run;
@@ -697,7 +709,7 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   };
   std::vector<std::unique_ptr<Run>> runs;
   Run* first_run = nullptr;
-  Plan first = search({}, first_run, runs);
+  Plan first = search({}, first_run, runs, true);
   if (first.status != Plan::Status::kPlanned || options_.alternatives <= 0) return first;
 
   // Alternatives: the same search with one choice of the first plan excluded at a time.
@@ -706,17 +718,34 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   std::set<std::string> seen = {signature(first)};
   const auto choices = first_run->choices;
   plans.push_back(std::move(first));
+  // Alternatives' searches write no explanation (it is most of their cost); the one that wins
+  // is searched again with it.
+  std::vector<std::map<std::string, std::set<std::string>>> excluded = {{}};
   int searches = 0;
   for (const auto& [key, var, value] : choices) {
     if (searches++ >= options_.max_alternative_searches) break;
     Run* r = nullptr;
-    Plan alt = search({{key, {var + "=" + value}}}, r, runs);
+    std::map<std::string, std::set<std::string>> ex = {{key, {var + "=" + value}}};
+    Plan alt = search(ex, r, runs, false);
     invocations += alt.invocations;
     if (alt.status != Plan::Status::kPlanned || !seen.insert(signature(alt)).second) continue;
     plans.push_back(std::move(alt));
+    excluded.push_back(std::move(ex));
   }
-  std::stable_sort(plans.begin(), plans.end(),
-                   [](const Plan& a, const Plan& b) { return a.makespan_s < b.makespan_s - 1e-9; });
+  std::vector<std::size_t> order(plans.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return plans[a].makespan_s < plans[b].makespan_s - 1e-9;
+  });
+  if (order.front() != 0) {
+    Run* r = nullptr;
+    Plan again = search(excluded[order.front()], r, runs, true);
+    invocations += again.invocations;
+    plans[order.front()].explanation = std::move(again.explanation);
+  }
+  std::vector<Plan> sorted;
+  for (auto i : order) sorted.push_back(std::move(plans[i]));
+  plans = std::move(sorted);
   best = std::move(plans.front());
   for (std::size_t i = 1; i < plans.size() && static_cast<int>(i) <= options_.alternatives; ++i) {
     best.alternatives.push_back(std::move(plans[i]));

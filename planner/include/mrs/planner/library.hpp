@@ -24,6 +24,8 @@ struct EvalContext {
   const Projection& world;
   const core::Kinematics& kinematics;
   const TaskView& task;
+  /// Whether checks write their detail (the explanation); searches for alternatives do not.
+  bool explain = true;
 };
 
 /// The answer of one constraint: whether the condition the pattern needs holds, why (for the

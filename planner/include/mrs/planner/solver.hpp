@@ -82,7 +82,7 @@ struct Plan {
   std::string failure;  ///< kFailed: why (e.g. no pattern for the task)
   double makespan_s = 0;    ///< estimated
   double sequential_s = 0;  ///< estimated: sum of step durations
-  /// Other valid plans, cheapest first (each without alternatives of its own).
+  /// Other valid plans, cheapest first (each without alternatives or explanation of its own).
   std::vector<Plan> alternatives;
   /// How many patterns the search invoked (the root included), over every alternative.
   int invocations = 0;
