@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
     }
     const planner::TaskView task{"Weld_Metal_Part", parts};
     const auto m = measure(s, task, until, 3, seconds);
+    if (m.plan.status != planner::Plan::Status::kPlanned) {
+      fmt::print(stderr, "bench_planner: the weld in the {}-robot cell did not plan: {}\n", robots,
+                 m.plan.user_request ? m.plan.user_request->message : m.plan.failure);
+      return 1;
+    }
     fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations\n", robots, s.model.objects.size(),
                planner::to_string(m.plan.status), m.plan.steps.size(), m.plan.invocations);
     result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");

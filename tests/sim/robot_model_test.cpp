@@ -159,7 +159,7 @@ TEST(ShippedRobotsTest, ReachesGiveTheCaseStudysAssignments) {
   auto reaches = [](const Placed& r, double x, double y) {
     Eigen::Isometry3d top = Eigen::Isometry3d::Identity();
     top.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    top.translation() = Eigen::Vector3d(x, y, 0.10);  // the top of a 10 cm part
+    top.translation() = Eigen::Vector3d(x, y, 0.08);  // the top of an 8 cm part
     std::mt19937_64 rng(3);
     return r.model.inverse(r.base.inverse() * top, r.model.random_configuration(rng), rng)
         .has_value();
@@ -173,6 +173,8 @@ TEST(ShippedRobotsTest, ReachesGiveTheCaseStudysAssignments) {
   EXPECT_FALSE(reaches(robot_1, part_1[0], part_1[1]));  // so robot_2 must move part 1
   EXPECT_TRUE(reaches(robot_2, part_1[0], part_1[1]));
   EXPECT_TRUE(reaches(robot_1, part_2[0], part_2[1]));   // robot_1 moves part 2 and the obstacle
+  EXPECT_TRUE(reaches(robot_1, 0.35, 0.45));              // parking_2, where the obstacle goes
+  EXPECT_TRUE(reaches(robot_1, 0.2, 0.8));                // the pallet
 }
 
 }  // namespace
