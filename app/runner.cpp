@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -57,6 +58,8 @@ struct Log {
   std::vector<core::TaskDescription> deduced;
   std::vector<core::RejectedEvent> rejected;
   std::vector<TaskRun> tasks;
+  /// No task waiting, none being planned or executed (read by the driver while pacing).
+  std::atomic<bool> idle{true};
 };
 
 using CoordinatorProtocol =
@@ -80,6 +83,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action, fmt::join(t.objects, ", "), t.seq);
     log_->deduced.push_back(t);
     queue_.push_back(std::move(t));
+    log_->idle.store(false);
     pump();
   }
   void on(core::RejectedEvent r) {
@@ -129,8 +133,10 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
 
  private:
   void pump() {
+    log_->idle.store(!busy_ && queue_.empty());
     if (busy_ || queue_.empty()) return;
     busy_ = true;
+    log_->idle.store(false);
     auto task = std::move(queue_.front());
     queue_.pop_front();
     now_s_ = task.time_s;
@@ -297,10 +303,12 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       det->run_until_idle();
       return;
     }
-    // Paced simulation waits on timers, which do not count as work: wait for the clock too.
+    // Paced simulation waits on timers, which do not count as work: wait for the clock (an
+    // event's time) or for the robots to finish (the end).
     for (;;) {
       pool->wait_idle(std::chrono::milliseconds(600'000));
-      if (!o.realtime || !std::isfinite(until) || published->current()->time_s() >= until - 1e-6) return;
+      if (!o.realtime) return;
+      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6 : log->idle.load()) return;
       std::this_thread::sleep_for(1ms);
     }
   };

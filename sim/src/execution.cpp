@@ -104,6 +104,7 @@ void SimulationActor::on(SetWireframe w) {
   Eigen::Isometry3d wire = world_->wireframe_pose(w.object);
   wire.translation() = w.position - wire.linear() * world_->bounding_box(w.object).center;
   world_->set_wireframe_pose(w.object, wire);
+  directed_.insert(w.object);
   publish();
 }
 
@@ -142,7 +143,11 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
         return;
       }
       case Primitive::Kind::kRelease: {
+        const auto held = world_->held_by(p.robot);
         const auto s = world_->release(p.robot);
+        // An object the operator never directed (an obstacle moved out of the way): its
+        // wireframe follows it, so the model shows no intent the operator did not have.
+        if (s && held && !directed_.count(*held)) world_->set_wireframe_pose(*held, world_->solid_pose(*held));
         reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
         return;
       }
@@ -180,7 +185,9 @@ void SimulationActor::on(Advance) {
     }
     if (stop) {
       advancing_ = false;
-      pace_origin_.reset();
+      // Paused at a horizon, the clock keeps its origin: simulated time keeps tracking the wall
+      // clock across the pause (it catches up after it) instead of drifting behind.
+      if (!bounded) pace_origin_.reset();
       publish();
       return;
     }

@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <variant>
@@ -166,6 +167,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   int unacked_ = 0;   // coordinated outcomes the executive has not acknowledged yet
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
+  std::set<std::string> directed_;  // objects whose wireframe the operator has moved
 };
 
 // ---- RobotActor
