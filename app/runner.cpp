@@ -91,7 +91,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     log_->rejected.push_back(std::move(r));
   }
   void on(planner::PlanReady r) {
-    TaskRun run{r.task, std::move(r.plan), std::nullopt, now_s_};
+    TaskRun run{r.task, std::move(r.plan), std::nullopt, now_s_, current_repair_.first, current_repair_.second};
     const auto& p = run.plan;
     if (p.status == planner::Plan::Status::kPlanned) {
       spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action, p.task_seq,
@@ -116,6 +116,13 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       spdlog::info("executed task {}: makespan {:.2f} s, {} steps", run.task.seq, e.makespan_s, e.steps.size());
     } else {
       spdlog::warn("execution of task {} failed: {}", run.task.seq, e.failure);
+      // Repair: plan the task again from the state the failure left, with the same rules (a
+      // part already in place is not moved again, an unavailable robot is not chosen).
+      if (run.attempt < kMaxAttempts) {
+        spdlog::info("repairing task {} (attempt {})", run.task.seq, run.attempt + 1);
+        repair_ = {run.attempt + 1, e.failure};
+        queue_.push_front(run.task);
+      }
     }
     // A weld made a composite: deduction starts tracking it.
     for (const auto& s : e.steps) {
@@ -139,6 +146,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     log_->idle.store(false);
     auto task = std::move(queue_.front());
     queue_.pop_front();
+    current_repair_ = repair_;
+    repair_ = {1, ""};
     now_s_ = task.time_s;
     request(wiring_->sim, sim::Describe{}, actors::Duration{10min},
             [this, task](actors::Reply<core::WorkcellModel> m) mutable {
@@ -156,9 +165,12 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
 
   std::shared_ptr<Log> log_;
   std::shared_ptr<Wiring> wiring_;
+  static constexpr int kMaxAttempts = 3;
   std::deque<core::TaskDescription> queue_;
   bool busy_ = false;
   double now_s_ = 0;
+  std::pair<int, std::string> repair_{1, ""};          // for the task at the queue's front
+  std::pair<int, std::string> current_repair_{1, ""};  // for the task being planned
 };
 
 std::string state_of(const sim::Workcell& w, const std::string& id, const std::vector<core::LocationSpec>& locations,
@@ -318,11 +330,18 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   std::map<std::string, Eigen::Vector3d> wireframe;  // where the driver put each wireframe
   std::uint64_t seq = 0;
   const auto& script = s.script;
-  for (std::size_t i = 0; i < script.size();) {
-    const double t = script[i].time_s;
+  std::size_t f = 0;
+  for (std::size_t i = 0; i < script.size() || f < s.faults.size();) {
+    const double t = std::min(i < script.size() ? script[i].time_s : INFINITY,
+                              f < s.faults.size() ? s.faults[f].time_s : INFINITY);
     wiring->sim.send(sim::RunUntil{t});
     settle(t);
     spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(), workcell->objects().size());
+    for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
+      spdlog::warn("t={:.1f}s fault: {} becomes unavailable", t, s.faults[f].robot);
+      wiring->sim.send(sim::SetAvailable{s.faults[f].robot, false});
+      settle(t);
+    }
     for (; i < script.size() && script[i].time_s == t; ++i) {
       const auto& e = script[i];
       core::PhysicalEvent pe;
@@ -413,6 +432,8 @@ nlohmann::json report_json(const RunResult& r) {
     json p = planner::to_json(t.plan);
     p["task_seq"] = t.task.seq;
     p["planned_at_s"] = t.planned_at_s;
+    p["attempt"] = t.attempt;
+    if (t.attempt > 1) p["repairs"] = t.repairs;
     // The executed times of each step, next to the plan's.
     std::map<std::string, const sim::ExecutionReport::Step*> done;
     if (t.execution) {
@@ -476,6 +497,7 @@ std::string summary_text(const RunResult& r) {
   for (const auto& t : r.tasks) {
     line("");
     line(fmt::format("Task {} {}: {}", t.task.seq, t.plan.action, planner::to_string(t.plan.status)));
+    if (t.attempt > 1) line(fmt::format("  repair (attempt {}) after: {}", t.attempt, t.repairs));
     if (t.plan.status == planner::Plan::Status::kPlanned) {
       std::string tree = planner::tree_text(t.plan.tree);
       for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size(); p += 3) {

@@ -36,6 +36,8 @@ struct TaskRun {
   planner::Plan plan;
   std::optional<sim::ExecutionReport> execution;
   double planned_at_s = 0;  ///< simulated time
+  int attempt = 1;          ///< 2, 3: a repair, planned again from the state the failure left
+  std::string repairs;      ///< the failure this attempt repairs
 };
 
 struct ObjectState {

@@ -31,7 +31,7 @@ class ScenarioReader {
       return Failure{std::move(r_.diagnostics())};
     }
     r_.check_keys(root, {"scenario", "description", "seed", "step_s", "robots", "objects",
-                         "locations", "task_nets", "patterns", "operator_script"},
+                         "locations", "task_nets", "patterns", "operator_script", "faults"},
                   "a scenario");
     s_.file = r_.file();
     s_.name = r_.text(root, "scenario");
@@ -49,6 +49,9 @@ class ScenarioReader {
     task_nets(root);
     patterns(root);
     each(root, "operator_script", [&](const YAML::Node& n) { event(n); });
+    if (root["faults"]) each(root, "faults", [&](const YAML::Node& n) { fault(n); });
+    std::stable_sort(s_.faults.begin(), s_.faults.end(),
+                     [](const FaultEvent& a, const FaultEvent& b) { return a.time_s < b.time_s; });
     std::stable_sort(s_.script.begin(), s_.script.end(),
                      [](const ScriptEvent& a, const ScriptEvent& b) { return a.time_s < b.time_s; });
     if (!r_.ok()) return Failure{std::move(r_.diagnostics())};
@@ -331,6 +334,26 @@ class ScenarioReader {
     if (s_.model.object(id)) return true;
     const auto plus = id.find('+');
     return plus != std::string::npos && known_object(id.substr(0, plus)) && known_object(id.substr(plus + 1));
+  }
+
+  void fault(const YAML::Node& n) {
+    r_.check_keys(n, {"time_s", "robot", "event"}, "a fault");
+    FaultEvent f;
+    f.line = n.Mark().line + 1;
+    f.time_s = r_.number(n, "time_s", 0, "s");
+    if (!n["time_s"]) r_.error(n, "'time_s' is missing");
+    if (f.time_s < 0) r_.error(n["time_s"], "time_s must be >= 0");
+    f.robot = r_.text(n, "robot");
+    if (!f.robot.empty() && !s_.model.robot(f.robot)) {
+      std::vector<std::string> ids;
+      for (const auto& r : s_.model.robots) ids.push_back(r.id);
+      std::string msg = "unknown robot '" + f.robot + "'";
+      if (auto near = core::closest_match(f.robot, ids)) msg += "; did you mean '" + *near + "'?";
+      r_.error(n["robot"], msg);
+    }
+    const auto ev = r_.text(n, "event");
+    if (!ev.empty() && ev != "unavailable") r_.error(n["event"], "unknown fault '" + ev + "' (unavailable)");
+    s_.faults.push_back(std::move(f));
   }
 
   void event(const YAML::Node& n) {

@@ -109,7 +109,30 @@ void SimulationActor::on(SetWireframe w) {
 }
 
 Describe::Reply SimulationActor::on(Describe) {
-  return options_.model ? describe(*world_, *options_.model, composites_) : core::WorkcellModel{};
+  if (!options_.model) return core::WorkcellModel{};
+  auto m = describe(*world_, *options_.model, composites_);
+  for (auto& r : m.robots) {
+    if (unavailable_.count(r.id)) r.available = false;
+  }
+  return m;
+}
+
+void SimulationActor::on(SetAvailable a) {
+  if (a.available) {
+    unavailable_.erase(a.robot);
+    return;
+  }
+  unavailable_.insert(a.robot);
+  for (auto it = active_.begin(); it != active_.end();) {
+    if (it->robot != a.robot) {
+      ++it;
+      continue;
+    }
+    finish(*it, false, fmt::format("{} by {}: {} became unavailable at t={:.3f} s",
+                                   to_string(it->primitive.kind), a.robot, a.robot, world_->time_s()));
+    it = active_.erase(it);
+  }
+  publish();
 }
 
 void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
@@ -121,6 +144,10 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   };
   const auto& prim = p.primitive;
   const std::string what = std::string(to_string(prim.kind)) + " by " + p.robot;
+  if (unavailable_.count(p.robot)) {
+    reply(false, what + ": " + p.robot + " is unavailable");
+    return;
+  }
   try {
     switch (prim.kind) {
       case Primitive::Kind::kMoveTo: {

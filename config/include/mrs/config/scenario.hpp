@@ -33,6 +33,14 @@ struct ScriptEvent {
   int line = 0;  ///< in the scenario file, for messages
 };
 
+/// Something that breaks during the run (issue: faults): at `time_s`, robot `robot` becomes
+/// unavailable.
+struct FaultEvent {
+  double time_s = 0;
+  std::string robot;
+  int line = 0;
+};
+
 /// A scenario file, loaded and checked whole (docs/scenario-format.md): the workcell, the robot
 /// models, the task nets, the action patterns, the operator's script.
 struct Scenario {
@@ -49,6 +57,7 @@ struct Scenario {
   std::shared_ptr<const planner::PatternSet> patterns;
   std::string patterns_dir;
   std::vector<ScriptEvent> script;  ///< in time order
+  std::vector<FaultEvent> faults;   ///< in time order
 
   /// Where a drag puts object `object` (its centre) given its height.
   [[nodiscard]] Eigen::Vector3d drag_position(const ScriptEvent& e, double object_height_m) const;

@@ -110,7 +110,14 @@ struct SetWireframe {
 struct Describe {
   using Reply = core::WorkcellModel;
 };
-using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe>;
+/// A robot becomes unavailable (a fault) or available again. An unavailable robot's running
+/// primitive fails at once, and every primitive it is asked to perform fails, with the reason.
+struct SetAvailable {
+  std::string robot;
+  bool available = false;
+};
+using SimulationProtocol =
+    std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe, SetAvailable>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -137,6 +144,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(RunUntil r);
   void on(SetWireframe w);
   Describe::Reply on(Describe);
+  void on(SetAvailable a);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
@@ -168,6 +176,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
   std::set<std::string> directed_;  // objects whose wireframe the operator has moved
+  std::set<std::string> unavailable_;
 };
 
 // ---- RobotActor

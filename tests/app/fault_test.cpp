@@ -1,0 +1,79 @@
+// Faults during a run (issue "scale, stress and faults", first part): a robot that becomes
+// unavailable fails its steps, the task is planned again from the state the failure left, and
+// the run ends, with the operator asked and the reason named when no robot can take over.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "runner.hpp"
+
+namespace mrs::app {
+namespace {
+
+config::Scenario with_fault(double time_s, const std::string& robot) {
+  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+  EXPECT_TRUE(s) << s.error().to_string();
+  s->faults.push_back({time_s, robot, 0});
+  return std::move(*s);
+}
+
+const ObjectState* object(const RunResult& r, const std::string& id) {
+  auto it = std::find_if(r.objects.begin(), r.objects.end(), [&](const ObjectState& o) { return o.id == id; });
+  return it == r.objects.end() ? nullptr : &*it;
+}
+
+TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
+  const auto s = with_fault(5.0, "robot_3");  // the weld starts at about 9 s
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunOptions o;
+    o.deterministic = true;
+    o.seed = seed;
+    auto r = run(s, o);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->tasks.size(), 2u) << "seed " << seed;  // the weld, then its repair
+    const auto& first = r->tasks[0];
+    ASSERT_TRUE(first.execution);
+    EXPECT_FALSE(first.execution->ok);
+    EXPECT_NE(first.execution->failure.find("robot_3 is unavailable"), std::string::npos) << first.execution->failure;
+    const auto& repair = r->tasks[1];
+    EXPECT_EQ(repair.attempt, 2);
+    ASSERT_EQ(repair.plan.status, planner::Plan::Status::kNeedsUser);
+    EXPECT_EQ(repair.plan.user_request->constraint, "IsAgentAvailable");
+    const auto& objs = repair.plan.user_request->objects;
+    EXPECT_NE(std::find(objs.begin(), objs.end(), "robot_3"), objs.end());
+    // The parts were brought and are still held; nothing was welded; the run ended (no step
+    // left waiting: every step that started has an outcome).
+    EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
+    EXPECT_EQ(object(*r, "metal_part_2")->state, "held by robot_1");
+    EXPECT_EQ(object(*r, "metal_part_1+metal_part_2"), nullptr);
+    for (const auto& step : first.execution->steps) EXPECT_GE(step.outcome.end_s, step.outcome.start_s);
+    EXPECT_EQ(r->rejected.size(), 3u);  // the operator's composite events: it was never made
+  }
+}
+
+TEST(FaultTest, TheRobotHoldingPartOneLostSaysWhyNobodyTakesOver) {
+  const auto s = with_fault(5.5, "robot_2");  // robot_2 grasps metal_part_1 at about 5.0 s
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunOptions o;
+    o.deterministic = true;
+    o.seed = seed;
+    auto r = run(s, o);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->tasks.size(), 2u);
+    EXPECT_FALSE(r->tasks[0].execution->ok);
+    const auto& repair = r->tasks[1];
+    ASSERT_EQ(repair.plan.status, planner::Plan::Status::kNeedsUser);
+    // robot_1 cannot reach where part 1 is; robot_2, which holds it, is unavailable.
+    EXPECT_NE(repair.plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos)
+        << repair.plan.user_request->message;
+    EXPECT_NE(repair.plan.user_request->message.find("robot_1 cannot reach metal_part_1"), std::string::npos)
+        << repair.plan.user_request->message;
+    EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
+    // What was done stays done: the obstacle is off the welding location.
+    EXPECT_EQ(object(*r, "obstacle")->state, "on parking_2");
+  }
+}
+
+}  // namespace
+}  // namespace mrs::app
