@@ -96,7 +96,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     if (p.status == planner::Plan::Status::kPlanned) {
       spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action, p.task_seq,
                    p.pattern, p.steps.size(), p.makespan_s);
-      wiring_->executive.send(sim::ExecutePlan{to_sim(p)});
+      wiring_->executive.send(sim::ExecutePlan{to_sim(p), true});  // it ends the hold
       log_->tasks.push_back(std::move(run));
       return;
     }
@@ -141,7 +141,11 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
  private:
   void pump() {
     log_->idle.store(!busy_ && queue_.empty());
-    if (busy_ || queue_.empty()) return;
+    if (busy_) return;
+    if (queue_.empty()) {
+      wiring_->sim.send(sim::Hold{false});  // nothing to plan: let time run
+      return;
+    }
     busy_ = true;
     log_->idle.store(false);
     auto task = std::move(queue_.front());
@@ -149,6 +153,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     current_repair_ = repair_;
     repair_ = {1, ""};
     now_s_ = task.time_s;
+    // Simulated time stands still while the plan is made (before the Describe, same sender).
+    wiring_->sim.send(sim::Hold{true});
     request(wiring_->sim, sim::Describe{}, actors::Duration{10min},
             [this, task](actors::Reply<core::WorkcellModel> m) mutable {
               if (!m) {
@@ -338,8 +344,17 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     settle(t);
     spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(), workcell->objects().size());
     for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
-      spdlog::warn("t={:.1f}s fault: {} becomes unavailable", t, s.faults[f].robot);
-      wiring->sim.send(sim::SetAvailable{s.faults[f].robot, false});
+      const auto& fault = s.faults[f];
+      if (fault.kind == "grasp_fails") {
+        spdlog::info("t={:.1f}s fault armed: the next grasp of {} fails", t, fault.object);
+        wiring->sim.send(sim::InjectFault{"", 0, fault.object});
+      } else if (fault.after_steps > 0) {
+        spdlog::info("fault armed: {} becomes unavailable after {} completed steps", fault.robot, fault.after_steps);
+        wiring->sim.send(sim::InjectFault{fault.robot, fault.after_steps, ""});
+      } else {
+        spdlog::warn("t={:.1f}s fault: {} becomes unavailable", t, fault.robot);
+        wiring->sim.send(sim::SetAvailable{fault.robot, false});
+      }
       settle(t);
     }
     for (; i < script.size() && script[i].time_s == t; ++i) {

@@ -337,22 +337,37 @@ class ScenarioReader {
   }
 
   void fault(const YAML::Node& n) {
-    r_.check_keys(n, {"time_s", "robot", "event"}, "a fault");
+    r_.check_keys(n, {"time_s", "robot", "event", "after_steps", "object"}, "a fault");
     FaultEvent f;
     f.line = n.Mark().line + 1;
     f.time_s = r_.number(n, "time_s", 0, "s");
-    if (!n["time_s"]) r_.error(n, "'time_s' is missing");
     if (f.time_s < 0) r_.error(n["time_s"], "time_s must be >= 0");
-    f.robot = r_.text(n, "robot");
-    if (!f.robot.empty() && !s_.model.robot(f.robot)) {
-      std::vector<std::string> ids;
-      for (const auto& r : s_.model.robots) ids.push_back(r.id);
-      std::string msg = "unknown robot '" + f.robot + "'";
-      if (auto near = core::closest_match(f.robot, ids)) msg += "; did you mean '" + *near + "'?";
-      r_.error(n["robot"], msg);
+    f.kind = r_.text(n, "event");
+    if (f.kind == "unavailable") {
+      f.robot = r_.text(n, "robot");
+      if (!f.robot.empty() && !s_.model.robot(f.robot)) {
+        std::vector<std::string> ids;
+        for (const auto& r : s_.model.robots) ids.push_back(r.id);
+        std::string msg = "unknown robot '" + f.robot + "'";
+        if (auto near = core::closest_match(f.robot, ids)) msg += "; did you mean '" + *near + "'?";
+        r_.error(n["robot"], msg);
+      }
+      const double steps = r_.number(n, "after_steps", 0, "primitives");
+      if (steps < 0 || steps != static_cast<double>(static_cast<int>(steps))) {
+        r_.error(n["after_steps"], "after_steps must be a whole number >= 1");
+      }
+      f.after_steps = static_cast<int>(steps);
+      if (!n["time_s"] == !n["after_steps"]) {
+        r_.error(n, "an 'unavailable' fault needs exactly one of time_s and after_steps");
+      }
+    } else if (f.kind == "grasp_fails") {
+      f.object = r_.text(n, "object");
+      if (!f.object.empty() && !known_object(f.object)) r_.error(n["object"], "unknown object '" + f.object + "'");
+    } else if (!f.kind.empty()) {
+      std::string msg = "unknown fault '" + f.kind + "' (unavailable, grasp_fails)";
+      if (auto near = core::closest_match(f.kind, {"unavailable", "grasp_fails"})) msg += "; did you mean '" + *near + "'?";
+      r_.error(n["event"], msg);
     }
-    const auto ev = r_.text(n, "event");
-    if (!ev.empty() && ev != "unavailable") r_.error(n["event"], "unknown fault '" + ev + "' (unavailable)");
     s_.faults.push_back(std::move(f));
   }
 

@@ -33,8 +33,18 @@ Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model
     const auto& held = model_->robots[i].holding;
     if (!held) continue;
     if (auto it = object_ids->find(*held); it != object_ids->end()) {
+      const auto& o = objects_[static_cast<std::size_t>(it->second)];
       robots_[i].holding = it->second;
-      robots_[i].grasp = robots_[i].tool.inverse() * objects_[static_cast<std::size_t>(it->second)].pose;
+      robots_[i].grasp = robots_[i].tool.inverse() * o.pose;
+      // Where it holds it: the grip point nearest its tool.
+      double best = 1e9;
+      for (const auto& g : o.spec->grip_points) {
+        const double d = ((o.pose * g.pose).translation() - robots_[i].tool.translation()).norm();
+        if (d < best) {
+          best = d;
+          robots_[i].grip_point = g.name;
+        }
+      }
     }
   }
   robot_ids_ = std::move(robot_ids);

@@ -82,6 +82,13 @@ void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
 void SimulationActor::on(Expect e) {
   expected_ += e.steps;
   if (e.ack) --unacked_;
+  if (e.release_hold) held_ = false;
+  if (e.hold) held_ = true;
+  resume();
+}
+
+void SimulationActor::on(Hold h) {
+  held_ = h.on;
   resume();
 }
 
@@ -117,6 +124,11 @@ Describe::Reply SimulationActor::on(Describe) {
   return m;
 }
 
+void SimulationActor::on(InjectFault f) {
+  if (!f.robot.empty() && f.after_steps > 0) lose_after_[f.robot] = f.after_steps;
+  if (!f.slips.empty()) slips_.insert(f.slips);
+}
+
 void SimulationActor::on(SetAvailable a) {
   if (a.available) {
     unavailable_.erase(a.robot);
@@ -140,6 +152,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   const bool coordinated = p.coordinated;
   const auto reply = [&](bool ok, std::string reason) {
     if (coordinated) ++unacked_;
+    if (ok) completed(p.robot);
     done.deliver(StepOutcome{ok, std::move(reason), now, now});
   };
   const auto& prim = p.primitive;
@@ -165,6 +178,10 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
         return;
       }
       case Primitive::Kind::kGrasp: {
+        if (slips_.erase(prim.object)) {
+          reply(false, what + ": " + prim.object + " slipped out of the gripper");
+          return;
+        }
         const auto s = world_->grasp(p.robot, prim.object);
         reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
         return;
@@ -196,7 +213,16 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
 
 void SimulationActor::finish(Active& a, bool ok, std::string reason) {
   if (a.coordinated) ++unacked_;
+  if (ok) completed(a.robot);
   a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s()});
+}
+
+void SimulationActor::completed(const std::string& robot) {
+  auto it = lose_after_.find(robot);
+  if (it == lose_after_.end() || ++completed_[robot] < it->second) return;
+  spdlog::warn("fault: {} becomes unavailable after {} completed steps", robot, it->second);
+  unavailable_.insert(robot);
+  lose_after_.erase(it);
 }
 
 void SimulationActor::on(Advance) {
@@ -285,6 +311,7 @@ ExecutiveActor::ExecutiveActor(std::unordered_map<std::string, actors::Address<R
     : robots_(std::move(robots)), sim_(std::move(sim)), report_(std::move(report)) {}
 
 void ExecutiveActor::on(ExecutePlan p) {
+  hold_at_end_ = p.release_hold;
   plan_ = std::move(p.steps);
   state_.clear();
   current_ = ExecutionReport{};
@@ -304,11 +331,12 @@ void ExecutiveActor::on(ExecutePlan p) {
   }
   if (!current_.ok) {
     running_ = false;
+    if (p.release_hold) sim_.send(Hold{false});
     report_.send(current_);
     return;
   }
   // Announce the steps before releasing them, so the simulation waits for all of them.
-  sim_.send(Expect{count_ready(), false});
+  sim_.send(Expect{count_ready(), false, p.release_hold});
   release_ready();
   finish_if_done();
 }
@@ -350,8 +378,11 @@ void ExecutiveActor::on(StepDone d) {
     current_.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
     spdlog::warn("{}", current_.failure);
   }
-  // Acknowledge the outcome and announce what it releases, in one message.
-  sim_.send(Expect{count_ready(), true});
+  // Acknowledge the outcome and announce what it releases, in one message; the last outcome
+  // of a plan made under a hold starts the hold again.
+  const int ready = count_ready();
+  const bool ends = ready == 0 && std::none_of(state_.begin(), state_.end(), [](const auto& kv) { return kv.second == 1; });
+  sim_.send(Expect{ready, true, false, ends && hold_at_end_});
   release_ready();
   finish_if_done();
 }

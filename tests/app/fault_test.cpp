@@ -11,11 +11,18 @@
 namespace mrs::app {
 namespace {
 
-config::Scenario with_fault(double time_s, const std::string& robot) {
+config::Scenario with_fault(config::FaultEvent f) {
   auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
   EXPECT_TRUE(s) << s.error().to_string();
-  s->faults.push_back({time_s, robot, 0});
+  s->faults.push_back(std::move(f));
   return std::move(*s);
+}
+
+config::Scenario with_fault(double time_s, const std::string& robot) {
+  config::FaultEvent f;
+  f.time_s = time_s;
+  f.robot = robot;
+  return with_fault(f);
 }
 
 const ObjectState* object(const RunResult& r, const std::string& id) {
@@ -73,6 +80,49 @@ TEST(FaultTest, TheRobotHoldingPartOneLostSaysWhyNobodyTakesOver) {
     // What was done stays done: the obstacle is off the welding location.
     EXPECT_EQ(object(*r, "obstacle")->state, "on parking_2");
   }
+}
+
+TEST(FaultTest, APartThatSlipsIsFetchedAgainAndTheRunEndsOnThePallet) {
+  config::FaultEvent slip;
+  slip.kind = "grasp_fails";
+  slip.object = "metal_part_1";
+  const auto s = with_fault(slip);
+  for (std::uint64_t seed : {1, 2, 3}) {
+    RunOptions o;
+    o.deterministic = true;
+    o.seed = seed;
+    auto r = run(s, o);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->tasks.size(), 3u);  // the weld, its repair, the composite to the pallet
+    EXPECT_FALSE(r->tasks[0].execution->ok);
+    EXPECT_NE(r->tasks[0].execution->failure.find("slipped"), std::string::npos);
+    const auto& repair = r->tasks[1];
+    EXPECT_EQ(repair.attempt, 2);
+    ASSERT_EQ(repair.plan.status, planner::Plan::Status::kPlanned);
+    ASSERT_TRUE(repair.execution && repair.execution->ok) << repair.execution->failure;
+    // Only metal_part_1 is fetched again: the obstacle is parked and metal_part_2 in place.
+    ASSERT_EQ(repair.plan.tree.children.size(), 1u);
+    EXPECT_EQ(repair.plan.tree.children[0].cause, "IsObj_1_InPosition");
+    EXPECT_TRUE(repair.plan.tree.children[0].children.empty());
+    EXPECT_EQ(object(*r, "metal_part_1+metal_part_2")->state, "on pallet_top") << "seed " << seed;
+    EXPECT_TRUE(r->rejected.empty());
+  }
+}
+
+TEST(FaultTest, ARobotLostAtItsNthStep) {
+  config::FaultEvent lost;
+  lost.robot = "robot_2";
+  lost.after_steps = 3;  // approach, down to the part, grasp: it holds metal_part_1
+  const auto s = with_fault(lost);
+  RunOptions o;
+  o.deterministic = true;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(r->tasks.size(), 2u);
+  EXPECT_NE(r->tasks[0].execution->failure.find("robot_2 is unavailable"), std::string::npos);
+  ASSERT_EQ(r->tasks[1].plan.status, planner::Plan::Status::kNeedsUser);
+  EXPECT_NE(r->tasks[1].plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos);
+  EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
 }
 
 }  // namespace

@@ -33,11 +33,15 @@ struct ScriptEvent {
   int line = 0;  ///< in the scenario file, for messages
 };
 
-/// Something that breaks during the run (issue: faults): at `time_s`, robot `robot` becomes
-/// unavailable.
+/// Something that breaks during the run: robot `robot` becomes unavailable at `time_s`, or
+/// once it has completed `after_steps` primitives (`kind` "unavailable"); or the next grasp of
+/// `object` after `time_s` fails, the part slipping (`kind` "grasp_fails").
 struct FaultEvent {
   double time_s = 0;
   std::string robot;
+  std::string kind = "unavailable";
+  int after_steps = 0;
+  std::string object;
   int line = 0;
 };
 

@@ -82,6 +82,14 @@ struct Perform {
 struct Expect {
   int steps = 0;
   bool ack = false;
+  bool release_hold = false;  ///< also ends a `Hold` (the plan it waited for is announced)
+  bool hold = false;          ///< also starts one (the plan ended; the next is not made yet)
+};
+/// Holds simulated time while a plan is being made (the runner's coordinator), so the world does
+/// not run ahead between a plan's end and the next plan. Ended by `Hold{false}` or by the
+/// executive's `Expect` with `release_hold` (in the same message as the plan's first steps).
+struct Hold {
+  bool on = true;
 };
 /// Internal: advance the world (the actor sends it to itself while anything is in motion).
 struct Advance {};
@@ -116,8 +124,15 @@ struct SetAvailable {
   std::string robot;
   bool available = false;
 };
-using SimulationProtocol =
-    std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe, SetAvailable>;
+/// Faults to inject: `robot` becomes unavailable once it has completed `after_steps`
+/// primitives; the next grasp of `slips` fails (the part slipped).
+struct InjectFault {
+  std::string robot;
+  int after_steps = 0;
+  std::string slips;
+};
+using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe,
+                                        SetAvailable, InjectFault, Hold>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -145,6 +160,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(SetWireframe w);
   Describe::Reply on(Describe);
   void on(SetAvailable a);
+  void on(InjectFault f);
+  void on(Hold h);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
@@ -161,9 +178,10 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void resume();
   void publish();
   void continue_advancing();
-  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0; }
+  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0 && !held_; }
   void start(Perform p, actors::Promise<StepOutcome> done);
   void finish(Active& a, bool ok, std::string reason);
+  void completed(const std::string& robot);
 
   std::shared_ptr<Workcell> world_;
   Options options_;
@@ -177,6 +195,10 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
   std::set<std::string> directed_;  // objects whose wireframe the operator has moved
   std::set<std::string> unavailable_;
+  std::map<std::string, int> lose_after_;  // robot -> completed primitives before it is lost
+  std::map<std::string, int> completed_;
+  std::set<std::string> slips_;            // objects whose next grasp fails
+  bool held_ = false;
 };
 
 // ---- RobotActor
@@ -233,6 +255,10 @@ struct ExecutionReport {
 
 struct ExecutePlan {
   std::vector<PlanStep> steps;
+  /// The sender holds the simulation's time (`Hold`) while it makes plans: the executive ends
+  /// the hold when it announces the plan's first steps, and starts it again with the
+  /// acknowledgement of the plan's last step, so time stands still until the next plan.
+  bool release_hold = false;
 };
 using ExecutiveProtocol = std::variant<ExecutePlan, StepDone>;
 
@@ -259,6 +285,7 @@ class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
   std::unordered_map<std::string, int> state_;  // 0 waiting, 1 running, 2 done, 3 failed
   ExecutionReport current_;
   bool running_ = false;
+  bool hold_at_end_ = false;
 };
 
 }  // namespace mrs::sim
