@@ -6,33 +6,20 @@
 #include <sstream>
 
 #include "mrs/core/spelling.hpp"
+#include "mrs/core/yaml_reader.hpp"
 
 namespace mrs::deduction {
 namespace {
 
 class Loader {
  public:
-  explicit Loader(std::string file) : file_(std::move(file)) {}
+  explicit Loader(std::string file) : r_(std::move(file)) {}
 
-  void error(const YAML::Node& at, const std::string& message) {
-    const auto m = at.Mark();
-    diags_.add(file_, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1, message);
-  }
-
-  void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed,
-                  const std::string& where) {
-    for (const auto& kv : map) {
-      const auto key = kv.first.as<std::string>("");
-      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-      std::string msg = "unknown key '" + key + "' in " + where;
-      if (auto near = core::closest_match(key, allowed)) msg += "; did you mean '" + *near + "'?";
-      error(kv.first, msg);
-    }
-  }
+  void error(const YAML::Node& at, const std::string& message) { r_.error(at, message); }
 
   std::string scalar(const YAML::Node& n, const std::string& what, bool required = true) {
     if (!n || n.IsNull()) {
-      if (required) diags_.add(file_, 0, 0, what + " is missing");
+      if (required) r_.diagnostics().add(r_.file(), 0, 0, what + " is missing");
       return {};
     }
     if (!n.IsScalar()) {
@@ -43,20 +30,15 @@ class Loader {
   }
 
   core::Result<TaskNet, core::Diagnostics> load(const std::string& text) {
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::Exception& e) {
-      diags_.add(file_, e.mark.is_null() ? 0 : e.mark.line + 1,
-                 e.mark.is_null() ? 0 : e.mark.column + 1, "not valid YAML: " + e.msg);
-      return core::Failure{std::move(diags_)};
-    }
+    auto doc = r_.parse(text);
+    if (!doc) return core::Failure{std::move(r_.diagnostics())};
+    const YAML::Node root = *doc;
     if (!root || !root.IsMap()) {
-      diags_.add(file_, 1, 1, "a task net file is a YAML mapping with task_net, initial_state, "
-                              "conditions and quadruples");
-      return core::Failure{std::move(diags_)};
+      r_.diagnostics().add(r_.file(), 1, 1, "a task net file is a YAML mapping with task_net, initial_state, "
+                                            "conditions and quadruples");
+      return core::Failure{std::move(r_.diagnostics())};
     }
-    check_keys(root, {"task_net", "object_kinds", "initial_state", "composite_initial_state",
+    r_.check_keys(root, {"task_net", "object_kinds", "initial_state", "composite_initial_state",
                       "conditions", "quadruples"},
                "a task net");
     TaskNet net;
@@ -73,15 +55,15 @@ class Loader {
     }
     read_conditions(root["conditions"], net);
     read_quadruples(root["quadruples"], net);
-    if (diags_.empty()) net.validate(file_, diags_);
-    if (!diags_.empty()) return core::Failure{std::move(diags_)};
+    if (r_.ok()) net.validate(r_.file(), r_.diagnostics());
+    if (!r_.ok()) return core::Failure{std::move(r_.diagnostics())};
     return net;
   }
 
  private:
   void read_conditions(const YAML::Node& list, TaskNet& net) {
     if (!list || !list.IsSequence()) {
-      diags_.add(file_, 0, 0, "conditions must be a list");
+      r_.diagnostics().add(r_.file(), 0, 0, "conditions must be a list");
       return;
     }
     for (const auto& c : list) {
@@ -90,7 +72,7 @@ class Loader {
                  "fallback: true|false}");
         continue;
       }
-      check_keys(c, {"name", "kind", "group", "fallback"}, "a condition");
+      r_.check_keys(c, {"name", "kind", "group", "fallback"}, "a condition");
       ConditionDecl d;
       d.name = scalar(c["name"], "a condition's name");
       const auto kind = scalar(c["kind"], "kind", false);
@@ -120,7 +102,7 @@ class Loader {
 
   void read_quadruples(const YAML::Node& list, TaskNet& net) {
     if (!list || !list.IsSequence()) {
-      diags_.add(file_, 0, 0, "quadruples must be a list of [start, condition, action, end]");
+      r_.diagnostics().add(r_.file(), 0, 0, "quadruples must be a list of [start, condition, action, end]");
       return;
     }
     for (const auto& q : list) {
@@ -146,7 +128,7 @@ class Loader {
         }
         (d->kind == ConditionDecl::Kind::kEvent ? out.event : out.guard) = cond;
       } else if (q.IsMap()) {
-        check_keys(q, {"start", "event", "guard", "action", "end"}, "a quadruple");
+        r_.check_keys(q, {"start", "event", "guard", "action", "end"}, "a quadruple");
         out.start = scalar(q["start"], "start");
         out.event = scalar(q["event"], "event", false);
         out.guard = scalar(q["guard"], "guard", false);
@@ -160,8 +142,7 @@ class Loader {
     }
   }
 
-  std::string file_;
-  core::Diagnostics diags_;
+  core::YamlReader r_;
 };
 
 }  // namespace

@@ -28,17 +28,4 @@ std::string Value::to_string() const {
   }
 }
 
-bool Value::same(const Value& o) const {
-  if (v_.index() != o.v_.index()) return false;
-  if (is_pose()) {
-    return (pose().translation() - o.pose().translation()).norm() < 1e-4 &&
-           (pose().linear() - o.pose().linear()).norm() < 1e-4;
-  }
-  if (is_none()) return true;
-  if (is_id()) return id() == o.id();
-  if (is_bool()) return flag() == o.flag();
-  if (is_number()) return number() == o.number();
-  return ids() == o.ids();
-}
-
 }  // namespace mrs::planner

@@ -67,12 +67,8 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   for (int i = 0; i < 4; ++i) key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
   {
     std::shared_lock lock(mu_);
-    if (auto it = cache_.find(key); it != cache_.end()) {
-      hits_.fetch_add(1, std::memory_order_relaxed);
-      return it->second;
-    }
+    if (auto it = cache_.find(key); it != cache_.end()) return it->second;
   }
-  misses_.fetch_add(1, std::memory_order_relaxed);
   // Solve for the quantized pose, so the answer is the bucket's, not the first caller's.
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
   target.translation() = Eigen::Vector3d(key.p[0], key.p[1], key.p[2]) * kPositionStep;

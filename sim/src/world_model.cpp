@@ -42,7 +42,7 @@ core::WorkcellModel describe(const Workcell& w, const core::WorkcellModel& scena
   };
   for (const auto& id : w.objects()) {
     core::ObjectSpec o;
-    if (const auto* known = spec_of(id); known && (known->parts.empty() || composites.count(id))) {
+    if (const auto* known = spec_of(id)) {
       o = *known;
     } else {
       // A composite the simulation made: its parts' points, in its own frame (centred on its box).
@@ -81,7 +81,7 @@ core::WorkcellModel describe(const Workcell& w, const core::WorkcellModel& scena
     Eigen::Isometry3d wire = w.wireframe_pose(id);
     if (!o.parts.empty()) {
       // The model centres a composite's box on its pose; the body's origin is its centre of mass.
-      const auto c = composites[id].parts.empty() ? Eigen::Vector3d::Zero().eval() : w.bounding_box(id).center;
+      const Eigen::Vector3d c = w.bounding_box(id).center;
       solid = solid * Eigen::Translation3d(c);
       wire = wire * Eigen::Translation3d(c);
     }

@@ -25,6 +25,15 @@ config::Scenario with_fault(double time_s, const std::string& robot) {
   return with_fault(f);
 }
 
+RunResult run_seed(const config::Scenario& s, std::uint64_t seed) {
+  RunOptions o;
+  o.deterministic = true;
+  o.seed = seed;
+  auto r = run(s, o);
+  EXPECT_TRUE(r) << r.error().message;
+  return r ? std::move(*r) : RunResult{};
+}
+
 const ObjectState* object(const RunResult& r, const std::string& id) {
   auto it = std::find_if(r.objects.begin(), r.objects.end(), [&](const ObjectState& o) { return o.id == id; });
   return it == r.objects.end() ? nullptr : &*it;
@@ -33,11 +42,8 @@ const ObjectState* object(const RunResult& r, const std::string& id) {
 TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
   const auto s = with_fault(5.0, "robot_3");  // the weld starts at about 9 s
   for (std::uint64_t seed : {1, 2, 3}) {
-    RunOptions o;
-    o.deterministic = true;
-    o.seed = seed;
-    auto r = run(s, o);
-    ASSERT_TRUE(r) << r.error().message;
+    const auto result = run_seed(s, seed);
+    const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 2u) << "seed " << seed;  // the weld, then its repair
     const auto& first = r->tasks[0];
     ASSERT_TRUE(first.execution);
@@ -62,11 +68,8 @@ TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
 TEST(FaultTest, TheRobotHoldingPartOneLostSaysWhyNobodyTakesOver) {
   const auto s = with_fault(5.5, "robot_2");  // robot_2 grasps metal_part_1 at about 5.0 s
   for (std::uint64_t seed : {1, 2, 3}) {
-    RunOptions o;
-    o.deterministic = true;
-    o.seed = seed;
-    auto r = run(s, o);
-    ASSERT_TRUE(r) << r.error().message;
+    const auto result = run_seed(s, seed);
+    const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 2u);
     EXPECT_FALSE(r->tasks[0].execution->ok);
     const auto& repair = r->tasks[1];
@@ -88,11 +91,8 @@ TEST(FaultTest, APartThatSlipsIsFetchedAgainAndTheRunEndsOnThePallet) {
   slip.object = "metal_part_1";
   const auto s = with_fault(slip);
   for (std::uint64_t seed : {1, 2, 3}) {
-    RunOptions o;
-    o.deterministic = true;
-    o.seed = seed;
-    auto r = run(s, o);
-    ASSERT_TRUE(r) << r.error().message;
+    const auto result = run_seed(s, seed);
+    const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 3u);  // the weld, its repair, the composite to the pallet
     EXPECT_FALSE(r->tasks[0].execution->ok);
     EXPECT_NE(r->tasks[0].execution->failure.find("slipped"), std::string::npos);
@@ -114,10 +114,8 @@ TEST(FaultTest, ARobotLostAtItsNthStep) {
   lost.robot = "robot_2";
   lost.after_steps = 3;  // approach, down to the part, grasp: it holds metal_part_1
   const auto s = with_fault(lost);
-  RunOptions o;
-  o.deterministic = true;
-  auto r = run(s, o);
-  ASSERT_TRUE(r) << r.error().message;
+  const auto result = run_seed(s, 1);
+  const auto* r = &result;
   ASSERT_EQ(r->tasks.size(), 2u);
   EXPECT_NE(r->tasks[0].execution->failure.find("robot_2 is unavailable"), std::string::npos);
   ASSERT_EQ(r->tasks[1].plan.status, planner::Plan::Status::kNeedsUser);

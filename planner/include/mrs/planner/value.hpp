@@ -38,8 +38,6 @@ class Value {
   /// For a person and for reports: an id as is, a pose as its position "[x, y, z]" (metres,
   /// 3 decimals), a set as "[a, b]".
   [[nodiscard]] std::string to_string() const;
-  /// Same value (poses within 0.1 mm and 1e-4 in rotation).
-  [[nodiscard]] bool same(const Value& other) const;
 
  private:
   std::variant<std::monostate, std::string, Pose, bool, double, Ids> v_;

@@ -2,7 +2,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -42,12 +41,6 @@ class KinematicsCache final : public core::Kinematics {
   [[nodiscard]] std::optional<Eigen::VectorXd> solve(const std::string& robot,
                                                      const Eigen::Isometry3d& tool) const;
 
-  struct Stats {
-    std::uint64_t hits = 0;
-    std::uint64_t misses = 0;
-  };
-  [[nodiscard]] Stats stats() const noexcept { return {hits_.load(), misses_.load()}; }
-
  private:
   struct Key {
     std::uint32_t robot;
@@ -68,7 +61,6 @@ class KinematicsCache final : public core::Kinematics {
   std::uint64_t seed_;
   mutable std::shared_mutex mu_;
   mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
-  mutable std::atomic<std::uint64_t> hits_{0}, misses_{0};
 };
 
 }  // namespace mrs::sim
