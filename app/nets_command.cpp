@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "mrs/deduction/dot.hpp"
 #include "mrs/deduction/net_report.hpp"
@@ -51,12 +52,14 @@ struct CheckOptions {
   std::string file;
   bool json = false;
   std::uint64_t max_states = deduction::ReachabilityOptions{}.max_states;
+  unsigned threads = std::max(1U, std::thread::hardware_concurrency());
 };
 
 int check(const CheckOptions& o) {
   auto loaded = load(o.file);
   if (!loaded) return kExitBadInput;
-  const auto report = deduction::analyse_reachability(loaded->net, {.max_states = o.max_states});
+  const auto report = deduction::analyse_reachability(
+      loaded->net, {.max_states = o.max_states, .threads = o.threads});
   std::optional<deduction::TaskNetReport> task;
   if (loaded->task_net) task = deduction::analyse_task_net(*loaded->task_net, loaded->net, report);
   if (o.json) {
@@ -116,8 +119,13 @@ void add_nets_commands(CLI::App& app, int& exit_code) {
       ->check(CLI::ExistingFile);
   c->add_flag("--json", check_opts->json, "Print a JSON object instead of the text report");
   c->add_option("--max-states", check_opts->max_states,
-                "Stop exploring after this many markings (the report then says it is incomplete)")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{4'000'000'000}));
+                "Stop exploring after this many markings, at most 2^31 (the report then says it "
+                "is incomplete)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31));
+  c->add_option("--threads", check_opts->threads,
+                "Threads exploring the reachability graph (the answer does not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1U, 64U));
   c->callback([check_opts, &exit_code] { exit_code = check(*check_opts); });
 
   auto export_opts = std::make_shared<ExportOptions>();

@@ -255,8 +255,10 @@ int main(int argc, char** argv) {
   result("pipeline_rejected_events", static_cast<double>(full.rejected + half.rejected), "count");
 
   if (!skip_large) {
+    // Both cores, as the cell runs; then one thread, to show what the second core adds.
     std::uint64_t states = 0;
     double seconds = 0;
+    double seconds_one_thread = 0;
     for (const char* model : {"Dekker-PT-015", "ResAllocation-PT-R003C010", "NeoElection-PT-3",
                               "Kanban-PT-00005", "FMS-PT-00005", "SwimmingPool-PT-02"}) {
       auto pt = deduction::read_pnml_file(data_dir + "/mcc-large/" + model + "/model.pnml");
@@ -264,16 +266,28 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "{}", pt.error().to_string());
         return 2;
       }
-      const auto t0 = Clock::now();
-      const auto r = deduction::analyse_reachability(*pt);
-      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-      fmt::print("{}: {} states, {} edges, {:.2f} s\n", model, r.states, r.edges, s);
+      const auto timed = [&](unsigned threads) {
+        const auto t0 = Clock::now();
+        auto r = deduction::analyse_reachability(*pt, {.threads = threads});
+        return std::pair{std::move(r), std::chrono::duration<double>(Clock::now() - t0).count()};
+      };
+      const auto [r, s] = timed(2);
+      const auto [r1, s1] = timed(1);
+      if (r1.states != r.states || r1.edges != r.edges || r1.live != r.live) {
+        fmt::print(stderr, "{}: one thread and two disagree\n", model);
+        return 1;
+      }
+      fmt::print("{}: {} states, {} edges, {:.2f} s on two threads, {:.2f} s on one\n", model,
+                 r.states, r.edges, s, s1);
       result(fmt::format("reachability_states_per_s_{}", model), static_cast<double>(r.states) / s,
              "1/s");
       states += r.states;
       seconds += s;
+      seconds_one_thread += s1;
     }
     result("reachability_states_per_s", static_cast<double>(states) / seconds, "1/s");
+    result("reachability_states_per_s_one_thread",
+           static_cast<double>(states) / seconds_one_thread, "1/s");
   }
   return 0;
 }

@@ -93,6 +93,25 @@ TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
   for (std::uint32_t t = 0; t < net->transitions.size(); ++t) EXPECT_FALSE(net->enabled(m, t));
 }
 
+// Several threads give the very report one thread gives: states are numbered alike, so the
+// witness is the same too. Every level is split, however small.
+TEST(ReachabilityTest, ThreadsDoNotChangeTheAnswer) {
+  for (const char* model : {"Philosophers-PT-000005", "IBM319-PT-none", "Peterson-PT-2",
+                            "TokenRing-PT-005", "Dekker-PT-010", "SwimmingPool-PT-01"}) {
+    auto net = read_pnml_file(kMcc + "/" + model + "/model.pnml");
+    ASSERT_TRUE(net) << model;
+    const auto one = analyse_reachability(*net);
+    const auto three = analyse_reachability(*net, {.threads = 3, .min_parallel_level = 1});
+    EXPECT_EQ(reachability_json(*net, one), reachability_json(*net, three)) << model;
+    EXPECT_EQ(one.place_bounds, three.place_bounds) << model;
+    EXPECT_EQ(one.deadlock_marking, three.deadlock_marking) << model;
+    const auto limited = analyse_reachability(*net, {.max_states = 1000, .threads = 2,
+                                                     .min_parallel_level = 1});
+    const auto limited_one = analyse_reachability(*net, {.max_states = 1000});
+    EXPECT_EQ(reachability_json(*net, limited), reachability_json(*net, limited_one)) << model;
+  }
+}
+
 TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
   auto net = read_pnml_file(kMcc + "/SwimmingPool-PT-01/model.pnml");
   ASSERT_TRUE(net);
@@ -100,6 +119,77 @@ TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
   EXPECT_FALSE(r.complete);
   EXPECT_EQ(r.states, 1000U);
   EXPECT_NE(reachability_text(*net, r).find("INCOMPLETE"), std::string::npos);
+}
+
+// Liveness when the graph is not one strongly connected component (the search over terminal
+// components) and when it is (the search back to the initial marking).
+TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
+  // A token in `start` goes left or right and then loops there for ever: two terminal
+  // components, each with one transition, no deadlock, every transition fires.
+  PtNet net;
+  const auto start = net.add_place("start", 1);
+  const auto left = net.add_place("left");
+  const auto right = net.add_place("right");
+  const auto go_left = net.add_transition("go_left");
+  net.add_input(go_left, start);
+  net.add_output(go_left, left);
+  const auto go_right = net.add_transition("go_right");
+  net.add_input(go_right, start);
+  net.add_output(go_right, right);
+  const auto loop_left = net.add_transition("loop_left");
+  net.add_input(loop_left, left);
+  net.add_output(loop_left, left);
+  const auto loop_right = net.add_transition("loop_right");
+  net.add_input(loop_right, right);
+  net.add_output(loop_right, right);
+  const auto r = analyse_reachability(net);
+  EXPECT_EQ(r.states, 3U);
+  EXPECT_EQ(r.edges, 4U);
+  EXPECT_FALSE(r.deadlock);
+  EXPECT_TRUE(r.quasi_live);
+  EXPECT_FALSE(r.live);
+  EXPECT_EQ(r.terminal_sccs, 2U);
+
+  // Both ways lead back to the start: one component holding every transition.
+  PtNet ring;
+  const auto a = ring.add_place("a", 1);
+  const auto b = ring.add_place("b");
+  const auto c = ring.add_place("c");
+  const auto ab = ring.add_transition("ab");
+  ring.add_input(ab, a);
+  ring.add_output(ab, b);
+  const auto ac = ring.add_transition("ac");
+  ring.add_input(ac, a);
+  ring.add_output(ac, c);
+  const auto ba = ring.add_transition("ba");
+  ring.add_input(ba, b);
+  ring.add_output(ba, a);
+  const auto ca = ring.add_transition("ca");
+  ring.add_input(ca, c);
+  ring.add_output(ca, a);
+  const auto live = analyse_reachability(ring);
+  EXPECT_TRUE(live.live);
+  EXPECT_EQ(live.terminal_sccs, 1U);
+
+  // A first step that never comes back: the one terminal component lacks it.
+  PtNet prefix;
+  const auto p0 = prefix.add_place("p0", 1);
+  const auto p1 = prefix.add_place("p1");
+  const auto p2 = prefix.add_place("p2");
+  const auto enter = prefix.add_transition("enter");
+  prefix.add_input(enter, p0);
+  prefix.add_output(enter, p1);
+  const auto there = prefix.add_transition("there");
+  prefix.add_input(there, p1);
+  prefix.add_output(there, p2);
+  const auto back = prefix.add_transition("back");
+  prefix.add_input(back, p2);
+  prefix.add_output(back, p1);
+  const auto once = analyse_reachability(prefix);
+  EXPECT_TRUE(once.quasi_live);
+  EXPECT_FALSE(once.deadlock);
+  EXPECT_FALSE(once.live);
+  EXPECT_EQ(once.terminal_sccs, 1U);
 }
 
 TEST(ReachabilityTest, WideTokenCountsAreExploredExactly) {

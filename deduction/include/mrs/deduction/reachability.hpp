@@ -11,6 +11,12 @@ namespace mrs::deduction {
 struct ReachabilityOptions {
   /// Exploration stops after this many markings; the report then says it is incomplete.
   std::uint64_t max_states = 20'000'000;
+  /// Threads expanding each breadth-first level (1: this thread only). The result does not
+  /// depend on it: states are numbered and witnesses chosen as with one thread.
+  unsigned threads = 1;
+  /// Levels with fewer states than this are expanded by one thread (starting threads costs
+  /// more than such a level); tests set it to 1 to split every level.
+  std::uint64_t min_parallel_level = 2048;
 };
 
 /// What the reachability graph of a net says about it. Counts follow the Model Checking Contest:
