@@ -8,6 +8,7 @@ add_executable(mrs_tests
   actors/protocol_seeds_test.cpp
   actors/supervision_test.cpp
   actors/mailbox_test.cpp
+  actors/block_queue_test.cpp
   actors/trace_test.cpp
   deduction/deduction_actors_test.cpp
   deduction/mcc_test.cpp

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "mrs/actors/detail/cycle_clock.hpp"
-#include "mrs/actors/detail/ring_queue.hpp"
+#include "mrs/actors/detail/block_queue.hpp"
 #include "mrs/actors/detail/spin_lock.hpp"
 #include "mrs/actors/detail/type_name.hpp"
 #include "mrs/actors/detail/unique_function.hpp"
@@ -525,7 +525,7 @@ class ProtocolCell : public CellBase {
   void handle_user(detail::Envelope<P>& env, bool inject_crash);
   SendStatus reject(detail::Envelope<P>& env, ErrorCode code, const char* why);
 
-  detail::RingQueue<detail::Envelope<P>> user_;
+  detail::BlockQueue<detail::Envelope<P>> user_;
 };
 
 /// The concrete cell of actor type `D`: knows `D` statically, so the visit over the protocol calls
