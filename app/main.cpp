@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <charconv>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -42,6 +43,7 @@ struct RunArgs {
   std::string trace;
   std::string dot;
   int alternatives = 3;
+  std::vector<std::string> crashes;
 };
 
 int write_file(const std::string& path, const std::string& text) {
@@ -70,10 +72,22 @@ int run(const RunArgs& a) {
   o.trace_file = a.trace;
   o.dot_dir = a.dot;
   o.solver.alternatives = a.alternatives;
+  for (const auto& c : a.crashes) {
+    const auto colon = c.rfind(':');
+    std::uint64_t n = 0;
+    const bool ok = colon != std::string::npos && colon > 0 &&
+                    std::from_chars(c.data() + colon + 1, c.data() + c.size(), n).ptr == c.data() + c.size() &&
+                    n > 0;
+    if (!ok) {
+      std::cerr << "mrs run: --inject-crash wants ACTOR:N (N >= 1, e.g. task_interpreter:3), not '" << c << "'\n";
+      return kExitBadInput;
+    }
+    o.crashes.push_back({c.substr(0, colon), n});
+  }
   auto result = mrs::app::run(*scenario, o);
   if (!result) {
     std::cerr << "mrs run: " << result.error().message << "\n";
-    return kExitFailed;
+    return result.error().message.starts_with(mrs::app::kNoSuchActor) ? kExitBadInput : kExitFailed;
   }
   if (!a.report.empty()) {
     if (int rc = write_file(a.report, mrs::app::report_json(*result).dump(2) + "\n"); rc != 0) return rc;
@@ -143,6 +157,11 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--alternatives", run_args.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
+  run_cmd
+      ->add_option("--inject-crash", run_args.crashes,
+                   "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
+                   "--deterministic). The supervisor restarts it and hands it the message again")
+      ->needs(det);
 
   std::string check_path;
   auto* check_cmd = app.add_subcommand("check", "Check a scenario file and everything it names; run nothing");

@@ -315,6 +315,19 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   wiring->planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, coordinator).controller;
   const auto deduction = deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator);
   wiring->detector = deduction.detector;
+  if (!o.crashes.empty()) {
+    if (!det) return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
+    const auto actors = rt->metrics();
+    for (const auto& c : o.crashes) {
+      auto it = std::find_if(actors.begin(), actors.end(), [&](const auto& m) { return m.name == c.actor; });
+      if (it == actors.end()) {
+        std::string names;
+        for (const auto& m : actors) names += (names.empty() ? "" : ", ") + m.name;
+        return core::Failure{core::Error{std::string(kNoSuchActor) + " '" + c.actor + "' to crash; the actors are: " + names}};
+      }
+      det->crash_actor(it->id, c.nth_message);
+    }
+  }
 
   auto settle = [&](double until) {
     if (det) {

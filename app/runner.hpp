@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mrs/actors/types.hpp"
@@ -28,6 +29,13 @@ struct RunOptions {
   std::string trace_file;             ///< Chrome trace events, if set
   std::string dot_dir;                ///< DOT of nets, patterns and plan trees, if set
   planner::SolverOptions solver;
+  /// Deterministic runtime only: make the handler of actor `actor` (by name, e.g.
+  /// "task_interpreter") throw on its nth user message, to see its supervisor restart it.
+  struct Crash {
+    std::string actor;
+    std::uint64_t nth_message = 1;
+  };
+  std::vector<Crash> crashes;
 };
 
 /// One task's planning and execution.
@@ -71,8 +79,10 @@ struct RunResult {
 };
 
 /// Runs `scenario` to the end. Fails (with a message) only when the runtime itself cannot be
-/// set up (e.g. the workcell cannot be built); a task that cannot be planned or executed is part
-/// of the result.
+/// set up (e.g. the workcell cannot be built, or a crash is asked of an actor that does not
+/// exist: the message then starts with kNoSuchActor); a task that cannot be planned or executed
+/// is part of the result.
+inline constexpr std::string_view kNoSuchActor = "no actor named";
 [[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario, const RunOptions& options);
 
 /// The report (docs/report-format.md).

@@ -105,8 +105,12 @@ std::shared_ptr<const CompiledTaskNet> TaskDBase::net_for(const std::string& kin
 
 TaskInterpreterActor::TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                                            actors::Sink<core::TaskDescription> tasks,
-                                           actors::Sink<core::RejectedEvent> rejected)
-    : world_(std::move(world)), tasks_(std::move(tasks)), rejected_(std::move(rejected)) {}
+                                           actors::Sink<core::RejectedEvent> rejected,
+                                           std::shared_ptr<State> state)
+    : world_(std::move(world)),
+      tasks_(std::move(tasks)),
+      rejected_(std::move(rejected)),
+      state_(std::move(state)) {}
 
 void TaskInterpreterActor::on(Track m) {
   for (const auto& part : m.created.parts) objects_.erase(part);
@@ -118,7 +122,12 @@ void TaskInterpreterActor::on(Track m) {
 }
 
 void TaskInterpreterActor::on(InterpretBatch m) {
-  for (auto& item : m.items) std::visit([this](auto& x) { on(std::move(x)); }, item);
+  // A batch that failed comes again to the restarted instance: skip what was finished.
+  for (std::size_t i = state_->batch_done; i < m.items.size(); ++i) {
+    std::visit([this](auto& x) { on(std::move(x)); }, m.items[i]);
+    state_->batch_done = i + 1;
+  }
+  state_->batch_done = 0;
 }
 
 void TaskInterpreterActor::on(Interpret m) {
@@ -162,8 +171,14 @@ void TaskInterpreterActor::on(Interpret m) {
 
 // ---- Messenger
 
+MessengerActor::MessengerActor(std::shared_ptr<State> state) : state_(std::move(state)) {}
+
 void MessengerActor::on(Put m) {
-  for (auto& item : m.items) buffer_.push_back(std::move(item));
+  for (std::size_t i = state_->put_done; i < m.items.size(); ++i) {  // see InterpretBatch
+    buffer_.push_back(std::move(m.items[i]));
+    state_->put_done = i + 1;
+  }
+  state_->put_done = 0;
   flush();
 }
 
@@ -191,16 +206,24 @@ void MessengerActor::flush() {
 TaskManagerActor::TaskManagerActor(std::shared_ptr<const TaskDBase> db,
                                    actors::Address<MessengerProtocol> messenger,
                                    actors::Address<InterpreterProtocol> interpreter,
-                                   actors::Sink<core::RejectedEvent> rejected)
+                                   actors::Sink<core::RejectedEvent> rejected,
+                                   std::shared_ptr<State> state)
     : db_(std::move(db)),
       messenger_(std::move(messenger)),
       interpreter_(std::move(interpreter)),
-      rejected_(std::move(rejected)) {}
+      rejected_(std::move(rejected)),
+      state_(std::move(state)) {}
 
-void TaskManagerActor::on_start() { messenger_.send(Demand{kWindow, self()}); }
+void TaskManagerActor::on_start() {
+  // A restarted manager still has the credit its predecessor asked for.
+  if (std::exchange(state_->demanded, true)) return;
+  messenger_.send(Demand{kWindow, self()});
+}
 
 void TaskManagerActor::on(Batch b) {
-  for (auto& item : b.items) {
+  for (std::size_t i = std::exchange(state_->batch_done, 0); i < b.items.size();
+       state_->batch_done = ++i) {  // see InterpretBatch
+    auto& item = b.items[i];
     if (auto* created = std::get_if<core::ObjectCreated>(&item)) {
       auto net = db_->net_for(created->kind);
       for (const auto& p : created->parts) traced_.erase(p);
@@ -224,6 +247,7 @@ void TaskManagerActor::on(Batch b) {
     }
     pending_.items.emplace_back(Interpret{std::move(msg)});
   }
+  state_->batch_done = 0;
   messenger_.send(Demand{b.items.size(), self()});
 }
 
@@ -235,8 +259,9 @@ void TaskManagerActor::on_drained() {
 // ---- UserActionDetector
 
 UserActionDetectorActor::UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
-                                                 actors::Sink<core::RejectedEvent> rejected)
-    : messenger_(std::move(messenger)), rejected_(std::move(rejected)) {}
+                                                 actors::Sink<core::RejectedEvent> rejected,
+                                                 std::shared_ptr<State> state)
+    : messenger_(std::move(messenger)), rejected_(std::move(rejected)), state_(std::move(state)) {}
 
 void UserActionDetectorActor::reject(const core::PhysicalEvent& e, std::string reason) {
   spdlog::warn("rejected {} of {} by operator {} at t={:.3f} s: {}", core::to_string(e.kind),
@@ -304,14 +329,20 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   actors::Sink<core::RejectedEvent> rejected,
                                   std::size_t detector_mailbox) {
   DeductionPipeline p;
-  p.interpreter = rt.spawn<TaskInterpreterActor>({.name = "task_interpreter"}, std::move(world),
-                                                 std::move(tasks), rejected);
-  p.messenger = rt.spawn<MessengerActor>({.name = "messenger"});
-  p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager"}, std::move(db), p.messenger,
-                                         p.interpreter, rejected);
+  const actors::SupervisionOptions restart{.redeliver_failed = true};
+  p.interpreter = rt.spawn<TaskInterpreterActor>(
+      {.name = "task_interpreter", .supervision = restart}, std::move(world), std::move(tasks),
+      rejected, std::make_shared<TaskInterpreterActor::State>());
+  p.messenger = rt.spawn<MessengerActor>({.name = "messenger", .supervision = restart},
+                                         std::make_shared<MessengerActor::State>());
+  p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager", .supervision = restart},
+                                         std::move(db), p.messenger, p.interpreter, rejected,
+                                         std::make_shared<TaskManagerActor::State>());
   p.detector = rt.spawn<UserActionDetectorActor>(
-      {.name = "user_action_detector", .mailbox = {.capacity = detector_mailbox}}, p.messenger,
-      std::move(rejected));
+      {.name = "user_action_detector",
+       .mailbox = {.capacity = detector_mailbox},
+       .supervision = restart},
+      p.messenger, std::move(rejected), std::make_shared<UserActionDetectorActor::State>());
   return p;
 }
 

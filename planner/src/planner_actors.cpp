@@ -9,8 +9,11 @@ namespace mrs::planner {
 
 ActionControllerActor::ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
                                              actors::Address<DispatcherProtocol> dispatcher,
-                                             actors::Sink<PlanReady> out)
-    : patterns_(std::move(patterns)), dispatcher_(std::move(dispatcher)), out_(std::move(out)) {}
+                                             actors::Sink<PlanReady> out, std::shared_ptr<State> state)
+    : patterns_(std::move(patterns)),
+      dispatcher_(std::move(dispatcher)),
+      out_(std::move(out)),
+      state_(std::move(state)) {}
 
 void ActionControllerActor::reject(const PlanTask& t, std::string reason) {
   spdlog::warn("planner: task {} ({}) rejected: {}", t.task.seq, t.task.action, reason);
@@ -86,14 +89,16 @@ PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const Pattern
                               const core::Kinematics& kinematics, SolverOptions options,
                               actors::Sink<PlanReady> out) {
   PlannerPipeline p;
+  const actors::SupervisionOptions restart{.redeliver_failed = true};
   p.solver = std::make_shared<const Solver>(*patterns, kinematics, std::move(options));
   for (const auto& name : patterns->names()) {
-    p.planners[name] = rt.spawn<PatternPlannerActor>({.name = "planner:" + name}, p.solver);
+    p.planners[name] = rt.spawn<PatternPlannerActor>({.name = "planner:" + name, .supervision = restart}, p.solver);
   }
-  p.dispatcher = rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher"}, patterns, std::cref(kinematics),
-                                                 p.planners);
-  p.controller = rt.spawn<ActionControllerActor>({.name = "action_controller"}, std::move(patterns), p.dispatcher,
-                                                 std::move(out));
+  p.dispatcher = rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart}, patterns,
+                                                 std::cref(kinematics), p.planners);
+  p.controller = rt.spawn<ActionControllerActor>({.name = "action_controller", .supervision = restart},
+                                                 std::move(patterns), p.dispatcher, std::move(out),
+                                                 std::make_shared<ActionControllerActor::State>());
   return p;
 }
 

@@ -22,11 +22,15 @@ TEST(BlockQueueTest, BehavesLikeADequeUnderRandomUse) {
       std::string v = "message number " + std::to_string(step) + " with a long tail";
       model.push_back(v);
       q.push_back(std::move(v));
-    } else if (op < 97) {
+    } else if (op < 96) {
       if (model.empty()) continue;
       ASSERT_EQ(q.front(), model.front());
       q.pop_front();
       model.pop_front();
+    } else if (op < 98) {
+      std::string v = "put back in front " + std::to_string(step) + " with a long tail";
+      model.push_front(v);
+      q.push_front(std::move(v));
     } else if (op < 99) {
       if (model.empty()) continue;
       const auto i = rng() % model.size();

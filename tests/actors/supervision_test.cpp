@@ -168,5 +168,65 @@ TEST(SupervisionTest, InjectedCrashRestartsTheActor) {
   EXPECT_EQ(counter.ref().metrics().restarts, 1U);
 }
 
+// At-least-once: with redelivery the message that failed reaches the fresh instance, which
+// keeps what an earlier instance counted through state its spawn arguments share.
+struct Add {
+  int n;
+};
+struct Total {
+  using Reply = int;
+};
+using LedgerProtocol = std::variant<Add, Total>;
+struct Ledger : Actor<LedgerProtocol> {
+  struct State {
+    int total = 0;
+    int fail_next = 0;  // throw on this many more Adds (a handler that breaks)
+  };
+  explicit Ledger(std::shared_ptr<State> state) : state_(std::move(state)) {}
+  void on(Add a) {
+    if (state_->fail_next > 0) {
+      --state_->fail_next;
+      throw std::runtime_error("broken");
+    }
+    state_->total += a.n;
+  }
+  int on(Total) { return state_->total; }
+  std::shared_ptr<State> state_;
+};
+
+TEST(SupervisionTest, RedeliveryHandsTheFailedMessageToTheRestartedActor) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    DeterministicRuntime rt(seed);
+    auto state = std::make_shared<Ledger::State>();
+    auto ledger = rt.spawn<Ledger>({.supervision = {.redeliver_failed = true}}, state);
+    for (int i = 1; i <= 10; ++i) ledger.send(Add{i});
+    rt.crash_actor(ledger.id(), 4);  // an injected throw before the 4th Add's handler runs
+    rt.run_until_idle();
+    state->fail_next = 1;  // a handler that throws of itself
+    ledger.send(Add{100});
+    rt.run_until_idle();
+    auto out = std::make_shared<AskOutcome>();
+    rt.spawn<Asker<LedgerProtocol, Total>>({}, ledger, Total{}, Duration{1s}, out);
+    rt.run_until_idle();
+    ASSERT_TRUE(out->done && out->ok) << out->message;
+    EXPECT_EQ(out->value, 155) << "seed " << seed;  // nothing lost, nothing twice
+    EXPECT_EQ(ledger.ref().metrics().restarts, 2U);
+  }
+}
+
+TEST(SupervisionTest, AMessageThatAlwaysFailsEscalatesInsteadOfLooping) {
+  DeterministicRuntime rt(5);
+  auto state = std::make_shared<Ledger::State>();
+  state->fail_next = 1000;
+  auto ledger = rt.spawn<Ledger>(
+      {.supervision = {.max_restarts = 3, .redeliver_failed = true}}, state);
+  ledger.send(Add{1});
+  rt.run_until_idle();
+  const auto m = ledger.ref().metrics();
+  EXPECT_EQ(m.restarts, 3U);
+  EXPECT_EQ(m.failures, 4U);
+  EXPECT_TRUE(m.stopped);
+}
+
 }  // namespace
 }  // namespace mrs::actors::testing

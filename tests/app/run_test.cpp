@@ -129,5 +129,41 @@ TEST(RunTest, TheThreadPoolGivesTheSameOutcome) {
   EXPECT_EQ(outcome(r), outcome(run_case_study(det)));
 }
 
+// An actor in the middle of the pipeline whose handler throws is restarted by its supervisor,
+// gets the message again, and the run ends as it does without the fault.
+TEST(RunTest, AnActorThatThrowsIsRestartedAndTheRunEndsTheSame) {
+  RunOptions o;
+  o.deterministic = true;
+  o.seed = 1;
+  const auto clean = run_case_study(o);
+  const std::string expected = outcome(clean) + fmt::format("deduced {} rejected {}", clean.deduced.size(),
+                                                            clean.rejected.size());
+  struct Case {
+    const char* actor;
+    std::uint64_t nth;
+  };
+  std::uint64_t seed = 1;
+  for (const Case c : {Case{"user_action_detector", 1}, Case{"user_action_detector", 7}, Case{"messenger", 2},
+                       Case{"messenger", 5}, Case{"task_manager", 1}, Case{"task_manager", 3},
+                       Case{"task_interpreter", 1}, Case{"task_interpreter", 2}, Case{"action_controller", 1},
+                       Case{"action_controller", 4}, Case{"action_dispatcher", 2}, Case{"planner:weld_objects", 1},
+                       Case{"planner:place_on_pallet", 1}}) {
+    o.seed = ++seed;
+    o.crashes = {{c.actor, c.nth}};
+    const auto r = run_case_study(o);
+    EXPECT_EQ(outcome(r) + fmt::format("deduced {} rejected {}", r.deduced.size(), r.rejected.size()), expected)
+        << c.actor << " crashed at its message " << c.nth;
+    const auto m = std::find_if(r.metrics.begin(), r.metrics.end(), [&](const auto& a) { return a.name == c.actor; });
+    ASSERT_NE(m, r.metrics.end());
+    EXPECT_EQ(m->failures, 1U) << c.actor;
+    EXPECT_EQ(m->restarts, 1U) << c.actor;
+  }
+  o.crashes = {{"no_such_actor", 1}};
+  const auto bad = run(case_study(), o);
+  ASSERT_FALSE(bad);
+  EXPECT_TRUE(bad.error().message.starts_with(kNoSuchActor)) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("task_interpreter"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mrs::app

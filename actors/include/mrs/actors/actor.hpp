@@ -278,8 +278,9 @@ class CellBase : public std::enable_shared_from_this<CellBase> {
 
   void handle_system(detail::SystemEnvelope& env);
   /// Runs a user handler with failure handling, metrics and tracing around it.
+  /// False if the handler failed.
   template <typename F>
-  void run_user_handler(ActorId sender, std::string_view type,
+  bool run_user_handler(ActorId sender, std::string_view type,
                         const std::optional<detail::ReplyTo>& reply_to, bool inject_crash, F&& fn);
   /// Called with the mailbox lock held, after a state change to stopped: the typed part drops its
   /// queued user messages and returns their reply addresses.
@@ -693,9 +694,10 @@ Address<typename D::Protocol> Runtime::spawn_under(std::shared_ptr<CellBase> sup
 }
 
 template <typename F>
-void CellBase::run_user_handler(ActorId sender, std::string_view type,
+bool CellBase::run_user_handler(ActorId sender, std::string_view type,
                                 const std::optional<detail::ReplyTo>& reply_to, bool inject_crash,
                                 F&& fn) {
+  bool ok = true;
   const bool tracing = runtime_->tracing();
   const auto t0 = detail::cycle_now();
   const Duration start = tracing ? runtime_->now() : Duration{0};
@@ -705,6 +707,7 @@ void CellBase::run_user_handler(ActorId sender, std::string_view type,
       if (inject_crash) throw std::runtime_error("injected fault");
       fn();
     } catch (const std::exception& e) {
+      ok = false;
       if (reply_to) {
         send_reply(*reply_to, id_, nullptr,
                    ActorError{ErrorCode::kHandlerFailed,
@@ -712,6 +715,7 @@ void CellBase::run_user_handler(ActorId sender, std::string_view type,
       }
       handle_failure(std::string(type) + ": " + e.what());
     } catch (...) {
+      ok = false;
       if (reply_to) {
         send_reply(*reply_to, id_, nullptr,
                    ActorError{ErrorCode::kHandlerFailed, "handler of " + name() + " failed"});
@@ -724,6 +728,7 @@ void CellBase::run_user_handler(ActorId sender, std::string_view type,
                         std::memory_order_relaxed);
   if (tracing) trace(sender, type, false, start, runtime_->now() - start);
   finish_handler();
+  return ok;
 }
 
 template <typename P>
@@ -773,6 +778,22 @@ void ProtocolCell<P>::handle_user(detail::Envelope<P>& env, bool inject_crash) {
   const std::string_view type =
       std::visit([](const auto& m) { return detail::type_name<std::decay_t<decltype(m)>>(); },
                  env.msg);
+  if constexpr (std::is_copy_constructible_v<P>) {
+    const auto& supervision = this->options().supervision;
+    if (supervision.redeliver_failed && supervision.policy == FailurePolicy::kRestart &&
+        !env.reply_to) {
+      P copy = env.msg;  // the handler may take the message apart
+      if (!this->run_user_handler(env.sender, type, env.reply_to, inject_crash,
+                                  [&] { dispatch(env); })) {
+        // Suspended until the supervisor's restart: the fresh instance gets it first.
+        std::lock_guard lock(this->mu_);
+        if (this->state_ == State::kSuspended) {
+          user_.push_front(detail::Envelope<P>{env.sender, std::move(copy), std::nullopt});
+        }
+      }
+      return;
+    }
+  }
   this->run_user_handler(env.sender, type, env.reply_to, inject_crash,
                          [&] { dispatch(env); });
 }

@@ -72,6 +72,13 @@ struct SupervisionOptions {
   /// More restarts than this within `window` turn a restart into an escalation.
   int max_restarts = 3;
   Duration window = std::chrono::seconds(10);
+  /// With kRestart: the message whose handler threw is delivered again, first, to the fresh
+  /// instance (at least once instead of at most once). Only for messages without a reply
+  /// address (a failed request is answered with the error) and copyable protocols (the handler
+  /// may have taken the message apart). A message that fails every time uses up `max_restarts`
+  /// and escalates. State the actor must keep across a restart belongs in an object its spawn
+  /// arguments share with every instance.
+  bool redeliver_failed = false;
 };
 
 struct SpawnOptions {

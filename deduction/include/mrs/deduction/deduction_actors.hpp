@@ -73,23 +73,32 @@ using InterpreterProtocol = std::variant<Interpret, Track, InterpretBatch>;
 /// Position conditions are asked of the world, each at most once per event.
 class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
  public:
+  struct ObjectState {
+    std::shared_ptr<const CompiledTaskNet> net;
+    CompiledTaskNet::StateId state;
+  };
+  /// What the interpreter knows, kept by whoever spawns it so that a restarted instance (after
+  /// a handler threw) carries on where the last one stopped.
+  struct State {
+    std::unordered_map<std::string, ObjectState> objects;
+    std::uint64_t next_task_seq = 1;
+    std::size_t batch_done = 0;  // items of the batch in hand already traced
+  };
   TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                        actors::Sink<core::TaskDescription> tasks,
-                       actors::Sink<core::RejectedEvent> rejected);
+                       actors::Sink<core::RejectedEvent> rejected,
+                       std::shared_ptr<State> state = std::make_shared<State>());
   void on(Interpret m);
   void on(Track m);
   void on(InterpretBatch m);
 
  private:
-  struct ObjectState {
-    std::shared_ptr<const CompiledTaskNet> net;
-    CompiledTaskNet::StateId state;
-  };
   std::shared_ptr<const core::WorldQuery> world_;
   actors::Sink<core::TaskDescription> tasks_;
   actors::Sink<core::RejectedEvent> rejected_;
-  std::unordered_map<std::string, ObjectState> objects_;
-  std::uint64_t next_task_seq_ = 1;
+  std::shared_ptr<State> state_;
+  std::unordered_map<std::string, ObjectState>& objects_ = state_->objects;
+  std::uint64_t& next_task_seq_ = state_->next_task_seq;
 };
 
 // ---- TaskManager
@@ -118,14 +127,23 @@ using MessengerProtocol = std::variant<Put, Demand>;
 /// manager is never flooded.
 class MessengerActor : public actors::Actor<MessengerProtocol> {
  public:
+  /// The buffer and the credit, kept across restarts (see TaskInterpreterActor::State).
+  struct State {
+    std::deque<MessengerItem> buffer;
+    std::size_t credit = 0;
+    actors::Address<ManagerProtocol> manager;
+    std::size_t put_done = 0;  // items of the Put in hand already buffered
+  };
+  explicit MessengerActor(std::shared_ptr<State> state = std::make_shared<State>());
   void on(Put m);
   void on(Demand m);
 
  private:
   void flush();
-  std::deque<MessengerItem> buffer_;
-  std::size_t credit_ = 0;
-  actors::Address<ManagerProtocol> manager_;
+  std::shared_ptr<State> state_;
+  std::deque<MessengerItem>& buffer_ = state_->buffer;
+  std::size_t& credit_ = state_->credit;
+  actors::Address<ManagerProtocol>& manager_ = state_->manager;
 };
 
 /// Takes messages from the Messenger, finds each object's net in the TaskDBase (by the object's
@@ -136,21 +154,30 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
   /// How many items the manager asks the Messenger for at a time.
   static constexpr std::size_t kWindow = 256;
 
+  /// Kept across restarts (see TaskInterpreterActor::State).
+  struct State {
+    bool demanded = false;  // the first window was asked for
+    std::size_t batch_done = 0;  // items of the Batch in hand already passed on
+    InterpretBatch pending;
+    // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
+    std::unordered_set<std::string> traced;
+  };
   TaskManagerActor(std::shared_ptr<const TaskDBase> db, actors::Address<MessengerProtocol> messenger,
                    actors::Address<InterpreterProtocol> interpreter,
-                   actors::Sink<core::RejectedEvent> rejected);
+                   actors::Sink<core::RejectedEvent> rejected,
+                   std::shared_ptr<State> state = std::make_shared<State>());
   void on_start() override;
   void on(Batch b);
   void on_drained() override;
 
  private:
   std::shared_ptr<const TaskDBase> db_;
-  InterpretBatch pending_;
   actors::Address<MessengerProtocol> messenger_;
   actors::Address<InterpreterProtocol> interpreter_;
   actors::Sink<core::RejectedEvent> rejected_;
-  // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
-  std::unordered_set<std::string> traced_;
+  std::shared_ptr<State> state_;
+  InterpretBatch& pending_ = state_->pending;
+  std::unordered_set<std::string>& traced_ = state_->traced;
 };
 
 // ---- UserActionDetector
@@ -162,8 +189,14 @@ using DetectorProtocol = std::variant<core::PhysicalEvent, core::ObjectCreated>;
 /// RELEASE of an object not held (or held by someone else), any event on an unknown object.
 class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
  public:
+  /// Kept across restarts (see TaskInterpreterActor::State).
+  struct State {
+    Put pending;
+    std::unordered_map<std::string, std::string> held_by;  // object -> operator ("" = free)
+  };
   UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
-                          actors::Sink<core::RejectedEvent> rejected);
+                          actors::Sink<core::RejectedEvent> rejected,
+                          std::shared_ptr<State> state = std::make_shared<State>());
   void on(core::PhysicalEvent e);
   void on(core::ObjectCreated c);
   /// Hands everything accepted since the last flush to the Messenger in one message.
@@ -172,10 +205,11 @@ class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
  private:
   void reject(const core::PhysicalEvent& e, std::string reason);
 
-  Put pending_;
   actors::Address<MessengerProtocol> messenger_;
   actors::Sink<core::RejectedEvent> rejected_;
-  std::unordered_map<std::string, std::string> held_by_;  // object -> operator ("" = free)
+  std::shared_ptr<State> state_;
+  Put& pending_ = state_->pending;
+  std::unordered_map<std::string, std::string>& held_by_ = state_->held_by;
 };
 
 /// The four units wired together, for the runner and for tests.
@@ -187,7 +221,10 @@ struct DeductionPipeline {
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
-/// given sinks. `mailbox` bounds the detector's mailbox (0: unbounded).
+/// given sinks. `mailbox` bounds the detector's mailbox (0: unbounded). Each unit keeps its state
+/// in an object of its own, and a message whose handler throws is handed again to the instance
+/// its supervisor starts in place of the failed one: a unit that fails and restarts loses
+/// nothing.
 DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const TaskDBase> db,
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,

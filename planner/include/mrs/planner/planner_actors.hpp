@@ -74,8 +74,14 @@ using PatternPlannerProtocol = std::variant<PlanPattern>;
 
 class ActionControllerActor : public actors::Actor<ControllerProtocol> {
  public:
+  /// Kept by the spawner, so that an instance restarted after a failure carries on.
+  struct State {
+    std::map<std::string, std::uint64_t> planning;  // object -> task being planned
+    std::vector<PatternUse> log;
+  };
   ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
-                        actors::Address<DispatcherProtocol> dispatcher, actors::Sink<PlanReady> out);
+                        actors::Address<DispatcherProtocol> dispatcher, actors::Sink<PlanReady> out,
+                        std::shared_ptr<State> state = std::make_shared<State>());
   /// Rejects at once a task no dispatch rule names, a task about objects the workcell does not
   /// have, and a task about objects another plan is being made for.
   void on(PlanTask t);
@@ -88,8 +94,9 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
   std::shared_ptr<const PatternSet> patterns_;
   actors::Address<DispatcherProtocol> dispatcher_;
   actors::Sink<PlanReady> out_;
-  std::map<std::string, std::uint64_t> planning_;  // object -> task being planned
-  std::vector<PatternUse> log_;
+  std::shared_ptr<State> state_;
+  std::map<std::string, std::uint64_t>& planning_ = state_->planning;
+  std::vector<PatternUse>& log_ = state_->log;
 };
 
 class ActionDispatcherActor : public actors::Actor<DispatcherProtocol> {
@@ -121,7 +128,8 @@ struct PlannerPipeline {
 };
 
 /// Spawns the controller, the dispatcher and one planner per pattern. `patterns` and
-/// `kinematics` must outlive the actors.
+/// `kinematics` must outlive the actors. A message whose handler throws is handed again to the
+/// instance the supervisor restarts (the controller's state survives it).
 PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const PatternSet> patterns,
                               const core::Kinematics& kinematics, SolverOptions options,
                               actors::Sink<PlanReady> out);

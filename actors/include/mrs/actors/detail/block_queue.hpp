@@ -14,7 +14,8 @@ namespace mrs::actors::detail {
 /// receiver's, and that cross-thread malloc traffic was much of a hop's cost. Growing never
 /// moves what is queued (a burst of a million messages must not be copied under the mailbox
 /// lock). Holds what std::deque held here: push at the back, pop at the front, iterate, erase
-/// anywhere (rare: the deterministic runtime taking one sender's message out of order).
+/// anywhere (rare: the deterministic runtime taking one sender's message out of order), and push
+/// at the front (a failed message put back for the restarted actor).
 template <typename T>
 class BlockQueue {
  public:
@@ -33,15 +34,23 @@ class BlockQueue {
 
   void push_back(T&& v) {
     if (head_ + size_ == (blocks_.size() - first_) * kBlock) {
-      if (spare_.empty()) {
-        blocks_.push_back(static_cast<T*>(
-            ::operator new(kBlock * sizeof(T), std::align_val_t{alignof(T)})));
-      } else {
-        blocks_.push_back(spare_.back());
-        spare_.pop_back();
-      }
+      blocks_.push_back(take_block());
     }
     ::new (static_cast<void*>(at(size_))) T(std::move(v));
+    ++size_;
+  }
+  void push_front(T&& v) {
+    if (head_ == 0) {
+      T* b = take_block();
+      if (first_ > 0) {
+        blocks_[--first_] = b;
+      } else {
+        blocks_.insert(blocks_.begin(), b);
+      }
+      head_ = kBlock;
+    }
+    --head_;
+    ::new (static_cast<void*>(at(0))) T(std::move(v));
     ++size_;
   }
   void pop_front() noexcept {
@@ -104,6 +113,14 @@ class BlockQueue {
   T* at(std::size_t i) const noexcept {
     const std::size_t k = head_ + i;
     return blocks_[first_ + k / kBlock] + k % kBlock;
+  }
+  T* take_block() {
+    if (spare_.empty()) {
+      return static_cast<T*>(::operator new(kBlock * sizeof(T), std::align_val_t{alignof(T)}));
+    }
+    T* b = spare_.back();
+    spare_.pop_back();
+    return b;
   }
   void retire_front_block() noexcept {
     T* b = blocks_[first_++];
