@@ -39,9 +39,13 @@ const ObjectState* object(const RunResult& r, const std::string& id) {
   return it == r.objects.end() ? nullptr : &*it;
 }
 
+// Seeds of the deterministic runtime's delivery order (and of physics and IK) for the tests
+// the issue names.
+constexpr std::uint64_t kSeeds = 12;
+
 TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
   const auto s = with_fault(5.0, "robot_3");  // the weld starts at about 9 s
-  for (std::uint64_t seed : {1, 2, 3}) {
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const auto result = run_seed(s, seed);
     const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 2u) << "seed " << seed;  // the weld, then its repair
@@ -67,7 +71,7 @@ TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
 
 TEST(FaultTest, TheRobotHoldingPartOneLostSaysWhyNobodyTakesOver) {
   const auto s = with_fault(5.5, "robot_2");  // robot_2 grasps metal_part_1 at about 5.0 s
-  for (std::uint64_t seed : {1, 2, 3}) {
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const auto result = run_seed(s, seed);
     const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 2u);
@@ -114,13 +118,15 @@ TEST(FaultTest, ARobotLostAtItsNthStep) {
   lost.robot = "robot_2";
   lost.after_steps = 3;  // approach, down to the part, grasp: it holds metal_part_1
   const auto s = with_fault(lost);
-  const auto result = run_seed(s, 1);
-  const auto* r = &result;
-  ASSERT_EQ(r->tasks.size(), 2u);
-  EXPECT_NE(r->tasks[0].execution->failure.find("robot_2 is unavailable"), std::string::npos);
-  ASSERT_EQ(r->tasks[1].plan.status, planner::Plan::Status::kNeedsUser);
-  EXPECT_NE(r->tasks[1].plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos);
-  EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    const auto result = run_seed(s, seed);
+    const auto* r = &result;
+    ASSERT_EQ(r->tasks.size(), 2u);
+    EXPECT_NE(r->tasks[0].execution->failure.find("robot_2 is unavailable"), std::string::npos);
+    ASSERT_EQ(r->tasks[1].plan.status, planner::Plan::Status::kNeedsUser);
+    EXPECT_NE(r->tasks[1].plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos);
+    EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2") << "seed " << seed;
+  }
 }
 
 }  // namespace
