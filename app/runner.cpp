@@ -358,7 +358,10 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(), workcell->objects().size());
     for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
       const auto& fault = s.faults[f];
-      if (fault.kind == "grasp_fails") {
+      if (fault.kind == "moved_by_hand") {
+        spdlog::warn("t={:.1f}s fault: {} is moved by hand", t, fault.object);
+        wiring->sim.send(sim::MoveByHand{fault.object, fault.to});
+      } else if (fault.kind == "grasp_fails") {
         spdlog::info("t={:.1f}s fault armed: the next grasp of {} fails", t, fault.object);
         wiring->sim.send(sim::InjectFault{"", 0, fault.object});
       } else if (fault.after_steps > 0) {

@@ -337,7 +337,7 @@ class ScenarioReader {
   }
 
   void fault(const YAML::Node& n) {
-    r_.check_keys(n, {"time_s", "robot", "event", "after_steps", "object"}, "a fault");
+    r_.check_keys(n, {"time_s", "robot", "event", "after_steps", "object", "to"}, "a fault");
     FaultEvent f;
     f.line = n.Mark().line + 1;
     f.time_s = r_.number(n, "time_s", 0, "s");
@@ -360,14 +360,21 @@ class ScenarioReader {
       if (!n["time_s"] == !n["after_steps"]) {
         r_.error(n, "an 'unavailable' fault needs exactly one of time_s and after_steps");
       }
-    } else if (f.kind == "grasp_fails") {
+    } else if (f.kind == "grasp_fails" || f.kind == "moved_by_hand") {
       f.object = r_.text(n, "object");
       if (!f.object.empty() && !known_object(f.object)) r_.error(n["object"], "unknown object '" + f.object + "'");
+      if (f.kind == "moved_by_hand") {
+        f.to = vec3(n, "to", Eigen::Vector3d::Zero(), true);
+        if (!n["time_s"]) r_.error(n, "a 'moved_by_hand' fault needs time_s");
+      }
     } else if (!f.kind.empty()) {
-      std::string msg = "unknown fault '" + f.kind + "' (unavailable, grasp_fails)";
-      if (auto near = core::closest_match(f.kind, {"unavailable", "grasp_fails"})) msg += "; did you mean '" + *near + "'?";
+      std::string msg = "unknown fault '" + f.kind + "' (unavailable, grasp_fails, moved_by_hand)";
+      if (auto near = core::closest_match(f.kind, {"unavailable", "grasp_fails", "moved_by_hand"})) {
+        msg += "; did you mean '" + *near + "'?";
+      }
       r_.error(n["event"], msg);
     }
+    if (f.kind != "moved_by_hand" && n["to"]) r_.error(n["to"], "'to' belongs to a 'moved_by_hand' fault");
     s_.faults.push_back(std::move(f));
   }
 

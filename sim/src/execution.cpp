@@ -129,6 +129,35 @@ void SimulationActor::on(InjectFault f) {
   if (!f.slips.empty()) slips_.insert(f.slips);
 }
 
+void SimulationActor::on(MoveByHand m) {
+  if (!world_->has_object(m.object)) {
+    spdlog::warn("t={:.3f} s: {} cannot be moved by hand: it is not in the workcell", world_->time_s(), m.object);
+    return;
+  }
+  for (const auto& r : world_->robots()) {
+    if (world_->held_by(r) != m.object) continue;
+    (void)world_->release(r);
+    const std::string why = fmt::format("{} was taken out of the gripper by hand at t={:.3f} s", m.object, world_->time_s());
+    bool failed = false;
+    for (auto it = active_.begin(); it != active_.end();) {
+      if (it->robot != r) {
+        ++it;
+        continue;
+      }
+      finish(*it, false, fmt::format("{} by {}: {}", to_string(it->primitive.kind), r, why));
+      it = active_.erase(it);
+      failed = true;
+    }
+    if (!failed) emptied_[r] = why;  // between steps: its next one fails
+  }
+  Eigen::Isometry3d pose = world_->solid_pose(m.object);
+  pose.translation() = m.position - pose.linear() * world_->bounding_box(m.object).center;
+  world_->place(m.object, pose);
+  spdlog::warn("t={:.3f} s: {} moved by hand to [{:.3f} {:.3f} {:.3f}]", world_->time_s(), m.object, m.position.x(),
+               m.position.y(), m.position.z());
+  publish();
+}
+
 void SimulationActor::on(SetAvailable a) {
   if (a.available) {
     unavailable_.erase(a.robot);
@@ -159,6 +188,12 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   const std::string what = std::string(to_string(prim.kind)) + " by " + p.robot;
   if (unavailable_.count(p.robot)) {
     reply(false, what + ": " + p.robot + " is unavailable");
+    return;
+  }
+  if (auto e = emptied_.find(p.robot); e != emptied_.end()) {
+    const std::string why = e->second;
+    emptied_.erase(e);
+    reply(false, what + ": " + why);
     return;
   }
   try {

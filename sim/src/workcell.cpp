@@ -1,5 +1,7 @@
 #include "mrs/sim/workcell.hpp"
 
+#include <fmt/format.h>
+
 #include <ode/ode.h>
 
 #include <cmath>
@@ -394,6 +396,16 @@ core::Status Workcell::grasp(const std::string& robot, const std::string& object
     if (other.holding == object) return fail(object + " is held by " + id);
   }
   auto& o = impl_->object(object);
+  // The gripper closes on what is there: the tool must be at the object (a part moved away by
+  // hand since the plan was made is not grasped from where it was).
+  const Box box = bounding_box(object);
+  const Eigen::Vector3d at = pose_of(o.body).inverse() * impl_->tool(r).translation();
+  const Eigen::Vector3d outside =
+      ((at - box.center).cwiseAbs() - box.size_m / 2).cwiseMax(Eigen::Vector3d::Zero());
+  if (outside.norm() > kGraspReach) {
+    return fail(fmt::format("the gripper of {} is {:.3f} m from {}: nothing to grasp there", robot,
+                            outside.norm(), object));
+  }
   r.holding = object;
   r.held_relative = impl_->tool(r).inverse() * pose_of(o.body);
   dBodySetKinematic(o.body);

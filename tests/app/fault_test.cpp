@@ -129,5 +129,49 @@ TEST(FaultTest, ARobotLostAtItsNthStep) {
   }
 }
 
+config::FaultEvent moved_by_hand(double time_s, const std::string& object, Eigen::Vector3d to) {
+  config::FaultEvent f;
+  f.kind = "moved_by_hand";
+  f.time_s = time_s;
+  f.object = object;
+  f.to = to;
+  return f;
+}
+
+// Someone moves metal_part_2 before robot_1 comes for it: the grasp finds nothing at the
+// planned place, and the repair fetches the part from where it now lies (nothing else is redone).
+TEST(FaultTest, APartMovedByHandBeforeItsGraspIsFetchedFromWhereItLies) {
+  const auto s = with_fault(moved_by_hand(4.5, "metal_part_2", {0.38, -0.6, 0.04}));
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const auto result = run_seed(s, seed);
+    const auto* r = &result;
+    ASSERT_EQ(r->tasks.size(), 3u);  // the weld, its repair, the composite to the pallet
+    EXPECT_NE(r->tasks[0].execution->failure.find("from metal_part_2: nothing to grasp there"), std::string::npos)
+        << r->tasks[0].execution->failure;
+    const auto& repair = r->tasks[1];
+    EXPECT_EQ(repair.attempt, 2);
+    ASSERT_TRUE(repair.execution && repair.execution->ok);
+    ASSERT_EQ(repair.plan.tree.children.size(), 1u);  // only part 2 is moved: the obstacle stays parked
+    EXPECT_EQ(repair.plan.tree.children[0].cause, "IsObj_2_InPosition");
+    EXPECT_EQ(object(*r, "metal_part_1+metal_part_2")->state, "on pallet_top") << "seed " << seed;
+    EXPECT_EQ(object(*r, "obstacle")->state, "on parking_2");
+  }
+}
+
+// Taken out of robot_2's gripper on its way: robot_2's step fails at once and the part is
+// fetched again from where it was put down (near where it was picked up).
+TEST(FaultTest, APartTakenOutOfTheGripperIsFetchedAgain) {
+  const auto s = with_fault(moved_by_hand(5.5, "metal_part_1", {2.1, -0.4, 0.04}));
+  const auto result = run_seed(s, 1);
+  const auto* r = &result;
+  ASSERT_GE(r->tasks.size(), 2u);
+  EXPECT_NE(r->tasks[0].execution->failure.find("metal_part_1 was taken out of the gripper by hand"),
+            std::string::npos)
+      << r->tasks[0].execution->failure;
+  ASSERT_EQ(r->tasks.size(), 3u) << summary_text(*r);
+  EXPECT_TRUE(r->tasks[1].execution && r->tasks[1].execution->ok);
+  EXPECT_EQ(object(*r, "metal_part_1+metal_part_2")->state, "on pallet_top");
+}
+
 }  // namespace
 }  // namespace mrs::app

@@ -101,6 +101,22 @@ TEST(ScenarioCheckTest, DanglingReferences) {
   EXPECT_NE(out.out.find("unknown location 'palet_top'; did you mean 'pallet_top'?"), std::string::npos) << out.out;
 }
 
+TEST(ScenarioCheckTest, BadFaults) {
+  const std::string faults =
+      "faults:\n"
+      "  - {event: moved_by_hand, object: metal_part_2, time_s: 4.5}\n"
+      "  - {event: moved_by_hand, object: metal_part_2, to: [0.3, -0.6]}\n"
+      "  - {event: grasp_fails, object: metal_part_1, to: [0, 0, 0]}\n"
+      "  - {event: moved_by_han, object: metal_part_1, time_s: 1}\n";
+  const auto path = write("bad_faults.yaml", shipped_text() + faults);
+  const auto out = run_mrs("check " + path);
+  EXPECT_EQ(out.exit_code, 2);
+  for (const char* m : {"'to' is missing", "to must be a list of 3 numbers", "a 'moved_by_hand' fault needs time_s",
+                        "'to' belongs to a 'moved_by_hand' fault", "did you mean 'moved_by_hand'?"}) {
+    EXPECT_NE(out.out.find(m), std::string::npos) << m << "\n" << out.out;
+  }
+}
+
 TEST(ScenarioCheckTest, AMissingUrdf) {
   auto text = shipped_text();
   replace(text, "mrs_arm_welder.urdf", "mrs_arm_welder_v2.urdf");

@@ -30,8 +30,12 @@ inline std::string run_determinism_scene(const std::string& shared_data, std::ui
   home << 0, -1.57, 0, -1.57, 0, 0;
   world->set_joints("robot_1", home);
   world->set_joints("robot_2", home);
-  (void)world->add_object("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, 0.3, 0.25));
-  (void)world->add_object("b", Eigen::Vector3d(0.1, 0.1, 0.1), 1.5, at(0.7, 0.3, 0.45));
+  // Each box hangs 2.5 cm below its robot's gripper, to be grasped there.
+  const auto at_tool = [&](const char* robot) {
+    return at(0, 0, 0) * Eigen::Translation3d(world->tool_pose(robot).translation() - Eigen::Vector3d(0, 0, 0.075));
+  };
+  (void)world->add_object("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at_tool("robot_1"));
+  (void)world->add_object("b", Eigen::Vector3d(0.1, 0.1, 0.1), 1.5, at_tool("robot_2"));
   auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
   std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
   for (const char* r : {"robot_1", "robot_2"}) robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
@@ -60,7 +64,7 @@ inline std::string run_determinism_scene(const std::string& shared_data, std::ui
       {"g1", "robot_1", grasp_a, {}},          {"g2", "robot_2", grasp_b, {}},
       {"m1", "robot_1", move("robot_1", 0.4), {"g1"}}, {"m2", "robot_2", move("robot_2", 2.6), {"g2"}},
       {"w", "robot_1", weld, {"m1", "m2"}},    {"r1", "robot_1", release, {"w"}},
-      {"r2", "robot_2", release, {"w"}},       {"m3", "robot_1", move("robot_1", -0.5), {"r1", "r2"}},
+      {"r2", "robot_2", release, {"w"}},
   };
   exec.send(ExecutePlan{plan});
   rt.run_until_idle();

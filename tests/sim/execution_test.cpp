@@ -116,6 +116,12 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
   grasp.object = "part";
   Primitive release;
   release.kind = Primitive::Kind::kRelease;
+  {
+    // The part where robot_1's gripper is (at home).
+    Eigen::Isometry3d pose = cell.world->solid_pose("part");
+    pose.translation() = cell.world->tool_pose("robot_1").translation() - Eigen::Vector3d(0, 0, 0.05);
+    cell.world->place("part", pose);
+  }
   const Eigen::Vector3d before = cell.world->solid_pose("part").translation();
   std::vector<PlanStep> plan{
       {"g", "robot_1", grasp, {}},

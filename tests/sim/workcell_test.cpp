@@ -25,6 +25,13 @@ void settle(Workcell& w, int steps = 1000) {
 
 const Eigen::Vector3d kBox{0.1, 0.1, 0.1};
 
+// Puts `id` (a kBox) in the gripper's reach: its centre half a box below the tool point.
+void under_tool(Workcell& w, const std::string& robot, const std::string& id) {
+  Eigen::Isometry3d pose = w.solid_pose(id);
+  pose.translation() = w.tool_pose(robot).translation() - Eigen::Vector3d(0, 0, kBox.z() / 2);
+  w.place(id, pose);
+}
+
 TEST(WorkcellTest, ABoxOnTheFloorStaysPut) {
   Workcell w(1);
   ASSERT_TRUE(w.add_object("part", kBox, 1.0, at(0.5, 0, 0.05)));
@@ -40,6 +47,9 @@ TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
   Eigen::VectorXd q0(6);
   q0 << 0.1, -1.0, 1.2, -0.5, 1.5, 0.0;
   w.set_joints("robot", q0);
+  EXPECT_FALSE(w.grasp("robot", "part"));  // the part is not at the gripper
+  under_tool(w, "robot", "part");
+  const Eigen::Vector3d picked = w.solid_pose("part").translation();
   ASSERT_TRUE(w.grasp("robot", "part"));
   const Eigen::Isometry3d relative = w.tool_pose("robot").inverse() * w.solid_pose("part");
   Eigen::VectorXd q1 = q0;
@@ -48,13 +58,16 @@ TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
   settle(w, 100);
   const Eigen::Isometry3d expected = w.tool_pose("robot") * relative;
   EXPECT_LT((w.solid_pose("part").translation() - expected.translation()).norm(), 1e-9);
-  EXPECT_GT((w.solid_pose("part").translation() - Eigen::Vector3d(0.5, 0.1, 0.05)).norm(), 0.1);
-  // Back to where it was picked up, let go: it rests there.
+  EXPECT_GT((w.solid_pose("part").translation() - picked).norm(), 0.1);
+  // Back to where it was picked up, let go: it falls straight down and rests on the floor.
   w.set_joints("robot", q0);
   const Eigen::Vector3d placed = w.solid_pose("part").translation();
+  EXPECT_LT((placed - picked).norm(), 1e-9);
   ASSERT_TRUE(w.release("robot"));
-  settle(w);
-  EXPECT_LT((w.solid_pose("part").translation() - placed).norm(), 1e-3);
+  settle(w, 3000);
+  const Eigen::Vector3d rest = w.solid_pose("part").translation();
+  EXPECT_LT((rest.head<2>() - placed.head<2>()).norm(), 0.02);
+  EXPECT_NEAR(rest.z(), kBox.z() / 2, 2e-3);
   EXPECT_FALSE(w.release("robot"));  // holds nothing now
 }
 
@@ -74,6 +87,11 @@ TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   Eigen::VectorXd q(6);
   q << 0.1, -1.0, 1.2, -0.5, 1.5, 0.0;
   w.set_joints("robot", q);
+  // The composite's box centred on the tool point; where part b is then.
+  Eigen::Isometry3d placed = w.solid_pose("ab");
+  placed.translation() += w.tool_pose("robot").translation() - (w.solid_pose("ab") * w.bounding_box("ab").center);
+  const Eigen::Isometry3d b1 = placed * w.solid_pose("ab").inverse() * b0;
+  w.place("ab", placed);
   ASSERT_TRUE(w.grasp("robot", "ab"));
   const Eigen::Isometry3d c0 = w.solid_pose("ab");
   q[0] += 0.5;
@@ -82,7 +100,7 @@ TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   // Carried by one robot: both former parts moved by the same rigid motion.
   const Eigen::Isometry3d motion = w.solid_pose("ab") * c0.inverse();
   EXPECT_GT((w.solid_pose("ab").translation() - c0.translation()).norm(), 0.1);
-  const auto boxes = w.objects_in(motion * b0, Eigen::Vector3d(0.02, 0.02, 0.02));
+  const auto boxes = w.objects_in(motion * b1, Eigen::Vector3d(0.02, 0.02, 0.02));
   EXPECT_EQ(boxes, std::vector<std::string>{"ab"});
   EXPECT_TRUE(w.objects_in(b0, Eigen::Vector3d(0.02, 0.02, 0.02)).empty());
 }
@@ -127,6 +145,10 @@ TEST(WorkcellTest, GraspRulesAreChecked) {
   ASSERT_TRUE(w.add_robot("r1", ur5(), Eigen::Isometry3d::Identity()));
   ASSERT_TRUE(w.add_robot("r2", ur5(), at(1, 0, 0)));
   ASSERT_TRUE(w.add_object("p", kBox, 1.0, at(0.5, 0, 0.05)));
+  const auto far = w.grasp("r1", "p");
+  ASSERT_FALSE(far);
+  EXPECT_NE(far.error().message.find("m from p: nothing to grasp there"), std::string::npos) << far.error().message;
+  under_tool(w, "r1", "p");
   ASSERT_TRUE(w.grasp("r1", "p"));
   EXPECT_FALSE(w.grasp("r2", "p"));
   EXPECT_FALSE(w.grasp("r1", "p"));

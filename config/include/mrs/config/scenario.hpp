@@ -39,9 +39,10 @@ struct ScriptEvent {
 struct FaultEvent {
   double time_s = 0;
   std::string robot;
-  std::string kind = "unavailable";
+  std::string kind = "unavailable";  ///< unavailable, grasp_fails, moved_by_hand
   int after_steps = 0;
   std::string object;
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();  ///< moved_by_hand: where its box centre goes
   int line = 0;
 };
 

@@ -91,6 +91,13 @@ struct Expect {
 struct Hold {
   bool on = true;
 };
+/// Someone moves an object by hand: its solid goes to `position` (its box centre there, its
+/// orientation kept; the wireframe, the operator's goal, stays). Taken out of a gripper, it is no
+/// longer held, and the holding robot's step under way fails.
+struct MoveByHand {
+  std::string object;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
 /// Internal: advance the world (the actor sends it to itself while anything is in motion).
 struct Advance {};
 /// Read the workcell (on the simulation's strand): poses for reports and tests.
@@ -132,7 +139,7 @@ struct InjectFault {
   std::string slips;
 };
 using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe,
-                                        SetAvailable, InjectFault, Hold>;
+                                        SetAvailable, InjectFault, Hold, MoveByHand>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -162,6 +169,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(SetAvailable a);
   void on(InjectFault f);
   void on(Hold h);
+  void on(MoveByHand m);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
@@ -198,6 +206,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::map<std::string, int> lose_after_;  // robot -> completed primitives before it is lost
   std::map<std::string, int> completed_;
   std::set<std::string> slips_;            // objects whose next grasp fails
+  std::map<std::string, std::string> emptied_;  // robot -> why its next step fails (a part taken from it)
   bool held_ = false;
 };
 

@@ -96,7 +96,10 @@ class Workcell {
 
   /// Attaches `object` to the robot's tool at their relative pose of this moment; it then
   /// follows the tool. Fails if the robot holds something or the object is held.
+  /// Holds `object` at its pose relative to the tool now. Fails unless the tool point is within
+  /// kGraspReach of the object's box.
   core::Status grasp(const std::string& robot, const std::string& object);
+  static constexpr double kGraspReach = 0.03;  ///< m
   /// Lets go of what the robot holds; the object is a free rigid body again.
   core::Status release(const std::string& robot);
   [[nodiscard]] std::optional<std::string> held_by(const std::string& robot) const;
