@@ -121,28 +121,27 @@ TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
   EXPECT_NE(reachability_text(*net, r).find("INCOMPLETE"), std::string::npos);
 }
 
+// A net of one-token steps: places, each with its initial tokens, and transitions each moving a
+// token from one place to another ("from>to").
+PtNet steps(std::vector<std::pair<std::string, std::uint32_t>> places, std::vector<std::string> moves) {
+  PtNet net;
+  for (const auto& [id, tokens] : places) net.add_place(id, tokens);
+  for (const auto& m : moves) {
+    const auto gt = m.find('>');
+    const auto t = net.add_transition(m);
+    net.add_input(t, *net.find_place(m.substr(0, gt)));
+    net.add_output(t, *net.find_place(m.substr(gt + 1)));
+  }
+  return net;
+}
+
 // Liveness when the graph is not one strongly connected component (the search over terminal
-// components) and when it is (the search back to the initial marking).
+// components) and when it is (the sweeps back to the initial marking).
 TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
   // A token in `start` goes left or right and then loops there for ever: two terminal
   // components, each with one transition, no deadlock, every transition fires.
-  PtNet net;
-  const auto start = net.add_place("start", 1);
-  const auto left = net.add_place("left");
-  const auto right = net.add_place("right");
-  const auto go_left = net.add_transition("go_left");
-  net.add_input(go_left, start);
-  net.add_output(go_left, left);
-  const auto go_right = net.add_transition("go_right");
-  net.add_input(go_right, start);
-  net.add_output(go_right, right);
-  const auto loop_left = net.add_transition("loop_left");
-  net.add_input(loop_left, left);
-  net.add_output(loop_left, left);
-  const auto loop_right = net.add_transition("loop_right");
-  net.add_input(loop_right, right);
-  net.add_output(loop_right, right);
-  const auto r = analyse_reachability(net);
+  const auto r = analyse_reachability(
+      steps({{"start", 1}, {"left", 0}, {"right", 0}}, {"start>left", "start>right", "left>left", "right>right"}));
   EXPECT_EQ(r.states, 3U);
   EXPECT_EQ(r.edges, 4U);
   EXPECT_FALSE(r.deadlock);
@@ -151,41 +150,12 @@ TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
   EXPECT_EQ(r.terminal_sccs, 2U);
 
   // Both ways lead back to the start: one component holding every transition.
-  PtNet ring;
-  const auto a = ring.add_place("a", 1);
-  const auto b = ring.add_place("b");
-  const auto c = ring.add_place("c");
-  const auto ab = ring.add_transition("ab");
-  ring.add_input(ab, a);
-  ring.add_output(ab, b);
-  const auto ac = ring.add_transition("ac");
-  ring.add_input(ac, a);
-  ring.add_output(ac, c);
-  const auto ba = ring.add_transition("ba");
-  ring.add_input(ba, b);
-  ring.add_output(ba, a);
-  const auto ca = ring.add_transition("ca");
-  ring.add_input(ca, c);
-  ring.add_output(ca, a);
-  const auto live = analyse_reachability(ring);
+  const auto live = analyse_reachability(steps({{"a", 1}, {"b", 0}, {"c", 0}}, {"a>b", "a>c", "b>a", "c>a"}));
   EXPECT_TRUE(live.live);
   EXPECT_EQ(live.terminal_sccs, 1U);
 
   // A first step that never comes back: the one terminal component lacks it.
-  PtNet prefix;
-  const auto p0 = prefix.add_place("p0", 1);
-  const auto p1 = prefix.add_place("p1");
-  const auto p2 = prefix.add_place("p2");
-  const auto enter = prefix.add_transition("enter");
-  prefix.add_input(enter, p0);
-  prefix.add_output(enter, p1);
-  const auto there = prefix.add_transition("there");
-  prefix.add_input(there, p1);
-  prefix.add_output(there, p2);
-  const auto back = prefix.add_transition("back");
-  prefix.add_input(back, p2);
-  prefix.add_output(back, p1);
-  const auto once = analyse_reachability(prefix);
+  const auto once = analyse_reachability(steps({{"p0", 1}, {"p1", 0}, {"p2", 0}}, {"p0>p1", "p1>p2", "p2>p1"}));
   EXPECT_TRUE(once.quasi_live);
   EXPECT_FALSE(once.deadlock);
   EXPECT_FALSE(once.live);
