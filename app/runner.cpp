@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "mrs/actors/deterministic_runtime.hpp"
@@ -60,14 +61,21 @@ struct Log {
   std::vector<TaskRun> tasks;
   /// No task waiting, none being planned or executed (read by the driver while pacing).
   std::atomic<bool> idle{true};
+  std::chrono::steady_clock::time_point wall0;
 };
 
 using CoordinatorProtocol =
     std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady, sim::ExecutionReport>;
 
 /// Glue between the components: plans each deduced task against a description of the physical
-/// workcell, one at a time in the order deduced, executes each plan, and announces the
-/// composites a weld made to deduction.
+/// workcell, executes each plan, and announces the composites a weld made to deduction.
+///
+/// Tasks run side by side when they can: a task is planned once no task before it that names
+/// one of its objects is still waiting, and no plan under way holds one of them; the robots
+/// that execute other plans are described to the planner as unavailable. A plan that comes
+/// back without a way (or one that needs a robot another plan took meanwhile) waits for the
+/// next plan to end and is made again; one made while no robot was taken is final. So each
+/// object's tasks keep the order they were deduced in, and a task waits only for robots.
 class Coordinator : public actors::Actor<CoordinatorProtocol> {
  public:
   struct Wiring {
@@ -82,8 +90,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   void on(core::TaskDescription t) {
     spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action, fmt::join(t.objects, ", "), t.seq);
     log_->deduced.push_back(t);
-    queue_.push_back(std::move(t));
-    log_->idle.store(false);
+    waiting_.push_back(Pending{std::move(t), 1, "", next_order_++, kNever, {}});
     pump();
   }
   void on(core::RejectedEvent r) {
@@ -91,37 +98,87 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     log_->rejected.push_back(std::move(r));
   }
   void on(planner::PlanReady r) {
-    TaskRun run{r.task, std::move(r.plan), std::nullopt, now_s_, current_repair_.first, current_repair_.second};
-    const auto& p = run.plan;
-    if (p.status == planner::Plan::Status::kPlanned) {
-      spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action, p.task_seq,
-                   p.pattern, p.steps.size(), p.makespan_s);
-      wiring_->executive.send(sim::ExecutePlan{to_sim(p), true});  // it ends the hold
-      log_->tasks.push_back(std::move(run));
+    auto node = planning_.extract(r.task.seq);
+    if (node.empty()) return;  // not asked for (cannot happen: the planner answers each request once)
+    Pending pending = std::move(node.mapped());
+    for (const auto& o : pending.task.objects) release(objects_, o);
+    const auto& p = r.plan;
+    const bool planned = p.status == planner::Plan::Status::kPlanned;
+    // Robots taken by plans that started while this one was made, or objects its steps move.
+    bool clash = false;
+    if (planned) {
+      for (const auto& s : p.steps) {
+        clash = clash || robots_.count(s.robot) || (!s.object.empty() && objects_.count(s.object)) ||
+                (!s.other.empty() && objects_.count(s.other));
+      }
+    }
+    if (clash || (!planned && !pending.robots_taken.empty())) {
+      spdlog::debug("task {} waits: {}", pending.task.seq,
+                    clash ? "another plan took its robots" : "planned while robots were taken: " +
+                                                                 fmt::format("{}", fmt::join(pending.robots_taken, ", ")));
+      pending.deferred_at = clash ? kNever : pending.generation;
+      pending.robots_taken.clear();
+      waiting_.insert(std::upper_bound(waiting_.begin(), waiting_.end(), pending,
+                                       [](const Pending& a, const Pending& b) { return a.order < b.order; }),
+                      std::move(pending));
+      pump();
+      wiring_->sim.send(sim::Hold{false});  // this plan's hold (after pump's own holds: same sender)
       return;
     }
-    if (p.user_request) {
-      spdlog::warn("{} (task {}) needs the operator: {} [{}]", p.action, p.task_seq, p.user_request->message,
-                   p.user_request->constraint);
+    TaskRun run{r.task, std::move(r.plan), std::nullopt, pending.task.time_s, pending.attempt, pending.repairs};
+    run.ready_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - log_->wall0).count();
+    const auto& plan = run.plan;
+    if (planned) {
+      spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", plan.action, plan.task_seq,
+                   plan.pattern, plan.steps.size(), plan.makespan_s);
+      const std::uint64_t id = next_plan_++;
+      Executing e{log_->tasks.size(), std::move(pending), {}, {}};
+      for (const auto& s : plan.steps) {
+        e.robots.insert(s.robot);
+        for (const auto* o : {&s.object, &s.other}) {
+          if (!o->empty()) e.objects.insert(*o);
+        }
+      }
+      for (const auto& o : e.pending.task.objects) e.objects.insert(o);
+      for (const auto& rb : e.robots) take(robots_, rb);
+      for (const auto& o : e.objects) take(objects_, o);
+      wiring_->executive.send(sim::ExecutePlan{to_sim(plan), true, id});  // it gives the hold back
+      executing_.emplace(id, std::move(e));
+      log_->tasks.push_back(std::move(run));
+      update_idle();
+      return;
+    }
+    if (plan.user_request) {
+      spdlog::warn("{} (task {}) needs the operator: {} [{}]", plan.action, plan.task_seq, plan.user_request->message,
+                   plan.user_request->constraint);
     } else {
-      spdlog::warn("{} (task {}) cannot be planned: {}", p.action, p.task_seq, p.failure);
+      spdlog::warn("{} (task {}) cannot be planned: {}", plan.action, plan.task_seq, plan.failure);
     }
     log_->tasks.push_back(std::move(run));
-    busy_ = false;
     pump();
+    wiring_->sim.send(sim::Hold{false});
   }
   void on(sim::ExecutionReport e) {
-    auto& run = log_->tasks.back();
+    auto node = executing_.extract(e.plan);
+    if (node.empty()) return;
+    Executing done = std::move(node.mapped());
+    for (const auto& rb : done.robots) release(robots_, rb);
+    for (const auto& o : done.objects) release(objects_, o);
+    ++generation_;  // robots were given back: waiting tasks may now find a way
+    auto& run = log_->tasks[done.task_index];
     if (e.ok) {
       spdlog::info("executed task {}: makespan {:.2f} s, {} steps", run.task.seq, e.makespan_s, e.steps.size());
     } else {
       spdlog::warn("execution of task {} failed: {}", run.task.seq, e.failure);
       // Repair: plan the task again from the state the failure left, with the same rules (a
-      // part already in place is not moved again, an unavailable robot is not chosen).
+      // part already in place is not moved again, an unavailable robot is not chosen). It
+      // keeps its place among the tasks of its objects.
       if (run.attempt < kMaxAttempts) {
         spdlog::info("repairing task {} (attempt {})", run.task.seq, run.attempt + 1);
-        repair_ = {run.attempt + 1, e.failure};
-        queue_.push_front(run.task);
+        Pending again{run.task, run.attempt + 1, e.failure, done.pending.order, kNever, {}};
+        waiting_.insert(std::upper_bound(waiting_.begin(), waiting_.end(), again,
+                                         [](const Pending& a, const Pending& b) { return a.order < b.order; }),
+                        std::move(again));
       }
     }
     // A weld made a composite: deduction starts tracking it.
@@ -134,35 +191,81 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       }
     }
     run.execution = std::move(e);
-    busy_ = false;
     pump();
+    wiring_->sim.send(sim::Hold{false});  // the one the executive took when the plan ended
   }
 
  private:
+  static constexpr std::uint64_t kNever = ~std::uint64_t{0};
+  struct Pending {
+    core::TaskDescription task;
+    int attempt = 1;
+    std::string repairs;  ///< the failure this attempt repairs
+    std::uint64_t order = 0;  ///< place among the tasks (a repair keeps its task's)
+    std::uint64_t deferred_at = kNever;  ///< waits until a plan ends after this generation
+    std::vector<std::string> robots_taken;  ///< by other plans when it was described
+    std::uint64_t generation = 0;  ///< of the description it was planned against
+  };
+  struct Executing {
+    std::size_t task_index;  ///< in log_->tasks
+    Pending pending;
+    std::set<std::string> robots, objects;
+  };
+  using Counts = std::map<std::string, int>;
+  static void take(Counts& c, const std::string& k) { ++c[k]; }
+  static void release(Counts& c, const std::string& k) {
+    if (auto it = c.find(k); it != c.end() && --it->second == 0) c.erase(it);
+  }
+
+  void update_idle() { log_->idle.store(waiting_.empty() && planning_.empty() && executing_.empty()); }
+
+  /// Starts planning every waiting task that may be planned now.
   void pump() {
-    log_->idle.store(!busy_ && queue_.empty());
-    if (busy_) return;
-    if (queue_.empty()) {
-      wiring_->sim.send(sim::Hold{false});  // nothing to plan: let time run
-      return;
+    std::set<std::string> behind;  // objects of tasks still waiting: later tasks of them wait too
+    for (auto it = waiting_.begin(); it != waiting_.end();) {
+      const auto& objs = it->task.objects;
+      const bool blocked = it->deferred_at == generation_ || planning_.count(it->task.seq) ||
+                           std::any_of(objs.begin(), objs.end(),
+                                       [&](const std::string& o) { return objects_.count(o) || behind.count(o); });
+      if (blocked) {
+        behind.insert(objs.begin(), objs.end());
+        ++it;
+        continue;
+      }
+      Pending p = std::move(*it);
+      it = waiting_.erase(it);
+      start_planning(std::move(p));
     }
-    busy_ = true;
-    log_->idle.store(false);
-    auto task = std::move(queue_.front());
-    queue_.pop_front();
-    current_repair_ = repair_;
-    repair_ = {1, ""};
-    now_s_ = task.time_s;
+    update_idle();
+  }
+
+  void start_planning(Pending p) {
+    for (const auto& o : p.task.objects) take(objects_, o);
+    for (const auto& [rb, n] : robots_) p.robots_taken.push_back(rb);
+    p.generation = generation_;
+    auto task = p.task;
+    planning_.emplace(task.seq, std::move(p));
     // Simulated time stands still while the plan is made (before the Describe, same sender).
     wiring_->sim.send(sim::Hold{true});
     request(wiring_->sim, sim::Describe{}, actors::Duration{10min},
             [this, task](actors::Reply<core::WorkcellModel> m) mutable {
+              auto it = planning_.find(task.seq);
+              if (it == planning_.end()) return;
               if (!m) {
-                planner::Plan p;
-                p.action = task.action;
-                p.failure = "the workcell could not be described: " + m.error().message;
-                on(planner::PlanReady{std::move(task), std::move(p)});
+                planner::Plan failed;
+                failed.action = task.action;
+                failed.failure = "the workcell could not be described: " + m.error().message;
+                it->second.robots_taken.clear();  // final: it would fail again
+                on(planner::PlanReady{std::move(task), std::move(failed)});
                 return;
+              }
+              // Robots executing other plans are not free for this one.
+              for (auto& r : m->robots) {
+                if (robots_.count(r.id)) r.available = false;
+              }
+              it->second.robots_taken.clear();
+              for (const auto& r : m->robots) {
+                if (robots_.count(r.id)) it->second.robots_taken.push_back(r.id);
               }
               wiring_->planner.send(planner::PlanTask{std::move(task),
                                                       std::make_shared<const core::WorkcellModel>(std::move(*m))});
@@ -172,11 +275,11 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   std::shared_ptr<Log> log_;
   std::shared_ptr<Wiring> wiring_;
   static constexpr int kMaxAttempts = 3;
-  std::deque<core::TaskDescription> queue_;
-  bool busy_ = false;
-  double now_s_ = 0;
-  std::pair<int, std::string> repair_{1, ""};          // for the task at the queue's front
-  std::pair<int, std::string> current_repair_{1, ""};  // for the task being planned
+  std::deque<Pending> waiting_;               // by order
+  std::map<std::uint64_t, Pending> planning_;  // by task seq
+  std::map<std::uint64_t, Executing> executing_;  // by plan id
+  Counts robots_, objects_;  // taken by plans being made or executed
+  std::uint64_t next_order_ = 0, next_plan_ = 1, generation_ = 0;
 };
 
 std::string state_of(const sim::Workcell& w, const std::string& id, const std::vector<core::LocationSpec>& locations,
@@ -303,6 +406,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   sim_options.realtime = o.realtime;
   sim_options.model = std::make_shared<const core::WorkcellModel>(s.model);
   auto log = std::make_shared<Log>();
+  log->wall0 = wall0;
   auto wiring = std::make_shared<Coordinator::Wiring>();
   auto coordinator = rt->spawn<Coordinator>({.name = "coordinator"}, log, wiring);
   wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);

@@ -46,6 +46,7 @@ struct TaskRun {
   double planned_at_s = 0;  ///< simulated time
   int attempt = 1;          ///< 2, 3: a repair, planned again from the state the failure left
   std::string repairs;      ///< the failure this attempt repairs
+  double ready_wall_s = 0;  ///< wall time since the run began when the plan was ready
 };
 
 struct ObjectState {

@@ -82,13 +82,13 @@ void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
 void SimulationActor::on(Expect e) {
   expected_ += e.steps;
   if (e.ack) --unacked_;
-  if (e.release_hold) held_ = false;
-  if (e.hold) held_ = true;
+  if (e.release_hold) --held_;
+  if (e.hold) ++held_;
   resume();
 }
 
 void SimulationActor::on(Hold h) {
-  held_ = h.on;
+  held_ += h.on ? 1 : -1;
   resume();
 }
 
@@ -332,9 +332,9 @@ void RobotActor::on(RunStep s) {
   // The simulation answers when the primitive is done in simulated time; the timeout is a
   // safety net against a lost simulation, in the runtime's time.
   request(sim_, Perform{robot_, s.primitive, s.coordinated}, std::chrono::minutes(10),
-          [this, id = s.step_id, report = s.report](actors::Reply<StepOutcome> r) {
+          [this, id = s.step_id, report = s.report, plan = s.plan](actors::Reply<StepOutcome> r) {
             StepOutcome out = r ? *r : StepOutcome{false, robot_ + ": " + r.error().message, 0, 0};
-            report.send(StepDone{id, robot_, std::move(out)});
+            report.send(StepDone{id, robot_, std::move(out), plan});
           });
 }
 
@@ -346,98 +346,95 @@ ExecutiveActor::ExecutiveActor(std::unordered_map<std::string, actors::Address<R
     : robots_(std::move(robots)), sim_(std::move(sim)), report_(std::move(report)) {}
 
 void ExecutiveActor::on(ExecutePlan p) {
-  hold_at_end_ = p.release_hold;
-  plan_ = std::move(p.steps);
-  state_.clear();
-  current_ = ExecutionReport{};
-  running_ = true;
-  for (const auto& s : plan_) state_[s.id] = 0;
-  for (const auto& s : plan_) {
+  Run run;
+  run.hold_at_end = p.release_hold;
+  run.steps = std::move(p.steps);
+  run.report.plan = p.id;
+  for (const auto& s : run.steps) run.state[s.id] = 0;
+  auto refuse = [&](std::string why) {
+    if (!run.report.ok) return;
+    run.report.ok = false;
+    run.report.failure = std::move(why);
+  };
+  if (runs_.count(p.id)) refuse("plan " + std::to_string(p.id) + " is already executing");
+  for (const auto& s : run.steps) {
     for (const auto& d : s.after) {
-      if (!state_.count(d)) {
-        current_.ok = false;
-        current_.failure = "step " + s.id + " waits for unknown step " + d;
-      }
+      if (!run.state.count(d)) refuse("step " + s.id + " waits for unknown step " + d);
     }
-    if (!robots_.count(s.robot)) {
-      current_.ok = false;
-      current_.failure = "step " + s.id + " is for unknown robot " + s.robot;
-    }
+    if (!robots_.count(s.robot)) refuse("step " + s.id + " is for unknown robot " + s.robot);
   }
-  if (!current_.ok) {
-    running_ = false;
-    if (p.release_hold) sim_.send(Hold{false});
-    report_.send(current_);
+  if (!run.report.ok) {
+    // The sender's hold stays taken: it gives it back when it reads the report.
+    report_.send(std::move(run.report));
     return;
   }
+  auto& r = runs_.emplace(p.id, std::move(run)).first->second;
   // Announce the steps before releasing them, so the simulation waits for all of them.
-  sim_.send(Expect{count_ready(), false, p.release_hold});
-  release_ready();
-  finish_if_done();
+  sim_.send(Expect{count_ready(r), false, p.release_hold});
+  release_ready(p.id, r);
+  if (finish_if_done(p.id, r) && p.release_hold) sim_.send(Hold{true});  // an empty plan
 }
 
-int ExecutiveActor::count_ready() {
+int ExecutiveActor::count_ready(Run& run) {
   int n = 0;
-  for (const auto& s : plan_) {
-    if (state_[s.id] != 0) continue;
-    if (std::all_of(s.after.begin(), s.after.end(),
-                    [&](const std::string& d) { return state_[d] == 2; })) {
-      ++n;
-    }
+  for (const auto& s : run.steps) {
+    if (run.state[s.id] != 0) continue;
+    if (std::all_of(s.after.begin(), s.after.end(), [&](const std::string& d) { return run.state[d] == 2; })) ++n;
   }
   return n;
 }
 
-int ExecutiveActor::release_ready() {
-  int n = 0;
-  for (const auto& s : plan_) {
-    if (state_[s.id] != 0) continue;
-    const bool ready = std::all_of(s.after.begin(), s.after.end(),
-                                   [&](const std::string& d) { return state_[d] == 2; });
+void ExecutiveActor::release_ready(std::uint64_t id, Run& run) {
+  for (const auto& s : run.steps) {
+    if (run.state[s.id] != 0) continue;
+    const bool ready =
+        std::all_of(s.after.begin(), s.after.end(), [&](const std::string& d) { return run.state[d] == 2; });
     if (!ready) continue;
-    state_[s.id] = 1;
-    ++n;
-    robots_.at(s.robot).send(RunStep{s.id, s.primitive, self(), true});
+    run.state[s.id] = 1;
+    robots_.at(s.robot).send(RunStep{s.id, s.primitive, self(), true, id});
   }
-  return n;
 }
 
 void ExecutiveActor::on(StepDone d) {
-  if (!running_ || !state_.count(d.step_id)) return;
-  state_[d.step_id] = d.outcome.ok ? 2 : 3;
-  const auto it = std::find_if(plan_.begin(), plan_.end(),
-                               [&](const PlanStep& s) { return s.id == d.step_id; });
-  current_.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
-  if (!d.outcome.ok && current_.ok) {
-    current_.ok = false;
-    current_.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
-    spdlog::warn("{}", current_.failure);
+  auto found = runs_.find(d.plan);
+  if (found == runs_.end() || !found->second.state.count(d.step_id)) return;
+  Run& run = found->second;
+  run.state[d.step_id] = d.outcome.ok ? 2 : 3;
+  const auto it = std::find_if(run.steps.begin(), run.steps.end(), [&](const PlanStep& s) { return s.id == d.step_id; });
+  run.report.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
+  if (!d.outcome.ok && run.report.ok) {
+    run.report.ok = false;
+    run.report.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
+    spdlog::warn("plan {}: {}", d.plan, run.report.failure);
   }
   // Acknowledge the outcome and announce what it releases, in one message; the last outcome
-  // of a plan made under a hold starts the hold again.
-  const int ready = count_ready();
-  const bool ends = ready == 0 && std::none_of(state_.begin(), state_.end(), [](const auto& kv) { return kv.second == 1; });
-  sim_.send(Expect{ready, true, false, ends && hold_at_end_});
-  release_ready();
-  finish_if_done();
+  // of a plan made under a hold takes one again.
+  const int ready = count_ready(run);
+  const bool ends =
+      ready == 0 && std::none_of(run.state.begin(), run.state.end(), [](const auto& kv) { return kv.second == 1; });
+  sim_.send(Expect{ready, true, false, ends && run.hold_at_end});
+  release_ready(d.plan, run);
+  finish_if_done(d.plan, run);
 }
 
-void ExecutiveActor::finish_if_done() {
-  for (const auto& [id, st] : state_) {
-    if (st == 1) return;  // still running
+bool ExecutiveActor::finish_if_done(std::uint64_t id, Run& run) {
+  for (const auto& [step, st] : run.state) {
+    if (st == 1) return false;  // still running
   }
-  running_ = false;
+  auto& report = run.report;
   double first = 0;
   double last = 0;
   bool any = false;
-  for (const auto& s : current_.steps) {
-    current_.sequential_s += s.outcome.end_s - s.outcome.start_s;
+  for (const auto& s : report.steps) {
+    report.sequential_s += s.outcome.end_s - s.outcome.start_s;
     first = any ? std::min(first, s.outcome.start_s) : s.outcome.start_s;
     last = any ? std::max(last, s.outcome.end_s) : s.outcome.end_s;
     any = true;
   }
-  current_.makespan_s = last - first;
-  report_.send(current_);
+  report.makespan_s = last - first;
+  report_.send(std::move(report));
+  runs_.erase(id);
+  return true;
 }
 
 }  // namespace mrs::sim

@@ -82,12 +82,14 @@ struct Perform {
 struct Expect {
   int steps = 0;
   bool ack = false;
-  bool release_hold = false;  ///< also ends a `Hold` (the plan it waited for is announced)
-  bool hold = false;          ///< also starts one (the plan ended; the next is not made yet)
+  bool release_hold = false;  ///< also ends one `Hold` (the plan it waited for is announced)
+  bool hold = false;          ///< also takes one (a plan ended; its owner has not reacted yet)
 };
 /// Holds simulated time while a plan is being made (the runner's coordinator), so the world does
-/// not run ahead between a plan's end and the next plan. Ended by `Hold{false}` or by the
-/// executive's `Expect` with `release_hold` (in the same message as the plan's first steps).
+/// not run ahead while a planner thinks. Holds count: `Hold{true}` takes one, `Hold{false}` or
+/// the executive's `Expect` with `release_hold` (in the same message as the plan's first
+/// steps) gives one back, and time runs only while none is taken. Several plans can be made,
+/// and executed, at once.
 struct Hold {
   bool on = true;
 };
@@ -186,7 +188,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void resume();
   void publish();
   void continue_advancing();
-  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0 && !held_; }
+  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0 && held_ <= 0; }
   void start(Perform p, actors::Promise<StepOutcome> done);
   void finish(Active& a, bool ok, std::string reason);
   void completed(const std::string& robot);
@@ -207,7 +209,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::map<std::string, int> completed_;
   std::set<std::string> slips_;            // objects whose next grasp fails
   std::map<std::string, std::string> emptied_;  // robot -> why its next step fails (a part taken from it)
-  bool held_ = false;
+  int held_ = 0;  // holds taken (see Hold); below zero: given back before taken (other senders)
 };
 
 // ---- RobotActor
@@ -216,6 +218,7 @@ struct StepDone {
   std::string step_id;
   std::string robot;
   StepOutcome outcome;
+  std::uint64_t plan = 0;  ///< the executing plan the step belongs to
 };
 /// Execute `primitive`; report the outcome to `report`.
 struct RunStep {
@@ -223,6 +226,7 @@ struct RunStep {
   Primitive primitive;
   actors::Sink<StepDone> report;
   bool coordinated = false;  ///< passed on to the simulation (see `Expect`)
+  std::uint64_t plan = 0;    ///< echoed in the StepDone
 };
 using RobotProtocol = std::variant<RunStep>;
 
@@ -249,6 +253,7 @@ struct PlanStep {
 };
 
 struct ExecutionReport {
+  std::uint64_t plan = 0;  ///< the ExecutePlan's id
   struct Step {
     std::string id;
     std::string robot;
@@ -264,15 +269,20 @@ struct ExecutionReport {
 
 struct ExecutePlan {
   std::vector<PlanStep> steps;
-  /// The sender holds the simulation's time (`Hold`) while it makes plans: the executive ends
-  /// the hold when it announces the plan's first steps, and starts it again with the
-  /// acknowledgement of the plan's last step, so time stands still until the next plan.
+  /// The sender took a `Hold` while it made this plan: the executive gives it back when it
+  /// announces the plan's first steps, and takes one again with the acknowledgement of the
+  /// plan's last step (or at once, if the plan is refused), so time stands still until the
+  /// sender has read the report; the sender then gives that one back.
   bool release_hold = false;
+  /// Names the plan in its report. Plans run side by side; their robots must differ (the
+  /// sender's business: two plans' steps for one robot would interleave).
+  std::uint64_t id = 0;
 };
 using ExecutiveProtocol = std::variant<ExecutePlan, StepDone>;
 
 /// Releases each step when the steps it waits for are done; reports the execution when every
-/// step has ended, or when a step failed (the steps that depend on it are not started).
+/// step has ended, or when a step failed (the steps that depend on it are not started). Runs
+/// any number of plans at once, each reported on its own.
 class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
  public:
   ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
@@ -281,20 +291,23 @@ class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
   void on(StepDone d);
 
  private:
+  struct Run {
+    std::vector<PlanStep> steps;
+    std::unordered_map<std::string, int> state;  // 0 waiting, 1 running, 2 done, 3 failed
+    ExecutionReport report;
+    bool hold_at_end = false;
+  };
   /// Steps whose predecessors are all done and that have not started.
-  int count_ready();
-  /// Releases them; returns how many.
-  int release_ready();
-  void finish_if_done();
+  static int count_ready(Run& run);
+  /// Releases them.
+  void release_ready(std::uint64_t id, Run& run);
+  /// Reports `id` if none of its steps is running; true if it did.
+  bool finish_if_done(std::uint64_t id, Run& run);
 
   std::unordered_map<std::string, actors::Address<RobotProtocol>> robots_;
   actors::Address<SimulationProtocol> sim_;
   actors::Sink<ExecutionReport> report_;
-  std::vector<PlanStep> plan_;
-  std::unordered_map<std::string, int> state_;  // 0 waiting, 1 running, 2 done, 3 failed
-  ExecutionReport current_;
-  bool running_ = false;
-  bool hold_at_end_ = false;
+  std::map<std::uint64_t, Run> runs_;
 };
 
 }  // namespace mrs::sim
