@@ -9,7 +9,7 @@ variables:
   - name: ?goal_position
     input: true
   - name: ?pallet
-    value: location_of_kind(pallet)
+    value: location_at(pallet, ?goal_position)
   - name: ?actual_position
     value: solid_pose(?compound_object)
   - name: ?agent

@@ -12,6 +12,19 @@ namespace {
 
 constexpr double kPitch = 3.5;  // m between stations
 
+// A station's pallets (offsets from its first robot's base), each in reach of a gripper robot
+// and clear of the welder. A pallet takes one composite (IsPalletBlocked), so a station makes
+// as many assemblies as it has pallets; the other parts are stock the script leaves alone.
+constexpr double kPallets[][2] = {{0.2, 0.8}, {2.0, 1.0}, {-0.45, 0.75}};
+constexpr std::size_t kPalletsPerStation = std::size(kPallets);
+
+/// "1", "1b", "1c": names station 1's pallets (pallet_1b) and their tops (pallet_top_1b).
+std::string pallet_suffix(std::size_t station, std::size_t k) {
+  const std::string n = std::to_string(station + 1);
+  return k == 0 ? n : n + static_cast<char>('a' + k);
+}
+std::string pallet_location(std::size_t station, std::size_t k) { return "pallet_top_" + pallet_suffix(station, k); }
+
 struct Station {
   double x, y;
   int robots;  // 1..3 of the unit's robots present
@@ -50,7 +63,8 @@ Layout layout(const GenerateOptions& o) {
   std::vector<Slot> slots;
   for (int s = 0; s < n_stations; ++s) {
     const auto& st = l.stations[static_cast<std::size_t>(s)];
-    const double keep_out[][2] = {{0.8, 0.0}, {0.35, 0.45}, {1.2, -0.6}, {0.2, 0.8}, {0.0, 0.0}, {1.5, 0.35}, {0.8, 1.1}};
+    const double keep_out[][2] = {{0.8, 0.0}, {0.35, 0.45}, {1.2, -0.6}, {0.2, 0.8}, {0.0, 0.0},
+                                  {1.5, 0.35}, {0.8, 1.1},  {2.0, 1.0},  {-0.45, 0.75}};
     // Bars 0.16 x 0.08: slots 0.25 m apart along x, 0.15 m along y.
     for (double dx = -0.9; dx <= 2.5; dx += 0.25) {
       for (double dy = -1.2; dy <= 0.3; dy += 0.15) {
@@ -89,7 +103,9 @@ Layout layout(const GenerateOptions& o) {
 int generated_assemblies(const GenerateOptions& o) {
   int n = 0;
   for (const auto& st : layout(o).stations) {
-    if (st.robots == 3) n += static_cast<int>(std::min(st.parts_1.size(), st.parts_2.size()));
+    if (st.robots == 3) {
+      n += static_cast<int>(std::min({st.parts_1.size(), st.parts_2.size(), kPalletsPerStation}));
+    }
   }
   return n;
 }
@@ -142,8 +158,12 @@ std::string generate_scenario(const GenerateOptions& o) {
         << "    pose: {xyz: [" << num(st.x + 0.8) << ", " << num(st.y) << ", 0.06]}\n"
         << "    grip_points: [{name: top, xyz: [0, 0, 0.06], approach: down}]\n";
     }
-    y << "  - id: pallet_" << s + 1 << "\n    kind: pallet\n    fixed: true\n    size_m: [0.4, 0.4, 0.05]\n"
-      << "    mass_kg: 5\n    pose: {xyz: [" << num(st.x + 0.2) << ", " << num(st.y + 0.8) << ", 0.025]}\n";
+    for (std::size_t k = 0; k < kPalletsPerStation; ++k) {
+      y << "  - id: " << "pallet_" << pallet_suffix(s, k)
+        << "\n    kind: pallet\n    fixed: true\n    size_m: [0.4, 0.4, 0.05]\n"
+        << "    mass_kg: 5\n    pose: {xyz: [" << num(st.x + kPallets[k][0]) << ", " << num(st.y + kPallets[k][1])
+        << ", 0.025]}\n";
+    }
   }
   y << "\nlocations:\n";
   for (std::size_t s = 0; s < l.stations.size(); ++s) {
@@ -151,12 +171,15 @@ std::string generate_scenario(const GenerateOptions& o) {
     const auto n = std::to_string(s + 1);
     y << "  - {name: welding_" << n << ", kind: welding, at: [" << num(st.x + 0.8) << ", " << num(st.y)
       << ", 0.0], size_m: [0.3, 0.3, 0.2]}\n"
-      << "  - {name: pallet_top_" << n << ", kind: pallet, at: [" << num(st.x + 0.2) << ", " << num(st.y + 0.8)
-      << ", 0.05], size_m: [0.4, 0.4, 0.2]}\n"
+
       << "  - {name: parking_" << n << "a, kind: parking, at: [" << num(st.x + 1.2) << ", " << num(st.y - 0.6)
       << ", 0.0], size_m: [0.2, 0.2, 0.2]}\n"
       << "  - {name: parking_" << n << "b, kind: parking, at: [" << num(st.x + 0.35) << ", " << num(st.y + 0.45)
       << ", 0.0], size_m: [0.2, 0.2, 0.2]}\n";
+    for (std::size_t k = 0; k < kPalletsPerStation; ++k) {
+      y << "  - {name: " << pallet_location(s, k) << ", kind: pallet, at: [" << num(st.x + kPallets[k][0]) << ", "
+        << num(st.y + kPallets[k][1]) << ", 0.05], size_m: [0.4, 0.4, 0.2]}\n";
+    }
   }
   y << "\ntask_nets: [" << cfg << "/nets/metal_part.yaml]\npatterns: " << cfg << "/patterns\n\noperator_script:\n";
   // Operators take the complete stations in turn; at each, assemblies one after another.
@@ -174,7 +197,7 @@ std::string generate_scenario(const GenerateOptions& o) {
       const auto s = static_cast<std::size_t>(complete[i]);
       const auto& st = l.stations[s];
       const std::size_t k = next[s];
-      if (k >= st.parts_1.size() || k >= st.parts_2.size()) continue;
+      if (k >= st.parts_1.size() || k >= st.parts_2.size() || k >= kPalletsPerStation) continue;
       any = true;
       ++next[s];
       const auto op = i % static_cast<std::size_t>(ops);
@@ -195,7 +218,7 @@ std::string generate_scenario(const GenerateOptions& o) {
       line(t + 3.0, "release", b);
       const std::string c = a + "+" + b;
       line(t + o.assembly_period_s * 0.75, "select", c);
-      line(t + o.assembly_period_s * 0.75 + 0.5, "drag", c, ", to: pallet_top_" + std::to_string(s + 1));
+      line(t + o.assembly_period_s * 0.75 + 0.5, "drag", c, ", to: " + pallet_location(s, k));
       line(t + o.assembly_period_s * 0.75 + 1.0, "release", c);
       t += o.assembly_period_s;
     }

@@ -588,6 +588,21 @@ core::Result<Values> location_of_kind(const Args& a, const EvalContext& c) {
   return fail("the cell has no location of kind '" + id_of(a[0]) + "'");
 }
 
+core::Result<Values> location_at(const Args& a, const EvalContext& c) {
+  if (!a[1].is_pose()) return fail("location_at needs a pose");
+  const Eigen::Vector3d p = a[1].pose().translation();
+  const core::LocationSpec* best = nullptr;
+  double best_d = 0;
+  for (const auto& loc : c.world.model().locations) {
+    if (loc.kind != id_of(a[0])) continue;
+    if (loc.contains(p)) return one(loc.name);
+    const double d = (loc.center.translation() - p).norm();
+    if (!best || d < best_d) best = &loc, best_d = d;
+  }
+  if (!best) return fail("the cell has no location of kind '" + id_of(a[0]) + "'");
+  return one(best->name);
+}
+
 core::Result<Values> holder(const Args& a, const EvalContext& c) {
   const int o = object_arg(a[0], c);
   if (o < 0) return fail("no object '" + id_of(a[0]) + "'");
@@ -779,6 +794,8 @@ const Library& Library::standard() {
     f("blocker_in", {"object", "location"}, "the first other object in the location", false,
       blocker_in);
     f("location_of_kind", {"kind"}, "the first location of that kind", false, location_of_kind);
+    f("location_at", {"kind", "pose"}, "the location of that kind the pose lies in, else the nearest", false,
+      location_at);
     f("holder", {"object"}, "the first robot holding the object (none if nobody)", false, holder);
     f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false,
       holder_grip);
