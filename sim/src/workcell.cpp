@@ -144,6 +144,45 @@ struct Workcell::Impl {
     return it != robots.end() && it->second.holding == object;
   }
 
+  // Broad phase: sort and sweep along x over the geoms' bounding boxes, each pair in the order
+  // of the geoms in the space (so the same world gives the same contacts, run after run).
+  // dSimpleSpace tests every pair, which a cell of a thousand parts cannot afford.
+  struct Aabb {
+    dGeomID geom;
+    int index;
+    dReal box[6];  // min x, max x, min y, max y, min z, max z
+  };
+  std::vector<Aabb> aabbs;
+  void collide() {
+    const int n = dSpaceGetNumGeoms(space);
+    aabbs.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      auto& a = aabbs[static_cast<std::size_t>(i)];
+      a.geom = dSpaceGetGeom(space, i);
+      a.index = i;
+      dGeomGetAABB(a.geom, a.box);
+    }
+    std::sort(aabbs.begin(), aabbs.end(), [](const Aabb& x, const Aabb& y) {
+      return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.index < y.index;
+    });
+    for (std::size_t i = 0; i < aabbs.size(); ++i) {
+      const auto& a = aabbs[i];
+      if (!dGeomIsEnabled(a.geom)) continue;
+      for (std::size_t j = i + 1; j < aabbs.size() && aabbs[j].box[0] <= a.box[1]; ++j) {
+        const auto& b = aabbs[j];
+        if (b.box[2] > a.box[3] || a.box[2] > b.box[3] || b.box[4] > a.box[5] || a.box[4] > b.box[5]) continue;
+        if (!dGeomIsEnabled(b.geom)) continue;
+        const dBodyID ba = dGeomGetBody(a.geom), bb = dGeomGetBody(b.geom);
+        if (ba && ba == bb) continue;
+        if (a.index < b.index) {
+          near_callback(this, a.geom, b.geom);
+        } else {
+          near_callback(this, b.geom, a.geom);
+        }
+      }
+    }
+  }
+
   static void near_callback(void* data, dGeomID a, dGeomID b) {
     auto* self = static_cast<Impl*>(data);
     const auto* ia = static_cast<const GeomInfo*>(dGeomGetData(a));
@@ -173,8 +212,18 @@ struct Workcell::Impl {
     const bool a_static = !ba || dBodyIsKinematic(ba);
     const bool b_static = !bb || dBodyIsKinematic(bb);
     if (a_static && b_static) return;
+    // Two sleeping bodies, or one asleep on the static floor: nothing to solve.
+    const bool a_asleep = a_static || !dBodyIsEnabled(ba);
+    const bool b_asleep = b_static || !dBodyIsEnabled(bb);
+    if (a_asleep && b_asleep && !(ba && dBodyIsKinematic(ba)) && !(bb && dBodyIsKinematic(bb))) return;
     dContact contact[8];
     const int n = dCollide(a, b, 8, &contact[0].geom, sizeof(dContact));
+    // A held (kinematic) object that touches a sleeping one wakes it: ODE wakes bodies through
+    // contacts with awake dynamic bodies only.
+    if (n > 0) {
+      if (ba && !dBodyIsKinematic(ba) && !dBodyIsEnabled(ba)) dBodyEnable(ba);
+      if (bb && !dBodyIsKinematic(bb) && !dBodyIsEnabled(bb)) dBodyEnable(bb);
+    }
     for (int i = 0; i < n; ++i) {
       contact[i].surface.mode = dContactSoftERP | dContactSoftCFM | dContactApprox1;
       contact[i].surface.mu = 0.9;
@@ -196,7 +245,10 @@ Workcell::Workcell(std::uint64_t seed) : impl_(std::make_unique<Impl>()) {
   dWorldSetGravity(impl_->world, 0, 0, -9.81);
   dWorldSetERP(impl_->world, 0.2);
   dWorldSetCFM(impl_->world, 1e-7);
-  impl_->space = dSimpleSpaceCreate(nullptr);  // deterministic pair order
+  // Objects at rest sleep (ODE's auto-disable, default thresholds): a resting part costs the
+  // solver nothing until something touches it, moves it or lets it go.
+  dWorldSetAutoDisableFlag(impl_->world, 1);
+  impl_->space = dSimpleSpaceCreate(nullptr);  // a list of geoms: Impl::collide pairs them
   impl_->contacts = dJointGroupCreate(0);
   impl_->floor = dCreatePlane(impl_->space, 0, 0, 1, 0);
   dGeomSetData(impl_->floor, &impl_->floor_info);
@@ -274,6 +326,7 @@ void Workcell::set_wireframe_pose(const std::string& id, const Eigen::Isometry3d
 
 void Workcell::place(const std::string& id, const Eigen::Isometry3d& pose) {
   set_pose(impl_->object(id).body, pose);
+  dBodyEnable(impl_->object(id).body);
 }
 
 std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
@@ -416,6 +469,7 @@ core::Status Workcell::release(const std::string& robot) {
   auto& r = impl_->robot(robot);
   if (!r.holding) return fail(robot + " holds nothing");
   dBodySetDynamic(impl_->object(*r.holding).body);
+  dBodyEnable(impl_->object(*r.holding).body);
   r.holding.reset();
   return core::ok();
 }
@@ -551,7 +605,7 @@ Workcell::Box Workcell::bounding_box(const std::string& id) const {
 void Workcell::step(double dt_s) {
   impl_->follow_tools();
   impl_->collisions.clear();
-  dSpaceCollide(impl_->space, impl_.get(), &Impl::near_callback);
+  impl_->collide();
   dWorldStep(impl_->world, dt_s);
   dJointGroupEmpty(impl_->contacts);
   time_s_ += dt_s;
