@@ -417,7 +417,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   wiring->executive = rt->spawn<sim::ExecutiveActor>({.name = "executive"}, robots, wiring->sim,
                                                      actors::Sink<sim::ExecutionReport>(coordinator));
   wiring->planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, coordinator).controller;
-  const auto deduction = deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator);
+  const auto deduction =
+      deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator, o.detector_mailbox);
   wiring->detector = deduction.detector;
   if (!o.crashes.empty()) {
     if (!det) return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
@@ -499,15 +500,24 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
         pe.position = wireframe[e.object];
       }
       spdlog::info("t={:.1f}s {} {}s {}", e.time_s, e.operator_id, core::to_string(e.kind), e.object);
-      deduction.detector.send(std::move(pe));
-      ++r.events_sent;
-      settle(t);
+      r.event_sent_wall_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+      if (deduction.detector.send(std::move(pe)) == actors::SendStatus::kOk) {
+        ++r.events_sent;
+      } else {
+        if (r.events_refused++ == 0) spdlog::warn("t={:.1f}s the detector's mailbox is full: events are refused", t);
+      }
+      if (!o.bursts) settle(t);
     }
+    settle(t);
   }
   wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
   settle(std::numeric_limits<double>::infinity());
 
   // Everything has stopped: collect.
+  const auto counts = deduction.accounting();
+  r.events_received = counts.received;
+  r.events_dragged = counts.drags;
+  r.events_traced = counts.traced;
   r.deduced = log->deduced;
   r.rejected = log->rejected;
   r.tasks = log->tasks;
@@ -538,6 +548,34 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
+}
+
+Balance balance(const RunResult& r) {
+  Balance b;
+  b.events_in = r.events_sent;
+  b.events_handled = r.events_dragged + r.events_traced;
+  b.events_rejected = r.rejected.size();
+  b.events_unaccounted = static_cast<std::int64_t>(b.events_in) - static_cast<std::int64_t>(b.events_handled) -
+                         static_cast<std::int64_t>(b.events_rejected);
+  b.tasks_deduced = r.deduced.size();
+  // A task's last attempt decides: a repair that is planned again replaces the failed one.
+  std::map<std::uint64_t, const TaskRun*> last;
+  for (const auto& t : r.tasks) last[t.task.seq] = &t;
+  for (const auto& t : r.deduced) {
+    auto it = last.find(t.seq);
+    if (it == last.end()) continue;
+    const auto& plan = it->second->plan;
+    if (plan.status == planner::Plan::Status::kPlanned) {
+      ++b.tasks_planned;
+    } else if (plan.user_request) {
+      ++b.tasks_needing_operator;
+    } else {
+      ++b.tasks_failed;
+    }
+  }
+  b.tasks_unaccounted = static_cast<std::int64_t>(b.tasks_deduced) -
+                        static_cast<std::int64_t>(b.tasks_planned + b.tasks_needing_operator + b.tasks_failed);
+  return b;
 }
 
 nlohmann::json report_json(const RunResult& r) {
@@ -608,6 +646,17 @@ nlohmann::json report_json(const RunResult& r) {
   }
   j["metrics"] = metrics;
   j["events_sent"] = r.events_sent;
+  const auto b = balance(r);
+  j["balance"] = {{"events_in", b.events_in},
+                  {"events_refused", r.events_refused},
+                  {"events_handled", b.events_handled},
+                  {"events_rejected", b.events_rejected},
+                  {"events_unaccounted", b.events_unaccounted},
+                  {"tasks_deduced", b.tasks_deduced},
+                  {"tasks_planned", b.tasks_planned},
+                  {"tasks_needing_operator", b.tasks_needing_operator},
+                  {"tasks_failed", b.tasks_failed},
+                  {"tasks_unaccounted", b.tasks_unaccounted}};
   j["wall_s"] = r.wall_s;
   return j;
 }
@@ -672,6 +721,12 @@ std::string summary_text(const RunResult& r) {
     line(fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(), o.solid.y(), o.solid.z(),
                      o.state));
   }
+  const auto b = balance(r);
+  line(fmt::format("Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} planned, {} "
+                   "need the operator, {} failed to plan, {} unaccounted.",
+                   b.events_in, r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
+                   b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_planned,
+                   b.tasks_needing_operator, b.tasks_failed, b.tasks_unaccounted));
   line(fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one after another: {:.1f} s).",
                    r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
   for (const auto& f : r.files_written) line("wrote " + f);

@@ -36,6 +36,12 @@ struct RunOptions {
     std::uint64_t nth_message = 1;
   };
   std::vector<Crash> crashes;
+  /// Bound on the detector's mailbox (0: unbounded). A physical event it refuses is counted in
+  /// `RunResult::events_refused`, and never half-handled.
+  std::size_t detector_mailbox = 0;
+  /// Send all the script's events of one instant before waiting for the pipeline (default:
+  /// wait after each). A burst reaches the detector as fast as the driver can send.
+  bool bursts = false;
 };
 
 /// One task's planning and execution.
@@ -70,7 +76,12 @@ struct RunResult {
   std::vector<ObjectState> objects;
   std::vector<std::pair<std::string, std::vector<std::string>>> composites;
   std::vector<actors::ActorMetrics> metrics;
-  std::size_t events_sent = 0;
+  std::size_t events_sent = 0;     ///< physical events the detector's mailbox took
+  std::size_t events_refused = 0;  ///< refused by its bounded mailbox (RunOptions::detector_mailbox)
+  /// What deduction did with the events it took (see `balance`).
+  std::uint64_t events_received = 0, events_dragged = 0, events_traced = 0;
+  /// Wall time since the run began at which each physical event was sent, by event seq (from 1).
+  std::vector<double> event_sent_wall_s;
   double sim_time_s = 0;
   double wall_s = 0;
   std::vector<std::string> files_written;
@@ -78,6 +89,18 @@ struct RunResult {
   double makespan_s = 0;
   double sequential_s = 0;
 };
+
+/// Where every event and task went. Each physical event deduction took ends as a drag (it
+/// moves the wireframe), a logical event a net took, or a rejection with a reason; each
+/// deduced task ends planned (and executed), needing the operator, or failed to plan. The
+/// unaccounted counts are what is left over; anything but 0 means something was lost.
+struct Balance {
+  std::uint64_t events_in = 0, events_handled = 0, events_rejected = 0;
+  std::int64_t events_unaccounted = 0;
+  std::uint64_t tasks_deduced = 0, tasks_planned = 0, tasks_needing_operator = 0, tasks_failed = 0;
+  std::int64_t tasks_unaccounted = 0;
+};
+[[nodiscard]] Balance balance(const RunResult& r);
 
 /// Runs `scenario` to the end. Fails (with a message) only when the runtime itself cannot be
 /// set up (e.g. the workcell cannot be built, or a crash is asked of an actor that does not

@@ -153,6 +153,7 @@ void TaskInterpreterActor::on(Interpret m) {
   spdlog::debug("{}: {} -> {}", msg.object, obj.net->state_name(obj.state),
                 obj.net->state_name(trace.state));
   obj.state = trace.state;
+  state_->traced.fetch_add(1, std::memory_order_relaxed);
   for (std::uint8_t i = 0; i < trace.action_count; ++i) {
     core::TaskDescription task;
     task.seq = next_task_seq_++;
@@ -282,6 +283,7 @@ void UserActionDetectorActor::on_drained() {
 }
 
 void UserActionDetectorActor::on(core::PhysicalEvent e) {
+  state_->received.fetch_add(1, std::memory_order_relaxed);
   auto it = held_by_.find(e.object);
   if (it == held_by_.end()) {
     reject(e, "unknown object");
@@ -304,7 +306,9 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       if (holder != e.operator_id) {
         reject(e, holder.empty() ? "drag of an object that is not held"
                                  : "drag of an object held by operator " + holder);
+        return;
       }
+      state_->drags.fetch_add(1, std::memory_order_relaxed);
       return;
     case core::PhysicalEvent::Kind::kRelease:
       if (holder.empty()) {
@@ -330,9 +334,13 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::size_t detector_mailbox) {
   DeductionPipeline p;
   const actors::SupervisionOptions restart{.redeliver_failed = true};
+  auto interpreter_state = std::make_shared<TaskInterpreterActor::State>();
+  auto detector_state = std::make_shared<UserActionDetectorActor::State>();
+  p.interpreter_state = interpreter_state;
+  p.detector_state = detector_state;
   p.interpreter = rt.spawn<TaskInterpreterActor>(
       {.name = "task_interpreter", .supervision = restart}, std::move(world), std::move(tasks),
-      rejected, std::make_shared<TaskInterpreterActor::State>());
+      rejected, std::move(interpreter_state));
   p.messenger = rt.spawn<MessengerActor>({.name = "messenger", .supervision = restart},
                                          std::make_shared<MessengerActor::State>());
   p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager", .supervision = restart},
@@ -342,7 +350,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
       {.name = "user_action_detector",
        .mailbox = {.capacity = detector_mailbox},
        .supervision = restart},
-      p.messenger, std::move(rejected), std::make_shared<UserActionDetectorActor::State>());
+      p.messenger, std::move(rejected), std::move(detector_state));
   return p;
 }
 

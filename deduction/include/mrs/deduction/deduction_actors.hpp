@@ -8,6 +8,7 @@
 ///
 /// Each is a thin adapter; the tracing itself is `CompiledTaskNet::on_event`.
 
+#include <atomic>
 #include <deque>
 #include <memory>
 #include <string>
@@ -83,6 +84,8 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
     std::unordered_map<std::string, ObjectState> objects;
     std::uint64_t next_task_seq = 1;
     std::size_t batch_done = 0;  // items of the batch in hand already traced
+    /// Logical events a net took (read by others once the runtime is idle).
+    std::atomic<std::uint64_t> traced{0};
   };
   TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                        actors::Sink<core::TaskDescription> tasks,
@@ -193,6 +196,9 @@ class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
   struct State {
     Put pending;
     std::unordered_map<std::string, std::string> held_by;  // object -> operator ("" = free)
+    /// Physical events handled, and the drags among them (which end here: they only move the
+    /// wireframe). Read by others once the runtime is idle.
+    std::atomic<std::uint64_t> received{0}, drags{0};
   };
   UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
                           actors::Sink<core::RejectedEvent> rejected,
@@ -218,6 +224,18 @@ struct DeductionPipeline {
   actors::Address<MessengerProtocol> messenger;
   actors::Address<ManagerProtocol> manager;
   actors::Address<InterpreterProtocol> interpreter;
+  std::shared_ptr<const UserActionDetectorActor::State> detector_state;
+  std::shared_ptr<const TaskInterpreterActor::State> interpreter_state;
+
+  /// What became of the physical events handled so far: each one the detector took is a drag
+  /// (it only moves the wireframe), a logical event a net took, or a rejection with a reason
+  /// (counted by whoever receives them). Read when the runtime is idle.
+  struct Accounting {
+    std::uint64_t received = 0, drags = 0, traced = 0;
+  };
+  [[nodiscard]] Accounting accounting() const {
+    return {detector_state->received.load(), detector_state->drags.load(), interpreter_state->traced.load()};
+  }
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
