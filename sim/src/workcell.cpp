@@ -153,25 +153,39 @@ struct Workcell::Impl {
     dReal box[6];  // min x, max x, min y, max y, min z, max z
   };
   std::vector<Aabb> aabbs;
+  static bool awake(dGeomID g) {
+    const dBodyID b = dGeomGetBody(g);
+    return b && (dBodyIsKinematic(b) || dBodyIsEnabled(b));
+  }
   void collide() {
     const int n = dSpaceGetNumGeoms(space);
+    // The floor (a plane, unbounded) goes with every awake geom, first, in the space's order;
+    // the rest are swept.
+    std::size_t kept = 0;
     aabbs.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
-      auto& a = aabbs[static_cast<std::size_t>(i)];
-      a.geom = dSpaceGetGeom(space, i);
+      const dGeomID g = dSpaceGetGeom(space, i);
+      if (g == floor) continue;
+      if (!dGeomIsEnabled(g)) continue;
+      auto& a = aabbs[kept++];
+      a.geom = g;
       a.index = i;
+    }
+    aabbs.resize(kept);
+    for (auto& a : aabbs) {
       dGeomGetAABB(a.geom, a.box);
+      if (awake(a.geom)) near_callback(this, floor, a.geom);
     }
     std::sort(aabbs.begin(), aabbs.end(), [](const Aabb& x, const Aabb& y) {
       return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.index < y.index;
     });
     for (std::size_t i = 0; i < aabbs.size(); ++i) {
       const auto& a = aabbs[i];
-      if (!dGeomIsEnabled(a.geom)) continue;
+      const bool a_awake = awake(a.geom);
       for (std::size_t j = i + 1; j < aabbs.size() && aabbs[j].box[0] <= a.box[1]; ++j) {
         const auto& b = aabbs[j];
         if (b.box[2] > a.box[3] || a.box[2] > b.box[3] || b.box[4] > a.box[5] || a.box[4] > b.box[5]) continue;
-        if (!dGeomIsEnabled(b.geom)) continue;
+        if (!a_awake && !awake(b.geom)) continue;  // two resting or fixed things
         const dBodyID ba = dGeomGetBody(a.geom), bb = dGeomGetBody(b.geom);
         if (ba && ba == bb) continue;
         if (a.index < b.index) {
@@ -248,6 +262,9 @@ Workcell::Workcell(std::uint64_t seed) : impl_(std::make_unique<Impl>()) {
   // Objects at rest sleep (ODE's auto-disable, default thresholds): a resting part costs the
   // solver nothing until something touches it, moves it or lets it go.
   dWorldSetAutoDisableFlag(impl_->world, 1);
+  // Keep the stepper's working memory between steps instead of resizing it as islands change.
+  const dWorldStepReserveInfo reserve{sizeof(dWorldStepReserveInfo), 2.0f, 1U << 22};
+  dWorldSetStepMemoryReservationPolicy(impl_->world, &reserve);
   impl_->space = dSimpleSpaceCreate(nullptr);  // a list of geoms: Impl::collide pairs them
   impl_->contacts = dJointGroupCreate(0);
   impl_->floor = dCreatePlane(impl_->space, 0, 0, 1, 0);
