@@ -9,6 +9,14 @@
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
 //                               on the six models of shared/data/mcc-large
 //
+// With --overload instead: the pipeline's throughput R is measured as above, then 8 operators
+// flood it at 10 R in total (detector mailbox bounded at 4096), not retrying what the mailbox
+// refuses, once with N events and once with 4N:
+//   overload_offered_over_handled   offered events per second over handled events per second
+//   overload_refused, overload_rejected   refused by the full mailbox; rejected with a reason
+//   overload_peak_rss_mb_{short,long}     peak RSS during each flood (bounded: the same for both)
+//   overload_events_unaccounted     taken - (drags + traced + rejected), both floods (must be 0)
+//
 // Output: `RESULT <name> <value> <unit>` lines.
 
 #include <fmt/format.h>
@@ -17,8 +25,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <future>
+#include <malloc.h>
 #include <thread>
+
+#include <spdlog/spdlog.h>
 
 #include "bench_common.hpp"
 #include "mrs/actors/thread_pool_runtime.hpp"
@@ -224,6 +238,117 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   return run;
 }
 
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+  }
+  return NAN;
+}
+
+// Sends its share of a flood as fast as it can; what the detector's full mailbox refuses is
+// counted and not sent again (as an operator whose click is refused would move on).
+class FloodActor : public actors::Actor<OperatorProtocol> {
+ public:
+  struct Counts {
+    std::atomic<std::uint64_t> offered{0}, refused{0}, finished{0};
+  };
+  FloodActor(std::string op, std::vector<std::string> objects, std::uint64_t events, double rate_per_s,
+             Clock::time_point t0, Counts* counts, actors::Address<deduction::DetectorProtocol> d)
+      : op_(std::move(op)), objects_(std::move(objects)), events_(events), rate_(rate_per_s), t0_(t0),
+        counts_(counts), detector_(std::move(d)) {}
+  void on(Continue) {
+    const auto due = static_cast<std::uint64_t>(rate_ * seconds_since(t0_));
+    for (int n = 0; n < 64 && sent_ < events_ && sent_ < due; ++n, ++sent_) {
+      const auto kind = sent_ % 3 == 0 ? core::PhysicalEvent::Kind::kSelect
+                        : sent_ % 3 == 1 ? core::PhysicalEvent::Kind::kDrag
+                                         : core::PhysicalEvent::Kind::kRelease;
+      const auto& obj = objects_[(sent_ / 3) % objects_.size()];
+      if (detector_.send(core::PhysicalEvent{sent_ + 1, 0.0, op_, kind, obj, {0.5, 0.2, 0.0}}) !=
+          actors::SendStatus::kOk) {
+        counts_->refused.fetch_add(1, std::memory_order_relaxed);
+      }
+      counts_->offered.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (sent_ >= events_) {
+      counts_->finished.fetch_add(1);
+    } else if (sent_ < due) {
+      self().send(Continue{});
+    } else {
+      after(std::chrono::microseconds(200), [this] { self().send(Continue{}); });
+    }
+  }
+
+ private:
+  std::string op_;
+  std::vector<std::string> objects_;
+  std::uint64_t events_, sent_ = 0;
+  double rate_;
+  Clock::time_point t0_;
+  Counts* counts_;
+  actors::Address<deduction::DetectorProtocol> detector_;
+};
+
+struct OverloadRun {
+  double offered_per_s = 0, handled_per_s = 0, peak_rss_mb = 0;
+  std::uint64_t offered = 0, refused = 0, taken = 0, rejected = 0;
+  std::int64_t unaccounted = 0;
+};
+
+OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std::uint64_t events, double rate_per_s) {
+  constexpr int kOperators = 8;
+  constexpr int kObjects = 100;
+  malloc_trim(0);  // give back what earlier runs freed, then reset the peak RSS
+  std::ofstream("/proc/self/clear_refs") << "5";
+  actors::ThreadPoolRuntime rt(2);
+  auto db = *deduction::TaskDBase::build({std::move(net)});
+  Probe probe;
+  probe.expected = ~std::uint64_t{0};
+  auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
+  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096);
+  std::vector<std::vector<std::string>> names(kOperators);
+  for (int o = 0; o < kOperators; ++o) {
+    for (int k = 0; k < kObjects; ++k) {
+      names[static_cast<std::size_t>(o)].push_back(fmt::format("part_{}_{}", o, k));
+      p.detector.send(core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part", false, {}});
+    }
+  }
+  rt.wait_idle(std::chrono::seconds(10));
+  const auto created = p.accounting().received;  // ObjectCreated is no physical event: 0
+  FloodActor::Counts counts;
+  const auto t0 = Clock::now();
+  for (int o = 0; o < kOperators; ++o) {
+    rt.spawn<FloodActor>({.name = fmt::format("flood_{}", o)}, fmt::format("op{}", o),
+                         names[static_cast<std::size_t>(o)], events / kOperators, rate_per_s / kOperators, t0,
+                         &counts, p.detector)
+        .send(Continue{});
+  }
+  // Flooders waiting for their next due time hold timers, which do not count as work.
+  while (counts.finished.load() < kOperators) {
+    rt.wait_idle(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  rt.wait_idle(std::chrono::minutes(10));
+  const double flood_s = seconds_since(t0);
+  for (const auto& m : rt.metrics()) {
+    if (m.name.rfind("flood_", 0) != 0) fmt::print("  {}: mailbox high water {}\n", m.name, m.mailbox_high_water);
+  }
+  OverloadRun r;
+  r.peak_rss_mb = peak_rss_mb();
+  const auto a = p.accounting();
+  r.offered = counts.offered.load();
+  r.refused = counts.refused.load();
+  r.taken = r.offered - r.refused;
+  r.rejected = probe.rejected.load();
+  r.unaccounted = static_cast<std::int64_t>(r.taken) - static_cast<std::int64_t>(a.drags + a.traced + r.rejected);
+  if (a.received - created != r.taken) r.unaccounted += static_cast<std::int64_t>(a.received - created - r.taken);
+  r.offered_per_s = static_cast<double>(r.offered) / flood_s;
+  r.handled_per_s = static_cast<double>(a.received) / flood_s;
+  rt.shutdown();
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -241,9 +366,34 @@ int main(int argc, char** argv) {
   app.add_option("--objects-per-operator", objects, "Objects each operator moves");
   app.add_flag("--skip-large", skip_large, "Skip the mcc-large reachability runs");
   app.add_option("--data", data_dir, "The shared data folder (with mcc-large/)");
+  bool overload_mode = false;
+  std::uint64_t flood_events = 4'000'000;
+  app.add_flag("--overload", overload_mode, "Flood the pipeline instead (N and 4N events; see the header)");
+  app.add_option("--flood-events", flood_events, "N for --overload")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto net = metal_part_net(source_dir);
+  if (overload_mode) {
+    spdlog::set_level(spdlog::level::err);  // a flood's rejections are counted, not logged
+    const double capacity = pipeline(net, operators, objects, pipeline_events, 0).events_per_s;
+    result("overload_capacity_events_per_s", capacity, "1/s");
+    const auto a = overload(net, flood_events, 10 * capacity);
+    const auto b = overload(net, 4 * flood_events, 10 * capacity);
+    for (const auto* r : {&a, &b}) {
+      fmt::print("flood of {} events: {} refused by the full mailbox, {} taken, {} rejected with a reason; offered "
+                 "{:.3g}/s, handled {:.3g}/s; peak RSS {:.1f} MiB\n",
+                 r->offered, r->refused, r->taken, r->rejected, r->offered_per_s, r->handled_per_s, r->peak_rss_mb);
+    }
+    result("overload_offered_over_capacity", b.offered_per_s / capacity, "x");
+    result("overload_offered_over_handled", b.offered_per_s / b.handled_per_s, "x");
+    result("overload_refused", static_cast<double>(a.refused + b.refused), "count");
+    result("overload_rejected", static_cast<double>(a.rejected + b.rejected), "count");
+    result("overload_peak_rss_mb_short", a.peak_rss_mb, "MiB");
+    result("overload_peak_rss_mb_long", b.peak_rss_mb, "MiB");
+    const auto off = std::abs(a.unaccounted) + std::abs(b.unaccounted);
+    result("overload_events_unaccounted", static_cast<double>(off), "count");
+    return off == 0 ? 0 : 1;
+  }
   result("trace_engine_events_per_s", trace_engine(*net, engine_events), "1/s");
 
   const auto full = pipeline(net, operators, objects, pipeline_events, 0);
