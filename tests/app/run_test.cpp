@@ -91,9 +91,20 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
   EXPECT_GT(r.makespan_s, 0);
   EXPECT_LT(r.makespan_s, r.sequential_s);
 
+  // Every event and task accounted for: 9 events (3 selects, 3 drags, 3 releases) handled.
+  const auto b = balance(r);
+  EXPECT_EQ(b.events_in, 9u);
+  EXPECT_EQ(b.events_handled, 9u);
+  EXPECT_EQ(b.events_rejected, 0u);
+  EXPECT_EQ(b.events_unaccounted, 0);
+  EXPECT_EQ(b.tasks_deduced, 2u);
+  EXPECT_EQ(b.tasks_planned, 2u);
+  EXPECT_EQ(b.tasks_unaccounted, 0);
+
   const auto report = report_json(r);
+  EXPECT_EQ(report["balance"]["events_unaccounted"], 0);
   for (const char* key : {"scenario", "seed", "runtime", "threads", "trace_digest", "locations", "deduced_tasks",
-                          "rejected_events", "plans", "execution", "metrics"}) {
+                          "rejected_events", "plans", "execution", "metrics", "balance"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
   EXPECT_EQ(report["plans"][0]["tree"]["children"][0]["bindings"]["?agent"], "robot_2");

@@ -1,0 +1,136 @@
+// Generated cells (`mrs generate`) run end to end: stations work side by side, every task and
+// event is accounted for, and the same seed gives the same file and the same outcome.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "mrs/config/generate.hpp"
+#include "runner.hpp"
+
+namespace mrs::app {
+namespace {
+
+config::GenerateOptions two_stations() {
+  config::GenerateOptions g;
+  g.robots = 6;
+  g.parts = 12;
+  g.operators = 2;
+  g.seed = 1;
+  g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
+  return g;
+}
+
+config::Scenario load(const config::GenerateOptions& g) {
+  auto s = config::parse_scenario(config::generate_scenario(g), "generated.yaml", MRS_SOURCE_DIR);
+  EXPECT_TRUE(s) << s.error().to_string();
+  return std::move(*s);
+}
+
+/// [first step's start, last step's end] of an execution, in simulated time.
+std::pair<double, double> span(const sim::ExecutionReport& e) {
+  double lo = 1e18, hi = -1e18;
+  for (const auto& s : e.steps) {
+    lo = std::min(lo, s.outcome.start_s);
+    hi = std::max(hi, s.outcome.end_s);
+  }
+  return {lo, hi};
+}
+
+TEST(GeneratedCellTest, TheSameOptionsGiveTheSameFile) {
+  const auto g = two_stations();
+  EXPECT_EQ(config::generate_scenario(g), config::generate_scenario(g));
+  auto other = g;
+  other.seed = 2;
+  EXPECT_NE(config::generate_scenario(g), config::generate_scenario(other));
+  const auto s = load(g);
+  EXPECT_EQ(s.model.robots.size(), 6u);
+  // Three pallets per station, and as many assemblies per station at most.
+  EXPECT_EQ(std::count_if(s.model.locations.begin(), s.model.locations.end(),
+                          [](const core::LocationSpec& l) { return l.kind == "pallet"; }),
+            6);
+  EXPECT_EQ(config::generated_assemblies(g), 4);
+}
+
+TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
+  const auto s = load(two_stations());
+  RunOptions o;
+  o.deterministic = true;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+
+  // Two assemblies per station: a weld and a move to a pallet each, all planned and executed.
+  ASSERT_EQ(r->deduced.size(), 8u);
+  ASSERT_EQ(r->tasks.size(), 8u);
+  for (const auto& t : r->tasks) {
+    ASSERT_EQ(t.plan.status, planner::Plan::Status::kPlanned) << t.task.action << " " << t.task.seq;
+    ASSERT_TRUE(t.execution);
+    EXPECT_TRUE(t.execution->ok) << t.execution->failure;
+  }
+  const auto b = balance(*r);
+  EXPECT_EQ(b.events_in, 36u);
+  EXPECT_EQ(b.events_handled, 36u);
+  EXPECT_EQ(b.events_unaccounted, 0);
+  EXPECT_EQ(b.tasks_planned, 8u);
+  EXPECT_EQ(b.tasks_unaccounted, 0);
+
+  // The two stations' first welds (deduced at the same instant) are executed at the same time,
+  // each by its own station's robots.
+  const auto& w1 = r->tasks[0];
+  const auto& w2 = r->tasks[1];
+  ASSERT_EQ(w1.task.action, "Weld_Metal_Part");
+  ASSERT_EQ(w2.task.action, "Weld_Metal_Part");
+  const auto [a0, a1] = span(*w1.execution);
+  const auto [b0, b1] = span(*w2.execution);
+  EXPECT_LT(std::max(a0, b0), std::min(a1, b1)) << "[" << a0 << ", " << a1 << "] and [" << b0 << ", " << b1 << "]";
+  std::set<std::string> robots1, robots2;
+  for (const auto& st : w1.plan.steps) robots1.insert(st.robot);
+  for (const auto& st : w2.plan.steps) robots2.insert(st.robot);
+  for (const auto& robot : robots1) EXPECT_FALSE(robots2.count(robot)) << robot;
+
+  // Each composite is on a pallet of its own.
+  std::map<std::string, int> on_pallet;
+  for (const auto& obj : r->objects) {
+    if (obj.id.find('+') != std::string::npos) ++on_pallet[obj.state];
+  }
+  EXPECT_EQ(on_pallet.size(), 4u);
+  for (const auto& [state, n] : on_pallet) {
+    EXPECT_EQ(state.rfind("on pallet_top_", 0), 0u) << state;
+    EXPECT_EQ(n, 1) << state;
+  }
+}
+
+TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
+  const auto s = load(two_stations());
+  RunOptions det;
+  det.deterministic = true;
+  RunOptions threads;
+  threads.threads = 2;
+  auto a = run(s, det);
+  auto b = run(s, threads);
+  ASSERT_TRUE(a && b);
+  // Tasks are planned side by side, so the order in which plans arrive may differ: compare by task.
+  auto plans = [](const RunResult& r) {
+    std::map<std::uint64_t, std::string> out;
+    for (const auto& t : r.tasks) {
+      std::string steps;
+      for (const auto& st : t.plan.steps) steps += st.id + ":" + st.robot + " ";
+      out[t.task.seq] += std::string(planner::to_string(t.plan.status)) + " " + steps + (t.execution && t.execution->ok ? "ok" : "-");
+    }
+    return out;
+  };
+  EXPECT_EQ(plans(*a), plans(*b));
+  for (std::uint64_t seed = 2; seed <= 4; ++seed) {
+    det.seed = seed;
+    auto c = run(s, det);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(plans(*c), plans(*a)) << "seed " << seed;
+  }
+  EXPECT_EQ(balance(*b).events_unaccounted, 0);
+  EXPECT_EQ(balance(*b).tasks_unaccounted, 0);
+}
+
+}  // namespace
+}  // namespace mrs::app
