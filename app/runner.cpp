@@ -418,7 +418,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
                                                      actors::Sink<sim::ExecutionReport>(coordinator));
   wiring->planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, coordinator).controller;
   const auto deduction =
-      deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator, o.detector_mailbox);
+      deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator, o.detector_mailbox, o.max_in_flight);
   wiring->detector = deduction.detector;
   if (!o.crashes.empty()) {
     if (!det) return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
@@ -501,10 +501,16 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       }
       spdlog::info("t={:.1f}s {} {}s {}", e.time_s, e.operator_id, core::to_string(e.kind), e.object);
       r.event_sent_wall_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
-      if (deduction.detector.send(std::move(pe)) == actors::SendStatus::kOk) {
+      bool taken = deduction.admission->try_enter();
+      if (taken) {
+        pe.admitted = true;
+        taken = deduction.detector.send(std::move(pe)) == actors::SendStatus::kOk;
+        if (!taken) deduction.admission->leave();
+      }
+      if (taken) {
         ++r.events_sent;
-      } else {
-        if (r.events_refused++ == 0) spdlog::warn("t={:.1f}s the detector's mailbox is full: events are refused", t);
+      } else if (r.events_refused++ == 0) {
+        spdlog::warn("t={:.1f}s deduction is full (admission limit or mailbox): events are refused", t);
       }
       if (!o.bursts) settle(t);
     }

@@ -39,6 +39,9 @@ struct RunOptions {
   /// Bound on the detector's mailbox (0: unbounded). A physical event it refuses is counted in
   /// `RunResult::events_refused`, and never half-handled.
   std::size_t detector_mailbox = 0;
+  /// Admission limit of deduction (deduction::Admission; 0: none): at most this many physical
+  /// events in the pipeline; one more is refused and counted in `RunResult::events_refused`.
+  std::uint64_t max_in_flight = 0;
   /// Send all the script's events of one instant before waiting for the pipeline (default:
   /// wait after each). A burst reaches the detector as fast as the driver can send.
   bool bursts = false;
@@ -77,7 +80,7 @@ struct RunResult {
   std::vector<std::pair<std::string, std::vector<std::string>>> composites;
   std::vector<actors::ActorMetrics> metrics;
   std::size_t events_sent = 0;     ///< physical events the detector's mailbox took
-  std::size_t events_refused = 0;  ///< refused by its bounded mailbox (RunOptions::detector_mailbox)
+  std::size_t events_refused = 0;  ///< refused: admission limit or bounded mailbox (RunOptions)
   /// What deduction did with the events it took (see `balance`).
   std::uint64_t events_received = 0, events_dragged = 0, events_traced = 0;
   /// Wall time since the run began at which each physical event was sent, by event seq (from 1).

@@ -9,12 +9,14 @@
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
 //                               on the six models of shared/data/mcc-large
 //
-// With --overload instead: the pipeline's throughput R is measured as above, then 8 operators
-// flood it at 10 R in total (detector mailbox bounded at 4096), not retrying what the mailbox
-// refuses, once with N events and once with 4N:
+// With --overload instead: the pipeline's throughput R is measured as above, then a thread of 8
+// operators floods it at 10 R (admission limit 4096 events in the pipeline, detector mailbox
+// 4096), not retrying what is refused, once with N events and once with 4N:
 //   overload_offered_over_handled   offered events per second over handled events per second
-//   overload_refused, overload_rejected   refused by the full mailbox; rejected with a reason
-//   overload_peak_rss_mb_{short,long}     peak RSS during each flood (bounded: the same for both)
+//   overload_refused, overload_rejected   refused at admission; rejected with a reason
+//   overload_peak_rss_mb_{short,long}     peak RSS during each flood
+//   overload_rss_growth_mb_{short,long}   that peak over the RSS when the flood began (bounded:
+//                                         the long flood's is no larger than the short one's)
 //   overload_events_unaccounted     taken - (drags + traced + rejected), both floods (must be 0)
 //
 // Output: `RESULT <name> <value> <unit>` lines.
@@ -238,60 +240,59 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   return run;
 }
 
-double peak_rss_mb() {
+double status_mb(const char* key) {
   std::ifstream in("/proc/self/status");
   std::string line;
+  const std::string k = key;
   while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+    if (line.rfind(k, 0) == 0) return std::strtod(line.c_str() + k.size(), nullptr) / 1024.0;
   }
   return NAN;
 }
+double peak_rss_mb() { return status_mb("VmHWM:"); }
+double rss_mb() { return status_mb("VmRSS:"); }
 
-// Sends its share of a flood as fast as it can; what the detector's full mailbox refuses is
-// counted and not sent again (as an operator whose click is refused would move on).
-class FloodActor : public actors::Actor<OperatorProtocol> {
- public:
-  struct Counts {
-    std::atomic<std::uint64_t> offered{0}, refused{0}, finished{0};
-  };
-  FloodActor(std::string op, std::vector<std::string> objects, std::uint64_t events, double rate_per_s,
-             Clock::time_point t0, Counts* counts, actors::Address<deduction::DetectorProtocol> d)
-      : op_(std::move(op)), objects_(std::move(objects)), events_(events), rate_(rate_per_s), t0_(t0),
-        counts_(counts), detector_(std::move(d)) {}
-  void on(Continue) {
-    const auto due = static_cast<std::uint64_t>(rate_ * seconds_since(t0_));
-    for (int n = 0; n < 64 && sent_ < events_ && sent_ < due; ++n, ++sent_) {
-      const auto kind = sent_ % 3 == 0 ? core::PhysicalEvent::Kind::kSelect
-                        : sent_ % 3 == 1 ? core::PhysicalEvent::Kind::kDrag
-                                         : core::PhysicalEvent::Kind::kRelease;
-      const auto& obj = objects_[(sent_ / 3) % objects_.size()];
-      if (detector_.send(core::PhysicalEvent{sent_ + 1, 0.0, op_, kind, obj, {0.5, 0.2, 0.0}}) !=
-          actors::SendStatus::kOk) {
-        counts_->refused.fetch_add(1, std::memory_order_relaxed);
+// The flood comes from a thread of its own, as a user interface's would, not from actors on
+// the pipeline's two pool threads (which it would starve). It cycles over the operators and
+// their objects (select, drag, release), paced to `rate_per_s`; what the detector's full
+// mailbox refuses is counted and not sent again, as an operator whose click is refused moves on.
+struct FloodCounts {
+  std::uint64_t offered = 0, refused = 0;
+};
+FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint64_t events, double rate_per_s,
+                  Clock::time_point t0, const deduction::DeductionPipeline& p) {
+  FloodCounts c;
+  const auto operators = names.size();
+  std::vector<std::string> ops;
+  for (std::size_t o = 0; o < operators; ++o) ops.push_back(fmt::format("op{}", o));
+  for (std::uint64_t i = 0; i < events; ++i) {
+    if ((i & 63) == 0) {
+      while (static_cast<double>(i) > rate_per_s * seconds_since(t0)) {
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
       }
-      counts_->offered.fetch_add(1, std::memory_order_relaxed);
     }
-    if (sent_ >= events_) {
-      counts_->finished.fetch_add(1);
-    } else if (sent_ < due) {
-      self().send(Continue{});
-    } else {
-      after(std::chrono::microseconds(200), [this] { self().send(Continue{}); });
+    const std::size_t o = i % operators;
+    const std::uint64_t k = i / operators;  // this operator's kth event
+    const auto kind = k % 3 == 0 ? core::PhysicalEvent::Kind::kSelect
+                      : k % 3 == 1 ? core::PhysicalEvent::Kind::kDrag
+                                   : core::PhysicalEvent::Kind::kRelease;
+    const auto& obj = names[o][(k / 3) % names[o].size()];
+    ++c.offered;
+    if (!p.admission->try_enter()) {
+      ++c.refused;
+      continue;
+    }
+    if (p.detector.send(core::PhysicalEvent{i + 1, 0.0, ops[o], kind, obj, {0.5, 0.2, 0.0}, true}) !=
+        actors::SendStatus::kOk) {
+      p.admission->leave();
+      ++c.refused;
     }
   }
-
- private:
-  std::string op_;
-  std::vector<std::string> objects_;
-  std::uint64_t events_, sent_ = 0;
-  double rate_;
-  Clock::time_point t0_;
-  Counts* counts_;
-  actors::Address<deduction::DetectorProtocol> detector_;
-};
+  return c;
+}
 
 struct OverloadRun {
-  double offered_per_s = 0, handled_per_s = 0, peak_rss_mb = 0;
+  double offered_per_s = 0, handled_per_s = 0, peak_rss_mb = 0, rss_growth_mb = 0;
   std::uint64_t offered = 0, refused = 0, taken = 0, rejected = 0;
   std::int64_t unaccounted = 0;
 };
@@ -301,12 +302,14 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   constexpr int kObjects = 100;
   malloc_trim(0);  // give back what earlier runs freed, then reset the peak RSS
   std::ofstream("/proc/self/clear_refs") << "5";
+  const double rss_before = rss_mb();
   actors::ThreadPoolRuntime rt(2);
   auto db = *deduction::TaskDBase::build({std::move(net)});
   Probe probe;
   probe.expected = ~std::uint64_t{0};
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
-  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096);
+  // At most 4096 events in the pipeline, and as many in the detector's mailbox.
+  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096, 4096);
   std::vector<std::vector<std::string>> names(kOperators);
   for (int o = 0; o < kOperators; ++o) {
     for (int k = 0; k < kObjects; ++k) {
@@ -316,19 +319,20 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   }
   rt.wait_idle(std::chrono::seconds(10));
   const auto created = p.accounting().received;  // ObjectCreated is no physical event: 0
-  FloodActor::Counts counts;
   const auto t0 = Clock::now();
-  for (int o = 0; o < kOperators; ++o) {
-    rt.spawn<FloodActor>({.name = fmt::format("flood_{}", o)}, fmt::format("op{}", o),
-                         names[static_cast<std::size_t>(o)], events / kOperators, rate_per_s / kOperators, t0,
-                         &counts, p.detector)
-        .send(Continue{});
-  }
-  // Flooders waiting for their next due time hold timers, which do not count as work.
-  while (counts.finished.load() < kOperators) {
-    rt.wait_idle(std::chrono::milliseconds(100));
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
+  FloodCounts counts;
+  std::thread producer([&] { counts = flood(names, events, rate_per_s, t0, p); });
+  // Sample the resident memory while the flood lasts.
+  std::atomic<bool> done{false};
+  std::thread sampler([&] {
+    for (int n = 1; !done.load(); ++n) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (n % 50 == 0) fmt::print("  t={:.1f}s rss {:.1f} MiB\n", seconds_since(t0), rss_mb());
+    }
+  });
+  producer.join();
+  done = true;
+  sampler.join();
   rt.wait_idle(std::chrono::minutes(10));
   const double flood_s = seconds_since(t0);
   for (const auto& m : rt.metrics()) {
@@ -336,9 +340,10 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   }
   OverloadRun r;
   r.peak_rss_mb = peak_rss_mb();
+  r.rss_growth_mb = r.peak_rss_mb - rss_before;
   const auto a = p.accounting();
-  r.offered = counts.offered.load();
-  r.refused = counts.refused.load();
+  r.offered = counts.offered;
+  r.refused = counts.refused;
   r.taken = r.offered - r.refused;
   r.rejected = probe.rejected.load();
   r.unaccounted = static_cast<std::int64_t>(r.taken) - static_cast<std::int64_t>(a.drags + a.traced + r.rejected);
@@ -380,9 +385,10 @@ int main(int argc, char** argv) {
     const auto a = overload(net, flood_events, 10 * capacity);
     const auto b = overload(net, 4 * flood_events, 10 * capacity);
     for (const auto* r : {&a, &b}) {
-      fmt::print("flood of {} events: {} refused by the full mailbox, {} taken, {} rejected with a reason; offered "
-                 "{:.3g}/s, handled {:.3g}/s; peak RSS {:.1f} MiB\n",
-                 r->offered, r->refused, r->taken, r->rejected, r->offered_per_s, r->handled_per_s, r->peak_rss_mb);
+      fmt::print("flood of {} events: {} refused at admission, {} taken, {} rejected with a reason; offered "
+                 "{:.3g}/s, handled {:.3g}/s; peak RSS {:.1f} MiB ({:+.1f} MiB over the flood)\n",
+                 r->offered, r->refused, r->taken, r->rejected, r->offered_per_s, r->handled_per_s, r->peak_rss_mb,
+                 r->rss_growth_mb);
     }
     result("overload_offered_over_capacity", b.offered_per_s / capacity, "x");
     result("overload_offered_over_handled", b.offered_per_s / b.handled_per_s, "x");
@@ -390,6 +396,8 @@ int main(int argc, char** argv) {
     result("overload_rejected", static_cast<double>(a.rejected + b.rejected), "count");
     result("overload_peak_rss_mb_short", a.peak_rss_mb, "MiB");
     result("overload_peak_rss_mb_long", b.peak_rss_mb, "MiB");
+    result("overload_rss_growth_mb_short", a.rss_growth_mb, "MiB");
+    result("overload_rss_growth_mb_long", b.rss_growth_mb, "MiB");
     const auto off = std::abs(a.unaccounted) + std::abs(b.unaccounted);
     result("overload_events_unaccounted", static_cast<double>(off), "count");
     return off == 0 ? 0 : 1;

@@ -132,9 +132,15 @@ void TaskInterpreterActor::on(InterpretBatch m) {
 
 void TaskInterpreterActor::on(Interpret m) {
   const LogicalMessage& msg = m.message;
+  // However it ends (not by a throw: the message comes again), the event's place in the
+  // pipeline is given back.
+  const auto leave = [&] {
+    if (msg.admitted && state_->admission) state_->admission->leave();
+  };
   auto it = objects_.find(msg.object);
   if (it == objects_.end()) {
     rejected_.send(rejection(msg, "the object has no task state (never created, or welded)"));
+    leave();
     return;
   }
   ObjectState& obj = it->second;
@@ -148,12 +154,14 @@ void TaskInterpreterActor::on(Interpret m) {
     rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name +
                                       "' takes no " + to_string(msg.event) + " in state '" +
                                       obj.net->state_name(obj.state) + "'"));
+    leave();
     return;
   }
   spdlog::debug("{}: {} -> {}", msg.object, obj.net->state_name(obj.state),
                 obj.net->state_name(trace.state));
   obj.state = trace.state;
   state_->traced.fetch_add(1, std::memory_order_relaxed);
+  leave();
   for (std::uint8_t i = 0; i < trace.action_count; ++i) {
     core::TaskDescription task;
     task.seq = next_task_seq_++;
@@ -244,6 +252,7 @@ void TaskManagerActor::on(Batch b) {
     auto& msg = std::get<LogicalMessage>(item);
     if (!traced_.count(msg.object)) {
       rejected_.send(rejection(msg, "no task net for this object's kind"));
+      if (msg.admitted && state_->admission) state_->admission->leave();
       continue;
     }
     pending_.items.emplace_back(Interpret{std::move(msg)});
@@ -269,6 +278,7 @@ void UserActionDetectorActor::reject(const core::PhysicalEvent& e, std::string r
                e.object, e.operator_id, e.time_s, reason);
   rejected_.send(core::RejectedEvent{e.seq, e.time_s, e.operator_id, core::to_string(e.kind),
                                      e.object, std::move(reason)});
+  if (e.admitted && state_->admission) state_->admission->leave();
 }
 
 void UserActionDetectorActor::on(core::ObjectCreated c) {
@@ -299,7 +309,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       holder = e.operator_id;
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kGrasp, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
-                                                 e.seq});
+                                                 e.seq, e.admitted});
       return;
     case core::PhysicalEvent::Kind::kDrag:
       // Dragging moves the wireframe (the world shows it); it is no logical event.
@@ -309,6 +319,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
         return;
       }
       state_->drags.fetch_add(1, std::memory_order_relaxed);
+      if (e.admitted && state_->admission) state_->admission->leave();
       return;
     case core::PhysicalEvent::Kind::kRelease:
       if (holder.empty()) {
@@ -322,7 +333,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       holder.clear();
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
-                                                 e.seq});
+                                                 e.seq, e.admitted});
       return;
   }
 }
@@ -331,11 +342,14 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox) {
+                                  std::size_t detector_mailbox, std::uint64_t max_in_flight) {
   DeductionPipeline p;
+  p.admission = std::make_shared<Admission>(max_in_flight);
   const actors::SupervisionOptions restart{.redeliver_failed = true};
   auto interpreter_state = std::make_shared<TaskInterpreterActor::State>();
   auto detector_state = std::make_shared<UserActionDetectorActor::State>();
+  auto manager_state = std::make_shared<TaskManagerActor::State>();
+  interpreter_state->admission = detector_state->admission = manager_state->admission = p.admission;
   p.interpreter_state = interpreter_state;
   p.detector_state = detector_state;
   p.interpreter = rt.spawn<TaskInterpreterActor>(
@@ -345,7 +359,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                          std::make_shared<MessengerActor::State>());
   p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager", .supervision = restart},
                                          std::move(db), p.messenger, p.interpreter, rejected,
-                                         std::make_shared<TaskManagerActor::State>());
+                                         std::move(manager_state));
   p.detector = rt.spawn<UserActionDetectorActor>(
       {.name = "user_action_detector",
        .mailbox = {.capacity = detector_mailbox},

@@ -206,5 +206,58 @@ TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
   EXPECT_EQ(out->tasks.size(), 8U * 10U * 5U);
 }
 
+// Admission control: at most the limit of events is in the pipeline; more are refused at the
+// door (counted), every admitted one is handled or rejected and gives its place back, and the
+// balance taken = drags + traced + rejected holds.
+TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOne) {
+  actors::DeterministicRuntime rt(12);
+  auto world = std::make_shared<FakeWorld>();
+  auto out = std::make_shared<Collected>();
+  auto collector = rt.spawn<Collector>({}, out);
+  auto p = spawn_deduction(rt, metal_part_db(), world, collector, collector, 0, 16);
+  for (int k = 0; k < 50; ++k) p.detector.send(core::ObjectCreated{fmt::format("part_{}", k), "metal_part", false, {}});
+  rt.run_until_idle();
+  std::uint64_t seq = 0, taken = 0, refused = 0;
+  auto offer = [&](Kind kind, const std::string& obj, const Eigen::Vector3d& at) {
+    PhysicalEvent e{++seq, 0, "op1", kind, obj, at, true};
+    if (!p.admission->try_enter()) {
+      ++refused;
+      return;
+    }
+    ASSERT_EQ(p.detector.send(std::move(e)), actors::SendStatus::kOk);
+    ++taken;
+  };
+  // A flood of 150 events while the runtime does not run: 16 go in, the rest are refused.
+  for (int k = 0; k < 50; ++k) {
+    const auto obj = fmt::format("part_{}", k);
+    offer(Kind::kSelect, obj, {});
+    offer(Kind::kDrag, obj, kPallet);
+    offer(Kind::kRelease, obj, kPallet);
+  }
+  EXPECT_EQ(taken, 16u);
+  EXPECT_EQ(refused, 134u);
+  EXPECT_EQ(p.admission->refused(), 134u);
+  EXPECT_EQ(p.admission->in_flight(), 16u);
+  rt.run_until_idle();
+  EXPECT_EQ(p.admission->in_flight(), 0u);  // every admitted event gave its place back
+  auto a = p.accounting();
+  EXPECT_EQ(a.received, taken);
+  EXPECT_EQ(a.drags + a.traced + out->rejected.size(), taken);
+  // 16 events: parts 0-4 moved (15 events), part 5 selected: 5 moves deduced.
+  EXPECT_EQ(out->tasks.size(), 5u);
+  EXPECT_TRUE(out->rejected.empty());
+  // Room again: the next events are admitted; events seen by the runtime in between leave too.
+  for (int k = 0; k < 20; ++k) {
+    offer(Kind::kRelease, "part_5", kPallet);  // the first ends part 5's move; the rest are rejected
+    rt.run_until_idle();
+  }
+  EXPECT_EQ(taken, 36u);
+  EXPECT_EQ(p.admission->in_flight(), 0u);
+  a = p.accounting();
+  EXPECT_EQ(out->tasks.size(), 6u);
+  EXPECT_EQ(out->rejected.size(), 19u);
+  EXPECT_EQ(a.drags + a.traced + out->rejected.size(), taken);
+}
+
 }  // namespace
 }  // namespace mrs::deduction

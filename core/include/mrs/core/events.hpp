@@ -18,6 +18,9 @@ struct PhysicalEvent {
   Kind kind = Kind::kSelect;
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  /// Admitted by deduction's admission control (deduction::Admission): the pipeline gives its
+  /// place back once the event is handled or rejected.
+  bool admitted = false;
 };
 
 [[nodiscard]] const char* to_string(PhysicalEvent::Kind k) noexcept;

@@ -33,6 +33,35 @@ struct LogicalMessage {
   Eigen::Vector3d wireframe = Eigen::Vector3d::Zero();  ///< Where it was let go (RELEASE).
   double time_s = 0;
   std::uint64_t event_seq = 0;
+  bool admitted = false;  ///< the physical event's (see Admission)
+};
+
+/// Admission control for physical events. A sender calls `try_enter()` before it sends one
+/// and, if it answers false, does not send it (the event is refused, counted, and the sender
+/// may tell the operator); an admitted event is sent with `admitted = true`, and the pipeline
+/// calls `leave()` once the event is handled or rejected. So at most `limit` events are
+/// anywhere in the pipeline (mailboxes, the Messenger's buffer) however fast they are offered.
+/// Limit 0: every event is admitted (and counted).
+class Admission {
+ public:
+  explicit Admission(std::uint64_t limit = 0) : limit_(limit) {}
+  [[nodiscard]] bool try_enter() noexcept {
+    if (limit_ != 0 && in_.fetch_add(1, std::memory_order_acq_rel) >= limit_) {
+      in_.fetch_sub(1, std::memory_order_acq_rel);
+      refused_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    if (limit_ == 0) in_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+  void leave() noexcept { in_.fetch_sub(1, std::memory_order_acq_rel); }
+  [[nodiscard]] std::uint64_t in_flight() const noexcept { return in_.load(); }
+  [[nodiscard]] std::uint64_t refused() const noexcept { return refused_.load(); }
+  [[nodiscard]] std::uint64_t limit() const noexcept { return limit_; }
+
+ private:
+  const std::uint64_t limit_;
+  std::atomic<std::uint64_t> in_{0}, refused_{0};
 };
 
 /// What flows through the Messenger, in order: logical events and new objects.
@@ -86,6 +115,7 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
     std::size_t batch_done = 0;  // items of the batch in hand already traced
     /// Logical events a net took (read by others once the runtime is idle).
     std::atomic<std::uint64_t> traced{0};
+    std::shared_ptr<Admission> admission;  ///< given back each admitted event traced or rejected
   };
   TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                        actors::Sink<core::TaskDescription> tasks,
@@ -164,6 +194,7 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
     InterpretBatch pending;
     // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
     std::unordered_set<std::string> traced;
+    std::shared_ptr<Admission> admission;  ///< given back each admitted event it rejects
   };
   TaskManagerActor(std::shared_ptr<const TaskDBase> db, actors::Address<MessengerProtocol> messenger,
                    actors::Address<InterpreterProtocol> interpreter,
@@ -199,6 +230,7 @@ class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
     /// Physical events handled, and the drags among them (which end here: they only move the
     /// wireframe). Read by others once the runtime is idle.
     std::atomic<std::uint64_t> received{0}, drags{0};
+    std::shared_ptr<Admission> admission;  ///< given back each admitted drag or rejection
   };
   UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
                           actors::Sink<core::RejectedEvent> rejected,
@@ -226,6 +258,8 @@ struct DeductionPipeline {
   actors::Address<InterpreterProtocol> interpreter;
   std::shared_ptr<const UserActionDetectorActor::State> detector_state;
   std::shared_ptr<const TaskInterpreterActor::State> interpreter_state;
+  /// Senders of physical events go through it (see Admission).
+  std::shared_ptr<Admission> admission;
 
   /// What became of the physical events handled so far: each one the detector took is a drag
   /// (it only moves the wireframe), a logical event a net took, or a rejection with a reason
@@ -239,7 +273,8 @@ struct DeductionPipeline {
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
-/// given sinks. `mailbox` bounds the detector's mailbox (0: unbounded). Each unit keeps its state
+/// given sinks. `detector_mailbox` bounds the detector's mailbox (0: unbounded);
+/// `max_in_flight` is the admission limit (see Admission; 0: none). Each unit keeps its state
 /// in an object of its own, and a message whose handler throws is handed again to the instance
 /// its supervisor starts in place of the failed one: a unit that fails and restarts loses
 /// nothing.
@@ -247,6 +282,6 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox = 0);
+                                  std::size_t detector_mailbox = 0, std::uint64_t max_in_flight = 0);
 
 }  // namespace mrs::deduction
