@@ -97,9 +97,44 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     spdlog::debug("rejection recorded: {} of {} at t={:.1f}s", r.event, r.object, r.time_s);
     log_->rejected.push_back(std::move(r));
   }
+  /// Plans are applied in the order of their tasks, not as they arrive (planners run side by
+  /// side): the same cell gives the same plans on any runtime and seed.
   void on(planner::PlanReady r) {
+    if (!planning_.count(r.task.seq)) return;  // not asked for (the planner answers each request once)
+    const auto seq = r.task.seq;
+    ready_.emplace(seq, std::move(r));
+    for (;;) {
+      const auto first = std::min_element(planning_.begin(), planning_.end(), [](const auto& a, const auto& b) {
+        return a.second.order < b.second.order;
+      });
+      if (first == planning_.end()) return;
+      auto it = ready_.find(first->first);
+      if (it == ready_.end()) return;  // the earliest task's plan is still being made
+      auto next = std::move(it->second);
+      ready_.erase(it);
+      apply(std::move(next));
+    }
+  }
+  /// Reports are gathered until the simulation is quiescent (every report of this instant
+  /// has come), then handled in plan order.
+  void on(sim::ExecutionReport e) {
+    reports_.push_back(std::move(e));
+    if (syncing_) return;
+    syncing_ = true;
+    request(wiring_->sim, sim::Quiescent{}, actors::Duration{10min}, [this](actors::Reply<double>) {
+      syncing_ = false;
+      auto batch = std::exchange(reports_, {});
+      std::sort(batch.begin(), batch.end(), [](const auto& a, const auto& b) { return a.plan < b.plan; });
+      for (auto& report : batch) handle(std::move(report));
+      pump();
+      // The holds the executive took when those plans ended (after pump's own: same sender).
+      for (std::size_t i = 0; i < batch.size(); ++i) wiring_->sim.send(sim::Hold{false});
+    });
+  }
+
+ private:
+  void apply(planner::PlanReady r) {
     auto node = planning_.extract(r.task.seq);
-    if (node.empty()) return;  // not asked for (cannot happen: the planner answers each request once)
     Pending pending = std::move(node.mapped());
     for (const auto& o : pending.task.objects) release(objects_, o);
     const auto& p = r.plan;
@@ -158,7 +193,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     pump();
     wiring_->sim.send(sim::Hold{false});
   }
-  void on(sim::ExecutionReport e) {
+  void handle(sim::ExecutionReport e) {
     auto node = executing_.extract(e.plan);
     if (node.empty()) return;
     Executing done = std::move(node.mapped());
@@ -191,11 +226,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       }
     }
     run.execution = std::move(e);
-    pump();
-    wiring_->sim.send(sim::Hold{false});  // the one the executive took when the plan ended
   }
 
- private:
   static constexpr std::uint64_t kNever = ~std::uint64_t{0};
   struct Pending {
     core::TaskDescription task;
@@ -278,6 +310,9 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   std::deque<Pending> waiting_;               // by order
   std::map<std::uint64_t, Pending> planning_;  // by task seq
   std::map<std::uint64_t, Executing> executing_;  // by plan id
+  std::map<std::uint64_t, planner::PlanReady> ready_;  // plans arrived before an earlier task's
+  std::vector<sim::ExecutionReport> reports_;          // waiting for the simulation's quiescence
+  bool syncing_ = false;
   Counts robots_, objects_;  // taken by plans being made or executed
   std::uint64_t next_order_ = 0, next_plan_ = 1, generation_ = 0;
 };

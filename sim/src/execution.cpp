@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "mrs/sim/world_model.hpp"
 
@@ -84,7 +85,18 @@ void SimulationActor::on(Expect e) {
   if (e.ack) --unacked_;
   if (e.release_hold) --held_;
   if (e.hold) ++held_;
+  if (unacked_ == 0) {
+    for (auto& q : std::exchange(quiescent_, {})) q.deliver(world_->time_s());
+  }
   resume();
+}
+
+void SimulationActor::on(Quiescent, actors::Promise<double> done) {
+  if (unacked_ == 0) {
+    done.deliver(world_->time_s());
+    return;
+  }
+  quiescent_.push_back(std::move(done));
 }
 
 void SimulationActor::on(Hold h) {
@@ -407,14 +419,20 @@ void ExecutiveActor::on(StepDone d) {
     run.report.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
     spdlog::warn("plan {}: {}", d.plan, run.report.failure);
   }
-  // Acknowledge the outcome and announce what it releases, in one message; the last outcome
-  // of a plan made under a hold takes one again.
+  // Acknowledge the outcome and announce what it releases, in one message. The last outcome
+  // of a plan is acknowledged after its report is sent (see Quiescent), and takes a hold again
+  // if the plan was made under one.
   const int ready = count_ready(run);
   const bool ends =
       ready == 0 && std::none_of(run.state.begin(), run.state.end(), [](const auto& kv) { return kv.second == 1; });
-  sim_.send(Expect{ready, true, false, ends && run.hold_at_end});
+  if (ends) {
+    const bool hold = run.hold_at_end;
+    finish_if_done(d.plan, run);  // erases the run
+    sim_.send(Expect{0, true, false, hold});
+    return;
+  }
+  sim_.send(Expect{ready, true, false, false});
   release_ready(d.plan, run);
-  finish_if_done(d.plan, run);
 }
 
 bool ExecutiveActor::finish_if_done(std::uint64_t id, Run& run) {

@@ -100,6 +100,13 @@ struct MoveByHand {
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
+/// Answered (with the simulated time) once every coordinated outcome delivered so far has been
+/// acknowledged (see `Expect`). The executive sends a plan's report before the acknowledgement
+/// of its last step, so whoever asks after a report has, when the answer comes, every other
+/// report of the same instant too, and can act on them in an order of its own.
+struct Quiescent {
+  using Reply = double;
+};
 /// Internal: advance the world (the actor sends it to itself while anything is in motion).
 struct Advance {};
 /// Read the workcell (on the simulation's strand): poses for reports and tests.
@@ -141,7 +148,7 @@ struct InjectFault {
   std::string slips;
 };
 using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe,
-                                        SetAvailable, InjectFault, Hold, MoveByHand>;
+                                        SetAvailable, InjectFault, Hold, MoveByHand, Quiescent>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -172,6 +179,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(InjectFault f);
   void on(Hold h);
   void on(MoveByHand m);
+  void on(Quiescent, actors::Promise<double> done);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
@@ -209,6 +217,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::map<std::string, int> completed_;
   std::set<std::string> slips_;            // objects whose next grasp fails
   std::map<std::string, std::string> emptied_;  // robot -> why its next step fails (a part taken from it)
+  std::vector<actors::Promise<double>> quiescent_;  // waiting for unacked_ == 0
   int held_ = 0;  // holds taken (see Hold); below zero: given back before taken (other senders)
 };
 
