@@ -528,7 +528,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
           const double height = (workcell->solid_pose(e.object).linear().cwiseAbs() * box.size_m).z();
           wireframe[e.object] = s.drag_position(e, height);
           wiring->sim.send(sim::SetWireframe{e.object, wireframe[e.object]});
-          settle(t);
+          if (!o.bursts) settle(t);
         } else if (!wireframe.count(e.object)) {
           wireframe[e.object] = workcell->wireframe_pose(e.object) * workcell->bounding_box(e.object).center;
         }

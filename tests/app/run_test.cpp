@@ -112,6 +112,41 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
   EXPECT_GT(report["metrics"]["simulation"]["handled"].get<int>(), 0);
 }
 
+// A burst of 3000 events (an operator hammering the obstacle, which has no task net) against an
+// admission limit of 100: 100 are taken and rejected with a reason, 2900 are refused and counted,
+// and the case study around them runs as it does alone.
+TEST(RunTest, AFloodIsRefusedAtAdmissionAndLosesNothingAdmitted) {
+  auto s = case_study();
+  std::vector<config::ScriptEvent> flood;
+  for (int i = 0; i < 3000; ++i) {
+    config::ScriptEvent e;
+    e.time_s = 0.25;
+    e.operator_id = "operator_2";
+    e.kind = i % 2 == 0 ? core::PhysicalEvent::Kind::kSelect : core::PhysicalEvent::Kind::kRelease;
+    e.object = "obstacle";
+    flood.push_back(e);
+  }
+  ASSERT_GT(s.script.front().time_s, 0.25);
+  s.script.insert(s.script.begin(), flood.begin(), flood.end());
+  RunOptions o;
+  o.deterministic = true;
+  o.bursts = true;
+  o.max_in_flight = 100;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(r->events_refused, 2900u);
+  const auto b = balance(*r);
+  EXPECT_EQ(b.events_in, 109u);
+  EXPECT_EQ(b.events_handled, 9u);
+  EXPECT_EQ(b.events_rejected, 100u);
+  EXPECT_EQ(b.events_unaccounted, 0);
+  for (const auto& rej : r->rejected) EXPECT_EQ(rej.reason, "no task net for this object's kind");
+  EXPECT_EQ(b.tasks_planned, 2u);
+  RunOptions alone;
+  alone.deterministic = true;
+  EXPECT_EQ(outcome(*r), outcome(run_case_study(alone)));
+}
+
 TEST(RunTest, EverySeedGivesTheSamePlansAndFinalState) {
   RunOptions o;
   o.deterministic = true;
