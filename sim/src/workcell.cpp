@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 
 namespace mrs::sim {
@@ -52,10 +53,11 @@ struct Workcell::Impl {
     int link = -1;
     std::string link_name;
     bool tool = false;
+    std::uint64_t serial = 0;  // creation order: the order pairs are handled in
+    std::uint64_t moving = 0;  // the collide() call that last found it moving
   };
   struct ArmLink {
-    dBodyID body;
-    dGeomID geom;
+    dGeomID geom;  // no body
     int segment;  // index into the chain's segment frames
     double length;
     std::unique_ptr<GeomInfo> info;
@@ -78,6 +80,7 @@ struct Workcell::Impl {
     Eigen::Isometry3d base;
     Eigen::VectorXd q;
     std::optional<std::string> holding;
+    bool moved = true;  // its arm was placed since the last collide()
     Eigen::Isometry3d held_relative = Eigen::Isometry3d::Identity();  // tool^-1 * object
   };
 
@@ -92,14 +95,17 @@ struct Workcell::Impl {
   GeomInfo floor_info{GeomInfo::Kind::kFloor, "", -1, "", false};
   std::map<dGeomID, std::unique_ptr<GeomInfo>> object_info;
 
+  std::uint64_t next_serial = 1;  // the floor is 0
   void tag_object_geom(dGeomID g, const std::string& id) {
-    auto info = std::make_unique<GeomInfo>(GeomInfo{GeomInfo::Kind::kObject, id, -1, "", false});
+    auto info = std::make_unique<GeomInfo>(GeomInfo{GeomInfo::Kind::kObject, id, -1, "", false, next_serial++});
+    static_dirty = true;
     dGeomSetData(g, info.get());
     object_info[g] = std::move(info);
   }
 
   // Puts each link capsule between the origins of consecutive segment frames.
   void place_arm(Robot& r) {
+    r.moved = true;
     const auto frames = r.model->segment_frames(r.q);
     for (auto& l : r.links) {
       const Eigen::Vector3d a = (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
@@ -111,7 +117,10 @@ struct Workcell::Impl {
       pose.linear() =
           Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized())
               .toRotationMatrix();
-      set_pose(l.body, pose);
+      const Eigen::Quaterniond q(pose.linear());
+      const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+      dGeomSetPosition(l.geom, pose.translation().x(), pose.translation().y(), pose.translation().z());
+      dGeomSetQuaternion(l.geom, dq);
     }
   }
 
@@ -144,57 +153,113 @@ struct Workcell::Impl {
     return it != robots.end() && it->second.holding == object;
   }
 
-  // Broad phase: sort and sweep along x over the geoms' bounding boxes, each pair in the order
-  // of the geoms in the space (so the same world gives the same contacts, run after run).
-  // dSimpleSpace tests every pair, which a cell of a thousand parts cannot afford.
+  // Broad phase. New contacts need something that moves: the arms placed since the last
+  // step, awake bodies, and what a moving arm holds. Those are tested against each other and
+  // against an index of everything else (sorted along x, rebuilt only when what moves changes,
+  // since nothing in it has moved), and the pairs are handled in the order of the geoms'
+  // creation, so the same world gives the same contacts run after run. An idle arm makes no
+  // contacts (arms only report collisions, for the moves they stop) and costs nothing.
   struct Aabb {
     dGeomID geom;
-    int index;
+    std::uint64_t serial;
     dReal box[6];  // min x, max x, min y, max y, min z, max z
   };
-  std::vector<Aabb> aabbs;
-  static bool awake(dGeomID g) {
-    const dBodyID b = dGeomGetBody(g);
-    return b && (dBodyIsKinematic(b) || dBodyIsEnabled(b));
+  std::vector<Aabb> moving_geoms, static_index;
+  std::vector<std::uint64_t> moving_serials, last_moving_serials;
+  double static_max_dx = 0;
+  bool static_dirty = true;
+  std::uint64_t collide_calls = 0;
+  struct Candidate {
+    std::uint64_t lo, hi;
+    dGeomID a, b;
+  };
+  std::vector<Candidate> candidates;
+
+  static GeomInfo* info_of(dGeomID g) { return static_cast<GeomInfo*>(dGeomGetData(g)); }
+  static bool overlap(const dReal* a, const dReal* b) {
+    return !(b[0] > a[1] || a[0] > b[1] || b[2] > a[3] || a[2] > b[3] || b[4] > a[5] || a[4] > b[5]);
   }
-  void collide() {
+  void add_moving(dGeomID g) {
+    if (!dGeomIsEnabled(g)) return;
+    auto* info = info_of(g);
+    info->moving = collide_calls;
+    Aabb a{g, info->serial, {}};
+    dGeomGetAABB(g, a.box);
+    moving_geoms.push_back(a);
+    moving_serials.push_back(info->serial);
+  }
+  void rebuild_static_index() {
+    static_index.clear();
+    static_max_dx = 0;
     const int n = dSpaceGetNumGeoms(space);
-    // The floor (a plane, unbounded) goes with every awake geom, first, in the space's order;
-    // the rest are swept.
-    std::size_t kept = 0;
-    aabbs.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       const dGeomID g = dSpaceGetGeom(space, i);
-      if (g == floor) continue;
-      if (!dGeomIsEnabled(g)) continue;
-      auto& a = aabbs[kept++];
-      a.geom = g;
-      a.index = i;
+      if (g == floor || !dGeomIsEnabled(g)) continue;
+      auto* info = info_of(g);
+      if (info->moving == collide_calls) continue;
+      Aabb a{g, info->serial, {}};
+      dGeomGetAABB(g, a.box);
+      static_max_dx = std::max(static_max_dx, static_cast<double>(a.box[1] - a.box[0]));
+      static_index.push_back(a);
     }
-    aabbs.resize(kept);
-    for (auto& a : aabbs) {
-      dGeomGetAABB(a.geom, a.box);
-      if (awake(a.geom)) near_callback(this, floor, a.geom);
-    }
-    std::sort(aabbs.begin(), aabbs.end(), [](const Aabb& x, const Aabb& y) {
-      return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.index < y.index;
+    std::sort(static_index.begin(), static_index.end(), [](const Aabb& x, const Aabb& y) {
+      return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.serial < y.serial;
     });
-    for (std::size_t i = 0; i < aabbs.size(); ++i) {
-      const auto& a = aabbs[i];
-      const bool a_awake = awake(a.geom);
-      for (std::size_t j = i + 1; j < aabbs.size() && aabbs[j].box[0] <= a.box[1]; ++j) {
-        const auto& b = aabbs[j];
-        if (b.box[2] > a.box[3] || a.box[2] > b.box[3] || b.box[4] > a.box[5] || a.box[4] > b.box[5]) continue;
-        if (!a_awake && !awake(b.geom)) continue;  // two resting or fixed things
-        const dBodyID ba = dGeomGetBody(a.geom), bb = dGeomGetBody(b.geom);
-        if (ba && ba == bb) continue;
-        if (a.index < b.index) {
-          near_callback(this, a.geom, b.geom);
-        } else {
-          near_callback(this, b.geom, a.geom);
-        }
+    static_dirty = false;
+  }
+  void candidate(const Aabb& x, const Aabb& y) {
+    const dBodyID bx = dGeomGetBody(x.geom), by = dGeomGetBody(y.geom);
+    if (bx && bx == by) return;
+    if (x.serial < y.serial) {
+      candidates.push_back({x.serial, y.serial, x.geom, y.geom});
+    } else {
+      candidates.push_back({y.serial, x.serial, y.geom, x.geom});
+    }
+  }
+  void collide() {
+    ++collide_calls;
+    moving_geoms.clear();
+    moving_serials.clear();
+    std::set<std::string> carried;  // held by an arm that moved
+    for (auto& [id, r] : robots) {
+      if (!r.moved) continue;
+      for (auto& l : r.links) add_moving(l.geom);
+      if (r.holding) carried.insert(*r.holding);
+      r.moved = false;
+    }
+    for (auto& [id, o] : objects) {
+      const bool moves = dBodyIsKinematic(o.body) ? carried.count(id) > 0 : dBodyIsEnabled(o.body) != 0;
+      if (!moves) continue;
+      for (auto& part : o.geoms) add_moving(part.geom);
+    }
+    std::sort(moving_serials.begin(), moving_serials.end());
+    if (static_dirty || moving_serials != last_moving_serials) {
+      rebuild_static_index();
+      last_moving_serials = moving_serials;
+    }
+    candidates.clear();
+    // The floor, with each moving geom.
+    for (const auto& a : moving_geoms) candidates.push_back({0, a.serial, floor, a.geom});
+    // Moving with moving.
+    std::sort(moving_geoms.begin(), moving_geoms.end(), [](const Aabb& x, const Aabb& y) {
+      return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.serial < y.serial;
+    });
+    for (std::size_t i = 0; i < moving_geoms.size(); ++i) {
+      for (std::size_t j = i + 1; j < moving_geoms.size() && moving_geoms[j].box[0] <= moving_geoms[i].box[1]; ++j) {
+        if (overlap(moving_geoms[i].box, moving_geoms[j].box)) candidate(moving_geoms[i], moving_geoms[j]);
       }
     }
+    // Moving with the rest: those whose min x lies within reach of this one's x range.
+    for (const auto& a : moving_geoms) {
+      auto it = std::lower_bound(static_index.begin(), static_index.end(), a.box[0] - static_max_dx,
+                                 [](const Aabb& x, double v) { return x.box[0] < v; });
+      for (; it != static_index.end() && it->box[0] <= a.box[1]; ++it) {
+        if (overlap(a.box, it->box)) candidate(a, *it);
+      }
+    }
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& x, const Candidate& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
+    for (const auto& c : candidates) near_callback(this, c.a, c.b);
   }
 
   static void near_callback(void* data, dGeomID a, dGeomID b) {
@@ -344,6 +409,7 @@ void Workcell::set_wireframe_pose(const std::string& id, const Eigen::Isometry3d
 void Workcell::place(const std::string& id, const Eigen::Isometry3d& pose) {
   set_pose(impl_->object(id).body, pose);
   dBodyEnable(impl_->object(id).body);
+  impl_->static_dirty = true;
 }
 
 std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
@@ -355,9 +421,15 @@ std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
   dGeomSetPosition(probe, center.translation().x(), center.translation().y(),
                    center.translation().z());
   dGeomSetQuaternion(probe, dq);
+  dReal box[6];
+  dGeomGetAABB(probe, box);
   std::vector<std::string> out;
   for (const auto& [id, o] : impl_->objects) {
     for (const auto& part : o.geoms) {
+      // Bounding boxes first: a cell has many objects, a location holds a few.
+      dReal g[6];
+      dGeomGetAABB(part.geom, g);
+      if (g[0] > box[1] || box[0] > g[1] || g[2] > box[3] || box[2] > g[3] || g[4] > box[5] || box[4] > g[5]) continue;
       dContactGeom c;
       if (dCollide(probe, part.geom, 1, &c, sizeof(dContactGeom)) > 0) {
         out.push_back(id);
@@ -414,14 +486,13 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
     const bool tool = i + 1 == frames.size();
     const double radius = tool ? 0.03 : 0.05;
     Impl::ArmLink l;
-    l.body = dBodyCreate(impl_->world);
-    dBodySetKinematic(l.body);
+    // A geom without a body: ODE's stepper never sees the arms (they are placed, not simulated).
     l.geom = dCreateCapsule(impl_->space, radius, std::max(length - 2 * radius, 1e-3));
-    dGeomSetBody(l.geom, l.body);
     l.segment = static_cast<int>(i);
     l.length = length;
     l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{
-        Impl::GeomInfo::Kind::kArm, id, static_cast<int>(i), names[i], tool});
+        Impl::GeomInfo::Kind::kArm, id, static_cast<int>(i), names[i], tool, impl_->next_serial++});
+    impl_->static_dirty = true;
     dGeomSetData(l.geom, l.info.get());
     r.links.push_back(std::move(l));
   }
@@ -584,6 +655,7 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   impl_->objects.erase(a);
   impl_->objects.erase(b);
   impl_->objects.emplace(composite, std::move(c));
+  impl_->static_dirty = true;
   return core::ok();
 }
 
