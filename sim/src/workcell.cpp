@@ -441,6 +441,50 @@ std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
   return out;
 }
 
+std::vector<std::vector<std::string>> Workcell::objects_in_locations() const {
+  struct Entry {
+    dReal box[6];
+    const std::string* id;
+    dGeomID geom;
+  };
+  std::vector<Entry> geoms;
+  double max_dx = 0;
+  for (const auto& [id, o] : impl_->objects) {
+    for (const auto& part : o.geoms) {
+      Entry e{{}, &id, part.geom};
+      dGeomGetAABB(part.geom, e.box);
+      max_dx = std::max(max_dx, static_cast<double>(e.box[1] - e.box[0]));
+      geoms.push_back(e);
+    }
+  }
+  std::sort(geoms.begin(), geoms.end(), [](const Entry& a, const Entry& b) { return a.box[0] < b.box[0]; });
+  std::vector<std::vector<std::string>> out;
+  dGeomID probe = dCreateBox(nullptr, 1, 1, 1);
+  for (const auto& l : impl_->locations) {
+    dGeomBoxSetLengths(probe, l.size_m.x(), l.size_m.y(), l.size_m.z());
+    const Eigen::Quaterniond q(l.center.linear());
+    const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+    dGeomSetPosition(probe, l.center.translation().x(), l.center.translation().y(), l.center.translation().z());
+    dGeomSetQuaternion(probe, dq);
+    dReal box[6];
+    dGeomGetAABB(probe, box);
+    std::vector<std::string> in;
+    auto it = std::lower_bound(geoms.begin(), geoms.end(), box[0] - max_dx,
+                               [](const Entry& e, double v) { return e.box[0] < v; });
+    for (; it != geoms.end() && it->box[0] <= box[1]; ++it) {
+      const dReal* g = it->box;
+      if (g[0] > box[1] || box[0] > g[1] || g[2] > box[3] || box[2] > g[3] || g[4] > box[5] || box[4] > g[5]) continue;
+      dContactGeom c;
+      if (dCollide(probe, it->geom, 1, &c, sizeof(dContactGeom)) > 0) in.push_back(*it->id);
+    }
+    std::sort(in.begin(), in.end());  // by id, as objects_in
+    in.erase(std::unique(in.begin(), in.end()), in.end());
+    out.push_back(std::move(in));
+  }
+  dGeomDestroy(probe);
+  return out;
+}
+
 bool Workcell::Location::contains(const Eigen::Vector3d& point) const {
   const Eigen::Vector3d local = center.inverse() * point;
   return (local.cwiseAbs().array() <= (size_m / 2).array()).all();

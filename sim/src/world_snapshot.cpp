@@ -12,7 +12,8 @@ WorldSnapshot::WorldSnapshot(const Workcell& w) : time_s_(w.time_s()), locations
   for (const auto& id : w.objects()) {
     objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id)});
   }
-  for (const auto& l : locations_) blocking_[l.name] = w.objects_in(l.center, l.size_m);
+  auto in = w.objects_in_locations();
+  for (std::size_t i = 0; i < locations_.size(); ++i) blocking_[locations_[i].name] = std::move(in[i]);
 }
 
 bool WorldSnapshot::inside_any_workspace(const Eigen::Vector3d& point) const {

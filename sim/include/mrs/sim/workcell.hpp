@@ -82,6 +82,8 @@ class Workcell {
   };
   core::Status add_location(Location location);
   [[nodiscard]] const std::vector<Location>& locations() const noexcept;
+  /// `objects_in` of each of `locations()`, in that order, in one pass over the objects.
+  [[nodiscard]] std::vector<std::vector<std::string>> objects_in_locations() const;
 
   // ---- Robots
   core::Status add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
