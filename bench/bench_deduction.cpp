@@ -47,6 +47,8 @@ namespace {
 
 using mrs::bench::Clock;
 using mrs::bench::result;
+using mrs::bench::peak_rss_mb;
+using mrs::bench::rss_mb;
 using mrs::bench::seconds_since;
 using namespace mrs;
 
@@ -240,17 +242,7 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   return run;
 }
 
-double status_mb(const char* key) {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  const std::string k = key;
-  while (std::getline(in, line)) {
-    if (line.rfind(k, 0) == 0) return std::strtod(line.c_str() + k.size(), nullptr) / 1024.0;
-  }
-  return NAN;
-}
-double peak_rss_mb() { return status_mb("VmHWM:"); }
-double rss_mb() { return status_mb("VmRSS:"); }
+
 
 // The flood comes from a thread of its own, as a user interface's would, not from actors on
 // the pipeline's two pool threads (which it would starve). It cycles over the operators and
@@ -301,7 +293,7 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   constexpr int kOperators = 8;
   constexpr int kObjects = 100;
   malloc_trim(0);  // give back what earlier runs freed, then reset the peak RSS
-  std::ofstream("/proc/self/clear_refs") << "5";
+  bench::reset_peak_rss();
   const double rss_before = rss_mb();
   actors::ThreadPoolRuntime rt(2);
   auto db = *deduction::TaskDBase::build({std::move(net)});

@@ -43,6 +43,8 @@
 
 namespace {
 
+using mrs::bench::peak_rss_mb;
+using mrs::bench::reset_peak_rss;
 using mrs::bench::result;
 using namespace mrs;
 
@@ -57,17 +59,6 @@ double percentile(std::vector<double> v, double p) {
   const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1;
   return v[std::min(i, v.size() - 1)];
 }
-
-/// Peak resident memory since the last reset, in MiB (Linux: VmHWM).
-double peak_rss_mb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;
-  }
-  return NAN;
-}
-void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
 std::vector<int> parse_list(const std::string& s) {
   std::vector<int> out;
