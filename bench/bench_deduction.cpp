@@ -365,7 +365,8 @@ int main(int argc, char** argv) {
   app.add_option("--data", data_dir, "The shared data folder (with mcc-large/)");
   bool overload_mode = false;
   std::uint64_t flood_events = 4'000'000;
-  app.add_flag("--overload", overload_mode, "Flood the pipeline instead (N and 4N events; see the header)");
+  app.add_flag("--overload", overload_mode, "Instead: flood the pipeline at 10x its measured throughput, N then 4N events, at most 4096 "
+               "admitted at a time; prints RESULT overload_* (fails unless nothing admitted is lost)");
   app.add_option("--flood-events", flood_events, "N for --overload")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 

@@ -63,7 +63,13 @@ double percentile(std::vector<double> v, double p) {
 std::vector<int> parse_list(const std::string& s) {
   std::vector<int> out;
   std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) out.push_back(std::stoi(item));
+  for (std::string item; std::getline(in, item, ',');) {
+    std::size_t used = 0;
+    const int v = std::stoi(item, &used);
+    if (used != item.size() || v < 1) throw std::invalid_argument(item);
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::invalid_argument(s);
   return out;
 }
 
@@ -138,12 +144,15 @@ int main(int argc, char** argv) {
   app.add_option("--operators", operators, "With --stress: the operator counts, comma-separated")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (stress_mode) {
+    std::vector<int> robot_counts, operator_counts;
     try {
-      return stress(parse_list(robots), parse_list(operators));
+      robot_counts = parse_list(robots);
+      operator_counts = parse_list(operators);
     } catch (const std::exception&) {
-      fmt::print(stderr, "bench_e2e: --robots and --operators take comma-separated numbers\n");
+      fmt::print(stderr, "bench_e2e: --robots and --operators take comma-separated positive numbers\n");
       return 2;
     }
+    return stress(robot_counts, operator_counts);
   }
 
   auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
