@@ -384,7 +384,10 @@ void ExecutiveActor::on(ExecutePlan p) {
   // Announce the steps before releasing them, so the simulation waits for all of them.
   sim_.send(Expect{count_ready(r), false, p.release_hold});
   release_ready(p.id, r);
-  if (finish_if_done(p.id, r) && p.release_hold) sim_.send(Hold{true});  // an empty plan
+  // An empty plan ends here. Take the end-of-plan hold before the report goes out: no
+  // unacknowledged outcome keeps time still meanwhile, as one does for a plan with steps.
+  if (r.steps.empty() && p.release_hold) sim_.send(Hold{true});
+  finish_if_done(p.id, r);
 }
 
 int ExecutiveActor::count_ready(Run& run) {
