@@ -83,6 +83,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     actors::Address<sim::ExecutiveProtocol> executive;
     actors::Address<planner::ControllerProtocol> planner;
     actors::Address<deduction::DetectorProtocol> detector;
+    std::shared_ptr<const sim::PublishedWorld> world;  ///< for the simulated time of a description
   };
   Coordinator(std::shared_ptr<Log> log, std::shared_ptr<Wiring> wiring)
       : log_(std::move(log)), wiring_(std::move(wiring)) {}
@@ -139,42 +140,36 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     for (const auto& o : pending.task.objects) release(objects_, o);
     const auto& p = r.plan;
     const bool planned = p.status == planner::Plan::Status::kPlanned;
-    // Robots taken by plans that started while this one was made, or objects its steps move.
-    bool clash = false;
-    if (planned) {
-      for (const auto& s : p.steps) {
-        clash = clash || robots_.count(s.robot) || (!s.object.empty() && objects_.count(s.object)) ||
-                (!s.other.empty() && objects_.count(s.other));
+    // What executing the plan takes: its robots, the task's objects and every object it moves.
+    std::set<std::string> robots, objects(pending.task.objects.begin(), pending.task.objects.end());
+    for (const auto& s : p.steps) {
+      robots.insert(s.robot);
+      for (const auto* o : {&s.object, &s.other}) {
+        if (!o->empty()) objects.insert(*o);
       }
     }
+    // Robots or objects taken by plans that started while this one was made.
+    const bool clash = planned && (std::any_of(robots.begin(), robots.end(), [&](const auto& x) { return robots_.count(x) > 0; }) ||
+                                   std::any_of(objects.begin(), objects.end(), [&](const auto& x) { return objects_.count(x) > 0; }));
     if (clash || (!planned && !pending.robots_taken.empty())) {
       spdlog::debug("task {} waits: {}", pending.task.seq,
                     clash ? "another plan took its robots" : "planned while robots were taken: " +
                                                                  fmt::format("{}", fmt::join(pending.robots_taken, ", ")));
       pending.deferred_at = clash ? kNever : pending.generation;
       pending.robots_taken.clear();
-      waiting_.insert(std::upper_bound(waiting_.begin(), waiting_.end(), pending,
-                                       [](const Pending& a, const Pending& b) { return a.order < b.order; }),
-                      std::move(pending));
+      requeue(std::move(pending));
       pump();
       wiring_->sim.send(sim::Hold{false});  // this plan's hold (after pump's own holds: same sender)
       return;
     }
-    TaskRun run{r.task, std::move(r.plan), std::nullopt, pending.task.time_s, pending.attempt, pending.repairs};
+    TaskRun run{r.task, std::move(r.plan), std::nullopt, pending.described_at_s, pending.attempt, pending.repairs};
     run.ready_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - log_->wall0).count();
     const auto& plan = run.plan;
     if (planned) {
       spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", plan.action, plan.task_seq,
                    plan.pattern, plan.steps.size(), plan.makespan_s);
       const std::uint64_t id = next_plan_++;
-      Executing e{log_->tasks.size(), std::move(pending), {}, {}};
-      for (const auto& s : plan.steps) {
-        e.robots.insert(s.robot);
-        for (const auto* o : {&s.object, &s.other}) {
-          if (!o->empty()) e.objects.insert(*o);
-        }
-      }
-      for (const auto& o : e.pending.task.objects) e.objects.insert(o);
+      Executing e{log_->tasks.size(), std::move(pending), std::move(robots), std::move(objects)};
       for (const auto& rb : e.robots) take(robots_, rb);
       for (const auto& o : e.objects) take(objects_, o);
       wiring_->executive.send(sim::ExecutePlan{to_sim(plan), true, id});  // it gives the hold back
@@ -210,10 +205,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       // keeps its place among the tasks of its objects.
       if (run.attempt < kMaxAttempts) {
         spdlog::info("repairing task {} (attempt {})", run.task.seq, run.attempt + 1);
-        Pending again{run.task, run.attempt + 1, e.failure, done.pending.order, kNever, {}};
-        waiting_.insert(std::upper_bound(waiting_.begin(), waiting_.end(), again,
-                                         [](const Pending& a, const Pending& b) { return a.order < b.order; }),
-                        std::move(again));
+        requeue(Pending{run.task, run.attempt + 1, e.failure, done.pending.order, kNever, {}});
       }
     }
     // A weld made a composite: deduction starts tracking it.
@@ -237,6 +229,7 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     std::uint64_t deferred_at = kNever;  ///< waits until a plan ends after this generation
     std::vector<std::string> robots_taken;  ///< by other plans when it was described
     std::uint64_t generation = 0;  ///< of the description it was planned against
+    double described_at_s = 0;     ///< simulated time of that description
   };
   struct Executing {
     std::size_t task_index;  ///< in log_->tasks
@@ -247,6 +240,13 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   static void take(Counts& c, const std::string& k) { ++c[k]; }
   static void release(Counts& c, const std::string& k) {
     if (auto it = c.find(k); it != c.end() && --it->second == 0) c.erase(it);
+  }
+
+  /// Back among the waiting tasks, in its place.
+  void requeue(Pending p) {
+    const auto at = std::upper_bound(waiting_.begin(), waiting_.end(), p.order,
+                                     [](std::uint64_t order, const Pending& x) { return order < x.order; });
+    waiting_.insert(at, std::move(p));
   }
 
   void update_idle() { log_->idle.store(waiting_.empty() && planning_.empty() && executing_.empty()); }
@@ -299,6 +299,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
               for (const auto& r : m->robots) {
                 if (robots_.count(r.id)) it->second.robots_taken.push_back(r.id);
               }
+              // Time stands still (the hold), so the last published instant is the description's.
+              it->second.described_at_s = wiring_->world->current()->time_s();
               wiring_->planner.send(planner::PlanTask{std::move(task),
                                                       std::make_shared<const core::WorkcellModel>(std::move(*m))});
             });
@@ -444,6 +446,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   log->wall0 = wall0;
   auto wiring = std::make_shared<Coordinator::Wiring>();
   auto coordinator = rt->spawn<Coordinator>({.name = "coordinator"}, log, wiring);
+  wiring->world = published;
   wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);
   std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
   for (const auto& robot : s.model.robots) {
@@ -556,7 +559,6 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
 
   // Everything has stopped: collect.
   const auto counts = deduction.accounting();
-  r.events_received = counts.received;
   r.events_dragged = counts.drags;
   r.events_traced = counts.traced;
   r.deduced = log->deduced;

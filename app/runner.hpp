@@ -82,7 +82,7 @@ struct RunResult {
   std::size_t events_sent = 0;     ///< physical events the detector's mailbox took
   std::size_t events_refused = 0;  ///< refused: admission limit or bounded mailbox (RunOptions)
   /// What deduction did with the events it took (see `balance`).
-  std::uint64_t events_received = 0, events_dragged = 0, events_traced = 0;
+  std::uint64_t events_dragged = 0, events_traced = 0;
   /// Wall time since the run began at which each physical event was sent, by event seq (from 1).
   std::vector<double> event_sent_wall_s;
   double sim_time_s = 0;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <map>
 #include <mutex>
-#include <set>
 #include <stdexcept>
 
 namespace mrs::sim {
@@ -220,15 +219,18 @@ struct Workcell::Impl {
     ++collide_calls;
     moving_geoms.clear();
     moving_serials.clear();
-    std::set<std::string> carried;  // held by an arm that moved
+    std::vector<const std::string*> carried;  // held by an arm that moved (few)
     for (auto& [id, r] : robots) {
       if (!r.moved) continue;
       for (auto& l : r.links) add_moving(l.geom);
-      if (r.holding) carried.insert(*r.holding);
+      if (r.holding) carried.push_back(&*r.holding);
       r.moved = false;
     }
     for (auto& [id, o] : objects) {
-      const bool moves = dBodyIsKinematic(o.body) ? carried.count(id) > 0 : dBodyIsEnabled(o.body) != 0;
+      const bool moves =
+          dBodyIsKinematic(o.body)
+              ? std::any_of(carried.begin(), carried.end(), [&](const std::string* h) { return *h == id; })
+              : dBodyIsEnabled(o.body) != 0;
       if (!moves) continue;
       for (auto& part : o.geoms) add_moving(part.geom);
     }
@@ -260,6 +262,53 @@ struct Workcell::Impl {
     std::sort(candidates.begin(), candidates.end(),
               [](const Candidate& x, const Candidate& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
     for (const auto& c : candidates) near_callback(this, c.a, c.b);
+  }
+
+  // The objects whose geoms overlap each box (centre, size), by id: one pass collects the
+  // objects' bounding boxes sorted along x, then each box is tested against its neighbours only
+  // (a probe geom outside any space, exactly, after the bounding boxes).
+  std::vector<std::vector<std::string>> objects_in_boxes(
+      const std::vector<std::pair<Eigen::Isometry3d, Eigen::Vector3d>>& boxes) const {
+    struct Entry {
+      dReal box[6];
+      const std::string* id;
+      dGeomID geom;
+    };
+    std::vector<Entry> geoms;
+    double max_dx = 0;
+    for (const auto& [id, o] : objects) {
+      for (const auto& part : o.geoms) {
+        Entry e{{}, &id, part.geom};
+        dGeomGetAABB(part.geom, e.box);
+        max_dx = std::max(max_dx, static_cast<double>(e.box[1] - e.box[0]));
+        geoms.push_back(e);
+      }
+    }
+    std::sort(geoms.begin(), geoms.end(), [](const Entry& a, const Entry& b) { return a.box[0] < b.box[0]; });
+    std::vector<std::vector<std::string>> out;
+    dGeomID probe = dCreateBox(nullptr, 1, 1, 1);
+    for (const auto& [center, size] : boxes) {
+      dGeomBoxSetLengths(probe, size.x(), size.y(), size.z());
+      const Eigen::Quaterniond q(center.linear());
+      const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+      dGeomSetPosition(probe, center.translation().x(), center.translation().y(), center.translation().z());
+      dGeomSetQuaternion(probe, dq);
+      dReal box[6];
+      dGeomGetAABB(probe, box);
+      std::vector<std::string> in;
+      auto it = std::lower_bound(geoms.begin(), geoms.end(), box[0] - max_dx,
+                                 [](const Entry& e, double v) { return e.box[0] < v; });
+      for (; it != geoms.end() && it->box[0] <= box[1]; ++it) {
+        if (!overlap(box, it->box)) continue;
+        dContactGeom c;
+        if (dCollide(probe, it->geom, 1, &c, sizeof(dContactGeom)) > 0) in.push_back(*it->id);
+      }
+      std::sort(in.begin(), in.end());
+      in.erase(std::unique(in.begin(), in.end()), in.end());
+      out.push_back(std::move(in));
+    }
+    dGeomDestroy(probe);
+    return out;
   }
 
   static void near_callback(void* data, dGeomID a, dGeomID b) {
@@ -414,75 +463,13 @@ void Workcell::place(const std::string& id, const Eigen::Isometry3d& pose) {
 
 std::vector<std::string> Workcell::objects_in(const Eigen::Isometry3d& center,
                                               const Eigen::Vector3d& size_m) const {
-  // A probe box outside any space, tested against each object's geoms.
-  dGeomID probe = dCreateBox(nullptr, size_m.x(), size_m.y(), size_m.z());
-  const Eigen::Quaterniond q(center.linear());
-  const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-  dGeomSetPosition(probe, center.translation().x(), center.translation().y(),
-                   center.translation().z());
-  dGeomSetQuaternion(probe, dq);
-  dReal box[6];
-  dGeomGetAABB(probe, box);
-  std::vector<std::string> out;
-  for (const auto& [id, o] : impl_->objects) {
-    for (const auto& part : o.geoms) {
-      // Bounding boxes first: a cell has many objects, a location holds a few.
-      dReal g[6];
-      dGeomGetAABB(part.geom, g);
-      if (g[0] > box[1] || box[0] > g[1] || g[2] > box[3] || box[2] > g[3] || g[4] > box[5] || box[4] > g[5]) continue;
-      dContactGeom c;
-      if (dCollide(probe, part.geom, 1, &c, sizeof(dContactGeom)) > 0) {
-        out.push_back(id);
-        break;
-      }
-    }
-  }
-  dGeomDestroy(probe);
-  return out;
+  return impl_->objects_in_boxes({{center, size_m}}).front();
 }
 
 std::vector<std::vector<std::string>> Workcell::objects_in_locations() const {
-  struct Entry {
-    dReal box[6];
-    const std::string* id;
-    dGeomID geom;
-  };
-  std::vector<Entry> geoms;
-  double max_dx = 0;
-  for (const auto& [id, o] : impl_->objects) {
-    for (const auto& part : o.geoms) {
-      Entry e{{}, &id, part.geom};
-      dGeomGetAABB(part.geom, e.box);
-      max_dx = std::max(max_dx, static_cast<double>(e.box[1] - e.box[0]));
-      geoms.push_back(e);
-    }
-  }
-  std::sort(geoms.begin(), geoms.end(), [](const Entry& a, const Entry& b) { return a.box[0] < b.box[0]; });
-  std::vector<std::vector<std::string>> out;
-  dGeomID probe = dCreateBox(nullptr, 1, 1, 1);
-  for (const auto& l : impl_->locations) {
-    dGeomBoxSetLengths(probe, l.size_m.x(), l.size_m.y(), l.size_m.z());
-    const Eigen::Quaterniond q(l.center.linear());
-    const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-    dGeomSetPosition(probe, l.center.translation().x(), l.center.translation().y(), l.center.translation().z());
-    dGeomSetQuaternion(probe, dq);
-    dReal box[6];
-    dGeomGetAABB(probe, box);
-    std::vector<std::string> in;
-    auto it = std::lower_bound(geoms.begin(), geoms.end(), box[0] - max_dx,
-                               [](const Entry& e, double v) { return e.box[0] < v; });
-    for (; it != geoms.end() && it->box[0] <= box[1]; ++it) {
-      const dReal* g = it->box;
-      if (g[0] > box[1] || box[0] > g[1] || g[2] > box[3] || box[2] > g[3] || g[4] > box[5] || box[4] > g[5]) continue;
-      dContactGeom c;
-      if (dCollide(probe, it->geom, 1, &c, sizeof(dContactGeom)) > 0) in.push_back(*it->id);
-    }
-    std::sort(in.begin(), in.end());  // by id, as objects_in
-    in.erase(std::unique(in.begin(), in.end()), in.end());
-    out.push_back(std::move(in));
-  }
-  dGeomDestroy(probe);
-  return out;
+  std::vector<std::pair<Eigen::Isometry3d, Eigen::Vector3d>> boxes;
+  for (const auto& l : impl_->locations) boxes.emplace_back(l.center, l.size_m);
+  return impl_->objects_in_boxes(boxes);
 }
 
 bool Workcell::Location::contains(const Eigen::Vector3d& point) const {

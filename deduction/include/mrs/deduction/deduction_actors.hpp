@@ -46,13 +46,10 @@ class Admission {
  public:
   explicit Admission(std::uint64_t limit = 0) : limit_(limit) {}
   [[nodiscard]] bool try_enter() noexcept {
-    if (limit_ != 0 && in_.fetch_add(1, std::memory_order_acq_rel) >= limit_) {
-      in_.fetch_sub(1, std::memory_order_acq_rel);
-      refused_.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    if (limit_ == 0) in_.fetch_add(1, std::memory_order_relaxed);
-    return true;
+    if (in_.fetch_add(1, std::memory_order_acq_rel) < limit_ || limit_ == 0) return true;
+    in_.fetch_sub(1, std::memory_order_acq_rel);
+    refused_.fetch_add(1, std::memory_order_relaxed);
+    return false;
   }
   void leave() noexcept { in_.fetch_sub(1, std::memory_order_acq_rel); }
   [[nodiscard]] std::uint64_t in_flight() const noexcept { return in_.load(); }
