@@ -63,13 +63,14 @@ Layout layout(const GenerateOptions& o) {
   std::vector<Slot> slots;
   for (int s = 0; s < n_stations; ++s) {
     const auto& st = l.stations[static_cast<std::size_t>(s)];
-    const double keep_out[][2] = {{0.8, 0.0}, {0.35, 0.45}, {1.2, -0.6}, {0.2, 0.8}, {0.0, 0.0},
-                                  {1.5, 0.35}, {0.8, 1.1},  {2.0, 1.0},  {-0.45, 0.75}};
+    // The welding location, the parking places, the robots' bases, and the pallets.
+    const double keep_out[][2] = {{0.8, 0.0}, {0.35, 0.45}, {1.2, -0.6}, {0.0, 0.0}, {1.5, 0.35}, {0.8, 1.1}};
     // Bars 0.16 x 0.08: slots 0.25 m apart along x, 0.15 m along y.
     for (double dx = -0.9; dx <= 2.5; dx += 0.25) {
       for (double dy = -1.2; dy <= 0.3; dy += 0.15) {
         bool clear = true;
         for (const auto& k : keep_out) clear = clear && std::hypot(dx - k[0], dy - k[1]) > 0.32;
+        for (const auto& k : kPallets) clear = clear && std::hypot(dx - k[0], dy - k[1]) > 0.32;
         if (!clear) continue;
         const double r1 = std::hypot(dx, dy), r2 = std::hypot(dx - 1.5, dy - 0.35);
         if (st.robots >= 1 && r1 > 0.5 && r1 < 0.8) slots.push_back({s, 1, st.x + dx, st.y + dy});
@@ -171,7 +172,6 @@ std::string generate_scenario(const GenerateOptions& o) {
     const auto n = std::to_string(s + 1);
     y << "  - {name: welding_" << n << ", kind: welding, at: [" << num(st.x + 0.8) << ", " << num(st.y)
       << ", 0.0], size_m: [0.3, 0.3, 0.2]}\n"
-
       << "  - {name: parking_" << n << "a, kind: parking, at: [" << num(st.x + 1.2) << ", " << num(st.y - 0.6)
       << ", 0.0], size_m: [0.2, 0.2, 0.2]}\n"
       << "  - {name: parking_" << n << "b, kind: parking, at: [" << num(st.x + 0.35) << ", " << num(st.y + 0.45)
