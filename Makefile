@@ -22,10 +22,13 @@ run: build
 # The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan.
 test: test-debug test-tsan
 
+# Tests labelled `corpus` read the outside corpus ($$MRS_SHARED_DATA, else ../shared/data): they
+# skip when it is missing, or fail with MRS_REQUIRE_CORPUS=1 (as CI runs them).
 test-debug: deps
 	cmake --preset debug >/dev/null
 	cmake --build --preset debug -j $(JOBS)
-	ctest --preset debug
+	@if [ "$${MRS_REQUIRE_CORPUS:-0}" != 0 ]; then scripts/corpus-status build/debug; fi
+	@ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
 
 test-tsan: deps
 	cmake --preset tsan >/dev/null

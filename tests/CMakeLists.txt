@@ -11,7 +11,7 @@ add_executable(mrs_tests
   actors/block_queue_test.cpp
   actors/trace_test.cpp
   deduction/deduction_actors_test.cpp
-  deduction/mcc_test.cpp
+  deduction/reachability_test.cpp
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
   sim/robot_model_test.cpp
@@ -28,11 +28,12 @@ add_executable(mrs_tests
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs_runner spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
-# Tests read real inputs from ../shared/data (present in CI too) and run the command line.
-target_compile_definitions(mrs_tests PRIVATE
+# Tests read the project's own inputs from tests/data and run the command line.
+set(MRS_TEST_DEFINITIONS
   MRS_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRS_CLI="$<TARGET_FILE:mrs>")
+target_compile_definitions(mrs_tests PRIVATE ${MRS_TEST_DEFINITIONS})
 add_dependencies(mrs_tests mrs mrs_sim_probe)
 
 # Runs the determinism scene in a process of its own (tests/sim/determinism_test.cpp).
@@ -40,6 +41,21 @@ add_executable(mrs_sim_probe sim/sim_probe.cpp)
 target_link_libraries(mrs_sim_probe PRIVATE mrs::sim mrs::actors spdlog::spdlog mrs::build_flags)
 target_compile_definitions(mrs_tests PRIVATE MRS_SIM_PROBE="$<TARGET_FILE:mrs_sim_probe>")
 gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# Tests of the outside corpus (Model Checking Contest nets, PNML dialects found in the wild,
+# industrial URDFs), which a user's clone may not have: `$MRS_SHARED_DATA`, else ../shared/data
+# next to the source tree. Without it they skip, saying where they looked; with
+# MRS_REQUIRE_CORPUS=1 (as CI runs) they fail instead.
+add_executable(mrs_corpus_tests
+  corpus/mcc_test.cpp
+  corpus/pnml_dialects_test.cpp
+  corpus/industrial_urdf_test.cpp)
+target_include_directories(mrs_corpus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrs_corpus_tests PRIVATE mrs::deduction mrs::sim spdlog::spdlog
+  GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
+target_compile_definitions(mrs_corpus_tests PRIVATE ${MRS_TEST_DEFINITIONS})
+add_dependencies(mrs_corpus_tests mrs)
+gtest_discover_tests(mrs_corpus_tests PROPERTIES LABELS "corpus" DISCOVERY_TIMEOUT 60)
 
 # Tests on real threads: the thread-pool runtime, stress. These also run under TSan.
 add_executable(mrs_concurrency_tests

@@ -13,7 +13,7 @@
 
 namespace mrs::sim::testing {
 
-inline std::string run_determinism_scene(const std::string& shared_data, std::uint64_t seed) {
+inline std::string run_determinism_scene(const std::string& test_data, std::uint64_t seed) {
   auto at = [](double x, double y, double z) {
     Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
     p.translation() = Eigen::Vector3d(x, y, z);
@@ -21,7 +21,7 @@ inline std::string run_determinism_scene(const std::string& shared_data, std::ui
   };
   actors::DeterministicRuntime rt(seed);
   auto world = std::make_shared<Workcell>(seed);
-  auto m = RobotModel::load(shared_data + "/urdf/ur5_robot_2015.urdf");
+  auto m = RobotModel::load(test_data + "/urdf/six_axis_arm.urdf");
   if (!m) return "cannot load the robot: " + m.error().to_string();
   auto model = std::make_shared<const RobotModel>(std::move(*m));
   (void)world->add_robot("robot_1", model, at(0, 0, 0));

@@ -29,12 +29,12 @@ Eigen::Isometry3d at(double x, double y, double z) {
 
 struct Cell {
   explicit Cell(std::uint64_t seed) : rt(seed), world(std::make_shared<Workcell>(seed)) {
-    auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+    auto m = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
     EXPECT_TRUE(m) << m.error().to_string();
     model = std::make_shared<const RobotModel>(std::move(*m));
     EXPECT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));
     EXPECT_TRUE(world->add_robot("robot_2", model, at(2, 0, 0)));
-    // Upright, clear of the floor (at zero the UR5's arm lies along the floor).
+    // Upright, clear of the floor (at zero the six-axis arm lies along the floor).
     Eigen::VectorXd home(6);
     home << 0, -1.57, 0, -1.57, 0, 0;
     world->set_joints("robot_1", home);
@@ -234,7 +234,7 @@ TEST(WorldSnapshotTest, AnswersTheWorldQueriesFromOneInstant) {
 TEST(WorldSnapshotTest, TheSimulationPublishesAsItRuns) {
   actors::DeterministicRuntime rt(1);
   auto world = std::make_shared<Workcell>(1);
-  auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+  auto m = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
   ASSERT_TRUE(m);
   auto model = std::make_shared<const RobotModel>(std::move(*m));
   ASSERT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));

@@ -3,93 +3,43 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
+#include "sim/robot_checks.hpp"
 #include "test_data.hpp"
 
 namespace mrs::sim {
 namespace {
 
-const std::string kUrdf = mrs::testing::shared_data() + "/urdf/";
+class RobotModelFileTest : public ::testing::TestWithParam<std::string> {};
 
-class RealRobotTest : public ::testing::TestWithParam<std::string> {};
-
-// Every real industrial model loads, and IK finds a configuration for at least 95% of random
-// reachable targets: sample joint values, take their forward kinematics as the target, solve
-// from another random configuration, and check the answer's pose within 1 mm and 0.01 rad.
-TEST_P(RealRobotTest, LoadsAndSolvesInverseKinematicsForReachableTargets) {
-  auto robot = RobotModel::load(GetParam());
-  ASSERT_TRUE(robot) << robot.error().to_string();
-  EXPECT_GE(robot->dof(), 6U);
-  std::mt19937_64 rng(20261213);
-  constexpr int kTargets = 100;
-  int solved = 0;
-  for (int i = 0; i < kTargets; ++i) {
-    const Eigen::VectorXd q = robot->random_configuration(rng);
-    const Eigen::Isometry3d target = robot->forward(q);
-    const auto answer = robot->inverse(target, robot->random_configuration(rng), rng);
-    if (!answer) continue;
-    const Eigen::Isometry3d got = robot->forward(*answer);
-    const double dp = (got.translation() - target.translation()).norm();
-    const double da = Eigen::AngleAxisd(got.linear().transpose() * target.linear()).angle();
-    ASSERT_LE(dp, 1e-3);
-    ASSERT_LE(da, 0.01);
-    for (std::size_t j = 0; j < robot->dof(); ++j) {
-      ASSERT_GE((*answer)[static_cast<Eigen::Index>(j)], robot->joints()[j].lower - 1e-9);
-      ASSERT_LE((*answer)[static_cast<Eigen::Index>(j)], robot->joints()[j].upper + 1e-9);
-    }
-    ++solved;
-  }
-  EXPECT_GE(solved, 95) << GetParam();
+// Every arm the project ships or tests with loads, and IK finds a configuration for at least
+// 95% of random reachable targets (robot_checks.hpp). The industrial vendors' models are in
+// tests/corpus/industrial_urdf_test.cpp.
+TEST_P(RobotModelFileTest, LoadsAndSolvesInverseKinematicsForReachableTargets) {
+  testing::expect_loads_and_solves_ik(GetParam());
 }
 
-std::string test_name(const ::testing::TestParamInfo<std::string>& param_info) {
-  const auto& path = param_info.param;
-  const auto slash = path.rfind('/');
-  std::string n = path.substr(slash + 1, path.rfind('.') - slash - 1);
-  for (auto& c : n) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return n;
+std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
+  return testing::file_test_name(info.param);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Urdf, RealRobotTest,
-    ::testing::Values(kUrdf + "abb_irb2400.urdf", kUrdf + "abb_irb6640_185_280.urdf",
-                      kUrdf + "fanuc_lrmate200ic.urdf", kUrdf + "kuka_kr16_2.urdf",
-                      kUrdf + "kuka_kr210l150.urdf", kUrdf + "kuka_lbr_iiwa_14_r820.urdf",
-                      kUrdf + "ur10_robot.urdf", kUrdf + "ur5_robot_2015.urdf"),
-    test_name);
-
-// The product's own robots (config/robots), held to the same standard.
 const std::string kShipped = std::string(MRS_SOURCE_DIR) + "/config/robots/";
-INSTANTIATE_TEST_SUITE_P(Shipped, RealRobotTest,
+const std::string kData = mrs::testing::test_data() + "/urdf/";
+INSTANTIATE_TEST_SUITE_P(Shipped, RobotModelFileTest,
                          ::testing::Values(kShipped + "mrs_arm_gripper_s.urdf",
                                            kShipped + "mrs_arm_gripper_m.urdf",
-                                           kShipped + "mrs_arm_welder.urdf"),
+                                           kShipped + "mrs_arm_welder.urdf",
+                                           kData + "six_axis_arm.urdf"),
                          test_name);
 
-// A two-joint arm, spoiled in the ways urdfdom lets through.
-std::string arm(const std::string& joint2_axis, const std::string& joint2_limits,
-                const std::string& link2_mass, bool extra_parent = false) {
-  std::string x = R"(<robot name="bad">
-  <link name="base_link"/>
-  <link name="link1"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
-  <link name="tool0"><inertial><mass value=")" + link2_mass + R"("/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
-  <joint name="j1" type="revolute"><parent link="base_link"/><child link="link1"/>
-    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="link1"/><child link="tool0"/>
-    <origin xyz="0 0 0.5"/><axis xyz=")" + joint2_axis + R"("/>)" + joint2_limits + R"(</joint>
-)";
-  if (extra_parent) {
-    x += R"(  <joint name="j3" type="fixed"><parent link="base_link"/><child link="tool0"/></joint>
-)";
-  }
-  return x + "</robot>\n";
+std::string read(const std::string& file) {
+  std::ifstream in(kData + file);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
-const std::string kGoodLimits = R"(<limit lower="-2" upper="2" effort="1" velocity="2"/>)";
 
 TEST(RobotModelTest, ASmallGoodArmLoadsWithItsLimits) {
-  auto robot = RobotModel::parse(arm("0 1 0", kGoodLimits, "1"), "arm.urdf");
+  auto robot = RobotModel::load(kData + "two_joint_arm.urdf");
   ASSERT_TRUE(robot) << robot.error().to_string();
   ASSERT_EQ(robot->dof(), 2U);
   EXPECT_EQ(robot->joints()[1].name, "j2");
@@ -101,34 +51,33 @@ TEST(RobotModelTest, ASmallGoodArmLoadsWithItsLimits) {
 
 TEST(RobotModelTest, WhatUrdfdomLetsThroughIsReportedByName) {
   struct Case {
-    std::string xml;
-    std::string expect;
+    const char* file;
+    const char* expect;
   };
   const Case cases[] = {
-      {arm("0 0 0", kGoodLimits, "1"), "joint 'j2': zero joint axis"},
-      {arm("0 1 0", R"(<limit lower="2" upper="-2" effort="1" velocity="1"/>)", "1"),
-       "joint 'j2': lower limit 2 is above upper limit -2"},
-      {arm("0 1 0", kGoodLimits, "-3"), "link 'tool0': mass -3 on a moving link"},
-      {arm("0 1 0", kGoodLimits, "0"), "link 'tool0': mass 0 on a moving link"},
-      {arm("0 1 0", kGoodLimits, "1", true), "link 'tool0': has two parents (joints 'j2' and 'j3')"},
+      {"zero_axis.urdf", "joint 'j2': zero joint axis"},
+      {"inverted_limits.urdf", "joint 'j2': lower limit 2 is above upper limit -2"},
+      {"negative_mass.urdf", "link 'tool0': mass -3 on a moving link"},
+      {"zero_mass.urdf", "link 'tool0': mass 0 on a moving link"},
+      {"two_parents.urdf", "link 'tool0': has two parents (joints 'j2' and 'j3')"},
   };
   for (const auto& c : cases) {
-    auto robot = RobotModel::parse(c.xml, "bad.urdf");
+    auto robot = RobotModel::load(kData + c.file);
     ASSERT_FALSE(robot) << c.expect;
     const auto msg = robot.error().to_string();
-    EXPECT_NE(msg.find("bad.urdf:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(kData + c.file + ":"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
   }
 }
 
 TEST(RobotModelTest, MissingChainAndBrokenFilesAreErrors) {
-  auto no_tip = RobotModel::parse(arm("0 1 0", kGoodLimits, "1"), "arm.urdf", "base_link", "flange");
+  auto no_tip = RobotModel::parse(read("two_joint_arm.urdf"), "arm.urdf", "base_link", "flange");
   ASSERT_FALSE(no_tip);
   EXPECT_NE(no_tip.error().to_string().find("no kinematic chain from link 'base_link' to link 'flange'"),
             std::string::npos);
   EXPECT_FALSE(RobotModel::parse("", "empty.urdf"));
-  EXPECT_FALSE(RobotModel::parse("<robot name='x'><link name='a'/>", "truncated.urdf"));
-  EXPECT_FALSE(RobotModel::parse("<robot name='x'><joint name='j' type='revolute'/></robot>", "j.urdf"));
+  EXPECT_FALSE(RobotModel::load(kData + "truncated.urdf"));
+  EXPECT_FALSE(RobotModel::load(kData + "joint_without_links.urdf"));
   EXPECT_FALSE(RobotModel::load("/no/such/robot.urdf"));
 }
 

@@ -7,8 +7,8 @@
 namespace mrs::sim {
 namespace {
 
-std::shared_ptr<const RobotModel> ur5() {
-  auto m = RobotModel::load(mrs::testing::shared_data() + "/urdf/ur5_robot_2015.urdf");
+std::shared_ptr<const RobotModel> six_axis_arm() {
+  auto m = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
   EXPECT_TRUE(m) << m.error().to_string();
   return std::make_shared<const RobotModel>(std::move(*m));
 }
@@ -41,7 +41,7 @@ TEST(WorkcellTest, ABoxOnTheFloorStaysPut) {
 
 TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
   Workcell w(2);
-  ASSERT_TRUE(w.add_robot("robot", ur5(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_robot("robot", six_axis_arm(), Eigen::Isometry3d::Identity()));
   ASSERT_TRUE(w.add_object("part", kBox, 1.0, at(0.5, 0.1, 0.05)));
   settle(w, 200);
   Eigen::VectorXd q0(6);
@@ -73,7 +73,7 @@ TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
 
 TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   Workcell w(3);
-  ASSERT_TRUE(w.add_robot("robot", ur5(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_robot("robot", six_axis_arm(), Eigen::Isometry3d::Identity()));
   ASSERT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.05)));
   ASSERT_TRUE(w.add_object("b", kBox, 2.0, at(0.6, 0.0, 0.05)));
   settle(w, 200);
@@ -142,8 +142,8 @@ TEST(WorkcellTest, BlockedLocationSeesTheObstacleUntilItIsMoved) {
 
 TEST(WorkcellTest, GraspRulesAreChecked) {
   Workcell w(5);
-  ASSERT_TRUE(w.add_robot("r1", ur5(), Eigen::Isometry3d::Identity()));
-  ASSERT_TRUE(w.add_robot("r2", ur5(), at(1, 0, 0)));
+  ASSERT_TRUE(w.add_robot("r1", six_axis_arm(), Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(w.add_robot("r2", six_axis_arm(), at(1, 0, 0)));
   ASSERT_TRUE(w.add_object("p", kBox, 1.0, at(0.5, 0, 0.05)));
   const auto far = w.grasp("r1", "p");
   ASSERT_FALSE(far);
