@@ -1,5 +1,6 @@
 add_library(mrs_core
   src/diagnostics.cpp
+  src/dot.cpp
   src/events.cpp
   src/log.cpp
   src/spelling.cpp

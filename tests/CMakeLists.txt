@@ -24,7 +24,8 @@ add_executable(mrs_tests
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp
-  app/generated_test.cpp)
+  app/generated_test.cpp
+  app/dot_render_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs_runner spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)

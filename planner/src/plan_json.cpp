@@ -1,5 +1,7 @@
 #include "mrs/planner/plan_json.hpp"
 
+#include "mrs/core/dot.hpp"
+
 namespace mrs::planner {
 namespace {
 
@@ -80,24 +82,17 @@ nlohmann::json to_json(const Plan& plan) {
 
 namespace {
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+using core::dot_quoted;
 
 void dot_node(const PlanNode& n, std::string& out) {
-  std::string label = std::to_string(n.order) + ". " + n.pattern + "\\nlevel " + std::to_string(n.level);
+  std::string label = std::to_string(n.order) + ". " + n.pattern + "\nlevel " + std::to_string(n.level);
   for (const auto& [k, v] : n.bindings) {
-    if (k == "?agent" || k == "?object" || k == "?compound_object") label += "\\n" + k + " = " + v;
+    if (k == "?agent" || k == "?object" || k == "?compound_object") label += "\n" + k + " = " + v;
   }
-  out += "  n" + std::to_string(n.order) + " [label=" + quote(label) + "];\n";
+  out += "  n" + std::to_string(n.order) + " [label=" + dot_quoted(label) + "];\n";
   for (const auto& c : n.children) {
     dot_node(c, out);
-    out += "  n" + std::to_string(n.order) + " -> n" + std::to_string(c.order) + " [label=" + quote(c.cause) + "];\n";
+    out += "  n" + std::to_string(n.order) + " -> n" + std::to_string(c.order) + " [label=" + dot_quoted(c.cause) + "];\n";
   }
 }
 
@@ -110,13 +105,13 @@ std::string plan_dot(const Plan& plan) {
 }
 
 std::string pattern_dot(const Pattern& p) {
-  std::string out = "digraph " + quote(p.name) + " {\n  rankdir=LR;\n  node [fontname=Helvetica];\n";
+  std::string out = "digraph " + dot_quoted(p.name) + " {\n  rankdir=LR;\n  node [fontname=Helvetica];\n";
   for (std::size_t i = 0; i < p.variables.size(); ++i) {
     const auto& v = p.variables[i];
     const char* how = v.source == VariableDecl::Source::kInput ? "input"
                       : v.source == VariableDecl::Source::kValue ? v.expr.text.c_str()
                                                                  : v.expr.text.c_str();
-    out += "  v" + std::to_string(i) + " [shape=ellipse, label=" + quote(v.name + "\\n" + how) + "];\n";
+    out += "  v" + std::to_string(i) + " [shape=ellipse, label=" + dot_quoted(v.name + "\n" + how) + "];\n";
   }
   for (std::size_t i = 0; i < p.constraints.size(); ++i) {
     const auto& c = p.constraints[i];
@@ -130,7 +125,7 @@ std::string pattern_dot(const Pattern& p) {
       case Rule::Kind::kAskUser: rule = "ask_user"; break;
     }
     const std::string group = c.group.empty() ? "unary" : "group " + c.group;
-    out += "  c" + std::to_string(i) + " [shape=box, label=" + quote(c.name + "\\n(" + group + ")\\n" + rule) + "];\n";
+    out += "  c" + std::to_string(i) + " [shape=box, label=" + dot_quoted(c.name + "\n(" + group + ")\n" + rule) + "];\n";
     for (int v : c.reads) out += "  v" + std::to_string(v) + " -> c" + std::to_string(i) + " [arrowhead=none];\n";
   }
   return out + "}\n";
