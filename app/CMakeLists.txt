@@ -5,7 +5,12 @@ target_link_libraries(mrs_runner
   PUBLIC mrs::config mrs::planner mrs::sim mrs::deduction mrs::actors nlohmann_json::nlohmann_json
   PRIVATE spdlog::spdlog mrs::build_flags)
 
+# The command line's parser on its own, so that it can be tested and fuzzed without running.
+add_library(mrs_cli command_line.cpp)
+target_include_directories(mrs_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrs_cli PUBLIC mrs::config mrs::deduction PRIVATE mrs::core CLI11::CLI11 mrs::build_flags)
+target_compile_definitions(mrs_cli PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
 add_executable(mrs main.cpp nets_command.cpp)
-target_link_libraries(mrs PRIVATE mrs_runner mrs::core mrs::deduction CLI11::CLI11 spdlog::spdlog
+target_link_libraries(mrs PRIVATE mrs_cli mrs_runner mrs::core mrs::deduction spdlog::spdlog
   mrs::build_flags)
-target_compile_definitions(mrs PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -4,8 +4,6 @@
 
 #include <fstream>
 #include <iostream>
-#include <memory>
-#include <thread>
 
 #include "mrs/deduction/dot.hpp"
 #include "mrs/deduction/net_report.hpp"
@@ -15,8 +13,6 @@
 
 namespace mrs::app {
 namespace {
-
-constexpr int kExitBadInput = 2;
 
 struct LoadedNet {
   deduction::PtNet net;
@@ -48,14 +44,9 @@ std::optional<LoadedNet> load(const std::string& path) {
   return out;
 }
 
-struct CheckOptions {
-  std::string file;
-  bool json = false;
-  std::uint64_t max_states = deduction::ReachabilityOptions{}.max_states;
-  unsigned threads = std::max(1U, std::thread::hardware_concurrency());
-};
+}  // namespace
 
-int check(const CheckOptions& o) {
+int nets_check(const NetsCheckArgs& o) {
   auto loaded = load(o.file);
   if (!loaded) return kExitBadInput;
   const auto report = deduction::analyse_reachability(
@@ -73,13 +64,7 @@ int check(const CheckOptions& o) {
   return 0;
 }
 
-struct ExportOptions {
-  std::string file;
-  std::string to;
-  std::string output;
-};
-
-int export_net(const ExportOptions& o) {
+int nets_export(const NetsExportArgs& o) {
   auto loaded = load(o.file);
   if (!loaded) return kExitBadInput;
   std::string text;
@@ -100,44 +85,6 @@ int export_net(const ExportOptions& o) {
   }
   std::cerr << "wrote " << o.output << '\n';
   return 0;
-}
-
-}  // namespace
-
-void add_nets_commands(CLI::App& app, int& exit_code) {
-  auto* nets = app.add_subcommand("nets", "Check and convert Petri nets (task nets and P/T nets)");
-  nets->require_subcommand(1);
-
-  auto check_opts = std::make_shared<CheckOptions>();
-  auto* c = nets->add_subcommand(
-      "check",
-      "Explore the reachability graph of a net (PNML, or a YAML task net) and report states, "
-      "edges, bounds, deadlocks, dead transitions, liveness and one-safety; for task nets also "
-      "nondeterminism and unreachable states");
-  c->add_option("file", check_opts->file, "Net file: .pnml, or .yaml/.yml task net")
-      ->required()
-      ->check(CLI::ExistingFile);
-  c->add_flag("--json", check_opts->json, "Print a JSON object instead of the text report");
-  c->add_option("--max-states", check_opts->max_states,
-                "Stop exploring after this many markings, at most 2^31 (the report then says it "
-                "is incomplete)")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31));
-  c->add_option("--threads", check_opts->threads,
-                "Threads exploring the reachability graph (the answer does not depend on it)")
-      ->capture_default_str()
-      ->check(CLI::Range(1U, 64U));
-  c->callback([check_opts, &exit_code] { exit_code = check(*check_opts); });
-
-  auto export_opts = std::make_shared<ExportOptions>();
-  auto* e = nets->add_subcommand("export", "Convert a net to strict standard PNML or Graphviz DOT");
-  e->add_option("file", export_opts->file, "Net file: .pnml, or .yaml/.yml task net")
-      ->required()
-      ->check(CLI::ExistingFile);
-  e->add_option("--to", export_opts->to, "Output format")
-      ->required()
-      ->check(CLI::IsMember({"pnml", "dot"}));
-  e->add_option("-o,--output", export_opts->output, "Output file (default: standard output)");
-  e->callback([export_opts, &exit_code] { exit_code = export_net(*export_opts); });
 }
 
 }  // namespace mrs::app

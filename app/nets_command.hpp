@@ -1,10 +1,12 @@
 #pragma once
 
-#include <CLI/CLI.hpp>
+#include "command_line.hpp"
 
 namespace mrs::app {
 
-/// Adds `mrs nets check` and `mrs nets export` to the command line; the callbacks set `exit_code`.
-void add_nets_commands(CLI::App& app, int& exit_code);
+/// `mrs nets check`: the reachability report of a PNML net or a YAML task net; the exit code.
+[[nodiscard]] int nets_check(const NetsCheckArgs& args);
+/// `mrs nets export`: the net as strict standard PNML or Graphviz DOT; the exit code.
+[[nodiscard]] int nets_export(const NetsExportArgs& args);
 
 }  // namespace mrs::app

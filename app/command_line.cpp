@@ -1,0 +1,157 @@
+#include "command_line.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <charconv>
+#include <ostream>
+
+#include "mrs/core/version.hpp"
+
+namespace mrs::app {
+
+std::string config_dir() {
+  if (const char* env = std::getenv("MRS_CONFIG_DIR"); env && *env) return env;
+  return MRS_CONFIG_DIR;
+}
+
+std::string default_scenario() { return config_dir() + "/scenarios/weld_cell.yaml"; }
+
+namespace {
+
+// "ACTOR:N" with N >= 1, or nothing.
+std::optional<std::pair<std::string, std::uint64_t>> parse_crash(const std::string& c) {
+  const auto colon = c.rfind(':');
+  if (colon == std::string::npos || colon == 0) return std::nullopt;
+  std::uint64_t n = 0;
+  const auto end = c.data() + c.size();
+  if (std::from_chars(c.data() + colon + 1, end, n).ptr != end || n == 0) return std::nullopt;
+  return std::pair{c.substr(0, colon), n};
+}
+
+void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) {
+  RunArgs& a = cl.run;
+  auto* run = app.add_subcommand(
+      "run", "Run a scenario: the operator's script is deduced into tasks, each planned across the robots "
+             "and executed in the simulation. Prints progress, then what was deduced, the plan trees, each "
+             "robot's timeline and the final state.");
+  run->add_option("scenario", a.scenario,
+                  "Scenario file (default: the shipped case study, " + default_scenario() + ")");
+  run->add_option("--seed", a.seed, "Seed of the runtime, the physics and IK (default: the scenario's)");
+  run->add_option("--threads", a.threads, "Threads of the thread-pool runtime")
+      ->check(CLI::Range(1, 64))
+      ->default_val(2);
+  auto* det = run->add_flag("--deterministic", a.deterministic,
+                            "Use the deterministic runtime (one thread, seeded delivery order)");
+  run->add_flag("--realtime", a.realtime, "Pace simulated time to the wall clock (thread pool only)")
+      ->excludes(det);
+  run->add_option("--report", a.report, "Write the JSON report here (docs/report-format.md)");
+  run->add_option("--trace", a.trace,
+                  "Write Chrome trace events here: actor messages and robot steps (open in Perfetto)");
+  run->add_option("--dot", a.dot, "Write Graphviz DOT of the task nets, patterns and plan trees here");
+  run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
+      ->check(CLI::Range(0, 20))
+      ->default_val(3);
+  run->add_option("--inject-crash", crashes,
+                  "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
+                  "--deterministic). The supervisor restarts it and hands it the message again")
+      ->needs(det);
+  run->callback([&cl] { cl.command = CommandLine::Command::kRun; });
+}
+
+void add_check(CLI::App& app, CommandLine& cl) {
+  auto* check = app.add_subcommand("check", "Check a scenario file and everything it names; run nothing");
+  check->add_option("scenario", cl.check_path, "Scenario file")->required();
+  check->callback([&cl] { cl.command = CommandLine::Command::kCheck; });
+}
+
+void add_generate(CLI::App& app, CommandLine& cl) {
+  config::GenerateOptions& g = cl.generate;
+  auto* gen = app.add_subcommand(
+      "generate", "Write a scenario of weld stations on a grid (the case study's unit, 3.5 m apart): robots, "
+                  "parts within reach, welding locations (some blocked by an obstacle), pallets, parking places, "
+                  "and a script of operators building welded assemblies. The same options give the same file.");
+  gen->add_option("--robots", g.robots, "Robots (3 per station)")->check(CLI::Range(1, 3000))->default_val(3);
+  gen->add_option("--parts", g.parts, "Parts")->check(CLI::Range(0, 100000))->default_val(30);
+  gen->add_option("--operators", g.operators, "Operators")->check(CLI::Range(1, 1000))->default_val(1);
+  gen->add_option("--seed", g.seed, "Seed of the layout")->default_val(1);
+  gen->add_option("-o,--output", cl.generate_output, "Output file (default: standard output)");
+  gen->callback([&cl] { cl.command = CommandLine::Command::kGenerate; });
+}
+
+void add_nets(CLI::App& app, CommandLine& cl) {
+  auto* nets = app.add_subcommand("nets", "Check and convert Petri nets (task nets and P/T nets)");
+  nets->require_subcommand(1);
+
+  NetsCheckArgs& c = cl.nets_check;
+  auto* check = nets->add_subcommand(
+      "check",
+      "Explore the reachability graph of a net (PNML, or a YAML task net) and report states, "
+      "edges, bounds, deadlocks, dead transitions, liveness and one-safety; for task nets also "
+      "nondeterminism and unreachable states");
+  check->add_option("file", c.file, "Net file: .pnml, or .yaml/.yml task net")
+      ->required()
+      ->check(CLI::ExistingFile);
+  check->add_flag("--json", c.json, "Print a JSON object instead of the text report");
+  check->add_option("--max-states", c.max_states,
+                    "Stop exploring after this many markings, at most 2^31 (the report then says it "
+                    "is incomplete)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31));
+  check->add_option("--threads", c.threads,
+                    "Threads exploring the reachability graph (the answer does not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1U, 64U));
+  check->callback([&cl] { cl.command = CommandLine::Command::kNetsCheck; });
+
+  NetsExportArgs& e = cl.nets_export;
+  auto* exp = nets->add_subcommand("export", "Convert a net to strict standard PNML or Graphviz DOT");
+  exp->add_option("file", e.file, "Net file: .pnml, or .yaml/.yml task net")
+      ->required()
+      ->check(CLI::ExistingFile);
+  exp->add_option("--to", e.to, "Output format")->required()->check(CLI::IsMember({"pnml", "dot"}));
+  exp->add_option("-o,--output", e.output, "Output file (default: standard output)");
+  exp->callback([&cl] { cl.command = CommandLine::Command::kNetsExport; });
+}
+
+}  // namespace
+
+std::variant<CommandLine, int> parse_command_line(int argc, const char* const* argv, std::ostream& out,
+                                                  std::ostream& err) {
+  CommandLine cl;
+  CLI::App app{
+      "MRS, the Multiple Robot Simulation runtime: deduces an operator's task from the moves of\n"
+      "part wireframes, plans it across several robots and executes the plan in a physics\n"
+      "simulation.\n\n"
+      "Exit codes: 0 done; 1 a task could not be planned or executed; 2 bad input (usage, files);\n"
+      "4 a task needs the operator's decision.",
+      "mrs"};
+  app.set_version_flag("-V,--version", std::string("mrs ") + std::string(core::version()));
+  app.require_subcommand(0, 1);
+  app.fallthrough();  // -v and -q also after the subcommand: `mrs run -q`
+  app.add_flag("-v,--verbose", cl.verbose, "More log output (-vv for trace)");
+  app.add_flag("-q,--quiet", cl.quiet, "Only warnings and errors");
+
+  std::vector<std::string> crashes;
+  add_run(app, cl, crashes);
+  add_check(app, cl);
+  add_generate(app, cl);
+  add_nets(app, cl);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version end here with 0; a usage error is bad input.
+    return app.exit(e, out, err) == 0 ? kExitOk : kExitBadInput;
+  }
+  for (const auto& c : crashes) {
+    auto crash = parse_crash(c);
+    if (!crash) {
+      err << "mrs run: --inject-crash wants ACTOR:N (N >= 1, e.g. task_interpreter:3), not '" << c << "'\n";
+      return kExitBadInput;
+    }
+    cl.run.crashes.push_back(std::move(*crash));
+  }
+  if (cl.command == CommandLine::Command::kNone) cl.help = app.help();
+  return cl;
+}
+
+}  // namespace mrs::app

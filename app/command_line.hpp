@@ -1,0 +1,79 @@
+#pragma once
+
+// The `mrs` command line as values: parsing is separate from doing, so the parser can be tested
+// and fuzzed on its own (tests/fuzz/fuzz_command_line.cpp) and main() only dispatches.
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "mrs/config/generate.hpp"
+#include "mrs/deduction/reachability.hpp"
+
+namespace mrs::app {
+
+// Exit codes (also in --help).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailed = 1;     // a task could not be planned or its execution failed
+inline constexpr int kExitBadInput = 2;   // usage errors, scenario files with problems
+inline constexpr int kExitNeedsUser = 4;  // a task needs the operator's decision
+
+/// The folder of the shipped configuration: `$MRS_CONFIG_DIR`, else the source tree's config/.
+[[nodiscard]] std::string config_dir();
+/// The shipped case study, run when `mrs run` names no scenario.
+[[nodiscard]] std::string default_scenario();
+
+struct RunArgs {
+  std::string scenario;  ///< empty: default_scenario()
+  std::optional<std::uint64_t> seed;
+  int threads = 2;
+  bool deterministic = false;
+  bool realtime = false;
+  std::string report;
+  std::string trace;
+  std::string dot;
+  int alternatives = 3;
+  std::vector<std::pair<std::string, std::uint64_t>> crashes;  ///< --inject-crash ACTOR:N
+};
+
+struct NetsCheckArgs {
+  std::string file;
+  bool json = false;
+  std::uint64_t max_states = deduction::ReachabilityOptions{}.max_states;
+  unsigned threads = std::max(1U, std::thread::hardware_concurrency());
+};
+
+struct NetsExportArgs {
+  std::string file;
+  std::string to;      ///< "pnml" or "dot"
+  std::string output;  ///< empty or "-": standard output
+};
+
+/// One parsed invocation of `mrs`.
+struct CommandLine {
+  enum class Command { kNone, kRun, kCheck, kGenerate, kNetsCheck, kNetsExport };
+  Command command = Command::kNone;
+  int verbose = 0;
+  bool quiet = false;
+  RunArgs run;
+  std::string check_path;
+  config::GenerateOptions generate;
+  std::string generate_output;
+  NetsCheckArgs nets_check;
+  NetsExportArgs nets_export;
+  std::string help;  ///< the top-level help, printed when no subcommand is given
+};
+
+/// Parses `argv`. `--help`, `--version` and usage errors are answered here: their text goes to
+/// `out` or `err` and the exit code (0, or kExitBadInput) is returned instead of a CommandLine.
+/// Opens no file and changes nothing, whatever the arguments.
+[[nodiscard]] std::variant<CommandLine, int> parse_command_line(int argc, const char* const* argv,
+                                                                std::ostream& out,
+                                                                std::ostream& err);
+
+}  // namespace mrs::app
