@@ -31,23 +31,29 @@ std::optional<std::pair<std::string, std::uint64_t>> parse_crash(const std::stri
 void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) {
   RunArgs& a = cl.run;
   auto* run = app.add_subcommand(
-      "run", "Run a scenario: the operator's script is deduced into tasks, each planned across the robots "
-             "and executed in the simulation. Prints progress, then what was deduced, the plan trees, each "
-             "robot's timeline and the final state.");
+      "run",
+      "Run a scenario: the operator's script is deduced into tasks, each planned across the robots "
+      "and executed in the simulation. Prints progress, then what was deduced, the plan trees, "
+      "each "
+      "robot's timeline and the final state.");
   run->add_option("scenario", a.scenario,
                   "Scenario file (default: the shipped case study, " + default_scenario() + ")");
-  run->add_option("--seed", a.seed, "Seed of the runtime, the physics and IK (default: the scenario's)");
+  run->add_option("--seed", a.seed,
+                  "Seed of the runtime, the physics and IK (default: the scenario's)");
   run->add_option("--threads", a.threads, "Threads of the thread-pool runtime")
       ->check(CLI::Range(1, 64))
       ->default_val(2);
   auto* det = run->add_flag("--deterministic", a.deterministic,
                             "Use the deterministic runtime (one thread, seeded delivery order)");
-  run->add_flag("--realtime", a.realtime, "Pace simulated time to the wall clock (thread pool only)")
+  run->add_flag("--realtime", a.realtime,
+                "Pace simulated time to the wall clock (thread pool only)")
       ->excludes(det);
   run->add_option("--report", a.report, "Write the JSON report here (docs/report-format.md)");
-  run->add_option("--trace", a.trace,
-                  "Write Chrome trace events here: actor messages and robot steps (open in Perfetto)");
-  run->add_option("--dot", a.dot, "Write Graphviz DOT of the task nets, patterns and plan trees here");
+  run->add_option(
+      "--trace", a.trace,
+      "Write Chrome trace events here: actor messages and robot steps (open in Perfetto)");
+  run->add_option("--dot", a.dot,
+                  "Write Graphviz DOT of the task nets, patterns and plan trees here");
   run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
@@ -59,7 +65,8 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
 }
 
 void add_check(CLI::App& app, CommandLine& cl) {
-  auto* check = app.add_subcommand("check", "Check a scenario file and everything it names; run nothing");
+  auto* check =
+      app.add_subcommand("check", "Check a scenario file and everything it names; run nothing");
   check->add_option("scenario", cl.check_path, "Scenario file")->required();
   check->callback([&cl] { cl.command = CommandLine::Command::kCheck; });
 }
@@ -67,12 +74,18 @@ void add_check(CLI::App& app, CommandLine& cl) {
 void add_generate(CLI::App& app, CommandLine& cl) {
   config::GenerateOptions& g = cl.generate;
   auto* gen = app.add_subcommand(
-      "generate", "Write a scenario of weld stations on a grid (the case study's unit, 3.5 m apart): robots, "
-                  "parts within reach, welding locations (some blocked by an obstacle), pallets, parking places, "
-                  "and a script of operators building welded assemblies. The same options give the same file.");
-  gen->add_option("--robots", g.robots, "Robots (3 per station)")->check(CLI::Range(1, 3000))->default_val(3);
+      "generate",
+      "Write a scenario of weld stations on a grid (the case study's unit, 3.5 m apart): robots, "
+      "parts within reach, welding locations (some blocked by an obstacle), pallets, parking "
+      "places, "
+      "and a script of operators building welded assemblies. The same options give the same file.");
+  gen->add_option("--robots", g.robots, "Robots (3 per station)")
+      ->check(CLI::Range(1, 3000))
+      ->default_val(3);
   gen->add_option("--parts", g.parts, "Parts")->check(CLI::Range(0, 100000))->default_val(30);
-  gen->add_option("--operators", g.operators, "Operators")->check(CLI::Range(1, 1000))->default_val(1);
+  gen->add_option("--operators", g.operators, "Operators")
+      ->check(CLI::Range(1, 1000))
+      ->default_val(1);
   gen->add_option("--seed", g.seed, "Seed of the layout")->default_val(1);
   gen->add_option("-o,--output", cl.generate_output, "Output file (default: standard output)");
   gen->callback([&cl] { cl.command = CommandLine::Command::kGenerate; });
@@ -92,18 +105,21 @@ void add_nets(CLI::App& app, CommandLine& cl) {
       ->required()
       ->check(CLI::ExistingFile);
   check->add_flag("--json", c.json, "Print a JSON object instead of the text report");
-  check->add_option("--max-states", c.max_states,
-                    "Stop exploring after this many markings, at most 2^31 (the report then says it "
-                    "is incomplete)")
+  check
+      ->add_option("--max-states", c.max_states,
+                   "Stop exploring after this many markings, at most 2^31 (the report then says it "
+                   "is incomplete)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31));
-  check->add_option("--threads", c.threads,
-                    "Threads exploring the reachability graph (the answer does not depend on it)")
+  check
+      ->add_option("--threads", c.threads,
+                   "Threads exploring the reachability graph (the answer does not depend on it)")
       ->capture_default_str()
       ->check(CLI::Range(1U, 64U));
   check->callback([&cl] { cl.command = CommandLine::Command::kNetsCheck; });
 
   NetsExportArgs& e = cl.nets_export;
-  auto* exp = nets->add_subcommand("export", "Convert a net to strict standard PNML or Graphviz DOT");
+  auto* exp =
+      nets->add_subcommand("export", "Convert a net to strict standard PNML or Graphviz DOT");
   exp->add_option("file", e.file, "Net file: .pnml, or .yaml/.yml task net")
       ->required()
       ->check(CLI::ExistingFile);
@@ -114,8 +130,8 @@ void add_nets(CLI::App& app, CommandLine& cl) {
 
 }  // namespace
 
-std::variant<CommandLine, int> parse_command_line(int argc, const char* const* argv, std::ostream& out,
-                                                  std::ostream& err) {
+std::variant<CommandLine, int> parse_command_line(int argc, const char* const* argv,
+                                                  std::ostream& out, std::ostream& err) {
   CommandLine cl;
   CLI::App app{
       "MRS, the Multiple Robot Simulation runtime: deduces an operator's task from the moves of\n"
@@ -145,7 +161,8 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
   for (const auto& c : crashes) {
     auto crash = parse_crash(c);
     if (!crash) {
-      err << "mrs run: --inject-crash wants ACTOR:N (N >= 1, e.g. task_interpreter:3), not '" << c << "'\n";
+      err << "mrs run: --inject-crash wants ACTOR:N (N >= 1, e.g. task_interpreter:3), not '" << c
+          << "'\n";
       return kExitBadInput;
     }
     cl.run.crashes.push_back(std::move(*crash));

@@ -52,14 +52,17 @@ int run(const RunArgs& a) {
     return result.error().message.starts_with(mrs::app::kNoSuchActor) ? kExitBadInput : kExitFailed;
   }
   if (!a.report.empty()) {
-    if (int rc = write_file(a.report, mrs::app::report_json(*result).dump(2) + "\n"); rc != 0) return rc;
+    if (int rc = write_file(a.report, mrs::app::report_json(*result).dump(2) + "\n"); rc != 0)
+      return rc;
     result->files_written.push_back(a.report);
   }
   std::cout << mrs::app::summary_text(*result);
   int rc = kExitOk;
   for (const auto& t : result->tasks) {
-    if (t.plan.status == mrs::planner::Plan::Status::kNeedsUser && rc == kExitOk) rc = kExitNeedsUser;
-    if (t.plan.status == mrs::planner::Plan::Status::kFailed || (t.execution && !t.execution->ok)) rc = kExitFailed;
+    if (t.plan.status == mrs::planner::Plan::Status::kNeedsUser && rc == kExitOk)
+      rc = kExitNeedsUser;
+    if (t.plan.status == mrs::planner::Plan::Status::kFailed || (t.execution && !t.execution->ok))
+      rc = kExitFailed;
   }
   return rc;
 }
@@ -70,11 +73,12 @@ int check(const std::string& path) {
     std::cerr << scenario.error().to_string();
     return kExitBadInput;
   }
-  std::cout << fmt::format("{}: scenario {} is valid: {} robots, {} objects, {} locations, {} task net(s), "
-                           "{} action patterns, {} operator events\n",
-                           path, scenario->name, scenario->model.robots.size(), scenario->model.objects.size(),
-                           scenario->model.locations.size(), scenario->task_nets.size(),
-                           scenario->patterns->names().size(), scenario->script.size());
+  std::cout << fmt::format(
+      "{}: scenario {} is valid: {} robots, {} objects, {} locations, {} task net(s), "
+      "{} action patterns, {} operator events\n",
+      path, scenario->name, scenario->model.robots.size(), scenario->model.objects.size(),
+      scenario->model.locations.size(), scenario->task_nets.size(),
+      scenario->patterns->names().size(), scenario->script.size());
   return kExitOk;
 }
 
@@ -91,8 +95,10 @@ int main(int argc, char** argv) {
                                              : mrs::core::Verbosity::kNormal);
 
   switch (cl.command) {
-    case CommandLine::Command::kRun: return run(cl.run);
-    case CommandLine::Command::kCheck: return check(cl.check_path);
+    case CommandLine::Command::kRun:
+      return run(cl.run);
+    case CommandLine::Command::kCheck:
+      return check(cl.check_path);
     case CommandLine::Command::kGenerate: {
       cl.generate.config_dir = std::filesystem::absolute(config_dir()).lexically_normal().string();
       const auto text = mrs::config::generate_scenario(cl.generate);
@@ -102,9 +108,13 @@ int main(int argc, char** argv) {
       }
       return write_file(cl.generate_output, text);
     }
-    case CommandLine::Command::kNetsCheck: return nets_check(cl.nets_check);
-    case CommandLine::Command::kNetsExport: return nets_export(cl.nets_export);
-    case CommandLine::Command::kNone: std::cout << cl.help; return kExitOk;
+    case CommandLine::Command::kNetsCheck:
+      return nets_check(cl.nets_check);
+    case CommandLine::Command::kNetsExport:
+      return nets_export(cl.nets_export);
+    case CommandLine::Command::kNone:
+      std::cout << cl.help;
+      return kExitOk;
   }
   return kExitOk;
 }

@@ -19,9 +19,7 @@ struct LoadedNet {
   std::optional<deduction::TaskNet> task_net;  // when the file is a YAML task net
 };
 
-bool is_yaml(const std::string& path) {
-  return path.ends_with(".yaml") || path.ends_with(".yml");
-}
+bool is_yaml(const std::string& path) { return path.ends_with(".yaml") || path.ends_with(".yml"); }
 
 std::optional<LoadedNet> load(const std::string& path) {
   if (is_yaml(path)) {
@@ -46,14 +44,14 @@ std::optional<LoadedNet> load(const std::string& path) {
 
 }  // namespace
 
-int nets_check(const NetsCheckArgs& o) {
-  auto loaded = load(o.file);
+int nets_check(const NetsCheckArgs& args) {
+  auto loaded = load(args.file);
   if (!loaded) return kExitBadInput;
   const auto report = deduction::analyse_reachability(
-      loaded->net, {.max_states = o.max_states, .threads = o.threads});
+      loaded->net, {.max_states = args.max_states, .threads = args.threads});
   std::optional<deduction::TaskNetReport> task;
   if (loaded->task_net) task = deduction::analyse_task_net(*loaded->task_net, loaded->net, report);
-  if (o.json) {
+  if (args.json) {
     auto j = deduction::reachability_json(loaded->net, report);
     if (task) j["task_net"] = deduction::task_net_json(*task);
     std::cout << j.dump(2) << '\n';
@@ -64,26 +62,26 @@ int nets_check(const NetsCheckArgs& o) {
   return 0;
 }
 
-int nets_export(const NetsExportArgs& o) {
-  auto loaded = load(o.file);
+int nets_export(const NetsExportArgs& args) {
+  auto loaded = load(args.file);
   if (!loaded) return kExitBadInput;
   std::string text;
-  if (o.to == "pnml") {
+  if (args.to == "pnml") {
     text = deduction::write_pnml(loaded->net);
   } else {
     text = loaded->task_net ? deduction::task_net_dot(*loaded->task_net)
                             : deduction::pt_net_dot(loaded->net);
   }
-  if (o.output.empty() || o.output == "-") {
+  if (args.output.empty() || args.output == "-") {
     std::cout << text;
     return 0;
   }
-  std::ofstream out(o.output, std::ios::binary);
+  std::ofstream out(args.output, std::ios::binary);
   if (!out || !(out << text)) {
-    std::cerr << o.output << ": cannot write the file\n";
+    std::cerr << args.output << ": cannot write the file\n";
     return kExitBadInput;
   }
-  std::cerr << "wrote " << o.output << '\n';
+  std::cerr << "wrote " << args.output << '\n';
   return 0;
 }
 

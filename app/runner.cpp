@@ -30,11 +30,16 @@ using namespace std::chrono_literals;
 
 sim::Primitive::Kind primitive_kind(planner::StepKind k) {
   switch (k) {
-    case planner::StepKind::kMoveTo: return sim::Primitive::Kind::kMoveTo;
-    case planner::StepKind::kGrasp: return sim::Primitive::Kind::kGrasp;
-    case planner::StepKind::kRelease: return sim::Primitive::Kind::kRelease;
-    case planner::StepKind::kHold: return sim::Primitive::Kind::kHold;
-    case planner::StepKind::kWeld: return sim::Primitive::Kind::kWeld;
+    case planner::StepKind::kMoveTo:
+      return sim::Primitive::Kind::kMoveTo;
+    case planner::StepKind::kGrasp:
+      return sim::Primitive::Kind::kGrasp;
+    case planner::StepKind::kRelease:
+      return sim::Primitive::Kind::kRelease;
+    case planner::StepKind::kHold:
+      return sim::Primitive::Kind::kHold;
+    case planner::StepKind::kWeld:
+      return sim::Primitive::Kind::kWeld;
   }
   return sim::Primitive::Kind::kHold;
 }
@@ -64,8 +69,8 @@ struct Log {
   std::chrono::steady_clock::time_point wall0;
 };
 
-using CoordinatorProtocol =
-    std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady, sim::ExecutionReport>;
+using CoordinatorProtocol = std::variant<core::TaskDescription, core::RejectedEvent,
+                                         planner::PlanReady, sim::ExecutionReport>;
 
 /// Glue between the components: plans each deduced task against a description of the physical
 /// workcell, executes each plan, and announces the composites a weld made to deduction.
@@ -89,7 +94,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       : log_(std::move(log)), wiring_(std::move(wiring)) {}
 
   void on(core::TaskDescription t) {
-    spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action, fmt::join(t.objects, ", "), t.seq);
+    spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action,
+                 fmt::join(t.objects, ", "), t.seq);
     log_->deduced.push_back(t);
     waiting_.push_back(Pending{std::move(t), 1, "", next_order_++, kNever, {}});
     pump();
@@ -101,13 +107,14 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   /// Plans are applied in the order of their tasks, not as they arrive (planners run side by
   /// side): the same cell gives the same plans on any runtime and seed.
   void on(planner::PlanReady r) {
-    if (!planning_.count(r.task.seq)) return;  // not asked for (the planner answers each request once)
+    if (!planning_.count(r.task.seq))
+      return;  // not asked for (the planner answers each request once)
     const auto seq = r.task.seq;
     ready_.emplace(seq, std::move(r));
     for (;;) {
-      const auto first = std::min_element(planning_.begin(), planning_.end(), [](const auto& a, const auto& b) {
-        return a.second.order < b.second.order;
-      });
+      const auto first = std::min_element(
+          planning_.begin(), planning_.end(),
+          [](const auto& a, const auto& b) { return a.second.order < b.second.order; });
       if (first == planning_.end()) return;
       auto it = ready_.find(first->first);
       if (it == ready_.end()) return;  // the earliest task's plan is still being made
@@ -125,7 +132,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     request(wiring_->sim, sim::Quiescent{}, actors::Duration{10min}, [this](actors::Reply<double>) {
       syncing_ = false;
       auto batch = std::exchange(reports_, {});
-      std::sort(batch.begin(), batch.end(), [](const auto& a, const auto& b) { return a.plan < b.plan; });
+      std::sort(batch.begin(), batch.end(),
+                [](const auto& a, const auto& b) { return a.plan < b.plan; });
       for (auto& report : batch) handle(std::move(report));
       pump();
       // The holds the executive took when those plans ended (after pump's own: same sender).
@@ -149,25 +157,32 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       }
     }
     // Robots or objects taken by plans that started while this one was made.
-    const bool clash = planned && (std::any_of(robots.begin(), robots.end(), [&](const auto& x) { return robots_.count(x) > 0; }) ||
-                                   std::any_of(objects.begin(), objects.end(), [&](const auto& x) { return objects_.count(x) > 0; }));
+    const bool clash =
+        planned && (std::any_of(robots.begin(), robots.end(),
+                                [&](const auto& x) { return robots_.count(x) > 0; }) ||
+                    std::any_of(objects.begin(), objects.end(),
+                                [&](const auto& x) { return objects_.count(x) > 0; }));
     if (clash || (!planned && !pending.robots_taken.empty())) {
       spdlog::debug("task {} waits: {}", pending.task.seq,
-                    clash ? "another plan took its robots" : "planned while robots were taken: " +
-                                                                 fmt::format("{}", fmt::join(pending.robots_taken, ", ")));
+                    clash ? "another plan took its robots"
+                          : "planned while robots were taken: " +
+                                fmt::format("{}", fmt::join(pending.robots_taken, ", ")));
       pending.deferred_at = clash ? kNever : pending.generation;
       pending.robots_taken.clear();
       requeue(std::move(pending));
       pump();
-      wiring_->sim.send(sim::Hold{false});  // this plan's hold (after pump's own holds: same sender)
+      wiring_->sim.send(
+          sim::Hold{false});  // this plan's hold (after pump's own holds: same sender)
       return;
     }
-    TaskRun run{r.task, std::move(r.plan), std::nullopt, pending.described_at_s, pending.attempt, pending.repairs};
-    run.ready_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - log_->wall0).count();
+    TaskRun run{r.task,          std::move(r.plan), std::nullopt, pending.described_at_s,
+                pending.attempt, pending.repairs};
+    run.ready_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - log_->wall0).count();
     const auto& plan = run.plan;
     if (planned) {
-      spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", plan.action, plan.task_seq,
-                   plan.pattern, plan.steps.size(), plan.makespan_s);
+      spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s",
+                   plan.action, plan.task_seq, plan.pattern, plan.steps.size(), plan.makespan_s);
       const std::uint64_t id = next_plan_++;
       Executing e{log_->tasks.size(), std::move(pending), std::move(robots), std::move(objects)};
       for (const auto& rb : e.robots) take(robots_, rb);
@@ -179,8 +194,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       return;
     }
     if (plan.user_request) {
-      spdlog::warn("{} (task {}) needs the operator: {} [{}]", plan.action, plan.task_seq, plan.user_request->message,
-                   plan.user_request->constraint);
+      spdlog::warn("{} (task {}) needs the operator: {} [{}]", plan.action, plan.task_seq,
+                   plan.user_request->message, plan.user_request->constraint);
     } else {
       spdlog::warn("{} (task {}) cannot be planned: {}", plan.action, plan.task_seq, plan.failure);
     }
@@ -197,7 +212,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     ++generation_;  // robots were given back: waiting tasks may now find a way
     auto& run = log_->tasks[done.task_index];
     if (e.ok) {
-      spdlog::info("executed task {}: makespan {:.2f} s, {} steps", run.task.seq, e.makespan_s, e.steps.size());
+      spdlog::info("executed task {}: makespan {:.2f} s, {} steps", run.task.seq, e.makespan_s,
+                   e.steps.size());
     } else {
       spdlog::warn("execution of task {} failed: {}", run.task.seq, e.failure);
       // Repair: plan the task again from the state the failure left, with the same rules (a
@@ -213,7 +229,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
       if (!s.outcome.ok) continue;
       for (const auto& ps : run.plan.steps) {
         if (ps.id == s.id && ps.kind == planner::StepKind::kWeld) {
-          wiring_->detector.send(core::ObjectCreated{ps.composite, "composite", true, {ps.object, ps.other}});
+          wiring_->detector.send(
+              core::ObjectCreated{ps.composite, "composite", true, {ps.object, ps.other}});
         }
       }
     }
@@ -224,12 +241,12 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   struct Pending {
     core::TaskDescription task;
     int attempt = 1;
-    std::string repairs;  ///< the failure this attempt repairs
-    std::uint64_t order = 0;  ///< place among the tasks (a repair keeps its task's)
-    std::uint64_t deferred_at = kNever;  ///< waits until a plan ends after this generation
+    std::string repairs;                    ///< the failure this attempt repairs
+    std::uint64_t order = 0;                ///< place among the tasks (a repair keeps its task's)
+    std::uint64_t deferred_at = kNever;     ///< waits until a plan ends after this generation
     std::vector<std::string> robots_taken;  ///< by other plans when it was described
-    std::uint64_t generation = 0;  ///< of the description it was planned against
-    double described_at_s = 0;     ///< simulated time of that description
+    std::uint64_t generation = 0;           ///< of the description it was planned against
+    double described_at_s = 0;              ///< simulated time of that description
   };
   struct Executing {
     std::size_t task_index;  ///< in log_->tasks
@@ -244,12 +261,15 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
 
   /// Back among the waiting tasks, in its place.
   void requeue(Pending p) {
-    const auto at = std::upper_bound(waiting_.begin(), waiting_.end(), p.order,
-                                     [](std::uint64_t order, const Pending& x) { return order < x.order; });
+    const auto at =
+        std::upper_bound(waiting_.begin(), waiting_.end(), p.order,
+                         [](std::uint64_t order, const Pending& x) { return order < x.order; });
     waiting_.insert(at, std::move(p));
   }
 
-  void update_idle() { log_->idle.store(waiting_.empty() && planning_.empty() && executing_.empty()); }
+  void update_idle() {
+    log_->idle.store(waiting_.empty() && planning_.empty() && executing_.empty());
+  }
 
   /// Starts planning every waiting task that may be planned now.
   void pump() {
@@ -257,8 +277,9 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
     for (auto it = waiting_.begin(); it != waiting_.end();) {
       const auto& objs = it->task.objects;
       const bool blocked = it->deferred_at == generation_ || planning_.count(it->task.seq) ||
-                           std::any_of(objs.begin(), objs.end(),
-                                       [&](const std::string& o) { return objects_.count(o) || behind.count(o); });
+                           std::any_of(objs.begin(), objs.end(), [&](const std::string& o) {
+                             return objects_.count(o) || behind.count(o);
+                           });
       if (blocked) {
         behind.insert(objs.begin(), objs.end());
         ++it;
@@ -301,17 +322,17 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
               }
               // Time stands still (the hold), so the last published instant is the description's.
               it->second.described_at_s = wiring_->world->current()->time_s();
-              wiring_->planner.send(planner::PlanTask{std::move(task),
-                                                      std::make_shared<const core::WorkcellModel>(std::move(*m))});
+              wiring_->planner.send(planner::PlanTask{
+                  std::move(task), std::make_shared<const core::WorkcellModel>(std::move(*m))});
             });
   }
 
   std::shared_ptr<Log> log_;
   std::shared_ptr<Wiring> wiring_;
   static constexpr int kMaxAttempts = 3;
-  std::deque<Pending> waiting_;               // by order
-  std::map<std::uint64_t, Pending> planning_;  // by task seq
-  std::map<std::uint64_t, Executing> executing_;  // by plan id
+  std::deque<Pending> waiting_;                        // by order
+  std::map<std::uint64_t, Pending> planning_;          // by task seq
+  std::map<std::uint64_t, Executing> executing_;       // by plan id
   std::map<std::uint64_t, planner::PlanReady> ready_;  // plans arrived before an earlier task's
   std::vector<sim::ExecutionReport> reports_;          // waiting for the simulation's quiescence
   bool syncing_ = false;
@@ -319,8 +340,8 @@ class Coordinator : public actors::Actor<CoordinatorProtocol> {
   std::uint64_t next_order_ = 0, next_plan_ = 1, generation_ = 0;
 };
 
-std::string state_of(const sim::Workcell& w, const std::string& id, const std::vector<core::LocationSpec>& locations,
-                     bool fixed) {
+std::string state_of(const sim::Workcell& w, const std::string& id,
+                     const std::vector<core::LocationSpec>& locations, bool fixed) {
   if (fixed) return "fixed";
   for (const auto& r : w.robots()) {
     if (w.held_by(r) == id) return "held by " + r;
@@ -332,7 +353,8 @@ std::string state_of(const sim::Workcell& w, const std::string& id, const std::v
   return "free";
 }
 
-void write_dot(const config::Scenario& s, const RunResult& r, const std::string& dir, std::vector<std::string>& files) {
+void write_dot(const config::Scenario& s, const RunResult& r, const std::string& dir,
+               std::vector<std::string>& files) {
   std::filesystem::create_directories(dir);
   auto put = [&](const std::string& name, const std::string& text) {
     const auto path = (std::filesystem::path(dir) / name).string();
@@ -340,7 +362,8 @@ void write_dot(const config::Scenario& s, const RunResult& r, const std::string&
     files.push_back(path);
   };
   for (const auto& net : s.task_nets) put("net_" + net.name + ".dot", deduction::task_net_dot(net));
-  for (const auto& name : s.patterns->names()) put("pattern_" + name + ".dot", planner::pattern_dot(*s.patterns->find(name)));
+  for (const auto& name : s.patterns->names())
+    put("pattern_" + name + ".dot", planner::pattern_dot(*s.patterns->find(name)));
   for (const auto& t : r.tasks) {
     if (t.plan.status == planner::Plan::Status::kPlanned) {
       put(fmt::format("plan_task{}.dot", t.task.seq), planner::plan_dot(t.plan));
@@ -357,7 +380,9 @@ void write_trace(const std::string& path, const actors::ChromeTraceRecorder& rec
   auto j = nlohmann::json::parse(actors_json.str());
   auto& events = j.is_array() ? j : j["traceEvents"];
   constexpr int kRobotsPid = 2;
-  events.push_back({{"ph", "M"}, {"pid", kRobotsPid}, {"name", "process_name"},
+  events.push_back({{"ph", "M"},
+                    {"pid", kRobotsPid},
+                    {"name", "process_name"},
                     {"args", {{"name", "robots (simulated time)"}}}});
   std::map<std::string, int> tid;
   for (const auto& t : r.tasks) {
@@ -365,7 +390,10 @@ void write_trace(const std::string& path, const actors::ChromeTraceRecorder& rec
     for (const auto& s : t.execution->steps) {
       auto [it, fresh] = tid.emplace(s.robot, static_cast<int>(tid.size()) + 1);
       if (fresh) {
-        events.push_back({{"ph", "M"}, {"pid", kRobotsPid}, {"tid", it->second}, {"name", "thread_name"},
+        events.push_back({{"ph", "M"},
+                          {"pid", kRobotsPid},
+                          {"tid", it->second},
+                          {"name", "thread_name"},
                           {"args", {{"name", s.robot}}}});
       }
       events.push_back({{"ph", "X"},
@@ -374,7 +402,11 @@ void write_trace(const std::string& path, const actors::ChromeTraceRecorder& rec
                         {"name", s.primitive},
                         {"ts", s.outcome.start_s * 1e6},
                         {"dur", std::max(1.0, (s.outcome.end_s - s.outcome.start_s) * 1e6)},
-                        {"args", {{"step", s.id}, {"task", t.task.seq}, {"ok", s.outcome.ok}, {"reason", s.outcome.reason}}}});
+                        {"args",
+                         {{"step", s.id},
+                          {"task", t.task.seq},
+                          {"ok", s.outcome.ok},
+                          {"reason", s.outcome.reason}}}});
     }
   }
   std::ofstream(path) << j.dump();
@@ -417,7 +449,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     det = std::make_unique<actors::DeterministicRuntime>(r.seed);
     rt = det.get();
   } else {
-    pool = std::make_unique<actors::ThreadPoolRuntime>(static_cast<std::size_t>(std::max(1, o.threads)));
+    pool = std::make_unique<actors::ThreadPoolRuntime>(
+        static_cast<std::size_t>(std::max(1, o.threads)));
     rt = pool.get();
   }
   if (!o.trace_file.empty()) {
@@ -452,21 +485,24 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   for (const auto& robot : s.model.robots) {
     robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
   }
-  wiring->executive = rt->spawn<sim::ExecutiveActor>({.name = "executive"}, robots, wiring->sim,
-                                                     actors::Sink<sim::ExecutionReport>(coordinator));
+  wiring->executive = rt->spawn<sim::ExecutiveActor>(
+      {.name = "executive"}, robots, wiring->sim, actors::Sink<sim::ExecutionReport>(coordinator));
   wiring->planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, coordinator).controller;
-  const auto deduction =
-      deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator, o.detector_mailbox, o.max_in_flight);
+  const auto deduction = deduction::spawn_deduction(*rt, *db, published, coordinator, coordinator,
+                                                    o.detector_mailbox, o.max_in_flight);
   wiring->detector = deduction.detector;
   if (!o.crashes.empty()) {
-    if (!det) return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
+    if (!det)
+      return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
     const auto actors = rt->metrics();
     for (const auto& c : o.crashes) {
-      auto it = std::find_if(actors.begin(), actors.end(), [&](const auto& m) { return m.name == c.actor; });
+      auto it = std::find_if(actors.begin(), actors.end(),
+                             [&](const auto& m) { return m.name == c.actor; });
       if (it == actors.end()) {
         std::string names;
         for (const auto& m : actors) names += (names.empty() ? "" : ", ") + m.name;
-        return core::Failure{core::Error{std::string(kNoSuchActor) + " '" + c.actor + "' to crash; the actors are: " + names}};
+        return core::Failure{core::Error{std::string(kNoSuchActor) + " '" + c.actor +
+                                         "' to crash; the actors are: " + names}};
       }
       det->crash_actor(it->id, c.nth_message);
     }
@@ -482,11 +518,13 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     for (;;) {
       pool->wait_idle(std::chrono::milliseconds(600'000));
       if (!o.realtime) return;
-      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6 : log->idle.load()) return;
+      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6 : log->idle.load())
+        return;
       std::this_thread::sleep_for(1ms);
     }
   };
-  for (const auto& obj : s.model.objects) deduction.detector.send(core::ObjectCreated{obj.id, obj.kind, false, {}});
+  for (const auto& obj : s.model.objects)
+    deduction.detector.send(core::ObjectCreated{obj.id, obj.kind, false, {}});
   settle(0);
 
   std::map<std::string, Eigen::Vector3d> wireframe;  // where the driver put each wireframe
@@ -498,7 +536,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
                               f < s.faults.size() ? s.faults[f].time_s : INFINITY);
     wiring->sim.send(sim::RunUntil{t});
     settle(t);
-    spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(), workcell->objects().size());
+    spdlog::debug("t={:.2f}s: {} object(s) in the cell", workcell->time_s(),
+                  workcell->objects().size());
     for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
       const auto& fault = s.faults[f];
       if (fault.kind == "moved_by_hand") {
@@ -508,7 +547,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
         spdlog::info("t={:.1f}s fault armed: the next grasp of {} fails", t, fault.object);
         wiring->sim.send(sim::InjectFault{"", 0, fault.object});
       } else if (fault.after_steps > 0) {
-        spdlog::info("fault armed: {} becomes unavailable after {} completed steps", fault.robot, fault.after_steps);
+        spdlog::info("fault armed: {} becomes unavailable after {} completed steps", fault.robot,
+                     fault.after_steps);
         wiring->sim.send(sim::InjectFault{fault.robot, fault.after_steps, ""});
       } else {
         spdlog::warn("t={:.1f}s fault: {} becomes unavailable", t, fault.robot);
@@ -528,17 +568,21 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       if (workcell->has_object(e.object)) {
         if (e.kind == core::PhysicalEvent::Kind::kDrag) {
           const auto box = workcell->bounding_box(e.object);
-          const double height = (workcell->solid_pose(e.object).linear().cwiseAbs() * box.size_m).z();
+          const double height =
+              (workcell->solid_pose(e.object).linear().cwiseAbs() * box.size_m).z();
           wireframe[e.object] = s.drag_position(e, height);
           wiring->sim.send(sim::SetWireframe{e.object, wireframe[e.object]});
           if (!o.bursts) settle(t);
         } else if (!wireframe.count(e.object)) {
-          wireframe[e.object] = workcell->wireframe_pose(e.object) * workcell->bounding_box(e.object).center;
+          wireframe[e.object] =
+              workcell->wireframe_pose(e.object) * workcell->bounding_box(e.object).center;
         }
         pe.position = wireframe[e.object];
       }
-      spdlog::info("t={:.1f}s {} {}s {}", e.time_s, e.operator_id, core::to_string(e.kind), e.object);
-      r.event_sent_wall_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+      spdlog::info("t={:.1f}s {} {}s {}", e.time_s, e.operator_id, core::to_string(e.kind),
+                   e.object);
+      r.event_sent_wall_s.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
       bool taken = deduction.admission->try_enter();
       if (taken) {
         pe.admitted = true;
@@ -548,7 +592,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       if (taken) {
         ++r.events_sent;
       } else if (r.events_refused++ == 0) {
-        spdlog::warn("t={:.1f}s deduction is full (admission limit or mailbox): events are refused", t);
+        spdlog::warn("t={:.1f}s deduction is full (admission limit or mailbox): events are refused",
+                     t);
       }
       if (!o.bursts) settle(t);
     }
@@ -567,9 +612,12 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   r.sim_time_s = workcell->time_s();
   for (const auto& id : workcell->objects()) {
     const auto box = workcell->bounding_box(id);
-    r.objects.push_back({id, workcell->solid_pose(id) * box.center, workcell->wireframe_pose(id) * box.center,
-                         state_of(*workcell, id, s.model.locations, s.model.object(id) && s.model.object(id)->fixed)});
-    if (const auto parts = workcell->parts_of(id); !parts.empty()) r.composites.emplace_back(id, parts);
+    r.objects.push_back({id, workcell->solid_pose(id) * box.center,
+                         workcell->wireframe_pose(id) * box.center,
+                         state_of(*workcell, id, s.model.locations,
+                                  s.model.object(id) && s.model.object(id)->fixed)});
+    if (const auto parts = workcell->parts_of(id); !parts.empty())
+      r.composites.emplace_back(id, parts);
   }
   for (const auto& t : r.tasks) {
     if (!t.execution) continue;
@@ -598,7 +646,8 @@ Balance balance(const RunResult& r) {
   b.events_in = r.events_sent;
   b.events_handled = r.events_dragged + r.events_traced;
   b.events_rejected = r.rejected.size();
-  b.events_unaccounted = static_cast<std::int64_t>(b.events_in) - static_cast<std::int64_t>(b.events_handled) -
+  b.events_unaccounted = static_cast<std::int64_t>(b.events_in) -
+                         static_cast<std::int64_t>(b.events_handled) -
                          static_cast<std::int64_t>(b.events_rejected);
   b.tasks_deduced = r.deduced.size();
   // A task's last attempt decides: a repair that is planned again replaces the failed one.
@@ -616,8 +665,9 @@ Balance balance(const RunResult& r) {
       ++b.tasks_failed;
     }
   }
-  b.tasks_unaccounted = static_cast<std::int64_t>(b.tasks_deduced) -
-                        static_cast<std::int64_t>(b.tasks_planned + b.tasks_needing_operator + b.tasks_failed);
+  b.tasks_unaccounted =
+      static_cast<std::int64_t>(b.tasks_deduced) -
+      static_cast<std::int64_t>(b.tasks_planned + b.tasks_needing_operator + b.tasks_failed);
   return b;
 }
 
@@ -635,12 +685,18 @@ nlohmann::json report_json(const RunResult& r) {
   for (const auto& l : r.locations) j["locations"][l.name] = vec(l.center.translation());
   auto& deduced = j["deduced_tasks"] = json::array();
   for (const auto& t : r.deduced) {
-    deduced.push_back({{"seq", t.seq}, {"action", t.action}, {"objects", t.objects}, {"time_s", t.time_s},
+    deduced.push_back({{"seq", t.seq},
+                       {"action", t.action},
+                       {"objects", t.objects},
+                       {"time_s", t.time_s},
                        {"operator", t.operator_id}});
   }
   auto& rejected = j["rejected_events"] = json::array();
   for (const auto& e : r.rejected) {
-    rejected.push_back({{"time_s", e.time_s}, {"operator", e.operator_id}, {"event", e.event}, {"object", e.object},
+    rejected.push_back({{"time_s", e.time_s},
+                        {"operator", e.operator_id},
+                        {"event", e.event},
+                        {"object", e.object},
                         {"reason", e.reason}});
   }
   auto& plans = j["plans"] = json::array();
@@ -669,8 +725,10 @@ nlohmann::json report_json(const RunResult& r) {
       if (!it->second->outcome.ok) s["reason"] = it->second->outcome.reason;
     }
     if (t.execution) {
-      p["execution"] = {{"ok", t.execution->ok}, {"makespan_s", t.execution->makespan_s},
-                        {"sequential_s", t.execution->sequential_s}, {"failure", t.execution->failure}};
+      p["execution"] = {{"ok", t.execution->ok},
+                        {"makespan_s", t.execution->makespan_s},
+                        {"sequential_s", t.execution->sequential_s},
+                        {"failure", t.execution->failure}};
     }
     plans.push_back(std::move(p));
   }
@@ -680,12 +738,17 @@ nlohmann::json report_json(const RunResult& r) {
   }
   json composites = json::array();
   for (const auto& [id, parts] : r.composites) composites.push_back({{"id", id}, {"parts", parts}});
-  j["execution"] = {{"makespan_s", r.makespan_s}, {"sequential_s", r.sequential_s}, {"objects", objects},
-                    {"composites", composites}, {"sim_time_s", r.sim_time_s}};
+  j["execution"] = {{"makespan_s", r.makespan_s},
+                    {"sequential_s", r.sequential_s},
+                    {"objects", objects},
+                    {"composites", composites},
+                    {"sim_time_s", r.sim_time_s}};
   json metrics = json::object();
   for (const auto& m : r.metrics) {
-    metrics[m.name] = {{"handled", m.handled}, {"mailbox_high_water", m.mailbox_high_water},
-                       {"failures", m.failures}, {"restarts", m.restarts}};
+    metrics[m.name] = {{"handled", m.handled},
+                       {"mailbox_high_water", m.mailbox_high_water},
+                       {"failures", m.failures},
+                       {"restarts", m.restarts}};
   }
   j["metrics"] = metrics;
   j["events_sent"] = r.events_sent;
@@ -713,46 +776,53 @@ std::string summary_text(const RunResult& r) {
   line("Deduced:");
   if (r.deduced.empty()) line("  nothing");
   for (const auto& t : r.deduced) {
-    line(fmt::format("  t={:>6.1f}s  task {}  {} of {}", t.time_s, t.seq, t.action, fmt::join(t.objects, ", ")));
+    line(fmt::format("  t={:>6.1f}s  task {}  {} of {}", t.time_s, t.seq, t.action,
+                     fmt::join(t.objects, ", ")));
   }
   if (!r.rejected.empty()) {
     line("Rejected operator events:");
     for (const auto& e : r.rejected) {
-      line(fmt::format("  t={:>6.1f}s  {} {} of {}: {}", e.time_s, e.operator_id, e.event, e.object, e.reason));
+      line(fmt::format("  t={:>6.1f}s  {} {} of {}: {}", e.time_s, e.operator_id, e.event, e.object,
+                       e.reason));
     }
   }
   for (const auto& t : r.tasks) {
     line("");
-    line(fmt::format("Task {} {}: {}", t.task.seq, t.plan.action, planner::to_string(t.plan.status)));
+    line(fmt::format("Task {} {}: {}", t.task.seq, t.plan.action,
+                     planner::to_string(t.plan.status)));
     if (t.attempt > 1) line(fmt::format("  repair (attempt {}) after: {}", t.attempt, t.repairs));
     if (t.plan.status == planner::Plan::Status::kPlanned) {
       std::string tree = planner::tree_text(t.plan.tree);
-      for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size(); p += 3) {
+      for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size();
+           p += 3) {
         tree.insert(p + 1, "  ");
       }
       out += "  " + tree;
       if (!t.plan.alternatives.empty()) {
-        line(fmt::format("  estimated makespan {:.1f} s; {} alternative(s), the next at {:.1f} s", t.plan.makespan_s,
-                         t.plan.alternatives.size(), t.plan.alternatives.front().makespan_s));
+        line(fmt::format("  estimated makespan {:.1f} s; {} alternative(s), the next at {:.1f} s",
+                         t.plan.makespan_s, t.plan.alternatives.size(),
+                         t.plan.alternatives.front().makespan_s));
       }
     } else if (t.plan.user_request) {
       const auto& u = *t.plan.user_request;
-      line(fmt::format("  NEEDS THE OPERATOR: {} ({} in {}, level {})", u.message, u.constraint, u.pattern, u.level));
+      line(fmt::format("  NEEDS THE OPERATOR: {} ({} in {}, level {})", u.message, u.constraint,
+                       u.pattern, u.level));
     } else {
       line("  " + t.plan.failure);
     }
     if (t.execution) {
       line(fmt::format("  executed: {}, makespan {:.2f} s (steps one after another: {:.2f} s)",
-                       t.execution->ok ? "ok" : "FAILED: " + t.execution->failure, t.execution->makespan_s,
-                       t.execution->sequential_s));
+                       t.execution->ok ? "ok" : "FAILED: " + t.execution->failure,
+                       t.execution->makespan_s, t.execution->sequential_s));
       std::map<std::string, std::vector<const sim::ExecutionReport::Step*>> by_robot;
       for (const auto& s : t.execution->steps) by_robot[s.robot].push_back(&s);
       for (auto& [robot, steps] : by_robot) {
-        std::sort(steps.begin(), steps.end(), [](auto* a, auto* b) { return a->outcome.start_s < b->outcome.start_s; });
+        std::sort(steps.begin(), steps.end(),
+                  [](auto* a, auto* b) { return a->outcome.start_s < b->outcome.start_s; });
         std::string tl;
         for (const auto* s : steps) {
-          tl += fmt::format(" {}[{:.1f}-{:.1f}]{}", s->primitive, s->outcome.start_s, s->outcome.end_s,
-                            s->outcome.ok ? "" : "!");
+          tl += fmt::format(" {}[{:.1f}-{:.1f}]{}", s->primitive, s->outcome.start_s,
+                            s->outcome.end_s, s->outcome.ok ? "" : "!");
         }
         line(fmt::format("    {:<8}{}", robot, tl));
       }
@@ -761,17 +831,22 @@ std::string summary_text(const RunResult& r) {
   line("");
   line("Final state:");
   for (const auto& o : r.objects) {
-    line(fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(), o.solid.y(), o.solid.z(),
-                     o.state));
+    line(fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(), o.solid.y(),
+                     o.solid.z(), o.state));
   }
   const auto b = balance(r);
-  line(fmt::format("Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} planned, {} "
-                   "need the operator, {} failed to plan, {} unaccounted.",
-                   b.events_in, r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
-                   b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_planned,
-                   b.tasks_needing_operator, b.tasks_failed, b.tasks_unaccounted));
-  line(fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one after another: {:.1f} s).",
-                   r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
+  line(fmt::format(
+      "Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} planned, "
+      "{} "
+      "need the operator, {} failed to plan, {} unaccounted.",
+      b.events_in,
+      r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
+      b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_planned,
+      b.tasks_needing_operator, b.tasks_failed, b.tasks_unaccounted));
+  line(
+      fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one after "
+                  "another: {:.1f} s).",
+                  r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
   for (const auto& f : r.files_written) line("wrote " + f);
   return out;
 }

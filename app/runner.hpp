@@ -25,9 +25,9 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;  ///< default: the scenario's
   bool deterministic = false;         ///< the deterministic runtime instead of the thread pool
   int threads = 2;
-  bool realtime = false;              ///< pace simulated time to the wall clock
-  std::string trace_file;             ///< Chrome trace events, if set
-  std::string dot_dir;                ///< DOT of nets, patterns and plan trees, if set
+  bool realtime = false;   ///< pace simulated time to the wall clock
+  std::string trace_file;  ///< Chrome trace events, if set
+  std::string dot_dir;     ///< DOT of nets, patterns and plan trees, if set
   planner::SolverOptions solver;
   /// Deterministic runtime only: make the handler of actor `actor` (by name, e.g.
   /// "task_interpreter") throw on its nth user message, to see its supervisor restart it.
@@ -110,7 +110,8 @@ struct Balance {
 /// exist: the message then starts with kNoSuchActor); a task that cannot be planned or executed
 /// is part of the result.
 inline constexpr std::string_view kNoSuchActor = "no actor named";
-[[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario, const RunOptions& options);
+[[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario,
+                                          const RunOptions& options);
 
 /// The report (docs/report-format.md).
 [[nodiscard]] nlohmann::json report_json(const RunResult& r);

@@ -11,11 +11,11 @@
 
 #include <utility>  // before Asio: Boost 1.74's Asio under C++20 needs it
 
+#include <fmt/format.h>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/strand.hpp>
 #include <caf/all.hpp>
-#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -46,7 +46,6 @@ struct Config {
   std::int64_t requests = 300'000;
   int reps = 5;
 };
-
 
 // Median of `reps` runs of `fn`, which returns the messages per second of one run.
 double median_of(int reps, const std::function<double()>& fn) {
@@ -190,9 +189,8 @@ class Client : public Actor<ClientP> {
       done_->set_value();
       return;
     }
-    request(server_, Add{n}, std::chrono::seconds(60), [this](Reply<std::int64_t> r) {
-      next(r ? *r : total_);
-    });
+    request(server_, Add{n}, std::chrono::seconds(60),
+            [this](Reply<std::int64_t> r) { next(r ? *r : total_); });
   }
   Address<ServerP> server_;
   std::int64_t total_;
@@ -255,11 +253,13 @@ double run_on(asio::io_context& io, std::size_t threads, const std::function<voi
 
 double pingpong(std::size_t threads, std::int64_t round_trips) {
   asio::io_context io(static_cast<int>(threads));
-  PingPong pp{asio::make_strand(io.get_executor()), asio::make_strand(io.get_executor()),
-              2 * round_trips, {}};
+  PingPong pp{asio::make_strand(io.get_executor()),
+              asio::make_strand(io.get_executor()),
+              2 * round_trips,
+              {}};
   auto fut = pp.done.get_future();
-  return run_on(io, threads, [&] { asio::post(pp.a, [&] { pp.hit(true, 0); }); }, fut,
-                2 * round_trips);
+  return run_on(
+      io, threads, [&] { asio::post(pp.a, [&] { pp.hit(true, 0); }); }, fut, 2 * round_trips);
 }
 
 double fanin(int senders, std::int64_t per_sender) {
@@ -306,10 +306,11 @@ struct ReqRep {
 
 double request_reply(std::int64_t requests) {
   asio::io_context io(2);
-  ReqRep rr{asio::make_strand(io.get_executor()), asio::make_strand(io.get_executor()), requests,
-            {}};
+  ReqRep rr{
+      asio::make_strand(io.get_executor()), asio::make_strand(io.get_executor()), requests, {}};
   auto fut = rr.done.get_future();
-  return run_on(io, 2, [&] { asio::post(rr.client, [&] { rr.next(0); }); }, fut, requests);
+  return run_on(
+      io, 2, [&] { asio::post(rr.client, [&] { rr.next(0); }); }, fut, requests);
 }
 
 }  // namespace asio_bench
@@ -330,7 +331,6 @@ struct System {
   caf::actor_system_config cfg;
   caf::actor_system sys;
 };
-
 
 caf::behavior echo(caf::event_based_actor* self) {
   return {[=](std::int64_t n) {
@@ -440,7 +440,6 @@ double request_reply(std::int64_t requests) {
 
 }  // namespace caf_bench
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -475,29 +474,39 @@ int main(int argc, char** argv) {
   fmt::print("bench_actors: {} hardware threads, median of {} runs\n",
              std::thread::hardware_concurrency(), cfg.reps);
 
-  const double mrs_same = median_of(cfg.reps, [&] { return mrs_bench::pingpong(1, cfg.round_trips); });
-  const double asio_same = median_of(cfg.reps, [&] { return asio_bench::pingpong(1, cfg.round_trips); });
-  const double caf_same = median_of(cfg.reps, [&] { return caf_bench::pingpong(1, cfg.round_trips); });
+  const double mrs_same =
+      median_of(cfg.reps, [&] { return mrs_bench::pingpong(1, cfg.round_trips); });
+  const double asio_same =
+      median_of(cfg.reps, [&] { return asio_bench::pingpong(1, cfg.round_trips); });
+  const double caf_same =
+      median_of(cfg.reps, [&] { return caf_bench::pingpong(1, cfg.round_trips); });
   result("pingpong_same_thread_mrs", mrs_same, "msgs/s");
   result("pingpong_same_thread_asio", asio_same, "msgs/s");
   result("pingpong_same_thread_caf", caf_same, "msgs/s");
 
-  const double mrs_cross = median_of(cfg.reps, [&] { return mrs_bench::pingpong(2, cfg.round_trips); });
-  const double asio_cross = median_of(cfg.reps, [&] { return asio_bench::pingpong(2, cfg.round_trips); });
-  const double caf_cross = median_of(cfg.reps, [&] { return caf_bench::pingpong(2, cfg.round_trips); });
+  const double mrs_cross =
+      median_of(cfg.reps, [&] { return mrs_bench::pingpong(2, cfg.round_trips); });
+  const double asio_cross =
+      median_of(cfg.reps, [&] { return asio_bench::pingpong(2, cfg.round_trips); });
+  const double caf_cross =
+      median_of(cfg.reps, [&] { return caf_bench::pingpong(2, cfg.round_trips); });
   result("pingpong_cross_thread_mrs", mrs_cross, "msgs/s");
   result("pingpong_cross_thread_asio", asio_cross, "msgs/s");
   result("pingpong_cross_thread_caf", caf_cross, "msgs/s");
 
-  const double mrs_fan = median_of(cfg.reps, [&] { return mrs_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
-  const double asio_fan = median_of(cfg.reps, [&] { return asio_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
-  const double caf_fan = median_of(cfg.reps, [&] { return caf_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
+  const double mrs_fan = median_of(
+      cfg.reps, [&] { return mrs_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
+  const double asio_fan = median_of(
+      cfg.reps, [&] { return asio_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
+  const double caf_fan = median_of(
+      cfg.reps, [&] { return caf_bench::fanin(cfg.fanin_senders, cfg.fanin_per_sender); });
   result("fanin_mrs", mrs_fan, "msgs/s");
   result("fanin_asio", asio_fan, "msgs/s");
   result("fanin_caf", caf_fan, "msgs/s");
 
   const double mrs_rr = median_of(cfg.reps, [&] { return mrs_bench::request_reply(cfg.requests); });
-  const double asio_rr = median_of(cfg.reps, [&] { return asio_bench::request_reply(cfg.requests); });
+  const double asio_rr =
+      median_of(cfg.reps, [&] { return asio_bench::request_reply(cfg.requests); });
   const double caf_rr = median_of(cfg.reps, [&] { return caf_bench::request_reply(cfg.requests); });
   result("request_reply_mrs", mrs_rr, "req/s");
   result("request_reply_asio", asio_rr, "req/s");

@@ -35,8 +35,8 @@
 #include <sstream>
 #include <vector>
 
-#include "bench_common.hpp"
 #include <spdlog/spdlog.h>
+#include "bench_common.hpp"
 
 #include "mrs/config/generate.hpp"
 #include "runner.hpp"
@@ -87,7 +87,8 @@ int stress(const std::vector<int>& robot_counts, const std::vector<int>& operato
       const auto name = fmt::format("stress_r{}_o{}", robots, ops);
       auto s = config::parse_scenario(config::generate_scenario(g), name + ".yaml", MRS_SOURCE_DIR);
       if (!s) {
-        fmt::print(stderr, "bench_e2e: the generated scenario does not load:\n{}", s.error().to_string());
+        fmt::print(stderr, "bench_e2e: the generated scenario does not load:\n{}",
+                   s.error().to_string());
         return 1;
       }
       reset_peak_rss();
@@ -109,10 +110,12 @@ int stress(const std::vector<int>& robot_counts, const std::vector<int>& operato
           latency_ms.push_back((t.ready_wall_s - r->event_sent_wall_s[seq - 1]) * 1e3);
         }
       }
-      fmt::print("{}: {} robots, {} parts, {} operator(s), {} objects; {} events, {} tasks ({} planned, {} need the "
-                 "operator, {} failed), {:.1f} s simulated in {:.2f} s\n",
-                 name, robots, g.parts, ops, s->model.objects.size(), b.events_in, b.tasks_deduced, b.tasks_planned,
-                 b.tasks_needing_operator, b.tasks_failed, r->sim_time_s, r->wall_s);
+      fmt::print(
+          "{}: {} robots, {} parts, {} operator(s), {} objects; {} events, {} tasks ({} planned, "
+          "{} need the "
+          "operator, {} failed), {:.1f} s simulated in {:.2f} s\n",
+          name, robots, g.parts, ops, s->model.objects.size(), b.events_in, b.tasks_deduced,
+          b.tasks_planned, b.tasks_needing_operator, b.tasks_failed, r->sim_time_s, r->wall_s);
       result(name + "_tasks_per_s", static_cast<double>(b.tasks_deduced) / r->wall_s, "tasks/s");
       result(name + "_plans_per_s", static_cast<double>(plans) / r->wall_s, "plans/s");
       result(name + "_events_per_s", static_cast<double>(b.events_in) / r->wall_s, "events/s");
@@ -138,10 +141,14 @@ int main(int argc, char** argv) {
   int runs = 5;
   bool stress_mode = false;
   std::string robots = "10,30,100", operators = "1,8";
-  app.add_option("--runs", runs, "Runs per runtime (the median is reported)")->check(CLI::PositiveNumber);
-  app.add_flag("--stress", stress_mode, "Generated cells on ThreadPoolRuntime(2) instead of the case study");
-  app.add_option("--robots", robots, "With --stress: the cells' robot counts, comma-separated")->capture_default_str();
-  app.add_option("--operators", operators, "With --stress: the operator counts, comma-separated")->capture_default_str();
+  app.add_option("--runs", runs, "Runs per runtime (the median is reported)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--stress", stress_mode,
+               "Generated cells on ThreadPoolRuntime(2) instead of the case study");
+  app.add_option("--robots", robots, "With --stress: the cells' robot counts, comma-separated")
+      ->capture_default_str();
+  app.add_option("--operators", operators, "With --stress: the operator counts, comma-separated")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (stress_mode) {
     std::vector<int> robot_counts, operator_counts;
@@ -149,7 +156,8 @@ int main(int argc, char** argv) {
       robot_counts = parse_list(robots);
       operator_counts = parse_list(operators);
     } catch (const std::exception&) {
-      fmt::print(stderr, "bench_e2e: --robots and --operators take comma-separated positive numbers\n");
+      fmt::print(stderr,
+                 "bench_e2e: --robots and --operators take comma-separated positive numbers\n");
       return 2;
     }
     return stress(robot_counts, operator_counts);
@@ -171,9 +179,9 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "bench_e2e: {}\n", r.error().message);
         return 1;
       }
-      const bool done = r->tasks.size() == 2 && std::all_of(r->tasks.begin(), r->tasks.end(), [](const auto& t) {
-                          return t.execution && t.execution->ok;
-                        });
+      const bool done = r->tasks.size() == 2 &&
+                        std::all_of(r->tasks.begin(), r->tasks.end(),
+                                    [](const auto& t) { return t.execution && t.execution->ok; });
       if (!done) {
         fmt::print(stderr, "bench_e2e: the case study did not run to the end\n");
         return 1;

@@ -2,7 +2,8 @@
 //
 //   casestudy_first_plan_ms       the case-study weld plan with an empty IK cache
 //   casestudy_plans_per_s         the same plan again and again (IK cache warm), with up to 3
-//                                 alternatives ranked by cost (the default)            target >= 1000
+//                                 alternatives ranked by cost (the default)            target >=
+//                                 1000
 //   casestudy_plans_per_s_no_alternatives   the first valid plan only
 //   scale_r<N>_plans_per_s        a weld task in a generated cell of N robots and 10 N parts
 //   scale_r<N>_first_plan_ms      the same with an empty IK cache
@@ -33,8 +34,8 @@ struct Measured {
   planner::Plan plan;
 };
 
-Measured measure(const config::Scenario& s, const planner::TaskView& task, double until_s, int alternatives,
-                 double seconds) {
+Measured measure(const config::Scenario& s, const planner::TaskView& task, double until_s,
+                 int alternatives, double seconds) {
   auto kin = config::make_kinematics(s);
   planner::SolverOptions options;
   options.alternatives = alternatives;
@@ -84,8 +85,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto without = measure(cs, weld, 4.0, 0, seconds);
-  fmt::print("case study: {} steps, {} alternatives, {} pattern invocations per plan (with alternatives)\n",
-             with.plan.steps.size(), with.plan.alternatives.size(), with.plan.invocations);
+  fmt::print(
+      "case study: {} steps, {} alternatives, {} pattern invocations per plan (with "
+      "alternatives)\n",
+      with.plan.steps.size(), with.plan.alternatives.size(), with.plan.invocations);
   result("casestudy_first_plan_ms", with.first_ms, "ms");
   result("casestudy_plans_per_s_no_alternatives", without.per_s, "1/s");
 
@@ -121,8 +124,9 @@ int main(int argc, char** argv) {
                  m.plan.user_request ? m.plan.user_request->message : m.plan.failure);
       return 1;
     }
-    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations\n", robots, s.model.objects.size(),
-               planner::to_string(m.plan.status), m.plan.steps.size(), m.plan.invocations);
+    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations\n", robots,
+               s.model.objects.size(), planner::to_string(m.plan.status), m.plan.steps.size(),
+               m.plan.invocations);
     result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");
     result(fmt::format("scale_r{}_plans_per_s", robots), m.per_s, "1/s");
     const auto first = measure(s, task, until, 0, seconds);

@@ -28,8 +28,6 @@ using mrs::bench::result;
 using mrs::bench::seconds_since;
 using namespace mrs;
 
-
-
 Eigen::Isometry3d at(double x, double y, double z) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.translation() = Eigen::Vector3d(x, y, z);
@@ -59,7 +57,8 @@ void kinematics(const std::string& path, int solves) {
   const int fks = 200'000;
   double sink = 0;
   t0 = Clock::now();
-  for (int i = 0; i < fks; ++i) sink += m->forward(seeds[static_cast<std::size_t>(i % solves)]).translation().x();
+  for (int i = 0; i < fks; ++i)
+    sink += m->forward(seeds[static_cast<std::size_t>(i % solves)]).translation().x();
   result("fk_per_s_" + name, fks / seconds_since(t0), "1/s");
   if (sink == 12345.678) std::puts("");  // keep the loop
 }
@@ -68,8 +67,8 @@ void kinematics(const std::string& path, int solves) {
 struct CellSetup {
   std::vector<std::pair<std::string, std::shared_ptr<const sim::RobotModel>>> robots;
   std::vector<Eigen::Isometry3d> bases{at(0, 0, 0), at(1.5, 0, 0), at(0.75, 1.2, 0)};
-  std::vector<Eigen::Isometry3d> parts{at(0.6, 0.3, 0.05), at(0.9, -0.3, 0.05),
-                                       at(0.75, 0.6, 0.05), at(1.2, 0.5, 0.05)};
+  std::vector<Eigen::Isometry3d> parts{at(0.6, 0.3, 0.05), at(0.9, -0.3, 0.05), at(0.75, 0.6, 0.05),
+                                       at(1.2, 0.5, 0.05)};
 };
 
 CellSetup cell_setup(const std::string& source_dir) {
@@ -130,7 +129,8 @@ double workcell_steps_per_s(const CellSetup& c, int steps) {
     back.emplace_back(wp[i].second, wp[i].first, *c.robots[i].second);
   }
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < c.robots.size(); ++i) names.push_back("robot_" + std::to_string(i + 1));
+  for (std::size_t i = 0; i < c.robots.size(); ++i)
+    names.push_back("robot_" + std::to_string(i + 1));
   const auto t0 = Clock::now();
   for (int s = 0; s < steps; ++s) {
     const auto q = joints_at(c, there, back, s);
@@ -185,7 +185,7 @@ double bare_ode_steps_per_s(const CellSetup& c, int steps) {
         if ((p - prev).norm() >= 0.02) {
           poses[static_cast<std::size_t>(s)].push_back(
               {(p + prev) / 2, Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(),
-                                                                   (p - prev).normalized())});
+                                                                  (p - prev).normalized())});
         }
         prev = p;
       }
@@ -249,8 +249,8 @@ class Done : public actors::Actor<ReportProtocol> {
 double realtime_factor(const CellSetup& c, int round_trips) {
   auto w = make_cell(c);
   actors::ThreadPoolRuntime rt(1);
-  auto simulation = rt.spawn<sim::SimulationActor>({.name = "simulation"}, w,
-                                                   sim::SimulationActor::Options{});
+  auto simulation =
+      rt.spawn<sim::SimulationActor>({.name = "simulation"}, w, sim::SimulationActor::Options{});
   std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
   for (std::size_t i = 0; i < c.robots.size(); ++i) {
     const std::string id = "robot_" + std::to_string(i + 1);

@@ -45,12 +45,12 @@ inline std::string corpus_missing_message() {
 
 /// First statement of a test that reads the outside corpus: skips the test when the corpus is
 /// missing, or fails it when MRS_REQUIRE_CORPUS is set.
-#define MRS_REQUIRE_CORPUS()                                           \
-  do {                                                                 \
-    if (!::mrs::testing::corpus_present()) {                           \
-      if (::mrs::testing::corpus_required()) {                         \
-        FAIL() << ::mrs::testing::corpus_missing_message();            \
-      }                                                                \
-      GTEST_SKIP() << ::mrs::testing::corpus_missing_message();        \
-    }                                                                  \
+#define MRS_REQUIRE_CORPUS()                                    \
+  do {                                                          \
+    if (!::mrs::testing::corpus_present()) {                    \
+      if (::mrs::testing::corpus_required()) {                  \
+        FAIL() << ::mrs::testing::corpus_missing_message();     \
+      }                                                         \
+      GTEST_SKIP() << ::mrs::testing::corpus_missing_message(); \
+    }                                                           \
   } while (false)

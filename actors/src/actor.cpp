@@ -74,7 +74,7 @@ ActorMetrics ActorRef::metrics() const { return cell_ ? cell_->metrics() : Actor
 
 CellBase::CellBase(Runtime& rt, ActorId id, SpawnOptions options,
                    std::shared_ptr<CellBase> supervisor)
-    : runtime_(&rt), id_(id), options_(std::move(options)), supervisor_(std::move(supervisor)) {
+    : runtime_(&rt), id_(id), options_(std::move(options)), supervisor_(supervisor) {
   if (options_.name.empty()) options_.name = "actor-" + core::to_string(id_);
 }
 
@@ -162,8 +162,7 @@ void CellBase::deliver_one_system() {
 
 bool CellBase::settle_idle() {
   std::lock_guard lock(mu_);
-  const bool deliverable =
-      !sys_.empty() || (state_ == State::kRunning && user_size_locked() > 0);
+  const bool deliverable = !sys_.empty() || (state_ == State::kRunning && user_size_locked() > 0);
   if (!deliverable) scheduled_ = false;
   return deliverable;
 }
@@ -196,42 +195,42 @@ void CellBase::handle_system(detail::SystemEnvelope& env) {
   }
   {
     detail::CurrentCellScope scope(this);
-    std::visit(
-        Overloaded{
-            [&](detail::SysStart&) {
-              if (!suspended) do_start();
-            },
-            [&](detail::SysReply& r) {
-              auto it = pending_.find(r.request_id);
-              if (suspended || it == pending_.end()) {
-                late_replies_.fetch_add(1, std::memory_order_relaxed);
-                return;
-              }
-              auto on_reply = std::move(it->second.on_reply);
-              const auto timer_id = it->second.timer_id;
-              pending_.erase(it);
-              cancel_timer(timer_id);
-              call_hook("reply handler", [&] { on_reply(r); });
-            },
-            [&](detail::SysTimer& t) {
-              auto it = timers_.find(t.timer_id);
-              if (suspended || it == timers_.end()) return;  // cancelled, or for a retired instance
-              auto fn = std::move(it->second.fn);
-              timers_.erase(it);
-              call_hook("timer", [&] { fn(); });
-            },
-            [&](detail::SysDown& d) {
-              if (suspended || !instance_) return;
-              call_hook("on_down", [&] { instance_->on_down(d.who, d.reason); });
-            },
-            [&](detail::SysMonitor& m) {
-              if (m.watcher) watchers_.push_back(m.watcher);
-            },
-            [&](detail::SysChildFailed& c) { on_child_failed(c.child, c.what); },
-            [&](detail::SysRestart&) { do_restart(); },
-            [&](detail::SysStop& s) { do_stop(s.reason); },
-        },
-        env.msg);
+    std::visit(Overloaded{
+                   [&](detail::SysStart&) {
+                     if (!suspended) do_start();
+                   },
+                   [&](detail::SysReply& r) {
+                     auto it = pending_.find(r.request_id);
+                     if (suspended || it == pending_.end()) {
+                       late_replies_.fetch_add(1, std::memory_order_relaxed);
+                       return;
+                     }
+                     auto on_reply = std::move(it->second.on_reply);
+                     const auto timer_id = it->second.timer_id;
+                     pending_.erase(it);
+                     cancel_timer(timer_id);
+                     call_hook("reply handler", [&] { on_reply(r); });
+                   },
+                   [&](detail::SysTimer& t) {
+                     auto it = timers_.find(t.timer_id);
+                     if (suspended || it == timers_.end())
+                       return;  // cancelled, or for a retired instance
+                     auto fn = std::move(it->second.fn);
+                     timers_.erase(it);
+                     call_hook("timer", [&] { fn(); });
+                   },
+                   [&](detail::SysDown& d) {
+                     if (suspended || !instance_) return;
+                     call_hook("on_down", [&] { instance_->on_down(d.who, d.reason); });
+                   },
+                   [&](detail::SysMonitor& m) {
+                     if (m.watcher) watchers_.push_back(m.watcher);
+                   },
+                   [&](detail::SysChildFailed& c) { on_child_failed(c.child, c.what); },
+                   [&](detail::SysRestart&) { do_restart(); },
+                   [&](detail::SysStop& s) { do_stop(s.reason); },
+               },
+               env.msg);
   }
   system_handled_.store(system_handled_.load(std::memory_order_relaxed) + 1,
                         std::memory_order_relaxed);
@@ -268,8 +267,7 @@ void CellBase::handle_failure(const std::string& what) {
   spdlog::warn("actor {} ({}) failed: {}", id_.value(), name(), what);
   auto supervisor = supervisor_.lock();
   if (!supervisor ||
-      !supervisor->enqueue_system(
-          detail::SystemEnvelope{id_, detail::SysChildFailed{id_, what}})) {
+      !supervisor->enqueue_system(detail::SystemEnvelope{id_, detail::SysChildFailed{id_, what}})) {
     runtime_->root_supervise(*this, what);
   }
 }
@@ -424,7 +422,8 @@ void CellBase::cancel_timer(std::uint64_t timer_id) {
 
 void CellBase::monitor(const std::shared_ptr<CellBase>& target) {
   if (!target) return;
-  if (!target->enqueue_system(detail::SystemEnvelope{id_, detail::SysMonitor{shared_from_this()}})) {
+  if (!target->enqueue_system(
+          detail::SystemEnvelope{id_, detail::SysMonitor{shared_from_this()}})) {
     enqueue_system(
         detail::SystemEnvelope{target->id(), detail::SysDown{target->id(), "already stopped"}});
   }

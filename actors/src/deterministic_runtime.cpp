@@ -111,8 +111,7 @@ void DeterministicRuntime::advance(Duration by) {
     const bool has_held = !held_.empty() && held_.begin()->first.first <= target;
     if (!has_timer && !has_held) break;
     // Whichever is due first; at equal times, whichever was armed first.
-    const bool timer_first =
-        has_timer && (!has_held || timers_->next_key() < held_.begin()->first);
+    const bool timer_first = has_timer && (!has_held || timers_->next_key() < held_.begin()->first);
     if (timer_first) {
       now_ = *next_timer;
       const auto due = timers_->pop();

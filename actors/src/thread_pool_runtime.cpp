@@ -165,9 +165,8 @@ void require_outside(const ThreadPoolRuntime& rt, const char* what) {
 bool ThreadPoolRuntime::wait_idle(std::chrono::milliseconds timeout) {
   require_outside(*this, "wait_idle");
   std::unique_lock lock(impl_->idle_mu);
-  return impl_->idle_cv.wait_for(lock, timeout, [&] {
-    return impl_->busy.load(std::memory_order_acquire) == 0;
-  });
+  return impl_->idle_cv.wait_for(lock, timeout,
+                                 [&] { return impl_->busy.load(std::memory_order_acquire) == 0; });
 }
 
 void ThreadPoolRuntime::shutdown(ShutdownOptions options) {

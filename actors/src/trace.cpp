@@ -24,7 +24,8 @@ std::size_t ChromeTraceRecorder::size() const {
 void ChromeTraceRecorder::write(std::ostream& out, const std::vector<ActorMetrics>& actors) const {
   using nlohmann::json;
   json events = json::array();
-  events.push_back({{"ph", "M"}, {"name", "process_name"}, {"pid", 1}, {"args", {{"name", "mrs"}}}});
+  events.push_back(
+      {{"ph", "M"}, {"name", "process_name"}, {"pid", 1}, {"args", {{"name", "mrs"}}}});
   for (const auto& a : actors) {
     events.push_back({{"ph", "M"},
                       {"name", "thread_name"},

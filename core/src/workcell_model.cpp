@@ -19,7 +19,8 @@ bool RobotSpec::can(const std::string& capability) const {
 }
 
 const ToolSpec* RobotSpec::tool(const std::string& name) const {
-  auto it = std::find_if(tools.begin(), tools.end(), [&](const ToolSpec& t) { return t.name == name; });
+  auto it =
+      std::find_if(tools.begin(), tools.end(), [&](const ToolSpec& t) { return t.name == name; });
   return it == tools.end() ? nullptr : &*it;
 }
 
@@ -28,7 +29,9 @@ bool LocationSpec::contains(const Eigen::Vector3d& point) const {
   return (local.array().abs() <= (size_m.array() / 2 + 1e-9)).all();
 }
 
-const RobotSpec* WorkcellModel::robot(const std::string& id) const { return find_by_id(robots, id); }
+const RobotSpec* WorkcellModel::robot(const std::string& id) const {
+  return find_by_id(robots, id);
+}
 const ObjectSpec* WorkcellModel::object(const std::string& id) const {
   return find_by_id(objects, id);
 }

@@ -69,10 +69,10 @@ class WorldConditions final : public ConditionEvaluator {
 
 core::RejectedEvent rejection(const LogicalMessage& m, std::string reason) {
   const char* event = m.event == LogicalEvent::kGrasp ? "GRASP" : "RELEASE";
-  spdlog::warn("rejected {} of {} by operator {} at t={:.3f} s: {}", event, m.object,
-               m.operator_id, m.time_s, reason);
-  return core::RejectedEvent{m.event_seq, m.time_s, m.operator_id, event, m.object,
-                             std::move(reason)};
+  spdlog::warn("rejected {} of {} by operator {} at t={:.3f} s: {}", event, m.object, m.operator_id,
+               m.time_s, reason);
+  return core::RejectedEvent{m.event_seq, m.time_s, m.operator_id,
+                             event,       m.object, std::move(reason)};
 }
 
 }  // namespace
@@ -145,14 +145,15 @@ void TaskInterpreterActor::on(Interpret m) {
   }
   ObjectState& obj = it->second;
   // Partners of a weld: objects traced with the same task net.
-  WorldConditions conditions(*world_, msg.object, msg.wireframe, [this, net = obj.net.get()](const std::string& o) {
-    auto p = objects_.find(o);
-    return p != objects_.end() && p->second.net.get() == net;
-  });
+  WorldConditions conditions(*world_, msg.object, msg.wireframe,
+                             [this, net = obj.net.get()](const std::string& o) {
+                               auto p = objects_.find(o);
+                               return p != objects_.end() && p->second.net.get() == net;
+                             });
   const auto trace = obj.net->on_event(obj.state, msg.event, conditions);
   if (!trace.accepted) {
-    rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name +
-                                      "' takes no " + to_string(msg.event) + " in state '" +
+    rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name + "' takes no " +
+                                      to_string(msg.event) + " in state '" +
                                       obj.net->state_name(obj.state) + "'"));
     leave();
     return;
@@ -173,7 +174,7 @@ void TaskInterpreterActor::on(Interpret m) {
     task.operator_id = msg.operator_id;
     task.event_seq = msg.event_seq;
     spdlog::debug("deduced {} of {} at t={:.3f} s", task.action, fmt::join(task.objects, ", "),
-                 task.time_s);
+                  task.time_s);
     tasks_.send(std::move(task));
   }
 }
@@ -357,14 +358,14 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
       rejected, std::move(interpreter_state));
   p.messenger = rt.spawn<MessengerActor>({.name = "messenger", .supervision = restart},
                                          std::make_shared<MessengerActor::State>());
-  p.manager = rt.spawn<TaskManagerActor>({.name = "task_manager", .supervision = restart},
-                                         std::move(db), p.messenger, p.interpreter, rejected,
-                                         std::move(manager_state));
-  p.detector = rt.spawn<UserActionDetectorActor>(
-      {.name = "user_action_detector",
-       .mailbox = {.capacity = detector_mailbox},
-       .supervision = restart},
-      p.messenger, std::move(rejected), std::move(detector_state));
+  p.manager =
+      rt.spawn<TaskManagerActor>({.name = "task_manager", .supervision = restart}, std::move(db),
+                                 p.messenger, p.interpreter, rejected, std::move(manager_state));
+  p.detector = rt.spawn<UserActionDetectorActor>({.name = "user_action_detector",
+                                                  .mailbox = {.capacity = detector_mailbox},
+                                                  .supervision = restart},
+                                                 p.messenger, std::move(rejected),
+                                                 std::move(detector_state));
   return p;
 }
 

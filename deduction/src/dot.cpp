@@ -8,11 +8,13 @@ namespace mrs::deduction {
 using core::dot_quoted;
 
 std::string pt_net_dot(const PtNet& net) {
-  std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", dot_quoted(net.id.empty() ? "net" : net.id));
+  std::string out =
+      fmt::format("digraph {} {{\n  rankdir=LR;\n", dot_quoted(net.id.empty() ? "net" : net.id));
   for (const auto& p : net.places) {
     const std::string label = (p.name.empty() ? p.id : p.name) +
                               (p.initial > 0 ? fmt::format("\n{}", p.initial) : std::string());
-    out += fmt::format("  {} [shape=circle, label={}];\n", dot_quoted("p:" + p.id), dot_quoted(label));
+    out +=
+        fmt::format("  {} [shape=circle, label={}];\n", dot_quoted("p:" + p.id), dot_quoted(label));
   }
   for (const auto& t : net.transitions) {
     out += fmt::format("  {} [shape=box, label={}];\n", dot_quoted("t:" + t.id),
@@ -48,7 +50,8 @@ std::string task_net_dot(const TaskNet& net) {
       out += fmt::format("  {} [shape=box, label=<{}<br/><b>{}</b>>];\n", id,
                          core::dot_html_escaped(cond), core::dot_html_escaped(q.action));
     }
-    out += fmt::format("  {} -> {};\n  {} -> {};\n", dot_quoted(q.start), id, id, dot_quoted(q.end));
+    out +=
+        fmt::format("  {} -> {};\n  {} -> {};\n", dot_quoted(q.start), id, id, dot_quoted(q.end));
   }
   return out + "}\n";
 }

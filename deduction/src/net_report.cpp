@@ -31,7 +31,8 @@ nlohmann::json reachability_json(const PtNet& net, const ReachabilityReport& r) 
       {"quasi_live", r.quasi_live},
       {"live", r.live},
       {"one_safe", r.one_safe},
-      {"terminal_sccs", r.terminal_sccs ? nlohmann::json(*r.terminal_sccs) : nlohmann::json(nullptr)},
+      {"terminal_sccs",
+       r.terminal_sccs ? nlohmann::json(*r.terminal_sccs) : nlohmann::json(nullptr)},
   };
 }
 
@@ -51,8 +52,8 @@ std::string reachability_text(const PtNet& net, const ReachabilityReport& r) {
                      r.one_safe ? "one-safe" : "not one-safe");
   if (r.deadlock) {
     const auto ids = transition_ids(net, r.deadlock_witness);
-    out += fmt::format("deadlock: yes, reached by firing [{}] ({} step(s))\n",
-                       fmt::join(ids, " "), ids.size());
+    out += fmt::format("deadlock: yes, reached by firing [{}] ({} step(s))\n", fmt::join(ids, " "),
+                       ids.size());
   } else {
     out += r.complete ? "deadlock: none\n" : "deadlock: none found so far\n";
   }

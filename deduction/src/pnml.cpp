@@ -47,7 +47,8 @@ class Reader {
     int line = at ? at->GetLineNum() : 0;
     int column = 0;
     if (at && line > 0 && static_cast<std::size_t>(line) <= lines_.size()) {
-      const auto pos = lines_[static_cast<std::size_t>(line - 1)].find(std::string("<") + at->Name());
+      const auto pos =
+          lines_[static_cast<std::size_t>(line - 1)].find(std::string("<") + at->Name());
       if (pos != std::string::npos) column = static_cast<int>(pos) + 1;
     }
     diags_.add(file_, line, column, message);
@@ -56,7 +57,8 @@ class Reader {
   // The text of a label: <text>..</text>, or PIPE's <value>..</value>.
   std::optional<std::string> label_text(const XMLElement* label) {
     if (!label) return std::nullopt;
-    if (const auto* t = child(label, "text")) return std::string(trim(t->GetText() ? t->GetText() : ""));
+    if (const auto* t = child(label, "text"))
+      return std::string(trim(t->GetText() ? t->GetText() : ""));
     if (const auto* v = child(label, "value")) {
       return std::string(trim(v->GetText() ? v->GetText() : ""));
     }
@@ -72,8 +74,8 @@ class Reader {
     // PIPE writes "<token class>,<count>"; several classes would make this a coloured net.
     if (const auto comma = v.find(','); comma != std::string_view::npos) {
       if (v.find(',', comma + 1) != std::string_view::npos) {
-        error(label, std::string(what) + " of " + owner + " has several token classes ('" +
-                         *text + "'); MRS reads place/transition nets only");
+        error(label, std::string(what) + " of " + owner + " has several token classes ('" + *text +
+                         "'); MRS reads place/transition nets only");
         return fallback;
       }
       v = trim(v.substr(comma + 1));
@@ -82,8 +84,8 @@ class Reader {
     std::uint32_t n = 0;
     const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
     if (ec != std::errc() || ptr != v.data() + v.size()) {
-      error(label, std::string(what) + " of " + owner + " is not a non-negative integer: '" +
-                       *text + "'");
+      error(label,
+            std::string(what) + " of " + owner + " is not a non-negative integer: '" + *text + "'");
       return fallback;
     }
     return n;
@@ -122,9 +124,9 @@ class Reader {
         collect(e);
       } else if (name == "place") {
         if (!claim_id(e, id)) continue;
-        const auto p = net_.add_place(id, count(child(e, "initialMarking"), 0, "initial marking",
-                                                "place " + id),
-                                      label_text(child(e, "name")).value_or(""));
+        const auto p = net_.add_place(
+            id, count(child(e, "initialMarking"), 0, "initial marking", "place " + id),
+            label_text(child(e, "name")).value_or(""));
         net_.places[p].tool_specific = tool_specific(e);
       } else if (name == "transition") {
         if (!claim_id(e, id)) continue;
@@ -136,8 +138,9 @@ class Reader {
       } else if (name == "arc") {
         arcs_.push_back(e);
       } else if (name == "inhibitor" || name == "reset" || name == "read") {
-        error(e, "<" + std::string(name) + "> arcs are not supported: MRS reads place/transition "
-                 "nets only");
+        error(e, "<" + std::string(name) +
+                     "> arcs are not supported: MRS reads place/transition "
+                     "nets only");
       }
       // Anything else (name, graphics, toolspecific, finalmarkings, token classes) does not
       // change the net's behaviour; names and tool data are read above where they belong.
@@ -163,8 +166,9 @@ class Reader {
       std::string kind = type ? type : "normal";
       if (const auto* at = child(a, "arctype")) kind = label_text(at).value_or(kind);
       if (kind != "normal") {
-        error(a, what + " is an arc of type '" + kind + "': MRS reads place/transition nets "
-                 "only and will not read it as a normal arc");
+        error(a, what + " is an arc of type '" + kind +
+                     "': MRS reads place/transition nets "
+                     "only and will not read it as a normal arc");
         continue;
       }
       const std::string src = resolve(a->Attribute("source") ? a->Attribute("source") : "", a);

@@ -353,8 +353,12 @@ template <typename Cells>
 class Enabling {
  public:
   Enabling(const FlatNet& flat, std::size_t places, std::size_t transitions)
-      : flat_(flat), places_(places), words_((transitions + 63) / 64), always_(words_, 0),
-        by_place_(places * words_, 0), candidates_(words_, 0) {
+      : flat_(flat),
+        places_(places),
+        words_((transitions + 63) / 64),
+        always_(words_, 0),
+        by_place_(places * words_, 0),
+        candidates_(words_, 0) {
     for (const auto t : flat.always) always_[t / 64] |= std::uint64_t{1} << (t % 64);
     for (std::size_t p = 0; p < places; ++p) {
       for (const auto t : flat.by_first_input[p]) {
@@ -375,7 +379,8 @@ class Enabling {
     enabled_.clear();
     for (std::size_t w = 0; w < words_; ++w) {
       for (std::uint64_t bits = candidates_[w]; bits != 0; bits &= bits - 1) {
-        const auto t = static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)));
+        const auto t =
+            static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)));
         bool en = true;
         for (auto i = flat_.pre_begin[t]; i < flat_.pre_begin[t + 1]; ++i) {
           if (Cells::get(m, flat_.pre[i].place) < flat_.pre[i].weight) {
@@ -426,7 +431,8 @@ class MarkingHash {
   }
   [[nodiscard]] std::uint64_t raw(const std::uint8_t* m) const {
     std::uint64_t h = 0;
-    Cells::for_each_marked(m, places_, [&](std::uint32_t p, std::uint32_t v) { h += weight_[p] * v; });
+    Cells::for_each_marked(m, places_,
+                           [&](std::uint32_t p, std::uint32_t v) { h += weight_[p] * v; });
     return h;
   }
   [[nodiscard]] std::uint64_t delta(std::uint32_t t) const { return delta_[t]; }
@@ -455,8 +461,8 @@ struct Graph {
 template <typename EnabledAt>
 void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transitions,
                     EnabledAt&& enabled, ReachabilityReport& r) {
-  constexpr std::uint8_t kDone = 1;  // in a finished component
-  constexpr std::uint8_t kExit = 2;  // has an edge into another component
+  constexpr std::uint8_t kDone = 1;           // in a finished component
+  constexpr std::uint8_t kExit = 2;           // has an edge into another component
   std::vector<std::uint32_t> low(states, 0);  // 0: not yet visited; else the Tarjan low-link
   std::vector<std::uint8_t> flags(states, 0);
   std::vector<std::uint32_t> stack;  // visited states whose component is not finished
@@ -697,8 +703,8 @@ struct Expander {
   std::vector<std::uint8_t> current, next, succ;
   std::vector<std::uint64_t> succ_hash;
   // Of the last expand:
-  std::vector<std::uint32_t> edges_of;  // per state
-  std::vector<std::uint32_t> targets;   // a state, or kCandidate | candidate number
+  std::vector<std::uint32_t> edges_of;   // per state
+  std::vector<std::uint32_t> targets;    // a state, or kCandidate | candidate number
   std::vector<std::uint8_t> candidates;  // markings, `bytes` each
   std::vector<std::uint64_t> candidate_hash;
   std::vector<std::uint32_t> candidate_source, candidate_label;
@@ -710,9 +716,10 @@ struct Expander {
 };
 
 // Explores with markings packed by `Cells`, breadth-first one level at a time. A level of at
-// least `options.min_parallel_level` states is expanded by `threads` threads in slices; the merge then takes
-// the slices' new markings in state order, so states are numbered, edges stored and witnesses
-// chosen exactly as a single thread does. Returns nullopt if some place exceeds its range.
+// least `options.min_parallel_level` states is expanded by `threads` threads in slices; the merge
+// then takes the slices' new markings in state order, so states are numbered, edges stored and
+// witnesses chosen exactly as a single thread does. Returns nullopt if some place exceeds its
+// range.
 template <typename Cells>
 std::optional<ReachabilityReport> explore(const PtNet& net, const FlatNet& flat,
                                           const ReachabilityOptions& options) {

@@ -29,11 +29,20 @@ std::string escape_xml(const std::string& s) {
   std::string out;
   for (const char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -85,15 +94,17 @@ void TaskNet::validate(const std::string& file, core::Diagnostics& diags) const 
   if (initial_state.empty()) diags.add(file, 0, 0, "task net '" + name + "' has no initial state");
   if (!composite_initial_state.empty() &&
       !std::binary_search(states_list.begin(), states_list.end(), composite_initial_state)) {
-    diags.add(file, 0, 0, "composite initial state '" + composite_initial_state +
-                              "' is not a state of task net '" + name + "'");
+    diags.add(file, 0, 0,
+              "composite initial state '" + composite_initial_state +
+                  "' is not a state of task net '" + name + "'");
   }
   if (quadruples.empty()) diags.add(file, 0, 0, "task net '" + name + "' has no quadruples");
-  if (conditions.size() > 64) diags.add(file, 0, 0, "task net '" + name + "' declares more than 64 conditions");
+  if (conditions.size() > 64)
+    diags.add(file, 0, 0, "task net '" + name + "' declares more than 64 conditions");
   for (const auto& q : quadruples) {
     const std::string where = fmt::format("quadruple <{}, {}{}{}, {}, {}>", q.start, q.event,
-                                          q.event.empty() || q.guard.empty() ? "" : " & ",
-                                          q.guard, q.action.empty() ? "-" : q.action, q.end);
+                                          q.event.empty() || q.guard.empty() ? "" : " & ", q.guard,
+                                          q.action.empty() ? "-" : q.action, q.end);
     if (q.start.empty() || q.end.empty()) diags.add(file, 0, 0, where + ": a state is missing");
     if (q.event.empty() && q.guard.empty()) {
       diags.add(file, 0, 0, where + ": no transition condition");
@@ -124,17 +135,20 @@ PtNet TaskNet::compile() const {
   PtNet net;
   net.id = name;
   net.name = name;
-  std::string conds = std::string("<toolspecific tool=\"") + kTool + "\" version=\"1\"><conditions>";
+  std::string conds =
+      std::string("<toolspecific tool=\"") + kTool + "\" version=\"1\"><conditions>";
   for (const auto& c : conditions) {
     conds += "<condition id=\"" + escape_xml(c.name) + "\"";
     if (c.kind == ConditionDecl::Kind::kEvent) conds += " kind=\"event\"";
-    if (!c.exclusive_group.empty()) conds += " exclusiveGroup=\"" + escape_xml(c.exclusive_group) + "\"";
+    if (!c.exclusive_group.empty())
+      conds += " exclusiveGroup=\"" + escape_xml(c.exclusive_group) + "\"";
     if (c.fallback) conds += " default=\"true\"";
     conds += "/>";
   }
   conds += "</conditions>";
   if (!composite_initial_state.empty()) {
-    conds += "<compositeInitialState>" + escape_xml(composite_initial_state) + "</compositeInitialState>";
+    conds += "<compositeInitialState>" + escape_xml(composite_initial_state) +
+             "</compositeInitialState>";
   }
   for (const auto& k : object_kinds) conds += "<objectKind>" + escape_xml(k) + "</objectKind>";
   conds += "</toolspecific>";
@@ -175,7 +189,8 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
     if (doc.Parse(ts.xml.c_str()) != tinyxml2::XML_SUCCESS) continue;
     const auto* root = doc.RootElement();
     if (const auto* cs = root->FirstChildElement("conditions")) {
-      for (auto* c = cs->FirstChildElement("condition"); c; c = c->NextSiblingElement("condition")) {
+      for (auto* c = cs->FirstChildElement("condition"); c;
+           c = c->NextSiblingElement("condition")) {
         ConditionDecl d;
         d.name = c->Attribute("id") ? c->Attribute("id") : "";
         d.kind = c->Attribute("kind", "event") ? ConditionDecl::Kind::kEvent
@@ -186,7 +201,8 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
       }
     }
     tn.composite_initial_state = text_of(root->FirstChildElement("compositeInitialState"));
-    for (auto* k = root->FirstChildElement("objectKind"); k; k = k->NextSiblingElement("objectKind")) {
+    for (auto* k = root->FirstChildElement("objectKind"); k;
+         k = k->NextSiblingElement("objectKind")) {
       tn.object_kinds.push_back(text_of(k));
     }
   }
@@ -202,9 +218,10 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
     }
     any = true;
     if (t.pre.size() != 1 || t.post.size() != 1 || t.pre[0].weight != 1 || t.post[0].weight != 1) {
-      diags.add(file, 0, 0, "transition " + t.id +
-                                " is not a quadruple: it must take one token from one state "
-                                "and put one in one state");
+      diags.add(file, 0, 0,
+                "transition " + t.id +
+                    " is not a quadruple: it must take one token from one state "
+                    "and put one in one state");
       continue;
     }
     tinyxml2::XMLDocument doc;
@@ -234,8 +251,8 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
     if (p.initial > 1) diags.add(file, 0, 0, "place " + p.id + " holds more than one token");
   }
   if (marked.size() != 1) {
-    diags.add(file, 0, 0, fmt::format("a task net marks exactly one state; this one marks {}",
-                                      marked.size()));
+    diags.add(file, 0, 0,
+              fmt::format("a task net marks exactly one state; this one marks {}", marked.size()));
   } else {
     tn.initial_state = marked[0];
   }
@@ -289,8 +306,9 @@ nlohmann::json task_net_json(const TaskNetReport& r) {
 }
 
 std::string task_net_text(const TaskNetReport& r) {
-  std::string out = fmt::format("task net {}: generates {}\n", r.name,
-                                r.actions.empty() ? "no action" : fmt::format("{}", fmt::join(r.actions, ", ")));
+  std::string out =
+      fmt::format("task net {}: generates {}\n", r.name,
+                  r.actions.empty() ? "no action" : fmt::format("{}", fmt::join(r.actions, ", ")));
   if (r.nondeterminism.empty()) {
     out += "nondeterminism: none (every choice is between exclusive conditions)\n";
   }
@@ -332,7 +350,7 @@ core::Result<std::shared_ptr<const CompiledTaskNet>, core::Diagnostics> Compiled
     }
     e.event = q.event.empty() ? -1 : static_cast<std::int8_t>(q.event == "Grasp" ? 0 : 1);
     e.has_action = !q.action.empty();
-    auto& list = e.event < 0 ? c->automatic_[index_of(q.start)]
+    auto& list = e.event < 0    ? c->automatic_[index_of(q.start)]
                  : e.event == 0 ? c->on_grasp_[index_of(q.start)]
                                 : c->on_release_[index_of(q.start)];
     list.push_back(e);
@@ -362,8 +380,7 @@ std::optional<CompiledTaskNet::StateId> CompiledTaskNet::state(const std::string
 }
 
 const CompiledTaskNet::Edge* CompiledTaskNet::choose(const std::vector<Edge>& edges,
-                                                     ConditionEvaluator& eval,
-                                                     std::uint64_t& asked,
+                                                     ConditionEvaluator& eval, std::uint64_t& asked,
                                                      std::uint64_t& held) const {
   const auto ask = [&](std::size_t k) {
     const std::uint64_t bit = std::uint64_t{1} << k;
@@ -408,7 +425,8 @@ CompiledTaskNet::Trace CompiledTaskNet::on_event(StateId state, LogicalEvent eve
   for (std::size_t n = 0; e && n <= net_.quadruples.size(); ++n) {
     t.state = e->end;
     ++t.steps;
-    if (e->has_action && t.action_count < kMaxActionsPerEvent) t.actions[t.action_count++] = e->quadruple;
+    if (e->has_action && t.action_count < kMaxActionsPerEvent)
+      t.actions[t.action_count++] = e->quadruple;
     e = choose(automatic_[t.state], eval, asked, held);
   }
   return t;

@@ -794,8 +794,8 @@ const Library& Library::standard() {
     f("blocker_in", {"object", "location"}, "the first other object in the location", false,
       blocker_in);
     f("location_of_kind", {"kind"}, "the first location of that kind", false, location_of_kind);
-    f("location_at", {"kind", "pose"}, "the location of that kind the pose lies in, else the nearest", false,
-      location_at);
+    f("location_at", {"kind", "pose"},
+      "the location of that kind the pose lies in, else the nearest", false, location_at);
     f("holder", {"object"}, "the first robot holding the object (none if nobody)", false, holder);
     f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false,
       holder_grip);

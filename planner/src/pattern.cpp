@@ -17,14 +17,16 @@ using core::Failure;
 /// Parses expression text; variables resolve through `var` (-1: unknown).
 class ExprParser {
  public:
-  ExprParser(const std::string& text, const Library& lib, std::function<int(const std::string&)> var)
+  ExprParser(const std::string& text, const Library& lib,
+             std::function<int(const std::string&)> var)
       : s_(text), lib_(lib), var_(std::move(var)) {}
 
   core::Result<Expr, std::string> parse() {
     auto e = term();
     if (!e) return e;
     skip();
-    if (i_ != s_.size()) return Failure{std::string("unexpected '") + s_.substr(i_) + "' in '" + s_ + "'"};
+    if (i_ != s_.size())
+      return Failure{std::string("unexpected '") + s_.substr(i_) + "' in '" + s_ + "'"};
     return e;
   }
 
@@ -61,7 +63,8 @@ class ExprParser {
       e.function = lib_.function(word);
       if (!e.function) {
         std::string msg = "unknown function '" + word + "'";
-        if (auto near = core::closest_match(word, lib_.function_names())) msg += "; did you mean '" + *near + "'?";
+        if (auto near = core::closest_match(word, lib_.function_names()))
+          msg += "; did you mean '" + *near + "'?";
         return Failure{msg};
       }
       skip();
@@ -85,8 +88,8 @@ class ExprParser {
         }
       }
       if (e.args.size() != e.function->params.size()) {
-        return Failure{word + " takes " + std::to_string(e.function->params.size()) + " argument(s), not " +
-                       std::to_string(e.args.size())};
+        return Failure{word + " takes " + std::to_string(e.function->params.size()) +
+                       " argument(s), not " + std::to_string(e.args.size())};
       }
       e.text = s_.substr(start, i_ - start);
       return e;
@@ -94,13 +97,15 @@ class ExprParser {
     if (word[0] == '?') {
       e.kind = Expr::Kind::kVariable;
       e.variable = var_(word);
-      if (e.variable < 0) return Failure{"variable '" + word + "' is not declared (above this use)"};
+      if (e.variable < 0)
+        return Failure{"variable '" + word + "' is not declared (above this use)"};
       return e;
     }
     e.kind = Expr::Kind::kLiteral;
     char* end = nullptr;
     const double d = std::strtod(word.c_str(), &end);
-    if (end && *end == '\0' && (std::isdigit(static_cast<unsigned char>(word[0])) || word[0] == '-')) {
+    if (end && *end == '\0' &&
+        (std::isdigit(static_cast<unsigned char>(word[0])) || word[0] == '-')) {
       e.literal = Value(d);
     } else if (word == "true" || word == "false") {
       e.literal = Value(word == "true");
@@ -117,7 +122,8 @@ class ExprParser {
 };
 
 void collect_vars(const Expr& e, std::vector<int>& out) {
-  if (e.kind == Expr::Kind::kVariable && std::find(out.begin(), out.end(), e.variable) == out.end()) {
+  if (e.kind == Expr::Kind::kVariable &&
+      std::find(out.begin(), out.end(), e.variable) == out.end()) {
     out.push_back(e.variable);
   }
   for (const auto& a : e.args) collect_vars(a, out);
@@ -133,10 +139,14 @@ class PatternReader {
     if (!doc) return std::nullopt;
     const YAML::Node root = *doc;
     if (!root.IsMap()) {
-      r_.diagnostics().add(r_.file(), 1, 1, "a pattern file is a mapping with pattern, variables, unary, binary and steps");
+      r_.diagnostics().add(
+          r_.file(), 1, 1,
+          "a pattern file is a mapping with pattern, variables, unary, binary and steps");
       return std::nullopt;
     }
-    r_.check_keys(root, {"pattern", "description", "variables", "reserve", "unary", "binary", "steps"}, "a pattern");
+    r_.check_keys(root,
+                  {"pattern", "description", "variables", "reserve", "unary", "binary", "steps"},
+                  "a pattern");
     p_.file = r_.file();
     p_.name = r_.text(root, "pattern");
     p_.description = r_.text(root, "description", false);
@@ -167,7 +177,8 @@ class PatternReader {
           }
           r_.check_keys(g, {"group", "constraints"}, "a binary group");
           const auto var = r_.text(g, "group");
-          if (!var.empty() && p_.variable(var) < 0) r_.error(g["group"], "group variable '" + var + "' is not declared");
+          if (!var.empty() && p_.variable(var) < 0)
+            r_.error(g["group"], "group variable '" + var + "' is not declared");
           const auto cs = g["constraints"];
           if (!cs || !cs.IsSequence()) {
             r_.error(g, "a group needs a list of constraints");
@@ -200,8 +211,8 @@ class PatternReader {
     return expr_text(n.Scalar(), n, what, visible);
   }
 
-  std::optional<Expr> expr_text(const std::string& text, const YAML::Node& at, const std::string& what,
-                                int visible) {
+  std::optional<Expr> expr_text(const std::string& text, const YAML::Node& at,
+                                const std::string& what, int visible) {
     auto var = [&](const std::string& name) {
       const int i = p_.variable(name);
       return i >= 0 && i < visible ? i : -1;
@@ -238,7 +249,8 @@ class PatternReader {
 
   void read_variables(const YAML::Node& list, const YAML::Node& root) {
     if (!list || !list.IsSequence()) {
-      r_.error(list ? list : root, "variables must be a list of {name: ?x, input|value|candidates: ...}");
+      r_.error(list ? list : root,
+               "variables must be a list of {name: ?x, input|value|candidates: ...}");
       return;
     }
     for (const auto& v : list) {
@@ -250,8 +262,10 @@ class PatternReader {
       VariableDecl d;
       d.name = r_.text(v, "name");
       if (d.name.empty()) continue;
-      if (d.name[0] != '?') r_.error(v["name"], "a variable's name starts with '?': '?" + d.name + "'");
-      if (p_.variable(d.name) >= 0) r_.error(v["name"], "variable '" + d.name + "' is declared twice");
+      if (d.name[0] != '?')
+        r_.error(v["name"], "a variable's name starts with '?': '?" + d.name + "'");
+      if (p_.variable(d.name) >= 0)
+        r_.error(v["name"], "variable '" + d.name + "' is declared twice");
       const int sources = (v["input"] ? 1 : 0) + (v["value"] ? 1 : 0) + (v["candidates"] ? 1 : 0);
       if (sources != 1) {
         r_.error(v, "variable '" + d.name + "' needs exactly one of input, value, candidates");
@@ -277,7 +291,8 @@ class PatternReader {
           collect_vars(d.expr, d.depends_on);
           const bool is_set = d.expr.kind == Expr::Kind::kCall && d.expr.function->set;
           if (d.source == VariableDecl::Source::kCandidates && !is_set) {
-            r_.error(node, "candidates of " + d.name + " must come from a set function (" + d.expr.text + " gives one value)");
+            r_.error(node, "candidates of " + d.name + " must come from a set function (" +
+                               d.expr.text + " gives one value)");
           }
           if (d.source == VariableDecl::Source::kValue && is_set) {
             r_.error(node, d.expr.text + " gives a set: use 'candidates:' for " + d.name);
@@ -300,7 +315,8 @@ class PatternReader {
     u.def = lib_.constraint(u.name);
     if (!u.name.empty() && !u.def) {
       std::string msg = "unknown constraint '" + u.name + "'";
-      if (auto near = core::closest_match(u.name, lib_.constraint_names())) msg += "; did you mean '" + *near + "'?";
+      if (auto near = core::closest_match(u.name, lib_.constraint_names()))
+        msg += "; did you mean '" + *near + "'?";
       r_.error(c["constraint"], msg);
     }
     const auto args = c["args"];
@@ -320,8 +336,9 @@ class PatternReader {
         }
       }
       if (u.def && u.args.size() != u.def->params.size()) {
-        r_.error(args, u.name + " takes " + std::to_string(u.def->params.size()) + " argument(s) (" +
-                           join(u.def->params) + "), not " + std::to_string(u.args.size()));
+        r_.error(args, u.name + " takes " + std::to_string(u.def->params.size()) +
+                           " argument(s) (" + join(u.def->params) + "), not " +
+                           std::to_string(u.args.size()));
       }
     }
     u.bypassable = r_.flag(c, "bypass", false);
@@ -337,7 +354,9 @@ class PatternReader {
 
   void read_rule(const YAML::Node& r, const YAML::Node& at, ConstraintUse& u) {
     if (!r || !r.IsMap()) {
-      r_.error(r ? r : at, "constraint " + u.name + " needs a rule: {reassign: [?var]}, {invoke: pattern, bind: {...}} or {ask_user: message}");
+      r_.error(r ? r : at, "constraint " + u.name +
+                               " needs a rule: {reassign: [?var]}, {invoke: pattern, bind: {...}} "
+                               "or {ask_user: message}");
       return;
     }
     r_.check_keys(r, {"reassign", "invoke", "bind", "ask_user"}, "a rule");
@@ -352,8 +371,10 @@ class PatternReader {
         const int i = p_.variable(v);
         if (i < 0) {
           r_.error(r["reassign"], "reassign names '" + v + "', which is not a variable");
-        } else if (p_.variables[static_cast<std::size_t>(i)].source == VariableDecl::Source::kValue) {
-          r_.error(r["reassign"], v + " has a single value; only candidates and inputs can be reassigned");
+        } else if (p_.variables[static_cast<std::size_t>(i)].source ==
+                   VariableDecl::Source::kValue) {
+          r_.error(r["reassign"],
+                   v + " has a single value; only candidates and inputs can be reassigned");
         } else {
           u.rule.reassign.push_back(i);
         }
@@ -384,7 +405,8 @@ class PatternReader {
 
   void read_steps(const YAML::Node& list, const YAML::Node& root) {
     if (!list || !list.IsSequence()) {
-      r_.error(list ? list : root, "steps must be a list of {robot: ..., do: move_to|grasp|release|hold|weld, ...}");
+      r_.error(list ? list : root,
+               "steps must be a list of {robot: ..., do: move_to|grasp|release|hold|weld, ...}");
       return;
     }
     std::set<std::string> labels;
@@ -393,8 +415,10 @@ class PatternReader {
         r_.error(s, "a step is a mapping {robot: ..., do: ...}");
         continue;
       }
-      r_.check_keys(s, {"id", "robot", "do", "object", "other", "composite", "duration_s", "at", "grip",
-                        "weld_point", "home", "approach", "when", "after"}, "a step");
+      r_.check_keys(s,
+                    {"id", "robot", "do", "object", "other", "composite", "duration_s", "at",
+                     "grip", "weld_point", "home", "approach", "when", "after"},
+                    "a step");
       StepTemplate t;
       t.label = r_.text(s, "id", false);
       const auto kind = r_.text(s, "do");
@@ -403,7 +427,8 @@ class PatternReader {
       if (k == kinds.end()) {
         if (!kind.empty()) {
           std::string msg = "unknown step '" + kind + "' (move_to, grasp, release, hold, weld)";
-          if (auto near = core::closest_match(kind, kinds)) msg += "; did you mean '" + *near + "'?";
+          if (auto near = core::closest_match(kind, kinds))
+            msg += "; did you mean '" + *near + "'?";
           r_.error(s["do"], msg);
         }
         continue;
@@ -431,9 +456,14 @@ class PatternReader {
             need("grip", t.grip);
           }
           break;
-        case StepKind::kGrasp: need("object", t.object); break;
-        case StepKind::kRelease: break;
-        case StepKind::kHold: t.duration_s = r_.number(s, "duration_s", 0, "s"); break;
+        case StepKind::kGrasp:
+          need("object", t.object);
+          break;
+        case StepKind::kRelease:
+          break;
+        case StepKind::kHold:
+          t.duration_s = r_.number(s, "duration_s", 0, "s");
+          break;
         case StepKind::kWeld:
           need("object", t.object);
           need("other", t.other);
@@ -450,7 +480,8 @@ class PatternReader {
           if (a == "repairs") continue;
           if (a.rfind("repairs:", 0) == 0) {
             const auto c = a.substr(8);
-            if (std::none_of(p_.constraints.begin(), p_.constraints.end(), [&](const auto& u) { return u.name == c; })) {
+            if (std::none_of(p_.constraints.begin(), p_.constraints.end(),
+                             [&](const auto& u) { return u.name == c; })) {
               r_.error(s["after"], "'" + a + "': the pattern has no constraint " + c);
             }
           } else if (!labels.count(a)) {
@@ -458,7 +489,8 @@ class PatternReader {
           }
         }
       }
-      if (!t.label.empty() && !labels.insert(t.label).second) r_.error(s["id"], "step id '" + t.label + "' is used twice");
+      if (!t.label.empty() && !labels.insert(t.label).second)
+        r_.error(s["id"], "step id '" + t.label + "' is used twice");
       p_.steps.push_back(std::move(t));
     }
   }
@@ -469,8 +501,8 @@ class PatternReader {
 };
 
 core::Result<std::vector<DispatchRule>, core::Diagnostics> read_dispatch(const std::string& file,
-                                                                        const std::string& text,
-                                                                        const Library& lib) {
+                                                                         const std::string& text,
+                                                                         const Library& lib) {
   core::YamlReader r(file);
   std::vector<DispatchRule> out;
   auto doc = r.parse(text);
@@ -497,7 +529,8 @@ core::Result<std::vector<DispatchRule>, core::Diagnostics> read_dispatch(const s
               r.error(kv.second, "a binding is an expression");
               continue;
             }
-            auto e = ExprParser(kv.second.Scalar(), lib, [](const std::string&) { return -1; }).parse();
+            auto e =
+                ExprParser(kv.second.Scalar(), lib, [](const std::string&) { return -1; }).parse();
             if (!e) {
               r.error(kv.second, "binding of " + kv.first.Scalar() + ": " + e.error());
               continue;
@@ -519,11 +552,16 @@ core::Result<std::vector<DispatchRule>, core::Diagnostics> read_dispatch(const s
 
 const char* to_string(StepKind k) noexcept {
   switch (k) {
-    case StepKind::kMoveTo: return "move_to";
-    case StepKind::kGrasp: return "grasp";
-    case StepKind::kRelease: return "release";
-    case StepKind::kHold: return "hold";
-    case StepKind::kWeld: return "weld";
+    case StepKind::kMoveTo:
+      return "move_to";
+    case StepKind::kGrasp:
+      return "grasp";
+    case StepKind::kRelease:
+      return "release";
+    case StepKind::kHold:
+      return "hold";
+    case StepKind::kWeld:
+      return "weld";
   }
   return "?";
 }
@@ -565,20 +603,23 @@ core::Result<PatternSet, core::Diagnostics> PatternSet::parse(
     const auto* target = set.find(pattern);
     if (!target) {
       std::string msg = "no pattern '" + pattern + "' is loaded";
-      if (auto near = core::closest_match(pattern, set.names())) msg += "; did you mean '" + *near + "'?";
+      if (auto near = core::closest_match(pattern, set.names()))
+        msg += "; did you mean '" + *near + "'?";
       diags.add(file, pos.first, pos.second, msg);
       return;
     }
     for (const auto& n : names) {
       const int i = target->variable(n);
-      if (i < 0 || target->variables[static_cast<std::size_t>(i)].source != VariableDecl::Source::kInput) {
+      if (i < 0 ||
+          target->variables[static_cast<std::size_t>(i)].source != VariableDecl::Source::kInput) {
         diags.add(file, pos.first, pos.second, "pattern " + pattern + " has no input '" + n + "'");
       }
     }
     for (const auto& v : target->variables) {
       if (v.source == VariableDecl::Source::kInput && !v.fallback &&
           std::find(names.begin(), names.end(), v.name) == names.end()) {
-        diags.add(file, pos.first, pos.second, "pattern " + pattern + " needs input '" + v.name + "'");
+        diags.add(file, pos.first, pos.second,
+                  "pattern " + pattern + " needs input '" + v.name + "'");
       }
     }
   };
@@ -600,9 +641,9 @@ core::Result<PatternSet, core::Diagnostics> PatternSet::parse(
   return set;
 }
 
-core::Result<PatternSet, core::Diagnostics> PatternSet::load(const std::vector<std::string>& pattern_files,
-                                                            const std::string& dispatch_file,
-                                                            const Library& lib) {
+core::Result<PatternSet, core::Diagnostics> PatternSet::load(
+    const std::vector<std::string>& pattern_files, const std::string& dispatch_file,
+    const Library& lib) {
   core::Diagnostics diags;
   std::vector<std::pair<std::string, std::string>> texts;
   for (const auto& f : pattern_files) {
@@ -621,11 +662,13 @@ core::Result<PatternSet, core::Diagnostics> PatternSet::load(const std::vector<s
   return parse(texts, {dispatch_file, *d}, lib);
 }
 
-core::Result<PatternSet, core::Diagnostics> PatternSet::load_dir(const std::string& dir, const Library& lib) {
+core::Result<PatternSet, core::Diagnostics> PatternSet::load_dir(const std::string& dir,
+                                                                 const Library& lib) {
   std::vector<std::string> files;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    if (e.path().extension() == ".yaml" && e.path().filename() != "dispatch.yaml") files.push_back(e.path().string());
+    if (e.path().extension() == ".yaml" && e.path().filename() != "dispatch.yaml")
+      files.push_back(e.path().string());
   }
   if (ec) {
     core::Diagnostics d;
@@ -650,9 +693,12 @@ std::vector<std::string> PatternSet::names() const {
 core::Result<std::vector<Value>> evaluate(const Expr& e, const std::vector<Value>& values,
                                           const EvalContext& ctx) {
   switch (e.kind) {
-    case Expr::Kind::kLiteral: return std::vector<Value>{e.literal};
-    case Expr::Kind::kVariable: return std::vector<Value>{values.at(static_cast<std::size_t>(e.variable))};
-    case Expr::Kind::kCall: break;
+    case Expr::Kind::kLiteral:
+      return std::vector<Value>{e.literal};
+    case Expr::Kind::kVariable:
+      return std::vector<Value>{values.at(static_cast<std::size_t>(e.variable))};
+    case Expr::Kind::kCall:
+      break;
   }
   Args args;
   for (const auto& a : e.args) {

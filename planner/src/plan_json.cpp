@@ -11,11 +11,12 @@ nlohmann::json position(const Pose& p) {
 }
 
 void tree_lines(const PlanNode& n, std::string& out) {
-  out += std::string(static_cast<std::size_t>(2 * (n.level - 1)), ' ') + std::to_string(n.order) + ". " + n.pattern +
-         " (level " + std::to_string(n.level) + ")";
+  out += std::string(static_cast<std::size_t>(2 * (n.level - 1)), ' ') + std::to_string(n.order) +
+         ". " + n.pattern + " (level " + std::to_string(n.level) + ")";
   if (!n.cause.empty()) out += " <- " + n.cause;
   for (const auto& [k, v] : n.bindings) {
-    if (k == "?agent" || k == "?object" || k == "?object_1" || k == "?object_2" || k == "?compound_object") {
+    if (k == "?agent" || k == "?object" || k == "?object_1" || k == "?object_2" ||
+        k == "?compound_object") {
       out += "  " + k + "=" + v;
     }
   }
@@ -30,7 +31,7 @@ nlohmann::json to_json(const PlanNode& node) {
   for (const auto& [k, v] : node.bindings) bindings[k] = v;
   nlohmann::json children = nlohmann::json::array();
   for (const auto& c : node.children) children.push_back(to_json(c));
-  return {{"pattern", node.pattern}, {"level", node.level},   {"order", node.order},
+  return {{"pattern", node.pattern}, {"level", node.level},  {"order", node.order},
           {"cause", node.cause},     {"bindings", bindings}, {"steps", node.steps},
           {"children", children}};
 }
@@ -44,14 +45,24 @@ nlohmann::json to_json(const Plan& plan) {
   j["tree"] = to_json(plan.tree);
   auto& ex = j["explanation"] = nlohmann::json::array();
   for (const auto& e : plan.explanation) {
-    ex.push_back({{"pattern", e.pattern}, {"level", e.level}, {"constraint", e.constraint}, {"holds", e.holds},
-                  {"detail", e.detail}, {"rule", e.rule}, {"solution", e.solution}});
+    ex.push_back({{"pattern", e.pattern},
+                  {"level", e.level},
+                  {"constraint", e.constraint},
+                  {"holds", e.holds},
+                  {"detail", e.detail},
+                  {"rule", e.rule},
+                  {"solution", e.solution}});
   }
   auto& steps = j["steps"] = nlohmann::json::array();
   for (const auto& s : plan.steps) {
-    nlohmann::json step = {{"id", s.id},         {"robot", s.robot},   {"primitive", to_string(s.kind)},
-                           {"object", s.object}, {"after", s.after},   {"pattern", s.pattern},
-                           {"level", s.level},   {"estimated_start_s", s.start_s},
+    nlohmann::json step = {{"id", s.id},
+                           {"robot", s.robot},
+                           {"primitive", to_string(s.kind)},
+                           {"object", s.object},
+                           {"after", s.after},
+                           {"pattern", s.pattern},
+                           {"level", s.level},
+                           {"estimated_start_s", s.start_s},
                            {"estimated_end_s", s.end_s}};
     if (s.kind == StepKind::kMoveTo) step["target"] = position(s.target);
     if (s.kind == StepKind::kWeld) {
@@ -63,8 +74,9 @@ nlohmann::json to_json(const Plan& plan) {
   }
   if (plan.user_request) {
     const auto& u = *plan.user_request;
-    j["user_request"] = {{"pattern", u.pattern},       {"level", u.level},     {"constraint", u.constraint},
-                         {"variable", u.variable},     {"objects", u.objects}, {"message", u.message},
+    j["user_request"] = {{"pattern", u.pattern},       {"level", u.level},
+                         {"constraint", u.constraint}, {"variable", u.variable},
+                         {"objects", u.objects},       {"message", u.message},
                          {"bypassable", u.bypassable}, {"chain", u.chain}};
   }
   if (!plan.failure.empty()) j["failure"] = plan.failure;
@@ -85,14 +97,16 @@ namespace {
 using core::dot_quoted;
 
 void dot_node(const PlanNode& n, std::string& out) {
-  std::string label = std::to_string(n.order) + ". " + n.pattern + "\nlevel " + std::to_string(n.level);
+  std::string label =
+      std::to_string(n.order) + ". " + n.pattern + "\nlevel " + std::to_string(n.level);
   for (const auto& [k, v] : n.bindings) {
     if (k == "?agent" || k == "?object" || k == "?compound_object") label += "\n" + k + " = " + v;
   }
   out += "  n" + std::to_string(n.order) + " [label=" + dot_quoted(label) + "];\n";
   for (const auto& c : n.children) {
     dot_node(c, out);
-    out += "  n" + std::to_string(n.order) + " -> n" + std::to_string(c.order) + " [label=" + dot_quoted(c.cause) + "];\n";
+    out += "  n" + std::to_string(n.order) + " -> n" + std::to_string(c.order) +
+           " [label=" + dot_quoted(c.cause) + "];\n";
   }
 }
 
@@ -105,13 +119,15 @@ std::string plan_dot(const Plan& plan) {
 }
 
 std::string pattern_dot(const Pattern& p) {
-  std::string out = "digraph " + dot_quoted(p.name) + " {\n  rankdir=LR;\n  node [fontname=Helvetica];\n";
+  std::string out =
+      "digraph " + dot_quoted(p.name) + " {\n  rankdir=LR;\n  node [fontname=Helvetica];\n";
   for (std::size_t i = 0; i < p.variables.size(); ++i) {
     const auto& v = p.variables[i];
-    const char* how = v.source == VariableDecl::Source::kInput ? "input"
+    const char* how = v.source == VariableDecl::Source::kInput   ? "input"
                       : v.source == VariableDecl::Source::kValue ? v.expr.text.c_str()
                                                                  : v.expr.text.c_str();
-    out += "  v" + std::to_string(i) + " [shape=ellipse, label=" + dot_quoted(v.name + "\n" + how) + "];\n";
+    out += "  v" + std::to_string(i) + " [shape=ellipse, label=" + dot_quoted(v.name + "\n" + how) +
+           "];\n";
   }
   for (std::size_t i = 0; i < p.constraints.size(); ++i) {
     const auto& c = p.constraints[i];
@@ -121,12 +137,18 @@ std::string pattern_dot(const Pattern& p) {
         rule = "reassign";
         for (int v : c.rule.reassign) rule += " " + p.variables[static_cast<std::size_t>(v)].name;
         break;
-      case Rule::Kind::kInvoke: rule = "invoke " + c.rule.pattern; break;
-      case Rule::Kind::kAskUser: rule = "ask_user"; break;
+      case Rule::Kind::kInvoke:
+        rule = "invoke " + c.rule.pattern;
+        break;
+      case Rule::Kind::kAskUser:
+        rule = "ask_user";
+        break;
     }
     const std::string group = c.group.empty() ? "unary" : "group " + c.group;
-    out += "  c" + std::to_string(i) + " [shape=box, label=" + dot_quoted(c.name + "\n(" + group + ")\n" + rule) + "];\n";
-    for (int v : c.reads) out += "  v" + std::to_string(v) + " -> c" + std::to_string(i) + " [arrowhead=none];\n";
+    out += "  c" + std::to_string(i) +
+           " [shape=box, label=" + dot_quoted(c.name + "\n(" + group + ")\n" + rule) + "];\n";
+    for (int v : c.reads)
+      out += "  v" + std::to_string(v) + " -> c" + std::to_string(i) + " [arrowhead=none];\n";
   }
   return out + "}\n";
 }

@@ -9,7 +9,8 @@ namespace mrs::planner {
 
 ActionControllerActor::ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
                                              actors::Address<DispatcherProtocol> dispatcher,
-                                             actors::Sink<PlanReady> out, std::shared_ptr<State> state)
+                                             actors::Sink<PlanReady> out,
+                                             std::shared_ptr<State> state)
     : patterns_(std::move(patterns)),
       dispatcher_(std::move(dispatcher)),
       out_(std::move(out)),
@@ -27,7 +28,8 @@ void ActionControllerActor::reject(const PlanTask& t, std::string reason) {
 
 void ActionControllerActor::on(PlanTask t) {
   const auto& rules = patterns_->dispatch();
-  if (std::none_of(rules.begin(), rules.end(), [&](const DispatchRule& r) { return r.task == t.task.action; })) {
+  if (std::none_of(rules.begin(), rules.end(),
+                   [&](const DispatchRule& r) { return r.task == t.task.action; })) {
     return reject(t, "no action pattern plans " + t.task.action);
   }
   if (t.task.objects.empty()) return reject(t, t.task.action + " names no object");
@@ -44,11 +46,13 @@ void ActionControllerActor::on(PlanTask t) {
 
 void ActionControllerActor::on(Planned p) {
   for (const auto& o : p.request.task.objects) {
-    if (auto it = planning_.find(o); it != planning_.end() && it->second == p.request.task.seq) planning_.erase(it);
+    if (auto it = planning_.find(o); it != planning_.end() && it->second == p.request.task.seq)
+      planning_.erase(it);
   }
   std::function<void(const PlanNode&)> record = [&](const PlanNode& n) {
     if (n.pattern.empty()) return;
-    log_.push_back({p.request.task.seq, p.request.task.operator_id, p.request.task.time_s, n.pattern, n.level, n.order});
+    log_.push_back({p.request.task.seq, p.request.task.operator_id, p.request.task.time_s,
+                    n.pattern, n.level, n.order});
     for (const auto& c : n.children) record(c);
   };
   record(p.plan.tree);
@@ -56,9 +60,9 @@ void ActionControllerActor::on(Planned p) {
   out_.send(PlanReady{std::move(p.request.task), std::move(p.plan)});
 }
 
-ActionDispatcherActor::ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns,
-                                             const core::Kinematics& kinematics,
-                                             std::map<std::string, actors::Address<PatternPlannerProtocol>> planners)
+ActionDispatcherActor::ActionDispatcherActor(
+    std::shared_ptr<const PatternSet> patterns, const core::Kinematics& kinematics,
+    std::map<std::string, actors::Address<PatternPlannerProtocol>> planners)
     : patterns_(std::move(patterns)), kinematics_(kinematics), planners_(std::move(planners)) {}
 
 void ActionDispatcherActor::on(Dispatch d) {
@@ -77,7 +81,8 @@ void ActionDispatcherActor::on(Dispatch d) {
   it->second.send(PlanPattern{std::move(*call), std::move(d.request), std::move(d.reply_to)});
 }
 
-PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const Solver> solver) : solver_(std::move(solver)) {}
+PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const Solver> solver)
+    : solver_(std::move(solver)) {}
 
 void PatternPlannerActor::on(PlanPattern p) {
   const TaskView view{p.request.task.action, p.request.task.objects};
@@ -92,13 +97,15 @@ PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const Pattern
   const actors::SupervisionOptions restart{.redeliver_failed = true};
   p.solver = std::make_shared<const Solver>(*patterns, kinematics, std::move(options));
   for (const auto& name : patterns->names()) {
-    p.planners[name] = rt.spawn<PatternPlannerActor>({.name = "planner:" + name, .supervision = restart}, p.solver);
+    p.planners[name] = rt.spawn<PatternPlannerActor>(
+        {.name = "planner:" + name, .supervision = restart}, p.solver);
   }
-  p.dispatcher = rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart}, patterns,
-                                                 std::cref(kinematics), p.planners);
-  p.controller = rt.spawn<ActionControllerActor>({.name = "action_controller", .supervision = restart},
-                                                 std::move(patterns), p.dispatcher, std::move(out),
-                                                 std::make_shared<ActionControllerActor::State>());
+  p.dispatcher =
+      rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart},
+                                      patterns, std::cref(kinematics), p.planners);
+  p.controller = rt.spawn<ActionControllerActor>(
+      {.name = "action_controller", .supervision = restart}, std::move(patterns), p.dispatcher,
+      std::move(out), std::make_shared<ActionControllerActor::State>());
   return p;
 }
 

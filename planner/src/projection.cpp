@@ -13,7 +13,8 @@ Eigen::Vector3d half_extent(const Eigen::Isometry3d& pose, const Eigen::Vector3d
 
 }  // namespace
 
-Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model_(std::move(model)) {
+Projection::Projection(std::shared_ptr<const core::WorkcellModel> model)
+    : model_(std::move(model)) {
   auto robot_ids = std::make_shared<std::unordered_map<std::string, int>>();
   auto object_ids = std::make_shared<std::unordered_map<std::string, int>>();
   for (const auto& r : model_->robots) {
@@ -54,8 +55,10 @@ Projection::Projection(std::shared_ptr<const core::WorkcellModel> model) : model
     const auto& o = objects_[i];
     const Eigen::Vector3d h = half_extent(o.pose, o.spec->size_m);
     const Eigen::Vector3d lo = o.pose.translation() - h, hi = o.pose.translation() + h;
-    for (long ix = static_cast<long>(std::floor(lo.x() / grid->cell)); ix <= static_cast<long>(std::floor(hi.x() / grid->cell)); ++ix) {
-      for (long iy = static_cast<long>(std::floor(lo.y() / grid->cell)); iy <= static_cast<long>(std::floor(hi.y() / grid->cell)); ++iy) {
+    for (long ix = static_cast<long>(std::floor(lo.x() / grid->cell));
+         ix <= static_cast<long>(std::floor(hi.x() / grid->cell)); ++ix) {
+      for (long iy = static_cast<long>(std::floor(lo.y() / grid->cell));
+           iy <= static_cast<long>(std::floor(hi.y() / grid->cell)); ++iy) {
         grid->cells[grid->key(ix, iy)].push_back(static_cast<int>(i));
       }
     }
@@ -68,12 +71,16 @@ template <typename F>
 void Projection::near(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& visit) const {
   const double c = grid_->cell;
   std::vector<int> seen;
-  for (long ix = static_cast<long>(std::floor(lo.x() / c)); ix <= static_cast<long>(std::floor(hi.x() / c)); ++ix) {
-    for (long iy = static_cast<long>(std::floor(lo.y() / c)); iy <= static_cast<long>(std::floor(hi.y() / c)); ++iy) {
+  for (long ix = static_cast<long>(std::floor(lo.x() / c));
+       ix <= static_cast<long>(std::floor(hi.x() / c)); ++ix) {
+    for (long iy = static_cast<long>(std::floor(lo.y() / c));
+         iy <= static_cast<long>(std::floor(hi.y() / c)); ++iy) {
       auto it = grid_->cells.find(grid_->key(ix, iy));
       if (it == grid_->cells.end()) continue;
       for (int i : it->second) {
-        if (moved_[static_cast<std::size_t>(i)] || std::find(seen.begin(), seen.end(), i) != seen.end()) continue;
+        if (moved_[static_cast<std::size_t>(i)] ||
+            std::find(seen.begin(), seen.end(), i) != seen.end())
+          continue;
         seen.push_back(i);
         visit(i);
       }
@@ -122,12 +129,14 @@ std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
                                       bool include_fixed) const {
   constexpr double kShrink = 0.005;
   const auto& me = objects_[static_cast<std::size_t>(object)];
-  const Eigen::Vector3d mine = half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
+  const Eigen::Vector3d mine =
+      half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
   std::vector<int> out;
   near(pose.translation() - mine, pose.translation() + mine, [&](int i) {
     const auto& o = objects_[static_cast<std::size_t>(i)];
     if (i == object || !o.exists || (o.spec->fixed && !include_fixed)) return;
-    const Eigen::Vector3d theirs = half_extent(o.pose, o.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
+    const Eigen::Vector3d theirs =
+        half_extent(o.pose, o.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
     const Eigen::Vector3d gap = (o.pose.translation() - pose.translation()).cwiseAbs();
     if ((gap.array() < (mine + theirs).array()).all()) out.push_back(i);
   });
@@ -178,8 +187,9 @@ int Projection::weld(int a, int b, const std::string& id) {
   spec->mass_kg = oa.spec->mass_kg + ob.spec->mass_kg;
   spec->parts = {oa.spec->id, ob.spec->id};
   Eigen::Isometry3d frame = oa.pose;
-  frame.translation() = (oa.pose.translation() * oa.spec->mass_kg +
-                         ob.pose.translation() * ob.spec->mass_kg) / spec->mass_kg;
+  frame.translation() =
+      (oa.pose.translation() * oa.spec->mass_kg + ob.pose.translation() * ob.spec->mass_kg) /
+      spec->mass_kg;
   // The composite's box: the bounding box of both parts in its frame.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
   for (const auto* part : {&oa, &ob}) {

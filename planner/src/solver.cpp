@@ -79,8 +79,9 @@ class Frame {
     auto still_holds = [&](std::size_t k) {
       if (held_at[k] < 0 || held_at[k] < world_changed_at_) return false;
       const auto& reads = p_.constraints[k].reads;
-      return std::none_of(reads.begin(), reads.end(),
-                          [&](int v) { return var_changed_at_[static_cast<std::size_t>(v)] > held_at[k]; });
+      return std::none_of(reads.begin(), reads.end(), [&](int v) {
+        return var_changed_at_[static_cast<std::size_t>(v)] > held_at[k];
+      });
     };
     while (!out && ci < p_.constraints.size()) {
       if (still_holds(ci)) {
@@ -88,7 +89,8 @@ class Frame {
         continue;
       }
       if (++checks > 20000) {
-        out = request(p_.constraints[ci], {}, "", "the search checked 20000 constraints without a plan");
+        out = request(p_.constraints[ci], {}, "",
+                      "the search checked 20000 constraints without a plan");
         break;
       }
       const auto& c = p_.constraints[ci];
@@ -98,8 +100,13 @@ class Frame {
         break;
       }
       Check check = c.def->check(*args, run_.ctx());
-      ExplanationEntry e{p_.name, level_, run_.explain ? render(c.name, *args) : c.name, check.holds,
-                         run_.explain ? check.detail : std::string(), "", ""};
+      ExplanationEntry e{p_.name,
+                         level_,
+                         run_.explain ? render(c.name, *args) : c.name,
+                         check.holds,
+                         run_.explain ? check.detail : std::string(),
+                         "",
+                         ""};
       if (!check.holds && c.bypassable && run_.options.bypass.count(c.name)) {
         e.rule = "bypass";
         e.solution = "bypassed by the operator";
@@ -116,7 +123,8 @@ class Frame {
       switch (c.rule.kind) {
         case Rule::Kind::kReassign: {
           e.rule = "reassign";
-          for (int v : c.rule.reassign) e.rule += " " + p_.variables[static_cast<std::size_t>(v)].name;
+          for (int v : c.rule.reassign)
+            e.rule += " " + p_.variables[static_cast<std::size_t>(v)].name;
           const std::string rejected = check.detail;
           auto next = advance(c.rule.reassign, rejected);
           if (!next) {
@@ -141,8 +149,9 @@ class Frame {
           if (repaired == static_cast<int>(ci)) {
             e.solution = "the repair did not make it hold";
             run_.explanation.push_back(std::move(e));
-            out = request(c, check.objects, "", c.name + " still does not hold after " + c.rule.pattern +
-                                                    ": " + check.detail);
+            out = request(
+                c, check.objects, "",
+                c.name + " still does not hold after " + c.rule.pattern + ": " + check.detail);
             break;
           }
           const std::size_t at = run_.explanation.size();
@@ -156,9 +165,9 @@ class Frame {
             break;
           }
           auto& child = std::get<PlanNode>(sub);
-          run_.explanation[at].solution =
-              c.rule.pattern + " planned at level " + std::to_string(child.level) + " (order " +
-              std::to_string(child.order) + ")";
+          run_.explanation[at].solution = c.rule.pattern + " planned at level " +
+                                          std::to_string(child.level) + " (order " +
+                                          std::to_string(child.order) + ")";
           node_.children.push_back(std::move(child));
           child_ranges_.push_back({c.name, sub_begin_, run_.steps.size()});
           repaired = static_cast<int>(ci);
@@ -177,7 +186,8 @@ class Frame {
     if (out) return *out;
     for (std::size_t i = 0; i < p_.variables.size(); ++i) {
       node_.bindings.emplace_back(p_.variables[i].name, values_[i].to_string());
-      if (cands_[i].size() > 1) run_.choices.emplace_back(key_, p_.variables[i].name, values_[i].to_string());
+      if (cands_[i].size() > 1)
+        run_.choices.emplace_back(key_, p_.variables[i].name, values_[i].to_string());
     }
     if (auto fail = emit()) return *fail;
     return std::move(node_);
@@ -189,7 +199,8 @@ class Frame {
     const auto& v = p_.variables[static_cast<std::size_t>(i)];
     std::vector<Value> cands;
     if (v.source == VariableDecl::Source::kInput) {
-      auto it = std::find_if(inputs_.begin(), inputs_.end(), [&](const auto& kv) { return kv.first == v.name; });
+      auto it = std::find_if(inputs_.begin(), inputs_.end(),
+                             [&](const auto& kv) { return kv.first == v.name; });
       if (it != inputs_.end()) {
         cands = it->second;
       } else if (v.fallback) {
@@ -199,16 +210,20 @@ class Frame {
       }
     } else {
       auto r = evaluate(v.expr, values_, run_.ctx());
-      if (!r) return variable_request(v.name, v.name + " = " + v.expr.text + ": " + r.error().message);
+      if (!r)
+        return variable_request(v.name, v.name + " = " + v.expr.text + ": " + r.error().message);
       cands = std::move(*r);
     }
     if (auto ex = run_.exclusions.find(key_); ex != run_.exclusions.end() && cands.size() > 1) {
-      std::erase_if(cands, [&](const Value& c) { return ex->second.count(v.name + "=" + c.to_string()) > 0; });
+      std::erase_if(cands, [&](const Value& c) {
+        return ex->second.count(v.name + "=" + c.to_string()) > 0;
+      });
     }
     if (cands.empty()) {
-      return variable_request(v.name, "no candidate for " + v.name + " (" +
-                                          (v.source == VariableDecl::Source::kInput ? "input" : v.expr.text) +
-                                          " gives none)");
+      return variable_request(
+          v.name, "no candidate for " + v.name + " (" +
+                      (v.source == VariableDecl::Source::kInput ? "input" : v.expr.text) +
+                      " gives none)");
     }
     cands_[static_cast<std::size_t>(i)] = std::move(cands);
     idx_[static_cast<std::size_t>(i)] = 0;
@@ -284,23 +299,28 @@ class Frame {
     std::string signature = c.rule.pattern;
     for (const auto& [name, e] : c.rule.bind) {
       auto v = evaluate(e, values_, run_.ctx());
-      if (!v) return request(c, check.objects, "", "cannot bind " + name + " for " + c.rule.pattern + ": " + v.error().message);
+      if (!v)
+        return request(c, check.objects, "",
+                       "cannot bind " + name + " for " + c.rule.pattern + ": " + v.error().message);
       std::string text;
       for (const auto& x : *v) text += x.to_string() + ";";
       signature += " " + name + "=" + text;
       inputs.emplace_back(name, std::move(*v));
     }
     if (std::find(run_.active.begin(), run_.active.end(), signature) != run_.active.end()) {
-      return request(c, check.objects, "", "rule cycle: " + c.name + " invokes " + c.rule.pattern +
-                                               " with the same bindings as a pattern still being planned");
+      return request(c, check.objects, "",
+                     "rule cycle: " + c.name + " invokes " + c.rule.pattern +
+                         " with the same bindings as a pattern still being planned");
     }
     if (level_ + 1 > run_.options.max_depth) {
-      return request(c, check.objects, "", "the depth limit (" + std::to_string(run_.options.max_depth) +
-                                               " levels) was reached repairing " + c.name);
+      return request(c, check.objects, "",
+                     "the depth limit (" + std::to_string(run_.options.max_depth) +
+                         " levels) was reached repairing " + c.name);
     }
     if (run_.invocations >= run_.options.max_invocations) {
-      return request(c, check.objects, "", "the search invoked " + std::to_string(run_.invocations) +
-                                               " patterns without a plan");
+      return request(
+          c, check.objects, "",
+          "the search invoked " + std::to_string(run_.invocations) + " patterns without a plan");
     }
     run_.chain.push_back(p_.name + "." + c.name);
     struct Pop {
@@ -328,8 +348,8 @@ class Frame {
     return out;
   }
 
-  UserRequest request(const ConstraintUse& c, std::vector<std::string> objects, std::string variable,
-                      std::string msg) const {
+  UserRequest request(const ConstraintUse& c, std::vector<std::string> objects,
+                      std::string variable, std::string msg) const {
     UserRequest u;
     u.pattern = p_.name;
     u.level = level_;
@@ -365,7 +385,8 @@ class Frame {
     auto objects = check.objects;
     if (outer >= 0) {
       for (const auto& v : cands_[static_cast<std::size_t>(outer)]) {
-        if (v.is_id() && std::find(objects.begin(), objects.end(), v.id()) == objects.end()) objects.push_back(v.id());
+        if (v.is_id() && std::find(objects.begin(), objects.end(), v.id()) == objects.end())
+          objects.push_back(v.id());
       }
     }
     return request(c, std::move(objects), std::move(var), std::move(msg));
@@ -405,8 +426,9 @@ class Frame {
       return std::move(v->front());
     };
     auto fail = [&](const StepTemplate& t, const std::string& why) {
-      UserRequest u = variable_request("", std::string("cannot make step ") + to_string(t.kind) +
-                                               (t.label.empty() ? "" : " '" + t.label + "'") + ": " + why);
+      UserRequest u =
+          variable_request("", std::string("cannot make step ") + to_string(t.kind) +
+                                   (t.label.empty() ? "" : " '" + t.label + "'") + ": " + why);
       return u;
     };
     for (const auto& t : p_.steps) {
@@ -429,7 +451,8 @@ class Frame {
       auto object_of = [&](const Expr& e, std::string& id) -> std::optional<UserRequest> {
         auto o = one(e);
         if (!o) return fail(t, o.error().message);
-        if (!o->is_id() || run_.world.object_index(o->id()) < 0) return fail(t, "'" + o->to_string() + "' is not an object");
+        if (!o->is_id() || run_.world.object_index(o->id()) < 0)
+          return fail(t, "'" + o->to_string() + "' is not an object");
         id = o->id();
         return std::nullopt;
       };
@@ -446,7 +469,8 @@ class Frame {
             std::string other;
             if (auto f = object_of(t.other, other)) return f;
             auto p = weld_point(run_.world, o, run_.world.object_index(other));
-            if (!p) return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
+            if (!p)
+              return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
             r.step.target = torch_pose(*p, t.approach);
           } else {
             auto at = one(t.at);
@@ -464,8 +488,10 @@ class Frame {
           r.object = run_.world.object_index(r.step.object);
           break;
         }
-        case StepKind::kRelease: break;
-        case StepKind::kHold: break;
+        case StepKind::kRelease:
+          break;
+        case StepKind::kHold:
+          break;
         case StepKind::kWeld:
           if (auto f = object_of(t.object, r.step.object)) return f;
           if (auto f = object_of(t.other, r.step.other)) return f;
@@ -495,7 +521,8 @@ class Frame {
       PlanStep& s = r.step;
       s.id = "s" + std::to_string(run_.steps.size() + 1);
       auto add = [&](const std::string& id) {
-        if (!id.empty() && std::find(s.after.begin(), s.after.end(), id) == s.after.end()) s.after.push_back(id);
+        if (!id.empty() && std::find(s.after.begin(), s.after.end(), id) == s.after.end())
+          s.after.push_back(id);
       };
       if (r.t->after) {
         for (const auto& a : *r.t->after) {
@@ -518,14 +545,17 @@ class Frame {
       }
       first = false;
       // A robot does one thing at a time; an object is worked on in order.
-      if (auto it = run_.last_of_robot.find(s.robot); it != run_.last_of_robot.end()) add(it->second);
+      if (auto it = run_.last_of_robot.find(s.robot); it != run_.last_of_robot.end())
+        add(it->second);
       const auto& rs = run_.world.robot(r.robot);
-      if (s.kind == StepKind::kRelease && rs.holding >= 0) s.object = run_.world.object(rs.holding).spec->id;
-      if (s.kind == StepKind::kMoveTo && rs.holding >= 0) s.object = run_.world.object(rs.holding).spec->id;
+      if (s.kind == StepKind::kRelease && rs.holding >= 0)
+        s.object = run_.world.object(rs.holding).spec->id;
+      if (s.kind == StepKind::kMoveTo && rs.holding >= 0)
+        s.object = run_.world.object(rs.holding).spec->id;
       for (const auto* o : {&s.object, &s.other}) {
         if (o->empty()) continue;
-        if (auto it = run_.last_of_object.find(*o); it != run_.last_of_object.end() &&
-                                                   run_.steps.size() > 0) {
+        if (auto it = run_.last_of_object.find(*o);
+            it != run_.last_of_object.end() && !run_.steps.empty()) {
           // Moves of a held object are ordered by its holder already.
           if (s.kind != StepKind::kMoveTo) add(it->second);
         }
@@ -540,22 +570,29 @@ class Frame {
       if (s.kind == StepKind::kMoveTo) {
         duration = run_.kin.travel_time_s(s.robot, rs.tool, s.target);
         if (!std::isfinite(duration)) {
-          return fail(*r.t, s.robot + " cannot reach the target of this move " + Value(s.target).to_string());
+          return fail(*r.t, s.robot + " cannot reach the target of this move " +
+                                Value(s.target).to_string());
         }
       }
       s.start_s = start;
       s.end_s = start + duration;
       // Effects on the projection.
       switch (s.kind) {
-        case StepKind::kMoveTo: run_.world.move_tool(r.robot, s.target); break;
+        case StepKind::kMoveTo:
+          run_.world.move_tool(r.robot, s.target);
+          break;
         case StepKind::kGrasp:
           s.grip_point = gp >= 0 ? values_[static_cast<std::size_t>(gp)].to_string() : "";
           run_.world.grasp(r.robot, r.object, s.grip_point);
           break;
-        case StepKind::kRelease: run_.world.release(r.robot); break;
-        case StepKind::kHold: break;
+        case StepKind::kRelease:
+          run_.world.release(r.robot);
+          break;
+        case StepKind::kHold:
+          break;
         case StepKind::kWeld:
-          run_.world.weld(run_.world.object_index(s.object), run_.world.object_index(s.other), s.composite);
+          run_.world.weld(run_.world.object_index(s.object), run_.world.object_index(s.other),
+                          s.composite);
           break;
       }
       run_.last_of_robot[s.robot] = s.id;
@@ -587,8 +624,8 @@ class Frame {
   std::map<std::size_t, std::vector<std::string>> rejected_;
   std::vector<ChildRange> child_ranges_;
   std::size_t sub_begin_ = 0;
-  long stamp_ = 0;              // counts checks, value changes and repairs
-  long world_changed_at_ = 0;   // stamp of the last repair
+  long stamp_ = 0;             // counts checks, value changes and repairs
+  long world_changed_at_ = 0;  // stamp of the last repair
   std::vector<long> var_changed_at_;
 };
 
@@ -605,7 +642,8 @@ void finish_times(Plan& p) {
 std::string signature(const Plan& p) {
   std::string out;
   for (const auto& s : p.steps) {
-    out += s.robot + ":" + to_string(s.kind) + ":" + s.object + ":" + Value(s.target).to_string() + "|";
+    out += s.robot + ":" + to_string(s.kind) + ":" + s.object + ":" + Value(s.target).to_string() +
+           "|";
   }
   return out;
 }
@@ -614,15 +652,18 @@ std::string signature(const Plan& p) {
 
 const char* to_string(Plan::Status s) noexcept {
   switch (s) {
-    case Plan::Status::kPlanned: return "planned";
-    case Plan::Status::kNeedsUser: return "needs_user";
-    case Plan::Status::kFailed: return "failed";
+    case Plan::Status::kPlanned:
+      return "planned";
+    case Plan::Status::kNeedsUser:
+      return "needs_user";
+    case Plan::Status::kFailed:
+      return "failed";
   }
   return "?";
 }
 
-core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& task, const Projection& world,
-                                  const core::Kinematics& kin) {
+core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& task,
+                                  const Projection& world, const core::Kinematics& kin) {
   const int first = task.objects.empty() ? -1 : world.object_index(task.objects.front());
   for (const auto& rule : patterns.dispatch()) {
     if (rule.task != task.action) continue;
@@ -631,15 +672,18 @@ core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& ta
       if (first < 0) continue;
       const auto goal = world.object(first).wireframe.translation();
       const bool in = std::any_of(world.model().locations.begin(), world.model().locations.end(),
-                                  [&](const core::LocationSpec& l) { return l.kind == rule.destination && l.contains(goal); });
+                                  [&](const core::LocationSpec& l) {
+                                    return l.kind == rule.destination && l.contains(goal);
+                                  });
       if (!in) continue;
     }
     Invocation call{rule.pattern, {}};
     const EvalContext ctx{world, kin, task};
     for (const auto& [name, e] : rule.bind) {
       auto v = evaluate(e, {}, ctx);
-      if (!v) return Failure{Error{"dispatching " + task.action + " to " + rule.pattern + ": " + name + " = " +
-                                   e.text + ": " + v.error().message}};
+      if (!v)
+        return Failure{Error{"dispatching " + task.action + " to " + rule.pattern + ": " + name +
+                             " = " + e.text + ": " + v.error().message}};
       if (v->size() != 1) return Failure{Error{name + " = " + e.text + " is a set"}};
       call.inputs.emplace_back(name, std::move(v->front()));
     }
@@ -647,12 +691,13 @@ core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& ta
   }
   std::string objects;
   for (const auto& o : task.objects) objects += (objects.empty() ? "" : ", ") + o;
-  return Failure{Error{"no dispatch rule for " + task.action + " of " + (objects.empty() ? "nothing" : objects)}};
+  return Failure{Error{"no dispatch rule for " + task.action + " of " +
+                       (objects.empty() ? "nothing" : objects)}};
 }
 
-Solver::Solver(const PatternSet& patterns, const core::Kinematics& kinematics, SolverOptions options,
-               const Library& library)
-    : patterns_(patterns), kinematics_(kinematics), options_(std::move(options)), library_(library) {}
+Solver::Solver(const PatternSet& patterns, const core::Kinematics& kinematics,
+               SolverOptions options)
+    : patterns_(patterns), kinematics_(kinematics), options_(std::move(options)) {}
 
 Plan Solver::plan(const TaskView& task, const Projection& world) const {
   auto call = dispatch(patterns_, task, world, kinematics_);
@@ -677,8 +722,21 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   }
   auto search = [&](std::map<std::string, std::set<std::string>> exclusions, Run*& keep,
                     std::vector<std::unique_ptr<Run>>& runs, bool explain) {
-    runs.push_back(std::make_unique<Run>(Run{patterns_, kinematics_, task, options_, world, {}, {}, 0,
-                                             std::move(exclusions), {}, {}, {}, {}, {}, explain}));
+    runs.push_back(std::make_unique<Run>(Run{patterns_,
+                                             kinematics_,
+                                             task,
+                                             options_,
+                                             world,
+                                             {},
+                                             {},
+                                             0,
+                                             std::move(exclusions),
+                                             {},
+                                             {},
+                                             {},
+                                             {},
+                                             {},
+                                             explain}));
     Run& run = *runs.back();
     std::vector<std::pair<std::string, std::vector<Value>>> inputs;
     std::string signature = call.pattern;
@@ -760,11 +818,20 @@ Projection Solver::apply(const Plan& plan, const Projection& world) const {
     const int r = w.robot_index(s.robot);
     if (r < 0) continue;
     switch (s.kind) {
-      case StepKind::kMoveTo: w.move_tool(r, s.target); break;
-      case StepKind::kGrasp: w.grasp(r, w.object_index(s.object), s.grip_point); break;
-      case StepKind::kRelease: w.release(r); break;
-      case StepKind::kHold: break;
-      case StepKind::kWeld: w.weld(w.object_index(s.object), w.object_index(s.other), s.composite); break;
+      case StepKind::kMoveTo:
+        w.move_tool(r, s.target);
+        break;
+      case StepKind::kGrasp:
+        w.grasp(r, w.object_index(s.object), s.grip_point);
+        break;
+      case StepKind::kRelease:
+        w.release(r);
+        break;
+      case StepKind::kHold:
+        break;
+      case StepKind::kWeld:
+        w.weld(w.object_index(s.object), w.object_index(s.other), s.composite);
+        break;
     }
   }
   return w;

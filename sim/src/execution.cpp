@@ -18,11 +18,16 @@ constexpr double kDefaultJointSpeed = 1.0;  // rad/s or m/s, when the URDF gives
 
 const char* to_string(Primitive::Kind k) noexcept {
   switch (k) {
-    case Primitive::Kind::kMoveTo: return "move_to";
-    case Primitive::Kind::kGrasp: return "grasp";
-    case Primitive::Kind::kRelease: return "release";
-    case Primitive::Kind::kHold: return "hold";
-    case Primitive::Kind::kWeld: return "weld";
+    case Primitive::Kind::kMoveTo:
+      return "move_to";
+    case Primitive::Kind::kGrasp:
+      return "grasp";
+    case Primitive::Kind::kRelease:
+      return "release";
+    case Primitive::Kind::kHold:
+      return "hold";
+    case Primitive::Kind::kWeld:
+      return "weld";
   }
   return "?";
 }
@@ -33,8 +38,8 @@ Motion::Motion(Eigen::VectorXd from, Eigen::VectorXd to, const RobotModel& model
     : from_(std::move(from)), to_(std::move(to)) {
   // Cubic time scaling s(t) = 3 (t/T)^2 - 2 (t/T)^3 peaks at 1.5 / T: the slowest joint sets T.
   for (std::size_t i = 0; i < model.dof(); ++i) {
-    const double v = model.joints()[i].max_velocity > 0 ? model.joints()[i].max_velocity
-                                                        : kDefaultJointSpeed;
+    const double v =
+        model.joints()[i].max_velocity > 0 ? model.joints()[i].max_velocity : kDefaultJointSpeed;
     const auto k = static_cast<Eigen::Index>(i);
     duration_s_ = std::max(duration_s_, 1.5 * std::abs(to_[k] - from_[k]) / v);
   }
@@ -55,7 +60,8 @@ SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options option
 }
 
 void SimulationActor::publish() {
-  if (options_.publish_to) options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_));
+  if (options_.publish_to)
+    options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_));
 }
 
 void SimulationActor::continue_advancing() {
@@ -65,8 +71,9 @@ void SimulationActor::continue_advancing() {
   }
   // Paced: the next turn when the runtime's clock has caught up with simulated time.
   if (!pace_origin_) pace_origin_ = std::pair{now(), world_->time_s()};
-  const auto due = pace_origin_->first + std::chrono::duration_cast<actors::Duration>(
-                                             std::chrono::duration<double>(world_->time_s() - pace_origin_->second));
+  const auto due = pace_origin_->first +
+                   std::chrono::duration_cast<actors::Duration>(
+                       std::chrono::duration<double>(world_->time_s() - pace_origin_->second));
   const auto wait = due > now() ? due - now() : actors::Duration{0};
   after(wait, [this] { self().send(Advance{}); });
 }
@@ -143,13 +150,15 @@ void SimulationActor::on(InjectFault f) {
 
 void SimulationActor::on(MoveByHand m) {
   if (!world_->has_object(m.object)) {
-    spdlog::warn("t={:.3f} s: {} cannot be moved by hand: it is not in the workcell", world_->time_s(), m.object);
+    spdlog::warn("t={:.3f} s: {} cannot be moved by hand: it is not in the workcell",
+                 world_->time_s(), m.object);
     return;
   }
   for (const auto& r : world_->robots()) {
     if (world_->held_by(r) != m.object) continue;
     (void)world_->release(r);
-    const std::string why = fmt::format("{} was taken out of the gripper by hand at t={:.3f} s", m.object, world_->time_s());
+    const std::string why = fmt::format("{} was taken out of the gripper by hand at t={:.3f} s",
+                                        m.object, world_->time_s());
     bool failed = false;
     for (auto it = active_.begin(); it != active_.end();) {
       if (it->robot != r) {
@@ -165,8 +174,8 @@ void SimulationActor::on(MoveByHand m) {
   Eigen::Isometry3d pose = world_->solid_pose(m.object);
   pose.translation() = m.position - pose.linear() * world_->bounding_box(m.object).center;
   world_->place(m.object, pose);
-  spdlog::warn("t={:.3f} s: {} moved by hand to [{:.3f} {:.3f} {:.3f}]", world_->time_s(), m.object, m.position.x(),
-               m.position.y(), m.position.z());
+  spdlog::warn("t={:.3f} s: {} moved by hand to [{:.3f} {:.3f} {:.3f}]", world_->time_s(), m.object,
+               m.position.x(), m.position.y(), m.position.z());
   publish();
 }
 
@@ -181,8 +190,9 @@ void SimulationActor::on(SetAvailable a) {
       ++it;
       continue;
     }
-    finish(*it, false, fmt::format("{} by {}: {} became unavailable at t={:.3f} s",
-                                   to_string(it->primitive.kind), a.robot, a.robot, world_->time_s()));
+    finish(*it, false,
+           fmt::format("{} by {}: {} became unavailable at t={:.3f} s",
+                       to_string(it->primitive.kind), a.robot, a.robot, world_->time_s()));
     it = active_.erase(it);
   }
   publish();
@@ -220,7 +230,8 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           return;
         }
         Motion motion(q, *goal, model);
-        active_.push_back({p.robot, prim, std::move(motion), now, now, std::move(done), coordinated});
+        active_.push_back(
+            {p.robot, prim, std::move(motion), now, now, std::move(done), coordinated});
         active_.back().end_s = now + active_.back().motion->duration_s();
         return;
       }
@@ -238,7 +249,8 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
         const auto s = world_->release(p.robot);
         // An object the operator never directed (an obstacle moved out of the way): its
         // wireframe follows it, so the model shows no intent the operator did not have.
-        if (s && held && !directed_.count(*held)) world_->set_wireframe_pose(*held, world_->solid_pose(*held));
+        if (s && held && !directed_.count(*held))
+          world_->set_wireframe_pose(*held, world_->solid_pose(*held));
         reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
         return;
       }
@@ -249,8 +261,8 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           reply(false, what + ": " + prim.object + " and " + prim.other + " must both be there");
           return;
         }
-        active_.push_back({p.robot, prim, std::nullopt, now, now + prim.duration_s,
-                           std::move(done), coordinated});
+        active_.push_back({p.robot, prim, std::nullopt, now, now + prim.duration_s, std::move(done),
+                           coordinated});
         return;
     }
   } catch (const std::invalid_argument& e) {
@@ -301,8 +313,8 @@ void SimulationActor::on(Advance) {
       for (auto it = active_.begin(); it != active_.end(); ++it) {
         if (it->robot != c.robot || !it->motion) continue;
         finish(*it, false,
-               fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot,
-                           c.link, c.other, t));
+               fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot, c.link,
+                           c.other, t));
         active_.erase(it);
         break;
       }
@@ -314,8 +326,8 @@ void SimulationActor::on(Advance) {
         continue;
       }
       if (it->primitive.kind == Primitive::Kind::kWeld) {
-        const auto s = world_->weld(it->primitive.object, it->primitive.other,
-                                    it->primitive.composite);
+        const auto s =
+            world_->weld(it->primitive.object, it->primitive.other, it->primitive.composite);
         finish(*it, static_cast<bool>(s), s ? "" : "weld: " + s.error().message);
       } else {
         finish(*it, true, "");
@@ -330,7 +342,8 @@ void SimulationActor::on(Advance) {
 Snapshot::Reply SimulationActor::on(Snapshot) const {
   Snapshot::Reply out;
   for (const auto& id : world_->objects()) {
-    out.push_back({id, world_->solid_pose(id).translation(), world_->wireframe_pose(id).translation()});
+    out.push_back(
+        {id, world_->solid_pose(id).translation(), world_->wireframe_pose(id).translation()});
   }
   return out;
 }
@@ -352,9 +365,9 @@ void RobotActor::on(RunStep s) {
 
 // ---- ExecutiveActor
 
-ExecutiveActor::ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
-                               actors::Address<SimulationProtocol> sim,
-                               actors::Sink<ExecutionReport> report)
+ExecutiveActor::ExecutiveActor(
+    std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
+    actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report)
     : robots_(std::move(robots)), sim_(std::move(sim)), report_(std::move(report)) {}
 
 void ExecutiveActor::on(ExecutePlan p) {
@@ -394,7 +407,9 @@ int ExecutiveActor::count_ready(Run& run) {
   int n = 0;
   for (const auto& s : run.steps) {
     if (run.state[s.id] != 0) continue;
-    if (std::all_of(s.after.begin(), s.after.end(), [&](const std::string& d) { return run.state[d] == 2; })) ++n;
+    if (std::all_of(s.after.begin(), s.after.end(),
+                    [&](const std::string& d) { return run.state[d] == 2; }))
+      ++n;
   }
   return n;
 }
@@ -402,8 +417,8 @@ int ExecutiveActor::count_ready(Run& run) {
 void ExecutiveActor::release_ready(std::uint64_t id, Run& run) {
   for (const auto& s : run.steps) {
     if (run.state[s.id] != 0) continue;
-    const bool ready =
-        std::all_of(s.after.begin(), s.after.end(), [&](const std::string& d) { return run.state[d] == 2; });
+    const bool ready = std::all_of(s.after.begin(), s.after.end(),
+                                   [&](const std::string& d) { return run.state[d] == 2; });
     if (!ready) continue;
     run.state[s.id] = 1;
     robots_.at(s.robot).send(RunStep{s.id, s.primitive, self(), true, id});
@@ -415,7 +430,8 @@ void ExecutiveActor::on(StepDone d) {
   if (found == runs_.end() || !found->second.state.count(d.step_id)) return;
   Run& run = found->second;
   run.state[d.step_id] = d.outcome.ok ? 2 : 3;
-  const auto it = std::find_if(run.steps.begin(), run.steps.end(), [&](const PlanStep& s) { return s.id == d.step_id; });
+  const auto it = std::find_if(run.steps.begin(), run.steps.end(),
+                               [&](const PlanStep& s) { return s.id == d.step_id; });
   run.report.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
   if (!d.outcome.ok && run.report.ok) {
     run.report.ok = false;
@@ -426,8 +442,8 @@ void ExecutiveActor::on(StepDone d) {
   // of a plan is acknowledged after its report is sent (see Quiescent), and takes a hold again
   // if the plan was made under one.
   const int ready = count_ready(run);
-  const bool ends =
-      ready == 0 && std::none_of(run.state.begin(), run.state.end(), [](const auto& kv) { return kv.second == 1; });
+  const bool ends = ready == 0 && std::none_of(run.state.begin(), run.state.end(),
+                                               [](const auto& kv) { return kv.second == 1; });
   if (ends) {
     const bool hold = run.hold_at_end;
     finish_if_done(d.plan, run);  // erases the run

@@ -30,7 +30,8 @@ std::size_t KinematicsCache::KeyHash::operator()(const Key& k) const noexcept {
 KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t seed)
     : seed_(seed) {
   for (auto& [id, arm] : arms) {
-    if (arm.home.size() == 0) arm.home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(arm.model->dof()));
+    if (arm.home.size() == 0)
+      arm.home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(arm.model->dof()));
     // Link lengths do not change as revolute joints turn; a prismatic joint adds its travel.
     double bound = 0;
     Eigen::Vector3d previous = Eigen::Vector3d::Zero();
@@ -64,7 +65,8 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   q.normalize();
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const double c[4] = {q.w(), q.x(), q.y(), q.z()};
-  for (int i = 0; i < 4; ++i) key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
+  for (int i = 0; i < 4; ++i)
+    key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
   {
     std::shared_lock lock(mu_);
     if (auto it = cache_.find(key); it != cache_.end()) return it->second;

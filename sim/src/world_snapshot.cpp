@@ -6,14 +6,15 @@ namespace mrs::sim {
 
 WorldSnapshot::WorldSnapshot(const Workcell& w) : time_s_(w.time_s()), locations_(w.locations()) {
   for (const auto& id : w.robots()) {
-    robots_.emplace(id, Robot{w.shared_model(id), w.base(id), w.joints(id), w.tool_pose(id),
-                              w.held_by(id)});
+    robots_.emplace(
+        id, Robot{w.shared_model(id), w.base(id), w.joints(id), w.tool_pose(id), w.held_by(id)});
   }
   for (const auto& id : w.objects()) {
     objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id)});
   }
   auto in = w.objects_in_locations();
-  for (std::size_t i = 0; i < locations_.size(); ++i) blocking_[locations_[i].name] = std::move(in[i]);
+  for (std::size_t i = 0; i < locations_.size(); ++i)
+    blocking_[locations_[i].name] = std::move(in[i]);
 }
 
 bool WorldSnapshot::inside_any_workspace(const Eigen::Vector3d& point) const {

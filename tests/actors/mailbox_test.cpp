@@ -22,8 +22,8 @@ TEST(MailboxTest, UnboundedByDefaultWithHighWaterMark) {
 
 TEST(MailboxTest, BoundedRejectRefusesAndCounts) {
   DeterministicRuntime rt(1);
-  auto counter = rt.spawn<Counter>(
-      {.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kReject}});
+  auto counter =
+      rt.spawn<Counter>({.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kReject}});
   EXPECT_EQ(counter.send(Increment{}), SendStatus::kOk);
   EXPECT_EQ(counter.send(Increment{}), SendStatus::kOk);
   EXPECT_EQ(counter.send(Increment{}), SendStatus::kMailboxFull);
@@ -61,8 +61,8 @@ class FillAndAsk : public Actor<FillerProtocol> {
 
 TEST(MailboxTest, RequestToAFullMailboxGetsAnErrorReplyAtOnce) {
   DeterministicRuntime rt(1);
-  auto counter = rt.spawn<Counter>(
-      {.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kReject}});
+  auto counter =
+      rt.spawn<Counter>({.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kReject}});
   auto out = std::make_shared<AskOutcome>();
   auto filler = rt.spawn<FillAndAsk>({}, counter, false, out);
   filler.send(Go{});
@@ -89,8 +89,8 @@ TEST(MailboxTest, DropOldestKeepsTheNewest) {
 
 TEST(MailboxTest, DroppedRequestGetsAnErrorNotATimeout) {
   DeterministicRuntime rt(2);
-  auto counter = rt.spawn<Counter>(
-      {.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kDropOldest}});
+  auto counter =
+      rt.spawn<Counter>({.mailbox = {.capacity = 2, .overflow = OverflowPolicy::kDropOldest}});
   auto out = std::make_shared<AskOutcome>();
   auto filler = rt.spawn<FillAndAsk>({}, counter, true, out);
   filler.send(Go{});
@@ -128,8 +128,8 @@ TEST(MailboxTest, SystemMessagesAreNeverDroppedByTheBound) {
   DeterministicRuntime rt(3);
   auto counter = rt.spawn<Counter>({});
   auto out = std::make_shared<AskOutcome>();
-  auto proxy = rt.spawn<Proxy>(
-      {.mailbox = {.capacity = 3, .overflow = OverflowPolicy::kReject}}, counter, out);
+  auto proxy = rt.spawn<Proxy>({.mailbox = {.capacity = 3, .overflow = OverflowPolicy::kReject}},
+                               counter, out);
   proxy.send(Go{});
   rt.run_until_idle();
   ASSERT_TRUE(out->done);

@@ -75,8 +75,7 @@ class Coordinator : public Actor<CoordinatorProtocol> {
     for (int item = 0; item < 12; ++item) {
       const auto& w = workers_[static_cast<std::size_t>(item) % workers_.size()];
       request(w, Work{item}, 1s, [this, item](Reply<int> r) {
-        (*results_)[item] =
-            r ? std::to_string(*r) : std::string(to_string(r.error().code));
+        (*results_)[item] = r ? std::to_string(*r) : std::string(to_string(r.error().code));
       });
     }
   }

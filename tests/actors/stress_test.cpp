@@ -115,8 +115,7 @@ TEST(StressTest, FanInFromManyThreadsIntoABoundedMailboxBalances) {
   ThreadPoolRuntime rt(2);
   auto totals = std::make_shared<Totals>();
   auto sink = rt.spawn<Sink>(
-      {.name = "sink", .mailbox = {.capacity = 1024, .overflow = OverflowPolicy::kReject}},
-      totals);
+      {.name = "sink", .mailbox = {.capacity = 1024, .overflow = OverflowPolicy::kReject}}, totals);
   std::atomic<std::uint64_t> accepted{0};
   std::atomic<std::uint64_t> rejected{0};
   std::vector<std::thread> senders;

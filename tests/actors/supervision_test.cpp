@@ -55,8 +55,8 @@ TEST(SupervisionTest, RequestToAFailingHandlerGetsAnErrorReplyAtOnce) {
 TEST(SupervisionTest, StopPolicyStopsAndTellsMonitors) {
   DeterministicRuntime rt(2);
   auto log = std::make_shared<std::vector<std::string>>();
-  auto counter = rt.spawn<Counter>(
-      {.name = "fragile", .supervision = {.policy = FailurePolicy::kStop}});
+  auto counter =
+      rt.spawn<Counter>({.name = "fragile", .supervision = {.policy = FailurePolicy::kStop}});
   auto watcher = rt.spawn<Lifecycle>({}, "w", log);
   watcher.send(Watch{counter.ref()});
   rt.run_until_idle();
@@ -69,8 +69,8 @@ TEST(SupervisionTest, StopPolicyStopsAndTellsMonitors) {
 
 TEST(SupervisionTest, TooManyRestartsEscalateToTheRoot) {
   DeterministicRuntime rt(3);
-  auto counter = rt.spawn<Counter>(
-      {.supervision = {.policy = FailurePolicy::kRestart, .max_restarts = 2}});
+  auto counter =
+      rt.spawn<Counter>({.supervision = {.policy = FailurePolicy::kRestart, .max_restarts = 2}});
   for (int i = 0; i < 3; ++i) {
     counter.send(Explode{});
     rt.run_until_idle();
@@ -135,8 +135,8 @@ TEST(SupervisionTest, SupervisorIsToldAndRestartsItsChild) {
 TEST(SupervisionTest, EscalationFailsTheSupervisorInTurn) {
   DeterministicRuntime rt(5);
   auto log = std::make_shared<std::vector<std::string>>();
-  auto parent = rt.spawn<Parent>(
-      {.name = "parent", .supervision = {.policy = FailurePolicy::kStop}}, log);
+  auto parent =
+      rt.spawn<Parent>({.name = "parent", .supervision = {.policy = FailurePolicy::kStop}}, log);
   parent.send(SpawnChild{FailurePolicy::kEscalate});
   rt.run_until_idle();
   parent.send(KickChild{});
@@ -218,8 +218,8 @@ TEST(SupervisionTest, AMessageThatAlwaysFailsEscalatesInsteadOfLooping) {
   DeterministicRuntime rt(5);
   auto state = std::make_shared<Ledger::State>();
   state->fail_next = 1000;
-  auto ledger = rt.spawn<Ledger>(
-      {.supervision = {.max_restarts = 3, .redeliver_failed = true}}, state);
+  auto ledger =
+      rt.spawn<Ledger>({.supervision = {.max_restarts = 3, .redeliver_failed = true}}, state);
   ledger.send(Add{1});
   rt.run_until_idle();
   const auto m = ledger.ref().metrics();

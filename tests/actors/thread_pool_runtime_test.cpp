@@ -76,7 +76,8 @@ using HoardClientProtocol = std::variant<AskHoarder>;
 class HoardClient : public Actor<HoardClientProtocol> {
  public:
   void on(AskHoarder a) {
-    request(a.target, Hoard{}, 10ms, [done = a.done](Reply<int> r) { done->set_value(std::move(r)); });
+    request(a.target, Hoard{}, 10ms,
+            [done = a.done](Reply<int> r) { done->set_value(std::move(r)); });
   }
 };
 

@@ -40,9 +40,13 @@ std::vector<std::string> drawn_text(const std::string& svg) {
   for (auto it = std::sregex_iterator(svg.begin(), svg.end(), text_element);
        it != std::sregex_iterator(); ++it) {
     std::string t = (*it)[1];
-    for (const auto& [entity, c] : {std::pair{"&amp;", "&"}, {"&lt;", "<"}, {"&gt;", ">"},
-                                    {"&quot;", "\""}, {"&#45;", "-"}}) {
-      for (std::size_t at; (at = t.find(entity)) != std::string::npos;) t.replace(at, std::strlen(entity), c);
+    for (const auto& [entity, c] : {std::pair{"&amp;", "&"},
+                                    {"&lt;", "<"},
+                                    {"&gt;", ">"},
+                                    {"&quot;", "\""},
+                                    {"&#45;", "-"}}) {
+      for (std::size_t at; (at = t.find(entity)) != std::string::npos;)
+        t.replace(at, std::strlen(entity), c);
     }
     out.push_back(t);
   }
@@ -62,7 +66,8 @@ std::vector<std::string> render(const fs::path& file) {
 
 void expect_clean_labels(const fs::path& file, const std::vector<std::string>& labels) {
   EXPECT_FALSE(labels.empty()) << file << " draws no text";
-  for (const auto& l : labels) EXPECT_EQ(l.find('\\'), std::string::npos) << file << ": label \"" << l << "\"";
+  for (const auto& l : labels)
+    EXPECT_EQ(l.find('\\'), std::string::npos) << file << ": label \"" << l << "\"";
 }
 
 class DotRenderTest : public ::testing::Test {

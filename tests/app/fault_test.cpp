@@ -35,7 +35,8 @@ RunResult run_seed(const config::Scenario& s, std::uint64_t seed) {
 }
 
 const ObjectState* object(const RunResult& r, const std::string& id) {
-  auto it = std::find_if(r.objects.begin(), r.objects.end(), [&](const ObjectState& o) { return o.id == id; });
+  auto it = std::find_if(r.objects.begin(), r.objects.end(),
+                         [&](const ObjectState& o) { return o.id == id; });
   return it == r.objects.end() ? nullptr : &*it;
 }
 
@@ -52,7 +53,8 @@ TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
     const auto& first = r->tasks[0];
     ASSERT_TRUE(first.execution);
     EXPECT_FALSE(first.execution->ok);
-    EXPECT_NE(first.execution->failure.find("robot_3 is unavailable"), std::string::npos) << first.execution->failure;
+    EXPECT_NE(first.execution->failure.find("robot_3 is unavailable"), std::string::npos)
+        << first.execution->failure;
     const auto& repair = r->tasks[1];
     EXPECT_EQ(repair.attempt, 2);
     ASSERT_EQ(repair.plan.status, planner::Plan::Status::kNeedsUser);
@@ -64,7 +66,8 @@ TEST(FaultTest, TheWelderLostBeforeTheWeldNeedsTheOperatorNamingIt) {
     EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
     EXPECT_EQ(object(*r, "metal_part_2")->state, "held by robot_1");
     EXPECT_EQ(object(*r, "metal_part_1+metal_part_2"), nullptr);
-    for (const auto& step : first.execution->steps) EXPECT_GE(step.outcome.end_s, step.outcome.start_s);
+    for (const auto& step : first.execution->steps)
+      EXPECT_GE(step.outcome.end_s, step.outcome.start_s);
     EXPECT_EQ(r->rejected.size(), 3u);  // the operator's composite events: it was never made
   }
 }
@@ -79,9 +82,11 @@ TEST(FaultTest, TheRobotHoldingPartOneLostSaysWhyNobodyTakesOver) {
     const auto& repair = r->tasks[1];
     ASSERT_EQ(repair.plan.status, planner::Plan::Status::kNeedsUser);
     // robot_1 cannot reach where part 1 is; robot_2, which holds it, is unavailable.
-    EXPECT_NE(repair.plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos)
+    EXPECT_NE(repair.plan.user_request->message.find("robot_2 is marked unavailable"),
+              std::string::npos)
         << repair.plan.user_request->message;
-    EXPECT_NE(repair.plan.user_request->message.find("robot_1 cannot reach metal_part_1"), std::string::npos)
+    EXPECT_NE(repair.plan.user_request->message.find("robot_1 cannot reach metal_part_1"),
+              std::string::npos)
         << repair.plan.user_request->message;
     EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2");
     // What was done stays done: the obstacle is off the welding location.
@@ -124,7 +129,8 @@ TEST(FaultTest, ARobotLostAtItsNthStep) {
     ASSERT_EQ(r->tasks.size(), 2u);
     EXPECT_NE(r->tasks[0].execution->failure.find("robot_2 is unavailable"), std::string::npos);
     ASSERT_EQ(r->tasks[1].plan.status, planner::Plan::Status::kNeedsUser);
-    EXPECT_NE(r->tasks[1].plan.user_request->message.find("robot_2 is marked unavailable"), std::string::npos);
+    EXPECT_NE(r->tasks[1].plan.user_request->message.find("robot_2 is marked unavailable"),
+              std::string::npos);
     EXPECT_EQ(object(*r, "metal_part_1")->state, "held by robot_2") << "seed " << seed;
   }
 }
@@ -146,12 +152,14 @@ TEST(FaultTest, APartMovedByHandBeforeItsGraspIsFetchedFromWhereItLies) {
     const auto result = run_seed(s, seed);
     const auto* r = &result;
     ASSERT_EQ(r->tasks.size(), 3u);  // the weld, its repair, the composite to the pallet
-    EXPECT_NE(r->tasks[0].execution->failure.find("from metal_part_2: nothing to grasp there"), std::string::npos)
+    EXPECT_NE(r->tasks[0].execution->failure.find("from metal_part_2: nothing to grasp there"),
+              std::string::npos)
         << r->tasks[0].execution->failure;
     const auto& repair = r->tasks[1];
     EXPECT_EQ(repair.attempt, 2);
     ASSERT_TRUE(repair.execution && repair.execution->ok);
-    ASSERT_EQ(repair.plan.tree.children.size(), 1u);  // only part 2 is moved: the obstacle stays parked
+    ASSERT_EQ(repair.plan.tree.children.size(),
+              1u);  // only part 2 is moved: the obstacle stays parked
     EXPECT_EQ(repair.plan.tree.children[0].cause, "IsObj_2_InPosition");
     EXPECT_EQ(object(*r, "metal_part_1+metal_part_2")->state, "on pallet_top") << "seed " << seed;
     EXPECT_EQ(object(*r, "obstacle")->state, "on parking_2");
@@ -165,8 +173,9 @@ TEST(FaultTest, APartTakenOutOfTheGripperIsFetchedAgain) {
   const auto result = run_seed(s, 1);
   const auto* r = &result;
   ASSERT_GE(r->tasks.size(), 2u);
-  EXPECT_NE(r->tasks[0].execution->failure.find("metal_part_1 was taken out of the gripper by hand"),
-            std::string::npos)
+  EXPECT_NE(
+      r->tasks[0].execution->failure.find("metal_part_1 was taken out of the gripper by hand"),
+      std::string::npos)
       << r->tasks[0].execution->failure;
   ASSERT_EQ(r->tasks.size(), 3u) << summary_text(*r);
   EXPECT_TRUE(r->tasks[1].execution && r->tasks[1].execution->ok);

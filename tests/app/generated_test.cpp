@@ -84,7 +84,8 @@ TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
   ASSERT_EQ(w2.task.action, "Weld_Metal_Part");
   const auto [a0, a1] = span(*w1.execution);
   const auto [b0, b1] = span(*w2.execution);
-  EXPECT_LT(std::max(a0, b0), std::min(a1, b1)) << "[" << a0 << ", " << a1 << "] and [" << b0 << ", " << b1 << "]";
+  EXPECT_LT(std::max(a0, b0), std::min(a1, b1))
+      << "[" << a0 << ", " << a1 << "] and [" << b0 << ", " << b1 << "]";
   std::set<std::string> robots1, robots2;
   for (const auto& st : w1.plan.steps) robots1.insert(st.robot);
   for (const auto& st : w2.plan.steps) robots2.insert(st.robot);
@@ -117,7 +118,8 @@ TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
     for (const auto& t : r.tasks) {
       std::string steps;
       for (const auto& st : t.plan.steps) steps += st.id + ":" + st.robot + " ";
-      out[t.task.seq] += std::string(planner::to_string(t.plan.status)) + " " + steps + (t.execution && t.execution->ok ? "ok" : "-");
+      out[t.task.seq] += std::string(planner::to_string(t.plan.status)) + " " + steps +
+                         (t.execution && t.execution->ok ? "ok" : "-");
     }
     return out;
   };

@@ -34,12 +34,15 @@ RunResult run_case_study(RunOptions o) {
 std::string outcome(const RunResult& r) {
   std::string out;
   for (const auto& t : r.tasks) {
-    out += t.task.action + " " + planner::to_string(t.plan.status) + " " + planner::tree_text(t.plan.tree);
-    for (const auto& s : t.plan.steps) out += s.id + ":" + s.robot + ":" + planner::to_string(s.kind) + ":" + s.object + " ";
+    out += t.task.action + " " + planner::to_string(t.plan.status) + " " +
+           planner::tree_text(t.plan.tree);
+    for (const auto& s : t.plan.steps)
+      out += s.id + ":" + s.robot + ":" + planner::to_string(s.kind) + ":" + s.object + " ";
     out += t.execution && t.execution->ok ? " executed\n" : " NOT executed\n";
   }
   for (const auto& o : r.objects) {
-    out += fmt::format("{} [{:.3f} {:.3f} {:.3f}] {}\n", o.id, o.solid.x(), o.solid.y(), o.solid.z(), o.state);
+    out += fmt::format("{} [{:.3f} {:.3f} {:.3f}] {}\n", o.id, o.solid.x(), o.solid.y(),
+                       o.solid.z(), o.state);
   }
   return out;
 }
@@ -60,11 +63,12 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
   ASSERT_EQ(r.tasks.size(), 2u);
   const auto& weld = r.tasks[0];
   ASSERT_EQ(weld.plan.status, planner::Plan::Status::kPlanned);
-  EXPECT_EQ(planner::tree_text(weld.plan.tree),
-            "1. weld_objects (level 1)  ?object_1=metal_part_1  ?object_2=metal_part_2  ?agent=robot_3\n"
-            "  2. move_object (level 2) <- IsObj_1_InPosition  ?object=metal_part_1  ?agent=robot_2\n"
-            "    3. move_object (level 3) <- IsGoalPositionBlocked  ?object=obstacle  ?agent=robot_1\n"
-            "  4. move_object (level 2) <- IsObj_2_InPosition  ?object=metal_part_2  ?agent=robot_1\n");
+  EXPECT_EQ(
+      planner::tree_text(weld.plan.tree),
+      "1. weld_objects (level 1)  ?object_1=metal_part_1  ?object_2=metal_part_2  ?agent=robot_3\n"
+      "  2. move_object (level 2) <- IsObj_1_InPosition  ?object=metal_part_1  ?agent=robot_2\n"
+      "    3. move_object (level 3) <- IsGoalPositionBlocked  ?object=obstacle  ?agent=robot_1\n"
+      "  4. move_object (level 2) <- IsObj_2_InPosition  ?object=metal_part_2  ?agent=robot_1\n");
   ASSERT_TRUE(weld.execution);
   EXPECT_TRUE(weld.execution->ok) << weld.execution->failure;
   EXPECT_EQ(weld.execution->steps.size(), weld.plan.steps.size());
@@ -75,11 +79,13 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
 
   // The composite's solid is on the pallet; the obstacle is off the welding location.
   const auto find = [&](const std::string& id) {
-    return std::find_if(r.objects.begin(), r.objects.end(), [&](const ObjectState& s) { return s.id == id; });
+    return std::find_if(r.objects.begin(), r.objects.end(),
+                        [&](const ObjectState& s) { return s.id == id; });
   };
   const auto composite = find("metal_part_1+metal_part_2");
   ASSERT_NE(composite, r.objects.end());
-  EXPECT_TRUE(case_study().model.location("pallet_top")->contains(composite->solid)) << composite->solid.transpose();
+  EXPECT_TRUE(case_study().model.location("pallet_top")->contains(composite->solid))
+      << composite->solid.transpose();
   EXPECT_EQ(composite->state, "on pallet_top");
   const auto obstacle = find("obstacle");
   ASSERT_NE(obstacle, r.objects.end());
@@ -103,8 +109,9 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
 
   const auto report = report_json(r);
   EXPECT_EQ(report["balance"]["events_unaccounted"], 0);
-  for (const char* key : {"scenario", "seed", "runtime", "threads", "trace_digest", "locations", "deduced_tasks",
-                          "rejected_events", "plans", "execution", "metrics", "balance"}) {
+  for (const char* key :
+       {"scenario", "seed", "runtime", "threads", "trace_digest", "locations", "deduced_tasks",
+        "rejected_events", "plans", "execution", "metrics", "balance"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
   EXPECT_EQ(report["plans"][0]["tree"]["children"][0]["bindings"]["?agent"], "robot_2");
@@ -182,24 +189,29 @@ TEST(RunTest, AnActorThatThrowsIsRestartedAndTheRunEndsTheSame) {
   o.deterministic = true;
   o.seed = 1;
   const auto clean = run_case_study(o);
-  const std::string expected = outcome(clean) + fmt::format("deduced {} rejected {}", clean.deduced.size(),
-                                                            clean.rejected.size());
+  const std::string expected =
+      outcome(clean) +
+      fmt::format("deduced {} rejected {}", clean.deduced.size(), clean.rejected.size());
   struct Case {
     const char* actor;
     std::uint64_t nth;
   };
   std::uint64_t seed = 1;
-  for (const Case c : {Case{"user_action_detector", 1}, Case{"user_action_detector", 7}, Case{"messenger", 2},
-                       Case{"messenger", 5}, Case{"task_manager", 1}, Case{"task_manager", 3},
-                       Case{"task_interpreter", 1}, Case{"task_interpreter", 2}, Case{"action_controller", 1},
-                       Case{"action_controller", 4}, Case{"action_dispatcher", 2}, Case{"planner:weld_objects", 1},
-                       Case{"planner:place_on_pallet", 1}}) {
+  for (const Case c :
+       {Case{"user_action_detector", 1}, Case{"user_action_detector", 7}, Case{"messenger", 2},
+        Case{"messenger", 5}, Case{"task_manager", 1}, Case{"task_manager", 3},
+        Case{"task_interpreter", 1}, Case{"task_interpreter", 2}, Case{"action_controller", 1},
+        Case{"action_controller", 4}, Case{"action_dispatcher", 2}, Case{"planner:weld_objects", 1},
+        Case{"planner:place_on_pallet", 1}}) {
     o.seed = ++seed;
     o.crashes = {{c.actor, c.nth}};
     const auto r = run_case_study(o);
-    EXPECT_EQ(outcome(r) + fmt::format("deduced {} rejected {}", r.deduced.size(), r.rejected.size()), expected)
+    EXPECT_EQ(
+        outcome(r) + fmt::format("deduced {} rejected {}", r.deduced.size(), r.rejected.size()),
+        expected)
         << c.actor << " crashed at its message " << c.nth;
-    const auto m = std::find_if(r.metrics.begin(), r.metrics.end(), [&](const auto& a) { return a.name == c.actor; });
+    const auto m = std::find_if(r.metrics.begin(), r.metrics.end(),
+                                [&](const auto& a) { return a.name == c.actor; });
     ASSERT_NE(m, r.metrics.end());
     EXPECT_EQ(m->failures, 1U) << c.actor;
     EXPECT_EQ(m->restarts, 1U) << c.actor;

@@ -23,7 +23,8 @@ std::string shipped_text() {
   // Make the relative references absolute, so the copy can live anywhere.
   const std::string cfg = std::string(MRS_SOURCE_DIR) + "/config/";
   for (const std::string from : {"../robots/", "../nets/"}) {
-    for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p)) s.replace(p, from.size(), cfg + from.substr(3));
+    for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p))
+      s.replace(p, from.size(), cfg + from.substr(3));
   }
   const auto p = s.find("patterns: ../patterns");
   s.replace(p, 21, "patterns: " + cfg + "patterns");
@@ -31,7 +32,7 @@ std::string shipped_text() {
 }
 
 std::string write(const std::string& name, const std::string& text) {
-  const auto path = (fs::path(::testing::TempDir()) / name).string();
+  auto path = (fs::path(::testing::TempDir()) / name).string();
   std::ofstream(path) << text;
   return path;
 }
@@ -85,9 +86,13 @@ TEST(ScenarioCheckTest, UnknownKeysGetADidYouMean) {
   const auto out = run_mrs("check " + path);
   EXPECT_EQ(out.exit_code, 2);
   // Both problems, each with its place.
-  EXPECT_NE(out.out.find(path + ":19:5: unknown key 'payload_kgs' in a robot; did you mean 'payload_kg'?"), std::string::npos)
+  EXPECT_NE(out.out.find(path +
+                         ":19:5: unknown key 'payload_kgs' in a robot; did you mean 'payload_kg'?"),
+            std::string::npos)
       << out.out;
-  EXPECT_NE(out.out.find("unknown key 'mas_kg' in an object; did you mean 'mass_kg'?"), std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("unknown key 'mas_kg' in an object; did you mean 'mass_kg'?"),
+            std::string::npos)
+      << out.out;
 }
 
 TEST(ScenarioCheckTest, DanglingReferences) {
@@ -97,8 +102,12 @@ TEST(ScenarioCheckTest, DanglingReferences) {
   const auto path = write("dangling.yaml", text);
   const auto out = run_mrs("check " + path);
   EXPECT_EQ(out.exit_code, 2);
-  EXPECT_NE(out.out.find("unknown object 'metal_prat_2'; did you mean 'metal_part_2'?"), std::string::npos) << out.out;
-  EXPECT_NE(out.out.find("unknown location 'palet_top'; did you mean 'pallet_top'?"), std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("unknown object 'metal_prat_2'; did you mean 'metal_part_2'?"),
+            std::string::npos)
+      << out.out;
+  EXPECT_NE(out.out.find("unknown location 'palet_top'; did you mean 'pallet_top'?"),
+            std::string::npos)
+      << out.out;
 }
 
 TEST(ScenarioCheckTest, BadFaults) {
@@ -111,8 +120,9 @@ TEST(ScenarioCheckTest, BadFaults) {
   const auto path = write("bad_faults.yaml", shipped_text() + faults);
   const auto out = run_mrs("check " + path);
   EXPECT_EQ(out.exit_code, 2);
-  for (const char* m : {"'to' is missing", "to must be a list of 3 numbers", "a 'moved_by_hand' fault needs time_s",
-                        "'to' belongs to a 'moved_by_hand' fault", "did you mean 'moved_by_hand'?"}) {
+  for (const char* m :
+       {"'to' is missing", "to must be a list of 3 numbers", "a 'moved_by_hand' fault needs time_s",
+        "'to' belongs to a 'moved_by_hand' fault", "did you mean 'moved_by_hand'?"}) {
     EXPECT_NE(out.out.find(m), std::string::npos) << m << "\n" << out.out;
   }
 }
@@ -122,7 +132,8 @@ TEST(ScenarioCheckTest, AMissingUrdf) {
   replace(text, "mrs_arm_welder.urdf", "mrs_arm_welder_v2.urdf");
   const auto path = write("missing_urdf.yaml", text);
   expect_bad(path, "mrs_arm_welder_v2.urdf' does not exist");
-  EXPECT_NE(run_mrs("check " + path).out.find(path + ":29:"), std::string::npos) << run_mrs("check " + path).out;
+  EXPECT_NE(run_mrs("check " + path).out.find(path + ":29:"), std::string::npos)
+      << run_mrs("check " + path).out;
 }
 
 TEST(ScenarioCheckTest, AUrdfWithABrokenChain) {
@@ -151,7 +162,8 @@ TEST(ScenarioCheckTest, BadNumbersAndUnits) {
   const auto path = write("numbers.yaml", text);
   const auto out = run_mrs("check " + path);
   EXPECT_EQ(out.exit_code, 2);
-  EXPECT_NE(out.out.find("'payload_kg' must be a number (kg), not 'ten'"), std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("'payload_kg' must be a number (kg), not 'ten'"), std::string::npos)
+      << out.out;
   EXPECT_NE(out.out.find("size_m must be a list of 3 numbers"), std::string::npos) << out.out;
   EXPECT_NE(out.out.find("time_s must be >= 0"), std::string::npos) << out.out;
 }

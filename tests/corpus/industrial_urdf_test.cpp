@@ -20,7 +20,9 @@ INSTANTIATE_TEST_SUITE_P(Urdf, IndustrialRobotTest,
                                            "fanuc_lrmate200ic.urdf", "kuka_kr16_2.urdf",
                                            "kuka_kr210l150.urdf", "kuka_lbr_iiwa_14_r820.urdf",
                                            "ur10_robot.urdf", "ur5_robot_2015.urdf"),
-                         [](const auto& param_info) { return testing::file_test_name(param_info.param); });
+                         [](const auto& param_info) {
+                           return testing::file_test_name(param_info.param);
+                         });
 
 }  // namespace
 }  // namespace mrs::sim

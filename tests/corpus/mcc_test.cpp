@@ -18,17 +18,26 @@ namespace {
 
 std::string mcc() { return mrs::testing::shared_data() + "/mcc"; }
 
-const char* const kModels[] = {
-    "ResAllocation-PT-R002C002", "ERK-PT-000001",
-    "Eratosthenes-PT-010",       "Angiogenesis-PT-01",
-    "DoubleExponent-PT-001",     "DatabaseWithMutex-PT-02",
-    "TokenRing-PT-005",          "CircularTrains-PT-012",
-    "Philosophers-PT-000005",    "DrinkVendingMachine-PT-02",
-    "IBM319-PT-none",            "FMS-PT-00002",
-    "Dekker-PT-010",             "GPPP-PT-C0001N0000000001",
-    "SmallOperatingSystem-PT-MT0016DC0008", "Peterson-PT-2",
-    "JoinFreeModules-PT-0003",   "RefineWMG-PT-002002",
-    "SatelliteMemory-PT-X00100Y0003", "SwimmingPool-PT-01"};
+const char* const kModels[] = {"ResAllocation-PT-R002C002",
+                               "ERK-PT-000001",
+                               "Eratosthenes-PT-010",
+                               "Angiogenesis-PT-01",
+                               "DoubleExponent-PT-001",
+                               "DatabaseWithMutex-PT-02",
+                               "TokenRing-PT-005",
+                               "CircularTrains-PT-012",
+                               "Philosophers-PT-000005",
+                               "DrinkVendingMachine-PT-02",
+                               "IBM319-PT-none",
+                               "FMS-PT-00002",
+                               "Dekker-PT-010",
+                               "GPPP-PT-C0001N0000000001",
+                               "SmallOperatingSystem-PT-MT0016DC0008",
+                               "Peterson-PT-2",
+                               "JoinFreeModules-PT-0003",
+                               "RefineWMG-PT-002002",
+                               "SatelliteMemory-PT-X00100Y0003",
+                               "SwimmingPool-PT-01"};
 
 struct Expected {
   std::string model;
@@ -46,8 +55,14 @@ std::map<std::string, Expected> read_expected() {
     std::vector<std::string> f;
     for (std::string cell; std::getline(row, cell, '\t');) f.push_back(cell);
     if (f.size() < 14) continue;
-    out[f[0]] = {f[0],           std::stoull(f[6]), std::stoull(f[7]), std::stoull(f[8]),
-                 std::stoull(f[9]), f[10] == "TRUE",   f[11] == "TRUE",   f[12] == "TRUE",
+    out[f[0]] = {f[0],
+                 std::stoull(f[6]),
+                 std::stoull(f[7]),
+                 std::stoull(f[8]),
+                 std::stoull(f[9]),
+                 f[10] == "TRUE",
+                 f[11] == "TRUE",
+                 f[12] == "TRUE",
                  f[13] == "TRUE"};
   }
   return out;

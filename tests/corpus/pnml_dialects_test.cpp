@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "deduction/pnml_shape.hpp"
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/reachability.hpp"
 #include "mrs/deduction/task_net.hpp"
-#include "deduction/pnml_shape.hpp"
 #include "test_data.hpp"
 
 namespace mrs::deduction {
@@ -14,7 +14,9 @@ namespace {
 using test_support::Shape;
 using test_support::shape;
 
-std::string dialect(const char* file) { return mrs::testing::shared_data() + "/pnml-dialects/" + file; }
+std::string dialect(const char* file) {
+  return mrs::testing::shared_data() + "/pnml-dialects/" + file;
+}
 
 TEST(PnmlDialectTest, FiveDialectsYieldTheSameNet) {
   MRS_REQUIRE_CORPUS();
@@ -63,7 +65,8 @@ TEST(PnmlDialectTest, RoundTripKeepsTheNetAndToolSpecificContent) {
   for (std::size_t i = 0; i < net->transitions.size(); ++i) {
     ASSERT_EQ(again->transitions[i].tool_specific.size(), net->transitions[i].tool_specific.size());
     for (std::size_t k = 0; k < net->transitions[i].tool_specific.size(); ++k) {
-      EXPECT_EQ(again->transitions[i].tool_specific[k].xml, net->transitions[i].tool_specific[k].xml);
+      EXPECT_EQ(again->transitions[i].tool_specific[k].xml,
+                net->transitions[i].tool_specific[k].xml);
     }
   }
   EXPECT_EQ(again->tool_specific.size(), net->tool_specific.size());

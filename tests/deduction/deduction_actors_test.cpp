@@ -75,8 +75,8 @@ class Cell {
     auto collector = rt.spawn<Collector>({.name = "collector"}, out);
     p = spawn_deduction(rt, metal_part_db(), world, collector, collector);
     for (const char* o : {"metal_part_1", "metal_part_2", "obstacle"}) {
-      p.detector.send(core::ObjectCreated{o, std::string(o) == "obstacle" ? "obstacle" : "metal_part",
-                                          false, {}});
+      p.detector.send(core::ObjectCreated{
+          o, std::string(o) == "obstacle" ? "obstacle" : "metal_part", false, {}});
     }
     rt.run_until_idle();
   }
@@ -150,17 +150,16 @@ TEST(DeductionPipelineTest, ReleaseOutsideEveryWorkspaceDeducesNothingAndCanBeRe
 
 TEST(DeductionPipelineTest, InvalidSequencesAreRejectedWithAReasonAndNothingElseIsLost) {
   Cell cell(5);
-  cell.event(Kind::kRelease, "metal_part_1", kPallet);           // not held
-  cell.event(Kind::kSelect, "metal_part_1");                     // ok
-  cell.event(Kind::kSelect, "metal_part_1", {}, "op2");          // held by op1
-  cell.event(Kind::kRelease, "metal_part_1", kPallet, "op2");    // held by op1
-  cell.event(Kind::kDrag, "metal_part_2", kPallet);              // not held
-  cell.event(Kind::kSelect, "no_such_part");                     // unknown
-  cell.event(Kind::kRelease, "metal_part_1", kPallet);           // ok: a move
+  cell.event(Kind::kRelease, "metal_part_1", kPallet);         // not held
+  cell.event(Kind::kSelect, "metal_part_1");                   // ok
+  cell.event(Kind::kSelect, "metal_part_1", {}, "op2");        // held by op1
+  cell.event(Kind::kRelease, "metal_part_1", kPallet, "op2");  // held by op1
+  cell.event(Kind::kDrag, "metal_part_2", kPallet);            // not held
+  cell.event(Kind::kSelect, "no_such_part");                   // unknown
+  cell.event(Kind::kRelease, "metal_part_1", kPallet);         // ok: a move
   ASSERT_EQ(cell.out->rejected.size(), 5U);
   EXPECT_EQ(cell.out->rejected[0].reason, "RELEASE of an object that is not held");
-  EXPECT_EQ(cell.out->rejected[1].reason,
-            "GRASP while the object is already held by operator op1");
+  EXPECT_EQ(cell.out->rejected[1].reason, "GRASP while the object is already held by operator op1");
   EXPECT_EQ(cell.out->rejected[2].reason, "RELEASE of an object held by operator op1");
   EXPECT_EQ(cell.out->rejected[3].reason, "drag of an object that is not held");
   EXPECT_EQ(cell.out->rejected[4].reason, "unknown object");
@@ -188,7 +187,8 @@ TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
   std::uint64_t seq = 0;
   for (int op = 0; op < 8; ++op) {
     for (int k = 0; k < 10; ++k) {
-      p.detector.send(core::ObjectCreated{fmt::format("part_{}_{}", op, k), "metal_part", false, {}});
+      p.detector.send(
+          core::ObjectCreated{fmt::format("part_{}_{}", op, k), "metal_part", false, {}});
     }
   }
   for (int round = 0; round < 5; ++round) {
@@ -215,7 +215,8 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   auto out = std::make_shared<Collected>();
   auto collector = rt.spawn<Collector>({}, out);
   auto p = spawn_deduction(rt, metal_part_db(), world, collector, collector, 0, 16);
-  for (int k = 0; k < 50; ++k) p.detector.send(core::ObjectCreated{fmt::format("part_{}", k), "metal_part", false, {}});
+  for (int k = 0; k < 50; ++k)
+    p.detector.send(core::ObjectCreated{fmt::format("part_{}", k), "metal_part", false, {}});
   rt.run_until_idle();
   std::uint64_t seq = 0, taken = 0, refused = 0;
   auto offer = [&](Kind kind, const std::string& obj, const Eigen::Vector3d& at) {
@@ -248,7 +249,8 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   EXPECT_TRUE(out->rejected.empty());
   // Room again: the next events are admitted; events seen by the runtime in between leave too.
   for (int k = 0; k < 20; ++k) {
-    offer(Kind::kRelease, "part_5", kPallet);  // the first ends part 5's move; the rest are rejected
+    offer(Kind::kRelease, "part_5",
+          kPallet);  // the first ends part 5's move; the rest are rejected
     rt.run_until_idle();
   }
   EXPECT_EQ(taken, 36u);

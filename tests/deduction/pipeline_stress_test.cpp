@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <fmt/format.h>
+#include <atomic>
 
 #include <future>
 #include <thread>
@@ -74,12 +74,13 @@ TEST(DeductionPipelineStressTest, FourOperatorThreadsNothingLost) {
       for (int r = 0; r < kRounds; ++r) {
         for (int k = 0; k < kObjects; ++k) {
           const auto obj = fmt::format("p{}_{}", o, k);
-          p.detector.send(core::PhysicalEvent{0, 0, op, core::PhysicalEvent::Kind::kSelect, obj, {}});
+          p.detector.send(
+              core::PhysicalEvent{0, 0, op, core::PhysicalEvent::Kind::kSelect, obj, {}});
           p.detector.send(core::PhysicalEvent{0, 0, op, core::PhysicalEvent::Kind::kRelease, obj,
                                               Eigen::Vector3d{0.1, 0.2, 0.0}});
         }
-        p.detector.send(core::PhysicalEvent{0, 0, op, core::PhysicalEvent::Kind::kRelease,
-                                            fmt::format("p{}_0", o), {}});
+        p.detector.send(core::PhysicalEvent{
+            0, 0, op, core::PhysicalEvent::Kind::kRelease, fmt::format("p{}_0", o), {}});
       }
     });
   }

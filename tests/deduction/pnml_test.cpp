@@ -27,8 +27,7 @@ TEST(PnmlTest, ProjectNetRoundTripsThroughStrictPnml) {
 }
 
 TEST(PnmlTest, OtherSpellingsOfSpecialArcsAreRejectedToo) {
-  const std::string head =
-      R"(<pnml><net id="n"><page id="g"><place id="p"/><transition id="t"/>)";
+  const std::string head = R"(<pnml><net id="n"><page id="g"><place id="p"/><transition id="t"/>)";
   const std::string tail = "</page></net></pnml>";
   for (const std::string arc :
        {R"(<arc id="a" source="p" target="t"><arctype><text>inhibitor</text></arctype></arc>)",

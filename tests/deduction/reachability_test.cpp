@@ -48,7 +48,8 @@ TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
 
 // A net of one-token steps: places, each with its initial tokens, and transitions each moving a
 // token from one place to another ("from>to").
-PtNet steps(std::vector<std::pair<std::string, std::uint32_t>> places, std::vector<std::string> moves) {
+PtNet steps(std::vector<std::pair<std::string, std::uint32_t>> places,
+            std::vector<std::string> moves) {
   PtNet net;
   for (const auto& [id, tokens] : places) net.add_place(id, tokens);
   for (const auto& m : moves) {
@@ -114,8 +115,9 @@ TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
 TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
   // A token in `start` goes left or right and then loops there for ever: two terminal
   // components, each with one transition, no deadlock, every transition fires.
-  const auto r = analyse_reachability(
-      steps({{"start", 1}, {"left", 0}, {"right", 0}}, {"start>left", "start>right", "left>left", "right>right"}));
+  const auto r =
+      analyse_reachability(steps({{"start", 1}, {"left", 0}, {"right", 0}},
+                                 {"start>left", "start>right", "left>left", "right>right"}));
   EXPECT_EQ(r.states, 3U);
   EXPECT_EQ(r.edges, 4U);
   EXPECT_FALSE(r.deadlock);
@@ -124,12 +126,14 @@ TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
   EXPECT_EQ(r.terminal_sccs, 2U);
 
   // Both ways lead back to the start: one component holding every transition.
-  const auto live = analyse_reachability(steps({{"a", 1}, {"b", 0}, {"c", 0}}, {"a>b", "a>c", "b>a", "c>a"}));
+  const auto live =
+      analyse_reachability(steps({{"a", 1}, {"b", 0}, {"c", 0}}, {"a>b", "a>c", "b>a", "c>a"}));
   EXPECT_TRUE(live.live);
   EXPECT_EQ(live.terminal_sccs, 1U);
 
   // A first step that never comes back: the one terminal component lacks it.
-  const auto once = analyse_reachability(steps({{"p0", 1}, {"p1", 0}, {"p2", 0}}, {"p0>p1", "p1>p2", "p2>p1"}));
+  const auto once =
+      analyse_reachability(steps({{"p0", 1}, {"p1", 0}, {"p2", 0}}, {"p0>p1", "p1>p2", "p2>p1"}));
   EXPECT_TRUE(once.quasi_live);
   EXPECT_FALSE(once.deadlock);
   EXPECT_FALSE(once.live);

@@ -38,7 +38,9 @@ struct CaseStudy {
     return config::model_after_drags(scenario, until_s);
   }
 
-  [[nodiscard]] planner::Projection world_at(double until_s) const { return planner::Projection(model_at(until_s)); }
+  [[nodiscard]] planner::Projection world_at(double until_s) const {
+    return planner::Projection(model_at(until_s));
+  }
 };
 
 }  // namespace mrs::testing

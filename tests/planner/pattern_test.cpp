@@ -5,9 +5,9 @@
 
 #include <cmath>
 
+#include "mrs/core/diagnostics.hpp"
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/planner/solver.hpp"
-#include "mrs/core/diagnostics.hpp"
 
 namespace mrs::planner {
 namespace {
@@ -20,7 +20,8 @@ class DiscKinematics final : public core::Kinematics {
     const auto* r = m_.robot(robot);
     return r && (tool.translation() - r->base.translation()).head<2>().norm() <= 1.0;
   }
-  double travel_time_s(const std::string& robot, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) const override {
+  double travel_time_s(const std::string& robot, const Eigen::Isometry3d& a,
+                       const Eigen::Isometry3d& b) const override {
     if (!reachable(robot, a) || !reachable(robot, b)) return INFINITY;
     return (a.translation() - b.translation()).norm();
   }
@@ -60,9 +61,12 @@ core::RobotSpec gripper_robot(const std::string& id, double x, double y) {
   return r;
 }
 
-std::string shipped(const char* file) { return std::string(MRS_SOURCE_DIR) + "/config/patterns/" + file; }
+std::string shipped(const char* file) {
+  return std::string(MRS_SOURCE_DIR) + "/config/patterns/" + file;
+}
 
-core::Result<PatternSet, core::Diagnostics> parse_one(const std::string& text, const std::string& dispatch,
+core::Result<PatternSet, core::Diagnostics> parse_one(const std::string& text,
+                                                      const std::string& dispatch,
                                                       const Library& lib = Library::standard()) {
   return PatternSet::parse({{"test.yaml", text}}, {"dispatch.yaml", dispatch}, lib);
 }
@@ -70,7 +74,8 @@ core::Result<PatternSet, core::Diagnostics> parse_one(const std::string& text, c
 TEST(PatternLoaderTest, TheShippedPatternsLoad) {
   auto set = PatternSet::load_dir(std::string(MRS_SOURCE_DIR) + "/config/patterns");
   ASSERT_TRUE(set) << set.error().to_string();
-  EXPECT_EQ(set->names(), (std::vector<std::string>{"move_object", "place_on_pallet", "weld_objects"}));
+  EXPECT_EQ(set->names(),
+            (std::vector<std::string>{"move_object", "place_on_pallet", "weld_objects"}));
   EXPECT_EQ(set->dispatch().size(), 3u);
 }
 
@@ -98,12 +103,19 @@ TEST(PatternLoaderTest, EveryMistakeIsReportedWithItsPlace) {
   auto set = parse_one(text, "dispatch: []\n");
   ASSERT_FALSE(set);
   const std::string all = set.error().to_string();
-  EXPECT_NE(all.find("test.yaml:6:17: variable ?agent: unknown function 'robots_wiht'; did you mean 'robots_with'?"),
-            std::string::npos) << all;
-  EXPECT_NE(all.find("test.yaml:8:17: unknown constraint 'IsAgentAvailabel'; did you mean 'IsAgentAvailable'?"),
-            std::string::npos) << all;
-  EXPECT_NE(all.find("test.yaml:13:11: an argument of IsObjectMovable: variable '?nobody' is not declared"),
-            std::string::npos) << all;
+  EXPECT_NE(all.find("test.yaml:6:17: variable ?agent: unknown function 'robots_wiht'; did you "
+                     "mean 'robots_with'?"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("test.yaml:8:17: unknown constraint 'IsAgentAvailabel'; did you mean "
+                     "'IsAgentAvailable'?"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(
+      all.find(
+          "test.yaml:13:11: an argument of IsObjectMovable: variable '?nobody' is not declared"),
+      std::string::npos)
+      << all;
   EXPECT_NE(all.find("test.yaml:18:9: unknown step 'grab'"), std::string::npos) << all;
   EXPECT_NE(all.find("test.yaml:19:5: unknown key 'colour' in a step"), std::string::npos) << all;
 }
@@ -114,12 +126,15 @@ TEST(PatternLoaderTest, InvocationsAreCheckedAgainstTheInvokedPattern) {
   text.replace(pos, 19, "invoke: move_objekt");
   auto set = parse_one(text, "dispatch: []\n");
   ASSERT_FALSE(set);
-  EXPECT_NE(set.error().to_string().find("no pattern 'move_objekt' is loaded; did you mean 'move_object'?"),
-            std::string::npos) << set.error().to_string();
+  EXPECT_NE(set.error().to_string().find(
+                "no pattern 'move_objekt' is loaded; did you mean 'move_object'?"),
+            std::string::npos)
+      << set.error().to_string();
 
-  auto bad_input = parse_one(*core::read_text_file(shipped("move_object.yaml")),
-                             "dispatch:\n  - task: Move_Metal_Part\n    pattern: move_object\n    bind:\n"
-                             "      ?thing: task_object(0)\n");
+  auto bad_input =
+      parse_one(*core::read_text_file(shipped("move_object.yaml")),
+                "dispatch:\n  - task: Move_Metal_Part\n    pattern: move_object\n    bind:\n"
+                "      ?thing: task_object(0)\n");
   ASSERT_FALSE(bad_input);
   const auto all = bad_input.error().to_string();
   EXPECT_NE(all.find("pattern move_object has no input '?thing'"), std::string::npos) << all;
@@ -127,7 +142,8 @@ TEST(PatternLoaderTest, InvocationsAreCheckedAgainstTheInvokedPattern) {
 }
 
 TEST(PatternLoaderTest, AFlowListOfVariablesGetsAHint) {
-  auto set = parse_one("pattern: p\nvariables: [{name: ?x, input: true}]\nsteps: []\n", "dispatch: []\n");
+  auto set =
+      parse_one("pattern: p\nvariables: [{name: ?x, input: true}]\nsteps: []\n", "dispatch: []\n");
   ASSERT_FALSE(set);
   EXPECT_NE(set.error().to_string().find("cannot stand inside [...] or {...}"), std::string::npos)
       << set.error().to_string();
@@ -156,9 +172,11 @@ TEST(SolverTerminationTest, ARuleCycleEndsInNeedsUser) {
   model->objects.back().wireframe = at(0.9, 0);  // never reached: nothing moves it
   DiscKinematics kin(*model);
   Solver solver(*set, kin);
-  const Plan plan = solver.plan(Invocation{"stubborn", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
+  const Plan plan =
+      solver.plan(Invocation{"stubborn", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
-  EXPECT_NE(plan.user_request->message.find("rule cycle"), std::string::npos) << plan.user_request->message;
+  EXPECT_NE(plan.user_request->message.find("rule cycle"), std::string::npos)
+      << plan.user_request->message;
   EXPECT_EQ(plan.user_request->constraint, "IsObjInPosition");
   EXPECT_EQ(plan.user_request->chain, (std::vector<std::string>{"stubborn.IsObjInPosition"}));
 }
@@ -168,11 +186,12 @@ TEST(SolverTerminationTest, ARepairChainWithoutEndStopsAtTheDepthLimit) {
   std::vector<std::pair<std::string, std::string>> files;
   for (int i = 1; i <= 9; ++i) {
     const std::string next = "p" + std::to_string(i % 9 + 1);
-    files.emplace_back("p" + std::to_string(i) + ".yaml",
-                       "pattern: p" + std::to_string(i) +
-                           "\nvariables:\n  - name: ?object\n    input: true\nunary:\n"
-                           "  - constraint: IsObjInPosition\n    args: ?object\n    rule:\n      invoke: " +
-                           next + "\n      bind:\n        ?object: ?object\nsteps: []\n");
+    files.emplace_back(
+        "p" + std::to_string(i) + ".yaml",
+        "pattern: p" + std::to_string(i) +
+            "\nvariables:\n  - name: ?object\n    input: true\nunary:\n"
+            "  - constraint: IsObjInPosition\n    args: ?object\n    rule:\n      invoke: " +
+            next + "\n      bind:\n        ?object: ?object\nsteps: []\n");
   }
   auto set = PatternSet::parse(files, {"dispatch.yaml", "dispatch: []\n"});
   ASSERT_TRUE(set) << set.error().to_string();
@@ -183,9 +202,11 @@ TEST(SolverTerminationTest, ARepairChainWithoutEndStopsAtTheDepthLimit) {
   SolverOptions options;
   options.max_depth = 6;
   Solver solver(*set, kin, options);
-  const Plan plan = solver.plan(Invocation{"p1", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
+  const Plan plan =
+      solver.plan(Invocation{"p1", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
-  EXPECT_NE(plan.user_request->message.find("depth limit (6 levels)"), std::string::npos) << plan.user_request->message;
+  EXPECT_NE(plan.user_request->message.find("depth limit (6 levels)"), std::string::npos)
+      << plan.user_request->message;
   EXPECT_EQ(plan.user_request->level, 6);
   EXPECT_EQ(plan.user_request->chain.size(), 6u);
   EXPECT_EQ(plan.invocations, 6);
@@ -233,13 +254,17 @@ const char* kHandover =
 
 TEST(SolverExtensionTest, ANewPatternNeedsAFileAndOnePredicate) {
   Library lib = Library::standard();
-  lib.add(ConstraintDef{"AgentsDiffer", {"robot", "robot"}, "two different robots",
-                        [](const Args& a, const EvalContext&) {
-                          const bool differ = a[0].is_id() && a[1].is_id() && a[0].id() != a[1].id();
-                          return Check{differ, a[0].to_string() + (differ ? " != " : " == ") + a[1].to_string(), {}};
-                        }});
+  lib.add(ConstraintDef{
+      "AgentsDiffer",
+      {"robot", "robot"},
+      "two different robots",
+      [](const Args& a, const EvalContext&) {
+        const bool differ = a[0].is_id() && a[1].is_id() && a[0].id() != a[1].id();
+        return Check{differ, a[0].to_string() + (differ ? " != " : " == ") + a[1].to_string(), {}};
+      }});
   auto set = parse_one(kHandover,
-                       "dispatch:\n  - task: Hand_Over\n    pattern: hand_over\n    bind:\n      ?object: task_object(0)\n",
+                       "dispatch:\n  - task: Hand_Over\n    pattern: hand_over\n    bind:\n      "
+                       "?object: task_object(0)\n",
                        lib);
   ASSERT_TRUE(set) << set.error().to_string();
   auto model = std::make_shared<core::WorkcellModel>();
@@ -248,7 +273,7 @@ TEST(SolverExtensionTest, ANewPatternNeedsAFileAndOnePredicate) {
   model->robots[0].holding = "p";
   model->robots[0].tool_pose = at(0.6, 0, 0.1);
   DiscKinematics kin(*model);
-  Solver solver(*set, kin, {}, lib);
+  Solver solver(*set, kin);
   const Plan plan = solver.plan(TaskView{"Hand_Over", {"p"}}, Projection(model));
   ASSERT_EQ(plan.status, Plan::Status::kPlanned) << to_json(plan).dump(1);
   ASSERT_EQ(plan.steps.size(), 3u);
@@ -319,7 +344,8 @@ TEST(SolverAlternativesTest, OtherValidBindingsAreRankedByEstimatedMakespan) {
   EXPECT_EQ(plan.alternatives[0].steps.front().robot, "far");
   SolverOptions none;
   none.alternatives = 0;
-  const Plan first = Solver(*set, kin, none).plan(TaskView{"Move_Metal_Part", {"p"}}, Projection(model));
+  const Plan first =
+      Solver(*set, kin, none).plan(TaskView{"Move_Metal_Part", {"p"}}, Projection(model));
   EXPECT_EQ(first.steps.front().robot, "far");  // the first valid binding, unranked
   EXPECT_TRUE(first.alternatives.empty());
 }
@@ -333,7 +359,8 @@ TEST(DispatcherTest, TaskKindAndDestinationChooseThePattern) {
   c.kind = "composite";
   c.wireframe = at(1.0, 1.0);
   model->objects.push_back(c);
-  core::LocationSpec pallet{"pallet_top", "pallet", at(1.0, 1.0, 0.1), Eigen::Vector3d(0.4, 0.4, 0.2)};
+  core::LocationSpec pallet{"pallet_top", "pallet", at(1.0, 1.0, 0.1),
+                            Eigen::Vector3d(0.4, 0.4, 0.2)};
   model->locations.push_back(pallet);
   DiscKinematics kin(*model);
   const Projection w(model);

@@ -28,16 +28,18 @@ class Probe : public actors::Actor<ProbeProtocol> {
   explicit Probe(std::shared_ptr<Outcome> out) : out_(std::move(out)) {}
   void on(PlanReady r) { out_->ready.push_back(std::move(r)); }
   void on(AskLog a) {
-    request(a.controller, GetUsageLog{}, actors::Duration{1s}, [out = out_](actors::Reply<std::vector<PatternUse>> r) {
-      if (r) out->log = *r;
-    });
+    request(a.controller, GetUsageLog{}, actors::Duration{1s},
+            [out = out_](actors::Reply<std::vector<PatternUse>> r) {
+              if (r) out->log = *r;
+            });
   }
 
  private:
   std::shared_ptr<Outcome> out_;
 };
 
-core::TaskDescription task(std::uint64_t seq, std::string action, std::vector<std::string> objects) {
+core::TaskDescription task(std::uint64_t seq, std::string action,
+                           std::vector<std::string> objects) {
   core::TaskDescription t;
   t.seq = seq;
   t.action = std::move(action);
@@ -51,15 +53,17 @@ TEST(PlannerActorsTest, TheWeldPlanIsTheSameUnderEverySeed) {
   const auto cs = CaseStudy::load();
   const auto world = cs.model_at(4.0);
   const std::string expected =
-      to_json(Solver(*cs.scenario.patterns, *cs.kinematics).plan(TaskView{"Weld_Metal_Part", {"metal_part_1", "metal_part_2"}},
-                                                                 Projection(world)))
+      to_json(Solver(*cs.scenario.patterns, *cs.kinematics)
+                  .plan(TaskView{"Weld_Metal_Part", {"metal_part_1", "metal_part_2"}},
+                        Projection(world)))
           .dump();
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     actors::DeterministicRuntime rt(seed);
     auto out = std::make_shared<Outcome>();
     auto probe = rt.spawn<Probe>({.name = "probe"}, out);
     auto p = spawn_planner(rt, cs.scenario.patterns, *cs.kinematics, {}, probe);
-    p.controller.send(PlanTask{task(1, "Weld_Metal_Part", {"metal_part_1", "metal_part_2"}), world});
+    p.controller.send(
+        PlanTask{task(1, "Weld_Metal_Part", {"metal_part_1", "metal_part_2"}), world});
     rt.run_until_idle();
     ASSERT_EQ(out->ready.size(), 1u);
     auto plan = out->ready[0].plan;
@@ -87,7 +91,8 @@ TEST(PlannerActorsTest, TheControllerRejectsWhatCannotBePlannedWithAReason) {
   p.controller.send(PlanTask{task(1, "Paint_Part", {"metal_part_1"}), world});
   p.controller.send(PlanTask{task(2, "Move_Metal_Part", {"metal_part_9"}), world});
   p.controller.send(PlanTask{task(3, "Weld_Metal_Part", {"metal_part_1", "metal_part_2"}), world});
-  p.controller.send(PlanTask{task(4, "Move_Metal_Part", {"metal_part_2"}), world});  // while 3 is planned
+  p.controller.send(
+      PlanTask{task(4, "Move_Metal_Part", {"metal_part_2"}), world});  // while 3 is planned
   rt.run_until_idle();
   ASSERT_EQ(out->ready.size(), 4u);
   std::map<std::uint64_t, Plan> by_seq;

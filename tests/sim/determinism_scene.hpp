@@ -32,13 +32,15 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   world->set_joints("robot_2", home);
   // Each box hangs 2.5 cm below its robot's gripper, to be grasped there.
   const auto at_tool = [&](const char* robot) {
-    return at(0, 0, 0) * Eigen::Translation3d(world->tool_pose(robot).translation() - Eigen::Vector3d(0, 0, 0.075));
+    return at(0, 0, 0) * Eigen::Translation3d(world->tool_pose(robot).translation() -
+                                              Eigen::Vector3d(0, 0, 0.075));
   };
   (void)world->add_object("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at_tool("robot_1"));
   (void)world->add_object("b", Eigen::Vector3d(0.1, 0.1, 0.1), 1.5, at_tool("robot_2"));
   auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
   std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
-  for (const char* r : {"robot_1", "robot_2"}) robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
+  for (const char* r : {"robot_1", "robot_2"})
+    robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
   struct Sink : actors::Actor<std::variant<ExecutionReport>> {
     explicit Sink(std::shared_ptr<ExecutionReport> o) : out(std::move(o)) {}
     void on(ExecutionReport r) { *out = std::move(r); }
@@ -61,9 +63,12 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   Primitive weld{Primitive::Kind::kWeld, "a", Eigen::Isometry3d::Identity(), "b", "ab", 0.5};
   Primitive release{Primitive::Kind::kRelease};
   std::vector<PlanStep> plan{
-      {"g1", "robot_1", grasp_a, {}},          {"g2", "robot_2", grasp_b, {}},
-      {"m1", "robot_1", move("robot_1", 0.4), {"g1"}}, {"m2", "robot_2", move("robot_2", 2.6), {"g2"}},
-      {"w", "robot_1", weld, {"m1", "m2"}},    {"r1", "robot_1", release, {"w"}},
+      {"g1", "robot_1", grasp_a, {}},
+      {"g2", "robot_2", grasp_b, {}},
+      {"m1", "robot_1", move("robot_1", 0.4), {"g1"}},
+      {"m2", "robot_2", move("robot_2", 2.6), {"g2"}},
+      {"w", "robot_1", weld, {"m1", "m2"}},
+      {"r1", "robot_1", release, {"w"}},
       {"r2", "robot_2", release, {"w"}},
   };
   exec.send(ExecutePlan{plan});
@@ -80,7 +85,8 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   }
   for (const auto& r : world->robots()) {
     out += r;
-    for (Eigen::Index i = 0; i < world->joints(r).size(); ++i) out += fmt::format(" {:a}", world->joints(r)[i]);
+    for (Eigen::Index i = 0; i < world->joints(r).size(); ++i)
+      out += fmt::format(" {:a}", world->joints(r)[i]);
     out += '\n';
   }
   return out + fmt::format("trace_digest={:016x}\n", rt.trace_digest());

@@ -10,8 +10,8 @@ namespace mrs::sim {
 namespace {
 
 std::string run_probe(std::uint64_t seed) {
-  const std::string cmd = std::string(MRS_SIM_PROBE) + " " + mrs::testing::test_data() + " " +
-                          std::to_string(seed);
+  const std::string cmd =
+      std::string(MRS_SIM_PROBE) + " " + mrs::testing::test_data() + " " + std::to_string(seed);
   FILE* pipe = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};

@@ -119,7 +119,8 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
   {
     // The part where robot_1's gripper is (at home).
     Eigen::Isometry3d pose = cell.world->solid_pose("part");
-    pose.translation() = cell.world->tool_pose("robot_1").translation() - Eigen::Vector3d(0, 0, 0.05);
+    pose.translation() =
+        cell.world->tool_pose("robot_1").translation() - Eigen::Vector3d(0, 0, 0.05);
     cell.world->place("part", pose);
   }
   const Eigen::Vector3d before = cell.world->solid_pose("part").translation();
@@ -140,8 +141,8 @@ TEST(ExecutionTest, AMoveThatHitsAnObstacleFailsNamingIt) {
   Cell cell(4);
   // A box right where robot_1's forearm will sweep.
   const Eigen::Isometry3d target = cell.reachable("robot_1", 0.8);
-  ASSERT_TRUE(cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0,
-                                     at(0.25, 0.25, 0.6)));
+  ASSERT_TRUE(
+      cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0, at(0.25, 0.25, 0.6)));
   std::vector<PlanStep> plan{{"hit", "robot_1", move_to(target), {}}};
   cell.executive.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
@@ -210,9 +211,11 @@ namespace {
 
 TEST(WorldSnapshotTest, AnswersTheWorldQueriesFromOneInstant) {
   Cell cell(5);
-  ASSERT_TRUE(cell.world->add_location({"welding", "welding", at(0.5, -0.3, 0.1), {0.3, 0.3, 0.2}}));
+  ASSERT_TRUE(
+      cell.world->add_location({"welding", "welding", at(0.5, -0.3, 0.1), {0.3, 0.3, 0.2}}));
   ASSERT_TRUE(cell.world->add_location({"pallet", "pallet", at(-0.5, 0.0, 0.1), {0.4, 0.4, 0.2}}));
-  ASSERT_TRUE(cell.world->add_object("obstacle", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, -0.3, 0.05)));
+  ASSERT_TRUE(
+      cell.world->add_object("obstacle", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, -0.3, 0.05)));
   cell.world->set_wireframe_pose("part", at(0.55, -0.3, 0.05));  // the operator's intent
   const WorldSnapshot snap(*cell.world);
   EXPECT_EQ(snap.objects_at("welding"), std::vector<std::string>{"obstacle"});
@@ -263,7 +266,9 @@ TEST(WorldSnapshotTest, TheSimulationPublishesAsItRuns) {
   EXPECT_GT(t1, t0);
   EXPECT_LE(t1, 0.3 + 0.2 + 1e-9);  // at most one turn (200 steps) ahead of the clock
   rt.advance(std::chrono::seconds(10));
-  EXPECT_LT((published->current()->tool_pose("robot_1")->translation() - p.target.translation()).norm(), 1e-3);
+  EXPECT_LT(
+      (published->current()->tool_pose("robot_1")->translation() - p.target.translation()).norm(),
+      1e-3);
 }
 
 }  // namespace

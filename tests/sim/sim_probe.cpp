@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: mrs_sim_probe TEST_DATA SEED\n");
     return 2;
   }
-  std::fputs(mrs::sim::testing::run_determinism_scene(argv[1], std::stoull(argv[2])).c_str(), stdout);
+  std::fputs(mrs::sim::testing::run_determinism_scene(argv[1], std::stoull(argv[2])).c_str(),
+             stdout);
   return 0;
 }

@@ -83,13 +83,15 @@ TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   EXPECT_FALSE(w.has_object("a"));
   EXPECT_EQ(w.parts_of("ab"), (std::vector<std::string>{"a", "b"}));
   // The composite's centre of mass lies two thirds of the way towards the heavier part.
-  EXPECT_NEAR(w.solid_pose("ab").translation().x(), (a0.translation().x() + 2 * b0.translation().x()) / 3, 1e-6);
+  EXPECT_NEAR(w.solid_pose("ab").translation().x(),
+              (a0.translation().x() + 2 * b0.translation().x()) / 3, 1e-6);
   Eigen::VectorXd q(6);
   q << 0.1, -1.0, 1.2, -0.5, 1.5, 0.0;
   w.set_joints("robot", q);
   // The composite's box centred on the tool point; where part b is then.
   Eigen::Isometry3d placed = w.solid_pose("ab");
-  placed.translation() += w.tool_pose("robot").translation() - (w.solid_pose("ab") * w.bounding_box("ab").center);
+  placed.translation() +=
+      w.tool_pose("robot").translation() - (w.solid_pose("ab") * w.bounding_box("ab").center);
   const Eigen::Isometry3d b1 = placed * w.solid_pose("ab").inverse() * b0;
   w.place("ab", placed);
   ASSERT_TRUE(w.grasp("robot", "ab"));
@@ -147,7 +149,8 @@ TEST(WorkcellTest, GraspRulesAreChecked) {
   ASSERT_TRUE(w.add_object("p", kBox, 1.0, at(0.5, 0, 0.05)));
   const auto far = w.grasp("r1", "p");
   ASSERT_FALSE(far);
-  EXPECT_NE(far.error().message.find("m from p: nothing to grasp there"), std::string::npos) << far.error().message;
+  EXPECT_NE(far.error().message.find("m from p: nothing to grasp there"), std::string::npos)
+      << far.error().message;
   under_tool(w, "r1", "p");
   ASSERT_TRUE(w.grasp("r1", "p"));
   EXPECT_FALSE(w.grasp("r2", "p"));
@@ -160,7 +163,7 @@ TEST(WorkcellTest, GraspRulesAreChecked) {
 TEST(WorkcellTest, SameSeedSameCallsGiveBitIdenticalPoses) {
   auto run = [] {
     Workcell w(42);
-    EXPECT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.3)));  // falls and lands
+    EXPECT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.3)));    // falls and lands
     EXPECT_TRUE(w.add_object("b", kBox, 1.0, at(0.52, 0.03, 0.5)));  // lands on a, tips over
     settle(w, 2000);
     return std::pair{w.solid_pose("a").matrix(), w.solid_pose("b").matrix()};

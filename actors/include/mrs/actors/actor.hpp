@@ -26,8 +26,8 @@
 #include <variant>
 #include <vector>
 
-#include "mrs/actors/detail/cycle_clock.hpp"
 #include "mrs/actors/detail/block_queue.hpp"
+#include "mrs/actors/detail/cycle_clock.hpp"
 #include "mrs/actors/detail/spin_lock.hpp"
 #include "mrs/actors/detail/type_name.hpp"
 #include "mrs/actors/detail/unique_function.hpp"
@@ -267,8 +267,8 @@ class CellBase : public std::enable_shared_from_this<CellBase> {
   void adopt_child(std::shared_ptr<CellBase> child);
 
   /// Sends a reply (or error) to a requester; safe from any thread.
-  static void send_reply(const detail::ReplyTo& to, ActorId from, std::unique_ptr<detail::Box> value,
-                         std::optional<ActorError> error);
+  static void send_reply(const detail::ReplyTo& to, ActorId from,
+                         std::unique_ptr<detail::Box> value, std::optional<ActorError> error);
 
  protected:
   using Factory = detail::UniqueFunction<std::unique_ptr<ActorBase>()>;
@@ -371,8 +371,8 @@ class Address {
 
   /// Fire-and-forget. The sender is the actor whose handler is running on this thread, if any.
   template <typename M>
-    requires detail::IsAlternative<std::decay_t<M>, P>::value
-  SendStatus send(M&& msg) const {
+  requires detail::IsAlternative<std::decay_t<M>, P>::value SendStatus send(M&& msg)
+  const {
     assert(cell_ && "send on an empty Address");
     return cell_->enqueue(detail::Envelope<P>{current_sender(), P{std::forward<M>(msg)}, {}});
   }
@@ -438,7 +438,9 @@ class Promise {
 };
 
 template <typename M>
-concept RequestMessage = requires { typename M::Reply; };
+concept RequestMessage = requires {
+  typename M::Reply;
+};
 
 /// Base of every actor with protocol `P` (a `std::variant` of message types).
 ///
@@ -462,21 +464,20 @@ class Actor : public ActorBase {
   /// with the reply, or with an error (timeout, receiver stopped, mailbox full, handler failed).
   /// A reply that arrives after the timeout is discarded and counted as a late reply.
   template <typename Q, typename M, typename F>
-    requires RequestMessage<std::decay_t<M>> && detail::IsAlternative<std::decay_t<M>, Q>::value &&
-             std::invocable<F&, Reply<typename std::decay_t<M>::Reply>>
+  requires RequestMessage<std::decay_t<M>> && detail::IsAlternative<std::decay_t<M>, Q>::value &&
+      std::invocable<F&, Reply<typename std::decay_t<M>::Reply>>
   void request(const Address<Q>& to, M&& msg, Duration timeout, F&& on_reply) {
     using R = typename std::decay_t<M>::Reply;
     CellBase& me = cell();
     const auto rid = me.next_request_id();
-    me.register_request(rid, timeout,
-                        [f = std::forward<F>(on_reply)](detail::SysReply& r) mutable {
-                          if (r.error) {
-                            f(Reply<R>{core::Failure{std::move(*r.error)}});
-                          } else {
-                            auto& box = static_cast<detail::TypedBox<R>&>(*r.payload);
-                            f(Reply<R>{std::move(box.value)});
-                          }
-                        });
+    me.register_request(rid, timeout, [f = std::forward<F>(on_reply)](detail::SysReply& r) mutable {
+      if (r.error) {
+        f(Reply<R>{core::Failure{std::move(*r.error)}});
+      } else {
+        auto& box = static_cast<detail::TypedBox<R>&>(*r.payload);
+        f(Reply<R>{std::move(box.value)});
+      }
+    });
     to.cell()->enqueue(detail::Envelope<Q>{me.id(), Q{std::forward<M>(msg)},
                                            detail::ReplyTo{me.shared_from_this(), rid}});
   }
@@ -563,9 +564,12 @@ class Cell final : public ProtocolCell<typename D::Protocol> {
           actor.on(std::move(msg), Promise<R>{detail::ReplyTo{}, this->id()});
         }
       } else {
-        static_assert(requires { { actor.on(std::move(msg)) } -> std::convertible_to<R>; },
-                      "actor has no handler for this request: define `Reply on(Msg)` or "
-                      "`void on(Msg, Promise<Reply>)`");
+        static_assert(
+            requires {
+              { actor.on(std::move(msg)) } -> std::convertible_to<R>;
+            },
+            "actor has no handler for this request: define `Reply on(Msg)` or "
+            "`void on(Msg, Promise<Reply>)`");
         R reply = actor.on(std::move(msg));
         if (env.reply_to) {
           CellBase::send_reply(*env.reply_to, this->id(),
@@ -574,8 +578,9 @@ class Cell final : public ProtocolCell<typename D::Protocol> {
         }
       }
     } else {
-      static_assert(requires { actor.on(std::move(msg)); },
-                    "actor has no handler for this message type: define `void on(Msg)`");
+      static_assert(
+          requires { actor.on(std::move(msg)); },
+          "actor has no handler for this message type: define `void on(Msg)`");
       actor.on(std::move(msg));
     }
   }
@@ -672,9 +677,8 @@ Duration Actor<P>::now() const {
 template <typename P>
 template <typename D, typename... Args>
 Address<typename D::Protocol> Actor<P>::spawn_child(SpawnOptions options, Args&&... args) {
-  auto addr = cell().runtime().template spawn_under<D>(cell().shared_from_this(),
-                                                       std::move(options),
-                                                       std::forward<Args>(args)...);
+  auto addr = cell().runtime().template spawn_under<D>(
+      cell().shared_from_this(), std::move(options), std::forward<Args>(args)...);
   cell().adopt_child(addr.cell());
   return addr;
 }
@@ -724,8 +728,9 @@ bool CellBase::run_user_handler(ActorId sender, std::string_view type,
     }
   }
   handled_.store(handled_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  handler_cycles_.store(handler_cycles_.load(std::memory_order_relaxed) + (detail::cycle_now() - t0),
-                        std::memory_order_relaxed);
+  handler_cycles_.store(
+      handler_cycles_.load(std::memory_order_relaxed) + (detail::cycle_now() - t0),
+      std::memory_order_relaxed);
   if (tracing) trace(sender, type, false, start, runtime_->now() - start);
   finish_handler();
   return ok;
@@ -745,8 +750,7 @@ SendStatus ProtocolCell<P>::enqueue(detail::Envelope<P>&& env) {
   bool must_schedule = false;
   {
     std::unique_lock lock(this->mu_);
-    if (this->state_ == State::kStopped ||
-        (!env.sender.valid() && !this->runtime().accepting())) {
+    if (this->state_ == State::kStopped || (!env.sender.valid() && !this->runtime().accepting())) {
       lock.unlock();
       return reject(env, ErrorCode::kActorStopped, "actor has stopped");
     }
@@ -775,9 +779,8 @@ SendStatus ProtocolCell<P>::enqueue(detail::Envelope<P>&& env) {
 
 template <typename P>
 void ProtocolCell<P>::handle_user(detail::Envelope<P>& env, bool inject_crash) {
-  const std::string_view type =
-      std::visit([](const auto& m) { return detail::type_name<std::decay_t<decltype(m)>>(); },
-                 env.msg);
+  const std::string_view type = std::visit(
+      [](const auto& m) { return detail::type_name<std::decay_t<decltype(m)>>(); }, env.msg);
   if constexpr (std::is_copy_constructible_v<P>) {
     const auto& supervision = this->options().supervision;
     if (supervision.redeliver_failed && supervision.policy == FailurePolicy::kRestart &&
@@ -794,8 +797,7 @@ void ProtocolCell<P>::handle_user(detail::Envelope<P>& env, bool inject_crash) {
       return;
     }
   }
-  this->run_user_handler(env.sender, type, env.reply_to, inject_crash,
-                         [&] { dispatch(env); });
+  this->run_user_handler(env.sender, type, env.reply_to, inject_crash, [&] { dispatch(env); });
 }
 
 template <typename P>

@@ -15,8 +15,8 @@ class Sink {
  public:
   Sink() = default;
   template <typename P>
-    requires detail::IsAlternative<T, P>::value
-  Sink(Address<P> to)  // NOLINT(google-explicit-constructor): an address is a sink
+  requires detail::IsAlternative<T, P>::value Sink(
+      Address<P> to)  // NOLINT(google-explicit-constructor): an address is a sink
       : send_([to = std::move(to)](T value) { return to.send(std::move(value)); }) {}
 
   [[nodiscard]] bool valid() const noexcept { return static_cast<bool>(send_); }

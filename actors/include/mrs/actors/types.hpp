@@ -51,7 +51,7 @@ enum class SendStatus {
 /// What a bounded mailbox does with a message that does not fit. System messages (replies,
 /// timers, stop, supervision) never count against the bound and are never dropped.
 enum class OverflowPolicy {
-  kReject,      ///< Refuse the new message: the sender sees `kMailboxFull`, a request gets an error.
+  kReject,  ///< Refuse the new message: the sender sees `kMailboxFull`, a request gets an error.
   kDropOldest,  ///< Drop the oldest queued message (a dropped request gets a `kDropped` error).
 };
 

@@ -73,8 +73,8 @@ struct Scenario {
 [[nodiscard]] core::Result<Scenario, core::Diagnostics> load_scenario(const std::string& path);
 /// From text (tests); relative paths resolve against `dir`.
 [[nodiscard]] core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
-                                                                      const std::string& file,
-                                                                      const std::string& dir);
+                                                                       const std::string& file,
+                                                                       const std::string& dir);
 
 /// The robots' kinematics for the planner (IK against each URDF, cached), seeded by the
 /// scenario's seed.
@@ -82,7 +82,8 @@ struct Scenario {
 
 /// The workcell after the script's drags up to `until_s` (wireframes where the operator put
 /// them, solids where they were): what the planner sees when no robot has moved yet.
-[[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, double until_s);
+[[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s,
+                                                                           double until_s);
 
 /// The shipped case study (config/scenarios/weld_cell.yaml under `source_dir`).
 [[nodiscard]] std::string shipped_scenario(const std::string& source_dir);

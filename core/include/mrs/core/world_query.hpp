@@ -53,9 +53,7 @@ class EmptyWorld : public WorldQuery {
   }
   std::vector<std::string> wireframes_at(const std::string&) const override { return {}; }
   std::vector<std::string> objects_at(const std::string&) const override { return {}; }
-  bool inside_workspace(const std::string&, const Eigen::Vector3d&) const override {
-    return false;
-  }
+  bool inside_workspace(const std::string&, const Eigen::Vector3d&) const override { return false; }
   bool can_reach(const std::string&, const Eigen::Isometry3d&) const override { return false; }
   std::optional<Eigen::Isometry3d> object_pose(const std::string&) const override {
     return std::nullopt;

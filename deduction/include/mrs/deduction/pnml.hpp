@@ -18,7 +18,7 @@ namespace mrs::deduction {
 /// is reported, as `file:line:column: message`.
 [[nodiscard]] core::Result<PtNet, core::Diagnostics> read_pnml_file(const std::string& path);
 [[nodiscard]] core::Result<PtNet, core::Diagnostics> read_pnml(const std::string& text,
-                                                              const std::string& file_name);
+                                                               const std::string& file_name);
 
 /// Writes strict standard PNML (2009 grammar, ptnet type, one page), with every kept
 /// `<toolspecific>` element back in place.

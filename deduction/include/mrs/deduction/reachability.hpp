@@ -38,8 +38,8 @@ struct ReachabilityReport {
   Marking deadlock_marking;
 
   std::vector<std::uint32_t> dead_transitions;  ///< Never enabled in any reachable marking.
-  bool quasi_live = false;  ///< No dead transition.
-  bool live = false;        ///< Every terminal SCC holds an edge of every transition.
+  bool quasi_live = false;                      ///< No dead transition.
+  bool live = false;  ///< Every terminal SCC holds an edge of every transition.
   /// Counted only when liveness needs the SCCs: a reachable deadlock (a terminal SCC without
   /// edges) or a dead transition already makes the net not live.
   std::optional<std::uint64_t> terminal_sccs;

@@ -113,8 +113,7 @@ class CompiledTaskNet {
   static constexpr std::size_t kMaxActionsPerEvent = 4;
 
   /// Fails if the net does not validate.
-  static core::Result<std::shared_ptr<const CompiledTaskNet>, core::Diagnostics> build(
-      TaskNet net);
+  static core::Result<std::shared_ptr<const CompiledTaskNet>, core::Diagnostics> build(TaskNet net);
 
   [[nodiscard]] const TaskNet& net() const noexcept { return net_; }
   [[nodiscard]] StateId initial_state() const noexcept { return initial_; }
@@ -127,7 +126,7 @@ class CompiledTaskNet {
     StateId state = 0;      ///< The state after the event (unchanged when not accepted).
     std::uint8_t action_count = 0;
     std::array<std::uint16_t, kMaxActionsPerEvent> actions{};  ///< Indexes into `quadruples`.
-    std::uint8_t steps = 0;  ///< Quadruples fired.
+    std::uint8_t steps = 0;                                    ///< Quadruples fired.
   };
 
   /// Fires the quadruple that takes `event` in `state`, then every guarded quadruple without an
@@ -142,13 +141,13 @@ class CompiledTaskNet {
   struct Edge {
     std::uint16_t quadruple;
     StateId end;
-    std::int16_t guard;      // condition index, -1 for none
-    std::int8_t event;       // LogicalEvent, -1 for none
+    std::int16_t guard;  // condition index, -1 for none
+    std::int8_t event;   // LogicalEvent, -1 for none
     bool has_action;
   };
   // Chooses among `edges` (same start, same event) the one whose guard holds, by priority.
-  const Edge* choose(const std::vector<Edge>& edges, ConditionEvaluator& eval,
-                     std::uint64_t& asked, std::uint64_t& held) const;
+  const Edge* choose(const std::vector<Edge>& edges, ConditionEvaluator& eval, std::uint64_t& asked,
+                     std::uint64_t& held) const;
 
   TaskNet net_;
   std::vector<std::string> states_;

@@ -13,7 +13,8 @@ namespace mrs::planner {
 [[nodiscard]] nlohmann::json to_json(const PlanNode& node);
 
 /// The plan tree for a person, one pattern per line, indented by level:
-/// `1 weld_objects (level 1) ?agent=robot_3 ...` and `  2 move_object (level 2) <- IsObj_1_InPosition`.
+/// `1 weld_objects (level 1) ?agent=robot_3 ...` and `  2 move_object (level 2) <-
+/// IsObj_1_InPosition`.
 [[nodiscard]] std::string tree_text(const PlanNode& node);
 
 /// Graphviz DOT of a plan tree (thesis figure 5-6): one box per pattern invocation (order,

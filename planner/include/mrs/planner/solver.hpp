@@ -20,14 +20,14 @@ struct PlanStep {
   std::string id;  ///< s1, s2, ... in the order the search emitted them
   std::string robot;
   StepKind kind = StepKind::kMoveTo;
-  std::string object;     ///< grasp, release, weld: the object; move_to: what it carries, if any
-  std::string other;      ///< weld: the second object
-  std::string composite;  ///< weld: the new object
-  std::string grip_point; ///< grasp: where
+  std::string object;      ///< grasp, release, weld: the object; move_to: what it carries, if any
+  std::string other;       ///< weld: the second object
+  std::string composite;   ///< weld: the new object
+  std::string grip_point;  ///< grasp: where
   Pose target = Pose::Identity();  ///< move_to: the tool pose
-  double duration_s = 0;  ///< hold, weld
+  double duration_s = 0;           ///< hold, weld
   std::vector<std::string> after;
-  std::string pattern;    ///< the pattern that emitted it
+  std::string pattern;  ///< the pattern that emitted it
   int level = 1;
   double start_s = 0;
   double end_s = 0;
@@ -38,8 +38,8 @@ struct PlanStep {
 struct PlanNode {
   std::string pattern;
   int level = 1;
-  int order = 1;       ///< order of invocation over the whole search, from 1
-  std::string cause;   ///< the parent's constraint; "" for the root
+  int order = 1;      ///< order of invocation over the whole search, from 1
+  std::string cause;  ///< the parent's constraint; "" for the root
   std::vector<std::pair<std::string, std::string>> bindings;  ///< ?variable -> value
   std::vector<PlanNode> children;
   std::vector<std::string> steps;  ///< ids of the steps this pattern emitted itself
@@ -52,8 +52,8 @@ struct ExplanationEntry {
   std::string constraint;  ///< with its arguments, e.g. IsAgentAvailable(robot_3)
   bool holds = false;
   std::string detail;
-  std::string rule;        ///< "" when it held; "reassign ?agent", "invoke move_object", "ask_user"
-  std::string solution;    ///< what the rule did
+  std::string rule;      ///< "" when it held; "reassign ?agent", "invoke move_object", "ask_user"
+  std::string solution;  ///< what the rule did
 };
 
 /// What the operator must decide when no rule can repair a constraint.
@@ -79,7 +79,7 @@ struct Plan {
   std::vector<ExplanationEntry> explanation;
   std::vector<PlanStep> steps;
   std::optional<UserRequest> user_request;
-  std::string failure;  ///< kFailed: why (e.g. no pattern for the task)
+  std::string failure;      ///< kFailed: why (e.g. no pattern for the task)
   double makespan_s = 0;    ///< estimated
   double sequential_s = 0;  ///< estimated: sum of step durations
   /// Other valid plans, cheapest first (each without alternatives or explanation of its own).
@@ -91,9 +91,9 @@ struct Plan {
 [[nodiscard]] const char* to_string(Plan::Status s) noexcept;
 
 struct SolverOptions {
-  int max_depth = 6;             ///< deepest level a repair may invoke
-  int max_invocations = 1000;    ///< patterns one search may invoke before giving up
-  int alternatives = 3;          ///< how many other plans to keep
+  int max_depth = 6;           ///< deepest level a repair may invoke
+  int max_invocations = 1000;  ///< patterns one search may invoke before giving up
+  int alternatives = 3;        ///< how many other plans to keep
   int max_alternative_searches = 12;
   std::set<std::string> bypass;  ///< constraints the operator chose to bypass (if bypassable)
 };
@@ -107,23 +107,26 @@ struct Invocation {
 /// The ActionDispatcher's logic: the first dispatch rule matching the task's action, its first
 /// object's kind, and the location kind its goal (the wireframe) lies in.
 [[nodiscard]] core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& task,
-                                                const Projection& world, const core::Kinematics& kin);
+                                                const Projection& world,
+                                                const core::Kinematics& kin);
 
-/// The ConstraintSolver and the pattern planners' search (thesis 4.3, DESIGN.md section 5):
-/// assign each variable its first candidate, check the unary constraints in order, then the
-/// binary groups; a constraint that does not hold gets its rule (reassign: next candidate and
-/// check again from the top; invoke: plan the sub-pattern on the projection, keep its effects,
+/// The ConstraintSolver and the pattern planners' search (thesis 4.3, docs/architecture.md
+/// section 2.3): assign each variable its first candidate, check the unary constraints in order,
+/// then the binary groups; a constraint that does not hold gets its rule (reassign: next candidate
+/// and check again from the top; invoke: plan the sub-pattern on the projection, keep its effects,
 /// check again; ask_user: stop). A sub-plan's steps come before the steps that need them.
 /// Always terminates: a rule cycle, the depth limit or the invocation budget ends in
 /// `needs_user` with the chain of constraints.
 class Solver {
  public:
-  Solver(const PatternSet& patterns, const core::Kinematics& kinematics, SolverOptions options = {},
-         const Library& library = Library::standard());
+  /// The constraint library is the one `patterns` were loaded with (their uses are resolved).
+  Solver(const PatternSet& patterns, const core::Kinematics& kinematics,
+         SolverOptions options = {});
 
   /// Plans `call` for `task` against `world` (which is not changed): the best plan by
   /// estimated makespan, with up to `alternatives` others.
-  [[nodiscard]] Plan plan(const Invocation& call, const TaskView& task, const Projection& world) const;
+  [[nodiscard]] Plan plan(const Invocation& call, const TaskView& task,
+                          const Projection& world) const;
   /// Dispatches and plans.
   [[nodiscard]] Plan plan(const TaskView& task, const Projection& world) const;
   /// The projection after executing `plan` (for the next task's planning).
@@ -135,7 +138,6 @@ class Solver {
   const PatternSet& patterns_;
   const core::Kinematics& kinematics_;
   SolverOptions options_;
-  const Library& library_;
 };
 
 }  // namespace mrs::planner

@@ -15,7 +15,7 @@ class Value {
  public:
   using Ids = std::vector<std::string>;
   Value() = default;
-  Value(std::string id) : v_(std::move(id)) {}  // NOLINT: implicit by design
+  Value(std::string id) : v_(std::move(id)) {}    // NOLINT: implicit by design
   Value(const char* id) : v_(std::string(id)) {}  // NOLINT
   Value(const Pose& pose) : v_(pose) {}           // NOLINT
   Value(bool flag) : v_(flag) {}                  // NOLINT

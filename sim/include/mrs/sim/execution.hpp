@@ -35,11 +35,11 @@ namespace mrs::sim {
 struct Primitive {
   enum class Kind { kMoveTo, kGrasp, kRelease, kHold, kWeld };
   Kind kind = Kind::kMoveTo;
-  std::string object;                                   ///< grasp/weld: the object
+  std::string object;                                        ///< grasp/weld: the object
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
-  std::string other;                                    ///< weld: the second object
-  std::string composite;                                ///< weld: the new object's id
-  double duration_s = 0;                                ///< hold: how long; weld: weld time
+  std::string other;                                         ///< weld: the second object
+  std::string composite;                                     ///< weld: the new object's id
+  double duration_s = 0;                                     ///< hold: how long; weld: weld time
 };
 
 [[nodiscard]] const char* to_string(Primitive::Kind k) noexcept;
@@ -147,8 +147,9 @@ struct InjectFault {
   int after_steps = 0;
   std::string slips;
 };
-using SimulationProtocol = std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe,
-                                        SetAvailable, InjectFault, Hold, MoveByHand, Quiescent>;
+using SimulationProtocol =
+    std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe, SetAvailable,
+                 InjectFault, Hold, MoveByHand, Quiescent>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -196,7 +197,9 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void resume();
   void publish();
   void continue_advancing();
-  [[nodiscard]] bool may_advance() const noexcept { return expected_ == 0 && unacked_ == 0 && held_ <= 0; }
+  [[nodiscard]] bool may_advance() const noexcept {
+    return expected_ == 0 && unacked_ == 0 && held_ <= 0;
+  }
   void start(Perform p, actors::Promise<StepOutcome> done);
   void finish(Active& a, bool ok, std::string reason);
   void completed(const std::string& robot);
@@ -207,16 +210,18 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::vector<Active> active_;
   bool advancing_ = false;
   int expected_ = 0;  // announced minus arrived coordinated Performs (either may come first)
-  std::optional<std::pair<actors::Duration, double>> pace_origin_;  // (clock, sim time) when pacing began
-  int unacked_ = 0;   // coordinated outcomes the executive has not acknowledged yet
+  std::optional<std::pair<actors::Duration, double>>
+      pace_origin_;  // (clock, sim time) when pacing began
+  int unacked_ = 0;  // coordinated outcomes the executive has not acknowledged yet
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
   std::set<std::string> directed_;  // objects whose wireframe the operator has moved
   std::set<std::string> unavailable_;
   std::map<std::string, int> lose_after_;  // robot -> completed primitives before it is lost
   std::map<std::string, int> completed_;
-  std::set<std::string> slips_;            // objects whose next grasp fails
-  std::map<std::string, std::string> emptied_;  // robot -> why its next step fails (a part taken from it)
+  std::set<std::string> slips_;  // objects whose next grasp fails
+  std::map<std::string, std::string>
+      emptied_;  // robot -> why its next step fails (a part taken from it)
   std::vector<actors::Promise<double>> quiescent_;  // waiting for unacked_ == 0
   int held_ = 0;  // holds taken (see Hold); below zero: given back before taken (other senders)
 };

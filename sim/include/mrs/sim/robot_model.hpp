@@ -17,7 +17,7 @@ namespace mrs::sim {
 struct JointInfo {
   std::string name;
   bool prismatic = false;
-  double lower = 0;         ///< rad or m; continuous joints get [-pi, pi]
+  double lower = 0;  ///< rad or m; continuous joints get [-pi, pi]
   double upper = 0;
   double max_velocity = 0;  ///< rad/s or m/s; 0 when the URDF gives none
 };
@@ -32,18 +32,18 @@ struct JointInfo {
 class RobotModel {
  public:
   struct IkOptions {
-    int restarts = 30;                    ///< Random restarts within the joint limits.
+    int restarts = 30;  ///< Random restarts within the joint limits.
     double position_tolerance_m = 1e-4;
     double angle_tolerance_rad = 1e-3;
   };
 
   static core::Result<RobotModel, core::Diagnostics> load(const std::string& urdf_path,
-                                                         const std::string& base = "base_link",
-                                                         const std::string& tip = "tool0");
-  static core::Result<RobotModel, core::Diagnostics> parse(const std::string& urdf_xml,
-                                                          const std::string& file,
                                                           const std::string& base = "base_link",
                                                           const std::string& tip = "tool0");
+  static core::Result<RobotModel, core::Diagnostics> parse(const std::string& urdf_xml,
+                                                           const std::string& file,
+                                                           const std::string& base = "base_link",
+                                                           const std::string& tip = "tool0");
 
   RobotModel(RobotModel&&) noexcept;
   RobotModel& operator=(RobotModel&&) noexcept;

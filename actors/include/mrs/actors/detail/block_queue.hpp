@@ -116,7 +116,7 @@ class BlockQueue {
   }
   T* take_block() {
     if (spare_.empty()) {
-      return static_cast<T*>(::operator new(kBlock * sizeof(T), std::align_val_t{alignof(T)}));
+      return static_cast<T*>(::operator new (kBlock * sizeof(T), std::align_val_t{alignof(T)}));
     }
     T* b = spare_.back();
     spare_.pop_back();
@@ -136,7 +136,7 @@ class BlockQueue {
       release(b);
     }
   }
-  static void release(T* b) noexcept { ::operator delete(b, std::align_val_t{alignof(T)}); }
+  static void release(T* b) noexcept { ::operator delete (b, std::align_val_t{alignof(T)}); }
 
   std::vector<T*> blocks_;  // in queue order from `first_`, which holds the front at `head_`
   std::size_t first_ = 0;
