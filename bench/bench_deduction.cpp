@@ -7,7 +7,7 @@
 //   pipeline_p50/p99_latency_us physical release sent -> task description received, at half the
 //                               measured throughput
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
-//                               on the six models of shared/data/mcc-large
+//                               on the six models of $MRS_SHARED_DATA/mcc-large
 //
 // With --overload instead: the pipeline's throughput R is measured as above, then a thread of 8
 // operators floods it at 10 R (admission limit 4096 events in the pipeline, detector mailbox
@@ -23,6 +23,7 @@
 
 #include <fmt/format.h>
 
+#include <malloc.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
@@ -31,7 +32,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <future>
-#include <malloc.h>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -46,12 +46,11 @@
 namespace {
 
 using mrs::bench::Clock;
-using mrs::bench::result;
 using mrs::bench::peak_rss_mb;
+using mrs::bench::result;
 using mrs::bench::rss_mb;
 using mrs::bench::seconds_since;
 using namespace mrs;
-
 
 std::shared_ptr<const deduction::CompiledTaskNet> metal_part_net(const std::string& source_dir) {
   auto tn = deduction::load_task_net_file(source_dir + "/config/nets/metal_part.yaml");
@@ -67,10 +66,14 @@ class CyclingConditions final : public deduction::ConditionEvaluator {
   int outcome = 0;  // 0 two at welding, 1 one at welding, 2 inside workspace, 3 outside
   bool holds(const std::string& c) override {
     switch (c[0]) {
-      case 'T': return outcome == 0;  // TwoObjectsInWeldingPosition
-      case 'O': return outcome == 1;  // OneObjectInWeldingPosition
-      case 'I': return outcome == 2;  // InsideWorkspace
-      default: return false;
+      case 'T':
+        return outcome == 0;  // TwoObjectsInWeldingPosition
+      case 'O':
+        return outcome == 1;  // OneObjectInWeldingPosition
+      case 'I':
+        return outcome == 2;  // InsideWorkspace
+      default:
+        return false;
     }
   }
 };
@@ -145,8 +148,15 @@ class OperatorActor : public actors::Actor<OperatorProtocol> {
   OperatorActor(std::string op, std::vector<std::string> objects, std::uint64_t events,
                 std::uint64_t first_seq, std::uint64_t seq_stride, double rate_per_s,
                 Clock::time_point t0, Probe* probe, actors::Address<deduction::DetectorProtocol> d)
-      : op_(std::move(op)), objects_(std::move(objects)), events_(events), seq_(first_seq),
-        stride_(seq_stride), rate_(rate_per_s), t0_(t0), probe_(probe), detector_(std::move(d)) {}
+      : op_(std::move(op)),
+        objects_(std::move(objects)),
+        events_(events),
+        seq_(first_seq),
+        stride_(seq_stride),
+        rate_(rate_per_s),
+        t0_(t0),
+        probe_(probe),
+        detector_(std::move(d)) {}
   void on(Continue) {
     const Eigen::Vector3d goal{0.5, 0.2, 0.0};
     const auto now = Clock::now();
@@ -154,8 +164,9 @@ class OperatorActor : public actors::Actor<OperatorProtocol> {
       const bool select = sent_ % 2 == 0;
       const auto& obj = objects_[(sent_ / 2) % objects_.size()];
       if (rate_ > 0) {
-        const auto due = t0_ + std::chrono::duration_cast<Clock::duration>(
-                                   std::chrono::duration<double>(static_cast<double>(seq_) / rate_));
+        const auto due =
+            t0_ + std::chrono::duration_cast<Clock::duration>(
+                      std::chrono::duration<double>(static_cast<double>(seq_) / rate_));
         if (due > now) break;
         probe_->sent[seq_] = Clock::now();
       }
@@ -211,8 +222,8 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   for (int o = 0; o < operators; ++o) {
     for (int k = 0; k < objects_per_operator; ++k) {
       names[static_cast<std::size_t>(o)].push_back(fmt::format("part_{}_{}", o, k));
-      p.detector.send(core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part",
-                                          false, {}});
+      p.detector.send(
+          core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part", false, {}});
     }
   }
   rt.wait_idle(std::chrono::seconds(10));
@@ -242,8 +253,6 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   return run;
 }
 
-
-
 // The flood comes from a thread of its own, as a user interface's would, not from actors on
 // the pipeline's two pool threads (which it would starve). It cycles over the operators and
 // their objects (select, drag, release), paced to `rate_per_s`; what the detector's full
@@ -251,8 +260,8 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
 struct FloodCounts {
   std::uint64_t offered = 0, refused = 0;
 };
-FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint64_t events, double rate_per_s,
-                  Clock::time_point t0, const deduction::DeductionPipeline& p) {
+FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint64_t events,
+                  double rate_per_s, Clock::time_point t0, const deduction::DeductionPipeline& p) {
   FloodCounts c;
   const auto operators = names.size();
   std::vector<std::string> ops;
@@ -265,7 +274,7 @@ FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint6
     }
     const std::size_t o = i % operators;
     const std::uint64_t k = i / operators;  // this operator's kth event
-    const auto kind = k % 3 == 0 ? core::PhysicalEvent::Kind::kSelect
+    const auto kind = k % 3 == 0   ? core::PhysicalEvent::Kind::kSelect
                       : k % 3 == 1 ? core::PhysicalEvent::Kind::kDrag
                                    : core::PhysicalEvent::Kind::kRelease;
     const auto& obj = names[o][(k / 3) % names[o].size()];
@@ -274,8 +283,8 @@ FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint6
       ++c.refused;
       continue;
     }
-    if (p.detector.send(core::PhysicalEvent{i + 1, 0.0, ops[o], kind, obj, {0.5, 0.2, 0.0}, true}) !=
-        actors::SendStatus::kOk) {
+    if (p.detector.send(core::PhysicalEvent{
+            i + 1, 0.0, ops[o], kind, obj, {0.5, 0.2, 0.0}, true}) != actors::SendStatus::kOk) {
       p.admission->leave();
       ++c.refused;
     }
@@ -289,7 +298,8 @@ struct OverloadRun {
   std::int64_t unaccounted = 0;
 };
 
-OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std::uint64_t events, double rate_per_s) {
+OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std::uint64_t events,
+                     double rate_per_s) {
   constexpr int kOperators = 8;
   constexpr int kObjects = 100;
   malloc_trim(0);  // give back what earlier runs freed, then reset the peak RSS
@@ -301,12 +311,14 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   probe.expected = ~std::uint64_t{0};
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
   // At most 4096 events in the pipeline, and as many in the detector's mailbox.
-  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096, 4096);
+  auto p =
+      deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096, 4096);
   std::vector<std::vector<std::string>> names(kOperators);
   for (int o = 0; o < kOperators; ++o) {
     for (int k = 0; k < kObjects; ++k) {
       names[static_cast<std::size_t>(o)].push_back(fmt::format("part_{}_{}", o, k));
-      p.detector.send(core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part", false, {}});
+      p.detector.send(
+          core::ObjectCreated{names[static_cast<std::size_t>(o)].back(), "metal_part", false, {}});
     }
   }
   rt.wait_idle(std::chrono::seconds(10));
@@ -328,7 +340,8 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   rt.wait_idle(std::chrono::minutes(10));
   const double flood_s = seconds_since(t0);
   for (const auto& m : rt.metrics()) {
-    if (m.name.rfind("flood_", 0) != 0) fmt::print("  {}: mailbox high water {}\n", m.name, m.mailbox_high_water);
+    if (m.name.rfind("flood_", 0) != 0)
+      fmt::print("  {}: mailbox high water {}\n", m.name, m.mailbox_high_water);
   }
   OverloadRun r;
   r.peak_rss_mb = peak_rss_mb();
@@ -338,8 +351,10 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   r.refused = counts.refused;
   r.taken = r.offered - r.refused;
   r.rejected = probe.rejected.load();
-  r.unaccounted = static_cast<std::int64_t>(r.taken) - static_cast<std::int64_t>(a.drags + a.traced + r.rejected);
-  if (a.received - created != r.taken) r.unaccounted += static_cast<std::int64_t>(a.received - created - r.taken);
+  r.unaccounted = static_cast<std::int64_t>(r.taken) -
+                  static_cast<std::int64_t>(a.drags + a.traced + r.rejected);
+  if (a.received - created != r.taken)
+    r.unaccounted += static_cast<std::int64_t>(a.received - created - r.taken);
   r.offered_per_s = static_cast<double>(r.offered) / flood_s;
   r.handled_per_s = static_cast<double>(a.received) / flood_s;
   rt.shutdown();
@@ -365,8 +380,10 @@ int main(int argc, char** argv) {
   app.add_option("--data", data_dir, "The shared data folder (with mcc-large/)");
   bool overload_mode = false;
   std::uint64_t flood_events = 4'000'000;
-  app.add_flag("--overload", overload_mode, "Instead: flood the pipeline at 10x its measured throughput, N then 4N events, at most 4096 "
-               "admitted at a time; prints RESULT overload_* (fails unless nothing admitted is lost)");
+  app.add_flag(
+      "--overload", overload_mode,
+      "Instead: flood the pipeline at 10x its measured throughput, N then 4N events, at most 4096 "
+      "admitted at a time; prints RESULT overload_* (fails unless nothing admitted is lost)");
   app.add_option("--flood-events", flood_events, "N for --overload")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -378,10 +395,12 @@ int main(int argc, char** argv) {
     const auto a = overload(net, flood_events, 10 * capacity);
     const auto b = overload(net, 4 * flood_events, 10 * capacity);
     for (const auto* r : {&a, &b}) {
-      fmt::print("flood of {} events: {} refused at admission, {} taken, {} rejected with a reason; offered "
-                 "{:.3g}/s, handled {:.3g}/s; peak RSS {:.1f} MiB ({:+.1f} MiB over the flood)\n",
-                 r->offered, r->refused, r->taken, r->rejected, r->offered_per_s, r->handled_per_s, r->peak_rss_mb,
-                 r->rss_growth_mb);
+      fmt::print(
+          "flood of {} events: {} refused at admission, {} taken, {} rejected with a reason; "
+          "offered "
+          "{:.3g}/s, handled {:.3g}/s; peak RSS {:.1f} MiB ({:+.1f} MiB over the flood)\n",
+          r->offered, r->refused, r->taken, r->rejected, r->offered_per_s, r->handled_per_s,
+          r->peak_rss_mb, r->rss_growth_mb);
     }
     result("overload_offered_over_capacity", b.offered_per_s / capacity, "x");
     result("overload_offered_over_handled", b.offered_per_s / b.handled_per_s, "x");
@@ -437,8 +456,8 @@ int main(int argc, char** argv) {
       seconds_one_thread += s1;
     }
     result("reachability_states_per_s", static_cast<double>(states) / seconds, "1/s");
-    result("reachability_states_per_s_one_thread",
-           static_cast<double>(states) / seconds_one_thread, "1/s");
+    result("reachability_states_per_s_one_thread", static_cast<double>(states) / seconds_one_thread,
+           "1/s");
   }
   return 0;
 }

@@ -1,6 +1,6 @@
-# The metal-part task net of the thesis (figure 3-5; DESIGN.md section 4), deducing
+# The metal-part task net of the thesis (figure 3-5; docs/architecture.md section 2.1), deducing
 # Move_Metal_Part and Weld_Metal_Part from the operator's GRASP and RELEASE of a part's wireframe.
-# Format: docs/task-net-format.md. Check it with `mrs nets check config/nets/metal_part.yaml`.
+# Format: docs/task-nets.md. Check it with `mrs nets check config/nets/metal_part.yaml`.
 task_net: metal_part
 object_kinds: [metal_part, composite]
 initial_state: Free Position

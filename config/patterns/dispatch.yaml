@@ -1,4 +1,4 @@
-# Which action pattern plans which task description (the ActionDispatcher, DESIGN.md section 5):
+# Which action pattern plans which task description (the ActionDispatcher, docs/architecture.md section 2.3):
 # the first rule whose task, object kind (of the first object) and destination (a location kind
 # the object's wireframe lies in) match. Format: docs/patterns.md.
 dispatch:

@@ -1,4 +1,4 @@
-# The case study of thesis chapter 5 (DESIGN.md section 5): three robots, two metal parts, an
+# The case study of thesis chapter 5 (docs/architecture.md section 2): three robots, two metal parts, an
 # obstacle standing on the welding location, a pallet. Only robot_3 can weld. The operator brings
 # metal_part_1 and then metal_part_2 to the welding location, and later the welded composite to
 # the pallet. The layout is the one docs/robots.md checks by inverse kinematics: metal_part_1 is

@@ -74,10 +74,11 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   EXPECT_EQ(binding(move_2, "?agent"), "robot_1");
 
   // robot_1 was tried for metal_part_1 first and rejected for reach at both grip points
-  // (DESIGN.md section 5).
-  const auto rejected = std::find_if(plan.explanation.begin(), plan.explanation.end(), [](const auto& e) {
-    return e.constraint == "AgentActualPos_WithinReach(robot_1, metal_part_1, west_top)";
-  });
+  // (docs/architecture.md section 2.3).
+  const auto rejected =
+      std::find_if(plan.explanation.begin(), plan.explanation.end(), [](const auto& e) {
+        return e.constraint == "AgentActualPos_WithinReach(robot_1, metal_part_1, west_top)";
+      });
   ASSERT_NE(rejected, plan.explanation.end());
   EXPECT_FALSE(rejected->holds);
   EXPECT_EQ(rejected->solution, "?agent := robot_2");
@@ -139,9 +140,11 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
   ASSERT_GE(c, 0);
   core::ObjectSpec composite = *world.object(c).spec;
   composite.pose = world.object(c).pose;
-  const auto drag = std::find_if(cs.scenario.script.begin(), cs.scenario.script.end(), [](const auto& e) {
-    return e.kind == core::PhysicalEvent::Kind::kDrag && e.object == "metal_part_1+metal_part_2";
-  });
+  const auto drag =
+      std::find_if(cs.scenario.script.begin(), cs.scenario.script.end(), [](const auto& e) {
+        return e.kind == core::PhysicalEvent::Kind::kDrag &&
+               e.object == "metal_part_1+metal_part_2";
+      });
   ASSERT_NE(drag, cs.scenario.script.end());
   composite.wireframe = composite.pose;
   composite.wireframe.translation() = cs.scenario.drag_position(*drag, composite.size_m.z());
@@ -153,9 +156,11 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
   }
   std::erase_if(model->objects, [&](const auto& o) { return world.object_index(o.id) < 0; });
   model->objects.push_back(composite);
-  for (std::size_t i = 0; i < model->robots.size(); ++i) model->robots[i].tool_pose = world.robots()[i].tool;
+  for (std::size_t i = 0; i < model->robots.size(); ++i)
+    model->robots[i].tool_pose = world.robots()[i].tool;
 
-  const Plan place = solver.plan(TaskView{"Move_Metal_Part", {"metal_part_1+metal_part_2"}}, Projection(model));
+  const Plan place =
+      solver.plan(TaskView{"Move_Metal_Part", {"metal_part_1+metal_part_2"}}, Projection(model));
   ASSERT_EQ(place.status, Plan::Status::kPlanned) << to_json(place).dump(1);
   EXPECT_EQ(place.pattern, "place_on_pallet");
   EXPECT_EQ(place.tree.level, 1);
@@ -163,7 +168,8 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
   EXPECT_TRUE(agent == "robot_1" || agent == "robot_2") << agent;
   const Projection done = solver.apply(place, Projection(model));
   const auto* pallet = cs.scenario.model.location("pallet_top");
-  EXPECT_TRUE(pallet->contains(done.object(done.object_index("metal_part_1+metal_part_2")).pose.translation()));
+  EXPECT_TRUE(pallet->contains(
+      done.object(done.object_index("metal_part_1+metal_part_2")).pose.translation()));
 }
 
 TEST(CaseStudyPlanTest, SwappedPartsSwapTheRobotsThatMoveThem) {
@@ -192,29 +198,35 @@ TEST(CaseStudyPlanTest, WithoutTheObstacleThereIsNoLevelThree) {
 }
 
 TEST(CaseStudyPlanTest, AnUnavailableWelderNeedsTheOperator) {
-  const auto cs = CaseStudy::load([](config::Scenario& s) { s.model.robot("robot_3")->available = false; });
+  const auto cs =
+      CaseStudy::load([](config::Scenario& s) { s.model.robot("robot_3")->available = false; });
   const Plan plan = plan_weld(cs);
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
   ASSERT_TRUE(plan.user_request);
   EXPECT_EQ(plan.user_request->constraint, "IsAgentAvailable");
   EXPECT_EQ(plan.user_request->variable, "?agent");
   EXPECT_EQ(plan.user_request->pattern, "weld_objects");
-  EXPECT_NE(std::find(plan.user_request->objects.begin(), plan.user_request->objects.end(), "robot_3"),
-            plan.user_request->objects.end());
-  EXPECT_NE(plan.user_request->message.find("robot_3"), std::string::npos) << plan.user_request->message;
+  EXPECT_NE(
+      std::find(plan.user_request->objects.begin(), plan.user_request->objects.end(), "robot_3"),
+      plan.user_request->objects.end());
+  EXPECT_NE(plan.user_request->message.find("robot_3"), std::string::npos)
+      << plan.user_request->message;
   EXPECT_TRUE(plan.steps.empty());
 }
 
 TEST(CaseStudyPlanTest, APartTooHeavyForEveryGripperNeedsTheOperator) {
-  const auto cs = CaseStudy::load([](config::Scenario& s) { s.model.object("metal_part_1")->mass_kg = 50; });
+  const auto cs =
+      CaseStudy::load([](config::Scenario& s) { s.model.object("metal_part_1")->mass_kg = 50; });
   const Plan plan = plan_weld(cs);
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
   ASSERT_TRUE(plan.user_request);
   EXPECT_EQ(plan.user_request->constraint, "AgentObject_Suitable");
   EXPECT_EQ(plan.user_request->level, 2);
-  EXPECT_NE(std::find(plan.user_request->objects.begin(), plan.user_request->objects.end(), "metal_part_1"),
+  EXPECT_NE(std::find(plan.user_request->objects.begin(), plan.user_request->objects.end(),
+                      "metal_part_1"),
             plan.user_request->objects.end());
-  EXPECT_NE(plan.user_request->message.find("50.00 kg"), std::string::npos) << plan.user_request->message;
+  EXPECT_NE(plan.user_request->message.find("50.00 kg"), std::string::npos)
+      << plan.user_request->message;
   ASSERT_EQ(plan.user_request->chain.size(), 2u);
   EXPECT_EQ(plan.user_request->chain[0], "weld_objects.IsObj_1_InPosition");
   EXPECT_EQ(plan.user_request->chain[1], "move_object.AgentObject_Suitable");

@@ -1,6 +1,7 @@
 #pragma once
 
-/// The Task Deduction Component's units as actors (thesis chapter 3, DESIGN.md section 4):
+/// The Task Deduction Component's units as actors (thesis chapter 3, docs/architecture.md
+/// sections 2.1 and 4):
 ///
 ///   PhysicalEvent -> UserActionDetector -> Messenger -> TaskManager -> TaskInterpreter
 ///                        |                                  |              |-> TaskDescription
@@ -186,14 +187,15 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
 
   /// Kept across restarts (see TaskInterpreterActor::State).
   struct State {
-    bool demanded = false;  // the first window was asked for
+    bool demanded = false;       // the first window was asked for
     std::size_t batch_done = 0;  // items of the Batch in hand already passed on
     InterpretBatch pending;
     // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
     std::unordered_set<std::string> traced;
     std::shared_ptr<Admission> admission;  ///< given back each admitted event it rejects
   };
-  TaskManagerActor(std::shared_ptr<const TaskDBase> db, actors::Address<MessengerProtocol> messenger,
+  TaskManagerActor(std::shared_ptr<const TaskDBase> db,
+                   actors::Address<MessengerProtocol> messenger,
                    actors::Address<InterpreterProtocol> interpreter,
                    actors::Sink<core::RejectedEvent> rejected,
                    std::shared_ptr<State> state = std::make_shared<State>());
@@ -265,7 +267,8 @@ struct DeductionPipeline {
     std::uint64_t received = 0, drags = 0, traced = 0;
   };
   [[nodiscard]] Accounting accounting() const {
-    return {detector_state->received.load(), detector_state->drags.load(), interpreter_state->traced.load()};
+    return {detector_state->received.load(), detector_state->drags.load(),
+            interpreter_state->traced.load()};
   }
 };
 
@@ -279,6 +282,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox = 0, std::uint64_t max_in_flight = 0);
+                                  std::size_t detector_mailbox = 0,
+                                  std::uint64_t max_in_flight = 0);
 
 }  // namespace mrs::deduction

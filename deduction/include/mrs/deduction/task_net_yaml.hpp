@@ -8,10 +8,10 @@
 
 namespace mrs::deduction {
 
-/// Reads a task net from YAML (the format is in docs/task-net-format.md). Every problem is
+/// Reads a task net from YAML (the format is in docs/task-nets.md). Every problem is
 /// reported as `file:line:column: message`; unknown keys get a "did you mean".
 [[nodiscard]] core::Result<TaskNet, core::Diagnostics> load_task_net_file(const std::string& path);
 [[nodiscard]] core::Result<TaskNet, core::Diagnostics> load_task_net(const std::string& text,
-                                                                    const std::string& file);
+                                                                     const std::string& file);
 
 }  // namespace mrs::deduction

@@ -19,7 +19,8 @@ struct TaskView {
 };
 
 /// What a constraint or a function may look at: the projected workcell, the robots'
-/// kinematics, the task (the thesis's ActionPlanUtil, DESIGN.md section 5: "Utility").
+/// kinematics, the task (the thesis's ActionPlanUtil, the Utility unit: docs/architecture.md
+/// section 4).
 struct EvalContext {
   const Projection& world;
   const core::Kinematics& kinematics;

@@ -32,9 +32,9 @@ struct VariableDecl {
   enum class Source { kInput, kValue, kCandidates };
   std::string name;  ///< with its '?'
   Source source = Source::kInput;
-  Expr expr;                       ///< value / candidates
-  std::optional<Value> fallback;   ///< an input's default
-  std::vector<int> depends_on;     ///< variables its expression reads
+  Expr expr;                      ///< value / candidates
+  std::optional<Value> fallback;  ///< an input's default
+  std::vector<int> depends_on;    ///< variables its expression reads
 };
 
 /// What the solver does about a constraint that does not hold (thesis 4.3.1.4).
@@ -44,7 +44,7 @@ struct Rule {
   std::vector<int> reassign;  ///< variables to advance, first to last (an odometer)
   std::string pattern;        ///< invoke: the pattern
   std::vector<std::pair<std::string, Expr>> bind;  ///< invoke: its inputs
-  std::string message;        ///< ask_user; `{?var}` is replaced by the value
+  std::string message;                             ///< ask_user; `{?var}` is replaced by the value
 };
 
 struct ConstraintUse {
@@ -65,10 +65,10 @@ struct StepTemplate {
   std::string label;
   StepKind kind = StepKind::kMoveTo;
   Expr robot;
-  Expr object;                 ///< grasp, weld: the object
-  Expr other;                  ///< weld: the second object
-  Expr composite;              ///< weld: the new object's id
-  double duration_s = 0;       ///< hold, weld
+  Expr object;            ///< grasp, weld: the object
+  Expr other;             ///< weld: the second object
+  Expr composite;         ///< weld: the new object's id
+  double duration_s = 0;  ///< hold, weld
   // move_to targets: a grip point of `object` with the object at `at`, or the weld point of
   // `object` and `other` (`weld_point: true`); backed off when `approach`.
   Expr at;
@@ -76,7 +76,7 @@ struct StepTemplate {
   bool weld_point = false;
   bool home = false;  ///< move_to the robot's home tool pose (out of the way)
   bool approach = false;
-  std::optional<Expr> when;    ///< emitted only when true
+  std::optional<Expr> when;  ///< emitted only when true
   /// Labels of this pattern's steps it waits for (default: the previous emitted step);
   /// "repairs" waits for every sub-plan, "repairs:<Constraint>" for those one caused.
   std::optional<std::vector<std::string>> after;
@@ -96,7 +96,8 @@ struct Pattern {
   [[nodiscard]] int variable(const std::string& var) const;
 };
 
-/// Which pattern a task description goes to (DESIGN.md: by task, object kind, destination).
+/// Which pattern a task description goes to (the ActionDispatcher: by task, object kind,
+/// destination; docs/patterns.md).
 struct DispatchRule {
   std::string task;
   std::string kind;         ///< of the task's first object; "" for any
@@ -109,16 +110,17 @@ struct DispatchRule {
 class PatternSet {
  public:
   /// Loads every `*.yaml` pattern in `dir` and its `dispatch.yaml`.
-  static core::Result<PatternSet, core::Diagnostics> load_dir(const std::string& dir,
-                                                             const Library& lib = Library::standard());
+  static core::Result<PatternSet, core::Diagnostics> load_dir(
+      const std::string& dir, const Library& lib = Library::standard());
   /// Loads the given pattern files and dispatch file.
-  static core::Result<PatternSet, core::Diagnostics> load(const std::vector<std::string>& pattern_files,
-                                                         const std::string& dispatch_file,
-                                                         const Library& lib = Library::standard());
+  static core::Result<PatternSet, core::Diagnostics> load(
+      const std::vector<std::string>& pattern_files, const std::string& dispatch_file,
+      const Library& lib = Library::standard());
   /// From texts (for tests): `files` maps a file name to its content.
   static core::Result<PatternSet, core::Diagnostics> parse(
       const std::vector<std::pair<std::string, std::string>>& pattern_texts,
-      const std::pair<std::string, std::string>& dispatch_text, const Library& lib = Library::standard());
+      const std::pair<std::string, std::string>& dispatch_text,
+      const Library& lib = Library::standard());
 
   [[nodiscard]] const Pattern* find(const std::string& name) const;
   [[nodiscard]] const std::vector<DispatchRule>& dispatch() const noexcept { return dispatch_; }
@@ -130,7 +132,8 @@ class PatternSet {
 };
 
 /// Evaluates an expression; variables take `values` (one value each).
-[[nodiscard]] core::Result<std::vector<Value>> evaluate(const Expr& e, const std::vector<Value>& values,
+[[nodiscard]] core::Result<std::vector<Value>> evaluate(const Expr& e,
+                                                        const std::vector<Value>& values,
                                                         const EvalContext& ctx);
 
 }  // namespace mrs::planner

@@ -1,6 +1,7 @@
 #pragma once
 
-/// The Task Planning Component as actors (DESIGN.md section 5, thesis chapter 4):
+/// The Task Planning Component as actors (thesis chapter 4, docs/architecture.md sections 2.3 and
+/// 4):
 ///
 ///   task --PlanTask--> ActionController --Dispatch--> ActionDispatcher --PlanPattern--> planner
 ///                            ^                                                   (one per pattern)
@@ -101,7 +102,8 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
 
 class ActionDispatcherActor : public actors::Actor<DispatcherProtocol> {
  public:
-  ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns, const core::Kinematics& kinematics,
+  ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns,
+                        const core::Kinematics& kinematics,
                         std::map<std::string, actors::Address<PatternPlannerProtocol>> planners);
   void on(Dispatch d);
 

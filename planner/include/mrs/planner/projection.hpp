@@ -11,10 +11,10 @@
 
 namespace mrs::planner {
 
-/// The planner's copy of the workcell (DESIGN.md section 5): it starts as a snapshot of the
-/// world and takes the effects of every step planned so far (an object moved, a robot now
-/// holding a part, two parts welded into a composite), so constraints checked later in the
-/// search see the world as it will be. Cheap to copy: the scenario's static data and a grid of
+/// The planner's copy of the workcell (docs/patterns.md, "How a pattern is planned"): it starts as
+/// a snapshot of the world and takes the effects of every step planned so far (an object moved, a
+/// robot now holding a part, two parts welded into a composite), so constraints checked later in
+/// the search see the world as it will be. Cheap to copy: the scenario's static data and a grid of
 /// where objects stood at the start are shared; objects moved since are kept in a short list.
 class Projection {
  public:
@@ -23,10 +23,10 @@ class Projection {
   struct RobotState {
     const core::RobotSpec* spec = nullptr;
     Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
-    int holding = -1;           ///< object index
-    std::string grip_point;     ///< where it holds it
+    int holding = -1;                                         ///< object index
+    std::string grip_point;                                   ///< where it holds it
     Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity();  ///< object in the tool frame
-    bool reserved = false;      ///< bound by a pattern higher up the plan tree
+    bool reserved = false;  ///< bound by a pattern higher up the plan tree
   };
   struct ObjectState {
     const core::ObjectSpec* spec = nullptr;
@@ -41,8 +41,12 @@ class Projection {
   [[nodiscard]] const std::vector<RobotState>& robots() const noexcept { return robots_; }
   /// Objects by index, composites made while planning included (check `exists`).
   [[nodiscard]] int object_count() const noexcept { return static_cast<int>(objects_.size()); }
-  [[nodiscard]] const RobotState& robot(int i) const { return robots_.at(static_cast<std::size_t>(i)); }
-  [[nodiscard]] const ObjectState& object(int i) const { return objects_[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] const RobotState& robot(int i) const {
+    return robots_.at(static_cast<std::size_t>(i));
+  }
+  [[nodiscard]] const ObjectState& object(int i) const {
+    return objects_[static_cast<std::size_t>(i)];
+  }
   [[nodiscard]] RobotState& robot(int i) { return robots_.at(static_cast<std::size_t>(i)); }
   /// Robots holding object `i`, in scenario order.
   [[nodiscard]] std::vector<int> holders(int object) const;
@@ -63,7 +67,9 @@ class Projection {
   /// Fuses `a` and `b` into a new composite `id` (frame: `a`'s orientation at the parts' centre
   /// of mass, as the simulation does); robots holding either now hold the composite.
   int weld(int a, int b, const std::string& id);
-  void set_reserved(int robot, bool reserved) { robots_.at(static_cast<std::size_t>(robot)).reserved = reserved; }
+  void set_reserved(int robot, bool reserved) {
+    robots_.at(static_cast<std::size_t>(robot)).reserved = reserved;
+  }
 
  private:
   /// The objects as the snapshot had them, shared between copies, with the few a plan changed
@@ -108,7 +114,8 @@ class Projection {
     double cell = 0.5;
     std::unordered_map<std::uint64_t, std::vector<int>> cells;
     [[nodiscard]] std::uint64_t key(long ix, long iy) const noexcept {
-      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) | static_cast<std::uint32_t>(iy);
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) |
+             static_cast<std::uint32_t>(iy);
     }
   };
   /// Objects near the box [lo, hi] (x, y): from the grid, and every object moved since.
