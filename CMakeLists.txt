@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MRS_WERROR "Treat warnings as errors" OFF)
 option(MRS_BUILD_TESTS "Build the test suite" ON)
 option(MRS_BUILD_BENCH "Build the benchmark programs" OFF)
+option(MRS_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 set(MRS_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thread'")
 
 find_program(MRS_CCACHE ccache)
@@ -47,6 +48,10 @@ if(MRS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(MRS_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(MRS_BUILD_BENCH)

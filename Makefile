@@ -4,7 +4,7 @@
 JOBS ?= 2
 SCENARIO ?=
 
-.PHONY: all deps build run test test-debug test-tsan bench clean
+.PHONY: all deps build run test test-debug test-tsan lint fuzz fuzz-smoke bench clean
 
 all: build
 
@@ -19,8 +19,9 @@ build: deps
 run: build
 	build/bin/mrs run $(SCENARIO)
 
-# The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan.
-test: test-debug test-tsan
+# The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan, the format and
+# lint checks, and each fuzz target for a few seconds.
+test: test-debug test-tsan lint fuzz-smoke
 
 # Tests labelled `corpus` read the outside corpus ($$MRS_SHARED_DATA, else ../shared/data): they
 # skip when it is missing, or fail with MRS_REQUIRE_CORPUS=1 (as CI runs them).
@@ -34,6 +35,21 @@ test-tsan: deps
 	cmake --preset tsan >/dev/null
 	cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests
 	ctest --preset tsan
+
+# clang-format over the tree and clang-tidy over every source of the debug build.
+lint: deps
+	cmake --preset debug >/dev/null
+	scripts/lint build/debug
+
+# The loaders' libFuzzer targets (clang, ASan, UBSan): FUZZ_SECONDS each (default 10 minutes),
+# FUZZ_JOBS at a time. `make test` runs each for 5 seconds.
+FUZZ_SECONDS ?= 600
+FUZZ_JOBS ?= 1
+fuzz: deps
+	FUZZ_JOBS=$(FUZZ_JOBS) scripts/fuzz $(FUZZ_SECONDS)
+
+fuzz-smoke: deps
+	scripts/fuzz 5
 
 bench: build
 	@for b in build/bin/bench_*; do echo "== $$b"; $$b || exit 1; done

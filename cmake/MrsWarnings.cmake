@@ -7,13 +7,16 @@ target_compile_options(mrs_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
   -Wimplicit-fallthrough -Wcast-qual -Wmissing-declarations
   # Designated initializers that leave members at their defaults are the idiom for options.
-  -Wno-missing-field-initializers
+  -Wno-missing-field-initializers)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(mrs_build_flags INTERFACE
   # GCC 12 at -O2/-O3 reports false "may be used uninitialized" inside std::variant holding a
   # std::string (our Result and Reply types); the sanitizer builds check the real thing.
   -Wno-maybe-uninitialized
   # GCC 12 at -O3 also reports false -Wrestrict overlaps in std::string concatenation (GCC bug
   # 105329).
   -Wno-restrict)
+endif()
 if(MRS_WERROR)
   target_compile_options(mrs_build_flags INTERFACE -Werror)
 endif()
@@ -33,7 +36,7 @@ if(MRS_SANITIZE)
     # 15x slower than release; at -O1 the reports keep their line numbers.
     target_compile_options(mrs_build_flags INTERFACE -O1)
   endif()
-  if("thread" IN_LIST MRS_SANITIZE)
+  if("thread" IN_LIST MRS_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # GCC's TSan warns about Asio's atomic_thread_fence; it is not a bug in our code.
     target_compile_options(mrs_build_flags INTERFACE -Wno-tsan)
   endif()

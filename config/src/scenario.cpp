@@ -30,8 +30,9 @@ class ScenarioReader {
                            "locations, task_nets, patterns and operator_script");
       return Failure{std::move(r_.diagnostics())};
     }
-    r_.check_keys(root, {"scenario", "description", "seed", "step_s", "robots", "objects",
-                         "locations", "task_nets", "patterns", "operator_script", "faults"},
+    r_.check_keys(root,
+                  {"scenario", "description", "seed", "step_s", "robots", "objects", "locations",
+                   "task_nets", "patterns", "operator_script", "faults"},
                   "a scenario");
     s_.file = r_.file();
     s_.name = r_.text(root, "scenario");
@@ -42,7 +43,8 @@ class ScenarioReader {
     }
     s_.seed = static_cast<std::uint64_t>(std::max(0.0, seed));
     s_.step_s = r_.number(root, "step_s", 0.001, "s");
-    if (s_.step_s <= 0 || s_.step_s > 0.05) r_.error(root["step_s"], "step_s must be in (0, 0.05] s");
+    if (s_.step_s <= 0 || s_.step_s > 0.05)
+      r_.error(root["step_s"], "step_s must be in (0, 0.05] s");
     each(root, "robots", [&](const YAML::Node& n) { robot(n); });
     each(root, "objects", [&](const YAML::Node& n) { object(n); });
     each(root, "locations", [&](const YAML::Node& n) { location(n); });
@@ -52,8 +54,9 @@ class ScenarioReader {
     if (root["faults"]) each(root, "faults", [&](const YAML::Node& n) { fault(n); });
     std::stable_sort(s_.faults.begin(), s_.faults.end(),
                      [](const FaultEvent& a, const FaultEvent& b) { return a.time_s < b.time_s; });
-    std::stable_sort(s_.script.begin(), s_.script.end(),
-                     [](const ScriptEvent& a, const ScriptEvent& b) { return a.time_s < b.time_s; });
+    std::stable_sort(
+        s_.script.begin(), s_.script.end(),
+        [](const ScriptEvent& a, const ScriptEvent& b) { return a.time_s < b.time_s; });
     if (!r_.ok()) return Failure{std::move(r_.diagnostics())};
     return std::move(s_);
   }
@@ -99,7 +102,8 @@ class ScenarioReader {
     const auto n = map[key];
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     if (!n) {
-      if (required) r_.error(map, std::string("'") + key + "' is missing ({xyz: [x, y, z], rpy: [r, p, y]})");
+      if (required)
+        r_.error(map, std::string("'") + key + "' is missing ({xyz: [x, y, z], rpy: [r, p, y]})");
       return out;
     }
     if (!n.IsMap()) {
@@ -122,15 +126,17 @@ class ScenarioReader {
   bool fresh_id(const YAML::Node& n, const std::string& id, const char* what) {
     if (id.empty()) return false;
     if (!ids_.insert(id).second) {
-      r_.error(n["id"] ? n["id"] : n["name"], std::string(what) + " '" + id + "': the name is already used");
+      r_.error(n["id"] ? n["id"] : n["name"],
+               std::string(what) + " '" + id + "': the name is already used");
       return false;
     }
     return true;
   }
 
   void robot(const YAML::Node& n) {
-    r_.check_keys(n, {"id", "urdf", "base", "home", "tools", "payload_kg", "capabilities", "available",
-                      "base_link", "tip_link"},
+    r_.check_keys(n,
+                  {"id", "urdf", "base", "home", "tools", "payload_kg", "capabilities", "available",
+                   "base_link", "tip_link"},
                   "a robot");
     core::RobotSpec spec;
     spec.id = r_.text(n, "id");
@@ -144,7 +150,8 @@ class ScenarioReader {
     for (const auto& c : spec.capabilities) {
       if (std::find(known_caps.begin(), known_caps.end(), c) == known_caps.end()) {
         std::string msg = "unknown capability '" + c + "' (grasp, weld)";
-        if (auto near = core::closest_match(c, known_caps)) msg += "; did you mean '" + *near + "'?";
+        if (auto near = core::closest_match(c, known_caps))
+          msg += "; did you mean '" + *near + "'?";
         r_.error(n["capabilities"], msg);
       }
     }
@@ -153,7 +160,9 @@ class ScenarioReader {
     } else if (tools) {
       r_.error(tools, "tools must be a list of {name, kind, processes, max_object_m}");
     }
-    for (const auto& [cap, kind] : {std::pair{"grasp", "gripper"}, std::pair{"weld", "welding_torch"}}) {
+    for (const auto& [cap, tool_kind] :
+         {std::pair{"grasp", "gripper"}, std::pair{"weld", "welding_torch"}}) {
+      const std::string kind = tool_kind;  // a structured binding cannot be captured by clang 14
       if (spec.can(cap) && std::none_of(spec.tools.begin(), spec.tools.end(),
                                         [&](const core::ToolSpec& t) { return t.kind == kind; })) {
         r_.error(n["capabilities"], spec.id + " may " + cap + " but has no " + kind);
@@ -181,8 +190,9 @@ class ScenarioReader {
                 q[static_cast<Eigen::Index>(i)] = (*v)[i];
                 const auto& j = model->joints()[i];
                 if ((*v)[i] < j.lower - 1e-9 || (*v)[i] > j.upper + 1e-9) {
-                  r_.error(h, "home: joint " + j.name + " = " + std::to_string((*v)[i]) + " is outside [" +
-                                  std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
+                  r_.error(h, "home: joint " + j.name + " = " + std::to_string((*v)[i]) +
+                                  " is outside [" + std::to_string(j.lower) + ", " +
+                                  std::to_string(j.upper) + "]");
                 }
               }
             }
@@ -209,19 +219,22 @@ class ScenarioReader {
     static const std::vector<std::string> kinds = {"gripper", "welding_torch"};
     if (!tool.kind.empty() && std::find(kinds.begin(), kinds.end(), tool.kind) == kinds.end()) {
       std::string msg = "unknown tool kind '" + tool.kind + "' (gripper, welding_torch)";
-      if (auto near = core::closest_match(tool.kind, kinds)) msg += "; did you mean '" + *near + "'?";
+      if (auto near = core::closest_match(tool.kind, kinds))
+        msg += "; did you mean '" + *near + "'?";
       r_.error(t["kind"], msg);
     }
     tool.processes = r_.texts(t, "processes");
     tool.max_object_m = r_.number(t, "max_object_m", 1.0, "m");
     if (tool.max_object_m <= 0) r_.error(t["max_object_m"], "max_object_m must be > 0");
-    if (spec.tool(tool.name)) r_.error(t["name"], "robot " + spec.id + " has two tools named '" + tool.name + "'");
+    if (spec.tool(tool.name))
+      r_.error(t["name"], "robot " + spec.id + " has two tools named '" + tool.name + "'");
     spec.tools.push_back(std::move(tool));
   }
 
   void object(const YAML::Node& n) {
-    r_.check_keys(n, {"id", "kind", "size_m", "mass_kg", "pose", "grip_points", "welding_spots", "fixed"},
-                  "an object");
+    r_.check_keys(
+        n, {"id", "kind", "size_m", "mass_kg", "pose", "grip_points", "welding_spots", "fixed"},
+        "an object");
     core::ObjectSpec o;
     o.id = r_.text(n, "id");
     fresh_id(n, o.id, "object");
@@ -254,9 +267,12 @@ class ScenarioReader {
           r_.error(g["approach"], "approach must be down, up, +x, -x, +y or -y");
         } else {
           // Tool x along the approach; z chosen so a top grasp matches the tool pointing down.
-          gp.pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), it->second).toRotationMatrix();
+          gp.pose.linear() =
+              Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), it->second)
+                  .toRotationMatrix();
           if (approach.empty() || approach == "down") {
-            gp.pose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+            gp.pose.linear() =
+                Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
           }
         }
         gp.tools = r_.texts(g, "tools");
@@ -289,7 +305,8 @@ class ScenarioReader {
     r_.check_keys(n, {"name", "kind", "at", "size_m"}, "a location");
     core::LocationSpec l;
     l.name = r_.text(n, "name");
-    if (!l.name.empty() && !locations_.insert(l.name).second) r_.error(n["name"], "location '" + l.name + "' is declared twice");
+    if (!l.name.empty() && !locations_.insert(l.name).second)
+      r_.error(n["name"], "location '" + l.name + "' is declared twice");
     l.kind = r_.text(n, "kind");
     const Eigen::Vector3d at = vec3(n, "at", Eigen::Vector3d::Zero(), true);
     l.size_m = vec3(n, "size_m", Eigen::Vector3d(0.3, 0.3, 0.3), false);
@@ -310,7 +327,8 @@ class ScenarioReader {
       s_.task_nets.push_back(std::move(*net));
       s_.task_net_files.push_back(path);
     }
-    if (!root["task_nets"]) r_.error(root, "'task_nets' is missing (e.g. [../nets/metal_part.yaml])");
+    if (!root["task_nets"])
+      r_.error(root, "'task_nets' is missing (e.g. [../nets/metal_part.yaml])");
   }
 
   void patterns(const YAML::Node& root) {
@@ -323,7 +341,8 @@ class ScenarioReader {
     }
     auto set = planner::PatternSet::load_dir(s_.patterns_dir);
     if (!set) {
-      r_.error(root["patterns"], "the action patterns in '" + s_.patterns_dir + "' cannot be loaded:");
+      r_.error(root["patterns"],
+               "the action patterns in '" + s_.patterns_dir + "' cannot be loaded:");
       for (const auto& d : set.error().items()) r_.diagnostics().add(d);
       return;
     }
@@ -333,7 +352,8 @@ class ScenarioReader {
   bool known_object(const std::string& id) const {
     if (s_.model.object(id)) return true;
     const auto plus = id.find('+');
-    return plus != std::string::npos && known_object(id.substr(0, plus)) && known_object(id.substr(plus + 1));
+    return plus != std::string::npos && known_object(id.substr(0, plus)) &&
+           known_object(id.substr(plus + 1));
   }
 
   void fault(const YAML::Node& n) {
@@ -362,24 +382,28 @@ class ScenarioReader {
       }
     } else if (f.kind == "grasp_fails" || f.kind == "moved_by_hand") {
       f.object = r_.text(n, "object");
-      if (!f.object.empty() && !known_object(f.object)) r_.error(n["object"], "unknown object '" + f.object + "'");
+      if (!f.object.empty() && !known_object(f.object))
+        r_.error(n["object"], "unknown object '" + f.object + "'");
       if (f.kind == "moved_by_hand") {
         f.to = vec3(n, "to", Eigen::Vector3d::Zero(), true);
         if (!n["time_s"]) r_.error(n, "a 'moved_by_hand' fault needs time_s");
       }
     } else if (!f.kind.empty()) {
       std::string msg = "unknown fault '" + f.kind + "' (unavailable, grasp_fails, moved_by_hand)";
-      if (auto near = core::closest_match(f.kind, {"unavailable", "grasp_fails", "moved_by_hand"})) {
+      if (auto near =
+              core::closest_match(f.kind, {"unavailable", "grasp_fails", "moved_by_hand"})) {
         msg += "; did you mean '" + *near + "'?";
       }
       r_.error(n["event"], msg);
     }
-    if (f.kind != "moved_by_hand" && n["to"]) r_.error(n["to"], "'to' belongs to a 'moved_by_hand' fault");
+    if (f.kind != "moved_by_hand" && n["to"])
+      r_.error(n["to"], "'to' belongs to a 'moved_by_hand' fault");
     s_.faults.push_back(std::move(f));
   }
 
   void event(const YAML::Node& n) {
-    r_.check_keys(n, {"time_s", "operator", "event", "object", "to", "offset_m", "position"}, "a script event");
+    r_.check_keys(n, {"time_s", "operator", "event", "object", "to", "offset_m", "position"},
+                  "a script event");
     ScriptEvent e;
     e.line = n.Mark().line + 1;
     e.time_s = r_.number(n, "time_s", 0, "s");
@@ -411,12 +435,14 @@ class ScenarioReader {
       e.location = r_.text(n, "to", false);
       if (n["position"]) e.position = vec3(n, "position", Eigen::Vector3d::Zero());
       e.offset_m = vec3(n, "offset_m", Eigen::Vector3d::Zero());
-      if (e.location.empty() == !e.position) r_.error(n, "a drag needs exactly one of 'to' (a location) and 'position'");
+      if (e.location.empty() == !e.position)
+        r_.error(n, "a drag needs exactly one of 'to' (a location) and 'position'");
       if (!e.location.empty() && !s_.model.location(e.location)) {
         std::vector<std::string> names;
         for (const auto& l : s_.model.locations) names.push_back(l.name);
         std::string msg = "unknown location '" + e.location + "'";
-        if (auto near = core::closest_match(e.location, names)) msg += "; did you mean '" + *near + "'?";
+        if (auto near = core::closest_match(e.location, names))
+          msg += "; did you mean '" + *near + "'?";
         r_.error(n["to"], msg);
       }
     } else if (n["to"] || n["position"] || n["offset_m"]) {
@@ -441,8 +467,9 @@ Eigen::Vector3d Scenario::drag_position(const ScriptEvent& e, double object_heig
   return floor + e.offset_m + Eigen::Vector3d(0, 0, object_height_m / 2);
 }
 
-core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text, const std::string& file,
-                                                        const std::string& dir) {
+core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
+                                                         const std::string& file,
+                                                         const std::string& dir) {
   return ScenarioReader(file, dir).read(text);
 }
 
@@ -467,7 +494,8 @@ std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, 
   auto m = std::make_shared<core::WorkcellModel>(s.model);
   for (const auto& e : s.script) {
     if (e.time_s > until_s || e.kind != core::PhysicalEvent::Kind::kDrag) continue;
-    if (auto* o = m->object(e.object)) o->wireframe.translation() = s.drag_position(e, o->size_m.z());
+    if (auto* o = m->object(e.object))
+      o->wireframe.translation() = s.drag_position(e, o->size_m.z());
   }
   return m;
 }

@@ -13,8 +13,9 @@ std::optional<YAML::Node> YamlReader::parse(const std::string& text) {
   } catch (const YAML::Exception& e) {
     std::string msg = "not valid YAML: " + e.msg;
     if (e.msg == "unknown token") {
-      msg += " (a value starting with '?' cannot stand inside [...] or {...}: quote it or write "
-             "it in block style)";
+      msg +=
+          " (a value starting with '?' cannot stand inside [...] or {...}: quote it or write "
+          "it in block style)";
     }
     diags_.add(file_, e.mark.is_null() ? 0 : e.mark.line + 1,
                e.mark.is_null() ? 0 : e.mark.column + 1, msg);
@@ -22,13 +23,33 @@ std::optional<YAML::Node> YamlReader::parse(const std::string& text) {
   }
 }
 
+YAML::Mark YamlReader::mark_of(const YAML::Node& n) {
+  try {
+    return n.Mark();
+  } catch (const YAML::Exception&) {  // an invalid node
+    return YAML::Mark::null_mark();
+  }
+}
+
+void YamlReader::seen(const YAML::Node& n) {
+  if (const auto m = mark_of(n); !m.is_null()) last_mark_ = m;
+}
+
 void YamlReader::error(const YAML::Node& at, const std::string& message) {
-  const auto m = at.Mark();
+  // A key looked up in a map that lacks it, or in a scalar or list, gives an invalid node whose
+  // Mark() throws. It has no place of its own: report at the last place this reader knew.
+  YAML::Mark m = mark_of(at);
+  if (m.is_null()) {
+    m = last_mark_;
+  } else {
+    last_mark_ = m;
+  }
   diags_.add(file_, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1, message);
 }
 
 void YamlReader::check_keys(const YAML::Node& map, const std::vector<std::string>& allowed,
                             const std::string& where) {
+  seen(map);
   if (!map.IsMap()) return;
   for (const auto& kv : map) {
     const auto key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
@@ -40,6 +61,7 @@ void YamlReader::check_keys(const YAML::Node& map, const std::vector<std::string
 }
 
 std::string YamlReader::text(const YAML::Node& map, const std::string& key, bool required) {
+  seen(map);
   const auto n = map[key];
   if (!n || n.IsNull()) {
     if (required) error(map, "'" + key + "' is missing");
@@ -54,6 +76,7 @@ std::string YamlReader::text(const YAML::Node& map, const std::string& key, bool
 
 double YamlReader::number(const YAML::Node& map, const std::string& key, double fallback,
                           const std::string& unit) {
+  seen(map);
   const auto n = map[key];
   if (!n || n.IsNull()) return fallback;
   double v = fallback;
@@ -66,6 +89,7 @@ double YamlReader::number(const YAML::Node& map, const std::string& key, double 
 }
 
 bool YamlReader::flag(const YAML::Node& map, const std::string& key, bool fallback) {
+  seen(map);
   const auto n = map[key];
   if (!n || n.IsNull()) return fallback;
   bool v = fallback;

@@ -34,13 +34,15 @@ class Loader {
     if (!doc) return core::Failure{std::move(r_.diagnostics())};
     const YAML::Node root = *doc;
     if (!root || !root.IsMap()) {
-      r_.diagnostics().add(r_.file(), 1, 1, "a task net file is a YAML mapping with task_net, initial_state, "
-                                            "conditions and quadruples");
+      r_.diagnostics().add(r_.file(), 1, 1,
+                           "a task net file is a YAML mapping with task_net, initial_state, "
+                           "conditions and quadruples");
       return core::Failure{std::move(r_.diagnostics())};
     }
-    r_.check_keys(root, {"task_net", "object_kinds", "initial_state", "composite_initial_state",
-                      "conditions", "quadruples"},
-               "a task net");
+    r_.check_keys(root,
+                  {"task_net", "object_kinds", "initial_state", "composite_initial_state",
+                   "conditions", "quadruples"},
+                  "a task net");
     TaskNet net;
     net.name = scalar(root["task_net"], "task_net (the net's name)");
     net.initial_state = scalar(root["initial_state"], "initial_state");
@@ -68,8 +70,9 @@ class Loader {
     }
     for (const auto& c : list) {
       if (!c.IsMap()) {
-        error(c, "a condition is a mapping: {name: ..., kind: event|position, group: ..., "
-                 "fallback: true|false}");
+        error(c,
+              "a condition is a mapping: {name: ..., kind: event|position, group: ..., "
+              "fallback: true|false}");
         continue;
       }
       r_.check_keys(c, {"name", "kind", "group", "fallback"}, "a condition");
@@ -78,7 +81,7 @@ class Loader {
       const auto kind = scalar(c["kind"], "kind", false);
       if (kind == "event") {
         d.kind = ConditionDecl::Kind::kEvent;
-        if (d.name != "Grasp" && d.name != "Release") {
+        if (!d.name.empty() && d.name != "Grasp" && d.name != "Release") {
           error(c["name"], "the events are Grasp and Release; '" + d.name + "' is not one");
         }
       } else if (!kind.empty() && kind != "position") {
@@ -102,7 +105,8 @@ class Loader {
 
   void read_quadruples(const YAML::Node& list, TaskNet& net) {
     if (!list || !list.IsSequence()) {
-      r_.diagnostics().add(r_.file(), 0, 0, "quadruples must be a list of [start, condition, action, end]");
+      r_.diagnostics().add(r_.file(), 0, 0,
+                           "quadruples must be a list of [start, condition, action, end]");
       return;
     }
     for (const auto& q : list) {
@@ -122,7 +126,8 @@ class Loader {
           std::vector<std::string> names;
           for (const auto& c : net.conditions) names.push_back(c.name);
           std::string msg = "condition '" + cond + "' is not declared";
-          if (auto near = core::closest_match(cond, names)) msg += "; did you mean '" + *near + "'?";
+          if (auto near = core::closest_match(cond, names))
+            msg += "; did you mean '" + *near + "'?";
           error(q[1], msg);
           continue;
         }

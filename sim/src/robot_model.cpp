@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 namespace mrs::sim {
@@ -50,13 +51,16 @@ void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagn
   }
   const auto* robot = doc.RootElement();
   if (!robot || std::string(robot->Name()) != "robot") {
-    diags.add(file, robot ? robot->GetLineNum() : 1, 0, "not a URDF: the root element is not <robot>");
+    diags.add(file, robot ? robot->GetLineNum() : 1, 0,
+              "not a URDF: the root element is not <robot>");
     return;
   }
   std::map<std::string, std::pair<double, int>> link_mass;  // explicit masses
+  std::set<std::string> links;
   for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
     const char* name = l->Attribute("name");
     if (!name) continue;
+    links.insert(name);
     if (const auto* in = l->FirstChildElement("inertial")) {
       if (const auto* m = in->FirstChildElement("mass")) {
         link_mass[name] = {m->DoubleAttribute("value", 0.0), m->GetLineNum()};
@@ -70,8 +74,10 @@ void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagn
     u.name = j->Attribute("name") ? j->Attribute("name") : "";
     u.type = j->Attribute("type") ? j->Attribute("type") : "";
     u.line = j->GetLineNum();
-    if (const auto* p = j->FirstChildElement("parent")) u.parent = p->Attribute("link") ? p->Attribute("link") : "";
-    if (const auto* c = j->FirstChildElement("child")) u.child = c->Attribute("link") ? c->Attribute("link") : "";
+    if (const auto* p = j->FirstChildElement("parent"))
+      u.parent = p->Attribute("link") ? p->Attribute("link") : "";
+    if (const auto* c = j->FirstChildElement("child"))
+      u.child = c->Attribute("link") ? c->Attribute("link") : "";
     if (const auto* a = j->FirstChildElement("axis")) {
       std::istringstream in(a->Attribute("xyz") ? a->Attribute("xyz") : "1 0 0");
       in >> u.axis.x() >> u.axis.y() >> u.axis.z();
@@ -104,13 +110,44 @@ void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagn
         diags.add(file, m->second.second, 0, msg.str());
       }
     }
+    if (!u.parent.empty() && u.parent == u.child) {
+      diags.add(file, u.line, 0,
+                "joint '" + u.name + "': its parent and child are the same link '" + u.child + "'");
+    }
+    for (const auto* end : {&u.parent, &u.child}) {
+      if (!end->empty() && !links.contains(*end)) {
+        diags.add(
+            file, u.line, 0,
+            "joint '" + u.name + "' names link '" + *end + "', which the robot does not have");
+      }
+    }
     joints.push_back(std::move(u));
+  }
+  // A link that is its own ancestor: the tree has a cycle (urdfdom would build it, and leak it).
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const auto& j : joints) parent_of.emplace(j.child, j.parent);
+  std::set<std::string> reported;
+  for (const auto& j : joints) {
+    std::string at = j.parent;
+    for (std::size_t hops = 0; hops <= joints.size() && !at.empty(); ++hops) {
+      if (at == j.child) {
+        if (j.parent != j.child && reported.insert(j.child).second) {
+          diags.add(
+              file, j.line, 0,
+              "joint '" + j.name + "' closes a cycle: link '" + j.child + "' is its own ancestor");
+        }
+        break;
+      }
+      const auto p = parent_of.find(at);
+      at = p == parent_of.end() ? std::string() : p->second;
+    }
   }
 }
 
 KDL::Frame to_kdl(const urdf::Pose& p) {
-  return KDL::Frame(KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
-                    KDL::Vector(p.position.x, p.position.y, p.position.z));
+  return KDL::Frame(
+      KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
+      KDL::Vector(p.position.x, p.position.y, p.position.z));
 }
 
 // The KDL tree from urdfdom's model (Debian's kdl_parser pulls in ROS; this is the short way).
@@ -205,7 +242,7 @@ core::Result<RobotModel, core::Diagnostics> RobotModel::parse(const std::string&
     model = urdf::parseURDF(xml);
     console_bridge::restorePreviousOutputHandler();
     if (!model) {
-      if (handler.messages.empty()) handler.messages.push_back("urdfdom could not read it");
+      if (handler.messages.empty()) handler.messages.emplace_back("urdfdom could not read it");
       for (const auto& m : handler.messages) diags.add(file, 0, 0, m);
       return core::Failure{std::move(diags)};
     }

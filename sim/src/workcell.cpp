@@ -57,7 +57,7 @@ struct Workcell::Impl {
   };
   struct ArmLink {
     dGeomID geom;  // no body
-    int segment;  // index into the chain's segment frames
+    int segment;   // index into the chain's segment frames
     double length;
     std::unique_ptr<GeomInfo> info;
   };
@@ -96,7 +96,8 @@ struct Workcell::Impl {
 
   std::uint64_t next_serial = 1;  // the floor is 0
   void tag_object_geom(dGeomID g, const std::string& id) {
-    auto info = std::make_unique<GeomInfo>(GeomInfo{GeomInfo::Kind::kObject, id, -1, "", false, next_serial++});
+    auto info = std::make_unique<GeomInfo>(
+        GeomInfo{GeomInfo::Kind::kObject, id, -1, "", false, next_serial++});
     static_dirty = true;
     dGeomSetData(g, info.get());
     object_info[g] = std::move(info);
@@ -107,10 +108,12 @@ struct Workcell::Impl {
     r.moved = true;
     const auto frames = r.model->segment_frames(r.q);
     for (auto& l : r.links) {
-      const Eigen::Vector3d a = (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
-                                                          : frames[static_cast<std::size_t>(l.segment - 1)]))
-                                    .translation();
-      const Eigen::Vector3d b = (r.base * frames[static_cast<std::size_t>(l.segment)]).translation();
+      const Eigen::Vector3d a =
+          (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
+                                    : frames[static_cast<std::size_t>(l.segment - 1)]))
+              .translation();
+      const Eigen::Vector3d b =
+          (r.base * frames[static_cast<std::size_t>(l.segment)]).translation();
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       pose.translation() = (a + b) / 2;
       pose.linear() =
@@ -118,7 +121,8 @@ struct Workcell::Impl {
               .toRotationMatrix();
       const Eigen::Quaterniond q(pose.linear());
       const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-      dGeomSetPosition(l.geom, pose.translation().x(), pose.translation().y(), pose.translation().z());
+      dGeomSetPosition(l.geom, pose.translation().x(), pose.translation().y(),
+                       pose.translation().z());
       dGeomSetQuaternion(l.geom, dq);
     }
   }
@@ -128,9 +132,7 @@ struct Workcell::Impl {
     if (it == objects.end()) throw std::invalid_argument("unknown object '" + id + "'");
     return it->second;
   }
-  const Object& object(const std::string& id) const {
-    return const_cast<Impl*>(this)->object(id);
-  }
+  const Object& object(const std::string& id) const { return const_cast<Impl*>(this)->object(id); }
   Robot& robot(const std::string& id) {
     auto it = robots.find(id);
     if (it == robots.end()) throw std::invalid_argument("unknown robot '" + id + "'");
@@ -176,7 +178,8 @@ struct Workcell::Impl {
 
   static GeomInfo* info_of(dGeomID g) { return static_cast<GeomInfo*>(dGeomGetData(g)); }
   static bool overlap(const dReal* a, const dReal* b) {
-    return !(b[0] > a[1] || a[0] > b[1] || b[2] > a[3] || a[2] > b[3] || b[4] > a[5] || a[4] > b[5]);
+    return !(b[0] > a[1] || a[0] > b[1] || b[2] > a[3] || a[2] > b[3] || b[4] > a[5] ||
+             a[4] > b[5]);
   }
   void add_moving(dGeomID g) {
     if (!dGeomIsEnabled(g)) return;
@@ -226,11 +229,12 @@ struct Workcell::Impl {
       if (r.holding) carried.push_back(&*r.holding);
       r.moved = false;
     }
-    for (auto& [id, o] : objects) {
-      const bool moves =
-          dBodyIsKinematic(o.body)
-              ? std::any_of(carried.begin(), carried.end(), [&](const std::string* h) { return *h == id; })
-              : dBodyIsEnabled(o.body) != 0;
+    for (auto& [object_id, o] : objects) {
+      const std::string& id = object_id;  // a structured binding cannot be captured by clang 14
+      const bool moves = dBodyIsKinematic(o.body)
+                             ? std::any_of(carried.begin(), carried.end(),
+                                           [&](const std::string* h) { return *h == id; })
+                             : dBodyIsEnabled(o.body) != 0;
       if (!moves) continue;
       for (auto& part : o.geoms) add_moving(part.geom);
     }
@@ -247,8 +251,10 @@ struct Workcell::Impl {
       return x.box[0] != y.box[0] ? x.box[0] < y.box[0] : x.serial < y.serial;
     });
     for (std::size_t i = 0; i < moving_geoms.size(); ++i) {
-      for (std::size_t j = i + 1; j < moving_geoms.size() && moving_geoms[j].box[0] <= moving_geoms[i].box[1]; ++j) {
-        if (overlap(moving_geoms[i].box, moving_geoms[j].box)) candidate(moving_geoms[i], moving_geoms[j]);
+      for (std::size_t j = i + 1;
+           j < moving_geoms.size() && moving_geoms[j].box[0] <= moving_geoms[i].box[1]; ++j) {
+        if (overlap(moving_geoms[i].box, moving_geoms[j].box))
+          candidate(moving_geoms[i], moving_geoms[j]);
       }
     }
     // Moving with the rest: those whose min x lies within reach of this one's x range.
@@ -259,8 +265,9 @@ struct Workcell::Impl {
         if (overlap(a.box, it->box)) candidate(a, *it);
       }
     }
-    std::sort(candidates.begin(), candidates.end(),
-              [](const Candidate& x, const Candidate& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+      return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi;
+    });
     for (const auto& c : candidates) near_callback(this, c.a, c.b);
   }
 
@@ -284,14 +291,16 @@ struct Workcell::Impl {
         geoms.push_back(e);
       }
     }
-    std::sort(geoms.begin(), geoms.end(), [](const Entry& a, const Entry& b) { return a.box[0] < b.box[0]; });
+    std::sort(geoms.begin(), geoms.end(),
+              [](const Entry& a, const Entry& b) { return a.box[0] < b.box[0]; });
     std::vector<std::vector<std::string>> out;
     dGeomID probe = dCreateBox(nullptr, 1, 1, 1);
     for (const auto& [center, size] : boxes) {
       dGeomBoxSetLengths(probe, size.x(), size.y(), size.z());
       const Eigen::Quaterniond q(center.linear());
       const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-      dGeomSetPosition(probe, center.translation().x(), center.translation().y(), center.translation().z());
+      dGeomSetPosition(probe, center.translation().x(), center.translation().y(),
+                       center.translation().z());
       dGeomSetQuaternion(probe, dq);
       dReal box[6];
       dGeomGetAABB(probe, box);
@@ -328,7 +337,7 @@ struct Workcell::Impl {
       if (ib->kind == K::kObject && self->holds(ia->owner, ib->owner)) return;
       dContactGeom c;
       if (dCollide(a, b, 1, &c, sizeof(dContactGeom)) == 0) return;
-      std::string other = ib->kind == K::kArm ? ib->owner + "/" + ib->link_name
+      std::string other = ib->kind == K::kArm     ? ib->owner + "/" + ib->link_name
                           : ib->kind == K::kFloor ? std::string("floor")
                                                   : ib->owner;
       self->collisions.push_back({ia->owner, ia->link_name, std::move(other)});
@@ -343,7 +352,8 @@ struct Workcell::Impl {
     // Two sleeping bodies, or one asleep on the static floor: nothing to solve.
     const bool a_asleep = a_static || !dBodyIsEnabled(ba);
     const bool b_asleep = b_static || !dBodyIsEnabled(bb);
-    if (a_asleep && b_asleep && !(ba && dBodyIsKinematic(ba)) && !(bb && dBodyIsKinematic(bb))) return;
+    if (a_asleep && b_asleep && !(ba && dBodyIsKinematic(ba)) && !(bb && dBodyIsKinematic(bb)))
+      return;
     dContact contact[8];
     const int n = dCollide(a, b, 8, &contact[0].geom, sizeof(dContact));
     // A held (kinematic) object that touches a sleeping one wakes it: ODE wakes bodies through
@@ -669,7 +679,8 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
     for (const auto& gp : part->spec.grip_points) {
       c.spec.grip_points.push_back({gp.name, to_c * part_pose * gp.pose});
     }
-    for (const auto& ws : part->spec.welding_spots) c.spec.welding_spots.push_back(to_c * part_pose * ws);
+    for (const auto& ws : part->spec.welding_spots)
+      c.spec.welding_spots.push_back(to_c * part_pose * ws);
   }
   // A robot that held a part now holds the composite.
   bool held = false;

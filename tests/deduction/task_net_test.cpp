@@ -221,3 +221,29 @@ TEST(TaskNetYamlTest, NotYamlOrEmptyIsAnError) {
 
 }  // namespace
 }  // namespace mrs::deduction
+
+namespace mrs::deduction {
+namespace {
+
+// Found by fuzzing (tests/data/fuzz/task_net): a condition without a name made the loader look
+// up the place of a key the map lacks, and yaml-cpp threw out of it. Now it is a diagnostic with
+// a line, like every other problem of the file.
+TEST(TaskNetYamlTest, AConditionWithoutANameIsADiagnosticNotAnException) {
+  auto tn = load_task_net(R"(task_net: t
+object_kinds: [part]
+initial_state: A
+conditions:
+  - {nase, kind: event}
+  - {kind: position, group: g}
+quadruples:
+  - [A, Grasp, ~, B]
+)",
+                          "nameless.yaml");
+  ASSERT_FALSE(tn);
+  for (const auto& d : tn.error().items()) EXPECT_GT(d.line, 0) << d.message;
+  EXPECT_NE(tn.error().to_string().find("nameless.yaml:5:"), std::string::npos)
+      << tn.error().to_string();
+}
+
+}  // namespace
+}  // namespace mrs::deduction

@@ -73,8 +73,9 @@ TEST(RobotModelTest, WhatUrdfdomLetsThroughIsReportedByName) {
 TEST(RobotModelTest, MissingChainAndBrokenFilesAreErrors) {
   auto no_tip = RobotModel::parse(read("two_joint_arm.urdf"), "arm.urdf", "base_link", "flange");
   ASSERT_FALSE(no_tip);
-  EXPECT_NE(no_tip.error().to_string().find("no kinematic chain from link 'base_link' to link 'flange'"),
-            std::string::npos);
+  EXPECT_NE(
+      no_tip.error().to_string().find("no kinematic chain from link 'base_link' to link 'flange'"),
+      std::string::npos);
   EXPECT_FALSE(RobotModel::parse("", "empty.urdf"));
   EXPECT_FALSE(RobotModel::load(kData + "truncated.urdf"));
   EXPECT_FALSE(RobotModel::load(kData + "joint_without_links.urdf"));
@@ -121,9 +122,37 @@ TEST(ShippedRobotsTest, ReachesGiveTheCaseStudysAssignments) {
   EXPECT_TRUE(reaches(robot_3, welding[0], welding[1]));
   EXPECT_FALSE(reaches(robot_1, part_1[0], part_1[1]));  // so robot_2 must move part 1
   EXPECT_TRUE(reaches(robot_2, part_1[0], part_1[1]));
-  EXPECT_TRUE(reaches(robot_1, part_2[0], part_2[1]));   // robot_1 moves part 2 and the obstacle
-  EXPECT_TRUE(reaches(robot_1, 0.35, 0.45));              // parking_2, where the obstacle goes
-  EXPECT_TRUE(reaches(robot_1, 0.2, 0.8));                // the pallet
+  EXPECT_TRUE(reaches(robot_1, part_2[0], part_2[1]));  // robot_1 moves part 2 and the obstacle
+  EXPECT_TRUE(reaches(robot_1, 0.35, 0.45));            // parking_2, where the obstacle goes
+  EXPECT_TRUE(reaches(robot_1, 0.2, 0.8));              // the pallet
+}
+
+}  // namespace
+}  // namespace mrs::sim
+
+namespace mrs::sim {
+namespace {
+
+// Found by fuzzing (tests/data/fuzz/urdf): a joint whose parent is its child made urdfdom build
+// a cycle of links and leak it. The loader now refuses such a tree before urdfdom sees it.
+TEST(RobotModelTest, AJointThatIsItsOwnParentOrACycleIsRefusedByName) {
+  auto self = RobotModel::load(mrs::testing::test_data() + "/fuzz/urdf/joint_is_its_own_parent.urdf");
+  ASSERT_FALSE(self);
+  const auto msg = self.error().to_string();
+  EXPECT_NE(msg.find("joint 'joint_2': its parent and child are the same link 'link_2'"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("joint 'tool_mount' names link 'link_7', which the robot does not have"),
+            std::string::npos)
+      << msg;
+  auto cycle = RobotModel::parse(R"(<robot name="r"><link name="a"/><link name="b"/>
+<joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
+<joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>)",
+                                 "cycle.urdf");
+  ASSERT_FALSE(cycle);
+  EXPECT_NE(cycle.error().to_string().find("cycle.urdf:3:"), std::string::npos)
+      << cycle.error().to_string();
+  EXPECT_NE(cycle.error().to_string().find("is its own ancestor"), std::string::npos);
 }
 
 }  // namespace

@@ -20,6 +20,8 @@ class YamlReader {
   /// The document, or nothing (with a diagnostic) when the text is not YAML.
   std::optional<YAML::Node> parse(const std::string& text);
 
+  /// Reports `message` at the place of `at`. A node with no place of its own (a key the map
+  /// lacks: `map["name"]`) is reported at the last place the reader looked at, never thrown on.
   void error(const YAML::Node& at, const std::string& message);
   /// Reports each key of `map` not in `allowed`.
   void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed,
@@ -41,8 +43,12 @@ class YamlReader {
   [[nodiscard]] bool ok() const noexcept { return diags_.empty(); }
 
  private:
+  static YAML::Mark mark_of(const YAML::Node& n);
+  void seen(const YAML::Node& n);  ///< remembers the place of a node the reader looked at
+
   std::string file_;
   Diagnostics diags_;
+  YAML::Mark last_mark_ = YAML::Mark::null_mark();  ///< for errors at a node with no place
 };
 
 }  // namespace mrs::core
