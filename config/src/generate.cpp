@@ -51,12 +51,9 @@ Layout layout(const GenerateOptions& o) {
   const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n_stations))));
   std::mt19937_64 rng(o.seed);
   for (int s = 0; s < n_stations; ++s) {
-    Station st{(s % columns) * kPitch,
-               static_cast<double>(s / columns) * kPitch,  // the row: integer division
-               std::min(3, o.robots - 3 * s),
-               false,
-               {},
-               {}};
+    const int column = s % columns;
+    const int row = s / columns;
+    Station st{column * kPitch, row * kPitch, std::min(3, o.robots - 3 * s), false, {}, {}};
     st.blocked = std::uniform_real_distribution<double>(0, 1)(rng) < 0.5;
     l.stations.push_back(st);
   }

@@ -19,7 +19,7 @@ class Loader {
 
   std::string scalar(const YAML::Node& n, const std::string& what, bool required = true) {
     if (!n || n.IsNull()) {
-      if (required) r_.diagnostics().add(r_.file(), 0, 0, what + " is missing");
+      if (required) error(n, what + " is missing");
       return {};
     }
     if (!n.IsScalar()) {
@@ -65,7 +65,7 @@ class Loader {
  private:
   void read_conditions(const YAML::Node& list, TaskNet& net) {
     if (!list || !list.IsSequence()) {
-      r_.diagnostics().add(r_.file(), 0, 0, "conditions must be a list");
+      error(list, "conditions must be a list");
       return;
     }
     for (const auto& c : list) {
@@ -105,8 +105,7 @@ class Loader {
 
   void read_quadruples(const YAML::Node& list, TaskNet& net) {
     if (!list || !list.IsSequence()) {
-      r_.diagnostics().add(r_.file(), 0, 0,
-                           "quadruples must be a list of [start, condition, action, end]");
+      error(list, "quadruples must be a list of [start, condition, action, end]");
       return;
     }
     for (const auto& q : list) {

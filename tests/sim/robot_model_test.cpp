@@ -136,7 +136,8 @@ namespace {
 // Found by fuzzing (tests/data/fuzz/urdf): a joint whose parent is its child made urdfdom build
 // a cycle of links and leak it. The loader now refuses such a tree before urdfdom sees it.
 TEST(RobotModelTest, AJointThatIsItsOwnParentOrACycleIsRefusedByName) {
-  auto self = RobotModel::load(mrs::testing::test_data() + "/fuzz/urdf/joint_is_its_own_parent.urdf");
+  auto self =
+      RobotModel::load(mrs::testing::test_data() + "/fuzz/urdf/joint_is_its_own_parent.urdf");
   ASSERT_FALSE(self);
   const auto msg = self.error().to_string();
   EXPECT_NE(msg.find("joint 'joint_2': its parent and child are the same link 'link_2'"),
