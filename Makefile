@@ -20,7 +20,7 @@ run: build
 	build/bin/mrs run $(SCENARIO)
 
 # The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan, the format and
-# lint checks, and each fuzz target for a few seconds.
+# lint checks, and 500 inputs of each fuzz target from a fixed seed.
 test: test-debug test-tsan lint fuzz-smoke
 
 # Tests labelled `corpus` read the outside corpus ($$MRS_SHARED_DATA, else ../shared/data): they
@@ -42,14 +42,14 @@ lint: deps
 	scripts/lint build/debug
 
 # The loaders' libFuzzer targets (clang, ASan, UBSan): FUZZ_SECONDS each (default 10 minutes),
-# FUZZ_JOBS at a time. `make test` runs each for 5 seconds.
+# FUZZ_JOBS at a time. `make test` runs 500 inputs of each from a fixed seed (scripts/fuzz --smoke).
 FUZZ_SECONDS ?= 600
 FUZZ_JOBS ?= 1
 fuzz: deps
 	FUZZ_JOBS=$(FUZZ_JOBS) scripts/fuzz $(FUZZ_SECONDS)
 
 fuzz-smoke: deps
-	scripts/fuzz 5
+	scripts/fuzz --smoke
 
 bench: build
 	@for b in build/bin/bench_*; do echo "== $$b"; $$b || exit 1; done
