@@ -1,6 +1,6 @@
 add_library(mrs_core
   src/diagnostics.cpp
-  src/dot.cpp
+  src/escape.cpp
   src/events.cpp
   src/log.cpp
   src/spelling.cpp

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "mrs/core/dot.hpp"
+#include "mrs/core/escape.hpp"
 
 namespace mrs::deduction {
 using core::dot_quoted;
@@ -48,7 +48,7 @@ std::string task_net_dot(const TaskNet& net) {
       out += fmt::format("  {} [shape=box, label={}];\n", id, dot_quoted(cond));
     } else {
       out += fmt::format("  {} [shape=box, label=<{}<br/><b>{}</b>>];\n", id,
-                         core::dot_html_escaped(cond), core::dot_html_escaped(q.action));
+                         core::xml_escaped(cond), core::xml_escaped(q.action));
     }
     out +=
         fmt::format("  {} -> {};\n  {} -> {};\n", dot_quoted(q.start), id, id, dot_quoted(q.end));

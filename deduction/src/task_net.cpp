@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "mrs/core/escape.hpp"
+
 namespace mrs::deduction {
 namespace {
 
@@ -25,28 +27,7 @@ std::string canonical_event(std::string_view e) {
   return {};
 }
 
-std::string escape_xml(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+using core::xml_escaped;
 
 // Whether two quadruples from one state can both be enabled by the same situation.
 bool may_hold_together(const TaskNet& net, const Quadruple& a, const Quadruple& b) {
@@ -138,19 +119,19 @@ PtNet TaskNet::compile() const {
   std::string conds =
       std::string("<toolspecific tool=\"") + kTool + "\" version=\"1\"><conditions>";
   for (const auto& c : conditions) {
-    conds += "<condition id=\"" + escape_xml(c.name) + "\"";
+    conds += "<condition id=\"" + xml_escaped(c.name) + "\"";
     if (c.kind == ConditionDecl::Kind::kEvent) conds += " kind=\"event\"";
     if (!c.exclusive_group.empty())
-      conds += " exclusiveGroup=\"" + escape_xml(c.exclusive_group) + "\"";
+      conds += " exclusiveGroup=\"" + xml_escaped(c.exclusive_group) + "\"";
     if (c.fallback) conds += " default=\"true\"";
     conds += "/>";
   }
   conds += "</conditions>";
   if (!composite_initial_state.empty()) {
-    conds += "<compositeInitialState>" + escape_xml(composite_initial_state) +
+    conds += "<compositeInitialState>" + xml_escaped(composite_initial_state) +
              "</compositeInitialState>";
   }
-  for (const auto& k : object_kinds) conds += "<objectKind>" + escape_xml(k) + "</objectKind>";
+  for (const auto& k : object_kinds) conds += "<objectKind>" + xml_escaped(k) + "</objectKind>";
   conds += "</toolspecific>";
   net.tool_specific.push_back({kTool, "1", conds});
   for (const auto& s : states()) net.add_place(s, s == initial_state ? 1 : 0, s);
@@ -161,9 +142,9 @@ PtNet TaskNet::compile() const {
     net.add_input(t, *net.find_place(q.start));
     net.add_output(t, *net.find_place(q.end));
     std::string ts = std::string("<toolspecific tool=\"") + kTool + "\" version=\"1\">";
-    if (!q.event.empty()) ts += "<event>" + escape_xml(q.event) + "</event>";
-    if (!q.guard.empty()) ts += "<guard>" + escape_xml(q.guard) + "</guard>";
-    if (!q.action.empty()) ts += "<action>" + escape_xml(q.action) + "</action>";
+    if (!q.event.empty()) ts += "<event>" + xml_escaped(q.event) + "</event>";
+    if (!q.guard.empty()) ts += "<guard>" + xml_escaped(q.guard) + "</guard>";
+    if (!q.action.empty()) ts += "<action>" + xml_escaped(q.action) + "</action>";
     ts += "</toolspecific>";
     net.transitions[t].tool_specific.push_back({kTool, "1", ts});
     if (q.action.empty()) {

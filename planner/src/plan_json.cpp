@@ -1,6 +1,6 @@
 #include "mrs/planner/plan_json.hpp"
 
-#include "mrs/core/dot.hpp"
+#include "mrs/core/escape.hpp"
 
 namespace mrs::planner {
 namespace {

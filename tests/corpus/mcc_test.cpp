@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "deduction/reachability_checks.hpp"
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/reachability.hpp"
@@ -112,15 +113,7 @@ TEST(MccReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
   MRS_REQUIRE_CORPUS();
   auto net = read_pnml_file(mcc() + "/ResAllocation-PT-R002C002/model.pnml");
   ASSERT_TRUE(net);
-  const auto r = analyse_reachability(*net);
-  ASSERT_TRUE(r.deadlock);
-  Marking m = net->initial_marking();
-  for (const auto t : r.deadlock_witness) {
-    ASSERT_TRUE(net->enabled(m, t));
-    m = net->fire(m, t);
-  }
-  EXPECT_EQ(m, r.deadlock_marking);
-  for (std::uint32_t t = 0; t < net->transitions.size(); ++t) EXPECT_FALSE(net->enabled(m, t));
+  test_support::expect_witness_reaches_the_deadlock(*net, analyse_reachability(*net));
 }
 
 // Several threads give the very report one thread gives, on nets of every shape the contest has.

@@ -9,6 +9,7 @@
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/reachability.hpp"
+#include "reachability_checks.hpp"
 #include "test_data.hpp"
 
 namespace mrs::deduction {
@@ -36,14 +37,7 @@ TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
   ASSERT_TRUE(r.deadlock);
   // Each philosopher takes the left fork: two firings, and no shorter way exists.
   EXPECT_EQ(r.deadlock_witness.size(), 2U);
-  // Replaying the witness from the initial marking reaches a marking that enables nothing.
-  Marking m = net->initial_marking();
-  for (const auto t : r.deadlock_witness) {
-    ASSERT_TRUE(net->enabled(m, t));
-    m = net->fire(m, t);
-  }
-  EXPECT_EQ(m, r.deadlock_marking);
-  for (std::uint32_t t = 0; t < net->transitions.size(); ++t) EXPECT_FALSE(net->enabled(m, t));
+  test_support::expect_witness_reaches_the_deadlock(*net, r);
 }
 
 // A net of one-token steps: places, each with its initial tokens, and transitions each moving a

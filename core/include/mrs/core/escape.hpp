@@ -3,6 +3,8 @@
 #include <string>
 #include <string_view>
 
+// Escaping for the text formats MRS writes: Graphviz DOT and XML (PNML).
+
 namespace mrs::core {
 
 /// `text` as a Graphviz DOT double-quoted string: quotes and backslashes escaped, and each line
@@ -11,7 +13,8 @@ namespace mrs::core {
 /// be escaped again and shown literally.
 [[nodiscard]] std::string dot_quoted(std::string_view text);
 
-/// `text` escaped for a Graphviz HTML-like label (`<...>`): `&`, `<`, `>` and `"` as entities.
-[[nodiscard]] std::string dot_html_escaped(std::string_view text);
+/// `text` escaped for XML character data or an attribute value, as in PNML files and
+/// Graphviz HTML-like labels (`<...>`): `&`, `<`, `>` and `"` as entities.
+[[nodiscard]] std::string xml_escaped(std::string_view text);
 
 }  // namespace mrs::core

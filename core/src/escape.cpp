@@ -1,4 +1,4 @@
-#include "mrs/core/dot.hpp"
+#include "mrs/core/escape.hpp"
 
 namespace mrs::core {
 
@@ -27,7 +27,7 @@ std::string dot_quoted(std::string_view text) {
   return out;
 }
 
-std::string dot_html_escaped(std::string_view text) {
+std::string xml_escaped(std::string_view text) {
   std::string out;
   out.reserve(text.size());
   for (const char c : text) {
