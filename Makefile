@@ -5,6 +5,9 @@ JOBS ?= 2
 SCENARIO ?=
 
 .PHONY: all deps build run test test-debug test-tsan lint fuzz fuzz-smoke bench clean
+# One step at a time even under make -j: the steps share build folders (the build itself is
+# parallel, JOBS jobs).
+.NOTPARALLEL:
 
 all: build
 

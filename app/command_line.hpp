@@ -3,6 +3,7 @@
 // The `mrs` command line as values: parsing is separate from doing, so the parser can be tested
 // and fuzzed on its own (tests/fuzz/fuzz_command_line.cpp) and main() only dispatches.
 
+#include <algorithm>
 #include <cstdint>
 #include <iosfwd>
 #include <optional>

@@ -26,7 +26,9 @@ add_executable(mrs_tests
   app/fault_test.cpp
   app/generated_test.cpp
   app/dot_render_test.cpp
-  fuzz_regression_test.cpp)
+  app/command_line_test.cpp
+  fuzz_regression_test.cpp
+  docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs_runner mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
@@ -70,15 +72,9 @@ target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction s
 target_compile_definitions(mrs_concurrency_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mrs_concurrency_tests PROPERTIES LABELS "concurrency" DISCOVERY_TIMEOUT 60)
 
-# Every relative link in the docs and every project path a file names exists; and the checker
-# finds the broken link and the missing path it is shown (tests/data/links).
+# Every relative link in the docs and every project path a file names exists; the checker itself
+# is tested in docs/check_links_test.cpp (the tree passes, the fixture tests/data/links fails).
 add_executable(mrs_check_links docs/check_links.cpp)
 target_link_libraries(mrs_check_links PRIVATE mrs::build_flags)
-add_test(NAME DocsLinksTest.EveryLinkAndNamedPathOfTheProjectExists
-  COMMAND mrs_check_links ${PROJECT_SOURCE_DIR})
-add_test(NAME DocsLinksTest.ABrokenLinkAndAMissingPathAreReportedWithTheirPlace
-  COMMAND mrs_check_links ${CMAKE_CURRENT_SOURCE_DIR}/data/links)
-set_tests_properties(DocsLinksTest.ABrokenLinkAndAMissingPathAreReportedWithTheirPlace PROPERTIES
-  PASS_REGULAR_EXPRESSION "other[.]md:5:[0-9]+: broken link 'missing[.]md'.*other[.]md:6:[0-9]+: names '[a-z/]+no_such_net[.]yaml'.*2 broken")
-set_tests_properties(DocsLinksTest.EveryLinkAndNamedPathOfTheProjectExists
-  DocsLinksTest.ABrokenLinkAndAMissingPathAreReportedWithTheirPlace PROPERTIES LABELS "unit")
+target_compile_definitions(mrs_tests PRIVATE MRS_CHECK_LINKS="$<TARGET_FILE:mrs_check_links>")
+add_dependencies(mrs_tests mrs_check_links)

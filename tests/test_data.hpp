@@ -8,16 +8,22 @@
 
 namespace mrs::testing {
 
-/// The project's own test inputs (`tests/data`): small URDFs with the defects the loader must
-/// catch, small nets with known answers, scenario fragments. Always present.
+/// The project's own test inputs (`tests/data`): a six-axis test arm, small URDFs with the
+/// defects the loader must catch, a net with known answers, the link checker's fixture, the
+/// fuzzers' kept inputs. Always present.
 inline std::string test_data() { return std::string(MRS_SOURCE_DIR) + "/tests/data"; }
 
 /// The outside corpus (Model Checking Contest nets, PNML dialects found in the wild, industrial
 /// robot URDFs): `$MRS_SHARED_DATA` if set, else `../shared/data` next to the source tree, as on
 /// the developers' machines and in CI. A user's clone usually has none; the tests that read it are
 /// labelled `corpus` and skip (see MRS_REQUIRE_CORPUS).
+/// A relative `$MRS_SHARED_DATA` is taken from the source tree, as scripts/corpus-status takes
+/// it (the two must change together).
 inline std::string shared_data() {
-  if (const char* env = std::getenv("MRS_SHARED_DATA"); env && *env) return env;
+  if (const char* env = std::getenv("MRS_SHARED_DATA"); env && *env) {
+    const std::filesystem::path p(env);
+    return p.is_absolute() ? p.string() : (std::filesystem::path(MRS_SOURCE_DIR) / p).string();
+  }
   return MRS_SHARED_DATA;
 }
 

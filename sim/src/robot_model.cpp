@@ -131,7 +131,12 @@ void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagn
     std::string at = j.parent;
     for (std::size_t hops = 0; hops <= joints.size() && !at.empty(); ++hops) {
       if (at == j.child) {
-        if (j.parent != j.child && reported.insert(j.child).second) {
+        if (j.parent != j.child && !reported.contains(j.child)) {
+          // One report per cycle: every link on it is marked.
+          for (std::string l = j.parent; reported.insert(l).second && l != j.child;) {
+            l = parent_of[l];
+          }
+          reported.insert(j.child);
           diags.add(
               file, j.line, 0,
               "joint '" + j.name + "' closes a cycle: link '" + j.child + "' is its own ancestor");

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <regex>
 
+#include <unistd.h>
+
 #include "cli.hpp"
 #include "test_data.hpp"
 
@@ -19,19 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using mrs::testing::run_mrs;
 
-struct Shell {
-  int exit_code;
-  std::string out;
-};
-
-Shell shell(const std::string& cmd) {
-  FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (const auto n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using mrs::testing::run_command;
+using mrs::testing::shell_quoted;
 
 // The text Graphviz draws: every <text> element of the SVG it renders, entities decoded.
 std::vector<std::string> drawn_text(const std::string& svg) {
@@ -55,11 +46,12 @@ std::vector<std::string> drawn_text(const std::string& svg) {
 
 // Renders `file` to PNG and SVG; returns the labels drawn.
 std::vector<std::string> render(const fs::path& file) {
-  const auto png = shell("dot -Tpng -o " + (file.string() + ".png") + " " + file.string());
+  const auto png = run_command("dot -Tpng -o " + shell_quoted(file.string() + ".png") + " " +
+                               shell_quoted(file));
   EXPECT_EQ(png.exit_code, 0) << file << ": " << png.out;
   EXPECT_EQ(png.out, "") << file << ": Graphviz warned";
   EXPECT_GT(fs::file_size(file.string() + ".png"), 0U);
-  const auto svg = shell("dot -Tsvg " + file.string());
+  const auto svg = run_command("dot -Tsvg " + shell_quoted(file));
   EXPECT_EQ(svg.exit_code, 0) << file << ": " << svg.out;
   return drawn_text(svg.out);
 }
@@ -73,9 +65,12 @@ void expect_clean_labels(const fs::path& file, const std::vector<std::string>& l
 class DotRenderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_EQ(shell("dot -V").exit_code, 0)
+    ASSERT_EQ(run_command("dot -V").exit_code, 0)
         << "Graphviz `dot` is not installed (scripts/install-deps installs the graphviz package)";
-    dir_ = fs::path(::testing::TempDir()) / "mrs_dot_render";
+    // A folder per test and process: CTest runs the tests of this suite side by side.
+    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("mrs_dot_render_" + std::string(test->name()) + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -84,7 +79,7 @@ class DotRenderTest : public ::testing::Test {
 };
 
 TEST_F(DotRenderTest, EveryFileOfMrsRunDotRendersWithoutEscapesInItsLabels) {
-  const auto r = run_mrs("run --deterministic -q --dot " + dir_.string());
+  const auto r = run_mrs("run --deterministic -q --dot " + shell_quoted(dir_));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::size_t nets = 0, patterns = 0, plans = 0;
   bool plan_has_levels = false;
@@ -113,7 +108,8 @@ TEST_F(DotRenderTest, NetsExportToDotRendersTaskNetsAndPnmlNets) {
       {mrs::testing::test_data() + "/nets/two_philosophers.pnml", "philosophers.dot"}};
   for (const auto& [input, out] : inputs) {
     const auto file = dir_ / out;
-    const auto r = run_mrs("nets export " + input + " --to dot -o " + file.string());
+    const auto r =
+        run_mrs("nets export " + shell_quoted(input) + " --to dot -o " + shell_quoted(file));
     ASSERT_EQ(r.exit_code, 0) << r.out;
     expect_clean_labels(file, render(file));
   }

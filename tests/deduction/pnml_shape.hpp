@@ -2,6 +2,7 @@
 
 // A PT net in a form independent of ids and order, to compare nets read from different files.
 
+#include <cctype>
 #include <map>
 #include <set>
 #include <string>

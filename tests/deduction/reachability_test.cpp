@@ -55,8 +55,6 @@ PtNet steps(std::vector<std::pair<std::string, std::uint32_t>> places,
   return net;
 }
 
-// Liveness when the graph is not one strongly connected component (the search over terminal
-// components) and when it is (the sweeps back to the initial marking).
 // A ring of `n` places with `tokens` tokens going round: C(n + tokens - 1, tokens) markings.
 PtNet ring(int n, std::uint32_t tokens) {
   std::vector<std::pair<std::string, std::uint32_t>> places;
@@ -106,6 +104,8 @@ TEST(ReachabilityTest, StateLimitSaysTheReportIsIncomplete) {
   EXPECT_NE(reachability_text(net, r).find("INCOMPLETE"), std::string::npos);
 }
 
+// Liveness when the graph is not one strongly connected component (the search over terminal
+// components) and when it is (the sweeps back to the initial marking).
 TEST(ReachabilityTest, LivenessLooksAtEveryTerminalComponent) {
   // A token in `start` goes left or right and then loops there for ever: two terminal
   // components, each with one transition, no deadlock, every transition fires.

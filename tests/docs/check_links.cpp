@@ -13,6 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
+#include <set>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +23,9 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+// The marker of a file the checker skips. Split here so that this file is not skipped.
+const std::string kSkipMarker = std::string("check_links: ") + "skip this file";
 
 // The project's top-level folders: a path starting with one of these names a file of ours.
 constexpr std::array<std::string_view, 13> kTopLevel = {
@@ -44,6 +50,7 @@ bool path_char(char c) {
 struct Checker {
   fs::path root;
   int broken = 0;
+  std::set<std::string> markdown_names;  // every Markdown file's name in the tree
 
   void report(const fs::path& file, std::size_t line, std::size_t column, const std::string& what) {
     std::cout << fs::relative(file, root).string() << ':' << line << ':' << column << ": " << what
@@ -67,7 +74,16 @@ struct Checker {
         continue;
       }
       if (const auto hash = target.find('#'); hash != std::string::npos) target.resize(hash);
-      if (!fs::exists(file.parent_path() / target)) {
+      if (target.starts_with('/')) {
+        report(file, line_no, at + 3,
+               "absolute link '" + target + "' (a clone elsewhere has none)");
+        continue;
+      }
+      const auto resolved = fs::weakly_canonical(file.parent_path() / target);
+      const auto inside = resolved.lexically_relative(root);
+      if (inside.empty() || *inside.begin() == "..") {
+        report(file, line_no, at + 3, "link '" + target + "' leaves the project");
+      } else if (!fs::exists(resolved)) {
         report(file, line_no, at + 3, "broken link '" + target + "' (no such file)");
       }
     }
@@ -111,28 +127,67 @@ struct Checker {
     }
   }
 
+  // Documents named bare, without a folder (a name ending in .md): some Markdown file of the tree
+  // has that name.
+  void named_documents(const fs::path& file, const std::string& text, std::size_t line_no) {
+    for (std::size_t at = text.find(".md"); at != std::string::npos;
+         at = text.find(".md", at + 3)) {
+      if (at + 3 < text.size() && path_char(text[at + 3]) && text[at + 3] != '.') continue;
+      std::size_t start = at;
+      while (start > 0 && path_char(text[start - 1])) --start;
+      const std::string name = text.substr(start, at + 3 - start);
+      if (name.find('/') != std::string::npos || name == ".md") continue;  // paths: checked above
+      if (start >= 2 && text.compare(start - 2, 2, "](") == 0) continue;   // a link: checked above
+      if (!markdown_names.contains(name)) {
+        report(file, line_no, start + 1,
+               "names the document '" + name + "', which the project does not have");
+      }
+    }
+  }
+
   void file(const fs::path& path) {
     std::ifstream in(path);
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    // A file that quotes broken links on purpose (the checker's own test) says so.
+    if (text.find(kSkipMarker) != std::string::npos) return;
+    std::istringstream lines(text);
     std::string line;
     const bool markdown = path.extension() == ".md";
-    for (std::size_t n = 1; std::getline(in, line); ++n) {
+    for (std::size_t n = 1; std::getline(lines, line); ++n) {
       if (markdown) links(path, line, n);
       named_paths(path, line, n);
+      named_documents(path, line, n);
+    }
+  }
+
+  // Outputs, history, the broken fixture and the fuzzers' kept inputs (mutated text) are not
+  // the project's prose.
+  static bool skipped(const fs::directory_entry& e) {
+    const std::string name = e.path().filename().string();
+    const bool in_test_data = e.path().parent_path().filename() == "data";
+    return e.is_directory() && (name == "build" || name == ".git" || name == "node_modules" ||
+                                (in_test_data && (name == "links" || name == "fuzz")));
+  }
+
+  template <typename F>
+  void each_file(F&& f) {
+    for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
+         ++it) {
+      if (skipped(*it)) {
+        it.disable_recursion_pending();
+        continue;
+      }
+      if (it->is_regular_file()) f(it->path());
     }
   }
 
   void tree() {
-    for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
-         ++it) {
-      const std::string name = it->path().filename().string();
-      if (it->is_directory() &&
-          (name == "build" || name == ".git" || name == "node_modules" ||
-           (name == "links" && it->path().parent_path().filename() == "data"))) {
-        it.disable_recursion_pending();  // outputs, history, and the broken fixture
-        continue;
-      }
-      if (it->is_regular_file() && scanned(it->path())) file(it->path());
-    }
+    each_file([&](const fs::path& p) {
+      if (p.extension() == ".md") markdown_names.insert(p.filename().string());
+    });
+    each_file([&](const fs::path& p) {
+      if (scanned(p)) file(p);
+    });
   }
 };
 

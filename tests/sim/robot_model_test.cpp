@@ -151,9 +151,10 @@ TEST(RobotModelTest, AJointThatIsItsOwnParentOrACycleIsRefusedByName) {
 <joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>)",
                                  "cycle.urdf");
   ASSERT_FALSE(cycle);
-  EXPECT_NE(cycle.error().to_string().find("cycle.urdf:3:"), std::string::npos)
+  EXPECT_NE(cycle.error().to_string().find("cycle.urdf:2:"), std::string::npos)
       << cycle.error().to_string();
   EXPECT_NE(cycle.error().to_string().find("is its own ancestor"), std::string::npos);
+  EXPECT_EQ(cycle.error().items().size(), 1U) << "one report per cycle";
 }
 
 }  // namespace

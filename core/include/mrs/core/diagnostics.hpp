@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,11 @@ class Diagnostics {
 
 namespace mrs::core {
 
-/// The whole content of a file, or a diagnostic saying it cannot be read.
+/// The largest text file a loader reads (scenarios, task nets, patterns, PNML, URDF): 64 MiB.
+inline constexpr std::uintmax_t kMaxTextFileBytes = 64U << 20;
+
+/// The whole content of a regular file of at most kMaxTextFileBytes, or a diagnostic saying why
+/// it cannot be read (missing, a device or folder, too large, unreadable).
 [[nodiscard]] Result<std::string, Diagnostics> read_text_file(const std::string& path);
 
 }  // namespace mrs::core

@@ -1,0 +1,76 @@
+// The command line's parser on its own: what each invocation becomes, and the exit codes of
+// --help, --version and usage errors, with nothing run.
+
+#include "command_line.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace mrs::app {
+namespace {
+
+struct Parsed {
+  std::variant<CommandLine, int> result;
+  std::string out, err;
+};
+
+Parsed parse(std::vector<const char*> args) {
+  args.insert(args.begin(), "mrs");
+  std::ostringstream out, err;
+  auto r = parse_command_line(static_cast<int>(args.size()), args.data(), out, err);
+  return {std::move(r), out.str(), err.str()};
+}
+
+int exit_code(const Parsed& p) {
+  return std::holds_alternative<int>(p.result) ? std::get<int>(p.result) : -1;
+}
+
+TEST(CommandLineTest, NoSubcommandGivesTheHelpToPrint) {
+  const auto p = parse({});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(p.result));
+  const auto& cl = std::get<CommandLine>(p.result);
+  EXPECT_EQ(cl.command, CommandLine::Command::kNone);
+  EXPECT_NE(cl.help.find("Exit codes"), std::string::npos);
+}
+
+TEST(CommandLineTest, HelpAndVersionExitZeroAndUsageErrorsTwo) {
+  EXPECT_EQ(exit_code(parse({"--help"})), kExitOk);
+  const auto version = parse({"--version"});
+  EXPECT_EQ(exit_code(version), kExitOk);
+  EXPECT_NE(version.out.find("mrs "), std::string::npos);
+  EXPECT_EQ(exit_code(parse({"nets"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"frobnicate"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"run", "--realtime", "--deterministic"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"run", "--threads", "0"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"generate", "--robots", "many"})), kExitBadInput);
+}
+
+TEST(CommandLineTest, RunOptionsBecomeValues) {
+  const auto p = parse({"run", "cell.yaml", "--deterministic", "--seed", "7", "--alternatives", "2",
+                        "--inject-crash", "task_interpreter:3", "-q"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(p.result)) << p.err;
+  const auto& cl = std::get<CommandLine>(p.result);
+  EXPECT_EQ(cl.command, CommandLine::Command::kRun);
+  EXPECT_EQ(cl.run.scenario, "cell.yaml");
+  EXPECT_TRUE(cl.run.deterministic);
+  EXPECT_EQ(cl.run.seed, std::optional<std::uint64_t>(7));
+  EXPECT_EQ(cl.run.alternatives, 2);
+  ASSERT_EQ(cl.run.crashes.size(), 1U);
+  EXPECT_EQ(cl.run.crashes[0], (std::pair<std::string, std::uint64_t>{"task_interpreter", 3}));
+  EXPECT_TRUE(cl.quiet);
+}
+
+TEST(CommandLineTest, ABadInjectCrashIsAUsageErrorWithItsForm) {
+  for (const char* bad : {"x", ":3", "a:0", "a:", "a:3b"}) {
+    const auto p = parse({"run", "--deterministic", "--inject-crash", bad});
+    EXPECT_EQ(exit_code(p), kExitBadInput) << bad;
+    EXPECT_NE(p.err.find("--inject-crash wants ACTOR:N"), std::string::npos)
+        << bad << ": " << p.err;
+  }
+  EXPECT_EQ(exit_code(parse({"run", "--inject-crash", "a:3"})),
+            kExitBadInput);  // needs --deterministic
+}
+
+}  // namespace
+}  // namespace mrs::app
