@@ -17,8 +17,7 @@ namespace fs = std::filesystem;
 
 TEST(FuzzRegressionTest, EveryKeptInputReturnsFromItsLoader) {
   std::size_t inputs = 0;
-  for (const Target t : {Target::kScenario, Target::kTaskNet, Target::kPattern, Target::kPnml,
-                         Target::kUrdf, Target::kCommandLine}) {
+  for (const Target t : kTargets) {
     const fs::path dir = fs::path(mrs::testing::test_data()) / "fuzz" / name(t);
     if (!fs::is_directory(dir)) continue;
     for (const auto& entry : fs::directory_iterator(dir)) {
