@@ -1,10 +1,3 @@
-# The runner is a library so tests and benchmarks run whole scenarios in process.
-add_library(mrs_runner runner.cpp)
-target_include_directories(mrs_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_runner
-  PUBLIC mrs::config mrs::planner mrs::sim mrs::deduction mrs::actors nlohmann_json::nlohmann_json
-  PRIVATE spdlog::spdlog mrs::build_flags)
-
 # The command line's parser on its own, so that it can be tested and fuzzed without running.
 add_library(mrs_cli command_line.cpp)
 target_include_directories(mrs_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -12,5 +5,5 @@ target_link_libraries(mrs_cli PUBLIC mrs::config mrs::deduction PRIVATE mrs::cor
 target_compile_definitions(mrs_cli PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(mrs main.cpp nets_command.cpp)
-target_link_libraries(mrs PRIVATE mrs_cli mrs_runner mrs::core mrs::deduction spdlog::spdlog
+target_link_libraries(mrs PRIVATE mrs_cli mrs::session mrs::core mrs::deduction spdlog::spdlog
   mrs::build_flags)

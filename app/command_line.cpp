@@ -32,10 +32,11 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
   RunArgs& a = cl.run;
   auto* run = app.add_subcommand(
       "run",
-      "Run a scenario: the operator's script is deduced into tasks, each planned across the robots "
-      "and executed in the simulation. Prints progress, then what was deduced, the plan trees, "
-      "each "
-      "robot's timeline and the final state.");
+      "Run a scenario: the operator's script (or a live operator, --operator) is deduced into "
+      "tasks, each planned across the robots and executed in the simulation; what the cell "
+      "cannot do becomes a request to the operator, which the script or the operator answers. "
+      "Prints progress, then what was deduced, the plan trees, each robot's timeline, the "
+      "requests and the final state.");
   run->add_option("scenario", a.scenario,
                   "Scenario file (default: the shipped case study, " + default_scenario() + ")");
   run->add_option("--seed", a.seed,
@@ -56,6 +57,20 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
                   "Write Graphviz DOT of the task nets, patterns and plan trees here");
   run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
+      ->default_val(3);
+  run->add_option("--operator", a.operator_io,
+                  "jsonl: a live operator: operator messages as JSON Lines on standard input, the "
+                  "session's on standard output (docs/operator-protocol.md); the script's events "
+                  "and commands are not played. Paced to the wall clock unless --unpaced; at the "
+                  "end of input the work in hand is finished")
+      ->check(CLI::IsMember({"jsonl"}));
+  run->add_flag("--unpaced", a.unpaced,
+                "With --operator: run as fast as the cell allows, not paced to the wall clock");
+  run->add_flag("--approve", a.approve,
+                "Every plan waits for the operator's approval (approve RANK or reject)");
+  run->add_option("--max-attempts", a.max_attempts,
+                  "Plans per task before a failed execution is handed to the operator")
+      ->check(CLI::Range(1, 100))
       ->default_val(3);
   run->add_option("--inject-crash", crashes,
                   "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
@@ -137,8 +152,8 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
       "MRS, the Multiple Robot Simulation runtime: deduces an operator's task from the moves of\n"
       "part wireframes, plans it across several robots and executes the plan in a physics\n"
       "simulation.\n\n"
-      "Exit codes: 0 done; 1 a task could not be planned or executed; 2 bad input (usage, files);\n"
-      "4 a task needs the operator's decision.",
+      "Exit codes: 0 done; 1 a task cannot be planned at all (or something was lost); 2 bad\n"
+      "input (usage, files); 4 a task waits on an open request to the operator.",
       "mrs"};
   app.set_version_flag("-V,--version", std::string("mrs ") + std::string(core::version()));
   app.require_subcommand(0, 1);

@@ -20,9 +20,9 @@ namespace mrs::app {
 
 // Exit codes (also in --help).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailed = 1;     // a task could not be planned or its execution failed
+inline constexpr int kExitFailed = 1;     // a task cannot be planned at all, or something was lost
 inline constexpr int kExitBadInput = 2;   // usage errors, scenario files with problems
-inline constexpr int kExitNeedsUser = 4;  // a task needs the operator's decision
+inline constexpr int kExitNeedsUser = 4;  // a task waits on an open request to the operator
 
 /// The folder of the shipped configuration: `$MRS_CONFIG_DIR`, else the source tree's config/.
 [[nodiscard]] std::string config_dir();
@@ -40,6 +40,10 @@ struct RunArgs {
   std::string dot;
   int alternatives = 3;
   std::vector<std::pair<std::string, std::uint64_t>> crashes;  ///< --inject-crash ACTOR:N
+  std::string operator_io;  ///< "jsonl": a live operator on standard input and output
+  bool unpaced = false;     ///< live: as fast as the cell allows instead of the wall clock
+  bool approve = false;     ///< every plan waits for the operator's approval
+  int max_attempts = 3;
 };
 
 struct NetsCheckArgs {

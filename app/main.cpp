@@ -6,14 +6,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <string>
 
 #include "command_line.hpp"
 #include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
 #include "mrs/core/log.hpp"
+#include "mrs/session/jsonl.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
 #include "nets_command.hpp"
-#include "runner.hpp"
 
 namespace {
 
@@ -37,7 +41,7 @@ int run(const RunArgs& a) {
     std::cerr << scenario.error().to_string();
     return kExitBadInput;
   }
-  mrs::app::RunOptions o;
+  mrs::session::RunOptions o;
   o.seed = a.seed;
   o.deterministic = a.deterministic;
   o.threads = a.threads;
@@ -45,24 +49,44 @@ int run(const RunArgs& a) {
   o.trace_file = a.trace;
   o.dot_dir = a.dot;
   o.solver.alternatives = a.alternatives;
+  o.approval = a.approve;
+  o.max_attempts = a.max_attempts;
   for (const auto& [actor, n] : a.crashes) o.crashes.push_back({actor, n});
-  auto result = mrs::app::run(*scenario, o);
+  // A live operator on standard input and output: the summary then goes to standard error,
+  // and standard output carries protocol messages only.
+  const bool live = a.operator_io == "jsonl";
+  std::optional<mrs::session::JsonlSource> source;
+  auto output = std::make_shared<mrs::session::JsonlOutput>(std::cout);
+  if (live) {
+    source.emplace(std::cin);
+    o.live = &*source;
+    o.output = [output](const nlohmann::json& j) { (*output)(j); };
+    o.realtime = !a.unpaced && !a.deterministic;
+  }
+  auto result = mrs::session::run(*scenario, o);
   if (!result) {
     std::cerr << "mrs run: " << result.error().message << "\n";
-    return result.error().message.starts_with(mrs::app::kNoSuchActor) ? kExitBadInput : kExitFailed;
+    return result.error().message.starts_with(mrs::session::kNoSuchActor) ? kExitBadInput : kExitFailed;
   }
   if (!a.report.empty()) {
-    if (int rc = write_file(a.report, mrs::app::report_json(*result).dump(2) + "\n"); rc != 0)
+    if (int rc = write_file(a.report, mrs::session::report_json(*result).dump(2) + "\n"); rc != 0)
       return rc;
     result->files_written.push_back(a.report);
   }
-  std::cout << mrs::app::summary_text(*result);
-  int rc = kExitOk;
-  for (const auto& t : result->tasks) {
-    if (t.plan.status == mrs::planner::Plan::Status::kNeedsUser && rc == kExitOk)
-      rc = kExitNeedsUser;
-    if (t.plan.status == mrs::planner::Plan::Status::kFailed || (t.execution && !t.execution->ok))
-      rc = kExitFailed;
+  const int rc = mrs::session::exit_code(*result);
+  if (live) {
+    const auto b = mrs::session::balance(*result);
+    (*output)({{"type", "end"},
+               {"exit_code", rc},
+               {"tasks_done", b.tasks_done},
+               {"tasks_cancelled", b.tasks_cancelled},
+               {"tasks_needing_operator", b.tasks_needing_operator},
+               {"tasks_failed", b.tasks_failed},
+               {"requests_open", b.requests_open},
+               {"operator_errors", result->operator_errors}});
+    std::cerr << mrs::session::summary_text(*result);
+  } else {
+    std::cout << mrs::session::summary_text(*result);
   }
   return rc;
 }

@@ -28,5 +28,5 @@ target_link_libraries(bench_planner PRIVATE mrs::config mrs::planner mrs::sim CL
 target_compile_definitions(bench_planner PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_e2e bench_e2e.cpp)
-target_link_libraries(bench_e2e PRIVATE mrs_runner CLI11::CLI11 spdlog::spdlog mrs::build_flags)
+target_link_libraries(bench_e2e PRIVATE mrs::session CLI11::CLI11 spdlog::spdlog mrs::build_flags)
 target_compile_definitions(bench_e2e PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -39,7 +39,7 @@
 #include "bench_common.hpp"
 
 #include "mrs/config/generate.hpp"
-#include "runner.hpp"
+#include "mrs/session/session.hpp"
 
 namespace {
 
@@ -92,15 +92,15 @@ int stress(const std::vector<int>& robot_counts, const std::vector<int>& operato
         return 1;
       }
       reset_peak_rss();
-      app::RunOptions o;
+      session::RunOptions o;
       o.threads = 2;
-      auto r = app::run(*s, o);
+      auto r = session::run(*s, o);
       if (!r) {
         fmt::print(stderr, "bench_e2e: {}\n", r.error().message);
         return 1;
       }
       const double rss = peak_rss_mb();
-      const auto b = app::balance(*r);
+      const auto b = session::balance(*r);
       std::size_t plans = 0;
       std::vector<double> latency_ms;
       for (const auto& t : r->tasks) {
@@ -115,7 +115,7 @@ int stress(const std::vector<int>& robot_counts, const std::vector<int>& operato
           "{} need the "
           "operator, {} failed), {:.1f} s simulated in {:.2f} s\n",
           name, robots, g.parts, ops, s->model.objects.size(), b.events_in, b.tasks_deduced,
-          b.tasks_planned, b.tasks_needing_operator, b.tasks_failed, r->sim_time_s, r->wall_s);
+          b.tasks_done, b.tasks_needing_operator, b.tasks_failed, r->sim_time_s, r->wall_s);
       result(name + "_tasks_per_s", static_cast<double>(b.tasks_deduced) / r->wall_s, "tasks/s");
       result(name + "_plans_per_s", static_cast<double>(plans) / r->wall_s, "plans/s");
       result(name + "_events_per_s", static_cast<double>(b.events_in) / r->wall_s, "events/s");
@@ -172,9 +172,9 @@ int main(int argc, char** argv) {
   std::vector<double> threads, det, ratio;
   for (int i = 0; i < runs; ++i) {
     for (bool deterministic : {false, true}) {
-      app::RunOptions o;
+      session::RunOptions o;
       o.deterministic = deterministic;
-      auto r = app::run(*s, o);
+      auto r = session::run(*s, o);
       if (!r) {
         fmt::print(stderr, "bench_e2e: {}\n", r.error().message);
         return 1;

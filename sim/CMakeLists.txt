@@ -2,6 +2,7 @@ add_library(mrs_sim
   src/execution.cpp
   src/kinematics_cache.cpp
   src/robot_model.cpp
+  src/time_gate.cpp
   src/workcell.cpp
   src/world_model.cpp
   src/world_snapshot.cpp)

@@ -21,6 +21,7 @@ add_executable(mrs_tests
   planner/case_study_test.cpp
   planner/pattern_test.cpp
   planner/planner_actors_test.cpp
+  session/policy_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp
@@ -30,7 +31,7 @@ add_executable(mrs_tests
   fuzz_regression_test.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs_runner mrs_cli spdlog::spdlog GTest::gtest_main
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.
 set(MRS_TEST_DEFINITIONS

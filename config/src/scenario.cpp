@@ -1,8 +1,11 @@
 #include "mrs/config/scenario.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -50,13 +53,23 @@ class ScenarioReader {
     each(root, "locations", [&](const YAML::Node& n) { location(n); });
     task_nets(root);
     patterns(root);
-    each(root, "operator_script", [&](const YAML::Node& n) { event(n); });
+    each(root, "operator_script", [&](const YAML::Node& n) {
+      if (n.IsMap() && n["command"]) {
+        command(n);
+      } else {
+        event(n);
+      }
+    });
     if (root["faults"]) each(root, "faults", [&](const YAML::Node& n) { fault(n); });
     std::stable_sort(s_.faults.begin(), s_.faults.end(),
                      [](const FaultEvent& a, const FaultEvent& b) { return a.time_s < b.time_s; });
     std::stable_sort(
         s_.script.begin(), s_.script.end(),
         [](const ScriptEvent& a, const ScriptEvent& b) { return a.time_s < b.time_s; });
+    std::stable_sort(s_.commands.begin(), s_.commands.end(),
+                     [](const ScriptCommand& a, const ScriptCommand& b) {
+                       return a.time_s.value_or(INFINITY) < b.time_s.value_or(INFINITY);
+                     });
     if (!r_.ok()) return Failure{std::move(r_.diagnostics())};
     return std::move(s_);
   }
@@ -401,6 +414,94 @@ class ScenarioReader {
     s_.faults.push_back(std::move(f));
   }
 
+  void command(const YAML::Node& n) {
+    r_.check_keys(n,
+                  {"time_s", "when_request", "operator", "command", "request", "task", "robot",
+                   "available", "constraint", "alternative", "replan", "then", "on"},
+                  "a script command");
+    ScriptCommand c;
+    c.line = n.Mark().line + 1;
+    if (n["time_s"]) {
+      c.time_s = r_.number(n, "time_s", 0, "s");
+      if (*c.time_s < 0) r_.error(n["time_s"], "time_s must be >= 0");
+    }
+    if (n["when_request"]) {
+      const double w = r_.number(n, "when_request", 0, "");
+      if (w < 1 || w != std::floor(w)) {
+        r_.error(n["when_request"], "when_request is a request number: 1, 2, 3, ...");
+      } else {
+        c.when_request = static_cast<std::uint64_t>(w);
+      }
+    }
+    if (c.time_s.has_value() == (n["when_request"].IsDefined()))
+      r_.error(n, "a script command needs exactly one of 'time_s' and 'when_request'");
+    auto& cmd = c.command;
+    cmd.operator_id = r_.text(n, "operator", false);
+    if (cmd.operator_id.empty()) cmd.operator_id = "operator_1";
+    const auto name = r_.text(n, "command");
+    if (auto k = core::operator_command_kind(name)) {
+      cmd.kind = *k;
+    } else if (!name.empty()) {
+      std::string msg = "unknown command '" + name + "' (" +
+                        fmt::format("{}", fmt::join(core::operator_command_names(), ", ")) + ")";
+      if (auto near = core::closest_match(name, core::operator_command_names()))
+        msg += "; did you mean '" + *near + "'?";
+      r_.error(n["command"], msg);
+    }
+    auto count = [&](const char* key) -> std::uint64_t {
+      if (!n[key]) return 0;
+      const double v = r_.number(n, key, 0, "");
+      if (v < 1 || v != std::floor(v)) {
+        r_.error(n[key], std::string(key) + " is a number: 1, 2, 3, ...");
+        return 0;
+      }
+      return static_cast<std::uint64_t>(v);
+    };
+    cmd.request = n["request"] ? count("request") : c.when_request;
+    cmd.task = count("task");
+    cmd.robot = r_.text(n, "robot", false);
+    if (!cmd.robot.empty() && !s_.model.robot(cmd.robot)) {
+      std::vector<std::string> ids;
+      for (const auto& r : s_.model.robots) ids.push_back(r.id);
+      std::string msg = "unknown robot '" + cmd.robot + "'";
+      if (auto near = core::closest_match(cmd.robot, ids)) msg += "; did you mean '" + *near + "'?";
+      r_.error(n["robot"], msg);
+    }
+    cmd.on = r_.flag(n, n["available"] ? "available" : "on", true);
+    cmd.constraint = r_.text(n, "constraint", false);
+    if (n["alternative"]) cmd.alternative = static_cast<int>(count("alternative"));
+    cmd.replan = r_.flag(n, "replan", false);
+    if (n["then"]) cmd.then = r_.text(n, "then");
+    using K = core::OperatorCommand::Kind;
+    auto need = [&](bool ok, const char* what) {
+      if (!ok) r_.error(n, fmt::format("'{}' needs {}", name, what));
+    };
+    switch (cmd.kind) {
+      case K::kRetry:
+      case K::kApprove:
+      case K::kReject:
+        need(cmd.request != 0, "the request it answers ('request' or 'when_request')");
+        break;
+      case K::kBypass:
+        need(cmd.request != 0, "the request it answers ('request' or 'when_request')");
+        need(!cmd.constraint.empty(), "'constraint'");
+        break;
+      case K::kRobotAvailable:
+        need(!cmd.robot.empty(), "'robot'");
+        break;
+      case K::kCancel:
+        need(cmd.request != 0 || cmd.task != 0, "'request', 'when_request' or 'task'");
+        break;
+      case K::kInterrupt:
+        need(cmd.task != 0, "'task'");
+        break;
+      case K::kReload:
+      case K::kApproval:
+        break;
+    }
+    s_.commands.push_back(std::move(c));
+  }
+
   void event(const YAML::Node& n) {
     r_.check_keys(n, {"time_s", "operator", "event", "object", "to", "offset_m", "position"},
                   "a script event");
@@ -478,6 +579,30 @@ core::Result<Scenario, core::Diagnostics> load_scenario(const std::string& path)
   if (!text) return Failure{std::move(text).error()};
   const auto dir = fs::path(path).parent_path().string();
   return parse_scenario(*text, path, dir.empty() ? "." : dir);
+}
+
+core::Result<Rules, core::Diagnostics> reload_rules(const Scenario& s) {
+  Rules out;
+  core::Diagnostics diags;
+  for (const auto& path : s.task_net_files) {
+    auto net = deduction::load_task_net_file(path);
+    if (!net) {
+      for (const auto& d : net.error().items()) diags.add(d);
+      continue;
+    }
+    out.task_nets.push_back(std::move(*net));
+  }
+  if (!s.patterns_dir.empty()) {
+    auto set = planner::PatternSet::load_dir(s.patterns_dir);
+    if (!set) {
+      for (const auto& d : set.error().items()) diags.add(d);
+    } else {
+      out.patterns = std::make_shared<const planner::PatternSet>(std::move(*set));
+    }
+  }
+  if (!diags.items().empty()) return Failure{std::move(diags)};
+  if (!out.patterns) out.patterns = s.patterns;
+  return out;
 }
 
 std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s) {

@@ -14,4 +14,25 @@ const char* to_string(PhysicalEvent::Kind k) noexcept {
   return "?";
 }
 
+const std::vector<std::string>& operator_command_names() {
+  static const std::vector<std::string> names = {
+      "retry", "robot_available", "bypass",    "cancel",   "approve",
+      "reject", "interrupt",      "reload",    "approval"};
+  return names;
+}
+
+const char* to_string(OperatorCommand::Kind k) noexcept {
+  const auto i = static_cast<std::size_t>(k);
+  const auto& names = operator_command_names();
+  return i < names.size() ? names[i].c_str() : "?";
+}
+
+std::optional<OperatorCommand::Kind> operator_command_kind(const std::string& name) noexcept {
+  const auto& names = operator_command_names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<OperatorCommand::Kind>(i);
+  }
+  return std::nullopt;
+}
+
 }  // namespace mrs::core

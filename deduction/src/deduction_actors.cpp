@@ -218,11 +218,16 @@ TaskManagerActor::TaskManagerActor(std::shared_ptr<const TaskDBase> db,
                                    actors::Address<InterpreterProtocol> interpreter,
                                    actors::Sink<core::RejectedEvent> rejected,
                                    std::shared_ptr<State> state)
-    : db_(std::move(db)),
-      messenger_(std::move(messenger)),
+    : messenger_(std::move(messenger)),
       interpreter_(std::move(interpreter)),
       rejected_(std::move(rejected)),
-      state_(std::move(state)) {}
+      state_(std::move(state)) {
+  if (!state_->db) state_->db = std::move(db);
+}
+
+void TaskManagerActor::on(UseNets u) {
+  if (u.db) state_->db = std::move(u.db);
+}
 
 void TaskManagerActor::on_start() {
   // A restarted manager still has the credit its predecessor asked for.
@@ -235,7 +240,7 @@ void TaskManagerActor::on(Batch b) {
        state_->batch_done = ++i) {  // see InterpretBatch
     auto& item = b.items[i];
     if (auto* created = std::get_if<core::ObjectCreated>(&item)) {
-      auto net = db_->net_for(created->kind);
+      auto net = state_->db->net_for(created->kind);
       for (const auto& p : created->parts) traced_.erase(p);
       if (net) {
         traced_.insert(created->object);

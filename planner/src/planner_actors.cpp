@@ -7,7 +7,7 @@
 
 namespace mrs::planner {
 
-ActionControllerActor::ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
+ActionControllerActor::ActionControllerActor(std::shared_ptr<const PatternSlot> patterns,
                                              actors::Address<DispatcherProtocol> dispatcher,
                                              actors::Sink<PlanReady> out,
                                              std::shared_ptr<State> state)
@@ -27,7 +27,8 @@ void ActionControllerActor::reject(const PlanTask& t, std::string reason) {
 }
 
 void ActionControllerActor::on(PlanTask t) {
-  const auto& rules = patterns_->dispatch();
+  const auto set = patterns_->current();
+  const auto& rules = set->patterns->dispatch();
   if (std::none_of(rules.begin(), rules.end(),
                    [&](const DispatchRule& r) { return r.task == t.task.action; })) {
     return reject(t, "no action pattern plans " + t.task.action);
@@ -61,32 +62,43 @@ void ActionControllerActor::on(Planned p) {
 }
 
 ActionDispatcherActor::ActionDispatcherActor(
-    std::shared_ptr<const PatternSet> patterns, const core::Kinematics& kinematics,
+    std::shared_ptr<const PatternSlot> patterns, const core::Kinematics& kinematics,
     std::map<std::string, actors::Address<PatternPlannerProtocol>> planners)
     : patterns_(std::move(patterns)), kinematics_(kinematics), planners_(std::move(planners)) {}
 
 void ActionDispatcherActor::on(Dispatch d) {
   const TaskView view{d.request.task.action, d.request.task.objects};
   const Projection world(d.request.world);
-  auto call = dispatch(*patterns_, view, world, kinematics_);
-  auto it = call ? planners_.find(call->pattern) : planners_.end();
-  if (!call || it == planners_.end()) {
+  auto call = dispatch(*patterns_->current()->patterns, view, world, kinematics_);
+  if (!call) {
     Plan p;
     p.action = d.request.task.action;
     p.status = Plan::Status::kFailed;
-    p.failure = call ? "no planner for pattern " + call->pattern : call.error().message;
+    p.failure = call.error().message;
     d.reply_to.send(Planned{std::move(d.request), std::move(p)});
     return;
+  }
+  auto it = planners_.find(call->pattern);
+  if (it == planners_.end()) {  // a pattern a reload added
+    it = planners_
+             .emplace(call->pattern,
+                      spawn_child<PatternPlannerActor>(
+                          {.name = "planner:" + call->pattern,
+                           .supervision = actors::SupervisionOptions{.redeliver_failed = true}},
+                          patterns_))
+             .first;
   }
   it->second.send(PlanPattern{std::move(*call), std::move(d.request), std::move(d.reply_to)});
 }
 
-PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const Solver> solver)
-    : solver_(std::move(solver)) {}
+PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const PatternSlot> patterns)
+    : patterns_(std::move(patterns)) {}
 
 void PatternPlannerActor::on(PlanPattern p) {
-  const TaskView view{p.request.task.action, p.request.task.objects};
-  Plan plan = solver_->plan(p.call, view, Projection(p.request.world));
+  const TaskView view{p.request.task.action, p.request.task.objects, p.request.bypass,
+                      p.request.bypassed_by};
+  const auto set = patterns_->current();
+  Plan plan = set->solver.plan(p.call, view, Projection(p.request.world));
   p.reply_to.send(Planned{std::move(p.request), std::move(plan)});
 }
 
@@ -95,16 +107,17 @@ PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const Pattern
                               actors::Sink<PlanReady> out) {
   PlannerPipeline p;
   const actors::SupervisionOptions restart{.redeliver_failed = true};
-  p.solver = std::make_shared<const Solver>(*patterns, kinematics, std::move(options));
+  p.patterns = std::make_shared<PatternSlot>(patterns, kinematics, std::move(options));
+  std::shared_ptr<const PatternSlot> slot = p.patterns;
   for (const auto& name : patterns->names()) {
-    p.planners[name] = rt.spawn<PatternPlannerActor>(
-        {.name = "planner:" + name, .supervision = restart}, p.solver);
+    p.planners[name] =
+        rt.spawn<PatternPlannerActor>({.name = "planner:" + name, .supervision = restart}, slot);
   }
   p.dispatcher =
-      rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart},
-                                      patterns, std::cref(kinematics), p.planners);
+      rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart}, slot,
+                                      std::cref(kinematics), p.planners);
   p.controller = rt.spawn<ActionControllerActor>(
-      {.name = "action_controller", .supervision = restart}, std::move(patterns), p.dispatcher,
+      {.name = "action_controller", .supervision = restart}, slot, p.dispatcher,
       std::move(out), std::make_shared<ActionControllerActor::State>());
   return p;
 }

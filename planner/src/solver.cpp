@@ -107,9 +107,11 @@ class Frame {
                          run_.explain ? check.detail : std::string(),
                          "",
                          ""};
-      if (!check.holds && c.bypassable && run_.options.bypass.count(c.name)) {
+      if (!check.holds && c.bypassable &&
+          (run_.options.bypass.count(c.name) || run_.task.bypass.count(c.name))) {
         e.rule = "bypass";
-        e.solution = "bypassed by the operator";
+        e.solution = run_.task.bypassed_by.empty() ? "bypassed by the operator"
+                                                   : "bypassed by " + run_.task.bypassed_by;
         check.holds = true;
       }
       if (check.holds) {

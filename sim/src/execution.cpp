@@ -80,35 +80,27 @@ void SimulationActor::continue_advancing() {
 
 void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
   // Counted down even before its announcement arrives (the two come from different senders):
-  // `expected_` below zero means Performs that are still to be announced.
-  if (p.coordinated) --expected_;
+  // below zero means Performs that are still to be announced.
+  if (p.coordinated) gate_.add(Pause::kStepsAnnounced, -1);
   start(std::move(p), std::move(done));
   publish();
   resume();
 }
 
-void SimulationActor::on(Expect e) {
-  expected_ += e.steps;
-  if (e.ack) --unacked_;
-  if (e.release_hold) --held_;
-  if (e.hold) ++held_;
-  if (unacked_ == 0) {
+void SimulationActor::on(Gate g) {
+  for (std::size_t i = 0; i < kPauseReasons; ++i) gate_.add(static_cast<Pause>(i), g.delta[i]);
+  if (gate_.count(Pause::kOutcomeUnread) == 0) {
     for (auto& q : std::exchange(quiescent_, {})) q.deliver(world_->time_s());
   }
   resume();
 }
 
 void SimulationActor::on(Quiescent, actors::Promise<double> done) {
-  if (unacked_ == 0) {
+  if (gate_.count(Pause::kOutcomeUnread) == 0) {
     done.deliver(world_->time_s());
     return;
   }
   quiescent_.push_back(std::move(done));
-}
-
-void SimulationActor::on(Hold h) {
-  held_ += h.on ? 1 : -1;
-  resume();
 }
 
 void SimulationActor::resume() {
@@ -132,6 +124,25 @@ void SimulationActor::on(SetWireframe w) {
   world_->set_wireframe_pose(w.object, wire);
   directed_.insert(w.object);
   publish();
+}
+
+WireframeOf::Reply SimulationActor::on(WireframeOf w) const {
+  if (!world_->has_object(w.object))
+    return core::Failure{core::Error{"the workcell has no object '" + w.object + "'"}};
+  return Eigen::Vector3d(world_->wireframe_pose(w.object) * world_->bounding_box(w.object).center);
+}
+
+Drag::Reply SimulationActor::on(Drag d) {
+  if (!world_->has_object(d.object))
+    return core::Failure{core::Error{"the workcell has no object '" + d.object + "'"}};
+  Eigen::Vector3d centre = d.point;
+  if (d.on_floor) {
+    // The wireframe rests on the floor as the solid stands (its orientation is kept).
+    const auto box = world_->bounding_box(d.object);
+    centre.z() += (world_->solid_pose(d.object).linear().cwiseAbs() * box.size_m).z() / 2;
+  }
+  on(SetWireframe{d.object, centre});
+  return centre;
 }
 
 Describe::Reply SimulationActor::on(Describe) {
@@ -202,7 +213,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   const double now = world_->time_s();
   const bool coordinated = p.coordinated;
   const auto reply = [&](bool ok, std::string reason) {
-    if (coordinated) ++unacked_;
+    if (coordinated) gate_.add(Pause::kOutcomeUnread, 1);
     if (ok) completed(p.robot);
     done.deliver(StepOutcome{ok, std::move(reason), now, now});
   };
@@ -270,10 +281,12 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   }
 }
 
-void SimulationActor::finish(Active& a, bool ok, std::string reason) {
-  if (a.coordinated) ++unacked_;
+void SimulationActor::finish(Active& a, bool ok, std::string reason,
+                             std::optional<Composite> made) {
+  if (a.coordinated) gate_.add(Pause::kOutcomeUnread, 1);
   if (ok) completed(a.robot);
-  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s()});
+  a.done.deliver(
+      StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made)});
 }
 
 void SimulationActor::completed(const std::string& robot) {
@@ -328,7 +341,9 @@ void SimulationActor::on(Advance) {
       if (it->primitive.kind == Primitive::Kind::kWeld) {
         const auto s =
             world_->weld(it->primitive.object, it->primitive.other, it->primitive.composite);
-        finish(*it, static_cast<bool>(s), s ? "" : "weld: " + s.error().message);
+        std::optional<Composite> made;
+        if (s) made = Composite{it->primitive.composite, world_->parts_of(it->primitive.composite)};
+        finish(*it, static_cast<bool>(s), s ? "" : "weld: " + s.error().message, std::move(made));
       } else {
         finish(*it, true, "");
       }
@@ -367,12 +382,16 @@ void RobotActor::on(RunStep s) {
 
 ExecutiveActor::ExecutiveActor(
     std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
-    actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report)
-    : robots_(std::move(robots)), sim_(std::move(sim)), report_(std::move(report)) {}
+    actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report,
+    std::optional<actors::Sink<StepDone>> progress)
+    : robots_(std::move(robots)),
+      sim_(std::move(sim)),
+      report_(std::move(report)),
+      progress_(std::move(progress)) {}
 
 void ExecutiveActor::on(ExecutePlan p) {
   Run run;
-  run.hold_at_end = p.release_hold;
+  run.report_pause = p.report_pause;
   run.steps = std::move(p.steps);
   run.report.plan = p.id;
   for (const auto& s : run.steps) run.state[s.id] = 0;
@@ -389,18 +408,40 @@ void ExecutiveActor::on(ExecutePlan p) {
     if (!robots_.count(s.robot)) refuse("step " + s.id + " is for unknown robot " + s.robot);
   }
   if (!run.report.ok) {
-    // The sender's hold stays taken: it gives it back when it reads the report.
+    // Time stands still until the sender has read the refusal, as after any plan.
+    for (const auto& s : run.steps) run.report.not_started.push_back(s.id);
+    sim_.send(Gate::of(Pause::kReportUnread, p.report_pause ? 1 : 0)
+                  .plus(Pause::kPlanning, p.release_hold ? -1 : 0));
     report_.send(std::move(run.report));
     return;
   }
   auto& r = runs_.emplace(p.id, std::move(run)).first->second;
   // Announce the steps before releasing them, so the simulation waits for all of them.
-  sim_.send(Expect{count_ready(r), false, p.release_hold});
+  Gate first = Gate::of(Pause::kStepsAnnounced, count_ready(r));
+  if (p.release_hold) first = first.plus(Pause::kPlanning, -1);
+  // An empty plan ends here: the report's pause is taken before the report goes out, as the
+  // last outcome of a plan with steps takes it.
+  if (r.steps.empty() && p.report_pause) first = first.plus(Pause::kReportUnread, 1);
+  sim_.send(first);
   release_ready(p.id, r);
-  // An empty plan ends here. Take the end-of-plan hold before the report goes out: no
-  // unacknowledged outcome keeps time still meanwhile, as one does for a plan with steps.
-  if (r.steps.empty() && p.release_hold) sim_.send(Hold{true});
   finish_if_done(p.id, r);
+}
+
+void ExecutiveActor::on(Interrupt i) {
+  auto found = runs_.find(i.plan);
+  if (found == runs_.end()) return;  // it has ended already; its report is on the way
+  Run& run = found->second;
+  if (run.interrupted) return;
+  run.interrupted = true;
+  run.report.ok = false;
+  run.report.interrupted = true;
+  if (run.report.failure.empty()) run.report.failure = "interrupted by the operator";
+  // Nothing running: the plan ends now (between two steps no outcome is unread).
+  if (std::none_of(run.state.begin(), run.state.end(),
+                   [](const auto& kv) { return kv.second == 1; })) {
+    if (run.report_pause) sim_.send(Gate::of(Pause::kReportUnread, 1));
+    finish_if_done(i.plan, run);
+  }
 }
 
 int ExecutiveActor::count_ready(Run& run) {
@@ -411,10 +452,11 @@ int ExecutiveActor::count_ready(Run& run) {
                     [&](const std::string& d) { return run.state[d] == 2; }))
       ++n;
   }
-  return n;
+  return run.interrupted ? 0 : n;
 }
 
 void ExecutiveActor::release_ready(std::uint64_t id, Run& run) {
+  if (run.interrupted) return;
   for (const auto& s : run.steps) {
     if (run.state[s.id] != 0) continue;
     const bool ready = std::all_of(s.after.begin(), s.after.end(),
@@ -432,25 +474,28 @@ void ExecutiveActor::on(StepDone d) {
   run.state[d.step_id] = d.outcome.ok ? 2 : 3;
   const auto it = std::find_if(run.steps.begin(), run.steps.end(),
                                [&](const PlanStep& s) { return s.id == d.step_id; });
+  if (d.outcome.made) run.report.composites.push_back(*d.outcome.made);
+  if (progress_) progress_->send(d);
   run.report.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
   if (!d.outcome.ok && run.report.ok) {
     run.report.ok = false;
     run.report.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
     spdlog::warn("plan {}: {}", d.plan, run.report.failure);
   }
-  // Acknowledge the outcome and announce what it releases, in one message. The last outcome
-  // of a plan is acknowledged after its report is sent (see Quiescent), and takes a hold again
-  // if the plan was made under one.
+  // Act on the outcome and announce what it releases, in one message. The last outcome of a
+  // plan is read after its report is sent (see Quiescent), and keeps time still until the
+  // report's reader gives its pause back.
   const int ready = count_ready(run);
   const bool ends = ready == 0 && std::none_of(run.state.begin(), run.state.end(),
                                                [](const auto& kv) { return kv.second == 1; });
+  const Gate read = Gate::of(Pause::kOutcomeUnread, -1);
   if (ends) {
-    const bool hold = run.hold_at_end;
+    const bool pause = run.report_pause;
     finish_if_done(d.plan, run);  // erases the run
-    sim_.send(Expect{0, true, false, hold});
+    sim_.send(read.plus(Pause::kReportUnread, pause ? 1 : 0));
     return;
   }
-  sim_.send(Expect{ready, true, false, false});
+  sim_.send(read.plus(Pause::kStepsAnnounced, ready));
   release_ready(d.plan, run);
 }
 
@@ -469,6 +514,9 @@ bool ExecutiveActor::finish_if_done(std::uint64_t id, Run& run) {
     any = true;
   }
   report.makespan_s = last - first;
+  for (const auto& s : run.steps) {
+    if (run.state[s.id] == 0) report.not_started.push_back(s.id);
+  }
   report_.send(std::move(report));
   runs_.erase(id);
   return true;

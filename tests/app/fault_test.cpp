@@ -6,9 +6,10 @@
 
 #include <algorithm>
 
-#include "runner.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
 
-namespace mrs::app {
+namespace mrs::session {
 namespace {
 
 config::Scenario with_fault(config::FaultEvent f) {
@@ -183,4 +184,4 @@ TEST(FaultTest, APartTakenOutOfTheGripperIsFetchedAgain) {
 }
 
 }  // namespace
-}  // namespace mrs::app
+}  // namespace mrs::session

@@ -8,9 +8,10 @@
 #include <set>
 
 #include "mrs/config/generate.hpp"
-#include "runner.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
 
-namespace mrs::app {
+namespace mrs::session {
 namespace {
 
 config::GenerateOptions two_stations() {
@@ -73,7 +74,7 @@ TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
   EXPECT_EQ(b.events_in, 36u);
   EXPECT_EQ(b.events_handled, 36u);
   EXPECT_EQ(b.events_unaccounted, 0);
-  EXPECT_EQ(b.tasks_planned, 8u);
+  EXPECT_EQ(b.tasks_done, 8u);
   EXPECT_EQ(b.tasks_unaccounted, 0);
 
   // The two stations' first welds (deduced at the same instant) are executed at the same time,
@@ -135,4 +136,4 @@ TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
 }
 
 }  // namespace
-}  // namespace mrs::app
+}  // namespace mrs::session

@@ -1,7 +1,8 @@
 // `mrs run` end to end (issue "mrs run"): the case study runs to the end, with the same plans
 // and final state for every seed and both runtimes.
 
-#include "runner.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +12,7 @@
 
 #include "mrs/planner/plan_json.hpp"
 
-namespace mrs::app {
+namespace mrs::session {
 namespace {
 
 const config::Scenario& case_study() {
@@ -104,7 +105,7 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
   EXPECT_EQ(b.events_rejected, 0u);
   EXPECT_EQ(b.events_unaccounted, 0);
   EXPECT_EQ(b.tasks_deduced, 2u);
-  EXPECT_EQ(b.tasks_planned, 2u);
+  EXPECT_EQ(b.tasks_done, 2u);
   EXPECT_EQ(b.tasks_unaccounted, 0);
 
   const auto report = report_json(r);
@@ -148,7 +149,7 @@ TEST(RunTest, AFloodIsRefusedAtAdmissionAndLosesNothingAdmitted) {
   EXPECT_EQ(b.events_rejected, 100u);
   EXPECT_EQ(b.events_unaccounted, 0);
   for (const auto& rej : r->rejected) EXPECT_EQ(rej.reason, "no task net for this object's kind");
-  EXPECT_EQ(b.tasks_planned, 2u);
+  EXPECT_EQ(b.tasks_done, 2u);
   RunOptions alone;
   alone.deterministic = true;
   EXPECT_EQ(outcome(*r), outcome(run_case_study(alone)));
@@ -224,4 +225,4 @@ TEST(RunTest, AnActorThatThrowsIsRestartedAndTheRunEndsTheSame) {
 }
 
 }  // namespace
-}  // namespace mrs::app
+}  // namespace mrs::session

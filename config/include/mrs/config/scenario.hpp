@@ -33,6 +33,15 @@ struct ScriptEvent {
   int line = 0;  ///< in the scenario file, for messages
 };
 
+/// An operator's command in the script (docs/scenario-format.md): at `time_s`, or at the moment
+/// request `when_request` opens (then, unless it names another, it answers that request).
+struct ScriptCommand {
+  std::optional<double> time_s;
+  std::uint64_t when_request = 0;
+  core::OperatorCommand command;
+  int line = 0;
+};
+
 /// Something that breaks during the run: robot `robot` becomes unavailable at `time_s`, or
 /// once it has completed `after_steps` primitives (`kind` "unavailable"); or the next grasp of
 /// `object` after `time_s` fails, the part slipping (`kind` "grasp_fails").
@@ -62,6 +71,7 @@ struct Scenario {
   std::shared_ptr<const planner::PatternSet> patterns;
   std::string patterns_dir;
   std::vector<ScriptEvent> script;  ///< in time order
+  std::vector<ScriptCommand> commands;  ///< timed ones in time order, then the others
   std::vector<FaultEvent> faults;   ///< in time order
 
   /// Where a drag puts object `object` (its centre) given its height.
@@ -75,6 +85,13 @@ struct Scenario {
 [[nodiscard]] core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
                                                                        const std::string& file,
                                                                        const std::string& dir);
+
+/// The scenario's task nets and action patterns, read again from their files (`reload`).
+struct Rules {
+  std::vector<deduction::TaskNet> task_nets;
+  std::shared_ptr<const planner::PatternSet> patterns;
+};
+[[nodiscard]] core::Result<Rules, core::Diagnostics> reload_rules(const Scenario& s);
 
 /// The robots' kinematics for the planner (IK against each URDF, cached), seeded by the
 /// scenario's seed.

@@ -55,4 +55,39 @@ struct ObjectCreated {
   std::vector<std::string> parts;  ///< For a composite: the objects it is made of.
 };
 
+/// What an operator tells a live session besides physical events: answers to its requests,
+/// and commands (docs/operator-protocol.md). Checked by the session; a command it cannot take
+/// gets an error reply with the reason and changes nothing.
+struct OperatorCommand {
+  enum class Kind : std::uint8_t {
+    kRetry,           ///< request: the cell was changed by hand; plan again from the state now
+    kRobotAvailable,  ///< robot back (true) or taken out (false); with a request, also retry
+    kBypass,          ///< request: plan again, bypassing `constraint` (if its pattern allows)
+    kCancel,          ///< request (or `task`): the task ends, its objects are free
+    kApprove,         ///< approval request: execute the plan ranked `alternative` (1: best)
+    kReject,          ///< approval request: cancel the task, or plan again with `replan`
+    kInterrupt,       ///< `task`: finish the primitives under way, start nothing new
+    kReload,          ///< read task nets and patterns again; in force between plans
+    kApproval,        ///< this operator's plans wait for approval (`on`) or execute at once
+  };
+  Kind kind = Kind::kRetry;
+  std::string operator_id;
+  std::string ref;            ///< the sender's id for this message, echoed in the reply
+  std::uint64_t request = 0;  ///< the request answered (0: none)
+  std::uint64_t task = 0;     ///< cancel, interrupt: the task
+  std::string robot;          ///< robot_available
+  bool on = true;             ///< robot_available: available; approval: wait for approval
+  std::string constraint;     ///< bypass
+  int alternative = 1;        ///< approve: the rank of the plan, 1 = the best
+  bool replan = false;        ///< reject: plan again instead of cancelling
+  std::string then = "ask";   ///< interrupt: afterwards ask, replan or cancel
+};
+
+[[nodiscard]] const char* to_string(OperatorCommand::Kind k) noexcept;
+/// By protocol name ("retry", "robot_available", ...).
+[[nodiscard]] std::optional<OperatorCommand::Kind> operator_command_kind(
+    const std::string& name) noexcept;
+/// Every protocol name, in the order of the enum.
+[[nodiscard]] const std::vector<std::string>& operator_command_names();
+
 }  // namespace mrs::core

@@ -138,7 +138,12 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
 struct Batch {
   std::vector<MessengerItem> items;
 };
-using ManagerProtocol = std::variant<Batch>;
+/// Task nets read again (the session's `reload`): objects that appear from now on (a
+/// composite, a new part) get their net from `db`; objects already traced keep theirs.
+struct UseNets {
+  std::shared_ptr<const TaskDBase> db;
+};
+using ManagerProtocol = std::variant<Batch, UseNets>;
 
 // ---- Messenger
 
@@ -193,6 +198,7 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
     // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
     std::unordered_set<std::string> traced;
     std::shared_ptr<Admission> admission;  ///< given back each admitted event it rejects
+    std::shared_ptr<const TaskDBase> db;   ///< the nets in force (the constructor's, or UseNets')
   };
   TaskManagerActor(std::shared_ptr<const TaskDBase> db,
                    actors::Address<MessengerProtocol> messenger,
@@ -201,10 +207,10 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
                    std::shared_ptr<State> state = std::make_shared<State>());
   void on_start() override;
   void on(Batch b);
+  void on(UseNets u);
   void on_drained() override;
 
  private:
-  std::shared_ptr<const TaskDBase> db_;
   actors::Address<MessengerProtocol> messenger_;
   actors::Address<InterpreterProtocol> interpreter_;
   actors::Sink<core::RejectedEvent> rejected_;

@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,10 @@ namespace mrs::planner {
 struct TaskView {
   std::string action;
   std::vector<std::string> objects;
+  /// Constraints the operator chose to bypass for this task (each only if its pattern marks it
+  /// bypassable), and who did, for the explanation.
+  std::set<std::string> bypass;
+  std::string bypassed_by;
 };
 
 /// What a constraint or a function may look at: the projected workcell, the robots'

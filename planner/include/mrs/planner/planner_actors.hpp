@@ -14,6 +14,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <string>
 #include <variant>
@@ -28,10 +29,47 @@
 
 namespace mrs::planner {
 
+/// The action patterns in force and the solver over them. Shared by the planner's actors; the
+/// session replaces it (`reload`) only between plans, so that a plan is made with one set.
+class PatternSlot {
+ public:
+  struct Set {
+    Set(std::shared_ptr<const PatternSet> p, const core::Kinematics& kinematics,
+        SolverOptions options)
+        : patterns(std::move(p)), solver(*patterns, kinematics, std::move(options)) {}
+    std::shared_ptr<const PatternSet> patterns;
+    Solver solver;  ///< refers to *patterns
+  };
+  PatternSlot(std::shared_ptr<const PatternSet> patterns, const core::Kinematics& kinematics,
+              SolverOptions options)
+      : kinematics_(kinematics),
+        options_(std::move(options)),
+        current_(std::make_shared<const Set>(std::move(patterns), kinematics_, options_)) {}
+  [[nodiscard]] std::shared_ptr<const Set> current() const {
+    std::lock_guard lock(mu_);
+    return current_;
+  }
+  /// From now on, plans are made with `patterns`.
+  void replace(std::shared_ptr<const PatternSet> patterns) {
+    auto next = std::make_shared<const Set>(std::move(patterns), kinematics_, options_);
+    std::lock_guard lock(mu_);
+    current_ = std::move(next);
+  }
+
+ private:
+  const core::Kinematics& kinematics_;
+  SolverOptions options_;
+  mutable std::mutex mu_;
+  std::shared_ptr<const Set> current_;
+};
+
 /// A task description to plan, against a snapshot of the workcell.
 struct PlanTask {
   core::TaskDescription task;
   std::shared_ptr<const core::WorkcellModel> world;
+  /// Constraints the operator bypassed for this task, and who (see TaskView).
+  std::set<std::string> bypass;
+  std::string bypassed_by;
 };
 
 /// A finished planning request: a plan (planned, needs_user) or a rejection (failed, with the
@@ -80,7 +118,7 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
     std::map<std::string, std::uint64_t> planning;  // object -> task being planned
     std::vector<PatternUse> log;
   };
-  ActionControllerActor(std::shared_ptr<const PatternSet> patterns,
+  ActionControllerActor(std::shared_ptr<const PatternSlot> patterns,
                         actors::Address<DispatcherProtocol> dispatcher, actors::Sink<PlanReady> out,
                         std::shared_ptr<State> state = std::make_shared<State>());
   /// Rejects at once a task no dispatch rule names, a task about objects the workcell does not
@@ -92,7 +130,7 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
  private:
   void reject(const PlanTask& t, std::string reason);
 
-  std::shared_ptr<const PatternSet> patterns_;
+  std::shared_ptr<const PatternSlot> patterns_;
   actors::Address<DispatcherProtocol> dispatcher_;
   actors::Sink<PlanReady> out_;
   std::shared_ptr<State> state_;
@@ -102,35 +140,36 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
 
 class ActionDispatcherActor : public actors::Actor<DispatcherProtocol> {
  public:
-  ActionDispatcherActor(std::shared_ptr<const PatternSet> patterns,
+  /// A pattern without a planner (one a reload added) gets one, spawned as a child.
+  ActionDispatcherActor(std::shared_ptr<const PatternSlot> patterns,
                         const core::Kinematics& kinematics,
                         std::map<std::string, actors::Address<PatternPlannerProtocol>> planners);
   void on(Dispatch d);
 
  private:
-  std::shared_ptr<const PatternSet> patterns_;
+  std::shared_ptr<const PatternSlot> patterns_;
   const core::Kinematics& kinematics_;
   std::map<std::string, actors::Address<PatternPlannerProtocol>> planners_;
 };
 
 class PatternPlannerActor : public actors::Actor<PatternPlannerProtocol> {
  public:
-  explicit PatternPlannerActor(std::shared_ptr<const Solver> solver);
+  explicit PatternPlannerActor(std::shared_ptr<const PatternSlot> patterns);
   void on(PlanPattern p);
 
  private:
-  std::shared_ptr<const Solver> solver_;
+  std::shared_ptr<const PatternSlot> patterns_;
 };
 
 struct PlannerPipeline {
   actors::Address<ControllerProtocol> controller;
   actors::Address<DispatcherProtocol> dispatcher;
   std::map<std::string, actors::Address<PatternPlannerProtocol>> planners;
-  std::shared_ptr<const Solver> solver;
+  std::shared_ptr<PatternSlot> patterns;  ///< replace() to reload, between plans
 };
 
-/// Spawns the controller, the dispatcher and one planner per pattern. `patterns` and
-/// `kinematics` must outlive the actors. A message whose handler throws is handed again to the
+/// Spawns the controller, the dispatcher and one planner per pattern. `kinematics` must
+/// outlive the actors. A message whose handler throws is handed again to the
 /// instance the supervisor restarts (the controller's state survives it).
 PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const PatternSet> patterns,
                               const core::Kinematics& kinematics, SolverOptions options,

@@ -26,6 +26,7 @@
 #include "mrs/actors/actor.hpp"
 #include "mrs/actors/sink.hpp"
 #include "mrs/core/workcell_model.hpp"
+#include "mrs/sim/time_gate.hpp"
 #include "mrs/sim/workcell.hpp"
 #include "mrs/sim/world_snapshot.hpp"
 
@@ -57,12 +58,19 @@ class Motion {
   double duration_s_ = 0;
 };
 
+/// A composite object the simulation made (a weld): its id and the parts it joined.
+struct Composite {
+  std::string id;
+  std::vector<std::string> parts;
+};
+
 /// How a step ended, in simulated time.
 struct StepOutcome {
   bool ok = true;
   std::string reason;  ///< why it failed
   double start_s = 0;
   double end_s = 0;
+  std::optional<Composite> made;  ///< a weld that was made
 };
 
 // ---- SimulationActor
@@ -72,26 +80,9 @@ struct Perform {
   using Reply = StepOutcome;
   std::string robot;
   Primitive primitive;
-  /// Sent on behalf of an executive that acknowledges each outcome (see `Expect`).
+  /// Sent on behalf of an executive that acts on each outcome before time goes on: its arrival
+  /// gives back one `Pause::kStepsAnnounced`, its outcome takes one `Pause::kOutcomeUnread`.
   bool coordinated = false;
-};
-/// From the executive: it has handled one coordinated outcome (`ack`) and released `steps` new
-/// steps, whose Performs are on their way. Simulated time stands still until they have all
-/// arrived and every coordinated outcome is acknowledged, so steps released together start
-/// at the same simulated time, and a step released by a completion starts when it completed.
-struct Expect {
-  int steps = 0;
-  bool ack = false;
-  bool release_hold = false;  ///< also ends one `Hold` (the plan it waited for is announced)
-  bool hold = false;          ///< also takes one (a plan ended; its owner has not reacted yet)
-};
-/// Holds simulated time while a plan is being made (the runner's coordinator), so the world does
-/// not run ahead while a planner thinks. Holds count: `Hold{true}` takes one, `Hold{false}` or
-/// the executive's `Expect` with `release_hold` (in the same message as the plan's first
-/// steps) gives one back, and time runs only while none is taken. Several plans can be made,
-/// and executed, at once.
-struct Hold {
-  bool on = true;
 };
 /// Someone moves an object by hand: its solid goes to `position` (its box centre there, its
 /// orientation kept; the wireframe, the operator's goal, stays). Taken out of a gripper, it is no
@@ -101,7 +92,7 @@ struct MoveByHand {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 /// Answered (with the simulated time) once every coordinated outcome delivered so far has been
-/// acknowledged (see `Expect`). The executive sends a plan's report before the acknowledgement
+/// acted on (`Pause::kOutcomeUnread` is 0, time_gate.hpp). The executive sends a plan's report before the acknowledgement
 /// of its last step, so whoever asks after a report has, when the answer comes, every other
 /// report of the same instant too, and can act on them in an order of its own.
 struct Quiescent {
@@ -130,6 +121,16 @@ struct SetWireframe {
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
+/// The operator drags an object's wireframe to `point`. With `on_floor`, `point` is a point of
+/// the floor (or of a location's floor) and the wireframe rests on it: its box centre is raised
+/// by half the object's height as it stands. Answered with where the box centre went, or an
+/// error for an unknown object.
+struct Drag {
+  using Reply = core::Result<Eigen::Vector3d>;
+  std::string object;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  bool on_floor = true;
+};
 /// The workcell as the planner sees it (`describe()`, world_model.hpp), from the physics.
 struct Describe {
   using Reply = core::WorkcellModel;
@@ -147,9 +148,14 @@ struct InjectFault {
   int after_steps = 0;
   std::string slips;
 };
+/// Where the box centre of `object`'s wireframe is.
+struct WireframeOf {
+  using Reply = core::Result<Eigen::Vector3d>;
+  std::string object;
+};
 using SimulationProtocol =
-    std::variant<Perform, Advance, Snapshot, Expect, RunUntil, SetWireframe, Describe, SetAvailable,
-                 InjectFault, Hold, MoveByHand, Quiescent>;
+    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Describe,
+                 SetAvailable, InjectFault, MoveByHand, Quiescent>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -172,13 +178,14 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(Perform p, actors::Promise<StepOutcome> done);
   void on(Advance);
   Snapshot::Reply on(Snapshot) const;
-  void on(Expect e);
+  void on(Gate g);
   void on(RunUntil r);
   void on(SetWireframe w);
+  Drag::Reply on(Drag d);
+  WireframeOf::Reply on(WireframeOf w) const;
   Describe::Reply on(Describe);
   void on(SetAvailable a);
   void on(InjectFault f);
-  void on(Hold h);
   void on(MoveByHand m);
   void on(Quiescent, actors::Promise<double> done);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
@@ -197,11 +204,9 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void resume();
   void publish();
   void continue_advancing();
-  [[nodiscard]] bool may_advance() const noexcept {
-    return expected_ == 0 && unacked_ == 0 && held_ <= 0;
-  }
+  [[nodiscard]] bool may_advance() const noexcept { return gate_.open(); }
   void start(Perform p, actors::Promise<StepOutcome> done);
-  void finish(Active& a, bool ok, std::string reason);
+  void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = {});
   void completed(const std::string& robot);
 
   std::shared_ptr<Workcell> world_;
@@ -209,10 +214,9 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::mt19937_64 ik_rng_;
   std::vector<Active> active_;
   bool advancing_ = false;
-  int expected_ = 0;  // announced minus arrived coordinated Performs (either may come first)
+  TimeGate gate_;  // why time stands still (time_gate.hpp)
   std::optional<std::pair<actors::Duration, double>>
       pace_origin_;  // (clock, sim time) when pacing began
-  int unacked_ = 0;  // coordinated outcomes the executive has not acknowledged yet
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
   std::set<std::string> directed_;  // objects whose wireframe the operator has moved
@@ -222,8 +226,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::set<std::string> slips_;  // objects whose next grasp fails
   std::map<std::string, std::string>
       emptied_;  // robot -> why its next step fails (a part taken from it)
-  std::vector<actors::Promise<double>> quiescent_;  // waiting for unacked_ == 0
-  int held_ = 0;  // holds taken (see Hold); below zero: given back before taken (other senders)
+  std::vector<actors::Promise<double>> quiescent_;  // waiting for no outcome unread
 };
 
 // ---- RobotActor
@@ -239,7 +242,7 @@ struct RunStep {
   std::string step_id;
   Primitive primitive;
   actors::Sink<StepDone> report;
-  bool coordinated = false;  ///< passed on to the simulation (see `Expect`)
+  bool coordinated = false;  ///< passed on to the simulation (see `Perform`)
   std::uint64_t plan = 0;    ///< echoed in the StepDone
 };
 using RobotProtocol = std::variant<RunStep>;
@@ -279,37 +282,53 @@ struct ExecutionReport {
   double sequential_s = 0;  ///< sum of step durations
   bool ok = true;
   std::string failure;  ///< the first failed step and why
+  bool interrupted = false;  ///< stopped by `Interrupt` (then not ok)
+  /// The composites the plan's welds made, as the simulation reported them.
+  std::vector<Composite> composites;
+  /// The ids of the steps that were not started (a failure or an interrupt stopped the plan).
+  std::vector<std::string> not_started;
 };
 
 struct ExecutePlan {
   std::vector<PlanStep> steps;
-  /// The sender took a `Hold` while it made this plan: the executive gives it back when it
-  /// announces the plan's first steps, and takes one again with the acknowledgement of the
-  /// plan's last step (or at once, if the plan is refused), so time stands still until the
-  /// sender has read the report; the sender then gives that one back.
+  /// The sender took a `Pause::kPlanning` while it made this plan: the executive gives it back
+  /// with the plan's first steps (or with the refusal).
   bool release_hold = false;
+  /// The sender acts on the report before time goes on: the executive takes a
+  /// `Pause::kReportUnread` with the plan's last outcome (or at once, for an empty or refused
+  /// plan), and the sender gives it back once it has read the report.
+  bool report_pause = false;
   /// Names the plan in its report. Plans run side by side; their robots must differ (the
   /// sender's business: two plans' steps for one robot would interleave).
   std::uint64_t id = 0;
 };
-using ExecutiveProtocol = std::variant<ExecutePlan, StepDone>;
+/// Stop plan `plan`: the steps under way finish, nothing new starts; the report (marked
+/// `interrupted`) comes when the last running step has ended. Robots keep what they hold.
+struct Interrupt {
+  std::uint64_t plan = 0;
+};
+using ExecutiveProtocol = std::variant<ExecutePlan, StepDone, Interrupt>;
 
 /// Releases each step when the steps it waits for are done; reports the execution when every
 /// step has ended, or when a step failed (the steps that depend on it are not started). Runs
 /// any number of plans at once, each reported on its own.
 class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
  public:
+  /// Each step's outcome is also sent to `progress`, if given, as it comes.
   ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
-                 actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report);
+                 actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report,
+                 std::optional<actors::Sink<StepDone>> progress = std::nullopt);
   void on(ExecutePlan p);
   void on(StepDone d);
+  void on(Interrupt i);
 
  private:
   struct Run {
     std::vector<PlanStep> steps;
     std::unordered_map<std::string, int> state;  // 0 waiting, 1 running, 2 done, 3 failed
     ExecutionReport report;
-    bool hold_at_end = false;
+    bool interrupted = false;
+    bool report_pause = false;
   };
   /// Steps whose predecessors are all done and that have not started.
   static int count_ready(Run& run);
@@ -321,6 +340,7 @@ class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
   std::unordered_map<std::string, actors::Address<RobotProtocol>> robots_;
   actors::Address<SimulationProtocol> sim_;
   actors::Sink<ExecutionReport> report_;
+  std::optional<actors::Sink<StepDone>> progress_;
   std::map<std::uint64_t, Run> runs_;
 };
 

@@ -1,11 +1,14 @@
 #pragma once
 
-// `mrs run`: the whole pipeline on one runtime. The operator's script drives deduction; each
-// deduced task is planned against a description of the physical workcell and executed by the
-// robots in the simulation; a composite a weld makes is announced to deduction.
+/// A cell session: the whole pipeline on one runtime, with the operator in the loop. The
+/// operator's messages (the scenario's script, or a live source) drive deduction; each deduced
+/// task is planned against a description of the physical workcell and executed by the robots in
+/// the simulation; what the operator must decide becomes an open request that an answer closes.
+/// `mrs run` is a session (docs/architecture.md section 2).
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -17,9 +20,29 @@
 #include "mrs/config/scenario.hpp"
 #include "mrs/core/events.hpp"
 #include "mrs/planner/solver.hpp"
+#include "mrs/session/policy.hpp"
+#include "mrs/session/protocol.hpp"
 #include "mrs/sim/execution.hpp"
 
-namespace mrs::app {
+namespace mrs::session {
+
+/// Where a live session's operator messages come from (the scenario's script is the other
+/// source). `next` blocks until a message has come, and returns nullopt once the source has
+/// ended; it is called from the session's driver thread only.
+class OperatorSource {
+ public:
+  struct Item {
+    std::optional<OperatorMessage> message;  ///< or, when it could not be read:
+    std::optional<ProtocolError> error;
+    std::uint64_t line = 0;  ///< where it was in the source (1, 2, ...), for errors
+  };
+  virtual ~OperatorSource() = default;
+  virtual std::optional<Item> next() = 0;
+};
+
+/// Where the session's messages to the operator go (one JSON message at a time; called from
+/// the runtime's threads, one call at a time).
+using OperatorOutput = std::function<void(const nlohmann::json&)>;
 
 struct RunOptions {
   std::optional<std::uint64_t> seed;  ///< default: the scenario's
@@ -29,6 +52,15 @@ struct RunOptions {
   std::string trace_file;  ///< Chrome trace events, if set
   std::string dot_dir;     ///< DOT of nets, patterns and plan trees, if set
   planner::SolverOptions solver;
+  /// Every plan waits for the operator's approval (per operator: the `approval` command).
+  bool approval = false;
+  /// Plans per task before a failed execution goes to the operator.
+  int max_attempts = 3;
+  /// A live operator instead of the scenario's script (its physical events and commands are
+  /// then not played; its faults are). Not owned.
+  OperatorSource* live = nullptr;
+  /// The session's messages to the operators (docs/operator-protocol.md), if set.
+  OperatorOutput output;
   /// Deterministic runtime only: make the handler of actor `actor` (by name, e.g.
   /// "task_interpreter") throw on its nth user message, to see its supervisor restart it.
   struct Crash {
@@ -45,17 +77,6 @@ struct RunOptions {
   /// Send all the script's events of one instant before waiting for the pipeline (default:
   /// wait after each). A burst reaches the detector as fast as the driver can send.
   bool bursts = false;
-};
-
-/// One task's planning and execution.
-struct TaskRun {
-  core::TaskDescription task;
-  planner::Plan plan;
-  std::optional<sim::ExecutionReport> execution;
-  double planned_at_s = 0;  ///< simulated time
-  int attempt = 1;          ///< 2, 3: a repair, planned again from the state the failure left
-  std::string repairs;      ///< the failure this attempt repairs
-  double ready_wall_s = 0;  ///< wall time since the run began when the plan was ready
 };
 
 struct ObjectState {
@@ -75,7 +96,12 @@ struct RunResult {
   std::vector<core::LocationSpec> locations;
   std::vector<core::TaskDescription> deduced;
   std::vector<core::RejectedEvent> rejected;
-  std::vector<TaskRun> tasks;
+  std::vector<TaskRun> tasks;  ///< every plan made or executed, in the order it was
+  std::map<std::uint64_t, TaskState> task_states;  ///< how each deduced task ended
+  std::vector<Request> requests;
+  std::vector<Reload> reloads;
+  /// Operator messages the session could not take (malformed, or commands it refused).
+  std::uint64_t operator_errors = 0;
   std::vector<ObjectState> objects;
   std::vector<std::pair<std::string, std::vector<std::string>>> composites;
   std::vector<actors::ActorMetrics> metrics;
@@ -95,27 +121,30 @@ struct RunResult {
 
 /// Where every event and task went. Each physical event deduction took ends as a drag (it
 /// moves the wireframe), a logical event a net took, or a rejection with a reason; each
-/// deduced task ends planned (and executed), needing the operator, or failed to plan. The
-/// unaccounted counts are what is left over; anything but 0 means something was lost.
+/// deduced task ends done (executed: its goal holds), cancelled by the operator, waiting on an
+/// open request to the operator, or failed (it cannot be planned at all). The unaccounted
+/// counts are what is left over; anything but 0 means something was lost.
 struct Balance {
   std::uint64_t events_in = 0, events_handled = 0, events_rejected = 0;
   std::int64_t events_unaccounted = 0;
-  std::uint64_t tasks_deduced = 0, tasks_planned = 0, tasks_needing_operator = 0, tasks_failed = 0;
+  std::uint64_t tasks_deduced = 0, tasks_done = 0, tasks_cancelled = 0,
+                tasks_needing_operator = 0, tasks_failed = 0;
   std::int64_t tasks_unaccounted = 0;
+  std::uint64_t requests_opened = 0, requests_open = 0;
 };
 [[nodiscard]] Balance balance(const RunResult& r);
 
-/// Runs `scenario` to the end. Fails (with a message) only when the runtime itself cannot be
-/// set up (e.g. the workcell cannot be built, or a crash is asked of an actor that does not
-/// exist: the message then starts with kNoSuchActor); a task that cannot be planned or executed
-/// is part of the result.
+/// What `mrs run` exits with: 1 if a task failed (it cannot be planned at all), else 4 if a
+/// task waits on the operator (an open request), else 0.
+[[nodiscard]] int exit_code(const RunResult& r);
+
+/// Runs the session to the end: the script's last event (or the live source's end), then the
+/// work in hand. Fails (with a message) only when the runtime itself cannot be set up (e.g. the
+/// workcell cannot be built, or a crash is asked of an actor that does not exist: the message
+/// then starts with kNoSuchActor); a task that cannot be planned or executed is part of the
+/// result.
 inline constexpr std::string_view kNoSuchActor = "no actor named";
 [[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario,
                                           const RunOptions& options);
 
-/// The report (docs/report-format.md).
-[[nodiscard]] nlohmann::json report_json(const RunResult& r);
-/// What a person reads at the end of `mrs run`.
-[[nodiscard]] std::string summary_text(const RunResult& r);
-
-}  // namespace mrs::app
+}  // namespace mrs::session

@@ -1,0 +1,79 @@
+#pragma once
+
+/// The operator protocol, version 1 (docs/operator-protocol.md): JSON messages between a live
+/// session and its operators. `mrs run --operator jsonl` carries them as JSON Lines on standard
+/// input and output; the browser front end carries the same messages over WebSocket.
+
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "mrs/config/scenario.hpp"
+#include "mrs/core/events.hpp"
+#include "mrs/core/result.hpp"
+#include "mrs/planner/solver.hpp"
+#include "mrs/session/policy.hpp"
+
+namespace mrs::session {
+
+inline constexpr int kProtocolVersion = 1;
+/// A message longer than this is refused whole (the line is read no further than needed).
+inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
+/// Names, refs and other strings in a message.
+inline constexpr std::size_t kMaxStringBytes = 256;
+
+/// `hello`: who the operator is and how its plans are handled.
+struct Hello {
+  int version = kProtocolVersion;
+  std::string operator_id;
+  std::optional<bool> approval;
+  std::string ref;
+};
+/// `select`, `drag`, `release`: a physical event (time_s < 0: now).
+struct OperatorEvent {
+  config::ScriptEvent event;
+  std::string ref;
+  /// Taken in by deduction's admission control where it entered the session (the driver):
+  /// its place is given back once deduction has handled or rejected it.
+  bool admitted = false;
+};
+/// `state`: the operator asks for the scene as it is now.
+struct StateQuery {
+  std::string ref;
+};
+using OperatorMessage = std::variant<Hello, OperatorEvent, core::OperatorCommand, StateQuery>;
+
+/// A message the session could not take, and why (for an `error` reply).
+struct ProtocolError {
+  std::string message;
+  std::string ref;  ///< the message's ref, when it could be read
+};
+
+/// Parses one message. `default_operator` names the sender when the message does not (the
+/// connection's operator, from its hello). Every field is checked: unknown types and fields,
+/// wrong types, strings over kMaxStringBytes and messages over kMaxMessageBytes are errors.
+[[nodiscard]] core::Result<OperatorMessage, ProtocolError> parse_message(
+    std::string_view text, const std::string& default_operator);
+
+// ---- to the operator
+
+[[nodiscard]] nlohmann::json error_message(const ProtocolError& e, std::uint64_t line = 0);
+[[nodiscard]] nlohmann::json reply_message(const CommandReply& r);
+[[nodiscard]] nlohmann::json task_message(const TaskNotice& n, double time_s);
+[[nodiscard]] nlohmann::json plan_message(const TaskRun& run, std::uint64_t task);
+[[nodiscard]] nlohmann::json execution_message(const TaskRun& run, std::uint64_t task);
+[[nodiscard]] nlohmann::json request_json(const Request& r);
+[[nodiscard]] nlohmann::json request_opened_message(const Request& r);
+[[nodiscard]] nlohmann::json request_closed_message(const RequestClosed& c, double time_s);
+[[nodiscard]] nlohmann::json rejected_message(const core::RejectedEvent& e);
+[[nodiscard]] nlohmann::json step_message(const sim::StepDone& d, std::uint64_t task);
+/// The cell as it is (`welcome` after a hello, `scene` for a state query): robots, objects with
+/// their solids and wireframes, locations.
+[[nodiscard]] nlohmann::json scene_message(const config::Scenario& s,
+                                           const std::vector<sim::Snapshot::Object>& objects,
+                                           double time_s, const char* type);
+
+}  // namespace mrs::session

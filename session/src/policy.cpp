@@ -1,0 +1,791 @@
+#include "mrs/session/policy.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
+
+namespace mrs::session {
+namespace {
+
+const char* step_kind(planner::StepKind k) {
+  switch (k) {
+    case planner::StepKind::kMoveTo:
+      return "move_to";
+    case planner::StepKind::kGrasp:
+      return "grasp";
+    case planner::StepKind::kRelease:
+      return "release";
+    case planner::StepKind::kHold:
+      return "hold";
+    case planner::StepKind::kWeld:
+      return "weld";
+  }
+  return "?";
+}
+
+const planner::PlanStep* step_of(const planner::Plan& p, const std::string& id) {
+  auto it = std::find_if(p.steps.begin(), p.steps.end(),
+                         [&](const planner::PlanStep& s) { return s.id == id; });
+  return it == p.steps.end() ? nullptr : &*it;
+}
+
+std::set<std::string> done_ok(const sim::ExecutionReport& e) {
+  std::set<std::string> out;
+  for (const auto& s : e.steps) {
+    if (s.outcome.ok) out.insert(s.id);
+  }
+  return out;
+}
+
+/// The steps whose completion is the task's goal: its welds, or else the last release of each
+/// of the task's objects (where the object was put).
+std::vector<std::string> goal_steps(const planner::Plan& p, const core::TaskDescription& t) {
+  std::vector<std::string> welds;
+  for (const auto& s : p.steps) {
+    if (s.kind == planner::StepKind::kWeld) welds.push_back(s.id);
+  }
+  if (!welds.empty()) return welds;
+  std::vector<std::string> out;
+  for (const auto& o : t.objects) {
+    const planner::PlanStep* last = nullptr;
+    for (const auto& s : p.steps) {
+      if (s.kind == planner::StepKind::kRelease && s.object == o) last = &s;
+    }
+    if (!last) return {};  // the plan never puts the object down: no goal step to know
+    out.push_back(last->id);
+  }
+  return out;
+}
+
+bool goal_reached(const planner::Plan& p, const core::TaskDescription& t,
+                  const sim::ExecutionReport& e) {
+  const auto goal = goal_steps(p, t);
+  const auto ok = done_ok(e);
+  return !goal.empty() &&
+         std::all_of(goal.begin(), goal.end(), [&](const auto& id) { return ok.count(id) > 0; });
+}
+
+/// The steps of `p` that did not complete, in their order, waiting only for each other.
+planner::Plan remainder_of(const planner::Plan& p, const sim::ExecutionReport& e) {
+  const auto ok = done_ok(e);
+  planner::Plan r = p;
+  r.alternatives.clear();
+  r.steps.clear();
+  for (const auto& s : p.steps) {
+    if (ok.count(s.id)) continue;
+    planner::PlanStep k = s;
+    k.after.erase(std::remove_if(k.after.begin(), k.after.end(),
+                                 [&](const std::string& d) { return ok.count(d) > 0; }),
+                  k.after.end());
+    r.steps.push_back(std::move(k));
+  }
+  return r;
+}
+
+/// What failed, independent of when: the failed step's robot, primitive and object and the
+/// reason without its numbers (times, distances).
+std::string failure_key(const planner::Plan& p, const sim::ExecutionReport& e) {
+  for (const auto& s : e.steps) {
+    if (s.outcome.ok) continue;
+    const auto* step = step_of(p, s.id);
+    std::string reason;
+    for (char c : s.outcome.reason) {
+      if (!std::isdigit(static_cast<unsigned char>(c))) reason += c;
+    }
+    return fmt::format("{} {} {}: {}", s.robot, s.primitive, step ? step->object : "", reason);
+  }
+  return e.interrupted ? "interrupted" : e.failure;
+}
+
+std::string failed_step_text(const planner::Plan& p, const sim::ExecutionReport& e) {
+  for (const auto& s : e.steps) {
+    if (s.outcome.ok) continue;
+    const auto* step = step_of(p, s.id);
+    return fmt::format("step {} ({} {}{}{}): {}", s.id, s.robot, s.primitive,
+                       step && !step->object.empty() ? " " : "", step ? step->object : "",
+                       s.outcome.reason);
+  }
+  return e.failure;
+}
+
+std::vector<std::string> robots_of(const planner::Plan& p) {
+  std::set<std::string> r;
+  for (const auto& s : p.steps) r.insert(s.robot);
+  return {r.begin(), r.end()};
+}
+
+std::vector<Proposal> proposals_of(const planner::Plan& best) {
+  // What each robot does to each object, by (primitive, object): the differences a person
+  // reads ("grasp metal_part_1: robot_2 -> robot_1"); moves are implied by them.
+  auto roles = [](const planner::Plan& p) {
+    std::map<std::string, std::string> out;
+    for (const auto& s : p.steps) {
+      if (s.kind == planner::StepKind::kMoveTo || s.object.empty()) continue;
+      auto& who = out[fmt::format("{} {}", step_kind(s.kind), s.object)];
+      if (who.find(s.robot) == std::string::npos) who += (who.empty() ? "" : "+") + s.robot;
+    }
+    return out;
+  };
+  const auto base = roles(best);
+  std::vector<Proposal> out;
+  out.push_back({1, best.makespan_s, robots_of(best), best.steps.size(), {}});
+  for (std::size_t i = 0; i < best.alternatives.size(); ++i) {
+    const auto& a = best.alternatives[i];
+    Proposal pr{static_cast<int>(i) + 2, a.makespan_s, robots_of(a), a.steps.size(), {}};
+    const auto mine = roles(a);
+    for (const auto& [what, who] : mine) {
+      auto it = base.find(what);
+      if (it == base.end()) {
+        pr.differences.push_back(fmt::format("{}: {} (not in plan 1)", what, who));
+      } else if (it->second != who) {
+        pr.differences.push_back(fmt::format("{}: {} -> {}", what, it->second, who));
+      }
+    }
+    for (const auto& [what, who] : base) {
+      if (!mine.count(what)) pr.differences.push_back(fmt::format("{}: not done ({})", what, who));
+    }
+    pr.differences.push_back(fmt::format("estimated makespan {:+.1f} s", a.makespan_s - best.makespan_s));
+    out.push_back(std::move(pr));
+  }
+  return out;
+}
+
+void take(std::map<std::string, int>& c, const std::string& k) { ++c[k]; }
+void give(std::map<std::string, int>& c, const std::string& k) {
+  if (auto it = c.find(k); it != c.end() && --it->second == 0) c.erase(it);
+}
+
+/// What executing a plan takes: its robots, the task's objects and every object it moves.
+std::pair<std::set<std::string>, std::set<std::string>> takes(const planner::Plan& p,
+                                                              const core::TaskDescription& t) {
+  std::set<std::string> robots, objects(t.objects.begin(), t.objects.end());
+  for (const auto& s : p.steps) {
+    robots.insert(s.robot);
+    for (const auto* o : {&s.object, &s.other}) {
+      if (!o->empty()) objects.insert(*o);
+    }
+  }
+  return {std::move(robots), std::move(objects)};
+}
+
+std::string joined(const std::vector<std::string>& v) { return fmt::format("{}", fmt::join(v, ", ")); }
+
+}  // namespace
+
+const char* to_string(TaskState s) noexcept {
+  switch (s) {
+    case TaskState::kWaiting:
+      return "waiting";
+    case TaskState::kPlanning:
+      return "planning";
+    case TaskState::kAwaitingApproval:
+      return "awaiting_approval";
+    case TaskState::kExecuting:
+      return "executing";
+    case TaskState::kAwaitingOperator:
+      return "awaiting_operator";
+    case TaskState::kDone:
+      return "done";
+    case TaskState::kCancelled:
+      return "cancelled";
+    case TaskState::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+bool is_final(TaskState s) noexcept {
+  return s == TaskState::kDone || s == TaskState::kCancelled || s == TaskState::kFailed;
+}
+
+const char* to_string(Request::Kind k) noexcept {
+  switch (k) {
+    case Request::Kind::kNeedsUser:
+      return "needs_user";
+    case Request::Kind::kExecution:
+      return "execution_failed";
+    case Request::Kind::kInterrupted:
+      return "interrupted";
+    case Request::Kind::kApproval:
+      return "approval";
+  }
+  return "?";
+}
+
+Policy::Policy(Options options) : options_(std::move(options)) {}
+
+void Policy::set_approval(const std::string& operator_id, bool on) {
+  approval_by_operator_[operator_id] = on;
+}
+
+bool Policy::wants_approval(const Task& t) const {
+  auto it = approval_by_operator_.find(t.desc.operator_id);
+  return it != approval_by_operator_.end() ? it->second : options_.approval;
+}
+
+std::map<std::uint64_t, TaskState> Policy::states() const {
+  std::map<std::uint64_t, TaskState> out;
+  for (const auto& [seq, t] : tasks_) out[seq] = t.state;
+  return out;
+}
+
+bool Policy::idle() const noexcept {
+  return std::none_of(tasks_.begin(), tasks_.end(), [](const auto& kv) {
+    const auto s = kv.second.state;
+    return s == TaskState::kWaiting || s == TaskState::kPlanning || s == TaskState::kExecuting;
+  });
+}
+
+std::size_t Policy::open_requests() const noexcept {
+  return static_cast<std::size_t>(
+      std::count_if(requests_.begin(), requests_.end(), [](const Request& r) { return r.open; }));
+}
+
+void Policy::notify(const Task& t, std::string detail, Commands& out) const {
+  out.push_back(TaskNotice{t.desc.seq, t.desc.action, t.desc.objects, t.state, std::move(detail)});
+}
+
+void Policy::claim_objects(const Task& t, int delta) {
+  for (const auto& o : t.desc.objects) {
+    if (delta > 0) {
+      take(objects_, o);
+    } else {
+      give(objects_, o);
+    }
+  }
+}
+
+bool Policy::clashes(const planner::Plan& p, const Task& t) const {
+  const auto [robots, objects] = takes(p, t.desc);
+  return std::any_of(robots.begin(), robots.end(),
+                     [&](const auto& x) { return robots_.count(x) > 0; }) ||
+         std::any_of(objects.begin(), objects.end(),
+                     [&](const auto& x) { return objects_.count(x) > 0; });
+}
+
+Commands Policy::task_deduced(core::TaskDescription t, double /*now_s*/) {
+  Commands out;
+  spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action,
+               fmt::join(t.objects, ", "), t.seq);
+  deduced_.push_back(t);
+  Task task;
+  task.desc = std::move(t);
+  task.order = next_order_++;
+  const auto seq = task.desc.seq;
+  auto& stored = tasks_.insert_or_assign(seq, std::move(task)).first->second;
+  waiting_.push_back(seq);
+  notify(stored, "deduced", out);
+  pump(out);
+  return out;
+}
+
+void Policy::requeue(Task& t) {
+  t.state = TaskState::kWaiting;
+  const auto at = std::upper_bound(
+      waiting_.begin(), waiting_.end(), t.order,
+      [&](std::uint64_t order, std::uint64_t seq) { return order < tasks_.at(seq).order; });
+  waiting_.insert(at, t.desc.seq);
+}
+
+void Policy::pump(Commands& out) {
+  const bool planning = std::any_of(tasks_.begin(), tasks_.end(), [](const auto& kv) {
+    return kv.second.state == TaskState::kPlanning;
+  });
+  if (!planning) {
+    for (auto& r : reloads_) {
+      if (r.applied) continue;
+      r.applied = true;  // between plans: none is being made
+      out.push_back(ApplyReloadCmd{r.id});
+    }
+  }
+  // Objects of tasks that wait (to be planned, or on the operator): later tasks of them wait.
+  std::set<std::string> behind;
+  for (const auto& [seq, t] : tasks_) {
+    if (t.state == TaskState::kAwaitingOperator) behind.insert(t.desc.objects.begin(), t.desc.objects.end());
+  }
+  for (auto it = waiting_.begin(); it != waiting_.end();) {
+    Task& t = tasks_.at(*it);
+    const auto& objs = t.desc.objects;
+    bool blocked = t.deferred_at == generation_ ||
+                   std::any_of(objs.begin(), objs.end(), [&](const std::string& o) {
+                     return objects_.count(o) || behind.count(o);
+                   });
+    // The rest of a plan whose goal holds is executed as it is, once its robots are free.
+    if (!blocked && t.remainder && clashes(*t.remainder, t)) {
+      t.deferred_at = generation_;
+      blocked = true;
+    }
+    if (blocked) {
+      behind.insert(objs.begin(), objs.end());
+      ++it;
+      continue;
+    }
+    it = waiting_.erase(it);
+    if (t.remainder) {
+      TaskRun run{t.desc, *t.remainder, std::nullopt, 0, ++t.attempts, t.repairs, "remainder", 0};
+      t.remainder.reset();
+      execute(t, std::move(run), false, out);
+      continue;
+    }
+    start_planning(t, out);
+  }
+}
+
+void Policy::start_planning(Task& t, Commands& out) {
+  claim_objects(t, +1);
+  t.robots_taken.clear();
+  for (const auto& [rb, n] : robots_) t.robots_taken.push_back(rb);
+  t.generation = generation_;
+  t.state = TaskState::kPlanning;
+  for (auto& r : reloads_) {
+    if (r.applied && r.from_task == 0) r.from_task = t.desc.seq;
+  }
+  out.push_back(PlanCmd{t.desc, t.bypass, t.bypassed_by});
+  notify(t, t.attempts ? fmt::format("planning again (attempt {})", t.attempts + 1) : "planning",
+         out);
+}
+
+bool Policy::described(std::uint64_t seq, core::WorkcellModel& model, double now_s) {
+  auto it = tasks_.find(seq);
+  if (it == tasks_.end() || it->second.state != TaskState::kPlanning) return false;
+  Task& t = it->second;
+  t.robots_taken.clear();
+  for (auto& r : model.robots) {
+    if (robots_.count(r.id)) {
+      r.available = false;  // executing another plan
+      t.robots_taken.push_back(r.id);
+    }
+  }
+  t.described_at_s = now_s;
+  return true;
+}
+
+Commands Policy::plan_ready(core::TaskDescription task, planner::Plan plan, double now_s,
+                            double wall_s) {
+  Commands out;
+  const auto seq = task.seq;
+  auto found = tasks_.find(seq);
+  if (found == tasks_.end() || found->second.state != TaskState::kPlanning || ready_.count(seq))
+    return out;  // not asked for
+  ready_.emplace(seq, std::pair{std::move(task), std::move(plan)});
+  // Plans are applied in the order of their tasks, not as they arrive (planners run side by
+  // side): the same cell gives the same plans on any runtime and seed.
+  for (;;) {
+    const Task* first = nullptr;
+    for (const auto& [s, t] : tasks_) {
+      if (t.state == TaskState::kPlanning && (!first || t.order < first->order)) first = &t;
+    }
+    if (!first) break;
+    auto it = ready_.find(first->desc.seq);
+    if (it == ready_.end()) break;  // the earliest task's plan is still being made
+    auto next = std::move(it->second.second);
+    ready_.erase(it);
+    apply(tasks_.at(first->desc.seq), std::move(next), now_s, wall_s, out);
+  }
+  return out;
+}
+
+void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Commands& out) {
+  claim_objects(t, -1);
+  const bool planned = plan.status == planner::Plan::Status::kPlanned;
+  const bool clash = planned && clashes(plan, t);
+  if (clash || (!planned && !t.robots_taken.empty())) {
+    spdlog::debug("task {} waits: {}", t.desc.seq,
+                  clash ? "another plan took its robots"
+                        : "planned while robots were taken: " + joined(t.robots_taken));
+    t.deferred_at = clash ? kNever : t.generation;
+    t.robots_taken.clear();
+    requeue(t);
+    pump(out);
+    out.push_back(EndPlanningCmd{});  // after pump's own pauses: the same sender
+    return;
+  }
+  TaskRun run{t.desc, std::move(plan), std::nullopt, t.described_at_s, ++t.attempts, t.repairs,
+              "", wall_s};
+  const auto& p = run.plan;
+  if (planned) {
+    spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action,
+                 t.desc.seq, p.pattern, p.steps.size(), p.makespan_s);
+    if (wants_approval(t)) {
+      t.proposal = run.plan;
+      run.origin = "proposed";
+      runs_.push_back(std::move(run));
+      out.push_back(PlanNotice{t.desc.seq, runs_.size() - 1});
+      claim_objects(t, +1);  // its objects stay its own while the operator decides
+      Request r;
+      r.kind = Request::Kind::kApproval;
+      r.pattern = t.proposal->pattern;
+      r.objects = t.desc.objects;
+      r.message = fmt::format("approve a plan for {} of {}: {} ranked plan(s)", t.desc.action,
+                              joined(t.desc.objects), 1 + t.proposal->alternatives.size());
+      r.accepts = {"approve", "reject", "cancel"};
+      r.proposals = proposals_of(*t.proposal);
+      open_request(t, std::move(r), now_s, out);
+      pump(out);
+      out.push_back(EndPlanningCmd{});
+      return;
+    }
+    execute(t, std::move(run), true, out);
+    pump(out);  // a reload waiting for this plan takes effect now
+    return;
+  }
+  const auto user = p.user_request;
+  const auto failure = p.failure;
+  runs_.push_back(std::move(run));
+  out.push_back(PlanNotice{t.desc.seq, runs_.size() - 1});
+  if (user) {
+    spdlog::warn("{} (task {}) needs the operator: {} [{}]", t.desc.action, t.desc.seq,
+                 user->message, user->constraint);
+    Request r;
+    r.kind = Request::Kind::kNeedsUser;
+    r.pattern = user->pattern;
+    r.constraint = user->constraint;
+    r.variable = user->variable;
+    r.objects = t.desc.objects;
+    for (const auto& o : user->objects) {
+      if (std::find(r.objects.begin(), r.objects.end(), o) == r.objects.end()) r.objects.push_back(o);
+    }
+    r.message = user->message;
+    r.chain = user->chain;
+    r.bypassable = user->bypassable;
+    r.accepts = {"retry", "robot_available", "cancel"};
+    if (r.bypassable) r.accepts.insert(r.accepts.begin() + 2, "bypass");
+    open_request(t, std::move(r), now_s, out);
+  } else {
+    spdlog::warn("{} (task {}) cannot be planned: {}", t.desc.action, t.desc.seq, failure);
+    finish(t, TaskState::kFailed, failure, out);
+  }
+  pump(out);
+  out.push_back(EndPlanningCmd{});
+}
+
+void Policy::execute(Task& t, TaskRun run, bool ends_planning, Commands& out) {
+  auto [robots, objects] = takes(run.plan, t.desc);
+  for (const auto& r : robots) take(robots_, r);
+  for (const auto& o : objects) take(objects_, o);
+  t.robots = std::move(robots);
+  t.objects = std::move(objects);
+  const auto id = next_plan_++;
+  executing_[id] = t.desc.seq;
+  t.plan_id = id;
+  t.state = TaskState::kExecuting;
+  t.run_index = runs_.size();
+  auto plan = run.plan;
+  runs_.push_back(std::move(run));
+  out.push_back(PlanNotice{t.desc.seq, t.run_index});
+  out.push_back(ExecuteCmd{id, std::move(plan), ends_planning});
+  notify(t, fmt::format("executing plan {}", id), out);
+}
+
+Commands Policy::reports(std::vector<sim::ExecutionReport> batch, double now_s) {
+  Commands out;
+  std::sort(batch.begin(), batch.end(), [](const auto& a, const auto& b) { return a.plan < b.plan; });
+  for (auto& e : batch) handle(std::move(e), now_s, out);
+  pump(out);
+  return out;
+}
+
+void Policy::handle(sim::ExecutionReport e, double now_s, Commands& out) {
+  auto node = executing_.extract(e.plan);
+  if (node.empty()) return;
+  Task& t = tasks_.at(node.mapped());
+  for (const auto& rb : t.robots) give(robots_, rb);
+  for (const auto& o : t.objects) give(objects_, o);
+  t.robots.clear();
+  t.objects.clear();
+  ++generation_;  // robots were given back: waiting tasks may now find a way
+  auto& run = runs_[t.run_index];
+  run.execution = e;
+  out.push_back(ExecutionNotice{t.desc.seq, t.run_index});
+  // The composites the simulation made, whatever else happened.
+  for (const auto& c : e.composites) {
+    out.push_back(AnnounceCmd{core::ObjectCreated{c.id, "composite", true, c.parts}});
+  }
+  if (e.ok) {
+    spdlog::info("executed task {}: makespan {:.2f} s, {} steps", t.desc.seq, e.makespan_s,
+                 e.steps.size());
+    finish(t, TaskState::kDone, "executed", out);
+    return;
+  }
+  const auto& plan = run.plan;
+  // Once the goal held (the weld was made), what follows only finishes the plan.
+  const bool goal = t.goal_held = t.goal_held || goal_reached(plan, t.desc, e);
+  if (goal) {
+    t.remainder = remainder_of(plan, e);
+  } else {
+    t.remainder.reset();
+  }
+  if (e.interrupted) {
+    const auto then = std::exchange(t.after_interrupt, "ask");
+    spdlog::warn("task {} interrupted by the operator ({})", t.desc.seq, then);
+    t.last_failure.clear();
+    if (then == "cancel") {
+      finish(t, TaskState::kCancelled, "interrupted and cancelled by the operator", out);
+    } else if (then == "replan") {
+      retry(t, "interrupted by the operator", out);
+    } else {
+      Request r;
+      r.kind = Request::Kind::kInterrupted;
+      r.pattern = plan.pattern;
+      r.objects = t.desc.objects;
+      r.message = fmt::format(
+          "task {} ({}) was interrupted: the robots finished the primitives under way and keep "
+          "what they hold{}",
+          t.desc.seq, t.desc.action, goal ? "; its goal holds, what is left is getting clear" : "");
+      r.accepts = {"retry", "robot_available", "cancel"};
+      open_request(t, std::move(r), now_s, out);
+    }
+    return;
+  }
+  spdlog::warn("execution of task {} failed: {}", t.desc.seq, e.failure);
+  const auto key = failure_key(plan, e);
+  const bool repeat = key == t.last_failure;
+  t.last_failure = key;
+  if (repeat || t.attempts >= options_.max_attempts) {
+    Request r;
+    r.kind = Request::Kind::kExecution;
+    r.pattern = plan.pattern;
+    r.objects = t.desc.objects;
+    r.message =
+        repeat ? fmt::format("{} failed again the same way; repairing would repeat it{}",
+                             failed_step_text(plan, e),
+                             goal ? " (the task's goal holds: what is left is getting clear)" : "")
+               : fmt::format("{} attempts failed; the last: {}", t.attempts,
+                             failed_step_text(plan, e));
+    r.accepts = {"retry", "robot_available", "cancel"};
+    t.repairs = e.failure;
+    open_request(t, std::move(r), now_s, out);
+    return;
+  }
+  retry(t, e.failure, out);
+}
+
+void Policy::retry(Task& t, std::string why, Commands& out) {
+  spdlog::info("{} task {} (attempt {}): {}", t.remainder ? "finishing" : "repairing", t.desc.seq,
+               t.attempts + 1, why);
+  t.repairs = std::move(why);
+  t.deferred_at = kNever;
+  requeue(t);
+  notify(t, t.remainder ? "waiting to finish what is left of its plan" : "waiting to be planned again",
+         out);
+}
+
+void Policy::open_request(Task& t, Request r, double now_s, Commands& out) {
+  r.id = requests_.size() + 1;
+  r.task = t.desc.seq;
+  r.action = t.desc.action;
+  r.opened_at_s = now_s;
+  t.state = r.kind == Request::Kind::kApproval ? TaskState::kAwaitingApproval
+                                                : TaskState::kAwaitingOperator;
+  t.request = r.id;
+  spdlog::warn("request {} opened for task {}: {}", r.id, t.desc.seq, r.message);
+  const auto message = r.message;
+  requests_.push_back(std::move(r));
+  out.push_back(RequestOpened{t.request});
+  notify(t, fmt::format("request {}: {}", t.request, message), out);
+}
+
+void Policy::close_request(Task& t, const std::string& how, double now_s, Commands& out) {
+  if (!t.request) return;
+  auto& r = requests_[t.request - 1];
+  r.open = false;
+  r.closed_at_s = now_s;
+  r.closed_by = how;
+  out.push_back(RequestClosed{r.id, t.desc.seq, how});
+  t.request = 0;
+}
+
+void Policy::finish(Task& t, TaskState s, std::string detail, Commands& out) {
+  t.state = s;
+  t.remainder.reset();
+  t.proposal.reset();
+  notify(t, std::move(detail), out);
+}
+
+Commands Policy::reload_checked(std::string requested_by, std::string ref, double now_s) {
+  Commands out;
+  Reload r;
+  r.id = reloads_.size() + 1;
+  r.requested_by = std::move(requested_by);
+  r.requested_at_s = now_s;
+  reloads_.push_back(r);
+  out.push_back(CommandReply{std::move(ref), "reload", true, "",
+                             "task nets and patterns read; in force from the next plan made"});
+  pump(out);
+  return out;
+}
+
+Commands Policy::command(const core::OperatorCommand& c, double now_s) {
+  using K = core::OperatorCommand::Kind;
+  Commands out;
+  CommandReply reply{c.ref, core::to_string(c.kind), true, "", ""};
+  auto fail = [&](std::string why) {
+    reply.ok = false;
+    reply.error = std::move(why);
+    spdlog::warn("{} from {} refused: {}", reply.command, c.operator_id, reply.error);
+    out.push_back(reply);
+    return out;
+  };
+  const std::string who = c.operator_id.empty() ? "the operator" : c.operator_id;
+  Request* req = nullptr;
+  Task* task = nullptr;
+  if (c.request != 0) {
+    if (c.request > requests_.size()) return fail(fmt::format("there is no request {}", c.request));
+    req = &requests_[c.request - 1];
+    if (!req->open) {
+      return fail(fmt::format("request {} is closed ({} at t={:.1f}s)", c.request, req->closed_by,
+                              req->closed_at_s));
+    }
+    const std::string name = core::to_string(c.kind);
+    if (std::find(req->accepts.begin(), req->accepts.end(), name) == req->accepts.end()) {
+      return fail(fmt::format("request {} ({}) does not accept '{}'; it accepts: {}", c.request,
+                              to_string(req->kind), name, joined(req->accepts)));
+    }
+    task = &tasks_.at(req->task);
+  }
+  auto needs_request = [&](const char* what) {
+    return fail(fmt::format("{} answers a request: give its id (\"request\")", what));
+  };
+  const auto how = fmt::format("{} by {}", core::to_string(c.kind), who);
+  switch (c.kind) {
+    case K::kRetry:
+      if (!req) return needs_request("retry");
+      close_request(*task, how, now_s, out);
+      retry(*task, "the operator changed the cell (retry)", out);
+      break;
+    case K::kRobotAvailable: {
+      if (!options_.robots.count(c.robot)) {
+        return fail(fmt::format("there is no robot '{}'; the robots are: {}", c.robot,
+                                fmt::join(options_.robots, ", ")));
+      }
+      out.push_back(SetAvailableCmd{c.robot, c.on});
+      ++generation_;  // waiting tasks may find a way with it (or must plan without it)
+      reply.detail = fmt::format("{} is {}", c.robot, c.on ? "available" : "unavailable");
+      if (req) {
+        close_request(*task, fmt::format("robot_available {} {} by {}", c.robot, c.on, who), now_s,
+                      out);
+        retry(*task, fmt::format("{} is {} again", c.robot, c.on ? "available" : "unavailable"),
+              out);
+      }
+      break;
+    }
+    case K::kBypass:
+      if (!req) return needs_request("bypass");
+      if (c.constraint.empty()) return fail("bypass names the constraint (\"constraint\")");
+      if (c.constraint != req->constraint) {
+        return fail(fmt::format("request {} is about {}, not {}", req->id, req->constraint,
+                                c.constraint));
+      }
+      if (!req->bypassable) {
+        return fail(fmt::format(
+            "{} cannot be bypassed: pattern {} marks it safety-critical (no 'bypass: true')",
+            req->constraint, req->pattern));
+      }
+      task->bypass.insert(c.constraint);
+      task->bypassed_by = fmt::format("{} (request {})", who, req->id);
+      close_request(*task, fmt::format("bypass {} by {}", c.constraint, who), now_s, out);
+      retry(*task, "the operator bypassed " + c.constraint, out);
+      break;
+    case K::kCancel: {
+      if (!req) {
+        auto it = tasks_.find(c.task);
+        if (c.task == 0 || it == tasks_.end()) {
+          return fail(c.task ? fmt::format("there is no task {}", c.task)
+                             : "cancel names a request (\"request\") or a task (\"task\")");
+        }
+        task = &it->second;
+        switch (task->state) {
+          case TaskState::kWaiting:
+            waiting_.erase(std::find(waiting_.begin(), waiting_.end(), task->desc.seq));
+            break;
+          case TaskState::kAwaitingOperator:
+          case TaskState::kAwaitingApproval:
+            req = &requests_[task->request - 1];
+            break;
+          case TaskState::kExecuting:
+            return fail(fmt::format("task {} is executing: interrupt it first", c.task));
+          case TaskState::kPlanning:
+            return fail(fmt::format("task {} is being planned: cancel it when its plan is ready",
+                                    c.task));
+          default:
+            return fail(fmt::format("task {} has ended ({})", c.task, to_string(task->state)));
+        }
+      }
+      if (task->state == TaskState::kAwaitingApproval) claim_objects(*task, -1);
+      close_request(*task, how, now_s, out);
+      finish(*task, TaskState::kCancelled, "cancelled by " + who, out);
+      break;
+    }
+    case K::kApprove: {
+      if (!req) return needs_request("approve");
+      const auto& best = *task->proposal;
+      const int n = 1 + static_cast<int>(best.alternatives.size());
+      if (c.alternative < 1 || c.alternative > n) {
+        return fail(fmt::format("request {} offers plans 1 to {}, not {}", req->id, n,
+                                c.alternative));
+      }
+      planner::Plan chosen =
+          c.alternative == 1 ? best : best.alternatives[static_cast<std::size_t>(c.alternative - 2)];
+      claim_objects(*task, -1);
+      if (clashes(chosen, *task)) {
+        claim_objects(*task, +1);
+        return fail(fmt::format(
+            "plan {} needs a robot or object another plan is using now: approve it when that "
+            "plan ends, or reject with replan",
+            c.alternative));
+      }
+      if (c.alternative != 1) {
+        // An alternative carries no explanation or tree of its own: the best one's, for the record.
+        if (chosen.tree.pattern.empty()) chosen.tree = best.tree;
+      }
+      close_request(*task, fmt::format("approve {} by {}", c.alternative, who), now_s, out);
+      TaskRun run{task->desc, std::move(chosen), std::nullopt, task->described_at_s,
+                  task->attempts, task->repairs, fmt::format("approved {}", c.alternative), 0};
+      task->proposal.reset();
+      execute(*task, std::move(run), false, out);
+      break;
+    }
+    case K::kReject:
+      if (!req) return needs_request("reject");
+      claim_objects(*task, -1);
+      close_request(*task, how, now_s, out);
+      task->proposal.reset();
+      if (c.replan) {
+        retry(*task, "the operator rejected the plan", out);
+      } else {
+        finish(*task, TaskState::kCancelled, "plan rejected by " + who, out);
+      }
+      break;
+    case K::kInterrupt: {
+      auto it = tasks_.find(c.task);
+      if (c.task == 0 || it == tasks_.end()) {
+        return fail(c.task ? fmt::format("there is no task {}", c.task)
+                           : "interrupt names the task (\"task\")");
+      }
+      if (it->second.state != TaskState::kExecuting) {
+        return fail(fmt::format("task {} is not executing (it is {})", c.task,
+                                to_string(it->second.state)));
+      }
+      if (c.then != "ask" && c.then != "replan" && c.then != "cancel") {
+        return fail(fmt::format("interrupt's \"then\" is ask, replan or cancel, not '{}'", c.then));
+      }
+      it->second.after_interrupt = c.then;
+      out.push_back(InterruptCmd{it->second.plan_id});
+      break;
+    }
+    case K::kApproval:
+      set_approval(c.operator_id, c.on);
+      reply.detail = fmt::format("plans of {}'s tasks {}", who,
+                                 c.on ? "wait for approval" : "execute at once");
+      break;
+    case K::kReload:
+      return fail("reload is read by the session, not by its policy");
+  }
+  out.insert(out.begin(), reply);
+  pump(out);
+  return out;
+}
+
+}  // namespace mrs::session

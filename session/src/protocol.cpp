@@ -1,0 +1,408 @@
+#include "mrs/session/protocol.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+#include "mrs/planner/plan_json.hpp"
+
+namespace mrs::session {
+namespace {
+
+using nlohmann::json;
+
+/// Reads the fields of one message, checking each; the first problem is kept.
+class Fields {
+ public:
+  Fields(const json& j, std::string type) : j_(j), type_(std::move(type)) {}
+
+  [[nodiscard]] bool ok() const noexcept { return error_.empty(); }
+  [[nodiscard]] const std::string& error() const noexcept { return error_; }
+  void fail(std::string why) {
+    if (error_.empty()) error_ = std::move(why);
+  }
+
+  void allow(std::initializer_list<const char*> keys) {
+    std::set<std::string> allowed{"type", "ref", "operator"};
+    for (const char* k : keys) allowed.insert(k);
+    for (const auto& [k, v] : j_.items()) {
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(fmt::format("unknown field '{}' in a '{}' message (it has: {})", clip(k), type_,
+                         list));
+        return;
+      }
+    }
+  }
+  [[nodiscard]] bool has(const char* key) const { return j_.contains(key); }
+
+  std::string text(const char* key, bool required) {
+    if (!j_.contains(key)) {
+      if (required) fail(fmt::format("a '{}' message needs \"{}\"", type_, key));
+      return {};
+    }
+    const auto& v = j_.at(key);
+    if (!v.is_string()) {
+      fail(fmt::format("\"{}\" is a string, not {}", key, v.type_name()));
+      return {};
+    }
+    auto s = v.get<std::string>();
+    if (s.size() > kMaxStringBytes) {
+      fail(fmt::format("\"{}\" is {} bytes long; at most {}", key, s.size(), kMaxStringBytes));
+      return {};
+    }
+    for (unsigned char c : s) {
+      if (c < 0x20 || c == 0x7f) {
+        fail(fmt::format("\"{}\" has a control character", key));
+        return {};
+      }
+    }
+    if (required && s.empty()) fail(fmt::format("\"{}\" is empty", key));
+    return s;
+  }
+  std::optional<bool> flag(const char* key, bool required) {
+    if (!j_.contains(key)) {
+      if (required) fail(fmt::format("a '{}' message needs \"{}\"", type_, key));
+      return std::nullopt;
+    }
+    const auto& v = j_.at(key);
+    if (!v.is_boolean()) {
+      fail(fmt::format("\"{}\" is true or false, not {}", key, v.type_name()));
+      return std::nullopt;
+    }
+    return v.get<bool>();
+  }
+  /// A whole number >= 1 (ids, ranks).
+  std::uint64_t count(const char* key, bool required) {
+    if (!j_.contains(key)) {
+      if (required) fail(fmt::format("a '{}' message needs \"{}\"", type_, key));
+      return 0;
+    }
+    const auto& v = j_.at(key);
+    if (v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() > 0)) {
+      const auto n = v.get<std::uint64_t>();
+      if (n >= 1 && n <= (std::uint64_t{1} << 53)) return n;
+    }
+    fail(fmt::format("\"{}\" is a whole number from 1, not {}", key, clip(v.dump())));
+    return 0;
+  }
+  std::optional<Eigen::Vector3d> vec3(const char* key) {
+    if (!j_.contains(key)) return std::nullopt;
+    const auto& v = j_.at(key);
+    if (!v.is_array() || v.size() != 3 ||
+        std::any_of(v.begin(), v.end(), [](const json& x) { return !x.is_number(); })) {
+      fail(fmt::format("\"{}\" is three numbers [x, y, z] in metres", key));
+      return std::nullopt;
+    }
+    Eigen::Vector3d out(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+    if (!out.allFinite() || out.cwiseAbs().maxCoeff() > 1e4) {
+      fail(fmt::format("\"{}\" is out of range (finite, within 10 km)", key));
+      return std::nullopt;
+    }
+    return out;
+  }
+
+  static std::string clip(const std::string& s) {
+    return s.size() <= 40 ? s : s.substr(0, 40) + "...";
+  }
+
+ private:
+  const json& j_;
+  std::string type_;
+  std::string error_;
+};
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+}  // namespace
+
+core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text,
+                                                           const std::string& default_operator) {
+  using core::Failure;
+  if (text.size() > kMaxMessageBytes) {
+    return Failure{ProtocolError{
+        fmt::format("a message of {} bytes is over the limit of {}", text.size(), kMaxMessageBytes),
+        ""}};
+  }
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ..."
+    std::string what = e.what();
+    if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
+    return Failure{ProtocolError{"not JSON: " + what, ""}};
+  }
+  if (!j.is_object()) {
+    return Failure{ProtocolError{
+        fmt::format("a message is a JSON object with a \"type\", not {}", j.type_name()), ""}};
+  }
+  std::string ref;
+  if (j.contains("ref")) {
+    const auto& r = j.at("ref");
+    if (r.is_string() && r.get<std::string>().size() <= kMaxStringBytes) {
+      ref = r.get<std::string>();
+    } else if (r.is_number_integer()) {
+      ref = r.dump();
+    } else {
+      return Failure{ProtocolError{"\"ref\" is a string of at most 256 bytes or a whole number", ""}};
+    }
+  }
+  auto error = [&](std::string why) { return Failure{ProtocolError{std::move(why), ref}}; };
+  if (!j.contains("type")) return error("a message needs \"type\"");
+  if (!j.at("type").is_string()) return error("\"type\" is a string");
+  const auto type = j.at("type").get<std::string>();
+  Fields f(j, type);
+  std::string op = f.text("operator", false);
+  if (op.empty()) op = default_operator;
+
+  if (type == "hello") {
+    f.allow({"v", "approval"});
+    Hello h;
+    h.ref = ref;
+    h.operator_id = op;
+    h.approval = f.flag("approval", false);
+    if (f.has("v")) {
+      const auto v = f.count("v", true);
+      if (f.ok() && v != static_cast<std::uint64_t>(kProtocolVersion)) {
+        f.fail(fmt::format("protocol version {} is not spoken here; this session speaks {}", v,
+                           kProtocolVersion));
+      }
+    }
+    if (!f.ok()) return error(f.error());
+    return OperatorMessage{std::move(h)};
+  }
+  if (type == "state") {
+    f.allow({});
+    if (!f.ok()) return error(f.error());
+    return OperatorMessage{StateQuery{ref}};
+  }
+  if (type == "select" || type == "drag" || type == "release") {
+    OperatorEvent e;
+    e.ref = ref;
+    auto& ev = e.event;
+    ev.time_s = -1;  // now
+    ev.operator_id = op;
+    if (type == "drag") {
+      f.allow({"object", "to", "position", "offset_m"});
+      ev.kind = core::PhysicalEvent::Kind::kDrag;
+      ev.location = f.text("to", false);
+      ev.position = f.vec3("position");
+      ev.offset_m = f.vec3("offset_m").value_or(Eigen::Vector3d::Zero());
+      if (f.ok() && ev.location.empty() == !ev.position)
+        f.fail("a drag needs exactly one of \"to\" (a location) and \"position\" [x, y, z]");
+    } else {
+      f.allow({"object"});
+      ev.kind = type == "select" ? core::PhysicalEvent::Kind::kSelect
+                                 : core::PhysicalEvent::Kind::kRelease;
+    }
+    ev.object = f.text("object", true);
+    if (!f.ok()) return error(f.error());
+    return OperatorMessage{std::move(e)};
+  }
+  const auto kind = core::operator_command_kind(type);
+  if (!kind) {
+    std::string known = "hello, state, select, drag, release";
+    for (const auto& n : core::operator_command_names()) known += ", " + n;
+    return error(fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
+  }
+  core::OperatorCommand c;
+  c.kind = *kind;
+  c.ref = ref;
+  c.operator_id = op;
+  using K = core::OperatorCommand::Kind;
+  switch (c.kind) {
+    case K::kRetry:
+      f.allow({"request"});
+      c.request = f.count("request", true);
+      break;
+    case K::kRobotAvailable:
+      f.allow({"robot", "available", "request"});
+      c.robot = f.text("robot", true);
+      c.on = f.flag("available", false).value_or(true);
+      c.request = f.count("request", false);
+      break;
+    case K::kBypass:
+      f.allow({"request", "constraint"});
+      c.request = f.count("request", true);
+      c.constraint = f.text("constraint", true);
+      break;
+    case K::kCancel:
+      f.allow({"request", "task"});
+      c.request = f.count("request", false);
+      c.task = f.count("task", false);
+      if (f.ok() && (c.request == 0) == (c.task == 0))
+        f.fail("a cancel names exactly one of \"request\" and \"task\"");
+      break;
+    case K::kApprove:
+      f.allow({"request", "alternative"});
+      c.request = f.count("request", true);
+      if (f.has("alternative")) c.alternative = static_cast<int>(std::min<std::uint64_t>(
+                                     f.count("alternative", true), 1000000));
+      break;
+    case K::kReject:
+      f.allow({"request", "replan"});
+      c.request = f.count("request", true);
+      c.replan = f.flag("replan", false).value_or(false);
+      break;
+    case K::kInterrupt:
+      f.allow({"task", "then"});
+      c.task = f.count("task", true);
+      if (f.has("then")) c.then = f.text("then", true);
+      if (f.ok() && c.then != "ask" && c.then != "replan" && c.then != "cancel")
+        f.fail("\"then\" is \"ask\", \"replan\" or \"cancel\"");
+      break;
+    case K::kReload:
+      f.allow({});
+      break;
+    case K::kApproval:
+      f.allow({"on"});
+      c.on = f.flag("on", true).value_or(false);
+      break;
+  }
+  if (!f.ok()) return error(f.error());
+  return OperatorMessage{std::move(c)};
+}
+
+json error_message(const ProtocolError& e, std::uint64_t line) {
+  json j{{"type", "error"}, {"error", e.message}};
+  if (!e.ref.empty()) j["ref"] = e.ref;
+  if (line) j["line"] = line;
+  return j;
+}
+
+json reply_message(const CommandReply& r) {
+  json j{{"type", r.ok ? "reply" : "error"}, {"command", r.command}, {"ok", r.ok}};
+  if (!r.ref.empty()) j["ref"] = r.ref;
+  if (!r.ok) j["error"] = r.error;
+  if (!r.detail.empty()) j["detail"] = r.detail;
+  return j;
+}
+
+json task_message(const TaskNotice& n, double time_s) {
+  return {{"type", "task"},   {"task", n.task},        {"action", n.action},
+          {"objects", n.objects}, {"state", to_string(n.state)}, {"detail", n.detail},
+          {"time_s", time_s}};
+}
+
+json plan_message(const TaskRun& run, std::uint64_t task) {
+  json p = planner::to_json(run.plan);
+  return {{"type", "plan"},
+          {"task", task},
+          {"attempt", run.attempt},
+          {"origin", run.origin},
+          {"repairs", run.repairs},
+          {"planned_at_s", run.planned_at_s},
+          {"tree_text", planner::tree_text(run.plan.tree)},
+          {"plan", std::move(p)}};
+}
+
+json execution_message(const TaskRun& run, std::uint64_t task) {
+  json steps = json::array();
+  const auto& e = *run.execution;
+  for (const auto& s : e.steps) {
+    steps.push_back({{"id", s.id},
+                     {"robot", s.robot},
+                     {"primitive", s.primitive},
+                     {"ok", s.outcome.ok},
+                     {"reason", s.outcome.reason},
+                     {"start_s", s.outcome.start_s},
+                     {"end_s", s.outcome.end_s}});
+  }
+  json composites = json::array();
+  for (const auto& c : e.composites) composites.push_back({{"id", c.id}, {"parts", c.parts}});
+  return {{"type", "execution"},       {"task", task},
+          {"attempt", run.attempt},    {"ok", e.ok},
+          {"failure", e.failure},      {"interrupted", e.interrupted},
+          {"makespan_s", e.makespan_s}, {"steps", std::move(steps)},
+          {"not_started", e.not_started}, {"composites", std::move(composites)}};
+}
+
+json request_json(const Request& r) {
+  json proposals = json::array();
+  for (const auto& p : r.proposals) {
+    proposals.push_back({{"rank", p.rank},
+                         {"makespan_s", p.makespan_s},
+                         {"robots", p.robots},
+                         {"steps", p.steps},
+                         {"differences", p.differences}});
+  }
+  json j{{"id", r.id},
+         {"task", r.task},
+         {"kind", to_string(r.kind)},
+         {"action", r.action},
+         {"pattern", r.pattern},
+         {"constraint", r.constraint},
+         {"variable", r.variable},
+         {"objects", r.objects},
+         {"message", r.message},
+         {"chain", r.chain},
+         {"bypassable", r.bypassable},
+         {"accepts", r.accepts},
+         {"opened_at_s", r.opened_at_s},
+         {"open", r.open}};
+  if (!r.proposals.empty()) j["proposals"] = std::move(proposals);
+  if (!r.open) {
+    j["closed_at_s"] = r.closed_at_s;
+    j["closed_by"] = r.closed_by;
+  }
+  return j;
+}
+
+json request_opened_message(const Request& r) {
+  return {{"type", "request_opened"}, {"request", request_json(r)}};
+}
+
+json request_closed_message(const RequestClosed& c, double time_s) {
+  return {{"type", "request_closed"}, {"request", c.id}, {"task", c.task}, {"how", c.how},
+          {"time_s", time_s}};
+}
+
+json rejected_message(const core::RejectedEvent& e) {
+  return {{"type", "event_rejected"}, {"event_seq", e.event_seq}, {"time_s", e.time_s},
+          {"operator", e.operator_id}, {"event", e.event},        {"object", e.object},
+          {"reason", e.reason}};
+}
+
+json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::Object>& objects,
+                   double time_s, const char* type) {
+  json robots = json::array();
+  for (const auto& r : s.model.robots) {
+    json tools = json::array();
+    for (const auto& t : r.tools) tools.push_back(t.name);
+    robots.push_back({{"id", r.id},
+                      {"base", vec(r.base.translation())},
+                      {"available", r.available},
+                      {"tools", tools},
+                      {"capabilities", r.capabilities}});
+  }
+  json objs = json::array();
+  for (const auto& o : objects) {
+    const auto* spec = s.model.object(o.id);
+    objs.push_back({{"id", o.id},
+                    {"kind", spec ? spec->kind : std::string("composite")},
+                    {"size_m", spec ? vec(spec->size_m) : json(nullptr)},
+                    {"solid", vec(o.solid)},
+                    {"wireframe", vec(o.wireframe)}});
+  }
+  json locations = json::array();
+  for (const auto& l : s.model.locations) {
+    locations.push_back({{"name", l.name},
+                         {"kind", l.kind},
+                         {"center", vec(l.center.translation())},
+                         {"size_m", vec(l.size_m)}});
+  }
+  return {{"type", type},       {"v", kProtocolVersion}, {"scenario", s.name},
+          {"time_s", time_s},   {"robots", robots},      {"objects", objs},
+          {"locations", locations}};
+}
+
+json step_message(const sim::StepDone& d, std::uint64_t task) {
+  return {{"type", "step"},       {"task", task}, {"plan", d.plan},           {"step", d.step_id},
+          {"robot", d.robot},     {"ok", d.outcome.ok},       {"reason", d.outcome.reason},
+          {"start_s", d.outcome.start_s}, {"end_s", d.outcome.end_s}};
+}
+
+}  // namespace mrs::session

@@ -1,0 +1,399 @@
+#include "mrs/session/session.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "mrs/actors/deterministic_runtime.hpp"
+#include "mrs/actors/thread_pool_runtime.hpp"
+#include "mrs/actors/trace.hpp"
+#include "mrs/deduction/deduction_actors.hpp"
+#include "mrs/planner/planner_actors.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/sim/world_model.hpp"
+#include "mrs/sim/world_snapshot.hpp"
+#include "session_actor.hpp"
+
+namespace mrs::session {
+namespace {
+
+using namespace std::chrono_literals;
+
+void apply_fault(const config::FaultEvent& fault, const actors::Address<sim::SimulationProtocol>& sim,
+                 double t) {
+  if (fault.kind == "moved_by_hand") {
+    spdlog::warn("t={:.1f}s fault: {} is moved by hand", t, fault.object);
+    sim.send(sim::MoveByHand{fault.object, fault.to});
+  } else if (fault.kind == "grasp_fails") {
+    spdlog::info("t={:.1f}s fault armed: the next grasp of {} fails", t, fault.object);
+    sim.send(sim::InjectFault{"", 0, fault.object});
+  } else if (fault.after_steps > 0) {
+    spdlog::info("fault armed: {} becomes unavailable after {} completed steps", fault.robot,
+                 fault.after_steps);
+    sim.send(sim::InjectFault{fault.robot, fault.after_steps, ""});
+  } else {
+    spdlog::warn("t={:.1f}s fault: {} becomes unavailable", t, fault.robot);
+    sim.send(sim::SetAvailable{fault.robot, false});
+  }
+}
+
+std::string state_of(const sim::Workcell& w, const std::string& id,
+                     const std::vector<core::LocationSpec>& locations, bool fixed) {
+  if (fixed) return "fixed";
+  for (const auto& r : w.robots()) {
+    if (w.held_by(r) == id) return "held by " + r;
+  }
+  const Eigen::Vector3d p = w.solid_pose(id).translation();
+  for (const auto& l : locations) {
+    if (l.contains(p)) return "on " + l.name;
+  }
+  return "free";
+}
+
+void write_trace(const std::string& path, const actors::ChromeTraceRecorder& rec,
+                 const std::vector<actors::ActorMetrics>& metrics, const RunResult& r) {
+  // Actor deliveries from the recorder, then robot steps as spans on a track per robot (in
+  // simulated time, as a process of their own).
+  std::ostringstream actors_json;
+  rec.write(actors_json, metrics);
+  auto j = nlohmann::json::parse(actors_json.str());
+  auto& events = j.is_array() ? j : j["traceEvents"];
+  constexpr int kRobotsPid = 2;
+  events.push_back({{"ph", "M"},
+                    {"pid", kRobotsPid},
+                    {"name", "process_name"},
+                    {"args", {{"name", "robots (simulated time)"}}}});
+  std::map<std::string, int> tid;
+  for (const auto& t : r.tasks) {
+    if (!t.execution) continue;
+    for (const auto& s : t.execution->steps) {
+      auto [it, fresh] = tid.emplace(s.robot, static_cast<int>(tid.size()) + 1);
+      if (fresh) {
+        events.push_back({{"ph", "M"},
+                          {"pid", kRobotsPid},
+                          {"tid", it->second},
+                          {"name", "thread_name"},
+                          {"args", {{"name", s.robot}}}});
+      }
+      events.push_back({{"ph", "X"},
+                        {"pid", kRobotsPid},
+                        {"tid", it->second},
+                        {"name", s.primitive},
+                        {"ts", s.outcome.start_s * 1e6},
+                        {"dur", std::max(1.0, (s.outcome.end_s - s.outcome.start_s) * 1e6)},
+                        {"args",
+                         {{"step", s.id},
+                          {"task", t.task.seq},
+                          {"ok", s.outcome.ok},
+                          {"reason", s.outcome.reason}}}});
+    }
+  }
+  std::ofstream(path) << j.dump();
+}
+
+}  // namespace
+
+core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunResult r;
+  r.scenario = s.name;
+  r.file = s.file;
+  r.seed = o.seed.value_or(s.seed);
+  r.runtime = o.deterministic ? "deterministic" : "threads";
+  r.threads = o.deterministic ? 1 : o.threads;
+  r.locations = s.model.locations;
+
+  auto workcell = std::make_shared<sim::Workcell>(r.seed);
+  if (auto st = sim::populate(*workcell, s.model, s.robot_models, s.home); !st) {
+    return core::Failure{core::Error{"the workcell cannot be built: " + st.error().message}};
+  }
+  auto kinematics = config::make_kinematics(s);
+  std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+  for (const auto& n : s.task_nets) {
+    auto c = deduction::CompiledTaskNet::build(n);
+    if (!c) return core::Failure{core::Error{"task net " + n.name + ": " + c.error().to_string()}};
+    nets.push_back(*c);
+  }
+  auto db = deduction::TaskDBase::build(nets);
+  if (!db) return core::Failure{core::Error{db.error().to_string()}};
+
+  // Declared before the runtimes: their destructors still deliver (stop messages) to the hook.
+  actors::ChromeTraceRecorder recorder;
+  std::mutex digest_mu;
+  actors::TraceDigest thread_digest;
+  std::unique_ptr<actors::DeterministicRuntime> det;
+  std::unique_ptr<actors::ThreadPoolRuntime> pool;
+  actors::Runtime* rt = nullptr;
+  if (o.deterministic) {
+    det = std::make_unique<actors::DeterministicRuntime>(r.seed);
+    rt = det.get();
+  } else {
+    pool = std::make_unique<actors::ThreadPoolRuntime>(
+        static_cast<std::size_t>(std::max(1, o.threads)));
+    rt = pool.get();
+  }
+  if (!o.trace_file.empty()) {
+    rt->set_trace_hook([&](const actors::TraceEvent& e) {
+      recorder.add(e);
+      if (!det) {
+        std::lock_guard lock(digest_mu);
+        thread_digest.add(e);
+      }
+    });
+  } else if (!det) {
+    rt->set_trace_hook([&](const actors::TraceEvent& e) {
+      std::lock_guard lock(digest_mu);
+      thread_digest.add(e);
+    });
+  }
+
+  auto published = std::make_shared<sim::PublishedWorld>();
+  sim::SimulationActor::Options sim_options;
+  sim_options.step_s = s.step_s;
+  sim_options.ik_seed = r.seed;
+  sim_options.publish_to = published;
+  sim_options.realtime = o.realtime;
+  sim_options.model = std::make_shared<const core::WorkcellModel>(s.model);
+  Policy::Options policy;
+  policy.approval = o.approval;
+  policy.max_attempts = std::max(1, o.max_attempts);
+  for (const auto& robot : s.model.robots) policy.robots.insert(robot.id);
+  auto state = std::make_shared<SessionState>(policy);
+  state->wall0 = wall0;
+  if (!o.live) {
+    for (const auto& c : s.commands) {
+      if (!c.time_s) state->on_request.emplace(c.when_request, c.command);
+    }
+  }
+  auto wiring = std::make_shared<SessionWiring>();
+  wiring->scenario = &s;
+  wiring->world = published;
+  wiring->output = o.output;
+  auto session = rt->spawn<SessionActor>({.name = "session"}, state, wiring);
+  wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);
+  std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
+  for (const auto& robot : s.model.robots) {
+    robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
+  }
+  wiring->executive = rt->spawn<sim::ExecutiveActor>(
+      {.name = "executive"}, robots, wiring->sim, actors::Sink<sim::ExecutionReport>(session),
+      actors::Sink<sim::StepDone>(session));
+  auto planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, session);
+  wiring->planner = planner.controller;
+  wiring->patterns = planner.patterns;
+  const auto deduction = deduction::spawn_deduction(*rt, *db, published, session, session,
+                                                    o.detector_mailbox, o.max_in_flight);
+  wiring->detector = deduction.detector;
+  wiring->manager = deduction.manager;
+  wiring->admission = deduction.admission;
+  if (!o.crashes.empty()) {
+    if (!det)
+      return core::Failure{core::Error{"crashes are injected on the deterministic runtime only"}};
+    const auto actors = rt->metrics();
+    for (const auto& c : o.crashes) {
+      auto it = std::find_if(actors.begin(), actors.end(),
+                             [&](const auto& m) { return m.name == c.actor; });
+      if (it == actors.end()) {
+        std::string names;
+        for (const auto& m : actors) names += (names.empty() ? "" : ", ") + m.name;
+        return core::Failure{core::Error{std::string(kNoSuchActor) + " '" + c.actor +
+                                         "' to crash; the actors are: " + names}};
+      }
+      det->crash_actor(it->id, c.nth_message);
+    }
+  }
+
+  auto settle = [&](double until) {
+    if (det) {
+      det->run_until_idle();
+      return;
+    }
+    // Paced simulation waits on timers, which do not count as work: wait for the clock (an
+    // event's time) or for the robots to finish (the end).
+    for (;;) {
+      pool->wait_idle(std::chrono::milliseconds(600'000));
+      if (!o.realtime) return;
+      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6 : state->idle.load())
+        return;
+      std::this_thread::sleep_for(1ms);
+    }
+  };
+  for (const auto& obj : s.model.objects)
+    deduction.detector.send(core::ObjectCreated{obj.id, obj.kind, false, {}});
+  settle(0);
+
+  std::uint64_t state_errors = 0;  // messages the live source could not read
+  // Physical events enter deduction's admission control here, at the edge, as they come.
+  auto to_session = [&](OperatorMessage m) {
+    if (auto* e = std::get_if<OperatorEvent>(&m)) {
+      if (!deduction.admission->try_enter()) {
+        if (state->events_refused++ == 0) {
+          spdlog::warn("t={:.1f}s deduction is full (admission limit): events are refused",
+                       published->current()->time_s());
+        }
+        if (o.output) {
+          o.output(error_message(ProtocolError{"deduction is full: the event was refused", e->ref}));
+        }
+        return;
+      }
+      e->admitted = true;
+    }
+    session.send(FromOperator{std::move(m)});
+  };
+  if (o.live) {
+    // A live operator: time runs while anything moves; each message is taken as it comes (on
+    // the deterministic runtime, with the runtime idle after each, so a recorded session
+    // replays the same). At the end of the input the work in hand is finished.
+    for (const auto& fault : s.faults) {
+      if (fault.time_s == 0) apply_fault(fault, wiring->sim, 0);
+    }
+    wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
+    settle(0);
+    while (auto item = o.live->next()) {
+      if (item->error) {
+        ++state_errors;
+        if (o.output) o.output(error_message(*item->error, item->line));
+        continue;
+      }
+      to_session(std::move(*item->message));
+      if (det) det->run_until_idle();
+    }
+  } else {
+    // The script: its physical events, commands and faults, each at its time.
+    const auto& script = s.script;
+    std::vector<const config::ScriptCommand*> timed;
+    for (const auto& c : s.commands) {
+      if (c.time_s) timed.push_back(&c);
+    }
+    std::size_t i = 0, f = 0, k = 0;
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    while (i < script.size() || f < s.faults.size() || k < timed.size()) {
+      const double t =
+          std::min({i < script.size() ? script[i].time_s : kNone,
+                    f < s.faults.size() ? s.faults[f].time_s : kNone,
+                    k < timed.size() ? *timed[k]->time_s : kNone});
+      wiring->sim.send(sim::RunUntil{t});
+      settle(t);
+      for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
+        apply_fault(s.faults[f], wiring->sim, t);
+        settle(t);
+      }
+      for (; k < timed.size() && *timed[k]->time_s == t; ++k) {
+        spdlog::info("t={:.1f}s {}: {}", t, timed[k]->command.operator_id,
+                     core::to_string(timed[k]->command.kind));
+        to_session(timed[k]->command);
+        if (!o.bursts) settle(t);
+      }
+      for (; i < script.size() && script[i].time_s == t; ++i) {
+        to_session(OperatorEvent{script[i], "", false});
+        if (!o.bursts) settle(t);
+      }
+      settle(t);
+    }
+  }
+  wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
+  settle(std::numeric_limits<double>::infinity());
+
+  // Everything has stopped: collect.
+  const auto counts = deduction.accounting();
+  r.events_dragged = counts.drags;
+  r.events_traced = counts.traced;
+  const auto& pol = state->policy;
+  r.deduced = pol.deduced();
+  r.rejected = state->rejected;
+  r.tasks = pol.runs();
+  r.task_states = pol.states();
+  r.requests = pol.requests();
+  r.reloads = pol.reloads();
+  r.operator_errors = state->operator_errors + state_errors;
+  r.events_sent = state->events_sent;
+  r.events_refused = state->events_refused;
+  r.event_sent_wall_s = state->event_sent_wall_s;
+  r.sim_time_s = workcell->time_s();
+  for (const auto& id : workcell->objects()) {
+    const auto box = workcell->bounding_box(id);
+    r.objects.push_back({id, workcell->solid_pose(id) * box.center,
+                         workcell->wireframe_pose(id) * box.center,
+                         state_of(*workcell, id, s.model.locations,
+                                  s.model.object(id) && s.model.object(id)->fixed)});
+    if (const auto parts = workcell->parts_of(id); !parts.empty())
+      r.composites.emplace_back(id, parts);
+  }
+  for (const auto& t : r.tasks) {
+    if (!t.execution) continue;
+    r.makespan_s += t.execution->makespan_s;
+    r.sequential_s += t.execution->sequential_s;
+  }
+  r.metrics = rt->metrics();
+  if (det) {
+    r.trace_digest = det->trace_digest();
+  } else {
+    std::lock_guard lock(digest_mu);
+    r.trace_digest = thread_digest.value();
+  }
+  if (pool) pool->shutdown();
+  if (!o.dot_dir.empty()) write_dot(s, r, o.dot_dir, r.files_written);
+  if (!o.trace_file.empty()) {
+    write_trace(o.trace_file, recorder, r.metrics, r);
+    r.files_written.push_back(o.trace_file);
+  }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return r;
+}
+
+
+Balance balance(const RunResult& r) {
+  Balance b;
+  b.events_in = r.events_sent;
+  b.events_handled = r.events_dragged + r.events_traced;
+  b.events_rejected = r.rejected.size();
+  b.events_unaccounted = static_cast<std::int64_t>(b.events_in) -
+                         static_cast<std::int64_t>(b.events_handled) -
+                         static_cast<std::int64_t>(b.events_rejected);
+  b.tasks_deduced = r.deduced.size();
+  for (const auto& t : r.deduced) {
+    auto it = r.task_states.find(t.seq);
+    if (it == r.task_states.end()) continue;
+    switch (it->second) {
+      case TaskState::kDone:
+        ++b.tasks_done;
+        break;
+      case TaskState::kCancelled:
+        ++b.tasks_cancelled;
+        break;
+      case TaskState::kAwaitingOperator:
+      case TaskState::kAwaitingApproval:
+        ++b.tasks_needing_operator;
+        break;
+      case TaskState::kFailed:
+        ++b.tasks_failed;
+        break;
+      default:
+        break;  // still waiting, planning or executing: unaccounted
+    }
+  }
+  b.tasks_unaccounted = static_cast<std::int64_t>(b.tasks_deduced) -
+                        static_cast<std::int64_t>(b.tasks_done + b.tasks_cancelled +
+                                                  b.tasks_needing_operator + b.tasks_failed);
+  b.requests_opened = r.requests.size();
+  b.requests_open = static_cast<std::uint64_t>(
+      std::count_if(r.requests.begin(), r.requests.end(), [](const Request& q) { return q.open; }));
+  return b;
+}
+
+int exit_code(const RunResult& r) {
+  const auto b = balance(r);
+  if (b.tasks_failed > 0 || b.tasks_unaccounted != 0 || b.events_unaccounted != 0) return 1;
+  if (b.tasks_needing_operator > 0 || b.requests_open > 0) return 4;
+  return 0;
+}
+
+}  // namespace mrs::session

@@ -1,0 +1,329 @@
+#include "session_actor.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "mrs/deduction/task_net.hpp"
+
+namespace mrs::session {
+namespace {
+
+using namespace std::chrono_literals;
+
+sim::Primitive::Kind primitive_kind(planner::StepKind k) {
+  switch (k) {
+    case planner::StepKind::kMoveTo:
+      return sim::Primitive::Kind::kMoveTo;
+    case planner::StepKind::kGrasp:
+      return sim::Primitive::Kind::kGrasp;
+    case planner::StepKind::kRelease:
+      return sim::Primitive::Kind::kRelease;
+    case planner::StepKind::kHold:
+      return sim::Primitive::Kind::kHold;
+    case planner::StepKind::kWeld:
+      return sim::Primitive::Kind::kWeld;
+  }
+  return sim::Primitive::Kind::kHold;
+}
+
+std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
+  std::vector<sim::PlanStep> out;
+  for (const auto& s : plan.steps) {
+    sim::Primitive p;
+    p.kind = primitive_kind(s.kind);
+    p.object = s.object;
+    p.target = s.target;
+    p.other = s.other;
+    p.composite = s.composite;
+    p.duration_s = s.duration_s;
+    out.push_back({s.id, s.robot, std::move(p), s.after});
+  }
+  return out;
+}
+
+}  // namespace
+
+double SessionActor::now_s() const { return w_->world->current()->time_s(); }
+
+double SessionActor::wall_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - s_->wall0).count();
+}
+
+void SessionActor::emit(const nlohmann::json& j) const {
+  if (w_->output) w_->output(j);
+}
+
+void SessionActor::update_idle() { s_->idle.store(s_->policy.idle() && s_->pending.empty() && !s_->busy); }
+
+void SessionActor::on(core::TaskDescription t) {
+  const double now = t.time_s;
+  run(s_->policy.task_deduced(std::move(t), now));
+}
+
+void SessionActor::on(core::RejectedEvent r) {
+  spdlog::debug("rejection recorded: {} of {} at t={:.1f}s", r.event, r.object, r.time_s);
+  emit(rejected_message(r));
+  s_->rejected.push_back(std::move(r));
+}
+
+void SessionActor::on(planner::PlanReady r) {
+  // The planning pause holds time still: the last published instant is the description's.
+  run(s_->policy.plan_ready(std::move(r.task), std::move(r.plan), now_s(), wall_s()));
+}
+
+void SessionActor::on(sim::StepDone d) { emit(step_message(d, s_->policy.task_of_plan(d.plan))); }
+
+void SessionActor::on(sim::ExecutionReport e) {
+  // Reports are gathered until the simulation is quiescent (every report of this instant has
+  // come), then handled in plan order.
+  s_->reports.push_back(std::move(e));
+  if (s_->syncing) return;
+  s_->syncing = true;
+  request(w_->sim, sim::Quiescent{}, actors::Duration{10min}, [this](actors::Reply<double>) {
+    s_->syncing = false;
+    auto batch = std::exchange(s_->reports, {});
+    give_back_reports_ += static_cast<int>(batch.size());
+    run(s_->policy.reports(std::move(batch), now_s()));
+  });
+}
+
+void SessionActor::on(FromOperator m) {
+  std::visit(
+      [&](auto& msg) {
+        using T = std::decay_t<decltype(msg)>;
+        if constexpr (std::is_same_v<T, Hello>) {
+          if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
+          request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
+                  [this, hello = msg](actors::Reply<sim::Snapshot::Reply> r) {
+                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{},
+                                           now_s(), "welcome");
+                    j["operator"] = hello.operator_id;
+                    if (!hello.ref.empty()) j["ref"] = hello.ref;
+                    emit(j);
+                  });
+        } else if constexpr (std::is_same_v<T, StateQuery>) {
+          request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
+                  [this, ref = msg.ref](actors::Reply<sim::Snapshot::Reply> r) {
+                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{},
+                                           now_s(), "scene");
+                    if (!ref.empty()) j["ref"] = ref;
+                    nlohmann::json requests = nlohmann::json::array();
+                    for (const auto& q : s_->policy.requests()) {
+                      if (q.open) requests.push_back(request_json(q));
+                    }
+                    j["open_requests"] = std::move(requests);
+                    emit(j);
+                  });
+        } else if constexpr (std::is_same_v<T, OperatorEvent>) {
+          s_->pending.push_back(std::move(msg));
+          next_event();
+          update_idle();
+        } else {
+          command(msg);
+        }
+      },
+      m.message);
+}
+
+void SessionActor::command(const core::OperatorCommand& c) {
+  if (c.kind == core::OperatorCommand::Kind::kReload) {
+    reload(c);
+    return;
+  }
+  run(s_->policy.command(c, now_s()));
+}
+
+void SessionActor::reload(const core::OperatorCommand& c) {
+  auto fail = [&](const std::string& why) {
+    ++s_->operator_errors;
+    spdlog::warn("reload refused; the task nets and patterns in force stay: {}", why);
+    emit(reply_message(CommandReply{c.ref, "reload", false,
+                                    "the task nets and patterns in force stay: " + why, ""}));
+  };
+  auto rules = config::reload_rules(*w_->scenario);
+  if (!rules) return fail(rules.error().to_string());
+  std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+  for (const auto& n : rules->task_nets) {
+    auto compiled = deduction::CompiledTaskNet::build(n);
+    if (!compiled) return fail("task net " + n.name + ": " + compiled.error().to_string());
+    nets.push_back(*compiled);
+  }
+  if (auto db = deduction::TaskDBase::build(nets); !db) return fail(db.error().to_string());
+  const auto id = ++s_->reloads_checked;
+  s_->reloads.emplace(id, std::move(*rules));
+  spdlog::info("reload {}: task nets and patterns read; in force from the next plan", id);
+  run(s_->policy.reload_checked(c.operator_id, c.ref, now_s()));
+}
+
+void SessionActor::run(Commands cmds) {
+  ++depth_;
+  std::vector<core::OperatorCommand> answers;
+  for (auto& cmd : cmds) {
+    std::visit(
+        [&](auto& c) {
+          using T = std::decay_t<decltype(c)>;
+          if constexpr (std::is_same_v<T, PlanCmd>) {
+            // Simulated time stands still while the plan is made (before the Describe: same
+            // sender).
+            w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
+            request(w_->sim, sim::Describe{}, actors::Duration{10min},
+                    [this, c](actors::Reply<core::WorkcellModel> m) mutable {
+                      if (!m) {
+                        planner::Plan failed;
+                        failed.action = c.task.action;
+                        failed.failure =
+                            "the workcell could not be described: " + m.error().message;
+                        run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
+                                                  wall_s()));
+                        return;
+                      }
+                      if (!s_->policy.described(c.task.seq, *m, now_s())) {
+                        ++give_back_planning_;
+                        flush();
+                        return;
+                      }
+                      w_->planner.send(planner::PlanTask{
+                          std::move(c.task),
+                          std::make_shared<const core::WorkcellModel>(std::move(*m)),
+                          std::move(c.bypass), std::move(c.bypassed_by)});
+                    });
+          } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
+            w_->executive.send(sim::ExecutePlan{to_sim(c.plan), c.ends_planning, true, c.id});
+          } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
+            ++give_back_planning_;
+          } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
+            w_->detector.send(c.created);
+          } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
+            w_->sim.send(sim::SetAvailable{c.robot, c.available});
+          } else if constexpr (std::is_same_v<T, InterruptCmd>) {
+            w_->executive.send(sim::Interrupt{c.plan});
+          } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
+            auto it = s_->reloads.find(c.reload);
+            if (it != s_->reloads.end()) {
+              w_->patterns->replace(it->second.patterns);
+              std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+              for (const auto& n : it->second.task_nets) {
+                if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
+              }
+              if (auto db = deduction::TaskDBase::build(nets)) w_->manager.send(deduction::UseNets{*db});
+              s_->reloads.erase(it);
+              spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
+              emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
+            }
+          } else if constexpr (std::is_same_v<T, TaskNotice>) {
+            emit(task_message(c, now_s()));
+          } else if constexpr (std::is_same_v<T, PlanNotice>) {
+            emit(plan_message(s_->policy.runs()[c.run], c.task));
+          } else if constexpr (std::is_same_v<T, ExecutionNotice>) {
+            emit(execution_message(s_->policy.runs()[c.run], c.task));
+          } else if constexpr (std::is_same_v<T, RequestOpened>) {
+            emit(request_opened_message(*s_->policy.request(c.id)));
+            auto [a, b] = s_->on_request.equal_range(c.id);
+            for (auto it = a; it != b; ++it) answers.push_back(it->second);
+            s_->on_request.erase(a, b);
+          } else if constexpr (std::is_same_v<T, RequestClosed>) {
+            emit(request_closed_message(c, now_s()));
+          } else if constexpr (std::is_same_v<T, CommandReply>) {
+            if (!c.ok) ++s_->operator_errors;
+            emit(reply_message(c));
+          }
+        },
+        cmd);
+  }
+  // Answers the script gives at the moment a request opens: now, before time goes on.
+  for (const auto& a : answers) {
+    spdlog::info("t={:.1f}s {} answers request {}: {}", now_s(), a.operator_id, a.request,
+                 core::to_string(a.kind));
+    command(a);
+  }
+  if (--depth_ == 0) flush();
+  update_idle();
+}
+
+void SessionActor::flush() {
+  sim::Gate g;
+  g = g.plus(sim::Pause::kPlanning, -std::exchange(give_back_planning_, 0));
+  g = g.plus(sim::Pause::kReportUnread, -std::exchange(give_back_reports_, 0));
+  if (g.delta != sim::Gate{}.delta) w_->sim.send(g);
+}
+
+void SessionActor::next_event() {
+  while (!s_->busy && !s_->pending.empty()) {
+    OperatorEvent e = std::move(s_->pending.front());
+    s_->pending.pop_front();
+    const auto& ev = e.event;
+    if (ev.kind == core::PhysicalEvent::Kind::kDrag) {
+      sim::Drag d{ev.object, ev.offset_m, true};
+      if (ev.position) {
+        d.point = *ev.position + ev.offset_m;
+        d.on_floor = false;
+      } else if (const auto* loc = w_->scenario->model.location(ev.location)) {
+        Eigen::Vector3d floor = loc->center.translation();
+        floor.z() -= loc->size_m.z() / 2;
+        d.point = floor + ev.offset_m;
+      } else {
+        ++s_->operator_errors;
+        emit(error_message(ProtocolError{"unknown location '" + ev.location + "'", e.ref}));
+        continue;
+      }
+      s_->busy = true;
+      request(w_->sim, std::move(d), actors::Duration{10min},
+              [this, e](actors::Reply<sim::Drag::Reply> r) {
+                s_->busy = false;
+                Eigen::Vector3d at = Eigen::Vector3d::Zero();
+                if (r && *r) {
+                  at = **r;
+                  s_->wireframe[e.event.object] = at;
+                }
+                send_event(e, at);
+                next_event();
+                update_idle();
+              });
+      return;
+    }
+    if (auto it = s_->wireframe.find(ev.object); it != s_->wireframe.end()) {
+      send_event(e, it->second);
+      continue;
+    }
+    s_->busy = true;
+    request(w_->sim, sim::WireframeOf{ev.object}, actors::Duration{10min},
+            [this, e](actors::Reply<sim::WireframeOf::Reply> r) {
+              s_->busy = false;
+              Eigen::Vector3d at = Eigen::Vector3d::Zero();
+              if (r && *r) {
+                at = **r;
+                s_->wireframe[e.event.object] = at;
+              }
+              send_event(e, at);
+              next_event();
+              update_idle();
+            });
+    return;
+  }
+}
+
+void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& position) {
+  const auto& ev = e.event;
+  core::PhysicalEvent pe;
+  pe.seq = ++s_->next_event_seq;
+  pe.time_s = ev.time_s >= 0 ? ev.time_s : now_s();
+  pe.operator_id = ev.operator_id;
+  pe.kind = ev.kind;
+  pe.object = ev.object;
+  pe.position = position;
+  spdlog::info("t={:.1f}s {} {}s {}", pe.time_s, pe.operator_id, core::to_string(pe.kind),
+               pe.object);
+  s_->event_sent_wall_s.push_back(wall_s());
+  pe.admitted = e.admitted;
+  if (w_->detector.send(std::move(pe)) == actors::SendStatus::kOk) {
+    ++s_->events_sent;
+    return;
+  }
+  if (e.admitted) w_->admission->leave();
+  if (s_->events_refused++ == 0) {
+    spdlog::warn("t={:.1f}s deduction is full (its mailbox): events are refused", pe.time_s);
+  }
+  emit(error_message(ProtocolError{"deduction is full: the event was refused", e.ref}));
+}
+
+}  // namespace mrs::session
