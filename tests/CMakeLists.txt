@@ -22,12 +22,14 @@ add_executable(mrs_tests
   planner/pattern_test.cpp
   planner/planner_actors_test.cpp
   session/policy_test.cpp
+  session/session_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp
   app/generated_test.cpp
   app/dot_render_test.cpp
   app/command_line_test.cpp
+  app/operator_jsonl_test.cpp
   fuzz_regression_test.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

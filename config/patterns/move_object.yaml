@@ -91,13 +91,22 @@ binary:
         args: ?object, ?grip_point
         rule:
           reassign: ?grip_point
+      - constraint: GripPointHeld_Kept           # after an interrupt or a failure: held already
+        args: ?agent, ?object, ?grip_point
+        rule:
+          reassign: ?grip_point
       - constraint: AgentGoalPos_Clear           # two grippers side by side, a torch between
         args: ?agent, ?object, ?goal_position, ?grip_point
         rule:
           reassign: ?grip_point, ?agent
+        # Not safety-critical: 0.2 m between tool tips is a planning margin. Without it the
+        # simulation still checks every motion for collisions and stops a move that collides.
+        bypass: true
+        doc: a planning margin between tool tips; execution still checks for collisions
 
 # Each step waits for the one before it, unless it says otherwise.
 steps:
+  # A robot that already holds the object (an interrupted or repaired plan) goes on from there.
   - id: approach
     robot: ?agent
     do: move_to
@@ -105,14 +114,17 @@ steps:
     at: ?actual_position
     grip: ?grip_point
     approach: true
+    when: not_held_by(?agent, ?object)
   - robot: ?agent
     do: move_to
     object: ?object
     at: ?actual_position
     grip: ?grip_point
+    when: not_held_by(?agent, ?object)
   - robot: ?agent
     do: grasp
     object: ?object
+    when: not_held_by(?agent, ?object)
   - robot: ?agent
     do: move_to
     object: ?object

@@ -94,7 +94,13 @@ binary:
         args: ?compound_object, ?grip_point
         rule:
           reassign: ?grip_point
+      - constraint: GripPointHeld_Kept           # a holder since the weld keeps its grip
+        args: ?agent, ?compound_object, ?grip_point
+        rule:
+          reassign: ?grip_point
 
+# A robot that already holds the composite (it held a part for the weld and was stopped before
+# it let go) carries it from there.
 steps:
   - robot: ?agent
     do: move_to
@@ -102,14 +108,17 @@ steps:
     at: ?actual_position
     grip: ?grip_point
     approach: true
+    when: not_held_by(?agent, ?compound_object)
   - robot: ?agent
     do: move_to
     object: ?compound_object
     at: ?actual_position
     grip: ?grip_point
+    when: not_held_by(?agent, ?compound_object)
   - robot: ?agent
     do: grasp
     object: ?compound_object
+    when: not_held_by(?agent, ?compound_object)
   - robot: ?agent
     do: move_to
     object: ?compound_object

@@ -145,7 +145,7 @@ void TaskInterpreterActor::on(Interpret m) {
   }
   ObjectState& obj = it->second;
   // Partners of a weld: objects traced with the same task net.
-  WorldConditions conditions(*world_, msg.object, msg.wireframe,
+  WorldConditions conditions(msg.world ? *msg.world : *world_, msg.object, msg.wireframe,
                              [this, net = obj.net.get()](const std::string& o) {
                                auto p = objects_.find(o);
                                return p != objects_.end() && p->second.net.get() == net;
@@ -339,7 +339,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       holder.clear();
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
-                                                 e.seq, e.admitted});
+                                                 e.seq, e.admitted, std::move(e.world)});
       return;
   }
 }

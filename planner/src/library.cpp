@@ -236,6 +236,23 @@ Check tool_free(const Args& a, const EvalContext& c) {
                 {rs.spec->id, held});
 }
 
+Check keeps_grip(const Args& a, const EvalContext& c) {
+  const int r = robot_arg(a[0], c);
+  const int o = object_arg(a[1], c);
+  if (r < 0 || o < 0) return bad_args("needs a robot, an object and a grip point");
+  const auto& rs = c.world.robot(r);
+  const std::string grip = a[2].is_id() ? a[2].id() : a[2].to_string();
+  if (rs.holding != o || rs.grip_point.empty() || rs.grip_point == grip) {
+    return result(c, true, [&] { return std::string(rs.spec->id + " can take it at " + grip); },
+                  {rs.spec->id});
+  }
+  return result(c, false,
+                [&] {
+                  return rs.spec->id + " already holds it at " + rs.grip_point + ", not " + grip;
+                },
+                {rs.spec->id});
+}
+
 const core::ToolSpec* tool_arg(const Value& robot, const Value& tool, const EvalContext& c) {
   const int r = robot_arg(robot, c);
   return r < 0 || !tool.is_id() ? nullptr : c.world.robot(r).spec->tool(tool.id());
@@ -625,6 +642,13 @@ core::Result<Values> is_held(const Args& a, const EvalContext& c) {
   return one(!c.world.holders(o).empty());
 }
 
+core::Result<Values> not_held_by(const Args& a, const EvalContext& c) {
+  const int r = robot_arg(a[0], c);
+  const int o = object_arg(a[1], c);
+  if (r < 0 || o < 0) return fail("not_held_by needs a robot and an object");
+  return one(c.world.robot(r).holding != o);
+}
+
 core::Result<Values> composite_of(const Args& a, const EvalContext&) {
   return one(core::composite_id(id_of(a[0]), id_of(a[1])));
 }
@@ -748,6 +772,8 @@ const Library& Library::standard() {
       tool_mounted);
     c("EndEffectorObject_Occupied", {"robot", "object"},
       "holds when the robot's gripper holds nothing else", tool_free);
+    c("GripPointHeld_Kept", {"robot", "object", "grip_point"},
+      "a robot that already holds the object keeps the grip point it holds it at", keeps_grip);
     c("EndEffectorGripPoint_Suitable", {"robot", "tool", "object", "grip_point"},
       "the grip point admits the tool's kind", tool_suits_grip);
     for (const char* n : {"GripPointEndEffector_AllowedPoint", "GripPointEndEffector_Suitable"}) {
@@ -800,6 +826,8 @@ const Library& Library::standard() {
     f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false,
       holder_grip);
     f("is_held", {"object"}, "whether a robot holds the object", false, is_held);
+    f("not_held_by", {"robot", "object"}, "true unless the robot already holds the object", false,
+      not_held_by);
     f("composite_of", {"object", "object"}, "the id a weld gives the composite", false,
       composite_of);
     f("task_object", {"index"}, "the task description's objects, from 0", false, task_object);

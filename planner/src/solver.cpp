@@ -128,7 +128,7 @@ class Frame {
           for (int v : c.rule.reassign)
             e.rule += " " + p_.variables[static_cast<std::size_t>(v)].name;
           const std::string rejected = check.detail;
-          auto next = advance(c.rule.reassign, rejected);
+          auto next = advance(c.rule.reassign, rejected, ci);
           if (!next) {
             e.solution = "no candidate left";
             run_.explanation.push_back(std::move(e));
@@ -238,10 +238,12 @@ class Frame {
   /// fastest); recomputes the variables that depend on what changed. Returns what it did, a
   /// request if a dependent variable has no candidate, or nothing when every one ran out.
   std::optional<std::variant<std::string, UserRequest>> advance(const std::vector<int>& vars,
-                                                                const std::string& why) {
+                                                                const std::string& why,
+                                                                std::size_t by) {
     for (std::size_t k = 0; k < vars.size(); ++k) {
       const auto v = static_cast<std::size_t>(vars[k]);
       rejected_[v].push_back(values_[v].to_string() + ": " + why);
+      rejected_by_[v].push_back(by);
       if (idx_[v] + 1 < cands_[v].size()) {
         ++idx_[v];
         values_[v] = cands_[v][idx_[v]];
@@ -378,7 +380,22 @@ class Frame {
   UserRequest exhausted(const ConstraintUse& c, const Check& check) {
     const int outer = c.rule.reassign.empty() ? -1 : c.rule.reassign.back();
     std::string var = outer >= 0 ? p_.variables[static_cast<std::size_t>(outer)].name : "";
-    std::string msg = p_.name + " finds no value of " + var + " for which " + c.name + " holds";
+    // The constraint that decided: of the checks that rejected each candidate, the one that
+    // got furthest through the pattern (the last in order); ties go to the later candidate.
+    const ConstraintUse* decided = &c;
+    if (outer >= 0) {
+      std::size_t furthest = 0;
+      bool any = false;
+      for (const auto by : rejected_by_[static_cast<std::size_t>(outer)]) {
+        if (!any || by >= furthest) furthest = by, any = true;
+      }
+      if (any && furthest < p_.constraints.size()) decided = &p_.constraints[furthest];
+    }
+    std::string msg = decided == &c ? p_.name + " finds no value of " + var + " for which " +
+                                          c.name + " holds"
+                                    : p_.name + " finds no value of " + var +
+                                          " that passes every check; the furthest any got: " +
+                                          decided->name;
     if (outer >= 0) {
       msg += ": ";
       const auto& rej = rejected_[static_cast<std::size_t>(outer)];
@@ -391,7 +408,7 @@ class Frame {
           objects.push_back(v.id());
       }
     }
-    return request(c, std::move(objects), std::move(var), std::move(msg));
+    return request(*decided, std::move(objects), std::move(var), std::move(msg));
   }
 
   /// Steps of the children ranges that nothing else in their range waits for.
@@ -624,6 +641,7 @@ class Frame {
   std::vector<std::vector<Value>> cands_;
   std::vector<std::size_t> idx_;
   std::map<std::size_t, std::vector<std::string>> rejected_;
+  std::map<std::size_t, std::vector<std::size_t>> rejected_by_;  // the constraint, by position
   std::vector<ChildRange> child_ranges_;
   std::size_t sub_begin_ = 0;
   long stamp_ = 0;             // counts checks, value changes and repairs

@@ -124,7 +124,8 @@ std::vector<Proposal> proposals_of(const planner::Plan& best) {
     for (const auto& s : p.steps) {
       if (s.kind == planner::StepKind::kMoveTo || s.object.empty()) continue;
       auto& who = out[fmt::format("{} {}", step_kind(s.kind), s.object)];
-      if (who.find(s.robot) == std::string::npos) who += (who.empty() ? "" : "+") + s.robot;
+      const auto role = s.grip_point.empty() ? s.robot : s.robot + " at " + s.grip_point;
+      if (who.find(role) == std::string::npos) who += (who.empty() ? "" : ", ") + role;
     }
     return out;
   };
@@ -227,7 +228,22 @@ bool Policy::wants_approval(const Task& t) const {
 
 std::map<std::uint64_t, TaskState> Policy::states() const {
   std::map<std::uint64_t, TaskState> out;
-  for (const auto& [seq, t] : tasks_) out[seq] = t.state;
+  // A task that waits behind one awaiting the operator (it names one of its objects) awaits
+  // the operator too: nothing but an answer moves it.
+  std::set<std::string> behind;
+  std::vector<const Task*> by_order;
+  for (const auto& [seq, t] : tasks_) by_order.push_back(&t);
+  std::sort(by_order.begin(), by_order.end(),
+            [](const Task* a, const Task* b) { return a->order < b->order; });
+  for (const Task* t : by_order) {
+    auto state = t->state;
+    const auto& objs = t->desc.objects;
+    const bool blocked = std::any_of(objs.begin(), objs.end(),
+                                     [&](const std::string& o) { return behind.count(o) > 0; });
+    if (state == TaskState::kWaiting && blocked) state = TaskState::kAwaitingOperator;
+    if (state == TaskState::kAwaitingOperator) behind.insert(objs.begin(), objs.end());
+    out[t->desc.seq] = state;
+  }
   return out;
 }
 

@@ -53,7 +53,10 @@ void SessionActor::emit(const nlohmann::json& j) const {
   if (w_->output) w_->output(j);
 }
 
-void SessionActor::update_idle() { s_->idle.store(s_->policy.idle() && s_->pending.empty() && !s_->busy); }
+void SessionActor::update_idle() {
+  s_->idle.store(s_->policy.idle() && s_->pending.empty() && !s_->busy && todo_.empty() &&
+                 !waiting_);
+}
 
 void SessionActor::on(core::TaskDescription t) {
   const double now = t.time_s;
@@ -156,88 +159,110 @@ void SessionActor::reload(const core::OperatorCommand& c) {
 }
 
 void SessionActor::run(Commands cmds) {
-  ++depth_;
-  std::vector<core::OperatorCommand> answers;
-  for (auto& cmd : cmds) {
-    std::visit(
-        [&](auto& c) {
-          using T = std::decay_t<decltype(c)>;
-          if constexpr (std::is_same_v<T, PlanCmd>) {
-            // Simulated time stands still while the plan is made (before the Describe: same
-            // sender).
-            w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
-            request(w_->sim, sim::Describe{}, actors::Duration{10min},
-                    [this, c](actors::Reply<core::WorkcellModel> m) mutable {
-                      if (!m) {
-                        planner::Plan failed;
-                        failed.action = c.task.action;
-                        failed.failure =
-                            "the workcell could not be described: " + m.error().message;
-                        run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
-                                                  wall_s()));
-                        return;
-                      }
-                      if (!s_->policy.described(c.task.seq, *m, now_s())) {
-                        ++give_back_planning_;
-                        flush();
-                        return;
-                      }
-                      w_->planner.send(planner::PlanTask{
-                          std::move(c.task),
-                          std::make_shared<const core::WorkcellModel>(std::move(*m)),
-                          std::move(c.bypass), std::move(c.bypassed_by)});
-                    });
-          } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
-            w_->executive.send(sim::ExecutePlan{to_sim(c.plan), c.ends_planning, true, c.id});
-          } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
-            ++give_back_planning_;
-          } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
-            w_->detector.send(c.created);
-          } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
-            w_->sim.send(sim::SetAvailable{c.robot, c.available});
-          } else if constexpr (std::is_same_v<T, InterruptCmd>) {
-            w_->executive.send(sim::Interrupt{c.plan});
-          } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
-            auto it = s_->reloads.find(c.reload);
-            if (it != s_->reloads.end()) {
-              w_->patterns->replace(it->second.patterns);
-              std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
-              for (const auto& n : it->second.task_nets) {
-                if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
-              }
-              if (auto db = deduction::TaskDBase::build(nets)) w_->manager.send(deduction::UseNets{*db});
-              s_->reloads.erase(it);
-              spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
-              emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
-            }
-          } else if constexpr (std::is_same_v<T, TaskNotice>) {
-            emit(task_message(c, now_s()));
-          } else if constexpr (std::is_same_v<T, PlanNotice>) {
-            emit(plan_message(s_->policy.runs()[c.run], c.task));
-          } else if constexpr (std::is_same_v<T, ExecutionNotice>) {
-            emit(execution_message(s_->policy.runs()[c.run], c.task));
-          } else if constexpr (std::is_same_v<T, RequestOpened>) {
-            emit(request_opened_message(*s_->policy.request(c.id)));
-            auto [a, b] = s_->on_request.equal_range(c.id);
-            for (auto it = a; it != b; ++it) answers.push_back(it->second);
-            s_->on_request.erase(a, b);
-          } else if constexpr (std::is_same_v<T, RequestClosed>) {
-            emit(request_closed_message(c, now_s()));
-          } else if constexpr (std::is_same_v<T, CommandReply>) {
-            if (!c.ok) ++s_->operator_errors;
-            emit(reply_message(c));
-          }
-        },
-        cmd);
-  }
-  // Answers the script gives at the moment a request opens: now, before time goes on.
-  for (const auto& a : answers) {
+  for (auto& c : cmds) todo_.push_back(std::move(c));
+  drain();
+}
+
+void SessionActor::drain() {
+  while (!waiting_) {
+    if (!todo_.empty()) {
+      Command cmd = std::move(todo_.front());
+      todo_.pop_front();
+      carry_out(cmd);
+      continue;
+    }
+    if (answers_.empty()) break;
+    // Answers the script gives at the moment a request opens: now, before time goes on.
+    const auto a = std::move(answers_.front());
+    answers_.pop_front();
     spdlog::info("t={:.1f}s {} answers request {}: {}", now_s(), a.operator_id, a.request,
                  core::to_string(a.kind));
     command(a);
   }
-  if (--depth_ == 0) flush();
+  if (!waiting_ && todo_.empty() && answers_.empty()) flush();
   update_idle();
+}
+
+void SessionActor::carry_out(Command& cmd) {
+  std::visit(
+      [&](auto& c) {
+        using T = std::decay_t<decltype(c)>;
+        if constexpr (std::is_same_v<T, PlanCmd>) {
+          // Simulated time stands still while the plan is made (before the Describe: same
+          // sender).
+          w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
+          request(w_->sim, sim::Describe{}, actors::Duration{10min},
+                  [this, c](actors::Reply<core::WorkcellModel> m) mutable {
+                    if (!m) {
+                      planner::Plan failed;
+                      failed.action = c.task.action;
+                      failed.failure =
+                          "the workcell could not be described: " + m.error().message;
+                      run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
+                                                wall_s()));
+                      return;
+                    }
+                    if (!s_->policy.described(c.task.seq, *m, now_s())) {
+                      ++give_back_planning_;
+                      drain();
+                      return;
+                    }
+                    w_->planner.send(planner::PlanTask{
+                        std::move(c.task),
+                        std::make_shared<const core::WorkcellModel>(std::move(*m)),
+                        std::move(c.bypass), std::move(c.bypassed_by)});
+                  });
+        } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
+          // A plan not made just now (approved later, the rest of a plan) is covered by a
+          // pause of its own until the executive has announced its first steps, as a plan
+          // just made is by its planning pause: the world does not move in between.
+          if (!c.ends_planning) w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
+          w_->executive.send(sim::ExecutePlan{to_sim(c.plan), true, true, c.id});
+        } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
+          ++give_back_planning_;
+        } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
+          w_->detector.send(c.created);
+        } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
+          w_->sim.send(sim::SetAvailable{c.robot, c.available});
+          waiting_ = true;
+          request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
+            waiting_ = false;
+            drain();
+          });
+        } else if constexpr (std::is_same_v<T, InterruptCmd>) {
+          w_->executive.send(sim::Interrupt{c.plan});
+        } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
+          auto it = s_->reloads.find(c.reload);
+          if (it != s_->reloads.end()) {
+            w_->patterns->replace(it->second.patterns);
+            std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+            for (const auto& n : it->second.task_nets) {
+              if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
+            }
+            if (auto db = deduction::TaskDBase::build(nets)) w_->manager.send(deduction::UseNets{*db});
+            s_->reloads.erase(it);
+            spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
+            emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
+          }
+        } else if constexpr (std::is_same_v<T, TaskNotice>) {
+          emit(task_message(c, now_s()));
+        } else if constexpr (std::is_same_v<T, PlanNotice>) {
+          emit(plan_message(s_->policy.runs()[c.run], c.task));
+        } else if constexpr (std::is_same_v<T, ExecutionNotice>) {
+          emit(execution_message(s_->policy.runs()[c.run], c.task));
+        } else if constexpr (std::is_same_v<T, RequestOpened>) {
+          emit(request_opened_message(*s_->policy.request(c.id)));
+          auto [a, b] = s_->on_request.equal_range(c.id);
+          for (auto it = a; it != b; ++it) answers_.push_back(it->second);
+          s_->on_request.erase(a, b);
+        } else if constexpr (std::is_same_v<T, RequestClosed>) {
+          emit(request_closed_message(c, now_s()));
+        } else if constexpr (std::is_same_v<T, CommandReply>) {
+          if (!c.ok) ++s_->operator_errors;
+          emit(reply_message(c));
+        }
+      },
+      cmd);
 }
 
 void SessionActor::flush() {
@@ -311,6 +336,8 @@ void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& pos
   pe.kind = ev.kind;
   pe.object = ev.object;
   pe.position = position;
+  // The world as it is now: the drags before this event are in it, none after it.
+  pe.world = w_->world->current();
   spdlog::info("t={:.1f}s {} {}s {}", pe.time_s, pe.operator_id, core::to_string(pe.kind),
                pe.object);
   s_->event_sent_wall_s.push_back(wall_s());

@@ -87,9 +87,13 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   [[nodiscard]] double now_s() const;
   [[nodiscard]] double wall_s() const;
   void emit(const nlohmann::json& j) const;
-  /// Carries out the policy's commands; answers scripted for requests they open are given
-  /// at once. Pauses given back are sent last (`flush`), after every pause the commands took.
+  /// Carries out the policy's commands, in order; answers scripted for requests they open are
+  /// given at once. A robot's availability is in force in the simulation before the commands
+  /// after it are carried out. Pauses given back are sent last (`flush`), after every pause the
+  /// commands took, once nothing is left to do.
   void run(Commands cmds);
+  void drain();
+  void carry_out(Command& cmd);
   void flush();
   void command(const core::OperatorCommand& c);
   void reload(const core::OperatorCommand& c);
@@ -101,7 +105,9 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   std::shared_ptr<SessionWiring> w_;
   int give_back_planning_ = 0;  // pauses to give back at the end of the handler
   int give_back_reports_ = 0;
-  int depth_ = 0;  // of run(): answers given at once nest in it
+  std::deque<Command> todo_;                   // commands not carried out yet
+  std::deque<core::OperatorCommand> answers_;  // scripted answers to requests just opened
+  bool waiting_ = false;                       // for the simulation to confirm a change
 };
 
 }  // namespace mrs::session

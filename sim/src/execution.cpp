@@ -56,6 +56,12 @@ Eigen::VectorXd Motion::at(double t_s) const {
 
 SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options options)
     : world_(std::move(world)), options_(std::move(options)), ik_rng_(options_.ik_seed) {
+  // A robot the scenario declares unavailable is so until someone says otherwise.
+  if (options_.model) {
+    for (const auto& r : options_.model->robots) {
+      if (!r.available) unavailable_.insert(r.id);
+    }
+  }
   publish();
 }
 
@@ -148,9 +154,7 @@ Drag::Reply SimulationActor::on(Drag d) {
 Describe::Reply SimulationActor::on(Describe) {
   if (!options_.model) return core::WorkcellModel{};
   auto m = describe(*world_, *options_.model, composites_);
-  for (auto& r : m.robots) {
-    if (unavailable_.count(r.id)) r.available = false;
-  }
+  for (auto& r : m.robots) r.available = !unavailable_.count(r.id);
   return m;
 }
 

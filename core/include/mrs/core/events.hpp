@@ -2,11 +2,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace mrs::core {
+
+class WorldQuery;
 
 /// What the operator's device reports (thesis 3.2: physical events). `position` is where the
 /// object's wireframe is, for drags and releases; the operator's script gives `time_s`.
@@ -21,6 +24,10 @@ struct PhysicalEvent {
   /// Admitted by deduction's admission control (deduction::Admission): the pipeline gives its
   /// place back once the event is handled or rejected.
   bool admitted = false;
+  /// The workcell as it was when the event happened (the session's snapshot): deduction asks
+  /// its conditions of it, not of the world as it is by the time the event is interpreted, so
+  /// an operator's next drag cannot change what an earlier release meant. None: the live world.
+  std::shared_ptr<const WorldQuery> world;
 };
 
 [[nodiscard]] const char* to_string(PhysicalEvent::Kind k) noexcept;

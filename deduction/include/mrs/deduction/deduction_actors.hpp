@@ -35,6 +35,7 @@ struct LogicalMessage {
   double time_s = 0;
   std::uint64_t event_seq = 0;
   bool admitted = false;  ///< the physical event's (see Admission)
+  std::shared_ptr<const core::WorldQuery> world;  ///< the physical event's (see PhysicalEvent)
 };
 
 /// Admission control for physical events. A sender calls `try_enter()` before it sends one

@@ -148,13 +148,18 @@ struct InjectFault {
   int after_steps = 0;
   std::string slips;
 };
+/// Answered (with the simulated time) once the messages the sender sent before it are applied:
+/// a sender that must know a change is in force (a robot available again) before it goes on.
+struct Sync {
+  using Reply = double;
+};
 /// Where the box centre of `object`'s wireframe is.
 struct WireframeOf {
   using Reply = core::Result<Eigen::Vector3d>;
   std::string object;
 };
 using SimulationProtocol =
-    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Describe,
+    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Sync, Describe,
                  SetAvailable, InjectFault, MoveByHand, Quiescent>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
@@ -183,6 +188,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(SetWireframe w);
   Drag::Reply on(Drag d);
   WireframeOf::Reply on(WireframeOf w) const;
+  Sync::Reply on(Sync) const { return world_->time_s(); }
   Describe::Reply on(Describe);
   void on(SetAvailable a);
   void on(InjectFault f);
