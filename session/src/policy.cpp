@@ -655,6 +655,14 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
                               req->closed_at_s));
     }
     const std::string name = core::to_string(c.kind);
+    if (c.kind == core::OperatorCommand::Kind::kBypass &&
+        req->kind == Request::Kind::kNeedsUser && !req->bypassable &&
+        c.constraint == req->constraint) {
+      return fail(fmt::format(
+          "{} cannot be bypassed: pattern {} marks it safety-critical (no 'bypass: true'); "
+          "request {} stays open",
+          req->constraint, req->pattern, req->id));
+    }
     if (std::find(req->accepts.begin(), req->accepts.end(), name) == req->accepts.end()) {
       return fail(fmt::format("request {} ({}) does not accept '{}'; it accepts: {}", c.request,
                               to_string(req->kind), name, joined(req->accepts)));

@@ -246,12 +246,16 @@ TEST(PolicyTest, ACriticalConstraintIsNotBypassedAndTheRequestStaysOpen) {
   Policy p(options());
   (void)p.task_deduced(task(1, {"a", "b"}), 4);
   (void)p.plan_ready(task(1, {"a", "b"}), needs_user("AgentObject_Suitable", false), 4, 0);
-  // A request that does not offer bypass refuses it as an answer it does not accept.
   auto c = answer(K::kBypass, 1);
   c.constraint = "AgentObject_Suitable";
   auto out = p.command(c, 5);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_FALSE(std::get<CommandReply>(out[0]).ok);
+  EXPECT_NE(std::get<CommandReply>(out[0]).error.find(
+                "AgentObject_Suitable cannot be bypassed: pattern weld_objects marks it "
+                "safety-critical"),
+            std::string::npos)
+      << std::get<CommandReply>(out[0]).error;
   EXPECT_TRUE(p.request(1)->open);
   EXPECT_EQ(p.states().at(1), TaskState::kAwaitingOperator);
 }

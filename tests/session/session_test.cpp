@@ -202,7 +202,8 @@ TEST(SessionTest, ACriticalConstraintIsNotBypassedAndItsRequestStaysOpen) {
     return j["type"] == "error" && j.value("command", "") == "bypass";
   });
   ASSERT_NE(refused, out.end());
-  EXPECT_NE((*refused)["error"].get<std::string>().find("does not accept 'bypass'"),
+  EXPECT_NE((*refused)["error"].get<std::string>().find(
+                "IsAgentAvailable cannot be bypassed: pattern weld_objects marks it safety-critical"),
             std::string::npos)
       << refused->dump();
   EXPECT_EQ(executed(r, 1), nullptr);
