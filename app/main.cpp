@@ -66,7 +66,8 @@ int run(const RunArgs& a) {
   auto result = mrs::session::run(*scenario, o);
   if (!result) {
     std::cerr << "mrs run: " << result.error().message << "\n";
-    return result.error().message.starts_with(mrs::session::kNoSuchActor) ? kExitBadInput : kExitFailed;
+    return result.error().message.starts_with(mrs::session::kNoSuchActor) ? kExitBadInput
+                                                                          : kExitFailed;
   }
   if (!a.report.empty()) {
     if (int rc = write_file(a.report, mrs::session::report_json(*result).dump(2) + "\n"); rc != 0)

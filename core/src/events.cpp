@@ -15,9 +15,9 @@ const char* to_string(PhysicalEvent::Kind k) noexcept {
 }
 
 const std::vector<std::string>& operator_command_names() {
-  static const std::vector<std::string> names = {
-      "retry", "robot_available", "bypass",    "cancel",   "approve",
-      "reject", "interrupt",      "reload",    "approval"};
+  static const std::vector<std::string> names = {"retry",     "robot_available", "bypass",
+                                                 "cancel",    "approve",         "reject",
+                                                 "interrupt", "reload",          "approval"};
   return names;
 }
 

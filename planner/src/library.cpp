@@ -246,11 +246,10 @@ Check keeps_grip(const Args& a, const EvalContext& c) {
     return result(c, true, [&] { return std::string(rs.spec->id + " can take it at " + grip); },
                   {rs.spec->id});
   }
-  return result(c, false,
-                [&] {
-                  return rs.spec->id + " already holds it at " + rs.grip_point + ", not " + grip;
-                },
-                {rs.spec->id});
+  return result(
+      c, false,
+      [&] { return rs.spec->id + " already holds it at " + rs.grip_point + ", not " + grip; },
+      {rs.spec->id});
 }
 
 const core::ToolSpec* tool_arg(const Value& robot, const Value& tool, const EvalContext& c) {

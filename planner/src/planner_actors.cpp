@@ -117,8 +117,8 @@ PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const Pattern
       rt.spawn<ActionDispatcherActor>({.name = "action_dispatcher", .supervision = restart}, slot,
                                       std::cref(kinematics), p.planners);
   p.controller = rt.spawn<ActionControllerActor>(
-      {.name = "action_controller", .supervision = restart}, slot, p.dispatcher,
-      std::move(out), std::make_shared<ActionControllerActor::State>());
+      {.name = "action_controller", .supervision = restart}, slot, p.dispatcher, std::move(out),
+      std::make_shared<ActionControllerActor::State>());
   return p;
 }
 

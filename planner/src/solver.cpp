@@ -391,11 +391,10 @@ class Frame {
       }
       if (any && furthest < p_.constraints.size()) decided = &p_.constraints[furthest];
     }
-    std::string msg = decided == &c ? p_.name + " finds no value of " + var + " for which " +
-                                          c.name + " holds"
-                                    : p_.name + " finds no value of " + var +
-                                          " that passes every check; the furthest any got: " +
-                                          decided->name;
+    std::string msg =
+        decided == &c ? p_.name + " finds no value of " + var + " for which " + c.name + " holds"
+                      : p_.name + " finds no value of " + var +
+                            " that passes every check; the furthest any got: " + decided->name;
     if (outer >= 0) {
       msg += ": ";
       const auto& rej = rejected_[static_cast<std::size_t>(outer)];

@@ -29,10 +29,10 @@ std::optional<OperatorSource::Item> JsonlSource::next() {
     Item item;
     item.line = line_;
     if (over) {
-      item.error = ProtocolError{
-          fmt::format("line {} is over the size limit: at least {} bytes, at most {}", line_,
-                      length, kMaxMessageBytes),
-          ""};
+      item.error =
+          ProtocolError{fmt::format("line {} is over the size limit: at least {} bytes, at most {}",
+                                    line_, length, kMaxMessageBytes),
+                        ""};
       return item;
     }
     if (line.find_first_not_of(" \t") == std::string::npos) continue;

@@ -147,7 +147,8 @@ std::vector<Proposal> proposals_of(const planner::Plan& best) {
     for (const auto& [what, who] : base) {
       if (!mine.count(what)) pr.differences.push_back(fmt::format("{}: not done ({})", what, who));
     }
-    pr.differences.push_back(fmt::format("estimated makespan {:+.1f} s", a.makespan_s - best.makespan_s));
+    pr.differences.push_back(
+        fmt::format("estimated makespan {:+.1f} s", a.makespan_s - best.makespan_s));
     out.push_back(std::move(pr));
   }
   return out;
@@ -171,7 +172,9 @@ std::pair<std::set<std::string>, std::set<std::string>> takes(const planner::Pla
   return {std::move(robots), std::move(objects)};
 }
 
-std::string joined(const std::vector<std::string>& v) { return fmt::format("{}", fmt::join(v, ", ")); }
+std::string joined(const std::vector<std::string>& v) {
+  return fmt::format("{}", fmt::join(v, ", "));
+}
 
 }  // namespace
 
@@ -319,7 +322,8 @@ void Policy::pump(Commands& out) {
   // Objects of tasks that wait (to be planned, or on the operator): later tasks of them wait.
   std::set<std::string> behind;
   for (const auto& [seq, t] : tasks_) {
-    if (t.state == TaskState::kAwaitingOperator) behind.insert(t.desc.objects.begin(), t.desc.objects.end());
+    if (t.state == TaskState::kAwaitingOperator)
+      behind.insert(t.desc.objects.begin(), t.desc.objects.end());
   }
   for (auto it = waiting_.begin(); it != waiting_.end();) {
     Task& t = tasks_.at(*it);
@@ -418,8 +422,8 @@ void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Com
     out.push_back(EndPlanningCmd{});  // after pump's own pauses: the same sender
     return;
   }
-  TaskRun run{t.desc, std::move(plan), std::nullopt, t.described_at_s, ++t.attempts, t.repairs,
-              "", wall_s};
+  TaskRun run{t.desc,       std::move(plan), std::nullopt, t.described_at_s,
+              ++t.attempts, t.repairs,       "",           wall_s};
   const auto& p = run.plan;
   if (planned) {
     spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action,
@@ -461,7 +465,8 @@ void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Com
     r.variable = user->variable;
     r.objects = t.desc.objects;
     for (const auto& o : user->objects) {
-      if (std::find(r.objects.begin(), r.objects.end(), o) == r.objects.end()) r.objects.push_back(o);
+      if (std::find(r.objects.begin(), r.objects.end(), o) == r.objects.end())
+        r.objects.push_back(o);
     }
     r.message = user->message;
     r.chain = user->chain;
@@ -497,7 +502,8 @@ void Policy::execute(Task& t, TaskRun run, bool ends_planning, Commands& out) {
 
 Commands Policy::reports(std::vector<sim::ExecutionReport> batch, double now_s) {
   Commands out;
-  std::sort(batch.begin(), batch.end(), [](const auto& a, const auto& b) { return a.plan < b.plan; });
+  std::sort(batch.begin(), batch.end(),
+            [](const auto& a, const auto& b) { return a.plan < b.plan; });
   for (auto& e : batch) handle(std::move(e), now_s, out);
   pump(out);
   return out;
@@ -584,7 +590,8 @@ void Policy::retry(Task& t, std::string why, Commands& out) {
   t.repairs = std::move(why);
   t.deferred_at = kNever;
   requeue(t);
-  notify(t, t.remainder ? "waiting to finish what is left of its plan" : "waiting to be planned again",
+  notify(t,
+         t.remainder ? "waiting to finish what is left of its plan" : "waiting to be planned again",
          out);
 }
 
@@ -594,7 +601,7 @@ void Policy::open_request(Task& t, Request r, double now_s, Commands& out) {
   r.action = t.desc.action;
   r.opened_at_s = now_s;
   t.state = r.kind == Request::Kind::kApproval ? TaskState::kAwaitingApproval
-                                                : TaskState::kAwaitingOperator;
+                                               : TaskState::kAwaitingOperator;
   t.request = r.id;
   spdlog::warn("request {} opened for task {}: {}", r.id, t.desc.seq, r.message);
   const auto message = r.message;
@@ -655,9 +662,8 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
                               req->closed_at_s));
     }
     const std::string name = core::to_string(c.kind);
-    if (c.kind == core::OperatorCommand::Kind::kBypass &&
-        req->kind == Request::Kind::kNeedsUser && !req->bypassable &&
-        c.constraint == req->constraint) {
+    if (c.kind == core::OperatorCommand::Kind::kBypass && req->kind == Request::Kind::kNeedsUser &&
+        !req->bypassable && c.constraint == req->constraint) {
       return fail(fmt::format(
           "{} cannot be bypassed: pattern {} marks it safety-critical (no 'bypass: true'); "
           "request {} stays open",
@@ -699,8 +705,8 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
       if (!req) return needs_request("bypass");
       if (c.constraint.empty()) return fail("bypass names the constraint (\"constraint\")");
       if (c.constraint != req->constraint) {
-        return fail(fmt::format("request {} is about {}, not {}", req->id, req->constraint,
-                                c.constraint));
+        return fail(
+            fmt::format("request {} is about {}, not {}", req->id, req->constraint, c.constraint));
       }
       if (!req->bypassable) {
         return fail(fmt::format(
@@ -731,8 +737,8 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
           case TaskState::kExecuting:
             return fail(fmt::format("task {} is executing: interrupt it first", c.task));
           case TaskState::kPlanning:
-            return fail(fmt::format("task {} is being planned: cancel it when its plan is ready",
-                                    c.task));
+            return fail(
+                fmt::format("task {} is being planned: cancel it when its plan is ready", c.task));
           default:
             return fail(fmt::format("task {} has ended ({})", c.task, to_string(task->state)));
         }
@@ -747,11 +753,12 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
       const auto& best = *task->proposal;
       const int n = 1 + static_cast<int>(best.alternatives.size());
       if (c.alternative < 1 || c.alternative > n) {
-        return fail(fmt::format("request {} offers plans 1 to {}, not {}", req->id, n,
-                                c.alternative));
+        return fail(
+            fmt::format("request {} offers plans 1 to {}, not {}", req->id, n, c.alternative));
       }
-      planner::Plan chosen =
-          c.alternative == 1 ? best : best.alternatives[static_cast<std::size_t>(c.alternative - 2)];
+      planner::Plan chosen = c.alternative == 1
+                                 ? best
+                                 : best.alternatives[static_cast<std::size_t>(c.alternative - 2)];
       claim_objects(*task, -1);
       if (clashes(chosen, *task)) {
         claim_objects(*task, +1);
@@ -765,8 +772,14 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
         if (chosen.tree.pattern.empty()) chosen.tree = best.tree;
       }
       close_request(*task, fmt::format("approve {} by {}", c.alternative, who), now_s, out);
-      TaskRun run{task->desc, std::move(chosen), std::nullopt, task->described_at_s,
-                  task->attempts, task->repairs, fmt::format("approved {}", c.alternative), 0};
+      TaskRun run{task->desc,
+                  std::move(chosen),
+                  std::nullopt,
+                  task->described_at_s,
+                  task->attempts,
+                  task->repairs,
+                  fmt::format("approved {}", c.alternative),
+                  0};
       task->proposal.reset();
       execute(*task, std::move(run), false, out);
       break;

@@ -30,8 +30,8 @@ class Fields {
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(fmt::format("unknown field '{}' in a '{}' message (it has: {})", clip(k), type_,
-                         list));
+        fail(
+            fmt::format("unknown field '{}' in a '{}' message (it has: {})", clip(k), type_, list));
         return;
       }
     }
@@ -147,7 +147,8 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
     } else if (r.is_number_integer()) {
       ref = r.dump();
     } else {
-      return Failure{ProtocolError{"\"ref\" is a string of at most 256 bytes or a whole number", ""}};
+      return Failure{
+          ProtocolError{"\"ref\" is a string of at most 256 bytes or a whole number", ""}};
     }
   }
   auto error = [&](std::string why) { return Failure{ProtocolError{std::move(why), ref}}; };
@@ -206,7 +207,8 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
   if (!kind) {
     std::string known = "hello, state, select, drag, release";
     for (const auto& n : core::operator_command_names()) known += ", " + n;
-    return error(fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
+    return error(
+        fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
   }
   core::OperatorCommand c;
   c.kind = *kind;
@@ -239,8 +241,9 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
     case K::kApprove:
       f.allow({"request", "alternative"});
       c.request = f.count("request", true);
-      if (f.has("alternative")) c.alternative = static_cast<int>(std::min<std::uint64_t>(
-                                     f.count("alternative", true), 1000000));
+      if (f.has("alternative"))
+        c.alternative =
+            static_cast<int>(std::min<std::uint64_t>(f.count("alternative", true), 1000000));
       break;
     case K::kReject:
       f.allow({"request", "replan"});
@@ -282,8 +285,12 @@ json reply_message(const CommandReply& r) {
 }
 
 json task_message(const TaskNotice& n, double time_s) {
-  return {{"type", "task"},   {"task", n.task},        {"action", n.action},
-          {"objects", n.objects}, {"state", to_string(n.state)}, {"detail", n.detail},
+  return {{"type", "task"},
+          {"task", n.task},
+          {"action", n.action},
+          {"objects", n.objects},
+          {"state", to_string(n.state)},
+          {"detail", n.detail},
           {"time_s", time_s}};
 }
 
@@ -313,10 +320,10 @@ json execution_message(const TaskRun& run, std::uint64_t task) {
   }
   json composites = json::array();
   for (const auto& c : e.composites) composites.push_back({{"id", c.id}, {"parts", c.parts}});
-  return {{"type", "execution"},       {"task", task},
-          {"attempt", run.attempt},    {"ok", e.ok},
-          {"failure", e.failure},      {"interrupted", e.interrupted},
-          {"makespan_s", e.makespan_s}, {"steps", std::move(steps)},
+  return {{"type", "execution"},          {"task", task},
+          {"attempt", run.attempt},       {"ok", e.ok},
+          {"failure", e.failure},         {"interrupted", e.interrupted},
+          {"makespan_s", e.makespan_s},   {"steps", std::move(steps)},
           {"not_started", e.not_started}, {"composites", std::move(composites)}};
 }
 
@@ -356,13 +363,16 @@ json request_opened_message(const Request& r) {
 }
 
 json request_closed_message(const RequestClosed& c, double time_s) {
-  return {{"type", "request_closed"}, {"request", c.id}, {"task", c.task}, {"how", c.how},
+  return {{"type", "request_closed"},
+          {"request", c.id},
+          {"task", c.task},
+          {"how", c.how},
           {"time_s", time_s}};
 }
 
 json rejected_message(const core::RejectedEvent& e) {
-  return {{"type", "event_rejected"}, {"event_seq", e.event_seq}, {"time_s", e.time_s},
-          {"operator", e.operator_id}, {"event", e.event},        {"object", e.object},
+  return {{"type", "event_rejected"},  {"event_seq", e.event_seq}, {"time_s", e.time_s},
+          {"operator", e.operator_id}, {"event", e.event},         {"object", e.object},
           {"reason", e.reason}};
 }
 
@@ -394,15 +404,20 @@ json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::O
                          {"center", vec(l.center.translation())},
                          {"size_m", vec(l.size_m)}});
   }
-  return {{"type", type},       {"v", kProtocolVersion}, {"scenario", s.name},
-          {"time_s", time_s},   {"robots", robots},      {"objects", objs},
-          {"locations", locations}};
+  return {{"type", type},     {"v", kProtocolVersion}, {"scenario", s.name},    {"time_s", time_s},
+          {"robots", robots}, {"objects", objs},       {"locations", locations}};
 }
 
 json step_message(const sim::StepDone& d, std::uint64_t task) {
-  return {{"type", "step"},       {"task", task}, {"plan", d.plan},           {"step", d.step_id},
-          {"robot", d.robot},     {"ok", d.outcome.ok},       {"reason", d.outcome.reason},
-          {"start_s", d.outcome.start_s}, {"end_s", d.outcome.end_s}};
+  return {{"type", "step"},
+          {"task", task},
+          {"plan", d.plan},
+          {"step", d.step_id},
+          {"robot", d.robot},
+          {"ok", d.outcome.ok},
+          {"reason", d.outcome.reason},
+          {"start_s", d.outcome.start_s},
+          {"end_s", d.outcome.end_s}};
 }
 
 }  // namespace mrs::session

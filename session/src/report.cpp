@@ -100,7 +100,8 @@ nlohmann::json report_json(const RunResult& r) {
     }
     if (t.execution) {
       json made = json::array();
-      for (const auto& c : t.execution->composites) made.push_back({{"id", c.id}, {"parts", c.parts}});
+      for (const auto& c : t.execution->composites)
+        made.push_back({{"id", c.id}, {"parts", c.parts}});
       p["execution"] = {{"ok", t.execution->ok},
                         {"makespan_s", t.execution->makespan_s},
                         {"sequential_s", t.execution->sequential_s},
@@ -170,9 +171,11 @@ std::string summary_text(const RunResult& r) {
   for (const auto& t : r.tasks) {
     line("");
     line(fmt::format("Task {} {}: {}{}", t.task.seq, t.plan.action,
-                     planner::to_string(t.plan.status), t.origin.empty() ? "" : " (" + t.origin + ")"));
+                     planner::to_string(t.plan.status),
+                     t.origin.empty() ? "" : " (" + t.origin + ")"));
     if (t.attempt > 1)
-      line(fmt::format("  attempt {}{}", t.attempt, t.repairs.empty() ? "" : ", after: " + t.repairs));
+      line(fmt::format("  attempt {}{}", t.attempt,
+                       t.repairs.empty() ? "" : ", after: " + t.repairs));
     if (t.plan.status == planner::Plan::Status::kPlanned) {
       std::string tree = planner::tree_text(t.plan.tree);
       for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size();

@@ -27,8 +27,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-void apply_fault(const config::FaultEvent& fault, const actors::Address<sim::SimulationProtocol>& sim,
-                 double t) {
+void apply_fault(const config::FaultEvent& fault,
+                 const actors::Address<sim::SimulationProtocol>& sim, double t) {
   if (fault.kind == "moved_by_hand") {
     spdlog::warn("t={:.1f}s fault: {} is moved by hand", t, fault.object);
     sim.send(sim::MoveByHand{fault.object, fault.to});
@@ -183,9 +183,9 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   for (const auto& robot : s.model.robots) {
     robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
   }
-  wiring->executive = rt->spawn<sim::ExecutiveActor>(
-      {.name = "executive"}, robots, wiring->sim, actors::Sink<sim::ExecutionReport>(session),
-      actors::Sink<sim::StepDone>(session));
+  wiring->executive = rt->spawn<sim::ExecutiveActor>({.name = "executive"}, robots, wiring->sim,
+                                                     actors::Sink<sim::ExecutionReport>(session),
+                                                     actors::Sink<sim::StepDone>(session));
   auto planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, session);
   wiring->planner = planner.controller;
   wiring->patterns = planner.patterns;
@@ -221,7 +221,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     for (;;) {
       pool->wait_idle(std::chrono::milliseconds(600'000));
       if (!o.realtime) return;
-      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6 : state->idle.load())
+      if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6
+                               : state->idle.load())
         return;
       std::this_thread::sleep_for(1ms);
     }
@@ -240,7 +241,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
                        published->current()->time_s());
         }
         if (o.output) {
-          o.output(error_message(ProtocolError{"deduction is full: the event was refused", e->ref}));
+          o.output(
+              error_message(ProtocolError{"deduction is full: the event was refused", e->ref}));
         }
         return;
       }
@@ -276,10 +278,9 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     std::size_t i = 0, f = 0, k = 0;
     constexpr double kNone = std::numeric_limits<double>::infinity();
     while (i < script.size() || f < s.faults.size() || k < timed.size()) {
-      const double t =
-          std::min({i < script.size() ? script[i].time_s : kNone,
-                    f < s.faults.size() ? s.faults[f].time_s : kNone,
-                    k < timed.size() ? *timed[k]->time_s : kNone});
+      const double t = std::min({i < script.size() ? script[i].time_s : kNone,
+                                 f < s.faults.size() ? s.faults[f].time_s : kNone,
+                                 k < timed.size() ? *timed[k]->time_s : kNone});
       wiring->sim.send(sim::RunUntil{t});
       settle(t);
       for (; f < s.faults.size() && s.faults[f].time_s == t; ++f) {
@@ -348,7 +349,6 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }
-
 
 Balance balance(const RunResult& r) {
   Balance b;

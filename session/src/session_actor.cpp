@@ -98,8 +98,8 @@ void SessionActor::on(FromOperator m) {
           if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
           request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
                   [this, hello = msg](actors::Reply<sim::Snapshot::Reply> r) {
-                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{},
-                                           now_s(), "welcome");
+                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
+                                           "welcome");
                     j["operator"] = hello.operator_id;
                     if (!hello.ref.empty()) j["ref"] = hello.ref;
                     emit(j);
@@ -107,8 +107,8 @@ void SessionActor::on(FromOperator m) {
         } else if constexpr (std::is_same_v<T, StateQuery>) {
           request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
                   [this, ref = msg.ref](actors::Reply<sim::Snapshot::Reply> r) {
-                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{},
-                                           now_s(), "scene");
+                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
+                                           "scene");
                     if (!ref.empty()) j["ref"] = ref;
                     nlohmann::json requests = nlohmann::json::array();
                     for (const auto& q : s_->policy.requests()) {
@@ -191,27 +191,26 @@ void SessionActor::carry_out(Command& cmd) {
           // Simulated time stands still while the plan is made (before the Describe: same
           // sender).
           w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
-          request(w_->sim, sim::Describe{}, actors::Duration{10min},
-                  [this, c](actors::Reply<core::WorkcellModel> m) mutable {
-                    if (!m) {
-                      planner::Plan failed;
-                      failed.action = c.task.action;
-                      failed.failure =
-                          "the workcell could not be described: " + m.error().message;
-                      run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
-                                                wall_s()));
-                      return;
-                    }
-                    if (!s_->policy.described(c.task.seq, *m, now_s())) {
-                      ++give_back_planning_;
-                      drain();
-                      return;
-                    }
-                    w_->planner.send(planner::PlanTask{
-                        std::move(c.task),
-                        std::make_shared<const core::WorkcellModel>(std::move(*m)),
-                        std::move(c.bypass), std::move(c.bypassed_by)});
-                  });
+          request(
+              w_->sim, sim::Describe{}, actors::Duration{10min},
+              [this, c](actors::Reply<core::WorkcellModel> m) mutable {
+                if (!m) {
+                  planner::Plan failed;
+                  failed.action = c.task.action;
+                  failed.failure = "the workcell could not be described: " + m.error().message;
+                  run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
+                                            wall_s()));
+                  return;
+                }
+                if (!s_->policy.described(c.task.seq, *m, now_s())) {
+                  ++give_back_planning_;
+                  drain();
+                  return;
+                }
+                w_->planner.send(planner::PlanTask{
+                    std::move(c.task), std::make_shared<const core::WorkcellModel>(std::move(*m)),
+                    std::move(c.bypass), std::move(c.bypassed_by)});
+              });
         } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
           // A plan not made just now (approved later, the rest of a plan) is covered by a
           // pause of its own until the executive has announced its first steps, as a plan
@@ -239,7 +238,8 @@ void SessionActor::carry_out(Command& cmd) {
             for (const auto& n : it->second.task_nets) {
               if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
             }
-            if (auto db = deduction::TaskDBase::build(nets)) w_->manager.send(deduction::UseNets{*db});
+            if (auto db = deduction::TaskDBase::build(nets))
+              w_->manager.send(deduction::UseNets{*db});
             s_->reloads.erase(it);
             spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
             emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});

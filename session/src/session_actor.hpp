@@ -27,9 +27,8 @@ struct FromOperator {
   OperatorMessage message;
 };
 
-using SessionProtocol =
-    std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
-                 sim::ExecutionReport, sim::StepDone, FromOperator>;
+using SessionProtocol = std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
+                                     sim::ExecutionReport, sim::StepDone, FromOperator>;
 
 /// What the session keeps; outlives a restart of its actor, and is read by the driver once the
 /// runtime is idle (and `idle`, from any thread, while pacing).

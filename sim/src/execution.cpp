@@ -289,8 +289,7 @@ void SimulationActor::finish(Active& a, bool ok, std::string reason,
                              std::optional<Composite> made) {
   if (a.coordinated) gate_.add(Pause::kOutcomeUnread, 1);
   if (ok) completed(a.robot);
-  a.done.deliver(
-      StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made)});
+  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made)});
 }
 
 void SimulationActor::completed(const std::string& robot) {

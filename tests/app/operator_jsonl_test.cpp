@@ -258,10 +258,12 @@ TEST(OperatorJsonlTest, AProgramDrivesALiveSessionOnTheThreadPool) {
   mrs.send(R"({"type":"state","ref":"s"})");
   mrs.close_input();
   json end;
-  ASSERT_TRUE(mrs.until([&](const json& j) {
-    if (j.value("type", "") == "end") end = j;
-    return !end.is_null();
-  }, &seen));
+  ASSERT_TRUE(mrs.until(
+      [&](const json& j) {
+        if (j.value("type", "") == "end") end = j;
+        return !end.is_null();
+      },
+      &seen));
   EXPECT_EQ(end["exit_code"], 0);
   EXPECT_EQ(end["tasks_done"], 2);
   EXPECT_EQ(end["operator_errors"], 0);

@@ -70,9 +70,8 @@ planner::Plan needs_user(std::string constraint, bool bypassable) {
 
 /// A report: the given steps ok, then `failed` failed with `reason` (if any), the rest not
 /// started.
-sim::ExecutionReport report(std::uint64_t plan, const planner::Plan& p,
-                            std::vector<std::string> ok, std::string failed = "",
-                            std::string reason = "") {
+sim::ExecutionReport report(std::uint64_t plan, const planner::Plan& p, std::vector<std::string> ok,
+                            std::string failed = "", std::string reason = "") {
   sim::ExecutionReport e;
   e.plan = plan;
   for (const auto& id : ok) {
@@ -212,9 +211,8 @@ TEST(PolicyTest, RobotAvailableAnswersARequestOrStandsAlone) {
   EXPECT_EQ(all<SetAvailableCmd>(c)[0].robot, "r3");
   ASSERT_EQ(all<PlanCmd>(c).size(), 1u);
   // The robot is made available before the task is planned again (the same receiver).
-  const auto set_at = std::find_if(c.begin(), c.end(), [](auto& x) {
-    return std::holds_alternative<SetAvailableCmd>(x);
-  });
+  const auto set_at = std::find_if(
+      c.begin(), c.end(), [](auto& x) { return std::holds_alternative<SetAvailableCmd>(x); });
   const auto plan_at =
       std::find_if(c.begin(), c.end(), [](auto& x) { return std::holds_alternative<PlanCmd>(x); });
   EXPECT_LT(set_at - c.begin(), plan_at - c.begin());

@@ -31,7 +31,8 @@ const std::string& case_study_text() {
 }
 
 /// The case study with `from` replaced by `to` (each must occur).
-std::string edited(std::string text, const std::vector<std::pair<std::string, std::string>>& edits) {
+std::string edited(std::string text,
+                   const std::vector<std::pair<std::string, std::string>>& edits) {
   for (const auto& [from, to] : edits) {
     const auto at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
@@ -41,7 +42,8 @@ std::string edited(std::string text, const std::vector<std::pair<std::string, st
 }
 
 config::Scenario scenario(const std::string& text,
-                          const std::string& dir = std::string(MRS_SOURCE_DIR) + "/config/scenarios") {
+                          const std::string& dir = std::string(MRS_SOURCE_DIR) +
+                                                   "/config/scenarios") {
   auto s = config::parse_scenario(text, "variant.yaml", dir);
   EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
   return s ? std::move(*s) : config::Scenario{};
@@ -123,10 +125,10 @@ TEST(SessionTest, TheWelderIsBackAndTheRequestForItIsAnswered) {
 }
 
 TEST(SessionTest, AnObstacleNoRobotCanLiftIsMovedByHandAndRetried) {
-  const auto s = scenario(edited(
-      case_study_text(),
-      {{"    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 0.8", "    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 40"},
-       {kScriptEnd, kScriptEnd + R"(
+  const auto s =
+      scenario(edited(case_study_text(), {{"    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 0.8",
+                                           "    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 40"},
+                                          {kScriptEnd, kScriptEnd + R"(
   - {time_s: 8.5, command: retry, request: 1}
 faults:
   - {time_s: 8.0, event: moved_by_hand, object: obstacle, to: [1.2, -0.6, 0.06]})"}}));
@@ -150,11 +152,13 @@ TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
   // 0.2 m margin of AgentGoalPos_Clear, which the pattern marks bypassable.
   std::string text = case_study_text();
   for (int i = 0; i < 2; ++i) {
-    text = edited(text, {{"    size_m: [0.16, 0.08, 0.08]", "    size_m: [0.12, 0.08, 0.08]"},
-                         {"{name: east_top, xyz: [0.04, 0, 0.04]", "{name: east_top, xyz: [0.03, 0, 0.04]"},
-                         {"{name: west_top, xyz: [-0.04, 0, 0.04]", "{name: west_top, xyz: [-0.03, 0, 0.04]"},
-                         {"{name: west_edge, xyz: [-0.08, 0, 0.04]", "{name: west_edge, xyz: [-0.06, 0, 0.04]"},
-                         {"{name: east_edge, xyz: [0.08, 0, 0.04]", "{name: east_edge, xyz: [0.06, 0, 0.04]"}});
+    text = edited(
+        text,
+        {{"    size_m: [0.16, 0.08, 0.08]", "    size_m: [0.12, 0.08, 0.08]"},
+         {"{name: east_top, xyz: [0.04, 0, 0.04]", "{name: east_top, xyz: [0.03, 0, 0.04]"},
+         {"{name: west_top, xyz: [-0.04, 0, 0.04]", "{name: west_top, xyz: [-0.03, 0, 0.04]"},
+         {"{name: west_edge, xyz: [-0.08, 0, 0.04]", "{name: west_edge, xyz: [-0.06, 0, 0.04]"},
+         {"{name: east_edge, xyz: [0.08, 0, 0.04]", "{name: east_edge, xyz: [0.06, 0, 0.04]"}});
   }
   text = edited(text, {{"offset_m: [0.08, 0, 0]", "offset_m: [0.06, 0, 0]"},
                        {"offset_m: [-0.08, 0, 0]", "offset_m: [-0.06, 0, 0]"},
@@ -171,9 +175,9 @@ TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
     const auto* weld = executed(r, 1);
     ASSERT_NE(weld, nullptr) << summary_text(r);
     const auto& ex = weld->plan.explanation;
-    const auto bypassed = std::find_if(ex.begin(), ex.end(), [](const planner::ExplanationEntry& e) {
-      return e.rule == "bypass";
-    });
+    const auto bypassed =
+        std::find_if(ex.begin(), ex.end(),
+                     [](const planner::ExplanationEntry& e) { return e.rule == "bypass"; });
     ASSERT_NE(bypassed, ex.end());
     EXPECT_EQ(bypassed->constraint.rfind("AgentGoalPos_Clear", 0), 0u) << bypassed->constraint;
     EXPECT_EQ(bypassed->solution, "bypassed by operator_1 (request 1)");
@@ -182,11 +186,11 @@ TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
 }
 
 TEST(SessionTest, ACriticalConstraintIsNotBypassedAndItsRequestStaysOpen) {
-  const auto s = scenario(edited(
-      case_study_text(),
-      {{"    capabilities: [weld]", kWelderOut},
-       {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, constraint: "
-                                 "IsAgentAvailable}"}}));
+  const auto s = scenario(
+      edited(case_study_text(),
+             {{"    capabilities: [weld]", kWelderOut},
+              {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, constraint: "
+                                        "IsAgentAvailable}"}}));
   std::vector<nlohmann::json> out;
   std::mutex mu;
   RunOptions o;
@@ -202,9 +206,10 @@ TEST(SessionTest, ACriticalConstraintIsNotBypassedAndItsRequestStaysOpen) {
     return j["type"] == "error" && j.value("command", "") == "bypass";
   });
   ASSERT_NE(refused, out.end());
-  EXPECT_NE((*refused)["error"].get<std::string>().find(
-                "IsAgentAvailable cannot be bypassed: pattern weld_objects marks it safety-critical"),
-            std::string::npos)
+  EXPECT_NE(
+      (*refused)["error"].get<std::string>().find(
+          "IsAgentAvailable cannot be bypassed: pattern weld_objects marks it safety-critical"),
+      std::string::npos)
       << refused->dump();
   EXPECT_EQ(executed(r, 1), nullptr);
   EXPECT_EQ(exit_code(r), 4);
@@ -285,7 +290,8 @@ TEST(SessionTest, AnInterruptedWeldIsPlannedAgainAndEndsOnThePallet) {
     ASSERT_NE(first, nullptr);
     EXPECT_TRUE(first->execution->interrupted);
     // Nothing started after the interrupt.
-    for (const auto& st : first->execution->steps) EXPECT_LE(st.outcome.start_s, 7.0 + 1e-9) << st.id;
+    for (const auto& st : first->execution->steps)
+      EXPECT_LE(st.outcome.start_s, 7.0 + 1e-9) << st.id;
     expect_completed(r, where);
   }
 }
@@ -295,10 +301,12 @@ TEST(SessionTest, AFailureAfterTheWeldAsksTheOperatorAndNeverLosesThePart) {
   // fails after the weld was made.
   const std::string faults = "\nfaults:\n  - {robot: robot_2, event: unavailable, after_steps: 7}";
   const auto lost = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + faults}}));
-  const auto back = scenario(edited(
-      case_study_text(),
-      {{kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: robot_available, robot: robot_2, "
-                                 "available: true}" + faults}}));
+  const auto back = scenario(
+      edited(case_study_text(),
+             {{kScriptEnd, kScriptEnd +
+                               "\n  - {when_request: 1, command: robot_available, robot: robot_2, "
+                               "available: true}" +
+                               faults}}));
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const auto where = "seed " + std::to_string(seed);
     auto r = run_with(lost, seed);

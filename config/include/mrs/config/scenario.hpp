@@ -70,9 +70,9 @@ struct Scenario {
   std::vector<std::string> task_net_files;
   std::shared_ptr<const planner::PatternSet> patterns;
   std::string patterns_dir;
-  std::vector<ScriptEvent> script;  ///< in time order
+  std::vector<ScriptEvent> script;      ///< in time order
   std::vector<ScriptCommand> commands;  ///< timed ones in time order, then the others
-  std::vector<FaultEvent> faults;   ///< in time order
+  std::vector<FaultEvent> faults;       ///< in time order
 
   /// Where a drag puts object `object` (its centre) given its height.
   [[nodiscard]] Eigen::Vector3d drag_position(const ScriptEvent& e, double object_height_m) const;

@@ -34,7 +34,7 @@ struct LogicalMessage {
   Eigen::Vector3d wireframe = Eigen::Vector3d::Zero();  ///< Where it was let go (RELEASE).
   double time_s = 0;
   std::uint64_t event_seq = 0;
-  bool admitted = false;  ///< the physical event's (see Admission)
+  bool admitted = false;                          ///< the physical event's (see Admission)
   std::shared_ptr<const core::WorldQuery> world;  ///< the physical event's (see PhysicalEvent)
 };
 

@@ -179,15 +179,15 @@ struct CommandReply {
 };
 
 using Command = std::variant<PlanCmd, ExecuteCmd, EndPlanningCmd, AnnounceCmd, SetAvailableCmd,
-                             InterruptCmd, ApplyReloadCmd, TaskNotice, PlanNotice,
-                             ExecutionNotice, RequestOpened, RequestClosed, CommandReply>;
+                             InterruptCmd, ApplyReloadCmd, TaskNotice, PlanNotice, ExecutionNotice,
+                             RequestOpened, RequestClosed, CommandReply>;
 using Commands = std::vector<Command>;
 
 class Policy {
  public:
   struct Options {
-    int max_attempts = 3;        ///< plans per task before a failure goes to the operator
-    bool approval = false;       ///< every plan waits for approval (per operator: set_approval)
+    int max_attempts = 3;          ///< plans per task before a failure goes to the operator
+    bool approval = false;         ///< every plan waits for approval (per operator: set_approval)
     std::set<std::string> robots;  ///< the cell's robots, to check commands that name one
   };
   explicit Policy(Options options);
@@ -201,8 +201,7 @@ class Policy {
   /// feed a failed plan to `plan_ready` instead, so the pause is given back).
   bool described(std::uint64_t seq, core::WorkcellModel& model, double now_s);
   /// The plan for a PlanCmd (each PlanCmd gets exactly one, possibly a failed plan).
-  Commands plan_ready(core::TaskDescription task, planner::Plan plan, double now_s,
-                      double wall_s);
+  Commands plan_ready(core::TaskDescription task, planner::Plan plan, double now_s, double wall_s);
   /// Reports of plans that ended at one instant, in plan-id order.
   Commands reports(std::vector<sim::ExecutionReport> batch, double now_s);
   Commands command(const core::OperatorCommand& c, double now_s);
@@ -278,7 +277,7 @@ class Policy {
   std::map<std::uint64_t, Task> tasks_;  // by seq
   std::deque<std::uint64_t> waiting_;    // seqs, by order
   std::map<std::uint64_t, std::pair<core::TaskDescription, planner::Plan>>
-      ready_;                                 // plans arrived before an earlier task's, by seq
+      ready_;  // plans arrived before an earlier task's, by seq
   std::map<std::uint64_t, std::uint64_t> executing_;  // plan id -> task seq
   Counts robots_, objects_;  // taken by plans being made, awaiting approval or executing
   std::vector<TaskRun> runs_;

@@ -127,8 +127,8 @@ struct RunResult {
 struct Balance {
   std::uint64_t events_in = 0, events_handled = 0, events_rejected = 0;
   std::int64_t events_unaccounted = 0;
-  std::uint64_t tasks_deduced = 0, tasks_done = 0, tasks_cancelled = 0,
-                tasks_needing_operator = 0, tasks_failed = 0;
+  std::uint64_t tasks_deduced = 0, tasks_done = 0, tasks_cancelled = 0, tasks_needing_operator = 0,
+                tasks_failed = 0;
   std::int64_t tasks_unaccounted = 0;
   std::uint64_t requests_opened = 0, requests_open = 0;
 };

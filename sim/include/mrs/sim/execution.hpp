@@ -92,9 +92,9 @@ struct MoveByHand {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 /// Answered (with the simulated time) once every coordinated outcome delivered so far has been
-/// acted on (`Pause::kOutcomeUnread` is 0, time_gate.hpp). The executive sends a plan's report before the acknowledgement
-/// of its last step, so whoever asks after a report has, when the answer comes, every other
-/// report of the same instant too, and can act on them in an order of its own.
+/// acted on (`Pause::kOutcomeUnread` is 0, time_gate.hpp). The executive sends a plan's report
+/// before the acknowledgement of its last step, so whoever asks after a report has, when the answer
+/// comes, every other report of the same instant too, and can act on them in an order of its own.
 struct Quiescent {
   using Reply = double;
 };
@@ -159,8 +159,8 @@ struct WireframeOf {
   std::string object;
 };
 using SimulationProtocol =
-    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Sync, Describe,
-                 SetAvailable, InjectFault, MoveByHand, Quiescent>;
+    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Sync,
+                 Describe, SetAvailable, InjectFault, MoveByHand, Quiescent>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -287,7 +287,7 @@ struct ExecutionReport {
   double makespan_s = 0;
   double sequential_s = 0;  ///< sum of step durations
   bool ok = true;
-  std::string failure;  ///< the first failed step and why
+  std::string failure;       ///< the first failed step and why
   bool interrupted = false;  ///< stopped by `Interrupt` (then not ok)
   /// The composites the plan's welds made, as the simulation reported them.
   std::vector<Composite> composites;

@@ -7,12 +7,15 @@
 /// ahead. Every reason to stand still is a count in this gate, changed by one message
 /// (`sim::Gate`) or by the simulation itself:
 ///
-/// | reason             | taken (+1)                                    | given back (-1)                                           |
+/// | reason             | taken (+1)                                    | given back (-1) |
 /// |--------------------|-----------------------------------------------|-----------------------------------------------------------|
-/// | `kPlanning`        | the session, before it asks for a description to plan a task | the executive, with the first steps of that plan; or the session, when the plan is not executed |
-/// | `kStepsAnnounced`  | the executive, +n for n steps it releases     | each coordinated `Perform` that arrives                   |
-/// | `kOutcomeUnread`   | the simulation, for each coordinated outcome it delivers | the executive, when it has acted on that outcome |
-/// | `kReportUnread`    | the executive, with the last outcome of a plan (or an empty plan) | the session, when it has acted on the plan's report |
+/// | `kPlanning`        | the session, before it asks for a description to plan a task | the
+/// executive, with the first steps of that plan; or the session, when the plan is not executed | |
+/// `kStepsAnnounced`  | the executive, +n for n steps it releases     | each coordinated `Perform`
+/// that arrives                   | | `kOutcomeUnread`   | the simulation, for each coordinated
+/// outcome it delivers | the executive, when it has acted on that outcome | | `kReportUnread`    |
+/// the executive, with the last outcome of a plan (or an empty plan) | the session, when it has
+/// acted on the plan's report |
 ///
 /// So the world stands still while a plan is made, steps released together start at the same
 /// simulated time, a step released by a completion starts at that completion's time, and the
