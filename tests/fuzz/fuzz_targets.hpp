@@ -17,14 +17,16 @@
 #include "mrs/deduction/pnml.hpp"
 #include "mrs/deduction/task_net_yaml.hpp"
 #include "mrs/planner/pattern.hpp"
+#include "mrs/session/jsonl.hpp"
 #include "mrs/sim/robot_model.hpp"
 
 namespace mrs::fuzz {
 
 /// The name a fuzzer target is known by (`build/fuzz/bin/fuzz_<name>`, `tests/data/fuzz/<name>/`).
-enum class Target { kScenario, kTaskNet, kPattern, kPnml, kUrdf, kCommandLine };
-inline constexpr Target kTargets[] = {Target::kScenario, Target::kTaskNet, Target::kPattern,
-                                      Target::kPnml,     Target::kUrdf,    Target::kCommandLine};
+enum class Target { kScenario, kTaskNet, kPattern, kPnml, kUrdf, kCommandLine, kOperator };
+inline constexpr Target kTargets[] = {Target::kScenario,    Target::kTaskNet, Target::kPattern,
+                                      Target::kPnml,        Target::kUrdf,    Target::kCommandLine,
+                                      Target::kOperator};
 
 inline const char* name(Target t) {
   switch (t) {
@@ -40,6 +42,8 @@ inline const char* name(Target t) {
       return "urdf";
     case Target::kCommandLine:
       return "command_line";
+    case Target::kOperator:
+      return "operator";
   }
   return "?";
 }
@@ -101,6 +105,17 @@ inline void command_line(std::string_view text) {
   (void)app::parse_command_line(static_cast<int>(argv.size()), argv.data(), out, err);
 }
 
+/// A live operator's input: JSON Lines, each line a message of the operator protocol, read as
+/// `mrs run --operator jsonl` reads standard input.
+inline void operator_lines(std::string_view text) {
+  std::istringstream in{std::string(text)};
+  session::JsonlSource source(in);
+  while (auto item = source.next()) {
+    if (item->message) continue;
+    (void)session::error_message(*item->error, item->line).dump();
+  }
+}
+
 inline void run(Target t, std::string_view input) {
   switch (t) {
     case Target::kScenario:
@@ -115,6 +130,8 @@ inline void run(Target t, std::string_view input) {
       return urdf(input);
     case Target::kCommandLine:
       return command_line(input);
+    case Target::kOperator:
+      return operator_lines(input);
   }
 }
 
