@@ -69,9 +69,10 @@ add_executable(mrs_concurrency_tests
   actors/thread_pool_runtime_test.cpp
   actors/stress_test.cpp
   deduction/pipeline_stress_test.cpp
-  deduction/parallel_reachability_test.cpp)
-target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction spdlog::spdlog
-  GTest::gtest_main mrs::build_flags)
+  deduction/parallel_reachability_test.cpp
+  session/session_threads_test.cpp)
+target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction mrs::session
+  spdlog::spdlog GTest::gtest_main mrs::build_flags)
 target_compile_definitions(mrs_concurrency_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mrs_concurrency_tests PROPERTIES LABELS "concurrency" DISCOVERY_TIMEOUT 60)
 
