@@ -342,13 +342,14 @@ void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& pos
                pe.object);
   s_->event_sent_wall_s.push_back(wall_s());
   pe.admitted = e.admitted;
+  const double time_s = pe.time_s;
   if (w_->detector.send(std::move(pe)) == actors::SendStatus::kOk) {
     ++s_->events_sent;
     return;
   }
   if (e.admitted) w_->admission->leave();
   if (s_->events_refused++ == 0) {
-    spdlog::warn("t={:.1f}s deduction is full (its mailbox): events are refused", pe.time_s);
+    spdlog::warn("t={:.1f}s deduction is full (its mailbox): events are refused", time_s);
   }
   emit(error_message(ProtocolError{"deduction is full: the event was refused", e.ref}));
 }

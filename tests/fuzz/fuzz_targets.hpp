@@ -24,8 +24,8 @@ namespace mrs::fuzz {
 
 /// The name a fuzzer target is known by (`build/fuzz/bin/fuzz_<name>`, `tests/data/fuzz/<name>/`).
 enum class Target { kScenario, kTaskNet, kPattern, kPnml, kUrdf, kCommandLine, kOperator };
-inline constexpr Target kTargets[] = {Target::kScenario,    Target::kTaskNet, Target::kPattern,
-                                      Target::kPnml,        Target::kUrdf,    Target::kCommandLine,
+inline constexpr Target kTargets[] = {Target::kScenario, Target::kTaskNet, Target::kPattern,
+                                      Target::kPnml,     Target::kUrdf,    Target::kCommandLine,
                                       Target::kOperator};
 
 inline const char* name(Target t) {

@@ -54,8 +54,8 @@ class Operator final : public OperatorSource {
       if (!cv_.wait_for(lock, std::chrono::minutes(5), [&] { return welded_; }))
         return std::nullopt;
     }
-    const auto& line = step_ < kBeforeWeld.size() ? kBeforeWeld[step_]
-                                                  : kAfterWeld[step_ - kBeforeWeld.size()];
+    const auto& line =
+        step_ < kBeforeWeld.size() ? kBeforeWeld[step_] : kAfterWeld[step_ - kBeforeWeld.size()];
     ++step_;
     auto m = parse_message(line, "operator_1");
     Item item;

@@ -21,7 +21,7 @@ namespace mrs::session {
 
 inline constexpr int kProtocolVersion = 1;
 /// A message longer than this is refused whole (the line is read no further than needed).
-inline constexpr std::size_t kMaxMessageBytes = 64 * 1024;
+inline constexpr std::size_t kMaxMessageBytes = std::size_t{64} * 1024;
 /// Names, refs and other strings in a message.
 inline constexpr std::size_t kMaxStringBytes = 256;
 
