@@ -58,14 +58,17 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
   run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
-  run->add_option("--operator", a.operator_io,
-                  "jsonl: a live operator: operator messages as JSON Lines on standard input, the "
-                  "session's on standard output (docs/operator-protocol.md); the script's events "
-                  "and commands are not played. Paced to the wall clock unless --unpaced; at the "
-                  "end of input the work in hand is finished")
-      ->check(CLI::IsMember({"jsonl"}));
+  auto* live =
+      run->add_option(
+             "--operator", a.operator_io,
+             "jsonl: a live operator: operator messages as JSON Lines on standard input, the "
+             "session's on standard output (docs/operator-protocol.md); the script's events "
+             "and commands are not played. Paced to the wall clock unless --unpaced; at the "
+             "end of input the work in hand is finished")
+          ->check(CLI::IsMember({"jsonl"}));
   run->add_flag("--unpaced", a.unpaced,
-                "With --operator: run as fast as the cell allows, not paced to the wall clock");
+                "With --operator: run as fast as the cell allows, not paced to the wall clock")
+      ->needs(live);
   run->add_flag("--approve", a.approve,
                 "Every plan waits for the operator's approval (approve RANK or reject)");
   run->add_option("--max-attempts", a.max_attempts,

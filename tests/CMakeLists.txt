@@ -23,6 +23,7 @@ add_executable(mrs_tests
   planner/planner_actors_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
+  session/protocol_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp

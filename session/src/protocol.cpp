@@ -180,6 +180,17 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
     if (!f.ok()) return error(f.error());
     return OperatorMessage{StateQuery{ref}};
   }
+  if (type == "move_by_hand") {
+    f.allow({"object", "position"});
+    MoveByHand m;
+    m.ref = ref;
+    m.operator_id = op;
+    m.object = f.text("object", true);
+    if (f.ok() && !f.has("position")) f.fail("a 'move_by_hand' message needs \"position\"");
+    if (auto p = f.vec3("position")) m.position = *p;
+    if (!f.ok()) return error(f.error());
+    return OperatorMessage{std::move(m)};
+  }
   if (type == "select" || type == "drag" || type == "release") {
     OperatorEvent e;
     e.ref = ref;
@@ -205,7 +216,7 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
   }
   const auto kind = core::operator_command_kind(type);
   if (!kind) {
-    std::string known = "hello, state, select, drag, release";
+    std::string known = "hello, state, select, drag, release, move_by_hand";
     for (const auto& n : core::operator_command_names()) known += ", " + n;
     return error(
         fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));

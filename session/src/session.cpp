@@ -254,8 +254,19 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     // A live operator: time runs while anything moves; each message is taken as it comes (on
     // the deterministic runtime, with the runtime idle after each, so a recorded session
     // replays the same). At the end of the input the work in hand is finished.
+    std::size_t timed_faults = 0;
     for (const auto& fault : s.faults) {
-      if (fault.time_s == 0) apply_fault(fault, wiring->sim, 0);
+      if (fault.time_s == 0) {
+        apply_fault(fault, wiring->sim, 0);
+      } else {
+        ++timed_faults;
+      }
+    }
+    if (!s.script.empty() || !s.commands.empty() || timed_faults > 0) {
+      spdlog::warn(
+          "a live operator: the scenario's {} script event(s), {} command(s) and {} timed "
+          "fault(s) are not played",
+          s.script.size(), s.commands.size(), timed_faults);
     }
     wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
     settle(0);

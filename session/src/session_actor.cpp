@@ -117,6 +117,18 @@ void SessionActor::on(FromOperator m) {
                     j["open_requests"] = std::move(requests);
                     emit(j);
                   });
+        } else if constexpr (std::is_same_v<T, MoveByHand>) {
+          if (!w_->world->object_pose(msg.object)) {
+            ++s_->operator_errors;
+            emit(
+                reply_message(CommandReply{msg.ref, "move_by_hand", false,
+                                           "the workcell has no object '" + msg.object + "'", ""}));
+            return;
+          }
+          spdlog::warn("t={:.1f}s {}: {} was moved by hand", now_s(), msg.operator_id, msg.object);
+          w_->sim.send(sim::MoveByHand{msg.object, msg.position});
+          emit(reply_message(
+              CommandReply{msg.ref, "move_by_hand", true, "", msg.object + " moved by hand"}));
         } else if constexpr (std::is_same_v<T, OperatorEvent>) {
           s_->pending.push_back(std::move(msg));
           next_event();

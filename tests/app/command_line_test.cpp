@@ -46,6 +46,20 @@ TEST(CommandLineTest, HelpAndVersionExitZeroAndUsageErrorsTwo) {
   EXPECT_EQ(exit_code(parse({"generate", "--robots", "many"})), kExitBadInput);
 }
 
+TEST(CommandLineTest, ALiveOperatorsOptions) {
+  const auto p =
+      parse({"run", "--operator", "jsonl", "--unpaced", "--approve", "--max-attempts", "5"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(p.result)) << p.err;
+  const auto& a = std::get<CommandLine>(p.result).run;
+  EXPECT_EQ(a.operator_io, "jsonl");
+  EXPECT_TRUE(a.unpaced);
+  EXPECT_TRUE(a.approve);
+  EXPECT_EQ(a.max_attempts, 5);
+  EXPECT_EQ(exit_code(parse({"run", "--operator", "xml"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"run", "--unpaced"})), kExitBadInput);  // only with --operator
+  EXPECT_EQ(exit_code(parse({"run", "--max-attempts", "0"})), kExitBadInput);
+}
+
 TEST(CommandLineTest, RunOptionsBecomeValues) {
   const auto p = parse({"run", "cell.yaml", "--deterministic", "--seed", "7", "--alternatives", "2",
                         "--inject-crash", "task_interpreter:3", "-q"});

@@ -44,7 +44,16 @@ struct OperatorEvent {
 struct StateQuery {
   std::string ref;
 };
-using OperatorMessage = std::variant<Hello, OperatorEvent, core::OperatorCommand, StateQuery>;
+/// `move_by_hand`: someone moved an object in the real cell (the obstacle out of the way, a
+/// part brought): its solid goes there (its box centre), as the `moved_by_hand` fault does.
+struct MoveByHand {
+  std::string object;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::string operator_id;
+  std::string ref;
+};
+using OperatorMessage =
+    std::variant<Hello, OperatorEvent, core::OperatorCommand, StateQuery, MoveByHand>;
 
 /// A message the session could not take, and why (for an `error` reply).
 struct ProtocolError {
