@@ -104,8 +104,12 @@ class Fields {
     return out;
   }
 
+  /// At most 40 bytes of `s`, cut before a character, not inside one.
   static std::string clip(const std::string& s) {
-    return s.size() <= 40 ? s : s.substr(0, 40) + "...";
+    if (s.size() <= 40) return s;
+    std::size_t n = 40;
+    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+    return s.substr(0, n) + "...";
   }
 
  private:
@@ -115,6 +119,38 @@ class Fields {
 };
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+/// `s` with every byte that is not part of a well-formed UTF-8 sequence replaced by '?': an
+/// error message quotes what it was sent (a clipped string, the parser's last token), and the
+/// reply must be valid JSON whatever the client sent.
+std::string utf8_clean(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool good = n > 0 && i + n <= s.size();
+    for (std::size_t k = 1; good && k < n; ++k)
+      good = (static_cast<unsigned char>(s[i + k]) & 0xC0) == 0x80;
+    if (good && n == 2) good = c >= 0xC2;  // no overlong forms
+    if (good && n == 3) {
+      const auto c1 = static_cast<unsigned char>(s[i + 1]);
+      good = !(c == 0xE0 && c1 < 0xA0) && !(c == 0xED && c1 >= 0xA0);  // overlong, surrogates
+    }
+    if (good && n == 4) {
+      const auto c1 = static_cast<unsigned char>(s[i + 1]);
+      good = !(c == 0xF0 && c1 < 0x90) && !(c == 0xF4 && c1 >= 0x90) && c <= 0xF4;
+    }
+    if (!good) {
+      out += '?';
+      ++i;
+      continue;
+    }
+    out.append(s, i, n);
+    i += n;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -133,7 +169,7 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
     // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ..."
     std::string what = e.what();
     if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
-    return Failure{ProtocolError{"not JSON: " + what, ""}};
+    return Failure{ProtocolError{utf8_clean("not JSON: " + what), ""}};
   }
   if (!j.is_object()) {
     return Failure{ProtocolError{
@@ -151,7 +187,7 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
           ProtocolError{"\"ref\" is a string of at most 256 bytes or a whole number", ""}};
     }
   }
-  auto error = [&](std::string why) { return Failure{ProtocolError{std::move(why), ref}}; };
+  auto error = [&](const std::string& why) { return Failure{ProtocolError{utf8_clean(why), ref}}; };
   if (!j.contains("type")) return error("a message needs \"type\"");
   if (!j.at("type").is_string()) return error("\"type\" is a string");
   const auto type = j.at("type").get<std::string>();

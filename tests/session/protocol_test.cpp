@@ -92,6 +92,12 @@ TEST(ProtocolTest, EachRefusalSaysWhatIsWrong) {
             std::string::npos);
   EXPECT_NE(refused(std::string(kMaxMessageBytes + 1, ' ')).find("over the limit"),
             std::string::npos);
+  // A name clipped for the message is cut between characters: the reply stays valid UTF-8.
+  const std::string greek = "\u03b1";  // two bytes in UTF-8
+  std::string name;
+  for (int i = 0; i < 30; ++i) name += greek;
+  const auto why = refused(R"({"type":")" + name + R"("})");
+  EXPECT_NO_THROW((void)nlohmann::json(why).dump()) << why;
   // A refused message keeps its ref when it could be read, for the reply.
   auto m = parse_message(R"({"type":"retry","ref":"x1"})", "operator_1");
   ASSERT_FALSE(m);
