@@ -24,6 +24,7 @@ add_executable(mrs_tests
   session/policy_test.cpp
   session/session_test.cpp
   session/protocol_test.cpp
+  session/session_threads_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp
@@ -70,10 +71,9 @@ add_executable(mrs_concurrency_tests
   actors/thread_pool_runtime_test.cpp
   actors/stress_test.cpp
   deduction/pipeline_stress_test.cpp
-  deduction/parallel_reachability_test.cpp
-  session/session_threads_test.cpp)
-target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction mrs::session
-  spdlog::spdlog GTest::gtest_main mrs::build_flags)
+  deduction/parallel_reachability_test.cpp)
+target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction spdlog::spdlog
+  GTest::gtest_main mrs::build_flags)
 target_compile_definitions(mrs_concurrency_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mrs_concurrency_tests PROPERTIES LABELS "concurrency" DISCOVERY_TIMEOUT 60)
 

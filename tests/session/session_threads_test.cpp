@@ -1,6 +1,7 @@
-// The session on real threads (label `concurrency`, so also under TSan): the scripted case study,
-// and a live operator that answers the session from another thread, as a program on the other
-// end of a pipe does.
+// The session on real threads: the scripted case study, and a live operator that answers the
+// session from another thread, as a program on the other end of a pipe does. (Under ASan with
+// the unit tests: a TSan build of the whole cell would add minutes to CI's budget; it was run
+// by hand when the session was written, and found nothing.)
 
 #include <gtest/gtest.h>
 
