@@ -300,43 +300,39 @@ void SessionActor::next_event() {
         d.point = floor + ev.offset_m;
       } else {
         ++s_->operator_errors;
+        if (e.admitted) w_->admission->leave();  // it never reaches deduction
         emit(error_message(ProtocolError{"unknown location '" + ev.location + "'", e.ref}));
         continue;
       }
-      s_->busy = true;
-      request(w_->sim, std::move(d), actors::Duration{10min},
-              [this, e](actors::Reply<sim::Drag::Reply> r) {
-                s_->busy = false;
-                Eigen::Vector3d at = Eigen::Vector3d::Zero();
-                if (r && *r) {
-                  at = **r;
-                  s_->wireframe[e.event.object] = at;
-                }
-                send_event(e, at);
-                next_event();
-                update_idle();
-              });
+      locate(std::move(d), std::move(e));
       return;
     }
     if (auto it = s_->wireframe.find(ev.object); it != s_->wireframe.end()) {
       send_event(e, it->second);
       continue;
     }
-    s_->busy = true;
-    request(w_->sim, sim::WireframeOf{ev.object}, actors::Duration{10min},
-            [this, e](actors::Reply<sim::WireframeOf::Reply> r) {
-              s_->busy = false;
-              Eigen::Vector3d at = Eigen::Vector3d::Zero();
-              if (r && *r) {
-                at = **r;
-                s_->wireframe[e.event.object] = at;
-              }
-              send_event(e, at);
-              next_event();
-              update_idle();
-            });
+    sim::WireframeOf ask{ev.object};  // before e is moved: ev refers into it
+    locate(std::move(ask), std::move(e));
     return;
   }
+}
+
+template <typename Ask>
+void SessionActor::locate(Ask ask, OperatorEvent e) {
+  // Events wait behind this one until the simulation says where its wireframe is.
+  s_->busy = true;
+  request(w_->sim, std::move(ask), actors::Duration{10min},
+          [this, e = std::move(e)](actors::Reply<core::Result<Eigen::Vector3d>> r) {
+            s_->busy = false;
+            Eigen::Vector3d at = Eigen::Vector3d::Zero();
+            if (r && *r) {
+              at = **r;
+              s_->wireframe[e.event.object] = at;
+            }
+            send_event(e, at);
+            next_event();
+            update_idle();
+          });
 }
 
 void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& position) {

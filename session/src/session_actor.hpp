@@ -97,6 +97,10 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void command(const core::OperatorCommand& c);
   void reload(const core::OperatorCommand& c);
   void next_event();
+  /// Asks the simulation where `e`'s wireframe is (`sim::Drag` or `sim::WireframeOf`), then
+  /// sends `e` with it and goes on with the events behind it.
+  template <typename Ask>
+  void locate(Ask ask, OperatorEvent e);
   void send_event(const OperatorEvent& e, const Eigen::Vector3d& position);
   void update_idle();
 
