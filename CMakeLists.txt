@@ -43,6 +43,7 @@ add_subdirectory(sim)
 add_subdirectory(planner)
 add_subdirectory(config)
 add_subdirectory(session)
+add_subdirectory(serve)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

@@ -13,6 +13,7 @@ all: build
 
 deps:
 	@scripts/install-deps
+	@scripts/install-web
 
 # Release build: the command line at build/bin/mrs and the benchmark programs in build/bin/.
 build: deps

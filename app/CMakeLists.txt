@@ -2,8 +2,9 @@
 add_library(mrs_cli command_line.cpp)
 target_include_directories(mrs_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_cli PUBLIC mrs::config mrs::deduction PRIVATE mrs::core CLI11::CLI11 mrs::build_flags)
-target_compile_definitions(mrs_cli PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(mrs_cli PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  MRS_WEB_ROOT="${PROJECT_SOURCE_DIR}/serve/web")
 
 add_executable(mrs main.cpp nets_command.cpp)
-target_link_libraries(mrs PRIVATE mrs_cli mrs::session mrs::core mrs::deduction spdlog::spdlog
+target_link_libraries(mrs PRIVATE mrs_cli mrs::serve mrs::session mrs::core mrs::deduction spdlog::spdlog
   mrs::build_flags)

@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cstdlib>
+#include <random>
 #include <ostream>
 
 #include "mrs/core/version.hpp"
@@ -15,6 +17,18 @@ std::string config_dir() {
 }
 
 std::string default_scenario() { return config_dir() + "/scenarios/weld_cell.yaml"; }
+
+std::string web_root() {
+  if (const char* env = std::getenv("MRS_WEB_ROOT"); env && *env) return env;
+  return MRS_WEB_ROOT;
+}
+
+std::string random_token() {
+  std::random_device rd;
+  std::string t;
+  for (int i = 0; i < 24; ++i) t.push_back("0123456789abcdef"[rd() % 16]);
+  return t;
+}
 
 namespace {
 
@@ -80,6 +94,71 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
                   "--deterministic). The supervisor restarts it and hands it the message again")
       ->needs(det);
   run->callback([&cl] { cl.command = CommandLine::Command::kRun; });
+}
+
+// "HOST:PORT", "[V6]:PORT" or ":PORT" (loopback); false when it is none of these.
+bool parse_listen(const std::string& text, ServeArgs& a) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) return false;
+  std::string host = text.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  if (host.empty()) host = "127.0.0.1";
+  unsigned port = 0;
+  const auto* b = text.data() + colon + 1;
+  const auto* e = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(b, e, port);
+  if (b == e || p != e || ec != std::errc{} || port > 65535) return false;
+  a.host = host;
+  a.port = static_cast<std::uint16_t>(port);
+  return true;
+}
+
+void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen_given) {
+  ServeArgs& a = cl.serve;
+  auto* serve = app.add_subcommand(
+      "serve",
+      "Serve a live session of a scenario to browsers: the virtual model of the cell in 3-D, "
+      "where the operator drags the wireframes of parts and answers the cell's requests, and "
+      "watches the robots do it. Paced to the wall clock; prints the address to open (with the "
+      "access token in it). Several browsers are several operators. Ctrl-C ends the session "
+      "once the work in hand is done (twice: at once). The scenario's script is not played.");
+  serve->add_option("scenario", a.scenario,
+                    "Scenario file (default: the shipped case study, " + default_scenario() + ")");
+  serve
+      ->add_option("--listen", listen,
+                   "HOST:PORT to listen on (port 0: any free one). An address other than "
+                   "loopback needs a token")
+      ->default_str("127.0.0.1:8080")
+      ->each([&listen_given](const std::string&) { listen_given = true; });
+  serve->add_option("--token", a.token,
+                    "The access token: a page that has it may act (drag, answer), one without it "
+                    "may only watch (default: a random one, printed in the address). An empty "
+                    "token makes every page watch-only (loopback only)");
+  serve->add_option("--web-root", a.web_root,
+                    "The page's folder (default: $MRS_WEB_ROOT, else " + web_root() + ")");
+  serve->add_option("--seed", a.seed, "Seed of the runtime, the physics and IK");
+  serve->add_option("--threads", a.threads, "Threads of the runtime")
+      ->check(CLI::Range(1, 64))
+      ->default_val(2);
+  auto* unpaced = serve->add_flag("--unpaced", a.unpaced,
+                                  "Run as fast as the cell allows, not paced to the wall clock");
+  serve->add_option("--speed", a.speed, "Simulated seconds per wall-clock second")
+      ->check(CLI::Range(0.01, 100.0))
+      ->default_val(1.0)
+      ->excludes(unpaced);
+  serve->add_option("--alternatives", a.alternatives, "Other plans to keep per task")
+      ->check(CLI::Range(0, 20))
+      ->default_val(3);
+  serve->add_flag("--approve", a.approve,
+                  "Every plan waits for an operator's approval (its alternatives are shown)");
+  serve->add_option("--max-attempts", a.max_attempts,
+                    "Plans per task before a failed execution is handed to the operator")
+      ->check(CLI::Range(1, 100))
+      ->default_val(3);
+  serve->add_option("--report", a.report,
+                    "At the end, write the JSON report here (with the server's counters)");
+  serve->callback([&cl] { cl.command = CommandLine::Command::kServe; });
 }
 
 void add_check(CLI::App& app, CommandLine& cl) {
@@ -166,6 +245,9 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
 
   std::vector<std::string> crashes;
   add_run(app, cl, crashes);
+  std::string listen;
+  bool listen_given = false;
+  add_serve(app, cl, listen, listen_given);
   add_check(app, cl);
   add_generate(app, cl);
   add_nets(app, cl);
@@ -184,6 +266,11 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
       return kExitBadInput;
     }
     cl.run.crashes.push_back(std::move(*crash));
+  }
+  if (listen_given && !parse_listen(listen, cl.serve)) {
+    err << "mrs serve: --listen wants HOST:PORT (e.g. 127.0.0.1:8080, [::1]:8080, :0), not '"
+        << listen << "'\n";
+    return kExitBadInput;
   }
   if (cl.command == CommandLine::Command::kNone) cl.help = app.help();
   return cl;

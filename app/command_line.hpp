@@ -46,6 +46,27 @@ struct RunArgs {
   int max_attempts = 3;
 };
 
+/// The folder of the page `mrs serve` serves: `$MRS_WEB_ROOT`, else the source tree's serve/web.
+[[nodiscard]] std::string web_root();
+/// A fresh access token for `mrs serve` (24 hex digits from std::random_device).
+[[nodiscard]] std::string random_token();
+
+struct ServeArgs {
+  std::string scenario;  ///< empty: default_scenario()
+  std::string host = "127.0.0.1";
+  std::uint16_t port = 8080;
+  std::optional<std::string> token;  ///< nullopt: random_token()
+  std::string web_root;              ///< empty: web_root()
+  std::optional<std::uint64_t> seed;
+  int threads = 2;
+  bool unpaced = false;
+  double speed = 1.0;
+  int alternatives = 3;
+  bool approve = false;
+  int max_attempts = 3;
+  std::string report;
+};
+
 struct NetsCheckArgs {
   std::string file;
   bool json = false;
@@ -61,11 +82,12 @@ struct NetsExportArgs {
 
 /// One parsed invocation of `mrs`.
 struct CommandLine {
-  enum class Command { kNone, kRun, kCheck, kGenerate, kNetsCheck, kNetsExport };
+  enum class Command { kNone, kRun, kServe, kCheck, kGenerate, kNetsCheck, kNetsExport };
   Command command = Command::kNone;
   int verbose = 0;
   bool quiet = false;
   RunArgs run;
+  ServeArgs serve;
   std::string check_path;
   config::GenerateOptions generate;
   std::string generate_output;

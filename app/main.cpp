@@ -13,6 +13,7 @@
 #include "command_line.hpp"
 #include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
+#include "mrs/serve/server.hpp"
 #include "mrs/core/log.hpp"
 #include "mrs/session/jsonl.hpp"
 #include "mrs/session/report.hpp"
@@ -76,20 +77,74 @@ int run(const RunArgs& a) {
   }
   const int rc = mrs::session::exit_code(*result);
   if (live) {
-    const auto b = mrs::session::balance(*result);
-    (*output)({{"type", "end"},
-               {"exit_code", rc},
-               {"tasks_done", b.tasks_done},
-               {"tasks_cancelled", b.tasks_cancelled},
-               {"tasks_needing_operator", b.tasks_needing_operator},
-               {"tasks_failed", b.tasks_failed},
-               {"requests_open", b.requests_open},
-               {"operator_errors", result->operator_errors}});
+    (*output)(mrs::session::end_message(*result));
     std::cerr << mrs::session::summary_text(*result);
   } else {
     std::cout << mrs::session::summary_text(*result);
   }
   return rc;
+}
+
+int serve(const ServeArgs& a) {
+  const std::string path = a.scenario.empty() ? default_scenario() : a.scenario;
+  spdlog::info("loading {}", path);
+  auto scenario = mrs::config::load_scenario(path);
+  if (!scenario) {
+    std::cerr << scenario.error().to_string();
+    return kExitBadInput;
+  }
+  auto world = std::make_shared<mrs::sim::PublishedWorld>();
+  mrs::serve::ServerOptions so;
+  so.host = a.host;
+  so.port = a.port;
+  so.token = a.token ? *a.token : random_token();
+  so.web_root = a.web_root.empty() ? web_root() : a.web_root;
+  so.handle_signals = true;
+  auto server = mrs::serve::Server::start(*scenario, so, world);
+  if (!server) {
+    std::cerr << "mrs serve: " << server.error().message << "\n";
+    return kExitBadInput;
+  }
+  auto& srv = **server;
+  std::cout << "mrs serve: " << scenario->name << " is live. Open this address in a browser:\n\n    "
+            << srv.url() << "\n\n"
+            << (so.token.empty() ? "(no token: every connection may watch, none may act)\n"
+                                 : "Without the token a page may watch but not act. ")
+            << "Ctrl-C ends the session.\n"
+            << std::flush;
+  mrs::session::RunOptions o;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.realtime = !a.unpaced;
+  o.speed = a.speed;
+  o.solver.alternatives = a.alternatives;
+  o.approval = a.approve;
+  o.max_attempts = a.max_attempts;
+  o.live = &srv;
+  o.world = world;
+  o.output = [&srv](const nlohmann::json& j) { srv.send(j); };
+  auto result = mrs::session::run(*scenario, o);
+  if (!result) {
+    srv.shutdown();
+    std::cerr << "mrs serve: " << result.error().message << "\n";
+    return kExitFailed;
+  }
+  srv.send(mrs::session::end_message(*result));
+  srv.shutdown();
+  if (!a.report.empty()) {
+    auto report = mrs::session::report_json(*result);
+    report["serve"] = mrs::serve::to_json(srv.counters());
+    if (int rc = write_file(a.report, report.dump(2) + "\n"); rc != 0) return rc;
+    result->files_written.push_back(a.report);
+  }
+  std::cout << mrs::session::summary_text(*result);
+  const auto c = srv.counters();
+  std::cout << fmt::format(
+      "serve: {} connection(s), {} message(s) taken, {} frame(s) refused, {} state frame(s) "
+      "sent ({} skipped for slow clients)\n",
+      c.connections_total, c.messages_forwarded, c.rejected(), c.state_frames_sent,
+      c.state_frames_skipped);
+  return mrs::session::exit_code(*result);
 }
 
 int check(const std::string& path) {
@@ -122,6 +177,8 @@ int main(int argc, char** argv) {
   switch (cl.command) {
     case CommandLine::Command::kRun:
       return run(cl.run);
+    case CommandLine::Command::kServe:
+      return serve(cl.serve);
     case CommandLine::Command::kCheck:
       return check(cl.check_path);
     case CommandLine::Command::kGenerate: {

@@ -119,6 +119,23 @@ class Fields {
 };
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+/// A pose as [x, y, z, qx, qy, qz, qw].
+json pose7(const Eigen::Isometry3d& p) {
+  const Eigen::Quaterniond q(p.linear());
+  const auto& t = p.translation();
+  return json::array({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()});
+}
+const char* joint_name(sim::RobotModel::Segment::Joint j) {
+  switch (j) {
+    case sim::RobotModel::Segment::Joint::kRevolute:
+      return "revolute";
+    case sim::RobotModel::Segment::Joint::kPrismatic:
+      return "prismatic";
+    case sim::RobotModel::Segment::Joint::kFixed:
+      break;
+  }
+  return "fixed";
+}
 
 /// `s` with every byte that is not part of a well-formed UTF-8 sequence replaced by '?': an
 /// error message quotes what it was sent (a clipped string, the parser's last token), and the
@@ -433,11 +450,32 @@ json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::O
   for (const auto& r : s.model.robots) {
     json tools = json::array();
     for (const auto& t : r.tools) tools.push_back(t.name);
-    robots.push_back({{"id", r.id},
-                      {"base", vec(r.base.translation())},
-                      {"available", r.available},
-                      {"tools", tools},
-                      {"capabilities", r.capabilities}});
+    json robot = {{"id", r.id},
+                  {"base", vec(r.base.translation())},
+                  {"base_pose", pose7(r.base)},
+                  {"available", r.available},
+                  {"tools", tools},
+                  {"capabilities", r.capabilities}};
+    // The arm as the simulation has it: the chain, and a capsule along each segment that has
+    // one (sim::Workcell::arm_capsules); a viewer poses it from the joint values of `state`.
+    if (auto m = s.robot_models.find(r.id); m != s.robot_models.end() && m->second) {
+      json segments = json::array();
+      for (const auto& seg : m->second->segments()) {
+        segments.push_back({{"link", seg.link},
+                            {"joint", joint_name(seg.joint)},
+                            {"origin", pose7(seg.origin)},
+                            {"axis", vec(seg.axis)}});
+      }
+      json capsules = json::array();
+      for (const auto& c : sim::Workcell::arm_capsules(*m->second))
+        capsules.push_back({{"segment", c.segment}, {"radius_m", c.radius_m}});
+      json joints = json::array();
+      for (const auto& j : m->second->joints()) joints.push_back(j.name);
+      robot["segments"] = std::move(segments);
+      robot["capsules"] = std::move(capsules);
+      robot["joints"] = std::move(joints);
+    }
+    robots.push_back(std::move(robot));
   }
   json objs = json::array();
   for (const auto& o : objects) {
@@ -469,6 +507,36 @@ json step_message(const sim::StepDone& d, std::uint64_t task) {
           {"reason", d.outcome.reason},
           {"start_s", d.outcome.start_s},
           {"end_s", d.outcome.end_s}};
+}
+
+json event_message(const core::PhysicalEvent& e, const std::string& ref) {
+  json j = {{"type", "event"},
+            {"seq", e.seq},
+            {"time_s", e.time_s},
+            {"operator", e.operator_id},
+            {"kind", core::to_string(e.kind)},
+            {"object", e.object},
+            {"position", vec(e.position)}};
+  if (!ref.empty()) j["ref"] = ref;
+  return j;
+}
+
+json state_frame(const sim::WorldSnapshot& w) {
+  json robots = json::object();
+  for (const auto& [id, r] : w.robots()) {
+    json q = json::array();
+    for (Eigen::Index i = 0; i < r.q.size(); ++i) q.push_back(r.q[i]);
+    robots[id] = {{"q", std::move(q)},
+                  {"tool", pose7(r.tool)},
+                  {"holding", r.holding ? json(*r.holding) : json(nullptr)}};
+  }
+  json objects = json::object();
+  for (const auto& [id, o] : w.objects()) {
+    objects[id] = {{"solid", pose7(o.solid)},
+                   {"wireframe", pose7(o.wireframe)},
+                   {"box", {{"center", vec(o.box.center)}, {"size_m", vec(o.box.size_m)}}}};
+  }
+  return {{"type", "state"}, {"time_s", w.time_s()}, {"robots", robots}, {"objects", objects}};
 }
 
 }  // namespace mrs::session

@@ -149,6 +149,18 @@ nlohmann::json report_json(const RunResult& r) {
   return j;
 }
 
+nlohmann::json end_message(const RunResult& r) {
+  const auto b = balance(r);
+  return {{"type", "end"},
+          {"exit_code", exit_code(r)},
+          {"tasks_done", b.tasks_done},
+          {"tasks_cancelled", b.tasks_cancelled},
+          {"tasks_needing_operator", b.tasks_needing_operator},
+          {"tasks_failed", b.tasks_failed},
+          {"requests_open", b.requests_open},
+          {"operator_errors", r.operator_errors}};
+}
+
 std::string summary_text(const RunResult& r) {
   std::string out;
   auto line = [&](const std::string& s) { out += s + "\n"; };

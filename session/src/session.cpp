@@ -155,12 +155,13 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     });
   }
 
-  auto published = std::make_shared<sim::PublishedWorld>();
+  auto published = o.world ? o.world : std::make_shared<sim::PublishedWorld>();
   sim::SimulationActor::Options sim_options;
   sim_options.step_s = s.step_s;
   sim_options.ik_seed = r.seed;
   sim_options.publish_to = published;
   sim_options.realtime = o.realtime;
+  sim_options.speed = o.speed > 0 ? o.speed : 1.0;
   sim_options.model = std::make_shared<const core::WorkcellModel>(s.model);
   Policy::Options policy;
   policy.approval = o.approval;

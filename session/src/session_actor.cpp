@@ -90,6 +90,38 @@ void SessionActor::on(sim::ExecutionReport e) {
   });
 }
 
+void SessionActor::add_work(nlohmann::json& j) const {
+  // What an operator who joins now needs to catch up: the tasks and how they stand, the latest
+  // plan and execution of each, the requests still open.
+  const auto& p = s_->policy;
+  const auto states = p.states();
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const auto& t : p.deduced()) {
+    const auto it = states.find(t.seq);
+    tasks.push_back({{"task", t.seq},
+                     {"action", t.action},
+                     {"objects", t.objects},
+                     {"operator", t.operator_id},
+                     {"state", it == states.end() ? "waiting" : to_string(it->second)}});
+  }
+  std::map<std::uint64_t, std::size_t> latest;
+  for (std::size_t i = 0; i < p.runs().size(); ++i) latest[p.runs()[i].task.seq] = i;
+  nlohmann::json plans = nlohmann::json::array();
+  nlohmann::json executions = nlohmann::json::array();
+  for (const auto& [task, i] : latest) {
+    plans.push_back(plan_message(p.runs()[i], task));
+    if (p.runs()[i].execution) executions.push_back(execution_message(p.runs()[i], task));
+  }
+  nlohmann::json requests = nlohmann::json::array();
+  for (const auto& q : p.requests()) {
+    if (q.open) requests.push_back(request_json(q));
+  }
+  j["tasks"] = std::move(tasks);
+  j["plans"] = std::move(plans);
+  j["executions"] = std::move(executions);
+  j["open_requests"] = std::move(requests);
+}
+
 void SessionActor::on(FromOperator m) {
   std::visit(
       [&](auto& msg) {
@@ -100,6 +132,7 @@ void SessionActor::on(FromOperator m) {
                   [this, hello = msg](actors::Reply<sim::Snapshot::Reply> r) {
                     auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
                                            "welcome");
+                    add_work(j);
                     j["operator"] = hello.operator_id;
                     if (!hello.ref.empty()) j["ref"] = hello.ref;
                     emit(j);
@@ -110,11 +143,7 @@ void SessionActor::on(FromOperator m) {
                     auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
                                            "scene");
                     if (!ref.empty()) j["ref"] = ref;
-                    nlohmann::json requests = nlohmann::json::array();
-                    for (const auto& q : s_->policy.requests()) {
-                      if (q.open) requests.push_back(request_json(q));
-                    }
-                    j["open_requests"] = std::move(requests);
+                    add_work(j);
                     emit(j);
                   });
         } else if constexpr (std::is_same_v<T, MoveByHand>) {
@@ -351,6 +380,7 @@ void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& pos
   s_->event_sent_wall_s.push_back(wall_s());
   pe.admitted = e.admitted;
   const double time_s = pe.time_s;
+  emit(event_message(pe, e.ref));
   if (w_->detector.send(std::move(pe)) == actors::SendStatus::kOk) {
     ++s_->events_sent;
     return;

@@ -86,6 +86,8 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   [[nodiscard]] double now_s() const;
   [[nodiscard]] double wall_s() const;
   void emit(const nlohmann::json& j) const;
+  /// The tasks, their latest plans and executions, and the open requests, into a scene.
+  void add_work(nlohmann::json& j) const;
   /// Carries out the policy's commands, in order; answers scripted for requests they open are
   /// given at once. A robot's availability is in force in the simulation before the commands
   /// after it are carried out. Pauses given back are sent last (`flush`), after every pause the

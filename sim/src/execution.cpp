@@ -79,7 +79,8 @@ void SimulationActor::continue_advancing() {
   if (!pace_origin_) pace_origin_ = std::pair{now(), world_->time_s()};
   const auto due = pace_origin_->first +
                    std::chrono::duration_cast<actors::Duration>(
-                       std::chrono::duration<double>(world_->time_s() - pace_origin_->second));
+                       std::chrono::duration<double>((world_->time_s() - pace_origin_->second) /
+                                                     options_.speed));
   const auto wait = due > now() ? due - now() : actors::Duration{0};
   after(wait, [this] { self().send(Advance{}); });
 }
@@ -302,7 +303,13 @@ void SimulationActor::completed(const std::string& robot) {
 
 void SimulationActor::on(Advance) {
   const bool bounded = std::isfinite(horizon_);
-  for (int i = 0; i < options_.steps_per_turn; ++i) {
+  // Paced, a turn is at most a 60th of a second of the wall clock: the world is published
+  // (and seen moving) at 60 Hz or more.
+  const int steps = options_.realtime ? std::clamp(static_cast<int>(options_.speed /
+                                                                    (60 * options_.step_s)),
+                                                   1, options_.steps_per_turn)
+                                      : options_.steps_per_turn;
+  for (int i = 0; i < steps; ++i) {
     // Stop when nothing moves (and no horizon is ahead), at the horizon, or when the executive
     // still has to react to an outcome.
     const bool at_horizon = bounded && world_->time_s() >= horizon_ - 1e-9;

@@ -331,6 +331,24 @@ std::vector<std::string> RobotModel::segment_names() const {
   return out;
 }
 
+std::vector<RobotModel::Segment> RobotModel::segments() const {
+  std::vector<Segment> out;
+  for (const auto& seg : impl_->chain.segments) {
+    Segment s;
+    s.link = seg.getName();
+    s.origin = to_eigen(seg.pose(0.0));
+    const auto& j = seg.getJoint();
+    if (j.getType() != KDL::Joint::None) {
+      s.joint = j.getType() == KDL::Joint::TransAxis ? Segment::Joint::kPrismatic
+                                                     : Segment::Joint::kRevolute;
+      const KDL::Vector a = j.JointAxis();  // in the parent's frame
+      s.axis = s.origin.linear().transpose() * Eigen::Vector3d(a.x(), a.y(), a.z());
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 bool RobotModel::can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
                                  double tolerance_m) const {
   // Position only: the LMA solver with no weight on orientation.

@@ -508,6 +508,21 @@ std::vector<std::string> Workcell::robots() const {
   return out;
 }
 
+std::vector<Workcell::ArmCapsule> Workcell::arm_capsules(const RobotModel& model) {
+  // Wrist segments can be empty: a capsule only where it matters.
+  const auto frames = model.segment_frames(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.dof())));
+  std::vector<ArmCapsule> out;
+  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Eigen::Vector3d p = frames[i].translation();
+    const double length = (p - prev).norm();
+    prev = p;
+    if (length < 0.02) continue;
+    out.push_back({i, i + 1 == frames.size() ? 0.03 : 0.05, length});
+  }
+  return out;
+}
+
 core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
                                  const Eigen::Isometry3d& base) {
   if (impl_->robots.count(id)) return fail("robot '" + id + "' exists already");
@@ -515,24 +530,18 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
   r.q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->dof()));
   r.model = std::move(model);
   r.base = base;
-  // A capsule along every segment long enough to matter (wrist segments can be empty).
-  const auto frames = r.model->segment_frames(r.q);
   const auto names = r.model->segment_names();
-  Eigen::Vector3d prev = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const Eigen::Vector3d p = frames[i].translation();
-    const double length = (p - prev).norm();
-    prev = p;
-    if (length < 0.02) continue;
-    const bool tool = i + 1 == frames.size();
-    const double radius = tool ? 0.03 : 0.05;
+  for (const auto& c : arm_capsules(*r.model)) {
     Impl::ArmLink l;
     // A geom without a body: ODE's stepper never sees the arms (they are placed, not simulated).
-    l.geom = dCreateCapsule(impl_->space, radius, std::max(length - 2 * radius, 1e-3));
-    l.segment = static_cast<int>(i);
-    l.length = length;
-    l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{
-        Impl::GeomInfo::Kind::kArm, id, static_cast<int>(i), names[i], tool, impl_->next_serial++});
+    l.geom = dCreateCapsule(impl_->space, c.radius_m, std::max(c.length_m - 2 * c.radius_m, 1e-3));
+    l.segment = static_cast<int>(c.segment);
+    l.length = c.length_m;
+    const bool tool = c.segment + 1 == names.size();
+    l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{Impl::GeomInfo::Kind::kArm, id,
+                                                             static_cast<int>(c.segment),
+                                                             names[c.segment], tool,
+                                                             impl_->next_serial++});
     impl_->static_dirty = true;
     dGeomSetData(l.geom, l.info.get());
     r.links.push_back(std::move(l));

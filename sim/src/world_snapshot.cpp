@@ -10,7 +10,7 @@ WorldSnapshot::WorldSnapshot(const Workcell& w) : time_s_(w.time_s()), locations
         id, Robot{w.shared_model(id), w.base(id), w.joints(id), w.tool_pose(id), w.held_by(id)});
   }
   for (const auto& id : w.objects()) {
-    objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id)});
+    objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id), w.bounding_box(id)});
   }
   auto in = w.objects_in_locations();
   for (std::size_t i = 0; i < locations_.size(); ++i)

@@ -16,6 +16,7 @@
 #include "mrs/core/result.hpp"
 #include "mrs/planner/solver.hpp"
 #include "mrs/session/policy.hpp"
+#include "mrs/sim/world_snapshot.hpp"
 
 namespace mrs::session {
 
@@ -79,6 +80,11 @@ struct ProtocolError {
 [[nodiscard]] nlohmann::json request_closed_message(const RequestClosed& c, double time_s);
 [[nodiscard]] nlohmann::json rejected_message(const core::RejectedEvent& e);
 [[nodiscard]] nlohmann::json step_message(const sim::StepDone& d, std::uint64_t task);
+/// A physical event the session sent to deduction (every operator sees every drag).
+[[nodiscard]] nlohmann::json event_message(const core::PhysicalEvent& e, const std::string& ref);
+/// The moving parts of the cell at one instant: each robot's joint values, tool and what it
+/// holds, each object's solid and wireframe poses and box (`state`, up to 30 a second).
+[[nodiscard]] nlohmann::json state_frame(const sim::WorldSnapshot& w);
 /// The cell as it is (`welcome` after a hello, `scene` for a state query): robots, objects with
 /// their solids and wireframes, locations.
 [[nodiscard]] nlohmann::json scene_message(const config::Scenario& s,

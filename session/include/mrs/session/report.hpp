@@ -14,6 +14,8 @@ namespace mrs::session {
 
 /// The report (docs/report-format.md).
 [[nodiscard]] nlohmann::json report_json(const RunResult& r);
+/// The live session's last message (`end`): the exit code and the balance.
+[[nodiscard]] nlohmann::json end_message(const RunResult& r);
 /// What a person reads at the end of `mrs run`.
 [[nodiscard]] std::string summary_text(const RunResult& r);
 /// DOT of every task net, pattern and executed plan tree into `dir`; the paths go to `files`.

@@ -23,6 +23,7 @@
 #include "mrs/session/policy.hpp"
 #include "mrs/session/protocol.hpp"
 #include "mrs/sim/execution.hpp"
+#include "mrs/sim/world_snapshot.hpp"
 
 namespace mrs::session {
 
@@ -49,6 +50,10 @@ struct RunOptions {
   bool deterministic = false;         ///< the deterministic runtime instead of the thread pool
   int threads = 2;
   bool realtime = false;   ///< pace simulated time to the wall clock
+  double speed = 1.0;      ///< paced: simulated seconds per wall-clock second
+  /// Where the simulation publishes its snapshots (for a viewer to read from any thread); the
+  /// session makes its own if not set.
+  std::shared_ptr<sim::PublishedWorld> world;
   std::string trace_file;  ///< Chrome trace events, if set
   std::string dot_dir;     ///< DOT of nets, patterns and plan trees, if set
   planner::SolverOptions solver;

@@ -176,6 +176,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     /// Pace simulated time to the runtime's clock (the wall clock on the thread-pool runtime)
     /// instead of running as fast as possible.
     bool realtime = false;
+    /// Paced: simulated seconds per wall-clock second.
+    double speed = 1.0;
     /// The scenario's workcell, for `Describe` (robots' tools and payloads, objects' specs).
     std::shared_ptr<const core::WorkcellModel> model;
   };

@@ -62,6 +62,18 @@ class RobotModel {
   [[nodiscard]] std::vector<Eigen::Isometry3d> segment_frames(const Eigen::VectorXd& q) const;
   /// The links the segments end in (URDF link names), in the same order.
   [[nodiscard]] std::vector<std::string> segment_names() const;
+  /// One segment of the chain as the URDF gives it: the frame it ends in is the previous one's
+  /// times `origin` times the joint's motion (a rotation about `axis`, or a translation along
+  /// it, by the joint's value; nothing for a fixed joint). What a viewer needs to pose the arm
+  /// from joint values.
+  struct Segment {
+    enum class Joint { kFixed, kRevolute, kPrismatic };
+    std::string link;
+    Joint joint = Joint::kFixed;
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< in the joint's frame
+  };
+  [[nodiscard]] std::vector<Segment> segments() const;
   /// Whether the tool can put its centre point at `point` (base frame) in some orientation.
   [[nodiscard]] bool can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
                                      double tolerance_m = 1e-3) const;

@@ -88,6 +88,15 @@ class Workcell {
   // ---- Robots
   core::Status add_robot(const std::string& id, std::shared_ptr<const RobotModel> model,
                          const Eigen::Isometry3d& base);
+  /// The capsules along an arm: one along every segment of the chain at least 2 cm long, from
+  /// the origin of the frame before it to the origin of its own (segment_frames), 5 cm in
+  /// radius, 3 cm for the tool's segment (the last).
+  struct ArmCapsule {
+    std::size_t segment = 0;
+    double radius_m = 0;
+    double length_m = 0;
+  };
+  [[nodiscard]] static std::vector<ArmCapsule> arm_capsules(const RobotModel& model);
   void set_joints(const std::string& robot, const Eigen::VectorXd& q);
   [[nodiscard]] const Eigen::VectorXd& joints(const std::string& robot) const;
   [[nodiscard]] Eigen::Isometry3d tool_pose(const std::string& robot) const;

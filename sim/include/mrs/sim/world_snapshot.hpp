@@ -31,7 +31,6 @@ class WorldSnapshot final : public core::WorldQuery {
   std::optional<Eigen::Isometry3d> tool_pose(const std::string& robot) const override;
   std::optional<std::string> held_by(const std::string& robot) const override;
 
- private:
   struct Robot {
     std::shared_ptr<const RobotModel> model;
     Eigen::Isometry3d base;
@@ -42,7 +41,13 @@ class WorldSnapshot final : public core::WorldQuery {
   struct Object {
     Eigen::Isometry3d solid;
     Eigen::Isometry3d wireframe;
+    Workcell::Box box;  ///< in the object's frame
   };
+  /// Everything in the picture, by id (what a viewer draws).
+  [[nodiscard]] const std::map<std::string, Robot>& robots() const noexcept { return robots_; }
+  [[nodiscard]] const std::map<std::string, Object>& objects() const noexcept { return objects_; }
+
+ private:
   double time_s_ = 0;
   std::map<std::string, Robot> robots_;
   std::map<std::string, Object> objects_;

@@ -1,0 +1,396 @@
+// The operator's page: one WebSocket to `mrs serve` carrying the operator protocol
+// (docs/operator-protocol.md), the 3-D view (scene.js), and the panels: requests, tasks, the
+// selected task's plan and explanation, a timeline per robot, the event log.
+
+import { CellView } from './scene.js';
+import { enableXR } from './xr.js';
+
+const params = new URLSearchParams(location.search);
+const token = params.get('token') || '';
+const operatorName = params.get('operator') || sessionStorage.getItem('mrs-operator') ||
+  'operator_' + Math.random().toString(36).slice(2, 6);
+sessionStorage.setItem('mrs-operator', operatorName);
+
+const $ = (id) => document.getElementById(id);
+const el = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) e.append(c);
+  return e;
+};
+
+// What the page knows, kept from the session's messages.
+const model = {
+  connected: false,
+  canAct: false,
+  operator: operatorName,
+  timeS: 0,
+  tasks: new Map(),      // task -> { task, action, objects, state, detail }
+  plans: new Map(),      // task -> the latest plan message
+  executions: new Map(), // task -> the latest execution message
+  steps: new Map(),      // "task/plan/step" -> step message
+  requests: new Map(),   // id -> request (open ones)
+  selectedTask: null,
+  robots: [],
+  log: [],
+  counts: { state: 0, messages: 0 },
+  ended: null,
+};
+
+let ws = null;
+let refs = 0;
+function send(message) {
+  if (!ws || ws.readyState !== WebSocket.OPEN) return null;
+  const ref = 'p' + (++refs);
+  ws.send(JSON.stringify({ ...message, ref }));
+  return ref;
+}
+
+const view = new CellView($('view'), {
+  pick: (id) => selectObject(id),
+  select: (id) => send({ type: 'select', object: id }),
+  drag: (id, position) => send({ type: 'drag', object: id, position }),
+  release: (id) => send({ type: 'release', object: id }),
+});
+enableXR(view, $('xr'));
+
+function connect() {
+  const scheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
+  ws = new WebSocket(`${scheme}//${location.host}/ws${token ? '?token=' + encodeURIComponent(token) : ''}`);
+  ws.addEventListener('open', () => {
+    model.connected = true;
+    send({ type: 'hello', operator: model.operator, approval: $('approval').checked });
+    status();
+  });
+  ws.addEventListener('message', (e) => {
+    let m;
+    try { m = JSON.parse(e.data); } catch { return; }
+    handle(m);
+  });
+  ws.addEventListener('close', (e) => {
+    model.connected = false;
+    status(e.reason || (model.ended ? 'the session ended' : 'disconnected'));
+    if (!model.ended) setTimeout(connect, 2000);
+  });
+}
+
+function handle(m) {
+  if (m.type === 'state') {
+    model.counts.state++;
+    model.timeS = m.time_s;
+    view.setState(m);
+    return;
+  }
+  model.counts.messages++;
+  switch (m.type) {
+    case 'connected':
+      model.canAct = m.can_act;
+      view.canAct = m.can_act;
+      status();
+      break;
+    case 'welcome':
+    case 'scene':
+      model.robots = m.robots;
+      view.setScene(m);
+      for (const t of m.tasks || []) model.tasks.set(t.task, t);
+      for (const p of m.plans || []) model.plans.set(p.task, p);
+      for (const x of m.executions || []) model.executions.set(x.task, x);
+      model.requests.clear();
+      for (const r of m.open_requests || []) model.requests.set(r.id, r);
+      renderAll();
+      break;
+    case 'event':
+      if (m.kind === 'drag') view.moveWireframe(m.object, m.position);
+      addLog('event', `${m.operator} ${m.kind}s ${m.object}`);
+      break;
+    case 'event_rejected':
+      addLog('rejected', `${m.operator}'s ${m.event} of ${m.object} was rejected: ${m.reason}`);
+      break;
+    case 'task': {
+      const known = model.tasks.get(m.task) || {};
+      model.tasks.set(m.task, { ...known, ...m });
+      if (model.selectedTask === null) model.selectedTask = m.task;
+      addLog('task', `task ${m.task} ${m.action} (${m.objects.join(', ')}): ${m.state}${m.detail ? ' - ' + m.detail : ''}`);
+      renderTasks();
+      break;
+    }
+    case 'plan':
+      model.plans.set(m.task, m);
+      if (model.selectedTask === null || model.selectedTask === m.task) {
+        model.selectedTask = m.task;
+        renderPlan();
+      }
+      renderTimeline();
+      break;
+    case 'step':
+      model.steps.set(`${m.task}/${m.plan}/${m.step}`, m);
+      if (!m.ok) addLog('error', `step ${m.step} of ${m.robot} failed: ${m.reason}`);
+      renderTimeline();
+      break;
+    case 'execution':
+      model.executions.set(m.task, m);
+      if (m.composites.length) addLog('task', `welded: ${m.composites.map((c) => c.id).join(', ')}`);
+      renderTimeline();
+      break;
+    case 'request_opened':
+      model.requests.set(m.request.id, m.request);
+      addLog('error', `request ${m.request.id} (${m.request.kind}) for task ${m.request.task}: ${m.request.message.split('\n')[0]}`);
+      renderRequests();
+      break;
+    case 'request_closed':
+      model.requests.delete(m.request);
+      addLog('task', `request ${m.request} closed: ${m.how}`);
+      renderRequests();
+      break;
+    case 'reply':
+      addLog('event', `${m.command}: ${m.detail || 'taken'}`);
+      if (m.command === 'robot_available') send({ type: 'state' });
+      break;
+    case 'error':
+      addLog('error', m.error);
+      break;
+    case 'reloaded':
+      addLog('task', `reload ${m.reload} in force`);
+      break;
+    case 'end':
+      model.ended = m;
+      addLog('task', `the session ended: exit code ${m.exit_code}, ${m.tasks_done} task(s) done`);
+      status();
+      break;
+  }
+}
+
+function status(note) {
+  const c = $('connection');
+  c.textContent = model.connected ? 'live' : (note || 'disconnected');
+  c.className = model.connected ? 'ok' : 'bad';
+  $('who').textContent = `${model.operator}${model.canAct ? '' : ' (watching: no token)'}`;
+  for (const b of ['interrupt', 'reload', 'approval']) $(b).disabled = !model.canAct;
+}
+
+function addLog(kind, text) {
+  model.log.push({ kind, text, t: model.timeS });
+  if (model.log.length > 300) model.log.shift();
+  const log = $('log');
+  log.prepend(el('div', { class: 'log-line ' + kind }, `t=${model.timeS.toFixed(1)}s ${text}`));
+  while (log.childElementCount > 300) log.lastChild.remove();
+}
+
+function selectObject(id) {
+  view.select(id);
+  for (const t of model.tasks.values()) {
+    if (t.objects.includes(id) || t.objects.some((o) => id.split('+').includes(o))) {
+      model.selectedTask = t.task;
+    }
+  }
+  renderTasks();
+  renderPlan();
+}
+
+// ---- panels
+
+function renderAll() {
+  renderRequests();
+  renderTasks();
+  renderPlan();
+  renderTimeline();
+}
+
+function renderTasks() {
+  const box = $('tasks');
+  box.replaceChildren();
+  if (model.tasks.size === 0) box.append(el('p', { class: 'empty' }, 'none yet: drag a part'));
+  for (const t of [...model.tasks.values()].sort((a, b) => a.task - b.task)) {
+    box.append(el('div', {
+      class: 'task' + (t.task === model.selectedTask ? ' selected' : ''),
+      'data-task': t.task,
+      'data-state': t.state,
+      onclick: () => { model.selectedTask = t.task; renderTasks(); renderPlan(); renderTimeline(); },
+    }, el('span', { class: 'state ' + t.state }, t.state.replaceAll('_', ' ')),
+    `#${t.task} ${t.action}`, el('div', { class: 'log-line' }, t.objects.join(', '))));
+  }
+}
+
+function treeNode(n) {
+  const bindings = Object.entries(n.bindings).map(([k, v]) => `${k}=${v}`).join('  ');
+  return el('li', { 'data-pattern': n.pattern, 'data-level': n.level, 'data-cause': n.cause,
+    'data-agent': n.bindings['?agent'], 'data-object': n.bindings['?object'] || n.bindings['?compound_object'] },
+    el('span', {}, `${n.order}. ${n.pattern}`),
+    el('span', { class: 'log-line' }, ` level ${n.level}${n.cause ? ', for ' + n.cause : ''}`),
+    bindings ? el('div', { class: 'log-line' }, bindings) : null,
+    n.children.length ? el('ul', {}, ...n.children.map(treeNode)) : null);
+}
+
+function renderPlan() {
+  const box = $('plan');
+  box.replaceChildren();
+  const p = model.plans.get(model.selectedTask);
+  $('plan-title').textContent = p ? `task ${p.task}, attempt ${p.attempt}${p.origin ? ' (' + p.origin + ')' : ''}` : '';
+  if (!p) {
+    box.append(el('p', { class: 'empty' }, model.selectedTask ? 'not planned yet' : 'select a task'));
+    return;
+  }
+  const plan = p.plan;
+  box.append(el('div', { class: 'log-line' },
+    `${plan.status}, estimated makespan ${plan.estimated_makespan_s.toFixed(1)} s, ${plan.steps.length} steps` +
+    (p.repairs ? `; repairs: ${p.repairs}` : '')));
+  box.append(el('ul', { id: 'plan-tree' }, treeNode(plan.tree)));
+  const checks = el('details', {}, el('summary', {}, `explanation (${plan.explanation.length} checks)`));
+  for (const e of plan.explanation) {
+    checks.append(el('div', { class: 'check' },
+      el('span', { class: e.holds ? 'held' : 'failed' }, e.holds ? 'holds ' : 'fails '),
+      `${e.pattern} ${e.constraint}`,
+      e.detail ? el('span', { class: 'log-line' }, ` ${e.detail}`) : null,
+      e.rule ? el('span', { class: 'log-line' }, ` rule ${e.rule} -> ${e.solution}`) : null));
+  }
+  box.append(checks);
+  if (plan.failure) box.append(el('div', { class: 'bad' }, plan.failure));
+}
+
+function renderTimeline() {
+  const box = $('timeline');
+  box.replaceChildren();
+  const p = model.plans.get(model.selectedTask);
+  if (!p) return;
+  const steps = p.plan.steps;
+  const x = model.executions.get(p.task);
+  const done = new Map();
+  for (const [key, s] of model.steps) {
+    const [task] = key.split('/');
+    if (Number(task) === p.task) done.set(s.step, s);
+  }
+  const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
+  const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
+  const robots = [...new Set(steps.map((s) => s.robot))].sort();
+  const span = t1 - t0;
+  for (const robot of robots) {
+    const track = el('div', { class: 'track' });
+    for (const s of steps.filter((q) => q.robot === robot)) {
+      const d = done.get(s.id);
+      const start = d ? d.start_s : s.estimated_start_s;
+      const end = d ? d.end_s : s.estimated_end_s;
+      // Running: its robot has finished the steps before it and it has not ended.
+      const running = !d && !x && [...done.values()].some((q) => q.robot === robot) &&
+        steps.filter((q) => q.robot === robot && q.id < s.id).every((q) => done.has(q.id));
+      const cls = d ? (d.ok ? 'done' : 'failed') : running ? 'running' : '';
+      track.append(el('div', {
+        class: 'bar ' + cls, 'data-step': s.id, title: `${s.id} ${s.primitive} ${s.object}`,
+        style: `left:${((start - t0) / span) * 100}%;width:${Math.max(0.5, ((end - start) / span) * 100)}%`,
+      }, s.primitive));
+    }
+    if (model.timeS >= t0 && model.timeS <= t1) {
+      track.append(el('div', { class: 'now', style: `left:${((model.timeS - t0) / span) * 100}%` }));
+    }
+    box.append(el('div', { class: 'lane', 'data-robot': robot }, el('span', { class: 'name' }, robot), track));
+  }
+}
+
+// ---- requests: in the panel, and as a bubble at the object they concern
+
+function answers(r) {
+  const buttons = [];
+  const act = (m) => () => send(m);
+  const disabled = !model.canAct;
+  for (const a of r.accepts) {
+    if (a === 'retry') buttons.push(el('button', { disabled, onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
+    if (a === 'robot_available') {
+      // Offer the robots that are out (and, failing that, those the request names).
+      const out = model.robots.filter((q) => !q.available).map((q) => q.id);
+      const named = r.objects.filter((o) => model.robots.some((q) => q.id === o));
+      for (const robot of (out.length ? out : named)) {
+        buttons.push(el('button', { disabled, 'data-answer': 'robot_available', 'data-robot': robot,
+          onclick: act({ type: 'robot_available', robot, request: r.id }) }, `${robot} available`));
+      }
+    }
+    if (a === 'bypass' && r.bypassable) {
+      buttons.push(el('button', { disabled, onclick: act({ type: 'bypass', request: r.id, constraint: r.constraint }) }, `Bypass ${r.constraint}`));
+    }
+    if (a === 'cancel') buttons.push(el('button', { disabled, onclick: act({ type: 'cancel', request: r.id }) }, 'Cancel task'));
+    if (a === 'reject') buttons.push(el('button', { disabled, onclick: act({ type: 'reject', request: r.id, replan: true }) }, 'Reject, plan again'));
+  }
+  const proposals = (r.proposals || []).map((p) => el('div', { class: 'proposal' },
+    `#${p.rank}: ${p.makespan_s.toFixed(1)} s, ${p.robots.join(', ')}, ${p.steps} steps`,
+    p.differences && p.differences.length ? el('div', { class: 'log-line' }, p.differences.join('; ')) : null,
+    el('div', {}, el('button', { class: 'primary', disabled, 'data-answer': 'approve', 'data-rank': p.rank,
+      onclick: act({ type: 'approve', request: r.id, alternative: p.rank }) }, `Approve #${p.rank}`))));
+  return { buttons, proposals };
+}
+
+function requestCard(r, cls) {
+  const { buttons, proposals } = answers(r);
+  return el('div', { class: cls, 'data-request': r.id, 'data-kind': r.kind },
+    el('strong', {}, `Request ${r.id}: ${r.kind.replaceAll('_', ' ')}`),
+    el('span', { class: 'log-line' }, ` task ${r.task} ${r.action}${r.constraint ? ', ' + r.constraint : ''}`),
+    el('div', { class: 'message' }, r.message),
+    ...proposals,
+    el('div', { class: 'answers' }, ...buttons));
+}
+
+function renderRequests() {
+  const box = $('requests');
+  box.replaceChildren();
+  if (model.requests.size === 0) box.append(el('p', { class: 'empty' }, 'none open'));
+  for (const r of model.requests.values()) box.append(requestCard(r, 'request'));
+  const bubbles = $('bubbles');
+  bubbles.replaceChildren();
+  for (const r of model.requests.values()) {
+    const b = requestCard(r, 'bubble');
+    b.dataset.anchor = requestAnchor(r) || '';
+    bubbles.append(b);
+  }
+  placeBubbles();
+}
+
+/// Where a request is shown in the view: the location the task's objects are (wireframes)
+/// at, else the first object.
+function requestAnchor(r) {
+  return r.objects.find((o) => view.objects.has(o)) || null;
+}
+
+function placeBubbles() {
+  for (const b of $('bubbles').children) {
+    const id = b.dataset.anchor;
+    const c = id ? view.objectCentre(id) : null;
+    const s = c ? view.screenOf([c[0], c[1], c[2] + 0.12]) : null;
+    const r = $('view').getBoundingClientRect();
+    b.style.left = `${(s ? s.x - r.left : r.width / 2)}px`;
+    b.style.top = `${(s ? s.y - r.top : 120)}px`;
+  }
+}
+
+view.onFrame = () => {
+  placeBubbles();
+  $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
+};
+setInterval(renderTimeline, 250);
+
+$('interrupt').addEventListener('click', () => {
+  const t = model.tasks.get(model.selectedTask);
+  if (t) send({ type: 'interrupt', task: t.task, then: 'ask' });
+});
+$('reload').addEventListener('click', () => send({ type: 'reload' }));
+$('approval').addEventListener('change', (e) => send({ type: 'approval', on: e.target.checked }));
+
+// For tests and for the curious: what the page knows, and where things are on screen.
+window.mrs = {
+  model,
+  view,
+  screenOf: (p) => view.screenOf(p),
+  objectScreen: (id, which = 'wire') => {
+    const c = view.objectCentre(id, which);
+    return c ? view.screenOf(c) : null;
+  },
+  locationScreen: (name, offset = [0, 0, 0]) => {
+    const l = view.locations.find((q) => q.spec.name === name);
+    if (!l) return null;
+    const [x, y] = l.spec.center;
+    return view.screenOf([x + offset[0], y + offset[1], l.floorZ + offset[2]]);
+  },
+};
+
+status();
+connect();

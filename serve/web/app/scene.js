@@ -1,0 +1,444 @@
+// The 3-D view of the cell: floor, locations, objects (solid and, apart from it, the operator's
+// wireframe), robots posed from joint values the way the simulation poses them (a capsule
+// along each segment of the chain, sim::Workcell::arm_capsules), and the operator's drags.
+// World frame as in MRS: metres, z up.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
+
+function pose(target, p) {
+  // [x, y, z, qx, qy, qz, qw]
+  target.position.set(p[0], p[1], p[2]);
+  target.quaternion.set(p[3], p[4], p[5], p[6]);
+}
+
+function matrixOf(p) {
+  return new THREE.Matrix4().compose(
+    new THREE.Vector3(p[0], p[1], p[2]),
+    new THREE.Quaternion(p[3], p[4], p[5], p[6]),
+    new THREE.Vector3(1, 1, 1));
+}
+
+function textSprite(text, colour = '#c9ced8') {
+  const canvas = document.createElement('canvas');
+  const ctx = canvas.getContext('2d');
+  const font = '28px system-ui, sans-serif';
+  ctx.font = font;
+  canvas.width = Math.ceil(ctx.measureText(text).width) + 16;
+  canvas.height = 40;
+  ctx.font = font;
+  ctx.fillStyle = colour;
+  ctx.textBaseline = 'middle';
+  ctx.fillText(text, 8, 20);
+  const texture = new THREE.CanvasTexture(canvas);
+  texture.colorSpace = THREE.SRGBColorSpace;
+  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false, transparent: true }));
+  const h = 0.05;
+  sprite.scale.set(h * canvas.width / canvas.height, h, 1);
+  sprite.renderOrder = 10;
+  return sprite;
+}
+
+/// The frames at the end of every segment of a robot's chain (base frame), from joint values:
+/// each is the previous times the segment's origin times its joint's motion.
+export function segmentFrames(robot, q) {
+  const frames = [];
+  let m = new THREE.Matrix4();
+  let j = 0;
+  const axis = new THREE.Vector3();
+  for (const seg of robot.segments) {
+    m = m.clone().multiply(matrixOf(seg.origin));
+    if (seg.joint !== 'fixed') {
+      const v = q && j < q.length ? q[j] : 0;
+      axis.set(seg.axis[0], seg.axis[1], seg.axis[2]).normalize();
+      const motion = seg.joint === 'revolute'
+        ? new THREE.Matrix4().makeRotationAxis(axis, v)
+        : new THREE.Matrix4().makeTranslation(axis.x * v, axis.y * v, axis.z * v);
+      m.multiply(motion);
+      ++j;
+    }
+    frames.push(m);
+  }
+  return frames;
+}
+
+export class CellView {
+  constructor(container, callbacks) {
+    this.container = container;
+    this.callbacks = callbacks;  // { select(id), drag(id, position), release(id), pick(id) }
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.xr.enabled = true;
+    container.prepend(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0x15181d);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 100);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(2.9, -2.6, 2.3);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0.9, 0.2, 0.2);
+    this.controls.update();
+    // The cell, in its own frame (z up); in VR it is turned to the headset's y up.
+    this.root = new THREE.Group();
+    this.scene.add(this.root);
+    this.scene.add(new THREE.HemisphereLight(0xdfe8ff, 0x30343a, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
+    sun.position.set(2, -3, 5);
+    this.scene.add(sun);
+    const floor = new THREE.Mesh(new THREE.PlaneGeometry(12, 12),
+      new THREE.MeshStandardMaterial({ color: 0x2a2e35, roughness: 0.95 }));
+    floor.name = 'floor';
+    this.root.add(floor);
+    const grid = new THREE.GridHelper(12, 48, 0x3a404a, 0x30353d);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.z = 0.001;
+    this.root.add(grid);
+    this.robots = new Map();     // id -> { spec, group, capsules, tool, colour }
+    this.objects = new Map();    // id -> { solid, wire, pick, label, box }
+    this.locations = [];         // { spec, floorZ, mesh }
+    this.raycaster = new THREE.Raycaster();
+    this.drag = null;            // { id, offset: Vector3, halfHeight, lastSent }
+    this.selected = null;
+    this.canAct = false;
+    this.resize();
+    window.addEventListener('resize', () => this.resize());
+    this.#pointerEvents();
+    this.renderer.setAnimationLoop(() => this.#frame());
+  }
+
+  resize() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / Math.max(1, h);
+    this.camera.updateProjectionMatrix();
+  }
+
+  /// The scene of a welcome or scene message: locations and robots (built once), objects.
+  setScene(scene) {
+    if (this.locations.length === 0) {
+      for (const l of scene.locations) this.#addLocation(l);
+      this.#frameCell(scene);
+    }
+    scene.robots.forEach((r, i) => {
+      if (!this.robots.has(r.id)) this.#addRobot(r, ROBOT_COLOURS[i % ROBOT_COLOURS.length]);
+      this.setAvailable(r.id, r.available);
+    });
+    for (const o of scene.objects) {
+      const size = o.size_m || [0.1, 0.1, 0.1];
+      this.#ensureObject(o.id, o.kind, { center: [0, 0, 0], size_m: size });
+      const entry = this.objects.get(o.id);
+      entry.solid.position.set(...o.solid).sub(new THREE.Vector3(...entry.box.center));
+      if (!this.drag || this.drag.id !== o.id) this.moveWireframe(o.id, o.wireframe);
+    }
+  }
+
+  /// A state frame: joint values of every robot, poses of every object (new composites too).
+  setState(frame) {
+    for (const [id, r] of Object.entries(frame.robots)) {
+      const robot = this.robots.get(id);
+      if (!robot) continue;
+      robot.q = r.q;
+      this.#poseRobot(robot);
+      pose(robot.tool, r.tool);
+    }
+    const seen = new Set();
+    for (const [id, o] of Object.entries(frame.objects)) {
+      seen.add(id);
+      const entry = this.#ensureObject(id, id.includes('+') ? 'composite' : '', o.box);
+      pose(entry.solid, o.solid);
+      if (!this.drag || this.drag.id !== id) pose(entry.wire, o.wireframe);
+      entry.holder = null;
+    }
+    for (const [, r] of Object.entries(frame.robots)) {
+      if (r.holding && this.objects.has(r.holding)) this.objects.get(r.holding).held = true;
+    }
+    // Parts welded into a composite are no longer objects of their own.
+    for (const [id, entry] of this.objects) {
+      if (!seen.has(id)) {
+        this.root.remove(entry.solid, entry.wire);
+        this.objects.delete(id);
+      }
+    }
+  }
+
+  /// A drag by another operator (or this one, confirmed): the wireframe moves at once.
+  moveWireframe(id, position) {
+    // `position` is the box centre.
+    const entry = this.objects.get(id);
+    if (!entry || (this.drag && this.drag.id === id)) return;
+    entry.wire.position.set(position[0], position[1], position[2])
+      .sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
+  }
+
+  setAvailable(id, available) {
+    const robot = this.robots.get(id);
+    if (!robot) return;
+    robot.available = available;
+    for (const c of robot.capsules) {
+      c.mesh.material.color.setHex(available ? robot.colour : 0x555a63);
+      c.mesh.material.opacity = available ? 1 : 0.45;
+      c.mesh.material.transparent = !available;
+    }
+  }
+
+  select(id) {
+    for (const [oid, entry] of this.objects) {
+      entry.wire.material.color.setHex(oid === id ? 0xffe066 : 0x9fd0ff);
+    }
+    this.selected = id;
+  }
+
+  /// Where a point of the world is on the page (CSS pixels in the view), or null behind.
+  screenOf(p) {
+    const v = new THREE.Vector3(p[0], p[1], p[2]).applyMatrix4(this.root.matrixWorld).project(this.camera);
+    if (v.z > 1) return null;
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return { x: r.left + (v.x + 1) / 2 * r.width, y: r.top + (1 - v.y) / 2 * r.height };
+  }
+
+  objectCentre(id, which = 'wire') {
+    const entry = this.objects.get(id);
+    if (!entry) return null;
+    entry[which].updateMatrix();
+    const c = new THREE.Vector3(...entry.box.center).applyMatrix4(entry[which].matrix);
+    return [c.x, c.y, c.z];
+  }
+
+  // ---- building
+
+  /// Looks at the whole cell: robots (with their reach), locations and objects.
+  #frameCell(scene) {
+    const box = new THREE.Box3();
+    for (const r of scene.robots) {
+      const b = new THREE.Vector3(...r.base);
+      box.expandByPoint(b.clone().addScalar(0.5)).expandByPoint(b.clone().addScalar(-0.5));
+    }
+    for (const l of scene.locations) box.expandByPoint(new THREE.Vector3(...l.center));
+    for (const o of scene.objects) box.expandByPoint(new THREE.Vector3(...o.solid));
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    const size = box.getSize(new THREE.Vector3()).length();
+    centre.z = 0.2;
+    this.controls.target.copy(centre);
+    const fov = (this.camera.fov * Math.PI) / 180;
+    const distance = (size / 2) / Math.tan(fov / 2) * 1.05;
+    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, -0.75, 0.62).normalize().multiplyScalar(distance));
+    this.controls.update();
+  }
+
+  #addLocation(l) {
+    const [sx, sy, sz] = l.size_m;
+    const colour = { welding: 0xe3b35f, pallet: 0x5fbf7a, parking: 0x6fa8ff }[l.kind] ?? 0xaaaaaa;
+    const geometry = new THREE.BoxGeometry(sx, sy, sz);
+    const mesh = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({
+      color: colour, transparent: true, opacity: 0.07, depthWrite: false }));
+    mesh.position.set(...l.center);
+    const edges = new THREE.LineSegments(new THREE.EdgesGeometry(geometry),
+      new THREE.LineBasicMaterial({ color: colour, transparent: true, opacity: 0.5 }));
+    mesh.add(edges);
+    const floorZ = l.center[2] - sz / 2;
+    const pad = new THREE.Mesh(new THREE.PlaneGeometry(sx, sy), new THREE.MeshBasicMaterial({
+      color: colour, transparent: true, opacity: 0.22, depthWrite: false }));
+    pad.position.set(l.center[0], l.center[1], floorZ + 0.002);
+    const label = textSprite(l.name, '#' + colour.toString(16).padStart(6, '0'));
+    label.position.set(l.center[0], l.center[1], l.center[2] + sz / 2 + 0.04);
+    this.root.add(mesh, pad, label);
+    this.locations.push({ spec: l, floorZ, mesh });
+  }
+
+  #addRobot(r, colour) {
+    const group = new THREE.Group();
+    pose(group, r.base_pose);
+    const capsules = [];
+    const frames = segmentFrames(r, null);
+    for (const c of r.capsules) {
+      const a = c.segment === 0 ? new THREE.Vector3() : new THREE.Vector3().setFromMatrixPosition(frames[c.segment - 1]);
+      const b = new THREE.Vector3().setFromMatrixPosition(frames[c.segment]);
+      const length = a.distanceTo(b);
+      const mesh = new THREE.Mesh(
+        new THREE.CapsuleGeometry(c.radius_m, Math.max(length - 2 * c.radius_m, 1e-3), 6, 14),
+        new THREE.MeshStandardMaterial({ color: colour, roughness: 0.5, metalness: 0.2 }));
+      group.add(mesh);
+      capsules.push({ segment: c.segment, mesh });
+    }
+    const plinth = new THREE.Mesh(new THREE.CylinderGeometry(0.12, 0.14, 0.02, 24),
+      new THREE.MeshStandardMaterial({ color: 0x444a55 }));
+    plinth.rotation.x = Math.PI / 2;
+    plinth.position.z = 0.01;
+    group.add(plinth);
+    const label = textSprite(r.id, '#' + colour.toString(16).padStart(6, '0'));
+    label.position.set(0, 0, -0.02);
+    label.center.set(0.5, 1.2);
+    group.add(label);
+    // The tool centre point: a small ring and its approach axis.
+    const tool = new THREE.Group();
+    tool.add(new THREE.Mesh(new THREE.TorusGeometry(0.035, 0.006, 8, 24),
+      new THREE.MeshBasicMaterial({ color: 0xffffff })));
+    tool.add(new THREE.AxesHelper(0.07));
+    this.root.add(group, tool);
+    const robot = { spec: r, group, capsules, tool, colour, q: null, available: r.available };
+    this.robots.set(r.id, robot);
+    this.#poseRobot(robot);
+  }
+
+  #poseRobot(robot) {
+    const frames = segmentFrames(robot.spec, robot.q);
+    const up = new THREE.Vector3(0, 1, 0);
+    for (const c of robot.capsules) {
+      const a = c.segment === 0 ? new THREE.Vector3() : new THREE.Vector3().setFromMatrixPosition(frames[c.segment - 1]);
+      const b = new THREE.Vector3().setFromMatrixPosition(frames[c.segment]);
+      c.mesh.position.copy(a).add(b).multiplyScalar(0.5);
+      const dir = b.clone().sub(a);
+      if (dir.lengthSq() > 1e-12) c.mesh.quaternion.setFromUnitVectors(up, dir.normalize());
+    }
+  }
+
+  #ensureObject(id, kind, box) {
+    let entry = this.objects.get(id);
+    const size = box.size_m;
+    if (entry && entry.box.size_m.every((v, i) => Math.abs(v - size[i]) < 1e-6)) return entry;
+    if (entry) this.root.remove(entry.solid, entry.wire);
+    const geometry = new THREE.BoxGeometry(...size);
+    geometry.translate(...box.center);
+    const colour = kind === 'obstacle' ? 0xb86a50 : kind === 'pallet' ? 0x9a8560 : 0xc3ccd8;
+    const solid = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({ color: colour, roughness: 0.75, metalness: 0.05 }));
+    solid.name = 'solid:' + id;
+    // The wireframe, a hair larger than the solid so that its edges show on it.
+    const wire = new THREE.LineSegments(
+      new THREE.EdgesGeometry(new THREE.BoxGeometry(size[0] + 0.006, size[1] + 0.006, size[2] + 0.006).translate(...box.center)),
+      new THREE.LineBasicMaterial({ color: 0x9fd0ff }));
+    wire.name = 'wire:' + id;
+    // An invisible box a little larger than the wireframe: what the pointer picks.
+    const pick = new THREE.Mesh(new THREE.BoxGeometry(size[0] + 0.02, size[1] + 0.02, size[2] + 0.02).translate(...box.center),
+      new THREE.MeshBasicMaterial());
+    pick.visible = false;  // the raycaster still meets it
+    pick.userData.object = id;
+    wire.add(pick);
+    const label = textSprite(id);
+    label.position.set(box.center[0], box.center[1], box.center[2] + size[2] / 2 + 0.04);
+    wire.add(label);
+    this.root.add(solid, wire);
+    entry = { solid, wire, pick, box: { center: box.center, size_m: size }, kind };
+    this.objects.set(id, entry);
+    if (this.selected === id) this.select(id);
+    return entry;
+  }
+
+  // ---- the operator's hand: mouse (and XR controllers, through the same three calls)
+
+  /// Which object's wireframe a ray meets first, if any.
+  pickRay(ray) {
+    this.raycaster.ray.copy(ray);
+    const picks = [...this.objects.values()].map((e) => e.pick);
+    const hit = this.raycaster.intersectObjects(picks, false)[0];
+    return hit ? { id: hit.object.userData.object, point: hit.point } : null;
+  }
+
+  /// Where a ray puts a dragged wireframe's box centre: on a location's floor when it meets one
+  /// (the nearest), else on the cell's floor; resting there (half its height above).
+  dropPoint(worldRay, halfHeight) {
+    // In the cell's frame: its floor and locations are planes of constant z there.
+    const ray = worldRay.clone().applyMatrix4(this.root.matrixWorld.clone().invert());
+    let best = null;
+    // The box centre goes where the pointer's ray meets the plane it rests at, so that the
+    // wireframe stays under the pointer.
+    for (const l of this.locations) {
+      const plane = new THREE.Plane(new THREE.Vector3(0, 0, 1), -(l.floorZ + halfHeight));
+      const p = ray.intersectPlane(plane, new THREE.Vector3());
+      if (!p) continue;
+      const [cx, cy] = l.spec.center, [sx, sy] = l.spec.size_m;
+      if (Math.abs(p.x - cx) > sx / 2 || Math.abs(p.y - cy) > sy / 2) continue;
+      const d = p.distanceTo(ray.origin);
+      if (!best || d < best.d) best = { p, d, location: l.spec.name };
+    }
+    if (!best) {
+      const p = ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 0, 1), -halfHeight), new THREE.Vector3());
+      if (!p) return null;
+      best = { p, location: null };
+    }
+    return best;
+  }
+
+  beginDrag(id, ray) {
+    const entry = this.objects.get(id);
+    if (!entry || !this.canAct) return false;
+    const centre = new THREE.Vector3(...this.objectCentre(id));
+    const half = entry.box.size_m[2] / 2;
+    const drop = this.dropPoint(ray, half);
+    // Keep where the hand took hold of it: the wireframe does not jump to the pointer.
+    const offset = drop ? centre.clone().sub(drop.p).setZ(0) : new THREE.Vector3();
+    this.drag = { id, offset, half, lastSent: 0, last: null, centreOffset: new THREE.Vector3(...entry.box.center) };
+    this.select(id);
+    this.callbacks.select(id);
+    return true;
+  }
+
+  moveDrag(ray, force = false) {
+    if (!this.drag) return;
+    const drop = this.dropPoint(ray, this.drag.half);
+    if (!drop) return;
+    const p = drop.p.add(this.drag.offset);
+    const entry = this.objects.get(this.drag.id);
+    if (entry) {
+      // Local prediction: the wireframe follows the hand; the session's answer confirms it.
+      entry.wire.position.copy(p).sub(this.drag.centreOffset.clone().applyQuaternion(entry.wire.quaternion));
+    }
+    this.drag.last = [p.x, p.y, p.z];
+    const now = performance.now();
+    if (force || now - this.drag.lastSent > 33) {
+      this.drag.lastSent = now;
+      this.callbacks.drag(this.drag.id, this.drag.last);
+    }
+  }
+
+  endDrag(ray) {
+    if (!this.drag) return;
+    if (ray) this.moveDrag(ray, true);
+    else if (this.drag.last) this.callbacks.drag(this.drag.id, this.drag.last);
+    const id = this.drag.id;
+    this.drag = null;
+    this.callbacks.release(id);
+  }
+
+  #pointerRay(event) {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((event.clientX - r.left) / r.width) * 2 - 1,
+      -((event.clientY - r.top) / r.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.camera);
+    return this.raycaster.ray.clone();
+  }
+
+  #pointerEvents() {
+    const el = this.renderer.domElement;
+    el.addEventListener('pointerdown', (e) => {
+      if (e.button !== 0) return;
+      const ray = this.#pointerRay(e);
+      const hit = this.pickRay(ray);
+      if (!hit) return;
+      this.callbacks.pick(hit.id);
+      if (this.beginDrag(hit.id, ray)) {
+        this.controls.enabled = false;
+        el.setPointerCapture(e.pointerId);
+        e.preventDefault();
+      }
+    });
+    el.addEventListener('pointermove', (e) => {
+      if (this.drag) this.moveDrag(this.#pointerRay(e));
+    });
+    const up = (e) => {
+      if (!this.drag) return;
+      this.endDrag(this.#pointerRay(e));
+      this.controls.enabled = true;
+    };
+    el.addEventListener('pointerup', up);
+    el.addEventListener('pointercancel', up);
+  }
+
+  #frame() {
+    if (this.onXRFrame && this.renderer.xr.isPresenting) this.onXRFrame();
+    this.renderer.render(this.scene, this.camera);
+    if (this.onFrame) this.onFrame();
+  }
+}

@@ -1,0 +1,56 @@
+// "Enter VR" where the browser offers WebXR: the cell is turned to the headset's y-up frame,
+// and a controller's ray takes hold of a wireframe, drags and lets go through the view's own
+// beginDrag / moveDrag / endDrag, the mouse's path.
+
+import * as THREE from 'three';
+import { VRButton } from 'three/addons/webxr/VRButton.js';
+
+export function enableXR(view, slot) {
+  if (!('xr' in navigator)) return;
+  navigator.xr.isSessionSupported('immersive-vr').then((ok) => {
+    if (!ok) return;
+    const button = VRButton.createButton(view.renderer);
+    button.style.position = 'static';
+    slot.append(button);
+  }).catch(() => {});
+
+  const renderer = view.renderer;
+  renderer.xr.addEventListener('sessionstart', () => {
+    // MRS is z up, WebXR y up; stand the operator a metre from the cell.
+    view.root.rotation.x = -Math.PI / 2;
+    view.root.position.set(-0.8, 0, -1.2);
+  });
+  renderer.xr.addEventListener('sessionend', () => {
+    view.root.rotation.x = 0;
+    view.root.position.set(0, 0, 0);
+  });
+
+  const rayOf = (controller) => {
+    const m = controller.matrixWorld;
+    const origin = new THREE.Vector3().setFromMatrixPosition(m);
+    const dir = new THREE.Vector3(0, 0, -1).transformDirection(m);
+    return new THREE.Ray(origin, dir);
+  };
+  for (let i = 0; i < 2; ++i) {
+    const controller = renderer.xr.getController(i);
+    const line = new THREE.Line(
+      new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3(0, 0, -4)]),
+      new THREE.LineBasicMaterial({ color: 0xffffff }));
+    controller.add(line);
+    view.scene.add(controller);
+    controller.addEventListener('selectstart', () => {
+      const hit = view.pickRay(rayOf(controller));
+      if (hit && view.beginDrag(hit.id, rayOf(controller))) controller.userData.dragging = true;
+    });
+    controller.addEventListener('selectend', () => {
+      if (!controller.userData.dragging) return;
+      controller.userData.dragging = false;
+      view.endDrag(rayOf(controller));
+    });
+    const previous = view.onXRFrame;
+    view.onXRFrame = () => {
+      if (previous) previous();
+      if (controller.userData.dragging) view.moveDrag(rayOf(controller));
+    };
+  }
+}

@@ -1,0 +1,108 @@
+// The case study in the browser (thesis chapter 5, figure 5-6), as an operator does it: the page
+// of `mrs serve` in Debian's Chromium, driven by playwright-core with real mouse events. Drag
+// metal_part_1 and then metal_part_2 onto the welding location; Weld_Metal_Part appears with
+// the plan tree of figure 5-6; the robots' joints move; the composite appears, is dragged to the
+// pallet and ends there. A screenshot of each stage goes to --out.
+
+import { join } from 'node:path';
+import { readFileSync } from 'node:fs';
+import {
+  SOURCE, args, assert, dragTo, jointTravel, joints, recordJointTravel, launch, playwright, startServe,
+  stopServe, waitFor,
+} from './lib.mjs';
+
+const a = args();
+const pw = await playwright();
+const report = join(a.out, 'casestudy-report.json');
+const serve = startServe(a.mrs, join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'),
+  ['--speed', '2', '--report', report]);
+let browser;
+try {
+  const url = await serve.url;
+  browser = await launch(pw);
+  const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  await page.goto(url);
+  await waitFor(page, 'the scene', () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
+
+  // The scene: the scenario's three robots and its objects, drawn.
+  const scene = await page.evaluate(() => ({
+    robots: [...window.mrs.view.robots.keys()].sort(),
+    capsules: [...window.mrs.view.robots.values()].map((r) => r.capsules.length),
+    objects: [...window.mrs.view.objects.keys()].sort(),
+    canAct: window.mrs.model.canAct,
+  }));
+  assert(JSON.stringify(scene.robots) === JSON.stringify(['robot_1', 'robot_2', 'robot_3']), `robots: ${scene.robots}`);
+  assert(scene.capsules.every((n) => n >= 3), `every arm has its links drawn: ${scene.capsules}`);
+  assert(JSON.stringify(scene.objects) === JSON.stringify(['metal_part_1', 'metal_part_2', 'obstacle', 'pallet']), `objects: ${scene.objects}`);
+  assert(scene.canAct, 'the page with the token may act');
+  await page.screenshot({ path: join(a.out, '1-scene.png') });
+
+  // The operator's moves, with the mouse: part 1, then part 2 beside it.
+  await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
+  await waitFor(page, 'the release of metal_part_1', () => window.mrs.model.log.some((l) => l.text.endsWith('releases metal_part_1')));
+  const wire = await page.evaluate(() => window.mrs.view.objectCentre('metal_part_1', 'wire'));
+  const solid = await page.evaluate(() => window.mrs.view.objectCentre('metal_part_1', 'solid'));
+  assert(Math.abs(wire[0] - 0.88) < 0.03 && Math.abs(wire[1]) < 0.03, `the wireframe went to the welding location: ${wire}`);
+  assert(Math.abs(solid[0] - 2.2) < 0.01, `the solid stays where it is until a robot moves it: ${solid}`);
+  const q0 = await joints(page);
+  await recordJointTravel(page);
+  await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
+  await waitFor(page, 'the task Weld_Metal_Part', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Weld_Metal_Part'));
+  const weld = await page.evaluate(() => [...window.mrs.model.tasks.values()].find((t) => t.action === 'Weld_Metal_Part'));
+  assert(JSON.stringify(weld.objects) === JSON.stringify(['metal_part_1', 'metal_part_2']), `the weld's parts: ${weld.objects}`);
+
+  // Its plan tree, as the panel shows it: thesis figure 5-6.
+  await waitFor(page, 'the plan tree', () => document.querySelector('#plan-tree li'));
+  const tree = await page.evaluate(() => {
+    const walk = (li) => {
+      const kids = [...li.querySelectorAll(':scope > ul > li')].map(walk);
+      return `${li.dataset.pattern}[${[li.dataset.object, li.dataset.agent].filter(Boolean).join(',')}]` + (kids.length ? `(${kids.join(' ')})` : '');
+    };
+    return walk(document.querySelector('#plan-tree > li'));
+  });
+  const figure56 = 'weld_objects[robot_3](move_object[metal_part_1,robot_2](move_object[obstacle,robot_1]) move_object[metal_part_2,robot_1])';
+  assert(tree === figure56, `the plan tree is figure 5-6:\n  got  ${tree}\n  want ${figure56}`);
+  await page.screenshot({ path: join(a.out, '2-planned.png') });
+
+  // The robots move: joint values streamed from the simulation change.
+  await waitFor(page, 'the robots to move', (q) => {
+    for (const [id, r] of window.mrs.view.robots) {
+      if (r.q && q[id] && r.q.some((v, i) => Math.abs(v - q[id][i]) > 0.2)) return true;
+    }
+    return false;
+  }, q0);
+  await page.screenshot({ path: join(a.out, '3-executing.png') });
+  await waitFor(page, 'the weld to be done', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Weld_Metal_Part' && t.state === 'done'));
+  const travel = await jointTravel(page);
+  assert(Object.values(travel).filter((v) => v > 0.2).length === 3, `all three robots moved: ${JSON.stringify(travel)}`);
+  const composite = 'metal_part_1+metal_part_2';
+  await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);
+  await page.screenshot({ path: join(a.out, '4-welded.png') });
+
+  // The composite to the pallet.
+  await dragTo(page, composite, 'pallet_top');
+  await waitFor(page, 'the composite to be on the pallet', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Move_Metal_Part' && t.state === 'done'));
+  await waitFor(page, 'the solid on the pallet', (id) => {
+    const c = window.mrs.view.objectCentre(id, 'solid');
+    return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
+  }, composite);
+  await page.screenshot({ path: join(a.out, '5-on-pallet.png') });
+  assert(errors.length === 0, `the page threw: ${errors.join('; ')}`);
+  await browser.close();
+  browser = null;
+
+  const end = await stopServe(serve);
+  assert(end.code === 0, `mrs serve exits 0 after Ctrl-C, not ${end.code}:\n${end.err.slice(-2000)}`);
+  const r = JSON.parse(readFileSync(report, 'utf8'));
+  const final = r.execution.objects[composite];
+  assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
+  console.log(`PASS: the case study in the browser; screenshots in ${a.out}`);
+} catch (e) {
+  console.error(`FAIL: ${e.message}`);
+  if (browser) await browser.close();
+  serve.proc.kill('SIGKILL');
+  console.error(serve.stderr().slice(-3000));
+  process.exit(1);
+}
