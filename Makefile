@@ -27,13 +27,15 @@ run: build
 # lint checks, and 500 inputs of each fuzz target from a fixed seed.
 test: test-debug test-tsan lint fuzz-smoke
 
+# The browser tests (label `browser`) need Chromium and the npm packages, which deps installs:
+# here they fail rather than skip when those are missing.
 # Tests labelled `corpus` read the outside corpus ($$MRS_SHARED_DATA, else ../shared/data): they
 # skip when it is missing, or fail with MRS_REQUIRE_CORPUS=1 (as CI runs them).
 test-debug: deps
 	cmake --preset debug >/dev/null
 	cmake --build --preset debug -j $(JOBS)
 	@if [ "$${MRS_REQUIRE_CORPUS:-0}" != 0 ]; then scripts/corpus-status build/debug; fi
-	@ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
+	@MRS_REQUIRE_BROWSER=1 ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
 
 test-tsan: deps
 	cmake --preset tsan >/dev/null

@@ -4,8 +4,8 @@
 
 #include <charconv>
 #include <cstdlib>
-#include <random>
 #include <ostream>
+#include <random>
 
 #include "mrs/core/version.hpp"
 
@@ -152,8 +152,9 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
       ->default_val(3);
   serve->add_flag("--approve", a.approve,
                   "Every plan waits for an operator's approval (its alternatives are shown)");
-  serve->add_option("--max-attempts", a.max_attempts,
-                    "Plans per task before a failed execution is handed to the operator")
+  serve
+      ->add_option("--max-attempts", a.max_attempts,
+                   "Plans per task before a failed execution is handed to the operator")
       ->check(CLI::Range(1, 100))
       ->default_val(3);
   serve->add_option("--report", a.report,

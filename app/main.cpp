@@ -13,8 +13,8 @@
 #include "command_line.hpp"
 #include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
-#include "mrs/serve/server.hpp"
 #include "mrs/core/log.hpp"
+#include "mrs/serve/server.hpp"
 #include "mrs/session/jsonl.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
@@ -106,8 +106,8 @@ int serve(const ServeArgs& a) {
     return kExitBadInput;
   }
   auto& srv = **server;
-  std::cout << "mrs serve: " << scenario->name << " is live. Open this address in a browser:\n\n    "
-            << srv.url() << "\n\n"
+  std::cout << "mrs serve: " << scenario->name
+            << " is live. Open this address in a browser:\n\n    " << srv.url() << "\n\n"
             << (so.token.empty() ? "(no token: every connection may watch, none may act)\n"
                                  : "Without the token a page may watch but not act. ")
             << "Ctrl-C ends the session.\n"

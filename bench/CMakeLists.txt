@@ -30,3 +30,9 @@ target_compile_definitions(bench_planner PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURC
 add_executable(bench_e2e bench_e2e.cpp)
 target_link_libraries(bench_e2e PRIVATE mrs::session CLI11::CLI11 spdlog::spdlog mrs::build_flags)
 target_compile_definitions(bench_e2e PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_serve bench_serve.cpp)
+target_include_directories(bench_serve PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_serve PRIVATE mrs::serve mrs::session mrs::config Boost::boost
+  Threads::Threads CLI11::CLI11 spdlog::spdlog mrs::build_flags)
+target_compile_definitions(bench_serve PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

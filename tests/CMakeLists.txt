@@ -83,3 +83,27 @@ add_executable(mrs_check_links docs/check_links.cpp)
 target_link_libraries(mrs_check_links PRIVATE mrs::build_flags)
 target_compile_definitions(mrs_tests PRIVATE MRS_CHECK_LINKS="$<TARGET_FILE:mrs_check_links>")
 add_dependencies(mrs_tests mrs_check_links)
+
+# The server of `mrs serve` with WebSocket clients on loopback (tests/serve).
+add_executable(mrs_serve_tests serve/server_test.cpp)
+target_include_directories(mrs_serve_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrs_serve_tests PRIVATE mrs::serve mrs::session mrs::config Boost::boost
+  Threads::Threads spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
+target_compile_definitions(mrs_serve_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" DISCOVERY_TIMEOUT 60)
+
+# The page in Debian's Chromium, driven by playwright-core (tests/web): `mrs serve` as a user
+# runs it, real mouse events, screenshots into build/<preset>/web-screens. They skip (77) when
+# Chromium or the npm packages are missing, unless MRS_REQUIRE_BROWSER=1 (make test).
+find_program(MRS_NODE node)
+if(MRS_NODE)
+  foreach(t casestudy robot_unavailable)
+    add_test(NAME browser_${t}
+      COMMAND ${MRS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/${t}.mjs
+              --mrs $<TARGET_FILE:mrs> --out ${CMAKE_BINARY_DIR}/web-screens)
+    set_tests_properties(browser_${t} PROPERTIES LABELS "browser" SKIP_RETURN_CODE 77
+      TIMEOUT 300 RESOURCE_LOCK browser)
+  endforeach()
+else()
+  message(WARNING "node not found: the browser tests (tests/web) are not run; scripts/install-web installs it")
+endif()

@@ -154,10 +154,9 @@ nlohmann::json to_json(const ServerCounters& c) {
 
 std::string metrics_text(const ServerCounters& c) {
   std::string out;
-  auto counter = [&](const char* name, const char* help, std::uint64_t v,
-                     const char* labels = "") {
-    out += fmt::format("# HELP {} {}\n# TYPE {} counter\n{}{} {}\n", name, help, name, name,
-                       labels, v);
+  auto counter = [&](const char* name, const char* help, std::uint64_t v, const char* labels = "") {
+    out += fmt::format("# HELP {} {}\n# TYPE {} counter\n{}{} {}\n", name, help, name, name, labels,
+                       v);
   };
   auto gauge = [&](const char* name, const char* help, std::uint64_t v) {
     out += fmt::format("# HELP {} {}\n# TYPE {} gauge\n{} {}\n", name, help, name, name, v);
@@ -171,15 +170,18 @@ std::string metrics_text(const ServerCounters& c) {
           c.messages_forwarded);
   out += "# HELP mrs_serve_frames_rejected_total Frames refused with an error, by reason.\n";
   out += "# TYPE mrs_serve_frames_rejected_total counter\n";
-  for (const auto& [reason, v] :
-       {std::pair{"invalid", c.rejected_invalid}, {"binary", c.rejected_binary},
-        {"too_big", c.rejected_too_big}, {"rate", c.rejected_rate},
-        {"watch_only", c.rejected_watch_only}, {"ending", c.rejected_ending}})
+  for (const auto& [reason, v] : {std::pair{"invalid", c.rejected_invalid},
+                                  {"binary", c.rejected_binary},
+                                  {"too_big", c.rejected_too_big},
+                                  {"rate", c.rejected_rate},
+                                  {"watch_only", c.rejected_watch_only},
+                                  {"ending", c.rejected_ending}})
     out += fmt::format("mrs_serve_frames_rejected_total{{reason=\"{}\"}} {}\n", reason, v);
   out += "# HELP mrs_serve_connections_closed_total Connections the server closed, by reason.\n";
   out += "# TYPE mrs_serve_connections_closed_total counter\n";
   for (const auto& [reason, v] : {std::pair{"bad_frames", c.closed_bad_frames},
-                                  {"too_slow", c.closed_too_slow}, {"too_big", c.closed_too_big}})
+                                  {"too_slow", c.closed_too_slow},
+                                  {"too_big", c.closed_too_big}})
     out += fmt::format("mrs_serve_connections_closed_total{{reason=\"{}\"}} {}\n", reason, v);
   counter("mrs_serve_messages_out_total", "Session messages written to clients.", c.messages_out);
   counter("mrs_serve_state_frames_sent_total", "State frames written to clients.",
@@ -188,8 +190,7 @@ std::string metrics_text(const ServerCounters& c) {
           "State frames replaced by a newer one before a slow client could take them.",
           c.state_frames_skipped);
   counter("mrs_serve_http_requests_total", "HTTP requests.", c.http_requests);
-  counter("mrs_serve_http_not_found_total", "HTTP requests for nothing served.",
-          c.http_not_found);
+  counter("mrs_serve_http_not_found_total", "HTTP requests for nothing served.", c.http_not_found);
   counter("mrs_serve_http_bad_total", "HTTP requests refused as malformed or not allowed.",
           c.http_bad);
   return out;
@@ -324,20 +325,16 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
  private:
   void hello_text() {
     // Before the client's hello: who it is to the server and what it may do.
-    nlohmann::json j = {{"type", "connected"},
-                        {"v", session::kProtocolVersion},
-                        {"connection", id_},
-                        {"operator", operator_},
-                        {"can_act", can_act_},
-                        {"state_hz", s_.options.state_hz}};
+    nlohmann::json j = {{"type", "connected"}, {"v", session::kProtocolVersion},
+                        {"connection", id_},   {"operator", operator_},
+                        {"can_act", can_act_}, {"state_hz", s_.options.state_hz}};
     queue(std::make_shared<const std::string>(j.dump()));
     if (s_.last_frame) state(s_.last_frame);
   }
 
   void read() {
-    ws_.async_read(in_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->on_read(ec);
-    });
+    ws_.async_read(
+        in_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
@@ -355,43 +352,38 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
     if (open_ && !closing_) read();
   }
 
+  /// Counts a bad frame; answers it with an error unless `quiet`; closes the connection when
+  /// they keep on.
   void refuse(std::atomic<std::uint64_t>& counter, const std::string& message,
-              const std::string& ref = "") {
+              const std::string& ref = "", bool quiet = false) {
     ++counter;
     ++bad_in_a_row_;
-    queue(std::make_shared<const std::string>(
-        session::error_message(session::ProtocolError{message, ref})
-            .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)));
+    if (!quiet) {
+      queue(std::make_shared<const std::string>(
+          session::error_message(session::ProtocolError{message, ref})
+              .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)));
+    }
     if (bad_in_a_row_ >= s_.options.max_bad_frames) {
       ++s_.counts.closed_bad_frames;
-      spdlog::warn("serve: connection {} sent {} bad frames in a row: closed", id_,
-                   bad_in_a_row_);
+      spdlog::warn("serve: connection {} sent {} bad frames in a row: closed", id_, bad_in_a_row_);
       close(websocket::close_code::policy_error, "too many bad frames");
     }
   }
 
   void handle(const std::string& text, bool is_text) {
-    // Rate first: a flood is refused before it costs any parsing.
+    // Rate first: a flood is refused before it costs any parsing, with one error a second.
     const auto now = Clock::now();
-    tokens_ = std::min(s_.options.rate_burst,
-                       tokens_ + std::chrono::duration<double>(now - refill_).count() *
-                                     s_.options.rate_per_s);
+    tokens_ = std::min(
+        s_.options.rate_burst,
+        tokens_ + std::chrono::duration<double>(now - refill_).count() * s_.options.rate_per_s);
     refill_ = now;
     if (tokens_ < 1) {
-      ++s_.counts.rejected_rate;
-      ++bad_in_a_row_;
-      if (now - last_rate_error_ > std::chrono::seconds(1)) {
-        last_rate_error_ = now;
-        bad_in_a_row_ = std::max(0, bad_in_a_row_ - 1);  // refuse() counts it again
-        --s_.counts.rejected_rate;
-        refuse(s_.counts.rejected_rate,
-               fmt::format("too many messages: at most {} a second (bursts of {}); refused",
-                           s_.options.rate_per_s, s_.options.rate_burst));
-      } else if (bad_in_a_row_ >= s_.options.max_bad_frames) {
-        ++s_.counts.closed_bad_frames;
-        close(websocket::close_code::policy_error, "too many messages");
-      }
-      return;
+      const bool quiet = now - last_rate_error_ < std::chrono::seconds(1);
+      if (!quiet) last_rate_error_ = now;
+      return refuse(s_.counts.rejected_rate,
+                    fmt::format("too many messages: at most {} a second (bursts of {}); refused",
+                                s_.options.rate_per_s, s_.options.rate_burst),
+                    "", quiet);
     }
     tokens_ -= 1;
     if (!is_text) {
@@ -457,17 +449,17 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
     }
     writing_ = true;
     ws_.text(true);
-    ws_.async_write(asio::buffer(*next), [self = shared_from_this(), next, is_state](
-                                             beast::error_code ec, std::size_t) {
-      self->writing_ = false;
-      if (ec) return self->gone();
-      if (is_state) {
-        ++self->s_.counts.state_frames_sent;
-      } else {
-        ++self->s_.counts.messages_out;
-      }
-      if (!self->closing_) self->write();
-    });
+    ws_.async_write(asio::buffer(*next),
+                    [self = shared_from_this(), next, is_state](beast::error_code ec, std::size_t) {
+                      self->writing_ = false;
+                      if (ec) return self->gone();
+                      if (is_state) {
+                        ++self->s_.counts.state_frames_sent;
+                      } else {
+                        ++self->s_.counts.messages_out;
+                      }
+                      if (!self->closing_) self->write();
+                    });
   }
 
   void close(websocket::close_code code, const char* why) {
@@ -501,7 +493,7 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
   bool open_ = false, writing_ = false, closing_ = false, finishing_ = false, gone_ = false;
   double tokens_;
   Clock::time_point refill_;
-  Clock::time_point last_rate_error_{};
+  Clock::time_point last_rate_error_ = Clock::now() - std::chrono::hours(1);
   int bad_in_a_row_ = 0;
 };
 
@@ -515,10 +507,9 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     parser_->header_limit(16 * 1024);
     parser_->body_limit(16 * 1024);
     stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->on_read(ec);
-                     });
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
  private:
@@ -547,7 +538,8 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
       if (!origin.empty()) {
         const std::string o(origin);
         const auto scheme = o.find("://");
-        if (scheme == std::string::npos || o.substr(scheme + 3) != std::string(req[http::field::host])) {
+        if (scheme == std::string::npos ||
+            o.substr(scheme + 3) != std::string(req[http::field::host])) {
           ++s_.counts.http_bad;
           return respond(http::status::forbidden, "text/plain",
                          "forbidden: the page's origin is not this server\n", false);
@@ -555,8 +547,8 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
       }
       if (s_.stopping || s_.connections.size() >= s_.options.max_connections) {
         ++s_.counts.connections_refused;
-        return respond(http::status::service_unavailable, "text/plain",
-                       "too many connections\n", false);
+        return respond(http::status::service_unavailable, "text/plain", "too many connections\n",
+                       false);
       }
       const std::string token = query_param(target, "token");
       const bool can_act = !s_.options.token.empty() && !token.empty() &&
@@ -578,7 +570,8 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
       return respond(http::status::ok, "text/plain; version=0.0.4",
                      metrics_text(Server::counters_of(s_)), req.keep_alive());
     }
-    if (path == "/favicon.ico") return respond(http::status::no_content, "text/plain", "", req.keep_alive());
+    if (path == "/favicon.ico")
+      return respond(http::status::no_content, "text/plain", "", req.keep_alive());
     const auto file = file_for(s_.web_root, path);
     if (!file) return not_found(req.keep_alive());
     std::ifstream in(*file, std::ios::binary);
@@ -644,8 +637,8 @@ void Server::Impl::tick() {
         session::state_frame(*snap).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     for (auto& [id, c] : connections) c->state(last_frame);
   }
-  ticker.expires_after(std::chrono::microseconds(
-      static_cast<std::int64_t>(1e6 / std::max(1.0, options.state_hz))));
+  ticker.expires_after(
+      std::chrono::microseconds(static_cast<std::int64_t>(1e6 / std::max(1.0, options.state_hz))));
   ticker.async_wait([this](beast::error_code ec) {
     if (!ec && !stopping) tick();
   });
@@ -726,11 +719,14 @@ core::Result<std::unique_ptr<Server>> Server::start(
                 " (not a loopback address) needs a token: give --token");
   }
   const std::filesystem::path root(options.web_root);
-  if (!std::filesystem::exists(root / "index.html")) {
+  if (!options.require_page) {
+    // The protocol only.
+  } else if (!std::filesystem::exists(root / "index.html")) {
     return fail("the page is not at " + (root / "index.html").string() +
                 ": give --web-root the folder of index.html");
   }
-  if (!std::filesystem::exists(root / "node_modules" / "three" / "build" / "three.module.js")) {
+  if (options.require_page &&
+      !std::filesystem::exists(root / "node_modules" / "three" / "build" / "three.module.js")) {
     return fail("three.js is not installed under " + (root / "node_modules").string() +
                 ": run scripts/install-web (make build does)");
   }

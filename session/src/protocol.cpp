@@ -186,8 +186,9 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ..."
+  } catch (const json::exception& e) {
+    // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ...", or
+    // "[json.exception.out_of_range.406] number overflow parsing '1e999'".
     std::string what = e.what();
     if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
     return Failure{ProtocolError{utf8_clean("not JSON: " + what), ""}};
@@ -528,7 +529,8 @@ json state_frame(const sim::WorldSnapshot& w) {
     for (Eigen::Index i = 0; i < r.q.size(); ++i) q.push_back(r.q[i]);
     robots[id] = {{"q", std::move(q)},
                   {"tool", pose7(r.tool)},
-                  {"holding", r.holding ? json(*r.holding) : json(nullptr)}};
+                  {"holding", r.holding ? json(*r.holding) : json(nullptr)},
+                  {"available", r.available}};
   }
   json objects = json::object();
   for (const auto& [id, o] : w.objects()) {

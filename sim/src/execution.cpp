@@ -67,7 +67,7 @@ SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options option
 
 void SimulationActor::publish() {
   if (options_.publish_to)
-    options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_));
+    options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_, unavailable_));
 }
 
 void SimulationActor::continue_advancing() {
@@ -78,9 +78,8 @@ void SimulationActor::continue_advancing() {
   // Paced: the next turn when the runtime's clock has caught up with simulated time.
   if (!pace_origin_) pace_origin_ = std::pair{now(), world_->time_s()};
   const auto due = pace_origin_->first +
-                   std::chrono::duration_cast<actors::Duration>(
-                       std::chrono::duration<double>((world_->time_s() - pace_origin_->second) /
-                                                     options_.speed));
+                   std::chrono::duration_cast<actors::Duration>(std::chrono::duration<double>(
+                       (world_->time_s() - pace_origin_->second) / options_.speed));
   const auto wait = due > now() ? due - now() : actors::Duration{0};
   after(wait, [this] { self().send(Advance{}); });
 }
@@ -198,6 +197,7 @@ void SimulationActor::on(MoveByHand m) {
 void SimulationActor::on(SetAvailable a) {
   if (a.available) {
     unavailable_.erase(a.robot);
+    publish();
     return;
   }
   unavailable_.insert(a.robot);
@@ -305,10 +305,10 @@ void SimulationActor::on(Advance) {
   const bool bounded = std::isfinite(horizon_);
   // Paced, a turn is at most a 60th of a second of the wall clock: the world is published
   // (and seen moving) at 60 Hz or more.
-  const int steps = options_.realtime ? std::clamp(static_cast<int>(options_.speed /
-                                                                    (60 * options_.step_s)),
-                                                   1, options_.steps_per_turn)
-                                      : options_.steps_per_turn;
+  const int steps = options_.realtime
+                        ? std::clamp(static_cast<int>(options_.speed / (60 * options_.step_s)), 1,
+                                     options_.steps_per_turn)
+                        : options_.steps_per_turn;
   for (int i = 0; i < steps; ++i) {
     // Stop when nothing moves (and no horizon is ahead), at the horizon, or when the executive
     // still has to react to an outcome.

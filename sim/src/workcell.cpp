@@ -510,7 +510,8 @@ std::vector<std::string> Workcell::robots() const {
 
 std::vector<Workcell::ArmCapsule> Workcell::arm_capsules(const RobotModel& model) {
   // Wrist segments can be empty: a capsule only where it matters.
-  const auto frames = model.segment_frames(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.dof())));
+  const auto frames =
+      model.segment_frames(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.dof())));
   std::vector<ArmCapsule> out;
   Eigen::Vector3d prev = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -538,10 +539,9 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
     l.segment = static_cast<int>(c.segment);
     l.length = c.length_m;
     const bool tool = c.segment + 1 == names.size();
-    l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{Impl::GeomInfo::Kind::kArm, id,
-                                                             static_cast<int>(c.segment),
-                                                             names[c.segment], tool,
-                                                             impl_->next_serial++});
+    l.info = std::make_unique<Impl::GeomInfo>(
+        Impl::GeomInfo{Impl::GeomInfo::Kind::kArm, id, static_cast<int>(c.segment),
+                       names[c.segment], tool, impl_->next_serial++});
     impl_->static_dirty = true;
     dGeomSetData(l.geom, l.info.get());
     r.links.push_back(std::move(l));

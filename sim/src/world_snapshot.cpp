@@ -4,10 +4,11 @@
 
 namespace mrs::sim {
 
-WorldSnapshot::WorldSnapshot(const Workcell& w) : time_s_(w.time_s()), locations_(w.locations()) {
+WorldSnapshot::WorldSnapshot(const Workcell& w, const std::set<std::string>& unavailable)
+    : time_s_(w.time_s()), locations_(w.locations()) {
   for (const auto& id : w.robots()) {
-    robots_.emplace(
-        id, Robot{w.shared_model(id), w.base(id), w.joints(id), w.tool_pose(id), w.held_by(id)});
+    robots_.emplace(id, Robot{w.shared_model(id), w.base(id), w.joints(id), w.tool_pose(id),
+                              w.held_by(id), unavailable.count(id) == 0});
   }
   for (const auto& id : w.objects()) {
     objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id), w.bounding_box(id)});

@@ -72,6 +72,9 @@ TEST(ProtocolTest, EveryMessageTypeBecomesItsValue) {
 TEST(ProtocolTest, EachRefusalSaysWhatIsWrong) {
   EXPECT_NE(refused("{nope").find("not JSON"), std::string::npos);
   EXPECT_NE(refused("[1]").find("a JSON object"), std::string::npos);
+  // A number beyond a double is a refusal too, not an exception (found by the server's test).
+  EXPECT_NE(refused(R"({"type":"drag","object":"p","position":[1e999,0,0]})").find("overflow"),
+            std::string::npos);
   EXPECT_NE(refused(R"({"v":1})").find("needs \"type\""), std::string::npos);
   EXPECT_NE(refused(R"({"type":"warp"})").find("unknown message type 'warp'"), std::string::npos);
   EXPECT_NE(refused(R"({"type":"retry"})").find("needs \"request\""), std::string::npos);

@@ -105,7 +105,7 @@ function handle(m) {
       break;
     case 'event':
       if (m.kind === 'drag') view.moveWireframe(m.object, m.position);
-      addLog('event', `${m.operator} ${m.kind}s ${m.object}`);
+      addLog('event', `${m.operator} ${m.kind}s ${m.object}`, `${m.operator}/${m.kind}/${m.object}`);
       break;
     case 'event_rejected':
       addLog('rejected', `${m.operator}'s ${m.event} of ${m.object} was rejected: ${m.reason}`);
@@ -148,7 +148,6 @@ function handle(m) {
       break;
     case 'reply':
       addLog('event', `${m.command}: ${m.detail || 'taken'}`);
-      if (m.command === 'robot_available') send({ type: 'state' });
       break;
     case 'error':
       addLog('error', m.error);
@@ -172,11 +171,19 @@ function status(note) {
   for (const b of ['interrupt', 'reload', 'approval']) $(b).disabled = !model.canAct;
 }
 
-function addLog(kind, text) {
-  model.log.push({ kind, text, t: model.timeS });
-  if (model.log.length > 300) model.log.shift();
+/// A line in the event log; a line with the same `key` as the last one replaces it (a drag is
+/// many messages, one line).
+function addLog(kind, text, key = null) {
   const log = $('log');
-  log.prepend(el('div', { class: 'log-line ' + kind }, `t=${model.timeS.toFixed(1)}s ${text}`));
+  const line = `t=${model.timeS.toFixed(1)}s ${text}`;
+  const last = model.log[model.log.length - 1];
+  if (key && last && last.key === key && log.firstChild) {
+    log.firstChild.textContent = line;
+    return;
+  }
+  model.log.push({ kind, text, key, t: model.timeS });
+  if (model.log.length > 300) model.log.shift();
+  log.prepend(el('div', { class: 'log-line ' + kind }, line));
   while (log.childElementCount > 300) log.lastChild.remove();
 }
 
@@ -299,7 +306,7 @@ function answers(r) {
     if (a === 'retry') buttons.push(el('button', { disabled, onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
     if (a === 'robot_available') {
       // Offer the robots that are out (and, failing that, those the request names).
-      const out = model.robots.filter((q) => !q.available).map((q) => q.id);
+      const out = [...view.robots].filter(([, q]) => !q.available).map(([id]) => id);
       const named = r.objects.filter((o) => model.robots.some((q) => q.id === o));
       for (const robot of (out.length ? out : named)) {
         buttons.push(el('button', { disabled, 'data-answer': 'robot_available', 'data-robot': robot,

@@ -140,6 +140,7 @@ export class CellView {
       const robot = this.robots.get(id);
       if (!robot) continue;
       robot.q = r.q;
+      if (r.available !== robot.available) this.setAvailable(id, r.available);
       this.#poseRobot(robot);
       pose(robot.tool, r.tool);
     }

@@ -32,6 +32,9 @@ struct ServerOptions {
   std::string token;
   /// The page: index.html, app/ and node_modules/ (three.js, installed by npm).
   std::string web_root;
+  /// Refuse to start when the page or three.js is not in web_root (off: serve the protocol
+  /// only, as the server's own tests do).
+  bool require_page = true;
   double state_hz = 30;  ///< state frames a second, at most
   /// Per connection: messages a second, and the burst allowed above it; frames beyond are
   /// refused with an error (one a second) and counted.
@@ -52,8 +55,8 @@ struct ServerOptions {
 struct ServerCounters {
   std::uint64_t connections_total = 0, connections_open = 0, connections_refused = 0;
   std::uint64_t frames_in = 0, messages_forwarded = 0;
-  std::uint64_t rejected_invalid = 0, rejected_binary = 0, rejected_too_big = 0,
-                rejected_rate = 0, rejected_watch_only = 0, rejected_ending = 0;
+  std::uint64_t rejected_invalid = 0, rejected_binary = 0, rejected_too_big = 0, rejected_rate = 0,
+                rejected_watch_only = 0, rejected_ending = 0;
   std::uint64_t closed_bad_frames = 0, closed_too_slow = 0, closed_too_big = 0;
   std::uint64_t messages_out = 0, state_frames_sent = 0, state_frames_skipped = 0;
   std::uint64_t http_requests = 0, http_not_found = 0, http_bad = 0;

@@ -49,8 +49,8 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;  ///< default: the scenario's
   bool deterministic = false;         ///< the deterministic runtime instead of the thread pool
   int threads = 2;
-  bool realtime = false;   ///< pace simulated time to the wall clock
-  double speed = 1.0;      ///< paced: simulated seconds per wall-clock second
+  bool realtime = false;  ///< pace simulated time to the wall clock
+  double speed = 1.0;     ///< paced: simulated seconds per wall-clock second
   /// Where the simulation publishes its snapshots (for a viewer to read from any thread); the
   /// session makes its own if not set.
   std::shared_ptr<sim::PublishedWorld> world;

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,9 @@ namespace mrs::sim {
 /// each location) is computed when the snapshot is taken, on the simulation's strand.
 class WorldSnapshot final : public core::WorldQuery {
  public:
-  /// Takes a snapshot of `w` (call on the strand that owns it).
-  explicit WorldSnapshot(const Workcell& w);
+  /// Takes a snapshot of `w` (call on the strand that owns it); `unavailable`: the robots out
+  /// of service now (the simulation's, which the workcell does not know).
+  explicit WorldSnapshot(const Workcell& w, const std::set<std::string>& unavailable = {});
 
   [[nodiscard]] double time_s() const noexcept { return time_s_; }
 
@@ -37,6 +39,7 @@ class WorldSnapshot final : public core::WorldQuery {
     Eigen::VectorXd q;
     Eigen::Isometry3d tool;
     std::optional<std::string> holding;
+    bool available = true;
   };
   struct Object {
     Eigen::Isometry3d solid;
