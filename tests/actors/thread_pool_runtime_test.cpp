@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <future>
 
 #include "test_actors.hpp"
@@ -42,6 +43,40 @@ TEST(ThreadPoolRuntimeTest, RequestReplyAcrossThreads) {
   const auto r = ask(client, counter);
   ASSERT_TRUE(r);
   EXPECT_EQ(*r, 100);
+}
+
+// Batches what it is sent and flushes the batch when its mailbox runs empty; the first time,
+// a message comes while it flushes (it sends it to itself there).
+class SelfFeedingBatcher : public Actor<CounterProtocol> {
+ public:
+  explicit SelfFeedingBatcher(std::shared_ptr<std::atomic<int>> flushed)
+      : flushed_(std::move(flushed)) {}
+  void on(Increment) { ++batched_; }
+  int on(GetCount) const { return batched_; }
+  void on(Explode) {}
+  void on_drained() override {
+    *flushed_ += std::exchange(batched_, 0);
+    if (!fed_) {
+      fed_ = true;
+      self().send(Increment{});
+    }
+  }
+
+ private:
+  std::shared_ptr<std::atomic<int>> flushed_;
+  int batched_ = 0;
+  bool fed_ = false;
+};
+
+TEST(ThreadPoolRuntimeTest, WhatAMessageBatchesIsFlushedEvenWhenItCameDuringTheFlush) {
+  // Found by bench_serve: deduction's detector batched the last event of a burst, and it
+  // waited (for ever, at the end of a session) because it came while on_drained ran.
+  ThreadPoolRuntime rt(2);
+  auto flushed = std::make_shared<std::atomic<int>>(0);
+  auto b = rt.spawn<SelfFeedingBatcher>({}, flushed);
+  b.send(Increment{});
+  ASSERT_TRUE(rt.wait_idle(10s));
+  EXPECT_EQ(flushed->load(), 2) << "the message sent during on_drained was never flushed";
 }
 
 TEST(ThreadPoolRuntimeTest, RequestToStoppedActorFailsFast) {

@@ -810,6 +810,7 @@ void ProtocolCell<P>::drain(std::size_t max_batch) {
       this->sys_.pop_front();
       lock.unlock();
       this->handle_system(s);
+      drained_notified = false;
       continue;
     }
     if (this->state_ == State::kRunning && !user_.empty()) {
@@ -817,6 +818,9 @@ void ProtocolCell<P>::drain(std::size_t max_batch) {
       user_.pop_front();
       lock.unlock();
       handle_user(e, false);
+      // What this message batched is flushed at the next empty mailbox, even when a message
+      // came while on_drained ran (it is this one): without this, it waited for another.
+      drained_notified = false;
       continue;
     }
     lock.unlock();
