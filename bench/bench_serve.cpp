@@ -11,7 +11,7 @@
 //   serve_release_to_plan_p50_ms     the release that completes a task to its plan at each
 //   serve_release_to_plan_p99_ms       watching client (the unpaced runs with clients)
 //
-// Usage: bench_serve [--runs N]
+// Usage: bench_serve [--runs N] [-v]
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -27,6 +28,7 @@
 
 #include "bench_common.hpp"
 #include "mrs/config/scenario.hpp"
+#include "mrs/session/report.hpp"
 #include "serve/served_session.hpp"
 #include "serve/ws_client.hpp"
 
@@ -66,31 +68,49 @@ struct Crowd {
     for (int i = 0; i < n; ++i) {
       auto w = std::make_unique<Watcher>();
       auto* raw = w.get();
-      w->client = std::make_unique<WsClient>(port, "", [raw](const json& j, Clock::time_point at) {
-        const auto type = j.value("type", "");
-        std::lock_guard lock(raw->mu);
-        if (type == "state") {
-          raw->frames.push_back(at);
-        } else if (type == "plan") {
-          raw->plan_at.emplace(j["task"].get<std::uint64_t>(), at);
-        } else if (type == "event" && j.contains("ref")) {
-          raw->event_at.emplace(j["ref"].get<std::string>(), at);
-        }
-      });
+      w->client =
+          std::make_unique<WsClient>(port, "", [raw](std::string_view text, Clock::time_point at) {
+            const auto type = WsClient::type_of(text);
+            std::lock_guard lock(raw->mu);
+            if (type == "state") {
+              raw->frames.push_back(at);
+            } else if (type == "plan") {
+              // The plan's own "task" is the last one (the plan object has "task_seq").
+              const auto k = text.rfind(R"("task":)");
+              if (k != std::string_view::npos)
+                raw->plan_at.emplace(std::strtoull(text.data() + k + 7, nullptr, 10), at);
+            } else if (type == "event") {
+              const auto k = text.rfind(R"("ref":")");
+              if (k != std::string_view::npos) {
+                const auto from = k + 7;
+                raw->event_at.emplace(std::string(text.substr(from, text.find('"', from) - from)),
+                                      at);
+              }
+            }
+          });
       w->client->wait_type("connected", 10s);
       watchers.push_back(std::move(w));
     }
   }
 };
 
+/// Waits until the task of `action` is done; throws with what happened instead when it ends
+/// otherwise (or an event of the operator's is rejected).
 bool wait_task(WsClient& c, const std::string& action) {
-  return c
-      .wait_for(
-          [&](const json& j) {
-            return j.value("type", "") == "task" && j["action"] == action && j["state"] == "done";
-          },
-          120s)
-      .has_value();
+  auto m = c.wait_for(
+      [&](const json& j) {
+        const auto type = j.value("type", "");
+        if (type == "event_rejected" || type == "error") return true;
+        if (type != "task" || j["action"] != action) return false;
+        const auto state = j["state"].get<std::string>();
+        return state == "done" || state == "awaiting_operator" || state == "failed" ||
+               state == "cancelled";
+      },
+      30s);
+  if (!m) return false;
+  if ((*m)["type"] != "task" || (*m)["state"] != "done")
+    throw std::runtime_error(action + ": " + m->dump());
+  return true;
 }
 
 struct Run {
@@ -123,8 +143,8 @@ Run drive(std::uint16_t port) {
   return run;
 }
 
-int main_(int runs) {
-  spdlog::set_level(spdlog::level::err);
+int main_(int runs, bool verbose) {
+  spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::err);
   auto scenario =
       config::load_scenario(std::string(MRS_SOURCE_DIR) + "/config/scenarios/weld_cell.yaml");
   if (!scenario) {
@@ -143,7 +163,15 @@ int main_(int runs) {
     for (const int n : counts) {
       ServedSession served(*scenario, so);
       Crowd crowd(served.port(), n);
-      const auto run = drive(served.port());
+      Run run;
+      try {
+        run = drive(served.port());
+      } catch (const std::exception& e) {
+        // What the session made of it, for the message.
+        auto got = served.finish();
+        if (got) fmt::print(stderr, "{}", session::summary_text(*got));
+        throw;
+      }
       walls[n].push_back(run.wall_s);
       if (!served.finish()) throw std::runtime_error("the session failed");
       for (auto& w : crowd.watchers) {
@@ -193,7 +221,7 @@ int main_(int runs) {
     }
     result("serve_state_fps_per_client_min", *std::min_element(fps.begin(), fps.end()), "Hz");
     result("serve_state_fps_per_client_p50", percentile(fps, 0.5), "Hz");
-    served.finish();
+    if (!served.finish()) throw std::runtime_error("the paced session failed");
   }
 
   // 3. One operator drags a wireframe about (60 drags a second, as a mouse does); 10 others
@@ -235,7 +263,7 @@ int main_(int runs) {
     result("serve_drag_to_clients_p50_ms", percentile(latency, 0.5), "ms");
     result("serve_drag_to_clients_p99_ms", percentile(latency, 0.99), "ms");
     result("serve_drag_updates_missing", static_cast<double>(missing), "count");
-    served.finish();
+    if (!served.finish()) throw std::runtime_error("the drag session failed");
   }
   return 0;
 }
@@ -247,9 +275,11 @@ int main(int argc, char** argv) {
   int runs = 5;
   app.add_option("--runs", runs, "Runs of the case study per client count")
       ->check(CLI::Range(1, 100));
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "The sessions' log");
   CLI11_PARSE(app, argc, argv);
   try {
-    return main_(runs);
+    return main_(runs, verbose);
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_serve: {}\n", e.what());
     return 1;

@@ -39,6 +39,12 @@ using Clock = std::chrono::steady_clock;
 /// Frames above this are not read at all: the WebSocket is closed with "message too big".
 /// Between kMaxMessageBytes and this, a frame is read, refused with an error, and forgotten.
 constexpr std::size_t kHardMaxFrameBytes = std::size_t{1} << 20;
+/// Connections kept for operators (with the token): watchers cannot take the last of them.
+constexpr std::size_t kOperatorSlots = 16;
+/// Plain HTTP connections open at once (each idles 30 s at most).
+constexpr std::size_t kMaxHttpConnections = 512;
+/// Operator messages waiting for the session; beyond, messages are refused ("busy").
+constexpr std::size_t kMaxInbox = 10000;
 
 /// A session message routed to one connection carries the connection in its ref, put there by
 /// the server when it forwarded the message that asked: "@<connection>:<the client's ref>".
@@ -105,7 +111,8 @@ std::optional<std::filesystem::path> file_for(const std::filesystem::path& root,
           c == '-'))
       return std::nullopt;
   }
-  if (path.find("..") != std::string_view::npos || path.find("//") != std::string_view::npos)
+  if (path.find("..") != std::string_view::npos || path.find("//") != std::string_view::npos ||
+      path.find("/.") != std::string_view::npos)
     return std::nullopt;
   constexpr std::string_view kApp = "/app/";
   constexpr std::string_view kThree = "/vendor/three/";
@@ -139,7 +146,8 @@ nlohmann::json to_json(const ServerCounters& c) {
             {"too_big", c.rejected_too_big},
             {"rate", c.rejected_rate},
             {"watch_only", c.rejected_watch_only},
-            {"ending", c.rejected_ending}}},
+            {"ending", c.rejected_ending},
+            {"busy", c.rejected_busy}}},
           {"connections_closed",
            {{"bad_frames", c.closed_bad_frames},
             {"too_slow", c.closed_too_slow},
@@ -175,7 +183,8 @@ std::string metrics_text(const ServerCounters& c) {
                                   {"too_big", c.rejected_too_big},
                                   {"rate", c.rejected_rate},
                                   {"watch_only", c.rejected_watch_only},
-                                  {"ending", c.rejected_ending}})
+                                  {"ending", c.rejected_ending},
+                                  {"busy", c.rejected_busy}})
     out += fmt::format("mrs_serve_frames_rejected_total{{reason=\"{}\"}} {}\n", reason, v);
   out += "# HELP mrs_serve_connections_closed_total Connections the server closed, by reason.\n";
   out += "# TYPE mrs_serve_connections_closed_total counter\n";
@@ -208,6 +217,7 @@ struct Server::Impl {
   asio::io_context ioc{1};
   tcp::acceptor acceptor{ioc};
   asio::steady_timer ticker{ioc};
+  Clock::time_point next_tick = Clock::now();
   std::optional<asio::signal_set> signals;
   std::thread thread;
   std::uint16_t port = 0;
@@ -215,7 +225,10 @@ struct Server::Impl {
 
   // Touched on the server's thread only.
   std::map<std::uint64_t, std::shared_ptr<Connection>> connections;
+  std::size_t watchers = 0;          // connections without the token
+  std::size_t http_connections = 0;  // plain HTTP connections open
   std::uint64_t next_connection = 1;
+  asio::steady_timer accept_retry{ioc};
   std::shared_ptr<const sim::WorldSnapshot> last_published;
   std::shared_ptr<const std::string> last_frame;
   bool stopping = false;
@@ -226,9 +239,9 @@ struct Server::Impl {
     std::atomic<std::uint64_t> connections_total{0}, connections_open{0}, connections_refused{0},
         frames_in{0}, messages_forwarded{0}, rejected_invalid{0}, rejected_binary{0},
         rejected_too_big{0}, rejected_rate{0}, rejected_watch_only{0}, rejected_ending{0},
-        closed_bad_frames{0}, closed_too_slow{0}, closed_too_big{0}, messages_out{0},
-        state_frames_sent{0}, state_frames_skipped{0}, http_requests{0}, http_not_found{0},
-        http_bad{0};
+        rejected_busy{0}, closed_bad_frames{0}, closed_too_slow{0}, closed_too_big{0},
+        messages_out{0}, state_frames_sent{0}, state_frames_skipped{0}, http_requests{0},
+        http_not_found{0}, http_bad{0};
   } counts;
 
   // The operators' messages, for the session's driver.
@@ -243,12 +256,16 @@ struct Server::Impl {
 
   void accept();
   void tick();
-  void push(Item item) {
+  /// Hands a message to the session's driver; false when the input is closed or too much is
+  /// waiting already.
+  bool push(Item item) {
     {
       std::lock_guard lock(mu);
+      if (input_closed || inbox.size() >= kMaxInbox) return false;
       inbox.push_back(std::move(item));
     }
     cv.notify_one();
+    return true;
   }
   void close_input() {
     {
@@ -258,7 +275,7 @@ struct Server::Impl {
     cv.notify_all();
   }
   void broadcast(const std::shared_ptr<const std::string>& text);
-  void unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text);
+  void unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text, bool scene);
   void on_signal();
   void stop_all();
 };
@@ -287,10 +304,14 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
       self->open_ = true;
       self->hello_text();
       self->read();
+      if (self->finishing_) self->write();
     });
   }
 
   [[nodiscard]] std::uint64_t id() const { return id_; }
+  [[nodiscard]] bool can_act() const { return can_act_; }
+  /// A welcome or scene for this connection is on its way out: it may ask again.
+  void scene_answered() { asking_ = false; }
 
   /// A session message, in order; a client too far behind is closed.
   void queue(std::shared_ptr<const std::string> text) {
@@ -317,9 +338,8 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
   }
   /// Closes once what is queued is written.
   void finish() {
-    if (!open_) return;
-    finishing_ = true;
-    write();
+    finishing_ = true;  // a handshake still in flight closes as soon as it is done
+    if (open_) write();
   }
 
  private:
@@ -417,18 +437,31 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
                     "that `mrs serve` printed",
                     ref);
     }
+    if (!acts) {
+      // One scene at a time per connection: asking again before the answer is a flood.
+      if (asking_) {
+        return refuse(s_.counts.rejected_busy,
+                      "a welcome or scene for this connection is on its way: wait for it", ref);
+      }
+      asking_ = true;
+    }
     if (s_.input_closed) {
       if (acts) {
         return refuse(s_.counts.rejected_ending,
                       "the session is ending: it takes no more operator messages", ref);
       }
+      asking_ = false;
       return;  // a hello or state query after the end: nobody is left to answer
     }
-    ++s_.counts.messages_forwarded;
     Item item;
     item.message = std::move(*m);
     item.line = id_;
-    s_.push(std::move(item));
+    if (!s_.push(std::move(item))) {
+      if (!acts) asking_ = false;
+      return refuse(s_.counts.rejected_busy,
+                    "the session has too many messages waiting: this one was refused", ref);
+    }
+    ++s_.counts.messages_forwarded;
   }
 
   void write() {
@@ -477,7 +510,10 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
     if (gone_) return;
     gone_ = true;
     open_ = false;
-    if (s_.connections.erase(id_) > 0) --s_.counts.connections_open;
+    if (s_.connections.erase(id_) > 0) {
+      --s_.counts.connections_open;
+      if (!can_act_) --s_.watchers;
+    }
   }
 
   Impl& s_;
@@ -491,6 +527,7 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
   std::size_t queued_bytes_ = 0;
   std::shared_ptr<const std::string> state_;
   bool open_ = false, writing_ = false, closing_ = false, finishing_ = false, gone_ = false;
+  bool asking_ = false;  // a hello or state query of this connection is with the session
   double tokens_;
   Clock::time_point refill_;
   Clock::time_point last_rate_error_ = Clock::now() - std::chrono::hours(1);
@@ -500,7 +537,12 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
 /// A plain HTTP connection: files of the page, /metrics, or the upgrade to a WebSocket.
 class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  public:
-  HttpConnection(Impl& server, tcp::socket socket) : s_(server), stream_(std::move(socket)) {}
+  HttpConnection(Impl& server, tcp::socket socket) : s_(server), stream_(std::move(socket)) {
+    ++s_.http_connections;
+  }
+  ~HttpConnection() { --s_.http_connections; }
+  HttpConnection(const HttpConnection&) = delete;
+  HttpConnection& operator=(const HttpConnection&) = delete;
 
   void read() {
     parser_.emplace();
@@ -529,6 +571,12 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     }
     ++s_.counts.http_requests;
     auto req = parser_->release();
+    head_ = req.method() == http::verb::head;
+    if (!host_allowed(req[http::field::host])) {
+      ++s_.counts.http_bad;
+      return respond(http::status::forbidden, "text/plain",
+                     "forbidden: this server answers to its own address only\n", false);
+    }
     const std::string target(req.target());
     const std::string path = target.substr(0, target.find('?'));
     if (websocket::is_upgrade(req)) {
@@ -539,21 +587,26 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
         const std::string o(origin);
         const auto scheme = o.find("://");
         if (scheme == std::string::npos ||
-            o.substr(scheme + 3) != std::string(req[http::field::host])) {
+            !beast::iequals(o.substr(scheme + 3), req[http::field::host])) {
           ++s_.counts.http_bad;
           return respond(http::status::forbidden, "text/plain",
                          "forbidden: the page's origin is not this server\n", false);
         }
       }
-      if (s_.stopping || s_.connections.size() >= s_.options.max_connections) {
+      const std::string token = query_param(target, "token");
+      const bool can_act = !s_.options.token.empty() && !token.empty() &&
+                           equal_in_constant_time(token, s_.options.token);
+      // Watchers may not take the slots kept for operators.
+      const std::size_t limit = can_act ? s_.options.max_connections
+                                        : s_.options.max_connections -
+                                              std::min(kOperatorSlots, s_.options.max_connections);
+      if (s_.stopping || s_.connections.size() >= limit) {
         ++s_.counts.connections_refused;
         return respond(http::status::service_unavailable, "text/plain", "too many connections\n",
                        false);
       }
-      const std::string token = query_param(target, "token");
-      const bool can_act = !s_.options.token.empty() && !token.empty() &&
-                           equal_in_constant_time(token, s_.options.token);
       const auto id = s_.next_connection++;
+      if (!can_act) ++s_.watchers;
       auto c = std::make_shared<Connection>(s_, id, std::move(stream_), can_act);
       s_.connections.emplace(id, c);
       ++s_.counts.connections_total;
@@ -574,12 +627,13 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
       return respond(http::status::no_content, "text/plain", "", req.keep_alive());
     const auto file = file_for(s_.web_root, path);
     if (!file) return not_found(req.keep_alive());
+    std::error_code fec;
+    if (!std::filesystem::is_regular_file(*file, fec)) return not_found(req.keep_alive());
     std::ifstream in(*file, std::ios::binary);
     if (!in) return not_found(req.keep_alive());
     std::ostringstream body;
     body << in.rdbuf();
-    respond(http::status::ok, mime_type(*file), body.str(), req.keep_alive(),
-            req.method() == http::verb::head);
+    respond(http::status::ok, mime_type(*file), body.str(), req.keep_alive());
   }
 
   void not_found(bool keep_alive) {
@@ -587,8 +641,21 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     respond(http::status::not_found, "text/plain", "not found\n", keep_alive);
   }
 
-  void respond(http::status status, const char* type, std::string body, bool keep_alive,
-               bool head = false) {
+  /// Whether a request's Host is this server: on a loopback address, only loopback names (a
+  /// page whose name was rebound to 127.0.0.1 must not read the cell); elsewhere, any.
+  [[nodiscard]] bool host_allowed(beast::string_view host) const {
+    if (!is_loopback(s_.options.host)) return true;
+    std::string h(host);
+    if (!h.empty() && h.front() == '[') {
+      h = h.substr(1, h.find(']') == std::string::npos ? std::string::npos : h.find(']') - 1);
+    } else if (const auto colon = h.find(':'); colon != std::string::npos) {
+      h = h.substr(0, colon);
+    }
+    return beast::iequals(h, "localhost") || is_loopback(h);
+  }
+
+  void respond(http::status status, const char* type, std::string body, bool keep_alive) {
+    const bool head = head_;
     auto res = std::make_shared<http::response<http::string_body>>(status, 11);
     res->set(http::field::server, "mrs");
     res->set(http::field::content_type, type);
@@ -598,6 +665,7 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     const auto size = body.size();
     if (!head) res->body() = std::move(body);
     res->content_length(size);
+    stream_.expires_after(std::chrono::seconds(30));
     http::async_write(stream_, *res,
                       [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
                         if (ec) return;
@@ -614,14 +682,26 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
+  bool head_ = false;  // the request being answered is a HEAD
 };
 
 void Server::Impl::accept() {
   acceptor.async_accept([this](beast::error_code ec, tcp::socket socket) {
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;
+      // Out of file descriptors, say: try again in a moment rather than spin.
       spdlog::warn("serve: accept: {}", ec.message());
+      accept_retry.expires_after(std::chrono::milliseconds(100));
+      accept_retry.async_wait([this](beast::error_code e) {
+        if (!e && !stopping) accept();
+      });
+      return;
+    }
+    beast::error_code ignored;
+    if (http_connections >= kMaxHttpConnections) {
+      socket.close(ignored);  // too many at once: the client may come back
     } else {
+      socket.set_option(tcp::no_delay(true), ignored);  // small frames go out at once
       std::make_shared<HttpConnection>(*this, std::move(socket))->read();
     }
     accept();
@@ -637,8 +717,12 @@ void Server::Impl::tick() {
         session::state_frame(*snap).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     for (auto& [id, c] : connections) c->state(last_frame);
   }
-  ticker.expires_after(
-      std::chrono::microseconds(static_cast<std::int64_t>(1e6 / std::max(1.0, options.state_hz))));
+  // On a fixed schedule (not a period after the work), so that the rate is state_hz.
+  const auto period =
+      std::chrono::microseconds(static_cast<std::int64_t>(1e6 / std::max(1.0, options.state_hz)));
+  const auto now = Clock::now();
+  next_tick = next_tick + period < now ? now + period : next_tick + period;
+  ticker.expires_at(next_tick);
   ticker.async_wait([this](beast::error_code ec) {
     if (!ec && !stopping) tick();
   });
@@ -650,8 +734,12 @@ void Server::Impl::broadcast(const std::shared_ptr<const std::string>& text) {
   for (auto& [id, c] : all) c->queue(text);
 }
 
-void Server::Impl::unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text) {
-  if (auto it = connections.find(id); it != connections.end()) it->second->queue(text);
+void Server::Impl::unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text,
+                           bool scene) {
+  if (auto it = connections.find(id); it != connections.end()) {
+    if (scene) it->second->scene_answered();
+    it->second->queue(text);
+  }
 }
 
 void Server::Impl::on_signal() {
@@ -672,6 +760,7 @@ void Server::Impl::stop_all() {
   stopping = true;
   beast::error_code ignored;
   acceptor.close(ignored);
+  accept_retry.cancel();
   ticker.cancel();
   if (signals) signals->cancel(ignored);
   auto all = connections;
@@ -698,6 +787,7 @@ ServerCounters Server::counters_of(const Impl& i) {
   c.rejected_rate = a.rejected_rate;
   c.rejected_watch_only = a.rejected_watch_only;
   c.rejected_ending = a.rejected_ending;
+  c.rejected_busy = a.rejected_busy;
   c.closed_bad_frames = a.closed_bad_frames;
   c.closed_too_slow = a.closed_too_slow;
   c.closed_too_big = a.closed_too_big;
@@ -717,6 +807,11 @@ core::Result<std::unique_ptr<Server>> Server::start(
   if (!is_loopback(options.host) && options.token.empty()) {
     return fail("listening on " + options.host +
                 " (not a loopback address) needs a token: give --token");
+  }
+  if (options.token.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                      "0123456789-._~") != std::string::npos) {
+    return fail(
+        "the token may have letters, digits and - . _ ~ only (it goes into a URL as it is)");
   }
   const std::filesystem::path root(options.web_root);
   if (!options.require_page) {
@@ -780,6 +875,7 @@ std::optional<Server::Item> Server::next() {
 void Server::send(const nlohmann::json& message) {
   if (impl_->shut) return;
   std::optional<std::uint64_t> to;
+  bool scene = false;
   const nlohmann::json* out = &message;
   nlohmann::json copy;
   if (const auto it = message.find("ref"); it != message.end() && it->is_string()) {
@@ -793,13 +889,14 @@ void Server::send(const nlohmann::json& message) {
       out = &copy;
       const auto type = message.value("type", "");
       if (type == "welcome" || type == "scene" || type == "error") to = tagged->first;
+      scene = type == "welcome" || type == "scene";
     }
   }
   auto text = std::make_shared<const std::string>(
       out->dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-  asio::post(impl_->ioc, [i = impl_.get(), to, text] {
+  asio::post(impl_->ioc, [i = impl_.get(), to, text, scene] {
     if (to) {
-      i->unicast(*to, text);
+      i->unicast(*to, text, scene);
     } else {
       i->broadcast(text);
     }

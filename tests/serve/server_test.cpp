@@ -222,13 +222,15 @@ TEST(Server, AFloodIsRefusedBeyondTheRate) {
   ASSERT_EQ(served.error(), "");
   WsClient c(served.port(), kToken);
   ASSERT_TRUE(c.wait_type("connected", kWait));
-  for (int i = 0; i < 20; ++i) c.send(json{{"type", "state"}, {"ref", std::to_string(i)}});
+  // Commands the session answers (and that change nothing): approval off, twenty times.
+  for (int i = 0; i < 20; ++i)
+    c.send(json{{"type", "approval"}, {"on", false}, {"ref", std::to_string(i)}});
   // The burst's five are answered; the sixth gets the one error; the rest are counted only.
-  int scenes = 0, errors = 0;
-  while (scenes < 5 || errors < 1) {
+  int replies = 0, errors = 0;
+  while (replies < 5 || errors < 1) {
     auto m = c.next(kWait);
-    ASSERT_TRUE(m) << scenes << " scenes and " << errors << " errors so far";
-    if (is(*m, "scene")) ++scenes;
+    ASSERT_TRUE(m) << replies << " replies and " << errors << " errors so far";
+    if (is(*m, "reply")) ++replies;
     if (is(*m, "error")) {
       ++errors;
       EXPECT_NE((*m)["error"].get<std::string>().find("too many messages"), std::string::npos);

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 
 namespace mrs::test {
@@ -24,8 +25,9 @@ namespace mrs::test {
 class WsClient {
  public:
   using Clock = std::chrono::steady_clock;
-  /// Called on the client's thread for every message (state frames too), as it arrives.
-  using Tap = std::function<void(const nlohmann::json&, Clock::time_point)>;
+  /// Called on the client's thread for every message (state frames too), as it arrives, with
+  /// its text. A tapped client parses nothing: its queue has {"type": ...} of each message.
+  using Tap = std::function<void(std::string_view, Clock::time_point)>;
 
   explicit WsClient(std::uint16_t port, const std::string& token = "", Tap tap = {})
       : ws_(ioc_), tap_(std::move(tap)) {
@@ -33,6 +35,7 @@ class WsClient {
     asio::ip::tcp::resolver resolver(ioc_);
     boost::system::error_code ec;
     asio::connect(ws_.next_layer(), resolver.resolve("127.0.0.1", std::to_string(port)), ec);
+    if (!ec) ws_.next_layer().set_option(asio::ip::tcp::no_delay(true), ec);
     if (!ec) {
       ws_.handshake("127.0.0.1:" + std::to_string(port),
                     token.empty() ? "/ws" : "/ws?token=" + token, ec);
@@ -90,6 +93,16 @@ class WsClient {
     return wait_for([&](const nlohmann::json& j) { return j.value("type", "") == type; }, timeout);
   }
 
+  /// The value of the last "type" key (the message's own: keys are in order, nested objects
+  /// come before it).
+  static std::string type_of(std::string_view text) {
+    constexpr std::string_view kType = R"("type":")";
+    const auto at = text.rfind(kType);
+    if (at == std::string_view::npos) return "";
+    const auto from = at + kType.size();
+    return std::string(text.substr(from, text.find('"', from) - from));
+  }
+
   [[nodiscard]] std::uint64_t states() const { return states_; }
   /// Closed by the server (or the network): with the close code the server gave.
   [[nodiscard]] bool closed() const {
@@ -129,11 +142,18 @@ class WsClient {
       }
       auto text = boost::beast::buffers_to_string(in_.data());
       in_.consume(in_.size());
-      auto j = nlohmann::json::parse(text, nullptr, false);
-      if (tap_) tap_(j, at);
-      if (j.is_object() && j.value("type", "") == "state") {
+      // A state frame is known by its end (keys are in order, "type" last) and not parsed: a
+      // browser would, on a machine of its own; here many clients share the server's cores.
+      constexpr std::string_view kStateEnd = R"("type":"state"})";
+      if (tap_) tap_(text, at);
+      if (std::string_view(text).ends_with(kStateEnd)) {
         ++states_;
-      } else {
+        read();
+        return;
+      }
+      auto j = tap_ ? nlohmann::json{{"type", type_of(text)}}
+                    : nlohmann::json::parse(text, nullptr, false);
+      {
         std::lock_guard lock(mu_);
         messages_.push_back(std::move(j));
         cv_.notify_all();

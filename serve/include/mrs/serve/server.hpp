@@ -45,6 +45,7 @@ struct ServerOptions {
   /// Per connection: bytes of messages waiting to be written. A client this far behind is
   /// closed; state frames never wait (the latest replaces the one not yet written).
   std::size_t max_queue_bytes = std::size_t{8} << 20;
+  /// WebSocket connections at once; the last 16 are kept for operators (with the token).
   std::size_t max_connections = 256;
   /// Ctrl-C (SIGINT, SIGTERM): the first ends the operators' input (the session finishes the
   /// work in hand), the second ends the process at once.
@@ -56,13 +57,13 @@ struct ServerCounters {
   std::uint64_t connections_total = 0, connections_open = 0, connections_refused = 0;
   std::uint64_t frames_in = 0, messages_forwarded = 0;
   std::uint64_t rejected_invalid = 0, rejected_binary = 0, rejected_too_big = 0, rejected_rate = 0,
-                rejected_watch_only = 0, rejected_ending = 0;
+                rejected_watch_only = 0, rejected_ending = 0, rejected_busy = 0;
   std::uint64_t closed_bad_frames = 0, closed_too_slow = 0, closed_too_big = 0;
   std::uint64_t messages_out = 0, state_frames_sent = 0, state_frames_skipped = 0;
   std::uint64_t http_requests = 0, http_not_found = 0, http_bad = 0;
   [[nodiscard]] std::uint64_t rejected() const {
     return rejected_invalid + rejected_binary + rejected_too_big + rejected_rate +
-           rejected_watch_only + rejected_ending;
+           rejected_watch_only + rejected_ending + rejected_busy;
   }
 };
 [[nodiscard]] nlohmann::json to_json(const ServerCounters& c);
