@@ -34,14 +34,21 @@ int write_file(const std::string& path, const std::string& text) {
   return kExitOk;
 }
 
-int run(const RunArgs& a) {
-  const std::string path = a.scenario.empty() ? default_scenario() : a.scenario;
+// The scenario named (the case study when none is), or nothing with its problems printed.
+std::optional<mrs::config::Scenario> load(const std::string& given) {
+  const std::string path = given.empty() ? default_scenario() : given;
   spdlog::info("loading {}", path);
   auto scenario = mrs::config::load_scenario(path);
   if (!scenario) {
     std::cerr << scenario.error().to_string();
-    return kExitBadInput;
+    return std::nullopt;
   }
+  return std::move(*scenario);
+}
+
+int run(const RunArgs& a) {
+  auto scenario = load(a.scenario);
+  if (!scenario) return kExitBadInput;
   mrs::session::RunOptions o;
   o.seed = a.seed;
   o.deterministic = a.deterministic;
@@ -86,13 +93,8 @@ int run(const RunArgs& a) {
 }
 
 int serve(const ServeArgs& a) {
-  const std::string path = a.scenario.empty() ? default_scenario() : a.scenario;
-  spdlog::info("loading {}", path);
-  auto scenario = mrs::config::load_scenario(path);
-  if (!scenario) {
-    std::cerr << scenario.error().to_string();
-    return kExitBadInput;
-  }
+  auto scenario = load(a.scenario);
+  if (!scenario) return kExitBadInput;
   auto world = std::make_shared<mrs::sim::PublishedWorld>();
   mrs::serve::ServerOptions so;
   so.host = a.host;

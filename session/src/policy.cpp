@@ -224,8 +224,10 @@ void Policy::set_approval(const std::string& operator_id, bool on) {
   approval_by_operator_[operator_id] = on;
 }
 
-bool Policy::wants_approval(const Task& t) const {
-  auto it = approval_by_operator_.find(t.desc.operator_id);
+bool Policy::wants_approval(const Task& t) const { return approval_for(t.desc.operator_id); }
+
+bool Policy::approval_for(const std::string& operator_id) const {
+  auto it = approval_by_operator_.find(operator_id);
   return it != approval_by_operator_.end() ? it->second : options_.approval;
 }
 

@@ -134,6 +134,7 @@ void SessionActor::on(FromOperator m) {
                                            "welcome");
                     add_work(j);
                     j["operator"] = hello.operator_id;
+                    j["approval"] = s_->policy.approval_for(hello.operator_id);
                     if (!hello.ref.empty()) j["ref"] = hello.ref;
                     emit(j);
                   });

@@ -63,7 +63,7 @@ function connect() {
   ws = new WebSocket(`${scheme}//${location.host}/ws${token ? '?token=' + encodeURIComponent(token) : ''}`);
   ws.addEventListener('open', () => {
     model.connected = true;
-    send({ type: 'hello', operator: model.operator, approval: $('approval').checked });
+    send({ type: 'hello', operator: model.operator });
     status();
   });
   ws.addEventListener('message', (e) => {
@@ -94,6 +94,7 @@ function handle(m) {
       break;
     case 'welcome':
     case 'scene':
+      if (m.type === 'welcome' && typeof m.approval === 'boolean') $('approval').checked = m.approval;
       model.robots = m.robots;
       view.setScene(m);
       for (const t of m.tasks || []) model.tasks.set(t.task, t);

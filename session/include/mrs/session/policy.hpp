@@ -194,6 +194,8 @@ class Policy {
 
   /// Per operator: plans of the tasks this operator's events deduced wait for approval.
   void set_approval(const std::string& operator_id, bool on);
+  /// Whether this operator's plans wait for approval now.
+  [[nodiscard]] bool approval_for(const std::string& operator_id) const;
 
   Commands task_deduced(core::TaskDescription t, double now_s);
   /// The workcell described for task `seq`'s PlanCmd: robots other plans execute are marked
