@@ -110,6 +110,8 @@ export async function dragObject(page, object, to) {
     await page.waitForTimeout(40);
   }
   await page.mouse.up();
+  await waitFor(page, `the page to take the drag of ${object} (its release)`,
+    (id) => window.mrs.model.log.some((l) => l.text.endsWith(`releases ${id}`)), object, 30000);
 }
 
 /// Drags an object's wireframe so that it rests on a location's floor, its box centre `offset`

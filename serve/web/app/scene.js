@@ -331,6 +331,8 @@ export class CellView {
 
   /// Which object's wireframe a ray meets first, if any.
   pickRay(ray) {
+    // The poses of the last frames may not have been rendered yet (a busy machine).
+    this.root.updateMatrixWorld(true);
     this.raycaster.ray.copy(ray);
     const picks = [...this.objects.values()].map((e) => e.pick);
     const hit = this.raycaster.intersectObjects(picks, false)[0];
@@ -341,6 +343,7 @@ export class CellView {
   /// (the nearest), else on the cell's floor; resting there (half its height above).
   dropPoint(worldRay, halfHeight) {
     // In the cell's frame: its floor and locations are planes of constant z there.
+    this.root.updateMatrixWorld(true);
     const ray = worldRay.clone().applyMatrix4(this.root.matrixWorld.clone().invert());
     let best = null;
     // The box centre goes where the pointer's ray meets the plane it rests at, so that the
