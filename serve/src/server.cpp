@@ -547,7 +547,7 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
   void read() {
     parser_.emplace();
     parser_->header_limit(16 * 1024);
-    parser_->body_limit(16 * 1024);
+    parser_->body_limit(std::uint64_t{16} * 1024);
     stream_.expires_after(std::chrono::seconds(30));
     http::async_read(
         stream_, buffer_, *parser_,

@@ -86,5 +86,42 @@ TEST(CommandLineTest, ABadInjectCrashIsAUsageErrorWithItsForm) {
             kExitBadInput);  // needs --deterministic
 }
 
+TEST(CommandLineTest, ServeTakesWhereToListenAndTheToken) {
+  const auto d = parse({"serve"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(d.result)) << d.err;
+  const auto& def = std::get<CommandLine>(d.result);
+  EXPECT_EQ(def.command, CommandLine::Command::kServe);
+  EXPECT_EQ(def.serve.host, "127.0.0.1");
+  EXPECT_EQ(def.serve.port, 8080);
+  EXPECT_FALSE(def.serve.token) << "none given: a random one is made when it starts";
+  const auto p = parse(
+      {"serve", "cell.yaml", "--listen", "[::1]:0", "--token", "t0k", "--speed", "4", "--approve"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(p.result)) << p.err;
+  const auto& cl = std::get<CommandLine>(p.result);
+  EXPECT_EQ(cl.serve.scenario, "cell.yaml");
+  EXPECT_EQ(cl.serve.host, "::1");
+  EXPECT_EQ(cl.serve.port, 0);
+  EXPECT_EQ(cl.serve.token.value_or(""), "t0k");
+  EXPECT_DOUBLE_EQ(cl.serve.speed, 4.0);
+  EXPECT_TRUE(cl.serve.approve);
+  const auto any = parse({"serve", "--listen", ":9000"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(any.result));
+  EXPECT_EQ(std::get<CommandLine>(any.result).serve.port, 9000);
+  for (const char* bad : {"nonsense", "127.0.0.1:", "127.0.0.1:70000", "host:8x"}) {
+    const auto b = parse({"serve", "--listen", bad});
+    EXPECT_EQ(exit_code(b), kExitBadInput) << bad;
+    EXPECT_NE(b.err.find("--listen wants HOST:PORT"), std::string::npos) << bad;
+  }
+  EXPECT_EQ(exit_code(parse({"serve", "--unpaced", "--speed", "2"})), kExitBadInput);
+}
+
+TEST(CommandLineTest, RandomTokensAreUrlSafeAndFresh) {
+  const auto a = random_token();
+  const auto b = random_token();
+  EXPECT_EQ(a.size(), 24U);
+  EXPECT_EQ(a.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(a, b);
+}
+
 }  // namespace
 }  // namespace mrs::app

@@ -177,7 +177,7 @@ TEST(Server, HostileFramesEachGetTheirErrorAndNeverChangeTheSession) {
       {R"({"type": "select", "object": "\ud800"})", false},
       {R"({"type": "state"} trailing)", false},
       {R"({"type": "robot_available", "robot": "robot_3", "available": "yes"})", false},
-      {std::string(70 * 1024, ' ') + R"({"type": "state"})", false},
+      {std::string(std::size_t{70} * 1024, ' ') + R"({"type": "state"})", false},
       {"\x01\x02\x03binary", true},
       {R"({"type": "approval"})", false},
   };
