@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
 #include <set>
 #include <thread>
 #include <vector>
@@ -68,6 +70,23 @@ void drive_case_study(WsClient& op) {
   op.send(json{{"type", "drag"}, {"object", composite}, {"to", "pallet_top"}});
   op.send(json{{"type", "release"}, {"object", composite}});
   ASSERT_TRUE(wait_task(op, "Move_Metal_Part", "done")) << "the composite was not moved";
+}
+
+/// A GET on loopback, the whole answer as text (the server closes: no keep-alive).
+std::string http_get(std::uint16_t port, const std::string& target) {
+  boost::asio::io_context ioc;
+  boost::asio::ip::tcp::socket socket(ioc);
+  socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+  const std::string request = "GET " + target +
+                              " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+                              "\r\nConnection: close\r\n\r\n";
+  boost::asio::write(socket, boost::asio::buffer(request));
+  std::string out;
+  boost::system::error_code ec;
+  char buf[4096];
+  for (std::size_t n; (n = socket.read_some(boost::asio::buffer(buf), ec)) > 0 || !ec;)
+    out.append(buf, n);
+  return out;
 }
 
 /// What an outcome is, to compare runs: each task's action, objects, final state and plan
@@ -199,6 +218,16 @@ TEST(Server, HostileFramesEachGetTheirErrorAndNeverChangeTheSession) {
   EXPECT_EQ(counters.rejected_binary, 1U);
   EXPECT_EQ(counters.rejected_too_big, 1U);
   EXPECT_EQ(counters.messages_forwarded, 1U) << "only the state query reached the session";
+  // The same counts at /metrics, as Prometheus reads them.
+  const auto metrics = http_get(served.port(), "/metrics");
+  EXPECT_NE(metrics.find("HTTP/1.1 200"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("mrs_serve_frames_rejected_total{reason=\"binary\"} 1\n"),
+            std::string::npos)
+      << metrics;
+  EXPECT_NE(metrics.find("mrs_serve_frames_rejected_total{reason=\"too_big\"} 1\n"),
+            std::string::npos);
+  // Nothing outside the page is served.
+  EXPECT_NE(http_get(served.port(), "/../CMakeLists.txt").find("HTTP/1.1 404"), std::string::npos);
 
   // Keeping on: the connection is closed (policy violation).
   for (int i = 0; i < 50; ++i) c.send(std::string("not json"));

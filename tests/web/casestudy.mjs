@@ -98,6 +98,8 @@ try {
   const r = JSON.parse(readFileSync(report, 'utf8'));
   const final = r.execution.objects[composite];
   assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
+  assert(r.serve && r.serve.connections_total >= 1 && r.serve.messages_forwarded >= 9,
+    `the report has the server's counters: ${JSON.stringify(r.serve)}`);
   console.log(`PASS: the case study in the browser; screenshots in ${a.out}`);
 } catch (e) {
   console.error(`FAIL: ${e.message}`);
