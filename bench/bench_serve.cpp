@@ -68,8 +68,9 @@ struct Crowd {
     for (int i = 0; i < n; ++i) {
       auto w = std::make_unique<Watcher>();
       auto* raw = w.get();
-      w->client =
-          std::make_unique<WsClient>(port, "", [raw](std::string_view text, Clock::time_point at) {
+      w->client = std::make_unique<WsClient>(
+          port, "",
+          [raw](std::string_view text, Clock::time_point at) {
             const auto type = WsClient::type_of(text);
             std::lock_guard lock(raw->mu);
             if (type == "state") {
@@ -87,7 +88,8 @@ struct Crowd {
                                       at);
               }
             }
-          });
+          },
+          /*background=*/true);
       w->client->wait_type("connected", 10s);
       watchers.push_back(std::move(w));
     }

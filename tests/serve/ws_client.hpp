@@ -4,6 +4,9 @@
 // its own (every read and write on that thread), messages handed over in a queue; state frames
 // are counted (and their arrival times kept on request) rather than queued.
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
@@ -29,7 +32,10 @@ class WsClient {
   /// its text. A tapped client parses nothing: its queue has {"type": ...} of each message.
   using Tap = std::function<void(std::string_view, Clock::time_point)>;
 
-  explicit WsClient(std::uint16_t port, const std::string& token = "", Tap tap = {})
+  /// `background`: the client's thread runs at the lowest priority (nice 19), a stand-in for a
+  /// browser on a machine of its own that takes only what the cell leaves of the cores.
+  explicit WsClient(std::uint16_t port, const std::string& token = "", Tap tap = {},
+                    bool background = false)
       : ws_(ioc_), tap_(std::move(tap)) {
     namespace asio = boost::asio;
     asio::ip::tcp::resolver resolver(ioc_);
@@ -46,7 +52,11 @@ class WsClient {
     }
     open_ = true;
     read();
-    thread_ = std::thread([this] { ioc_.run(); });
+    thread_ = std::thread([this, background] {
+      // Linux: a thread's nice value is its own.
+      if (background) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 19);
+      ioc_.run();
+    });
   }
   ~WsClient() {
     close();
