@@ -225,7 +225,6 @@ struct Server::Impl {
 
   // Touched on the server's thread only.
   std::map<std::uint64_t, std::shared_ptr<Connection>> connections;
-  std::size_t watchers = 0;          // connections without the token
   std::size_t http_connections = 0;  // plain HTTP connections open
   std::uint64_t next_connection = 1;
   asio::steady_timer accept_retry{ioc};
@@ -309,7 +308,6 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
   }
 
   [[nodiscard]] std::uint64_t id() const { return id_; }
-  [[nodiscard]] bool can_act() const { return can_act_; }
   /// A welcome or scene for this connection is on its way out: it may ask again.
   void scene_answered() { asking_ = false; }
 
@@ -510,10 +508,7 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
     if (gone_) return;
     gone_ = true;
     open_ = false;
-    if (s_.connections.erase(id_) > 0) {
-      --s_.counts.connections_open;
-      if (!can_act_) --s_.watchers;
-    }
+    if (s_.connections.erase(id_) > 0) --s_.counts.connections_open;
   }
 
   Impl& s_;
@@ -606,7 +601,6 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
                        false);
       }
       const auto id = s_.next_connection++;
-      if (!can_act) ++s_.watchers;
       auto c = std::make_shared<Connection>(s_, id, std::move(stream_), can_act);
       s_.connections.emplace(id, c);
       ++s_.counts.connections_total;

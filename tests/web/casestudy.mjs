@@ -7,25 +7,14 @@
 import { join } from 'node:path';
 import { readFileSync } from 'node:fs';
 import {
-  SOURCE, args, assert, dragTo, jointTravel, joints, recordJointTravel, launch, playwright, startServe,
-  stopServe, waitFor,
+  SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, recordJointTravel, waitFor,
+  waitTaskDone,
 } from './lib.mjs';
 
-const a = args();
-const pw = await playwright();
-const report = join(a.out, 'casestudy-report.json');
-const serve = startServe(a.mrs, join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'),
-  ['--speed', '2', '--report', report]);
-let browser;
-try {
-  const url = await serve.url;
-  browser = await launch(pw);
-  const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(url);
-  await waitFor(page, 'the scene', () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
-
+const report = join(args().out, 'casestudy-report.json');
+await browserTest('the case study in the browser',
+  join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'), ['--speed', '2', '--report', report],
+  async (page, out) => {
   // The scene: the scenario's three robots and its objects, drawn.
   const scene = await page.evaluate(() => ({
     robots: [...window.mrs.view.robots.keys()].sort(),
@@ -37,7 +26,7 @@ try {
   assert(scene.capsules.every((n) => n >= 3), `every arm has its links drawn: ${scene.capsules}`);
   assert(JSON.stringify(scene.objects) === JSON.stringify(['metal_part_1', 'metal_part_2', 'obstacle', 'pallet']), `objects: ${scene.objects}`);
   assert(scene.canAct, 'the page with the token may act');
-  await page.screenshot({ path: join(a.out, '1-scene.png') });
+  await page.screenshot({ path: join(out, '1-scene.png') });
 
   // The operator's moves, with the mouse: part 1, then part 2 beside it.
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
@@ -64,7 +53,7 @@ try {
   });
   const figure56 = 'weld_objects[robot_3](move_object[metal_part_1,robot_2](move_object[obstacle,robot_1]) move_object[metal_part_2,robot_1])';
   assert(tree === figure56, `the plan tree is figure 5-6:\n  got  ${tree}\n  want ${figure56}`);
-  await page.screenshot({ path: join(a.out, '2-planned.png') });
+  await page.screenshot({ path: join(out, '2-planned.png') });
 
   // The robots move: joint values streamed from the simulation change.
   await waitFor(page, 'the robots to move', (q) => {
@@ -73,38 +62,28 @@ try {
     }
     return false;
   }, q0);
-  await page.screenshot({ path: join(a.out, '3-executing.png') });
-  await waitFor(page, 'the weld to be done', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Weld_Metal_Part' && t.state === 'done'));
+  await page.screenshot({ path: join(out, '3-executing.png') });
+  await waitTaskDone(page, 'Weld_Metal_Part');
   const travel = await jointTravel(page);
   assert(Object.values(travel).filter((v) => v > 0.2).length === 3, `all three robots moved: ${JSON.stringify(travel)}`);
   const composite = 'metal_part_1+metal_part_2';
   await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);
-  await page.screenshot({ path: join(a.out, '4-welded.png') });
+  await page.screenshot({ path: join(out, '4-welded.png') });
 
   // The composite to the pallet.
   await dragTo(page, composite, 'pallet_top');
-  await waitFor(page, 'the composite to be on the pallet', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Move_Metal_Part' && t.state === 'done'));
+  await waitTaskDone(page, 'Move_Metal_Part');
   await waitFor(page, 'the solid on the pallet', (id) => {
     const c = window.mrs.view.objectCentre(id, 'solid');
     return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
   }, composite);
-  await page.screenshot({ path: join(a.out, '5-on-pallet.png') });
-  assert(errors.length === 0, `the page threw: ${errors.join('; ')}`);
-  await browser.close();
-  browser = null;
-
-  const end = await stopServe(serve);
-  assert(end.code === 0, `mrs serve exits 0 after Ctrl-C, not ${end.code}:\n${end.err.slice(-2000)}`);
-  const r = JSON.parse(readFileSync(report, 'utf8'));
-  const final = r.execution.objects[composite];
-  assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
-  assert(r.serve && r.serve.connections_total >= 1 && r.serve.messages_forwarded >= 9,
-    `the report has the server's counters: ${JSON.stringify(r.serve)}`);
-  console.log(`PASS: the case study in the browser; screenshots in ${a.out}`);
-} catch (e) {
-  console.error(`FAIL: ${e.message}`);
-  if (browser) await browser.close();
-  serve.proc.kill('SIGKILL');
-  console.error(serve.stderr().slice(-3000));
-  process.exit(1);
-}
+  await page.screenshot({ path: join(out, '5-on-pallet.png') });
+  // Once mrs serve has ended: its report.
+  return () => {
+    const r = JSON.parse(readFileSync(report, 'utf8'));
+    const final = r.execution.objects[composite];
+    assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
+    assert(r.serve && r.serve.connections_total >= 1 && r.serve.messages_forwarded >= 9,
+      `the report has the server's counters: ${JSON.stringify(r.serve)}`);
+  };
+});

@@ -160,3 +160,44 @@ export async function stopServe(serve, timeoutMs = 120000) {
   clearTimeout(timer);
   return r;
 }
+
+/// Waits until the task of `action` is done.
+export async function waitTaskDone(page, action, timeoutMs = 90000) {
+  await waitFor(page, `${action} to be done`,
+    (x) => [...window.mrs.model.tasks.values()].some((t) => t.action === x && t.state === 'done'),
+    action, timeoutMs);
+}
+
+/// One browser test: `mrs serve SCENARIO EXTRA...`, Chromium on its page, `body(page)`, then
+/// Ctrl-C and exit code 0. A failure prints what went wrong and the server's log, and exits 1.
+/// `body` may return a function, run with the server's exit (for checks of its report).
+export async function browserTest(name, scenario, extra, body) {
+  const a = args();
+  const pw = await playwright();
+  const serve = startServe(a.mrs, scenario, extra);
+  let browser;
+  try {
+    const url = await serve.url;
+    browser = await launch(pw);
+    const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(url);
+    await waitFor(page, 'the scene',
+      () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
+    const after = await body(page, a.out);
+    assert(errors.length === 0, `the page threw: ${errors.join('; ')}`);
+    await browser.close();
+    browser = null;
+    const end = await stopServe(serve);
+    assert(end.code === 0, `mrs serve exits 0 after Ctrl-C, not ${end.code}:\n${end.err.slice(-2000)}`);
+    if (after) await after(end);
+    console.log(`PASS: ${name}; screenshots in ${a.out}`);
+  } catch (e) {
+    console.error(`FAIL: ${e.message}`);
+    if (browser) await browser.close();
+    serve.proc.kill('SIGKILL');
+    console.error(serve.stderr().slice(-3000));
+    process.exitCode = 1;
+  }
+}
