@@ -150,10 +150,6 @@ export class CellView {
       const entry = this.#ensureObject(id, id.includes('+') ? 'composite' : '', o.box);
       pose(entry.solid, o.solid);
       if (!this.drag || this.drag.id !== id) pose(entry.wire, o.wireframe);
-      entry.holder = null;
-    }
-    for (const [, r] of Object.entries(frame.robots)) {
-      if (r.holding && this.objects.has(r.holding)) this.objects.get(r.holding).held = true;
     }
     // Parts welded into a composite are no longer objects of their own.
     for (const [id, entry] of this.objects) {
