@@ -10,17 +10,25 @@ namespace mrs::deduction {
 namespace {
 
 /// The thesis's position conditions for one release, asked of the world. Records the other
-/// objects a holding condition refers to (the partner of a weld), which join the task. Only
-/// objects `partner` accepts count as being in welding position (an obstacle standing on the
-/// welding location is no partner: "any other object that metal part 1 can be welded with").
+/// object a holding condition refers to (the partner of a weld), which joins the task. Only
+/// objects `weldable` accepts are in welding position (an obstacle standing on the welding
+/// location is no partner: "any other object that metal part 1 can be welded with"), and of
+/// those only the ones `free` accepts (in no task that has not ended) are partners: a weld
+/// names exactly two objects, and a part released beside a pair is not alone there either, so
+/// it is a move.
 class WorldConditions final : public ConditionEvaluator {
  public:
   WorldConditions(const core::WorldQuery& world, const std::string& object,
-                  const Eigen::Vector3d& point, std::function<bool(const std::string&)> partner)
-      : world_(world), object_(object), point_(point), partner_(std::move(partner)) {}
+                  const Eigen::Vector3d& point, std::function<bool(const std::string&)> weldable,
+                  std::function<bool(const std::string&)> free)
+      : world_(world),
+        object_(object),
+        point_(point),
+        weldable_(std::move(weldable)),
+        free_(std::move(free)) {}
 
   bool holds(const std::string& condition) override {
-    if (condition == "TwoObjectsInWeldingPosition") return !others_at_welding().empty() && pair();
+    if (condition == "TwoObjectsInWeldingPosition") return pair();
     if (condition == "OneObjectInWeldingPosition") {
       return welding_location() && others_at_welding().empty();
     }
@@ -33,8 +41,20 @@ class WorldConditions final : public ConditionEvaluator {
   [[nodiscard]] const std::vector<std::string>& related() const noexcept { return related_; }
 
  private:
+  /// The free partner whose welding spots come nearest to the object's (both at their
+  /// wireframes), else whose wireframe is nearest; none if no other object there is free.
   bool pair() {
-    related_ = others_at_welding();
+    const std::string* best = nullptr;
+    std::pair<double, double> best_d;  // (welding gap, distance)
+    for (const auto& o : others_at_welding()) {
+      if (!free_(o)) continue;
+      const auto at = world_.wireframe_pose(o);
+      const std::pair<double, double> d{world_.welding_gap(object_, o).value_or(1e9),
+                                        at ? (at->translation() - point_).norm() : 0};
+      if (!best || d < best_d) best = &o, best_d = d;
+    }
+    if (!best) return false;
+    related_ = {*best};
     return true;
   }
   const std::optional<std::string>& welding_location() {
@@ -49,7 +69,7 @@ class WorldConditions final : public ConditionEvaluator {
       others_looked_up_ = true;
       if (welding_location()) {
         for (auto& o : world_.wireframes_at(*location_)) {
-          if (o != object_ && partner_(o)) others_.push_back(std::move(o));
+          if (o != object_ && weldable_(o)) others_.push_back(std::move(o));
         }
       }
     }
@@ -59,7 +79,8 @@ class WorldConditions final : public ConditionEvaluator {
   const core::WorldQuery& world_;
   const std::string& object_;
   const Eigen::Vector3d& point_;
-  std::function<bool(const std::string&)> partner_;
+  std::function<bool(const std::string&)> weldable_;
+  std::function<bool(const std::string&)> free_;
   bool location_looked_up_ = false;
   std::optional<std::string> location_;
   bool others_looked_up_ = false;
@@ -113,12 +134,19 @@ TaskInterpreterActor::TaskInterpreterActor(std::shared_ptr<const core::WorldQuer
       state_(std::move(state)) {}
 
 void TaskInterpreterActor::on(Track m) {
-  for (const auto& part : m.created.parts) objects_.erase(part);
+  for (const auto& part : m.created.parts) {
+    objects_.erase(part);
+    state_->engaged.erase(part);
+  }
   const auto& net = m.net->net();
   const auto state = m.created.composite && !net.composite_initial_state.empty()
                          ? *m.net->state(net.composite_initial_state)
                          : m.net->initial_state();
   objects_[m.created.object] = ObjectState{std::move(m.net), state};
+}
+
+void TaskInterpreterActor::on(TaskEnded m) {
+  std::erase_if(state_->engaged, [&](const auto& kv) { return kv.second == m.task; });
 }
 
 void TaskInterpreterActor::on(InterpretBatch m) {
@@ -144,12 +172,14 @@ void TaskInterpreterActor::on(Interpret m) {
     return;
   }
   ObjectState& obj = it->second;
-  // Partners of a weld: objects traced with the same task net.
-  WorldConditions conditions(msg.world ? *msg.world : *world_, msg.object, msg.wireframe,
-                             [this, net = obj.net.get()](const std::string& o) {
-                               auto p = objects_.find(o);
-                               return p != objects_.end() && p->second.net.get() == net;
-                             });
+  // Partners of a weld: objects traced with the same task net, and in no task now.
+  WorldConditions conditions(
+      msg.world ? *msg.world : *world_, msg.object, msg.wireframe,
+      [this, net = obj.net.get()](const std::string& o) {
+        auto p = objects_.find(o);
+        return p != objects_.end() && p->second.net.get() == net;
+      },
+      [this](const std::string& o) { return !state_->engaged.count(o); });
   const auto trace = obj.net->on_event(obj.state, msg.event, conditions);
   if (!trace.accepted) {
     rejected_.send(rejection(msg, std::string("task net '") + obj.net->net().name + "' takes no " +
@@ -169,6 +199,7 @@ void TaskInterpreterActor::on(Interpret m) {
     task.action = obj.net->action_of(trace.actions[i]);
     task.objects = conditions.related();
     task.objects.push_back(msg.object);
+    for (const auto& o : task.objects) state_->engaged[o] = task.seq;
     if (msg.event == LogicalEvent::kRelease) task.goal = msg.wireframe;
     task.time_s = msg.time_s;
     task.operator_id = msg.operator_id;
@@ -228,6 +259,8 @@ TaskManagerActor::TaskManagerActor(std::shared_ptr<const TaskDBase> db,
 void TaskManagerActor::on(UseNets u) {
   if (u.db) state_->db = std::move(u.db);
 }
+
+void TaskManagerActor::on(TaskEnded m) { pending_.items.emplace_back(m); }
 
 void TaskManagerActor::on_start() {
   // A restarted manager still has the credit its predecessor asked for.

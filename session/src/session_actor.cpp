@@ -287,6 +287,8 @@ void SessionActor::carry_out(Command& cmd) {
             emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
           }
         } else if constexpr (std::is_same_v<T, TaskNotice>) {
+          // A task that ended frees its objects: each may be a weld partner again.
+          if (is_final(c.state)) w_->manager.send(deduction::TaskEnded{c.task});
           emit(task_message(c, now_s()));
         } else if constexpr (std::is_same_v<T, PlanNotice>) {
           emit(plan_message(s_->policy.runs()[c.run], c.task));

@@ -11,7 +11,8 @@ WorldSnapshot::WorldSnapshot(const Workcell& w, const std::set<std::string>& una
                               w.held_by(id), unavailable.count(id) == 0});
   }
   for (const auto& id : w.objects()) {
-    objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id), w.bounding_box(id)});
+    objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id), w.bounding_box(id),
+                                w.spec(id).welding_spots});
   }
   auto in = w.objects_in_locations();
   for (std::size_t i = 0; i < locations_.size(); ++i)
@@ -41,6 +42,31 @@ std::vector<std::string> WorldSnapshot::wireframes_at(const std::string& name) c
     }
   }
   return out;
+}
+
+std::optional<Eigen::Isometry3d> WorldSnapshot::wireframe_pose(const std::string& id) const {
+  const auto it = objects_.find(id);
+  if (it == objects_.end()) return std::nullopt;
+  return it->second.wireframe;
+}
+
+std::optional<double> WorldSnapshot::welding_gap(const std::string& a,
+                                                 const std::string& b) const {
+  const auto x = objects_.find(a), y = objects_.find(b);
+  if (x == objects_.end() || y == objects_.end()) return std::nullopt;
+  // Wireframes in each other's place (their inscribed spheres meet) are not a pair: the solids
+  // cannot both be there.
+  const auto& [fa, fb] = std::pair{x->second, y->second};
+  const double apart = (fa.wireframe * fa.box.center - fb.wireframe * fb.box.center).norm();
+  if (apart < (fa.box.size_m.minCoeff() + fb.box.size_m.minCoeff()) / 2) return std::nullopt;
+  std::optional<double> gap;
+  for (const auto& p : x->second.welding_spots) {
+    for (const auto& q : y->second.welding_spots) {
+      const double d = (x->second.wireframe * p - y->second.wireframe * q).norm();
+      if (!gap || d < *gap) gap = d;
+    }
+  }
+  return gap;
 }
 
 std::vector<std::string> WorldSnapshot::objects_at(const std::string& name) const {

@@ -129,6 +129,48 @@ TEST(DeductionPipelineTest, CaseStudyDeducesWeldThenMoveOfTheComposite) {
   }
 }
 
+// A weld names exactly two parts: a part is a partner only while it is in no task that has not
+// ended (issue: a plan whenever one exists). A third part released beside a pair is a move; once
+// a task ends, its parts are partners again.
+TEST(DeductionPipelineTest, AWeldNamesTwoFreePartsAndAThirdPartBesideAPairIsAMove) {
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    Cell cell(seed);
+    for (const char* o : {"metal_part_3", "metal_part_4", "metal_part_5"})
+      cell.p.detector.send(core::ObjectCreated{o, "metal_part", false, {}});
+    cell.rt.run_until_idle();
+    cell.move("metal_part_1", FakeWorld::kWelding);
+    cell.move("metal_part_2", FakeWorld::kWelding);
+    ASSERT_EQ(cell.out->tasks.size(), 1U);
+    EXPECT_EQ(cell.out->tasks[0].objects,
+              (std::vector<std::string>{"metal_part_1", "metal_part_2"}));
+    // The pair is in task 1 (say it waits for the operator): the third part is not alone at the
+    // welding location, and has no partner there.
+    cell.move("metal_part_3", FakeWorld::kWelding);
+    ASSERT_EQ(cell.out->tasks.size(), 2U) << "seed " << seed;
+    EXPECT_EQ(cell.out->tasks[1].action, "Move_Metal_Part");
+    EXPECT_EQ(cell.out->tasks[1].objects, std::vector<std::string>{"metal_part_3"});
+    // Its move is done: the fourth part welds with it, and only with it.
+    cell.p.manager.send(TaskEnded{cell.out->tasks[1].seq});
+    cell.rt.run_until_idle();
+    cell.move("metal_part_4", FakeWorld::kWelding);
+    ASSERT_EQ(cell.out->tasks.size(), 3U);
+    EXPECT_EQ(cell.out->tasks[2].action, "Weld_Metal_Part");
+    EXPECT_EQ(cell.out->tasks[2].objects,
+              (std::vector<std::string>{"metal_part_3", "metal_part_4"}));
+    // The first weld is cancelled: its parts are free again; a fifth part pairs with one of them.
+    cell.p.manager.send(TaskEnded{cell.out->tasks[0].seq});
+    cell.rt.run_until_idle();
+    cell.move("metal_part_5", FakeWorld::kWelding);
+    ASSERT_EQ(cell.out->tasks.size(), 4U);
+    EXPECT_EQ(cell.out->tasks[3].action, "Weld_Metal_Part");
+    ASSERT_EQ(cell.out->tasks[3].objects.size(), 2U);
+    EXPECT_EQ(cell.out->tasks[3].objects[1], "metal_part_5");
+    EXPECT_NE(cell.out->tasks[3].objects[0], "metal_part_3");
+    EXPECT_NE(cell.out->tasks[3].objects[0], "metal_part_4");
+    EXPECT_TRUE(cell.out->rejected.empty());
+  }
+}
+
 TEST(DeductionPipelineTest, PartReleasedElsewhereInTheWorkspaceIsAMove) {
   Cell cell(3);
   cell.move("metal_part_1", FakeWorld::kWelding);

@@ -41,6 +41,18 @@ class WorldQuery {
       const std::string& robot) const = 0;
   /// What robot `robot` holds, if anything.
   [[nodiscard]] virtual std::optional<std::string> held_by(const std::string& robot) const = 0;
+  /// Where object `id`'s wireframe is (a world that does not know: none).
+  [[nodiscard]] virtual std::optional<Eigen::Isometry3d> wireframe_pose(
+      const std::string& /*id*/) const {
+    return std::nullopt;
+  }
+  /// How far apart the nearest welding spots of `a` and `b` are with both at their
+  /// wireframes, metres (none: either has no welding spot, the wireframes stand in each other's
+  /// place, or the world does not know).
+  [[nodiscard]] virtual std::optional<double> welding_gap(const std::string& /*a*/,
+                                                          const std::string& /*b*/) const {
+    return std::nullopt;
+  }
 };
 
 /// A world with nothing in it: every query answers "no" or "none". Test doubles derive from it

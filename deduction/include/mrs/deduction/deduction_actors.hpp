@@ -92,11 +92,17 @@ struct Track {
   std::shared_ptr<const CompiledTaskNet> net;
   core::ObjectCreated created;
 };
+/// A task reached its end (done, cancelled, failed): its objects are free again, so each may
+/// be a weld partner (docs/architecture.md section 2.1). Sent by the session to the
+/// TaskManager, which passes it on in order with the events.
+struct TaskEnded {
+  std::uint64_t task = 0;
+};
 /// Several of the above, in order (what the TaskManager sends after each batch it takes).
 struct InterpretBatch {
-  std::vector<std::variant<Interpret, Track>> items;
+  std::vector<std::variant<Interpret, Track, TaskEnded>> items;
 };
-using InterpreterProtocol = std::variant<Interpret, Track, InterpretBatch>;
+using InterpreterProtocol = std::variant<Interpret, Track, TaskEnded, InterpretBatch>;
 
 /// Traces task nets, keeping each object's state across tasks, and emits task descriptions.
 /// Position conditions are asked of the world, each at most once per event.
@@ -110,6 +116,8 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
   /// a handler threw) carries on where the last one stopped.
   struct State {
     std::unordered_map<std::string, ObjectState> objects;
+    /// Objects in a task that has not ended, and the task: no weld partner while they are.
+    std::unordered_map<std::string, std::uint64_t> engaged;
     std::uint64_t next_task_seq = 1;
     std::size_t batch_done = 0;  // items of the batch in hand already traced
     /// Logical events a net took (read by others once the runtime is idle).
@@ -122,6 +130,7 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
                        std::shared_ptr<State> state = std::make_shared<State>());
   void on(Interpret m);
   void on(Track m);
+  void on(TaskEnded m);
   void on(InterpretBatch m);
 
  private:
@@ -144,7 +153,7 @@ struct Batch {
 struct UseNets {
   std::shared_ptr<const TaskDBase> db;
 };
-using ManagerProtocol = std::variant<Batch, UseNets>;
+using ManagerProtocol = std::variant<Batch, UseNets, TaskEnded>;
 
 // ---- Messenger
 
@@ -209,6 +218,7 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
   void on_start() override;
   void on(Batch b);
   void on(UseNets u);
+  void on(TaskEnded m);
   void on_drained() override;
 
  private:

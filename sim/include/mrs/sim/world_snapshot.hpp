@@ -32,6 +32,8 @@ class WorldSnapshot final : public core::WorldQuery {
   std::optional<Eigen::Isometry3d> object_pose(const std::string& id) const override;
   std::optional<Eigen::Isometry3d> tool_pose(const std::string& robot) const override;
   std::optional<std::string> held_by(const std::string& robot) const override;
+  std::optional<Eigen::Isometry3d> wireframe_pose(const std::string& id) const override;
+  std::optional<double> welding_gap(const std::string& a, const std::string& b) const override;
 
   struct Robot {
     std::shared_ptr<const RobotModel> model;
@@ -45,6 +47,7 @@ class WorldSnapshot final : public core::WorldQuery {
     Eigen::Isometry3d solid;
     Eigen::Isometry3d wireframe;
     Workcell::Box box;  ///< in the object's frame
+    std::vector<Eigen::Vector3d> welding_spots;  ///< in the object's frame
   };
   /// Everything in the picture, by id (what a viewer draws).
   [[nodiscard]] const std::map<std::string, Robot>& robots() const noexcept { return robots_; }
@@ -91,6 +94,12 @@ class PublishedWorld final : public core::WorldQuery {
   }
   std::optional<std::string> held_by(const std::string& r) const override {
     return current()->held_by(r);
+  }
+  std::optional<Eigen::Isometry3d> wireframe_pose(const std::string& id) const override {
+    return current()->wireframe_pose(id);
+  }
+  std::optional<double> welding_gap(const std::string& a, const std::string& b) const override {
+    return current()->welding_gap(a, b);
   }
 
  private:
