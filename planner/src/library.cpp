@@ -141,12 +141,17 @@ Check compound_safe(const Args& a, const EvalContext& c) {
   const int o = object_arg(a[0], c);
   if (o < 0) return bad_args("no object '" + id_of(a[0]) + "'");
   const auto& s = *c.world.object(o).spec;
-  const bool ok = s.parts.size() >= 2;
+  // The simulation's record of the weld, not only a composite's existence: made from two parts
+  // or more, their welding spots within 1 cm when the torch joined them.
+  const bool made = s.parts.size() >= 2 && s.weld_gap_m.has_value();
+  const bool ok = made && *s.weld_gap_m <= kWeldContactM + 1e-9;
   return result(c, ok,
                 [&] {
-                  return std::string(ok ? s.id + " is welded from " +
-                                              std::to_string(s.parts.size()) + " parts"
-                                        : s.id + " is not a welded composite");
+                  if (!made) return std::string(s.id + " is not a welded composite");
+                  return std::string(s.id + " was welded from " + std::to_string(s.parts.size()) +
+                                     " parts, their welding spots " +
+                                     fmt(*s.weld_gap_m * 1000) + " mm apart" +
+                                     (ok ? "" : " (more than 1 cm)"));
                 },
                 {s.id});
 }
@@ -680,7 +685,7 @@ std::optional<Eigen::Vector3d> weld_point(const Projection& w, int a, int b) {
   const auto& oa = w.object(a);
   const auto& ob = w.object(b);
   std::optional<Eigen::Vector3d> best;
-  double best_d = 0.01;
+  double best_d = kWeldContactM;
   for (const auto& s1 : oa.spec->welding_spots) {
     for (const auto& s2 : ob.spec->welding_spots) {
       const Eigen::Vector3d p1 = oa.pose * s1.position;

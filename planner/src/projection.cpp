@@ -186,6 +186,13 @@ int Projection::weld(int a, int b, const std::string& id) {
   spec->kind = "composite";
   spec->mass_kg = oa.spec->mass_kg + ob.spec->mass_kg;
   spec->parts = {oa.spec->id, ob.spec->id};
+  // The planned weld's record: where the plan puts the parts, their nearest welding spots.
+  for (const auto& sa : oa.spec->welding_spots) {
+    for (const auto& sb : ob.spec->welding_spots) {
+      const double d = (oa.pose * sa.position - ob.pose * sb.position).norm();
+      if (!spec->weld_gap_m || d < *spec->weld_gap_m) spec->weld_gap_m = d;
+    }
+  }
   Eigen::Isometry3d frame = oa.pose;
   frame.translation() =
       (oa.pose.translation() * oa.spec->mass_kg + ob.pose.translation() * ob.spec->mass_kg) /

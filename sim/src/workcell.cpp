@@ -5,6 +5,7 @@
 #include <ode/ode.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -629,6 +630,22 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   if (impl_->objects.count(composite)) return fail("object '" + composite + "' exists already");
   auto& oa = impl_->object(a);
   auto& ob = impl_->object(b);
+  // The torch joins the parts where their welding spots meet: within the format's 1 cm, where
+  // the parts are now (not where the plan meant them to be).
+  for (const auto* part : {&oa, &ob}) {
+    if (part->spec.welding_spots.empty())
+      return fail((part == &oa ? a : b) + " has no welding spots");
+  }
+  double gap = std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d pa = pose_of(oa.body), pb = pose_of(ob.body);
+  for (const auto& sa : oa.spec.welding_spots) {
+    for (const auto& sb : ob.spec.welding_spots) gap = std::min(gap, (pa * sa - pb * sb).norm());
+  }
+  if (gap > kWeldContactM) {
+    return fail(fmt::format("the welding spots of {} and {} are {:.1f} cm apart (a weld needs "
+                            "them within {:.0f} cm)",
+                            a, b, gap * 100, kWeldContactM * 100));
+  }
   Impl::Object c;
   c.body = dBodyCreate(impl_->world);
   const Eigen::Isometry3d frame = pose_of(oa.body);
@@ -682,6 +699,7 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   // The composite keeps its parts' grip points and welding spots, now in its own frame.
   const Eigen::Isometry3d to_c = pose_of(c.body).inverse();
   c.spec.kind = "composite";
+  c.spec.weld_gap_m = gap;
   c.spec.mass_kg = oa.spec.mass_kg + ob.spec.mass_kg;
   for (const auto* part : {&oa, &ob}) {
     const Eigen::Isometry3d part_pose = pose_of(part->body);

@@ -52,6 +52,7 @@ core::WorkcellModel describe(const Workcell& w, const core::WorkcellModel& scena
       o.id = id;
       o.kind = "composite";
       o.parts = parts;
+      o.weld_gap_m = sim_spec.weld_gap_m;
       o.size_m = box.size_m;
       o.mass_kg = 0;
       std::size_t g = 0, s = 0;

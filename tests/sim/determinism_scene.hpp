@@ -1,7 +1,8 @@
 #pragma once
 
-// One fixed scene, run to the end on the deterministic runtime: two robots carry parts, one
-// welds them, the composite falls into place. Its result, printed exactly (hex floats), must be
+// One fixed scene, run to the end on the deterministic runtime: two robots carry parts until
+// their welding spots meet (the simulation's weld checks they are within 1 cm), one welds them,
+// the composite falls into place. Its result, printed exactly (hex floats), must be
 // the same in one process and in two.
 
 #include <fmt/format.h>
@@ -25,7 +26,11 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   if (!m) return "cannot load the robot: " + m.error().to_string();
   auto model = std::make_shared<const RobotModel>(std::move(*m));
   (void)world->add_robot("robot_1", model, at(0, 0, 0));
-  (void)world->add_robot("robot_2", model, at(1.2, 0, 0));
+  // Facing each other, 0.48 m apart: turned by -90 degrees at the base joint, each brings its
+  // box 0.19 m out along the line between them, and the boxes' faces meet half way.
+  Eigen::Isometry3d facing = at(0.48, 0, 0);
+  facing.rotate(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+  (void)world->add_robot("robot_2", model, facing);
   Eigen::VectorXd home(6);
   home << 0, -1.57, 0, -1.57, 0, 0;
   world->set_joints("robot_1", home);
@@ -35,8 +40,18 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
     return at(0, 0, 0) * Eigen::Translation3d(world->tool_pose(robot).translation() -
                                               Eigen::Vector3d(0, 0, 0.075));
   };
-  (void)world->add_object("a", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at_tool("robot_1"));
-  (void)world->add_object("b", Eigen::Vector3d(0.1, 0.1, 0.1), 1.5, at_tool("robot_2"));
+  // Welding spots in the middle of the faces that will meet (each box turns with its robot's
+  // base joint, by -90 degrees: a's +y face and b's -y face end up facing each other).
+  const auto part = [](double mass_kg, double spot_y) {
+    Workcell::ObjectSpec spec;
+    spec.kind = "metal_part";
+    spec.size_m = Eigen::Vector3d(0.1, 0.1, 0.1);
+    spec.mass_kg = mass_kg;
+    spec.welding_spots = {Eigen::Vector3d(0, spot_y, 0)};
+    return spec;
+  };
+  (void)world->add_object("a", part(1.0, 0.05), at_tool("robot_1"));
+  (void)world->add_object("b", part(1.5, -0.05), at_tool("robot_2"));
   auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
   std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
   for (const char* r : {"robot_1", "robot_2"})
@@ -49,10 +64,9 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   auto report = std::make_shared<ExecutionReport>();
   auto sink = rt.spawn<Sink>({}, report);
   auto exec = rt.spawn<ExecutiveActor>({.name = "executive"}, robots, sim, sink);
-  auto move = [&](const std::string& robot, double j0) {
+  auto move = [&](const std::string& robot) {
     Eigen::VectorXd q = home;
-    q[0] = j0;
-    q[1] = -1.2;
+    q[0] = -M_PI / 2;
     Primitive p;
     p.kind = Primitive::Kind::kMoveTo;
     p.target = world->base(robot) * model->forward(q);
@@ -65,8 +79,8 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   std::vector<PlanStep> plan{
       {"g1", "robot_1", grasp_a, {}},
       {"g2", "robot_2", grasp_b, {}},
-      {"m1", "robot_1", move("robot_1", 0.4), {"g1"}},
-      {"m2", "robot_2", move("robot_2", 2.6), {"g2"}},
+      {"m1", "robot_1", move("robot_1"), {"g1"}},
+      {"m2", "robot_2", move("robot_2"), {"g2"}},
       {"w", "robot_1", weld, {"m1", "m2"}},
       {"r1", "robot_1", release, {"w"}},
       {"r2", "robot_2", release, {"w"}},

@@ -1,5 +1,6 @@
 #include "mrs/sim/workcell.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "test_data.hpp"
@@ -71,11 +72,21 @@ TEST(WorkcellTest, GraspedPartFollowsTheToolAndStaysWhereItIsReleased) {
   EXPECT_FALSE(w.release("robot"));  // holds nothing now
 }
 
+/// A box with a welding spot in the middle of each x face.
+Workcell::ObjectSpec weldable(double mass_kg) {
+  Workcell::ObjectSpec spec;
+  spec.kind = "metal_part";
+  spec.size_m = kBox;
+  spec.mass_kg = mass_kg;
+  spec.welding_spots = {Eigen::Vector3d(kBox.x() / 2, 0, 0), Eigen::Vector3d(-kBox.x() / 2, 0, 0)};
+  return spec;
+}
+
 TEST(WorkcellTest, WeldMakesOneBodyThatMovesAsOne) {
   Workcell w(3);
   ASSERT_TRUE(w.add_robot("robot", six_axis_arm(), Eigen::Isometry3d::Identity()));
-  ASSERT_TRUE(w.add_object("a", kBox, 1.0, at(0.5, 0.0, 0.05)));
-  ASSERT_TRUE(w.add_object("b", kBox, 2.0, at(0.6, 0.0, 0.05)));
+  ASSERT_TRUE(w.add_object("a", weldable(1.0), at(0.5, 0.0, 0.05)));
+  ASSERT_TRUE(w.add_object("b", weldable(2.0), at(0.5 + kBox.x(), 0.0, 0.05)));
   settle(w, 200);
   const Eigen::Isometry3d a0 = w.solid_pose("a");
   const Eigen::Isometry3d b0 = w.solid_pose("b");
@@ -116,7 +127,7 @@ TEST(WorkcellTest, GripPointsAndWeldingSpotsFollowTheObjectAndSurviveAWeld) {
   Eigen::Isometry3d top = Eigen::Isometry3d::Identity();
   top.translation() = Eigen::Vector3d(0, 0, 0.05);
   spec.grip_points = {{"top", top}};
-  spec.welding_spots = {Eigen::Vector3d(0.05, 0, 0)};
+  spec.welding_spots = {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(-0.05, 0, 0)};
   ASSERT_TRUE(w.add_object("p1", spec, at(0.5, 0, 0.05)));
   ASSERT_TRUE(w.add_object("p2", spec, at(0.6, 0, 0.05)));
   EXPECT_EQ(w.spec("p1").kind, "metal_part");
@@ -129,7 +140,36 @@ TEST(WorkcellTest, GripPointsAndWeldingSpotsFollowTheObjectAndSurviveAWeld) {
   const auto gc = w.grip_points_world("c");
   ASSERT_EQ(gc.size(), 2U);
   EXPECT_LT((gc[1].pose.translation() - Eigen::Vector3d(0.6, 0, 0.1)).norm(), 1e-6);
-  EXPECT_EQ(w.spec("c").welding_spots.size(), 2U);
+  EXPECT_EQ(w.spec("c").welding_spots.size(), 4U);
+}
+
+// Issue "a plan whenever one exists": the torch joins parts only where their welding spots meet,
+// within the format's 1 cm, where the parts are in the simulation.
+TEST(WorkcellTest, AWeldNeedsTheWeldingSpotsToMeetWithinOneCentimetre) {
+  for (const double gap : {0.0, 0.009, 0.02, 0.05}) {
+    Workcell w(7);
+    ASSERT_TRUE(w.add_object("a", weldable(1.0), at(0.5, 0.0, 0.05)));
+    ASSERT_TRUE(w.add_object("b", weldable(1.0), at(0.5 + kBox.x() + gap, 0.0, 0.05)));
+    const auto welded = w.weld("a", "b", "ab");
+    if (gap <= Workcell::kWeldContactM) {
+      EXPECT_TRUE(welded) << gap << ": " << welded.error().message;
+      EXPECT_TRUE(w.has_object("ab"));
+      continue;
+    }
+    ASSERT_FALSE(welded) << gap;
+    EXPECT_NE(welded.error().message.find(fmt::format("{:.1f} cm apart", gap * 100)),
+              std::string::npos)
+        << welded.error().message;
+    // Nothing half-done: both parts are still there, no composite.
+    EXPECT_TRUE(w.has_object("a") && w.has_object("b"));
+    EXPECT_FALSE(w.has_object("ab"));
+  }
+  Workcell w(8);
+  ASSERT_TRUE(w.add_object("a", weldable(1.0), at(0.5, 0.0, 0.05)));
+  ASSERT_TRUE(w.add_object("plain", kBox, 1.0, at(0.5 + kBox.x(), 0.0, 0.05)));
+  const auto welded = w.weld("a", "plain", "x");
+  ASSERT_FALSE(welded);
+  EXPECT_EQ(welded.error().message, "plain has no welding spots");
 }
 
 TEST(WorkcellTest, BlockedLocationSeesTheObstacleUntilItIsMoved) {

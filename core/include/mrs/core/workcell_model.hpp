@@ -70,6 +70,10 @@ struct ObjectSpec {
   std::vector<GripPointSpec> grip_points;
   std::vector<WeldingSpotSpec> welding_spots;
   std::vector<std::string> parts;  ///< a composite: the objects it was welded from
+  /// A composite: how far apart its parts' nearest welding spots were when the simulation
+  /// welded them (the simulation's record; the planner's own projected welds have the planned
+  /// gap). None: no weld made it.
+  std::optional<double> weld_gap_m;
   bool fixed = false;              ///< part of the cell (a pallet): never moved, never blocks
   // State of the instant.
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();       ///< the solid (physical) body

@@ -86,6 +86,9 @@ class Library {
 /// How far a gripper backs off along its approach axis before grasping and after releasing, and
 /// a torch above a welding spot: both the reach constraints and the steps use it.
 inline constexpr double kApproachM = 0.10;
+/// How close two welding spots must be to be welded (the scenario format's 1 cm; the
+/// simulation's weld checks the same).
+inline constexpr double kWeldContactM = 0.01;
 
 /// The tool pose that takes grip point `grip` of an object at `at` (backed off by
 /// `kApproachM` along the approach axis when `approach`).

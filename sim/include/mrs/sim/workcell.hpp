@@ -44,6 +44,9 @@ class Workcell {
     double mass_kg = 1.0;
     std::vector<GripPoint> grip_points;
     std::vector<Eigen::Vector3d> welding_spots;
+    /// A composite the simulation welded: how far apart the parts' nearest welding spots were
+    /// at the weld (its record of the weld).
+    std::optional<double> weld_gap_m;
   };
   core::Status add_object(const std::string& id, const ObjectSpec& spec,
                           const Eigen::Isometry3d& pose);
@@ -115,8 +118,10 @@ class Workcell {
   core::Status release(const std::string& robot);
   [[nodiscard]] std::optional<std::string> held_by(const std::string& robot) const;
   /// Fuses `a` and `b` into one rigid body `composite` (their relative pose kept); the parts
-  /// cease to exist. A robot holding a part holds the composite.
+  /// cease to exist. A robot holding a part holds the composite. Fails unless both have welding
+  /// spots and the nearest two of them, where the parts are, lie within kWeldContactM.
   core::Status weld(const std::string& a, const std::string& b, const std::string& composite);
+  static constexpr double kWeldContactM = 0.01;
   /// The parts a composite was welded from (empty for a plain object).
   [[nodiscard]] std::vector<std::string> parts_of(const std::string& composite) const;
 
