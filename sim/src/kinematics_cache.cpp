@@ -48,15 +48,23 @@ KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t 
 
 std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
                                                       const Eigen::Isometry3d& tool) const {
+  Key key{};
+  const auto* q = solved(robot, tool, key);
+  if (!q) return std::nullopt;
+  return *q;
+}
+
+const Eigen::VectorXd* KinematicsCache::solved(const std::string& robot,
+                                               const Eigen::Isometry3d& tool, Key& key) const {
   std::uint32_t index = 0;
   while (index < arms_.size() && arms_[index].id != robot) ++index;
-  if (index == arms_.size()) return std::nullopt;
+  if (index == arms_.size()) return nullptr;
   const Arm& arm = arms_[index].arm;
   if ((tool.translation() - arm.base.translation()).norm() > arms_[index].reach_bound_m + 0.01) {
-    return std::nullopt;
+    return nullptr;
   }
 
-  Key key{};
+  key = Key{};
   key.robot = index;
   for (int i = 0; i < 3; ++i) {
     key.p[i] = static_cast<std::int32_t>(std::lround(tool.translation()[i] / kPositionStep));
@@ -67,9 +75,12 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   const double c[4] = {q.w(), q.x(), q.y(), q.z()};
   for (int i = 0; i < 4; ++i)
     key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
+  // Entries are never erased, and an unordered_map's nodes stay where they are: a pointer to
+  // one stays valid while others are added.
+  const auto found = [](const std::optional<Eigen::VectorXd>& s) { return s ? &*s : nullptr; };
   {
     std::shared_lock lock(mu_);
-    if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+    if (auto it = cache_.find(key); it != cache_.end()) return found(it->second);
   }
   // Solve for the quantized pose, so the answer is the bucket's, not the first caller's.
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
@@ -83,23 +94,28 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   options.restarts = 12;
   auto solution = arm.model->inverse(arm.base.inverse() * target, arm.home, rng, options);
   std::unique_lock lock(mu_);
-  cache_.emplace(key, solution);
-  return solution;
+  return found(cache_.emplace(key, std::move(solution)).first->second);
 }
 
 bool KinematicsCache::reachable(const std::string& robot, const Eigen::Isometry3d& tool) const {
-  return solve(robot, tool).has_value();
+  Key key{};
+  return solved(robot, tool, key) != nullptr;
 }
 
 double KinematicsCache::travel_time_s(const std::string& robot, const Eigen::Isometry3d& from,
                                       const Eigen::Isometry3d& to) const {
-  const auto a = solve(robot, from);
-  const auto b = solve(robot, to);
+  Key ka{}, kb{};
+  const auto* a = solved(robot, from, ka);
+  const auto* b = solved(robot, to, kb);
   if (!a || !b) return std::numeric_limits<double>::infinity();
-  for (const auto& e : arms_) {
-    if (e.id == robot) return Motion(*a, *b, *e.arm.model).duration_s();
+  {
+    std::shared_lock lock(mu_);
+    if (auto it = durations_.find({ka, kb}); it != durations_.end()) return it->second;
   }
-  return std::numeric_limits<double>::infinity();
+  const double d = Motion(*a, *b, *arms_[ka.robot].arm.model).duration_s();
+  std::unique_lock lock(mu_);
+  durations_.emplace(std::pair{ka, kb}, d);
+  return d;
 }
 
 }  // namespace mrs::sim

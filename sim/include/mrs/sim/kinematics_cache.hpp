@@ -51,6 +51,15 @@ class KinematicsCache final : public core::Kinematics {
   struct KeyHash {
     std::size_t operator()(const Key& k) const noexcept;
   };
+  struct PairHash {
+    std::size_t operator()(const std::pair<Key, Key>& k) const noexcept {
+      return KeyHash{}(k.first) * 31 + KeyHash{}(k.second);
+    }
+  };
+  /// The cached solution for `tool` (solved now if it was not), or null when unreachable;
+  /// `key` is its cache key. The pointer stays valid as long as the cache.
+  const Eigen::VectorXd* solved(const std::string& robot, const Eigen::Isometry3d& tool,
+                                Key& key) const;
   struct Entry {
     std::string id;
     Arm arm;
@@ -61,6 +70,8 @@ class KinematicsCache final : public core::Kinematics {
   std::uint64_t seed_;
   mutable std::shared_mutex mu_;
   mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
+  /// Travel times between two cached solutions.
+  mutable std::unordered_map<std::pair<Key, Key>, double, PairHash> durations_;
 };
 
 }  // namespace mrs::sim
