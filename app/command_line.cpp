@@ -42,6 +42,21 @@ std::optional<std::pair<std::string, std::uint64_t>> parse_crash(const std::stri
   return std::pair{c.substr(0, colon), n};
 }
 
+/// How far the planner searches for each plan (docs/patterns.md, "Backtracking and the best
+/// plans").
+void add_plan_budget(CLI::App& cmd, long& nodes, double& seconds) {
+  cmd.add_option("--plan-budget", nodes,
+                 "Search nodes per plan: past the thesis's first answer the planner backtracks "
+                 "over every choice for a plan, and the best ones, until it has searched them all "
+                 "or this many (then the best found so far, and how far it got)")
+      ->check(CLI::Range(1L, 100'000'000L))
+      ->default_val(nodes);
+  cmd.add_option("--plan-seconds", seconds,
+                 "A wall-clock cap on that search per plan (0: none; not deterministic)")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->default_val(seconds);
+}
+
 void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) {
   RunArgs& a = cl.run;
   auto* run = app.add_subcommand(
@@ -72,6 +87,7 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
   run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
+  add_plan_budget(*run, a.plan_budget, a.plan_seconds);
   auto* live =
       run->add_option(
              "--operator", a.operator_io,
@@ -150,6 +166,7 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
   serve->add_option("--alternatives", a.alternatives, "Other plans to keep per task")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
+  add_plan_budget(*serve, a.plan_budget, a.plan_seconds);
   serve->add_flag("--approve", a.approve,
                   "Every plan waits for an operator's approval (its alternatives are shown)");
   serve

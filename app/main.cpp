@@ -57,6 +57,8 @@ int run(const RunArgs& a) {
   o.trace_file = a.trace;
   o.dot_dir = a.dot;
   o.solver.alternatives = a.alternatives;
+  o.solver.max_nodes = a.plan_budget;
+  o.solver.max_seconds = a.plan_seconds;
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   for (const auto& [actor, n] : a.crashes) o.crashes.push_back({actor, n});
@@ -120,6 +122,8 @@ int serve(const ServeArgs& a) {
   o.realtime = !a.unpaced;
   o.speed = a.speed;
   o.solver.alternatives = a.alternatives;
+  o.solver.max_nodes = a.plan_budget;
+  o.solver.max_seconds = a.plan_seconds;
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   o.live = &srv;

@@ -9,11 +9,20 @@
 //   scale_r<N>_first_plan_ms      the same with an empty IK cache
 //   scale_r<N>_plans_per_s_no_alternatives  the first valid plan only
 //
-// Usage: bench_planner [--seconds S] [--cells N...]
+//   generated_welds_needing_operator   every weld the scripts of generated cells (10, 30 and 100
+//                                 robots, seeds 1 to 5) ask for, planned on the cell as the
+//                                 operator's drags leave it: how many need the operator (goal 0);
+//                                 generated_welds_proved_impossible of them, the search tried
+//                                 every choice
+//   weld_plan_r<N>_p50_ms, _p99_ms  one plan of each of those welds (IK cache warm)
+//
+// Usage: bench_planner [--seconds S] [--cells N...] [--weld-cells N...] [--seeds K]
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 
 #include "bench_common.hpp"
@@ -35,10 +44,11 @@ struct Measured {
 };
 
 Measured measure(const config::Scenario& s, const planner::TaskView& task, double until_s,
-                 int alternatives, double seconds) {
+                 int alternatives, double seconds, bool backtrack = true) {
   auto kin = config::make_kinematics(s);
   planner::SolverOptions options;
   options.alternatives = alternatives;
+  options.backtrack = backtrack;
   planner::Solver solver(*s.patterns, *kin, options);
   const planner::Projection world(config::model_after_drags(s, until_s));
   auto t0 = Clock::now();
@@ -58,6 +68,74 @@ Measured measure(const config::Scenario& s, const planner::TaskView& task, doubl
   return m;
 }
 
+std::string write_cell(int robots, std::uint64_t seed) {
+  config::GenerateOptions g;
+  g.robots = robots;
+  g.parts = 10 * robots;
+  g.seed = seed;
+  g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
+  const auto dir = std::filesystem::temp_directory_path() / "mrs_bench_planner";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / fmt::format("cell_r{}_s{}.yaml", robots, seed);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  const auto text = config::generate_scenario(g);
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+  return path.string();
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+config::Scenario load(const std::string& path);
+
+/// Every weld of the script of each generated cell, planned where the operator's drags leave
+/// the cell: how many need the operator, and how long one plan takes.
+int generated_welds(const std::vector<int>& cells, int seeds) {
+  int needing = 0, impossible = 0, welds = 0;
+  for (int robots : cells) {
+    std::vector<double> ms;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const auto s = load(write_cell(robots, static_cast<std::uint64_t>(seed)));
+      auto kin = config::make_kinematics(s);
+      const planner::Solver solver(*s.patterns, *kin);
+      std::string pending;
+      for (const auto& e : s.script) {
+        if (e.kind != core::PhysicalEvent::Kind::kDrag || e.object.find('+') != std::string::npos)
+          continue;
+        if (pending.empty()) {
+          pending = e.object;
+          continue;
+        }
+        const planner::TaskView task{"Weld_Metal_Part", {pending, e.object}};
+        pending.clear();
+        const planner::Projection world(config::model_after_drags(s, e.time_s));
+        (void)solver.plan(task, world);  // the IK cache warms
+        const auto t0 = Clock::now();
+        const auto plan = solver.plan(task, world);
+        ms.push_back(seconds_since(t0) * 1e3);
+        ++welds;
+        if (plan.status == planner::Plan::Status::kPlanned) continue;
+        ++needing;
+        if (plan.search.exhausted) ++impossible;
+        fmt::print("r{} seed {}: weld of {} needs the operator ({}): {}\n", robots, seed,
+                   fmt::join(task.objects, " and "),
+                   plan.search.exhausted ? "every choice tried" : plan.search.stopped_by,
+                   plan.user_request ? plan.user_request->message : plan.failure);
+      }
+    }
+    result(fmt::format("weld_plan_r{}_p50_ms", robots), percentile(ms, 0.5), "ms");
+    result(fmt::format("weld_plan_r{}_p99_ms", robots), percentile(ms, 0.99), "ms");
+  }
+  fmt::print("{} welds in the generated cells\n", welds);
+  result("generated_welds_needing_operator", needing, "count");
+  result("generated_welds_proved_impossible", impossible, "count");
+  return needing;
+}
+
 config::Scenario load(const std::string& path) {
   auto s = config::load_scenario(path);
   if (!s) {
@@ -75,6 +153,11 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "how long to repeat each plan")->check(CLI::PositiveNumber);
   std::vector<int> cells = {3, 10, 30, 100};
   app.add_option("--cells", cells, "robots in each generated cell (10 parts per robot)");
+  std::vector<int> weld_cells = {10, 30, 100};
+  app.add_option("--weld-cells", weld_cells,
+                 "robots in the generated cells whose every weld is planned");
+  int seeds = 5;
+  app.add_option("--seeds", seeds, "seeds of those cells (1 to K)")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   const auto cs = load(config::shipped_scenario(MRS_SOURCE_DIR));
@@ -91,23 +174,11 @@ int main(int argc, char** argv) {
       with.plan.steps.size(), with.plan.alternatives.size(), with.plan.invocations);
   result("casestudy_first_plan_ms", with.first_ms, "ms");
   result("casestudy_plans_per_s_no_alternatives", without.per_s, "1/s");
+  const auto thesis = measure(cs, weld, 4.0, 0, seconds, false);
+  result("casestudy_plans_per_s_first_answer", thesis.per_s, "1/s");
 
-  const auto dir = std::filesystem::temp_directory_path() / "mrs_bench_planner";
-  std::filesystem::create_directories(dir);
   for (int robots : cells) {
-    config::GenerateOptions g;
-    g.robots = robots;
-    g.parts = 10 * robots;
-    g.seed = 1;
-    g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
-    const auto path = dir / fmt::format("cell_r{}.yaml", robots);
-    {
-      std::FILE* f = std::fopen(path.c_str(), "w");
-      const auto text = config::generate_scenario(g);
-      std::fwrite(text.data(), 1, text.size(), f);
-      std::fclose(f);
-    }
-    const auto s = load(path.string());
+    const auto s = load(write_cell(robots, 1));
     // The first assembly: the first two drags of the script.
     std::vector<std::string> parts;
     double until = 0;
@@ -124,14 +195,15 @@ int main(int argc, char** argv) {
                  m.plan.user_request ? m.plan.user_request->message : m.plan.failure);
       return 1;
     }
-    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations\n", robots,
+    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations, {} search nodes, {} plans found\n", robots,
                s.model.objects.size(), planner::to_string(m.plan.status), m.plan.steps.size(),
-               m.plan.invocations);
+               m.plan.invocations, m.plan.search.nodes, m.plan.search.plans);
     result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");
     result(fmt::format("scale_r{}_plans_per_s", robots), m.per_s, "1/s");
     const auto first = measure(s, task, until, 0, seconds);
     result(fmt::format("scale_r{}_plans_per_s_no_alternatives", robots), first.per_s, "1/s");
   }
   result("casestudy_plans_per_s", with.per_s, "1/s");
+  generated_welds(weld_cells, seeds);
   return 0;
 }

@@ -391,6 +391,7 @@ class PatternReader {
             const auto name = kv.first.Scalar();
             if (auto e = expr(kv.second, "binding of " + name, all())) {
               inv.names.push_back(name);
+              collect_vars(*e, u.rule.reads);
               u.rule.bind.emplace_back(name, std::move(*e));
             }
           }

@@ -82,11 +82,22 @@ nlohmann::json to_json(const Plan& plan) {
   if (!plan.failure.empty()) j["failure"] = plan.failure;
   j["estimated_makespan_s"] = plan.makespan_s;
   j["estimated_sequential_s"] = plan.sequential_s;
+  const auto& r = plan.search;
+  j["search"] = {{"nodes", r.nodes},
+                 {"plans", r.plans},
+                 {"exhausted", r.exhausted},
+                 {"first_answer", r.first_answer}};
+  if (!r.stopped_by.empty()) j["search"]["stopped_by"] = r.stopped_by;
+  if (!r.decided.empty()) {
+    j["search"]["decided"] = r.decided;
+    j["search"]["dead_ends"] = r.dead_ends;
+  }
   auto& alts = j["alternatives"] = nlohmann::json::array();
   for (const auto& a : plan.alternatives) {
     nlohmann::json aj = to_json(a);
     aj.erase("alternatives");
     aj.erase("explanation");
+    aj.erase("search");
     alts.push_back(std::move(aj));
   }
   return j;

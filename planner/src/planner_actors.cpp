@@ -107,6 +107,14 @@ PlannerPipeline spawn_planner(actors::Runtime& rt, std::shared_ptr<const Pattern
                               actors::Sink<PlanReady> out) {
   PlannerPipeline p;
   const actors::SupervisionOptions restart{.redeliver_failed = true};
+  if (!options.progress) {
+    options.progress = [](const TaskView& t, const SearchReport& r) {
+      std::string objects;
+      for (const auto& o : t.objects) objects += (objects.empty() ? "" : ", ") + o;
+      spdlog::info("planning {} of {}: {} search nodes so far, {} plans found", t.action, objects,
+                   r.nodes, r.plans);
+    };
+  }
   p.patterns = std::make_shared<PatternSlot>(patterns, kinematics, std::move(options));
   std::shared_ptr<const PatternSlot> slot = p.patterns;
   for (const auto& name : patterns->names()) {

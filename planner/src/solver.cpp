@@ -1,6 +1,7 @@
 #include "mrs/planner/solver.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <variant>
@@ -17,28 +18,322 @@ std::string render(const std::string& name, const std::vector<Value>& args) {
   return out + ")";
 }
 
+/// What a search has built so far: the projection with the effects of the steps planned, the
+/// steps, and the last step of each robot and object (what a new step waits for).
+/// A search branches by copying it: the steps are shared, and the maps are flat (a handful of
+/// short ids).
+struct Trace {
+  /// id -> the id of its last step, in the order they first acted.
+  class Last {
+   public:
+    [[nodiscard]] const std::string* find(const std::string& id) const {
+      for (const auto& [k, v] : entries_) {
+        if (k == id) return &v;
+      }
+      return nullptr;
+    }
+    void set(const std::string& id, const std::string& step) {
+      for (auto& [k, v] : entries_) {
+        if (k == id) {
+          v = step;
+          return;
+        }
+      }
+      entries_.emplace_back(id, step);
+    }
+
+   private:
+    std::vector<std::pair<std::string, std::string>> entries_;
+  };
+  Projection world;
+  std::vector<std::shared_ptr<const PlanStep>> steps;
+  Last last_of_robot;
+  Last last_of_object;
+
+  [[nodiscard]] const PlanStep& step(std::size_t i) const { return *steps[i]; }
+  [[nodiscard]] std::vector<PlanStep> copy_steps() const {
+    std::vector<PlanStep> out;
+    out.reserve(steps.size());
+    for (const auto& x : steps) out.push_back(*x);
+    return out;
+  }
+};
+
+/// The steps a repair (a child pattern invoked for constraint `cause`) emitted.
+struct ChildRange {
+  std::string cause;
+  std::size_t begin, end;
+};
+
 /// State shared by the frames of one search.
 struct Run {
   const PatternSet& patterns;
   const core::Kinematics& kin;
   const TaskView& task;
   const SolverOptions& options;
-  Projection world;
-  std::vector<PlanStep> steps;
+  Trace tr;
   std::vector<ExplanationEntry> explanation;
   int invocations = 0;
-  /// node key -> values a variable must not take ("?var=value"), for alternatives.
-  std::map<std::string, std::set<std::string>> exclusions;
-  /// (node key, variable, value) of every indirect choice made, for alternatives.
-  std::vector<std::tuple<std::string, std::string, std::string>> choices;
+  const Pins* pins = nullptr;  ///< choices fixed in advance (a plan the search found, a test's)
+  Pins chosen;                 ///< of each frame that finished: its variables' values
   std::vector<std::string> chain;   // "pattern.Constraint" of the repairs in progress
   std::vector<std::string> active;  // signatures of the frames in progress
-  std::map<std::string, std::string> last_of_robot;
-  std::map<std::string, std::string> last_of_object;
   bool explain = true;  // write the explanation (alternatives' searches do not)
 
-  EvalContext ctx() const { return EvalContext{world, kin, task, explain}; }
+  EvalContext ctx() const { return EvalContext{tr.world, kin, task, explain}; }
 };
+
+/// Steps of the children ranges that nothing else in their range waits for.
+std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& ranges,
+                               const std::string& cause) {
+  std::vector<std::string> out;
+  for (const auto& r : ranges) {
+    if (!cause.empty() && r.cause != cause) continue;
+    std::set<std::string> waited;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      for (const auto& a : tr.step(i).after) waited.insert(a);
+    }
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      if (!waited.count(tr.step(i).id)) out.push_back(tr.step(i).id);
+    }
+  }
+  return out;
+}
+
+/// Instantiates the step templates (all expressions against the world before any step), then
+/// applies them to the projection in order.
+std::optional<std::string> emit_steps(const Pattern& p, int level, const std::vector<Value>& values,
+                                      const std::vector<ChildRange>& ranges,
+                                      const core::Kinematics& kin, const TaskView& task,
+                                      bool explain, Trace& tr, std::vector<std::string>& emitted) {
+  struct Ready {
+    const StepTemplate* t;
+    PlanStep step;
+    int robot;
+    int object;
+  };
+  std::vector<Ready> ready;
+  const EvalContext ctx{tr.world, kin, task, explain};
+  auto one = [&](const Expr& e) -> core::Result<Value> {
+    auto v = evaluate(e, values, ctx);
+    if (!v) return Failure{v.error()};
+    if (v->size() != 1) return Failure{Error{e.text + " is a set"}};
+    return std::move(v->front());
+  };
+  auto fail = [&](const StepTemplate& t, const std::string& why) -> std::optional<std::string> {
+    return std::string("cannot make step ") + to_string(t.kind) +
+           (t.label.empty() ? "" : " '" + t.label + "'") + ": " + why;
+  };
+  for (const auto& t : p.steps) {
+    if (t.when) {
+      auto w = one(*t.when);
+      if (!w) return fail(t, w.error().message);
+      if (!w->is_bool()) return fail(t, "'when' is not true or false");
+      if (!w->flag()) continue;
+    }
+    auto robot = one(t.robot);
+    if (!robot) return fail(t, robot.error().message);
+    if (robot->is_none()) continue;  // e.g. holder() of an object nobody holds
+    Ready r{&t, {}, tr.world.robot_index(robot->is_id() ? robot->id() : ""), -1};
+    if (r.robot < 0) return fail(t, "'" + robot->to_string() + "' is not a robot");
+    r.step.robot = robot->id();
+    r.step.kind = t.kind;
+    r.step.pattern = p.name;
+    r.step.level = level;
+    r.step.duration_s = t.duration_s;
+    auto object_of = [&](const Expr& e, std::string& id) -> std::optional<std::string> {
+      auto o = one(e);
+      if (!o) return fail(t, o.error().message);
+      if (!o->is_id() || tr.world.object_index(o->id()) < 0)
+        return fail(t, "'" + o->to_string() + "' is not an object");
+      id = o->id();
+      return std::nullopt;
+    };
+    switch (t.kind) {
+      case StepKind::kMoveTo: {
+        if (t.home) {
+          r.step.target = tr.world.robot(r.robot).spec->home_tool_pose;
+          break;
+        }
+        std::string obj;
+        if (auto f = object_of(t.object, obj)) return f;
+        const int o = tr.world.object_index(obj);
+        if (t.weld_point) {
+          std::string other;
+          if (auto f = object_of(t.other, other)) return f;
+          auto spot = weld_point(tr.world, o, tr.world.object_index(other));
+          if (!spot)
+            return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
+          r.step.target = torch_pose(*spot, t.approach);
+        } else {
+          auto at = one(t.at);
+          auto grip = one(t.grip);
+          if (!at || !grip) return fail(t, (!at ? at.error() : grip.error()).message);
+          if (!at->is_pose()) return fail(t, "'at' is not a pose");
+          const auto* g = grip->is_id() ? tr.world.grip_point(o, grip->id()) : nullptr;
+          if (!g) return fail(t, "no grip point " + grip->to_string() + " on " + obj);
+          r.step.target = grip_tool_pose(at->pose(), *g, t.approach);
+        }
+        break;
+      }
+      case StepKind::kGrasp: {
+        if (auto f = object_of(t.object, r.step.object)) return f;
+        r.object = tr.world.object_index(r.step.object);
+        break;
+      }
+      case StepKind::kRelease:
+        break;
+      case StepKind::kHold:
+        break;
+      case StepKind::kWeld:
+        if (auto f = object_of(t.object, r.step.object)) return f;
+        if (auto f = object_of(t.other, r.step.other)) return f;
+        {
+          auto c = one(t.composite);
+          if (!c || !c->is_id()) return fail(t, "the composite needs an id");
+          r.step.composite = c->id();
+        }
+        break;
+    }
+    ready.push_back(std::move(r));
+  }
+  // The grip point a grasp uses: the pattern's ?grip_point, if it has one.
+  const int gp = p.variable("?grip_point");
+  std::map<std::string, std::string> labelled;  // label -> step id
+  std::string previous;
+  bool first = true;
+  std::set<std::string> claimed;  // causes some step waits for explicitly
+  for (const auto& t : p.steps) {
+    if (!t.after) continue;
+    for (const auto& a : *t.after) {
+      if (a == "repairs") claimed.insert("*");
+      if (a.rfind("repairs:", 0) == 0) claimed.insert(a.substr(8));
+    }
+  }
+  for (auto& r : ready) {
+    PlanStep& s = r.step;
+    s.id = "s" + std::to_string(tr.steps.size() + 1);
+    auto add = [&](const std::string& id) {
+      if (!id.empty() && std::find(s.after.begin(), s.after.end(), id) == s.after.end())
+        s.after.push_back(id);
+    };
+    if (r.t->after) {
+      for (const auto& a : *r.t->after) {
+        if (a == "repairs") {
+          for (const auto& x : sinks(tr, ranges, "")) add(x);
+        } else if (a.rfind("repairs:", 0) == 0) {
+          for (const auto& x : sinks(tr, ranges, a.substr(8))) add(x);
+        } else if (auto it = labelled.find(a); it != labelled.end()) {
+          add(it->second);
+        }
+      }
+    } else {
+      add(previous);
+    }
+    if (first && !claimed.count("*")) {
+      for (const auto& range : ranges) {
+        if (claimed.count(range.cause)) continue;
+        for (const auto& x : sinks(tr, ranges, range.cause)) add(x);
+      }
+    }
+    first = false;
+    // A robot does one thing at a time; an object is worked on in order.
+    if (const auto* last = tr.last_of_robot.find(s.robot)) add(*last);
+    const auto& rs = tr.world.robot(r.robot);
+    if (s.kind == StepKind::kRelease && rs.holding >= 0)
+      s.object = tr.world.object(rs.holding).spec->id;
+    if (s.kind == StepKind::kMoveTo && rs.holding >= 0)
+      s.object = tr.world.object(rs.holding).spec->id;
+    for (const auto* o : {&s.object, &s.other}) {
+      if (o->empty()) continue;
+      if (const auto* last = tr.last_of_object.find(*o); last && !tr.steps.empty()) {
+        // Moves of a held object are ordered by its holder already.
+        if (s.kind != StepKind::kMoveTo) add(*last);
+      }
+    }
+    // Estimated timing.
+    double start = 0;
+    for (const auto& a : s.after) {
+      const auto& prev = tr.step(static_cast<std::size_t>(std::stoul(a.substr(1)) - 1));
+      start = std::max(start, prev.end_s);
+    }
+    double duration = s.duration_s;
+    if (s.kind == StepKind::kMoveTo) {
+      duration = kin.travel_time_s(s.robot, rs.tool, s.target);
+      if (!std::isfinite(duration)) {
+        return fail(*r.t, s.robot + " cannot reach the target of this move " +
+                              Value(s.target).to_string());
+      }
+    }
+    s.start_s = start;
+    s.end_s = start + duration;
+    // Effects on the projection.
+    switch (s.kind) {
+      case StepKind::kMoveTo:
+        tr.world.move_tool(r.robot, s.target);
+        break;
+      case StepKind::kGrasp:
+        s.grip_point = gp >= 0 ? values[static_cast<std::size_t>(gp)].to_string() : "";
+        tr.world.grasp(r.robot, r.object, s.grip_point);
+        break;
+      case StepKind::kRelease:
+        tr.world.release(r.robot);
+        break;
+      case StepKind::kHold:
+        break;
+      case StepKind::kWeld:
+        tr.world.weld(tr.world.object_index(s.object), tr.world.object_index(s.other),
+                        s.composite);
+        break;
+    }
+    tr.last_of_robot.set(s.robot, s.id);
+    for (const auto* o : {&s.object, &s.other, &s.composite}) {
+      if (!o->empty()) tr.last_of_object.set(*o, s.id);
+    }
+    if (!r.t->label.empty()) labelled[r.t->label] = s.id;
+    previous = s.id;
+    emitted.push_back(s.id);
+    tr.steps.push_back(std::make_shared<const PlanStep>(std::move(s)));
+  }
+  return std::nullopt;
+}
+
+/// Keeps of `cands` only the value `pins` fixes for variable `var` of frame `key`, if it fixes one.
+void pin(const Pins& pins, const std::string& key, const std::string& var,
+         std::vector<Value>& cands) {
+  const auto frame = pins.find(key);
+  if (frame == pins.end()) return;
+  const auto value = frame->second.find(var);
+  if (value == frame->second.end()) return;
+  std::erase_if(cands, [&](const Value& c) { return c.to_string() != value->second; });
+}
+
+using Inputs = std::vector<std::pair<std::string, std::vector<Value>>>;
+
+/// A pattern with its inputs, to tell a rule cycle (the same invocation while it is still being
+/// planned): ids as they are, poses and numbers to the micrometre.
+std::string invocation_key(const std::string& pattern, const Inputs& inputs) {
+  std::string out = pattern;
+  const auto number = [&](double x) { out += std::to_string(std::llround(x * 1e6)) + ","; };
+  for (const auto& [name, values] : inputs) {
+    out += " " + name + "=";
+    for (const auto& v : values) {
+      if (v.is_id()) {
+        out += v.id();
+      } else if (v.is_pose()) {
+        for (int i = 0; i < 3; ++i) number(v.pose().translation()[i]);
+        const Eigen::Quaterniond q(v.pose().linear());
+        for (int i = 0; i < 4; ++i) number(q.coeffs()[i]);
+      } else if (v.is_number()) {
+        number(v.number());
+      } else {
+        out += v.to_string();
+      }
+      out += ";";
+    }
+  }
+  return out;
+}
 
 using Outcome = std::variant<PlanNode, UserRequest>;
 
@@ -59,6 +354,7 @@ class Frame {
     cands_.assign(n, {});
     idx_.assign(n, 0);
     var_changed_at_.assign(n, 0);
+    furthest_.assign(n, {-1, {}});
     for (std::size_t i = 0; i < n; ++i) {
       if (auto fail = assign(static_cast<int>(i))) return *fail;
     }
@@ -66,8 +362,8 @@ class Frame {
     std::vector<int> reserved;
     for (int v : p_.reserve) {
       const auto& val = values_[static_cast<std::size_t>(v)];
-      const int r = val.is_id() ? run_.world.robot_index(val.id()) : -1;
-      if (r >= 0 && !run_.world.robot(r).reserved) reserved.push_back(r);
+      const int r = val.is_id() ? run_.tr.world.robot_index(val.id()) : -1;
+      if (r >= 0 && !run_.tr.world.robot(r).reserved) reserved.push_back(r);
     }
     std::optional<Outcome> out;
     std::size_t ci = 0;
@@ -122,6 +418,12 @@ class Frame {
         continue;
       }
       held_at[ci] = -1;
+      // For each choice in hand, the check that got furthest while it was made: what a
+      // candidate is rejected for when it runs out (not merely the last check it failed).
+      for (std::size_t v = 0; v < furthest_.size(); ++v) {
+        if (cands_[v].size() > 1 && static_cast<long>(ci) >= furthest_[v].first)
+          furthest_[v] = {static_cast<long>(ci), check.detail};
+      }
       switch (c.rule.kind) {
         case Rule::Kind::kReassign: {
           e.rule = "reassign";
@@ -158,9 +460,9 @@ class Frame {
           }
           const std::size_t at = run_.explanation.size();
           run_.explanation.push_back(std::move(e));
-          for (int r : reserved) run_.world.set_reserved(r, true);
+          for (int r : reserved) run_.tr.world.set_reserved(r, true);
           auto sub = invoke(c, check);
-          for (int r : reserved) run_.world.set_reserved(r, false);
+          for (int r : reserved) run_.tr.world.set_reserved(r, false);
           if (auto fail = std::get_if<UserRequest>(&sub)) {
             run_.explanation[at].solution = c.rule.pattern + " could not be planned";
             out = *fail;
@@ -171,7 +473,7 @@ class Frame {
                                           std::to_string(child.level) + " (order " +
                                           std::to_string(child.order) + ")";
           node_.children.push_back(std::move(child));
-          child_ranges_.push_back({c.name, sub_begin_, run_.steps.size()});
+          child_ranges_.push_back({c.name, sub_begin_, run_.tr.steps.size()});
           repaired = static_cast<int>(ci);
           world_changed_at_ = ++stamp_;
           break;
@@ -188,8 +490,8 @@ class Frame {
     if (out) return *out;
     for (std::size_t i = 0; i < p_.variables.size(); ++i) {
       node_.bindings.emplace_back(p_.variables[i].name, values_[i].to_string());
-      if (cands_[i].size() > 1)
-        run_.choices.emplace_back(key_, p_.variables[i].name, values_[i].to_string());
+      if (p_.variables[i].source != VariableDecl::Source::kValue)
+        run_.chosen[key_][p_.variables[i].name] = values_[i].to_string();
     }
     if (auto fail = emit()) return *fail;
     return std::move(node_);
@@ -216,11 +518,7 @@ class Frame {
         return variable_request(v.name, v.name + " = " + v.expr.text + ": " + r.error().message);
       cands = std::move(*r);
     }
-    if (auto ex = run_.exclusions.find(key_); ex != run_.exclusions.end() && cands.size() > 1) {
-      std::erase_if(cands, [&](const Value& c) {
-        return ex->second.count(v.name + "=" + c.to_string()) > 0;
-      });
-    }
+    if (run_.pins) pin(*run_.pins, key_, v.name, cands);
     if (cands.empty()) {
       return variable_request(
           v.name, "no candidate for " + v.name + " (" +
@@ -242,8 +540,11 @@ class Frame {
                                                                 std::size_t by) {
     for (std::size_t k = 0; k < vars.size(); ++k) {
       const auto v = static_cast<std::size_t>(vars[k]);
-      rejected_[v].push_back(values_[v].to_string() + ": " + why);
-      rejected_by_[v].push_back(by);
+      auto& far = furthest_[v];
+      const bool further = far.first > static_cast<long>(by);
+      rejected_[v].push_back(values_[v].to_string() + ": " + (further ? far.second : why));
+      rejected_by_[v].push_back(further ? static_cast<std::size_t>(far.first) : by);
+      far = {-1, {}};
       if (idx_[v] + 1 < cands_[v].size()) {
         ++idx_[v];
         values_[v] = cands_[v][idx_[v]];
@@ -254,6 +555,7 @@ class Frame {
           idx_[w] = 0;
           values_[w] = cands_[w].front();
           var_changed_at_[w] = ++stamp_;
+          furthest_[w] = {-1, {}};
           changed.push_back(vars[j]);
         }
         if (auto fail = recompute(changed)) return *fail;
@@ -299,18 +601,15 @@ class Frame {
 
   Outcome invoke(const ConstraintUse& c, const Check& check) {
     const auto* target = run_.patterns.find(c.rule.pattern);
-    std::vector<std::pair<std::string, std::vector<Value>>> inputs;
-    std::string signature = c.rule.pattern;
+    Inputs inputs;
     for (const auto& [name, e] : c.rule.bind) {
       auto v = evaluate(e, values_, run_.ctx());
       if (!v)
         return request(c, check.objects, "",
                        "cannot bind " + name + " for " + c.rule.pattern + ": " + v.error().message);
-      std::string text;
-      for (const auto& x : *v) text += x.to_string() + ";";
-      signature += " " + name + "=" + text;
       inputs.emplace_back(name, std::move(*v));
     }
+    const std::string signature = invocation_key(c.rule.pattern, inputs);
     if (std::find(run_.active.begin(), run_.active.end(), signature) != run_.active.end()) {
       return request(c, check.objects, "",
                      "rule cycle: " + c.name + " invokes " + c.rule.pattern +
@@ -332,7 +631,7 @@ class Frame {
       ~Pop() { r.chain.pop_back(); }
     } pop{run_};
     run_.active.push_back(signature);
-    sub_begin_ = run_.steps.size();
+    sub_begin_ = run_.tr.steps.size();
     Frame child(run_, *target, std::move(inputs), level_ + 1, c.name,
                 key_ + "/" + c.name + ">" + c.rule.pattern);
     auto out = child.solve();
@@ -410,225 +709,13 @@ class Frame {
     return request(*decided, std::move(objects), std::move(var), std::move(msg));
   }
 
-  /// Steps of the children ranges that nothing else in their range waits for.
-  std::vector<std::string> sinks(const std::string& cause) const {
-    std::vector<std::string> out;
-    for (const auto& r : child_ranges_) {
-      if (!cause.empty() && r.cause != cause) continue;
-      std::set<std::string> waited;
-      for (std::size_t i = r.begin; i < r.end; ++i) {
-        for (const auto& a : run_.steps[i].after) waited.insert(a);
-      }
-      for (std::size_t i = r.begin; i < r.end; ++i) {
-        if (!waited.count(run_.steps[i].id)) out.push_back(run_.steps[i].id);
-      }
-    }
-    return out;
-  }
-
-  /// Instantiates the step templates (all expressions against the world before any step), then
-  /// applies them to the projection in order.
   std::optional<UserRequest> emit() {
-    struct Ready {
-      const StepTemplate* t;
-      PlanStep step;
-      int robot;
-      int object;
-    };
-    std::vector<Ready> ready;
-    auto ctx = run_.ctx();
-    auto one = [&](const Expr& e) -> core::Result<Value> {
-      auto v = evaluate(e, values_, ctx);
-      if (!v) return Failure{v.error()};
-      if (v->size() != 1) return Failure{Error{e.text + " is a set"}};
-      return std::move(v->front());
-    };
-    auto fail = [&](const StepTemplate& t, const std::string& why) {
-      UserRequest u =
-          variable_request("", std::string("cannot make step ") + to_string(t.kind) +
-                                   (t.label.empty() ? "" : " '" + t.label + "'") + ": " + why);
-      return u;
-    };
-    for (const auto& t : p_.steps) {
-      if (t.when) {
-        auto w = one(*t.when);
-        if (!w) return fail(t, w.error().message);
-        if (!w->is_bool()) return fail(t, "'when' is not true or false");
-        if (!w->flag()) continue;
-      }
-      auto robot = one(t.robot);
-      if (!robot) return fail(t, robot.error().message);
-      if (robot->is_none()) continue;  // e.g. holder() of an object nobody holds
-      Ready r{&t, {}, run_.world.robot_index(robot->is_id() ? robot->id() : ""), -1};
-      if (r.robot < 0) return fail(t, "'" + robot->to_string() + "' is not a robot");
-      r.step.robot = robot->id();
-      r.step.kind = t.kind;
-      r.step.pattern = p_.name;
-      r.step.level = level_;
-      r.step.duration_s = t.duration_s;
-      auto object_of = [&](const Expr& e, std::string& id) -> std::optional<UserRequest> {
-        auto o = one(e);
-        if (!o) return fail(t, o.error().message);
-        if (!o->is_id() || run_.world.object_index(o->id()) < 0)
-          return fail(t, "'" + o->to_string() + "' is not an object");
-        id = o->id();
-        return std::nullopt;
-      };
-      switch (t.kind) {
-        case StepKind::kMoveTo: {
-          if (t.home) {
-            r.step.target = run_.world.robot(r.robot).spec->home_tool_pose;
-            break;
-          }
-          std::string obj;
-          if (auto f = object_of(t.object, obj)) return f;
-          const int o = run_.world.object_index(obj);
-          if (t.weld_point) {
-            std::string other;
-            if (auto f = object_of(t.other, other)) return f;
-            auto p = weld_point(run_.world, o, run_.world.object_index(other));
-            if (!p)
-              return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
-            r.step.target = torch_pose(*p, t.approach);
-          } else {
-            auto at = one(t.at);
-            auto grip = one(t.grip);
-            if (!at || !grip) return fail(t, (!at ? at.error() : grip.error()).message);
-            if (!at->is_pose()) return fail(t, "'at' is not a pose");
-            const auto* g = grip->is_id() ? run_.world.grip_point(o, grip->id()) : nullptr;
-            if (!g) return fail(t, "no grip point " + grip->to_string() + " on " + obj);
-            r.step.target = grip_tool_pose(at->pose(), *g, t.approach);
-          }
-          break;
-        }
-        case StepKind::kGrasp: {
-          if (auto f = object_of(t.object, r.step.object)) return f;
-          r.object = run_.world.object_index(r.step.object);
-          break;
-        }
-        case StepKind::kRelease:
-          break;
-        case StepKind::kHold:
-          break;
-        case StepKind::kWeld:
-          if (auto f = object_of(t.object, r.step.object)) return f;
-          if (auto f = object_of(t.other, r.step.other)) return f;
-          {
-            auto c = one(t.composite);
-            if (!c || !c->is_id()) return fail(t, "the composite needs an id");
-            r.step.composite = c->id();
-          }
-          break;
-      }
-      ready.push_back(std::move(r));
-    }
-    // The grip point a grasp uses: the pattern's ?grip_point, if it has one.
-    const int gp = p_.variable("?grip_point");
-    std::map<std::string, std::string> labelled;  // label -> step id
-    std::string previous;
-    bool first = true;
-    std::set<std::string> claimed;  // causes some step waits for explicitly
-    for (const auto& t : p_.steps) {
-      if (!t.after) continue;
-      for (const auto& a : *t.after) {
-        if (a == "repairs") claimed.insert("*");
-        if (a.rfind("repairs:", 0) == 0) claimed.insert(a.substr(8));
-      }
-    }
-    for (auto& r : ready) {
-      PlanStep& s = r.step;
-      s.id = "s" + std::to_string(run_.steps.size() + 1);
-      auto add = [&](const std::string& id) {
-        if (!id.empty() && std::find(s.after.begin(), s.after.end(), id) == s.after.end())
-          s.after.push_back(id);
-      };
-      if (r.t->after) {
-        for (const auto& a : *r.t->after) {
-          if (a == "repairs") {
-            for (const auto& x : sinks("")) add(x);
-          } else if (a.rfind("repairs:", 0) == 0) {
-            for (const auto& x : sinks(a.substr(8))) add(x);
-          } else if (auto it = labelled.find(a); it != labelled.end()) {
-            add(it->second);
-          }
-        }
-      } else {
-        add(previous);
-      }
-      if (first && !claimed.count("*")) {
-        for (const auto& range : child_ranges_) {
-          if (claimed.count(range.cause)) continue;
-          for (const auto& x : sinks(range.cause)) add(x);
-        }
-      }
-      first = false;
-      // A robot does one thing at a time; an object is worked on in order.
-      if (auto it = run_.last_of_robot.find(s.robot); it != run_.last_of_robot.end())
-        add(it->second);
-      const auto& rs = run_.world.robot(r.robot);
-      if (s.kind == StepKind::kRelease && rs.holding >= 0)
-        s.object = run_.world.object(rs.holding).spec->id;
-      if (s.kind == StepKind::kMoveTo && rs.holding >= 0)
-        s.object = run_.world.object(rs.holding).spec->id;
-      for (const auto* o : {&s.object, &s.other}) {
-        if (o->empty()) continue;
-        if (auto it = run_.last_of_object.find(*o);
-            it != run_.last_of_object.end() && !run_.steps.empty()) {
-          // Moves of a held object are ordered by its holder already.
-          if (s.kind != StepKind::kMoveTo) add(it->second);
-        }
-      }
-      // Estimated timing.
-      double start = 0;
-      for (const auto& a : s.after) {
-        const auto& prev = run_.steps[static_cast<std::size_t>(std::stoul(a.substr(1)) - 1)];
-        start = std::max(start, prev.end_s);
-      }
-      double duration = s.duration_s;
-      if (s.kind == StepKind::kMoveTo) {
-        duration = run_.kin.travel_time_s(s.robot, rs.tool, s.target);
-        if (!std::isfinite(duration)) {
-          return fail(*r.t, s.robot + " cannot reach the target of this move " +
-                                Value(s.target).to_string());
-        }
-      }
-      s.start_s = start;
-      s.end_s = start + duration;
-      // Effects on the projection.
-      switch (s.kind) {
-        case StepKind::kMoveTo:
-          run_.world.move_tool(r.robot, s.target);
-          break;
-        case StepKind::kGrasp:
-          s.grip_point = gp >= 0 ? values_[static_cast<std::size_t>(gp)].to_string() : "";
-          run_.world.grasp(r.robot, r.object, s.grip_point);
-          break;
-        case StepKind::kRelease:
-          run_.world.release(r.robot);
-          break;
-        case StepKind::kHold:
-          break;
-        case StepKind::kWeld:
-          run_.world.weld(run_.world.object_index(s.object), run_.world.object_index(s.other),
-                          s.composite);
-          break;
-      }
-      run_.last_of_robot[s.robot] = s.id;
-      for (const auto* o : {&s.object, &s.other, &s.composite}) {
-        if (!o->empty()) run_.last_of_object[*o] = s.id;
-      }
-      if (!r.t->label.empty()) labelled[r.t->label] = s.id;
-      previous = s.id;
-      node_.steps.push_back(s.id);
-      run_.steps.push_back(std::move(s));
+    if (auto e = emit_steps(p_, level_, values_, child_ranges_, run_.kin, run_.task, run_.explain,
+                            run_.tr, node_.steps)) {
+      return variable_request("", std::move(*e));
     }
     return std::nullopt;
   }
-
-  struct ChildRange {
-    std::string cause;
-    std::size_t begin, end;
-  };
 
   Run& run_;
   const Pattern& p_;
@@ -646,6 +733,476 @@ class Frame {
   long stamp_ = 0;             // counts checks, value changes and repairs
   long world_changed_at_ = 0;  // stamp of the last repair
   std::vector<long> var_changed_at_;
+  /// Per variable: the position and detail of the furthest check that failed since its value
+  /// was last set.
+  std::vector<std::pair<long, std::string>> furthest_;
+};
+
+/// What makes two plans the same plan: each step's robot, kind, object and target (to the mm).
+void sign(std::string& out, const PlanStep& s) {
+  out += s.robot;
+  out += ':';
+  out += to_string(s.kind);
+  out += ':';
+  out += s.object;
+  for (int i = 0; i < 3; ++i) {
+    out += ':';
+    out += std::to_string(std::lround(s.target.translation()[i] * 1000));
+  }
+  out += '|';
+}
+
+/// The branch-and-bound search over every joint choice (docs/patterns.md, "Backtracking and the
+/// best plans"). It walks the frames as the thesis's search does: the constraints in their
+/// order, a repair's sub-pattern planned on the projection before its constraint is checked
+/// again, the steps emitted when every constraint holds. What differs: a variable with
+/// candidates is a choice point, taken when a constraint (or a repair, or the steps) first
+/// reads it, and a constraint that fails with no repair ends the branch where the thesis would
+/// reassign. A sub-plan's solutions are continued one at a time (continuation passing), so a
+/// constraint that fails later goes back to every earlier choice, in sibling and parent
+/// sub-plans alike, with their effects on the projection undone (each branch has its own copy).
+/// The partial schedule's makespan only grows as steps are added: it is the bound. A plan it
+/// finds is its bindings (`Pins`); the thesis's search, with them fixed, rebuilds it.
+class Explorer {
+ public:
+  struct Found {
+    double makespan_s = 0;
+    Pins pins;
+    std::string signature;
+  };
+
+  Explorer(const PatternSet& patterns, const core::Kinematics& kin, const TaskView& task,
+           const SolverOptions& options, std::size_t keep)
+      : patterns_(patterns), kin_(kin), task_(task), options_(options), keep_(keep) {
+    if (options_.max_seconds > 0) {
+      deadline_ = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(options_.max_seconds));
+    }
+  }
+
+  /// A plan found before the search (the thesis's first answer): it counts, and bounds.
+  void seed(Found f) { offer(std::move(f)); }
+
+  void run(const Pattern& root, const std::vector<std::pair<std::string, Value>>& inputs,
+           const Projection& world) {
+    State st{Trace{world, {}, {}, {}}, {}, nullptr, 0, 0};
+    auto in = std::make_shared<Inputs>();
+    for (const auto& [n, v] : inputs) in->emplace_back(n, std::vector<Value>{v});
+    st.active.push_back(invocation_key(root.name, *in));
+    F f = start(root, std::move(in), 1, root.name, st);
+    const Cont leaf = [this](State& s) {
+      ++report_.plans;
+      if (!promising(s.makespan_s)) return;
+      std::string sig;
+      for (const auto& x : s.tr.steps) sign(sig, *x);
+      Pins pins;
+      for (const Chosen* c = s.chosen.get(); c; c = c->next.get()) {
+        auto& frame = pins[c->key];
+        for (const auto& [var, value] : c->values) frame.emplace(var, value.to_string());
+      }
+      offer(Found{s.makespan_s, std::move(pins), std::move(sig)});
+    };
+    go(f, 0, -1, st, leaf);
+    report_.exhausted = !stopped_;
+  }
+
+  [[nodiscard]] const std::vector<Found>& found() const noexcept { return found_; }
+  [[nodiscard]] SearchReport report() const {
+    SearchReport r = report_;
+    const auto name = [](const DeadEnd& d) { return d.first->name + "." + *d.second; };
+    for (const auto& [at, n] : dead_ends_) r.dead_ends[name(at)] += n;
+    if (decided_.first) r.decided = name(decided_);
+    return r;
+  }
+
+ private:
+  /// The values of a frame that finished, on a list shared by the branches that go on from it.
+  struct Chosen {
+    std::string key;
+    std::vector<std::pair<std::string, Value>> values;
+    std::shared_ptr<const Chosen> next;
+  };
+  /// What one branch has built: it is copied where the search branches.
+  struct State {
+    Trace tr;
+    std::vector<std::string> active;  // signatures of the frames in progress (rule cycles)
+    std::shared_ptr<const Chosen> chosen;
+    long progress = 0;  // constraints that held on the way here
+    double makespan_s = 0;
+  };
+  /// One pattern being planned, on one branch.
+  struct F {
+    const Pattern* p = nullptr;
+    int level = 1;
+    std::string key;
+    std::shared_ptr<const Inputs> inputs;
+    std::shared_ptr<const Projection> begin;  // the world as the frame began: variables' values
+    std::vector<Value> values;
+    std::vector<char> state;                // kUnset, kOne (values[i]) or kDomain (domain[i])
+    std::vector<std::vector<Value>> domain;
+    std::vector<ChildRange> ranges;
+  };
+  using Cont = std::function<void(State&)>;
+  using Then = std::function<void(F&, State&)>;
+
+  F start(const Pattern& p, std::shared_ptr<const Inputs> inputs, int level, std::string key,
+          const State& st) const {
+    F f;
+    f.p = &p;
+    f.level = level;
+    f.key = std::move(key);
+    f.inputs = std::move(inputs);
+    f.begin = std::make_shared<const Projection>(st.tr.world);
+    f.values.assign(p.variables.size(), Value());
+    f.state.assign(p.variables.size(), 0);
+    f.domain.assign(p.variables.size(), {});
+    return f;
+  }
+
+  bool stop() {
+    if (stopped_) return true;
+    if (options_.progress && options_.progress_every > 0 && report_.nodes >= next_progress_) {
+      next_progress_ = report_.nodes + options_.progress_every;
+      if (report_.nodes > 0) options_.progress(task_, report_);
+    }
+    if (report_.nodes >= options_.max_nodes) {
+      stopped_ = true;
+      report_.stopped_by = "the node budget (" + std::to_string(options_.max_nodes) + " nodes)";
+    } else if (deadline_ && (report_.nodes & 63) == 0 &&
+               std::chrono::steady_clock::now() > *deadline_) {
+      stopped_ = true;
+      report_.stopped_by = "the time cap (" + fmt_seconds(options_.max_seconds) + ")";
+    }
+    return stopped_;
+  }
+  static std::string fmt_seconds(double s) {
+    std::string out = std::to_string(s);
+    while (out.size() > 1 && out.back() == '0') out.pop_back();
+    if (!out.empty() && out.back() == '.') out.pop_back();
+    return out + " s";
+  }
+
+  /// A branch ended at `what` (a constraint's or a variable's name, or kSteps: both live as
+  /// long as the patterns). Counted by address; named in report().
+  void dead(const F& f, const std::string& what, const State& st) {
+    const DeadEnd at{f.p, &what};
+    ++dead_ends_[at];
+    if (st.progress > furthest_ || !decided_.first) {
+      furthest_ = st.progress;
+      decided_ = at;
+    }
+  }
+  static inline const std::string kSteps = "steps";
+
+  /// Whether a branch whose schedule already takes `makespan_s` can still make the list.
+  [[nodiscard]] bool promising(double makespan_s) const {
+    return found_.size() < keep_ || makespan_s < found_.back().makespan_s - 1e-9;
+  }
+
+  void offer(Found f) {
+    for (const auto& g : found_) {
+      if (g.signature == f.signature) return;  // the same plan by another way
+    }
+    if (!promising(f.makespan_s)) return;
+    auto at = std::upper_bound(
+        found_.begin(), found_.end(), f.makespan_s,
+        [](double m, const Found& g) { return m < g.makespan_s - 1e-9; });
+    found_.insert(at, std::move(f));
+    if (found_.size() > keep_) found_.pop_back();
+  }
+
+  enum : char { kUnset = 0, kOne = 1, kDomain = 2 };
+
+  /// Computes variable `i`'s candidates (its dependencies fixed first); one candidate is its
+  /// value, several its domain, none a dead end.
+  void need(F& f, int i, State& st, const Then& then) {
+    const auto k = static_cast<std::size_t>(i);
+    const auto& v = f.p->variables[k];
+    for (int d : v.depends_on) {
+      if (f.state[static_cast<std::size_t>(d)] != kOne) {
+        fix(f, d, st, [&](F& g, State& s) { need(g, i, s, then); });
+        return;
+      }
+    }
+    std::vector<Value> cands;
+    if (v.source == VariableDecl::Source::kInput) {
+      auto it = std::find_if(f.inputs->begin(), f.inputs->end(),
+                             [&](const auto& kv) { return kv.first == v.name; });
+      if (it != f.inputs->end()) {
+        cands = it->second;
+      } else if (v.fallback) {
+        cands = {*v.fallback};
+      }
+    } else {
+      const EvalContext ctx{*f.begin, kin_, task_, false};
+      if (auto r = evaluate(v.expr, f.values, ctx)) cands = std::move(*r);
+    }
+    if (!options_.pins.empty()) pin(options_.pins, f.key, v.name, cands);
+    if (cands.empty()) {
+      dead(f, v.name, st);
+      return;
+    }
+    if (cands.size() == 1) {
+      f.values[k] = std::move(cands.front());
+      f.state[k] = kOne;
+    } else {
+      f.domain[k] = std::move(cands);
+      f.state[k] = kDomain;
+    }
+    then(f, st);
+  }
+
+  /// Gives variable `i` one value: `then` is called for each value of its domain, each with
+  /// its own copy of the frame and the state (the choice point).
+  void fix(F& f, int i, State& st, const Then& then) {
+    const auto k = static_cast<std::size_t>(i);
+    if (f.state[k] == kUnset) {
+      need(f, i, st, [&](F& g, State& s) { fix(g, i, s, then); });
+      return;
+    }
+    if (f.state[k] == kOne) {
+      then(f, st);
+      return;
+    }
+    const auto domain = std::move(f.domain[k]);
+    f.domain[k].clear();
+    f.state[k] = kOne;
+    for (std::size_t n = 0; n < domain.size(); ++n) {
+      if (stop()) return;
+      ++report_.nodes;
+      if (n + 1 == domain.size()) {  // the last takes the frame and the state as they are
+        f.values[k] = domain[n];
+        then(f, st);
+        return;
+      }
+      F g = f;
+      State s = st;
+      g.values[k] = domain[n];
+      then(g, s);
+    }
+  }
+
+  /// The first variable of `vars` that is not `wanted` yet (unset, or not one value), or -1.
+  [[nodiscard]] static int lacking(const F& f, const std::vector<int>& vars, char wanted) {
+    for (int v : vars) {
+      const char s = f.state[static_cast<std::size_t>(v)];
+      if (s == kUnset || (wanted == kOne && s != kOne)) return v;
+    }
+    return -1;
+  }
+
+  /// Whether constraint `c` holds with the frame's values (a domain variable's value set to
+  /// the candidate being tried).
+  bool holds(const F& f, const ConstraintUse& c, const State& st) {
+    ++report_.nodes;
+    const EvalContext ctx{st.tr.world, kin_, task_, false};
+    Args args;
+    args.reserve(c.args.size());
+    for (const auto& a : c.args) {
+      if (a.kind == Expr::Kind::kVariable) {
+        args.push_back(f.values[static_cast<std::size_t>(a.variable)]);
+        continue;
+      }
+      if (a.kind == Expr::Kind::kLiteral) {
+        args.push_back(a.literal);
+        continue;
+      }
+      auto x = evaluate(a, f.values, ctx);
+      if (!x || x->size() != 1) return false;
+      args.push_back(std::move(x->front()));
+    }
+    if (c.def->check(args, ctx).holds) return true;
+    return c.bypassable && (options_.bypass.count(c.name) || task_.bypass.count(c.name));
+  }
+
+  /// Checks frame `f`'s constraints from `ci` on; `repaired` is the constraint whose repair
+  /// just ran. `k` continues the frame above once this one has emitted its steps.
+  ///
+  /// A variable with several candidates stays a domain while the constraints that read it
+  /// (and nothing else) only narrow it: checked at the same point of the search with the same
+  /// world, each candidate gets the answer its own branch would get, and what happens in between
+  /// (a repair's sub-plan) is planned once for all of them. It becomes a choice point when a
+  /// repair, the reserved robots, a second domain in the same constraint or the steps need its
+  /// value.
+  void go(F& f, std::size_t ci, int repaired, State& st, const Cont& k) {
+    const Pattern& p = *f.p;
+    while (true) {
+      if (stop()) return;
+      if (ci == p.constraints.size()) {
+        finish(f, st, k);
+        return;
+      }
+      const auto& c = p.constraints[ci];
+      const auto again = [&, ci, repaired](F& g, State& s) { go(g, ci, repaired, s, k); };
+      if (int v = lacking(f, c.reads, kDomain); v >= 0) {
+        need(f, v, st, again);
+        return;
+      }
+      // The domains this constraint reads: a repair needs one value of each; of several, all
+      // but the largest become choices.
+      int narrow = -1;
+      for (int v : c.reads) {
+        if (f.state[static_cast<std::size_t>(v)] != kDomain) continue;
+        if (narrow < 0) {
+          narrow = v;
+          continue;
+        }
+        const auto size = [&](int x) { return f.domain[static_cast<std::size_t>(x)].size(); };
+        fix(f, size(v) < size(narrow) ? v : narrow, st, again);
+        return;
+      }
+      if (narrow >= 0 && c.rule.kind == Rule::Kind::kInvoke) {
+        fix(f, narrow, st, again);
+        return;
+      }
+      if (narrow >= 0) {
+        const auto n = static_cast<std::size_t>(narrow);
+        std::vector<Value> kept;
+        for (auto& candidate : f.domain[n]) {
+          f.values[n] = candidate;
+          if (holds(f, c, st)) {
+            kept.push_back(std::move(candidate));
+          } else {
+            dead(f, c.name, st);
+          }
+        }
+        if (kept.empty()) return;
+        if (kept.size() == 1) {
+          f.values[n] = std::move(kept.front());
+          f.domain[n].clear();
+          f.state[n] = kOne;
+        } else {
+          f.domain[n] = std::move(kept);
+        }
+      } else if (!holds(f, c, st)) {
+        if (c.rule.kind != Rule::Kind::kInvoke || repaired == static_cast<int>(ci)) {
+          dead(f, c.name, st);
+          return;
+        }
+        invoke(f, ci, st, k);
+        return;
+      }
+      ++st.progress;
+      ++ci;
+      repaired = -1;
+    }
+  }
+
+  void invoke(F& f, std::size_t ci, State& st, const Cont& k) {
+    const Pattern& p = *f.p;
+    const auto& c = p.constraints[ci];
+    // The repair's inputs, and the robots this pattern reserves while it is planned.
+    const auto again = [&, ci](F& g, State& s) { go(g, ci, -1, s, k); };
+    if (int v = lacking(f, c.rule.reads, kOne); v >= 0) {
+      fix(f, v, st, again);
+      return;
+    }
+    if (int v = lacking(f, p.reserve, kDomain); v >= 0) {
+      need(f, v, st, again);
+      return;
+    }
+    const auto* target = patterns_.find(c.rule.pattern);
+    auto inputs = std::make_shared<Inputs>();
+    const EvalContext ctx{st.tr.world, kin_, task_, false};
+    for (const auto& [name, e] : c.rule.bind) {
+      auto v = evaluate(e, f.values, ctx);
+      if (!v) {
+        dead(f, c.name, st);
+        return;
+      }
+      inputs->emplace_back(name, std::move(*v));
+    }
+    const std::string signature = invocation_key(c.rule.pattern, *inputs);
+    if (std::find(st.active.begin(), st.active.end(), signature) != st.active.end() ||
+        f.level + 1 > options_.max_depth) {
+      dead(f, c.name, st);
+      return;
+    }
+    // A reserved robot takes no part in the sub-plans. One still to choose (a domain) is not
+    // reserved while they are planned; afterwards, the robots they used leave its domain.
+    std::vector<int> reserved, deferred;
+    for (int v : p.reserve) {
+      if (f.state[static_cast<std::size_t>(v)] == kDomain) {
+        deferred.push_back(v);
+        continue;
+      }
+      const auto& val = f.values[static_cast<std::size_t>(v)];
+      const int r = val.is_id() ? st.tr.world.robot_index(val.id()) : -1;
+      if (r >= 0 && !st.tr.world.robot(r).reserved) {
+        st.tr.world.set_reserved(r, true);
+        reserved.push_back(r);
+      }
+    }
+    st.active.push_back(signature);
+    const std::size_t begin = st.tr.steps.size();
+    F child = start(*target, std::move(inputs), f.level + 1,
+                    f.key + "/" + c.name + ">" + c.rule.pattern, st);
+    const Cont back = [&, ci, begin, reserved, deferred](State& s) {
+      for (int r : reserved) s.tr.world.set_reserved(r, false);
+      s.active.pop_back();
+      F g = f;
+      for (int v : deferred) {
+        auto& d = g.domain[static_cast<std::size_t>(v)];
+        std::erase_if(d, [&](const Value& robot) {
+          return std::any_of(s.tr.steps.begin() + static_cast<std::ptrdiff_t>(begin),
+                             s.tr.steps.end(), [&](const auto& x) {
+                               return robot.is_id() && x->robot == robot.id();
+                             });
+        });
+        if (d.empty()) {
+          dead(g, p.variables[static_cast<std::size_t>(v)].name, s);
+          return;
+        }
+      }
+      g.ranges.push_back({c.name, begin, s.tr.steps.size()});
+      go(g, ci, static_cast<int>(ci), s, k);
+    };
+    go(child, 0, -1, st, back);
+  }
+
+  /// Every variable gets one value, then the steps are emitted and the frame above goes on.
+  void finish(F& f, State& st, const Cont& k) {
+    for (std::size_t i = 0; i < f.p->variables.size(); ++i) {
+      if (f.state[i] == kOne) continue;
+      fix(f, static_cast<int>(i), st, [&](F& g, State& s) { finish(g, s, k); });
+      return;
+    }
+    const std::size_t before = st.tr.steps.size();
+    std::vector<std::string> emitted;
+    if (auto e = emit_steps(*f.p, f.level, f.values, f.ranges, kin_, task_, false, st.tr,
+                            emitted)) {
+      dead(f, kSteps, st);
+      return;
+    }
+    for (std::size_t i = before; i < st.tr.steps.size(); ++i)
+      st.makespan_s = std::max(st.makespan_s, st.tr.step(i).end_s);
+    if (!promising(st.makespan_s)) return;  // bound: this branch cannot beat the list
+    auto chosen = std::make_shared<Chosen>();
+    chosen->key = f.key;
+    for (std::size_t i = 0; i < f.p->variables.size(); ++i) {
+      if (f.p->variables[i].source != VariableDecl::Source::kValue)
+        chosen->values.emplace_back(f.p->variables[i].name, f.values[i]);
+    }
+    chosen->next = std::move(st.chosen);
+    st.chosen = std::move(chosen);
+    k(st);
+  }
+
+  const PatternSet& patterns_;
+  const core::Kinematics& kin_;
+  const TaskView& task_;
+  const SolverOptions& options_;
+  std::size_t keep_;
+  std::optional<std::chrono::steady_clock::time_point> deadline_;
+  bool stopped_ = false;
+  using DeadEnd = std::pair<const Pattern*, const std::string*>;
+  std::map<DeadEnd, long> dead_ends_;
+  DeadEnd decided_{nullptr, nullptr};
+  long next_progress_ = 0;
+  long furthest_ = -1;
+  SearchReport report_;
+  std::vector<Found> found_;
 };
 
 /// Sequential and critical-path times of the estimated schedule.
@@ -660,10 +1217,7 @@ void finish_times(Plan& p) {
 
 std::string signature(const Plan& p) {
   std::string out;
-  for (const auto& s : p.steps) {
-    out += s.robot + ":" + to_string(s.kind) + ":" + s.object + ":" + Value(s.target).to_string() +
-           "|";
-  }
+  for (const auto& s : p.steps) sign(out, s);
   return out;
 }
 
@@ -732,38 +1286,21 @@ Plan Solver::plan(const TaskView& task, const Projection& world) const {
 
 Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection& world) const {
   const auto* root = patterns_.find(call.pattern);
-  Plan best;
-  best.action = task.action;
-  best.pattern = call.pattern;
   if (!root) {
-    best.failure = "no pattern '" + call.pattern + "'";
-    return best;
+    Plan p;
+    p.action = task.action;
+    p.pattern = call.pattern;
+    p.failure = "no pattern '" + call.pattern + "'";
+    return p;
   }
-  auto search = [&](std::map<std::string, std::set<std::string>> exclusions, Run*& keep,
-                    std::vector<std::unique_ptr<Run>>& runs, bool explain) {
-    runs.push_back(std::make_unique<Run>(Run{patterns_,
-                                             kinematics_,
-                                             task,
-                                             options_,
-                                             world,
-                                             {},
-                                             {},
-                                             0,
-                                             std::move(exclusions),
-                                             {},
-                                             {},
-                                             {},
-                                             {},
-                                             {},
-                                             explain}));
-    Run& run = *runs.back();
-    std::vector<std::pair<std::string, std::vector<Value>>> inputs;
-    std::string signature = call.pattern;
-    for (const auto& [n, v] : call.inputs) {
-      inputs.emplace_back(n, std::vector<Value>{v});
-      signature += " " + n + "=" + v.to_string() + ";";
-    }
-    run.active.push_back(signature);
+  // The thesis's search: the candidates in their order, the rules as they are. With `pins`,
+  // only the pinned values (a plan the branch-and-bound search found, rebuilt).
+  auto search = [&](const Pins& pins, bool explain, Pins* chosen) {
+    Run run{patterns_, kinematics_, task, options_, Trace{world, {}, {}, {}}, {}, 0, &pins, {}, {},
+            {},        explain};
+    Inputs inputs;
+    for (const auto& [n, v] : call.inputs) inputs.emplace_back(n, std::vector<Value>{v});
+    run.active.push_back(invocation_key(call.pattern, inputs));
     Frame frame(run, *root, std::move(inputs), 1, "", call.pattern);
     auto out = frame.solve();
     Plan p;
@@ -778,56 +1315,79 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     } else {
       p.status = Plan::Status::kPlanned;
       p.tree = std::move(std::get<PlanNode>(out));
-      p.steps = std::move(run.steps);
+      p.steps = run.tr.copy_steps();
     }
     finish_times(p);
-    keep = &run;
+    if (chosen) *chosen = std::move(run.chosen);
     return p;
   };
-  std::vector<std::unique_ptr<Run>> runs;
-  Run* first_run = nullptr;
-  Plan first = search({}, first_run, runs, true);
-  if (first.status != Plan::Status::kPlanned || options_.alternatives <= 0) return first;
+  Pins first_pins;
+  Plan first = search(options_.pins, true, &first_pins);
+  if (!options_.backtrack) return first;
 
-  // Alternatives: the same search with one choice of the first plan excluded at a time.
+  // Backtracking and the best plans: branch and bound over every joint choice, bounded by the
+  // best `alternatives + 1` makespans so far; the first answer counts as found.
+  const auto keep = static_cast<std::size_t>(std::max(0, options_.alternatives)) + 1;
+  Explorer explorer(patterns_, kinematics_, task, options_, keep);
+  const std::string first_signature = signature(first);
+  if (first.status == Plan::Status::kPlanned)
+    explorer.seed({first.makespan_s, first_pins, first_signature});
+  explorer.run(*root, call.inputs, world);
+  SearchReport report = explorer.report();
+
   std::vector<Plan> plans;
-  int invocations = first.invocations;
-  std::set<std::string> seen = {signature(first)};
-  const auto choices = first_run->choices;
-  plans.push_back(std::move(first));
-  // Alternatives' searches write no explanation (it is most of their cost); the one that wins
-  // is searched again with it.
-  std::vector<std::map<std::string, std::set<std::string>>> excluded = {{}};
-  int searches = 0;
-  for (const auto& [key, var, value] : choices) {
-    if (searches++ >= options_.max_alternative_searches) break;
-    Run* r = nullptr;
-    std::map<std::string, std::set<std::string>> ex = {{key, {var + "=" + value}}};
-    Plan alt = search(ex, r, runs, false);
-    invocations += alt.invocations;
-    if (alt.status != Plan::Status::kPlanned || !seen.insert(signature(alt)).second) continue;
-    plans.push_back(std::move(alt));
-    excluded.push_back(std::move(ex));
+  bool best_is_first = false;
+  const bool first_planned = first.status == Plan::Status::kPlanned;
+  for (const auto& f : explorer.found()) {
+    if (first_planned && f.signature == first_signature) {
+      best_is_first = plans.empty();
+      plans.push_back(first);
+      continue;
+    }
+    Pins pins = f.pins;
+    for (const auto& [key, vars] : options_.pins) {
+      for (const auto& [var, value] : vars) pins[key][var] = value;
+    }
+    Plan p = search(pins, plans.empty(), nullptr);
+    if (p.status != Plan::Status::kPlanned) continue;  // (not expected: the same checks)
+    plans.push_back(std::move(p));
   }
-  std::vector<std::size_t> order(plans.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return plans[a].makespan_s < plans[b].makespan_s - 1e-9;
-  });
-  if (order.front() != 0) {
-    Run* r = nullptr;
-    Plan again = search(excluded[order.front()], r, runs, true);
-    invocations += again.invocations;
-    plans[order.front()].explanation = std::move(again.explanation);
+  if (plans.empty()) {
+    // No plan in the space searched: the first answer's request, and how far the search got.
+    first.search = report;
+    if (first.user_request) {
+      std::string how =
+          report.exhausted
+              ? "every choice was tried (" + std::to_string(report.nodes) + " search nodes)"
+              : "the search stopped at " + report.stopped_by + " without a plan";
+      if (!report.decided.empty()) how += "; the check that got furthest: " + report.decided;
+      first.user_request->message += " [" + how + "]";
+    }
+    return first;
   }
-  std::vector<Plan> sorted;
-  for (auto i : order) sorted.push_back(std::move(plans[i]));
-  plans = std::move(sorted);
-  best = std::move(plans.front());
-  for (std::size_t i = 1; i < plans.size() && static_cast<int>(i) <= options_.alternatives; ++i) {
+  Plan best = std::move(plans.front());
+  report.first_answer = best_is_first;
+  best.invocations = first.invocations;
+  if (!report.first_answer) {
+    ExplanationEntry e;
+    e.pattern = call.pattern;
+    e.constraint = "search";
+    e.holds = true;
+    e.rule = "branch and bound";
+    e.detail = first.status == Plan::Status::kPlanned
+                   ? "the first answer's estimated makespan was " +
+                         Value(first.makespan_s).to_string() + " s"
+                   : "the first answer needed the operator: " +
+                         (first.user_request ? first.user_request->message : first.failure);
+    e.solution = "this plan, " + Value(best.makespan_s).to_string() + " s, found by searching " +
+                 std::to_string(report.nodes) + " nodes";
+    best.explanation.insert(best.explanation.begin(), std::move(e));
+  }
+  best.search = report;
+  for (std::size_t i = 1; i < plans.size(); ++i) {
+    plans[i].explanation.clear();
     best.alternatives.push_back(std::move(plans[i]));
   }
-  best.invocations = invocations;
   return best;
 }
 

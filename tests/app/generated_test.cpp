@@ -104,6 +104,44 @@ TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
   }
 }
 
+// Issue "a plan whenever one exists": `mrs generate --robots 6 --parts 12 --operators 2 --seed 2`.
+// Its second station's first weld cannot be done (the search tries every binding); its parts stay
+// on the welding location. The parts released there later are never counted as their partners:
+// every weld names exactly two parts, and every weld the cell can do is planned.
+TEST(GeneratedCellTest, WeldsNameTwoPartsAndOnlyImpossibleOnesNeedTheOperator) {
+  auto g = two_stations();
+  g.seed = 2;
+  const auto s = load(g);
+  RunOptions o;
+  o.deterministic = true;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+  int welds = 0, planned = 0;
+  for (const auto& t : r->deduced) {
+    if (t.action != "Weld_Metal_Part") continue;
+    ++welds;
+    EXPECT_EQ(t.objects.size(), 2U) << "task " << t.seq;
+  }
+  for (const auto& t : r->tasks) {
+    if (t.task.action != "Weld_Metal_Part" || t.origin == "remainder") continue;
+    if (t.plan.status == planner::Plan::Status::kPlanned) {
+      ++planned;
+      continue;
+    }
+    // A weld that needs the operator is one no binding of the patterns' choices can do.
+    EXPECT_TRUE(t.plan.search.exhausted) << "task " << t.task.seq << ": "
+                                         << t.plan.search.stopped_by;
+    ASSERT_TRUE(t.plan.user_request);
+    EXPECT_NE(t.plan.user_request->message.find("every choice was tried"), std::string::npos)
+        << t.plan.user_request->message;
+  }
+  EXPECT_GE(welds, 5);
+  EXPECT_GE(planned, 4);
+  const auto b = balance(*r);
+  EXPECT_EQ(b.events_unaccounted, 0);
+  EXPECT_EQ(b.tasks_unaccounted, 0);
+}
+
 TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
   const auto s = load(two_stations());
   RunOptions det;

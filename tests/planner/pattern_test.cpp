@@ -342,12 +342,23 @@ TEST(SolverAlternativesTest, OtherValidBindingsAreRankedByEstimatedMakespan) {
   ASSERT_FALSE(plan.alternatives.empty());
   EXPECT_GT(plan.alternatives[0].makespan_s, plan.makespan_s);
   EXPECT_EQ(plan.alternatives[0].steps.front().robot, "far");
+  // The thesis's first answer was "far": the best plan says it is not that one, and why.
+  EXPECT_FALSE(plan.search.first_answer);
+  ASSERT_FALSE(plan.explanation.empty());
+  EXPECT_EQ(plan.explanation.front().constraint, "search");
   SolverOptions none;
   none.alternatives = 0;
-  const Plan first =
+  const Plan best =
       Solver(*set, kin, none).plan(TaskView{"Move_Metal_Part", {"p"}}, Projection(model));
+  EXPECT_EQ(best.steps.front().robot, "near");  // the best plan, no others
+  EXPECT_TRUE(best.alternatives.empty());
+  SolverOptions thesis;
+  thesis.backtrack = false;
+  const Plan first =
+      Solver(*set, kin, thesis).plan(TaskView{"Move_Metal_Part", {"p"}}, Projection(model));
   EXPECT_EQ(first.steps.front().robot, "far");  // the first valid binding, unranked
   EXPECT_TRUE(first.alternatives.empty());
+  EXPECT_TRUE(first.search.first_answer);
 }
 
 TEST(DispatcherTest, TaskKindAndDestinationChooseThePattern) {

@@ -44,6 +44,7 @@ struct Rule {
   std::vector<int> reassign;  ///< variables to advance, first to last (an odometer)
   std::string pattern;        ///< invoke: the pattern
   std::vector<std::pair<std::string, Expr>> bind;  ///< invoke: its inputs
+  std::vector<int> reads;                          ///< invoke: variables its inputs read
   std::string message;                             ///< ask_user; `{?var}` is replaced by the value
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -69,6 +70,19 @@ struct UserRequest {
   std::vector<std::string> chain;
 };
 
+/// How far the search for a plan got (docs/patterns.md, "Backtracking and the best plans").
+struct SearchReport {
+  long nodes = 0;        ///< constraint checks and choices of the branch-and-bound search
+  long plans = 0;        ///< complete plans it found (the same plan found twice counts twice)
+  bool exhausted = true; ///< it went through the whole space (false: the budget ended it)
+  std::string stopped_by;  ///< when not exhausted: "the node budget (N)" or "the time cap (S s)"
+  bool first_answer = true;  ///< the plan is the first answer of the thesis's search
+  /// When no plan exists: the constraint that failed furthest into a plan, and how many branches
+  /// ended at each constraint ("move_object.AgentGoalPos_Clear" -> 12).
+  std::string decided;
+  std::map<std::string, long> dead_ends;
+};
+
 struct Plan {
   enum class Status { kPlanned, kNeedsUser, kFailed };
   Status status = Status::kFailed;
@@ -84,17 +98,34 @@ struct Plan {
   double sequential_s = 0;  ///< estimated: sum of step durations
   /// Other valid plans, cheapest first (each without alternatives or explanation of its own).
   std::vector<Plan> alternatives;
-  /// How many patterns the search invoked (the root included), over every alternative.
+  /// How many patterns the thesis's search invoked (the root included).
   int invocations = 0;
+  SearchReport search;
 };
 
 [[nodiscard]] const char* to_string(Plan::Status s) noexcept;
 
+/// Choices fixed in advance: frame key -> variable -> value (as `Value::to_string` writes it).
+/// A frame's key is its pattern's path from the root: "weld_objects",
+/// "weld_objects/IsObj_1_InPosition>move_object", ...
+using Pins = std::map<std::string, std::map<std::string, std::string>>;
+
 struct SolverOptions {
   int max_depth = 6;           ///< deepest level a repair may invoke
-  int max_invocations = 1000;  ///< patterns one search may invoke before giving up
+  int max_invocations = 1000;  ///< patterns the thesis's search may invoke before giving up
   int alternatives = 3;        ///< how many other plans to keep
-  int max_alternative_searches = 12;
+  /// Search nodes (constraint checks and choices) the branch-and-bound search may visit per
+  /// plan; the best plan found by then is returned. Deterministic.
+  long max_nodes = 20000;
+  /// A wall-clock cap on that search, seconds (0: none). For live sessions; not deterministic.
+  double max_seconds = 0;
+  /// Search beyond the thesis's first answer (backtracking, the best plans). Off: the first
+  /// answer only, as the thesis's solver gives it.
+  bool backtrack = true;
+  /// Called every `progress_every` nodes of a long search (the planner actors log it).
+  std::function<void(const TaskView&, const SearchReport&)> progress;
+  long progress_every = 10000;
+  Pins pins;                     ///< choices fixed in advance (tests, and a plan to rebuild)
   std::set<std::string> bypass;  ///< constraints the operator chose to bypass (if bypassable)
 };
 
