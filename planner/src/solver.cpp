@@ -789,7 +789,7 @@ class Explorer {
     State st{Trace{world, {}, {}, {}}, {}, nullptr, 0, 0};
     auto in = std::make_shared<Inputs>();
     for (const auto& [n, v] : inputs) in->emplace_back(n, std::vector<Value>{v});
-    st.active.push_back(invocation_key(root.name, *in));
+    st.active.push_back(std::hash<std::string>{}(invocation_key(root.name, *in)));
     F f = start(root, std::move(in), 1, root.name, st);
     const Cont leaf = [this](State& s) {
       ++report_.plans;
@@ -826,7 +826,8 @@ class Explorer {
   /// What one branch has built: it is copied where the search branches.
   struct State {
     Trace tr;
-    std::vector<std::string> active;  // signatures of the frames in progress (rule cycles)
+    /// Hashes of the invocation keys of the frames in progress (rule cycles): cheap to copy.
+    std::vector<std::size_t> active;
     std::shared_ptr<const Chosen> chosen;
     long progress = 0;  // constraints that held on the way here
     double makespan_s = 0;
@@ -997,8 +998,8 @@ class Explorer {
   bool holds(const F& f, const ConstraintUse& c, const State& st) {
     ++report_.nodes;
     const EvalContext ctx{st.tr.world, kin_, task_, false};
-    Args args;
-    args.reserve(c.args.size());
+    Args& args = scratch_;  // reused: a check allocates no argument list
+    args.clear();
     for (const auto& a : c.args) {
       if (a.kind == Expr::Kind::kVariable) {
         args.push_back(f.values[static_cast<std::size_t>(a.variable)]);
@@ -1113,7 +1114,7 @@ class Explorer {
       }
       inputs->emplace_back(name, std::move(*v));
     }
-    const std::string signature = invocation_key(c.rule.pattern, *inputs);
+    const std::size_t signature = std::hash<std::string>{}(invocation_key(c.rule.pattern, *inputs));
     if (std::find(st.active.begin(), st.active.end(), signature) != st.active.end() ||
         f.level + 1 > options_.max_depth) {
       dead(f, c.name, st);
@@ -1196,6 +1197,7 @@ class Explorer {
   std::size_t keep_;
   std::optional<std::chrono::steady_clock::time_point> deadline_;
   bool stopped_ = false;
+  Args scratch_;
   using DeadEnd = std::pair<const Pattern*, const std::string*>;
   std::map<DeadEnd, long> dead_ends_;
   DeadEnd decided_{nullptr, nullptr};

@@ -42,6 +42,7 @@ KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t 
     for (const auto& j : arm.model->joints()) {
       if (j.prismatic) bound += std::max(std::abs(j.lower), std::abs(j.upper));
     }
+    index_.emplace(id, static_cast<std::uint32_t>(arms_.size()));
     arms_.push_back({id, std::move(arm), bound});
   }
 }
@@ -56,9 +57,9 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
 
 const Eigen::VectorXd* KinematicsCache::solved(const std::string& robot,
                                                const Eigen::Isometry3d& tool, Key& key) const {
-  std::uint32_t index = 0;
-  while (index < arms_.size() && arms_[index].id != robot) ++index;
-  if (index == arms_.size()) return nullptr;
+  const auto at = index_.find(robot);
+  if (at == index_.end()) return nullptr;
+  const std::uint32_t index = at->second;
   const Arm& arm = arms_[index].arm;
   if ((tool.translation() - arm.base.translation()).norm() > arms_[index].reach_bound_m + 0.01) {
     return nullptr;

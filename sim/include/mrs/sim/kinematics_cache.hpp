@@ -67,6 +67,7 @@ class KinematicsCache final : public core::Kinematics {
   };
 
   std::vector<Entry> arms_;
+  std::unordered_map<std::string, std::uint32_t> index_;  // robot id -> arms_ index
   std::uint64_t seed_;
   mutable std::shared_mutex mu_;
   mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
