@@ -39,8 +39,8 @@ struct RunArgs {
   std::string trace;
   std::string dot;
   int alternatives = 3;
-  long plan_budget = 20000;  ///< search nodes per plan
-  double plan_seconds = 0;   ///< wall-clock cap per plan; 0: none
+  long plan_budget = 20000;                                    ///< search nodes per plan
+  double plan_seconds = 0;                                     ///< wall-clock cap per plan; 0: none
   std::vector<std::pair<std::string, std::uint64_t>> crashes;  ///< --inject-crash ACTOR:N
   std::string operator_io;  ///< "jsonl": a live operator on standard input and output
   bool unpaced = false;     ///< live: as fast as the cell allows instead of the wall clock

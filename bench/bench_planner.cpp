@@ -195,9 +195,11 @@ int main(int argc, char** argv) {
                  m.plan.user_request ? m.plan.user_request->message : m.plan.failure);
       return 1;
     }
-    fmt::print("cell r{}: {} objects, plan {} with {} steps, {} invocations, {} search nodes, {} plans found\n", robots,
-               s.model.objects.size(), planner::to_string(m.plan.status), m.plan.steps.size(),
-               m.plan.invocations, m.plan.search.nodes, m.plan.search.plans);
+    fmt::print(
+        "cell r{}: {} objects, plan {} with {} steps, {} invocations, {} search nodes, {} plans "
+        "found\n",
+        robots, s.model.objects.size(), planner::to_string(m.plan.status), m.plan.steps.size(),
+        m.plan.invocations, m.plan.search.nodes, m.plan.search.plans);
     result(fmt::format("scale_r{}_first_plan_ms", robots), m.first_ms, "ms");
     result(fmt::format("scale_r{}_plans_per_s", robots), m.per_s, "1/s");
     const auto first = measure(s, task, until, 0, seconds);

@@ -149,9 +149,8 @@ Check compound_safe(const Args& a, const EvalContext& c) {
                 [&] {
                   if (!made) return std::string(s.id + " is not a welded composite");
                   return std::string(s.id + " was welded from " + std::to_string(s.parts.size()) +
-                                     " parts, their welding spots " +
-                                     fmt(*s.weld_gap_m * 1000) + " mm apart" +
-                                     (ok ? "" : " (more than 1 cm)"));
+                                     " parts, their welding spots " + fmt(*s.weld_gap_m * 1000) +
+                                     " mm apart" + (ok ? "" : " (more than 1 cm)"));
                 },
                 {s.id});
 }

@@ -74,11 +74,11 @@ struct Run {
   Trace tr;
   std::vector<ExplanationEntry> explanation;
   int invocations = 0;
-  const Pins* pins = nullptr;  ///< choices fixed in advance (a plan the search found, a test's)
-  Pins chosen;                 ///< of each frame that finished: its variables' values
-  std::vector<std::string> chain;   // "pattern.Constraint" of the repairs in progress
+  const Pins* pins = nullptr;      ///< choices fixed in advance (a plan the search found, a test's)
+  Pins chosen;                     ///< of each frame that finished: its variables' values
+  std::vector<std::string> chain;  // "pattern.Constraint" of the repairs in progress
   std::vector<std::string> active;  // signatures of the frames in progress
-  bool explain = true;  // write the explanation (alternatives' searches do not)
+  bool explain = true;              // write the explanation (alternatives' searches do not)
 
   EvalContext ctx() const { return EvalContext{tr.world, kin, task, explain}; }
 };
@@ -261,8 +261,8 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     if (s.kind == StepKind::kMoveTo) {
       duration = kin.travel_time_s(s.robot, rs.tool, s.target);
       if (!std::isfinite(duration)) {
-        return fail(*r.t, s.robot + " cannot reach the target of this move " +
-                              Value(s.target).to_string());
+        return fail(
+            *r.t, s.robot + " cannot reach the target of this move " + Value(s.target).to_string());
       }
     }
     s.start_s = start;
@@ -282,8 +282,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
       case StepKind::kHold:
         break;
       case StepKind::kWeld:
-        tr.world.weld(tr.world.object_index(s.object), tr.world.object_index(s.other),
-                        s.composite);
+        tr.world.weld(tr.world.object_index(s.object), tr.world.object_index(s.other), s.composite);
         break;
     }
     tr.last_of_robot.set(s.robot, s.id);
@@ -840,7 +839,7 @@ class Explorer {
     std::shared_ptr<const Inputs> inputs;
     std::shared_ptr<const Projection> begin;  // the world as the frame began: variables' values
     std::vector<Value> values;
-    std::vector<char> state;                // kUnset, kOne (values[i]) or kDomain (domain[i])
+    std::vector<char> state;  // kUnset, kOne (values[i]) or kDomain (domain[i])
     std::vector<std::vector<Value>> domain;
     std::vector<ChildRange> ranges;
   };
@@ -906,9 +905,8 @@ class Explorer {
       if (g.signature == f.signature) return;  // the same plan by another way
     }
     if (!promising(f.makespan_s)) return;
-    auto at = std::upper_bound(
-        found_.begin(), found_.end(), f.makespan_s,
-        [](double m, const Found& g) { return m < g.makespan_s - 1e-9; });
+    auto at = std::upper_bound(found_.begin(), found_.end(), f.makespan_s,
+                               [](double m, const Found& g) { return m < g.makespan_s - 1e-9; });
     found_.insert(at, std::move(f));
     if (found_.size() > keep_) found_.pop_back();
   }
@@ -1146,10 +1144,9 @@ class Explorer {
       for (int v : deferred) {
         auto& d = g.domain[static_cast<std::size_t>(v)];
         std::erase_if(d, [&](const Value& robot) {
-          return std::any_of(s.tr.steps.begin() + static_cast<std::ptrdiff_t>(begin),
-                             s.tr.steps.end(), [&](const auto& x) {
-                               return robot.is_id() && x->robot == robot.id();
-                             });
+          return std::any_of(
+              s.tr.steps.begin() + static_cast<std::ptrdiff_t>(begin), s.tr.steps.end(),
+              [&](const auto& x) { return robot.is_id() && x->robot == robot.id(); });
         });
         if (d.empty()) {
           dead(g, p.variables[static_cast<std::size_t>(v)].name, s);
@@ -1171,8 +1168,8 @@ class Explorer {
     }
     const std::size_t before = st.tr.steps.size();
     std::vector<std::string> emitted;
-    if (auto e = emit_steps(*f.p, f.level, f.values, f.ranges, kin_, task_, false, st.tr,
-                            emitted)) {
+    if (auto e =
+            emit_steps(*f.p, f.level, f.values, f.ranges, kin_, task_, false, st.tr, emitted)) {
       dead(f, kSteps, st);
       return;
     }
@@ -1298,8 +1295,8 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   // The thesis's search: the candidates in their order, the rules as they are. With `pins`,
   // only the pinned values (a plan the branch-and-bound search found, rebuilt).
   auto search = [&](const Pins& pins, bool explain, Pins* chosen) {
-    Run run{patterns_, kinematics_, task, options_, Trace{world, {}, {}, {}}, {}, 0, &pins, {}, {},
-            {},        explain};
+    Run run{patterns_, kinematics_, task, options_, Trace{world, {}, {}, {}}, {}, 0, &pins,
+            {},        {},          {},   explain};
     Inputs inputs;
     for (const auto& [n, v] : call.inputs) inputs.emplace_back(n, std::vector<Value>{v});
     run.active.push_back(invocation_key(call.pattern, inputs));

@@ -642,9 +642,10 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
     for (const auto& sb : ob.spec.welding_spots) gap = std::min(gap, (pa * sa - pb * sb).norm());
   }
   if (gap > kWeldContactM) {
-    return fail(fmt::format("the welding spots of {} and {} are {:.1f} cm apart (a weld needs "
-                            "them within {:.0f} cm)",
-                            a, b, gap * 100, kWeldContactM * 100));
+    return fail(
+        fmt::format("the welding spots of {} and {} are {:.1f} cm apart (a weld needs "
+                    "them within {:.0f} cm)",
+                    a, b, gap * 100, kWeldContactM * 100));
   }
   Impl::Object c;
   c.body = dBodyCreate(impl_->world);

@@ -50,8 +50,7 @@ std::optional<Eigen::Isometry3d> WorldSnapshot::wireframe_pose(const std::string
   return it->second.wireframe;
 }
 
-std::optional<double> WorldSnapshot::welding_gap(const std::string& a,
-                                                 const std::string& b) const {
+std::optional<double> WorldSnapshot::welding_gap(const std::string& a, const std::string& b) const {
   const auto x = objects_.find(a), y = objects_.find(b);
   if (x == objects_.end() || y == objects_.end()) return std::nullopt;
   // Wireframes in each other's place (their inscribed spheres meet) are not a pair: the solids

@@ -129,8 +129,8 @@ TEST(GeneratedCellTest, WeldsNameTwoPartsAndOnlyImpossibleOnesNeedTheOperator) {
       continue;
     }
     // A weld that needs the operator is one no binding of the patterns' choices can do.
-    EXPECT_TRUE(t.plan.search.exhausted) << "task " << t.task.seq << ": "
-                                         << t.plan.search.stopped_by;
+    EXPECT_TRUE(t.plan.search.exhausted)
+        << "task " << t.task.seq << ": " << t.plan.search.stopped_by;
     ASSERT_TRUE(t.plan.user_request);
     EXPECT_NE(t.plan.user_request->message.find("every choice was tried"), std::string::npos)
         << t.plan.user_request->message;

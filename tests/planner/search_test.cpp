@@ -147,8 +147,10 @@ BruteForce brute_force(const Cell& cell, const Assembly& as, const Projection& w
             for (const auto& clear : clears) {
               Pins pins;
               pins[kRoot] = {{"?agent", torch.robot}, {"?end_effector", torch.tool}};
-              pins[kPart1] = {{"?agent", p1.robot}, {"?end_effector", p1.tool}, {"?grip_point", g1}};
-              pins[kPart2] = {{"?agent", p2.robot}, {"?end_effector", p2.tool}, {"?grip_point", g2}};
+              pins[kPart1] = {
+                  {"?agent", p1.robot}, {"?end_effector", p1.tool}, {"?grip_point", g1}};
+              pins[kPart2] = {
+                  {"?agent", p2.robot}, {"?end_effector", p2.tool}, {"?grip_point", g2}};
               if (!clear.place.empty()) {
                 for (const auto& k : {kPart1 + kBlocked, kPart2 + kBlocked}) {
                   pins[k] = {{"?agent", clear.pick.robot},
@@ -241,9 +243,10 @@ TEST(PlanSearchTest, FindsAPlanExactlyWhenOneExistsAndTheBestMakespan) {
   ASSERT_TRUE(cs.kinematics);
   oracle(Cell{std::move(cs.scenario), std::move(cs.kinematics)}, "case study, grips reversed",
          tally);
-  std::printf("%d welds, %d can be planned; the first answer needed the operator in %d, was "
-              "slower than the best in %d\n",
-              tally.tasks, tally.planned, tally.first_answer_failed, tally.better_than_first);
+  std::printf(
+      "%d welds, %d can be planned; the first answer needed the operator in %d, was "
+      "slower than the best in %d\n",
+      tally.tasks, tally.planned, tally.first_answer_failed, tally.better_than_first);
   EXPECT_GT(tally.planned, 0);
   EXPECT_GT(tally.tasks, tally.planned);  // and some cannot be planned
   EXPECT_GT(tally.first_answer_failed, 0);
@@ -313,7 +316,7 @@ TEST(PlanSearchTest, IsCompoundSafeReadsTheRecordOfTheWeld) {
   };
   EXPECT_TRUE(check({"a", "b"}, 0.0004));
   EXPECT_TRUE(check({"a", "b"}, 0.01));
-  EXPECT_FALSE(check({"a", "b"}, 0.02));         // the spots did not meet
+  EXPECT_FALSE(check({"a", "b"}, 0.02));          // the spots did not meet
   EXPECT_FALSE(check({"a", "b"}, std::nullopt));  // no weld made it
   EXPECT_FALSE(check({}, 0.0));                   // not a composite
 }

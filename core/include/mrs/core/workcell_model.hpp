@@ -74,7 +74,7 @@ struct ObjectSpec {
   /// welded them (the simulation's record; the planner's own projected welds have the planned
   /// gap). None: no weld made it.
   std::optional<double> weld_gap_m;
-  bool fixed = false;              ///< part of the cell (a pallet): never moved, never blocks
+  bool fixed = false;  ///< part of the cell (a pallet): never moved, never blocks
   // State of the instant.
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();       ///< the solid (physical) body
   Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();  ///< the operator's intent

@@ -72,10 +72,10 @@ struct UserRequest {
 
 /// How far the search for a plan got (docs/patterns.md, "Backtracking and the best plans").
 struct SearchReport {
-  long nodes = 0;        ///< constraint checks and choices of the branch-and-bound search
-  long plans = 0;        ///< complete plans it found (the same plan found twice counts twice)
-  bool exhausted = true; ///< it went through the whole space (false: the budget ended it)
-  std::string stopped_by;  ///< when not exhausted: "the node budget (N)" or "the time cap (S s)"
+  long nodes = 0;            ///< constraint checks and choices of the branch-and-bound search
+  long plans = 0;            ///< complete plans it found (the same plan found twice counts twice)
+  bool exhausted = true;     ///< it went through the whole space (false: the budget ended it)
+  std::string stopped_by;    ///< when not exhausted: "the node budget (N)" or "the time cap (S s)"
   bool first_answer = true;  ///< the plan is the first answer of the thesis's search
   /// When no plan exists: the constraint that failed furthest into a plan, and how many branches
   /// ended at each constraint ("move_object.AgentGoalPos_Clear" -> 12).

@@ -46,7 +46,7 @@ class WorldSnapshot final : public core::WorldQuery {
   struct Object {
     Eigen::Isometry3d solid;
     Eigen::Isometry3d wireframe;
-    Workcell::Box box;  ///< in the object's frame
+    Workcell::Box box;                           ///< in the object's frame
     std::vector<Eigen::Vector3d> welding_spots;  ///< in the object's frame
   };
   /// Everything in the picture, by id (what a viewer draws).
