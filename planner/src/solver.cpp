@@ -1322,7 +1322,11 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   };
   Pins first_pins;
   Plan first = search(options_.pins, true, &first_pins);
-  if (!options_.backtrack) return first;
+  if (!options_.backtrack) {
+    first.search.exhausted = false;  // nothing beyond the first answer was searched
+    first.search.stopped_by = "backtracking off";
+    return first;
+  }
 
   // Backtracking and the best plans: branch and bound over every joint choice, bounded by the
   // best `alternatives + 1` makespans so far; the first answer counts as found.
