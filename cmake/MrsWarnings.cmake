@@ -26,6 +26,12 @@ if(MRS_SANITIZE)
   target_compile_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
   target_link_options(mrs_build_flags INTERFACE -fsanitize=${_mrs_san})
+  # Line tables and function names only by default (-g1; the last -g on the command line wins):
+  # what a sanitizer's report and a backtrace print, for a quarter less compile time than -g on
+  # the Asio, Beast and Eigen headers (planner/src/solver.cpp under ASan: 57 s with -g, 43 s with
+  # -g1). -DMRS_SANITIZE_DEBUG_INFO=-g gives a debugger the variables again.
+  set(MRS_SANITIZE_DEBUG_INFO "-g1" CACHE STRING "Debug information of the sanitizer builds")
+  target_compile_options(mrs_build_flags INTERFACE ${MRS_SANITIZE_DEBUG_INFO})
   if("address" IN_LIST MRS_SANITIZE)
     # Under ASan, Eigen stops trusting glibc's 16-byte malloc alignment and over-allocates by
     # hand, while liborocos-kdl (built without ASan) frees Eigen blocks with plain free():
