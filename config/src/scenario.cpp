@@ -171,7 +171,7 @@ class ScenarioReader {
     if (const auto tools = n["tools"]; tools && tools.IsSequence()) {
       for (const auto& t : tools) tool(t, spec);
     } else if (tools) {
-      r_.error(tools, "tools must be a list of {name, kind, processes, max_object_m}");
+      r_.error(tools, "tools must be a list of {name, kind, processes, max_object_m, tcp}");
     }
     for (const auto& [cap, tool_kind] :
          {std::pair{"grasp", "gripper"}, std::pair{"weld", "welding_torch"}}) {
@@ -191,6 +191,11 @@ class ScenarioReader {
         const auto tip_link = r_.text(n, "tip_link", false);
         auto m = sim::RobotModel::load(path, base_link.empty() ? "base_link" : base_link,
                                        tip_link.empty() ? "tool0" : tip_link);
+        // The tools' centre point: MRS plans one tool frame per robot (no tool changer), so
+        // the tools of a robot that declare one agree on it.
+        if (m && !spec.tools.empty() &&
+            !spec.tools.front().tcp.isApprox(Eigen::Isometry3d::Identity()))
+          m->mount_tool(spec.tools.front().name + "_tcp", spec.tools.front().tcp);
         if (!m) {
           r_.error(n["urdf"], "robot " + spec.id + ": the URDF cannot be used:");
           for (const auto& d : m.error().items()) r_.diagnostics().add(d);
@@ -222,10 +227,10 @@ class ScenarioReader {
 
   void tool(const YAML::Node& t, core::RobotSpec& spec) {
     if (!t.IsMap()) {
-      r_.error(t, "a tool is {name, kind: gripper|welding_torch, processes, max_object_m}");
+      r_.error(t, "a tool is {name, kind: gripper|welding_torch, processes, max_object_m, tcp}");
       return;
     }
-    r_.check_keys(t, {"name", "kind", "processes", "max_object_m"}, "a tool");
+    r_.check_keys(t, {"name", "kind", "processes", "max_object_m", "tcp"}, "a tool");
     core::ToolSpec tool;
     tool.name = r_.text(t, "name");
     tool.kind = r_.text(t, "kind");
@@ -241,6 +246,13 @@ class ScenarioReader {
     if (tool.max_object_m <= 0) r_.error(t["max_object_m"], "max_object_m must be > 0");
     if (spec.tool(tool.name))
       r_.error(t["name"], "robot " + spec.id + " has two tools named '" + tool.name + "'");
+    tool.tcp = pose(t, "tcp", false);
+    if (!spec.tools.empty() && !tool.tcp.isApprox(spec.tools.front().tcp, 1e-9)) {
+      r_.error(t["tcp"] ? t["tcp"] : t,
+               "robot " + spec.id + ": tool '" + tool.name +
+                   "' has another tool centre point than '" + spec.tools.front().name +
+                   "'; MRS plans one tool frame per robot, so its tools declare the same tcp");
+    }
     spec.tools.push_back(std::move(tool));
   }
 

@@ -219,6 +219,15 @@ RobotModel::RobotModel(RobotModel&&) noexcept = default;
 RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
 RobotModel::~RobotModel() = default;
 
+void RobotModel::mount_tool(const std::string& name, const Eigen::Isometry3d& tcp) {
+  KDL::Frame f;
+  for (unsigned r = 0; r < 3; ++r) {
+    for (unsigned c = 0; c < 3; ++c) f.M(r, c) = tcp.linear()(r, c);
+    f.p[r] = tcp.translation()[r];
+  }
+  impl_->chain.addSegment(KDL::Segment(name, KDL::Joint(name + "_mount", KDL::Joint::None), f));
+}
+
 const std::string& RobotModel::name() const noexcept { return impl_->name; }
 std::size_t RobotModel::dof() const noexcept { return impl_->joints.size(); }
 const std::vector<JointInfo>& RobotModel::joints() const noexcept { return impl_->joints; }

@@ -110,6 +110,25 @@ TEST(ScenarioCheckTest, DanglingReferences) {
       << out.out;
 }
 
+TEST(ScenarioCheckTest, ToolCentrePointsThatDisagreeOrAreNotPoses) {
+  auto text = shipped_text();
+  replace(text, "tools: [{name: gripper_1, kind: gripper, max_object_m: 0.5}]",
+          "tools: [{name: gripper_1, kind: gripper, tcp: {xyz: [0, 0, 0.1]}},\n"
+          "            {name: gripper_1b, kind: gripper, tcp: {xyz: [0, 0, 0.2]}}]");
+  replace(text, "tools: [{name: torch, kind: welding_torch, processes: [arc]}]",
+          "tools: [{name: torch, kind: welding_torch, processes: [arc], tcp: [0, 0, 0.1]}]");
+  const auto path = write("bad_tcp.yaml", text);
+  const auto out = run_mrs("check " + path);
+  EXPECT_EQ(out.exit_code, 2);
+  EXPECT_NE(out.out.find("bad_tcp.yaml:19:"), std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("tool 'gripper_1b' has another tool centre point than 'gripper_1'"),
+            std::string::npos)
+      << out.out;
+  EXPECT_NE(out.out.find("tcp is {xyz: [x, y, z] (m), rpy: [roll, pitch, yaw] (rad)}"),
+            std::string::npos)
+      << out.out;
+}
+
 TEST(ScenarioCheckTest, BadFaults) {
   const std::string faults =
       "faults:\n"

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <numbers>
+#include <random>
 
 #include "sim/robot_checks.hpp"
 #include "test_data.hpp"
@@ -47,6 +49,34 @@ TEST(RobotModelTest, ASmallGoodArmLoadsWithItsLimits) {
   EXPECT_DOUBLE_EQ(robot->joints()[1].max_velocity, 2.0);
   const auto home = robot->forward(Eigen::VectorXd::Zero(2));
   EXPECT_NEAR(home.translation().z(), 0.5, 1e-12);
+}
+
+// A tool centre point declared past the URDF's tip: forward and inverse kinematics answer for
+// it, and the chain ends in the tool (the simulation's last capsule).
+TEST(RobotModelTest, AMountedToolMovesTheToolFrameToItsCentrePoint) {
+  auto flange = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
+  auto tooled = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
+  ASSERT_TRUE(flange && tooled);
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+  tcp.translation() = Eigen::Vector3d(0, 0, 0.15);
+  tcp.linear() =
+      Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  tooled->mount_tool("gripper", tcp);
+  EXPECT_EQ(tooled->dof(), flange->dof());
+  EXPECT_EQ(tooled->segment_names().back(), "gripper");
+  EXPECT_EQ(tooled->segment_names().size(), flange->segment_names().size() + 1);
+  Eigen::VectorXd q(6);
+  q << 0.3, -0.4, 0.5, 0.2, 0.6, -0.1;
+  const Eigen::Isometry3d expected = flange->forward(q) * tcp;
+  const Eigen::Isometry3d got = tooled->forward(q);
+  EXPECT_LT((got.translation() - expected.translation()).norm(), 1e-9);
+  EXPECT_TRUE(got.linear().isApprox(expected.linear(), 1e-9));
+  // The tool's x axis is the flange's z axis, 15 cm out.
+  EXPECT_LT((got.linear().col(0) - flange->forward(q).linear().col(2)).norm(), 1e-9);
+  std::mt19937_64 rng(7);
+  const auto back = tooled->inverse(got, Eigen::VectorXd::Zero(6), rng);
+  ASSERT_TRUE(back);
+  EXPECT_LT((tooled->forward(*back).translation() - got.translation()).norm(), 1e-3);
 }
 
 TEST(RobotModelTest, WhatUrdfdomLetsThroughIsReportedByName) {

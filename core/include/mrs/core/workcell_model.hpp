@@ -24,6 +24,9 @@ struct ToolSpec {
   std::vector<std::string> processes;
   /// The largest object (longest side) the tool may carry safely.
   double max_object_m = 1.0;
+  /// The tool centre point in the frame of the URDF's tip link (identity: the tip is the TCP).
+  /// Tool poses everywhere in MRS are TCP poses, x pointing out of the tool.
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
 };
 
 struct RobotSpec {

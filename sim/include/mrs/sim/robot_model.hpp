@@ -51,6 +51,12 @@ class RobotModel {
   RobotModel& operator=(const RobotModel&) = delete;
   ~RobotModel();
 
+  /// Puts the tool centre point at `tcp` past the chain's tip link, as a robot controller's
+  /// tool frame does (a vendor URDF ends at the flange): a fixed segment named `name` is
+  /// appended, so forward(), inverse() and segment_frames() answer for the TCP from then on and
+  /// the arm's last capsule is the tool itself. Before the model is shared.
+  void mount_tool(const std::string& name, const Eigen::Isometry3d& tcp);
+
   [[nodiscard]] const std::string& name() const noexcept;
   [[nodiscard]] std::size_t dof() const noexcept;
   [[nodiscard]] const std::vector<JointInfo>& joints() const noexcept;
