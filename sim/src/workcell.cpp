@@ -50,7 +50,7 @@ struct Workcell::Impl {
   struct GeomInfo {
     enum class Kind { kFloor, kObject, kArm } kind;
     std::string owner;  // object id or robot id
-    int link = -1;
+    int link = -1;      // the capsule's place along its arm (0 at the base)
     std::string link_name;
     bool tool = false;
     std::uint64_t serial = 0;  // creation order: the order pairs are handled in
@@ -533,6 +533,7 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
   r.model = std::move(model);
   r.base = base;
   const auto names = r.model->segment_names();
+  int ordinal = 0;  // links count along the capsules: a wrist's empty segments are no distance
   for (const auto& c : arm_capsules(*r.model)) {
     Impl::ArmLink l;
     // A geom without a body: ODE's stepper never sees the arms (they are placed, not simulated).
@@ -540,9 +541,8 @@ core::Status Workcell::add_robot(const std::string& id, std::shared_ptr<const Ro
     l.segment = static_cast<int>(c.segment);
     l.length = c.length_m;
     const bool tool = c.segment + 1 == names.size();
-    l.info = std::make_unique<Impl::GeomInfo>(
-        Impl::GeomInfo{Impl::GeomInfo::Kind::kArm, id, static_cast<int>(c.segment),
-                       names[c.segment], tool, impl_->next_serial++});
+    l.info = std::make_unique<Impl::GeomInfo>(Impl::GeomInfo{
+        Impl::GeomInfo::Kind::kArm, id, ordinal++, names[c.segment], tool, impl_->next_serial++});
     impl_->static_dirty = true;
     dGeomSetData(l.geom, l.info.get());
     r.links.push_back(std::move(l));

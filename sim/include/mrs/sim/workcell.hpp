@@ -14,8 +14,9 @@ namespace mrs::sim {
 
 /// The physical workcell in ODE: objects as rigid boxes with mass on a floor (z = 0), robots
 /// as kinematic arms driven from forward kinematics (a capsule along each link of the chain,
-/// 5 cm radius, 3 cm for the tool), grasp/release/weld. Links within two of each other on the
-/// same arm never collide (they meet at joints); nor do an arm's first two links and the floor.
+/// 5 cm radius, 3 cm for the tool), grasp/release/weld. Capsules within two of each other on
+/// the same arm never collide (they meet at joints; a wrist's segments of no length have no
+/// capsule and put no distance between them); nor do an arm's first two capsules and the floor.
 ///
 /// Every object has a *solid* pose (the physics) and a *wireframe* pose (the operator's intent,
 /// which never collides). Not thread-safe, like ODE itself: one actor (one strand) owns a
