@@ -44,7 +44,7 @@ std::optional<std::pair<std::string, std::uint64_t>> parse_crash(const std::stri
 
 /// How far the planner searches for each plan (docs/patterns.md, "Backtracking and the best
 /// plans").
-void add_plan_budget(CLI::App& cmd, long& nodes, double& seconds) {
+void add_plan_budget(CLI::App& cmd, long& nodes, double& seconds, bool& no_arm_check) {
   cmd.add_option("--plan-budget", nodes,
                  "Search nodes per plan: past the thesis's first answer the planner backtracks "
                  "over every choice for a plan, and the best ones, until it has searched them all "
@@ -55,6 +55,10 @@ void add_plan_budget(CLI::App& cmd, long& nodes, double& seconds) {
                  "A wall-clock cap on that search per plan (0: none; not deterministic)")
       ->check(CLI::Range(0.0, 3600.0))
       ->default_val(seconds);
+  cmd.add_flag("--no-arm-check", no_arm_check,
+               "Plan without checking the arms' links along each motion against the other "
+               "robots' (only the tools are kept apart); the simulation still stops an arm that "
+               "touches something");
 }
 
 void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) {
@@ -87,7 +91,7 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
   run->add_option("--alternatives", a.alternatives, "Other plans to keep per task, ranked by cost")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
-  add_plan_budget(*run, a.plan_budget, a.plan_seconds);
+  add_plan_budget(*run, a.plan_budget, a.plan_seconds, a.no_arm_check);
   auto* live =
       run->add_option(
              "--operator", a.operator_io,
@@ -166,7 +170,7 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
   serve->add_option("--alternatives", a.alternatives, "Other plans to keep per task")
       ->check(CLI::Range(0, 20))
       ->default_val(3);
-  add_plan_budget(*serve, a.plan_budget, a.plan_seconds);
+  add_plan_budget(*serve, a.plan_budget, a.plan_seconds, a.no_arm_check);
   serve->add_flag("--approve", a.approve,
                   "Every plan waits for an operator's approval (its alternatives are shown)");
   serve

@@ -41,6 +41,7 @@ struct RunArgs {
   int alternatives = 3;
   long plan_budget = 20000;                                    ///< search nodes per plan
   double plan_seconds = 0;                                     ///< wall-clock cap per plan; 0: none
+  bool no_arm_check = false;                                   ///< --no-arm-check
   std::vector<std::pair<std::string, std::uint64_t>> crashes;  ///< --inject-crash ACTOR:N
   std::string operator_io;  ///< "jsonl": a live operator on standard input and output
   bool unpaced = false;     ///< live: as fast as the cell allows instead of the wall clock
@@ -66,6 +67,7 @@ struct ServeArgs {
   int alternatives = 3;
   long plan_budget = 20000;
   double plan_seconds = 1.0;
+  bool no_arm_check = false;
   bool approve = false;
   int max_attempts = 3;
   std::string report;

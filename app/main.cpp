@@ -59,6 +59,7 @@ int run(const RunArgs& a) {
   o.solver.alternatives = a.alternatives;
   o.solver.max_nodes = a.plan_budget;
   o.solver.max_seconds = a.plan_seconds;
+  o.solver.check_arms = !a.no_arm_check;
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   for (const auto& [actor, n] : a.crashes) o.crashes.push_back({actor, n});
@@ -124,6 +125,7 @@ int serve(const ServeArgs& a) {
   o.solver.alternatives = a.alternatives;
   o.solver.max_nodes = a.plan_budget;
   o.solver.max_seconds = a.plan_seconds;
+  o.solver.check_arms = !a.no_arm_check;
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   o.live = &srv;

@@ -5,6 +5,7 @@ add_library(mrs_planner
   src/planner_actors.cpp
   src/projection.cpp
   src/solver.cpp
+  src/arms.cpp
   src/value.cpp)
 add_library(mrs::planner ALIAS mrs_planner)
 target_include_directories(mrs_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

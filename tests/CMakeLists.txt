@@ -15,6 +15,7 @@ add_executable(mrs_tests
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
   sim/robot_model_test.cpp
+  sim/arm_check_test.cpp
   sim/determinism_test.cpp
   sim/execution_test.cpp
   sim/workcell_test.cpp
@@ -59,9 +60,10 @@ gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 add_executable(mrs_corpus_tests
   corpus/mcc_test.cpp
   corpus/pnml_dialects_test.cpp
-  corpus/industrial_urdf_test.cpp)
+  corpus/industrial_urdf_test.cpp
+  corpus/industrial_case_study_test.cpp)
 target_include_directories(mrs_corpus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_corpus_tests PRIVATE mrs::deduction mrs::sim spdlog::spdlog
+target_link_libraries(mrs_corpus_tests PRIVATE mrs::deduction mrs::sim mrs::config mrs::session spdlog::spdlog
   GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
 target_compile_definitions(mrs_corpus_tests PRIVATE ${MRS_TEST_DEFINITIONS})
 add_dependencies(mrs_corpus_tests mrs)
@@ -91,7 +93,10 @@ target_include_directories(mrs_serve_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_serve_tests PRIVATE mrs::serve mrs::session mrs::config Boost::boost
   Threads::Threads spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
 target_compile_definitions(mrs_serve_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" DISCOVERY_TIMEOUT 60)
+# Not beside a browser test: with the fifty-client test running next to them, a browser test
+# now and then timed out on two cores under ASan (a drag not taken in 30 s); alone they pass.
+gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" RESOURCE_LOCK browser
+  DISCOVERY_TIMEOUT 60)
 
 # The page in Debian's Chromium, driven by playwright-core (tests/web): `mrs serve` as a user
 # runs it, real mouse events, screenshots into build/<preset>/web-screens. They skip (77) when

@@ -96,7 +96,7 @@ PatternPlannerActor::PatternPlannerActor(std::shared_ptr<const PatternSlot> patt
 
 void PatternPlannerActor::on(PlanPattern p) {
   const TaskView view{p.request.task.action, p.request.task.objects, p.request.bypass,
-                      p.request.bypassed_by};
+                      p.request.bypassed_by, p.request.keep_apart};
   const auto set = patterns_->current();
   Plan plan = set->solver.plan(p.call, view, Projection(p.request.world));
   p.reply_to.send(Planned{std::move(p.request), std::move(plan)});

@@ -1,5 +1,7 @@
 #include "mrs/planner/solver.hpp"
 
+#include "arms.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -790,17 +792,30 @@ class Explorer {
     for (const auto& [n, v] : inputs) in->emplace_back(n, std::vector<Value>{v});
     st.active.push_back(std::hash<std::string>{}(invocation_key(root.name, *in)));
     F f = start(root, std::move(in), 1, root.name, st);
-    const Cont leaf = [this](State& s) {
+    const Cont leaf = [this, &root, &world](State& s) {
       ++report_.plans;
       if (!promising(s.makespan_s)) return;
+      // The arms along the plan: orderings make it longer, or no order keeps them apart.
+      auto steps = s.tr.copy_steps();
+      ArmsCleared cleared;
+      if (options_.check_arms || !task_.keep_apart.empty())
+        cleared = clear_arms(steps, world, kin_, task_.keep_apart, options_.check_arms);
+      report_.arm_checks += cleared.checks;
+      if (cleared.failure) {
+        dead_at(&root, kArms, s.progress + 1);  // a whole plan: furthest of all
+        return;
+      }
+      double makespan = 0;
+      for (const auto& x : steps) makespan = std::max(makespan, x.end_s);
+      if (!promising(makespan)) return;
       std::string sig;
-      for (const auto& x : s.tr.steps) sign(sig, *x);
+      for (const auto& x : steps) sign(sig, x);
       Pins pins;
       for (const Chosen* c = s.chosen.get(); c; c = c->next.get()) {
         auto& frame = pins[c->key];
         for (const auto& [var, value] : c->values) frame.emplace(var, value.to_string());
       }
-      offer(Found{s.makespan_s, std::move(pins), std::move(sig)});
+      offer(Found{makespan, std::move(pins), std::move(sig)});
     };
     go(f, 0, -1, st, leaf);
     report_.exhausted = !stopped_;
@@ -886,14 +901,18 @@ class Explorer {
   /// A branch ended at `what` (a constraint's or a variable's name, or kSteps: both live as
   /// long as the patterns). Counted by address; named in report().
   void dead(const F& f, const std::string& what, const State& st) {
-    const DeadEnd at{f.p, &what};
+    dead_at(f.p, what, st.progress);
+  }
+  void dead_at(const Pattern* p, const std::string& what, long progress) {
+    const DeadEnd at{p, &what};
     ++dead_ends_[at];
-    if (st.progress > furthest_ || !decided_.first) {
-      furthest_ = st.progress;
+    if (progress > furthest_ || !decided_.first) {
+      furthest_ = progress;
       decided_ = at;
     }
   }
   static inline const std::string kSteps = "steps";
+  static inline const std::string kArms = "ArmsClear";
 
   /// Whether a branch whose schedule already takes `makespan_s` can still make the list.
   [[nodiscard]] bool promising(double makespan_s) const {
@@ -1214,6 +1233,15 @@ void finish_times(Plan& p) {
   }
 }
 
+/// The joint values each move is planned with (the configurations the arms were checked in):
+/// the executing robot is sent them.
+void with_joints(Plan& p, const core::Kinematics& kin) {
+  for (auto& s : p.steps) {
+    if (s.kind != StepKind::kMoveTo) continue;
+    if (auto q = kin.joints(s.robot, s.target)) s.joints = std::move(*q);
+  }
+}
+
 std::string signature(const Plan& p) {
   std::string out;
   for (const auto& s : p.steps) sign(out, s);
@@ -1320,9 +1348,54 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     if (chosen) *chosen = std::move(run.chosen);
     return p;
   };
+  // The arms along a plan the search made: orderings where two would meet (explained), or the
+  // operator's request when no order keeps them apart.
+  long arm_checks = 0;
+  auto clear = [&](Plan& p) {
+    if (p.status != Plan::Status::kPlanned) return;
+    if (!options_.check_arms && task.keep_apart.empty()) return;
+    auto cleared = clear_arms(p.steps, world, kinematics_, task.keep_apart, options_.check_arms);
+    arm_checks += cleared.checks;
+    if (cleared.failure) {
+      UserRequest u;
+      u.pattern = call.pattern;
+      u.constraint = "ArmsClear";
+      u.objects = task.objects;
+      u.message = "the arms would collide: " + *cleared.failure;
+      ExplanationEntry e;
+      e.pattern = call.pattern;
+      e.constraint = "ArmsClear";
+      e.holds = false;
+      e.detail = *cleared.failure;
+      e.rule = "ask_user";
+      e.solution = "no order of the motions keeps the arms apart";
+      p.explanation.push_back(std::move(e));
+      p.status = Plan::Status::kNeedsUser;
+      p.user_request = std::move(u);
+      p.steps.clear();
+      p.tree = PlanNode{};
+      p.tree.pattern = call.pattern;
+      finish_times(p);
+      return;
+    }
+    for (auto& o : cleared.added) {
+      ExplanationEntry e;
+      e.pattern = call.pattern;
+      e.constraint = "ArmsClear";
+      e.holds = true;
+      e.detail = std::move(o.why);
+      e.rule = "order";
+      e.solution = o.step + " waits for " + o.waits_for;
+      p.explanation.push_back(std::move(e));
+    }
+    finish_times(p);
+  };
   Pins first_pins;
   Plan first = search(options_.pins, true, &first_pins);
+  clear(first);
   if (!options_.backtrack) {
+    first.search.arm_checks = arm_checks;
+    with_joints(first, kinematics_);
     first.search.exhausted = false;  // nothing beyond the first answer was searched
     first.search.stopped_by = "backtracking off";
     return first;
@@ -1352,9 +1425,11 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
       for (const auto& [var, value] : vars) pins[key][var] = value;
     }
     Plan p = search(pins, plans.empty(), nullptr);
+    clear(p);
     if (p.status != Plan::Status::kPlanned) continue;  // (not expected: the same checks)
     plans.push_back(std::move(p));
   }
+  report.arm_checks += arm_checks;
   if (plans.empty()) {
     // No plan in the space searched: the first answer's request, and how far the search got.
     first.search = report;
@@ -1387,8 +1462,10 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     best.explanation.insert(best.explanation.begin(), std::move(e));
   }
   best.search = report;
+  with_joints(best, kinematics_);
   for (std::size_t i = 1; i < plans.size(); ++i) {
     plans[i].explanation.clear();
+    with_joints(plans[i], kinematics_);
     best.alternatives.push_back(std::move(plans[i]));
   }
   return best;

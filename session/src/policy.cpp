@@ -364,7 +364,7 @@ void Policy::start_planning(Task& t, Commands& out) {
   for (auto& r : reloads_) {
     if (r.applied && r.from_task == 0) r.from_task = t.desc.seq;
   }
-  out.push_back(PlanCmd{t.desc, t.bypass, t.bypassed_by});
+  out.push_back(PlanCmd{t.desc, t.bypass, t.bypassed_by, t.keep_apart});
   notify(t, t.attempts ? fmt::format("planning again (attempt {})", t.attempts + 1) : "planning",
          out);
 }
@@ -564,6 +564,11 @@ void Policy::handle(sim::ExecutionReport e, double now_s, Commands& out) {
     return;
   }
   spdlog::warn("execution of task {} failed: {}", t.desc.seq, e.failure);
+  // Two arms that touched: the next plan keeps their motions apart in time.
+  for (const auto& s : e.steps) {
+    if (s.outcome.ok || s.outcome.touched_robot.empty()) continue;
+    t.keep_apart.insert(std::minmax(s.robot, s.outcome.touched_robot));
+  }
   const auto key = failure_key(plan, e);
   const bool repeat = key == t.last_failure;
   t.last_failure = key;

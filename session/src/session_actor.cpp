@@ -33,6 +33,7 @@ std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
     p.kind = primitive_kind(s.kind);
     p.object = s.object;
     p.target = s.target;
+    p.joints = s.joints;
     p.other = s.other;
     p.composite = s.composite;
     p.duration_s = s.duration_s;
@@ -251,7 +252,7 @@ void SessionActor::carry_out(Command& cmd) {
                 }
                 w_->planner.send(planner::PlanTask{
                     std::move(c.task), std::make_shared<const core::WorkcellModel>(std::move(*m)),
-                    std::move(c.bypass), std::move(c.bypassed_by)});
+                    std::move(c.bypass), std::move(c.bypassed_by), std::move(c.keep_apart)});
               });
         } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
           // A plan not made just now (approved later, the rest of a plan) is covered by a

@@ -13,6 +13,10 @@ namespace mrs::sim {
 namespace {
 
 constexpr double kDefaultJointSpeed = 1.0;  // rad/s or m/s, when the URDF gives no limit
+// A planned configuration is used when it puts the tool this close to the target (the planner
+// solves a pose quantized to 0.5 mm and about 0.001 per quaternion component).
+constexpr double kPlannedPoseToleranceM = 0.001;
+constexpr double kPlannedPoseToleranceRad = 0.01;
 
 }  // namespace
 
@@ -240,7 +244,23 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
         const auto& model = world_->model(p.robot);
         const Eigen::Isometry3d in_base = world_->base(p.robot).inverse() * prim.target;
         const Eigen::VectorXd& q = world_->joints(p.robot);
-        auto goal = model.inverse(in_base, q, ik_rng_);
+        // The planner's configuration, when it puts the tool where the target says (its
+        // collision check was made in it); else a solution from where the arm is.
+        std::optional<Eigen::VectorXd> goal;
+        if (prim.joints.size() == q.size()) {
+          const Eigen::Isometry3d got = model.forward(prim.joints);
+          const double dp = (got.translation() - in_base.translation()).norm();
+          const double da = Eigen::AngleAxisd(got.linear().transpose() * in_base.linear()).angle();
+          bool inside = true;
+          for (std::size_t j = 0; j < model.dof(); ++j) {
+            const auto& limit = model.joints()[j];
+            const double v = prim.joints[static_cast<Eigen::Index>(j)];
+            inside = inside && v >= limit.lower - 1e-9 && v <= limit.upper + 1e-9;
+          }
+          if (inside && dp <= kPlannedPoseToleranceM && da <= kPlannedPoseToleranceRad)
+            goal = prim.joints;
+        }
+        if (!goal) goal = model.inverse(in_base, q, ik_rng_);
         if (!goal) {
           reply(false, what + ": no inverse kinematics solution for the target (unreachable)");
           return;
@@ -286,11 +306,12 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   }
 }
 
-void SimulationActor::finish(Active& a, bool ok, std::string reason,
-                             std::optional<Composite> made) {
+void SimulationActor::finish(Active& a, bool ok, std::string reason, std::optional<Composite> made,
+                             std::string touched_robot) {
   if (a.coordinated) gate_.add(Pause::kOutcomeUnread, 1);
   if (ok) completed(a.robot);
-  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made)});
+  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made),
+                             std::move(touched_robot)});
 }
 
 void SimulationActor::completed(const std::string& robot) {
@@ -335,9 +356,11 @@ void SimulationActor::on(Advance) {
     for (const auto& c : world_->collisions()) {
       for (auto it = active_.begin(); it != active_.end(); ++it) {
         if (it->robot != c.robot || !it->motion) continue;
+        const auto slash = c.other.find('/');  // "robot_x/link_y": another arm
         finish(*it, false,
                fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot, c.link,
-                           c.other, t));
+                           c.other, t),
+               std::nullopt, slash == std::string::npos ? "" : c.other.substr(0, slash));
         active_.erase(it);
         break;
       }

@@ -1,11 +1,13 @@
 #include "mrs/sim/kinematics_cache.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <random>
 
 #include "mrs/sim/execution.hpp"
+#include "mrs/sim/workcell.hpp"
 
 namespace mrs::sim {
 namespace {
@@ -16,6 +18,43 @@ constexpr double kRotationStep = 0.001;   // per quaternion component
 std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
   h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
   return h;
+}
+
+// Closest distance between the segments [p1, q1] and [p2, q2] (the textbook clamped solution
+// of the two-parameter least-squares problem).
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  constexpr double kEps = 1e-12;
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= kEps && e <= kEps) return r.norm();
+  if (a <= kEps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
+bool boxes_meet(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b, double margin) {
+  return (a.min().array() <= b.max().array() + margin).all() &&
+         (b.min().array() <= a.max().array() + margin).all();
 }
 
 }  // namespace
@@ -42,9 +81,167 @@ KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t 
     for (const auto& j : arm.model->joints()) {
       if (j.prismatic) bound += std::max(std::abs(j.lower), std::abs(j.upper));
     }
+    // The links the simulation can see touch (its capsules, the tool's left out: it may touch
+    // what it works on), and how far a point of the arm can move per radian of each joint.
+    std::vector<LinkCapsule> links;
+    const auto names = arm.model->segment_names();
+    const auto capsules = Workcell::arm_capsules(*arm.model);
+    for (const auto& c : capsules) {
+      if (c.segment + 1 == names.size()) continue;
+      links.push_back({static_cast<int>(c.segment), c.radius_m, names[c.segment]});
+    }
+    std::vector<double> levers;
+    {
+      const auto frames = arm.model->segment_frames(arm.home);
+      const auto segments = arm.model->segments();
+      double tail = 0;
+      Eigen::Vector3d next = frames.back().translation();
+      for (std::size_t i = frames.size(); i-- > 0;) {
+        const Eigen::Vector3d here = i == 0 ? Eigen::Vector3d(Eigen::Vector3d::Zero())
+                                            : Eigen::Vector3d(frames[i - 1].translation());
+        tail += (next - here).norm();
+        next = here;
+        if (segments[i].joint != RobotModel::Segment::Joint::kFixed) levers.push_back(tail);
+      }
+      std::reverse(levers.begin(), levers.end());
+    }
     index_.emplace(id, static_cast<std::uint32_t>(arms_.size()));
-    arms_.push_back({id, std::move(arm), bound});
+    arms_.push_back({id, std::move(arm), bound, std::move(links), std::move(levers)});
   }
+}
+
+bool KinematicsCache::arms_may_meet(const std::string& a, const std::string& b) const {
+  const auto ia = index_.find(a), ib = index_.find(b);
+  if (ia == index_.end() || ib == index_.end() || ia->second == ib->second) return false;
+  const Entry& ea = arms_[ia->second];
+  const Entry& eb = arms_[ib->second];
+  if (ea.links.empty() || eb.links.empty()) return false;
+  const double d = (ea.arm.base.translation() - eb.arm.base.translation()).norm();
+  return d <= ea.reach_bound_m + eb.reach_bound_m + 2 * kLinkRadiusBound + kArmClearanceM;
+}
+
+std::shared_ptr<const KinematicsCache::Sweep> KinematicsCache::sweep(
+    const std::string& robot, const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
+    std::pair<Key, Key>& key) const {
+  const auto* qa = solved(robot, from, key.first);
+  const auto* qb = solved(robot, to, key.second);
+  if (!qa || !qb) return nullptr;
+  {
+    std::shared_lock lock(mu_);
+    if (auto it = sweeps_.find(key); it != sweeps_.end()) return it->second;
+  }
+  const Entry& e = arms_[key.first.robot];
+  // Samples close enough that no point of the arm moves more than kSweepStepM between two.
+  double travel = 0;
+  for (Eigen::Index j = 0; j < qa->size(); ++j)
+    travel += std::abs((*qb)[j] - (*qa)[j]) * e.levers[static_cast<std::size_t>(j)];
+  const int n = std::max(1, static_cast<int>(std::ceil(travel / kSweepStepM)));
+  auto out = std::make_shared<Sweep>();
+  out->key = key;
+  out->samples.reserve(static_cast<std::size_t>(n) + 1);
+  for (int i = 0; i <= n; ++i) {
+    const Eigen::VectorXd q = *qa + (*qb - *qa) * (static_cast<double>(i) / n);
+    const auto frames = e.arm.model->segment_frames(q);
+    Sample sample;
+    for (const auto& l : e.links) {
+      const auto seg = static_cast<std::size_t>(l.segment);
+      const Eigen::Vector3d a =
+          (e.arm.base * (seg == 0 ? Eigen::Isometry3d::Identity() : frames[seg - 1])).translation();
+      const Eigen::Vector3d b = (e.arm.base * frames[seg]).translation();
+      // The Workcell's capsule: centred between the frames, its cylinder as long as the link
+      // less a radius at each end (at least 1 mm), so its caps end at the frames.
+      const Eigen::Vector3d mid = (a + b) / 2;
+      const Eigen::Vector3d axis = (b - a).normalized();
+      const double half = std::max((b - a).norm() - 2 * l.radius_m, 1e-3) / 2;
+      sample.capsules.emplace_back(mid - axis * half, mid + axis * half);
+      sample.box.extend(a - Eigen::Vector3d::Constant(l.radius_m));
+      sample.box.extend(b + Eigen::Vector3d::Constant(l.radius_m));
+      sample.box.extend(a + Eigen::Vector3d::Constant(l.radius_m));
+      sample.box.extend(b - Eigen::Vector3d::Constant(l.radius_m));
+    }
+    out->box.extend(sample.box);
+    out->samples.push_back(std::move(sample));
+    if (qa->isApprox(*qb, 0)) break;  // standing: one configuration
+  }
+  std::unique_lock lock(mu_);
+  if (sweeps_.size() > kMaxSweeps) {
+    sweeps_.clear();
+    meets_.clear();
+  }
+  return sweeps_.emplace(key, std::move(out)).first->second;
+}
+
+std::optional<core::ArmContact> KinematicsCache::arms_meet(
+    const std::string& a, const Eigen::Isometry3d& a_from, const Eigen::Isometry3d& a_to,
+    const std::string& b, const Eigen::Isometry3d& b_from, const Eigen::Isometry3d& b_to) const {
+  if (!arms_may_meet(a, b)) return std::nullopt;
+  std::pair<Key, Key> ka{}, kb{};
+  const auto sa = sweep(a, a_from, a_to, ka);
+  const auto sb = sweep(b, b_from, b_to, kb);
+  if (!sa || !sb) return std::nullopt;  // an unreachable pose: the planner's checks say so
+  return meet(*sa, *sb);
+}
+
+std::shared_ptr<const core::ArmSweep> KinematicsCache::arm_sweep(
+    const std::string& robot, const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) const {
+  std::pair<Key, Key> key{};
+  return sweep(robot, from, to, key);
+}
+
+std::optional<core::ArmContact> KinematicsCache::arms_meet(const core::ArmSweep& a,
+                                                           const core::ArmSweep& b) const {
+  // Sweeps come from arm_sweep() of this cache (the planner asks the kinematics it was given).
+  const auto* sa = dynamic_cast<const Sweep*>(&a);
+  const auto* sb = dynamic_cast<const Sweep*>(&b);
+  if (!sa || !sb || sa->key.first.robot == sb->key.first.robot) return std::nullopt;
+  return meet(*sa, *sb);
+}
+
+std::optional<core::ArmContact> KinematicsCache::meet(const Sweep& a, const Sweep& b) const {
+  const Sweep* sa = &a;
+  const Sweep* sb = &b;
+  // Far apart (most pairs): no lookup at all.
+  if (!boxes_meet(sa->box, sb->box, kArmClearanceM)) return std::nullopt;
+  const auto& ka = sa->key;
+  const auto& kb = sb->key;
+  const MeetKey key{ka, kb};
+  {
+    std::shared_lock lock(mu_);
+    if (auto it = meets_.find(key); it != meets_.end()) return it->second;
+  }
+  std::optional<core::ArmContact> found;
+  const Entry& ea = arms_[ka.first.robot];
+  const Entry& eb = arms_[kb.first.robot];
+  if (boxes_meet(sa->box, sb->box, kArmClearanceM)) {
+    // Only the samples of each that come near the other's whole motion are paired.
+    std::vector<const Sample*> xs, ys;
+    for (const auto& x : sa->samples)
+      if (boxes_meet(x.box, sb->box, kArmClearanceM)) xs.push_back(&x);
+    for (const auto& y : sb->samples)
+      if (!xs.empty() && boxes_meet(y.box, sa->box, kArmClearanceM)) ys.push_back(&y);
+    double closest = std::numeric_limits<double>::infinity();
+    for (const auto* xp : xs) {
+      const Sample& x = *xp;
+      for (const auto* yp : ys) {
+        const Sample& y = *yp;
+        if (!boxes_meet(x.box, y.box, kArmClearanceM)) continue;
+        for (std::size_t i = 0; i < x.capsules.size(); ++i) {
+          for (std::size_t j = 0; j < y.capsules.size(); ++j) {
+            const double gap = segment_distance(x.capsules[i].first, x.capsules[i].second,
+                                                y.capsules[j].first, y.capsules[j].second) -
+                               ea.links[i].radius_m - eb.links[j].radius_m;
+            if (gap < kArmClearanceM && gap < closest) {
+              closest = gap;
+              found = core::ArmContact{ea.links[i].name, eb.links[j].name, gap};
+            }
+          }
+        }
+      }
+    }
+  }
+  std::unique_lock lock(mu_);
+  meets_.emplace(key, found);
+  return found;
 }
 
 std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,

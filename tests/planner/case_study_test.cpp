@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <set>
 
 #include "mrs/planner/plan_json.hpp"
 #include "planner/case_study.hpp"
@@ -106,6 +108,89 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   for (const auto& alt : plan.alternatives) EXPECT_GE(alt.makespan_s, plan.makespan_s);
 }
 
+/// Whether step `a` ends before step `b` starts, through the after lists.
+bool before(const Plan& p, const std::string& a, const std::string& b) {
+  std::map<std::string, const PlanStep*> by_id;
+  for (const auto& s : p.steps) by_id[s.id] = &s;
+  std::vector<std::string> todo{b};
+  std::set<std::string> seen;
+  while (!todo.empty()) {
+    const auto id = todo.back();
+    todo.pop_back();
+    for (const auto& w : by_id.at(id)->after) {
+      if (w == a) return true;
+      if (seen.insert(w).second) todo.push_back(w);
+    }
+  }
+  return false;
+}
+
+std::vector<const ExplanationEntry*> arm_entries(const Plan& p) {
+  std::vector<const ExplanationEntry*> out;
+  for (const auto& e : p.explanation)
+    if (e.constraint == "ArmsClear") out.push_back(&e);
+  return out;
+}
+
+// docs/patterns.md, "Arms that do not collide": the case study's arms never come within the
+// clearance of each other, so the check changes nothing in the thesis's plan; it looked at them,
+// and each move carries the joint values it was checked in.
+TEST(CaseStudyPlanTest, TheArmCheckLeavesTheThesissPlanAsItIs) {
+  const auto cs = CaseStudy::load();
+  const Plan checked = plan_weld(cs);
+  SolverOptions off;
+  off.check_arms = false;
+  const Plan unchecked = plan_weld(cs, off);
+  ASSERT_EQ(checked.status, Plan::Status::kPlanned);
+  ASSERT_EQ(unchecked.status, Plan::Status::kPlanned);
+  EXPECT_EQ(tree_text(checked.tree), tree_text(unchecked.tree));
+  EXPECT_GT(checked.search.arm_checks, 0);
+  EXPECT_EQ(unchecked.search.arm_checks, 0);
+  EXPECT_TRUE(arm_entries(checked).empty());
+  EXPECT_DOUBLE_EQ(checked.makespan_s, unchecked.makespan_s);
+  ASSERT_EQ(checked.steps.size(), unchecked.steps.size());
+  for (std::size_t i = 0; i < checked.steps.size(); ++i)
+    EXPECT_EQ(checked.steps[i].after, unchecked.steps[i].after) << checked.steps[i].id;
+  for (const auto& s : checked.steps) {
+    if (s.kind == StepKind::kMoveTo) {
+      EXPECT_EQ(s.joints.size(), 6) << s.id;
+    }
+  }
+}
+
+// A collision seen in execution (the session's keep_apart): the next plan lets no motion of the
+// two robots overlap in time with the other's, whatever the geometry says.
+TEST(CaseStudyPlanTest, RobotsThatTouchedInExecutionArePlannedApart) {
+  const auto cs = CaseStudy::load();
+  Solver solver(*cs.scenario.patterns, *cs.kinematics);
+  TaskView touched = kWeld;
+  touched.keep_apart = {{"robot_1", "robot_2"}};
+  const Plan before_touch = solver.plan(kWeld, cs.world_at(4.0));
+  const Plan plan = solver.plan(touched, cs.world_at(4.0));
+  ASSERT_EQ(plan.status, Plan::Status::kPlanned)
+      << (plan.user_request ? plan.user_request->message : "");
+  EXPECT_GT(plan.makespan_s, before_touch.makespan_s);
+  bool said = false;
+  for (const auto* e : arm_entries(plan)) {
+    said = said || e->detail.find("robot_1 and robot_2 touched executing this task") == 0;
+    EXPECT_TRUE(e->holds);
+    EXPECT_EQ(e->rule, "order");
+    // Each ordering is in the steps.
+    const auto waits = e->solution.find(" waits for ");
+    ASSERT_NE(waits, std::string::npos) << e->solution;
+    EXPECT_TRUE(before(plan, e->solution.substr(waits + 11), e->solution.substr(0, waits)))
+        << e->solution;
+  }
+  EXPECT_TRUE(said);
+  for (const auto& a : plan.steps) {
+    if (a.robot != "robot_1" || a.kind != StepKind::kMoveTo) continue;
+    for (const auto& b : plan.steps) {
+      if (b.robot != "robot_2" || b.kind != StepKind::kMoveTo) continue;
+      EXPECT_TRUE(before(plan, a.id, b.id) || before(plan, b.id, a.id)) << a.id << " " << b.id;
+    }
+  }
+}
+
 TEST(CaseStudyPlanTest, TheObstacleGoesToAFreePlaceTheRobotReaches) {
   const auto cs = CaseStudy::load();
   const Plan plan = plan_weld(cs);
@@ -172,17 +257,46 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
       done.object(done.object_index("metal_part_1+metal_part_2")).pose.translation()));
 }
 
+// The parts and their places at the welding location swapped: each robot brings the part near
+// it to the side near it.
 TEST(CaseStudyPlanTest, SwappedPartsSwapTheRobotsThatMoveThem) {
   const auto cs = CaseStudy::load([](config::Scenario& s) {
     std::swap(s.model.object("metal_part_1")->pose, s.model.object("metal_part_2")->pose);
+    for (auto& e : s.script)
+      if (e.object == "metal_part_1" || e.object == "metal_part_2") e.offset_m.x() *= -1;
   });
   const Plan plan = plan_weld(cs);
-  ASSERT_EQ(plan.status, Plan::Status::kPlanned) << tree_text(plan.tree);
+  ASSERT_EQ(plan.status, Plan::Status::kPlanned)
+      << tree_text(plan.tree) << (plan.user_request ? plan.user_request->message : "");
   ASSERT_EQ(plan.tree.children.size(), 2u);
   EXPECT_EQ(binding(plan.tree.children[0], "?object"), "metal_part_1");
   EXPECT_EQ(binding(plan.tree.children[0], "?agent"), "robot_1");
   EXPECT_EQ(binding(plan.tree.children[1], "?object"), "metal_part_2");
   EXPECT_EQ(binding(plan.tree.children[1], "?agent"), "robot_2");
+}
+
+// The parts swapped but not their places: robot_1 would hold metal_part_1 on the far side while
+// robot_2 holds metal_part_2 on the near one, their arms crossed at the weld. No ordering helps
+// (both hold while the torch welds) and no other binding avoids it: the operator is asked, and
+// told which links would meet.
+TEST(CaseStudyPlanTest, ArmsThatWouldCrossAtTheWeldNeedTheOperator) {
+  const auto cs = CaseStudy::load([](config::Scenario& s) {
+    std::swap(s.model.object("metal_part_1")->pose, s.model.object("metal_part_2")->pose);
+  });
+  const Plan plan = plan_weld(cs);
+  ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
+  ASSERT_TRUE(plan.user_request);
+  EXPECT_EQ(plan.user_request->constraint, "ArmsClear");
+  EXPECT_NE(plan.user_request->message.find("the arms would collide: robot_1's "),
+            std::string::npos)
+      << plan.user_request->message;
+  EXPECT_NE(plan.user_request->message.find("every choice was tried"), std::string::npos)
+      << plan.user_request->message;
+  EXPECT_EQ(plan.search.decided, "weld_objects.ArmsClear");
+  // Without the arm check the same cell plans (and the simulation would stop it).
+  SolverOptions off;
+  off.check_arms = false;
+  EXPECT_EQ(plan_weld(cs, off).status, Plan::Status::kPlanned);
 }
 
 TEST(CaseStudyPlanTest, WithoutTheObstacleThereIsNoLevelThree) {

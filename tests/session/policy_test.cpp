@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <set>
 
 namespace mrs::session {
 namespace {
@@ -342,6 +343,25 @@ TEST(PolicyTest, AFailureBeforeTheGoalIsPlannedAgainAndARepeatGoesToTheOperator)
   EXPECT_EQ(r->kind, Request::Kind::kExecution);
   EXPECT_NE(r->message.find("failed again the same way"), std::string::npos) << r->message;
   EXPECT_NE(r->message.find("collision"), std::string::npos);
+}
+
+// An arm that touched another in execution: the next plan keeps the two robots' motions apart
+// (PlanCmd::keep_apart, for the planner's arm check), and keeps doing so for the task.
+TEST(PolicyTest, ArmsThatTouchedInExecutionArePlannedApartNextTime) {
+  Executing x;
+  auto e1 = report(1, x.plan, {"s1"}, "s2", "collision of link_4 with r3/link_6 at t=4.52 s");
+  e1.steps.back().outcome.touched_robot = "r3";
+  auto c = x.p.reports({e1}, 5);
+  auto plan = all<PlanCmd>(c);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].keep_apart, (std::set<std::pair<std::string, std::string>>{{"r2", "r3"}}));
+  // A failure of another kind later: the pair is still kept apart.
+  auto e = all<ExecuteCmd>(x.p.plan_ready(task(1, {"a", "b"}), x.plan, 5, 0));
+  ASSERT_EQ(e.size(), 1u);
+  c = x.p.reports({report(e[0].id, x.plan, {"s1"}, "s2", "no inverse kinematics solution")}, 8);
+  plan = all<PlanCmd>(c);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].keep_apart.size(), 1u);
 }
 
 TEST(PolicyTest, AFailureAfterTheWeldFinishesWhatIsLeftNotTheTaskAgain) {

@@ -21,6 +21,9 @@ struct TaskView {
   /// bypassable), and who did, for the explanation.
   std::set<std::string> bypass;
   std::string bypassed_by;
+  /// Pairs of robots (in name order) whose arms touched while executing this task: the plan
+  /// lets no motion of the one overlap in time with a motion of the other (docs/patterns.md).
+  std::set<std::pair<std::string, std::string>> keep_apart;
 };
 
 /// What a constraint or a function may look at: the projected workcell, the robots'

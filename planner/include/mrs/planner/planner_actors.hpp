@@ -70,6 +70,8 @@ struct PlanTask {
   /// Constraints the operator bypassed for this task, and who (see TaskView).
   std::set<std::string> bypass;
   std::string bypassed_by;
+  /// Robots whose arms touched while executing this task (see TaskView).
+  std::set<std::pair<std::string, std::string>> keep_apart;
 };
 
 /// A finished planning request: a plan (planned, needs_user) or a rejection (failed, with the

@@ -26,7 +26,10 @@ struct PlanStep {
   std::string composite;   ///< weld: the new object
   std::string grip_point;  ///< grasp: where
   Pose target = Pose::Identity();  ///< move_to: the tool pose
-  double duration_s = 0;           ///< hold, weld
+  /// move_to: the joint values the target was planned with (and the arms checked in); the robot
+  /// is sent them. Empty when the kinematics gives none.
+  Eigen::VectorXd joints;
+  double duration_s = 0;  ///< hold, weld
   std::vector<std::string> after;
   std::string pattern;  ///< the pattern that emitted it
   int level = 1;
@@ -81,6 +84,7 @@ struct SearchReport {
   /// ended at each constraint ("move_object.AgentGoalPos_Clear" -> 12).
   std::string decided;
   std::map<std::string, long> dead_ends;
+  long arm_checks = 0;  ///< pairs of arm motions checked for collisions (docs/patterns.md)
 };
 
 struct Plan {
@@ -122,6 +126,9 @@ struct SolverOptions {
   /// Search beyond the thesis's first answer (backtracking, the best plans). Off: the first
   /// answer only, as the thesis's solver gives it.
   bool backtrack = true;
+  /// Check the arms' links along the plan's motions against each other (docs/patterns.md, "Arms
+  /// that do not collide"); off, only the tools are kept apart, by the patterns' constraints.
+  bool check_arms = true;
   /// Called every `progress_every` nodes of a long search (the planner actors log it).
   std::function<void(const TaskView&, const SearchReport&)> progress;
   long progress_every = 10000;

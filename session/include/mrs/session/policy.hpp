@@ -115,6 +115,8 @@ struct PlanCmd {
   core::TaskDescription task;
   std::set<std::string> bypass;
   std::string bypassed_by;
+  /// Robots whose arms touched while executing this task: their motions are planned apart.
+  std::set<std::pair<std::string, std::string>> keep_apart;
 };
 /// Execute `plan` as plan `id`. `ends_planning`: it gives the planning pause of its PlanCmd
 /// back. The executive always pauses time for the report.
@@ -239,6 +241,7 @@ class Policy {
     std::string repairs;  // what the next attempt repairs
     std::set<std::string> bypass;
     std::string bypassed_by;
+    std::set<std::pair<std::string, std::string>> keep_apart;  // arms that touched executing it
     bool goal_held = false;                  // an execution reached the task's goal
     std::optional<planner::Plan> remainder;  // the goal holds: what is left of the failed plan
     std::string last_failure;                // failure key of the last execution

@@ -41,6 +41,9 @@ struct Primitive {
   std::string other;                                         ///< weld: the second object
   std::string composite;                                     ///< weld: the new object's id
   double duration_s = 0;                                     ///< hold: how long; weld: weld time
+  /// move_to: the planner's joint values for `target` (the configuration its collision check
+  /// used); empty, or not matching `target`, and the simulation solves the inverse kinematics.
+  Eigen::VectorXd joints;
 };
 
 [[nodiscard]] const char* to_string(Primitive::Kind k) noexcept;
@@ -71,6 +74,9 @@ struct StepOutcome {
   double start_s = 0;
   double end_s = 0;
   std::optional<Composite> made;  ///< a weld that was made
+  /// A move stopped by a collision with another robot's arm: that robot (the repair keeps the
+  /// two arms' motions apart in time).
+  std::string touched_robot;
 };
 
 // ---- SimulationActor
@@ -214,7 +220,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void continue_advancing();
   [[nodiscard]] bool may_advance() const noexcept { return gate_.open(); }
   void start(Perform p, actors::Promise<StepOutcome> done);
-  void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = {});
+  void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = std::nullopt,
+              std::string touched_robot = "");
   void completed(const std::string& robot);
 
   std::shared_ptr<Workcell> world_;

@@ -40,6 +40,27 @@ class KinematicsCache final : public core::Kinematics {
   /// Joint values putting the tool at `tool` (the cached solution), if reachable.
   [[nodiscard]] std::optional<Eigen::VectorXd> solve(const std::string& robot,
                                                      const Eigen::Isometry3d& tool) const;
+  std::optional<Eigen::VectorXd> joints(const std::string& robot,
+                                        const Eigen::Isometry3d& tool) const override {
+    return solve(robot, tool);
+  }
+  /// The bases are closer than the two arms' reach plus their links' radius and the clearance.
+  bool arms_may_meet(const std::string& a, const std::string& b) const override;
+  /// The links are the simulation's capsules (Workcell::arm_capsules) in the configurations this
+  /// cache solves for; a motion is sampled so that no point of the arm moves more than
+  /// kSweepStepM between two samples, and arms meet closer than kArmClearanceM (which covers
+  /// what lies between samples).
+  std::optional<core::ArmContact> arms_meet(const std::string& a, const Eigen::Isometry3d& a_from,
+                                            const Eigen::Isometry3d& a_to, const std::string& b,
+                                            const Eigen::Isometry3d& b_from,
+                                            const Eigen::Isometry3d& b_to) const override;
+  std::shared_ptr<const core::ArmSweep> arm_sweep(const std::string& robot,
+                                                  const Eigen::Isometry3d& from,
+                                                  const Eigen::Isometry3d& to) const override;
+  std::optional<core::ArmContact> arms_meet(const core::ArmSweep& a,
+                                            const core::ArmSweep& b) const override;
+  static constexpr double kSweepStepM = 0.01;
+  static constexpr double kArmClearanceM = 0.01;
 
  private:
   struct Key {
@@ -60,11 +81,44 @@ class KinematicsCache final : public core::Kinematics {
   /// `key` is its cache key. The pointer stays valid as long as the cache.
   const Eigen::VectorXd* solved(const std::string& robot, const Eigen::Isometry3d& tool,
                                 Key& key) const;
+  struct LinkCapsule {
+    int segment;
+    double radius_m;
+    std::string name;
+  };
   struct Entry {
     std::string id;
     Arm arm;
-    double reach_bound_m;  ///< no point of the chain is further from the base origin
+    double reach_bound_m;            ///< no point of the chain is further from the base origin
+    std::vector<LinkCapsule> links;  ///< the capsules that can touch another arm
+    std::vector<double> levers;      ///< per joint: the chain's length past it
   };
+  /// An arm's capsules (world frame) at the samples of a motion, with bounding boxes.
+  struct Sample {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> capsules;  // as Entry::links
+    Eigen::AlignedBox3d box;
+  };
+  struct Sweep final : core::ArmSweep {
+    std::pair<Key, Key> key;
+    std::vector<Sample> samples;
+    Eigen::AlignedBox3d box;
+  };
+  static constexpr double kLinkRadiusBound = 0.05;  ///< no capsule is thicker (Workcell)
+  static constexpr std::size_t kMaxSweeps = 50000;  ///< then the sweeps are forgotten
+  struct SweepHash {
+    std::size_t operator()(const std::pair<Key, Key>& k) const noexcept {
+      return KeyHash{}(k.first) * 31 + KeyHash{}(k.second);
+    }
+  };
+  using MeetKey = std::pair<std::pair<Key, Key>, std::pair<Key, Key>>;
+  struct MeetHash {
+    std::size_t operator()(const MeetKey& k) const noexcept {
+      return SweepHash{}(k.first) * 131 + SweepHash{}(k.second);
+    }
+  };
+  std::shared_ptr<const Sweep> sweep(const std::string& robot, const Eigen::Isometry3d& from,
+                                     const Eigen::Isometry3d& to, std::pair<Key, Key>& key) const;
+  std::optional<core::ArmContact> meet(const Sweep& a, const Sweep& b) const;
 
   std::vector<Entry> arms_;
   std::unordered_map<std::string, std::uint32_t> index_;  // robot id -> arms_ index
@@ -73,6 +127,8 @@ class KinematicsCache final : public core::Kinematics {
   mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
   /// Travel times between two cached solutions.
   mutable std::unordered_map<std::pair<Key, Key>, double, PairHash> durations_;
+  mutable std::unordered_map<std::pair<Key, Key>, std::shared_ptr<const Sweep>, SweepHash> sweeps_;
+  mutable std::unordered_map<MeetKey, std::optional<core::ArmContact>, MeetHash> meets_;
 };
 
 }  // namespace mrs::sim
