@@ -250,7 +250,6 @@ class Clearer {
     std::vector<Option> options;
     for (const auto& [x, y] : {std::pair{c->a, c->b}, std::pair{c->b, c->a}}) {
       if (x->end < 0 || y->start < 0 || order_.precedes(y->start, x->end)) continue;
-      if (x->end == y->start) continue;
       auto& s = steps_[static_cast<std::size_t>(y->start)];
       s.after.push_back(steps_[static_cast<std::size_t>(x->end)].id);
       const auto saved = times();

@@ -796,20 +796,27 @@ class Explorer {
       ++report_.plans;
       if (!promising(s.makespan_s)) return;
       // The arms along the plan: orderings make it longer, or no order keeps them apart.
-      auto steps = s.tr.copy_steps();
+      std::vector<PlanStep> steps;
       ArmsCleared cleared;
-      if (options_.check_arms || !task_.keep_apart.empty())
+      const bool arms = options_.check_arms || !task_.keep_apart.empty();
+      if (arms) {
+        steps = s.tr.copy_steps();
         cleared = clear_arms(steps, world, kin_, task_.keep_apart, options_.check_arms);
+      }
       report_.arm_checks += cleared.checks;
       if (cleared.failure) {
         dead_at(&root, kArms, s.progress + 1);  // a whole plan: furthest of all
         return;
       }
-      double makespan = 0;
-      for (const auto& x : steps) makespan = std::max(makespan, x.end_s);
-      if (!promising(makespan)) return;
+      double makespan = s.makespan_s;
       std::string sig;
-      for (const auto& x : steps) sign(sig, x);
+      if (arms) {
+        for (const auto& x : steps) makespan = std::max(makespan, x.end_s);
+        if (!promising(makespan)) return;
+        for (const auto& x : steps) sign(sig, x);
+      } else {
+        for (const auto& x : s.tr.steps) sign(sig, *x);
+      }
       Pins pins;
       for (const Chosen* c = s.chosen.get(); c; c = c->next.get()) {
         auto& frame = pins[c->key];

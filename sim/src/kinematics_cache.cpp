@@ -212,28 +212,26 @@ std::optional<core::ArmContact> KinematicsCache::meet(const Sweep& a, const Swee
   std::optional<core::ArmContact> found;
   const Entry& ea = arms_[ka.first.robot];
   const Entry& eb = arms_[kb.first.robot];
-  if (boxes_meet(sa->box, sb->box, kArmClearanceM)) {
-    // Only the samples of each that come near the other's whole motion are paired.
-    std::vector<const Sample*> xs, ys;
-    for (const auto& x : sa->samples)
-      if (boxes_meet(x.box, sb->box, kArmClearanceM)) xs.push_back(&x);
-    for (const auto& y : sb->samples)
-      if (!xs.empty() && boxes_meet(y.box, sa->box, kArmClearanceM)) ys.push_back(&y);
-    double closest = std::numeric_limits<double>::infinity();
-    for (const auto* xp : xs) {
-      const Sample& x = *xp;
-      for (const auto* yp : ys) {
-        const Sample& y = *yp;
-        if (!boxes_meet(x.box, y.box, kArmClearanceM)) continue;
-        for (std::size_t i = 0; i < x.capsules.size(); ++i) {
-          for (std::size_t j = 0; j < y.capsules.size(); ++j) {
-            const double gap = segment_distance(x.capsules[i].first, x.capsules[i].second,
-                                                y.capsules[j].first, y.capsules[j].second) -
-                               ea.links[i].radius_m - eb.links[j].radius_m;
-            if (gap < kArmClearanceM && gap < closest) {
-              closest = gap;
-              found = core::ArmContact{ea.links[i].name, eb.links[j].name, gap};
-            }
+  // Only the samples of each that come near the other's whole motion are paired.
+  std::vector<const Sample*> xs, ys;
+  for (const auto& x : sa->samples)
+    if (boxes_meet(x.box, sb->box, kArmClearanceM)) xs.push_back(&x);
+  for (const auto& y : sb->samples)
+    if (!xs.empty() && boxes_meet(y.box, sa->box, kArmClearanceM)) ys.push_back(&y);
+  double closest = std::numeric_limits<double>::infinity();
+  for (const auto* xp : xs) {
+    const Sample& x = *xp;
+    for (const auto* yp : ys) {
+      const Sample& y = *yp;
+      if (!boxes_meet(x.box, y.box, kArmClearanceM)) continue;
+      for (std::size_t i = 0; i < x.capsules.size(); ++i) {
+        for (std::size_t j = 0; j < y.capsules.size(); ++j) {
+          const double gap = segment_distance(x.capsules[i].first, x.capsules[i].second,
+                                              y.capsules[j].first, y.capsules[j].second) -
+                             ea.links[i].radius_m - eb.links[j].radius_m;
+          if (gap < kArmClearanceM && gap < closest) {
+            closest = gap;
+            found = core::ArmContact{ea.links[i].name, eb.links[j].name, gap};
           }
         }
       }
