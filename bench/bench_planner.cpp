@@ -17,6 +17,7 @@
 //   weld_plan_r<N>_p50_ms, _p99_ms  one plan of each of those welds (IK cache warm)
 //
 // Usage: bench_planner [--seconds S] [--cells N...] [--weld-cells N...] [--seeds K]
+//                      [--case-study-only]
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -158,7 +159,14 @@ int main(int argc, char** argv) {
                  "robots in the generated cells whose every weld is planned");
   int seeds = 5;
   app.add_option("--seeds", seeds, "seeds of those cells (1 to K)")->check(CLI::PositiveNumber);
+  bool case_study_only = false;
+  app.add_flag("--case-study-only", case_study_only,
+               "measure the case study alone (no generated cells), for profiling");
   CLI11_PARSE(app, argc, argv);
+  if (case_study_only) {
+    cells.clear();
+    weld_cells.clear();
+  }
 
   const auto cs = load(config::shipped_scenario(MRS_SOURCE_DIR));
   const planner::TaskView weld{"Weld_Metal_Part", {"metal_part_1", "metal_part_2"}};
@@ -206,6 +214,6 @@ int main(int argc, char** argv) {
     result(fmt::format("scale_r{}_plans_per_s_no_alternatives", robots), first.per_s, "1/s");
   }
   result("casestudy_plans_per_s", with.per_s, "1/s");
-  generated_welds(weld_cells, seeds);
+  if (!weld_cells.empty()) generated_welds(weld_cells, seeds);
   return 0;
 }

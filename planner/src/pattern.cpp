@@ -702,7 +702,17 @@ core::Result<std::vector<Value>> evaluate(const Expr& e, const std::vector<Value
       break;
   }
   Args args;
+  args.reserve(e.args.size());
   for (const auto& a : e.args) {
+    // Most arguments are variables or literals: no set to make for them.
+    if (a.kind == Expr::Kind::kVariable) {
+      args.push_back(values.at(static_cast<std::size_t>(a.variable)));
+      continue;
+    }
+    if (a.kind == Expr::Kind::kLiteral) {
+      args.push_back(a.literal);
+      continue;
+    }
     auto v = evaluate(a, values, ctx);
     if (!v) return v;
     if (v->size() != 1) return Failure{Error{a.text + " gives a set where one value is needed"}};

@@ -3,9 +3,11 @@
 #include "arms.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <string_view>
 #include <variant>
 
 namespace mrs::planner {
@@ -85,18 +87,31 @@ struct Run {
   EvalContext ctx() const { return EvalContext{tr.world, kin, task, explain}; }
 };
 
+/// The index of step `id` ("s<n>", numbered from 1 in emission order) in the trace, or npos.
+std::size_t step_index(const std::string& id) {
+  std::size_t n = 0;
+  if (id.size() < 2 || id[0] != 's') return std::string::npos;
+  const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
+  if (ec != std::errc() || end != id.data() + id.size() || n == 0) return std::string::npos;
+  return n - 1;
+}
+
 /// Steps of the children ranges that nothing else in their range waits for.
 std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& ranges,
                                const std::string& cause) {
   std::vector<std::string> out;
+  std::vector<char> waited;
   for (const auto& r : ranges) {
     if (!cause.empty() && r.cause != cause) continue;
-    std::set<std::string> waited;
+    waited.assign(r.end - r.begin, 0);
     for (std::size_t i = r.begin; i < r.end; ++i) {
-      for (const auto& a : tr.step(i).after) waited.insert(a);
+      for (const auto& a : tr.step(i).after) {
+        const std::size_t j = step_index(a);
+        if (j >= r.begin && j < r.end) waited[j - r.begin] = 1;
+      }
     }
     for (std::size_t i = r.begin; i < r.end; ++i) {
-      if (!waited.count(tr.step(i).id)) out.push_back(tr.step(i).id);
+      if (!waited[i - r.begin]) out.push_back(tr.step(i).id);
     }
   }
   return out;
@@ -115,8 +130,11 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     int object;
   };
   std::vector<Ready> ready;
+  ready.reserve(p.steps.size());
   const EvalContext ctx{tr.world, kin, task, explain};
   auto one = [&](const Expr& e) -> core::Result<Value> {
+    if (e.kind == Expr::Kind::kVariable) return values.at(static_cast<std::size_t>(e.variable));
+    if (e.kind == Expr::Kind::kLiteral) return e.literal;
     auto v = evaluate(e, values, ctx);
     if (!v) return Failure{v.error()};
     if (v->size() != 1) return Failure{Error{e.text + " is a set"}};
@@ -201,17 +219,21 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
   }
   // The grip point a grasp uses: the pattern's ?grip_point, if it has one.
   const int gp = p.variable("?grip_point");
-  std::map<std::string, std::string> labelled;  // label -> step id
+  std::vector<std::pair<const std::string*, std::string>> labelled;  // label -> step id
   std::string previous;
   bool first = true;
-  std::set<std::string> claimed;  // causes some step waits for explicitly
+  // Causes some step waits for explicitly ("*": all of them).
+  std::vector<std::string_view> claimed;
   for (const auto& t : p.steps) {
     if (!t.after) continue;
     for (const auto& a : *t.after) {
-      if (a == "repairs") claimed.insert("*");
-      if (a.rfind("repairs:", 0) == 0) claimed.insert(a.substr(8));
+      if (a == "repairs") claimed.emplace_back("*");
+      if (a.rfind("repairs:", 0) == 0) claimed.emplace_back(std::string_view(a).substr(8));
     }
   }
+  const auto is_claimed = [&](std::string_view cause) {
+    return std::find(claimed.begin(), claimed.end(), cause) != claimed.end();
+  };
   for (auto& r : ready) {
     PlanStep& s = r.step;
     s.id = "s" + std::to_string(tr.steps.size() + 1);
@@ -225,16 +247,18 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
           for (const auto& x : sinks(tr, ranges, "")) add(x);
         } else if (a.rfind("repairs:", 0) == 0) {
           for (const auto& x : sinks(tr, ranges, a.substr(8))) add(x);
-        } else if (auto it = labelled.find(a); it != labelled.end()) {
-          add(it->second);
+        } else {
+          for (const auto& [label, id] : labelled) {
+            if (*label == a) add(id);
+          }
         }
       }
     } else {
       add(previous);
     }
-    if (first && !claimed.count("*")) {
+    if (first && !is_claimed("*")) {
       for (const auto& range : ranges) {
-        if (claimed.count(range.cause)) continue;
+        if (is_claimed(range.cause)) continue;
         for (const auto& x : sinks(tr, ranges, range.cause)) add(x);
       }
     }
@@ -256,8 +280,8 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     // Estimated timing.
     double start = 0;
     for (const auto& a : s.after) {
-      const auto& prev = tr.step(static_cast<std::size_t>(std::stoul(a.substr(1)) - 1));
-      start = std::max(start, prev.end_s);
+      if (const std::size_t j = step_index(a); j < tr.steps.size())
+        start = std::max(start, tr.step(j).end_s);
     }
     double duration = s.duration_s;
     if (s.kind == StepKind::kMoveTo) {
@@ -291,7 +315,15 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     for (const auto* o : {&s.object, &s.other, &s.composite}) {
       if (!o->empty()) tr.last_of_object.set(*o, s.id);
     }
-    if (!r.t->label.empty()) labelled[r.t->label] = s.id;
+    if (!r.t->label.empty()) {
+      auto it = std::find_if(labelled.begin(), labelled.end(),
+                             [&](const auto& l) { return *l.first == r.t->label; });
+      if (it == labelled.end()) {
+        labelled.emplace_back(&r.t->label, s.id);
+      } else {
+        it->second = s.id;
+      }
+    }
     previous = s.id;
     emitted.push_back(s.id);
     tr.steps.push_back(std::make_shared<const PlanStep>(std::move(s)));
@@ -765,11 +797,51 @@ void sign(std::string& out, const PlanStep& s) {
 /// The partial schedule's makespan only grows as steps are added: it is the bound. A plan it
 /// finds is its bindings (`Pins`); the thesis's search, with them fixed, rebuilds it.
 class Explorer {
+  struct Chosen;
+
  public:
   struct Found {
     double makespan_s = 0;
     Pins pins;
     std::string signature;
+    /// The orderings the arm check added to it (applied again to the rebuilt plan).
+    std::vector<ArmsCleared::Ordering> orderings;
+    /// The plan itself, as the thesis's search would rebuild it from `pins` (without the
+    /// explanation): its steps (orderings added) and its frames.
+    std::vector<PlanStep> steps;
+    std::shared_ptr<const Chosen> frames;
+    int invocations = 0;
+
+    /// The plan tree of `frames`: each frame under the one its key extends, in invocation order.
+    [[nodiscard]] PlanNode tree() const {
+      std::vector<const Chosen*> all;
+      for (const Chosen* c = frames.get(); c; c = c->next.get()) all.push_back(c);
+      std::sort(all.begin(), all.end(),
+                [](const Chosen* a, const Chosen* b) { return a->order < b->order; });
+      auto node = [](const Chosen& c) {
+        PlanNode n;
+        n.pattern = c.pattern->name;
+        n.level = c.level;
+        n.order = c.order;
+        n.cause = c.cause ? *c.cause : "";
+        for (std::size_t i = 0; i < c.all.size(); ++i)
+          n.bindings.emplace_back(c.pattern->variables[i].name, c.all[i].to_string());
+        n.steps = c.steps;
+        return n;
+      };
+      // Depth first: a frame's children are the later frames one level down whose key
+      // extends its own, up to the next frame at its level or above.
+      std::size_t at = 0;
+      auto build = [&](auto&& self) -> PlanNode {
+        const Chosen& c = *all[at++];
+        PlanNode n = node(c);
+        while (at < all.size() && all[at]->level > c.level &&
+               all[at]->key.rfind(c.key + "/", 0) == 0)
+          n.children.push_back(self(self));
+        return n;
+      };
+      return all.empty() ? PlanNode{} : build(build);
+    }
   };
 
   Explorer(const PatternSet& patterns, const core::Kinematics& kin, const TaskView& task,
@@ -795,34 +867,32 @@ class Explorer {
     const Cont leaf = [this, &root, &world](State& s) {
       ++report_.plans;
       if (!promising(s.makespan_s)) return;
-      // The arms along the plan: orderings make it longer, or no order keeps them apart.
-      std::vector<PlanStep> steps;
-      ArmsCleared cleared;
-      const bool arms = options_.check_arms || !task_.keep_apart.empty();
-      if (arms) {
-        steps = s.tr.copy_steps();
-        cleared = clear_arms(steps, world, kin_, task_.keep_apart, options_.check_arms);
-      }
-      report_.arm_checks += cleared.checks;
-      if (cleared.failure) {
-        dead_at(&root, kArms, s.progress + 1);  // a whole plan: furthest of all
-        return;
-      }
-      double makespan = s.makespan_s;
+      // A plan the list has (the first answer, found again) is not checked again: orderings
+      // change no signature.
       std::string sig;
-      if (arms) {
+      for (const auto& x : s.tr.steps) sign(sig, *x);
+      if (listed(sig)) return;
+      // The arms along the plan: orderings make it longer, or no order keeps them apart.
+      ArmsCleared cleared;
+      double makespan = s.makespan_s;
+      std::vector<PlanStep> steps = s.tr.copy_steps();
+      if (options_.check_arms || !task_.keep_apart.empty()) {
+        cleared = clear_arms(steps, world, kin_, task_.keep_apart, options_.check_arms);
+        report_.arm_checks += cleared.checks;
+        if (cleared.failure) {
+          dead_at(&root, kArms, s.progress + 1);  // a whole plan: furthest of all
+          return;
+        }
         for (const auto& x : steps) makespan = std::max(makespan, x.end_s);
         if (!promising(makespan)) return;
-        for (const auto& x : steps) sign(sig, x);
-      } else {
-        for (const auto& x : s.tr.steps) sign(sig, *x);
       }
       Pins pins;
       for (const Chosen* c = s.chosen.get(); c; c = c->next.get()) {
         auto& frame = pins[c->key];
         for (const auto& [var, value] : c->values) frame.emplace(var, value.to_string());
       }
-      offer(Found{makespan, std::move(pins), std::move(sig)});
+      offer(Found{makespan, std::move(pins), std::move(sig), std::move(cleared.added),
+                  std::move(steps), s.chosen, s.frames});
     };
     go(f, 0, -1, st, leaf);
     report_.exhausted = !stopped_;
@@ -843,6 +913,14 @@ class Explorer {
     std::string key;
     std::vector<std::pair<std::string, Value>> values;
     std::shared_ptr<const Chosen> next;
+    // The frame as a node of the plan tree (the thesis's search makes the same node from the
+    // same choices: Found::tree).
+    const Pattern* pattern = nullptr;
+    int level = 1;
+    int order = 1;
+    const std::string* cause = nullptr;  // the parent's constraint; null for the root
+    std::vector<Value> all;              // every variable's value, in the pattern's order
+    std::vector<std::string> steps;      // the ids of the steps it emitted itself
   };
   /// What one branch has built: it is copied where the search branches.
   struct State {
@@ -852,6 +930,7 @@ class Explorer {
     std::shared_ptr<const Chosen> chosen;
     long progress = 0;  // constraints that held on the way here
     double makespan_s = 0;
+    int frames = 1;  // frames started on the way here (the root is 1): their order
   };
   /// One pattern being planned, on one branch.
   struct F {
@@ -860,6 +939,8 @@ class Explorer {
     std::string key;
     std::shared_ptr<const Inputs> inputs;
     std::shared_ptr<const Projection> begin;  // the world as the frame began: variables' values
+    int order = 1;
+    const std::string* cause = nullptr;
     std::vector<Value> values;
     std::vector<char> state;  // kUnset, kOne (values[i]) or kDomain (domain[i])
     std::vector<std::vector<Value>> domain;
@@ -926,10 +1007,13 @@ class Explorer {
     return found_.size() < keep_ || makespan_s < found_.back().makespan_s - 1e-9;
   }
 
+  [[nodiscard]] bool listed(const std::string& signature) const {
+    return std::any_of(found_.begin(), found_.end(),
+                       [&](const Found& g) { return g.signature == signature; });
+  }
+
   void offer(Found f) {
-    for (const auto& g : found_) {
-      if (g.signature == f.signature) return;  // the same plan by another way
-    }
+    if (listed(f.signature)) return;  // the same plan by another way
     if (!promising(f.makespan_s)) return;
     auto at = std::upper_bound(found_.begin(), found_.end(), f.makespan_s,
                                [](double m, const Found& g) { return m < g.makespan_s - 1e-9; });
@@ -1163,6 +1247,8 @@ class Explorer {
     const std::size_t begin = st.tr.steps.size();
     F child = start(*target, std::move(inputs), f.level + 1,
                     f.key + "/" + c.name + ">" + c.rule.pattern, st);
+    child.order = ++st.frames;
+    child.cause = &c.name;
     const Cont back = [&, ci, begin, reserved, deferred](State& s) {
       for (int r : reserved) s.tr.world.set_reserved(r, false);
       s.active.pop_back();
@@ -1208,6 +1294,12 @@ class Explorer {
       if (f.p->variables[i].source != VariableDecl::Source::kValue)
         chosen->values.emplace_back(f.p->variables[i].name, f.values[i]);
     }
+    chosen->pattern = f.p;
+    chosen->level = f.level;
+    chosen->order = f.order;
+    chosen->cause = f.cause;
+    chosen->all = f.values;
+    chosen->steps = std::move(emitted);
     chosen->next = std::move(st.chosen);
     st.chosen = std::move(chosen);
     k(st);
@@ -1358,11 +1450,9 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   // The arms along a plan the search made: orderings where two would meet (explained), or the
   // operator's request when no order keeps them apart.
   long arm_checks = 0;
-  auto clear = [&](Plan& p) {
-    if (p.status != Plan::Status::kPlanned) return;
-    if (!options_.check_arms && task.keep_apart.empty()) return;
-    auto cleared = clear_arms(p.steps, world, kinematics_, task.keep_apart, options_.check_arms);
-    arm_checks += cleared.checks;
+  const bool check_arms = options_.check_arms || !task.keep_apart.empty();
+  // What the check found, written into the plan.
+  auto cleared_as = [&](Plan& p, ArmsCleared cleared) {
     if (cleared.failure) {
       UserRequest u;
       u.pattern = call.pattern;
@@ -1397,6 +1487,29 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     }
     finish_times(p);
   };
+  auto clear = [&](Plan& p) {
+    if (p.status != Plan::Status::kPlanned || !check_arms) return;
+    auto cleared = clear_arms(p.steps, world, kinematics_, task.keep_apart, options_.check_arms);
+    arm_checks += cleared.checks;
+    cleared_as(p, std::move(cleared));
+  };
+  // A plan the search found and checked, rebuilt: the orderings it found, without a second check.
+  auto reorder = [&](Plan& p, std::vector<ArmsCleared::Ordering> orderings) {
+    if (p.status != Plan::Status::kPlanned || !check_arms) return;
+    auto find = [&](const std::string& id) {
+      return std::find_if(p.steps.begin(), p.steps.end(),
+                          [&](const PlanStep& x) { return x.id == id; });
+    };
+    for (const auto& o : orderings) {
+      if (find(o.step) == p.steps.end() || find(o.waits_for) == p.steps.end())
+        return clear(p);  // (not expected: the same steps)
+    }
+    for (const auto& o : orderings) find(o.step)->after.push_back(o.waits_for);
+    reschedule(p.steps);
+    ArmsCleared cleared;
+    cleared.added = std::move(orderings);
+    cleared_as(p, std::move(cleared));
+  };
   Pins first_pins;
   Plan first = search(options_.pins, true, &first_pins);
   clear(first);
@@ -1421,19 +1534,43 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   std::vector<Plan> plans;
   bool best_is_first = false;
   const bool first_planned = first.status == Plan::Status::kPlanned;
+  const int first_invocations = first.invocations;
+  const double first_makespan_s = first.makespan_s;
+  const std::string first_request =
+      first.user_request ? first.user_request->message : first.failure;
   for (const auto& f : explorer.found()) {
     if (first_planned && f.signature == first_signature) {
       best_is_first = plans.empty();
-      plans.push_back(first);
+      plans.push_back(std::move(first));  // (found once: signatures are unique in the list)
       continue;
     }
+    if (!plans.empty()) {
+      // An alternative: the plan as the search found and checked it (alternatives carry no
+      // explanation, so there is nothing the thesis's search would add).
+      Plan p;
+      p.action = task.action;
+      p.pattern = call.pattern;
+      p.status = Plan::Status::kPlanned;
+      p.tree = f.tree();
+      p.steps = f.steps;
+      p.invocations = f.invocations;
+      finish_times(p);
+      plans.push_back(std::move(p));
+      continue;
+    }
+    // The best plan, with its explanation: the thesis's search with the choices fixed.
     Pins pins = f.pins;
     for (const auto& [key, vars] : options_.pins) {
       for (const auto& [var, value] : vars) pins[key][var] = value;
     }
-    Plan p = search(pins, plans.empty(), nullptr);
-    clear(p);
+    Plan p = search(pins, true, nullptr);
     if (p.status != Plan::Status::kPlanned) continue;  // (not expected: the same checks)
+    if (signature(p) == f.signature) {
+      reorder(p, f.orderings);
+    } else {
+      clear(p);  // (not expected: the pins make the plan the search found)
+      if (p.status != Plan::Status::kPlanned) continue;
+    }
     plans.push_back(std::move(p));
   }
   report.arm_checks += arm_checks;
@@ -1452,18 +1589,17 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   }
   Plan best = std::move(plans.front());
   report.first_answer = best_is_first;
-  best.invocations = first.invocations;
+  best.invocations = first_invocations;
   if (!report.first_answer) {
     ExplanationEntry e;
     e.pattern = call.pattern;
     e.constraint = "search";
     e.holds = true;
     e.rule = "branch and bound";
-    e.detail = first.status == Plan::Status::kPlanned
+    e.detail = first_planned
                    ? "the first answer's estimated makespan was " +
-                         Value(first.makespan_s).to_string() + " s"
-                   : "the first answer needed the operator: " +
-                         (first.user_request ? first.user_request->message : first.failure);
+                         Value(first_makespan_s).to_string() + " s"
+                   : "the first answer needed the operator: " + first_request;
     e.solution = "this plan, " + Value(best.makespan_s).to_string() + " s, found by searching " +
                  std::to_string(report.nodes) + " nodes";
     best.explanation.insert(best.explanation.begin(), std::move(e));

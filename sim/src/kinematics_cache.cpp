@@ -5,6 +5,7 @@
 #include <limits>
 #include <mutex>
 #include <random>
+#include <typeinfo>
 
 #include "mrs/sim/execution.hpp"
 #include "mrs/sim/workcell.hpp"
@@ -14,6 +15,10 @@ namespace {
 
 constexpr double kPositionStep = 0.0005;  // m
 constexpr double kRotationStep = 0.001;   // per quaternion component
+
+/// std::lround's rounding (halves away from zero) without the library call; |x| stays far
+/// below 2^31 for any pose in a cell.
+double round_half_away(double x) { return x < 0 ? -std::floor(-x + 0.5) : std::floor(x + 0.5); }
 
 std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
   h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
@@ -191,9 +196,11 @@ std::shared_ptr<const core::ArmSweep> KinematicsCache::arm_sweep(
 std::optional<core::ArmContact> KinematicsCache::arms_meet(const core::ArmSweep& a,
                                                            const core::ArmSweep& b) const {
   // Sweeps come from arm_sweep() of this cache (the planner asks the kinematics it was given).
-  const auto* sa = dynamic_cast<const Sweep*>(&a);
-  const auto* sb = dynamic_cast<const Sweep*>(&b);
-  if (!sa || !sb || sa->key.first.robot == sb->key.first.robot) return std::nullopt;
+  // (Sweep is final: a type check is all a cast needs, and cheaper than dynamic_cast.)
+  if (typeid(a) != typeid(Sweep) || typeid(b) != typeid(Sweep)) return std::nullopt;
+  const auto* sa = static_cast<const Sweep*>(&a);
+  const auto* sb = static_cast<const Sweep*>(&b);
+  if (sa->key.first.robot == sb->key.first.robot) return std::nullopt;
   return meet(*sa, *sb);
 }
 
@@ -263,14 +270,14 @@ const Eigen::VectorXd* KinematicsCache::solved(const std::string& robot,
   key = Key{};
   key.robot = index;
   for (int i = 0; i < 3; ++i) {
-    key.p[i] = static_cast<std::int32_t>(std::lround(tool.translation()[i] / kPositionStep));
+    key.p[i] = static_cast<std::int32_t>(round_half_away(tool.translation()[i] / kPositionStep));
   }
   Eigen::Quaterniond q(tool.linear());
   q.normalize();
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const double c[4] = {q.w(), q.x(), q.y(), q.z()};
   for (int i = 0; i < 4; ++i)
-    key.q[i] = static_cast<std::int16_t>(std::lround(c[i] / kRotationStep));
+    key.q[i] = static_cast<std::int16_t>(round_half_away(c[i] / kRotationStep));
   // Entries are never erased, and an unordered_map's nodes stay where they are: a pointer to
   // one stays valid while others are added.
   const auto found = [](const std::optional<Eigen::VectorXd>& s) { return s ? &*s : nullptr; };

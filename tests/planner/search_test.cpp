@@ -321,5 +321,51 @@ TEST(PlanSearchTest, IsCompoundSafeReadsTheRecordOfTheWeld) {
   EXPECT_FALSE(check({}, 0.0));                   // not a composite
 }
 
+/// The choices of a plan tree, as pins.
+void pins_of(const PlanNode& n, const std::string& key, Pins& out) {
+  for (const auto& [var, value] : n.bindings) out[key][var] = value;
+  for (const auto& c : n.children) pins_of(c, key + "/" + c.cause + ">" + c.pattern, out);
+}
+
+// The alternatives come from the branch and bound search as it found them; the thesis's search
+// with their choices pinned makes the same plan (the same tree, the same steps and orderings).
+TEST(PlanSearchTest, AnAlternativeIsThePlanItsChoicesMake) {
+  int compared = 0;
+  const auto compare = [&](const Cell& cell, const std::string& what) {
+    for (const auto& as : first_assemblies(cell.scenario)) {
+      const TaskView task{"Weld_Metal_Part", {as.a, as.b}};
+      const Projection world(config::model_after_drags(cell.scenario, as.until_s));
+      SolverOptions options;
+      options.alternatives = 3;
+      const auto plan = Solver(*cell.scenario.patterns, *cell.kinematics, options).plan(task, world);
+      for (const auto& alt : plan.alternatives) {
+        SolverOptions pinned;
+        pinned.alternatives = 0;
+        pins_of(alt.tree, alt.tree.pattern, pinned.pins);
+        const auto again =
+            Solver(*cell.scenario.patterns, *cell.kinematics, pinned).plan(task, world);
+        ASSERT_EQ(again.status, Plan::Status::kPlanned) << what;
+        EXPECT_EQ(to_json(again.tree).dump(), to_json(alt.tree).dump()) << what;
+        EXPECT_EQ(to_json(again)["steps"].dump(), to_json(alt)["steps"].dump()) << what;
+        EXPECT_DOUBLE_EQ(again.makespan_s, alt.makespan_s) << what;
+        EXPECT_EQ(again.invocations, alt.invocations) << what;
+        ++compared;
+      }
+    }
+  };
+  for (const int robots : {3, 6, 10}) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const Cell cell = generated(robots, 2 * robots, seed);
+      ASSERT_TRUE(cell.kinematics);
+      compare(cell, fmt::format("{} robots, seed {}", robots, seed));
+    }
+  }
+  auto cs = testing::CaseStudy::load();
+  ASSERT_TRUE(cs.kinematics);
+  compare(Cell{std::move(cs.scenario), std::move(cs.kinematics)}, "case study");
+  std::printf("%d alternatives compared\n", compared);
+  EXPECT_GE(compared, 5);  // not vacuous (8 when written)
+}
+
 }  // namespace
 }  // namespace mrs::planner
