@@ -23,6 +23,7 @@ add_executable(mrs_tests
   planner/pattern_test.cpp
   planner/planner_actors_test.cpp
   planner/search_test.cpp
+  planner/arms_order_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
   session/protocol_test.cpp

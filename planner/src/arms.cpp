@@ -151,8 +151,15 @@ class Clearer {
       return out;
     }
     std::string first;
-    if (solve(0, first)) {
-      out.added = std::move(added_);
+    solve(0, first);
+    if (best_) {
+      // The cheapest orderings found, applied to the steps as the search left them (as given).
+      for (const auto& o : best_->added) {
+        const auto it = index_.find(o.step);
+        if (it != index_.end()) steps_[static_cast<std::size_t>(it->second)].after.push_back(o.waits_for);
+      }
+      reschedule(steps_);
+      out.added = std::move(best_->added);
     } else if (!stuck_.empty()) {
       out.failure = stuck_ + ", in every order of their motions";
     } else {
@@ -234,13 +241,19 @@ class Clearer {
     return m;
   }
 
-  // Depth-first over the conflicts, one ordering at a time, the cheaper order first.
-  bool solve(int depth, std::string& first) {
-    if (++nodes_ > kMaxNodes) return false;
+  // Branch and bound over the conflicts, one ordering at a time, the cheaper order first: the
+  // set of orderings that clears every conflict with the least makespan (best_). An ordering
+  // only delays steps, so a branch already as long as the best so far is cut.
+  void solve(int depth, std::string& first) {
+    if (++nodes_ > kMaxNodes) return;
+    if (best_ && makespan() >= best_->makespan - 1e-9) return;
     auto c = find_conflict();
-    if (!c) return true;
+    if (!c) {
+      best_ = Best{makespan(), added_};
+      return;
+    }
     if (depth == 0) first = explain(*c);
-    if (depth >= kMaxDepth) return false;
+    if (depth >= kMaxDepth) return;
     // x before y: y's start waits for x's end.
     struct Option {
       int step;
@@ -270,13 +283,12 @@ class Clearer {
       reschedule(steps_);
       order_.build(steps_, index_);
       added_.push_back({s.id, steps_[static_cast<std::size_t>(o.waits_for)].id, why});
-      if (solve(depth + 1, first)) return true;
+      solve(depth + 1, first);
       added_.pop_back();
       s.after.pop_back();
       restore(saved);
       order_.build(steps_, index_);
     }
-    return false;
   }
 
   [[nodiscard]] std::vector<std::pair<double, double>> times() const {
@@ -307,6 +319,11 @@ class Clearer {
   std::vector<std::pair<std::size_t, std::size_t>> ranges_;  // per robot, into stretches_
   std::vector<std::pair<int, int>> pairs_;                   // robots whose arms may meet
   std::vector<ArmsCleared::Ordering> added_;
+  struct Best {
+    double makespan;
+    std::vector<ArmsCleared::Ordering> added;
+  };
+  std::optional<Best> best_;
   long checks_ = 0;
   long nodes_ = 0;
   std::string stuck_;
