@@ -100,22 +100,53 @@ binary:
           reassign: ?grip_point
 
 # A robot that already holds the composite (it held a part for the weld and was stopped before
-# it let go) carries it from there.
+# it let go) may carry it from there (thesis 5.5): the search takes it when that is cheaper.
+# Whoever else still holds it lets go first, "in time", and gets clear; the carrier waits only
+# for the letting go. Steps of a robot that is none (nobody else holds it) are left out.
 steps:
-  - robot: ?agent
+  - id: let_go_1
+    robot: other_holder(?compound_object, ?agent, 1)
+    do: release
+  - robot: other_holder(?compound_object, ?agent, 1)
+    do: move_to
+    object: ?compound_object
+    at: ?actual_position
+    grip: held_grip(other_holder(?compound_object, ?agent, 1))
+    approach: true
+    after: let_go_1
+  - robot: other_holder(?compound_object, ?agent, 1)
+    do: move_to
+    home: true
+  - id: let_go_2
+    robot: other_holder(?compound_object, ?agent, 2)
+    do: release
+  - robot: other_holder(?compound_object, ?agent, 2)
+    do: move_to
+    object: ?compound_object
+    at: ?actual_position
+    grip: held_grip(other_holder(?compound_object, ?agent, 2))
+    approach: true
+    after: let_go_2
+  - robot: other_holder(?compound_object, ?agent, 2)
+    do: move_to
+    home: true
+  - id: reach
+    robot: ?agent
     do: move_to
     object: ?compound_object
     at: ?actual_position
     grip: ?grip_point
     approach: true
     when: not_held_by(?agent, ?compound_object)
+    after: let_go_1, let_go_2, repairs:IsActualPositionBlocked
   - robot: ?agent
     do: move_to
     object: ?compound_object
     at: ?actual_position
     grip: ?grip_point
     when: not_held_by(?agent, ?compound_object)
-  - robot: ?agent
+  - id: take
+    robot: ?agent
     do: grasp
     object: ?compound_object
     when: not_held_by(?agent, ?compound_object)
@@ -125,6 +156,7 @@ steps:
     at: ?actual_position
     grip: ?grip_point
     approach: true
+    after: take, let_go_1, let_go_2, repairs:IsActualPositionBlocked
   - robot: ?agent
     do: move_to
     object: ?compound_object

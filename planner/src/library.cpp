@@ -639,6 +639,28 @@ core::Result<Values> holder_grip(const Args& a, const EvalContext& c) {
   return one(c.world.robot(h.front()).grip_point);
 }
 
+core::Result<Values> other_holder(const Args& a, const EvalContext& c) {
+  const int o = object_arg(a[0], c);
+  if (o < 0) return fail("no object '" + id_of(a[0]) + "'");
+  if (!a[2].is_number() || a[2].number() < 1) return fail("other_holder needs an index from 1");
+  const auto n = static_cast<std::size_t>(a[2].number());
+  std::vector<int> others;
+  for (int h : c.world.holders(o)) {
+    if (c.world.robot(h).spec->id != id_of(a[1])) others.push_back(h);
+  }
+  if (n > others.size()) return one(Value());
+  return one(c.world.robot(others[n - 1]).spec->id);
+}
+
+core::Result<Values> held_grip(const Args& a, const EvalContext& c) {
+  if (a[0].is_none()) return one(Value());
+  const int r = robot_arg(a[0], c);
+  if (r < 0) return fail("no robot '" + id_of(a[0]) + "'");
+  const auto& rs = c.world.robot(r);
+  if (rs.holding < 0) return one(Value());
+  return one(rs.grip_point);
+}
+
 core::Result<Values> is_held(const Args& a, const EvalContext& c) {
   const int o = object_arg(a[0], c);
   if (o < 0) return fail("no object '" + id_of(a[0]) + "'");
@@ -828,6 +850,11 @@ const Library& Library::standard() {
     f("holder", {"object"}, "the first robot holding the object (none if nobody)", false, holder);
     f("holder_grip", {"object"}, "the grip point the first holder holds the object at", false,
       holder_grip);
+    f("other_holder", {"object", "robot", "index"},
+      "the index-th (from 1) robot other than the robot that holds the object (none if fewer)",
+      false, other_holder);
+    f("held_grip", {"robot"}, "the grip point the robot holds its object at (none if it holds "
+      "nothing)", false, held_grip);
     f("is_held", {"object"}, "whether a robot holds the object", false, is_held);
     f("not_held_by", {"robot", "object"}, "true unless the robot already holds the object", false,
       not_held_by);

@@ -296,6 +296,59 @@ TEST(SessionTest, AnInterruptedWeldIsPlannedAgainAndEndsOnThePallet) {
   }
 }
 
+// Thesis 5.5: the robot that places the composite may be one that still holds it. The operator
+// stops the weld task once the weld is made (the holders keep what they hold) and cancels the
+// rest; when the composite's wireframe goes to the pallet, robot_1 carries it from where it holds
+// it (no approach, no grasp), and robot_2 lets go first and gets clear.
+TEST(SessionTest, AHolderStillHoldingTheCompositeCarriesItToThePallet) {
+  const auto s = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + R"(
+  - {time_s: 11.0, command: interrupt, task: 1, then: cancel})"}}));
+  // The same placement from the composite nobody holds any more (the case study as shipped).
+  const auto usual = run_with(scenario(case_study_text()), 1);
+  const TaskRun* from_free = executed(usual, 2);
+  ASSERT_NE(from_free, nullptr);
+  for (std::uint64_t seed = 1; seed <= kSeeds + 1; ++seed) {
+    const bool threads = seed == kSeeds + 1;
+    const auto where = threads ? std::string("threads") : "seed " + std::to_string(seed);
+    const auto r = run_with(s, seed, threads);
+    const TaskRun* weld = executed(r, 1);
+    const TaskRun* place = executed(r, 2);
+    ASSERT_NE(weld, nullptr) << where;
+    ASSERT_NE(place, nullptr) << where;
+    EXPECT_TRUE(weld->execution->interrupted) << where;
+    const auto& steps = place->plan.steps;
+    const auto first_of = [&](const std::string& robot) {
+      return std::find_if(steps.begin(), steps.end(),
+                          [&](const planner::PlanStep& x) { return x.robot == robot; });
+    };
+    const auto carrier = first_of("robot_1");
+    const auto other = first_of("robot_2");
+    ASSERT_NE(carrier, steps.end()) << where;
+    ASSERT_NE(other, steps.end()) << where;
+    for (const auto& x : steps) {
+      EXPECT_FALSE(x.robot == "robot_1" && x.kind == planner::StepKind::kGrasp) << where;
+      EXPECT_NE(x.robot, "robot_3") << where;
+    }
+    // robot_2 lets go before robot_1 moves the composite.
+    EXPECT_EQ(other->kind, planner::StepKind::kRelease) << where;
+    EXPECT_EQ(carrier->object, "metal_part_1+metal_part_2") << where;
+    EXPECT_TRUE(names(carrier->after, other->id)) << where;
+    ASSERT_TRUE(place->execution->ok) << where << ": " << place->execution->failure;
+    // Cheaper than reaching for it and grasping it again.
+    EXPECT_LT(place->plan.makespan_s, from_free->plan.makespan_s - 0.3) << where;
+    const auto* c = object(r, "metal_part_1+metal_part_2");
+    ASSERT_NE(c, nullptr) << where;
+    EXPECT_EQ(c->state, "on pallet_top") << where;
+    const auto b = balance(r);
+    EXPECT_EQ(b.tasks_done, 1u) << where;
+    EXPECT_EQ(b.tasks_cancelled, 1u) << where;
+    EXPECT_EQ(b.tasks_unaccounted, 0) << where;
+    EXPECT_EQ(b.events_unaccounted, 0) << where;
+    for (const auto& o : r.objects)
+      EXPECT_EQ(o.state.rfind("held by", 0), std::string::npos) << o.id << " " << where;
+  }
+}
+
 TEST(SessionTest, AFailureAfterTheWeldAsksTheOperatorAndNeverLosesThePart) {
   // robot_2 is lost once it has held metal_part_1 for the weld (its 7th step): its release
   // fails after the weld was made.
