@@ -156,7 +156,8 @@ class Clearer {
       // The cheapest orderings found, applied to the steps as the search left them (as given).
       for (const auto& o : best_->added) {
         const auto it = index_.find(o.step);
-        if (it != index_.end()) steps_[static_cast<std::size_t>(it->second)].after.push_back(o.waits_for);
+        if (it != index_.end())
+          steps_[static_cast<std::size_t>(it->second)].after.push_back(o.waits_for);
       }
       reschedule(steps_);
       out.added = std::move(best_->added);

@@ -853,8 +853,10 @@ const Library& Library::standard() {
     f("other_holder", {"object", "robot", "index"},
       "the index-th (from 1) robot other than the robot that holds the object (none if fewer)",
       false, other_holder);
-    f("held_grip", {"robot"}, "the grip point the robot holds its object at (none if it holds "
-      "nothing)", false, held_grip);
+    f("held_grip", {"robot"},
+      "the grip point the robot holds its object at (none if it holds "
+      "nothing)",
+      false, held_grip);
     f("is_held", {"object"}, "whether a robot holds the object", false, is_held);
     f("not_held_by", {"robot", "object"}, "true unless the robot already holds the object", false,
       not_held_by);

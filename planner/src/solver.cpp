@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <string_view>
 #include <variant>
 
@@ -1323,6 +1324,18 @@ class Explorer {
 };
 
 /// Sequential and critical-path times of the estimated schedule.
+/// The explanation's entry for an ordering the arm check added.
+ExplanationEntry ordering_entry(const std::string& pattern, ArmsCleared::Ordering o) {
+  ExplanationEntry e;
+  e.pattern = pattern;
+  e.constraint = "ArmsClear";
+  e.holds = true;
+  e.detail = std::move(o.why);
+  e.rule = "order";
+  e.solution = o.step + " waits for " + o.waits_for;
+  return e;
+}
+
 void finish_times(Plan& p) {
   p.makespan_s = 0;
   p.sequential_s = 0;
@@ -1348,6 +1361,37 @@ std::string signature(const Plan& p) {
 }
 
 }  // namespace
+
+std::optional<std::string> keep_motions_apart(
+    Plan& plan, const std::set<std::pair<std::string, std::string>>& keep_apart) {
+  if (keep_apart.empty() || plan.steps.empty()) return std::nullopt;
+  // Only the robots' time lines matter (no geometry): a cell of the plan's robots.
+  auto model = std::make_shared<core::WorkcellModel>();
+  for (const auto& s : plan.steps) {
+    const bool known = std::any_of(model->robots.begin(), model->robots.end(),
+                                   [&](const core::RobotSpec& r) { return r.id == s.robot; });
+    if (known) continue;
+    core::RobotSpec r;
+    r.id = s.robot;
+    model->robots.push_back(std::move(r));
+  }
+  struct NoGeometry final : core::Kinematics {
+    bool reachable(const std::string&, const Eigen::Isometry3d&) const override { return false; }
+    double travel_time_s(const std::string&, const Eigen::Isometry3d&,
+                         const Eigen::Isometry3d&) const override {
+      return std::numeric_limits<double>::infinity();
+    }
+  } none;
+  auto steps = plan.steps;
+  const Projection world(model);
+  auto cleared = clear_arms(steps, world, none, keep_apart, false);
+  if (cleared.failure) return cleared.failure;
+  plan.steps = std::move(steps);
+  for (auto& o : cleared.added)
+    plan.explanation.push_back(ordering_entry(plan.pattern, std::move(o)));
+  finish_times(plan);
+  return std::nullopt;
+}
 
 const char* to_string(Plan::Status s) noexcept {
   switch (s) {
@@ -1475,16 +1519,8 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
       finish_times(p);
       return;
     }
-    for (auto& o : cleared.added) {
-      ExplanationEntry e;
-      e.pattern = call.pattern;
-      e.constraint = "ArmsClear";
-      e.holds = true;
-      e.detail = std::move(o.why);
-      e.rule = "order";
-      e.solution = o.step + " waits for " + o.waits_for;
-      p.explanation.push_back(std::move(e));
-    }
+    for (auto& o : cleared.added)
+      p.explanation.push_back(ordering_entry(call.pattern, std::move(o)));
     finish_times(p);
   };
   auto clear = [&](Plan& p) {
@@ -1596,10 +1632,9 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     e.constraint = "search";
     e.holds = true;
     e.rule = "branch and bound";
-    e.detail = first_planned
-                   ? "the first answer's estimated makespan was " +
-                         Value(first_makespan_s).to_string() + " s"
-                   : "the first answer needed the operator: " + first_request;
+    e.detail = first_planned ? "the first answer's estimated makespan was " +
+                                   Value(first_makespan_s).to_string() + " s"
+                             : "the first answer needed the operator: " + first_request;
     e.solution = "this plan, " + Value(best.makespan_s).to_string() + " s, found by searching " +
                  std::to_string(report.nodes) + " nodes";
     best.explanation.insert(best.explanation.begin(), std::move(e));

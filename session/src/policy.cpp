@@ -569,6 +569,11 @@ void Policy::handle(sim::ExecutionReport e, double now_s, Commands& out) {
     if (s.outcome.ok || s.outcome.touched_robot.empty()) continue;
     t.keep_apart.insert(std::minmax(s.robot, s.outcome.touched_robot));
   }
+  // The rest of a plan whose goal holds is not planned again: its motions are ordered apart.
+  if (t.remainder && !t.keep_apart.empty()) {
+    if (auto why = planner::keep_motions_apart(*t.remainder, t.keep_apart))
+      spdlog::warn("task {}: the rest of its plan keeps its order: {}", t.desc.seq, *why);
+  }
   const auto key = failure_key(plan, e);
   const bool repeat = key == t.last_failure;
   t.last_failure = key;

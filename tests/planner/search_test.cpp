@@ -337,7 +337,8 @@ TEST(PlanSearchTest, AnAlternativeIsThePlanItsChoicesMake) {
       const Projection world(config::model_after_drags(cell.scenario, as.until_s));
       SolverOptions options;
       options.alternatives = 3;
-      const auto plan = Solver(*cell.scenario.patterns, *cell.kinematics, options).plan(task, world);
+      const auto plan =
+          Solver(*cell.scenario.patterns, *cell.kinematics, options).plan(task, world);
       for (const auto& alt : plan.alternatives) {
         SolverOptions pinned;
         pinned.alternatives = 0;

@@ -364,6 +364,32 @@ TEST(PolicyTest, ArmsThatTouchedInExecutionArePlannedApartNextTime) {
   EXPECT_EQ(plan[0].keep_apart.size(), 1u);
 }
 
+// Arms that touched after the weld: the rest of the plan is not planned again, but the two
+// robots' motions in it are ordered so that they no longer run at the same time.
+TEST(PolicyTest, ArmsThatTouchedAfterTheWeldMoveOneAfterTheOtherInWhatIsLeft) {
+  Executing x;
+  auto e1 = report(1, x.plan, {"s1", "s2", "s3", "s4", "s6"}, "s5",
+                   "collision of link_4 with r2/link_6 at t=9.5 s");
+  e1.steps.back().outcome.touched_robot = "r2";
+  auto c = x.p.reports({e1}, 9);
+  EXPECT_TRUE(all<PlanCmd>(c).empty());
+  auto exec = all<ExecuteCmd>(c);
+  ASSERT_EQ(exec.size(), 1u);
+  const auto& rest = exec[0].plan.steps;
+  ASSERT_EQ(rest.size(), 2u);  // r1's retreat that failed, r2's that did not start
+  EXPECT_EQ(rest[0].id, "s5");
+  EXPECT_EQ(rest[1].id, "s7");
+  const bool ordered = (rest[0].after == std::vector<std::string>{"s7"}) !=
+                       (rest[1].after == std::vector<std::string>{"s5"});
+  EXPECT_TRUE(ordered) << "s5 after: " << rest[0].after.size()
+                       << ", s7 after: " << rest[1].after.size();
+  const auto& why = exec[0].plan.explanation;
+  EXPECT_TRUE(std::any_of(why.begin(), why.end(), [](const planner::ExplanationEntry& e) {
+    return e.constraint == "ArmsClear" && e.rule == "order";
+  }));
+  EXPECT_EQ(x.p.runs().back().origin, "remainder");
+}
+
 TEST(PolicyTest, AFailureAfterTheWeldFinishesWhatIsLeftNotTheTaskAgain) {
   Executing x;
   auto c = x.p.reports({report(1, x.plan, {"s1", "s2", "s3", "s4", "s5", "s6"}, "s7",

@@ -155,6 +155,14 @@ struct Invocation {
 /// check again; ask_user: stop). A sub-plan's steps come before the steps that need them.
 /// Always terminates: a rule cycle, the depth limit or the invocation budget ends in
 /// `needs_user` with the chain of constraints.
+/// Orders the motions of each pair of robots in `keep_apart` (robot ids, in name order) so that
+/// no two of theirs overlap in time: the repair of a plan whose arms touched in execution, for
+/// steps no search made again (the rest of a plan whose goal held). The cheapest set of
+/// orderings is kept; each is an `ArmsClear` entry of the explanation, and the estimated times
+/// are made again. Returns why not when no order keeps them apart (the plan is then unchanged).
+[[nodiscard]] std::optional<std::string> keep_motions_apart(
+    Plan& plan, const std::set<std::pair<std::string, std::string>>& keep_apart);
+
 class Solver {
  public:
   /// The constraint library is the one `patterns` were loaded with (their uses are resolved).
