@@ -796,7 +796,9 @@ void sign(std::string& out, const PlanStep& s) {
 /// constraint that fails later goes back to every earlier choice, in sibling and parent
 /// sub-plans alike, with their effects on the projection undone (each branch has its own copy).
 /// The partial schedule's makespan only grows as steps are added: it is the bound. A plan it
-/// finds is its bindings (`Pins`); the thesis's search, with them fixed, rebuilds it.
+/// finds is its bindings (`Pins`), its steps and its frames: the best is rebuilt by the thesis's
+/// search with the bindings fixed (which writes its explanation), the others are made from the
+/// steps and frames as found (the same plan: PlanSearchTest.AnAlternativeIsThePlanItsChoicesMake).
 class Explorer {
   struct Chosen;
 
@@ -1323,7 +1325,6 @@ class Explorer {
   std::vector<Found> found_;
 };
 
-/// Sequential and critical-path times of the estimated schedule.
 /// The explanation's entry for an ordering the arm check added.
 ExplanationEntry ordering_entry(const std::string& pattern, ArmsCleared::Ordering o) {
   ExplanationEntry e;
@@ -1336,6 +1337,7 @@ ExplanationEntry ordering_entry(const std::string& pattern, ArmsCleared::Orderin
   return e;
 }
 
+/// Sequential and critical-path times of the estimated schedule.
 void finish_times(Plan& p) {
   p.makespan_s = 0;
   p.sequential_s = 0;
