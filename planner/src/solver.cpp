@@ -1576,10 +1576,12 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
   const double first_makespan_s = first.makespan_s;
   const std::string first_request =
       first.user_request ? first.user_request->message : first.failure;
+  std::optional<std::size_t> first_at;
   for (const auto& f : explorer.found()) {
     if (first_planned && f.signature == first_signature) {
       best_is_first = plans.empty();
-      plans.push_back(std::move(first));  // (found once: signatures are unique in the list)
+      first_at = plans.size();  // moved in below (found once: signatures are unique in the list)
+      plans.emplace_back();
       continue;
     }
     if (!plans.empty()) {
@@ -1625,6 +1627,7 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     }
     return first;
   }
+  if (first_at) plans[*first_at] = std::move(first);
   Plan best = std::move(plans.front());
   report.first_answer = best_is_first;
   best.invocations = first_invocations;
