@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(mrs VERSION 0.1.0 DESCRIPTION "MRS: the Multiple Robot Simulation runtime" LANGUAGES CXX)
+# C as well: the DDS message types are C that Cyclone DDS's idlc generates (dds/).
+project(mrs VERSION 0.1.0 DESCRIPTION "MRS: the Multiple Robot Simulation runtime" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,6 +16,7 @@ set(MRS_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thr
 find_program(MRS_CCACHE ccache)
 if(MRS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${MRS_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${MRS_CCACHE})
 endif()
 
 if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
@@ -44,6 +46,7 @@ add_subdirectory(planner)
 add_subdirectory(config)
 add_subdirectory(session)
 add_subdirectory(serve)
+add_subdirectory(dds)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

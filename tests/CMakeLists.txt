@@ -24,6 +24,7 @@ add_executable(mrs_tests
   planner/planner_actors_test.cpp
   planner/search_test.cpp
   planner/arms_order_test.cpp
+  dds/wire_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
   session/protocol_test.cpp
@@ -38,7 +39,7 @@ add_executable(mrs_tests
   fuzz_regression_test.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs_cli spdlog::spdlog GTest::gtest_main
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.
 set(MRS_TEST_DEFINITIONS

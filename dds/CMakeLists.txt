@@ -1,0 +1,21 @@
+# Robots across processes over DDS (docs/dds.md). Eclipse Cyclone DDS from Debian
+# (cyclonedds-dev; its IDL compiler idlc is in cyclonedds-tools).
+find_package(CycloneDDS 0.10 REQUIRED)
+
+# The ROS 2 message types MRS speaks, written in IDL from the published message definitions,
+# under the names ROS 2's DDS middleware uses on the wire (sensor_msgs::msg::dds_::JointState_).
+# Final extensibility: XCDR1, as ROS 2 sends them. idlc generates C; it is compiled once here.
+set(MRS_IDL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/idl)
+set(MRS_IDL_FILES
+  ${MRS_IDL_DIR}/builtin_interfaces/msg/Time.idl
+  ${MRS_IDL_DIR}/builtin_interfaces/msg/Duration.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/Header.idl
+  ${MRS_IDL_DIR}/sensor_msgs/msg/JointState.idl
+  ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectoryPoint.idl
+  ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectory.idl)
+idlc_generate(TARGET mrs_dds_idl FILES ${MRS_IDL_FILES} BASE_DIR ${MRS_IDL_DIR}
+  INCLUDES ${MRS_IDL_DIR} DEFAULT_EXTENSIBILITY final)
+add_library(mrs_dds_types STATIC)
+add_library(mrs::dds_types ALIAS mrs_dds_types)
+target_link_libraries(mrs_dds_types PRIVATE mrs_dds_idl PUBLIC CycloneDDS::ddsc)
+target_include_directories(mrs_dds_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
