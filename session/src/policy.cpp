@@ -178,46 +178,6 @@ std::string joined(const std::vector<std::string>& v) {
 
 }  // namespace
 
-const char* to_string(TaskState s) noexcept {
-  switch (s) {
-    case TaskState::kWaiting:
-      return "waiting";
-    case TaskState::kPlanning:
-      return "planning";
-    case TaskState::kAwaitingApproval:
-      return "awaiting_approval";
-    case TaskState::kExecuting:
-      return "executing";
-    case TaskState::kAwaitingOperator:
-      return "awaiting_operator";
-    case TaskState::kDone:
-      return "done";
-    case TaskState::kCancelled:
-      return "cancelled";
-    case TaskState::kFailed:
-      return "failed";
-  }
-  return "?";
-}
-
-bool is_final(TaskState s) noexcept {
-  return s == TaskState::kDone || s == TaskState::kCancelled || s == TaskState::kFailed;
-}
-
-const char* to_string(Request::Kind k) noexcept {
-  switch (k) {
-    case Request::Kind::kNeedsUser:
-      return "needs_user";
-    case Request::Kind::kExecution:
-      return "execution_failed";
-    case Request::Kind::kInterrupted:
-      return "interrupted";
-    case Request::Kind::kApproval:
-      return "approval";
-  }
-  return "?";
-}
-
 Policy::Policy(Options options) : options_(std::move(options)) {}
 
 void Policy::set_approval(const std::string& operator_id, bool on) {
