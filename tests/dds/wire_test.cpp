@@ -43,13 +43,13 @@ TEST(DdsWireTest, AJointStateIsTheBytesRos2DefinesAndHasItsWireName) {
   m.position = {2, 2, position, false};
   // velocity and effort: empty
   const std::vector<std::uint8_t> expected = {
-      0x00, 0x01, 0x00, 0x00,                          // CDR_LE encapsulation, options 0
-      0x01, 0x00, 0x00, 0x00,                          // header.stamp.sec (int32) 1
-      0x02, 0x00, 0x00, 0x00,                          // header.stamp.nanosec (uint32) 2
+      0x00, 0x01, 0x00, 0x00,                         // CDR_LE encapsulation, options 0
+      0x01, 0x00, 0x00, 0x00,                         // header.stamp.sec (int32) 1
+      0x02, 0x00, 0x00, 0x00,                         // header.stamp.nanosec (uint32) 2
       0x05, 0x00, 0x00, 0x00, 'b', 'a', 's', 'e', 0,  // header.frame_id: length with the NUL
-      0x00, 0x00, 0x00,                                // padding to 4
-      0x02, 0x00, 0x00, 0x00,                          // name: 2 strings
-      0x03, 0x00, 0x00, 0x00, 'j', '1', 0, 0x00,       // "j1", padding to 4
+      0x00, 0x00, 0x00,                               // padding to 4
+      0x02, 0x00, 0x00, 0x00,                         // name: 2 strings
+      0x03, 0x00, 0x00, 0x00, 'j', '1', 0, 0x00,      // "j1", padding to 4
       0x08, 0x00, 0x00, 0x00, 'j', 'o', 'i', 'n', 't', '_', '2', 0,  // "joint_2"
       0x02, 0x00, 0x00, 0x00,                                        // position: 2 doubles
       // (already at offset 48 of the stream, a multiple of 8: no padding)
