@@ -74,14 +74,16 @@ const TaskRun* executed(const RunResult& r, std::uint64_t seq) {
 }
 
 /// Everything a test of a completed case study checks: the composite on the pallet, both tasks
-/// done, nothing lost, no robot left holding, exit code 0.
-void expect_completed(const RunResult& r, const std::string& where) {
+/// done (or `cancelled` of them cancelled by the operator), nothing lost, no robot left holding,
+/// exit code 0.
+void expect_completed(const RunResult& r, const std::string& where, std::uint64_t cancelled = 0) {
   const auto* c = object(r, "metal_part_1+metal_part_2");
   ASSERT_NE(c, nullptr) << where;
   EXPECT_EQ(c->state, "on pallet_top") << where;
   const auto b = balance(r);
   EXPECT_EQ(b.tasks_deduced, 2u) << where;
-  EXPECT_EQ(b.tasks_done, 2u) << where;
+  EXPECT_EQ(b.tasks_done, 2u - cancelled) << where;
+  EXPECT_EQ(b.tasks_cancelled, cancelled) << where;
   EXPECT_EQ(b.tasks_unaccounted, 0) << where;
   EXPECT_EQ(b.events_unaccounted, 0) << where;
   EXPECT_EQ(b.requests_open, 0u) << where;
@@ -336,16 +338,7 @@ TEST(SessionTest, AHolderStillHoldingTheCompositeCarriesItToThePallet) {
     ASSERT_TRUE(place->execution->ok) << where << ": " << place->execution->failure;
     // Cheaper than reaching for it and grasping it again.
     EXPECT_LT(place->plan.makespan_s, from_free->plan.makespan_s - 0.3) << where;
-    const auto* c = object(r, "metal_part_1+metal_part_2");
-    ASSERT_NE(c, nullptr) << where;
-    EXPECT_EQ(c->state, "on pallet_top") << where;
-    const auto b = balance(r);
-    EXPECT_EQ(b.tasks_done, 1u) << where;
-    EXPECT_EQ(b.tasks_cancelled, 1u) << where;
-    EXPECT_EQ(b.tasks_unaccounted, 0) << where;
-    EXPECT_EQ(b.events_unaccounted, 0) << where;
-    for (const auto& o : r.objects)
-      EXPECT_EQ(o.state.rfind("held by", 0), std::string::npos) << o.id << " " << where;
+    expect_completed(r, where, 1);  // the weld task was cancelled once the weld was made
   }
 }
 
