@@ -5,6 +5,6 @@ target_link_libraries(mrs_cli PUBLIC mrs::config mrs::deduction PRIVATE mrs::cor
 target_compile_definitions(mrs_cli PRIVATE MRS_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   MRS_WEB_ROOT="${PROJECT_SOURCE_DIR}/serve/web")
 
-add_executable(mrs main.cpp nets_command.cpp)
-target_link_libraries(mrs PRIVATE mrs_cli mrs::serve mrs::session mrs::core mrs::deduction spdlog::spdlog
+add_executable(mrs main.cpp nets_command.cpp robot_command.cpp)
+target_link_libraries(mrs PRIVATE mrs_cli mrs::serve mrs::session mrs::dds mrs::dds_cyclone mrs::core mrs::deduction spdlog::spdlog
   mrs::build_flags)

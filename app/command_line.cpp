@@ -61,6 +61,77 @@ void add_plan_budget(CLI::App& cmd, long& nodes, double& seconds, bool& no_arm_c
                "touches something");
 }
 
+}  // namespace
+
+std::string parse_robots(const std::string& mode, RobotsArgs& a) {
+  a.remote.clear();
+  a.all_remote = mode == "dds";
+  if (mode == "sim" || mode == "dds") return "";
+  if (!mode.starts_with("dds:") || mode.size() == 4)
+    return "--robots is sim, dds or dds:ROBOT,ROBOT; not '" + mode + "'";
+  for (std::size_t from = 4; from <= mode.size();) {
+    const auto comma = std::min(mode.find(',', from), mode.size());
+    if (comma == from) return "--robots dds: wants a robot's id between commas: '" + mode + "'";
+    a.remote.push_back(mode.substr(from, comma - from));
+    from = comma + 1;
+  }
+  return "";
+}
+
+namespace {
+
+void add_robots(CLI::App& cmd, RobotsArgs& a) {
+  // --robots is read into a.mode and parsed (parse_robots) once the command line is.
+  cmd.add_option("--robots", a.mode,
+                 "sim: the robots move in the simulation. dds: each robot is driven by a driver "
+                 "process of its own (mrs robot SCENARIO --robot ROBOT), reached over DDS; "
+                 "dds:ROBOT,ROBOT: only those (docs/dds.md)")
+      ->default_val("sim")
+      ->check([](const std::string& v) {
+        RobotsArgs scratch;
+        return parse_robots(v, scratch);
+      });
+  cmd.add_option("--domain", a.domain, "With --robots dds: the DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->default_val(0);
+  cmd.add_option("--driver-wait", a.driver_wait_s,
+                 "With --robots dds: seconds to wait for the drivers before the session begins")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->default_val(30);
+  cmd.add_option("--lease-ms", a.lease_ms,
+                 "With --robots dds: the drivers' liveliness lease; a driver silent for longer "
+                 "is gone and its robot unavailable (as the drivers' --lease-ms)")
+      ->check(CLI::Range(20, 60000))
+      ->default_val(500);
+}
+
+void add_robot(CLI::App& app, CommandLine& cl) {
+  RobotArgs& a = cl.robot;
+  auto* robot = app.add_subcommand(
+      "robot",
+      "Run one robot's driver: it performs the primitives a session (mrs run or mrs serve with "
+      "--robots dds) sends it over DDS, on the session's clock, moving the joints within the "
+      "URDF's velocity limits; publishes its joint states (rt/ROBOT/joint_states, "
+      "sensor_msgs/msg/JointState) and asserts its liveliness. Runs until interrupted "
+      "(docs/dds.md). The network is Cyclone DDS's own configuration (CYCLONEDDS_URI).");
+  robot->add_option(
+      "scenario", a.scenario,
+      "Scenario file, the session's (default: the shipped case study, " + default_scenario() + ")");
+  robot->add_option("--robot", a.robot, "The robot to drive (its id in the scenario)")->required();
+  robot->add_option("--domain", a.domain, "The DDS domain id (the session's --domain)")
+      ->check(CLI::Range(0, 232))
+      ->default_val(0);
+  robot
+      ->add_option("--rate", a.rate_hz,
+                   "Joint states and progress reports per second of the session's clock")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->default_val(100);
+  robot->add_option("--lease-ms", a.lease_ms, "The liveliness lease (the session's --lease-ms)")
+      ->check(CLI::Range(20, 60000))
+      ->default_val(500);
+  robot->callback([&cl] { cl.command = CommandLine::Command::kRobot; });
+}
+
 void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) {
   RunArgs& a = cl.run;
   auto* run = app.add_subcommand(
@@ -113,6 +184,7 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
                   "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
                   "--deterministic). The supervisor restarts it and hands it the message again")
       ->needs(det);
+  add_robots(*run, a.robots);
   run->callback([&cl] { cl.command = CommandLine::Command::kRun; });
 }
 
@@ -180,6 +252,7 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
       ->default_val(3);
   serve->add_option("--report", a.report,
                     "At the end, write the JSON report here (with the server's counters)");
+  add_robots(*serve, a.robots);
   serve->callback([&cl] { cl.command = CommandLine::Command::kServe; });
 }
 
@@ -270,6 +343,7 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
   std::string listen;
   bool listen_given = false;
   add_serve(app, cl, listen, listen_given);
+  add_robot(app, cl);
   add_check(app, cl);
   add_generate(app, cl);
   add_nets(app, cl);
@@ -289,6 +363,7 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
     }
     cl.run.crashes.push_back(std::move(*crash));
   }
+  for (auto* r : {&cl.run.robots, &cl.serve.robots}) (void)parse_robots(r->mode, *r);
   if (listen_given && !parse_listen(listen, cl.serve)) {
     err << "mrs serve: --listen wants HOST:PORT (e.g. 127.0.0.1:8080, [::1]:8080, :0), not '"
         << listen << "'\n";

@@ -29,6 +29,29 @@ inline constexpr int kExitNeedsUser = 4;  // a task waits on an open request to 
 /// The shipped case study, run when `mrs run` names no scenario.
 [[nodiscard]] std::string default_scenario();
 
+/// Where the robots move: in the simulation (`--robots sim`), or each in a driver process of its
+/// own that the session reaches over DDS (`--robots dds`, or `dds:ROBOT,ROBOT` for some).
+struct RobotsArgs {
+  std::string mode = "sim";
+  std::vector<std::string> remote;  ///< dds:...: the robots named; empty with plain dds: all
+  bool all_remote = false;          ///< --robots dds
+  std::uint32_t domain = 0;         ///< --domain: the DDS domain id
+  double driver_wait_s = 30;        ///< --driver-wait
+  int lease_ms = 500;               ///< --lease-ms: the drivers' liveliness lease
+};
+
+/// Reads `--robots MODE` into `a`: "" if it is valid, else why not.
+[[nodiscard]] std::string parse_robots(const std::string& mode, RobotsArgs& a);
+
+/// `mrs robot`: one robot's driver process.
+struct RobotArgs {
+  std::string scenario;  ///< empty: default_scenario()
+  std::string robot;
+  std::uint32_t domain = 0;
+  double rate_hz = 100;
+  int lease_ms = 500;
+};
+
 struct RunArgs {
   std::string scenario;  ///< empty: default_scenario()
   std::optional<std::uint64_t> seed;
@@ -47,6 +70,7 @@ struct RunArgs {
   bool unpaced = false;     ///< live: as fast as the cell allows instead of the wall clock
   bool approve = false;     ///< every plan waits for the operator's approval
   int max_attempts = 3;
+  RobotsArgs robots;
 };
 
 /// The folder of the page `mrs serve` serves: `$MRS_WEB_ROOT`, else the source tree's serve/web.
@@ -71,6 +95,7 @@ struct ServeArgs {
   bool approve = false;
   int max_attempts = 3;
   std::string report;
+  RobotsArgs robots;
 };
 
 struct NetsCheckArgs {
@@ -88,12 +113,13 @@ struct NetsExportArgs {
 
 /// One parsed invocation of `mrs`.
 struct CommandLine {
-  enum class Command { kNone, kRun, kServe, kCheck, kGenerate, kNetsCheck, kNetsExport };
+  enum class Command { kNone, kRun, kServe, kRobot, kCheck, kGenerate, kNetsCheck, kNetsExport };
   Command command = Command::kNone;
   int verbose = 0;
   bool quiet = false;
   RunArgs run;
   ServeArgs serve;
+  RobotArgs robot;
   std::string check_path;
   config::GenerateOptions generate;
   std::string generate_output;

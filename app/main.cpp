@@ -19,6 +19,7 @@
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
 #include "nets_command.hpp"
+#include "robot_command.hpp"
 
 namespace {
 
@@ -63,6 +64,10 @@ int run(const RunArgs& a) {
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   for (const auto& [actor, n] : a.crashes) o.crashes.push_back({actor, n});
+  if (auto why = connect_drivers(a.robots, *scenario, o); !why.empty()) {
+    std::cerr << "mrs run: " << why << "\n";
+    return kExitBadInput;
+  }
   // A live operator on standard input and output: the summary then goes to standard error,
   // and standard output carries protocol messages only.
   const bool live = a.operator_io == "jsonl";
@@ -130,6 +135,11 @@ int serve(const ServeArgs& a) {
   o.max_attempts = a.max_attempts;
   o.live = &srv;
   o.world = world;
+  if (auto why = connect_drivers(a.robots, *scenario, o); !why.empty()) {
+    srv.shutdown();
+    std::cerr << "mrs serve: " << why << "\n";
+    return kExitBadInput;
+  }
   o.output = [&srv](const nlohmann::json& j) { srv.send(j); };
   auto result = mrs::session::run(*scenario, o);
   if (!result) {
@@ -187,6 +197,8 @@ int main(int argc, char** argv) {
       return run(cl.run);
     case CommandLine::Command::kServe:
       return serve(cl.serve);
+    case CommandLine::Command::kRobot:
+      return robot_driver(cl.robot);
     case CommandLine::Command::kCheck:
       return check(cl.check_path);
     case CommandLine::Command::kGenerate: {

@@ -7,7 +7,7 @@ add_library(mrs_session_protocol
 add_library(mrs::session_protocol ALIAS mrs_session_protocol)
 target_include_directories(mrs_session_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mrs_session_protocol
-  PUBLIC mrs::config mrs::planner mrs::sim mrs::core nlohmann_json::nlohmann_json
+  PUBLIC mrs::config mrs::planner mrs::sim mrs::dds mrs::core nlohmann_json::nlohmann_json
   PRIVATE mrs::build_flags)
 
 add_library(mrs_session
@@ -18,6 +18,6 @@ add_library(mrs_session
 add_library(mrs::session ALIAS mrs_session)
 target_include_directories(mrs_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mrs_session
-  PUBLIC mrs::session_protocol mrs::config mrs::planner mrs::sim mrs::deduction mrs::actors
+  PUBLIC mrs::session_protocol mrs::config mrs::planner mrs::sim mrs::deduction mrs::actors mrs::dds
          mrs::core nlohmann_json::nlohmann_json
   PRIVATE mrs::build_flags)

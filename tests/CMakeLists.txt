@@ -25,6 +25,8 @@ add_executable(mrs_tests
   planner/search_test.cpp
   planner/arms_order_test.cpp
   dds/wire_test.cpp
+  dds/remote_session_test.cpp
+  dds/driver_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
   session/protocol_test.cpp
@@ -39,7 +41,7 @@ add_executable(mrs_tests
   fuzz_regression_test.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
+target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.
 set(MRS_TEST_DEFINITIONS
@@ -115,3 +117,12 @@ if(MRS_NODE)
 else()
   message(WARNING "node not found: the browser tests (tests/web) are not run; scripts/install-web installs it")
 endif()
+
+# Robots driven by `mrs robot` processes over Cyclone DDS, on loopback only (tests/dds).
+add_executable(mrs_dds_tests dds/processes_test.cpp)
+target_include_directories(mrs_dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrs_dds_tests PRIVATE mrs::session mrs::dds mrs::dds_cyclone mrs::config
+  spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
+target_compile_definitions(mrs_dds_tests PRIVATE ${MRS_TEST_DEFINITIONS})
+add_dependencies(mrs_dds_tests mrs)
+gtest_discover_tests(mrs_dds_tests PROPERTIES LABELS "dds" DISCOVERY_TIMEOUT 60)

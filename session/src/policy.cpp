@@ -462,6 +462,14 @@ void Policy::execute(Task& t, TaskRun run, bool ends_planning, Commands& out) {
   notify(t, fmt::format("executing plan {}", id), out);
 }
 
+Commands Policy::driver_changed(const std::string& robot, bool alive, double /*now_s*/) {
+  Commands out;
+  out.push_back(SetAvailableCmd{robot, alive});
+  ++generation_;
+  pump(out);
+  return out;
+}
+
 Commands Policy::reports(std::vector<sim::ExecutionReport> batch, double now_s) {
   Commands out;
   std::sort(batch.begin(), batch.end(),

@@ -510,6 +510,12 @@ json step_message(const sim::StepDone& d, std::uint64_t task) {
           {"end_s", d.outcome.end_s}};
 }
 
+json driver_message(const std::string& robot, bool alive, const std::string& why, double time_s) {
+  json j{{"type", "driver"}, {"robot", robot}, {"alive", alive}, {"time_s", time_s}};
+  if (!alive) j["reason"] = why;
+  return j;
+}
+
 json event_message(const core::PhysicalEvent& e, const std::string& ref) {
   json j = {{"type", "event"},
             {"seq", e.seq},

@@ -15,6 +15,7 @@
 #include "mrs/actors/deterministic_runtime.hpp"
 #include "mrs/actors/thread_pool_runtime.hpp"
 #include "mrs/actors/trace.hpp"
+#include "mrs/dds/driver.hpp"
 #include "mrs/deduction/deduction_actors.hpp"
 #include "mrs/planner/planner_actors.hpp"
 #include "mrs/session/report.hpp"
@@ -111,6 +112,15 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   r.threads = o.deterministic ? 1 : o.threads;
   r.locations = s.model.locations;
 
+  for (const auto& robot : o.remote_robots) {
+    if (!s.model.robot(robot)) {
+      return core::Failure{
+          core::Error{"there is no robot '" + robot + "' in " + s.file + " for a driver to run"}};
+    }
+  }
+  auto link = o.memory_drivers ? o.memory_drivers->session() : o.drivers;
+  if (!o.remote_robots.empty() && !link)
+    return core::Failure{core::Error{"remote robots need a link to their drivers"}};
   auto workcell = std::make_shared<sim::Workcell>(r.seed);
   if (auto st = sim::populate(*workcell, s.model, s.robot_models, s.home); !st) {
     return core::Failure{core::Error{"the workcell cannot be built: " + st.error().message}};
@@ -156,6 +166,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   }
 
   auto published = o.world ? o.world : std::make_shared<sim::PublishedWorld>();
+  auto waiting_for_drivers = std::make_shared<std::atomic<int>>(0);
   sim::SimulationActor::Options sim_options;
   sim_options.step_s = s.step_s;
   sim_options.ik_seed = r.seed;
@@ -179,7 +190,20 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   wiring->world = published;
   wiring->output = o.output;
   auto session = rt->spawn<SessionActor>({.name = "session"}, state, wiring);
+  // Robots whose drivers run elsewhere: a proxy each, through which the simulation drives them.
+  std::vector<actors::Address<dds::ProxyProtocol>> proxies;
+  for (const auto& robot : o.remote_robots) {
+    proxies.push_back(rt->spawn<dds::DriverProxy>({.name = robot + "_proxy"}, robot, link,
+                                                  actors::Sink<dds::DriverLiveliness>(session)));
+    if (o.memory_drivers) {
+      rt->spawn<dds::DriverActor>({.name = robot + "_driver"}, robot, s.robot_models.at(robot),
+                                  o.memory_drivers->driver(robot));
+    }
+    sim_options.drivers.emplace(robot, actors::Sink<sim::ToDriver>(proxies.back()));
+  }
+  sim_options.waiting_for_drivers = waiting_for_drivers;
   wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);
+  for (const auto& p : proxies) p.send(dds::ConnectTwin{wiring->sim});
   std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
   for (const auto& robot : s.model.robots) {
     robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
@@ -221,6 +245,11 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     // event's time) or for the robots to finish (the end).
     for (;;) {
       pool->wait_idle(std::chrono::milliseconds(600'000));
+      // The actors are idle while the world waits for a driver's report over the network.
+      if (waiting_for_drivers->load() != 0) {
+        std::this_thread::sleep_for(100us);
+        continue;
+      }
       if (!o.realtime) return;
       if (std::isfinite(until) ? published->current()->time_s() >= until - 1e-6
                                : state->idle.load())
@@ -228,6 +257,16 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       std::this_thread::sleep_for(1ms);
     }
   };
+  if (!o.remote_robots.empty()) {
+    const std::vector<std::string> remote(o.remote_robots.begin(), o.remote_robots.end());
+    spdlog::info("waiting for the drivers of {}", fmt::join(remote, ", "));
+    if (const auto missing = link->wait_for(remote, o.driver_wait); !missing.empty()) {
+      if (pool) pool->shutdown();
+      return core::Failure{core::Error{fmt::format(
+          "no driver for {} within {:.0f} s (start one per robot: mrs robot {} --robot ROBOT)",
+          fmt::join(missing, ", "), std::chrono::duration<double>(o.driver_wait).count(), s.file)}};
+    }
+  }
   for (const auto& obj : s.model.objects)
     deduction.detector.send(core::ObjectCreated{obj.id, obj.kind, false, {}});
   settle(0);

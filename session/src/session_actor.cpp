@@ -75,6 +75,17 @@ void SessionActor::on(planner::PlanReady r) {
   run(s_->policy.plan_ready(std::move(r.task), std::move(r.plan), now_s(), wall_s()));
 }
 
+void SessionActor::on(dds::DriverLiveliness l) {
+  if (l.alive) {
+    spdlog::info("t={:.3f} s: {}'s driver is back: {} is available again", now_s(), l.robot,
+                 l.robot);
+  } else {
+    spdlog::warn("t={:.3f} s: {} is unavailable: {}", now_s(), l.robot, l.why);
+  }
+  emit(driver_message(l.robot, l.alive, l.why, now_s()));
+  run(s_->policy.driver_changed(l.robot, l.alive, now_s()));
+}
+
 void SessionActor::on(sim::StepDone d) { emit(step_message(d, s_->policy.task_of_plan(d.plan))); }
 
 void SessionActor::on(sim::ExecutionReport e) {

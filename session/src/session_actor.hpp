@@ -12,6 +12,7 @@
 
 #include "mrs/actors/actor.hpp"
 #include "mrs/config/scenario.hpp"
+#include "mrs/dds/proxy.hpp"
 #include "mrs/deduction/deduction_actors.hpp"
 #include "mrs/planner/planner_actors.hpp"
 #include "mrs/session/policy.hpp"
@@ -27,8 +28,9 @@ struct FromOperator {
   OperatorMessage message;
 };
 
-using SessionProtocol = std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
-                                     sim::ExecutionReport, sim::StepDone, FromOperator>;
+using SessionProtocol =
+    std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
+                 sim::ExecutionReport, sim::StepDone, FromOperator, dds::DriverLiveliness>;
 
 /// What the session keeps; outlives a restart of its actor, and is read by the driver once the
 /// runtime is idle (and `idle`, from any thread, while pacing).
@@ -81,6 +83,7 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void on(sim::ExecutionReport e);
   void on(sim::StepDone d);
   void on(FromOperator m);
+  void on(dds::DriverLiveliness l);
 
  private:
   [[nodiscard]] double now_s() const;

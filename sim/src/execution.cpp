@@ -114,6 +114,8 @@ void SimulationActor::on(Quiescent, actors::Promise<double> done) {
 }
 
 void SimulationActor::resume() {
+  // Whatever was waited for may have come; the next turn says if the world still waits.
+  wait_for_drivers(false);
   const bool more = !active_.empty() || world_->time_s() < horizon_ - 1e-9;
   if (more && !advancing_ && may_advance()) {
     advancing_ = true;
@@ -173,6 +175,7 @@ void SimulationActor::on(MoveByHand m) {
                  world_->time_s(), m.object);
     return;
   }
+  bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (const auto& r : world_->robots()) {
     if (world_->held_by(r) != m.object) continue;
     (void)world_->release(r);
@@ -184,6 +187,8 @@ void SimulationActor::on(MoveByHand m) {
         ++it;
         continue;
       }
+      driven |= it->drive != 0;
+      stop_driver(*it);
       finish(*it, false, fmt::format("{} by {}: {}", to_string(it->primitive.kind), r, why));
       it = active_.erase(it);
       failed = true;
@@ -196,6 +201,7 @@ void SimulationActor::on(MoveByHand m) {
   spdlog::warn("t={:.3f} s: {} moved by hand to [{:.3f} {:.3f} {:.3f}]", world_->time_s(), m.object,
                m.position.x(), m.position.y(), m.position.z());
   publish();
+  if (driven) resume();
 }
 
 void SimulationActor::on(SetAvailable a) {
@@ -205,17 +211,21 @@ void SimulationActor::on(SetAvailable a) {
     return;
   }
   unavailable_.insert(a.robot);
+  bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (auto it = active_.begin(); it != active_.end();) {
     if (it->robot != a.robot) {
       ++it;
       continue;
     }
+    driven |= it->drive != 0;
+    stop_driver(*it);
     finish(*it, false,
            fmt::format("{} by {}: {} became unavailable at t={:.3f} s",
                        to_string(it->primitive.kind), a.robot, a.robot, world_->time_s()));
     it = active_.erase(it);
   }
   publish();
+  if (driven) resume();
 }
 
 void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
@@ -228,6 +238,20 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   };
   const auto& prim = p.primitive;
   const std::string what = std::string(to_string(prim.kind)) + " by " + p.robot;
+  const auto driver = options_.drivers.find(p.robot);
+  // A driver performs it: the twin waits for its reports (DriveReport).
+  const auto drive = [&](Eigen::VectorXd goal) {
+    const std::uint64_t id = ++drive_ids_;
+    const Eigen::VectorXd& from = world_->joints(p.robot);
+    driver->second.send(DriveStep{id, p.robot, prim, now, from, std::move(goal)});
+    Active a{
+        p.robot,         prim,       std::nullopt, now, std::numeric_limits<double>::infinity(),
+        std::move(done), coordinated};
+    a.drive = id;
+    a.reported.emplace_back(now, from);
+    active_.push_back(std::move(a));
+  };
+  const bool remote = driver != options_.drivers.end();
   if (unavailable_.count(p.robot)) {
     reply(false, what + ": " + p.robot + " is unavailable");
     return;
@@ -265,6 +289,10 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           reply(false, what + ": no inverse kinematics solution for the target (unreachable)");
           return;
         }
+        if (remote) {
+          drive(std::move(*goal));
+          return;
+        }
         Motion motion(q, *goal, model);
         active_.push_back(
             {p.robot, prim, std::move(motion), now, now, std::move(done), coordinated});
@@ -276,18 +304,16 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           reply(false, what + ": " + prim.object + " slipped out of the gripper");
           return;
         }
-        const auto s = world_->grasp(p.robot, prim.object);
-        reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
-        return;
+        [[fallthrough]];
       }
       case Primitive::Kind::kRelease: {
-        const auto held = world_->held_by(p.robot);
-        const auto s = world_->release(p.robot);
-        // An object the operator never directed (an obstacle moved out of the way): its
-        // wireframe follows it, so the model shows no intent the operator did not have.
-        if (s && held && !directed_.count(*held))
-          world_->set_wireframe_pose(*held, world_->solid_pose(*held));
-        reply(static_cast<bool>(s), s ? "" : what + ": " + s.error().message);
+        if (remote) {
+          drive({});
+          return;
+        }
+        std::optional<Composite> none;
+        const auto failed = take_effect(p.robot, prim, none);
+        reply(!failed, failed.value_or(""));
         return;
       }
       case Primitive::Kind::kHold:
@@ -295,6 +321,10 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
         if (prim.kind == Primitive::Kind::kWeld &&
             (!world_->has_object(prim.object) || !world_->has_object(prim.other))) {
           reply(false, what + ": " + prim.object + " and " + prim.other + " must both be there");
+          return;
+        }
+        if (remote) {
+          drive({});
           return;
         }
         active_.push_back({p.robot, prim, std::nullopt, now, now + prim.duration_s, std::move(done),
@@ -347,15 +377,46 @@ void SimulationActor::on(Advance) {
       publish();
       return;
     }
+    if (!drivers_reached(world_->time_s() + options_.step_s)) {
+      // The drivers may run a turn ahead; the world goes on when they have reported.
+      double until = world_->time_s() + steps * options_.step_s;
+      if (bounded) until = std::min(until, horizon_);
+      if (until > granted_s_) {
+        granted_s_ = until;
+        for (const auto& [robot, sink] : options_.drivers) sink.send(DriveClock{until});
+      }
+      wait_for_drivers(true);
+      advancing_ = false;
+      publish();
+      return;
+    }
     world_->step(options_.step_s);
     const double t = world_->time_s();
     for (auto& a : active_) {
-      if (a.motion) world_->set_joints(a.robot, a.motion->at(t - a.start_s));
+      if (a.motion) {
+        world_->set_joints(a.robot, a.motion->at(t - a.start_s));
+      } else if (a.drive != 0) {
+        // The arm follows its driver's reports, linearly between two of them.
+        auto& r = a.reported;
+        while (r.size() > 1 && r[1].first <= t + 1e-12) r.pop_front();
+        if (a.ended && a.ended->joints.size() > 0 && t + 1e-9 >= a.end_s) {
+          world_->set_joints(a.robot, a.ended->joints);
+        } else if (r.size() > 1) {
+          const double u = (t - r[0].first) / (r[1].first - r[0].first);
+          world_->set_joints(a.robot,
+                             r[0].second + std::clamp(u, 0.0, 1.0) * (r[1].second - r[0].second));
+        } else if (r.size() == 1 && r[0].first > a.start_s) {
+          world_->set_joints(a.robot, r[0].second);
+        }
+      }
     }
     // A moving robot that touches something stops there, and its move fails with the reason.
     for (const auto& c : world_->collisions()) {
       for (auto it = active_.begin(); it != active_.end(); ++it) {
-        if (it->robot != c.robot || !it->motion) continue;
+        const bool moving =
+            it->motion || (it->drive != 0 && it->primitive.kind == Primitive::Kind::kMoveTo);
+        if (it->robot != c.robot || !moving) continue;
+        if (it->drive != 0) stop_driver(*it);
         const auto slash = c.other.find('/');  // "robot_x/link_y": another arm
         finish(*it, false,
                fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot, c.link,
@@ -371,20 +432,97 @@ void SimulationActor::on(Advance) {
         ++it;
         continue;
       }
-      if (it->primitive.kind == Primitive::Kind::kWeld) {
-        const auto s =
-            world_->weld(it->primitive.object, it->primitive.other, it->primitive.composite);
-        std::optional<Composite> made;
-        if (s) made = Composite{it->primitive.composite, world_->parts_of(it->primitive.composite)};
-        finish(*it, static_cast<bool>(s), s ? "" : "weld: " + s.error().message, std::move(made));
+      if (it->ended && it->ended->status == DriveReport::Status::kFailed) {
+        finish(*it, false, it->ended->reason);
       } else {
-        finish(*it, true, "");
+        std::optional<Composite> made;
+        const auto failed = take_effect(it->robot, it->primitive, made);
+        finish(*it, !failed, failed.value_or(""), std::move(made));
       }
       it = active_.erase(it);
     }
   }
   publish();
   continue_advancing();
+}
+
+std::optional<std::string> SimulationActor::take_effect(const std::string& robot,
+                                                        const Primitive& prim,
+                                                        std::optional<Composite>& made) {
+  const std::string what = std::string(to_string(prim.kind)) + " by " + robot;
+  switch (prim.kind) {
+    case Primitive::Kind::kGrasp: {
+      const auto s = world_->grasp(robot, prim.object);
+      if (!s) return what + ": " + s.error().message;
+      return std::nullopt;
+    }
+    case Primitive::Kind::kRelease: {
+      const auto held = world_->held_by(robot);
+      const auto s = world_->release(robot);
+      if (!s) return what + ": " + s.error().message;
+      // An object the operator never directed (an obstacle moved out of the way): its
+      // wireframe follows it, so the model shows no intent the operator did not have.
+      if (held && !directed_.count(*held))
+        world_->set_wireframe_pose(*held, world_->solid_pose(*held));
+      return std::nullopt;
+    }
+    case Primitive::Kind::kWeld: {
+      const auto s = world_->weld(prim.object, prim.other, prim.composite);
+      if (!s) return "weld: " + s.error().message;
+      made = Composite{prim.composite, world_->parts_of(prim.composite)};
+      return std::nullopt;
+    }
+    case Primitive::Kind::kMoveTo:
+    case Primitive::Kind::kHold:
+      return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+void SimulationActor::stop_driver(const Active& a) {
+  if (a.drive == 0) return;
+  if (auto d = options_.drivers.find(a.robot); d != options_.drivers.end())
+    d->second.send(DriveStop{a.drive, a.robot, world_->time_s(), world_->joints(a.robot)});
+}
+
+bool SimulationActor::drivers_reached(double t_s) const {
+  return std::all_of(active_.begin(), active_.end(), [&](const Active& a) {
+    return a.drive == 0 || a.ended || a.reported.back().first >= t_s - 1e-9;
+  });
+}
+
+void SimulationActor::wait_for_drivers(bool waiting) {
+  if (options_.waiting_for_drivers) options_.waiting_for_drivers->store(waiting ? 1 : 0);
+}
+
+void SimulationActor::on(DriveReport r) {
+  const auto it = std::find_if(active_.begin(), active_.end(), [&](const Active& a) {
+    return a.drive == r.id && a.robot == r.robot;
+  });
+  if (it == active_.end()) return;  // a step the twin has ended already
+  if (r.status == DriveReport::Status::kRunning) {
+    if (r.stamp_s > it->reported.back().first) it->reported.emplace_back(r.stamp_s, r.joints);
+  } else {
+    it->end_s = std::max(r.stamp_s, it->start_s);
+    it->ended = std::move(r);
+    // Instantaneous in the simulation too: a grasp or release takes effect as it is reported,
+    // and a failure reported at the start ends the step there.
+    const bool now = it->end_s <= world_->time_s() + 1e-9;
+    const auto kind = it->primitive.kind;
+    if (now && (it->ended->status == DriveReport::Status::kFailed ||
+                kind == Primitive::Kind::kGrasp || kind == Primitive::Kind::kRelease)) {
+      if (it->ended->status == DriveReport::Status::kFailed) {
+        finish(*it, false, it->ended->reason);
+      } else {
+        std::optional<Composite> none;
+        const auto failed = take_effect(it->robot, it->primitive, none);
+        finish(*it, !failed, failed.value_or(""));
+      }
+      active_.erase(it);
+      publish();
+    }
+  }
+  resume();
 }
 
 Snapshot::Reply SimulationActor::on(Snapshot) const {

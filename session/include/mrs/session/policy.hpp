@@ -209,6 +209,9 @@ class Policy {
   /// Reports of plans that ended at one instant, in plan-id order.
   Commands reports(std::vector<sim::ExecutionReport> batch, double now_s);
   Commands command(const core::OperatorCommand& c, double now_s);
+  /// A robot's driver went (`alive` false: the robot is unavailable) or came back (available
+  /// again); tasks that wait for robots may find a way now.
+  Commands driver_changed(const std::string& robot, bool alive, double now_s);
   /// A reload was read and checked (by whoever reads files): it takes effect between plans.
   Commands reload_checked(std::string requested_by, std::string ref, double now_s);
   [[nodiscard]] const std::vector<TaskRun>& runs() const noexcept { return runs_; }

@@ -80,6 +80,9 @@ struct ProtocolError {
 [[nodiscard]] nlohmann::json request_closed_message(const RequestClosed& c, double time_s);
 [[nodiscard]] nlohmann::json rejected_message(const core::RejectedEvent& e);
 [[nodiscard]] nlohmann::json step_message(const sim::StepDone& d, std::uint64_t task);
+/// A robot's driver (docs/dds.md) is gone, and the robot unavailable, or back and available.
+[[nodiscard]] nlohmann::json driver_message(const std::string& robot, bool alive,
+                                            const std::string& why, double time_s);
 /// A physical event the session sent to deduction (every operator sees every drag).
 [[nodiscard]] nlohmann::json event_message(const core::PhysicalEvent& e, const std::string& ref);
 /// The moving parts of the cell at one instant: each robot's joint values, tool and what it

@@ -7,11 +7,14 @@
 /// `mrs run` is a session (docs/architecture.md section 2).
 
 #include <Eigen/Core>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,6 +22,8 @@
 #include "mrs/actors/types.hpp"
 #include "mrs/config/scenario.hpp"
 #include "mrs/core/events.hpp"
+#include "mrs/dds/link.hpp"
+#include "mrs/dds/memory_link.hpp"
 #include "mrs/planner/solver.hpp"
 #include "mrs/session/policy.hpp"
 #include "mrs/session/protocol.hpp"
@@ -82,6 +87,16 @@ struct RunOptions {
   /// Send all the script's events of one instant before waiting for the pipeline (default:
   /// wait after each). A burst reaches the detector as fast as the driver can send.
   bool bursts = false;
+  /// Robots whose drivers run elsewhere, reached over `drivers` (docs/dds.md): each gets a
+  /// proxy actor instead of moving in the simulation. Empty: every robot is in the process.
+  std::set<std::string> remote_robots;
+  std::shared_ptr<dds::SessionLink> drivers;
+  /// Instead of `drivers`: the remote robots' drivers run as actors on the session's runtime,
+  /// over this bus in memory (on the deterministic runtime, a replayable stand-in for `mrs
+  /// robot` processes).
+  std::shared_ptr<dds::MemoryBus> memory_drivers;
+  /// How long the session waits for the remote robots' drivers before it begins.
+  std::chrono::milliseconds driver_wait{30'000};
 };
 
 struct ObjectState {

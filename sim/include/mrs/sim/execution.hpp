@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <atomic>
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -164,9 +166,53 @@ struct WireframeOf {
   using Reply = core::Result<Eigen::Vector3d>;
   std::string object;
 };
+// ---- Robots whose primitives a driver performs (docs/dds.md)
+//
+// For such a robot the simulation keeps the twin and the driver keeps the time of the motion:
+// the simulation resolves a primitive (the goal of a move) and sends it to the robot's driver
+// (`DriveStep`, through a proxy actor), grants the drivers simulated time a turn at a time
+// (`DriveClock`), and steps the world only as far as every driver with a step under way has
+// reported (`DriveReport`); between two reports the arm follows the reported joints linearly. A
+// grasp, release or weld takes effect in the twin when the driver reports it done.
+
+/// Perform `primitive` from simulated time `start_s`, the arm starting at `from` (the twin's
+/// joints); a move goes to `goal`.
+struct DriveStep {
+  std::uint64_t id = 0;
+  std::string robot;
+  Primitive primitive;
+  double start_s = 0;
+  Eigen::VectorXd from;
+  Eigen::VectorXd goal;  ///< move_to only
+};
+/// The twin ended step `id` at `at_s` (a collision, a part taken by hand, the robot
+/// unavailable): the arm stays at `joints`.
+struct DriveStop {
+  std::uint64_t id = 0;
+  std::string robot;
+  double at_s = 0;
+  Eigen::VectorXd joints;
+};
+/// The drivers may run their controllers up to simulated time `until_s`.
+struct DriveClock {
+  double until_s = 0;
+};
+using ToDriver = std::variant<DriveStep, DriveStop, DriveClock>;
+/// Where step `id` of `robot` is at simulated time `stamp_s`: running with the arm at `joints`,
+/// done, or failed (with `reason`).
+struct DriveReport {
+  enum class Status { kRunning, kDone, kFailed };
+  std::string robot;
+  std::uint64_t id = 0;
+  Status status = Status::kRunning;
+  double stamp_s = 0;
+  Eigen::VectorXd joints;
+  std::string reason;
+};
+
 using SimulationProtocol =
     std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Sync,
-                 Describe, SetAvailable, InjectFault, MoveByHand, Quiescent>;
+                 Describe, SetAvailable, InjectFault, MoveByHand, Quiescent, DriveReport>;
 
 /// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
 /// step while any robot is moving, as fast as possible, and answers each Perform when its
@@ -186,6 +232,12 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     double speed = 1.0;
     /// The scenario's workcell, for `Describe` (robots' tools and payloads, objects' specs).
     std::shared_ptr<const core::WorkcellModel> model;
+    /// Robots whose primitives a driver performs, and where their drive messages go (the
+    /// robot's proxy). Others move in the simulation.
+    std::map<std::string, actors::Sink<ToDriver>> drivers;
+    /// Set to 1 while the world waits for a driver's report, 0 otherwise: a runner on the
+    /// thread pool, whose actors are idle then, knows that the work is not over.
+    std::shared_ptr<std::atomic<int>> waiting_for_drivers;
   };
   SimulationActor(std::shared_ptr<Workcell> world, Options options);
   void on(Perform p, actors::Promise<StepOutcome> done);
@@ -202,6 +254,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(InjectFault f);
   void on(MoveByHand m);
   void on(Quiescent, actors::Promise<double> done);
+  void on(DriveReport r);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
@@ -214,6 +267,11 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     double end_s;
     actors::Promise<StepOutcome> done;
     bool coordinated;
+    // A driver performs it (Options::drivers): its step id, its last two reports and the end
+    // it reported.
+    std::uint64_t drive = 0;
+    std::deque<std::pair<double, Eigen::VectorXd>> reported;  // (time, joints), from the start
+    std::optional<DriveReport> ended;
   };
   void resume();
   void publish();
@@ -223,6 +281,14 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = std::nullopt,
               std::string touched_robot = "");
   void completed(const std::string& robot);
+  /// The grasp, release or weld of `a` in the twin, as it completes; the reason if it failed.
+  std::optional<std::string> take_effect(const std::string& robot, const Primitive& prim,
+                                         std::optional<Composite>& made);
+  /// `a` ends in the twin before its driver said so: tell the driver where the arm stays.
+  void stop_driver(const Active& a);
+  /// Every step a driver performs has been reported up to `t_s` (or has ended).
+  [[nodiscard]] bool drivers_reached(double t_s) const;
+  void wait_for_drivers(bool waiting);
 
   std::shared_ptr<Workcell> world_;
   Options options_;
@@ -242,6 +308,8 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::map<std::string, std::string>
       emptied_;  // robot -> why its next step fails (a part taken from it)
   std::vector<actors::Promise<double>> quiescent_;  // waiting for no outcome unread
+  std::uint64_t drive_ids_ = 0;
+  double granted_s_ = 0;  // the drivers may run up to here (DriveClock)
 };
 
 // ---- RobotActor

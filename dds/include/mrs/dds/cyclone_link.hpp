@@ -1,0 +1,64 @@
+#pragma once
+
+/// The transport over Eclipse Cyclone DDS (docs/dds.md): the session's link and a driver's
+/// link, each with a DDS participant of its own on `domain`. The network configuration comes
+/// from Cyclone's own `CYCLONEDDS_URI` (config/dds/loopback.xml keeps a test on this machine).
+///
+/// Topics, per robot R:
+///   rt/clock               rosgraph_msgs/msg/Clock        session -> drivers  (ROS 2)
+///   rt/R/joint_states      sensor_msgs/msg/JointState     driver -> anyone    (ROS 2)
+///   mrs/R/command          mrs::msg::PrimitiveCommand     session -> driver   (MRS's own)
+///   mrs/R/feedback         mrs::msg::PrimitiveFeedback    driver -> session   (MRS's own)
+/// The driver's feedback writer asserts its liveliness by participant with a lease of `lease`;
+/// a driver whose lease lapses (dead, hung or cut off) or that leaves is reported gone.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mrs/core/result.hpp"
+#include "mrs/dds/link.hpp"
+
+namespace mrs::dds {
+
+struct CycloneOptions {
+  std::uint32_t domain = 0;
+  std::chrono::milliseconds lease{500};
+};
+
+/// The session's side, for the drivers of `robots`; a move's trajectory names the joints of
+/// `joint_names[robot]`.
+[[nodiscard]] core::Result<std::shared_ptr<SessionLink>> make_session_link(
+    const CycloneOptions& options, const std::vector<std::string>& robots,
+    std::map<std::string, std::vector<std::string>> joint_names = {});
+
+/// A driver's side: messages are taken on the caller's thread (`spin`), so the driver needs no
+/// lock.
+class CycloneDriverLink : public DriverLink {
+ public:
+  [[nodiscard]] static core::Result<std::unique_ptr<CycloneDriverLink>> make(
+      const CycloneOptions& options, const std::string& robot);
+  ~CycloneDriverLink() override;
+  CycloneDriverLink(const CycloneDriverLink&) = delete;
+  CycloneDriverLink& operator=(const CycloneDriverLink&) = delete;
+
+  void attach(Handlers handlers) override;
+  void report(const sim::DriveReport& report) override;
+  void joint_state(double stamp_s, const std::vector<std::string>& names,
+                   const Eigen::VectorXd& positions) override;
+  /// Asserts the driver's liveliness, then waits up to `timeout` for messages and hands each
+  /// to its handler.
+  void spin(std::chrono::milliseconds timeout);
+  /// Whether the session's command writer has been seen.
+  [[nodiscard]] bool session_seen() const;
+
+ private:
+  CycloneDriverLink() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrs::dds

@@ -1,0 +1,513 @@
+#include "mrs/dds/cyclone_link.hpp"
+
+#include <dds/dds.h>
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <utility>
+
+#include "mrs/msg/Primitive.h"
+#include "rosgraph_msgs/msg/Clock.h"
+#include "sensor_msgs/msg/JointState.h"
+
+namespace mrs::dds {
+namespace {
+
+constexpr std::size_t kTakeBatch = 32;
+
+std::string topic(const std::string& prefix, const std::string& robot, const char* name) {
+  return prefix + "/" + robot + "/" + name;
+}
+
+builtin_interfaces_msg_dds__Time_ to_time(double s) {
+  double whole = std::floor(s);
+  auto ns = static_cast<std::int64_t>(std::llround((s - whole) * 1e9));
+  if (ns >= 1'000'000'000) {
+    whole += 1;
+    ns -= 1'000'000'000;
+  }
+  return {static_cast<std::int32_t>(whole), static_cast<std::uint32_t>(ns)};
+}
+
+double from_time(const builtin_interfaces_msg_dds__Time_& t) {
+  return static_cast<double>(t.sec) + static_cast<double>(t.nanosec) * 1e-9;
+}
+
+/// A sequence that points at `v` (dds_write copies it).
+dds_sequence_double view(std::vector<double>& v) {
+  return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), v.data(),
+          false};
+}
+dds_sequence_string view(std::vector<char*>& v) {
+  return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), v.data(),
+          false};
+}
+char* view(const std::string& s) { return const_cast<char*>(s.c_str()); }  // NOLINT: read only
+
+std::vector<double> values(const Eigen::VectorXd& q) { return {q.data(), q.data() + q.size()}; }
+Eigen::VectorXd joints(const dds_sequence_double& s) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(s._length));
+  for (std::uint32_t i = 0; i < s._length; ++i) q[static_cast<Eigen::Index>(i)] = s._buffer[i];
+  return q;
+}
+std::string text(const char* s) { return s ? std::string(s) : std::string(); }
+
+/// QoS, freed on scope exit.
+struct Qos {
+  Qos() : q(dds_create_qos()) {}
+  ~Qos() { dds_delete_qos(q); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  Qos& reliable() {
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    return *this;
+  }
+  Qos& keep_all() {
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    return *this;
+  }
+  Qos& keep_last(std::int32_t n) {
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, n);
+    return *this;
+  }
+  Qos& transient_local() {
+    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    return *this;
+  }
+  Qos& lease(std::chrono::milliseconds l) {
+    dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, DDS_MSECS(l.count()));
+    return *this;
+  }
+  dds_qos_t* q;
+};
+
+core::Error dds_error(const std::string& what, dds_return_t rc) {
+  return core::Error{fmt::format("DDS: {}: {}", what, dds_strretcode(rc))};
+}
+
+/// Entities made in order; the first failure is kept.
+struct Maker {
+  dds_entity_t participant = 0;
+  std::optional<core::Error> failed;
+  dds_entity_t check(dds_entity_t e, const std::string& what) {
+    if (e < 0 && !failed) failed = dds_error(what, e);
+    return e;
+  }
+  dds_entity_t topic_of(const dds_topic_descriptor_t* desc, const std::string& name,
+                        const Qos& qos) {
+    return check(dds_create_topic(participant, desc, name.c_str(), qos.q, nullptr),
+                 "topic " + name);
+  }
+};
+
+// ---- the messages
+
+struct CommandSample {
+  explicit CommandSample(const sim::ToDriver& m, const std::vector<std::string>& names) {
+    for (const auto& n : names) name_ptrs.push_back(view(n));
+    msg.trajectory.joint_names = view(name_ptrs);
+    if (const auto* s = std::get_if<sim::DriveStep>(&m)) {
+      msg.id = s->id;
+      msg.action = 0;
+      msg.primitive = static_cast<std::uint8_t>(s->primitive.kind);
+      object = s->primitive.object;
+      other = s->primitive.other;
+      composite = s->primitive.composite;
+      msg.duration_s = s->primitive.duration_s;
+      msg.time_s = s->start_s;
+      from = values(s->from);
+      if (s->goal.size() > 0) goal = values(s->goal);
+    } else if (const auto* st = std::get_if<sim::DriveStop>(&m)) {
+      msg.id = st->id;
+      msg.action = 1;
+      msg.time_s = st->at_s;
+      from = values(st->joints);
+    }
+    msg.object = view(object);
+    msg.other = view(other);
+    msg.composite = view(composite);
+    msg.trajectory.header.stamp = to_time(msg.time_s);
+    msg.trajectory.header.frame_id = view(frame);
+    points.resize(goal.empty() ? 1 : 2);
+    points[0].positions = view(from);
+    if (!goal.empty()) points[1].positions = view(goal);
+    for (auto& p : points) {
+      p.velocities = view(empty);
+      p.accelerations = view(empty);
+      p.effort = view(empty);
+    }
+    msg.trajectory.points = {static_cast<std::uint32_t>(points.size()),
+                             static_cast<std::uint32_t>(points.size()), points.data(), false};
+  }
+  mrs_msg_dds__PrimitiveCommand_ msg{};
+  std::string object, other, composite, frame;
+  std::vector<char*> name_ptrs;
+  std::vector<double> from, goal, empty;
+  std::vector<trajectory_msgs_msg_dds__JointTrajectoryPoint_> points;
+};
+
+sim::ToDriver command_of(const mrs_msg_dds__PrimitiveCommand_& c, const std::string& robot) {
+  const auto& pts = c.trajectory.points;
+  const Eigen::VectorXd at = pts._length > 0 ? joints(pts._buffer[0].positions) : Eigen::VectorXd();
+  if (c.action == 1) return sim::DriveStop{c.id, robot, c.time_s, at};
+  sim::DriveStep s;
+  s.id = c.id;
+  s.robot = robot;
+  s.primitive.kind = static_cast<sim::Primitive::Kind>(std::min<std::uint8_t>(c.primitive, 4));
+  s.primitive.object = text(c.object);
+  s.primitive.other = text(c.other);
+  s.primitive.composite = text(c.composite);
+  s.primitive.duration_s = c.duration_s;
+  s.start_s = c.time_s;
+  s.from = at;
+  if (pts._length > 1) s.goal = joints(pts._buffer[1].positions);
+  return s;
+}
+
+struct StateSample {
+  StateSample(double stamp_s, const std::vector<std::string>& names, const Eigen::VectorXd& q) {
+    for (const auto& n : names) name_ptrs.push_back(view(n));
+    position = values(q);
+    msg.header.stamp = to_time(stamp_s);
+    msg.header.frame_id = view(frame);
+    msg.name = view(name_ptrs);
+    msg.position = view(position);
+    msg.velocity = view(empty);
+    msg.effort = view(empty);
+  }
+  sensor_msgs_msg_dds__JointState_ msg{};
+  std::string frame;
+  std::vector<char*> name_ptrs;
+  std::vector<double> position, empty;
+};
+
+}  // namespace
+
+// ---- the session's side
+
+class CycloneSessionLink final : public SessionLink {
+ public:
+  CycloneSessionLink(const CycloneOptions& options,
+                     std::map<std::string, std::vector<std::string>> joint_names)
+      : options_(options), names_(std::move(joint_names)) {}
+  ~CycloneSessionLink() override {
+    if (participant_ > 0) dds_delete(participant_);
+  }
+  CycloneSessionLink(const CycloneSessionLink&) = delete;
+  CycloneSessionLink& operator=(const CycloneSessionLink&) = delete;
+
+  core::Status open(const std::vector<std::string>& robots) {
+    Maker m;
+    participant_ = m.check(dds_create_participant(options_.domain, nullptr, nullptr),
+                           fmt::format("a participant on domain {}", options_.domain));
+    if (m.failed) return core::Failure{*m.failed};
+    m.participant = participant_;
+    Qos clock_qos;
+    clock_qos.reliable().keep_last(1).transient_local();
+    const auto clock_topic = m.topic_of(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", clock_qos);
+    clock_ = m.check(dds_create_writer(participant_, clock_topic, clock_qos.q, nullptr),
+                     "the clock's writer");
+    for (const auto& robot : robots) {
+      auto& r = robots_[robot];
+      r.link = this;
+      r.robot = robot;
+      Qos command_qos;
+      command_qos.reliable().keep_all();
+      const auto command_topic = m.topic_of(&mrs_msg_dds__PrimitiveCommand__desc,
+                                            topic("mrs", robot, "command"), command_qos);
+      dds_listener_t* wl = dds_create_listener(&r);
+      dds_lset_publication_matched(wl, &CycloneSessionLink::on_matched);
+      r.command = m.check(dds_create_writer(participant_, command_topic, command_qos.q, wl),
+                          robot + "'s command writer");
+      dds_delete_listener(wl);
+      Qos feedback_qos;
+      feedback_qos.reliable().keep_all();
+      const auto feedback_topic = m.topic_of(&mrs_msg_dds__PrimitiveFeedback__desc,
+                                             topic("mrs", robot, "feedback"), feedback_qos);
+      dds_listener_t* rl = dds_create_listener(&r);
+      dds_lset_data_available(rl, &CycloneSessionLink::on_feedback);
+      dds_lset_liveliness_changed(rl, &CycloneSessionLink::on_liveliness);
+      r.feedback = m.check(dds_create_reader(participant_, feedback_topic, feedback_qos.q, rl),
+                           robot + "'s feedback reader");
+      dds_delete_listener(rl);
+    }
+    if (m.failed) return core::Failure{*m.failed};
+    return core::ok();
+  }
+
+  void attach(const std::string& robot, Handlers handlers) override {
+    auto it = robots_.find(robot);
+    if (it == robots_.end()) return;
+    std::lock_guard lock(mu_);
+    it->second.handlers = std::move(handlers);
+  }
+
+  void send(const sim::ToDriver& message) override {
+    if (const auto* c = std::get_if<sim::DriveClock>(&message)) {
+      std::lock_guard lock(clock_mu_);
+      if (c->until_s <= clock_s_) return;
+      clock_s_ = c->until_s;
+      rosgraph_msgs_msg_dds__Clock_ msg{to_time(c->until_s)};
+      dds_write(clock_, &msg);
+      return;
+    }
+    const std::string& robot = std::holds_alternative<sim::DriveStep>(message)
+                                   ? std::get<sim::DriveStep>(message).robot
+                                   : std::get<sim::DriveStop>(message).robot;
+    auto it = robots_.find(robot);
+    if (it == robots_.end()) return;
+    static const std::vector<std::string> kNoNames;
+    const auto n = names_.find(robot);
+    CommandSample sample(message, n == names_.end() ? kNoNames : n->second);
+    dds_write(it->second.command, &sample.msg);
+  }
+
+  std::vector<std::string> wait_for(const std::vector<std::string>& robots,
+                                    std::chrono::milliseconds timeout) override {
+    std::unique_lock lock(mu_);
+    auto missing = [&] {
+      std::vector<std::string> out;
+      for (const auto& r : robots) {
+        auto it = robots_.find(r);
+        if (it == robots_.end() || !it->second.present()) out.push_back(r);
+      }
+      return out;
+    };
+    cv_.wait_for(lock, timeout, [&] { return missing().empty(); });
+    return missing();
+  }
+
+ private:
+  struct Robot {
+    CycloneSessionLink* link = nullptr;
+    std::string robot;
+    dds_entity_t command = 0, feedback = 0;
+    Handlers handlers;
+    std::uint32_t alive = 0, matched = 0;
+    // Told to the handler last. The first appearance is told too (the proxy counts the driver
+    // alive from the start, so it changes nothing); before it, discovery's steps are not news.
+    bool reported_present = false;
+    [[nodiscard]] bool present() const { return alive > 0 && matched > 0; }
+  };
+
+  static void on_matched(dds_entity_t /*writer*/, const dds_publication_matched_status_t st,
+                         void* arg) {
+    auto* r = static_cast<Robot*>(arg);
+    r->link->changed(
+        *r, [&] { r->matched = st.current_count; }, "its driver left");
+  }
+  static void on_liveliness(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t st,
+                            void* arg) {
+    auto* r = static_cast<Robot*>(arg);
+    r->link->changed(
+        *r, [&] { r->alive = st.alive_count; },
+        fmt::format("its driver's liveliness lapsed (no sign of life for {} ms)",
+                    r->link->options_.lease.count()));
+  }
+  template <typename F>
+  void changed(Robot& r, F&& update, const std::string& why) {
+    std::function<void(bool, std::string)> tell;
+    bool present = false;
+    {
+      std::lock_guard lock(mu_);
+      update();
+      present = r.present();
+      if (present != r.reported_present && r.handlers.liveliness) {
+        r.reported_present = present;
+        tell = r.handlers.liveliness;
+      }
+    }
+    cv_.notify_all();
+    if (tell) tell(present, present ? "" : fmt::format("{}: {}", r.robot, why));
+  }
+  static void on_feedback(dds_entity_t reader, void* arg) {
+    auto* r = static_cast<Robot*>(arg);
+    std::function<void(sim::DriveReport)> to;
+    {
+      std::lock_guard lock(r->link->mu_);
+      to = r->handlers.report;
+    }
+    std::array<void*, kTakeBatch> samples{};
+    std::array<dds_sample_info_t, kTakeBatch> infos{};
+    for (;;) {
+      const int n = dds_take(reader, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
+      if (n <= 0) return;
+      for (int i = 0; i < n; ++i) {
+        if (!infos[static_cast<std::size_t>(i)].valid_data || !to) continue;
+        const auto& f = *static_cast<const mrs_msg_dds__PrimitiveFeedback_*>(
+            samples[static_cast<std::size_t>(i)]);
+        sim::DriveReport rep;
+        rep.robot = r->robot;
+        rep.id = f.id;
+        rep.status = static_cast<sim::DriveReport::Status>(std::min<std::uint8_t>(f.status, 2));
+        rep.stamp_s = f.time_s;
+        rep.joints = joints(f.state.position);
+        rep.reason = text(f.reason);
+        to(std::move(rep));
+      }
+      dds_return_loan(reader, samples.data(), n);
+      if (n < static_cast<int>(kTakeBatch)) return;
+    }
+  }
+
+  CycloneOptions options_;
+  std::map<std::string, std::vector<std::string>> names_;
+  dds_entity_t participant_ = 0;
+  dds_entity_t clock_ = 0;
+  std::map<std::string, Robot> robots_;  // made in open(), never changed after
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::mutex clock_mu_;
+  double clock_s_ = 0;
+};
+
+core::Result<std::shared_ptr<SessionLink>> make_session_link(
+    const CycloneOptions& options, const std::vector<std::string>& robots,
+    std::map<std::string, std::vector<std::string>> joint_names) {
+  auto link = std::make_shared<CycloneSessionLink>(options, std::move(joint_names));
+  if (auto st = link->open(robots); !st) return core::Failure{st.error()};
+  return std::shared_ptr<SessionLink>(std::move(link));
+}
+
+// ---- a driver's side
+
+struct CycloneDriverLink::Impl {
+  CycloneOptions options;
+  std::string robot;
+  dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0;
+  dds_entity_t waitset = 0;
+  Handlers handlers;
+  std::vector<std::string> names;
+};
+
+core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
+    const CycloneOptions& options, const std::string& robot) {
+  std::unique_ptr<CycloneDriverLink> link(new CycloneDriverLink);
+  link->impl_ = std::make_unique<Impl>();
+  auto& d = *link->impl_;
+  d.options = options;
+  d.robot = robot;
+  Maker m;
+  d.participant = m.check(dds_create_participant(options.domain, nullptr, nullptr),
+                          fmt::format("a participant on domain {}", options.domain));
+  if (m.failed) return core::Failure{*m.failed};
+  m.participant = d.participant;
+  Qos command_qos;
+  command_qos.reliable().keep_all();
+  d.commands = m.check(dds_create_reader(d.participant,
+                                         m.topic_of(&mrs_msg_dds__PrimitiveCommand__desc,
+                                                    topic("mrs", robot, "command"), command_qos),
+                                         command_qos.q, nullptr),
+                       "the command reader");
+  Qos clock_qos;
+  clock_qos.reliable().keep_last(1).transient_local();
+  d.clock = m.check(
+      dds_create_reader(d.participant,
+                        m.topic_of(&rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", clock_qos),
+                        clock_qos.q, nullptr),
+      "the clock reader");
+  Qos feedback_qos;
+  feedback_qos.reliable().keep_all().lease(options.lease);
+  d.feedback = m.check(dds_create_writer(d.participant,
+                                         m.topic_of(&mrs_msg_dds__PrimitiveFeedback__desc,
+                                                    topic("mrs", robot, "feedback"), feedback_qos),
+                                         feedback_qos.q, nullptr),
+                       "the feedback writer");
+  Qos state_qos;
+  state_qos.reliable().keep_last(10);
+  d.states = m.check(dds_create_writer(d.participant,
+                                       m.topic_of(&sensor_msgs_msg_dds__JointState__desc,
+                                                  topic("rt", robot, "joint_states"), state_qos),
+                                       state_qos.q, nullptr),
+                     "the joint-state writer");
+  d.waitset = m.check(dds_create_waitset(d.participant), "a waitset");
+  if (!m.failed) {
+    for (auto rd : {d.commands, d.clock}) {
+      const auto cond = dds_create_readcondition(rd, DDS_ANY_STATE);
+      m.check(cond, "a read condition");
+      if (cond > 0) m.check(dds_waitset_attach(d.waitset, cond, rd), "a waitset attachment");
+    }
+  }
+  if (m.failed) return core::Failure{*m.failed};
+  return link;
+}
+
+CycloneDriverLink::~CycloneDriverLink() {
+  if (impl_ && impl_->participant > 0) dds_delete(impl_->participant);
+}
+
+void CycloneDriverLink::attach(Handlers handlers) { impl_->handlers = std::move(handlers); }
+
+void CycloneDriverLink::report(const sim::DriveReport& report) {
+  StateSample state(report.stamp_s, impl_->names, report.joints);
+  mrs_msg_dds__PrimitiveFeedback_ msg{};
+  msg.id = report.id;
+  msg.status = static_cast<std::uint8_t>(report.status);
+  msg.time_s = report.stamp_s;
+  msg.state = state.msg;
+  msg.reason = view(report.reason);
+  dds_write(impl_->feedback, &msg);
+}
+
+void CycloneDriverLink::joint_state(double stamp_s, const std::vector<std::string>& names,
+                                    const Eigen::VectorXd& positions) {
+  if (impl_->names.empty()) impl_->names = names;
+  StateSample state(stamp_s, names, positions);
+  dds_write(impl_->states, &state.msg);
+}
+
+void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
+  auto& d = *impl_;
+  dds_assert_liveliness(d.participant);
+  std::array<dds_attach_t, 2> ready{};
+  if (dds_waitset_wait(d.waitset, ready.data(), ready.size(), DDS_MSECS(timeout.count())) <= 0)
+    return;
+  std::array<void*, kTakeBatch> samples{};
+  std::array<dds_sample_info_t, kTakeBatch> infos{};
+  for (;;) {
+    const int n = dds_take(d.commands, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
+    if (n <= 0) break;
+    std::vector<sim::ToDriver> got;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
+      got.push_back(command_of(
+          *static_cast<const mrs_msg_dds__PrimitiveCommand_*>(samples[static_cast<std::size_t>(i)]),
+          d.robot));
+    }
+    dds_return_loan(d.commands, samples.data(), n);
+    for (auto& m : got) {
+      if (auto* s = std::get_if<sim::DriveStep>(&m)) {
+        if (d.handlers.step) d.handlers.step(std::move(*s));
+      } else if (d.handlers.stop) {
+        d.handlers.stop(std::get<sim::DriveStop>(m));
+      }
+    }
+    if (n < static_cast<int>(kTakeBatch)) break;
+  }
+  double clock = -1;
+  for (;;) {
+    const int n = dds_take(d.clock, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
+      clock = std::max(clock, from_time(static_cast<const rosgraph_msgs_msg_dds__Clock_*>(
+                                            samples[static_cast<std::size_t>(i)])
+                                            ->clock));
+    }
+    dds_return_loan(d.clock, samples.data(), n);
+    if (n < static_cast<int>(kTakeBatch)) break;
+  }
+  if (clock >= 0 && d.handlers.clock) d.handlers.clock(sim::DriveClock{clock});
+}
+
+bool CycloneDriverLink::session_seen() const {
+  dds_subscription_matched_status_t st{};
+  dds_get_subscription_matched_status(impl_->commands, &st);
+  return st.current_count > 0;
+}
+
+}  // namespace mrs::dds

@@ -1,0 +1,156 @@
+#include "mrs/dds/driver.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <utility>
+
+namespace mrs::dds {
+
+// ---- SimulatedController
+
+SimulatedController::SimulatedController(std::shared_ptr<const sim::RobotModel> model)
+    : model_(std::move(model)),
+      at_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->dof()))) {}
+
+core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
+  const auto dof = static_cast<Eigen::Index>(model_->dof());
+  if (step.from.size() != dof) {
+    return core::Failure{
+        core::Error{fmt::format("the step starts from {} joint values; {} has {} joints",
+                                step.from.size(), model_->name(), dof)}};
+  }
+  motion_.reset();
+  at_ = step.from;
+  switch (step.primitive.kind) {
+    case sim::Primitive::Kind::kMoveTo: {
+      if (step.goal.size() != dof) {
+        return core::Failure{
+            core::Error{fmt::format("the move's goal has {} joint values; {} has {}",
+                                    step.goal.size(), model_->name(), dof)}};
+      }
+      for (Eigen::Index j = 0; j < dof; ++j) {
+        const auto& limit = model_->joints()[static_cast<std::size_t>(j)];
+        if (step.goal[j] < limit.lower - 1e-9 || step.goal[j] > limit.upper + 1e-9) {
+          return core::Failure{core::Error{fmt::format(
+              "the move's goal puts joint {} at {:.4f}, outside its limits [{:.4f}, {:.4f}]",
+              limit.name, step.goal[j], limit.lower, limit.upper)}};
+        }
+      }
+      motion_.emplace(step.from, step.goal, *model_);
+      return motion_->duration_s();
+    }
+    case sim::Primitive::Kind::kGrasp:
+    case sim::Primitive::Kind::kRelease:
+      return 0.0;
+    case sim::Primitive::Kind::kHold:
+    case sim::Primitive::Kind::kWeld:
+      return std::max(0.0, step.primitive.duration_s);
+  }
+  return core::Failure{core::Error{"unknown primitive"}};
+}
+
+Eigen::VectorXd SimulatedController::joints_at(double t_s) const {
+  return motion_ ? motion_->at(t_s) : at_;
+}
+
+void SimulatedController::stop(const Eigen::VectorXd& joints) {
+  motion_.reset();
+  if (joints.size() == at_.size()) at_ = joints;
+}
+
+// ---- RobotDriver
+
+RobotDriver::RobotDriver(std::string robot, std::vector<std::string> joint_names,
+                         Controller& controller, DriverLink& link, double rate_hz)
+    : robot_(std::move(robot)),
+      names_(std::move(joint_names)),
+      controller_(controller),
+      link_(link),
+      period_s_(1.0 / (rate_hz > 0 ? rate_hz : 100.0)) {}
+
+void RobotDriver::on(const sim::DriveStep& step) {
+  if (step.id <= last_id_) return;  // delivered twice
+  last_id_ = step.id;
+  current_.reset();
+  auto took = controller_.begin(step);
+  if (!took) {
+    report(sim::DriveReport::Status::kFailed, step.start_s, step.from,
+           fmt::format("{} by {}: the driver refused it: {}", to_string(step.primitive.kind),
+                       robot_, took.error().message));
+    return;
+  }
+  current_ = Current{step, step.start_s + *took, step.start_s};
+  run();
+}
+
+void RobotDriver::on(const sim::DriveStop& stop) {
+  if (stop.id != last_id_) return;  // not the step it last began
+  current_.reset();
+  controller_.stop(stop.joints);
+  link_.joint_state(stop.at_s, names_, stop.joints);
+}
+
+void RobotDriver::on(const sim::DriveClock& clock) {
+  if (clock.until_s <= clock_s_) return;
+  clock_s_ = clock.until_s;
+  run();
+}
+
+void RobotDriver::run() {
+  if (!current_) return;
+  Current& c = *current_;
+  const double start = c.step.start_s;
+  const bool ends = c.end_s <= start || c.end_s <= clock_s_ + 1e-12;
+  const double until = ends ? c.end_s : clock_s_;
+  // On the rate's grid of simulated time, then at the clock (or the end).
+  for (auto k = static_cast<std::int64_t>(std::floor(c.reported_s / period_s_ + 1e-9)) + 1;; ++k) {
+    const double t = static_cast<double>(k) * period_s_;
+    if (t >= until - 1e-12) break;
+    report(sim::DriveReport::Status::kRunning, t, controller_.joints_at(t - start));
+    c.reported_s = t;
+  }
+  if (ends) {
+    const Eigen::VectorXd q = controller_.joints_at(c.end_s - start);
+    const double end = c.end_s;
+    current_.reset();
+    ++steps_done_;
+    report(sim::DriveReport::Status::kDone, end, q);
+    return;
+  }
+  if (until > c.reported_s + 1e-12) {
+    report(sim::DriveReport::Status::kRunning, until, controller_.joints_at(until - start));
+    c.reported_s = until;
+  }
+}
+
+void RobotDriver::report(sim::DriveReport::Status status, double stamp_s, const Eigen::VectorXd& q,
+                         std::string reason) {
+  link_.report(sim::DriveReport{robot_, last_id_, status, stamp_s, q, std::move(reason)});
+  link_.joint_state(stamp_s, names_, q);
+}
+
+}  // namespace mrs::dds
+
+namespace mrs::dds {
+
+std::vector<std::string> joint_names(const sim::RobotModel& model) {
+  std::vector<std::string> out;
+  for (const auto& j : model.joints()) out.push_back(j.name);
+  return out;
+}
+
+DriverActor::DriverActor(std::string robot, std::shared_ptr<const sim::RobotModel> model,
+                         std::shared_ptr<DriverLink> link, double rate_hz)
+    : link_(std::move(link)),
+      controller_(model),
+      driver_(std::move(robot), joint_names(*model), controller_, *link_, rate_hz) {}
+
+void DriverActor::on_start() {
+  auto me = self();
+  link_->attach(DriverLink::Handlers{[me](sim::DriveStep s) { me.send(std::move(s)); },
+                                     [me](sim::DriveStop s) { me.send(std::move(s)); },
+                                     [me](sim::DriveClock c) { me.send(c); }});
+}
+
+}  // namespace mrs::dds

@@ -1,0 +1,113 @@
+#pragma once
+
+// `mrs robot` driver processes for a test: on a DDS domain of the test's own (one whose
+// discovery port on loopback is free), with the project's loopback configuration; stopped when
+// the test ends.
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;  // NOLINT: POSIX
+
+namespace mrs::testing {
+
+/// Whether UDP port `port` on 127.0.0.1 can be bound now.
+inline bool udp_port_free(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  ::close(fd);
+  return ok;
+}
+
+/// Points Cyclone DDS at config/dds/loopback.xml (for this process and the drivers it starts)
+/// and picks a domain id whose ports (7400 + 250 d, unicast discovery from + 10) are free.
+inline std::uint32_t loopback_domain() {
+  ::setenv("CYCLONEDDS_URI", "file://" MRS_SOURCE_DIR "/config/dds/loopback.xml", 1);
+  const auto start = static_cast<std::uint32_t>(::getpid()) % 200;
+  for (std::uint32_t i = 0; i < 200; ++i) {
+    const std::uint32_t d = 1 + (start + i) % 200;
+    const int base = 7400 + 250 * static_cast<int>(d);
+    if (udp_port_free(base) && udp_port_free(base + 10) && udp_port_free(base + 11)) return d;
+  }
+  return 1 + start;
+}
+
+class DriverProcesses {
+ public:
+  explicit DriverProcesses(std::string scenario, std::vector<std::string> extra = {})
+      : scenario_(std::move(scenario)), extra_(std::move(extra)), domain_(loopback_domain()) {}
+  ~DriverProcesses() {
+    std::lock_guard lock(mu_);
+    for (auto& [robot, pid] : pids_) stop(pid);
+  }
+  DriverProcesses(const DriverProcesses&) = delete;
+  DriverProcesses& operator=(const DriverProcesses&) = delete;
+
+  [[nodiscard]] std::uint32_t domain() const { return domain_; }
+
+  /// Starts `robot`'s driver (again); false if it could not be started.
+  bool start(const std::string& robot) {
+    std::vector<std::string> args = {
+        MRS_CLI, "robot", scenario_, "--robot", robot, "--domain", std::to_string(domain_), "-q"};
+    args.insert(args.end(), extra_.begin(), extra_.end());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (::posix_spawn(&pid, MRS_CLI, nullptr, nullptr, argv.data(), environ) != 0) return false;
+    std::lock_guard lock(mu_);
+    pids_[robot] = pid;
+    return true;
+  }
+  /// Kills `robot`'s driver at once (SIGKILL: no goodbye on the network).
+  void kill(const std::string& robot) {
+    std::lock_guard lock(mu_);
+    auto it = pids_.find(robot);
+    if (it == pids_.end()) return;
+    ::kill(it->second, SIGKILL);
+    ::waitpid(it->second, nullptr, 0);
+    pids_.erase(it);
+  }
+  [[nodiscard]] bool running(const std::string& robot) {
+    std::lock_guard lock(mu_);
+    auto it = pids_.find(robot);
+    return it != pids_.end() && ::waitpid(it->second, nullptr, WNOHANG) == 0;
+  }
+
+ private:
+  // SIGTERM, and SIGKILL if it has not ended within 5 s.
+  static void stop(pid_t pid) {
+    ::kill(pid, SIGTERM);
+    for (int i = 0; i < 100; ++i) {
+      if (::waitpid(pid, nullptr, WNOHANG) != 0) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  std::string scenario_;
+  std::vector<std::string> extra_;
+  std::uint32_t domain_;
+  std::mutex mu_;
+  std::map<std::string, pid_t> pids_;
+};
+
+}  // namespace mrs::testing

@@ -1,0 +1,234 @@
+// Robots driven by `mrs robot` processes over Cyclone DDS (docs/dds.md): the case study with
+// each robot's driver in a process of its own gives the in-process run; a driver killed while
+// its robot carries a part makes the robot unavailable, and started again makes it available.
+//
+// Nothing leaves the machine: every process reads the project's loopback configuration
+// (config/dds/loopback.xml) and the test takes a DDS domain of its own, one whose discovery
+// port is free. Each driver is stopped (or killed) by the test before it ends.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+
+#include "mrs/dds/cyclone_link.hpp"
+#include "mrs/dds/driver.hpp"
+#include "mrs/session/protocol.hpp"
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
+#include "processes.hpp"
+#include "same_run.hpp"
+
+namespace mrs::session {
+namespace {
+
+using mrs::testing::DriverProcesses;
+
+const config::Scenario& case_study() {
+  static const config::Scenario s = [] {
+    auto loaded = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+    EXPECT_TRUE(loaded) << loaded.error().to_string();
+    return loaded ? std::move(*loaded) : config::Scenario{};
+  }();
+  return s;
+}
+
+const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
+
+/// A session on the thread pool whose robots are the drivers on `domain`.
+RunOptions over_dds(std::uint32_t domain) {
+  RunOptions o;
+  o.threads = 2;
+  dds::CycloneOptions c;
+  c.domain = domain;
+  std::map<std::string, std::vector<std::string>> names;
+  for (const auto& r : kRobots) names[r] = dds::joint_names(*case_study().robot_models.at(r));
+  auto link = dds::make_session_link(c, kRobots, names);
+  EXPECT_TRUE(link) << (link ? "" : link.error().message);
+  if (link) o.drivers = *link;
+  o.remote_robots = {kRobots.begin(), kRobots.end()};
+  o.driver_wait = std::chrono::seconds(60);
+  return o;
+}
+
+TEST(DdsProcessesTest, TheCaseStudyWithThreeDriverProcessesIsTheInProcessRun) {
+  DriverProcesses drivers(case_study().file);
+  for (const auto& r : kRobots) drivers.start(r);
+  RunOptions local;
+  local.threads = 2;
+  const auto in_process = run(case_study(), local);
+  ASSERT_TRUE(in_process) << in_process.error().message;
+  const auto remote = run(case_study(), over_dds(drivers.domain()));
+  ASSERT_TRUE(remote) << remote.error().message;
+  EXPECT_EQ(exit_code(*remote), 0) << summary_text(*remote);
+  mrs::testing::expect_same_run(*in_process, *remote, "three driver processes");
+  for (const auto& r : kRobots) EXPECT_TRUE(drivers.running(r)) << r;
+}
+
+/// The operator of the case study, live: both parts to the welding location; then, if the
+/// session asks for help, "retry" once robot_2's driver is back; once the weld is done, the
+/// composite to the pallet. Waits are bounded: a session that never welds ends the input.
+class Operator final : public OperatorSource {
+ public:
+  void heard(const nlohmann::json& j) {
+    std::lock_guard lock(mu_);
+    const auto type = j.value("type", "");
+    if (type == "driver") drivers.push_back(j);
+    if (type == "request_opened") request_ = j["request"].value("id", 0);
+    if (type == "execution" && j.value("task", 0) == 1 && j.value("ok", false)) welded_ = true;
+    if (type == "step") steps.push_back(j);
+    if (on_message) on_message(j);
+    cv_.notify_all();
+  }
+  std::optional<Item> next() override {
+    std::unique_lock lock(mu_);
+    std::string line;
+    const auto bound = std::chrono::seconds(60);
+    if (step_ < kParts.size()) {
+      line = kParts[step_++];
+    } else if (!retried_ && !welded_) {
+      // Either the session repaired the weld (robot_2's driver was back in time) and it is
+      // done, or it asks for help: then, once robot_2 is back, "retry".
+      const auto back = [&] { return drivers.size() >= 2 && drivers.back().value("alive", false); };
+      if (!cv_.wait_for(lock, bound, [&] { return welded_ || (request_ != 0 && back()); }))
+        return std::nullopt;
+      if (welded_) return next_locked();
+      retried_ = true;
+      line = R"({"type":"retry","request":)" + std::to_string(request_) + "}";
+    } else {
+      if (!cv_.wait_for(lock, bound, [&] { return welded_; })) return std::nullopt;
+      return next_locked();
+    }
+    return item_of(line);
+  }
+  std::function<void(const nlohmann::json&)> on_message;  // on the session's threads
+  std::vector<nlohmann::json> drivers, steps;
+
+ private:
+  // The composite to the pallet, once the weld is done.
+  std::optional<Item> next_locked() {
+    if (pallet_ >= kPallet.size()) return std::nullopt;
+    return item_of(kPallet[pallet_++]);
+  }
+  std::optional<Item> item_of(const std::string& line) {
+    auto m = parse_message(line, "operator_1");
+    Item item;
+    item.line = ++lines_;
+    if (m) {
+      item.message = std::move(*m);
+    } else {
+      item.error = m.error();
+    }
+    return item;
+  }
+  const std::vector<std::string> kParts = {
+      R"({"type":"hello","v":1})",
+      R"({"type":"select","object":"metal_part_1"})",
+      R"({"type":"drag","object":"metal_part_1","to":"welding_location","offset_m":[0.08,0,0]})",
+      R"({"type":"release","object":"metal_part_1"})",
+      R"({"type":"select","object":"metal_part_2"})",
+      R"({"type":"drag","object":"metal_part_2","to":"welding_location","offset_m":[-0.08,0,0]})",
+      R"({"type":"release","object":"metal_part_2"})",
+  };
+  const std::vector<std::string> kPallet = {
+      R"({"type":"select","object":"metal_part_1+metal_part_2"})",
+      R"({"type":"drag","object":"metal_part_1+metal_part_2","to":"pallet_top"})",
+      R"({"type":"release","object":"metal_part_1+metal_part_2"})",
+  };
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::size_t step_ = 0, pallet_ = 0;
+  std::uint64_t lines_ = 0, request_ = 0;
+  bool retried_ = false, welded_ = false;
+};
+
+/// The id of `robot`'s step that follows its grasp of `object` (it holds it then), in run `r`.
+std::string after_grasp(const RunResult& r, const std::string& robot, const std::string& object) {
+  for (const auto& t : r.tasks) {
+    if (!t.execution) continue;
+    std::vector<sim::ExecutionReport::Step> mine;
+    for (const auto& e : t.execution->steps) {
+      if (e.robot == robot) mine.push_back(e);
+    }
+    std::stable_sort(mine.begin(), mine.end(), [](const auto& a, const auto& b) {
+      return a.outcome.start_s < b.outcome.start_s;
+    });
+    for (std::size_t i = 0; i + 1 < mine.size(); ++i) {
+      for (const auto& s : t.plan.steps) {
+        if (s.id == mine[i].id && s.kind == planner::StepKind::kGrasp && s.object == object)
+          return mine[i + 1].id;
+      }
+    }
+  }
+  return "";
+}
+
+TEST(DdsProcessesTest, ADriverKilledWhileItCarriesAPartAndStartedAgain) {
+  RunOptions local;
+  local.threads = 2;
+  const auto in_process = run(case_study(), local);
+  ASSERT_TRUE(in_process) << in_process.error().message;
+  // robot_2 grasps metal_part_1, lifts it, and waits until the obstacle is out of the way
+  // before it carries it to the welding location.
+  const auto lifted = after_grasp(*in_process, "robot_2", "metal_part_1");
+  ASSERT_FALSE(lifted.empty());
+
+  DriverProcesses drivers(case_study().file);
+  for (const auto& r : kRobots) drivers.start(r);
+  Operator op;
+  std::atomic<bool> killed{false}, restarted{false};
+  op.on_message = [&](const nlohmann::json& j) {
+    // robot_2 has lifted metal_part_1; the carry comes next: its driver is killed.
+    if (j.value("type", "") == "step" && j.value("step", "") == lifted && j.value("ok", false) &&
+        !killed.exchange(true))
+      drivers.kill("robot_2");
+    // The session has seen it gone: it is started again.
+    if (j.value("type", "") == "driver" && !j.value("alive", true) && !restarted.exchange(true))
+      drivers.start("robot_2");
+  };
+  auto o = over_dds(drivers.domain());
+  o.live = &op;
+  o.output = [&](const nlohmann::json& j) { op.heard(j); };
+  const auto r = run(case_study(), o);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_TRUE(killed.load());
+  ASSERT_GE(op.drivers.size(), 2u) << summary_text(*r);
+  EXPECT_EQ(op.drivers[0]["robot"], "robot_2");
+  EXPECT_EQ(op.drivers[0]["alive"], false);
+  EXPECT_NE(op.drivers[0].value("reason", "").find("liveliness lapsed"), std::string::npos)
+      << op.drivers[0].dump();
+  EXPECT_EQ(op.drivers[1]["alive"], true);
+  // The step under way failed naming robot_2; the session asked the operator, naming it.
+  bool failed = false;
+  for (const auto& s : op.steps) {
+    failed |= s.value("robot", "") == "robot_2" && !s.value("ok", true) &&
+              s.value("reason", "").find("robot_2 became unavailable") != std::string::npos;
+  }
+  EXPECT_TRUE(failed) << summary_text(*r);
+  // The weld task was repaired with robot_2 back, or the operator was asked, naming robot_2,
+  // and answered once it was back.
+  ASSERT_LE(r->requests.size(), 1u) << summary_text(*r);
+  if (!r->requests.empty()) {
+    EXPECT_NE(r->requests[0].message.find("robot_2"), std::string::npos) << r->requests[0].message;
+    EXPECT_EQ(r->requests[0].closed_by, "retry by operator_1");
+  }
+  // robot_2 carried the part on after its driver was back: both tasks done, nothing lost.
+  bool carried = false;
+  for (const auto& t : r->tasks) {
+    if (t.attempt < 2 || !t.execution) continue;
+    for (const auto& e : t.execution->steps) carried |= e.robot == "robot_2" && e.outcome.ok;
+  }
+  EXPECT_TRUE(carried) << summary_text(*r);
+  const auto b = balance(*r);
+  EXPECT_EQ(b.tasks_done, 2u) << summary_text(*r);
+  EXPECT_EQ(b.tasks_unaccounted, 0);
+  EXPECT_EQ(b.events_unaccounted, 0);
+  EXPECT_EQ(exit_code(*r), 0) << summary_text(*r);
+}
+
+}  // namespace
+}  // namespace mrs::session
