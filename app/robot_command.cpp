@@ -57,7 +57,11 @@ int robot_driver(const RobotArgs& a) {
         spdlog::info("{}: step {} stopped by the session at t={:.3f} s", a.robot, s.id, s.at_s);
         driver.on(s);
       },
-      [&](sim::DriveClock c) { driver.on(c); }});
+      [&](sim::DriveClock c) { driver.on(c); },
+      [&] {
+        spdlog::info("{}: a new session; {} step(s) done so far", a.robot, driver.steps_done());
+        driver.reset();
+      }});
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   spdlog::info("{}'s driver ({} joints) on DDS domain {}, lease {} ms: waiting for a session",

@@ -36,3 +36,11 @@ target_include_directories(bench_serve PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_serve PRIVATE mrs::serve mrs::session mrs::config Boost::boost
   Threads::Threads CLI11::CLI11 spdlog::spdlog mrs::build_flags)
 target_compile_definitions(bench_serve PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_dds bench_dds.cpp)
+target_include_directories(bench_dds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_dds PRIVATE mrs::session mrs::dds mrs::dds_cyclone mrs::dds_types
+  mrs::config CLI11::CLI11 spdlog::spdlog mrs::build_flags)
+target_compile_definitions(bench_dds PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRS_CLI="$<TARGET_FILE:mrs>")
+add_dependencies(bench_dds mrs)

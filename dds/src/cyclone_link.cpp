@@ -376,12 +376,30 @@ core::Result<std::shared_ptr<SessionLink>> make_session_link(
 // ---- a driver's side
 
 struct CycloneDriverLink::Impl {
+  using Guid = std::array<std::uint8_t, 16>;
   CycloneOptions options;
   std::string robot;
   dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0;
   dds_entity_t waitset = 0;
   Handlers handlers;
   std::vector<std::string> names;
+  // A session is the participant its commands come from; the clock followed is that
+  // participant's, so that a session after another starts on its own clock.
+  std::optional<Guid> session;
+  std::map<dds_instance_handle_t, Guid> participant_of_writer;
+  std::map<Guid, double> clock_of;
+
+  std::optional<Guid> participant_of(dds_entity_t reader, dds_instance_handle_t writer) {
+    if (auto it = participant_of_writer.find(writer); it != participant_of_writer.end())
+      return it->second;
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer);
+    if (e == nullptr) return std::nullopt;
+    Guid g{};
+    std::copy(std::begin(e->participant_key.v), std::end(e->participant_key.v), g.begin());
+    dds_builtintopic_free_endpoint(e);
+    participant_of_writer[writer] = g;
+    return g;
+  }
 };
 
 core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
@@ -471,15 +489,23 @@ void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
   for (;;) {
     const int n = dds_take(d.commands, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
     if (n <= 0) break;
-    std::vector<sim::ToDriver> got;
+    std::vector<std::pair<std::optional<Impl::Guid>, sim::ToDriver>> got;
     for (int i = 0; i < n; ++i) {
-      if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
-      got.push_back(command_of(
-          *static_cast<const mrs_msg_dds__PrimitiveCommand_*>(samples[static_cast<std::size_t>(i)]),
-          d.robot));
+      const auto& info = infos[static_cast<std::size_t>(i)];
+      if (!info.valid_data) continue;
+      got.emplace_back(d.participant_of(d.commands, info.publication_handle),
+                       command_of(*static_cast<const mrs_msg_dds__PrimitiveCommand_*>(
+                                      samples[static_cast<std::size_t>(i)]),
+                                  d.robot));
     }
     dds_return_loan(d.commands, samples.data(), n);
-    for (auto& m : got) {
+    for (auto& [from, m] : got) {
+      if (from && from != d.session) {
+        d.session = from;
+        if (d.handlers.session) d.handlers.session();
+        if (auto c = d.clock_of.find(*from); c != d.clock_of.end() && d.handlers.clock)
+          d.handlers.clock(sim::DriveClock{c->second});
+      }
       if (auto* s = std::get_if<sim::DriveStep>(&m)) {
         if (d.handlers.step) d.handlers.step(std::move(*s));
       } else if (d.handlers.stop) {
@@ -493,10 +519,16 @@ void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
     const int n = dds_take(d.clock, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
-      if (!infos[static_cast<std::size_t>(i)].valid_data) continue;
-      clock = std::max(clock, from_time(static_cast<const rosgraph_msgs_msg_dds__Clock_*>(
-                                            samples[static_cast<std::size_t>(i)])
-                                            ->clock));
+      const auto& info = infos[static_cast<std::size_t>(i)];
+      if (!info.valid_data) continue;
+      const double t = from_time(
+          static_cast<const rosgraph_msgs_msg_dds__Clock_*>(samples[static_cast<std::size_t>(i)])
+              ->clock);
+      const auto from = d.participant_of(d.clock, info.publication_handle);
+      if (!from) continue;
+      auto& latest = d.clock_of[*from];
+      latest = std::max(latest, t);
+      if (from == d.session) clock = std::max(clock, t);
     }
     dds_return_loan(d.clock, samples.data(), n);
     if (n < static_cast<int>(kTakeBatch)) break;

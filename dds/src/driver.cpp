@@ -69,8 +69,13 @@ RobotDriver::RobotDriver(std::string robot, std::vector<std::string> joint_names
       link_(link),
       period_s_(1.0 / (rate_hz > 0 ? rate_hz : 100.0)) {}
 
+void RobotDriver::reset() {
+  current_.reset();
+  clock_s_ = 0;
+  last_id_ = 0;
+}
+
 void RobotDriver::on(const sim::DriveStep& step) {
-  if (step.id <= last_id_) return;  // delivered twice
   last_id_ = step.id;
   current_.reset();
   auto took = controller_.begin(step);
@@ -150,7 +155,7 @@ void DriverActor::on_start() {
   auto me = self();
   link_->attach(DriverLink::Handlers{[me](sim::DriveStep s) { me.send(std::move(s)); },
                                      [me](sim::DriveStop s) { me.send(std::move(s)); },
-                                     [me](sim::DriveClock c) { me.send(c); }});
+                                     [me](sim::DriveClock c) { me.send(c); }, nullptr});
 }
 
 }  // namespace mrs::dds

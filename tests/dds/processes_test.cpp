@@ -66,6 +66,10 @@ TEST(DdsProcessesTest, TheCaseStudyWithThreeDriverProcessesIsTheInProcessRun) {
   ASSERT_TRUE(remote) << remote.error().message;
   EXPECT_EQ(exit_code(*remote), 0) << summary_text(*remote);
   mrs::testing::expect_same_run(*in_process, *remote, "three driver processes");
+  // The drivers stay for the next session, which starts on its own clock.
+  const auto again = run(case_study(), over_dds(drivers.domain()));
+  ASSERT_TRUE(again) << again.error().message;
+  mrs::testing::expect_same_run(*in_process, *again, "the next session");
   for (const auto& r : kRobots) EXPECT_TRUE(drivers.running(r)) << r;
 }
 

@@ -58,6 +58,8 @@ class RobotDriver {
   void on(const sim::DriveStep& step);
   void on(const sim::DriveStop& stop);
   void on(const sim::DriveClock& clock);
+  /// A new session: the last one's step, clock and step numbers are forgotten.
+  void reset();
   [[nodiscard]] double clock_s() const noexcept { return clock_s_; }
   [[nodiscard]] std::uint64_t steps_done() const noexcept { return steps_done_; }
 
@@ -78,7 +80,7 @@ class RobotDriver {
   double period_s_;
   double clock_s_ = 0;
   std::optional<Current> current_;
-  std::uint64_t last_id_ = 0;  // steps arrive in order; an older one is a duplicate
+  std::uint64_t last_id_ = 0;  // the step begun last (a stop names it)
   std::uint64_t steps_done_ = 0;
 };
 

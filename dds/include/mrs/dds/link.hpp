@@ -43,6 +43,8 @@ class DriverLink {
     std::function<void(sim::DriveStep)> step;
     std::function<void(sim::DriveStop)> stop;
     std::function<void(sim::DriveClock)> clock;
+    /// A new session begins (another than the last one's): its steps and clock start afresh.
+    std::function<void()> session;
   };
   virtual ~DriverLink() = default;
   virtual void attach(Handlers handlers) = 0;

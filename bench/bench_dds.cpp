@@ -1,0 +1,316 @@
+// bench_dds: robots over DDS (docs/dds.md), on loopback (config/dds/loopback.xml), on a domain
+// whose ports are free.
+//
+//   dds_command_rtt_p50_us, _p99_us     a primitive command (a grasp, which the driver answers at
+//                                        once) from the session's link to a `mrs robot` process
+//                                        and its report back, --commands of them one at a time
+//   inproc_command_rtt_p50_us, _p99_us  the same command through the in-memory link to a driver
+//                                        actor on ThreadPoolRuntime(2): the in-process actor hop
+//   dds_over_inproc_rtt_p50             the ratio of the two medians, same run
+//   joint_states_offered_per_s          100 drivers' joint-state topics (rt/robot_<i>/joint_states,
+//                                        6 joints) written at 100 Hz each by a child process
+//   joint_states_received_per_s         taken by the session's side, in this process
+//   joint_states_lost_pct               offered - received, over offered
+//   joint_state_latency_p50_ms, _p99_ms from its stamp (the writer's clock) to its take here
+//   casestudy_wall_s_inproc             the shipped case study, robots in the process (median of
+//                                        --runs), ThreadPoolRuntime(2)
+//   casestudy_wall_s_dds                the same with robot_1..3 in three `mrs robot` processes
+//   casestudy_dds_over_inproc           the ratio, same run
+//
+// Usage: bench_dds [--commands N] [--runs N] [--seconds S]
+// Also, as its own child: bench_dds --publish DOMAIN TOPICS HZ SECONDS
+
+#include <dds/dds.h>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "bench_common.hpp"
+#include "dds/processes.hpp"
+#include "mrs/actors/thread_pool_runtime.hpp"
+#include "mrs/dds/cyclone_link.hpp"
+#include "mrs/dds/driver.hpp"
+#include "mrs/dds/memory_link.hpp"
+#include "mrs/session/session.hpp"
+#include "sensor_msgs/msg/JointState.h"
+
+namespace {
+
+using mrs::bench::Clock;
+using mrs::bench::result;
+using namespace mrs;
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+double wall_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+/// Sends `n` grasps to robot_1's driver over `link`, one at a time: each round trip in us.
+std::vector<double> round_trips(dds::SessionLink& link, int n, int dof) {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::uint64_t answered = 0;
+  link.attach("robot_1", dds::SessionLink::Handlers{[&](sim::DriveReport r) {
+                                                      std::lock_guard lock(mu);
+                                                      answered = std::max(answered, r.id);
+                                                      cv.notify_all();
+                                                    },
+                                                    [](bool, const std::string&) {}});
+  std::vector<double> us;
+  static std::uint64_t next_id = 0;  // a driver takes each id once
+  for (int i = 0; i < n; ++i) {
+    sim::DriveStep s;
+    s.id = ++next_id;
+    s.robot = "robot_1";
+    s.primitive.kind = sim::Primitive::Kind::kGrasp;
+    s.primitive.object = "metal_part_2";
+    s.from = Eigen::VectorXd::Zero(dof);
+    const auto t0 = Clock::now();
+    link.send(s);
+    std::unique_lock lock(mu);
+    if (!cv.wait_for(lock, std::chrono::seconds(10), [&] { return answered >= s.id; })) {
+      spdlog::error("no answer to command {} within 10 s", s.id);
+      break;
+    }
+    us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+  }
+  return us;
+}
+
+int publish(std::uint32_t domain, int topics, double hz, double seconds) {
+  const dds_entity_t pp = dds_create_participant(domain, nullptr, nullptr);
+  if (pp < 0) return 1;
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+  std::vector<dds_entity_t> writers;
+  for (int i = 0; i < topics; ++i) {
+    const auto name = fmt::format("rt/robot_{}/joint_states", i + 1);
+    const auto t =
+        dds_create_topic(pp, &sensor_msgs_msg_dds__JointState__desc, name.c_str(), q, nullptr);
+    writers.push_back(dds_create_writer(pp, t, q, nullptr));
+  }
+  dds_delete_qos(q);
+  // Wait (bounded) until the reader side has matched every writer.
+  for (int w = 0; w < 500; ++w) {
+    bool all = true;
+    for (auto wr : writers) {
+      dds_publication_matched_status_t st{};
+      dds_get_publication_matched_status(wr, &st);
+      all = all && st.current_count > 0;
+    }
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::vector<std::string> names = {"joint_1", "joint_2", "joint_3",
+                                    "joint_4", "joint_5", "joint_6"};
+  std::vector<char*> name_ptrs;
+  for (auto& n : names) name_ptrs.push_back(n.data());
+  std::vector<double> position(6, 0.1);
+  std::string frame;
+  sensor_msgs_msg_dds__JointState_ msg{};
+  msg.header.frame_id = frame.data();
+  msg.name = {6, 6, name_ptrs.data(), false};
+  msg.position = {6, 6, position.data(), false};
+  const auto period = std::chrono::duration<double>(1.0 / hz);
+  const auto start = Clock::now();
+  std::uint64_t written = 0;
+  for (std::int64_t k = 0; static_cast<double>(k) / hz < seconds; ++k) {
+    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(k * period));
+    const double now = wall_now_s();
+    msg.header.stamp.sec = static_cast<std::int32_t>(now);
+    msg.header.stamp.nanosec = static_cast<std::uint32_t>((now - std::floor(now)) * 1e9);
+    for (auto wr : writers) {
+      if (dds_write(wr, &msg) == DDS_RETCODE_OK) ++written;
+    }
+  }
+  fmt::print("written {}\n", written);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the last ones be acked
+  dds_delete(pp);
+  return 0;
+}
+
+struct Taken {
+  std::atomic<std::uint64_t> count{0};
+  std::mutex mu;
+  std::vector<double> latency_ms;
+};
+
+void on_state(dds_entity_t reader, void* arg) {
+  auto* taken = static_cast<Taken*>(arg);
+  void* samples[64] = {};
+  dds_sample_info_t infos[64];
+  for (;;) {
+    const int n = dds_take(reader, samples, infos, 64, 64);
+    if (n <= 0) return;
+    const double now = wall_now_s();
+    std::lock_guard lock(taken->mu);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]);
+      taken->latency_ms.push_back((now - (m->header.stamp.sec + m->header.stamp.nanosec * 1e-9)) *
+                                  1e3);
+      taken->count.fetch_add(1);
+    }
+    dds_return_loan(reader, samples, n);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_dds: robots over DDS on loopback"};
+  int commands = 2000;
+  int runs = 3;
+  double seconds = 5;
+  std::vector<double> publish_args;
+  app.add_option("--commands", commands, "Primitive commands per round-trip measurement");
+  app.add_option("--runs", runs, "Case-study runs per mode (the median is reported)");
+  app.add_option("--seconds", seconds, "Seconds of joint states at 100 Hz");
+  app.add_option("--publish", publish_args, "(internal) DOMAIN TOPICS HZ SECONDS")->expected(4);
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::warn);
+  if (!publish_args.empty()) {
+    return publish(static_cast<std::uint32_t>(publish_args[0]), static_cast<int>(publish_args[1]),
+                   publish_args[2], publish_args[3]);
+  }
+
+  auto scenario = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+  if (!scenario) {
+    fmt::print(stderr, "{}", scenario.error().to_string());
+    return 1;
+  }
+  const int dof = static_cast<int>(scenario->robot_models.at("robot_1")->dof());
+  const std::vector<std::string> robots = {"robot_1", "robot_2", "robot_3"};
+  testing::DriverProcesses drivers(scenario->file);
+  fmt::print("domain {} on loopback ({})\n", drivers.domain(), std::getenv("CYCLONEDDS_URI"));
+
+  // ---- command round trip: DDS to a process, and the in-process actor hop
+  {
+    actors::ThreadPoolRuntime rt(2);
+    auto bus = dds::MemoryBus::make();
+    rt.spawn<dds::DriverActor>({.name = "robot_1_driver"}, "robot_1",
+                               scenario->robot_models.at("robot_1"), bus->driver("robot_1"));
+    rt.wait_idle(std::chrono::seconds(10));
+    auto link = bus->session();
+    const auto inproc = round_trips(*link, commands, dof);
+    rt.shutdown();
+    drivers.start("robot_1");
+    dds::CycloneOptions c;
+    c.domain = drivers.domain();
+    auto dlink = dds::make_session_link(c, {"robot_1"});
+    if (!dlink || !(*dlink)->wait_for({"robot_1"}, std::chrono::seconds(30)).empty()) {
+      fmt::print(stderr, "robot_1's driver did not come\n");
+      return 1;
+    }
+    const auto remote = round_trips(**dlink, commands, dof);
+    result("dds_command_rtt_p50_us", percentile(remote, 0.5), "us");
+    result("dds_command_rtt_p99_us", percentile(remote, 0.99), "us");
+    result("inproc_command_rtt_p50_us", percentile(inproc, 0.5), "us");
+    result("inproc_command_rtt_p99_us", percentile(inproc, 0.99), "us");
+    result("dds_over_inproc_rtt_p50", percentile(remote, 0.5) / percentile(inproc, 0.5), "x");
+  }
+
+  // ---- joint-state throughput: 100 topics at 100 Hz from a child process
+  {
+    constexpr int kTopics = 100;
+    constexpr double kHz = 100;
+    const dds_entity_t pp = dds_create_participant(drivers.domain(), nullptr, nullptr);
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+    Taken taken;
+    dds_listener_t* l = dds_create_listener(&taken);
+    dds_lset_data_available(l, on_state);
+    for (int i = 0; i < kTopics; ++i) {
+      const auto name = fmt::format("rt/robot_{}/joint_states", i + 1);
+      const auto t =
+          dds_create_topic(pp, &sensor_msgs_msg_dds__JointState__desc, name.c_str(), q, nullptr);
+      dds_create_reader(pp, t, q, l);
+    }
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    const auto self = std::filesystem::read_symlink("/proc/self/exe").string();
+    const auto cmd =
+        fmt::format("{} --publish {} {} {} {}", self, drivers.domain(), kTopics, kHz, seconds);
+    const auto t0 = Clock::now();
+    FILE* child = popen(cmd.c_str(), "r");
+    char line[128] = {};
+    std::uint64_t written = 0;
+    while (child && std::fgets(line, sizeof line, child)) {
+      std::sscanf(line, "written %lu", &written);
+    }
+    if (child) pclose(child);
+    const double wall = mrs::bench::seconds_since(t0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const auto got = taken.count.load();
+    result("joint_states_offered_per_s", static_cast<double>(written) / seconds, "1/s");
+    result("joint_states_received_per_s", static_cast<double>(got) / seconds, "1/s");
+    result("joint_states_lost_pct",
+           written ? 100.0 * (static_cast<double>(written) - static_cast<double>(got)) /
+                         static_cast<double>(written)
+                   : NAN,
+           "%");
+    {
+      std::lock_guard lock(taken.mu);
+      result("joint_state_latency_p50_ms", percentile(taken.latency_ms, 0.5), "ms");
+      result("joint_state_latency_p99_ms", percentile(taken.latency_ms, 0.99), "ms");
+    }
+    (void)wall;
+    dds_delete(pp);
+  }
+
+  // ---- the case study: robots in the process, and in three driver processes
+  {
+    for (const auto& r : robots) {
+      if (!drivers.running(r)) drivers.start(r);
+    }
+    std::vector<double> local, remote;
+    for (int i = 0; i < runs; ++i) {
+      session::RunOptions o;
+      o.threads = 2;
+      auto t0 = Clock::now();
+      auto a = session::run(*scenario, o);
+      local.push_back(mrs::bench::seconds_since(t0));
+      dds::CycloneOptions c;
+      c.domain = drivers.domain();
+      std::map<std::string, std::vector<std::string>> names;
+      for (const auto& r : robots) names[r] = dds::joint_names(*scenario->robot_models.at(r));
+      auto link = dds::make_session_link(c, robots, names);
+      if (!link) return 1;
+      session::RunOptions d;
+      d.threads = 2;
+      d.drivers = *link;
+      d.remote_robots = {robots.begin(), robots.end()};
+      t0 = Clock::now();
+      auto b = session::run(*scenario, d);
+      remote.push_back(mrs::bench::seconds_since(t0));
+      if (!a || !b || session::exit_code(*a) != 0 || session::exit_code(*b) != 0) {
+        fmt::print(stderr, "a case-study run failed\n");
+        return 1;
+      }
+    }
+    const double l = percentile(local, 0.5), r = percentile(remote, 0.5);
+    result("casestudy_wall_s_inproc", l, "s");
+    result("casestudy_wall_s_dds", r, "s");
+    result("casestudy_dds_over_inproc", r / l, "x");
+  }
+  return 0;
+}
