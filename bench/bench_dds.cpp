@@ -16,6 +16,10 @@
 //                                        --runs), ThreadPoolRuntime(2)
 //   casestudy_wall_s_dds                the same with robot_1..3 in three `mrs robot` processes
 //   casestudy_dds_over_inproc           the ratio, same run
+//   driver_killed_to_gone_ms            robot_3's driver killed (SIGKILL) to the session's link
+//                                        telling it gone (its liveliness lapsed), against
+//   driver_lease_ms                     the lease
+//   driver_started_to_back_ms           the driver started again (a new process) to back
 //
 // Usage: bench_dds [--commands N] [--runs N] [--seconds S]
 // Also, as its own child: bench_dds --publish DOMAIN TOPICS HZ SECONDS
@@ -31,6 +35,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -311,6 +316,34 @@ int main(int argc, char** argv) {
     result("casestudy_wall_s_inproc", l, "s");
     result("casestudy_wall_s_dds", r, "s");
     result("casestudy_dds_over_inproc", r / l, "x");
+  }
+
+  // ---- a driver killed, and started again: until the session's link says so
+  {
+    dds::CycloneOptions c;
+    c.domain = drivers.domain();
+    auto link = dds::make_session_link(c, {"robot_3"});
+    if (!link || !(*link)->wait_for({"robot_3"}, std::chrono::seconds(30)).empty()) return 1;
+    std::mutex mu;
+    std::condition_variable cv;
+    std::optional<bool> alive;
+    (*link)->attach("robot_3", dds::SessionLink::Handlers{[](sim::DriveReport) {},
+                                                          [&](bool a, const std::string&) {
+                                                            std::lock_guard lock(mu);
+                                                            alive = a;
+                                                            cv.notify_all();
+                                                          }});
+    auto wait_for = [&](bool want) {
+      const auto t0 = Clock::now();
+      std::unique_lock lock(mu);
+      cv.wait_for(lock, std::chrono::seconds(30), [&] { return alive == want; });
+      return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    };
+    drivers.kill("robot_3");
+    result("driver_killed_to_gone_ms", wait_for(false), "ms");
+    result("driver_lease_ms", static_cast<double>(c.lease.count()), "ms");
+    drivers.start("robot_3");
+    result("driver_started_to_back_ms", wait_for(true), "ms");
   }
   return 0;
 }

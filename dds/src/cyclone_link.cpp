@@ -316,9 +316,9 @@ class CycloneSessionLink final : public SessionLink {
       std::lock_guard lock(mu_);
       update();
       present = r.present();
-      if (present != r.reported_present && r.handlers.liveliness) {
+      if (present != r.reported_present) {
         r.reported_present = present;
-        tell = r.handlers.liveliness;
+        tell = r.handlers.liveliness;  // none yet: the proxy has not started
       }
     }
     cv_.notify_all();

@@ -263,7 +263,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     if (const auto missing = link->wait_for(remote, o.driver_wait); !missing.empty()) {
       if (pool) pool->shutdown();
       return core::Failure{core::Error{fmt::format(
-          "no driver for {} within {:.0f} s (start one per robot: mrs robot {} --robot ROBOT)",
+          "no driver for {} within {:g} s (start one per robot: mrs robot {} --robot ROBOT)",
           fmt::join(missing, ", "), std::chrono::duration<double>(o.driver_wait).count(), s.file)}};
     }
   }

@@ -115,6 +115,44 @@ TEST(CommandLineTest, ServeTakesWhereToListenAndTheToken) {
   EXPECT_EQ(exit_code(parse({"serve", "--unpaced", "--speed", "2"})), kExitBadInput);
 }
 
+TEST(CommandLineTest, RobotsDrivenOverDdsAllOrSome) {
+  const auto all = parse({"run", "--robots", "dds", "--domain", "7"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(all.result)) << all.err;
+  const auto& a = std::get<CommandLine>(all.result).run.robots;
+  EXPECT_TRUE(a.all_remote);
+  EXPECT_TRUE(a.remote.empty());
+  EXPECT_EQ(a.domain, 7u);
+  EXPECT_EQ(a.lease_ms, 500);
+  const auto some = parse({"serve", "--robots", "dds:robot_2,robot_3", "--lease-ms", "200"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(some.result)) << some.err;
+  const auto& b = std::get<CommandLine>(some.result).serve.robots;
+  EXPECT_FALSE(b.all_remote);
+  EXPECT_EQ(b.remote, (std::vector<std::string>{"robot_2", "robot_3"}));
+  EXPECT_EQ(b.lease_ms, 200);
+  const auto local = parse({"run"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(local.result));
+  EXPECT_EQ(std::get<CommandLine>(local.result).run.robots.mode, "sim");
+  for (const char* bad : {"dds:", "dds:robot_1,,robot_2", "robots", "dds:robot_1,"}) {
+    const auto p = parse({"run", "--robots", bad});
+    EXPECT_EQ(exit_code(p), kExitBadInput) << bad;
+    EXPECT_NE(p.err.find("--robots"), std::string::npos) << p.err;
+  }
+  EXPECT_EQ(exit_code(parse({"run", "--domain", "233"})), kExitBadInput);
+}
+
+TEST(CommandLineTest, ARobotsDriverNeedsItsRobot) {
+  const auto p = parse({"robot", "--robot", "robot_2", "--domain", "3", "--rate", "50"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(p.result)) << p.err;
+  const auto& cl = std::get<CommandLine>(p.result);
+  EXPECT_EQ(cl.command, CommandLine::Command::kRobot);
+  EXPECT_EQ(cl.robot.robot, "robot_2");
+  EXPECT_EQ(cl.robot.domain, 3u);
+  EXPECT_DOUBLE_EQ(cl.robot.rate_hz, 50);
+  const auto missing = parse({"robot"});
+  EXPECT_EQ(exit_code(missing), kExitBadInput);
+  EXPECT_NE(missing.err.find("--robot"), std::string::npos) << missing.err;
+}
+
 TEST(CommandLineTest, RandomTokensAreUrlSafeAndFresh) {
   const auto a = random_token();
   const auto b = random_token();

@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 
+#include "cli.hpp"
 #include "mrs/dds/cyclone_link.hpp"
 #include "mrs/dds/driver.hpp"
 #include "mrs/session/protocol.hpp"
@@ -232,6 +233,27 @@ TEST(DdsProcessesTest, ADriverKilledWhileItCarriesAPartAndStartedAgain) {
   EXPECT_EQ(b.tasks_unaccounted, 0);
   EXPECT_EQ(b.events_unaccounted, 0);
   EXPECT_EQ(exit_code(*r), 0) << summary_text(*r);
+}
+
+TEST(DdsProcessesTest, ASessionSaysWhichDriversAreMissingAndWhichRobotsDoNotExist) {
+  DriverProcesses drivers(case_study().file);  // the domain and the loopback configuration
+  drivers.start("robot_1");
+  const auto scenario = mrs::testing::shell_quoted(case_study().file);
+  const auto domain = std::to_string(drivers.domain());
+  const auto missing = mrs::testing::run_mrs("run " + scenario + " --robots dds --domain " +
+                                             domain + " --driver-wait 2 -q");
+  EXPECT_EQ(missing.exit_code, 1) << missing.out;
+  EXPECT_NE(missing.out.find("no driver for robot_2, robot_3 within 2 s"), std::string::npos)
+      << missing.out;
+  EXPECT_NE(missing.out.find("mrs robot"), std::string::npos) << missing.out;
+  const auto unknown =
+      mrs::testing::run_mrs("run " + scenario + " --robots dds:robot_9 --domain " + domain);
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.out;
+  EXPECT_NE(unknown.out.find("--robots names 'robot_9'"), std::string::npos) << unknown.out;
+  EXPECT_NE(unknown.out.find("robot_1, robot_2, robot_3"), std::string::npos) << unknown.out;
+  const auto driver = mrs::testing::run_mrs("robot " + scenario + " --robot robot_9");
+  EXPECT_EQ(driver.exit_code, 2) << driver.out;
+  EXPECT_NE(driver.out.find("has no robot 'robot_9'"), std::string::npos) << driver.out;
 }
 
 }  // namespace
