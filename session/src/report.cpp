@@ -40,6 +40,8 @@ nlohmann::json report_json(const RunResult& r) {
   j["seed"] = r.seed;
   j["runtime"] = r.runtime;
   j["threads"] = r.threads;
+  j["remote_robots"] = r.remote_robots;
+  if (!r.remote_robots.empty()) j["drivers_over"] = r.drivers_over;
   j["trace_digest"] = actors::digest_hex(r.trace_digest);
   j["locations"] = json::object();
   for (const auto& l : r.locations) j["locations"][l.name] = vec(l.center.translation());
@@ -166,6 +168,10 @@ std::string summary_text(const RunResult& r) {
   auto line = [&](const std::string& s) { out += s + "\n"; };
   line(fmt::format("scenario {} (seed {}, {} runtime{})", r.scenario, r.seed, r.runtime,
                    r.runtime == "threads" ? fmt::format(", {} threads", r.threads) : ""));
+  if (!r.remote_robots.empty()) {
+    line(fmt::format("robots {} driven by their drivers over {}", fmt::join(r.remote_robots, ", "),
+                     r.drivers_over == "dds" ? "DDS" : "memory"));
+  }
   line("");
   line("Deduced:");
   if (r.deduced.empty()) line("  nothing");

@@ -119,6 +119,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     }
   }
   auto link = o.memory_drivers ? o.memory_drivers->session() : o.drivers;
+  r.remote_robots = {o.remote_robots.begin(), o.remote_robots.end()};
+  if (!r.remote_robots.empty()) r.drivers_over = o.memory_drivers ? "memory" : "dds";
   if (!o.remote_robots.empty() && !link)
     return core::Failure{core::Error{"remote robots need a link to their drivers"}};
   auto workcell = std::make_shared<sim::Workcell>(r.seed);
@@ -263,7 +265,8 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     if (const auto missing = link->wait_for(remote, o.driver_wait); !missing.empty()) {
       if (pool) pool->shutdown();
       return core::Failure{core::Error{fmt::format(
-          "no driver for {} within {:g} s (start one per robot: mrs robot {} --robot ROBOT)",
+          "no driver for {} within {:g} s (start one per robot, on the session's --domain: mrs "
+          "robot {} --robot ROBOT)",
           fmt::join(missing, ", "), std::chrono::duration<double>(o.driver_wait).count(), s.file)}};
     }
   }

@@ -111,8 +111,8 @@ TEST(RunTest, TheCaseStudyRunsToTheEnd) {
   const auto report = report_json(r);
   EXPECT_EQ(report["balance"]["events_unaccounted"], 0);
   for (const char* key :
-       {"scenario", "seed", "runtime", "threads", "trace_digest", "locations", "deduced_tasks",
-        "rejected_events", "plans", "execution", "metrics", "balance"}) {
+       {"scenario", "seed", "runtime", "threads", "remote_robots", "trace_digest", "locations",
+        "deduced_tasks", "rejected_events", "plans", "execution", "metrics", "balance"}) {
     EXPECT_TRUE(report.contains(key)) << key;
   }
   EXPECT_EQ(report["plans"][0]["tree"]["children"][0]["bindings"]["?agent"], "robot_2");

@@ -60,6 +60,11 @@ TEST(RemoteSessionTest, TheCaseStudyWithEveryRobotDrivenRemotelyIsTheInProcessRu
     EXPECT_EQ(n.steps, executed) << where;
     EXPECT_GT(n.reports, 10 * executed) << where;  // 100 Hz of simulated time while moving
     EXPECT_GT(n.clocks, 0u) << where;
+    EXPECT_EQ(remote.remote_robots, (std::vector<std::string>(kAll.begin(), kAll.end())));
+    EXPECT_NE(summary_text(remote).find("robots robot_1, robot_2, robot_3 driven by their drivers "
+                                        "over memory"),
+              std::string::npos);
+    EXPECT_EQ(report_json(remote)["drivers_over"], "memory");
   }
 }
 

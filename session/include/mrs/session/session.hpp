@@ -111,6 +111,10 @@ struct RunResult {
   std::string file;
   std::uint64_t seed = 0;
   std::string runtime;  ///< "deterministic" or "threads"
+  /// The robots driven by drivers elsewhere (RunOptions::remote_robots), and over what:
+  /// "dds" or "memory"; empty: every robot moved in the simulation.
+  std::vector<std::string> remote_robots;
+  std::string drivers_over;
   int threads = 1;
   std::uint64_t trace_digest = 0;
   std::vector<core::LocationSpec> locations;
