@@ -123,7 +123,8 @@ void add_robot(CLI::App& app, CommandLine& cl) {
       ->default_val(0);
   robot
       ->add_option("--rate", a.rate_hz,
-                   "Joint states and progress reports per second of the session's clock")
+                   "Progress reports (with the joint state) per second of the session's clock; "
+                   "the joint state is also published this often on the wall clock")
       ->check(CLI::Range(1.0, 10000.0))
       ->default_val(100);
   robot->add_option("--lease-ms", a.lease_ms, "The liveliness lease (the session's --lease-ms)")

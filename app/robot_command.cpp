@@ -67,10 +67,20 @@ int robot_driver(const RobotArgs& a) {
   spdlog::info("{}'s driver ({} joints) on DDS domain {}, lease {} ms: waiting for a session",
                a.robot, model->second->dof(), a.domain, a.lease_ms);
   bool seen = false;
-  // The liveliness is asserted at least four times a lease.
-  const auto spin = std::chrono::milliseconds(std::max(1, a.lease_ms / 4));
+  // The liveliness is asserted at least four times a lease, and the joint state published at
+  // --rate of the wall clock at least (more while the session's clock runs a step).
+  using Clock = std::chrono::steady_clock;
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / a.rate_hz));
+  const auto spin = std::min(std::chrono::duration_cast<std::chrono::milliseconds>(period),
+                             std::chrono::milliseconds(std::max(1, a.lease_ms / 4)));
+  auto next_state = Clock::now() + period;
   while (!g_stop.load()) {
-    (*link)->spin(spin);
+    (*link)->spin(std::max(spin, std::chrono::milliseconds(1)));
+    if (Clock::now() >= next_state) {
+      driver.republish_state();
+      next_state = Clock::now() + period;
+    }
     if ((*link)->session_seen() != seen) {
       seen = !seen;
       spdlog::info("{}: {}", a.robot, seen ? "a session is connected" : "the session left");

@@ -93,7 +93,13 @@ void RobotDriver::on(const sim::DriveStop& stop) {
   if (stop.id != last_id_) return;  // not the step it last began
   current_.reset();
   controller_.stop(stop.joints);
+  state_s_ = stop.at_s;
+  state_ = stop.joints;
   link_.joint_state(stop.at_s, names_, stop.joints);
+}
+
+void RobotDriver::republish_state() {
+  if (state_.size() > 0) link_.joint_state(state_s_, names_, state_);
 }
 
 void RobotDriver::on(const sim::DriveClock& clock) {
@@ -132,6 +138,8 @@ void RobotDriver::run() {
 void RobotDriver::report(sim::DriveReport::Status status, double stamp_s, const Eigen::VectorXd& q,
                          std::string reason) {
   link_.report(sim::DriveReport{robot_, last_id_, status, stamp_s, q, std::move(reason)});
+  state_s_ = stamp_s;
+  state_ = q;
   link_.joint_state(stamp_s, names_, q);
 }
 

@@ -96,5 +96,23 @@ TEST(DriverTest, AGoalOutsideTheJointLimitsIsRefusedAndAStopIsWhereTheTwinSays) 
   EXPECT_TRUE(link.reports.back().joints.isApprox(there));
 }
 
+TEST(DriverTest, TheLastJointStateIsPublishedAgainOnlyOnceThereIsOne) {
+  const auto model = arm();
+  SimulatedController controller(model);
+  Recorder link;
+  RobotDriver driver("robot_1", joint_names(*model), controller, link);
+  driver.republish_state();
+  EXPECT_TRUE(link.states.empty());  // the arm is not known before the first step
+  const auto n = static_cast<Eigen::Index>(model->dof());
+  const Eigen::VectorXd goal = Eigen::VectorXd::Constant(n, 0.2);
+  driver.on(move(1, 0, Eigen::VectorXd::Zero(n), goal));
+  driver.on(sim::DriveClock{100});
+  const auto last = link.states.back();
+  driver.republish_state();
+  ASSERT_EQ(link.states.size(), link.reports.size() + 1);
+  EXPECT_DOUBLE_EQ(link.states.back().first, last.first);
+  EXPECT_TRUE(link.states.back().second.isApprox(goal));
+}
+
 }  // namespace
 }  // namespace mrs::dds

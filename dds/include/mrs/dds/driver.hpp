@@ -60,6 +60,10 @@ class RobotDriver {
   void on(const sim::DriveClock& clock);
   /// A new session: the last one's step, clock and step numbers are forgotten.
   void reset();
+  /// Publishes the arm's joint state as it was last reported (stamped with that report's time),
+  /// for listeners that want it at a fixed rate of the wall clock whether or not the session's
+  /// clock runs; nothing before the first step (the driver does not know the arm before).
+  void republish_state();
   [[nodiscard]] double clock_s() const noexcept { return clock_s_; }
   [[nodiscard]] std::uint64_t steps_done() const noexcept { return steps_done_; }
 
@@ -82,6 +86,8 @@ class RobotDriver {
   std::optional<Current> current_;
   std::uint64_t last_id_ = 0;  // the step begun last (a stop names it)
   std::uint64_t steps_done_ = 0;
+  double state_s_ = 0;  // the last joint state published: when, and the arm
+  Eigen::VectorXd state_;
 };
 
 }  // namespace mrs::dds
