@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <iostream>
@@ -93,7 +94,10 @@ int robot_driver(const RobotArgs& a) {
 std::string connect_drivers(const RobotsArgs& a, const config::Scenario& s,
                             session::RunOptions& o) {
   if (a.mode == "sim") return "";
-  std::vector<std::string> remote = a.remote;
+  std::vector<std::string> remote;
+  for (const auto& r : a.remote) {
+    if (std::find(remote.begin(), remote.end(), r) == remote.end()) remote.push_back(r);
+  }
   if (a.all_remote) {
     for (const auto& r : s.model.robots) remote.push_back(r.id);
   }

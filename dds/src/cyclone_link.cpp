@@ -2,6 +2,7 @@
 
 #include <dds/dds.h>
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <array>
 #include <cmath>
@@ -231,7 +232,11 @@ class CycloneSessionLink final : public SessionLink {
       dds_listener_t* rl = dds_create_listener(&r);
       dds_lset_data_available(rl, &CycloneSessionLink::on_feedback);
       dds_lset_liveliness_changed(rl, &CycloneSessionLink::on_liveliness);
-      r.feedback = m.check(dds_create_reader(participant_, feedback_topic, feedback_qos.q, rl),
+      dds_lset_requested_incompatible_qos(rl, &CycloneSessionLink::on_incompatible);
+      // The session's lease: a driver that offers a longer one does not match (and is named).
+      Qos reader_qos;
+      reader_qos.reliable().keep_all().lease(options_.lease);
+      r.feedback = m.check(dds_create_reader(participant_, feedback_topic, reader_qos.q, rl),
                            robot + "'s feedback reader");
       dds_delete_listener(rl);
     }
@@ -263,7 +268,11 @@ class CycloneSessionLink final : public SessionLink {
     static const std::vector<std::string> kNoNames;
     const auto n = names_.find(robot);
     CommandSample sample(message, n == names_.end() ? kNoNames : n->second);
-    dds_write(it->second.command, &sample.msg);
+    if (const auto rc = dds_write(it->second.command, &sample.msg); rc != DDS_RETCODE_OK) {
+      // The driver's liveliness decides what becomes of its robot; a step not sent is waited
+      // for until then.
+      spdlog::error("DDS: a command to {}'s driver was not sent: {}", robot, dds_strretcode(rc));
+    }
   }
 
   std::vector<std::string> wait_for(const std::vector<std::string>& robots,
@@ -288,6 +297,7 @@ class CycloneSessionLink final : public SessionLink {
     dds_entity_t command = 0, feedback = 0;
     Handlers handlers;
     std::uint32_t alive = 0, matched = 0;
+    std::mutex telling;
     // Told to the handler last. The first appearance is told too (the proxy counts the driver
     // alive from the start, so it changes nothing); before it, discovery's steps are not news.
     bool reported_present = false;
@@ -300,6 +310,14 @@ class CycloneSessionLink final : public SessionLink {
     r->link->changed(
         *r, [&] { r->matched = st.current_count; }, "its driver left");
   }
+  static void on_incompatible(dds_entity_t /*reader*/,
+                              const dds_requested_incompatible_qos_status_t /*st*/, void* arg) {
+    auto* r = static_cast<Robot*>(arg);
+    spdlog::error(
+        "a driver of {} does not match the session: its liveliness lease must be at most the "
+        "session's --lease-ms ({} ms)",
+        r->robot, r->link->options_.lease.count());
+  }
   static void on_liveliness(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t st,
                             void* arg) {
     auto* r = static_cast<Robot*>(arg);
@@ -310,6 +328,9 @@ class CycloneSessionLink final : public SessionLink {
   }
   template <typename F>
   void changed(Robot& r, F&& update, const std::string& why) {
+    // One change told at a time, in the order decided: the match and liveliness listeners run
+    // on different threads of Cyclone's.
+    std::lock_guard order(r.telling);
     std::function<void(bool, std::string)> tell;
     bool present = false;
     {

@@ -112,12 +112,13 @@ void RobotDriver::run() {
   if (!current_) return;
   Current& c = *current_;
   const double start = c.step.start_s;
-  const bool ends = c.end_s <= start || c.end_s <= clock_s_ + 1e-12;
+  // The simulation's tolerance: a step ends at the clock it ends within a nanosecond of.
+  const bool ends = c.end_s <= start || c.end_s <= clock_s_ + 1e-9;
   const double until = ends ? c.end_s : clock_s_;
   // On the rate's grid of simulated time, then at the clock (or the end).
   for (auto k = static_cast<std::int64_t>(std::floor(c.reported_s / period_s_ + 1e-9)) + 1;; ++k) {
     const double t = static_cast<double>(k) * period_s_;
-    if (t >= until - 1e-12) break;
+    if (t >= until - 1e-9) break;
     report(sim::DriveReport::Status::kRunning, t, controller_.joints_at(t - start));
     c.reported_s = t;
   }
@@ -129,7 +130,7 @@ void RobotDriver::run() {
     report(sim::DriveReport::Status::kDone, end, q);
     return;
   }
-  if (until > c.reported_s + 1e-12) {
+  if (until > c.reported_s + 1e-9) {
     report(sim::DriveReport::Status::kRunning, until, controller_.joints_at(until - start));
     c.reported_s = until;
   }
@@ -137,10 +138,10 @@ void RobotDriver::run() {
 
 void RobotDriver::report(sim::DriveReport::Status status, double stamp_s, const Eigen::VectorXd& q,
                          std::string reason) {
-  link_.report(sim::DriveReport{robot_, last_id_, status, stamp_s, q, std::move(reason)});
   state_s_ = stamp_s;
   state_ = q;
-  link_.joint_state(stamp_s, names_, q);
+  link_.joint_state(stamp_s, names_, q);  // first: a link learns the joints' names from it
+  link_.report(sim::DriveReport{robot_, last_id_, status, stamp_s, q, std::move(reason)});
 }
 
 }  // namespace mrs::dds

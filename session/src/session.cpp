@@ -123,6 +123,11 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   if (!r.remote_robots.empty()) r.drivers_over = o.memory_drivers ? "memory" : "dds";
   if (!o.remote_robots.empty() && !link)
     return core::Failure{core::Error{"remote robots need a link to their drivers"}};
+  if (o.deterministic && o.drivers && !o.remote_robots.empty()) {
+    return core::Failure{core::Error{
+        "robots driven over DDS need the thread-pool runtime: the deterministic runtime cannot "
+        "replay what comes over a network (drop --deterministic)"}};
+  }
   auto workcell = std::make_shared<sim::Workcell>(r.seed);
   if (auto st = sim::populate(*workcell, s.model, s.robot_models, s.home); !st) {
     return core::Failure{core::Error{"the workcell cannot be built: " + st.error().message}};
@@ -247,8 +252,11 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     // event's time) or for the robots to finish (the end).
     for (;;) {
       pool->wait_idle(std::chrono::milliseconds(600'000));
-      // The actors are idle while the world waits for a driver's report over the network.
-      if (waiting_for_drivers->load() != 0) {
+      // The actors are idle while the world waits for a driver's report over the network. A
+      // report that came meanwhile makes the runtime busy before it clears the flag: the
+      // flag read clear and the runtime idle after it mean the world waits for nothing.
+      if (waiting_for_drivers->load() != 0 ||
+          (link && !pool->wait_idle(std::chrono::milliseconds(0)))) {
         std::this_thread::sleep_for(100us);
         continue;
       }
@@ -355,6 +363,9 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     }
   }
   wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
+  settle(std::numeric_limits<double>::infinity());
+  // A driver that goes or comes back from now on changes nothing of this session.
+  for (const auto& robot : o.remote_robots) link->attach(robot, {});
   settle(std::numeric_limits<double>::infinity());
 
   // Everything has stopped: collect.

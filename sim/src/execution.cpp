@@ -114,12 +114,13 @@ void SimulationActor::on(Quiescent, actors::Promise<double> done) {
 }
 
 void SimulationActor::resume() {
-  // Whatever was waited for may have come; the next turn says if the world still waits.
-  wait_for_drivers(false);
   const bool more = !active_.empty() || world_->time_s() < horizon_ - 1e-9;
   if (more && !advancing_ && may_advance()) {
+    // The turn says whether the world still waits for a driver.
     advancing_ = true;
     self().send(Advance{});
+  } else if (!advancing_) {
+    wait_for_drivers(false);  // it waits for something else, or for nothing
   }
 }
 
@@ -371,6 +372,7 @@ void SimulationActor::on(Advance) {
     }
     if (stop) {
       advancing_ = false;
+      wait_for_drivers(false);
       // Paused at a horizon, the clock keeps its origin: simulated time keeps tracking the wall
       // clock across the pause (it catches up after it) instead of drifting behind.
       if (!bounded) pace_origin_.reset();
@@ -379,8 +381,11 @@ void SimulationActor::on(Advance) {
     }
     if (!drivers_reached(world_->time_s() + options_.step_s)) {
       // The drivers may run a turn ahead; the world goes on when they have reported.
+      // At least the next physics step, which may go past the horizon (as a world with no
+      // driver does: it stops at the first step at or past it).
       double until = world_->time_s() + steps * options_.step_s;
       if (bounded) until = std::min(until, horizon_);
+      until = std::max(until, world_->time_s() + options_.step_s);
       if (until > granted_s_) {
         granted_s_ = until;
         for (const auto& [robot, sink] : options_.drivers) sink.send(DriveClock{until});
@@ -504,6 +509,9 @@ void SimulationActor::on(DriveReport r) {
     if (r.stamp_s > it->reported.back().first) it->reported.emplace_back(r.stamp_s, r.joints);
   } else {
     it->end_s = std::max(r.stamp_s, it->start_s);
+    // The arm's path runs to where the step ended.
+    if (r.joints.size() > 0 && it->end_s > it->reported.back().first)
+      it->reported.emplace_back(it->end_s, r.joints);
     it->ended = std::move(r);
     // Instantaneous in the simulation too: a grasp or release takes effect as it is reported,
     // and a failure reported at the start ends the step there.

@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 
+#include "case_study_operator.hpp"
 #include "cli.hpp"
 #include "mrs/dds/cyclone_link.hpp"
 #include "mrs/dds/driver.hpp"
@@ -39,6 +40,11 @@ const config::Scenario& case_study() {
 }
 
 const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
+// The drivers' liveliness lease: longer than the default 500 ms, because these tests share two
+// cores with other tests (and CI's builds), and a driver starved of the processor for half a
+// second would be taken for dead.
+constexpr int kLeaseMs = 2000;
+const std::vector<std::string> kDriverArgs = {"--lease-ms", std::to_string(kLeaseMs)};
 
 /// A session on the thread pool whose robots are the drivers on `domain`.
 RunOptions over_dds(std::uint32_t domain) {
@@ -46,6 +52,7 @@ RunOptions over_dds(std::uint32_t domain) {
   o.threads = 2;
   dds::CycloneOptions c;
   c.domain = domain;
+  c.lease = std::chrono::milliseconds(kLeaseMs);
   std::map<std::string, std::vector<std::string>> names;
   for (const auto& r : kRobots) names[r] = dds::joint_names(*case_study().robot_models.at(r));
   auto link = dds::make_session_link(c, kRobots, names);
@@ -57,7 +64,7 @@ RunOptions over_dds(std::uint32_t domain) {
 }
 
 TEST(DdsProcessesTest, TheCaseStudyWithThreeDriverProcessesIsTheInProcessRun) {
-  DriverProcesses drivers(case_study().file);
+  DriverProcesses drivers(case_study().file, kDriverArgs);
   for (const auto& r : kRobots) drivers.start(r);
   RunOptions local;
   local.threads = 2;
@@ -93,8 +100,8 @@ class Operator final : public OperatorSource {
     std::unique_lock lock(mu_);
     std::string line;
     const auto bound = std::chrono::seconds(60);
-    if (step_ < kParts.size()) {
-      line = kParts[step_++];
+    if (step_ < mrs::testing::parts_to_welding_location().size()) {
+      line = mrs::testing::parts_to_welding_location()[step_++];
     } else if (!retried_ && !welded_) {
       // Either the session repaired the weld (robot_2's driver was back in time) and it is
       // done, or it asks for help: then, once robot_2 is back, "retry".
@@ -116,34 +123,12 @@ class Operator final : public OperatorSource {
  private:
   // The composite to the pallet, once the weld is done.
   std::optional<Item> next_locked() {
-    if (pallet_ >= kPallet.size()) return std::nullopt;
-    return item_of(kPallet[pallet_++]);
+    if (pallet_ >= mrs::testing::composite_to_pallet().size()) return std::nullopt;
+    return item_of(mrs::testing::composite_to_pallet()[pallet_++]);
   }
   std::optional<Item> item_of(const std::string& line) {
-    auto m = parse_message(line, "operator_1");
-    Item item;
-    item.line = ++lines_;
-    if (m) {
-      item.message = std::move(*m);
-    } else {
-      item.error = m.error();
-    }
-    return item;
+    return mrs::testing::operator_item(line, ++lines_);
   }
-  const std::vector<std::string> kParts = {
-      R"({"type":"hello","v":1})",
-      R"({"type":"select","object":"metal_part_1"})",
-      R"({"type":"drag","object":"metal_part_1","to":"welding_location","offset_m":[0.08,0,0]})",
-      R"({"type":"release","object":"metal_part_1"})",
-      R"({"type":"select","object":"metal_part_2"})",
-      R"({"type":"drag","object":"metal_part_2","to":"welding_location","offset_m":[-0.08,0,0]})",
-      R"({"type":"release","object":"metal_part_2"})",
-  };
-  const std::vector<std::string> kPallet = {
-      R"({"type":"select","object":"metal_part_1+metal_part_2"})",
-      R"({"type":"drag","object":"metal_part_1+metal_part_2","to":"pallet_top"})",
-      R"({"type":"release","object":"metal_part_1+metal_part_2"})",
-  };
   std::mutex mu_;
   std::condition_variable cv_;
   std::size_t step_ = 0, pallet_ = 0;
@@ -182,7 +167,7 @@ TEST(DdsProcessesTest, ADriverKilledWhileItCarriesAPartAndStartedAgain) {
   const auto lifted = after_grasp(*in_process, "robot_2", "metal_part_1");
   ASSERT_FALSE(lifted.empty());
 
-  DriverProcesses drivers(case_study().file);
+  DriverProcesses drivers(case_study().file, kDriverArgs);
   for (const auto& r : kRobots) drivers.start(r);
   Operator op;
   std::atomic<bool> killed{false}, restarted{false};
@@ -236,12 +221,13 @@ TEST(DdsProcessesTest, ADriverKilledWhileItCarriesAPartAndStartedAgain) {
 }
 
 TEST(DdsProcessesTest, ASessionSaysWhichDriversAreMissingAndWhichRobotsDoNotExist) {
-  DriverProcesses drivers(case_study().file);  // the domain and the loopback configuration
+  DriverProcesses drivers(case_study().file, kDriverArgs);  // the domain and loopback
   drivers.start("robot_1");
   const auto scenario = mrs::testing::shell_quoted(case_study().file);
   const auto domain = std::to_string(drivers.domain());
-  const auto missing = mrs::testing::run_mrs("run " + scenario + " --robots dds --domain " +
-                                             domain + " --driver-wait 2 -q");
+  const auto missing =
+      mrs::testing::run_mrs("run " + scenario + " --robots dds --domain " + domain +
+                            " --lease-ms " + std::to_string(kLeaseMs) + " --driver-wait 2 -q");
   EXPECT_EQ(missing.exit_code, 1) << missing.out;
   EXPECT_NE(missing.out.find("no driver for robot_2, robot_3 within 2 s"), std::string::npos)
       << missing.out;

@@ -8,7 +8,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
+#include "case_study_operator.hpp"
 #include "mrs/dds/memory_link.hpp"
 #include "mrs/session/protocol.hpp"
 #include "mrs/session/report.hpp"
@@ -65,6 +68,34 @@ TEST(RemoteSessionTest, TheCaseStudyWithEveryRobotDrivenRemotelyIsTheInProcessRu
                                         "over memory"),
               std::string::npos);
     EXPECT_EQ(report_json(remote)["drivers_over"], "memory");
+  }
+}
+
+TEST(RemoteSessionTest, APhysicsStepThatDoesNotDivideTheScriptsTimesChangesNothing) {
+  // 3 ms: an operator's event at 5.0005 s, while the robots move, falls between two physics
+  // steps, and the world steps past it as it does with no driver (it once waited there).
+  std::ifstream in(config::shipped_scenario(MRS_SOURCE_DIR));
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const auto at = text.find("\nseed:");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 1, "step_s: 0.003\n");
+  // And an operator's event while the robots move (a select of the pallet deduces nothing).
+  const auto later = text.find("  - {time_s: 60.0");
+  ASSERT_NE(later, std::string::npos);
+  text.insert(later, "  - {time_s: 5.0005, operator: operator_1, event: select, object: pallet}\n");
+  auto s =
+      config::parse_scenario(text, "step3.yaml", std::string(MRS_SOURCE_DIR) + "/config/scenarios");
+  ASSERT_TRUE(s) << s.error().to_string();
+  for (const bool threads : {false, true}) {
+    RunOptions a, b;
+    a.deterministic = b.deterministic = !threads;
+    a.seed = b.seed = 1;
+    b.remote_robots = kAll;
+    b.memory_drivers = dds::MemoryBus::make();
+    const auto local = run(*s, a);
+    const auto remote = run(*s, b);
+    ASSERT_TRUE(local && remote);
+    expect_same(*local, *remote, threads ? "3 ms steps, threads" : "3 ms steps");
   }
 }
 
@@ -153,8 +184,8 @@ class RestartingOperator final : public OperatorSource {
   }
   std::optional<Item> next() override {
     std::string line;
-    if (step_ < kParts.size()) {
-      line = kParts[step_++];
+    if (step_ < mrs::testing::parts_to_welding_location().size()) {
+      line = mrs::testing::parts_to_welding_location()[step_++];
     } else if (request_ != 0 && !restarted_) {
       bus_->set_alive("robot_2", true);  // the driver process is started again
       restarted_ = true;
@@ -162,38 +193,16 @@ class RestartingOperator final : public OperatorSource {
     } else if (restarted_ && !retried_) {
       retried_ = true;
       line = fmt::format(R"({{"type":"retry","request":{}}})", request_);
-    } else if (welded_ && pallet_ < kPallet.size()) {
-      line = kPallet[pallet_++];
+    } else if (welded_ && pallet_ < mrs::testing::composite_to_pallet().size()) {
+      line = mrs::testing::composite_to_pallet()[pallet_++];
     } else {
       return std::nullopt;
     }
-    auto m = parse_message(line, "operator_1");
-    Item item;
-    item.line = ++lines_;
-    if (m) {
-      item.message = std::move(*m);
-    } else {
-      item.error = m.error();
-    }
-    return item;
+    return mrs::testing::operator_item(line, ++lines_);
   }
   std::vector<nlohmann::json> drivers;
 
  private:
-  const std::vector<std::string> kParts = {
-      R"({"type":"hello","v":1})",
-      R"({"type":"select","object":"metal_part_1"})",
-      R"({"type":"drag","object":"metal_part_1","to":"welding_location","offset_m":[0.08,0,0]})",
-      R"({"type":"release","object":"metal_part_1"})",
-      R"({"type":"select","object":"metal_part_2"})",
-      R"({"type":"drag","object":"metal_part_2","to":"welding_location","offset_m":[-0.08,0,0]})",
-      R"({"type":"release","object":"metal_part_2"})",
-  };
-  const std::vector<std::string> kPallet = {
-      R"({"type":"select","object":"metal_part_1+metal_part_2"})",
-      R"({"type":"drag","object":"metal_part_1+metal_part_2","to":"pallet_top"})",
-      R"({"type":"release","object":"metal_part_1+metal_part_2"})",
-  };
   std::shared_ptr<dds::MemoryBus> bus_;
   std::size_t step_ = 0, pallet_ = 0;
   std::uint64_t lines_ = 0, request_ = 0;
