@@ -464,7 +464,7 @@ void Policy::execute(Task& t, TaskRun run, bool ends_planning, Commands& out) {
 
 Commands Policy::driver_changed(const std::string& robot, bool alive, double /*now_s*/) {
   Commands out;
-  out.push_back(SetAvailableCmd{robot, alive});
+  out.push_back(SetAvailableCmd{robot, alive, true});
   ++generation_;
   pump(out);
   return out;

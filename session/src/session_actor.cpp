@@ -276,7 +276,7 @@ void SessionActor::carry_out(Command& cmd) {
         } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
           w_->detector.send(c.created);
         } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
-          w_->sim.send(sim::SetAvailable{c.robot, c.available});
+          w_->sim.send(sim::SetAvailable{c.robot, c.available, c.driver});
           waiting_ = true;
           request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
             waiting_ = false;

@@ -63,7 +63,7 @@ SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options option
   // A robot the scenario declares unavailable is so until someone says otherwise.
   if (options_.model) {
     for (const auto& r : options_.model->robots) {
-      if (!r.available) unavailable_.insert(r.id);
+      if (!r.available) robot_out_.insert(r.id), unavailable_.insert(r.id);
     }
   }
   publish();
@@ -206,11 +206,14 @@ void SimulationActor::on(MoveByHand m) {
 }
 
 void SimulationActor::on(SetAvailable a) {
+  auto& why = a.driver ? driver_gone_ : robot_out_;
   if (a.available) {
-    unavailable_.erase(a.robot);
+    why.erase(a.robot);
+    if (!robot_out_.count(a.robot) && !driver_gone_.count(a.robot)) unavailable_.erase(a.robot);
     publish();
     return;
   }
+  why.insert(a.robot);
   unavailable_.insert(a.robot);
   bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (auto it = active_.begin(); it != active_.end();) {
@@ -350,6 +353,7 @@ void SimulationActor::completed(const std::string& robot) {
   if (it == lose_after_.end() || ++completed_[robot] < it->second) return;
   spdlog::warn("fault: {} becomes unavailable after {} completed steps", robot, it->second);
   unavailable_.insert(robot);
+  robot_out_.insert(robot);
   lose_after_.erase(it);
 }
 

@@ -109,6 +109,31 @@ TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) 
   ASSERT_EQ(r.steps.size(), 1U);
 }
 
+TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
+  Cell cell(2);
+  const auto grasp = [&](const char* id) {
+    Primitive g;
+    g.kind = Primitive::Kind::kGrasp;
+    g.object = "part";
+    cell.executive.send(ExecutePlan{{{id, "robot_1", g, {}}}, false, false, cell.reports->size()});
+    cell.rt.run_until_idle();
+    return cell.reports->back();
+  };
+  cell.sim.send(SetAvailable{"robot_1", false});        // the operator takes it out
+  cell.sim.send(SetAvailable{"robot_1", false, true});  // its driver goes
+  cell.sim.send(SetAvailable{"robot_1", true, true});   // and comes back
+  auto r = grasp("g1");
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.failure.find("robot_1 is unavailable"), std::string::npos) << r.failure;
+  cell.sim.send(SetAvailable{"robot_1", true});         // the operator puts it back
+  cell.sim.send(SetAvailable{"robot_1", false, true});  // its driver goes
+  r = grasp("g2");
+  EXPECT_FALSE(r.ok) << "unavailable while its driver is gone";
+  cell.sim.send(SetAvailable{"robot_1", true, true});
+  r = grasp("g3");
+  EXPECT_EQ(r.failure.find("unavailable"), std::string::npos) << r.failure;  // available again
+}
+
 TEST(ExecutionTest, ARobotCarriesAPart) {
   Cell cell(3);
   Primitive grasp;

@@ -134,6 +134,7 @@ struct AnnounceCmd {
 struct SetAvailableCmd {
   std::string robot;
   bool available = true;
+  bool driver = false;  ///< the robot's driver went or came back (sim::SetAvailable::driver)
 };
 struct InterruptCmd {
   std::uint64_t plan = 0;

@@ -148,6 +148,10 @@ struct Describe {
 struct SetAvailable {
   std::string robot;
   bool available = false;
+  /// The robot's driver (docs/dds.md) went or came back. Kept apart from the robot's own
+  /// availability (faults, the operator, the scenario): a driver that comes back does not make
+  /// available a robot that is unavailable for another reason.
+  bool driver = false;
 };
 /// Faults to inject: `robot` becomes unavailable once it has completed `after_steps`
 /// primitives; the next grasp of `slips` fails (the part slipped).
@@ -300,8 +304,10 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
       pace_origin_;  // (clock, sim time) when pacing began
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
-  std::set<std::string> directed_;  // objects whose wireframe the operator has moved
-  std::set<std::string> unavailable_;
+  std::set<std::string> directed_;         // objects whose wireframe the operator has moved
+  std::set<std::string> unavailable_;      // for any reason: the two below
+  std::set<std::string> robot_out_;        // faults, the operator, the scenario
+  std::set<std::string> driver_gone_;      // its driver is not there
   std::map<std::string, int> lose_after_;  // robot -> completed primitives before it is lost
   std::map<std::string, int> completed_;
   std::set<std::string> slips_;  // objects whose next grasp fails
