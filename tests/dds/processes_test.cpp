@@ -30,14 +30,7 @@ namespace {
 
 using mrs::testing::DriverProcesses;
 
-const config::Scenario& case_study() {
-  static const config::Scenario s = [] {
-    auto loaded = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-    EXPECT_TRUE(loaded) << loaded.error().to_string();
-    return loaded ? std::move(*loaded) : config::Scenario{};
-  }();
-  return s;
-}
+const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
 
 const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
 // The drivers' liveliness lease: longer than the default 500 ms, because these tests share two

@@ -21,14 +21,7 @@
 namespace mrs::session {
 namespace {
 
-const config::Scenario& case_study() {
-  static const config::Scenario s = [] {
-    auto loaded = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-    EXPECT_TRUE(loaded) << loaded.error().to_string();
-    return loaded ? std::move(*loaded) : config::Scenario{};
-  }();
-  return s;
-}
+const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
 
 const std::set<std::string> kAll = {"robot_1", "robot_2", "robot_3"};
 

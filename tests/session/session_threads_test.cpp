@@ -10,16 +10,13 @@
 #include <deque>
 #include <mutex>
 
+#include "case_study_operator.hpp"
 #include "mrs/session/session.hpp"
 
 namespace mrs::session {
 namespace {
 
-config::Scenario case_study() {
-  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-  EXPECT_TRUE(s) << s.error().to_string();
-  return s ? std::move(*s) : config::Scenario{};
-}
+const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
 
 std::string state_of(const RunResult& r, const std::string& id) {
   for (const auto& o : r.objects) {
@@ -58,15 +55,7 @@ class Operator final : public OperatorSource {
     const auto& line =
         step_ < kBeforeWeld.size() ? kBeforeWeld[step_] : kAfterWeld[step_ - kBeforeWeld.size()];
     ++step_;
-    auto m = parse_message(line, "operator_1");
-    Item item;
-    item.line = step_;
-    if (m) {
-      item.message = std::move(*m);
-    } else {
-      item.error = m.error();
-    }
-    return item;
+    return mrs::testing::operator_item(line, step_);
   }
   int errors() {
     std::lock_guard lock(mu_);

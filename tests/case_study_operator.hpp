@@ -1,7 +1,10 @@
 #pragma once
 
-// The case study's operator as live messages (tests/dds): both parts to the welding location,
-// then the composite to the pallet; and an operator source's item for one line.
+// The shipped case study for tests, and its operator as live messages: both parts to the
+// welding location, then the composite to the pallet; and an operator source's item for one
+// line.
+
+#include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
@@ -10,6 +13,16 @@
 #include "mrs/session/session.hpp"
 
 namespace mrs::testing {
+
+/// config/scenarios/weld_cell.yaml, loaded once.
+inline const config::Scenario& shipped_case_study() {
+  static const config::Scenario s = [] {
+    auto loaded = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+    EXPECT_TRUE(loaded) << loaded.error().to_string();
+    return loaded ? std::move(*loaded) : config::Scenario{};
+  }();
+  return s;
+}
 
 inline const std::vector<std::string>& parts_to_welding_location() {
   static const std::vector<std::string> lines = {
