@@ -63,7 +63,7 @@ SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options option
   // A robot the scenario declares unavailable is so until someone says otherwise.
   if (options_.model) {
     for (const auto& r : options_.model->robots) {
-      if (!r.available) robot_out_.insert(r.id), unavailable_.insert(r.id);
+      if (!r.available) robot_out_.insert(r.id);
     }
   }
   publish();
@@ -71,7 +71,7 @@ SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options option
 
 void SimulationActor::publish() {
   if (options_.publish_to)
-    options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_, unavailable_));
+    options_.publish_to->publish(std::make_shared<const WorldSnapshot>(*world_, unavailable()));
 }
 
 void SimulationActor::continue_advancing() {
@@ -161,7 +161,7 @@ Drag::Reply SimulationActor::on(Drag d) {
 Describe::Reply SimulationActor::on(Describe) {
   if (!options_.model) return core::WorkcellModel{};
   auto m = describe(*world_, *options_.model, composites_);
-  for (auto& r : m.robots) r.available = !unavailable_.count(r.id);
+  for (auto& r : m.robots) r.available = !unavailable(r.id);
   return m;
 }
 
@@ -209,12 +209,10 @@ void SimulationActor::on(SetAvailable a) {
   auto& why = a.driver ? driver_gone_ : robot_out_;
   if (a.available) {
     why.erase(a.robot);
-    if (!robot_out_.count(a.robot) && !driver_gone_.count(a.robot)) unavailable_.erase(a.robot);
     publish();
     return;
   }
   why.insert(a.robot);
-  unavailable_.insert(a.robot);
   bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (auto it = active_.begin(); it != active_.end();) {
     if (it->robot != a.robot) {
@@ -256,7 +254,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
     active_.push_back(std::move(a));
   };
   const bool remote = driver != options_.drivers.end();
-  if (unavailable_.count(p.robot)) {
+  if (unavailable(p.robot)) {
     reply(false, what + ": " + p.robot + " is unavailable");
     return;
   }
@@ -352,7 +350,6 @@ void SimulationActor::completed(const std::string& robot) {
   auto it = lose_after_.find(robot);
   if (it == lose_after_.end() || ++completed_[robot] < it->second) return;
   spdlog::warn("fault: {} becomes unavailable after {} completed steps", robot, it->second);
-  unavailable_.insert(robot);
   robot_out_.insert(robot);
   lose_after_.erase(it);
 }
@@ -498,6 +495,12 @@ bool SimulationActor::drivers_reached(double t_s) const {
   return std::all_of(active_.begin(), active_.end(), [&](const Active& a) {
     return a.drive == 0 || a.ended || a.reported.back().first >= t_s - 1e-9;
   });
+}
+
+std::set<std::string> SimulationActor::unavailable() const {
+  std::set<std::string> out = robot_out_;
+  out.insert(driver_gone_.begin(), driver_gone_.end());
+  return out;
 }
 
 void SimulationActor::wait_for_drivers(bool waiting) {

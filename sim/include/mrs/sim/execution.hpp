@@ -293,6 +293,11 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   /// Every step a driver performs has been reported up to `t_s` (or has ended).
   [[nodiscard]] bool drivers_reached(double t_s) const;
   void wait_for_drivers(bool waiting);
+  /// Unavailable for either reason (robot_out_, driver_gone_).
+  [[nodiscard]] bool unavailable(const std::string& robot) const {
+    return robot_out_.count(robot) > 0 || driver_gone_.count(robot) > 0;
+  }
+  [[nodiscard]] std::set<std::string> unavailable() const;
 
   std::shared_ptr<Workcell> world_;
   Options options_;
@@ -305,7 +310,6 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   double horizon_ = std::numeric_limits<double>::infinity();
   std::map<std::string, core::ObjectSpec> composites_;  // described so far (describe())
   std::set<std::string> directed_;         // objects whose wireframe the operator has moved
-  std::set<std::string> unavailable_;      // for any reason: the two below
   std::set<std::string> robot_out_;        // faults, the operator, the scenario
   std::set<std::string> driver_gone_;      // its driver is not there
   std::map<std::string, int> lose_after_;  // robot -> completed primitives before it is lost
