@@ -15,6 +15,13 @@
 //                                 generated_welds_proved_impossible of them, the search tried
 //                                 every choice
 //   weld_plan_r<N>_p50_ms, _p99_ms  one plan of each of those welds (IK cache warm)
+//   generated_welds_not_proven    of those needing the operator, how many have no proof (a
+//                                 search cut by its budget, or a reach check the numerical
+//                                 inverse kinematics could not settle); each is listed
+//   ik_closed_form_per_s          inverse kinematics of the shipped gripper arm, closed form, on
+//                                 poses made by forward kinematics of random joint values
+//   ik_numerical_per_s            the same poses with the numerical solver (the fallback)
+//   ik_cache_cold_per_s           the same poses through the planner's cache, each asked once
 //
 // Usage: bench_planner [--seconds S] [--cells N...] [--weld-cells N...] [--seeds K]
 //                      [--case-study-only]
@@ -25,11 +32,14 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
+#include <random>
 
 #include "bench_common.hpp"
 #include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
 #include "mrs/planner/solver.hpp"
+#include "mrs/sim/kinematics_cache.hpp"
+#include "mrs/sim/robot_model.hpp"
 
 namespace {
 
@@ -121,10 +131,12 @@ int generated_welds(const std::vector<int>& cells, int seeds) {
         ++welds;
         if (plan.status == planner::Plan::Status::kPlanned) continue;
         ++needing;
-        if (plan.search.exhausted) ++impossible;
+        if (plan.search.proof()) ++impossible;
         fmt::print("r{} seed {}: weld of {} needs the operator ({}): {}\n", robots, seed,
                    fmt::join(task.objects, " and "),
-                   plan.search.exhausted ? "every choice tried" : plan.search.stopped_by,
+                   plan.search.proof()     ? "proved: every choice tried, every rejection a fact"
+                   : plan.search.exhausted ? "not proven: unproven reach checks"
+                                           : plan.search.stopped_by,
                    plan.user_request ? plan.user_request->message : plan.failure);
       }
     }
@@ -134,7 +146,47 @@ int generated_welds(const std::vector<int>& cells, int seeds) {
   fmt::print("{} welds in the generated cells\n", welds);
   result("generated_welds_needing_operator", needing, "count");
   result("generated_welds_proved_impossible", impossible, "count");
+  result("generated_welds_not_proven", needing - impossible, "count");
   return needing;
+}
+
+/// Inverse kinematics per second of one arm, on poses made by forward kinematics of random
+/// joint values over the whole ranges: the closed form, the numerical solver, and the planner's
+/// cache asked each pose once (cold).
+void inverse_kinematics(const config::Scenario& s, double seconds) {
+  const auto& model = s.robot_models.begin()->second;
+  std::mt19937_64 rng(99);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 20000; ++i) poses.push_back(model->forward(model->random_configuration(rng)));
+  const Eigen::VectorXd home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model->dof()));
+  for (const bool closed : {true, false}) {
+    sim::RobotModel::IkOptions o;
+    o.closed_form = closed;
+    o.restarts = sim::KinematicsCache::kNumericalRestarts;
+    std::size_t n = 0, found = 0;
+    const auto t0 = Clock::now();
+    do {
+      found += model->solve(poses[n % poses.size()], home, rng, o).q ? 1 : 0;
+      ++n;
+    } while (seconds_since(t0) < seconds && n < poses.size());
+    const double per_s = static_cast<double>(n) / seconds_since(t0);
+    fmt::print("{}: {} of {} found\n", closed ? "closed form" : "numerical", found, n);
+    result(closed ? "ik_closed_form_per_s" : "ik_numerical_per_s", per_s, "1/s");
+  }
+  auto kin = config::make_kinematics(s);
+  const std::string robot = s.robot_models.begin()->first;
+  const Eigen::Isometry3d base = [&] {
+    for (const auto& r : s.model.robots)
+      if (r.id == robot) return r.base;
+    return Eigen::Isometry3d(Eigen::Isometry3d::Identity());
+  }();
+  std::size_t n = 0;
+  const auto t0 = Clock::now();
+  do {
+    (void)kin->reach(robot, base * poses[n]);
+    ++n;
+  } while (seconds_since(t0) < seconds && n < poses.size());
+  result("ik_cache_cold_per_s", static_cast<double>(n) / seconds_since(t0), "1/s");
 }
 
 config::Scenario load(const std::string& path) {
@@ -214,6 +266,7 @@ int main(int argc, char** argv) {
     result(fmt::format("scale_r{}_plans_per_s_no_alternatives", robots), first.per_s, "1/s");
   }
   result("casestudy_plans_per_s", with.per_s, "1/s");
+  inverse_kinematics(cs, seconds);
   if (!weld_cells.empty()) generated_welds(weld_cells, seeds);
   return 0;
 }

@@ -1,4 +1,5 @@
 add_library(mrs_sim
+  src/closed_form_ik.cpp
   src/execution.cpp
   src/kinematics_cache.cpp
   src/robot_model.cpp

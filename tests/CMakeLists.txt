@@ -15,6 +15,7 @@ add_executable(mrs_tests
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
   sim/robot_model_test.cpp
+  sim/inverse_kinematics_test.cpp
   sim/arm_check_test.cpp
   sim/determinism_test.cpp
   sim/execution_test.cpp

@@ -617,14 +617,15 @@ core::Result<Rules, core::Diagnostics> reload_rules(const Scenario& s) {
   return out;
 }
 
-std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s) {
+std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s,
+                                                      std::optional<std::uint64_t> seed) {
   std::map<std::string, sim::KinematicsCache::Arm> arms;
   for (const auto& r : s.model.robots) {
     auto m = s.robot_models.find(r.id);
     if (m == s.robot_models.end()) continue;
     arms[r.id] = {m->second, r.base, s.home.at(r.id)};
   }
-  return std::make_unique<sim::KinematicsCache>(std::move(arms), s.seed);
+  return std::make_unique<sim::KinematicsCache>(std::move(arms), seed.value_or(s.seed));
 }
 
 std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, double until_s) {

@@ -308,20 +308,62 @@ Check grip_point_of(const Args& a, const EvalContext& c) {
       {id});
 }
 
+/// Whether a robot reaches every one of `poses`: all; or one is proven out of reach (a proof
+/// that not all are reached); or some were not found (the numerical solver's answer, not a
+/// proof). `why` gets the inverse kinematics' reason for the pose that decided, when explaining.
+enum class Reached { kAll, kUnreachable, kNotFound };
+Reached reach_all(const EvalContext& c, const std::string& robot,
+                  std::initializer_list<Eigen::Isometry3d> poses, std::string& why) {
+  Reached out = Reached::kAll;
+  const Eigen::Isometry3d* missed = nullptr;
+  for (const auto& p : poses) {
+    switch (c.kinematics.reach(robot, p)) {
+      case core::Kinematics::Reach::kReached:
+        break;
+      case core::Kinematics::Reach::kUnreachable:
+        if (c.explain) why = c.kinematics.why_not(robot, p);
+        return Reached::kUnreachable;
+      case core::Kinematics::Reach::kNotFound:
+        out = Reached::kNotFound;
+        if (!missed) missed = &p;
+        break;
+    }
+  }
+  if (missed && c.explain) why = c.kinematics.why_not(robot, *missed);
+  return out;
+}
+
+/// How a check says what reach_all() found: "cannot reach" is a proof, with the inverse
+/// kinematics' reason; "found no arm configuration for" is not, and says so.
+std::string reach_words(Reached r) {
+  return r == Reached::kNotFound ? " found no arm configuration for " : " cannot reach ";
+}
+std::string reach_reason(Reached r, const std::string& why) {
+  if (r == Reached::kAll) return "";
+  if (r == Reached::kNotFound)
+    return " (numerical inverse kinematics, not a proof" + (why.empty() ? "" : ": " + why) + ")";
+  return why.empty() ? "" : " (" + why + ")";
+}
+
 Check reach_grip(const EvalContext& c, int r, int o, const std::string& grip, const Pose& at,
                  const std::string& where) {
   const auto* g = c.world.grip_point(o, grip);
   const auto& rid = c.world.robot(r).spec->id;
   const auto& oid = c.world.object(o).spec->id;
   if (!g) return bad_args("no grip point '" + grip + "'");
-  const bool ok = c.kinematics.reachable(rid, grip_tool_pose(at, *g, false)) &&
-                  c.kinematics.reachable(rid, grip_tool_pose(at, *g, true));
-  return result(c, ok,
-                [&] {
-                  return std::string(rid + (ok ? " reaches " : " cannot reach ") + oid + " (" +
-                                     grip + ") " + where + " " + Value(at).to_string());
-                },
-                {rid, oid});
+  std::string why;
+  const Reached reached =
+      reach_all(c, rid, {grip_tool_pose(at, *g, false), grip_tool_pose(at, *g, true)}, why);
+  const bool ok = reached == Reached::kAll;
+  Check out = result(c, ok,
+                     [&] {
+                       return rid + (ok ? " reaches " : reach_words(reached)) + oid + " (" + grip +
+                              ") " + where + " " + Value(at).to_string() +
+                              reach_reason(reached, why);
+                     },
+                     {rid, oid});
+  out.proven = reached != Reached::kNotFound;
+  return out;
 }
 
 Check reach_actual(const Args& a, const EvalContext& c) {
@@ -402,15 +444,19 @@ Check reach_spots(const Args& a, const EvalContext& c) {
                   {os.spec->id});
   for (const auto& s : os.spec->welding_spots) {
     const Eigen::Vector3d p = os.pose * s.position;
-    if (!c.kinematics.reachable(rid, torch_pose(p, false)) ||
-        !c.kinematics.reachable(rid, torch_pose(p, true))) {
-      return result(c, false,
-                    [&] {
-                      return std::string(rid + " cannot reach welding spot " + s.name + " of " +
-                                         os.spec->id + " at " +
-                                         Value(Pose(Eigen::Translation3d(p))).to_string());
-                    },
-                    {rid, os.spec->id});
+    std::string why;
+    const Reached reached = reach_all(c, rid, {torch_pose(p, false), torch_pose(p, true)}, why);
+    if (reached != Reached::kAll) {
+      Check out = result(c, false,
+                         [&] {
+                           return rid + reach_words(reached) + "welding spot " + s.name + " of " +
+                                  os.spec->id + " at " +
+                                  Value(Pose(Eigen::Translation3d(p))).to_string() +
+                                  reach_reason(reached, why);
+                         },
+                         {rid, os.spec->id});
+      out.proven = reached != Reached::kNotFound;
+      return out;
     }
   }
   return result(c, true,

@@ -86,6 +86,7 @@ nlohmann::json to_json(const Plan& plan) {
   j["search"] = {{"nodes", r.nodes},
                  {"plans", r.plans},
                  {"exhausted", r.exhausted},
+                 {"unproven", r.unproven},
                  {"first_answer", r.first_answer},
                  {"arm_checks", r.arm_checks}};
   if (!r.stopped_by.empty()) j["search"]["stopped_by"] = r.stopped_by;

@@ -1124,8 +1124,11 @@ class Explorer {
       if (!x || x->size() != 1) return false;
       args.push_back(std::move(x->front()));
     }
-    if (c.def->check(args, ctx).holds) return true;
-    return c.bypassable && (options_.bypass.count(c.name) || task_.bypass.count(c.name));
+    const Check check = c.def->check(args, ctx);
+    if (check.holds) return true;
+    if (c.bypassable && (options_.bypass.count(c.name) || task_.bypass.count(c.name))) return true;
+    if (!check.proven) ++report_.unproven;
+    return false;
   }
 
   /// Checks frame `f`'s constraints from `ci` on; `repaired` is the constraint whose repair
@@ -1619,9 +1622,14 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     first.search = report;
     if (first.user_request) {
       std::string how =
-          report.exhausted
+          !report.exhausted ? "the search stopped at " + report.stopped_by + " without a plan"
+          : report.unproven == 0
               ? "every choice was tried (" + std::to_string(report.nodes) + " search nodes)"
-              : "the search stopped at " + report.stopped_by + " without a plan";
+              : "no plan found within the inverse kinematics' budget: every choice was tried (" +
+                    std::to_string(report.nodes) + " search nodes), but " +
+                    std::to_string(report.unproven) +
+                    " reach checks failed on poses the numerical solver found no configuration "
+                    "for, which is not a proof";
       if (!report.decided.empty()) how += "; the check that got furthest: " + report.decided;
       first.user_request->message += " [" + how + "]";
     }

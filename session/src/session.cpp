@@ -132,7 +132,10 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   if (auto st = sim::populate(*workcell, s.model, s.robot_models, s.home); !st) {
     return core::Failure{core::Error{"the workcell cannot be built: " + st.error().message}};
   }
-  auto kinematics = config::make_kinematics(s);
+  auto kinematics = config::make_kinematics(s, r.seed);
+  for (const auto& [id, model] : s.robot_models) {
+    spdlog::debug("{}: inverse kinematics {}", id, model->ik_solver_note());
+  }
   std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
   for (const auto& n : s.task_nets) {
     auto c = deduction::CompiledTaskNet::build(n);

@@ -7,14 +7,16 @@
 #include <random>
 #include <typeinfo>
 
+#include <fmt/format.h>
+
 #include "mrs/sim/execution.hpp"
 #include "mrs/sim/workcell.hpp"
 
 namespace mrs::sim {
 namespace {
 
-constexpr double kPositionStep = 0.0005;  // m
-constexpr double kRotationStep = 0.001;   // per quaternion component
+constexpr double kPositionStep = 1e-7;  // m
+constexpr double kRotationStep = 1e-7;  // per quaternion component
 
 /// std::lround's rounding (halves away from zero) without the library call; |x| stays far
 /// below 2^31 for any pose in a cell.
@@ -67,7 +69,7 @@ bool boxes_meet(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b, doub
 std::size_t KinematicsCache::KeyHash::operator()(const Key& k) const noexcept {
   std::uint64_t h = k.robot;
   for (auto v : k.p) h = mix(h, static_cast<std::uint32_t>(v));
-  for (auto v : k.q) h = mix(h, static_cast<std::uint16_t>(v));
+  for (auto v : k.q) h = mix(h, static_cast<std::uint32_t>(v));
   return static_cast<std::size_t>(h);
 }
 
@@ -257,33 +259,39 @@ std::optional<Eigen::VectorXd> KinematicsCache::solve(const std::string& robot,
   return *q;
 }
 
-const Eigen::VectorXd* KinematicsCache::solved(const std::string& robot,
-                                               const Eigen::Isometry3d& tool, Key& key) const {
+const KinematicsCache::Solved* KinematicsCache::answer(const std::string& robot,
+                                                       const Eigen::Isometry3d& tool,
+                                                       Key& key) const {
   const auto at = index_.find(robot);
   if (at == index_.end()) return nullptr;
   const std::uint32_t index = at->second;
   const Arm& arm = arms_[index].arm;
-  if ((tool.translation() - arm.base.translation()).norm() > arms_[index].reach_bound_m + 0.01) {
-    return nullptr;
+  const Eigen::Isometry3d relative = arm.base.inverse() * tool;
+  {
+    // Outside the reach bounds (most robots of a large cell for any one pose): a proof, and
+    // not worth an entry.
+    static const Solved kOutside{std::nullopt, Reach::kUnreachable, ""};
+    const auto& b = arm.model->reach_bounds();
+    const double d = (relative.translation() - b.centre).norm();
+    if (d > b.outer_m + 1e-3 || d < b.inner_m - 1e-3) return &kOutside;
   }
-
   key = Key{};
   key.robot = index;
   for (int i = 0; i < 3; ++i) {
-    key.p[i] = static_cast<std::int32_t>(round_half_away(tool.translation()[i] / kPositionStep));
+    key.p[i] =
+        static_cast<std::int32_t>(round_half_away(relative.translation()[i] / kPositionStep));
   }
-  Eigen::Quaterniond q(tool.linear());
+  Eigen::Quaterniond q(relative.linear());
   q.normalize();
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const double c[4] = {q.w(), q.x(), q.y(), q.z()};
   for (int i = 0; i < 4; ++i)
-    key.q[i] = static_cast<std::int16_t>(round_half_away(c[i] / kRotationStep));
+    key.q[i] = static_cast<std::int32_t>(round_half_away(c[i] / kRotationStep));
   // Entries are never erased, and an unordered_map's nodes stay where they are: a pointer to
   // one stays valid while others are added.
-  const auto found = [](const std::optional<Eigen::VectorXd>& s) { return s ? &*s : nullptr; };
   {
     std::shared_lock lock(mu_);
-    if (auto it = cache_.find(key); it != cache_.end()) return found(it->second);
+    if (auto it = cache_.find(key); it != cache_.end()) return &it->second;
   }
   // Solve for the quantized pose, so the answer is the bucket's, not the first caller's.
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
@@ -292,17 +300,58 @@ const Eigen::VectorXd* KinematicsCache::solved(const std::string& robot,
                                        key.q[2] * kRotationStep, key.q[3] * kRotationStep)
                         .normalized()
                         .toRotationMatrix();
-  std::mt19937_64 rng(mix(seed_, KeyHash{}(key)));
+  // The restarts (numerical arms only) depend on the relative pose and the run's seed, not on
+  // which robot asks.
+  Key relative_key = key;
+  relative_key.robot = 0;
+  std::mt19937_64 rng(mix(seed_, KeyHash{}(relative_key)));
   RobotModel::IkOptions options;
-  options.restarts = 12;
-  auto solution = arm.model->inverse(arm.base.inverse() * target, arm.home, rng, options);
+  options.restarts = kNumericalRestarts;
+  auto got = arm.model->solve(target, arm.home, rng, options);
+  Solved solved;
+  solved.q = std::move(got.q);
+  solved.why = std::move(got.why);
+  switch (got.status) {
+    case RobotModel::IkAnswer::Status::kFound:
+      solved.reach = Reach::kReached;
+      break;
+    case RobotModel::IkAnswer::Status::kUnreachable:
+      solved.reach = Reach::kUnreachable;
+      break;
+    case RobotModel::IkAnswer::Status::kNotFound:
+      solved.reach = Reach::kNotFound;
+      break;
+  }
   std::unique_lock lock(mu_);
-  return found(cache_.emplace(key, std::move(solution)).first->second);
+  return &cache_.emplace(key, std::move(solved)).first->second;
 }
 
 bool KinematicsCache::reachable(const std::string& robot, const Eigen::Isometry3d& tool) const {
   Key key{};
   return solved(robot, tool, key) != nullptr;
+}
+
+core::Kinematics::Reach KinematicsCache::reach(const std::string& robot,
+                                               const Eigen::Isometry3d& tool) const {
+  Key key{};
+  const Solved* s = answer(robot, tool, key);
+  return s ? s->reach : Reach::kUnreachable;
+}
+
+std::string KinematicsCache::why_not(const std::string& robot,
+                                     const Eigen::Isometry3d& tool) const {
+  Key key{};
+  const Solved* s = answer(robot, tool, key);
+  if (!s) return "no robot '" + robot + "'";
+  if (s->q) return "";
+  if (!s->why.empty()) return s->why;
+  const auto& arm = arms_[index_.at(robot)].arm;
+  const auto& b = arm.model->reach_bounds();
+  const double d = ((arm.base.inverse() * tool).translation() - b.centre).norm();
+  return fmt::format(
+      "the pose is {:.3f} m from the arm's first joint, outside its reach bounds "
+      "[{:.3f}, {:.3f}] m",
+      d, b.inner_m, b.outer_m);
 }
 
 double KinematicsCache::travel_time_s(const std::string& robot, const Eigen::Isometry3d& from,

@@ -1,12 +1,18 @@
 #include "mrs/sim/robot_model.hpp"
 
+#include "mrs/sim/closed_form_ik.hpp"
+
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <array>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 #include <kdl/tree.hpp>
 #include <map>
 #include <mutex>
@@ -212,6 +218,9 @@ struct RobotModel::Impl {
   std::string name;
   KDL::Chain chain;
   std::vector<JointInfo> joints;
+  std::optional<ClosedFormIk> closed_form;
+  std::string solver_note;
+  ReachBounds bounds;
 };
 
 RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -226,6 +235,7 @@ void RobotModel::mount_tool(const std::string& name, const Eigen::Isometry3d& tc
     f.p[r] = tcp.translation()[r];
   }
   impl_->chain.addSegment(KDL::Segment(name, KDL::Joint(name + "_mount", KDL::Joint::None), f));
+  fit_solver();
 }
 
 const std::string& RobotModel::name() const noexcept { return impl_->name; }
@@ -290,7 +300,9 @@ core::Result<RobotModel, core::Diagnostics> RobotModel::parse(const std::string&
     diags.add(file, 0, 0, "the chain from '" + base + "' to '" + tip + "' has no moving joint");
     return core::Failure{std::move(diags)};
   }
-  return RobotModel(std::move(impl));
+  RobotModel out(std::move(impl));
+  out.fit_solver();
+  return out;
 }
 
 namespace {
@@ -385,12 +397,265 @@ Eigen::VectorXd RobotModel::random_configuration(std::mt19937_64& rng) const {
   return q;
 }
 
-std::optional<Eigen::VectorXd> RobotModel::inverse(const Eigen::Isometry3d& target,
-                                                   const Eigen::VectorXd& seed,
-                                                   std::mt19937_64& rng,
-                                                   const IkOptions& options) const {
+namespace {
+
+constexpr double kTwoPi = 2 * std::numbers::pi;
+constexpr double kLimitSlack = 1e-9;  // rad or m: a value this far past a limit is at it
+
+/// How far from `preferred` a configuration is: the squared joint distance (a wrist turned
+/// over costs what it turns, even where the shoulder's motion takes longer), then the time the
+/// slowest joint needs at its velocity limit.
+std::pair<double, double> distance(const Eigen::VectorXd& q, const Eigen::VectorXd& preferred,
+                                   const std::vector<JointInfo>& joints) {
+  double t = 0, d2 = 0;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    const double d = std::abs(q[k] - preferred[k]);
+    const double v = joints[i].max_velocity > 0 ? joints[i].max_velocity : 1.0;
+    t = std::max(t, d / v);
+    d2 += d * d;
+  }
+  return {d2, t};
+}
+
+/// Every value of a revolute joint equal to `raw` modulo 2 pi within [lo, hi].
+void turns_within(double raw, const JointInfo& j, std::vector<double>& out) {
+  out.clear();
+  const double first = std::ceil((j.lower - kLimitSlack - raw) / kTwoPi);
+  const double last = std::floor((j.upper + kLimitSlack - raw) / kTwoPi);
+  for (double k = first; k <= last; ++k)
+    out.push_back(std::clamp(raw + k * kTwoPi, j.lower, j.upper));
+}
+
+double pose_error_m(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.translation() - b.translation()).norm();
+}
+double pose_error_rad(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+}  // namespace
+
+RobotModel::IkSolver RobotModel::ik_solver() const noexcept {
+  return impl_->closed_form ? IkSolver::kClosedForm : IkSolver::kNumerical;
+}
+const std::string& RobotModel::ik_solver_note() const noexcept { return impl_->solver_note; }
+const RobotModel::ReachBounds& RobotModel::reach_bounds() const noexcept { return impl_->bounds; }
+
+void RobotModel::fit_solver() {
+  auto& m = *impl_;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
+  const auto frames = segment_frames(zero);
+  const auto segs = segments();
+  // The reach bounds: from the first moving joint's frame (no joint moves it) on, the lengths
+  // between consecutive frames are fixed; a prismatic joint adds its travel.
+  {
+    std::size_t first = 0;
+    while (first < segs.size() && segs[first].joint == Segment::Joint::kFixed) ++first;
+    ReachBounds b;
+    if (first < frames.size()) b.centre = frames[first].translation();
+    double sum = 0, longest = 0;
+    bool prismatic = false;
+    for (std::size_t i = first + 1; i < frames.size(); ++i) {
+      const double l = (frames[i].translation() - frames[i - 1].translation()).norm();
+      sum += l;
+      longest = std::max(longest, l);
+    }
+    for (const auto& j : m.joints) {
+      if (j.prismatic) {
+        prismatic = true;
+        sum += std::max(std::abs(j.lower), std::abs(j.upper));
+      }
+    }
+    b.outer_m = sum;
+    b.inner_m = prismatic ? 0.0 : std::max(0.0, longest - (sum - longest));
+    m.bounds = b;
+  }
+  m.closed_form.reset();
+  std::vector<ClosedFormIk::Axis> axes;
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    if (segs[i].joint == Segment::Joint::kFixed) continue;
+    if (segs[i].joint == Segment::Joint::kPrismatic) {
+      m.solver_note = "numerical: joint '" + segs[i].link + "' is prismatic";
+      return;
+    }
+    axes.push_back({frames[i].linear() * segs[i].axis, frames[i].translation()});
+  }
+  std::string why;
+  auto cf = ClosedFormIk::fit(axes, frames.back(), why);
+  if (!cf) {
+    m.solver_note = "numerical: " + why;
+    return;
+  }
+  // The geometry is checked, not trusted: configurations drawn over the whole joint ranges
+  // must each be among the closed form's solutions for their own pose, and every solution
+  // must reproduce the pose.
+  std::mt19937_64 rng(0x6d72732d696bULL);
+  const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
+                                    m.joints[5].upper};
+  for (int trial = 0; trial < 64; ++trial) {
+    const Eigen::VectorXd q = random_configuration(rng);
+    const Eigen::Isometry3d pose = forward(q);
+    const auto sols = cf->solve(pose, q, wrist);
+    bool found = false;
+    for (const auto& s : sols.q) {
+      const Eigen::Isometry3d got = forward(s);
+      if (pose_error_m(got, pose) > 1e-8 || pose_error_rad(got, pose) > 1e-8) {
+        m.solver_note =
+            "numerical: the closed form's check at load failed (a solution that does not "
+            "reproduce its pose)";
+        return;
+      }
+      bool same = true;
+      for (Eigen::Index k = 0; k < 6; ++k)
+        same = same && std::abs(std::remainder(s[k] - q[k], kTwoPi)) < 1e-6;
+      found = found || same;
+    }
+    if (!found && !sols.singular) {
+      m.solver_note =
+          "numerical: the closed form's check at load failed (a configuration it did not find)";
+      return;
+    }
+  }
+  m.solver_note = "closed form: " + cf->describe();
+  m.closed_form = std::move(cf);
+}
+
+std::vector<Eigen::VectorXd> RobotModel::all_solutions(const Eigen::Isometry3d& target) const {
+  std::vector<Eigen::VectorXd> out;
+  const auto& m = *impl_;
+  if (!m.closed_form) return out;
+  const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
+                                    m.joints[5].upper};
+  const auto raw = m.closed_form->solve(target, Eigen::Matrix<double, 6, 1>::Zero(), wrist);
+  std::array<std::vector<double>, 6> turns;
+  for (const auto& r : raw.q) {
+    bool any = true;
+    for (std::size_t j = 0; j < 6; ++j) {
+      turns_within(r[static_cast<Eigen::Index>(j)], m.joints[j], turns[j]);
+      any = any && !turns[j].empty();
+    }
+    if (!any) continue;
+    // Every combination of the joints' turns (almost always one).
+    std::array<std::size_t, 6> at{};
+    for (;;) {
+      Eigen::VectorXd q(6);
+      for (std::size_t j = 0; j < 6; ++j) q[static_cast<Eigen::Index>(j)] = turns[j][at[j]];
+      out.push_back(std::move(q));
+      std::size_t j = 0;
+      while (j < 6 && ++at[j] == turns[j].size()) at[j++] = 0;
+      if (j == 6) break;
+    }
+  }
+  return out;
+}
+
+RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
+                                       const Eigen::VectorXd& preferred, std::mt19937_64& rng,
+                                       const IkOptions& options) const {
+  const auto& m = *impl_;
+  IkAnswer answer;
+  const auto accept = [&](const Eigen::VectorXd& q) {
+    const Eigen::Isometry3d got = forward(q);
+    return pose_error_m(got, target) <= options.position_tolerance_m &&
+           pose_error_rad(got, target) <= options.angle_tolerance_rad;
+  };
+  {
+    const double d = (target.translation() - m.bounds.centre).norm();
+    if (d > m.bounds.outer_m + options.position_tolerance_m ||
+        d < m.bounds.inner_m - options.position_tolerance_m) {
+      std::ostringstream why;
+      why.precision(4);
+      why << "the pose is " << d << " m from the arm's first joint, outside its reach bounds ["
+          << m.bounds.inner_m << ", " << m.bounds.outer_m << "] m";
+      answer.status = IkAnswer::Status::kUnreachable;
+      answer.why = why.str();
+      return answer;
+    }
+  }
+  Eigen::VectorXd seed = preferred;
+  if (seed.size() != static_cast<Eigen::Index>(dof()))
+    seed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
+  bool proof_spoilt = false;  // a branch the closed form could not settle
+  if (m.closed_form && options.closed_form) {
+    const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
+                                      m.joints[5].upper};
+    Eigen::Matrix<double, 6, 1> free;
+    for (Eigen::Index k = 0; k < 6; ++k) free[k] = seed[k];
+    const auto raw = m.closed_form->solve(target, free, wrist);
+    std::optional<Eigen::VectorXd> best;
+    std::pair<double, double> best_d{};
+    std::array<std::vector<double>, 6> turns;
+    std::size_t outside = 0;
+    std::map<std::string, int> limiting;  // joint -> how many solutions it rules out
+    for (const auto& r : raw.q) {
+      bool any = true;
+      for (std::size_t j = 0; j < 6; ++j) {
+        turns_within(r[static_cast<Eigen::Index>(j)], m.joints[j], turns[j]);
+        if (turns[j].empty()) {
+          if (any) ++limiting[m.joints[j].name];
+          any = false;
+        }
+      }
+      if (!any) {
+        ++outside;
+        continue;
+      }
+      std::array<std::size_t, 6> at{};
+      for (;;) {
+        Eigen::VectorXd q(6);
+        for (std::size_t j = 0; j < 6; ++j) q[static_cast<Eigen::Index>(j)] = turns[j][at[j]];
+        if (accept(q)) {
+          const auto d = distance(q, seed, m.joints);
+          if (!best || d < best_d) {
+            best = q;
+            best_d = d;
+          }
+        } else {
+          proof_spoilt = true;  // (not expected: the closed form is exact)
+        }
+        std::size_t j = 0;
+        while (j < 6 && ++at[j] == turns[j].size()) at[j++] = 0;
+        if (j == 6) break;
+      }
+    }
+    if (best) {
+      answer.status = IkAnswer::Status::kFound;
+      answer.q = std::move(best);
+      return answer;
+    }
+    if (!raw.singular && !raw.clamped && !proof_spoilt) {
+      answer.status = IkAnswer::Status::kUnreachable;
+      if (raw.q.empty()) {
+        answer.why = "no configuration of the arm puts its wrist centre there (closed form)";
+      } else {
+        std::ostringstream why;
+        why << "each of the " << raw.q.size()
+            << " configurations reaching it (closed form) is outside the joint limits (";
+        bool first = true;
+        for (const auto& [joint, n] : limiting) {
+          why << (first ? "" : ", ") << joint << ": " << n;
+          first = false;
+        }
+        why << ")";
+        answer.why = why.str();
+      }
+      return answer;
+    }
+    proof_spoilt = true;  // a singular or tangent pose: the numerical solver looks further
+  }
+  // The numerical solver: KDL's LMA (no limits; its answer wrapped into them), then KDL's
+  // joint-limited Newton-Raphson from the same start, from the seed and each restart.
   const auto n = static_cast<unsigned>(dof());
-  KDL::ChainIkSolverPos_LMA ik(impl_->chain, 1e-6, 500, 1e-15);
+  KDL::ChainIkSolverPos_LMA lma(m.chain, 1e-6, 500, 1e-15);
+  KDL::JntArray lo(n), hi(n);
+  for (unsigned i = 0; i < n; ++i) {
+    lo(i) = m.joints[i].lower;
+    hi(i) = m.joints[i].upper;
+  }
+  KDL::ChainFkSolverPos_recursive fk(m.chain);
+  KDL::ChainIkSolverVel_pinv vel(m.chain);
+  KDL::ChainIkSolverPos_NR_JL nr(m.chain, lo, hi, fk, vel, 200, 1e-7);
   KDL::Frame goal;
   for (unsigned r = 0; r < 3; ++r) {
     for (unsigned c = 0; c < 3; ++c) goal.M(r, c) = target.linear()(r, c);
@@ -400,16 +665,29 @@ std::optional<Eigen::VectorXd> RobotModel::inverse(const Eigen::Isometry3d& targ
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {
     const Eigen::VectorXd s = attempt == 0 ? seed : random_configuration(rng);
     for (unsigned i = 0; i < n; ++i) start(i) = s[i];
-    if (ik.CartToJnt(start, goal, out) < 0) continue;
-    const auto q = within_limits(out, impl_->joints);
-    if (!q) continue;
-    // The solver's own convergence test is not ours: check the pose it found.
-    const Eigen::Isometry3d got = forward(*q);
-    const double dp = (got.translation() - target.translation()).norm();
-    const double da = Eigen::AngleAxisd(got.linear().transpose() * target.linear()).angle();
-    if (dp <= options.position_tolerance_m && da <= options.angle_tolerance_rad) return *q;
+    if (lma.CartToJnt(start, goal, out) >= 0) {
+      // The solver's own convergence test is not ours: check the pose it found.
+      if (const auto q = within_limits(out, m.joints); q && accept(*q)) {
+        answer.status = IkAnswer::Status::kFound;
+        answer.q = *q;
+        return answer;
+      }
+    }
+    if (nr.CartToJnt(start, goal, out) >= 0) {
+      if (const auto q = within_limits(out, m.joints); q && accept(*q)) {
+        answer.status = IkAnswer::Status::kFound;
+        answer.q = *q;
+        return answer;
+      }
+    }
   }
-  return std::nullopt;
+  answer.status = IkAnswer::Status::kNotFound;
+  answer.why = "the numerical solver found no solution within the limits from " +
+               std::to_string(options.restarts + 1) + " starts" +
+               (proof_spoilt ? " (a singular pose, or one at the edge of the workspace, where the "
+                               "closed form proves nothing)"
+                             : "");
+  return answer;
 }
 
 }  // namespace mrs::sim

@@ -243,6 +243,19 @@ TEST(PlanSearchTest, FindsAPlanExactlyWhenOneExistsAndTheBestMakespan) {
   ASSERT_TRUE(cs.kinematics);
   oracle(Cell{std::move(cs.scenario), std::move(cs.kinematics)}, "case study, grips reversed",
          tally);
+  // The case study with the welder moved 1 m further from the welding location than its arm
+  // reaches: no plan, and the brute force agrees (the planner's side of it is a proof: every
+  // reach answer of the shipped arms is the closed form's).
+  auto far = testing::CaseStudy::load([](config::Scenario& s) {
+    auto* welder = s.model.robot("robot_3");
+    welder->base.translation() +=
+        (welder->base.translation() - Eigen::Vector3d(0.8, 0.0, 0)).normalized() * 1.0;
+  });
+  ASSERT_TRUE(far.kinematics);
+  const int planned_before = tally.planned;
+  oracle(Cell{std::move(far.scenario), std::move(far.kinematics)}, "case study, welder too far",
+         tally);
+  EXPECT_EQ(tally.planned, planned_before);
   std::printf(
       "%d welds, %d can be planned; the first answer needed the operator in %d, was "
       "slower than the best in %d\n",
@@ -288,6 +301,55 @@ TEST(PlanSearchTest, TheRequestSaysWhetherEveryChoiceWasTriedOrTheBudgetRanOut) 
                 "the search stopped at the node budget (3 nodes) without a plan"),
             std::string::npos)
       << cut.user_request->message;
+}
+
+// A reach check that fails on a pose the numerical inverse kinematics found nothing for is no
+// proof: the search that tried every choice says that no plan was found within the budget,
+// never "every choice was tried" alone (docs/patterns.md, "When no plan is a proof").
+TEST(PlanSearchTest, NoPlanIsAProofOnlyIfEveryReachAnswerIs) {
+  // The case study's kinematics, except that the welder's answers are "not found".
+  struct Unsure final : core::Kinematics {
+    const core::Kinematics& real;
+    explicit Unsure(const core::Kinematics& k) : real(k) {}
+    bool reachable(const std::string& r, const Eigen::Isometry3d& t) const override {
+      return r != "robot_3" && real.reachable(r, t);
+    }
+    Reach reach(const std::string& r, const Eigen::Isometry3d& t) const override {
+      return r == "robot_3" ? Reach::kNotFound : real.reach(r, t);
+    }
+    double travel_time_s(const std::string& r, const Eigen::Isometry3d& a,
+                         const Eigen::Isometry3d& b) const override {
+      return real.travel_time_s(r, a, b);
+    }
+  };
+  const TaskView weld{"Weld_Metal_Part", {"metal_part_1", "metal_part_2"}};
+  const auto cs = testing::CaseStudy::load();
+  const Unsure kin(*cs.kinematics);
+  const Plan plan = Solver(*cs.scenario.patterns, kin).plan(weld, cs.world_at(4.0));
+  ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
+  EXPECT_TRUE(plan.search.exhausted);
+  EXPECT_GT(plan.search.unproven, 0);
+  EXPECT_FALSE(plan.search.proof());
+  ASSERT_TRUE(plan.user_request);
+  const auto& m = plan.user_request->message;
+  EXPECT_NE(m.find("no plan found within the inverse kinematics' budget"), std::string::npos) << m;
+  EXPECT_NE(m.find("not a proof"), std::string::npos) << m;
+  EXPECT_NE(m.find("found no arm configuration for"), std::string::npos) << m;
+  EXPECT_EQ(m.find("cannot reach"), std::string::npos) << m;
+  // The same cell with the real kinematics and the welder out of reach is a proof, and says
+  // which fact proves it.
+  const auto far = testing::CaseStudy::load([](config::Scenario& s) {
+    auto* welder = s.model.robot("robot_3");
+    welder->base.translation() +=
+        (welder->base.translation() - Eigen::Vector3d(0.8, 0.0, 0)).normalized() * 1.0;
+  });
+  const Plan none = Solver(*far.scenario.patterns, *far.kinematics).plan(weld, far.world_at(4.0));
+  ASSERT_TRUE(none.user_request);
+  EXPECT_TRUE(none.search.proof());
+  EXPECT_NE(none.user_request->message.find("every choice was tried"), std::string::npos)
+      << none.user_request->message;
+  EXPECT_NE(none.user_request->message.find("cannot reach"), std::string::npos)
+      << none.user_request->message;
 }
 
 // IsCompound_Safe holds on the simulation's record of the weld (its parts' welding spots within

@@ -93,9 +93,10 @@ struct Rules {
 };
 [[nodiscard]] core::Result<Rules, core::Diagnostics> reload_rules(const Scenario& s);
 
-/// The robots' kinematics for the planner (IK against each URDF, cached), seeded by the
-/// scenario's seed.
-[[nodiscard]] std::unique_ptr<sim::KinematicsCache> make_kinematics(const Scenario& s);
+/// The robots' kinematics for the planner (IK against each URDF, cached), seeded by `seed` (the
+/// run's `--seed`), else the scenario's seed. Only arms of the numerical solver use the seed.
+[[nodiscard]] std::unique_ptr<sim::KinematicsCache> make_kinematics(
+    const Scenario& s, std::optional<std::uint64_t> seed = std::nullopt);
 
 /// The workcell after the script's drags up to `until_s` (wireframes where the operator put
 /// them, solids where they were): what the planner sees when no robot has moved yet.

@@ -33,6 +33,21 @@ class Kinematics {
   /// Whether robot `robot` can put its tool frame at `tool` (workcell frame).
   [[nodiscard]] virtual bool reachable(const std::string& robot,
                                        const Eigen::Isometry3d& tool) const = 0;
+  /// The same with how sure the answer is: `kUnreachable` is a proof (no configuration within
+  /// the limits reaches the pose), `kNotFound` is not (a numerical solver found none within its
+  /// budget). A plan that no candidate passes is a proof only if no check failed on
+  /// `kNotFound` (docs/patterns.md, "When no plan is a proof"). By default `reachable()` is
+  /// taken at its word (a test's fake is its own model).
+  enum class Reach { kReached, kUnreachable, kNotFound };
+  [[nodiscard]] virtual Reach reach(const std::string& robot, const Eigen::Isometry3d& tool) const {
+    return reachable(robot, tool) ? Reach::kReached : Reach::kUnreachable;
+  }
+  /// Why `tool` is not reached: the proof (which joint limits rule out the configurations that
+  /// reach it, or the reach bound it is outside), or what the solver tried. Empty if unknown.
+  [[nodiscard]] virtual std::string why_not(const std::string& /*robot*/,
+                                            const Eigen::Isometry3d& /*tool*/) const {
+    return {};
+  }
   /// Estimated time of a joint-space motion of robot `robot` between two tool poses, within
   /// its velocity limits; +infinity when either is unreachable.
   [[nodiscard]] virtual double travel_time_s(const std::string& robot,

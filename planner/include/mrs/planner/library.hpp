@@ -43,6 +43,9 @@ struct Check {
   bool holds = false;
   std::string detail;
   std::vector<std::string> objects;
+  /// False when `holds` is false on an answer that is not a proof (a pose the numerical
+  /// inverse kinematics found no solution for): a search it ends is not proven empty.
+  bool proven = true;
 };
 
 using Args = std::vector<Value>;

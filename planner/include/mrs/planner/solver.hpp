@@ -75,9 +75,14 @@ struct UserRequest {
 
 /// How far the search for a plan got (docs/patterns.md, "Backtracking and the best plans").
 struct SearchReport {
-  long nodes = 0;            ///< constraint checks and choices of the branch-and-bound search
-  long plans = 0;            ///< complete plans it found (the same plan found twice counts twice)
-  bool exhausted = true;     ///< it went through the whole space (false: the budget ended it)
+  long nodes = 0;         ///< constraint checks and choices of the branch-and-bound search
+  long plans = 0;         ///< complete plans it found (the same plan found twice counts twice)
+  bool exhausted = true;  ///< it went through the whole space (false: the budget ended it)
+  /// Checks that failed on an answer that is not a proof (a pose the numerical inverse
+  /// kinematics found no configuration for): with any, "no plan" is not a proof either.
+  long unproven = 0;
+  /// No plan, and that is a proof: the whole space searched, every rejection proven.
+  [[nodiscard]] bool proof() const noexcept { return exhausted && unproven == 0; }
   std::string stopped_by;    ///< when not exhausted: "the node budget (N)" or "the time cap (S s)"
   bool first_answer = true;  ///< the plan is the first answer of the thesis's search
   /// When no plan exists: the constraint that failed furthest into a plan, and how many branches

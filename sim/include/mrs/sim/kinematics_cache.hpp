@@ -20,11 +20,15 @@ namespace mrs::sim {
 /// cache of solutions so a plan that asks the same pose many times (and the next plan) pays
 /// for the solver once.
 ///
-/// Poses are quantized (0.5 mm, about 0.001 in each quaternion component) and the solver is run
-/// on the quantized pose, seeded from the robot's home configuration and then from restarts
-/// drawn from a generator seeded by the pose itself: an answer depends on the pose alone, never
-/// on which thread asked first. Thread-safe (a shared lock for hits). A pose further from the
-/// base than the sum of the chain's link lengths is refused without running the solver.
+/// A pose is asked relative to the robot's base and quantized there (0.1 um, 1e-7 in each
+/// quaternion component), and the solver runs on the quantized relative pose: an answer
+/// depends on where the tool is relative to the robot alone, never on where the robot stands
+/// or on which thread asked first. Of several configurations, the one nearest the robot's home
+/// configuration is taken (so the poses of one motion keep one arm configuration). Arms of the
+/// closed form (RobotModel::IkSolver) answer exactly; for the others the numerical solver's
+/// restarts are drawn from a generator seeded by the relative pose and the run's seed.
+/// Thread-safe (a shared lock for hits). A pose outside the arm's reach bounds is refused
+/// without running the solver (a proof too).
 class KinematicsCache final : public core::Kinematics {
  public:
   struct Arm {
@@ -35,6 +39,12 @@ class KinematicsCache final : public core::Kinematics {
   explicit KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t seed = 1);
 
   bool reachable(const std::string& robot, const Eigen::Isometry3d& tool) const override;
+  Reach reach(const std::string& robot, const Eigen::Isometry3d& tool) const override;
+  /// Why `tool` is not reached (the proof, or what the numerical solver tried); empty when it is.
+  [[nodiscard]] std::string why_not(const std::string& robot,
+                                    const Eigen::Isometry3d& tool) const override;
+  /// The numerical solver's restarts per pose (the closed form needs none).
+  static constexpr int kNumericalRestarts = 60;
   double travel_time_s(const std::string& robot, const Eigen::Isometry3d& from,
                        const Eigen::Isometry3d& to) const override;
   /// Joint values putting the tool at `tool` (the cached solution), if reachable.
@@ -66,7 +76,7 @@ class KinematicsCache final : public core::Kinematics {
   struct Key {
     std::uint32_t robot;
     std::int32_t p[3];
-    std::int16_t q[4];
+    std::int32_t q[4];
     friend bool operator==(const Key&, const Key&) = default;
   };
   struct KeyHash {
@@ -77,10 +87,20 @@ class KinematicsCache final : public core::Kinematics {
       return KeyHash{}(k.first) * 31 + KeyHash{}(k.second);
     }
   };
-  /// The cached solution for `tool` (solved now if it was not), or null when unreachable;
-  /// `key` is its cache key. The pointer stays valid as long as the cache.
+  struct Solved {
+    std::optional<Eigen::VectorXd> q;
+    Reach reach = Reach::kNotFound;
+    std::string why;
+  };
+  /// The cached answer for `tool` (solved now if it was not); `key` is its cache key. The
+  /// pointer stays valid as long as the cache. Null for an unknown robot.
+  const Solved* answer(const std::string& robot, const Eigen::Isometry3d& tool, Key& key) const;
+  /// The cached solution, or null when not reached.
   const Eigen::VectorXd* solved(const std::string& robot, const Eigen::Isometry3d& tool,
-                                Key& key) const;
+                                Key& key) const {
+    const Solved* s = answer(robot, tool, key);
+    return s && s->q ? &*s->q : nullptr;
+  }
   struct LinkCapsule {
     int segment;
     double radius_m;
@@ -124,7 +144,7 @@ class KinematicsCache final : public core::Kinematics {
   std::unordered_map<std::string, std::uint32_t> index_;  // robot id -> arms_ index
   std::uint64_t seed_;
   mutable std::shared_mutex mu_;
-  mutable std::unordered_map<Key, std::optional<Eigen::VectorXd>, KeyHash> cache_;
+  mutable std::unordered_map<Key, Solved, KeyHash> cache_;
   /// Travel times between two cached solutions.
   mutable std::unordered_map<std::pair<Key, Key>, double, PairHash> durations_;
   mutable std::unordered_map<std::pair<Key, Key>, std::shared_ptr<const Sweep>, SweepHash> sweeps_;

@@ -35,6 +35,9 @@ class RobotModel {
     int restarts = 30;  ///< Random restarts within the joint limits.
     double position_tolerance_m = 1e-4;
     double angle_tolerance_rad = 1e-3;
+    /// false: the numerical solver even where the closed form applies (to check one by the
+    /// other in tests).
+    bool closed_form = true;
   };
 
   static core::Result<RobotModel, core::Diagnostics> load(const std::string& urdf_path,
@@ -84,12 +87,52 @@ class RobotModel {
   [[nodiscard]] bool can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
                                      double tolerance_m = 1e-3) const;
 
-  /// Joint values within the limits that put the tool at `target` (base frame), starting from
-  /// `seed` and then from random configurations drawn with `rng`; nothing if none is found.
+  /// Which inverse kinematics the arm gets (docs/robots.md, "Inverse kinematics"): the closed
+  /// form for six-revolute arms with parallel joints 2 and 3 and a spherical wrist whose
+  /// geometry passed its check at load, else the numerical solver.
+  enum class IkSolver { kClosedForm, kNumerical };
+  [[nodiscard]] IkSolver ik_solver() const noexcept;
+  /// Why the arm gets the numerical solver (empty for the closed form), or the closed form's
+  /// geometry.
+  [[nodiscard]] const std::string& ik_solver_note() const noexcept;
+
+  /// An answer of the inverse kinematics. `kUnreachable` is a proof (the closed form found
+  /// every configuration and none is within the limits, or the pose is outside the reach
+  /// bounds); `kNotFound` is not: the numerical solver found none within its restarts.
+  struct IkAnswer {
+    enum class Status { kFound, kUnreachable, kNotFound };
+    Status status = Status::kNotFound;
+    std::optional<Eigen::VectorXd> q;  ///< when found: within the limits, nearest `preferred`
+    std::string why;                   ///< when not found: the proof, or what was tried
+  };
+  /// Joint values within the limits that put the tool at `target` (base frame). Of several,
+  /// the one nearest `preferred` (the least squared joint distance, then the least time at the
+  /// joints' velocity limits). The numerical solver starts from `preferred`, then from
+  /// `options.restarts` random configurations drawn with `rng`.
+  [[nodiscard]] IkAnswer solve(const Eigen::Isometry3d& target, const Eigen::VectorXd& preferred,
+                               std::mt19937_64& rng, const IkOptions& options) const;
+  /// Every configuration within the limits that puts the tool at `target`, closed form only
+  /// (each revolute joint's turns by 2 pi that stay within its limits count apart); empty for
+  /// a numerical arm. For tests and the viewer.
+  [[nodiscard]] std::vector<Eigen::VectorXd> all_solutions(const Eigen::Isometry3d& target) const;
+
+  /// No configuration puts the tool's centre further than `outer_m` from the first joint's
+  /// frame origin (which no joint moves), or nearer than `inner_m`: a proof of unreachable
+  /// for any chain (the lengths between the frames do not change as revolute joints turn).
+  struct ReachBounds {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< base frame
+    double outer_m = 0;
+    double inner_m = 0;
+  };
+  [[nodiscard]] const ReachBounds& reach_bounds() const noexcept;
+
+  /// solve()'s configuration, or nothing.
   [[nodiscard]] std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& target,
                                                        const Eigen::VectorXd& seed,
                                                        std::mt19937_64& rng,
-                                                       const IkOptions& options) const;
+                                                       const IkOptions& options) const {
+    return solve(target, seed, rng, options).q;
+  }
   [[nodiscard]] std::optional<Eigen::VectorXd> inverse(const Eigen::Isometry3d& target,
                                                        const Eigen::VectorXd& seed,
                                                        std::mt19937_64& rng) const {
@@ -102,6 +145,7 @@ class RobotModel {
  private:
   struct Impl;
   explicit RobotModel(std::unique_ptr<Impl> impl);
+  void fit_solver();  ///< after the chain changes: the closed form's geometry, or why not
   std::unique_ptr<Impl> impl_;
 };
 
