@@ -1,6 +1,7 @@
 // Generated cells (`mrs generate`) run end to end: stations work side by side, every task and
 // event is accounted for, and the same seed gives the same file and the same outcome.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -140,6 +141,53 @@ TEST(GeneratedCellTest, WeldsNameTwoPartsAndOnlyImpossibleOnesNeedTheOperator) {
   const auto b = balance(*r);
   EXPECT_EQ(b.events_unaccounted, 0);
   EXPECT_EQ(b.tasks_unaccounted, 0);
+}
+
+// Reach is a fact (docs/robots.md, "Inverse kinematics"): the generator puts every part within
+// reach of a station's robots, and in generated cells of 10 robots every weld is planned (with
+// the sampled inverse kinematics before, 8 of the welds of these and the 30-robot cells were
+// refused as out of reach, wrongly). Changing only the seed (the scenario's `seed:` and the
+// run's `--seed`) changes no plan: which tasks plan, their robots and estimated makespans.
+TEST(GeneratedCellTest, EveryWeldIsPlannedAndTheSeedChangesNoPlan) {
+  const auto outcome = [](const RunResult& r) {
+    std::vector<std::string> out;
+    for (const auto& t : r.tasks) {
+      std::string line = t.task.action + " " + planner::to_string(t.plan.status) + " " +
+                         fmt::format("{:.3f}", t.plan.makespan_s);
+      for (const auto& st : t.plan.steps) line += " " + st.robot;
+      out.push_back(std::move(line));
+    }
+    return out;
+  };
+  for (const std::uint64_t seed : {1U, 2U, 3U, 4U, 5U}) {
+    config::GenerateOptions g;
+    g.robots = 10;
+    g.parts = 100;
+    g.seed = seed;
+    g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
+    auto s = load(g);
+    RunOptions o;
+    o.deterministic = true;
+    const auto r = run(s, o);
+    ASSERT_TRUE(r) << r.error().message;
+    int welds = 0;
+    for (const auto& t : r->tasks) {
+      if (t.task.action != "Weld_Metal_Part") continue;
+      ++welds;
+      EXPECT_EQ(t.plan.status, planner::Plan::Status::kPlanned)
+          << "seed " << seed << ", task " << t.task.seq << " ("
+          << (t.plan.search.proof() ? "proved" : "not proven")
+          << "): " << (t.plan.user_request ? t.plan.user_request->message : t.plan.failure);
+    }
+    EXPECT_GE(welds, 9) << "seed " << seed;
+    if (seed > 1) continue;  // the first cell again with other seeds
+    s.seed = 77;
+    RunOptions other = o;
+    other.seed = 5;
+    const auto again = run(s, other);
+    ASSERT_TRUE(again) << again.error().message;
+    EXPECT_EQ(outcome(*again), outcome(*r)) << "seed " << seed;
+  }
 }
 
 TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
