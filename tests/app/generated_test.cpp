@@ -106,9 +106,10 @@ TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
 }
 
 // Issue "a plan whenever one exists": `mrs generate --robots 6 --parts 12 --operators 2 --seed 2`.
-// Its second station's first weld cannot be done (the search tries every binding); its parts stay
-// on the welding location. The parts released there later are never counted as their partners:
-// every weld names exactly two parts, and every weld the cell can do is planned.
+// Its second station's first weld was once refused (a false "cannot reach" of the sampled inverse
+// kinematics), and its parts stayed on the welding location; the parts released there later must
+// never count as their partners. Every weld names exactly two parts; every weld is planned, and
+// one that needed the operator would have to be a proof.
 TEST(GeneratedCellTest, WeldsNameTwoPartsAndOnlyImpossibleOnesNeedTheOperator) {
   auto g = two_stations();
   g.seed = 2;
@@ -130,14 +131,13 @@ TEST(GeneratedCellTest, WeldsNameTwoPartsAndOnlyImpossibleOnesNeedTheOperator) {
       continue;
     }
     // A weld that needs the operator is one no binding of the patterns' choices can do.
-    EXPECT_TRUE(t.plan.search.exhausted)
-        << "task " << t.task.seq << ": " << t.plan.search.stopped_by;
+    EXPECT_TRUE(t.plan.search.proof()) << "task " << t.task.seq << ": " << t.plan.search.stopped_by;
     ASSERT_TRUE(t.plan.user_request);
     EXPECT_NE(t.plan.user_request->message.find("every choice was tried"), std::string::npos)
         << t.plan.user_request->message;
   }
   EXPECT_GE(welds, 5);
-  EXPECT_GE(planned, 4);
+  EXPECT_EQ(planned, welds);
   const auto b = balance(*r);
   EXPECT_EQ(b.events_unaccounted, 0);
   EXPECT_EQ(b.tasks_unaccounted, 0);
