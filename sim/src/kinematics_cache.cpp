@@ -11,6 +11,7 @@
 
 #include "mrs/sim/execution.hpp"
 #include "mrs/sim/workcell.hpp"
+#include "segment_distance.hpp"
 
 namespace mrs::sim {
 namespace {
@@ -25,38 +26,6 @@ double round_half_away(double x) { return x < 0 ? -std::floor(-x + 0.5) : std::f
 std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
   h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
   return h;
-}
-
-// Closest distance between the segments [p1, q1] and [p2, q2] (the textbook clamped solution
-// of the two-parameter least-squares problem).
-double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
-                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
-  constexpr double kEps = 1e-12;
-  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0, t = 0;
-  if (a <= kEps && e <= kEps) return r.norm();
-  if (a <= kEps) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= kEps) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p1 + s * d1) - (p2 + t * d2)).norm();
 }
 
 bool boxes_meet(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b, double margin) {
@@ -78,16 +47,10 @@ KinematicsCache::KinematicsCache(std::map<std::string, Arm> arms, std::uint64_t 
   for (auto& [id, arm] : arms) {
     if (arm.home.size() == 0)
       arm.home = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(arm.model->dof()));
-    // Link lengths do not change as revolute joints turn; a prismatic joint adds its travel.
-    double bound = 0;
-    Eigen::Vector3d previous = Eigen::Vector3d::Zero();
-    for (const auto& f : arm.model->segment_frames(arm.home)) {
-      bound += (f.translation() - previous).norm();
-      previous = f.translation();
-    }
-    for (const auto& j : arm.model->joints()) {
-      if (j.prismatic) bound += std::max(std::abs(j.lower), std::abs(j.upper));
-    }
+    // No point of the chain is further from the base origin than the first joint's frame plus
+    // the arm's outer reach bound (RobotModel::reach_bounds).
+    const auto& reach = arm.model->reach_bounds();
+    const double bound = reach.centre.norm() + reach.outer_m;
     // The links the simulation can see touch (its capsules, the tool's left out: it may touch
     // what it works on), and how far a point of the arm can move per radian of each joint.
     std::vector<LinkCapsule> links;
@@ -235,8 +198,8 @@ std::optional<core::ArmContact> KinematicsCache::meet(const Sweep& a, const Swee
       if (!boxes_meet(x.box, y.box, kArmClearanceM)) continue;
       for (std::size_t i = 0; i < x.capsules.size(); ++i) {
         for (std::size_t j = 0; j < y.capsules.size(); ++j) {
-          const double gap = segment_distance(x.capsules[i].first, x.capsules[i].second,
-                                              y.capsules[j].first, y.capsules[j].second) -
+          const double gap = detail::segment_distance(x.capsules[i].first, x.capsules[i].second,
+                                                      y.capsules[j].first, y.capsules[j].second) -
                              ea.links[i].radius_m - eb.links[j].radius_m;
           if (gap < kArmClearanceM && gap < closest) {
             closest = gap;

@@ -1,6 +1,8 @@
 #include "mrs/sim/robot_model.hpp"
 
 #include "mrs/sim/closed_form_ik.hpp"
+#include "mrs/sim/workcell.hpp"
+#include "segment_distance.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -221,6 +223,7 @@ struct RobotModel::Impl {
   std::optional<ClosedFormIk> closed_form;
   std::string solver_note;
   ReachBounds bounds;
+  std::vector<Workcell::ArmCapsule> capsules;  ///< the simulation's, for self_contact()
 };
 
 RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -427,6 +430,35 @@ void turns_within(double raw, const JointInfo& j, std::vector<double>& out) {
     out.push_back(std::clamp(raw + k * kTwoPi, j.lower, j.upper));
 }
 
+/// Calls `f` with every configuration within the limits equal to `raw` modulo 2 pi at each
+/// joint (almost always one); false, without calling, when a joint has none (`*outside` set to
+/// the first such joint).
+template <typename F>
+bool for_each_turn(const Eigen::Matrix<double, 6, 1>& raw, const std::vector<JointInfo>& joints,
+                   F&& f, std::size_t* outside = nullptr) {
+  std::array<std::vector<double>, 6> turns;
+  for (std::size_t j = 0; j < 6; ++j) {
+    turns_within(raw[static_cast<Eigen::Index>(j)], joints[j], turns[j]);
+    if (turns[j].empty()) {
+      if (outside) *outside = j;
+      return false;
+    }
+  }
+  std::array<std::size_t, 6> at{};
+  Eigen::VectorXd q(6);
+  for (;;) {
+    for (std::size_t j = 0; j < 6; ++j) q[static_cast<Eigen::Index>(j)] = turns[j][at[j]];
+    f(q);
+    std::size_t j = 0;
+    while (j < 6 && ++at[j] == turns[j].size()) at[j++] = 0;
+    if (j == 6) return true;
+  }
+}
+
+std::array<double, 4> wrist_limits(const std::vector<JointInfo>& joints) {
+  return {joints[3].lower, joints[3].upper, joints[5].lower, joints[5].upper};
+}
+
 double pose_error_m(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).norm();
 }
@@ -444,6 +476,7 @@ const RobotModel::ReachBounds& RobotModel::reach_bounds() const noexcept { retur
 
 void RobotModel::fit_solver() {
   auto& m = *impl_;
+  m.capsules = Workcell::arm_capsules(*this);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
   const auto frames = segment_frames(zero);
   const auto segs = segments();
@@ -491,8 +524,7 @@ void RobotModel::fit_solver() {
   // must each be among the closed form's solutions for their own pose, and every solution
   // must reproduce the pose.
   std::mt19937_64 rng(0x6d72732d696bULL);
-  const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
-                                    m.joints[5].upper};
+  const auto wrist = wrist_limits(m.joints);
   for (int trial = 0; trial < 64; ++trial) {
     const Eigen::VectorXd q = random_configuration(rng);
     const Eigen::Isometry3d pose = forward(q);
@@ -525,29 +557,38 @@ std::vector<Eigen::VectorXd> RobotModel::all_solutions(const Eigen::Isometry3d& 
   std::vector<Eigen::VectorXd> out;
   const auto& m = *impl_;
   if (!m.closed_form) return out;
-  const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
-                                    m.joints[5].upper};
-  const auto raw = m.closed_form->solve(target, Eigen::Matrix<double, 6, 1>::Zero(), wrist);
-  std::array<std::vector<double>, 6> turns;
-  for (const auto& r : raw.q) {
-    bool any = true;
-    for (std::size_t j = 0; j < 6; ++j) {
-      turns_within(r[static_cast<Eigen::Index>(j)], m.joints[j], turns[j]);
-      any = any && !turns[j].empty();
-    }
-    if (!any) continue;
-    // Every combination of the joints' turns (almost always one).
-    std::array<std::size_t, 6> at{};
-    for (;;) {
-      Eigen::VectorXd q(6);
-      for (std::size_t j = 0; j < 6; ++j) q[static_cast<Eigen::Index>(j)] = turns[j][at[j]];
-      out.push_back(std::move(q));
-      std::size_t j = 0;
-      while (j < 6 && ++at[j] == turns[j].size()) at[j++] = 0;
-      if (j == 6) break;
+  const auto raw =
+      m.closed_form->solve(target, Eigen::Matrix<double, 6, 1>::Zero(), wrist_limits(m.joints));
+  for (const auto& r : raw.q)
+    for_each_turn(r, m.joints, [&](const Eigen::VectorXd& q) { out.push_back(q); });
+  return out;
+}
+
+std::optional<std::string> RobotModel::self_contact(const Eigen::VectorXd& q) const {
+  const auto& caps = impl_->capsules;
+  if (caps.size() < 3) return std::nullopt;
+  const auto frames = segment_frames(q);
+  const auto names = segment_names();
+  // Each capsule's axis, its caps ending at the frames (as the simulation's).
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> axes;
+  for (const auto& c : caps) {
+    const Eigen::Vector3d a = c.segment == 0 ? Eigen::Vector3d(Eigen::Vector3d::Zero())
+                                             : Eigen::Vector3d(frames[c.segment - 1].translation());
+    const Eigen::Vector3d b = frames[c.segment].translation();
+    const Eigen::Vector3d mid = (a + b) / 2, axis = (b - a).normalized();
+    const double half = std::max((b - a).norm() - 2 * c.radius_m, 1e-3) / 2;
+    axes.emplace_back(mid - axis * half, mid + axis * half);
+  }
+  // Neighbours along the capsules always touch at their joint: every other pair.
+  for (std::size_t i = 0; i < caps.size(); ++i) {
+    for (std::size_t j = i + 2; j < caps.size(); ++j) {
+      const double gap =
+          detail::segment_distance(axes[i].first, axes[i].second, axes[j].first, axes[j].second) -
+          caps[i].radius_m - caps[j].radius_m;
+      if (gap < 0) return names[caps[i].segment] + " and " + names[caps[j].segment];
     }
   }
-  return out;
+  return std::nullopt;
 }
 
 RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
@@ -578,50 +619,36 @@ RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
     seed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
   bool proof_spoilt = false;  // a branch the closed form could not settle
   if (m.closed_form && options.closed_form) {
-    const std::array<double, 4> wrist{m.joints[3].lower, m.joints[3].upper, m.joints[5].lower,
-                                      m.joints[5].upper};
     Eigen::Matrix<double, 6, 1> free;
     for (Eigen::Index k = 0; k < 6; ++k) free[k] = seed[k];
-    const auto raw = m.closed_form->solve(target, free, wrist);
-    std::optional<Eigen::VectorXd> best;
-    std::pair<double, double> best_d{};
-    std::array<std::vector<double>, 6> turns;
-    std::size_t outside = 0;
+    const auto raw = m.closed_form->solve(target, free, wrist_limits(m.joints));
+    // Every configuration within the limits that reproduces the pose, nearest first.
+    std::vector<std::pair<std::pair<double, double>, Eigen::VectorXd>> found;
     std::map<std::string, int> limiting;  // joint -> how many solutions it rules out
     for (const auto& r : raw.q) {
-      bool any = true;
-      for (std::size_t j = 0; j < 6; ++j) {
-        turns_within(r[static_cast<Eigen::Index>(j)], m.joints[j], turns[j]);
-        if (turns[j].empty()) {
-          if (any) ++limiting[m.joints[j].name];
-          any = false;
-        }
-      }
-      if (!any) {
-        ++outside;
-        continue;
-      }
-      std::array<std::size_t, 6> at{};
-      for (;;) {
-        Eigen::VectorXd q(6);
-        for (std::size_t j = 0; j < 6; ++j) q[static_cast<Eigen::Index>(j)] = turns[j][at[j]];
-        if (accept(q)) {
-          const auto d = distance(q, seed, m.joints);
-          if (!best || d < best_d) {
-            best = q;
-            best_d = d;
-          }
-        } else {
-          proof_spoilt = true;  // (not expected: the closed form is exact)
-        }
-        std::size_t j = 0;
-        while (j < 6 && ++at[j] == turns[j].size()) at[j++] = 0;
-        if (j == 6) break;
-      }
+      std::size_t outside = 0;
+      const bool any = for_each_turn(
+          r, m.joints,
+          [&](const Eigen::VectorXd& q) {
+            if (accept(q)) {
+              found.emplace_back(distance(q, seed, m.joints), q);
+            } else {
+              proof_spoilt = true;  // (not expected: the closed form is exact)
+            }
+          },
+          &outside);
+      if (!any) ++limiting[m.joints[outside].name];
     }
-    if (best) {
+    if (!found.empty()) {
+      std::stable_sort(found.begin(), found.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      // The nearest clear of the arm's own body, else the nearest: the capsules are the
+      // simulation's approximation, so a contact between them orders the choice but proves
+      // nothing about reach.
+      const auto clear = std::find_if(found.begin(), found.end(),
+                                      [&](const auto& f) { return !self_contact(f.second); });
       answer.status = IkAnswer::Status::kFound;
-      answer.q = std::move(best);
+      answer.q = (clear == found.end() ? found.front() : *clear).second;
       return answer;
     }
     if (!raw.singular && !raw.clamped && !proof_spoilt) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -130,24 +131,40 @@ INSTANTIATE_TEST_SUITE_P(Shipped, ShippedArmTest,
                            return testing::file_test_name(param_info.param);
                          });
 
-// Of several configurations, the one nearest the preferred joints: asked from each of the
-// eight, the solver gives that one back.
-TEST(ClosedFormIk, TakesTheSolutionNearestThePreferredJoints) {
+// Of several configurations, the one nearest the preferred joints that is clear of the arm's own
+// body: asked from each of the solutions, the solver gives that one back when it is clear, and a
+// clear one when it is not (if any is).
+TEST(ClosedFormIk, TakesTheNearestSolutionClearOfTheArmsOwnBody) {
   auto m = load(kShipped + "mrs_arm_gripper_m.urdf");
+  EXPECT_FALSE(m->self_contact(Eigen::VectorXd::Zero(6)));
   std::mt19937_64 rng(5);
-  int checked = 0;
-  for (int i = 0; i < 50; ++i) {
+  int checked = 0, self = 0;
+  for (int i = 0; i < 200; ++i) {
     const Eigen::Isometry3d pose = m->forward(m->random_configuration(rng));
     const auto all = m->all_solutions(pose);
     ASSERT_FALSE(all.empty());
+    const bool any_clear =
+        std::any_of(all.begin(), all.end(), [&](const auto& q) { return !m->self_contact(q); });
     for (const auto& q : all) {
       const auto got = m->solve(pose, q, rng, RobotModel::IkOptions{});
       ASSERT_TRUE(got.q);
-      EXPECT_LE((*got.q - q).cwiseAbs().maxCoeff(), 1e-9);
+      if (!m->self_contact(q)) {
+        EXPECT_LE((*got.q - q).cwiseAbs().maxCoeff(), 1e-9);
+      } else {
+        ++self;
+        if (any_clear) EXPECT_FALSE(m->self_contact(*got.q));
+      }
       ++checked;
     }
   }
-  EXPECT_GT(checked, 100);
+  EXPECT_GT(checked, 500);
+  EXPECT_GT(self, 10);  // folded configurations are among the solutions: the rule is exercised
+  // The upper arm laid back level with the shoulder runs through the top of the base column
+  // (the shoulder is 0.15 m forward of the column's axis, the upper arm 0.6 m long).
+  Eigen::VectorXd back = Eigen::VectorXd::Zero(6);
+  back[1] = -1.5;
+  back[2] = -2.6;
+  EXPECT_EQ(m->self_contact(back).value_or("clear"), "link_1 and link_3");
 }
 
 // Arms that do not fit the form say why at load, and use the numerical solver; a pose past

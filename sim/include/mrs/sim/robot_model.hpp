@@ -107,10 +107,15 @@ class RobotModel {
   };
   /// Joint values within the limits that put the tool at `target` (base frame). Of several,
   /// the one nearest `preferred` (the least squared joint distance, then the least time at the
-  /// joints' velocity limits). The numerical solver starts from `preferred`, then from
+  /// joints' velocity limits) of those clear of the arm's own body (self_contact()), else the
+  /// nearest. The numerical solver starts from `preferred`, then from
   /// `options.restarts` random configurations drawn with `rng`.
   [[nodiscard]] IkAnswer solve(const Eigen::Isometry3d& target, const Eigen::VectorXd& preferred,
                                std::mt19937_64& rng, const IkOptions& options) const;
+  /// Whether the arm at `q` passes through itself: two of the simulation's link capsules
+  /// (Workcell::arm_capsules) that are not neighbours along the chain overlap; their link names.
+  /// Of several configurations for a pose, solve() takes the nearest one clear of this.
+  [[nodiscard]] std::optional<std::string> self_contact(const Eigen::VectorXd& q) const;
   /// Every configuration within the limits that puts the tool at `target`, closed form only
   /// (each revolute joint's turns by 2 pi that stay within its limits count apart); empty for
   /// a numerical arm. For tests and the viewer.
