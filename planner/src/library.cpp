@@ -442,22 +442,32 @@ Check reach_spots(const Args& a, const EvalContext& c) {
   if (os.spec->welding_spots.empty())
     return result(c, false, [&] { return std::string(os.spec->id + " has no welding spots"); },
                   {os.spec->id});
+  // A spot proven out of reach decides; one the numerical solver missed only if none is.
+  const core::WeldingSpotSpec* missed = nullptr;
+  Reached missed_as = Reached::kAll;
+  std::string missed_why;
   for (const auto& s : os.spec->welding_spots) {
     const Eigen::Vector3d p = os.pose * s.position;
     std::string why;
     const Reached reached = reach_all(c, rid, {torch_pose(p, false), torch_pose(p, true)}, why);
-    if (reached != Reached::kAll) {
-      Check out = result(c, false,
-                         [&] {
-                           return rid + reach_words(reached) + "welding spot " + s.name + " of " +
-                                  os.spec->id + " at " +
-                                  Value(Pose(Eigen::Translation3d(p))).to_string() +
-                                  reach_reason(reached, why);
-                         },
-                         {rid, os.spec->id});
-      out.proven = reached != Reached::kNotFound;
-      return out;
-    }
+    if (reached == Reached::kAll || (missed && reached == Reached::kNotFound)) continue;
+    missed = &s;
+    missed_as = reached;
+    missed_why = std::move(why);
+    if (reached == Reached::kUnreachable) break;
+  }
+  if (missed) {
+    const Eigen::Vector3d p = os.pose * missed->position;
+    Check out = result(c, false,
+                       [&] {
+                         return rid + reach_words(missed_as) + "welding spot " + missed->name +
+                                " of " + os.spec->id + " at " +
+                                Value(Pose(Eigen::Translation3d(p))).to_string() +
+                                reach_reason(missed_as, missed_why);
+                       },
+                       {rid, os.spec->id});
+    out.proven = missed_as != Reached::kNotFound;
+    return out;
   }
   return result(c, true,
                 [&] { return std::string(rid + " reaches every welding spot of " + os.spec->id); },
