@@ -152,7 +152,9 @@ TEST(ClosedFormIk, TakesTheNearestSolutionClearOfTheArmsOwnBody) {
         EXPECT_LE((*got.q - q).cwiseAbs().maxCoeff(), 1e-9);
       } else {
         ++self;
-        if (any_clear) EXPECT_FALSE(m->self_contact(*got.q));
+        if (any_clear) {
+          EXPECT_FALSE(m->self_contact(*got.q));
+        }
       }
       ++checked;
     }
