@@ -5,6 +5,8 @@ add_library(mrs_planner
   src/planner_actors.cpp
   src/projection.cpp
   src/solver.cpp
+  src/causal.cpp
+  src/validate.cpp
   src/arms.cpp
   src/value.cpp)
 add_library(mrs::planner ALIAS mrs_planner)

@@ -24,6 +24,7 @@ add_executable(mrs_tests
   planner/pattern_test.cpp
   planner/planner_actors_test.cpp
   planner/search_test.cpp
+  planner/plan_validation_test.cpp
   planner/arms_order_test.cpp
   dds/wire_test.cpp
   dds/remote_session_test.cpp

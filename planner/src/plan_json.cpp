@@ -65,6 +65,7 @@ nlohmann::json to_json(const Plan& plan) {
                            {"estimated_start_s", s.start_s},
                            {"estimated_end_s", s.end_s}};
     if (s.kind == StepKind::kMoveTo) step["target"] = position(s.target);
+    if (!s.target_of.empty()) step["target_of"] = s.target_of;
     if (s.kind == StepKind::kWeld) {
       step["other"] = s.other;
       step["composite"] = s.composite;
@@ -80,6 +81,7 @@ nlohmann::json to_json(const Plan& plan) {
                          {"bypassable", u.bypassable}, {"chain", u.chain}};
   }
   if (!plan.failure.empty()) j["failure"] = plan.failure;
+  j["validated"] = plan.validated;
   j["estimated_makespan_s"] = plan.makespan_s;
   j["estimated_sequential_s"] = plan.sequential_s;
   const auto& r = plan.search;
@@ -88,7 +90,9 @@ nlohmann::json to_json(const Plan& plan) {
                  {"exhausted", r.exhausted},
                  {"unproven", r.unproven},
                  {"first_answer", r.first_answer},
-                 {"arm_checks", r.arm_checks}};
+                 {"arm_checks", r.arm_checks},
+                 {"invalid", r.invalid}};
+  if (!r.invalid_fault.empty()) j["search"]["invalid_fault"] = r.invalid_fault;
   if (!r.stopped_by.empty()) j["search"]["stopped_by"] = r.stopped_by;
   if (!r.decided.empty()) {
     j["search"]["decided"] = r.decided;

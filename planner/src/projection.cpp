@@ -125,9 +125,20 @@ const core::GripPointSpec* Projection::grip_point(int object, const std::string&
   return it == gps.end() ? nullptr : &*it;
 }
 
+namespace {
+constexpr double kShrink = 0.005;
+}  // namespace
+
+bool Projection::overlap(const core::ObjectSpec& a, const Eigen::Isometry3d& pa,
+                         const core::ObjectSpec& b, const Eigen::Isometry3d& pb) {
+  const Eigen::Vector3d ha = half_extent(pa, a.size_m) - Eigen::Vector3d::Constant(kShrink);
+  const Eigen::Vector3d hb = half_extent(pb, b.size_m) - Eigen::Vector3d::Constant(kShrink);
+  const Eigen::Vector3d gap = (pb.translation() - pa.translation()).cwiseAbs();
+  return (gap.array() < (ha + hb).array()).all();
+}
+
 std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
                                       bool include_fixed) const {
-  constexpr double kShrink = 0.005;
   const auto& me = objects_[static_cast<std::size_t>(object)];
   const Eigen::Vector3d mine =
       half_extent(pose, me.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
@@ -135,10 +146,7 @@ std::vector<int> Projection::blockers(int object, const Eigen::Isometry3d& pose,
   near(pose.translation() - mine, pose.translation() + mine, [&](int i) {
     const auto& o = objects_[static_cast<std::size_t>(i)];
     if (i == object || !o.exists || (o.spec->fixed && !include_fixed)) return;
-    const Eigen::Vector3d theirs =
-        half_extent(o.pose, o.spec->size_m) - Eigen::Vector3d::Constant(kShrink);
-    const Eigen::Vector3d gap = (o.pose.translation() - pose.translation()).cwiseAbs();
-    if ((gap.array() < (mine + theirs).array()).all()) out.push_back(i);
+    if (overlap(*me.spec, pose, *o.spec, o.pose)) out.push_back(i);
   });
   std::sort(out.begin(), out.end());
   return out;

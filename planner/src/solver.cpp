@@ -1,6 +1,10 @@
 #include "mrs/planner/solver.hpp"
 
 #include "arms.hpp"
+#include "causal.hpp"
+#include "mrs/planner/validate.hpp"
+
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <charconv>
@@ -50,8 +54,28 @@ struct Trace {
    private:
     std::vector<std::pair<std::string, std::string>> entries_;
   };
+  /// What a step needed and changed (docs/patterns.md, "Order"), beside it in `steps`.
+  struct Effect {
+    causal::Touch touch;
+    struct Change {
+      int object;
+      causal::State before, after;
+    };
+    std::vector<Change> changes;  // the composite a weld makes among them (before: none)
+    [[nodiscard]] const Change* change_of(int object) const {
+      for (const auto& c : changes) {
+        if (c.object == object) return &c;
+      }
+      return nullptr;
+    }
+    [[nodiscard]] bool needs(int object) const {
+      return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) !=
+             touch.needs_at.end();
+    }
+  };
   Projection world;
   std::vector<std::shared_ptr<const PlanStep>> steps;
+  std::vector<std::shared_ptr<const Effect>> effects;
   Last last_of_robot;
   Last last_of_object;
 
@@ -116,6 +140,82 @@ std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& r
     }
   }
   return out;
+}
+
+/// Whether step `i` of the trace comes before a step that waits for `after` (directly or not).
+bool precedes(const Trace& tr, std::size_t i, const std::vector<std::string>& after,
+              std::vector<char>& seen) {
+  seen.assign(tr.steps.size(), 0);
+  std::vector<std::size_t> todo;
+  for (const auto& a : after) todo.push_back(step_index(a));
+  while (!todo.empty()) {
+    const std::size_t j = todo.back();
+    todo.pop_back();
+    if (j >= tr.steps.size() || seen[j]) continue;
+    if (j == i) return true;
+    seen[j] = 1;
+    if (j < i) continue;  // steps wait only for steps emitted before them
+    for (const auto& a : tr.step(j).after) todo.push_back(step_index(a));
+  }
+  return false;
+}
+
+/// The causal rule (docs/patterns.md, "Order"): the earlier steps a new step must wait for so
+/// that every order the plan allows gives it what it needs. `t` is read off the projection just
+/// before the step; `wait` is called with trace indices.
+template <typename Wait>
+void causal_waits(const Trace& tr, const PlanStep& s, const causal::Touch& t, const Wait& wait) {
+  const std::size_t n = tr.effects.size();
+  // A change waits for the object's last change; a change of where it is (or whether it
+  // exists) also for every step since its last such change that needed it there.
+  for (const int o : t.changes) {
+    const bool moves = o == t.carried || s.kind == StepKind::kWeld;
+    bool last = false;
+    for (std::size_t i = n; i-- > 0;) {
+      const auto& e = *tr.effects[i];
+      const auto* c = e.change_of(o);
+      if (c != nullptr) {
+        if (!last || moves) wait(i);
+        last = true;
+        if (!causal::same_place(c->before, c->after)) break;
+      } else if (moves && e.needs(o)) {
+        wait(i);
+      }
+      if (last && !moves) break;
+    }
+  }
+  // A need of an object where it stands waits for the step that put it there.
+  for (const int o : t.needs_at) {
+    for (std::size_t i = n; i-- > 0;) {
+      const auto* c = tr.effects[i]->change_of(o);
+      if (c != nullptr && !causal::same_place(c->before, c->after)) {
+        wait(i);
+        break;
+      }
+    }
+  }
+  // Where a carried object comes, every other object must be clear of it in every order: wait
+  // for the step that took each one last away from there.
+  if (t.carried >= 0) {
+    const auto& mover = *tr.world.object(t.carried).spec;
+    std::vector<int> done{t.carried};
+    for (std::size_t k = n; k-- > 0;) {
+      for (const auto& first : tr.effects[k]->changes) {
+        const int x = first.object;
+        if (std::find(done.begin(), done.end(), x) != done.end()) continue;
+        done.push_back(x);
+        const auto& spec = *tr.world.object(x).spec;
+        for (std::size_t i = k + 1; i-- > 0;) {
+          const auto* c = tr.effects[i]->change_of(x);
+          if (c == nullptr) continue;
+          if (c->before.exists && Projection::overlap(mover, t.carried_to, spec, c->before.pose)) {
+            wait(i);
+            break;
+          }
+        }
+      }
+    }
+  }
 }
 
 /// Instantiates the step templates (all expressions against the world before any step), then
@@ -186,6 +286,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
           if (!spot)
             return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
           r.step.target = torch_pose(*spot, t.approach);
+          r.step.target_of = {obj, other};
         } else {
           auto at = one(t.at);
           auto grip = one(t.grip);
@@ -194,6 +295,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
           const auto* g = grip->is_id() ? tr.world.grip_point(o, grip->id()) : nullptr;
           if (!g) return fail(t, "no grip point " + grip->to_string() + " on " + obj);
           r.step.target = grip_tool_pose(at->pose(), *g, t.approach);
+          r.step.target_of = {obj};
         }
         break;
       }
@@ -235,6 +337,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
   const auto is_claimed = [&](std::string_view cause) {
     return std::find(claimed.begin(), claimed.end(), cause) != claimed.end();
   };
+  std::vector<char> seen;  // scratch of `precedes`
   for (auto& r : ready) {
     PlanStep& s = r.step;
     s.id = "s" + std::to_string(tr.steps.size() + 1);
@@ -278,6 +381,13 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
         if (s.kind != StepKind::kMoveTo) add(*last);
       }
     }
+    // What it needs of the steps of other robots and patterns.
+    const causal::Touch touched = causal::touch(s, tr.world);
+    causal_waits(tr, s, touched, [&](std::size_t i) {
+      const std::string& id = tr.step(i).id;
+      if (std::find(s.after.begin(), s.after.end(), id) != s.after.end()) return;
+      if (!precedes(tr, i, s.after, seen)) s.after.push_back(id);
+    });
     // Estimated timing.
     double start = 0;
     for (const auto& a : s.after) {
@@ -295,6 +405,10 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     s.start_s = start;
     s.end_s = start + duration;
     // Effects on the projection.
+    auto effect = std::make_shared<Trace::Effect>();
+    effect->touch = touched;
+    for (const int o : touched.changes)
+      effect->changes.push_back({o, causal::state_of(tr.world, o), {}});
     switch (s.kind) {
       case StepKind::kMoveTo:
         tr.world.move_tool(r.robot, s.target);
@@ -309,9 +423,13 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
       case StepKind::kHold:
         break;
       case StepKind::kWeld:
-        tr.world.weld(tr.world.object_index(s.object), tr.world.object_index(s.other), s.composite);
+        effect->touch.made = tr.world.weld(tr.world.object_index(s.object),
+                                           tr.world.object_index(s.other), s.composite);
+        effect->changes.push_back({effect->touch.made, {}, {}});
         break;
     }
+    for (auto& c : effect->changes) c.after = causal::state_of(tr.world, c.object);
+    tr.effects.push_back(std::move(effect));
     tr.last_of_robot.set(s.robot, s.id);
     for (const auto* o : {&s.object, &s.other, &s.composite}) {
       if (!o->empty()) tr.last_of_object.set(*o, s.id);
@@ -1359,6 +1477,19 @@ void with_joints(Plan& p, const core::Kinematics& kin) {
   }
 }
 
+/// Runs the plan validator on a plan: marks it, or counts it in `report` (and logs why).
+bool validated(Plan& p, const Projection& world, SearchReport& report) {
+  if (p.status != Plan::Status::kPlanned) return true;
+  const auto v = validate(p, world);
+  if (v.ok()) {
+    p.validated = true;
+    return true;
+  }
+  if (report.invalid++ == 0) report.invalid_fault = v.faults.front().message;
+  for (const auto& f : v.faults) spdlog::error("plan validation (a planner bug): {}", f.message);
+  return false;
+}
+
 std::string signature(const Plan& p) {
   std::string out;
   for (const auto& s : p.steps) sign(out, s);
@@ -1559,6 +1690,11 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     with_joints(first, kinematics_);
     first.search.exhausted = false;  // nothing beyond the first answer was searched
     first.search.stopped_by = "backtracking off";
+    if (first.status == Plan::Status::kPlanned && !validated(first, world, first.search)) {
+      first.status = Plan::Status::kFailed;
+      first.failure = "the plan failed validation (a planner bug): " + first.search.invalid_fault;
+      first.steps.clear();
+    }
     return first;
   }
 
@@ -1636,6 +1772,16 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     return first;
   }
   if (first_at) plans[*first_at] = std::move(first);
+  // Every plan is validated before it is offered; one that fails is a planner bug, dropped.
+  std::erase_if(plans, [&](Plan& p) { return !validated(p, world, report); });
+  if (plans.empty()) {
+    Plan p;
+    p.action = task.action;
+    p.pattern = call.pattern;
+    p.failure = "every plan found failed validation (a planner bug): " + report.invalid_fault;
+    p.search = report;
+    return p;
+  }
   Plan best = std::move(plans.front());
   report.first_answer = best_is_first;
   best.invocations = first_invocations;
@@ -1664,26 +1810,7 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
 
 Projection Solver::apply(const Plan& plan, const Projection& world) const {
   Projection w = world;
-  for (const auto& s : plan.steps) {
-    const int r = w.robot_index(s.robot);
-    if (r < 0) continue;
-    switch (s.kind) {
-      case StepKind::kMoveTo:
-        w.move_tool(r, s.target);
-        break;
-      case StepKind::kGrasp:
-        w.grasp(r, w.object_index(s.object), s.grip_point);
-        break;
-      case StepKind::kRelease:
-        w.release(r);
-        break;
-      case StepKind::kHold:
-        break;
-      case StepKind::kWeld:
-        w.weld(w.object_index(s.object), w.object_index(s.other), s.composite);
-        break;
-    }
-  }
+  for (const auto& s : plan.steps) causal::apply(s, w);
   return w;
 }
 

@@ -57,6 +57,10 @@ class Projection {
   /// box would overlap `object`'s box at `pose` (boxes shrunk by 5 mm, so touching is free).
   [[nodiscard]] std::vector<int> blockers(int object, const Eigen::Isometry3d& pose,
                                           bool include_fixed = true) const;
+  /// Whether boxes `a` at `pa` and `b` at `pb` overlap (each shrunk by 5 mm, so touching is
+  /// free): the test `blockers` makes, for one pair.
+  [[nodiscard]] static bool overlap(const core::ObjectSpec& a, const Eigen::Isometry3d& pa,
+                                    const core::ObjectSpec& b, const Eigen::Isometry3d& pb);
   /// Existing, non-fixed objects other than `except` whose centre lies in location `loc`.
   [[nodiscard]] std::vector<int> objects_in(const core::LocationSpec& loc, int except) const;
 

@@ -26,6 +26,9 @@ struct PlanStep {
   std::string composite;   ///< weld: the new object
   std::string grip_point;  ///< grasp: where
   Pose target = Pose::Identity();  ///< move_to: the tool pose
+  /// move_to: the objects the target was computed from (a grip point's object, the two parts of
+  /// a welding spot); they must stand where the plan has them when the move starts.
+  std::vector<std::string> target_of;
   /// move_to: the joint values the target was planned with (and the arms checked in); the robot
   /// is sent them. Empty when the kinematics gives none.
   Eigen::VectorXd joints;
@@ -90,6 +93,10 @@ struct SearchReport {
   std::string decided;
   std::map<std::string, long> dead_ends;
   long arm_checks = 0;  ///< pairs of arm motions checked for collisions (docs/patterns.md)
+  /// Plans the validator refused (a planner bug: they are dropped, never offered or executed),
+  /// and the first one's fault.
+  long invalid = 0;
+  std::string invalid_fault;
 };
 
 struct Plan {
@@ -110,6 +117,8 @@ struct Plan {
   /// How many patterns the thesis's search invoked (the root included).
   int invocations = 0;
   SearchReport search;
+  /// The plan validator passed it (planner/validate.hpp): every order its steps allow is safe.
+  bool validated = false;
 };
 
 [[nodiscard]] const char* to_string(Plan::Status s) noexcept;

@@ -1,0 +1,47 @@
+#pragma once
+
+// What each primitive of a plan needs of the cell and what it changes (docs/patterns.md,
+// "Order"): the one model the search orders steps by and the plan validator checks them against.
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "mrs/planner/projection.hpp"
+#include "mrs/planner/solver.hpp"
+
+namespace mrs::planner::causal {
+
+/// Read off the projection as it stands just before the step.
+struct Touch {
+  int robot = -1;
+  /// Objects that must stand where the projection has them: a grasp's object, a weld's parts,
+  /// the object whose grip point or welding spot a move goes to.
+  std::vector<int> needs_at;
+  /// Objects whose state the step changes: where they are, who holds them, whether they exist.
+  std::vector<int> changes;
+  /// A move's carried object and where it ends: every other object must stand clear of it there.
+  int carried = -1;
+  Eigen::Isometry3d carried_to = Eigen::Isometry3d::Identity();
+  /// The composite a weld makes (after `apply`); its first state is the weld's.
+  int made = -1;
+};
+
+/// What `s` needs and changes, in `before` (the projection just before it). Objects `s` names
+/// that `before` does not know are left out (the plan then fails elsewhere).
+[[nodiscard]] Touch touch(const PlanStep& s, const Projection& before);
+
+/// The step's effects on the projection: the planner's and `Solver::apply`'s. Returns the index
+/// of the composite a weld makes, or -1.
+int apply(const PlanStep& s, Projection& world);
+
+/// One object's state between two steps, as far as order matters.
+struct State {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  bool exists = false;
+  std::vector<int> holders;
+};
+[[nodiscard]] State state_of(const Projection& w, int object);
+/// Whether the two states stand at the same place (poses equal to 1e-9) and both exist.
+[[nodiscard]] bool same_place(const State& a, const State& b);
+
+}  // namespace mrs::planner::causal

@@ -1,0 +1,405 @@
+#include "mrs/planner/validate.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include "causal.hpp"
+
+namespace mrs::planner {
+namespace {
+
+std::string where(const Eigen::Isometry3d& p) {
+  std::ostringstream out;
+  out.precision(3);
+  out << std::fixed << "[" << p.translation().x() << ", " << p.translation().y() << ", "
+      << p.translation().z() << "]";
+  return out.str();
+}
+
+std::string name(const PlanStep& s) {
+  std::string out = s.id + " (" + to_string(s.kind) + " by " + s.robot;
+  if (s.kind == StepKind::kMoveTo && !s.object.empty()) out += " carrying " + s.object;
+  if (s.kind != StepKind::kMoveTo && !s.object.empty()) out += " of " + s.object;
+  return out + ")";
+}
+
+/// The `after` relation's transitive closure, as bit rows: before[i] has bit j when step j comes
+/// before step i in every order the plan allows.
+class Order {
+ public:
+  explicit Order(std::size_t n) : n_(n), words_((n + 63) / 64), bits_(n * words_, 0) {}
+  [[nodiscard]] bool before(std::size_t j, std::size_t i) const {
+    return (bits_[i * words_ + j / 64] >> (j % 64)) & 1U;
+  }
+  void set(std::size_t j, std::size_t i) {
+    bits_[i * words_ + j / 64] |= std::uint64_t{1} << (j % 64);
+  }
+  void merge(std::size_t from, std::size_t into) {
+    for (std::size_t w = 0; w < words_; ++w) bits_[into * words_ + w] |= bits_[from * words_ + w];
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return n_; }
+
+ private:
+  std::size_t n_, words_;
+  std::vector<std::uint64_t> bits_;
+};
+
+/// One object's states along the listed order: the state before its first change, then after
+/// each change, with the steps that made them.
+struct History {
+  std::vector<std::size_t> writers;
+  std::vector<causal::State> states;  // states[k]: after k changes
+};
+
+/// What the listed order gave each step.
+struct Planned {
+  causal::Touch touch;
+  std::vector<std::pair<int, std::size_t>> version;  // object -> changes before this step
+};
+
+}  // namespace
+
+PlanValidation validate(const Plan& plan, const Projection& start) {
+  PlanValidation out;
+  const std::size_t n = plan.steps.size();
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < n; ++i) index.emplace(plan.steps[i].id, i);
+  auto fault = [&](PlanFault f) { out.faults.push_back(std::move(f)); };
+
+  // The order: Kahn's topological sort of the `after` relation (listed order among the ready).
+  std::vector<std::vector<std::size_t>> preds(n), succs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (const auto& a : plan.steps[i].after) {
+      auto it = index.find(a);
+      if (it == index.end()) {
+        fault({plan.steps[i].id,
+               "waits for " + a,
+               "",
+               "",
+               {},
+               name(plan.steps[i]) + " waits for " + a + ", which is not a step of the plan"});
+        continue;
+      }
+      preds[i].push_back(it->second);
+      succs[it->second].push_back(i);
+    }
+  }
+  std::vector<std::size_t> topo, missing(n);
+  for (std::size_t i = 0; i < n; ++i) missing[i] = preds[i].size();
+  {
+    std::vector<std::size_t> ready;
+    for (std::size_t i = n; i-- > 0;) {
+      if (missing[i] == 0) ready.push_back(i);
+    }
+    while (!ready.empty()) {
+      auto best = std::min_element(ready.begin(), ready.end());
+      const std::size_t i = *best;
+      ready.erase(best);
+      topo.push_back(i);
+      for (std::size_t j : succs[i]) {
+        if (--missing[j] == 0) ready.push_back(j);
+      }
+    }
+  }
+  if (topo.size() != n) {
+    fault({"", "an order", "", "", {}, "the steps wait for each other in a cycle"});
+    return out;
+  }
+  Order order(n);
+  for (std::size_t i : topo) {
+    for (std::size_t j : preds[i]) {
+      order.set(j, i);
+      order.merge(j, i);
+    }
+  }
+
+  // The listed order, replayed on the projection: what each step was planned against.
+  Projection w = start;
+  std::vector<Planned> planned(n);
+  std::map<int, History> history;
+  std::map<std::string, std::size_t> last_of_robot;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& s = plan.steps[i];
+    auto& p = planned[i];
+    p.touch = causal::touch(s, w);
+    if (p.touch.robot < 0) {
+      fault({s.id, "a robot", "", "", {}, name(s) + " names no robot of the cell"});
+      return out;
+    }
+    // A robot does one thing at a time: its steps are ordered as listed.
+    if (auto it = last_of_robot.find(s.robot); it != last_of_robot.end()) {
+      ++out.preconditions;
+      if (!order.before(it->second, i)) {
+        const auto& prev = plan.steps[it->second];
+        fault(
+            {s.id,
+             s.robot + " done with " + prev.id,
+             prev.id,
+             "",
+             {},
+             name(s) + " does not wait for " + name(prev) + ": a robot does one thing at a time"});
+      }
+    }
+    last_of_robot[s.robot] = i;
+    for (const int o : p.touch.changes) {
+      auto& h = history[o];
+      if (h.states.empty()) h.states.push_back(causal::state_of(w, o));
+      p.version.emplace_back(o, h.writers.size());
+    }
+    for (const int o : p.touch.needs_at) {
+      auto& h = history[o];
+      if (h.states.empty()) h.states.push_back(causal::state_of(w, o));
+      if (std::none_of(p.version.begin(), p.version.end(), [&](auto& v) { return v.first == o; }))
+        p.version.emplace_back(o, h.writers.size());
+    }
+    p.touch.made = causal::apply(s, w);
+    auto changed = p.touch.changes;
+    if (p.touch.made >= 0) {
+      auto& h = history[p.touch.made];
+      h.states.push_back({});  // before the weld it does not exist
+      changed.push_back(p.touch.made);
+    }
+    for (const int o : changed) {
+      auto& h = history[o];
+      h.writers.push_back(i);
+      h.states.push_back(causal::state_of(w, o));
+    }
+  }
+
+  // The object's changes, one after another as listed.
+  for (const auto& [o, h] : history) {
+    for (std::size_t k = 1; k < h.writers.size(); ++k) {
+      ++out.preconditions;
+      const auto a = h.writers[k - 1], b = h.writers[k];
+      if (order.before(a, b)) continue;
+      const std::string id = w.object(o).spec->id;
+      fault({plan.steps[b].id,
+             id + " as " + plan.steps[a].id + " leaves it",
+             plan.steps[a].id,
+             "",
+             {},
+             name(plan.steps[b]) + " and " + name(plan.steps[a]) + " both change " + id + " and " +
+                 plan.steps[b].id + " does not wait for " + plan.steps[a].id});
+    }
+  }
+
+  // The states of `h` that step `i` may see in some order: [lo, hi] (indices into states).
+  auto seen_by = [&](const History& h, std::size_t i) {
+    std::size_t lo = 0, hi = 0;
+    for (std::size_t k = 0; k < h.writers.size(); ++k) {
+      const std::size_t wr = h.writers[k];
+      if (wr == i) break;  // its own change: it sees the state before
+      if (order.before(wr, i)) lo = k + 1;
+      if (!order.before(i, wr)) hi = k + 1;
+    }
+    return std::pair{lo, std::max(lo, hi)};
+  };
+  // An order the plan allows in which step `i` sees state `v` of `h`: the steps before `i` and
+  // (for v > 0) those up to the change that made `v`, then `i`, then the rest.
+  auto witness = [&](const History& h, std::size_t i, std::size_t v) {
+    std::vector<char> first(n, 0);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (order.before(j, i)) first[j] = 1;
+      if (v > 0 && (j == h.writers[v - 1] || order.before(j, h.writers[v - 1]))) first[j] = 1;
+    }
+    std::vector<std::string> ids;
+    for (std::size_t j : topo) {
+      if (first[j]) ids.push_back(plan.steps[j].id);
+    }
+    ids.push_back(plan.steps[i].id);
+    for (std::size_t j : topo) {
+      if (!first[j] && j != i) ids.push_back(plan.steps[j].id);
+    }
+    return ids;
+  };
+  // A state `v` of `h` that fails step `i`'s need, reported with the step that would fix it.
+  // `fine(k)`: whether state k gives the step what it needs.
+  auto report = [&](const History& h, std::size_t i, std::size_t e, std::size_t v,
+                    const std::string& need, const std::string& what, const auto& fine) {
+    PlanFault f;
+    f.step = plan.steps[i].id;
+    f.precondition = need;
+    f.witness = witness(h, i, v);
+    if (v < e) {
+      // The producer: the change from which on every state up to the planned one is fine.
+      std::size_t j = e;
+      while (j > v + 1 && fine(j - 1)) --j;
+      const auto& producer = plan.steps[h.writers[j - 1]];
+      f.producer = producer.id;
+      f.message = name(plan.steps[i]) + " needs " + need + ": it does not wait for " +
+                  name(producer) + ", and before that " + what;
+    } else {
+      f.threat = plan.steps[h.writers[v - 1]].id;
+      f.message = name(plan.steps[i]) + " needs " + need + ": " +
+                  name(plan.steps[h.writers[v - 1]]) + " may come first, and then " + what;
+    }
+    fault(std::move(f));
+  };
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = planned[i];
+    auto version = [&](int o) {
+      for (const auto& [x, e] : p.version) {
+        if (x == o) return e;
+      }
+      return std::size_t{0};
+    };
+    // Objects where the step expects them.
+    for (const int o : p.touch.needs_at) {
+      ++out.preconditions;
+      const auto& h = history.at(o);
+      const std::size_t e = version(o);
+      const auto& expected = h.states[e];
+      const std::string id = w.object(o).spec->id;
+      const std::string need = id + " at " + where(expected.pose);
+      const auto [lo, hi] = seen_by(h, i);
+      const auto fine = [&](std::size_t k) { return causal::same_place(h.states[k], expected); };
+      for (std::size_t v = lo; v <= hi; ++v) {
+        if (fine(v)) continue;
+        report(
+            h, i, e, v, need,
+            h.states[v].exists ? id + " is at " + where(h.states[v].pose) : id + " does not exist",
+            fine);
+        break;
+      }
+    }
+    // Where a carried object comes, every other object clear of it.
+    if (p.touch.carried >= 0) {
+      const auto& mover = *w.object(p.touch.carried).spec;
+      const std::string mid = mover.id;
+      for (int x = 0; x < w.object_count(); ++x) {
+        if (x == p.touch.carried) continue;
+        const auto& spec = *w.object(x).spec;
+        auto it = history.find(x);
+        if (it == history.end()) {
+          // Never changed: where the plan started it.
+          const auto& st = start.object_count() > x ? start.object(x) : w.object(x);
+          if (x < start.object_count() && st.exists &&
+              Projection::overlap(mover, p.touch.carried_to, spec, st.pose)) {
+            ++out.preconditions;
+            fault({plan.steps[i].id,
+                   spec.id + " clear of " + mid + " at " + where(p.touch.carried_to),
+                   "",
+                   "",
+                   {},
+                   name(plan.steps[i]) + " brings " + mid + " to " + where(p.touch.carried_to) +
+                       ", where " + spec.id + " stands"});
+          }
+          continue;
+        }
+        const auto& h = it->second;
+        const std::size_t e = [&] {
+          std::size_t k = 0;
+          while (k < h.writers.size() && h.writers[k] < i) ++k;
+          return k;
+        }();
+        const auto [lo, hi] = seen_by(h, i);
+        ++out.preconditions;
+        const auto fine = [&](std::size_t k) {
+          const auto& st = h.states[k];
+          return !st.exists || !Projection::overlap(mover, p.touch.carried_to, spec, st.pose);
+        };
+        for (std::size_t v = lo; v <= hi; ++v) {
+          const auto& st = h.states[v];
+          if (fine(v)) continue;
+          const std::string need =
+              spec.id + " clear of " + mid + " at " + where(p.touch.carried_to);
+          if (v == e) {
+            fault({plan.steps[i].id,
+                   need,
+                   "",
+                   "",
+                   {},
+                   name(plan.steps[i]) + " brings " + mid + " to " + where(p.touch.carried_to) +
+                       ", where " + spec.id + " stands in the plan's own order"});
+          } else {
+            report(h, i, e, v, need, spec.id + " stands at " + where(st.pose), fine);
+          }
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::string replay_fault(const Plan& plan, const Projection& start,
+                         const std::vector<std::string>& order) {
+  // What each step was planned against: the listed order replayed.
+  struct Expect {
+    int robot = -1;
+    Eigen::Isometry3d tool;
+    std::string holding;
+    std::vector<std::pair<std::string, causal::State>> at;  // object -> state it must be in
+    std::vector<std::string> blockers;                      // of the carried object at its goal
+  };
+  auto id_of = [](const Projection& w, int o) {
+    return o >= 0 ? w.object(o).spec->id : std::string();
+  };
+  auto expect = [&](const PlanStep& s, const Projection& w) {
+    Expect e;
+    const auto t = causal::touch(s, w);
+    e.robot = t.robot;
+    if (t.robot < 0) return e;
+    e.tool = w.robot(t.robot).tool;
+    e.holding = id_of(w, w.robot(t.robot).holding);
+    for (const int o : t.needs_at) e.at.emplace_back(id_of(w, o), causal::state_of(w, o));
+    for (const int o : t.changes) e.at.emplace_back(id_of(w, o), causal::state_of(w, o));
+    if (t.carried >= 0) {
+      for (const int b : w.blockers(t.carried, t.carried_to, true))
+        e.blockers.push_back(id_of(w, b));
+      std::sort(e.blockers.begin(), e.blockers.end());
+    }
+    return e;
+  };
+  std::map<std::string, std::pair<const PlanStep*, Expect>> planned;
+  {
+    Projection w = start;
+    for (const auto& s : plan.steps) {
+      planned.emplace(s.id, std::pair{&s, expect(s, w)});
+      causal::apply(s, w);
+    }
+  }
+  Projection w = start;
+  for (const auto& id : order) {
+    auto it = planned.find(id);
+    if (it == planned.end()) return id + " is not a step of the plan";
+    const auto& [s, want] = it->second;
+    const Expect got = expect(*s, w);
+    const std::string who = s->id + " (" + to_string(s->kind) + " by " + s->robot + ")";
+    if (got.robot < 0) return who + ": no such robot";
+    if (!got.tool.isApprox(want.tool, 1e-9) ||
+        (got.tool.translation() - want.tool.translation()).norm() > 1e-9)
+      return who + ": the robot's tool is not where it was planned";
+    // Whether it holds something (what it holds is the object checks': a weld makes a held part
+    // a held composite, and a hold goes on across it).
+    if (got.holding.empty() != want.holding.empty())
+      return who + ": the robot holds '" + got.holding + "', planned '" + want.holding + "'";
+    for (const auto& [o, st] : want.at) {
+      const int x = w.object_index(o);
+      const auto now = causal::state_of(w, x);
+      if (x < 0 || !causal::same_place(now, st))
+        return who + ": " + o + " is not where it was planned";
+      std::vector<std::string> a, b;
+      for (int r : now.holders) a.push_back(w.robot(r).spec->id);
+      for (int r : st.holders) b.push_back(w.robot(r).spec->id);
+      if (a != b) return who + ": " + o + " is not held as it was planned";
+    }
+    if (got.blockers != want.blockers) {
+      std::string in_way;
+      for (const auto& b : got.blockers) {
+        if (!std::binary_search(want.blockers.begin(), want.blockers.end(), b))
+          in_way += (in_way.empty() ? "" : ", ") + b;
+      }
+      return who + ": the carried object's goal is not clear" +
+             (in_way.empty() ? "" : " (" + in_way + " in the way)");
+    }
+    causal::apply(*s, w);
+  }
+  return "";
+}
+
+}  // namespace mrs::planner
