@@ -181,6 +181,13 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
                   "Plans per task before a failed execution is handed to the operator")
       ->check(CLI::Range(1, 100))
       ->default_val(3);
+  auto* dry = run->add_flag(
+      "--dry-run-alternatives", a.dry_run_alternatives,
+      "Execute every offered plan of each task in the simulation, each from the same state: the "
+      "scenario runs once on the deterministic runtime, then once more per alternative of each "
+      "task's first plan with that alternative executed instead of the best. Prints each plan's "
+      "outcome; exit 1 if any failed");
+  dry->excludes(live);
   run->add_option("--inject-crash", crashes,
                   "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
                   "--deterministic). The supervisor restarts it and hands it the message again")

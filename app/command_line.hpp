@@ -70,6 +70,7 @@ struct RunArgs {
   bool unpaced = false;     ///< live: as fast as the cell allows instead of the wall clock
   bool approve = false;     ///< every plan waits for the operator's approval
   int max_attempts = 3;
+  bool dry_run_alternatives = false;  ///< --dry-run-alternatives
   RobotsArgs robots;
 };
 

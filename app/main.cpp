@@ -47,6 +47,29 @@ std::optional<mrs::config::Scenario> load(const std::string& given) {
   return std::move(*scenario);
 }
 
+/// `mrs run --dry-run-alternatives`: every offered plan executed, each from the same state.
+int dry_run(const mrs::config::Scenario& scenario, mrs::session::RunOptions o) {
+  std::cout << "dry run of the offered plans of " << scenario.name
+            << " (deterministic runtime, seed " << (o.seed ? *o.seed : scenario.seed) << ")\n";
+  int failed = 0;
+  auto runs = mrs::session::dry_run_alternatives(
+      scenario, std::move(o), [&](const mrs::session::DryRun& d) {
+        if (!d.ok) ++failed;
+        std::cout << fmt::format("  task {} {} plan {}: estimated {:.2f} s, ", d.task_seq, d.action,
+                                 d.rank, d.estimated_s)
+                  << (d.ok ? fmt::format("executed ok in {:.2f} s", d.makespan_s)
+                           : "FAILED: " + d.failure)
+                  << "\n"
+                  << std::flush;
+      });
+  if (!runs) {
+    std::cerr << "mrs run: " << runs.error().message << "\n";
+    return kExitFailed;
+  }
+  std::cout << fmt::format("{} plan(s) executed, {} failed\n", runs->size(), failed);
+  return failed == 0 ? 0 : kExitFailed;
+}
+
 int run(const RunArgs& a) {
   auto scenario = load(a.scenario);
   if (!scenario) return kExitBadInput;
@@ -68,6 +91,7 @@ int run(const RunArgs& a) {
     std::cerr << "mrs run: " << why << "\n";
     return kExitBadInput;
   }
+  if (a.dry_run_alternatives) return dry_run(*scenario, std::move(o));
   // A live operator on standard input and output: the summary then goes to standard error,
   // and standard output carries protocol messages only.
   const bool live = a.operator_io == "jsonl";

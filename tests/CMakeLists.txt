@@ -31,6 +31,7 @@ add_executable(mrs_tests
   dds/driver_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
+  session/dry_run_test.cpp
   session/protocol_test.cpp
   session/session_threads_test.cpp
   app/run_test.cpp

@@ -208,6 +208,7 @@ std::string generate_scenario(const GenerateOptions& o) {
   std::vector<double> clock(static_cast<std::size_t>(ops), 1.0);
   std::vector<std::size_t> next(l.stations.size(), 0);
   bool any = true;
+  bool written = false;
   while (any) {
     any = false;
     for (std::size_t i = 0; i < complete.size(); ++i) {
@@ -216,6 +217,7 @@ std::string generate_scenario(const GenerateOptions& o) {
       const std::size_t k = next[s];
       if (k >= st.parts_1.size() || k >= st.parts_2.size() || k >= kPalletsPerStation) continue;
       any = true;
+      written = true;
       ++next[s];
       const auto op = i % static_cast<std::size_t>(ops);
       double& t = clock[op];
@@ -241,6 +243,8 @@ std::string generate_scenario(const GenerateOptions& o) {
       t += o.assembly_period_s;
     }
   }
+  // No station has a pair of parts: an empty script, still a list.
+  if (!written) y << "  []\n";
   return y.str();
 }
 

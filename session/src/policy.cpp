@@ -386,6 +386,18 @@ void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Com
   }
   TaskRun run{t.desc,       std::move(plan), std::nullopt, t.described_at_s,
               ++t.attempts, t.repairs,       "",           wall_s};
+  auto it = options_.execute_rank.find(t.desc.seq);
+  if (it == options_.execute_rank.end()) it = options_.execute_rank.find(0);
+  if (planned && t.attempts == 1 && it != options_.execute_rank.end() && it->second >= 2 &&
+      it->second <= 1 + static_cast<int>(run.plan.alternatives.size())) {
+    // The dry run of an alternative: it executes instead of the best, from the same state.
+    auto& best = run.plan;
+    planner::Plan chosen = best.alternatives[static_cast<std::size_t>(it->second - 2)];
+    if (chosen.tree.pattern.empty()) chosen.tree = best.tree;
+    chosen.task_seq = best.task_seq;
+    run.plan = std::move(chosen);
+    run.origin = fmt::format("dry run {}", it->second);
+  }
   const auto& p = run.plan;
   if (planned) {
     spdlog::info("planned {} (task {}) with {}: {} steps, estimated makespan {:.1f} s", p.action,

@@ -187,6 +187,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   Policy::Options policy;
   policy.approval = o.approval;
   policy.max_attempts = std::max(1, o.max_attempts);
+  policy.execute_rank = o.execute_rank;
   for (const auto& robot : s.model.robots) policy.robots.insert(robot.id);
   auto state = std::make_shared<SessionState>(policy);
   state->wall0 = wall0;
@@ -462,6 +463,82 @@ int exit_code(const RunResult& r) {
   if (b.tasks_failed > 0 || b.tasks_unaccounted != 0 || b.events_unaccounted != 0) return 1;
   if (b.tasks_needing_operator > 0 || b.requests_open > 0) return 4;
   return 0;
+}
+
+core::Result<std::vector<DryRun>> dry_run_alternatives(
+    const config::Scenario& scenario, RunOptions options,
+    const std::function<void(const DryRun&)>& progress, bool by_rank) {
+  options.deterministic = true;
+  options.realtime = false;
+  options.live = nullptr;
+  options.execute_rank.clear();
+  auto base = run(scenario, options);
+  if (!base) return core::Failure{base.error()};
+  // The outcome of task `seq`'s run whose origin is `origin`.
+  auto outcome = [](const RunResult& r, std::uint64_t seq, const std::string& origin, DryRun d) {
+    for (const auto& t : r.tasks) {
+      if (t.task.seq != seq || t.origin != origin || t.attempt != 1) continue;
+      if (!t.execution) {
+        d.failure = "not executed";
+        return d;
+      }
+      d.executed = true;
+      d.ok = t.execution->ok;
+      d.makespan_s = t.execution->makespan_s;
+      d.failure = t.execution->failure;
+      return d;
+    }
+    d.failure = "the session did not execute it";
+    return d;
+  };
+  std::vector<DryRun> out;
+  auto first_plans = [](const RunResult& r) {
+    std::vector<const TaskRun*> v;
+    for (const auto& t : r.tasks) {
+      if (t.attempt == 1 && t.plan.status == planner::Plan::Status::kPlanned &&
+          (t.origin.empty() || t.origin.starts_with("dry run ")))
+        v.push_back(&t);
+    }
+    return v;
+  };
+  std::size_t most = 0;
+  for (const auto* t : first_plans(*base)) {
+    DryRun first{t->task.seq, t->task.action, 1, t->plan.makespan_s, false, false, 0, ""};
+    out.push_back(outcome(*base, t->task.seq, "", first));
+    if (progress) progress(out.back());
+    most = std::max(most, t->plan.alternatives.size());
+  }
+  if (by_rank) {
+    for (std::size_t k = 0; k < most; ++k) {
+      const int rank = static_cast<int>(k) + 2;
+      RunOptions o = options;
+      o.execute_rank = {{0, rank}};
+      auto r = run(scenario, o);
+      if (!r) return core::Failure{r.error()};
+      for (const auto* t : first_plans(*r)) {
+        if (t->origin != "dry run " + std::to_string(rank)) continue;
+        DryRun d{t->task.seq, t->task.action, rank, t->plan.makespan_s, false, false, 0, ""};
+        out.push_back(outcome(*r, t->task.seq, t->origin, d));
+        if (progress) progress(out.back());
+      }
+    }
+    return out;
+  }
+  for (const auto* tp : first_plans(*base)) {
+    const auto& t = *tp;
+    for (std::size_t k = 0; k < t.plan.alternatives.size(); ++k) {
+      const int rank = static_cast<int>(k) + 2;
+      RunOptions o = options;
+      o.execute_rank = {{t.task.seq, rank}};
+      DryRun d{t.task.seq, t.task.action, rank, t.plan.alternatives[k].makespan_s,
+               false,      false,         0,    ""};
+      auto r = run(scenario, o);
+      if (!r) return core::Failure{r.error()};
+      out.push_back(outcome(*r, t.task.seq, "dry run " + std::to_string(rank), d));
+      if (progress) progress(out.back());
+    }
+  }
+  return out;
 }
 
 }  // namespace mrs::session

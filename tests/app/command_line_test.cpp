@@ -58,6 +58,11 @@ TEST(CommandLineTest, ALiveOperatorsOptions) {
   EXPECT_EQ(exit_code(parse({"run", "--operator", "xml"})), kExitBadInput);
   EXPECT_EQ(exit_code(parse({"run", "--unpaced"})), kExitBadInput);  // only with --operator
   EXPECT_EQ(exit_code(parse({"run", "--max-attempts", "0"})), kExitBadInput);
+  EXPECT_EQ(exit_code(parse({"run", "--operator", "jsonl", "--dry-run-alternatives"})),
+            kExitBadInput);  // a dry run replays the script, not a live operator
+  const auto dry = parse({"run", "--dry-run-alternatives"});
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(dry.result)) << dry.err;
+  EXPECT_TRUE(std::get<CommandLine>(dry.result).run.dry_run_alternatives);
 }
 
 TEST(CommandLineTest, RunOptionsBecomeValues) {

@@ -55,7 +55,8 @@ struct TaskRun {
   int attempt = 1;          ///< 2, 3, ...: planned again after a failure or an answer
   std::string repairs;      ///< the failure this attempt repairs ("" for the first)
   /// "" (the planner's plan), "remainder" (the steps of the failed plan that were left, once
-  /// its goal held), or "approved N" (the operator approved the N-th ranked plan).
+  /// its goal held), "approved N" (the operator approved the N-th ranked plan), "proposed"
+  /// (offered for approval), or "dry run N" (RunOptions::execute_rank).
   std::string origin;
   double ready_wall_s = 0;  ///< wall time since the session began when the plan was ready
 };
@@ -192,6 +193,10 @@ class Policy {
     int max_attempts = 3;          ///< plans per task before a failure goes to the operator
     bool approval = false;         ///< every plan waits for approval (per operator: set_approval)
     std::set<std::string> robots;  ///< the cell's robots, to check commands that name one
+    /// Task seq -> rank: the task's first plan executes its rank-N plan instead of the best
+    /// (origin "dry run N"; a rank it does not offer: the best). Seq 0: every task. The dry run
+    /// of alternatives.
+    std::map<std::uint64_t, int> execute_rank;
   };
   explicit Policy(Options options);
 

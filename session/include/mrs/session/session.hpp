@@ -97,6 +97,8 @@ struct RunOptions {
   std::shared_ptr<dds::MemoryBus> memory_drivers;
   /// How long the session waits for the remote robots' drivers before it begins.
   std::chrono::milliseconds driver_wait{30'000};
+  /// Task seq -> rank: that task's first plan executes its rank-N plan (`dry_run_alternatives`).
+  std::map<std::uint64_t, int> execute_rank;
 };
 
 struct ObjectState {
@@ -170,5 +172,31 @@ struct Balance {
 inline constexpr std::string_view kNoSuchActor = "no actor named";
 [[nodiscard]] core::Result<RunResult> run(const config::Scenario& scenario,
                                           const RunOptions& options);
+
+/// One offered plan of a task, executed in the simulation from the state the task was planned
+/// in (`mrs run --dry-run-alternatives`).
+struct DryRun {
+  std::uint64_t task_seq = 0;
+  std::string action;
+  int rank = 1;            ///< 1: the planner's best
+  double estimated_s = 0;  ///< its estimated makespan
+  bool executed = false;   ///< it ran (false: the session did not get to it)
+  bool ok = false;         ///< every step of it succeeded
+  double makespan_s = 0;   ///< executed
+  std::string failure;     ///< the first failed step, or why it did not run
+};
+
+/// Runs the scenario on the deterministic runtime, then again once for each alternative of each
+/// task's first plan with that alternative executed instead of the best (the same seed, so the
+/// same state when it is planned). Rank 1 of each task is the first run's. `progress` is called
+/// for each plan executed.
+///
+/// `by_rank`: instead, one run per rank N >= 2 in which every task's first plan executes its
+/// rank-N plan (fewer runs for large cells). Each plan still executes from the state it was
+/// planned in, but a task's state then follows the other tasks' rank-N plans, so the plans
+/// offered can differ from the first run's.
+[[nodiscard]] core::Result<std::vector<DryRun>> dry_run_alternatives(
+    const config::Scenario& scenario, RunOptions options,
+    const std::function<void(const DryRun&)>& progress = {}, bool by_rank = false);
 
 }  // namespace mrs::session
