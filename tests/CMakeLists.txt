@@ -32,6 +32,7 @@ add_executable(mrs_tests
   session/policy_test.cpp
   session/session_test.cpp
   session/dry_run_test.cpp
+  session/under_hands_test.cpp
   session/protocol_test.cpp
   session/session_threads_test.cpp
   app/run_test.cpp

@@ -19,3 +19,11 @@ dispatch:
     bind:
       ?object: task_object(0)
       ?goal_position: wireframe_pose(task_object(0))
+  # Not deduced from the operator: the cell's own. Before a task is planned, a robot that holds
+  # an object the task does not need (an obstacle it was carrying away when the task was
+  # interrupted) puts it down at the nearest free parking place (docs/patterns.md, "Put_Down").
+  - task: Put_Down
+    pattern: move_object
+    bind:
+      ?object: task_object(0)
+      ?goal_position: free_places(task_object(0))

@@ -1,6 +1,7 @@
 #include "causal.hpp"
 
 #include <algorithm>
+#include <charconv>
 
 namespace mrs::planner::causal {
 namespace {
@@ -89,6 +90,128 @@ State state_of(const Projection& w, int object) {
 bool same_place(const State& a, const State& b) {
   return a.exists && b.exists && a.pose.isApprox(b.pose, 1e-9) &&
          (a.pose.translation() - b.pose.translation()).norm() < 1e-9;
+}
+
+const Effect::Change* Effect::change_of(int object) const {
+  for (const auto& c : changes) {
+    if (c.object == object) return &c;
+  }
+  return nullptr;
+}
+
+bool Effect::needs(int object) const {
+  return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) != touch.needs_at.end();
+}
+
+namespace {
+
+/// The index of step `id` ("s<n>") or npos.
+std::size_t index_of(const std::string& id) {
+  std::size_t n = 0;
+  if (id.size() < 2 || id[0] != 's') return std::string::npos;
+  const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
+  if (ec != std::errc() || end != id.data() + id.size() || n == 0) return std::string::npos;
+  return n - 1;
+}
+
+}  // namespace
+
+bool precedes(std::size_t i, const std::vector<std::string>& after, std::size_t n,
+              const std::function<const std::vector<std::string>&(std::size_t)>& after_of,
+              std::vector<char>& seen) {
+  seen.assign(n, 0);
+  std::vector<std::size_t> todo;
+  for (const auto& a : after) todo.push_back(index_of(a));
+  while (!todo.empty()) {
+    const std::size_t j = todo.back();
+    todo.pop_back();
+    if (j >= n || seen[j]) continue;
+    if (j == i) return true;
+    seen[j] = 1;
+    if (j < i) continue;  // steps wait only for steps before them
+    for (const auto& a : after_of(j)) todo.push_back(index_of(a));
+  }
+  return false;
+}
+
+void waits(const Effects& effects, const Projection& world, const PlanStep& s, const Touch& t,
+           const std::function<void(std::size_t)>& wait) {
+  const std::size_t n = effects.size();
+  // A change waits for the object's last change; a change of where it is (or whether it
+  // exists) also for every step since its last such change that needed it there.
+  for (const int o : t.changes) {
+    const bool moves = o == t.carried || s.kind == StepKind::kWeld;
+    bool last = false;
+    for (std::size_t i = n; i-- > 0;) {
+      const auto& e = *effects[i];
+      const auto* c = e.change_of(o);
+      if (c != nullptr) {
+        if (!last || moves) wait(i);
+        last = true;
+        if (!same_place(c->before, c->after)) break;
+      } else if (moves && e.needs(o)) {
+        wait(i);
+      }
+      if (last && !moves) break;
+    }
+  }
+  // A need of an object where it stands waits for the step that put it there.
+  for (const int o : t.needs_at) {
+    for (std::size_t i = n; i-- > 0;) {
+      const auto* c = effects[i]->change_of(o);
+      if (c != nullptr && !same_place(c->before, c->after)) {
+        wait(i);
+        break;
+      }
+    }
+  }
+  // Where a carried object comes, every other object must be clear of it in every order: wait
+  // for the step that took each one last away from there.
+  if (t.carried >= 0) {
+    const auto& mover = *world.object(t.carried).spec;
+    std::vector<int> done{t.carried};
+    for (std::size_t k = n; k-- > 0;) {
+      for (const auto& first : effects[k]->changes) {
+        const int x = first.object;
+        if (std::find(done.begin(), done.end(), x) != done.end()) continue;
+        done.push_back(x);
+        const auto& spec = *world.object(x).spec;
+        for (std::size_t i = k + 1; i-- > 0;) {
+          const auto* c = effects[i]->change_of(x);
+          if (c == nullptr) continue;
+          if (c->before.exists && Projection::overlap(mover, t.carried_to, spec, c->before.pose)) {
+            wait(i);
+            break;
+          }
+        }
+      }
+    }
+  }
+}
+
+Projection order(std::vector<PlanStep>& steps, const Projection& start) {
+  Projection w = start;
+  Effects effects;
+  std::vector<char> seen;
+  const auto after_of = [&](std::size_t j) -> const std::vector<std::string>& {
+    return steps[j].after;
+  };
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    auto& s = steps[k];
+    auto e = std::make_shared<Effect>();
+    e->touch = touch(s, w);
+    waits(effects, w, s, e->touch, [&](std::size_t i) {
+      const std::string& id = steps[i].id;
+      if (std::find(s.after.begin(), s.after.end(), id) != s.after.end()) return;
+      if (!precedes(i, s.after, k, after_of, seen)) s.after.push_back(id);
+    });
+    for (const int o : e->touch.changes) e->changes.push_back({o, state_of(w, o), {}});
+    e->touch.made = apply(s, w);
+    if (e->touch.made >= 0) e->changes.push_back({e->touch.made, {}, {}});
+    for (auto& c : e->changes) c.after = state_of(w, c.object);
+    effects.push_back(std::move(e));
+  }
+  return w;
 }
 
 }  // namespace mrs::planner::causal

@@ -4,6 +4,9 @@
 // "Order"): the one model the search orders steps by and the plan validator checks them against.
 
 #include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "mrs/planner/projection.hpp"
@@ -43,5 +46,36 @@ struct State {
 [[nodiscard]] State state_of(const Projection& w, int object);
 /// Whether the two states stand at the same place (poses equal to 1e-9) and both exist.
 [[nodiscard]] bool same_place(const State& a, const State& b);
+
+/// What a step needed and changed, kept beside it while a plan is built.
+struct Effect {
+  Touch touch;
+  struct Change {
+    int object;
+    State before, after;
+  };
+  std::vector<Change> changes;  // the composite a weld makes among them (before: none)
+  [[nodiscard]] const Change* change_of(int object) const;
+  [[nodiscard]] bool needs(int object) const;
+};
+using Effects = std::vector<std::shared_ptr<const Effect>>;
+
+/// The causal rule (docs/patterns.md, "Order"): calls `wait(i)` for each earlier step `i` (an
+/// index into `effects`) the new step `s` must wait for so that every order the plan allows
+/// gives it what it needs. `t` is `touch(s, world)`, `world` the projection just before `s`.
+void waits(const Effects& effects, const Projection& world, const PlanStep& s, const Touch& t,
+           const std::function<void(std::size_t)>& wait);
+
+/// Whether step `i` comes before any step that waits for `after` (directly or not); `after_of`
+/// gives the wait list of steps 0..n-1 (steps wait only for steps before them). `seen`: scratch.
+[[nodiscard]] bool precedes(
+    std::size_t i, const std::vector<std::string>& after, std::size_t n,
+    const std::function<const std::vector<std::string>&(std::size_t)>& after_of,
+    std::vector<char>& seen);
+
+/// Steps made apart and put together (ids s1.. in order, each waiting only for earlier ones),
+/// replayed on `start`: adds the waits the causal rule gives, as the search does for the steps it
+/// emits, and returns the projection after them.
+Projection order(std::vector<PlanStep>& steps, const Projection& start);
 
 }  // namespace mrs::planner::causal

@@ -54,28 +54,9 @@ struct Trace {
    private:
     std::vector<std::pair<std::string, std::string>> entries_;
   };
-  /// What a step needed and changed (docs/patterns.md, "Order"), beside it in `steps`.
-  struct Effect {
-    causal::Touch touch;
-    struct Change {
-      int object;
-      causal::State before, after;
-    };
-    std::vector<Change> changes;  // the composite a weld makes among them (before: none)
-    [[nodiscard]] const Change* change_of(int object) const {
-      for (const auto& c : changes) {
-        if (c.object == object) return &c;
-      }
-      return nullptr;
-    }
-    [[nodiscard]] bool needs(int object) const {
-      return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) !=
-             touch.needs_at.end();
-    }
-  };
   Projection world;
   std::vector<std::shared_ptr<const PlanStep>> steps;
-  std::vector<std::shared_ptr<const Effect>> effects;
+  std::vector<std::shared_ptr<const causal::Effect>> effects;
   Last last_of_robot;
   Last last_of_object;
 
@@ -140,82 +121,6 @@ std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& r
     }
   }
   return out;
-}
-
-/// Whether step `i` of the trace comes before a step that waits for `after` (directly or not).
-bool precedes(const Trace& tr, std::size_t i, const std::vector<std::string>& after,
-              std::vector<char>& seen) {
-  seen.assign(tr.steps.size(), 0);
-  std::vector<std::size_t> todo;
-  for (const auto& a : after) todo.push_back(step_index(a));
-  while (!todo.empty()) {
-    const std::size_t j = todo.back();
-    todo.pop_back();
-    if (j >= tr.steps.size() || seen[j]) continue;
-    if (j == i) return true;
-    seen[j] = 1;
-    if (j < i) continue;  // steps wait only for steps emitted before them
-    for (const auto& a : tr.step(j).after) todo.push_back(step_index(a));
-  }
-  return false;
-}
-
-/// The causal rule (docs/patterns.md, "Order"): the earlier steps a new step must wait for so
-/// that every order the plan allows gives it what it needs. `t` is read off the projection just
-/// before the step; `wait` is called with trace indices.
-template <typename Wait>
-void causal_waits(const Trace& tr, const PlanStep& s, const causal::Touch& t, const Wait& wait) {
-  const std::size_t n = tr.effects.size();
-  // A change waits for the object's last change; a change of where it is (or whether it
-  // exists) also for every step since its last such change that needed it there.
-  for (const int o : t.changes) {
-    const bool moves = o == t.carried || s.kind == StepKind::kWeld;
-    bool last = false;
-    for (std::size_t i = n; i-- > 0;) {
-      const auto& e = *tr.effects[i];
-      const auto* c = e.change_of(o);
-      if (c != nullptr) {
-        if (!last || moves) wait(i);
-        last = true;
-        if (!causal::same_place(c->before, c->after)) break;
-      } else if (moves && e.needs(o)) {
-        wait(i);
-      }
-      if (last && !moves) break;
-    }
-  }
-  // A need of an object where it stands waits for the step that put it there.
-  for (const int o : t.needs_at) {
-    for (std::size_t i = n; i-- > 0;) {
-      const auto* c = tr.effects[i]->change_of(o);
-      if (c != nullptr && !causal::same_place(c->before, c->after)) {
-        wait(i);
-        break;
-      }
-    }
-  }
-  // Where a carried object comes, every other object must be clear of it in every order: wait
-  // for the step that took each one last away from there.
-  if (t.carried >= 0) {
-    const auto& mover = *tr.world.object(t.carried).spec;
-    std::vector<int> done{t.carried};
-    for (std::size_t k = n; k-- > 0;) {
-      for (const auto& first : tr.effects[k]->changes) {
-        const int x = first.object;
-        if (std::find(done.begin(), done.end(), x) != done.end()) continue;
-        done.push_back(x);
-        const auto& spec = *tr.world.object(x).spec;
-        for (std::size_t i = k + 1; i-- > 0;) {
-          const auto* c = tr.effects[i]->change_of(x);
-          if (c == nullptr) continue;
-          if (c->before.exists && Projection::overlap(mover, t.carried_to, spec, c->before.pose)) {
-            wait(i);
-            break;
-          }
-        }
-      }
-    }
-  }
 }
 
 /// Instantiates the step templates (all expressions against the world before any step), then
@@ -383,10 +288,13 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     }
     // What it needs of the steps of other robots and patterns.
     const causal::Touch touched = causal::touch(s, tr.world);
-    causal_waits(tr, s, touched, [&](std::size_t i) {
+    causal::waits(tr.effects, tr.world, s, touched, [&](std::size_t i) {
       const std::string& id = tr.step(i).id;
       if (std::find(s.after.begin(), s.after.end(), id) != s.after.end()) return;
-      if (!precedes(tr, i, s.after, seen)) s.after.push_back(id);
+      const auto after_of = [&](std::size_t j) -> const std::vector<std::string>& {
+        return tr.step(j).after;
+      };
+      if (!causal::precedes(i, s.after, tr.steps.size(), after_of, seen)) s.after.push_back(id);
     });
     // Estimated timing.
     double start = 0;
@@ -405,7 +313,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
     s.start_s = start;
     s.end_s = start + duration;
     // Effects on the projection.
-    auto effect = std::make_shared<Trace::Effect>();
+    auto effect = std::make_shared<causal::Effect>();
     effect->touch = touched;
     for (const int o : touched.changes)
       effect->changes.push_back({o, causal::state_of(tr.world, o), {}});
@@ -978,11 +886,11 @@ class Explorer {
   /// A plan found before the search (the thesis's first answer): it counts, and bounds.
   void seed(Found f) { offer(std::move(f)); }
 
-  void run(const Pattern& root, const std::vector<std::pair<std::string, Value>>& inputs,
+  void run(const Pattern& root,
+           const std::vector<std::pair<std::string, std::vector<Value>>>& inputs,
            const Projection& world) {
     State st{Trace{world, {}, {}, {}}, {}, nullptr, 0, 0};
-    auto in = std::make_shared<Inputs>();
-    for (const auto& [n, v] : inputs) in->emplace_back(n, std::vector<Value>{v});
+    auto in = std::make_shared<Inputs>(inputs.begin(), inputs.end());
     st.active.push_back(std::hash<std::string>{}(invocation_key(root.name, *in)));
     F f = start(root, std::move(in), 1, root.name, st);
     const Cont leaf = [this, &root, &world](State& s) {
@@ -1563,8 +1471,8 @@ core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& ta
       if (!v)
         return Failure{Error{"dispatching " + task.action + " to " + rule.pattern + ": " + name +
                              " = " + e.text + ": " + v.error().message}};
-      if (v->size() != 1) return Failure{Error{name + " = " + e.text + " is a set"}};
-      call.inputs.emplace_back(name, std::move(v->front()));
+      if (v->empty()) return Failure{Error{name + " = " + e.text + " is empty"}};
+      call.inputs.emplace_back(name, std::move(*v));
     }
     return call;
   }
@@ -1577,6 +1485,84 @@ core::Result<Invocation> dispatch(const PatternSet& patterns, const TaskView& ta
 Solver::Solver(const PatternSet& patterns, const core::Kinematics& kinematics,
                SolverOptions options)
     : patterns_(patterns), kinematics_(kinematics), options_(std::move(options)) {}
+
+namespace {
+
+/// Whether `object` is one of the task's or made of one (a composite of a task's part).
+bool belongs_to(const Projection& w, int object, const TaskView& task) {
+  const auto& spec = *w.object(object).spec;
+  for (const auto& t : task.objects) {
+    if (spec.id == t) return true;
+    if (std::find(spec.parts.begin(), spec.parts.end(), t) != spec.parts.end()) return true;
+  }
+  return false;
+}
+
+/// `plan` with the put-down plans' steps before its own: ids renumbered, the task's first steps
+/// waiting for the put-downs' last (the task was planned on the cell as they leave it).
+void after_put_downs(Plan& plan, const std::vector<Plan>& put_downs, const Projection& world) {
+  std::vector<PlanStep> steps;
+  std::vector<std::string> ends;  // the put-downs' steps nothing of theirs waits for
+  for (const auto& d : put_downs) {
+    const std::size_t base = steps.size();
+    std::map<std::string, std::string> id;
+    for (const auto& s : d.steps) id[s.id] = "s" + std::to_string(steps.size() + 1 + id.size());
+    std::set<std::string> waited;
+    for (auto s : d.steps) {
+      s.id = id.at(s.id);
+      for (auto& a : s.after) a = id.at(a);
+      waited.insert(s.after.begin(), s.after.end());
+      steps.push_back(std::move(s));
+    }
+    for (std::size_t i = base; i < steps.size(); ++i) {
+      if (!waited.count(steps[i].id)) ends.push_back(steps[i].id);
+    }
+  }
+  const std::size_t shift = steps.size();
+  auto renamed = [&](const std::string& x) {
+    const std::size_t i = step_index(x);
+    return i == std::string::npos ? x : "s" + std::to_string(i + 1 + shift);
+  };
+  for (auto s : plan.steps) {
+    s.id = renamed(s.id);
+    for (auto& a : s.after) a = renamed(a);
+    if (s.after.empty()) s.after = ends;
+    steps.push_back(std::move(s));
+  }
+  std::function<void(PlanNode&)> rename_tree = [&](PlanNode& n) {
+    for (auto& x : n.steps) x = renamed(x);
+    for (auto& c : n.children) rename_tree(c);
+  };
+  rename_tree(plan.tree);
+  int order = 0;
+  std::function<void(const PlanNode&)> last_order = [&](const PlanNode& n) {
+    order = std::max(order, n.order);
+    for (const auto& c : n.children) last_order(c);
+  };
+  last_order(plan.tree);
+  std::size_t at = 0;
+  for (const auto& d : put_downs) {
+    PlanNode n = d.tree;
+    std::function<void(PlanNode&, int)> relevel = [&](PlanNode& x, int level) {
+      x.level = level;
+      x.order = ++order;
+      for (auto& id : x.steps) id = "s" + std::to_string(step_index(id) + 1 + at);
+      for (auto& c : x.children) relevel(c, level + 1);
+    };
+    relevel(n, plan.tree.level + 1);
+    n.cause = "Put_Down";
+    at += d.steps.size();
+    plan.tree.children.insert(
+        plan.tree.children.begin() + static_cast<std::ptrdiff_t>(&d - put_downs.data()),
+        std::move(n));
+  }
+  (void)causal::order(steps, world);
+  reschedule(steps);
+  plan.steps = std::move(steps);
+  finish_times(plan);
+}
+
+}  // namespace
 
 Plan Solver::plan(const TaskView& task, const Projection& world) const {
   auto call = dispatch(patterns_, task, world, kinematics_);
@@ -1591,6 +1577,64 @@ Plan Solver::plan(const TaskView& task, const Projection& world) const {
 }
 
 Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection& world) const {
+  // A robot that holds an object the task does not need (an obstacle it was carrying away when
+  // the task was interrupted) puts it down first: dispatch's `Put_Down` rule, if there is one.
+  std::vector<Plan> put_downs;
+  std::vector<ExplanationEntry> why;
+  Projection w = world;
+  for (int r = 0; r < static_cast<int>(w.robots().size()); ++r) {
+    const auto& rs = w.robot(r);
+    if (rs.holding < 0 || !rs.spec->available || belongs_to(w, rs.holding, task)) continue;
+    const std::string held = w.object(rs.holding).spec->id;
+    const TaskView put{"Put_Down", {held}, {}, {}, {}};
+    auto put_call = dispatch(patterns_, put, w, kinematics_);
+    if (!put_call) continue;  // no rule: the task is planned with the robot holding it
+    SolverOptions o = options_;
+    o.alternatives = 0;
+    o.pins.clear();
+    Plan d = Solver(patterns_, kinematics_, o).plan_call(*put_call, put, w);
+    ExplanationEntry e;
+    e.pattern = put_call->pattern;
+    e.constraint = "Put_Down(" + held + ")";
+    e.detail = rs.spec->id + " holds " + held + ", which " + task.action + " does not need";
+    if (d.status != Plan::Status::kPlanned) {
+      e.holds = false;
+      e.rule = "invoke " + put_call->pattern;
+      e.solution =
+          "no plan puts it down: " + (d.user_request ? d.user_request->message : d.failure);
+      why.push_back(std::move(e));
+      continue;
+    }
+    e.holds = true;
+    e.rule = "invoke " + put_call->pattern;
+    e.solution = "put down first, in " + std::to_string(d.steps.size()) + " steps";
+    why.push_back(std::move(e));
+    w = apply(d, w);
+    put_downs.push_back(std::move(d));
+  }
+  Plan p = plan_call(call, task, w);
+  p.explanation.insert(p.explanation.begin(), why.begin(), why.end());
+  if (put_downs.empty()) return p;
+  // The put-downs' steps before the task's, in every plan offered; each validated again.
+  auto merged = [&](Plan& x) {
+    if (x.status != Plan::Status::kPlanned) return true;
+    after_put_downs(x, put_downs, world);
+    x.validated = false;
+    return validated(x, world, p.search);
+  };
+  std::erase_if(p.alternatives, [&](Plan& a) { return !merged(a); });
+  if (!merged(p)) {
+    p.status = Plan::Status::kFailed;
+    p.failure = "the plan failed validation (a planner bug): " + p.search.invalid_fault;
+    p.steps.clear();
+  }
+  with_joints(p, kinematics_);
+  for (auto& a : p.alternatives) with_joints(a, kinematics_);
+  return p;
+}
+
+Plan Solver::plan_call(const Invocation& call, const TaskView& task,
+                       const Projection& world) const {
   const auto* root = patterns_.find(call.pattern);
   if (!root) {
     Plan p;
@@ -1605,7 +1649,7 @@ Plan Solver::plan(const Invocation& call, const TaskView& task, const Projection
     Run run{patterns_, kinematics_, task, options_, Trace{world, {}, {}, {}}, {}, 0, &pins,
             {},        {},          {},   explain};
     Inputs inputs;
-    for (const auto& [n, v] : call.inputs) inputs.emplace_back(n, std::vector<Value>{v});
+    for (const auto& [n, v] : call.inputs) inputs.emplace_back(n, v);
     run.active.push_back(invocation_key(call.pattern, inputs));
     Frame frame(run, *root, std::move(inputs), 1, "", call.pattern);
     auto out = frame.solve();

@@ -557,7 +557,8 @@ void Policy::handle(sim::ExecutionReport e, double now_s, Commands& out) {
   const auto key = failure_key(plan, e);
   const bool repeat = key == t.last_failure;
   t.last_failure = key;
-  if (repeat || t.attempts >= options_.max_attempts) {
+  ++t.failures;
+  if (repeat || t.failures >= options_.max_attempts) {
     Request r;
     r.kind = Request::Kind::kExecution;
     r.pattern = plan.pattern;
@@ -566,7 +567,7 @@ void Policy::handle(sim::ExecutionReport e, double now_s, Commands& out) {
         repeat ? fmt::format("{} failed again the same way; repairing would repeat it{}",
                              failed_step_text(plan, e),
                              goal ? " (the task's goal holds: what is left is getting clear)" : "")
-               : fmt::format("{} attempts failed; the last: {}", t.attempts,
+               : fmt::format("{} executions failed; the last: {}", t.failures,
                              failed_step_text(plan, e));
     r.accepts = {"retry", "robot_available", "cancel"};
     t.repairs = e.failure;
@@ -675,6 +676,7 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
     case K::kRetry:
       if (!req) return needs_request("retry");
       close_request(*task, how, now_s, out);
+      task->failures = 0;  // the operator's answer: the attempts start again
       retry(*task, "the operator changed the cell (retry)", out);
       break;
     case K::kRobotAvailable: {
@@ -688,6 +690,7 @@ Commands Policy::command(const core::OperatorCommand& c, double now_s) {
       if (req) {
         close_request(*task, fmt::format("robot_available {} {} by {}", c.robot, c.on, who), now_s,
                       out);
+        task->failures = 0;
         retry(*task, fmt::format("{} is {} again", c.robot, c.on ? "available" : "unavailable"),
               out);
       }

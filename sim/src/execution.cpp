@@ -259,10 +259,17 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
     return;
   }
   if (auto e = emptied_.find(p.robot); e != emptied_.end()) {
+    // Its part was taken by hand between steps: the next step fails if it counts on holding
+    // it (a plan made before); one that does not (a plan made since) goes ahead.
     const std::string why = e->second;
     emptied_.erase(e);
-    reply(false, what + ": " + why);
-    return;
+    const bool counts_on_it = (prim.kind == Primitive::Kind::kMoveTo && !prim.object.empty()) ||
+                              prim.kind == Primitive::Kind::kRelease ||
+                              prim.kind == Primitive::Kind::kHold;
+    if (counts_on_it && !world_->held_by(p.robot)) {
+      reply(false, what + ": " + why);
+      return;
+    }
   }
   try {
     switch (prim.kind) {

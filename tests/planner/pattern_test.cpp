@@ -76,7 +76,8 @@ TEST(PatternLoaderTest, TheShippedPatternsLoad) {
   ASSERT_TRUE(set) << set.error().to_string();
   EXPECT_EQ(set->names(),
             (std::vector<std::string>{"move_object", "place_on_pallet", "weld_objects"}));
-  EXPECT_EQ(set->dispatch().size(), 3u);
+  ASSERT_EQ(set->dispatch().size(), 4u);
+  EXPECT_EQ(set->dispatch().back().task, "Put_Down");  // the cell's own: docs/patterns.md
 }
 
 TEST(PatternLoaderTest, EveryMistakeIsReportedWithItsPlace) {
@@ -172,8 +173,8 @@ TEST(SolverTerminationTest, ARuleCycleEndsInNeedsUser) {
   model->objects.back().wireframe = at(0.9, 0);  // never reached: nothing moves it
   DiscKinematics kin(*model);
   Solver solver(*set, kin);
-  const Plan plan =
-      solver.plan(Invocation{"stubborn", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
+  const Plan plan = solver.plan(Invocation{"stubborn", {{"?object", {Value("p")}}}}, TaskView{},
+                                Projection(model));
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
   EXPECT_NE(plan.user_request->message.find("rule cycle"), std::string::npos)
       << plan.user_request->message;
@@ -203,7 +204,7 @@ TEST(SolverTerminationTest, ARepairChainWithoutEndStopsAtTheDepthLimit) {
   options.max_depth = 6;
   Solver solver(*set, kin, options);
   const Plan plan =
-      solver.plan(Invocation{"p1", {{"?object", Value("p")}}}, TaskView{}, Projection(model));
+      solver.plan(Invocation{"p1", {{"?object", {Value("p")}}}}, TaskView{}, Projection(model));
   ASSERT_EQ(plan.status, Plan::Status::kNeedsUser);
   EXPECT_NE(plan.user_request->message.find("depth limit (6 levels)"), std::string::npos)
       << plan.user_request->message;
@@ -311,7 +312,7 @@ TEST(SolverBypassTest, TheOperatorMayBypassABypassableConstraint) {
   model->objects.push_back(part("p", 0.5, 0));
   model->objects.back().wireframe = at(0.7, 0);
   DiscKinematics kin(*model);
-  const Invocation call{"strict", {{"?object", Value("p")}}};
+  const Invocation call{"strict", {{"?object", {Value("p")}}}};
   const Plan asked = Solver(*set, kin).plan(call, TaskView{}, Projection(model));
   ASSERT_EQ(asked.status, Plan::Status::kNeedsUser);
   EXPECT_TRUE(asked.user_request->bypassable);

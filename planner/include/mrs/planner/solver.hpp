@@ -153,7 +153,8 @@ struct SolverOptions {
 /// A pattern and its inputs, as the dispatcher chose them for a task.
 struct Invocation {
   std::string pattern;
-  std::vector<std::pair<std::string, Value>> inputs;
+  /// Each input's value, or the set of values it chooses from (e.g. `free_places(...)`).
+  std::vector<std::pair<std::string, std::vector<Value>>> inputs;
 };
 
 /// The ActionDispatcher's logic: the first dispatch rule matching the task's action, its first
@@ -184,7 +185,9 @@ class Solver {
          SolverOptions options = {});
 
   /// Plans `call` for `task` against `world` (which is not changed): the best plan by
-  /// estimated makespan, with up to `alternatives` others.
+  /// estimated makespan, with up to `alternatives` others. A robot that holds an object the
+  /// task does not need puts it down first (dispatch's `Put_Down` rule, if the patterns have
+  /// one; docs/patterns.md): its steps come before the task's in every plan offered.
   [[nodiscard]] Plan plan(const Invocation& call, const TaskView& task,
                           const Projection& world) const;
   /// Dispatches and plans.
@@ -195,6 +198,10 @@ class Solver {
   [[nodiscard]] const SolverOptions& options() const noexcept { return options_; }
 
  private:
+  /// The search for `call` itself (no put-downs).
+  [[nodiscard]] Plan plan_call(const Invocation& call, const TaskView& task,
+                               const Projection& world) const;
+
   const PatternSet& patterns_;
   const core::Kinematics& kinematics_;
   SolverOptions options_;

@@ -246,7 +246,10 @@ class Policy {
     core::TaskDescription desc;
     TaskState state = TaskState::kWaiting;
     std::uint64_t order = 0;
-    int attempts = 0;     // plans made or executed so far
+    int attempts = 0;  // plans made or executed so far
+    /// Executions that failed since the operator last answered (an interrupt, or a plan that
+    /// needs the operator, is none): `max_attempts` counts these.
+    int failures = 0;
     std::string repairs;  // what the next attempt repairs
     std::set<std::string> bypass;
     std::string bypassed_by;

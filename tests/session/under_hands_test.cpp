@@ -1,0 +1,146 @@
+// Issue "the session holds up under what a person does": an interrupt at any moment, then
+// replan, finishes both tasks with no request (a held obstacle is put down by the cell itself);
+// a hand move of the held obstacle, then one retry, completes; failed executions, not plans, are
+// what --max-attempts counts.
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+#include <iterator>
+
+#include "mrs/session/report.hpp"
+#include "mrs/session/session.hpp"
+
+namespace mrs::session {
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+const std::string kScriptEnd =
+    "  - {time_s: 61.0, operator: operator_1, event: release, object: metal_part_1+metal_part_2}";
+
+/// The case study with `extra` after its script (commands, then optionally a faults section).
+config::Scenario with(const std::string& extra) {
+  std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
+  const auto at = text.find(kScriptEnd);
+  EXPECT_NE(at, std::string::npos);
+  text.insert(at + kScriptEnd.size(), extra);
+  auto s = config::parse_scenario(text, "variant.yaml",
+                                  std::string(MRS_SOURCE_DIR) + "/config/scenarios");
+  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
+  return s ? std::move(*s) : config::Scenario{};
+}
+
+RunResult run_it(const config::Scenario& s, bool threads, std::uint64_t seed = 1) {
+  RunOptions o;
+  o.deterministic = !threads;
+  o.seed = seed;
+  auto r = run(s, o);
+  EXPECT_TRUE(r) << r.error().message;
+  return r ? std::move(*r) : RunResult{};
+}
+
+/// Both tasks done, the composite on the pallet, no request, nothing lost, exit 0.
+void expect_done_without_asking(const RunResult& r, const std::string& where) {
+  const auto b = balance(r);
+  EXPECT_EQ(b.tasks_deduced, 2u) << where;
+  EXPECT_EQ(b.tasks_done, 2u) << where << "\n" << summary_text(r);
+  EXPECT_EQ(b.tasks_unaccounted, 0) << where;
+  EXPECT_EQ(b.events_unaccounted, 0) << where;
+  EXPECT_TRUE(r.requests.empty()) << where << ": " << r.requests.front().message;
+  bool on_pallet = false;
+  for (const auto& o : r.objects) {
+    if (o.id == "metal_part_1+metal_part_2") on_pallet = o.state == "on pallet_top";
+    EXPECT_EQ(o.state.rfind("held by", 0), std::string::npos) << where << ": " << o.id;
+  }
+  EXPECT_TRUE(on_pallet) << where;
+  EXPECT_EQ(exit_code(r), 0) << where;
+}
+
+TEST(UnderHandsTest, AnInterruptAtAnyMomentOfTheWeldThenReplanFinishesWithoutAsking) {
+  spdlog::set_level(spdlog::level::warn);
+  // The weld's plan runs from 4.0 s to about 14.2 s; robot_1 carries the obstacle from 5.0 s
+  // to 6.6 s. Every 0.25 s, on the deterministic runtime.
+  int held_obstacle = 0;
+  for (int k = 0; k <= 42; ++k) {
+    const double t = 4.0 + 0.25 * k;
+    const auto r = run_it(
+        with(fmt::format("\n  - {{time_s: {:.2f}, command: interrupt, task: 1, then: replan}}", t)),
+        false);
+    const auto where = fmt::format("interrupted at {:.2f} s", t);
+    expect_done_without_asking(r, where);
+    for (const auto& run : r.tasks) {
+      for (const auto& e : run.plan.explanation)
+        held_obstacle += e.constraint == "Put_Down(obstacle)";
+    }
+  }
+  EXPECT_GT(held_obstacle, 0) << "no interrupt came while a robot held the obstacle";
+  // A sample on the thread pool: where the interrupt lands is up to the threads' timing.
+  for (const double t : {4.2, 5.1, 5.4, 5.8, 6.3, 7.0, 8.4, 9.9, 11.1, 12.6}) {
+    const auto r = run_it(
+        with(fmt::format("\n  - {{time_s: {:.2f}, command: interrupt, task: 1, then: replan}}", t)),
+        true);
+    expect_done_without_asking(r, fmt::format("threads, interrupted at {:.2f} s", t));
+  }
+}
+
+TEST(UnderHandsTest, AHandMoveOfTheHeldObstacleThenOneRetryCompletes) {
+  spdlog::set_level(spdlog::level::warn);
+  // The operator stops the weld while robot_1 carries the obstacle, takes it out of the gripper
+  // by hand, and answers retry: the plan made then knows it is free, and it is the last.
+  for (const bool threads : {false, true}) {
+    const auto r = run_it(with(R"(
+  - {time_s: 5.5, command: interrupt, task: 1, then: ask}
+  - {time_s: 8.0, command: retry, request: 1}
+faults:
+  - {event: moved_by_hand, object: obstacle, time_s: 7.0, to: [1.2, -0.6, 0.06]})"),
+                          threads);
+    const auto where = threads ? std::string("threads") : std::string("deterministic");
+    ASSERT_EQ(r.requests.size(), 1u) << where << "\n" << summary_text(r);
+    EXPECT_EQ(r.requests[0].kind, Request::Kind::kInterrupted) << where;
+    int failed = 0;
+    for (const auto& t : r.tasks) {
+      if (t.execution && !t.execution->ok && !t.execution->interrupted) ++failed;
+    }
+    EXPECT_EQ(failed, 0) << where << "\n" << summary_text(r);
+    const auto b = balance(r);
+    EXPECT_EQ(b.tasks_done, 2u) << where;
+    EXPECT_EQ(b.requests_open, 0u) << where;
+    EXPECT_EQ(exit_code(r), 0) << where;
+  }
+}
+
+TEST(UnderHandsTest, MaxAttemptsCountsFailedExecutionsNotInterrupts) {
+  spdlog::set_level(spdlog::level::warn);
+  // Two interrupts (each replanned) and then one failed grasp: with --max-attempts 2 the
+  // failure is repaired by the cell, as the first failed execution, not handed to the operator.
+  auto s = with(R"(
+  - {time_s: 4.5, command: interrupt, task: 1, then: replan}
+  - {time_s: 6.5, command: interrupt, task: 1, then: replan}
+faults:
+  - {event: grasp_fails, object: metal_part_2, time_s: 7.0})");
+  RunOptions o;
+  o.deterministic = true;
+  o.max_attempts = 2;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+  int failed = 0, attempts = 0;
+  for (const auto& t : r->tasks) {
+    if (t.task.seq != 1) continue;
+    attempts = std::max(attempts, t.attempt);
+    if (t.execution && !t.execution->ok && !t.execution->interrupted) ++failed;
+  }
+  EXPECT_EQ(failed, 1) << summary_text(*r);
+  EXPECT_GE(attempts, 4) << summary_text(*r);
+  EXPECT_TRUE(r->requests.empty()) << r->requests.front().message;
+  EXPECT_EQ(exit_code(*r), 0) << summary_text(*r);
+}
+
+}  // namespace
+}  // namespace mrs::session
