@@ -221,8 +221,9 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
       "Serve a live session of a scenario to browsers: the virtual model of the cell in 3-D, "
       "where the operator drags the wireframes of parts and answers the cell's requests, and "
       "watches the robots do it. Paced to the wall clock; prints the address to open (with the "
-      "access token in it). Several browsers are several operators. Ctrl-C ends the session "
-      "once the work in hand is done (twice: at once). The scenario's script is not played.");
+      "access token in it). Several browsers are several operators. Ctrl-C stops the session "
+      "within seconds with its report: the work in hand gets 2 s, then what is not done counts "
+      "as stopped (exit 130; twice: at once, no report). The scenario's script is not played.");
   serve->add_option("scenario", a.scenario,
                     "Scenario file (default: the shipped case study, " + default_scenario() + ")");
   serve
@@ -338,7 +339,8 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
       "part wireframes, plans it across several robots and executes the plan in a physics\n"
       "simulation.\n\n"
       "Exit codes: 0 done; 1 a task cannot be planned at all (or something was lost); 2 bad\n"
-      "input (usage, files); 4 a task waits on an open request to the operator.",
+      "input (usage, files); 4 a task waits on an open request to the operator; 130 stopped\n"
+      "by Ctrl-C before the work in hand was done (the report says what was not finished).",
       "mrs"};
   app.set_version_flag("-V,--version", std::string("mrs ") + std::string(core::version()));
   app.require_subcommand(0, 1);

@@ -3,12 +3,18 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+
+#include <signal.h>
+#include <unistd.h>
 
 #include "command_line.hpp"
 #include "mrs/config/generate.hpp"
@@ -45,6 +51,31 @@ std::optional<mrs::config::Scenario> load(const std::string& given) {
     return std::nullopt;
   }
   return std::move(*scenario);
+}
+
+std::shared_ptr<std::atomic<bool>>& stop_flag() {
+  static auto flag = std::make_shared<std::atomic<bool>>(false);
+  return flag;
+}
+std::atomic<bool>* g_stop = nullptr;  // what the handler may touch (no allocation there)
+
+extern "C" void on_stop_signal(int) {
+  if (g_stop->exchange(true)) std::_Exit(130);  // the second: at once, no report
+  // The first: the blocked read of standard input fails with EINTR (no SA_RESTART), so the
+  // live source ends.
+  static constexpr char kMsg[] =
+      "mrs run: interrupted: the session stops within seconds (Ctrl-C again to stop at once)\n";
+  (void)!::write(2, kMsg, sizeof kMsg - 1);
+}
+
+void install_stop_handler() {
+  g_stop = stop_flag().get();
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
 /// `mrs run --dry-run-alternatives`: every offered plan executed, each from the same state.
@@ -100,6 +131,10 @@ int run(const RunArgs& a) {
   if (live) {
     source.emplace(std::cin);
     o.live = &*source;
+    // Ctrl-C: the input ends (the read is interrupted) and the session stops within seconds,
+    // with its report; a second Ctrl-C ends the process at once.
+    install_stop_handler();
+    o.stop = stop_flag();
     o.output = [output](const nlohmann::json& j) { (*output)(j); };
     o.realtime = !a.unpaced && !a.deterministic;
   }
@@ -158,6 +193,7 @@ int serve(const ServeArgs& a) {
   o.approval = a.approve;
   o.max_attempts = a.max_attempts;
   o.live = &srv;
+  o.stop = so.stop;
   o.world = world;
   if (auto why = connect_drivers(a.robots, *scenario, o); !why.empty()) {
     srv.shutdown();

@@ -742,8 +742,9 @@ void Server::Impl::on_signal() {
     std::_Exit(130);
   }
   spdlog::warn(
-      "serve: interrupted: taking no more operator messages; the session finishes the work in "
-      "hand (Ctrl-C again to stop at once)");
+      "serve: interrupted: taking no more operator messages; the session stops within seconds "
+      "(Ctrl-C again to stop at once, without a report)");
+  if (options.stop) options.stop->store(true);
   close_input();
   signals->async_wait([this](beast::error_code ec, int) {
     if (!ec) on_signal();

@@ -213,9 +213,20 @@ std::map<std::uint64_t, TaskState> Policy::states() const {
 }
 
 bool Policy::idle() const noexcept {
-  return std::none_of(tasks_.begin(), tasks_.end(), [](const auto& kv) {
-    const auto s = kv.second.state;
-    return s == TaskState::kWaiting || s == TaskState::kPlanning || s == TaskState::kExecuting;
+  // A waiting task behind one that waits on the operator (the same objects) waits for the
+  // operator too: nothing the cell does will start it.
+  std::set<std::string> behind;
+  for (const auto& [seq, t] : tasks_) {
+    if (t.state == TaskState::kAwaitingOperator || t.state == TaskState::kAwaitingApproval)
+      behind.insert(t.desc.objects.begin(), t.desc.objects.end());
+  }
+  return std::none_of(tasks_.begin(), tasks_.end(), [&](const auto& kv) {
+    const auto& t = kv.second;
+    if (t.state == TaskState::kWaiting) {
+      return std::none_of(t.desc.objects.begin(), t.desc.objects.end(),
+                          [&](const std::string& o) { return behind.count(o) > 0; });
+    }
+    return t.state == TaskState::kPlanning || t.state == TaskState::kExecuting;
   });
 }
 
@@ -246,7 +257,7 @@ bool Policy::clashes(const planner::Plan& p, const Task& t) const {
                      [&](const auto& x) { return objects_.count(x) > 0; });
 }
 
-Commands Policy::task_deduced(core::TaskDescription t, double /*now_s*/) {
+Commands Policy::task_deduced(core::TaskDescription t, double now_s) {
   Commands out;
   spdlog::info("t={:.1f}s deduced {} of {} (task {})", t.time_s, t.action,
                fmt::join(t.objects, ", "), t.seq);
@@ -256,10 +267,57 @@ Commands Policy::task_deduced(core::TaskDescription t, double /*now_s*/) {
   task.order = next_order_++;
   const auto seq = task.desc.seq;
   auto& stored = tasks_.insert_or_assign(seq, std::move(task)).first->second;
+  // A drag of a part of a task that has not begun executing corrects that task's goal: the
+  // wireframes are its goal, read again when it is planned.
+  if (Task* owner = corrected_by(stored)) {
+    const auto owner_seq = owner->desc.seq;
+    std::string how;
+    switch (owner->state) {
+      case TaskState::kPlanning:
+        owner->goal_changed = true;  // the plan under way is made again
+        how = "its plan under way is made again with it";
+        break;
+      case TaskState::kAwaitingApproval:
+        claim_objects(*owner, -1);
+        close_request(*owner, fmt::format("the goal changed (task {})", seq), now_s, out);
+        owner->proposal.reset();
+        owner->deferred_at = kNever;
+        requeue(*owner);
+        how = "its plan is made again for approval";
+        break;
+      case TaskState::kAwaitingOperator:
+        how = "its request's retry plans with it";
+        break;
+      default:
+        how = "it is planned with it";
+        break;
+    }
+    spdlog::info("task {} corrects the goal of task {}: {}", seq, owner_seq, how);
+    finish(stored, TaskState::kMerged,
+           fmt::format("a correction of task {}'s goal: {}", owner_seq, how), out);
+    notify(tasks_.at(owner_seq), fmt::format("goal corrected by a drag (task {})", seq), out);
+    pump(out);
+    return out;
+  }
   waiting_.push_back(seq);
   notify(stored, "deduced", out);
   pump(out);
   return out;
+}
+
+Policy::Task* Policy::corrected_by(const Task& t) {
+  if (t.desc.objects.empty()) return nullptr;
+  for (auto& [seq, other] : tasks_) {
+    if (seq == t.desc.seq || is_final(other.state) || other.state == TaskState::kExecuting)
+      continue;
+    if (other.remainder) continue;  // its goal holds: what is left is getting clear
+    const auto& mine = other.desc.objects;
+    const bool within = std::all_of(t.desc.objects.begin(), t.desc.objects.end(), [&](auto& o) {
+      return std::find(mine.begin(), mine.end(), o) != mine.end();
+    });
+    if (within) return &other;
+  }
+  return nullptr;
 }
 
 void Policy::requeue(Task& t) {
@@ -334,6 +392,20 @@ bool Policy::described(std::uint64_t seq, core::WorkcellModel& model, double now
   if (it == tasks_.end() || it->second.state != TaskState::kPlanning) return false;
   Task& t = it->second;
   t.robots_taken.clear();
+  // An object of it that a weld made part of a composite before its turn.
+  t.absorbed.clear();
+  t.absorbed_into.clear();
+  for (const auto& o : t.desc.objects) {
+    if (std::any_of(model.objects.begin(), model.objects.end(),
+                    [&](const core::ObjectSpec& x) { return x.id == o; }))
+      continue;
+    for (const auto& x : model.objects) {
+      if (std::find(x.parts.begin(), x.parts.end(), o) != x.parts.end()) {
+        t.absorbed = o;
+        t.absorbed_into = x.id;
+      }
+    }
+  }
   for (auto& r : model.robots) {
     if (robots_.count(r.id)) {
       r.available = false;  // executing another plan
@@ -371,6 +443,16 @@ Commands Policy::plan_ready(core::TaskDescription task, planner::Plan plan, doub
 
 void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Commands& out) {
   claim_objects(t, -1);
+  if (t.goal_changed) {
+    // A drag corrected its goal while this plan was made: made again, from the new goal.
+    t.goal_changed = false;
+    spdlog::info("task {}: its goal changed while it was planned; planning again", t.desc.seq);
+    t.deferred_at = kNever;
+    requeue(t);
+    pump(out);
+    out.push_back(EndPlanningCmd{});
+    return;
+  }
   const bool planned = plan.status == planner::Plan::Status::kPlanned;
   const bool clash = planned && clashes(plan, t);
   if (clash || (!planned && !t.robots_taken.empty())) {
@@ -448,6 +530,14 @@ void Policy::apply(Task& t, planner::Plan plan, double now_s, double wall_s, Com
     r.accepts = {"retry", "robot_available", "cancel"};
     if (r.bypassable) r.accepts.insert(r.accepts.begin() + 2, "bypass");
     open_request(t, std::move(r), now_s, out);
+  } else if (!t.absorbed.empty()) {
+    // Dragged while another task was welding it: that weld overtook the drag.
+    spdlog::info("task {} ({} of {}) is merged: {} is now part of {}", t.desc.seq, t.desc.action,
+                 joined(t.desc.objects), t.absorbed, t.absorbed_into);
+    finish(t, TaskState::kMerged,
+           fmt::format("{} is now part of {}, welded before this drag's turn; drag {} to move it",
+                       t.absorbed, t.absorbed_into, t.absorbed_into),
+           out);
   } else {
     spdlog::warn("{} (task {}) cannot be planned: {}", t.desc.action, t.desc.seq, failure);
     finish(t, TaskState::kFailed, failure, out);

@@ -24,12 +24,15 @@ const char* to_string(TaskState s) noexcept {
       return "cancelled";
     case TaskState::kFailed:
       return "failed";
+    case TaskState::kMerged:
+      return "merged";
   }
   return "?";
 }
 
 bool is_final(TaskState s) noexcept {
-  return s == TaskState::kDone || s == TaskState::kCancelled || s == TaskState::kFailed;
+  return s == TaskState::kDone || s == TaskState::kCancelled || s == TaskState::kFailed ||
+         s == TaskState::kMerged;
 }
 
 const char* to_string(Request::Kind k) noexcept {

@@ -133,6 +133,7 @@ nlohmann::json report_json(const RunResult& r) {
   }
   j["metrics"] = metrics;
   j["events_sent"] = r.events_sent;
+  j["stopped"] = r.stopped;
   const auto b = balance(r);
   j["balance"] = {{"events_in", b.events_in},
                   {"events_refused", r.events_refused},
@@ -144,6 +145,8 @@ nlohmann::json report_json(const RunResult& r) {
                   {"tasks_cancelled", b.tasks_cancelled},
                   {"tasks_needing_operator", b.tasks_needing_operator},
                   {"tasks_failed", b.tasks_failed},
+                  {"tasks_merged", b.tasks_merged},
+                  {"tasks_stopped", b.tasks_stopped},
                   {"tasks_unaccounted", b.tasks_unaccounted},
                   {"requests_opened", b.requests_opened},
                   {"requests_open", b.requests_open}};
@@ -159,6 +162,9 @@ nlohmann::json end_message(const RunResult& r) {
           {"tasks_cancelled", b.tasks_cancelled},
           {"tasks_needing_operator", b.tasks_needing_operator},
           {"tasks_failed", b.tasks_failed},
+          {"tasks_merged", b.tasks_merged},
+          {"tasks_stopped", b.tasks_stopped},
+          {"stopped", r.stopped},
           {"requests_open", b.requests_open},
           {"operator_errors", r.operator_errors}};
 }
@@ -256,11 +262,16 @@ std::string summary_text(const RunResult& r) {
   const auto b = balance(r);
   line(fmt::format(
       "Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} done, {} "
-      "cancelled, {} wait for the operator, {} failed to plan, {} unaccounted.",
+      "cancelled, {} wait for the operator, {} failed to plan{}, {} unaccounted.",
       b.events_in,
       r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
       b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_done,
-      b.tasks_cancelled, b.tasks_needing_operator, b.tasks_failed, b.tasks_unaccounted));
+      b.tasks_cancelled, b.tasks_needing_operator, b.tasks_failed,
+      (b.tasks_merged ? fmt::format(", {} merged into other tasks", b.tasks_merged) : "") +
+          (r.stopped
+               ? fmt::format(", {} stopped unfinished (the session was stopped)", b.tasks_stopped)
+               : ""),
+      b.tasks_unaccounted));
   if (b.requests_opened) {
     line(fmt::format("Operator requests: {} opened, {} still open.", b.requests_opened,
                      b.requests_open));

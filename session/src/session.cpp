@@ -367,10 +367,28 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     }
   }
   wiring->sim.send(sim::RunUntil{std::numeric_limits<double>::infinity()});
-  settle(std::numeric_limits<double>::infinity());
-  // A driver that goes or comes back from now on changes nothing of this session.
-  for (const auto& robot : o.remote_robots) link->attach(robot, {});
-  settle(std::numeric_limits<double>::infinity());
+  if (o.live && o.stop && o.stop->load() && pool) {
+    // Stopped (Ctrl-C): the work in hand gets the grace period, then the runtime stops where
+    // it is; what is not finished is counted as stopped.
+    const auto deadline = std::chrono::steady_clock::now() + o.stop_grace;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (state->idle.load() && waiting_for_drivers->load() == 0 &&
+          pool->wait_idle(std::chrono::milliseconds(0)))
+        break;
+      std::this_thread::sleep_for(5ms);
+    }
+    if (!(state->idle.load() && pool->wait_idle(std::chrono::milliseconds(0)))) {
+      spdlog::warn("stopped: the work in hand was not finished within {} ms", o.stop_grace.count());
+      r.stopped = true;
+      pool->shutdown({false, std::chrono::milliseconds(1000)});
+    }
+  }
+  if (!r.stopped) {
+    settle(std::numeric_limits<double>::infinity());
+    // A driver that goes or comes back from now on changes nothing of this session.
+    for (const auto& robot : o.remote_robots) link->attach(robot, {});
+    settle(std::numeric_limits<double>::infinity());
+  }
 
   // Everything has stopped: collect.
   const auto counts = deduction.accounting();
@@ -445,13 +463,27 @@ Balance balance(const RunResult& r) {
       case TaskState::kFailed:
         ++b.tasks_failed;
         break;
-      default:
-        break;  // still waiting, planning or executing: unaccounted
+      case TaskState::kMerged:
+        ++b.tasks_merged;
+        break;
+      case TaskState::kWaiting:
+        // At the end a waiting task is one behind a task that waits on the operator (Policy::
+        // idle), unless the session was stopped.
+        if (r.stopped) {
+          ++b.tasks_stopped;
+        } else {
+          ++b.tasks_needing_operator;
+        }
+        break;
+      default:  // planning or executing
+        if (r.stopped) ++b.tasks_stopped;
+        break;  // else unaccounted
     }
   }
-  b.tasks_unaccounted = static_cast<std::int64_t>(b.tasks_deduced) -
-                        static_cast<std::int64_t>(b.tasks_done + b.tasks_cancelled +
-                                                  b.tasks_needing_operator + b.tasks_failed);
+  b.tasks_unaccounted =
+      static_cast<std::int64_t>(b.tasks_deduced) -
+      static_cast<std::int64_t>(b.tasks_done + b.tasks_cancelled + b.tasks_needing_operator +
+                                b.tasks_failed + b.tasks_merged + b.tasks_stopped);
   b.requests_opened = r.requests.size();
   b.requests_open = static_cast<std::uint64_t>(
       std::count_if(r.requests.begin(), r.requests.end(), [](const Request& q) { return q.open; }));
@@ -459,6 +491,7 @@ Balance balance(const RunResult& r) {
 }
 
 int exit_code(const RunResult& r) {
+  if (r.stopped) return 130;
   const auto b = balance(r);
   if (b.tasks_failed > 0 || b.tasks_unaccounted != 0 || b.events_unaccounted != 0) return 1;
   if (b.tasks_needing_operator > 0 || b.requests_open > 0) return 4;

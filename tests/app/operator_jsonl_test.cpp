@@ -11,6 +11,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -234,6 +236,25 @@ class Child {
     reaped_ = true;
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
+  void signal(int sig) { ::kill(pid_, sig); }
+  /// The exit code once the process has ended, reading (and dropping) its output meanwhile; -2
+  /// if it is still running after `guard` (a hang: the test fails rather than waits forever).
+  int wait_for(std::chrono::seconds guard) {
+    const auto until = std::chrono::steady_clock::now() + guard;
+    while (std::chrono::steady_clock::now() < until) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        reaped_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      pollfd p{from_, POLLIN, 0};
+      if (::poll(&p, 1, 50) > 0) {
+        char chunk[4096];
+        if (::read(from_, chunk, sizeof chunk) > 0) continue;
+      }
+    }
+    return -2;
+  }
 
  private:
   pid_t pid_ = -1;
@@ -272,6 +293,77 @@ TEST(OperatorJsonlTest, AProgramDrivesALiveSessionOnTheThreadPool) {
                                   [](const json& j) { return j.value("type", "") == "scene"; });
   ASSERT_NE(scene, seen.end());
   EXPECT_EQ((*scene)["ref"], "s");
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in, nullptr, false);
+}
+
+// Ctrl-C in each state ends the process, with its report. The stop gives the work in hand
+// RunOptions::stop_grace (2 s) and then stops where it is; the guard below only catches a hang.
+struct Stopped {
+  int exit_code;
+  json report;
+  double wall_s;
+};
+Stopped interrupt_in(const std::vector<std::string>& lines,
+                     const std::function<bool(const json&)>& state,
+                     const std::vector<std::string>& extra = {}) {
+  const auto report =
+      std::filesystem::temp_directory_path() / ("mrs_stop_" + std::to_string(::getpid()) + ".json");
+  std::vector<std::string> argv{MRS_CLI, "run",      "--operator",   "jsonl",
+                                "-q",    "--report", report.string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  Child mrs(argv);
+  for (const auto& l : lines) mrs.send(l);
+  if (!mrs.until(state)) {
+    ADD_FAILURE() << "the session never got to the state";
+    return {-1, json(), 0};
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  mrs.signal(SIGINT);
+  Stopped out{mrs.wait_for(std::chrono::seconds(60)), json(), 0};
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "ended " << out.wall_s << " s after Ctrl-C, exit " << out.exit_code << "\n";
+  out.report = read_json(report.string());
+  std::filesystem::remove(report);
+  return out;
+}
+
+bool type_is(const json& j, const char* type) { return j.value("type", "") == type; }
+
+TEST(OperatorJsonlTest, CtrlCWhileTheRobotsWeldStopsWithTheReport) {
+  // Paced to the wall clock: the weld takes about 10 s; Ctrl-C once its first step ran.
+  const auto r = interrupt_in(kCaseStudy, [](const json& j) { return type_is(j, "step"); });
+  EXPECT_EQ(r.exit_code, 130);
+  ASSERT_TRUE(r.report.is_object());
+  EXPECT_TRUE(r.report["stopped"].get<bool>());
+  EXPECT_EQ(r.report["balance"]["tasks_stopped"], 1);
+  EXPECT_EQ(r.report["balance"]["tasks_unaccounted"], 0);
+}
+
+TEST(OperatorJsonlTest, CtrlCWithARequestOpenEndsWithTheReport) {
+  // metal_part_2 2.5 cm from aligned: the weld's request opens, and the operator stops.
+  auto lines = kCaseStudy;
+  for (auto& l : lines) {
+    const auto at = l.find("[-0.08,0,0]");
+    if (at != std::string::npos) l.replace(at, 11, "[-0.055,0,0]");
+  }
+  const auto r = interrupt_in(lines, [](const json& j) { return type_is(j, "request_opened"); });
+  EXPECT_EQ(r.exit_code, 4);  // the task waits on the operator: nothing was cut short
+  ASSERT_TRUE(r.report.is_object());
+  EXPECT_FALSE(r.report["stopped"].get<bool>());
+  EXPECT_EQ(r.report["balance"]["tasks_needing_operator"], 1);
+  EXPECT_EQ(r.report["balance"]["requests_open"], 1);
+}
+
+TEST(OperatorJsonlTest, CtrlCWhileAPlanAwaitsApprovalEndsWithTheReport) {
+  const auto r = interrupt_in(
+      kCaseStudy, [](const json& j) { return type_is(j, "request_opened"); }, {"--approve"});
+  EXPECT_EQ(r.exit_code, 4);
+  ASSERT_TRUE(r.report.is_object());
+  EXPECT_EQ(r.report["balance"]["tasks_needing_operator"], 1);
 }
 
 }  // namespace

@@ -155,7 +155,8 @@ TEST(PolicyTest, ADeducedTaskIsPlannedExecutedAndItsCompositeAnnounced) {
 TEST(PolicyTest, TasksOfOneObjectKeepTheirOrderAndPlansApplyInTaskOrder) {
   Policy p(options());
   EXPECT_EQ(all<PlanCmd>(p.task_deduced(task(1, {"a"}, "Move"), 1)).size(), 1u);
-  EXPECT_EQ(all<PlanCmd>(p.task_deduced(task(2, {"a"}, "Move"), 2)).size(), 0u);  // a is taken
+  // a is taken (and {a, d} is not a correction of task 1: d is not its)
+  EXPECT_EQ(all<PlanCmd>(p.task_deduced(task(2, {"a", "d"}, "Move"), 2)).size(), 0u);
   EXPECT_EQ(all<PlanCmd>(p.task_deduced(task(3, {"c"}, "Move"), 3)).size(), 1u);  // c is free
   // Task 3's plan comes first: it waits for task 1's, so the result is the same in any order.
   const auto p3 = planned({step("s1", "r2", StepKind::kGrasp, "c")});
@@ -443,7 +444,8 @@ TEST(PolicyTest, CancelFreesTheObjectsForTheNextTask) {
   Policy p(options());
   (void)p.task_deduced(task(1, {"a", "b"}), 4);
   (void)p.plan_ready(task(1, {"a", "b"}), needs_user("IsAgentAvailable", false), 4, 0);
-  EXPECT_TRUE(all<PlanCmd>(p.task_deduced(task(2, {"a"}, "Move"), 5)).empty());  // behind 1
+  // Not a correction of task 1 (c is not its): a task of its own, behind it.
+  EXPECT_TRUE(all<PlanCmd>(p.task_deduced(task(2, {"a", "c"}, "Move"), 5)).empty());
   auto c = p.command(answer(K::kCancel, 1), 6);
   EXPECT_EQ(p.states().at(1), TaskState::kCancelled);
   ASSERT_EQ(all<PlanCmd>(c).size(), 1u);
@@ -483,6 +485,36 @@ TEST(PolicyTest, ANoPlanWhileRobotsWereTakenWaitsForThemInsteadOfAsking) {
   EXPECT_EQ(x.p.states().at(2), TaskState::kWaiting);
   c = x.p.reports({report(1, x.plan, {"s1", "s2", "s3", "s4", "s5", "s6", "s7"})}, 9);
   ASSERT_EQ(all<PlanCmd>(c).size(), 1u);  // the robots are back: plan it again
+}
+
+}  // namespace
+}  // namespace mrs::session
+
+namespace mrs::session {
+namespace {
+
+// docs/operator-protocol.md, "Wireframes of a task's parts": a drag of a part of a task whose
+// plan is being made corrects it; the plan under way is made again, not executed.
+TEST(PolicyTest, ADragWhileTheTaskIsPlannedMakesThePlanAgain) {
+  Policy p(options());
+  ASSERT_EQ(all<PlanCmd>(p.task_deduced(task(1, {"a", "b"}), 1)).size(), 1u);
+  auto c = p.task_deduced(task(2, {"b"}, "Move_Metal_Part"), 1.5);
+  EXPECT_TRUE(all<PlanCmd>(c).empty());
+  EXPECT_EQ(p.states().at(2), TaskState::kMerged);
+  // The plan made before the drag comes: planned again, not executed.
+  c = p.plan_ready(task(1, {"a", "b"}), weld_plan(), 2, 0);
+  EXPECT_TRUE(all<ExecuteCmd>(c).empty());
+  ASSERT_EQ(all<PlanCmd>(c).size(), 1u);
+  c = p.plan_ready(task(1, {"a", "b"}), weld_plan(), 2.5, 0);
+  EXPECT_EQ(all<ExecuteCmd>(c).size(), 1u);
+}
+
+// An executing task is not corrected: a drag of its part is a task of its own, behind it.
+TEST(PolicyTest, ADragOfAPartOfAnExecutingTaskWaitsBehindIt) {
+  Executing x;
+  auto c = x.p.task_deduced(task(2, {"b"}, "Move_Metal_Part"), 2);
+  EXPECT_TRUE(all<PlanCmd>(c).empty());
+  EXPECT_EQ(x.p.states().at(2), TaskState::kWaiting);
 }
 
 }  // namespace

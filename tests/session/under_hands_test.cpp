@@ -144,3 +144,118 @@ faults:
 
 }  // namespace
 }  // namespace mrs::session
+
+namespace mrs::session {
+namespace {
+
+const std::string kPart2Drag =
+    "event: drag, object: metal_part_2, to: welding_location, offset_m: [-0.08, 0, 0]}";
+
+/// The case study with its script's lines edited (each `from` must occur) and `extra` after it.
+config::Scenario edited_with(const std::vector<std::pair<std::string, std::string>>& edits,
+                             const std::string& extra) {
+  std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  const auto at = text.find(kScriptEnd);
+  text.insert(at + kScriptEnd.size(), extra);
+  auto s = config::parse_scenario(text, "variant.yaml",
+                                  std::string(MRS_SOURCE_DIR) + "/config/scenarios");
+  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
+  return s ? std::move(*s) : config::Scenario{};
+}
+
+const std::string kPallet =
+    "  - {time_s: 60.0, operator: operator_1, event: select, object: "
+    "metal_part_1+metal_part_2}";
+
+/// metal_part_2 dragged again at `t` s to `offset` from the welding location.
+std::string drag_part_2(double t, const std::string& offset) {
+  return fmt::format(
+      "  - {{time_s: {:.1f}, operator: operator_1, event: select, object: metal_part_2}}\n"
+      "  - {{time_s: {:.1f}, operator: operator_1, event: drag, object: metal_part_2, to: "
+      "welding_location, offset_m: {}}}\n"
+      "  - {{time_s: {:.1f}, operator: operator_1, event: release, object: metal_part_2}}\n",
+      t, t + 0.5, offset, t + 1.0);
+}
+
+/// Both tasks done, `merged` drags folded into them, the composite on the pallet, exit 0.
+void expect_welded_and_placed(const RunResult& r, std::uint64_t merged, const std::string& where) {
+  const auto b = balance(r);
+  EXPECT_EQ(b.tasks_done, 2u) << where << "\n" << summary_text(r);
+  EXPECT_EQ(b.tasks_merged, merged) << where;
+  EXPECT_EQ(b.tasks_failed, 0u) << where;
+  EXPECT_EQ(b.tasks_unaccounted, 0) << where;
+  EXPECT_EQ(b.events_unaccounted, 0) << where;
+  EXPECT_EQ(b.requests_open, 0u) << where;
+  bool on_pallet = false;
+  for (const auto& o : r.objects)
+    on_pallet |= o.id == "metal_part_1+metal_part_2" && o.state == "on pallet_top";
+  EXPECT_TRUE(on_pallet) << where;
+  EXPECT_EQ(exit_code(r), 0) << where;
+}
+
+TEST(WireframeRulesTest, ANearMissCorrectedByADragThenRetryWelds) {
+  spdlog::set_level(spdlog::level::warn);
+  // metal_part_2's wireframe 2.5 cm from aligned: the spots do not meet and a request opens.
+  // The operator drags it to the aligned pose (a correction of task 1, not a task of its own)
+  // and answers retry: the weld runs, then the composite goes to the pallet.
+  const auto s =
+      edited_with({{kPart2Drag,
+                    "event: drag, object: metal_part_2, to: welding_location, offset_m: [-0.055, "
+                    "0, 0]}"},
+                   {kPallet, drag_part_2(7.0, "[-0.08, 0, 0]") + kPallet}},
+                  "\n  - {time_s: 9.0, command: retry, request: 1}");
+  for (const bool threads : {false, true}) {
+    const auto r = run_it(s, threads);
+    const auto where = threads ? std::string("threads") : std::string("deterministic");
+    ASSERT_EQ(r.requests.size(), 1u) << where << "\n" << summary_text(r);
+    expect_welded_and_placed(r, 1, where);
+  }
+}
+
+TEST(WireframeRulesTest, ADragWhileThePlanAwaitsApprovalPlansAgainForApproval) {
+  spdlog::set_level(spdlog::level::warn);
+  // The weld's plan waits for approval; the operator moves metal_part_2's wireframe 1 cm along
+  // the seam: the approval request closes, and the plan offered next is made for the new goal.
+  const auto s = edited_with({{kPallet, drag_part_2(5.0, "[-0.08, 0.01, 0]") + kPallet}}, R"(
+  - {time_s: 0.5, command: approval, on: true}
+  - {when_request: 2, command: approve, alternative: 1}
+  - {when_request: 3, command: approve, alternative: 1})");
+  const auto r = run_it(s, false);
+  ASSERT_EQ(r.requests.size(), 3u) << summary_text(r);
+  EXPECT_EQ(r.requests[0].kind, Request::Kind::kApproval);
+  EXPECT_NE(r.requests[0].closed_by.find("the goal changed"), std::string::npos)
+      << r.requests[0].closed_by;
+  expect_welded_and_placed(r, 1, "approval");
+}
+
+TEST(WireframeRulesTest, ADragOfAPartOfTheExecutingWeldIsOvertakenByIt) {
+  spdlog::set_level(spdlog::level::warn);
+  // While the robots weld, the operator drags metal_part_2 elsewhere: a task of its own, behind
+  // the weld; the weld makes the part a composite's, so that drag is merged, not a failure.
+  const auto s = edited_with({{kPallet, drag_part_2(7.0, "[-0.08, 0.05, 0]") + kPallet}}, "");
+  for (const bool threads : {false, true}) {
+    const auto r = run_it(s, threads);
+    expect_welded_and_placed(r, 1, threads ? "threads" : "deterministic");
+  }
+}
+
+TEST(WireframeRulesTest, ADragOfAPartInsideAcompositeIsRejected) {
+  spdlog::set_level(spdlog::level::warn);
+  const auto s = edited_with(
+      {}, "\n" + [] {
+        auto lines = drag_part_2(70.0, "[0, 0, 0]");
+        lines.pop_back();
+        return lines;
+      }());
+  const auto r = run_it(s, false);
+  EXPECT_EQ(r.rejected.size(), 3u) << summary_text(r);
+  expect_welded_and_placed(r, 0, "a part of the composite");
+}
+
+}  // namespace
+}  // namespace mrs::session

@@ -10,6 +10,7 @@
 ///
 /// Asio and Beast stay in server.cpp: this header is plain C++.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -47,9 +48,12 @@ struct ServerOptions {
   std::size_t max_queue_bytes = std::size_t{8} << 20;
   /// WebSocket connections at once; the last 16 are kept for operators (with the token).
   std::size_t max_connections = 256;
-  /// Ctrl-C (SIGINT, SIGTERM): the first ends the operators' input (the session finishes the
-  /// work in hand), the second ends the process at once.
+  /// Ctrl-C (SIGINT, SIGTERM): the first ends the operators' input and sets `stop` (the session
+  /// gets a few seconds to finish the work in hand, then stops where it is: RunOptions::stop),
+  /// the second ends the process at once.
   bool handle_signals = false;
+  /// Set by the first Ctrl-C when `handle_signals`; give it to the session's RunOptions::stop.
+  std::shared_ptr<std::atomic<bool>> stop = std::make_shared<std::atomic<bool>>(false);
 };
 
 /// What the server has seen, for the report and `/metrics`.

@@ -41,6 +41,10 @@ enum class TaskState {
   kDone,              ///< executed: its goal holds
   kCancelled,         ///< the operator cancelled it (or rejected its plan)
   kFailed,            ///< it cannot be planned at all (no pattern for it, no such object)
+  /// A drag that corrected another task's goal (its objects are that task's, which had not yet
+  /// begun executing), or whose object another task welded into a composite before its turn:
+  /// folded into that task (docs/operator-protocol.md, "Wireframes of a task's parts").
+  kMerged,
 };
 [[nodiscard]] const char* to_string(TaskState s) noexcept;
 [[nodiscard]] bool is_final(TaskState s) noexcept;
@@ -267,6 +271,10 @@ class Policy {
     std::uint64_t generation = 0;
     std::uint64_t deferred_at = kNever;
     std::vector<std::string> robots_taken;
+    /// Its goal changed while its plan was being made: the plan is made again when it comes.
+    bool goal_changed = false;
+    /// An object of it that is now part of a composite (seen when it was described), and which.
+    std::string absorbed, absorbed_into;
     double described_at_s = 0;
     bool approved = false;  // the plan in hand was approved (replanned after a clash)
   };
@@ -282,6 +290,9 @@ class Policy {
   void open_request(Task& t, Request r, double now_s, Commands& out);
   void close_request(Task& t, const std::string& how, double now_s, Commands& out);
   void finish(Task& t, TaskState s, std::string detail, Commands& out);
+  /// The task whose goal a newly deduced `t` corrects: one not yet executing whose objects
+  /// include all of `t`'s (docs/operator-protocol.md); nullptr if none.
+  Task* corrected_by(const Task& t);
   void notify(const Task& t, std::string detail, Commands& out) const;
   void retry(Task& t, std::string why, Commands& out);
   CommandReply check(const core::OperatorCommand& c, Request** req);

@@ -7,6 +7,7 @@
 /// `mrs run` is a session (docs/architecture.md section 2).
 
 #include <Eigen/Core>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -99,6 +100,11 @@ struct RunOptions {
   std::chrono::milliseconds driver_wait{30'000};
   /// Task seq -> rank: that task's first plan executes its rank-N plan (`dry_run_alternatives`).
   std::map<std::uint64_t, int> execute_rank;
+  /// Set (e.g. on Ctrl-C) to end a live session soon: once the live source has ended, the work
+  /// in hand gets `stop_grace` of wall time to finish, then the session stops where it is and
+  /// the tasks not finished count as stopped (`RunResult::stopped`).
+  std::shared_ptr<const std::atomic<bool>> stop;
+  std::chrono::milliseconds stop_grace{2000};
 };
 
 struct ObjectState {
@@ -113,6 +119,9 @@ struct RunResult {
   std::string file;
   std::uint64_t seed = 0;
   std::string runtime;  ///< "deterministic" or "threads"
+  /// The session was stopped (RunOptions::stop) before the work in hand was done: the tasks not
+  /// finished count as stopped, and the exit code is 130.
+  bool stopped = false;
   /// The robots driven by drivers elsewhere (RunOptions::remote_robots), and over what:
   /// "dds" or "memory"; empty: every robot moved in the simulation.
   std::vector<std::string> remote_robots;
@@ -155,13 +164,18 @@ struct Balance {
   std::int64_t events_unaccounted = 0;
   std::uint64_t tasks_deduced = 0, tasks_done = 0, tasks_cancelled = 0, tasks_needing_operator = 0,
                 tasks_failed = 0;
+  /// Drags folded into another task: corrections of its goal, or overtaken by its weld.
+  std::uint64_t tasks_merged = 0;
+  /// Tasks not finished when the session was stopped (Ctrl-C; `RunResult::stopped`).
+  std::uint64_t tasks_stopped = 0;
   std::int64_t tasks_unaccounted = 0;
   std::uint64_t requests_opened = 0, requests_open = 0;
 };
 [[nodiscard]] Balance balance(const RunResult& r);
 
-/// What `mrs run` exits with: 1 if a task failed (it cannot be planned at all), else 4 if a
-/// task waits on the operator (an open request), else 0.
+/// What `mrs run` exits with: 130 if the session was stopped before its work was done, else 1
+/// if a task failed (it cannot be planned at all), else 4 if a task waits on the operator (an
+/// open request), else 0.
 [[nodiscard]] int exit_code(const RunResult& r);
 
 /// Runs the session to the end: the script's last event (or the live source's end), then the
