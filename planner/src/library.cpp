@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 namespace mrs::planner {
 namespace {
@@ -807,8 +808,18 @@ std::vector<std::string> Library::function_names() const {
 const Library& Library::standard() {
   static const Library lib = [] {
     Library l;
+    // Constraints an answer of the operator can make hold: a robot made available again, or
+    // the cell changed by hand (an object moved, a wireframe dragged where it belongs).
+    const std::set<std::string> by_robot{"IsAgentAvailable"};
+    const std::set<std::string> by_hand{"IsActualPositionBlocked", "IsGoalPositionBlocked",
+                                        "IsObjectMovable",         "IsPallet_InPosition",
+                                        "IsPalletBlocked",         "Aligned",
+                                        "Object1Object2_Matching"};
     auto c = [&](std::string name, std::vector<std::string> params, std::string doc, auto fn) {
-      l.add(ConstraintDef{std::move(name), std::move(params), std::move(doc), fn});
+      ConstraintDef d{std::move(name), std::move(params), std::move(doc), fn};
+      if (by_robot.count(d.name)) d.fix = ConstraintDef::Fix::kRobotAvailable;
+      if (by_hand.count(d.name)) d.fix = ConstraintDef::Fix::kByHand;
+      l.add(std::move(d));
     };
     // Unary (thesis 5.3-5.5)
     c("IsAgentAvailable", {"robot"}, "the robot is available and not reserved by a pattern above",

@@ -741,23 +741,46 @@ class Frame {
     std::string var = outer >= 0 ? p_.variables[static_cast<std::size_t>(outer)].name : "";
     // The constraint that decided: of the checks that rejected each candidate, the one that
     // got furthest through the pattern (the last in order); ties go to the later candidate.
+    // But a check the operator's answer can fix leads: a robot marked unavailable, then a
+    // change by hand, then a bypassable constraint, before what no answer fixes (reach).
     const ConstraintUse* decided = &c;
+    std::size_t lead = 0;  // the candidate whose reason comes first
+    bool fixable = false;
     if (outer >= 0) {
-      std::size_t furthest = 0;
+      const auto rank = [](const ConstraintUse& u) {
+        if (u.def && u.def->fix == ConstraintDef::Fix::kRobotAvailable) return 0;
+        if (u.def && u.def->fix == ConstraintDef::Fix::kByHand) return 1;
+        return u.bypassable ? 2 : 3;
+      };
+      std::size_t best = 0;
       bool any = false;
-      for (const auto by : rejected_by_[static_cast<std::size_t>(outer)]) {
-        if (!any || by >= furthest) furthest = by, any = true;
+      const auto& by_of = rejected_by_[static_cast<std::size_t>(outer)];
+      for (std::size_t k = 0; k < by_of.size(); ++k) {
+        const auto by = by_of[k];
+        if (by >= p_.constraints.size()) continue;
+        const auto& u = p_.constraints[by];
+        if (!any || rank(u) < rank(p_.constraints[best]) ||
+            (rank(u) == rank(p_.constraints[best]) && by >= best)) {
+          best = by;
+          lead = k;
+          any = true;
+        }
       }
-      if (any && furthest < p_.constraints.size()) decided = &p_.constraints[furthest];
+      if (any) decided = &p_.constraints[best];
+      fixable = rank(*decided) < 3;
     }
     std::string msg =
-        decided == &c ? p_.name + " finds no value of " + var + " for which " + c.name + " holds"
-                      : p_.name + " finds no value of " + var +
-                            " that passes every check; the furthest any got: " + decided->name;
+        decided == &c
+            ? p_.name + " finds no value of " + var + " for which " + c.name + " holds"
+            : p_.name + " finds no value of " + var + " that passes every check; " +
+                  (fixable ? "what an answer can fix: " : "the furthest any got: ") + decided->name;
     if (outer >= 0) {
       msg += ": ";
       const auto& rej = rejected_[static_cast<std::size_t>(outer)];
-      for (std::size_t i = 0; i < rej.size(); ++i) msg += (i ? "; " : "") + rej[i];
+      if (lead < rej.size()) msg += rej[lead];
+      for (std::size_t i = 0; i < rej.size(); ++i) {
+        if (i != lead) msg += (msg.back() == ' ' ? "" : "; ") + rej[i];
+      }
     }
     auto objects = check.objects;
     if (outer >= 0) {

@@ -223,3 +223,31 @@ TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
 
 }  // namespace
 }  // namespace mrs::session
+
+namespace mrs::session {
+namespace {
+
+TEST(GeneratedCellTest, ARequestLeadsWithTheCauseTheOperatorCanFix) {
+  // Two stations; station 2's welder robot_6 is marked unavailable. Its weld has two welders to
+  // choose from: robot_6 (unavailable: robot_available fixes it) and robot_3 (out of reach of
+  // station 2: nothing fixes it). The request leads with robot_6 and acts on IsAgentAvailable.
+  auto s = load(two_stations());
+  for (auto& r : s.model.robots) {
+    if (r.id == "robot_6") r.available = false;
+  }
+  RunOptions o;
+  o.deterministic = true;
+  auto r = run(s, o);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_FALSE(r->requests.empty()) << summary_text(*r);
+  const auto& q = r->requests.front();
+  EXPECT_EQ(q.constraint, "IsAgentAvailable") << q.message;
+  const auto colon = q.message.find(": ");
+  ASSERT_NE(colon, std::string::npos) << q.message;
+  EXPECT_EQ(q.message.substr(colon + 2, 8), "robot_6:") << q.message;
+  EXPECT_LT(q.message.find("robot_6 is marked unavailable"), q.message.find("robot_3"))
+      << q.message;
+}
+
+}  // namespace
+}  // namespace mrs::session

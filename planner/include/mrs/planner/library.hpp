@@ -58,6 +58,10 @@ struct ConstraintDef {
   std::vector<std::string> params;  ///< names, for documentation and arity
   std::string doc;
   std::function<Check(const Args&, const EvalContext&)> check;
+  /// What the operator can do when it does not hold, best first in a request
+  /// (docs/patterns.md, "Requests lead with what the operator can fix").
+  enum class Fix { kRobotAvailable, kByHand, kNone };
+  Fix fix = Fix::kNone;
 };
 
 /// A utility function for variable values and rule bindings: one value, or (`set`) a candidate
