@@ -524,6 +524,13 @@ core::Result<std::vector<DispatchRule>, core::Diagnostics> read_dispatch(const s
         rule.kind = r.text(d, "kind", false);
         rule.destination = r.text(d, "destination", false);
         rule.pattern = r.text(d, "pattern");
+        {
+          const auto at = d["pattern"] ? d["pattern"] : d;
+          if (!at.Mark().is_null()) {
+            rule.line = at.Mark().line + 1;
+            rule.column = at.Mark().column + 1;
+          }
+        }
         if (const auto b = d["bind"]; b && b.IsMap()) {
           for (const auto& kv : b) {
             if (!kv.second.IsScalar()) {
@@ -634,7 +641,7 @@ core::Result<PatternSet, core::Diagnostics> PatternSet::parse(
     for (const auto& rule : *dispatch) {
       std::vector<std::string> names;
       for (const auto& [n, e] : rule.bind) names.push_back(n);
-      check_target(dispatch_text.first, nullptr, 0, 0, rule.pattern, names);
+      check_target(dispatch_text.first, nullptr, rule.line, rule.column, rule.pattern, names);
     }
     set.dispatch_ = std::move(*dispatch);
   }

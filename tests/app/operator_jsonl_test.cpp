@@ -237,6 +237,18 @@ class Child {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   void signal(int sig) { ::kill(pid_, sig); }
+  /// Reads output until a line containing `text` (true), or the output ends (false).
+  bool until_text(const std::string& text) {
+    for (;;) {
+      if (buf_.find(text) != std::string::npos) return true;
+      pollfd p{from_, POLLIN, 0};
+      if (::poll(&p, 1, 300'000) <= 0) return false;
+      char chunk[4096];
+      const auto n = ::read(from_, chunk, sizeof chunk);
+      if (n <= 0) return false;
+      buf_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
   /// The exit code once the process has ended, reading (and dropping) its output meanwhile; -2
   /// if it is still running after `guard` (a hang: the test fails rather than waits forever).
   int wait_for(std::chrono::seconds guard) {
@@ -364,6 +376,21 @@ TEST(OperatorJsonlTest, CtrlCWhileAPlanAwaitsApprovalEndsWithTheReport) {
   EXPECT_EQ(r.exit_code, 4);
   ASSERT_TRUE(r.report.is_object());
   EXPECT_EQ(r.report["balance"]["tasks_needing_operator"], 1);
+}
+
+TEST(OperatorJsonlTest, CtrlCEndsMrsServeWithItsReport) {
+  // A forked `mrs serve` on a free loopback port; once it prints its address, Ctrl-C.
+  const auto report = std::filesystem::temp_directory_path() /
+                      ("mrs_serve_stop_" + std::to_string(::getpid()) + ".json");
+  Child serve({MRS_CLI, "serve", "--listen", "127.0.0.1:0", "-q", "--report", report.string()});
+  ASSERT_TRUE(serve.until_text("Open this address"));
+  serve.signal(SIGINT);
+  EXPECT_EQ(serve.wait_for(std::chrono::seconds(60)), 0);  // nothing was under way
+  const auto j = read_json(report.string());
+  ASSERT_TRUE(j.is_object()) << "no report at " << report;
+  EXPECT_FALSE(j["stopped"].get<bool>());
+  EXPECT_TRUE(j.contains("serve"));
+  std::filesystem::remove(report);
 }
 
 }  // namespace

@@ -140,6 +140,14 @@ TEST(PatternLoaderTest, InvocationsAreCheckedAgainstTheInvokedPattern) {
   const auto all = bad_input.error().to_string();
   EXPECT_NE(all.find("pattern move_object has no input '?thing'"), std::string::npos) << all;
   EXPECT_NE(all.find("pattern move_object needs input '?object'"), std::string::npos) << all;
+
+  // A dispatch rule naming a pattern that is not loaded (a reload that broke a pattern file):
+  // the diagnostic has the rule's line and column.
+  auto missing = parse_one(*core::read_text_file(shipped("move_object.yaml")),
+                           "dispatch:\n  - task: Weld_Metal_Part\n    pattern: weld_objects\n");
+  ASSERT_FALSE(missing);
+  const auto text2 = missing.error().to_string();
+  EXPECT_NE(text2.find(":3:14: no pattern 'weld_objects' is loaded"), std::string::npos) << text2;
 }
 
 TEST(PatternLoaderTest, AFlowListOfVariablesGetsAHint) {

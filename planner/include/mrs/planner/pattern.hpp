@@ -105,6 +105,7 @@ struct DispatchRule {
   std::string destination;  ///< a location kind the goal lies in; "" for any
   std::string pattern;
   std::vector<std::pair<std::string, Expr>> bind;
+  int line = 0, column = 0;  ///< where its `pattern` is in dispatch.yaml (from 1)
 };
 
 /// Patterns by name and the dispatch table; references between them are checked on load.
