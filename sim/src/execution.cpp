@@ -363,6 +363,9 @@ void SimulationActor::completed(const std::string& robot) {
 
 void SimulationActor::on(Advance) {
   const bool bounded = std::isfinite(horizon_);
+  // Paced: a new origin is taken before the turn's steps, so that they wait their share of
+  // the wall clock too (taken after, each new origin let one turn run ahead).
+  if (options_.realtime && !pace_origin_) pace_origin_ = std::pair{now(), world_->time_s()};
   // Paced, a turn is at most a 60th of a second of the wall clock: the world is published
   // (and seen moving) at 60 Hz or more.
   const int steps = options_.realtime
@@ -381,9 +384,10 @@ void SimulationActor::on(Advance) {
     if (stop) {
       advancing_ = false;
       wait_for_drivers(false);
-      // Paused at a horizon, the clock keeps its origin: simulated time keeps tracking the wall
-      // clock across the pause (it catches up after it) instead of drifting behind.
-      if (!bounded) pace_origin_.reset();
+      // Paused at a horizon, or while robots are under way (the executive reading an outcome,
+      // a plan being made), the clock keeps its origin: simulated time keeps tracking the wall
+      // clock across the pause (it catches up after it).
+      if (!bounded && active_.empty()) pace_origin_.reset();
       publish();
       return;
     }

@@ -101,7 +101,9 @@ TEST(DryRunTest, EveryOfferedPlanOfGeneratedCellsOfTenRobotsExecutes) {
 }
 
 TEST(DryRunTest, EveryOfferedPlanOfGeneratedCellsOfThirtyRobotsExecutesRankByRank) {
-  for (std::uint64_t seed = 1; seed <= 5; ++seed)
+  // Seeds 1 and 2: each run of a 30-robot cell is a minute of its physics, about 30 s per
+  // seed under the sanitizers (PlanValidationTest validates the plans of seeds 1-5).
+  for (std::uint64_t seed = 1; seed <= 2; ++seed)
     dry_run(generated(30, seed), fmt::format("30 robots seed {}", seed), true);
 }
 
