@@ -103,10 +103,7 @@ bool Effect::needs(int object) const {
   return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) != touch.needs_at.end();
 }
 
-namespace {
-
-/// The index of step `id` ("s<n>") or npos.
-std::size_t index_of(const std::string& id) {
+std::size_t step_index(const std::string& id) {
   std::size_t n = 0;
   if (id.size() < 2 || id[0] != 's') return std::string::npos;
   const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
@@ -114,14 +111,12 @@ std::size_t index_of(const std::string& id) {
   return n - 1;
 }
 
-}  // namespace
-
 bool precedes(std::size_t i, const std::vector<std::string>& after, std::size_t n,
               const std::function<const std::vector<std::string>&(std::size_t)>& after_of,
               std::vector<char>& seen) {
   seen.assign(n, 0);
   std::vector<std::size_t> todo;
-  for (const auto& a : after) todo.push_back(index_of(a));
+  for (const auto& a : after) todo.push_back(step_index(a));
   while (!todo.empty()) {
     const std::size_t j = todo.back();
     todo.pop_back();
@@ -129,7 +124,7 @@ bool precedes(std::size_t i, const std::vector<std::string>& after, std::size_t 
     if (j == i) return true;
     seen[j] = 1;
     if (j < i) continue;  // steps wait only for steps before them
-    for (const auto& a : after_of(j)) todo.push_back(index_of(a));
+    for (const auto& a : after_of(j)) todo.push_back(step_index(a));
   }
   return false;
 }

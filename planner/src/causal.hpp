@@ -66,6 +66,9 @@ using Effects = std::vector<std::shared_ptr<const Effect>>;
 void waits(const Effects& effects, const Projection& world, const PlanStep& s, const Touch& t,
            const std::function<void(std::size_t)>& wait);
 
+/// The index of step `id` ("s<n>", numbered from 1 in order), or npos.
+[[nodiscard]] std::size_t step_index(const std::string& id);
+
 /// Whether step `i` comes before any step that waits for `after` (directly or not); `after_of`
 /// gives the wait list of steps 0..n-1 (steps wait only for steps before them). `seen`: scratch.
 [[nodiscard]] bool precedes(

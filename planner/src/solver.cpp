@@ -93,14 +93,7 @@ struct Run {
   EvalContext ctx() const { return EvalContext{tr.world, kin, task, explain}; }
 };
 
-/// The index of step `id` ("s<n>", numbered from 1 in emission order) in the trace, or npos.
-std::size_t step_index(const std::string& id) {
-  std::size_t n = 0;
-  if (id.size() < 2 || id[0] != 's') return std::string::npos;
-  const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
-  if (ec != std::errc() || end != id.data() + id.size() || n == 0) return std::string::npos;
-  return n - 1;
-}
+using causal::step_index;
 
 /// Steps of the children ranges that nothing else in their range waits for.
 std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& ranges,
