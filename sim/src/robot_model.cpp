@@ -375,6 +375,11 @@ std::vector<RobotModel::Segment> RobotModel::segments() const {
 
 bool RobotModel::can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
                                  double tolerance_m) const {
+  // Outside the reach bounds no configuration puts the tool there (a proof, and the common
+  // answer for the far robots of a large cell).
+  const double d = (point - impl_->bounds.centre).norm();
+  if (d > impl_->bounds.outer_m + tolerance_m || d < impl_->bounds.inner_m - tolerance_m)
+    return false;
   // Position only: the LMA solver with no weight on orientation.
   Eigen::Matrix<double, 6, 1> weights;
   weights << 1, 1, 1, 0, 0, 0;

@@ -81,6 +81,7 @@ struct Workcell::Impl {
     Eigen::VectorXd q;
     std::optional<std::string> holding;
     bool moved = true;  // its arm was placed since the last collide()
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  // world frame, set by place_arm
     Eigen::Isometry3d held_relative = Eigen::Isometry3d::Identity();  // tool^-1 * object
   };
 
@@ -108,6 +109,7 @@ struct Workcell::Impl {
   void place_arm(Robot& r) {
     r.moved = true;
     const auto frames = r.model->segment_frames(r.q);
+    r.tool = r.base * frames.back();  // the whole chain: RobotModel::forward(q)
     for (auto& l : r.links) {
       const Eigen::Vector3d a =
           (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
@@ -141,13 +143,14 @@ struct Workcell::Impl {
   }
   const Robot& robot(const std::string& id) const { return const_cast<Impl*>(this)->robot(id); }
 
-  Eigen::Isometry3d tool(const Robot& r) const { return r.base * r.model->forward(r.q); }
+  static const Eigen::Isometry3d& tool(const Robot& r) { return r.tool; }
 
   // Held objects are kinematic: they go exactly where the tool takes them.
+  void follow_tool(const Robot& r) {
+    if (r.holding) set_pose(objects.at(*r.holding).body, tool(r) * r.held_relative);
+  }
   void follow_tools() {
-    for (auto& [id, r] : robots) {
-      if (r.holding) set_pose(objects.at(*r.holding).body, tool(r) * r.held_relative);
-    }
+    for (const auto& [id, r] : robots) follow_tool(r);
   }
 
   bool holds(const std::string& robot, const std::string& object) const {
@@ -557,7 +560,7 @@ void Workcell::set_joints(const std::string& robot, const Eigen::VectorXd& q) {
   if (q.size() != r.q.size()) throw std::invalid_argument("joint vector of the wrong size");
   r.q = q;
   impl_->place_arm(r);
-  impl_->follow_tools();
+  impl_->follow_tool(r);
 }
 
 const Eigen::VectorXd& Workcell::joints(const std::string& robot) const {

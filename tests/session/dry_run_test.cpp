@@ -100,12 +100,14 @@ TEST(DryRunTest, EveryOfferedPlanOfGeneratedCellsOfTenRobotsExecutes) {
     dry_run(generated(10, seed), fmt::format("10 robots seed {}", seed));
 }
 
-TEST(DryRunTest, EveryOfferedPlanOfGeneratedCellsOfThirtyRobotsExecutesRankByRank) {
-  // Seeds 1 and 2: each run of a 30-robot cell is a minute of its physics, about 30 s per
-  // seed under the sanitizers (PlanValidationTest validates the plans of seeds 1-5).
-  for (std::uint64_t seed = 1; seed <= 2; ++seed)
-    dry_run(generated(30, seed), fmt::format("30 robots seed {}", seed), true);
+// One test per seed: ctest spreads them over the cores.
+class ThirtyRobotDryRunTest : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(ThirtyRobotDryRunTest, EveryOfferedPlanExecutesRankByRank) {
+  dry_run(generated(30, GetParam()), fmt::format("30 robots seed {}", GetParam()), true);
 }
+
+INSTANTIATE_TEST_SUITE_P(Seeds, ThirtyRobotDryRunTest, ::testing::Values(1, 2, 3, 4, 5));
 
 TEST(DryRunTest, WithoutParking2TheFirstPlanExecutesAtTheFirstAttempt) {
   RunOptions o;
