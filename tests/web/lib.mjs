@@ -185,6 +185,8 @@ export async function browserTest(name, scenario, extra, body) {
     await page.goto(url);
     await waitFor(page, 'the scene',
       () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
+    // Two frames drawn: the camera has taken its place, and what is on screen is where it is.
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     const after = await body(page, a.out);
     assert(errors.length === 0, `the page threw: ${errors.join('; ')}`);
     await browser.close();

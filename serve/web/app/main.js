@@ -304,7 +304,7 @@ function answers(r) {
   const act = (m) => () => send(m);
   const disabled = !model.canAct;
   for (const a of r.accepts) {
-    if (a === 'retry') buttons.push(el('button', { disabled, onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
+    if (a === 'retry') buttons.push(el('button', { disabled, 'data-answer': 'retry', onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
     if (a === 'robot_available') {
       // Offer the robots that are out (and, failing that, those the request names).
       const out = [...view.robots].filter(([, q]) => !q.available).map(([id]) => id);
@@ -346,27 +346,34 @@ function renderRequests() {
   const bubbles = $('bubbles');
   bubbles.replaceChildren();
   for (const r of model.requests.values()) {
-    const b = requestCard(r, 'bubble');
-    b.dataset.anchor = requestAnchor(r) || '';
-    bubbles.append(b);
+    bubbles.append(requestCard(r, 'bubble'));
   }
   placeBubbles();
 }
 
-/// Where a request is shown in the view: the location the task's objects are (wireframes)
-/// at, else the first object.
-function requestAnchor(r) {
-  return r.objects.find((o) => view.objects.has(o)) || null;
-}
-
+/// Where a request is shown in the view: above the wireframes of the objects it concerns, never
+/// over them (the operator may have to drag one of them again), or below them when there is no
+/// room above.
 function placeBubbles() {
+  const view3d = $('view').getBoundingClientRect();
   for (const b of $('bubbles').children) {
-    const id = b.dataset.anchor;
-    const c = id ? view.objectCentre(id) : null;
-    const s = c ? view.screenOf([c[0], c[1], c[2] + 0.12]) : null;
-    const r = $('view').getBoundingClientRect();
-    b.style.left = `${(s ? s.x - r.left : r.width / 2)}px`;
-    b.style.top = `${(s ? s.y - r.top : 120)}px`;
+    const r = model.requests.get(Number(b.dataset.request));
+    let around = null;
+    for (const id of (r ? r.objects : [])) {
+      for (const which of ['wire', 'solid']) {
+        const s = view.objects.has(id) ? view.screenBox(id, which) : null;
+        if (!s) continue;
+        around = around ? { minX: Math.min(around.minX, s.minX), maxX: Math.max(around.maxX, s.maxX), minY: Math.min(around.minY, s.minY), maxY: Math.max(around.maxY, s.maxY) } : s;
+        if (which === 'wire') break;  // the solid only for an object with no wireframe on screen
+      }
+    }
+    const gap = 12;
+    const x = around ? (around.minX + around.maxX) / 2 - view3d.left : view3d.width / 2;
+    const above = around ? around.minY - view3d.top - gap : 120;
+    const room = above - b.offsetHeight >= 0;
+    b.style.left = `${Math.min(Math.max(x, b.offsetWidth / 2), view3d.width - b.offsetWidth / 2)}px`;
+    b.style.top = `${room || !around ? above : around.maxY - view3d.top + gap}px`;
+    b.style.transform = room || !around ? 'translate(-50%, -100%)' : 'translate(-50%, 0)';
   }
 }
 

@@ -195,6 +195,29 @@ export class CellView {
     return { x: r.left + (v.x + 1) / 2 * r.width, y: r.top + (1 - v.y) / 2 * r.height };
   }
 
+  /// The screen rectangle of an object's box (its wireframe's or its solid's), or null when it
+  /// is behind the camera.
+  screenBox(id, which = 'wire') {
+    const entry = this.objects.get(id);
+    if (!entry) return null;
+    entry[which].updateMatrix();
+    const [cx, cy, cz] = entry.box.center;
+    const [sx, sy, sz] = entry.box.size_m;
+    let box = null;
+    for (const dx of [-0.5, 0.5]) {
+      for (const dy of [-0.5, 0.5]) {
+        for (const dz of [-0.5, 0.5]) {
+          const w = new THREE.Vector3(cx + dx * sx, cy + dy * sy, cz + dz * sz).applyMatrix4(entry[which].matrix);
+          const p = this.screenOf([w.x, w.y, w.z]);
+          if (!p) return null;
+          box = box ? { minX: Math.min(box.minX, p.x), maxX: Math.max(box.maxX, p.x), minY: Math.min(box.minY, p.y), maxY: Math.max(box.maxY, p.y) }
+            : { minX: p.x, maxX: p.x, minY: p.y, maxY: p.y };
+        }
+      }
+    }
+    return box;
+  }
+
   objectCentre(id, which = 'wire') {
     const entry = this.objects.get(id);
     if (!entry) return null;
@@ -325,14 +348,24 @@ export class CellView {
 
   // ---- the operator's hand: mouse (and XR controllers, through the same three calls)
 
-  /// Which object's wireframe a ray meets first, if any.
+  /// Which object's wireframe a ray is aimed at, if any: of the wireframes it meets, the one
+  /// whose centre is nearest the ray in angle (what the hand points at), not the first met: a
+  /// part dropped where an obstacle stands is taken by pressing on its centre.
   pickRay(ray) {
     // The poses of the last frames may not have been rendered yet (a busy machine).
     this.root.updateMatrixWorld(true);
     this.raycaster.ray.copy(ray);
     const picks = [...this.objects.values()].map((e) => e.pick);
-    const hit = this.raycaster.intersectObjects(picks, false)[0];
-    return hit ? { id: hit.object.userData.object, point: hit.point } : null;
+    let best = null;
+    for (const hit of this.raycaster.intersectObjects(picks, false)) {
+      const id = hit.object.userData.object;
+      const entry = this.objects.get(id);
+      const centre = new THREE.Vector3(...entry.box.center).applyMatrix4(entry.wire.matrixWorld);
+      const along = centre.clone().sub(ray.origin).dot(ray.direction);
+      const angle = Math.atan2(ray.distanceToPoint(centre), Math.max(along, 1e-6));
+      if (!best || angle < best.angle) best = { id, point: hit.point, angle };
+    }
+    return best ? { id: best.id, point: best.point } : null;
   }
 
   /// Where a ray puts a dragged wireframe's box centre: on a location's floor when it meets one

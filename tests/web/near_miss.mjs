@@ -1,0 +1,61 @@
+// A near miss corrected in the browser: metal_part_2's wireframe dropped 2.5 cm from the pose
+// where its welding spot meets metal_part_1's. The weld cannot be planned and a request opens;
+// the operator drags metal_part_2 again to the aligned pose (a correction of the weld's task,
+// not a task of its own), clicks Retry, and the weld runs; the composite is dragged to the
+// pallet and ends there. Ctrl-C: exit 0, and the report accounts for every task and event.
+
+import { join } from 'node:path';
+import { readFileSync } from 'node:fs';
+import { SOURCE, args, assert, browserTest, dragTo, waitFor, waitTaskDone } from './lib.mjs';
+
+const report = join(args().out, 'near-miss-report.json');
+const composite = 'metal_part_1+metal_part_2';
+await browserTest('a near miss corrected by a drag, then Retry',
+  join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'), ['--speed', '2', '--report', report],
+  async (page, out) => {
+  await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
+  // 2.5 cm short of the aligned pose (-0.08).
+  await dragTo(page, 'metal_part_2', 'welding_location', [-0.105, 0]);
+  await waitFor(page, 'a request', () => document.querySelector('#bubbles .bubble'));
+  const request = await page.evaluate(() => {
+    const r = [...window.mrs.model.requests.values()][0];
+    return { id: r.id, kind: r.kind, message: r.message, accepts: r.accepts, objects: r.objects };
+  });
+  assert(request.accepts.includes('retry'), `the request accepts retry: ${JSON.stringify(request)}`);
+  assert(/do not meet/.test(request.message), `the request says the welding spots do not meet: ${JSON.stringify(request)}`);
+  await page.screenshot({ path: join(out, 'near-miss-request.png') });
+
+  // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.
+  await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
+  await waitFor(page, 'the drag to be merged into the weld\'s task',
+    () => [...window.mrs.model.tasks.values()].some((t) => t.state === 'merged'));
+  const tasks = await page.evaluate(() => [...window.mrs.model.tasks.values()]
+    .map((t) => ({ action: t.action, state: t.state, objects: t.objects })));
+  assert(!tasks.some((t) => t.action !== 'Weld_Metal_Part' && t.state !== 'merged'),
+    `the drag is no task of its own: ${JSON.stringify(tasks)}`);
+  assert(await page.evaluate(() => window.mrs.model.requests.size) === 1, 'the request is still open');
+
+  await page.locator('#bubbles .bubble button[data-answer="retry"]').click();
+  await waitFor(page, 'the request to close', () => window.mrs.model.requests.size === 0);
+  await waitTaskDone(page, 'Weld_Metal_Part');
+  await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);
+  await page.screenshot({ path: join(out, 'near-miss-welded.png') });
+
+  await dragTo(page, composite, 'pallet_top');
+  await waitTaskDone(page, 'Move_Metal_Part');
+  await waitFor(page, 'the solid on the pallet', (id) => {
+    const c = window.mrs.view.objectCentre(id, 'solid');
+    return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
+  }, composite);
+  await page.screenshot({ path: join(out, 'near-miss-on-pallet.png') });
+  return () => {
+    const r = JSON.parse(readFileSync(report, 'utf8'));
+    const b = r.balance;
+    const final = r.execution.objects[composite];
+    assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
+    assert(b.tasks_done === 2 && b.tasks_failed === 0 && b.tasks_merged === 1,
+      `two tasks done, none failed, the correction merged: ${JSON.stringify(b)}`);
+    assert(b.tasks_unaccounted === 0 && b.events_unaccounted === 0 && b.requests_open === 0,
+      `nothing unaccounted, no request open: ${JSON.stringify(b)}`);
+  };
+});
