@@ -7,8 +7,10 @@
 #include <array>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <mutex>
+#include <set>
 #include <utility>
 
 #include "mrs/msg/Primitive.h"
@@ -409,6 +411,33 @@ struct CycloneDriverLink::Impl {
   std::optional<Guid> session;
   std::map<dds_instance_handle_t, Guid> participant_of_writer;
   std::map<Guid, double> clock_of;
+  // Commands taken but not yet acted on: those of a session whose feedback reader this
+  // driver's feedback writer has not discovered yet. Discovery runs each way on its own: the
+  // session may see this driver (and send it steps) before this driver sees the session's
+  // reader, and a report written then would reach nobody (volatile), leaving the session
+  // waiting for it. The steps wait here instead, in order.
+  std::deque<std::pair<std::optional<Guid>, sim::ToDriver>> held;
+  std::set<Guid> reached;  // sessions whose feedback reader the writer has matched
+
+  /// Whether the feedback writer has matched a reader of participant `p`.
+  bool feedback_reaches(const Guid& p) {
+    if (reached.count(p) != 0) return true;
+    std::array<dds_instance_handle_t, 16> readers{};
+    const dds_return_t n = dds_get_matched_subscriptions(feedback, readers.data(), readers.size());
+    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, readers.size()); ++i) {
+      dds_builtintopic_endpoint_t* e =
+          dds_get_matched_subscription_data(feedback, readers[static_cast<std::size_t>(i)]);
+      if (e == nullptr) continue;
+      Guid g{};
+      std::copy(std::begin(e->participant_key.v), std::end(e->participant_key.v), g.begin());
+      dds_builtintopic_free_endpoint(e);
+      if (g == p) {
+        reached.insert(p);
+        return true;
+      }
+    }
+    return false;
+  }
 
   std::optional<Guid> participant_of(dds_entity_t reader, dds_instance_handle_t writer) {
     if (auto it = participant_of_writer.find(writer); it != participant_of_writer.end())
@@ -503,37 +532,43 @@ void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
   auto& d = *impl_;
   dds_assert_liveliness(d.participant);
   std::array<dds_attach_t, 2> ready{};
-  if (dds_waitset_wait(d.waitset, ready.data(), ready.size(), DDS_MSECS(timeout.count())) <= 0)
+  // Held commands are looked at again soon: the match they wait for wakes nothing here.
+  const auto wait = d.held.empty() ? timeout : std::min(timeout, std::chrono::milliseconds(5));
+  if (dds_waitset_wait(d.waitset, ready.data(), ready.size(), DDS_MSECS(wait.count())) <= 0 &&
+      d.held.empty())
     return;
   std::array<void*, kTakeBatch> samples{};
   std::array<dds_sample_info_t, kTakeBatch> infos{};
   for (;;) {
     const int n = dds_take(d.commands, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
     if (n <= 0) break;
-    std::vector<std::pair<std::optional<Impl::Guid>, sim::ToDriver>> got;
     for (int i = 0; i < n; ++i) {
       const auto& info = infos[static_cast<std::size_t>(i)];
       if (!info.valid_data) continue;
-      got.emplace_back(d.participant_of(d.commands, info.publication_handle),
-                       command_of(*static_cast<const mrs_msg_dds__PrimitiveCommand_*>(
-                                      samples[static_cast<std::size_t>(i)]),
-                                  d.robot));
+      d.held.emplace_back(d.participant_of(d.commands, info.publication_handle),
+                          command_of(*static_cast<const mrs_msg_dds__PrimitiveCommand_*>(
+                                         samples[static_cast<std::size_t>(i)]),
+                                     d.robot));
     }
     dds_return_loan(d.commands, samples.data(), n);
-    for (auto& [from, m] : got) {
-      if (from && from != d.session) {
-        d.session = from;
-        if (d.handlers.session) d.handlers.session();
-        if (auto c = d.clock_of.find(*from); c != d.clock_of.end() && d.handlers.clock)
-          d.handlers.clock(sim::DriveClock{c->second});
-      }
-      if (auto* s = std::get_if<sim::DriveStep>(&m)) {
-        if (d.handlers.step) d.handlers.step(std::move(*s));
-      } else if (d.handlers.stop) {
-        d.handlers.stop(std::get<sim::DriveStop>(m));
-      }
-    }
     if (n < static_cast<int>(kTakeBatch)) break;
+  }
+  while (!d.held.empty()) {
+    auto& [from, m] = d.held.front();
+    if (from && !d.feedback_reaches(*from)) break;  // its reports would reach nobody yet
+    if (from && from != d.session) {
+      d.session = from;
+      if (d.handlers.session) d.handlers.session();
+      if (auto c = d.clock_of.find(*from); c != d.clock_of.end() && d.handlers.clock)
+        d.handlers.clock(sim::DriveClock{c->second});
+    }
+    auto message = std::move(m);
+    d.held.pop_front();
+    if (auto* s = std::get_if<sim::DriveStep>(&message)) {
+      if (d.handlers.step) d.handlers.step(std::move(*s));
+    } else if (d.handlers.stop) {
+      d.handlers.stop(std::get<sim::DriveStop>(message));
+    }
   }
   double clock = -1;
   for (;;) {
