@@ -1,5 +1,6 @@
 #include "mrs/deduction/deduction_actors.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -321,7 +322,10 @@ void UserActionDetectorActor::reject(const core::PhysicalEvent& e, std::string r
 }
 
 void UserActionDetectorActor::on(core::ObjectCreated c) {
-  for (const auto& p : c.parts) held_by_.erase(p);
+  for (const auto& p : c.parts) {
+    held_by_.erase(p);
+    state_->part_of[p] = c.object;
+  }
   held_by_[c.object] = "";
   pending_.items.emplace_back(std::move(c));
 }
@@ -335,7 +339,17 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
   state_->received.fetch_add(1, std::memory_order_relaxed);
   auto it = held_by_.find(e.object);
   if (it == held_by_.end()) {
-    reject(e, "unknown object");
+    // A part welded into a composite (maybe into one welded again): the one to drag.
+    std::string outer = e.object;
+    for (auto p = state_->part_of.find(outer); p != state_->part_of.end();
+         p = state_->part_of.find(outer))
+      outer = p->second;
+    if (outer != e.object && held_by_.count(outer) != 0) {
+      reject(e, fmt::format("unknown object: {} is now part of {}; drag {} to move it", e.object,
+                            outer, outer));
+    } else {
+      reject(e, "unknown object");
+    }
     return;
   }
   std::string& holder = it->second;

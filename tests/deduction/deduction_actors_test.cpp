@@ -122,10 +122,16 @@ TEST(DeductionPipelineTest, CaseStudyDeducesWeldThenMoveOfTheComposite) {
     ASSERT_TRUE(cell.out->tasks[1].goal);
     EXPECT_TRUE(cell.out->tasks[1].goal->isApprox(kPallet));
     EXPECT_TRUE(cell.out->rejected.empty());
-    // The parts are gone: moving one is an unknown object now.
+    // The parts are gone: moving one is an unknown object now, and the reason names the
+    // composite to drag.
     cell.event(Kind::kSelect, "metal_part_1");
     ASSERT_EQ(cell.out->rejected.size(), 1U);
-    EXPECT_EQ(cell.out->rejected[0].reason, "unknown object");
+    EXPECT_EQ(cell.out->rejected[0].reason,
+              "unknown object: metal_part_1 is now part of composite_1; drag composite_1 to move "
+              "it");
+    cell.event(Kind::kSelect, "no_such_part");
+    ASSERT_EQ(cell.out->rejected.size(), 2U);
+    EXPECT_EQ(cell.out->rejected[1].reason, "unknown object");
   }
 }
 

@@ -253,7 +253,12 @@ TEST(WireframeRulesTest, ADragOfAPartInsideAcompositeIsRejected) {
         return lines;
       }());
   const auto r = run_it(s, false);
-  EXPECT_EQ(r.rejected.size(), 3u) << summary_text(r);
+  ASSERT_EQ(r.rejected.size(), 3u) << summary_text(r);
+  for (const auto& e : r.rejected) {
+    EXPECT_EQ(e.reason,
+              "unknown object: metal_part_2 is now part of metal_part_1+metal_part_2; drag "
+              "metal_part_1+metal_part_2 to move it");
+  }
   expect_welded_and_placed(r, 0, "a part of the composite");
 }
 

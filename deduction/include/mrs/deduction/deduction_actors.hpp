@@ -236,13 +236,15 @@ using DetectorProtocol = std::variant<core::PhysicalEvent, core::ObjectCreated>;
 
 /// Turns physical events (select, drag, release from an operator) into GRASP/RELEASE for the
 /// Messenger, and rejects invalid sequences with a reason: GRASP of an object already held,
-/// RELEASE of an object not held (or held by someone else), any event on an unknown object.
+/// RELEASE of an object not held (or held by someone else), any event on an unknown object (a
+/// part welded into a composite is named with the composite to drag instead).
 class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
  public:
   /// Kept across restarts (see TaskInterpreterActor::State).
   struct State {
     Put pending;
     std::unordered_map<std::string, std::string> held_by;  // object -> operator ("" = free)
+    std::unordered_map<std::string, std::string> part_of;  // a welded part -> its composite
     /// Physical events handled, and the drags among them (which end here: they only move the
     /// wireframe). Read by others once the runtime is idle.
     std::atomic<std::uint64_t> received{0}, drags{0};
