@@ -35,6 +35,8 @@ add_executable(mrs_tests
   session/under_hands_test.cpp
   session/protocol_test.cpp
   session/session_threads_test.cpp
+  session/golden_report_test.cpp
+  integration/release_path_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp

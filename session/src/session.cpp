@@ -160,18 +160,14 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
         static_cast<std::size_t>(std::max(1, o.threads)));
     rt = pool.get();
   }
-  if (!o.trace_file.empty()) {
+  if (!o.trace_file.empty() || o.on_delivery || !det) {
     rt->set_trace_hook([&](const actors::TraceEvent& e) {
-      recorder.add(e);
+      if (!o.trace_file.empty()) recorder.add(e);
+      if (o.on_delivery) o.on_delivery(e);
       if (!det) {
         std::lock_guard lock(digest_mu);
         thread_digest.add(e);
       }
-    });
-  } else if (!det) {
-    rt->set_trace_hook([&](const actors::TraceEvent& e) {
-      std::lock_guard lock(digest_mu);
-      thread_digest.add(e);
     });
   }
 

@@ -61,7 +61,10 @@ struct RunOptions {
   /// session makes its own if not set.
   std::shared_ptr<sim::PublishedWorld> world;
   std::string trace_file;  ///< Chrome trace events, if set
-  std::string dot_dir;     ///< DOT of nets, patterns and plan trees, if set
+  /// Called with each delivery (actors::Runtime::set_trace_hook; from several threads at once
+  /// on the thread pool). RunResult::metrics names the actors by id.
+  actors::TraceHook on_delivery;
+  std::string dot_dir;  ///< DOT of nets, patterns and plan trees, if set
   planner::SolverOptions solver;
   /// Every plan waits for the operator's approval (per operator: the `approval` command).
   bool approval = false;

@@ -1,0 +1,187 @@
+// The release path of the case study, pinned as a message trace: every delivery (sender ->
+// receiver: message type) from the operator's release of metal_part_2 to the first primitive
+// the simulation performs, and the deliveries per executed step of the weld, on the
+// deterministic runtime. A change that adds or removes a hop shows here as a one-line diff,
+// and in docs/architecture.md section 2, whose copy of the trace this test checks.
+//
+// Time advances (the simulation's own Advance, the script's RunUntil) are not counted: they
+// are the clock, not control.
+//
+// After a change to the path (say why in the commit), rewrite the docs' copy with
+// MRS_WRITE_DOCS=1 build/bin/mrs_tests --gtest_filter='ReleasePathTest.*'
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <sstream>
+
+#include "mrs/session/session.hpp"
+
+namespace mrs::session {
+namespace {
+
+struct Trace {
+  std::vector<std::string> lines;  // "sender -> receiver: Type", in delivery order
+  RunResult result;
+};
+
+std::string short_type(std::string_view type) {
+  const auto at = type.rfind("::");
+  return std::string(at == std::string_view::npos ? type : type.substr(at + 2));
+}
+
+Trace case_study_trace() {
+  spdlog::set_level(spdlog::level::warn);
+  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
+  EXPECT_TRUE(s) << s.error().to_string();
+  RunOptions o;
+  o.deterministic = true;
+  std::vector<std::tuple<std::uint64_t, std::uint64_t, std::string, bool>> raw;
+  o.on_delivery = [&](const actors::TraceEvent& e) {
+    std::string_view type = e.type;
+    if (type.starts_with("sys:")) type.remove_prefix(4);
+    raw.emplace_back(e.sender.value(), e.receiver.value(), short_type(type), e.system);
+  };
+  auto r = run(*s, o);
+  EXPECT_TRUE(r) << r.error().message;
+  std::map<std::uint64_t, std::string> names;
+  for (const auto& m : r->metrics) names[m.id.value()] = m.name;
+  Trace t{{}, std::move(*r)};
+  for (const auto& [from, to, type, system] : raw) {
+    const auto f = names.find(from);
+    t.lines.push_back(fmt::format("{} -> {}: {}{}", f == names.end() ? "script" : f->second,
+                                  names[to], type, system ? " (system)" : ""));
+  }
+  return t;
+}
+
+bool is_time(const std::string& line) {
+  return line.ends_with(": Advance") || line.ends_with(": RunUntil") ||
+         line.ends_with(": start (system)");
+}
+
+bool ends_with_type(const std::string& line, const std::string& type) {
+  return line.ends_with(": " + type);
+}
+
+/// From the delivery of the release of metal_part_2 (the script's 6th operator event) to the
+/// first Perform, time advances left out.
+std::vector<std::string> release_path(const Trace& t, std::size_t& end) {
+  std::size_t events = 0, start = 0;
+  for (std::size_t i = 0; i < t.lines.size(); ++i) {
+    if (ends_with_type(t.lines[i], "FromOperator") && ++events == 6) {
+      start = i;
+      break;
+    }
+  }
+  std::vector<std::string> out;
+  for (end = start; end < t.lines.size(); ++end) {
+    if (is_time(t.lines[end])) continue;
+    out.push_back(t.lines[end]);
+    if (ends_with_type(t.lines[end], "Perform")) break;
+  }
+  return out;
+}
+
+/// The deliveries of the weld's execution (from its first Perform to its last StepDone to the
+/// session), time advances left out, counted by line.
+std::map<std::string, int> execution(const Trace& t, std::size_t first_perform, int& total) {
+  std::size_t last = first_perform;
+  for (std::size_t i = first_perform; i < t.lines.size(); ++i) {
+    if (ends_with_type(t.lines[i], "FromOperator")) break;  // the pallet drag: task 2
+    if (t.lines[i] == "executive -> session: StepDone") last = i;
+  }
+  std::map<std::string, int> out;
+  total = 0;
+  for (std::size_t i = first_perform; i <= last; ++i) {
+    if (is_time(t.lines[i])) continue;
+    ++out[t.lines[i]];
+    ++total;
+  }
+  return out;
+}
+
+std::string docs_block(const std::vector<std::string>& path, const std::map<std::string, int>& exec,
+                       int total, std::size_t steps) {
+  std::ostringstream o;
+  o << "```text\n";
+  for (std::size_t i = 0; i < path.size(); ++i) o << fmt::format("{:2}  {}\n", i + 1, path[i]);
+  o << "```\n\n"
+    << fmt::format(
+           "{} deliveries from the release to the first primitive. The weld's execution: {} "
+           "deliveries for {} steps ({:.1f} per step):\n\n",
+           path.size(), total, steps, static_cast<double>(total) / static_cast<double>(steps))
+    << "```text\n";
+  for (const auto& [line, n] : exec) o << fmt::format("{:3}  {}\n", n, line);
+  o << "```\n";
+  return o.str();
+}
+
+TEST(ReleasePathTest, TheReleaseOfMetalPart2IsThisTrace) {
+  const auto t = case_study_trace();
+  std::size_t first_perform = 0;
+  const auto path = release_path(t, first_perform);
+  const std::vector<std::string> pinned = {
+      "script -> session: FromOperator",
+      "session -> user_action_detector: PhysicalEvent",
+      "user_action_detector -> messenger: Put",
+      "messenger -> task_manager: Batch",
+      "task_manager -> messenger: Demand",
+      "task_manager -> task_interpreter: InterpretBatch",
+      "task_interpreter -> session: TaskDescription",
+      "session -> simulation: Gate",
+      "session -> simulation: Describe",
+      "simulation -> session: reply (system)",
+      "session -> action_controller: PlanTask",
+      "action_controller -> action_dispatcher: Dispatch",
+      "action_dispatcher -> planner:weld_objects: PlanPattern",
+      "planner:weld_objects -> action_controller: Planned",
+      "action_controller -> session: PlanReady",
+      "session -> executive: ExecutePlan",
+      "executive -> robot_1: RunStep",
+      "robot_1 -> simulation: Perform",
+  };
+  EXPECT_EQ(path, pinned);
+
+  int total = 0;
+  const auto exec = execution(t, first_perform, total);
+  const std::size_t steps = t.result.tasks.empty() ? 0 : t.result.tasks[0].plan.steps.size();
+  EXPECT_EQ(steps, 34u);
+  const std::map<std::string, int> pinned_exec = {
+      {"executive -> robot_1: RunStep", 18},         {"executive -> robot_2: RunStep", 10},
+      {"executive -> robot_3: RunStep", 5},          {"executive -> session: StepDone", 34},
+      {"executive -> simulation: Gate", 35},         {"robot_1 -> executive: StepDone", 19},
+      {"robot_1 -> simulation: Perform", 19},        {"robot_2 -> executive: StepDone", 10},
+      {"robot_2 -> simulation: Perform", 10},        {"robot_3 -> executive: StepDone", 5},
+      {"robot_3 -> simulation: Perform", 5},         {"simulation -> robot_1: reply (system)", 19},
+      {"simulation -> robot_2: reply (system)", 10}, {"simulation -> robot_3: reply (system)", 5},
+  };
+  EXPECT_EQ(total, 204);  // 6 per step
+  EXPECT_EQ(exec, pinned_exec);
+
+  // docs/architecture.md carries this trace, generated here.
+  const std::string path_md = std::string(MRS_SOURCE_DIR) + "/docs/architecture.md";
+  std::ifstream in(path_md);
+  std::string doc{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::string open = "<!-- release-path: written by ReleasePathTest -->\n";
+  const std::string close = "<!-- /release-path -->";
+  const auto a = doc.find(open), b = doc.find(close);
+  ASSERT_NE(a, std::string::npos) << path_md << " has no " << open;
+  ASSERT_NE(b, std::string::npos) << path_md << " has no " << close;
+  const std::string block = docs_block(path, exec, total, steps);
+  if (const char* w = std::getenv("MRS_WRITE_DOCS"); w != nullptr && std::string(w) == "1") {
+    doc.replace(a + open.size(), b - a - open.size(), block);
+    std::ofstream(path_md) << doc;
+  }
+  EXPECT_EQ(doc.substr(a + open.size(), b - a - open.size()), block)
+      << path_md << "'s copy of the trace is not the trace (MRS_WRITE_DOCS=1 rewrites it)";
+}
+
+}  // namespace
+}  // namespace mrs::session
