@@ -445,8 +445,8 @@ json rejected_message(const core::RejectedEvent& e) {
           {"reason", e.reason}};
 }
 
-json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::Object>& objects,
-                   double time_s, const char* type) {
+json scene_message(const config::Scenario& s, const sim::Snapshot::Reply& now, double time_s,
+                   const char* type) {
   json robots = json::array();
   for (const auto& r : s.model.robots) {
     json tools = json::array();
@@ -454,7 +454,7 @@ json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::O
     json robot = {{"id", r.id},
                   {"base", vec(r.base.translation())},
                   {"base_pose", pose7(r.base)},
-                  {"available", r.available},
+                  {"available", now.unavailable.count(r.id) == 0},
                   {"tools", tools},
                   {"capabilities", r.capabilities}};
     // The arm as the simulation has it: the chain, and a capsule along each segment that has
@@ -479,7 +479,7 @@ json scene_message(const config::Scenario& s, const std::vector<sim::Snapshot::O
     robots.push_back(std::move(robot));
   }
   json objs = json::array();
-  for (const auto& o : objects) {
+  for (const auto& o : now.objects) {
     const auto* spec = s.model.object(o.id);
     objs.push_back({{"id", o.id},
                     {"kind", spec ? spec->kind : std::string("composite")},

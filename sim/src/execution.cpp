@@ -554,9 +554,10 @@ void SimulationActor::on(DriveReport r) {
 Snapshot::Reply SimulationActor::on(Snapshot) const {
   Snapshot::Reply out;
   for (const auto& id : world_->objects()) {
-    out.push_back(
+    out.objects.push_back(
         {id, world_->solid_pose(id).translation(), world_->wireframe_pose(id).translation()});
   }
+  out.unavailable = unavailable();
   return out;
 }
 

@@ -275,6 +275,32 @@ class Child {
   bool reaped_ = false;
 };
 
+// A page that joins late is told the cell as it is now: a robot the operator took out is
+// unavailable in its welcome (and in a scene), not as the scenario listed it.
+TEST(OperatorJsonlTest, AWelcomeShowsTheRobotsAvailabilityNow) {
+  const auto r = replay({R"({"type":"hello","v":1,"operator":"operator_1","ref":"h1"})",
+                         R"({"type":"robot_available","robot":"robot_2","available":false})",
+                         R"({"type":"hello","v":1,"operator":"operator_2","ref":"h2"})",
+                         R"({"type":"state","ref":"s"})"},
+                        "availability");
+  auto available = [](const json& scene, const std::string& robot) {
+    for (const auto& x : scene["robots"]) {
+      if (x["id"] == robot) return x["available"].get<bool>();
+    }
+    ADD_FAILURE() << robot << " is not in " << scene.dump();
+    return true;
+  };
+  std::vector<json> scenes;
+  for (const auto& m : r.messages) {
+    if (m.value("type", "") == "welcome" || m.value("type", "") == "scene") scenes.push_back(m);
+  }
+  ASSERT_EQ(scenes.size(), 3u);
+  EXPECT_TRUE(available(scenes[0], "robot_2"));
+  EXPECT_FALSE(available(scenes[1], "robot_2")) << "the second welcome";
+  EXPECT_FALSE(available(scenes[2], "robot_2")) << "the scene";
+  EXPECT_TRUE(available(scenes[2], "robot_1"));
+}
+
 TEST(OperatorJsonlTest, AProgramDrivesALiveSessionOnTheThreadPool) {
   // As a client program would: it waits for the weld to be executed before it moves the
   // composite, then closes its input; the session finishes the work in hand and exits.

@@ -88,10 +88,11 @@ struct ProtocolError {
 /// The moving parts of the cell at one instant: each robot's joint values, tool and what it
 /// holds, each object's solid and wireframe poses and box (`state`, up to 30 a second).
 [[nodiscard]] nlohmann::json state_frame(const sim::WorldSnapshot& w);
-/// The cell as it is (`welcome` after a hello, `scene` for a state query): robots, objects with
-/// their solids and wireframes, locations.
+/// The cell as it is (`welcome` after a hello, `scene` for a state query): robots (each one's
+/// availability as the simulation has it now), objects with their solids and wireframes,
+/// locations.
 [[nodiscard]] nlohmann::json scene_message(const config::Scenario& s,
-                                           const std::vector<sim::Snapshot::Object>& objects,
-                                           double time_s, const char* type);
+                                           const sim::Snapshot::Reply& now, double time_s,
+                                           const char* type);
 
 }  // namespace mrs::session

@@ -108,14 +108,18 @@ struct Quiescent {
 };
 /// Internal: advance the world (the actor sends it to itself while anything is in motion).
 struct Advance {};
-/// Read the workcell (on the simulation's strand): poses for reports and tests.
+/// Read the workcell (on the simulation's strand): poses for reports and tests, and the robots
+/// out of use now (taken out by the operator, a fault or the scenario, or their driver gone).
 struct Snapshot {
   struct Object {
     std::string id;
     Eigen::Vector3d solid;
     Eigen::Vector3d wireframe;
   };
-  using Reply = std::vector<Object>;
+  struct Reply {
+    std::vector<Object> objects;
+    std::set<std::string> unavailable;
+  };
 };
 /// Advance the world to `time_s` and hold it there (even with robots mid-motion) until the next
 /// RunUntil: how a runner keeps the operator's script and the robots on one clock. While no arm
