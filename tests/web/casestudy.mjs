@@ -37,6 +37,24 @@ await browserTest('the case study in the browser',
   assert(Math.abs(solid[0] - 2.2) < 0.01, `the solid stays where it is until a robot moves it: ${solid}`);
   const q0 = await joints(page);
   await recordJointTravel(page);
+  // The timeline's running step, sampled in the page from the release of metal_part_2 until the weld is done (34 steps: ids
+  // past s9): per robot at most one, and every step before it done.
+  await page.evaluate(() => {
+    window.__highlight = { samples: 0, running: 0, wrong: [] };
+    const check = () => {
+      for (const lane of document.querySelectorAll('#timeline .lane')) {
+        const bars = [...lane.querySelectorAll('.bar')];
+        const at = bars.findIndex((b) => b.classList.contains('running'));
+        const count = bars.filter((b) => b.classList.contains('running')).length;
+        window.__highlight.samples += 1;
+        window.__highlight.running += count;
+        if (count > 1 || (at >= 0 && !bars.slice(0, at).every((b) => b.classList.contains('done')))) {
+          window.__highlight.wrong.push(`${lane.dataset.robot}: ${bars.map((b) => b.dataset.step + ':' + b.className).join(' ')}`);
+        }
+      }
+    };
+    window.__highlightTimer = setInterval(check, 50);
+  });
   await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
   await waitFor(page, 'the task Weld_Metal_Part', () => [...window.mrs.model.tasks.values()].some((t) => t.action === 'Weld_Metal_Part'));
   const weld = await page.evaluate(() => [...window.mrs.model.tasks.values()].find((t) => t.action === 'Weld_Metal_Part'));
@@ -64,6 +82,9 @@ await browserTest('the case study in the browser',
   }, q0);
   await page.screenshot({ path: join(out, '3-executing.png') });
   await waitTaskDone(page, 'Weld_Metal_Part');
+  const highlight = await page.evaluate(() => { clearInterval(window.__highlightTimer); return window.__highlight; });
+  assert(highlight.running > 0, `a running step was highlighted while the weld executed: ${JSON.stringify(highlight)}`);
+  assert(highlight.wrong.length === 0, `the running step is each robot's first not done: ${highlight.wrong.slice(0, 3).join('\n')}`);
   const travel = await jointTravel(page);
   assert(Object.values(travel).filter((v) => v > 0.2).length === 3, `all three robots moved: ${JSON.stringify(travel)}`);
   const composite = 'metal_part_1+metal_part_2';

@@ -266,24 +266,25 @@ function renderTimeline() {
   if (!p) return;
   const steps = p.plan.steps;
   const x = model.executions.get(p.task);
-  const done = new Map();
-  for (const [key, s] of model.steps) {
-    const [task] = key.split('/');
-    if (Number(task) === p.task) done.set(s.step, s);
-  }
+  // The steps ended of this task's latest execution (a repair's plan reuses the step ids).
+  const ended = [...model.steps.values()].filter((s) => s.task === p.task);
+  const latest = Math.max(0, ...ended.map((s) => s.plan));
+  const done = new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
   const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
   const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
   const robots = [...new Set(steps.map((s) => s.robot))].sort();
   const span = t1 - t0;
   for (const robot of robots) {
     const track = el('div', { class: 'track' });
-    for (const s of steps.filter((q) => q.robot === robot)) {
+    // A robot's steps in the plan's order (ids are names, "s10" after "s9": never compared).
+    const own = steps.filter((q) => q.robot === robot);
+    for (const [i, s] of own.entries()) {
       const d = done.get(s.id);
       const start = d ? d.start_s : s.estimated_start_s;
       const end = d ? d.end_s : s.estimated_end_s;
       // Running: its robot has finished the steps before it and it has not ended.
       const running = !d && !x && [...done.values()].some((q) => q.robot === robot) &&
-        steps.filter((q) => q.robot === robot && q.id < s.id).every((q) => done.has(q.id));
+        own.slice(0, i).every((q) => done.has(q.id));
       const cls = d ? (d.ok ? 'done' : 'failed') : running ? 'running' : '';
       track.append(el('div', {
         class: 'bar ' + cls, 'data-step': s.id, title: `${s.id} ${s.primitive} ${s.object}`,
