@@ -52,6 +52,7 @@ function send(message) {
 
 const view = new CellView($('view'), {
   pick: (id) => selectObject(id),
+  refused: (id) => refused(id),
   select: (id) => send({ type: 'select', object: id }),
   drag: (id, position) => send({ type: 'drag', object: id, position }),
   release: (id) => send({ type: 'release', object: id }),
@@ -89,6 +90,7 @@ function handle(m) {
   switch (m.type) {
     case 'connected':
       model.canAct = m.can_act;
+      model.told = true;  // whether this page may act
       view.canAct = m.can_act;
       status();
       break;
@@ -170,6 +172,8 @@ function status(note) {
   c.className = model.connected ? 'ok' : 'bad';
   $('who').textContent = `${model.operator}${model.canAct ? '' : ' (watching: no token)'}`;
   for (const b of ['interrupt', 'reload', 'approval']) $(b).disabled = !model.canAct;
+  $('watching').hidden = model.canAct || !model.told;
+  if (model.told && !model.canAct) $('hint').textContent = 'Drag empty space to orbit, right-drag to pan, wheel to zoom.';
 }
 
 /// A line in the event log; a line with the same `key` as the last one replaces it (a drag is
@@ -186,6 +190,18 @@ function addLog(kind, text, key = null) {
   if (model.log.length > 300) model.log.shift();
   log.prepend(el('div', { class: 'log-line ' + kind }, line));
   while (log.childElementCount > 300) log.lastChild.remove();
+}
+
+/// A press on a part in a page that may not act: the notice says so, louder for a moment.
+let refusedTimer = null;
+function refused(id) {
+  const n = $('watching');
+  n.hidden = false;
+  n.classList.add('refused');
+  n.dataset.refused = String(Number(n.dataset.refused || 0) + 1);
+  n.textContent = `This page watches only: ${id} was not moved. Open the address with its token to act.`;
+  clearTimeout(refusedTimer);
+  refusedTimer = setTimeout(() => n.classList.remove('refused'), 2500);
 }
 
 function selectObject(id) {

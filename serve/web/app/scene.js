@@ -67,7 +67,7 @@ export function segmentFrames(robot, q) {
 export class CellView {
   constructor(container, callbacks) {
     this.container = container;
-    this.callbacks = callbacks;  // { select(id), drag(id, position), release(id), pick(id) }
+    this.callbacks = callbacks;  // { select(id), drag(id, position), release(id), pick(id), refused(id) }
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.xr.enabled = true;
@@ -450,6 +450,14 @@ export class CellView {
       const ray = this.#pointerRay(e);
       const hit = this.pickRay(ray);
       if (!hit) return;
+      if (!this.canAct) {
+        // A watching page takes nothing and selects nothing; the press does not orbit either.
+        this.controls.enabled = false;
+        this.refusedPress = true;
+        this.callbacks.refused(hit.id);
+        e.preventDefault();
+        return;
+      }
       this.callbacks.pick(hit.id);
       if (this.beginDrag(hit.id, ray)) {
         this.controls.enabled = false;
@@ -461,6 +469,10 @@ export class CellView {
       if (this.drag) this.moveDrag(this.#pointerRay(e));
     });
     const up = (e) => {
+      if (this.refusedPress) {
+        this.refusedPress = false;
+        this.controls.enabled = true;
+      }
       if (!this.drag) return;
       this.endDrag(this.#pointerRay(e));
       this.controls.enabled = true;
