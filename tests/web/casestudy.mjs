@@ -91,8 +91,26 @@ await browserTest('the case study in the browser',
   await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);
   await page.screenshot({ path: join(out, '4-welded.png') });
 
+  // A page that joins now sees the weld's plan and all its steps done.
+  const late = await page.context().browser().newPage({ viewport: { width: 1280, height: 760 } });
+  await late.goto(page.url());
+  await waitFor(late, 'the late page\'s plan tree and timeline',
+    () => document.querySelector('#plan-tree li') && document.querySelectorAll('#timeline .bar').length > 0);
+  const lateView = await late.evaluate(() => ({
+    pattern: document.querySelector('#plan-tree > li').dataset.pattern,
+    bars: document.querySelectorAll('#timeline .bar').length,
+    done: document.querySelectorAll('#timeline .bar.done').length,
+  }));
+  assert(lateView.pattern === 'weld_objects' && lateView.bars === 34 && lateView.done === 34,
+    `a late page shows the weld's plan with 34 of 34 steps done: ${JSON.stringify(lateView)}`);
+  await late.screenshot({ path: join(out, '4-late-joiner.png') });
+  await late.close();
+
   // The composite to the pallet.
   await dragTo(page, composite, 'pallet_top');
+  // The plan panel follows the new task.
+  await waitFor(page, 'the plan panel to show the pallet task\'s plan',
+    () => document.querySelector('#plan-tree > li')?.dataset.pattern === 'place_on_pallet');
   await waitTaskDone(page, 'Move_Metal_Part');
   await waitFor(page, 'the solid on the pallet', (id) => {
     const c = window.mrs.view.objectCentre(id, 'solid');

@@ -35,6 +35,7 @@ const model = {
   steps: new Map(),      // "task/plan/step" -> step message
   requests: new Map(),   // id -> request (open ones)
   selectedTask: null,
+  pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
   robots: [],
   log: [],
   counts: { state: 0, messages: 0 },
@@ -104,6 +105,7 @@ function handle(m) {
       for (const x of m.executions || []) model.executions.set(x.task, x);
       model.requests.clear();
       for (const r of m.open_requests || []) model.requests.set(r.id, r);
+      if (!model.pinnedTask && model.tasks.size) model.selectedTask = Math.max(...model.tasks.keys());
       renderAll();
       break;
     case 'event':
@@ -114,9 +116,14 @@ function handle(m) {
       addLog('rejected', `${m.operator}'s ${m.event} of ${m.object} was rejected: ${m.reason}`);
       break;
     case 'task': {
-      const known = model.tasks.get(m.task) || {};
-      model.tasks.set(m.task, { ...known, ...m });
-      if (model.selectedTask === null) model.selectedTask = m.task;
+      const known = model.tasks.get(m.task);
+      model.tasks.set(m.task, { ...(known || {}), ...m });
+      // A new task is shown unless the operator chose one (a merged drag is no task to show).
+      if (model.selectedTask === null || (!known && !model.pinnedTask && m.state !== 'merged')) {
+        model.selectedTask = m.task;
+        renderPlan();
+        renderTimeline();
+      }
       addLog('task', `task ${m.task} ${m.action} (${m.objects.join(', ')}): ${m.state}${m.detail ? ' - ' + m.detail : ''}`);
       renderTasks();
       break;
@@ -233,7 +240,7 @@ function renderTasks() {
       class: 'task' + (t.task === model.selectedTask ? ' selected' : ''),
       'data-task': t.task,
       'data-state': t.state,
-      onclick: () => { model.selectedTask = t.task; renderTasks(); renderPlan(); renderTimeline(); },
+      onclick: () => { model.selectedTask = t.task; model.pinnedTask = true; renderTasks(); renderPlan(); renderTimeline(); },
     }, el('span', { class: 'state ' + t.state }, t.state.replaceAll('_', ' ')),
     `#${t.task} ${t.action}`, el('div', { class: 'log-line' }, t.objects.join(', '))));
   }
@@ -282,10 +289,14 @@ function renderTimeline() {
   if (!p) return;
   const steps = p.plan.steps;
   const x = model.executions.get(p.task);
-  // The steps ended of this task's latest execution (a repair's plan reuses the step ids).
+  // The steps ended of this task's latest execution (a repair's plan reuses the step ids): from
+  // its `execution` once it has ended (what a page that joined later knows), else as they come.
   const ended = [...model.steps.values()].filter((s) => s.task === p.task);
   const latest = Math.max(0, ...ended.map((s) => s.plan));
-  const done = new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
+  const over = x && x.attempt === p.attempt;  // this plan's execution has ended
+  const done = over
+    ? new Map(x.steps.map((s) => [s.id, { ...s, step: s.id }]))
+    : new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
   const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
   const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
   const robots = [...new Set(steps.map((s) => s.robot))].sort();
@@ -299,7 +310,7 @@ function renderTimeline() {
       const start = d ? d.start_s : s.estimated_start_s;
       const end = d ? d.end_s : s.estimated_end_s;
       // Running: its robot has finished the steps before it and it has not ended.
-      const running = !d && !x && [...done.values()].some((q) => q.robot === robot) &&
+      const running = !d && !over && [...done.values()].some((q) => q.robot === robot) &&
         own.slice(0, i).every((q) => done.has(q.id));
       const cls = d ? (d.ok ? 'done' : 'failed') : running ? 'running' : '';
       track.append(el('div', {
