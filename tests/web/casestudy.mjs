@@ -27,6 +27,8 @@ await browserTest('the case study in the browser',
   assert(JSON.stringify(scene.objects) === JSON.stringify(['metal_part_1', 'metal_part_2', 'obstacle', 'pallet']), `objects: ${scene.objects}`);
   assert(scene.canAct, 'the page with the token may act');
   await page.screenshot({ path: join(out, '1-scene.png') });
+  const geometries = () => page.evaluate(() => window.mrs.view.renderer.info.memory.geometries);
+  const geometriesBefore = await geometries();
 
   // The operator's moves, with the mouse: part 1, then part 2 beside it.
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
@@ -90,6 +92,10 @@ await browserTest('the case study in the browser',
   const composite = 'metal_part_1+metal_part_2';
   await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);
   await page.screenshot({ path: join(out, '4-welded.png') });
+  // The two parts' meshes, lines and labels were freed; the composite has one set of its own.
+  const geometriesAfter = await geometries();
+  assert(geometriesAfter < geometriesBefore,
+    `the welded parts' geometries are disposed: ${geometriesBefore} before the weld, ${geometriesAfter} after`);
 
   // A page that joins now sees the weld's plan and all its steps done.
   const late = await page.context().browser().newPage({ viewport: { width: 1280, height: 760 } });

@@ -21,6 +21,19 @@ function matrixOf(p) {
     new THREE.Vector3(1, 1, 1));
 }
 
+/// Frees what three.js holds on the GPU for `root` and everything under it (geometries,
+/// materials, their textures): a removed object's meshes, lines and labels.
+function dispose(root) {
+  root.traverse((o) => {
+    if (o.geometry) o.geometry.dispose();
+    const materials = Array.isArray(o.material) ? o.material : o.material ? [o.material] : [];
+    for (const m of materials) {
+      if (m.map) m.map.dispose();
+      m.dispose();
+    }
+  });
+}
+
 function textSprite(text, colour = '#c9ced8') {
   const canvas = document.createElement('canvas');
   const ctx = canvas.getContext('2d');
@@ -155,6 +168,8 @@ export class CellView {
     for (const [id, entry] of this.objects) {
       if (!seen.has(id)) {
         this.root.remove(entry.solid, entry.wire);
+        dispose(entry.solid);
+        dispose(entry.wire);
         this.objects.delete(id);
       }
     }
@@ -319,7 +334,11 @@ export class CellView {
     let entry = this.objects.get(id);
     const size = box.size_m;
     if (entry && entry.box.size_m.every((v, i) => Math.abs(v - size[i]) < 1e-6)) return entry;
-    if (entry) this.root.remove(entry.solid, entry.wire);
+    if (entry) {
+      this.root.remove(entry.solid, entry.wire);
+      dispose(entry.solid);
+      dispose(entry.wire);
+    }
     const geometry = new THREE.BoxGeometry(...size);
     geometry.translate(...box.center);
     const colour = kind === 'obstacle' ? 0xb86a50 : kind === 'pallet' ? 0x9a8560 : 0xc3ccd8;
