@@ -171,7 +171,9 @@ export async function waitTaskDone(page, action, timeoutMs = 90000) {
 /// One browser test: `mrs serve SCENARIO EXTRA...`, Chromium on its page, `body(page)`, then
 /// Ctrl-C and exit code 0. A failure prints what went wrong and the server's log, and exits 1.
 /// `body` may return a function, run with the server's exit (for checks of its report).
-export async function browserTest(name, scenario, extra, body) {
+/// `options.init`: a script run in the page before its own (page.addInitScript), e.g. a stand-in
+/// for a browser API.
+export async function browserTest(name, scenario, extra, body, options = {}) {
   const a = args();
   const pw = await playwright();
   const serve = startServe(a.mrs, scenario, extra);
@@ -182,6 +184,7 @@ export async function browserTest(name, scenario, extra, body) {
     const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
+    if (options.init) await page.addInitScript(options.init);
     await page.goto(url);
     await waitFor(page, 'the scene',
       () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);

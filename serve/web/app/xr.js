@@ -3,15 +3,41 @@
 // beginDrag / moveDrag / endDrag, the mouse's path.
 
 import * as THREE from 'three';
-import { VRButton } from 'three/addons/webxr/VRButton.js';
+
+/// The "Enter VR" button: a session that fails to start (no headset, refused, taken) says why
+/// beside the button instead of failing unseen.
+function vrButton(renderer, slot) {
+  const button = document.createElement('button');
+  button.id = 'enter-vr';
+  button.textContent = 'Enter VR';
+  const why = document.createElement('span');
+  why.id = 'xr-error';
+  why.className = 'bad';
+  why.hidden = true;
+  button.addEventListener('click', async () => {
+    why.hidden = true;
+    if (renderer.xr.isPresenting) {
+      renderer.xr.getSession().end();
+      return;
+    }
+    try {
+      const session = await navigator.xr.requestSession('immersive-vr',
+        { optionalFeatures: ['local-floor', 'bounded-floor'] });
+      await renderer.xr.setSession(session);
+      button.textContent = 'Exit VR';
+      session.addEventListener('end', () => { button.textContent = 'Enter VR'; });
+    } catch (e) {
+      why.textContent = `VR did not start: ${e && e.message ? e.message : String(e)}`;
+      why.hidden = false;
+    }
+  });
+  slot.append(button, why);
+}
 
 export function enableXR(view, slot) {
   if (!('xr' in navigator)) return;
   navigator.xr.isSessionSupported('immersive-vr').then((ok) => {
-    if (!ok) return;
-    const button = VRButton.createButton(view.renderer);
-    button.style.position = 'static';
-    slot.append(button);
+    if (ok) vrButton(view.renderer, slot);
   }).catch(() => {});
 
   const renderer = view.renderer;
