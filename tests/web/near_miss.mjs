@@ -23,6 +23,10 @@ await browserTest('a near miss corrected by a drag, then Retry',
   });
   assert(request.accepts.includes('retry'), `the request accepts retry: ${JSON.stringify(request)}`);
   assert(/do not meet/.test(request.message), `the request says the welding spots do not meet: ${JSON.stringify(request)}`);
+  // The request's text is in the log once.
+  const logged = await page.evaluate((m) => window.mrs.model.log.filter((l) => l.text.includes(m)).length,
+    request.message.split('\n')[0]);
+  assert(logged === 1, `the request's text is logged once, not ${logged} times`);
   await page.screenshot({ path: join(out, 'near-miss-request.png') });
 
   // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.

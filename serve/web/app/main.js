@@ -124,7 +124,9 @@ function handle(m) {
         renderPlan();
         renderTimeline();
       }
-      addLog('task', `task ${m.task} ${m.action} (${m.objects.join(', ')}): ${m.state}${m.detail ? ' - ' + m.detail : ''}`);
+      // A request's text is logged once, with the request (its id here).
+      const detail = (m.detail || '').replace(/^(request \d+):[\s\S]*$/, '$1');
+      addLog('task', `task ${m.task} ${m.action} (${m.objects.join(', ')}): ${m.state}${detail ? ' - ' + detail : ''}`);
       renderTasks();
       break;
     }
