@@ -123,6 +123,13 @@ await browserTest('the case study in the browser',
     return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
   }, composite);
   await page.screenshot({ path: join(out, '5-on-pallet.png') });
+  // Nothing moves now: the page draws nothing (frames drawn and state frames over a second).
+  const idle = await page.evaluate(() => new Promise((resolve) => {
+    const v = window.mrs.view, c = window.mrs.model.counts;
+    const d0 = v.framesDrawn, s0 = c.state, a0 = c.applied;
+    setTimeout(() => resolve({ drawn: v.framesDrawn - d0, received: c.state - s0, applied: c.applied - a0 }), 1000);
+  }));
+  assert(idle.drawn === 0, `an idle page draws no frames: ${JSON.stringify(idle)}`);
   // Once mrs serve has ended: its report.
   return () => {
     const r = JSON.parse(readFileSync(report, 'utf8'));

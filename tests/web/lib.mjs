@@ -187,7 +187,7 @@ export async function browserTest(name, scenario, extra, body, options = {}) {
     if (options.init) await page.addInitScript(options.init);
     await page.goto(url);
     await waitFor(page, 'the scene',
-      () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
+      () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.applied > 0);
     // Two frames drawn: the camera has taken its place, and what is on screen is where it is.
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     const after = await body(page, a.out);

@@ -14,7 +14,7 @@ await browserTest('a watching page refuses a drag, visibly', join(SOURCE, 'confi
   watcher.on('pageerror', (e) => { throw new Error(`the watching page threw: ${e.message}`); });
   await watcher.goto(url.toString());
   await waitFor(watcher, 'the watcher\'s scene',
-    () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.state > 0);
+    () => window.mrs && window.mrs.model.robots.length > 0 && window.mrs.model.counts.applied > 0);
   await watcher.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const notice = watcher.locator('#watching');
   assert(await notice.isVisible(), 'the watching page shows its notice');

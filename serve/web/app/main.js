@@ -38,7 +38,7 @@ const model = {
   pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
   robots: [],
   log: [],
-  counts: { state: 0, messages: 0 },
+  counts: { state: 0, applied: 0, messages: 0 },
   ended: null,
 };
 
@@ -80,11 +80,22 @@ function connect() {
   });
 }
 
+// State frames are applied once per drawn frame, the newest only: a page that falls behind
+// skips frames instead of working off a backlog of old positions.
+let newestState = null;
+view.beforeFrame = () => {
+  if (!newestState) return;
+  const m = newestState;
+  newestState = null;
+  model.counts.applied++;
+  model.timeS = m.time_s;
+  view.setState(m);
+};
+
 function handle(m) {
   if (m.type === 'state') {
     model.counts.state++;
-    model.timeS = m.time_s;
-    view.setState(m);
+    newestState = m;
     return;
   }
   model.counts.messages++;

@@ -93,6 +93,10 @@ export class CellView {
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.target.set(0.9, 0.2, 0.2);
     this.controls.update();
+    // Drawn only when something changed: the camera, a state frame, the scene, a drag, the size.
+    this.dirty = true;
+    this.framesDrawn = 0;
+    this.controls.addEventListener('change', () => { this.dirty = true; });
     // The cell, in its own frame (z up); in VR it is turned to the headset's y up.
     this.root = new THREE.Group();
     this.scene.add(this.root);
@@ -122,6 +126,7 @@ export class CellView {
   }
 
   resize() {
+    this.dirty = true;
     const w = this.container.clientWidth, h = this.container.clientHeight;
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / Math.max(1, h);
@@ -130,6 +135,7 @@ export class CellView {
 
   /// The scene of a welcome or scene message: locations and robots (built once), objects.
   setScene(scene) {
+    this.dirty = true;
     if (this.locations.length === 0) {
       for (const l of scene.locations) this.#addLocation(l);
       this.#frameCell(scene);
@@ -149,6 +155,7 @@ export class CellView {
 
   /// A state frame: joint values of every robot, poses of every object (new composites too).
   setState(frame) {
+    this.dirty = true;
     for (const [id, r] of Object.entries(frame.robots)) {
       const robot = this.robots.get(id);
       if (!robot) continue;
@@ -177,6 +184,7 @@ export class CellView {
 
   /// A drag by another operator (or this one, confirmed): the wireframe moves at once.
   moveWireframe(id, position) {
+    this.dirty = true;
     // `position` is the box centre.
     const entry = this.objects.get(id);
     if (!entry || (this.drag && this.drag.id === id)) return;
@@ -185,6 +193,7 @@ export class CellView {
   }
 
   setAvailable(id, available) {
+    this.dirty = true;
     const robot = this.robots.get(id);
     if (!robot) return;
     robot.available = available;
@@ -196,6 +205,7 @@ export class CellView {
   }
 
   select(id) {
+    this.dirty = true;
     for (const [oid, entry] of this.objects) {
       entry.wire.material.color.setHex(oid === id ? 0xffe066 : 0x9fd0ff);
     }
@@ -414,6 +424,7 @@ export class CellView {
   }
 
   beginDrag(id, ray) {
+    this.dirty = true;
     const entry = this.objects.get(id);
     if (!entry || !this.canAct) return false;
     const centre = new THREE.Vector3(...this.objectCentre(id));
@@ -428,6 +439,7 @@ export class CellView {
   }
 
   moveDrag(ray, force = false) {
+    this.dirty = true;
     if (!this.drag) return;
     const drop = this.dropPoint(ray, this.drag.half);
     if (!drop) return;
@@ -446,6 +458,7 @@ export class CellView {
   }
 
   endDrag(ray) {
+    this.dirty = true;
     if (!this.drag) return;
     if (ray) this.moveDrag(ray, true);
     else if (this.drag.last) this.callbacks.drag(this.drag.id, this.drag.last);
@@ -501,8 +514,13 @@ export class CellView {
   }
 
   #frame() {
-    if (this.onXRFrame && this.renderer.xr.isPresenting) this.onXRFrame();
+    if (this.beforeFrame) this.beforeFrame();  // the newest state frame received, if any
+    const presenting = this.renderer.xr.isPresenting;
+    if (!this.dirty && !presenting) return;
+    this.dirty = false;
+    if (this.onXRFrame && presenting) this.onXRFrame();
     this.renderer.render(this.scene, this.camera);
+    this.framesDrawn += 1;
     if (this.onFrame) this.onFrame();
   }
 }
