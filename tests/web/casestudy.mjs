@@ -30,6 +30,16 @@ await browserTest('the case study in the browser',
   const geometries = () => page.evaluate(() => window.mrs.view.renderer.info.memory.geometries);
   const geometriesBefore = await geometries();
 
+  // Hovering a part's wireframe highlights it and the cursor says it can be taken; off it,
+  // neither.
+  const p1 = await page.evaluate(() => window.mrs.objectScreen('metal_part_1'));
+  await page.mouse.move(p1.x, p1.y);
+  const hovered = await page.evaluate(() => ({ id: window.mrs.view.hovered, cursor: window.mrs.view.renderer.domElement.style.cursor }));
+  assert(hovered.id === 'metal_part_1' && hovered.cursor === 'grab', `hovering metal_part_1: ${JSON.stringify(hovered)}`);
+  await page.mouse.move(20, 400);
+  const off = await page.evaluate(() => ({ id: window.mrs.view.hovered, cursor: window.mrs.view.renderer.domElement.style.cursor }));
+  assert(off.id === null && off.cursor === '', `off every part: ${JSON.stringify(off)}`);
+
   // The operator's moves, with the mouse: part 1, then part 2 beside it.
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
   await waitFor(page, 'the release of metal_part_1', () => window.mrs.model.log.some((l) => l.text.endsWith('releases metal_part_1')));

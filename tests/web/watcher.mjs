@@ -25,6 +25,8 @@ await browserTest('a watching page refuses a drag, visibly', join(SOURCE, 'confi
   const from = await watcher.evaluate(() => window.mrs.objectScreen('metal_part_2'));
   const to = await watcher.evaluate(() => window.mrs.locationScreen('welding_location'));
   await watcher.mouse.move(from.x, from.y);
+  const cursor = await watcher.evaluate(() => window.mrs.view.renderer.domElement.style.cursor);
+  assert(cursor === 'not-allowed', `over a part the watching page's cursor says no: '${cursor}'`);
   await watcher.mouse.down();
   for (let i = 1; i <= 8; ++i) {
     await watcher.mouse.move(from.x + (to.x - from.x) * i / 8, from.y + (to.y - from.y) * i / 8);

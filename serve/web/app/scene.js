@@ -118,6 +118,7 @@ export class CellView {
     this.raycaster = new THREE.Raycaster();
     this.drag = null;            // { id, offset: Vector3, halfHeight, lastSent }
     this.selected = null;
+    this.hovered = null;
     this.canAct = false;
     this.resize();
     window.addEventListener('resize', () => this.resize());
@@ -205,11 +206,25 @@ export class CellView {
   }
 
   select(id) {
+    this.selected = id;
+    this.#colourWires();
+  }
+
+  /// The wireframe under the pointer (null: none), drawn brighter; the cursor says it can be
+  /// taken (or, on a watching page, that it cannot).
+  hover(id) {
+    if (id === this.hovered) return;
+    this.hovered = id;
+    this.renderer.domElement.style.cursor = id ? (this.canAct ? 'grab' : 'not-allowed') : '';
+    this.#colourWires();
+  }
+
+  #colourWires() {
     this.dirty = true;
     for (const [oid, entry] of this.objects) {
-      entry.wire.material.color.setHex(oid === id ? 0xffe066 : 0x9fd0ff);
+      const colour = oid === this.selected ? 0xffe066 : oid === this.hovered ? 0xffffff : 0x9fd0ff;
+      entry.wire.material.color.setHex(colour);
     }
-    this.selected = id;
   }
 
   /// Where a point of the world is on the page (CSS pixels in the view), or null behind.
@@ -498,8 +513,15 @@ export class CellView {
       }
     });
     el.addEventListener('pointermove', (e) => {
-      if (this.drag) this.moveDrag(this.#pointerRay(e));
+      if (this.drag) {
+        this.moveDrag(this.#pointerRay(e));
+        return;
+      }
+      if (e.buttons !== 0) return;  // orbiting or panning
+      const hit = this.pickRay(this.#pointerRay(e));
+      this.hover(hit ? hit.id : null);
     });
+    el.addEventListener('pointerleave', () => this.hover(null));
     const up = (e) => {
       if (this.refusedPress) {
         this.refusedPress = false;
