@@ -34,24 +34,13 @@ function dispose(root) {
   });
 }
 
-function textSprite(text, colour = '#c9ced8') {
-  const canvas = document.createElement('canvas');
-  const ctx = canvas.getContext('2d');
-  const font = '28px system-ui, sans-serif';
-  ctx.font = font;
-  canvas.width = Math.ceil(ctx.measureText(text).width) + 16;
-  canvas.height = 40;
-  ctx.font = font;
-  ctx.fillStyle = colour;
-  ctx.textBaseline = 'middle';
-  ctx.fillText(text, 8, 20);
-  const texture = new THREE.CanvasTexture(canvas);
-  texture.colorSpace = THREE.SRGBColorSpace;
-  const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: texture, depthTest: false, transparent: true }));
-  const h = 0.05;
-  sprite.scale.set(h * canvas.width / canvas.height, h, 1);
-  sprite.renderOrder = 10;
-  return sprite;
+/// Where a label goes: a point in the scene graph that moves with what it names. The text is
+/// drawn by the page (HTML, at least 12 px), laid out each drawn frame without overlaps.
+/// `rank`: who wins a place when labels would overlap (lower first); `below`: under the point.
+function labelAnchor(text, colour, rank, below = false) {
+  const anchor = new THREE.Object3D();
+  anchor.userData.label = { text, colour, rank, below };
+  return anchor;
 }
 
 /// The frames at the end of every segment of a robot's chain (base frame), from joint values:
@@ -119,6 +108,10 @@ export class CellView {
     this.drag = null;            // { id, offset: Vector3, halfHeight, lastSent }
     this.selected = null;
     this.hovered = null;
+    this.labelLayer = document.createElement('div');
+    this.labelLayer.id = 'labels';
+    this.renderer.domElement.after(this.labelLayer);  // under the notices and requests
+    this.labelElements = new Map();  // anchor -> its element
     this.canAct = false;
     this.resize();
     window.addEventListener('resize', () => this.resize());
@@ -302,8 +295,8 @@ export class CellView {
     const pad = new THREE.Mesh(new THREE.PlaneGeometry(sx, sy), new THREE.MeshBasicMaterial({
       color: colour, transparent: true, opacity: 0.22, depthWrite: false }));
     pad.position.set(l.center[0], l.center[1], floorZ + 0.002);
-    const label = textSprite(l.name, '#' + colour.toString(16).padStart(6, '0'));
-    label.position.set(l.center[0], l.center[1], l.center[2] + sz / 2 + 0.04);
+    const label = labelAnchor(l.name, '#' + colour.toString(16).padStart(6, '0'), 2);
+    label.position.set(l.center[0], l.center[1], l.center[2] + sz / 2);
     this.root.add(mesh, pad, label);
     this.locations.push({ spec: l, floorZ, mesh });
   }
@@ -328,10 +321,7 @@ export class CellView {
     plinth.rotation.x = Math.PI / 2;
     plinth.position.z = 0.01;
     group.add(plinth);
-    const label = textSprite(r.id, '#' + colour.toString(16).padStart(6, '0'));
-    label.position.set(0, 0, -0.02);
-    label.center.set(0.5, 1.2);
-    group.add(label);
+    group.add(labelAnchor(r.id, '#' + colour.toString(16).padStart(6, '0'), 1, true));
     // The tool centre point: a small ring and its approach axis.
     const tool = new THREE.Group();
     tool.add(new THREE.Mesh(new THREE.TorusGeometry(0.035, 0.006, 8, 24),
@@ -380,8 +370,9 @@ export class CellView {
     pick.visible = false;  // the raycaster still meets it
     pick.userData.object = id;
     wire.add(pick);
-    const label = textSprite(id);
-    label.position.set(box.center[0], box.center[1], box.center[2] + size[2] / 2 + 0.04);
+    const label = labelAnchor(id, '#c9ced8', 3);
+    label.userData.label.object = id;
+    label.position.set(box.center[0], box.center[1], box.center[2] + size[2] / 2);
     wire.add(label);
     this.root.add(solid, wire);
     entry = { solid, wire, pick, box: { center: box.center, size_m: size }, kind };
@@ -535,6 +526,59 @@ export class CellView {
     el.addEventListener('pointercancel', up);
   }
 
+  /// Places each label at its anchor on screen. Of labels that would overlap, the one of the
+  /// selected or hovered object wins, then robots, locations and objects, in that order; the
+  /// others are hidden (hovering or selecting their object shows them).
+  #layoutLabels() {
+    const anchors = [];
+    this.root.traverseVisible((o) => { if (o.userData.label) anchors.push(o); });
+    const live = new Set(anchors);
+    for (const [a, e] of this.labelElements) {
+      if (!live.has(a)) {
+        e.remove();
+        this.labelElements.delete(a);
+      }
+    }
+    const view = this.renderer.domElement.getBoundingClientRect();
+    const rank = (a) => {
+      const l = a.userData.label;
+      return l.object && (l.object === this.selected || l.object === this.hovered) ? 0 : l.rank;
+    };
+    anchors.sort((a, b) => rank(a) - rank(b));
+    const placed = [];
+    const w = new THREE.Vector3();
+    for (const a of anchors) {
+      const l = a.userData.label;
+      let e = this.labelElements.get(a);
+      if (!e) {
+        e = document.createElement('div');
+        e.className = 'label' + (l.below ? ' below' : '');
+        e.textContent = l.text;
+        e.style.color = l.colour;
+        if (l.object) e.dataset.object = l.object;
+        this.labelLayer.append(e);
+        this.labelElements.set(a, e);
+      }
+      a.getWorldPosition(w);
+      const v = w.project(this.camera);
+      if (v.z > 1 || Math.abs(v.x) > 1 || Math.abs(v.y) > 1) {
+        e.hidden = true;
+        continue;
+      }
+      const x = (v.x + 1) / 2 * view.width, y = (1 - v.y) / 2 * view.height;
+      e.hidden = false;
+      const width = e.offsetWidth, height = e.offsetHeight;
+      const box = { x0: x - width / 2, x1: x + width / 2, y0: l.below ? y + 4 : y - height - 4, y1: l.below ? y + 4 + height : y - 4 };
+      if (placed.some((p) => box.x0 < p.x1 && p.x0 < box.x1 && box.y0 < p.y1 && p.y0 < box.y1)) {
+        e.hidden = true;
+        continue;
+      }
+      placed.push(box);
+      e.style.left = `${box.x0}px`;
+      e.style.top = `${box.y0}px`;
+    }
+  }
+
   #frame() {
     if (this.beforeFrame) this.beforeFrame();  // the newest state frame received, if any
     const presenting = this.renderer.xr.isPresenting;
@@ -542,6 +586,7 @@ export class CellView {
     this.dirty = false;
     if (this.onXRFrame && presenting) this.onXRFrame();
     this.renderer.render(this.scene, this.camera);
+    this.#layoutLabels();
     this.framesDrawn += 1;
     if (this.onFrame) this.onFrame();
   }
