@@ -27,6 +27,9 @@ await browserTest('a near miss corrected by a drag, then Retry',
   const logged = await page.evaluate((m) => window.mrs.model.log.filter((l) => l.text.includes(m)).length,
     request.message.split('\n')[0]);
   assert(logged === 1, `the request's text is logged once, not ${logged} times`);
+  // Each line has the wall-clock time of day beside the simulated time.
+  const first = await page.evaluate(() => document.querySelector('#log .log-line').textContent);
+  assert(/^\d\d:\d\d:\d\d t=\d+\.\ds /.test(first), `a log line reads 'HH:MM:SS t=S.Ss ...': ${first}`);
   await page.screenshot({ path: join(out, 'near-miss-request.png') });
 
   // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.

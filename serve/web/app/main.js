@@ -92,6 +92,8 @@ view.beforeFrame = () => {
   view.setState(m);
 };
 
+let messageTime = 0;
+
 function handle(m) {
   if (m.type === 'state') {
     model.counts.state++;
@@ -99,6 +101,8 @@ function handle(m) {
     return;
   }
   model.counts.messages++;
+  // The log's stamp: the message's own simulated time, else the newest the page has.
+  messageTime = typeof m.time_s === 'number' ? m.time_s : model.timeS;
   switch (m.type) {
     case 'connected':
       model.canAct = m.can_act;
@@ -200,13 +204,17 @@ function status(note) {
 /// many messages, one line).
 function addLog(kind, text, key = null) {
   const log = $('log');
-  const line = `t=${model.timeS.toFixed(1)}s ${text}`;
+  // Simulated time stands still while nothing moves (operator actions between tasks share a
+  // stamp), so the wall-clock time of day is written beside it.
+  const now = new Date();
+  const wall = [now.getHours(), now.getMinutes(), now.getSeconds()].map((v) => String(v).padStart(2, '0')).join(':');
+  const line = `${wall} t=${messageTime.toFixed(1)}s ${text}`;
   const last = model.log[model.log.length - 1];
   if (key && last && last.key === key && log.firstChild) {
     log.firstChild.textContent = line;
     return;
   }
-  model.log.push({ kind, text, key, t: model.timeS });
+  model.log.push({ kind, text, key, t: messageTime, wall });
   if (model.log.length > 300) model.log.shift();
   log.prepend(el('div', { class: 'log-line ' + kind }, line));
   while (log.childElementCount > 300) log.lastChild.remove();
