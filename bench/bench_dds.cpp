@@ -7,8 +7,10 @@
 //   inproc_command_rtt_p50_us, _p99_us  the same command through the in-memory link to a driver
 //                                        actor on ThreadPoolRuntime(2): the in-process actor hop
 //   dds_over_inproc_rtt_p50             the ratio of the two medians, same run
-//   joint_states_offered_per_s          100 drivers' joint-state topics (rt/robot_<i>/joint_states,
-//                                        6 joints) written at 100 Hz each by a child process
+//   joint_states_offered_per_s          100 joint-state topics (rt/bench_<i>/joint_states, 6
+//                                        joints: no driver's topic, so that the robot drivers'
+//                                        own states are not counted) written at 100 Hz each by a
+//                                        child process
 //   joint_states_received_per_s         taken by the session's side, in this process
 //   joint_states_lost_pct               offered - received, over offered
 //   joint_state_latency_p50_ms, _p99_ms from its stamp (the writer's clock) to its take here
@@ -51,15 +53,9 @@
 namespace {
 
 using mrs::bench::Clock;
+using mrs::bench::percentile;
 using mrs::bench::result;
 using namespace mrs;
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
 
 double wall_now_s() {
   timespec ts{};
@@ -107,7 +103,7 @@ int publish(std::uint32_t domain, int topics, double hz, double seconds) {
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
   std::vector<dds_entity_t> writers;
   for (int i = 0; i < topics; ++i) {
-    const auto name = fmt::format("rt/robot_{}/joint_states", i + 1);
+    const auto name = fmt::format("rt/bench_{}/joint_states", i + 1);
     const auto t =
         dds_create_topic(pp, &sensor_msgs_msg_dds__JointState__desc, name.c_str(), q, nullptr);
     writers.push_back(dds_create_writer(pp, t, q, nullptr));
@@ -156,6 +152,8 @@ struct Taken {
   std::atomic<std::uint64_t> count{0};
   std::mutex mu;
   std::vector<double> latency_ms;
+  double since_s = 0;                // the wall clock when the child was started
+  std::uint64_t stamped_before = 0;  // samples stamped before it: not the child's
 };
 
 void on_state(dds_entity_t reader, void* arg) {
@@ -170,8 +168,12 @@ void on_state(dds_entity_t reader, void* arg) {
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]);
-      taken->latency_ms.push_back((now - (m->header.stamp.sec + m->header.stamp.nanosec * 1e-9)) *
-                                  1e3);
+      const double stamp = m->header.stamp.sec + m->header.stamp.nanosec * 1e-9;
+      if (stamp < taken->since_s) {
+        ++taken->stamped_before;
+        continue;
+      }
+      taken->latency_ms.push_back((now - stamp) * 1e3);
       taken->count.fetch_add(1);
     }
     dds_return_loan(reader, samples, n);
@@ -245,7 +247,7 @@ int main(int argc, char** argv) {
     dds_listener_t* l = dds_create_listener(&taken);
     dds_lset_data_available(l, on_state);
     for (int i = 0; i < kTopics; ++i) {
-      const auto name = fmt::format("rt/robot_{}/joint_states", i + 1);
+      const auto name = fmt::format("rt/bench_{}/joint_states", i + 1);
       const auto t =
           dds_create_topic(pp, &sensor_msgs_msg_dds__JointState__desc, name.c_str(), q, nullptr);
       dds_create_reader(pp, t, q, l);
@@ -256,6 +258,10 @@ int main(int argc, char** argv) {
     const auto cmd =
         fmt::format("{} --publish {} {} {} {}", self, drivers.domain(), kTopics, kHz, seconds);
     const auto t0 = Clock::now();
+    {
+      std::lock_guard lock(taken.mu);
+      taken.since_s = wall_now_s();
+    }
     FILE* child = popen(cmd.c_str(), "r");
     char line[128] = {};
     std::uint64_t written = 0;
@@ -266,13 +272,16 @@ int main(int argc, char** argv) {
     const double wall = mrs::bench::seconds_since(t0);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const auto got = taken.count.load();
+    {
+      std::lock_guard lock(taken.mu);
+      if (const auto why = mrs::bench::implausible(written, got, taken.stamped_before)) {
+        fmt::print(stderr, "bench_dds: the joint-state figures cannot be true: {}\n", *why);
+        return 1;
+      }
+    }
     result("joint_states_offered_per_s", static_cast<double>(written) / seconds, "1/s");
     result("joint_states_received_per_s", static_cast<double>(got) / seconds, "1/s");
-    result("joint_states_lost_pct",
-           written ? 100.0 * (static_cast<double>(written) - static_cast<double>(got)) /
-                         static_cast<double>(written)
-                   : NAN,
-           "%");
+    result("joint_states_lost_pct", mrs::bench::lost_percent(written, got), "%");
     {
       std::lock_guard lock(taken.mu);
       result("joint_state_latency_p50_ms", percentile(taken.latency_ms, 0.5), "ms");

@@ -44,6 +44,7 @@
 namespace {
 
 using mrs::bench::peak_rss_mb;
+using mrs::bench::percentile;
 using mrs::bench::reset_peak_rss;
 using mrs::bench::result;
 using namespace mrs;
@@ -51,13 +52,6 @@ using namespace mrs;
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
 }
 
 std::vector<int> parse_list(const std::string& s) {

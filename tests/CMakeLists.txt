@@ -37,6 +37,7 @@ add_executable(mrs_tests
   session/session_threads_test.cpp
   session/golden_report_test.cpp
   integration/release_path_test.cpp
+  bench/bench_arithmetic_test.cpp
   app/run_test.cpp
   app/scenario_test.cpp
   app/fault_test.cpp
