@@ -8,7 +8,7 @@ import { join } from 'node:path';
 import { readFileSync } from 'node:fs';
 import {
   SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, recordJointTravel, waitFor,
-  waitTaskDone,
+  waitOnPallet, waitTaskDone,
 } from './lib.mjs';
 
 const report = join(args().out, 'casestudy-report.json');
@@ -143,10 +143,7 @@ await browserTest('the case study in the browser',
   await waitFor(page, 'the plan panel to show the pallet task\'s plan',
     () => document.querySelector('#plan-tree > li')?.dataset.pattern === 'place_on_pallet');
   await waitTaskDone(page, 'Move_Metal_Part');
-  await waitFor(page, 'the solid on the pallet', (id) => {
-    const c = window.mrs.view.objectCentre(id, 'solid');
-    return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
-  }, composite);
+  await waitOnPallet(page, composite);
   await page.screenshot({ path: join(out, '5-on-pallet.png') });
   // Nothing moves now: the page draws nothing (frames drawn and state frames over a second).
   const idle = await page.evaluate(() => new Promise((resolve) => {

@@ -161,6 +161,14 @@ export async function stopServe(serve, timeoutMs = 120000) {
   return r;
 }
 
+/// Waits until `object`'s solid is on the case study's pallet (the robots have put it there).
+export async function waitOnPallet(page, object) {
+  await waitFor(page, `the solid of ${object} on the pallet`, (id) => {
+    const c = window.mrs.view.objectCentre(id, 'solid');
+    return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
+  }, object);
+}
+
 /// Waits until the task of `action` is done.
 export async function waitTaskDone(page, action, timeoutMs = 90000) {
   await waitFor(page, `${action} to be done`,

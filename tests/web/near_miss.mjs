@@ -6,7 +6,7 @@
 
 import { join } from 'node:path';
 import { readFileSync } from 'node:fs';
-import { SOURCE, args, assert, browserTest, dragTo, waitFor, waitTaskDone } from './lib.mjs';
+import { SOURCE, args, assert, browserTest, dragTo, waitFor, waitOnPallet, waitTaskDone } from './lib.mjs';
 
 const report = join(args().out, 'near-miss-report.json');
 const composite = 'metal_part_1+metal_part_2';
@@ -50,10 +50,7 @@ await browserTest('a near miss corrected by a drag, then Retry',
 
   await dragTo(page, composite, 'pallet_top');
   await waitTaskDone(page, 'Move_Metal_Part');
-  await waitFor(page, 'the solid on the pallet', (id) => {
-    const c = window.mrs.view.objectCentre(id, 'solid');
-    return c && Math.abs(c[0] - 0.2) < 0.2 && Math.abs(c[1] - 0.8) < 0.2;
-  }, composite);
+  await waitOnPallet(page, composite);
   await page.screenshot({ path: join(out, 'near-miss-on-pallet.png') });
   return () => {
     const r = JSON.parse(readFileSync(report, 'utf8'));
