@@ -245,21 +245,16 @@ class Done : public actors::Actor<ReportProtocol> {
   std::promise<sim::ExecutionReport>* p_;
 };
 
-// Simulated over wall time: the three robots shuttle between their waypoints through the actors.
+// Simulated over wall time: the three robots shuttle between their waypoints, a plan executed by
+// the simulation's actor.
 double realtime_factor(const CellSetup& c, int round_trips) {
   auto w = make_cell(c);
   actors::ThreadPoolRuntime rt(1);
-  auto simulation =
-      rt.spawn<sim::SimulationActor>({.name = "simulation"}, w, sim::SimulationActor::Options{});
-  std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
-  for (std::size_t i = 0; i < c.robots.size(); ++i) {
-    const std::string id = "robot_" + std::to_string(i + 1);
-    robots[id] = rt.spawn<sim::RobotActor>({.name = id}, id, simulation);
-  }
   std::promise<sim::ExecutionReport> done;
   auto fut = done.get_future();
-  auto probe = rt.spawn<Done>({}, &done);
-  auto exec = rt.spawn<sim::ExecutiveActor>({.name = "executive"}, robots, simulation, probe);
+  sim::SimulationActor::Options options;
+  options.reports = rt.spawn<Done>({}, &done);
+  auto simulation = rt.spawn<sim::SimulationActor>({.name = "simulation"}, w, options);
   const auto wp = waypoints(c);
   std::vector<sim::PlanStep> plan;
   for (std::size_t i = 0; i < c.robots.size(); ++i) {
@@ -275,7 +270,7 @@ double realtime_factor(const CellSetup& c, int round_trips) {
     }
   }
   const auto t0 = Clock::now();
-  exec.send(sim::ExecutePlan{plan});
+  simulation.send(sim::ExecutePlan{plan});
   const auto report = fut.get();
   const double wall = seconds_since(t0);
   rt.shutdown();

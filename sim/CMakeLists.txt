@@ -1,6 +1,7 @@
 add_library(mrs_sim
   src/closed_form_ik.cpp
   src/execution.cpp
+  src/schedule.cpp
   src/kinematics_cache.cpp
   src/robot_model.cpp
   src/time_gate.cpp

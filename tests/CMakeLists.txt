@@ -19,6 +19,7 @@ add_executable(mrs_tests
   sim/arm_check_test.cpp
   sim/determinism_test.cpp
   sim/execution_test.cpp
+  sim/schedule_test.cpp
   sim/workcell_test.cpp
   planner/case_study_test.cpp
   planner/pattern_test.cpp

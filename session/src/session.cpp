@@ -209,15 +209,10 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
     sim_options.drivers.emplace(robot, actors::Sink<sim::ToDriver>(proxies.back()));
   }
   sim_options.waiting_for_drivers = waiting_for_drivers;
+  sim_options.reports = actors::Sink<sim::ExecutionReport>(session);
+  sim_options.progress = actors::Sink<sim::StepDone>(session);
   wiring->sim = rt->spawn<sim::SimulationActor>({.name = "simulation"}, workcell, sim_options);
   for (const auto& p : proxies) p.send(dds::ConnectTwin{wiring->sim});
-  std::unordered_map<std::string, actors::Address<sim::RobotProtocol>> robots;
-  for (const auto& robot : s.model.robots) {
-    robots[robot.id] = rt->spawn<sim::RobotActor>({.name = robot.id}, robot.id, wiring->sim);
-  }
-  wiring->executive = rt->spawn<sim::ExecutiveActor>({.name = "executive"}, robots, wiring->sim,
-                                                     actors::Sink<sim::ExecutionReport>(session),
-                                                     actors::Sink<sim::StepDone>(session));
   auto planner = spawn_planner(*rt, s.patterns, *kinematics, o.solver, session);
   wiring->planner = planner.controller;
   wiring->patterns = planner.patterns;

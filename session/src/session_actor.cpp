@@ -89,12 +89,12 @@ void SessionActor::on(dds::DriverLiveliness l) {
 void SessionActor::on(sim::StepDone d) { emit(step_message(d, s_->policy.task_of_plan(d.plan))); }
 
 void SessionActor::on(sim::ExecutionReport e) {
-  // Reports are gathered until the simulation is quiescent (every report of this instant has
-  // come), then handled in plan order.
+  // Reports are gathered until the simulation answers a Sync (every report it sent before has
+  // come: those of this instant), then handled in plan order.
   s_->reports.push_back(std::move(e));
   if (s_->syncing) return;
   s_->syncing = true;
-  request(w_->sim, sim::Quiescent{}, actors::Duration{10min}, [this](actors::Reply<double>) {
+  request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
     s_->syncing = false;
     auto batch = std::exchange(s_->reports, {});
     give_back_reports_ += static_cast<int>(batch.size());
@@ -242,11 +242,9 @@ void SessionActor::carry_out(Command& cmd) {
       [&](auto& c) {
         using T = std::decay_t<decltype(c)>;
         if constexpr (std::is_same_v<T, PlanCmd>) {
-          // Simulated time stands still while the plan is made (before the Describe: same
-          // sender).
-          w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
+          // Simulated time stands still while the plan is made, from the description on.
           request(
-              w_->sim, sim::Describe{}, actors::Duration{10min},
+              w_->sim, sim::Describe{.planning = true}, actors::Duration{10min},
               [this, c](actors::Reply<core::WorkcellModel> m) mutable {
                 if (!m) {
                   planner::Plan failed;
@@ -266,11 +264,8 @@ void SessionActor::carry_out(Command& cmd) {
                     std::move(c.bypass), std::move(c.bypassed_by), std::move(c.keep_apart)});
               });
         } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
-          // A plan not made just now (approved later, the rest of a plan) is covered by a
-          // pause of its own until the executive has announced its first steps, as a plan
-          // just made is by its planning pause: the world does not move in between.
-          if (!c.ends_planning) w_->sim.send(sim::Gate::of(sim::Pause::kPlanning, 1));
-          w_->executive.send(sim::ExecutePlan{to_sim(c.plan), true, true, c.id});
+          // A plan just made gives its planning pause back as its first steps start.
+          w_->sim.send(sim::ExecutePlan{to_sim(c.plan), c.id, c.ends_planning, true});
         } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
           ++give_back_planning_;
         } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
@@ -283,7 +278,7 @@ void SessionActor::carry_out(Command& cmd) {
             drain();
           });
         } else if constexpr (std::is_same_v<T, InterruptCmd>) {
-          w_->executive.send(sim::Interrupt{c.plan});
+          w_->sim.send(sim::Interrupt{c.plan});
         } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
           auto it = s_->reloads.find(c.reload);
           if (it != s_->reloads.end()) {

@@ -1,7 +1,7 @@
 #pragma once
 
-// The session's actor: the policy (policy.hpp) on a strand, wired to the simulation, the
-// executive, the planner and deduction. Internal to the session module.
+// The session's actor: the policy (policy.hpp) on a strand, wired to the simulation (which
+// executes the plans), the planner and deduction. Internal to the session module.
 
 #include <chrono>
 #include <deque>
@@ -62,7 +62,6 @@ struct SessionState {
 struct SessionWiring {
   const config::Scenario* scenario = nullptr;
   actors::Address<sim::SimulationProtocol> sim;
-  actors::Address<sim::ExecutiveProtocol> executive;
   actors::Address<planner::ControllerProtocol> planner;
   std::shared_ptr<planner::PatternSlot> patterns;
   actors::Address<deduction::DetectorProtocol> detector;

@@ -20,22 +20,6 @@ constexpr double kPlannedPoseToleranceRad = 0.01;
 
 }  // namespace
 
-const char* to_string(Primitive::Kind k) noexcept {
-  switch (k) {
-    case Primitive::Kind::kMoveTo:
-      return "move_to";
-    case Primitive::Kind::kGrasp:
-      return "grasp";
-    case Primitive::Kind::kRelease:
-      return "release";
-    case Primitive::Kind::kHold:
-      return "hold";
-    case Primitive::Kind::kWeld:
-      return "weld";
-  }
-  return "?";
-}
-
 // ---- Motion
 
 Motion::Motion(Eigen::VectorXd from, Eigen::VectorXd to, const RobotModel& model)
@@ -88,29 +72,73 @@ void SimulationActor::continue_advancing() {
   after(wait, [this] { self().send(Advance{}); });
 }
 
+void SimulationActor::on(ExecutePlan p) {
+  if (p.ends_planning) gate_.add(Pause::kPlanning, -1);
+  const auto robots = world_->robots();
+  const auto known = [&](const std::string& r) {
+    return std::find(robots.begin(), robots.end(), r) != robots.end();
+  };
+  if (auto ended = schedule_.add(p.id, std::move(p.steps), known)) {
+    // Refused or empty: time stands still until the sender has read it, as after any plan.
+    if (p.report_pause) reading_.insert(ended->plan);
+    report(std::move(*ended));
+  } else {
+    if (p.report_pause) reading_.insert(p.id);
+    start_ready(p.id);
+    settle();
+  }
+  publish();
+  resume();
+}
+
+void SimulationActor::on(Interrupt i) {
+  if (auto r = schedule_.interrupt(i.plan)) report(std::move(*r));
+  resume();
+}
+
+void SimulationActor::start_ready(std::uint64_t plan) {
+  for (const auto& s : schedule_.take_ready(plan))
+    start(s.step->robot, s.step->primitive, Scheduled{plan, s.step->id});
+}
+
+void SimulationActor::deliver(const std::string& robot, Requester& to, StepOutcome out) {
+  if (auto* promise = std::get_if<actors::Promise<StepOutcome>>(&to)) {
+    promise->deliver(std::move(out));
+    return;
+  }
+  auto& s = std::get<Scheduled>(to);
+  outcomes_.push_back(StepDone{s.step, robot, std::move(out), s.plan});
+}
+
+void SimulationActor::settle() {
+  // An outcome releases the steps that wait for it at once: they start at this simulated time.
+  while (!outcomes_.empty()) {
+    StepDone d = std::move(outcomes_.front());
+    outcomes_.pop_front();
+    options_.progress.send(d);
+    if (auto r = schedule_.ended(d)) {
+      report(std::move(*r));
+      continue;
+    }
+    start_ready(d.plan);
+  }
+}
+
+void SimulationActor::report(ExecutionReport r) {
+  // The reader acts on the report before time goes on (a repair, the next task, a request).
+  if (reading_.erase(r.plan)) gate_.add(Pause::kReportUnread, 1);
+  options_.reports.send(std::move(r));
+}
+
 void SimulationActor::on(Perform p, actors::Promise<StepOutcome> done) {
-  // Counted down even before its announcement arrives (the two come from different senders):
-  // below zero means Performs that are still to be announced.
-  if (p.coordinated) gate_.add(Pause::kStepsAnnounced, -1);
-  start(std::move(p), std::move(done));
+  start(p.robot, p.primitive, std::move(done));
   publish();
   resume();
 }
 
 void SimulationActor::on(Gate g) {
   for (std::size_t i = 0; i < kPauseReasons; ++i) gate_.add(static_cast<Pause>(i), g.delta[i]);
-  if (gate_.count(Pause::kOutcomeUnread) == 0) {
-    for (auto& q : std::exchange(quiescent_, {})) q.deliver(world_->time_s());
-  }
   resume();
-}
-
-void SimulationActor::on(Quiescent, actors::Promise<double> done) {
-  if (gate_.count(Pause::kOutcomeUnread) == 0) {
-    done.deliver(world_->time_s());
-    return;
-  }
-  quiescent_.push_back(std::move(done));
 }
 
 void SimulationActor::resume() {
@@ -158,7 +186,8 @@ Drag::Reply SimulationActor::on(Drag d) {
   return centre;
 }
 
-Describe::Reply SimulationActor::on(Describe) {
+Describe::Reply SimulationActor::on(Describe d) {
+  if (d.planning) gate_.add(Pause::kPlanning, 1);
   if (!options_.model) return core::WorkcellModel{};
   auto m = describe(*world_, *options_.model, composites_);
   for (auto& r : m.robots) r.available = !unavailable(r.id);
@@ -176,7 +205,6 @@ void SimulationActor::on(MoveByHand m) {
                  world_->time_s(), m.object);
     return;
   }
-  bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (const auto& r : world_->robots()) {
     if (world_->held_by(r) != m.object) continue;
     (void)world_->release(r);
@@ -188,7 +216,6 @@ void SimulationActor::on(MoveByHand m) {
         ++it;
         continue;
       }
-      driven |= it->drive != 0;
       stop_driver(*it);
       finish(*it, false, fmt::format("{} by {}: {}", to_string(it->primitive.kind), r, why));
       it = active_.erase(it);
@@ -201,8 +228,9 @@ void SimulationActor::on(MoveByHand m) {
   world_->place(m.object, pose);
   spdlog::warn("t={:.3f} s: {} moved by hand to [{:.3f} {:.3f} {:.3f}]", world_->time_s(), m.object,
                m.position.x(), m.position.y(), m.position.z());
+  settle();
   publish();
-  if (driven) resume();
+  resume();
 }
 
 void SimulationActor::on(SetAvailable a) {
@@ -213,52 +241,47 @@ void SimulationActor::on(SetAvailable a) {
     return;
   }
   why.insert(a.robot);
-  bool driven = false;  // a driver's step ended: the world no longer waits for it
   for (auto it = active_.begin(); it != active_.end();) {
     if (it->robot != a.robot) {
       ++it;
       continue;
     }
-    driven |= it->drive != 0;
     stop_driver(*it);
     finish(*it, false,
            fmt::format("{} by {}: {} became unavailable at t={:.3f} s",
                        to_string(it->primitive.kind), a.robot, a.robot, world_->time_s()));
     it = active_.erase(it);
   }
+  settle();
   publish();
-  if (driven) resume();
+  resume();
 }
 
-void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
+void SimulationActor::start(const std::string& robot, const Primitive& prim, Requester done) {
   const double now = world_->time_s();
-  const bool coordinated = p.coordinated;
   const auto reply = [&](bool ok, std::string reason) {
-    if (coordinated) gate_.add(Pause::kOutcomeUnread, 1);
-    if (ok) completed(p.robot);
-    done.deliver(StepOutcome{ok, std::move(reason), now, now});
+    if (ok) completed(robot);
+    deliver(robot, done, StepOutcome{ok, std::move(reason), now, now});
   };
-  const auto& prim = p.primitive;
-  const std::string what = std::string(to_string(prim.kind)) + " by " + p.robot;
-  const auto driver = options_.drivers.find(p.robot);
+  const std::string what = std::string(to_string(prim.kind)) + " by " + robot;
+  const auto driver = options_.drivers.find(robot);
   // A driver performs it: the twin waits for its reports (DriveReport).
   const auto drive = [&](Eigen::VectorXd goal) {
     const std::uint64_t id = ++drive_ids_;
-    const Eigen::VectorXd& from = world_->joints(p.robot);
-    driver->second.send(DriveStep{id, p.robot, prim, now, from, std::move(goal)});
-    Active a{
-        p.robot,         prim,       std::nullopt, now, std::numeric_limits<double>::infinity(),
-        std::move(done), coordinated};
+    const Eigen::VectorXd& from = world_->joints(robot);
+    driver->second.send(DriveStep{id, robot, prim, now, from, std::move(goal)});
+    Active a{robot,          prim, std::nullopt, now, std::numeric_limits<double>::infinity(),
+             std::move(done)};
     a.drive = id;
     a.reported.emplace_back(now, from);
     active_.push_back(std::move(a));
   };
   const bool remote = driver != options_.drivers.end();
-  if (unavailable(p.robot)) {
-    reply(false, what + ": " + p.robot + " is unavailable");
+  if (unavailable(robot)) {
+    reply(false, what + ": " + robot + " is unavailable");
     return;
   }
-  if (auto e = emptied_.find(p.robot); e != emptied_.end()) {
+  if (auto e = emptied_.find(robot); e != emptied_.end()) {
     // Its part was taken by hand between steps: the next step fails if it counts on holding
     // it (a plan made before); one that does not (a plan made since) goes ahead.
     const std::string why = e->second;
@@ -266,7 +289,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
     const bool counts_on_it = (prim.kind == Primitive::Kind::kMoveTo && !prim.object.empty()) ||
                               prim.kind == Primitive::Kind::kRelease ||
                               prim.kind == Primitive::Kind::kHold;
-    if (counts_on_it && !world_->held_by(p.robot)) {
+    if (counts_on_it && !world_->held_by(robot)) {
       reply(false, what + ": " + why);
       return;
     }
@@ -274,9 +297,9 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
   try {
     switch (prim.kind) {
       case Primitive::Kind::kMoveTo: {
-        const auto& model = world_->model(p.robot);
-        const Eigen::Isometry3d in_base = world_->base(p.robot).inverse() * prim.target;
-        const Eigen::VectorXd& q = world_->joints(p.robot);
+        const auto& model = world_->model(robot);
+        const Eigen::Isometry3d in_base = world_->base(robot).inverse() * prim.target;
+        const Eigen::VectorXd& q = world_->joints(robot);
         // The planner's configuration, when it puts the tool where the target says (its
         // collision check was made in it); else a solution from where the arm is.
         std::optional<Eigen::VectorXd> goal;
@@ -303,8 +326,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           return;
         }
         Motion motion(q, *goal, model);
-        active_.push_back(
-            {p.robot, prim, std::move(motion), now, now, std::move(done), coordinated});
+        active_.push_back({robot, prim, std::move(motion), now, now, std::move(done)});
         active_.back().end_s = now + active_.back().motion->duration_s();
         return;
       }
@@ -321,7 +343,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           return;
         }
         std::optional<Composite> none;
-        const auto failed = take_effect(p.robot, prim, none);
+        const auto failed = take_effect(robot, prim, none);
         reply(!failed, failed.value_or(""));
         return;
       }
@@ -336,8 +358,7 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
           drive({});
           return;
         }
-        active_.push_back({p.robot, prim, std::nullopt, now, now + prim.duration_s, std::move(done),
-                           coordinated});
+        active_.push_back({robot, prim, std::nullopt, now, now + prim.duration_s, std::move(done)});
         return;
     }
   } catch (const std::invalid_argument& e) {
@@ -347,10 +368,10 @@ void SimulationActor::start(Perform p, actors::Promise<StepOutcome> done) {
 
 void SimulationActor::finish(Active& a, bool ok, std::string reason, std::optional<Composite> made,
                              std::string touched_robot) {
-  if (a.coordinated) gate_.add(Pause::kOutcomeUnread, 1);
   if (ok) completed(a.robot);
-  a.done.deliver(StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made),
-                             std::move(touched_robot)});
+  deliver(a.robot, a.done,
+          StepOutcome{ok, std::move(reason), a.start_s, world_->time_s(), std::move(made),
+                      std::move(touched_robot)});
 }
 
 void SimulationActor::completed(const std::string& robot) {
@@ -373,8 +394,8 @@ void SimulationActor::on(Advance) {
                                      options_.steps_per_turn)
                         : options_.steps_per_turn;
   for (int i = 0; i < steps; ++i) {
-    // Stop when nothing moves (and no horizon is ahead), at the horizon, or when the executive
-    // still has to react to an outcome.
+    // Stop when nothing moves (and no horizon is ahead), at the horizon, or while the gate is
+    // shut (a plan being made, a report unread).
     const bool at_horizon = bounded && world_->time_s() >= horizon_ - 1e-9;
     bool stop = !may_advance() || at_horizon || (active_.empty() && !bounded);
     if (!stop && active_.empty() && !options_.realtime && world_->at_rest()) {
@@ -384,8 +405,8 @@ void SimulationActor::on(Advance) {
     if (stop) {
       advancing_ = false;
       wait_for_drivers(false);
-      // Paused at a horizon, or while robots are under way (the executive reading an outcome,
-      // a plan being made), the clock keeps its origin: simulated time keeps tracking the wall
+      // Paused at a horizon, or while robots are under way (a report being read, a plan being
+      // made), the clock keeps its origin: simulated time keeps tracking the wall
       // clock across the pause (it catches up after it).
       if (!bounded && active_.empty()) pace_origin_.reset();
       publish();
@@ -458,6 +479,8 @@ void SimulationActor::on(Advance) {
       }
       it = active_.erase(it);
     }
+    // The steps these outcomes release start now, before the world steps again.
+    settle();
   }
   publish();
   continue_advancing();
@@ -545,6 +568,7 @@ void SimulationActor::on(DriveReport r) {
         finish(*it, !failed, failed.value_or(""));
       }
       active_.erase(it);
+      settle();
       publish();
     }
   }
@@ -559,165 +583,6 @@ Snapshot::Reply SimulationActor::on(Snapshot) const {
   }
   out.unavailable = unavailable();
   return out;
-}
-
-// ---- RobotActor
-
-RobotActor::RobotActor(std::string robot, actors::Address<SimulationProtocol> sim)
-    : robot_(std::move(robot)), sim_(std::move(sim)) {}
-
-void RobotActor::on(RunStep s) {
-  // The simulation answers when the primitive is done in simulated time; the timeout is a
-  // safety net against a lost simulation, in the runtime's time.
-  request(sim_, Perform{robot_, s.primitive, s.coordinated}, std::chrono::minutes(10),
-          [this, id = s.step_id, report = s.report, plan = s.plan](actors::Reply<StepOutcome> r) {
-            StepOutcome out = r ? *r : StepOutcome{false, robot_ + ": " + r.error().message, 0, 0};
-            report.send(StepDone{id, robot_, std::move(out), plan});
-          });
-}
-
-// ---- ExecutiveActor
-
-ExecutiveActor::ExecutiveActor(
-    std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
-    actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report,
-    std::optional<actors::Sink<StepDone>> progress)
-    : robots_(std::move(robots)),
-      sim_(std::move(sim)),
-      report_(std::move(report)),
-      progress_(std::move(progress)) {}
-
-void ExecutiveActor::on(ExecutePlan p) {
-  Run run;
-  run.report_pause = p.report_pause;
-  run.steps = std::move(p.steps);
-  run.report.plan = p.id;
-  for (const auto& s : run.steps) run.state[s.id] = 0;
-  auto refuse = [&](std::string why) {
-    if (!run.report.ok) return;
-    run.report.ok = false;
-    run.report.failure = std::move(why);
-  };
-  if (runs_.count(p.id)) refuse("plan " + std::to_string(p.id) + " is already executing");
-  for (const auto& s : run.steps) {
-    for (const auto& d : s.after) {
-      if (!run.state.count(d)) refuse("step " + s.id + " waits for unknown step " + d);
-    }
-    if (!robots_.count(s.robot)) refuse("step " + s.id + " is for unknown robot " + s.robot);
-  }
-  if (!run.report.ok) {
-    // Time stands still until the sender has read the refusal, as after any plan.
-    for (const auto& s : run.steps) run.report.not_started.push_back(s.id);
-    sim_.send(Gate::of(Pause::kReportUnread, p.report_pause ? 1 : 0)
-                  .plus(Pause::kPlanning, p.release_hold ? -1 : 0));
-    report_.send(std::move(run.report));
-    return;
-  }
-  auto& r = runs_.emplace(p.id, std::move(run)).first->second;
-  // Announce the steps before releasing them, so the simulation waits for all of them.
-  Gate first = Gate::of(Pause::kStepsAnnounced, count_ready(r));
-  if (p.release_hold) first = first.plus(Pause::kPlanning, -1);
-  // An empty plan ends here: the report's pause is taken before the report goes out, as the
-  // last outcome of a plan with steps takes it.
-  if (r.steps.empty() && p.report_pause) first = first.plus(Pause::kReportUnread, 1);
-  sim_.send(first);
-  release_ready(p.id, r);
-  finish_if_done(p.id, r);
-}
-
-void ExecutiveActor::on(Interrupt i) {
-  auto found = runs_.find(i.plan);
-  if (found == runs_.end()) return;  // it has ended already; its report is on the way
-  Run& run = found->second;
-  if (run.interrupted) return;
-  run.interrupted = true;
-  run.report.ok = false;
-  run.report.interrupted = true;
-  if (run.report.failure.empty()) run.report.failure = "interrupted by the operator";
-  // Nothing running: the plan ends now (between two steps no outcome is unread).
-  if (std::none_of(run.state.begin(), run.state.end(),
-                   [](const auto& kv) { return kv.second == 1; })) {
-    if (run.report_pause) sim_.send(Gate::of(Pause::kReportUnread, 1));
-    finish_if_done(i.plan, run);
-  }
-}
-
-int ExecutiveActor::count_ready(Run& run) {
-  int n = 0;
-  for (const auto& s : run.steps) {
-    if (run.state[s.id] != 0) continue;
-    if (std::all_of(s.after.begin(), s.after.end(),
-                    [&](const std::string& d) { return run.state[d] == 2; }))
-      ++n;
-  }
-  return run.interrupted ? 0 : n;
-}
-
-void ExecutiveActor::release_ready(std::uint64_t id, Run& run) {
-  if (run.interrupted) return;
-  for (const auto& s : run.steps) {
-    if (run.state[s.id] != 0) continue;
-    const bool ready = std::all_of(s.after.begin(), s.after.end(),
-                                   [&](const std::string& d) { return run.state[d] == 2; });
-    if (!ready) continue;
-    run.state[s.id] = 1;
-    robots_.at(s.robot).send(RunStep{s.id, s.primitive, self(), true, id});
-  }
-}
-
-void ExecutiveActor::on(StepDone d) {
-  auto found = runs_.find(d.plan);
-  if (found == runs_.end() || !found->second.state.count(d.step_id)) return;
-  Run& run = found->second;
-  run.state[d.step_id] = d.outcome.ok ? 2 : 3;
-  const auto it = std::find_if(run.steps.begin(), run.steps.end(),
-                               [&](const PlanStep& s) { return s.id == d.step_id; });
-  if (d.outcome.made) run.report.composites.push_back(*d.outcome.made);
-  if (progress_) progress_->send(d);
-  run.report.steps.push_back({d.step_id, d.robot, to_string(it->primitive.kind), d.outcome});
-  if (!d.outcome.ok && run.report.ok) {
-    run.report.ok = false;
-    run.report.failure = "step " + d.step_id + " failed: " + d.outcome.reason;
-    spdlog::warn("plan {}: {}", d.plan, run.report.failure);
-  }
-  // Act on the outcome and announce what it releases, in one message. The last outcome of a
-  // plan is read after its report is sent (see Quiescent), and keeps time still until the
-  // report's reader gives its pause back.
-  const int ready = count_ready(run);
-  const bool ends = ready == 0 && std::none_of(run.state.begin(), run.state.end(),
-                                               [](const auto& kv) { return kv.second == 1; });
-  const Gate read = Gate::of(Pause::kOutcomeUnread, -1);
-  if (ends) {
-    const bool pause = run.report_pause;
-    finish_if_done(d.plan, run);  // erases the run
-    sim_.send(read.plus(Pause::kReportUnread, pause ? 1 : 0));
-    return;
-  }
-  sim_.send(read.plus(Pause::kStepsAnnounced, ready));
-  release_ready(d.plan, run);
-}
-
-bool ExecutiveActor::finish_if_done(std::uint64_t id, Run& run) {
-  for (const auto& [step, st] : run.state) {
-    if (st == 1) return false;  // still running
-  }
-  auto& report = run.report;
-  double first = 0;
-  double last = 0;
-  bool any = false;
-  for (const auto& s : report.steps) {
-    report.sequential_s += s.outcome.end_s - s.outcome.start_s;
-    first = any ? std::min(first, s.outcome.start_s) : s.outcome.start_s;
-    last = any ? std::max(last, s.outcome.end_s) : s.outcome.end_s;
-    any = true;
-  }
-  report.makespan_s = last - first;
-  for (const auto& s : run.steps) {
-    if (run.state[s.id] == 0) report.not_started.push_back(s.id);
-  }
-  report_.send(std::move(report));
-  runs_.erase(id);
-  return true;
 }
 
 }  // namespace mrs::sim

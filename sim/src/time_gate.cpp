@@ -8,10 +8,6 @@ const char* to_string(Pause p) noexcept {
   switch (p) {
     case Pause::kPlanning:
       return "planning";
-    case Pause::kStepsAnnounced:
-      return "steps announced";
-    case Pause::kOutcomeUnread:
-      return "outcomes unread";
     case Pause::kReportUnread:
       return "reports unread";
   }

@@ -1,8 +1,9 @@
 // The release path of the case study, pinned as a message trace: every delivery (sender ->
-// receiver: message type) from the operator's release of metal_part_2 to the first primitive
-// the simulation performs, and the deliveries per executed step of the weld, on the
-// deterministic runtime. A change that adds or removes a hop shows here as a one-line diff,
-// and in docs/architecture.md section 2, whose copy of the trace this test checks.
+// receiver: message type) from the operator's release of metal_part_2 to the plan's arrival at
+// the simulation (which starts its first primitives in that handler), and the deliveries per
+// executed step of the weld, on the deterministic runtime. A change that adds or removes a hop
+// shows here as a one-line diff, and in docs/architecture.md section 2, whose copy of the trace
+// this test checks.
 //
 // Time advances (the simulation's own Advance, the script's RunUntil) are not counted: they
 // are the clock, not control.
@@ -71,7 +72,7 @@ bool ends_with_type(const std::string& line, const std::string& type) {
 }
 
 /// From the delivery of the release of metal_part_2 (the script's 6th operator event) to the
-/// first Perform, time advances left out.
+/// plan's ExecutePlan, time advances left out.
 std::vector<std::string> release_path(const Trace& t, std::size_t& end) {
   std::size_t events = 0, start = 0;
   for (std::size_t i = 0; i < t.lines.size(); ++i) {
@@ -84,22 +85,22 @@ std::vector<std::string> release_path(const Trace& t, std::size_t& end) {
   for (end = start; end < t.lines.size(); ++end) {
     if (is_time(t.lines[end])) continue;
     out.push_back(t.lines[end]);
-    if (ends_with_type(t.lines[end], "Perform")) break;
+    if (ends_with_type(t.lines[end], "ExecutePlan")) break;
   }
   return out;
 }
 
-/// The deliveries of the weld's execution (from its first Perform to its last StepDone to the
+/// The deliveries of the weld's execution (after its ExecutePlan, to its last StepDone to the
 /// session), time advances left out, counted by line.
-std::map<std::string, int> execution(const Trace& t, std::size_t first_perform, int& total) {
-  std::size_t last = first_perform;
-  for (std::size_t i = first_perform; i < t.lines.size(); ++i) {
+std::map<std::string, int> execution(const Trace& t, std::size_t execute, int& total) {
+  std::size_t last = execute;
+  for (std::size_t i = execute + 1; i < t.lines.size(); ++i) {
     if (ends_with_type(t.lines[i], "FromOperator")) break;  // the pallet drag: task 2
-    if (t.lines[i] == "executive -> session: StepDone") last = i;
+    if (t.lines[i] == "simulation -> session: StepDone") last = i;
   }
   std::map<std::string, int> out;
   total = 0;
-  for (std::size_t i = first_perform; i <= last; ++i) {
+  for (std::size_t i = execute + 1; i <= last; ++i) {
     if (is_time(t.lines[i])) continue;
     ++out[t.lines[i]];
     ++total;
@@ -114,7 +115,8 @@ std::string docs_block(const std::vector<std::string>& path, const std::map<std:
   for (std::size_t i = 0; i < path.size(); ++i) o << fmt::format("{:2}  {}\n", i + 1, path[i]);
   o << "```\n\n"
     << fmt::format(
-           "{} deliveries from the release to the first primitive. The weld's execution: {} "
+           "{} deliveries from the release to the plan's arrival at the simulation, which starts "
+           "its first primitives. The weld's execution: {} "
            "deliveries for {} steps ({:.1f} per step):\n\n",
            path.size(), total, steps, static_cast<double>(total) / static_cast<double>(steps))
     << "```text\n";
@@ -123,19 +125,45 @@ std::string docs_block(const std::vector<std::string>& path, const std::map<std:
   return o.str();
 }
 
+/// What each actor on the path does of its own (none only passes messages on).
+const std::map<std::string, std::string>& jobs() {
+  static const std::map<std::string, std::string> j = {
+      {"script", "the operator's script: the release of metal_part_2"},
+      {"session", "the policy: tasks, plans, executions and requests"},
+      {"user_action_detector", "turns the physical event into a user action (task nets)"},
+      {"messenger", "the blackboard: keeps the actions until the task manager asks"},
+      {"task_manager", "matches actions against the task nets' transitions"},
+      {"task_interpreter", "binds the fired net to a task description"},
+      {"simulation", "the physics, the schedule of the plans, and simulated time"},
+      {"action_controller", "checks a task can be planned, keeps the usage log"},
+      {"action_dispatcher", "chooses the action pattern by the dispatch rules"},
+      {"planner:weld_objects", "solves the pattern's constraint net"},
+  };
+  return j;
+}
+
+void expect_every_actor_has_a_job(const std::vector<std::string>& lines) {
+  for (const auto& line : lines) {
+    const auto arrow = line.find(" -> ");
+    const auto colon = line.find(": ", arrow);
+    for (const auto& who : {line.substr(0, arrow), line.substr(arrow + 4, colon - arrow - 4)}) {
+      EXPECT_TRUE(jobs().count(who)) << who << " is on the path with no job of its own: " << line;
+    }
+  }
+}
+
 TEST(ReleasePathTest, TheReleaseOfMetalPart2IsThisTrace) {
   const auto t = case_study_trace();
-  std::size_t first_perform = 0;
-  const auto path = release_path(t, first_perform);
+  std::size_t execute = 0;
+  const auto path = release_path(t, execute);
   const std::vector<std::string> pinned = {
       "script -> session: FromOperator",
       "session -> user_action_detector: PhysicalEvent",
       "user_action_detector -> messenger: Put",
       "messenger -> task_manager: Batch",
-      "task_manager -> messenger: Demand",
       "task_manager -> task_interpreter: InterpretBatch",
       "task_interpreter -> session: TaskDescription",
-      "session -> simulation: Gate",
+      "task_manager -> messenger: Demand",
       "session -> simulation: Describe",
       "simulation -> session: reply (system)",
       "session -> action_controller: PlanTask",
@@ -143,27 +171,26 @@ TEST(ReleasePathTest, TheReleaseOfMetalPart2IsThisTrace) {
       "action_dispatcher -> planner:weld_objects: PlanPattern",
       "planner:weld_objects -> action_controller: Planned",
       "action_controller -> session: PlanReady",
-      "session -> executive: ExecutePlan",
-      "executive -> robot_1: RunStep",
-      "robot_1 -> simulation: Perform",
+      "session -> simulation: ExecutePlan",
   };
   EXPECT_EQ(path, pinned);
+  EXPECT_LE(path.size(), 15u);
+  expect_every_actor_has_a_job(path);
 
   int total = 0;
-  const auto exec = execution(t, first_perform, total);
+  const auto exec = execution(t, execute, total);
   const std::size_t steps = t.result.tasks.empty() ? 0 : t.result.tasks[0].plan.steps.size();
   EXPECT_EQ(steps, 34u);
+  // One progress report per step; nothing else moves while the plan runs.
   const std::map<std::string, int> pinned_exec = {
-      {"executive -> robot_1: RunStep", 18},         {"executive -> robot_2: RunStep", 10},
-      {"executive -> robot_3: RunStep", 5},          {"executive -> session: StepDone", 34},
-      {"executive -> simulation: Gate", 35},         {"robot_1 -> executive: StepDone", 19},
-      {"robot_1 -> simulation: Perform", 19},        {"robot_2 -> executive: StepDone", 10},
-      {"robot_2 -> simulation: Perform", 10},        {"robot_3 -> executive: StepDone", 5},
-      {"robot_3 -> simulation: Perform", 5},         {"simulation -> robot_1: reply (system)", 19},
-      {"simulation -> robot_2: reply (system)", 10}, {"simulation -> robot_3: reply (system)", 5},
+      {"simulation -> session: StepDone", 34},
   };
-  EXPECT_EQ(total, 204);  // 6 per step
+  EXPECT_EQ(total, 34);  // 1 per step
+  EXPECT_LE(total, static_cast<int>(2 * steps));
   EXPECT_EQ(exec, pinned_exec);
+  std::vector<std::string> exec_lines;
+  for (const auto& [line, n] : exec) exec_lines.push_back(line);
+  expect_every_actor_has_a_job(exec_lines);
 
   // docs/architecture.md carries this trace, generated here.
   const std::string path_md = std::string(MRS_SOURCE_DIR) + "/docs/architecture.md";

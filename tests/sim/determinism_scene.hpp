@@ -52,18 +52,15 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   };
   (void)world->add_object("a", part(1.0, 0.05), at_tool("robot_1"));
   (void)world->add_object("b", part(1.5, -0.05), at_tool("robot_2"));
-  auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
-  std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
-  for (const char* r : {"robot_1", "robot_2"})
-    robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
   struct Sink : actors::Actor<std::variant<ExecutionReport>> {
     explicit Sink(std::shared_ptr<ExecutionReport> o) : out(std::move(o)) {}
     void on(ExecutionReport r) { *out = std::move(r); }
     std::shared_ptr<ExecutionReport> out;
   };
   auto report = std::make_shared<ExecutionReport>();
-  auto sink = rt.spawn<Sink>({}, report);
-  auto exec = rt.spawn<ExecutiveActor>({.name = "executive"}, robots, sim, sink);
+  SimulationActor::Options options;
+  options.reports = rt.spawn<Sink>({}, report);
+  auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, options);
   auto move = [&](const std::string& robot) {
     Eigen::VectorXd q = home;
     q[0] = -M_PI / 2;
@@ -85,7 +82,7 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
       {"r1", "robot_1", release, {"w"}},
       {"r2", "robot_2", release, {"w"}},
   };
-  exec.send(ExecutePlan{plan});
+  sim.send(ExecutePlan{plan});
   rt.run_until_idle();
   // Let the released composite settle (no primitive runs, so step the world directly).
   for (int i = 0; i < 500; ++i) world->step(0.001);

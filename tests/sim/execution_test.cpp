@@ -41,13 +41,10 @@ struct Cell {
     world->set_joints("robot_2", home);
     EXPECT_TRUE(world->add_object("part", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.4, 0.2, 0.05)));
     reports = std::make_shared<std::vector<ExecutionReport>>();
-    sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, SimulationActor::Options{});
-    std::unordered_map<std::string, actors::Address<RobotProtocol>> robots;
-    for (const char* r : {"robot_1", "robot_2"}) {
-      robots[r] = rt.spawn<RobotActor>({.name = r}, std::string(r), sim);
-    }
     auto probe = rt.spawn<ReportProbe>({.name = "probe"}, reports);
-    executive = rt.spawn<ExecutiveActor>({.name = "executive"}, robots, sim, probe);
+    SimulationActor::Options o;
+    o.reports = probe;
+    sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, o);
   }
   // A tool pose robot `r` can reach: the forward kinematics of some joint values.
   Eigen::Isometry3d reachable(const std::string& r, double j0) {
@@ -61,7 +58,6 @@ struct Cell {
   std::shared_ptr<const RobotModel> model;
   std::shared_ptr<std::vector<ExecutionReport>> reports;
   actors::Address<SimulationProtocol> sim;
-  actors::Address<ExecutiveProtocol> executive;
 };
 
 Primitive move_to(const Eigen::Isometry3d& target) {
@@ -78,7 +74,7 @@ TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
       {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
       {"s3", "robot_1", move_to(cell.reachable("robot_1", 1.0)), {"s1"}},
   };
-  cell.executive.send(ExecutePlan{plan});
+  cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
   ASSERT_EQ(cell.reports->size(), 1U);
   const auto& r = cell.reports->front();
@@ -88,7 +84,8 @@ TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
   std::map<std::string, StepOutcome> by_id;
   for (const auto& s : r.steps) by_id[s.id] = s.outcome;
   EXPECT_DOUBLE_EQ(by_id["s1"].start_s, by_id["s2"].start_s);  // released together
-  EXPECT_GE(by_id["s3"].start_s, by_id["s1"].end_s);           // waited for s1
+  // Waited for s1, and started at the instant s1 ended (no message between them).
+  EXPECT_DOUBLE_EQ(by_id["s3"].start_s, by_id["s1"].end_s);
   // The robot really is where it was sent, within 1 mm.
   const auto tool = cell.world->tool_pose("robot_1");
   EXPECT_LT((tool.translation() - cell.reachable("robot_1", 1.0).translation()).norm(), 1e-3);
@@ -100,7 +97,7 @@ TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) 
       {"far", "robot_1", move_to(at(10, 0, 0)), {}},
       {"then", "robot_1", move_to(cell.reachable("robot_1", 0.3)), {"far"}},
   };
-  cell.executive.send(ExecutePlan{plan});
+  cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
   ASSERT_EQ(cell.reports->size(), 1U);
   const auto& r = cell.reports->front();
@@ -115,7 +112,7 @@ TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
     Primitive g;
     g.kind = Primitive::Kind::kGrasp;
     g.object = "part";
-    cell.executive.send(ExecutePlan{{{id, "robot_1", g, {}}}, false, false, cell.reports->size()});
+    cell.sim.send(ExecutePlan{{{id, "robot_1", g, {}}}, cell.reports->size()});
     cell.rt.run_until_idle();
     return cell.reports->back();
   };
@@ -154,7 +151,7 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
       {"m", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"g"}},
       {"r", "robot_1", release, {"m"}},
   };
-  cell.executive.send(ExecutePlan{plan});
+  cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
   ASSERT_EQ(cell.reports->size(), 1U);
   ASSERT_TRUE(cell.reports->front().ok) << cell.reports->front().failure;
@@ -169,7 +166,7 @@ TEST(ExecutionTest, AMoveThatHitsAnObstacleFailsNamingIt) {
   ASSERT_TRUE(
       cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0, at(0.25, 0.25, 0.6)));
   std::vector<PlanStep> plan{{"hit", "robot_1", move_to(target), {}}};
-  cell.executive.send(ExecutePlan{plan});
+  cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
   ASSERT_EQ(cell.reports->size(), 1U);
   const auto& r = cell.reports->front();
@@ -185,7 +182,7 @@ TEST(ExecutionTest, SameSeedSamePosesAndTrace) {
         {"s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
         {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
     };
-    cell.executive.send(ExecutePlan{plan});
+    cell.sim.send(ExecutePlan{plan});
     cell.rt.run_until_idle();
     return std::tuple{cell.world->joints("robot_1"), cell.world->joints("robot_2"),
                       cell.rt.trace_digest()};
@@ -212,7 +209,7 @@ TEST(ExecutionTest, StepsReleasedTogetherStartTogetherUnderEveryInterleaving) {
         {"a2", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"a1"}},
         {"b2", "robot_2", move_to(cell.reachable("robot_2", -0.1)), {"a1"}},
     };
-    cell.executive.send(ExecutePlan{plan});
+    cell.sim.send(ExecutePlan{plan});
     cell.rt.run_until_idle();
     ASSERT_EQ(cell.reports->size(), 1U);
     const auto& r = cell.reports->front();

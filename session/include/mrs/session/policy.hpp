@@ -124,7 +124,7 @@ struct PlanCmd {
   std::set<std::pair<std::string, std::string>> keep_apart;
 };
 /// Execute `plan` as plan `id`. `ends_planning`: it gives the planning pause of its PlanCmd
-/// back. The executive always pauses time for the report.
+/// back. The simulation always pauses time for the report.
 struct ExecuteCmd {
   std::uint64_t id = 0;
   planner::Plan plan;

@@ -2,13 +2,15 @@
 
 /// Robots executing planned primitives concurrently in simulated time.
 ///
-///   Executive --(RunStep)--> RobotActor --(Perform)--> SimulationActor (owns the Workcell)
-///       ^                        |                          | steps the world, drives joints
-///       '------(StepDone)--------'<-----(reply)-------------'
+///   session --(ExecutePlan, Interrupt)--> SimulationActor (owns the Workcell and the Schedule)
+///       ^                                     | releases each step when the steps it waits
+///       '--(StepDone per step, ExecutionReport)-' for are done, performs it, steps the world
 ///
-/// The executive takes a plan as a partial order of steps and releases each step when the steps
-/// it waits for are done, so independent steps of different robots run at the same simulated
-/// time. The motion itself (`Motion`) is plain C++.
+/// The simulation's actor owns the plans' partial order (`Schedule`, schedule.hpp, plain C++)
+/// and the primitives together: a step released by a completion starts at that completion's
+/// simulated time, in the same handler, so independent steps of different robots run side by
+/// side with no message between an outcome and the steps it releases. The motion itself
+/// (`Motion`) is plain C++.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -21,34 +23,18 @@
 #include <random>
 #include <set>
 #include <string>
-#include <unordered_map>
 #include <variant>
 #include <vector>
 
 #include "mrs/actors/actor.hpp"
 #include "mrs/actors/sink.hpp"
 #include "mrs/core/workcell_model.hpp"
+#include "mrs/sim/schedule.hpp"
 #include "mrs/sim/time_gate.hpp"
 #include "mrs/sim/workcell.hpp"
 #include "mrs/sim/world_snapshot.hpp"
 
 namespace mrs::sim {
-
-/// One primitive action of a robot (thesis: the output of the task planner).
-struct Primitive {
-  enum class Kind { kMoveTo, kGrasp, kRelease, kHold, kWeld };
-  Kind kind = Kind::kMoveTo;
-  std::string object;                                        ///< grasp/weld: the object
-  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
-  std::string other;                                         ///< weld: the second object
-  std::string composite;                                     ///< weld: the new object's id
-  double duration_s = 0;                                     ///< hold: how long; weld: weld time
-  /// move_to: the planner's joint values for `target` (the configuration its collision check
-  /// used); empty, or not matching `target`, and the simulation solves the inverse kinematics.
-  Eigen::VectorXd joints;
-};
-
-[[nodiscard]] const char* to_string(Primitive::Kind k) noexcept;
 
 /// A joint-space motion from `from` to `to`: straight in joint space with a cubic time scaling,
 /// as fast as the URDF velocity limits allow (peak speed 1.5 x the mean).
@@ -63,34 +49,14 @@ class Motion {
   double duration_s_ = 0;
 };
 
-/// A composite object the simulation made (a weld): its id and the parts it joined.
-struct Composite {
-  std::string id;
-  std::vector<std::string> parts;
-};
-
-/// How a step ended, in simulated time.
-struct StepOutcome {
-  bool ok = true;
-  std::string reason;  ///< why it failed
-  double start_s = 0;
-  double end_s = 0;
-  std::optional<Composite> made;  ///< a weld that was made
-  /// A move stopped by a collision with another robot's arm: that robot (the repair keeps the
-  /// two arms' motions apart in time).
-  std::string touched_robot;
-};
-
 // ---- SimulationActor
 
-/// Perform `primitive` with `robot`; the reply comes when it is done in simulated time.
+/// Perform `primitive` with `robot`, outside any plan; the reply comes when it is done in
+/// simulated time.
 struct Perform {
   using Reply = StepOutcome;
   std::string robot;
   Primitive primitive;
-  /// Sent on behalf of an executive that acts on each outcome before time goes on: its arrival
-  /// gives back one `Pause::kStepsAnnounced`, its outcome takes one `Pause::kOutcomeUnread`.
-  bool coordinated = false;
 };
 /// Someone moves an object by hand: its solid goes to `position` (its box centre there, its
 /// orientation kept; the wireframe, the operator's goal, stays). Taken out of a gripper, it is no
@@ -98,13 +64,6 @@ struct Perform {
 struct MoveByHand {
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-};
-/// Answered (with the simulated time) once every coordinated outcome delivered so far has been
-/// acted on (`Pause::kOutcomeUnread` is 0, time_gate.hpp). The executive sends a plan's report
-/// before the acknowledgement of its last step, so whoever asks after a report has, when the answer
-/// comes, every other report of the same instant too, and can act on them in an order of its own.
-struct Quiescent {
-  using Reply = double;
 };
 /// Internal: advance the world (the actor sends it to itself while anything is in motion).
 struct Advance {};
@@ -146,6 +105,9 @@ struct Drag {
 /// The workcell as the planner sees it (`describe()`, world_model.hpp), from the physics.
 struct Describe {
   using Reply = core::WorkcellModel;
+  /// For a plan: simulated time stands still from now (`Pause::kPlanning`) until the sender
+  /// gives the pause back, with the plan's `ExecutePlan` or with a `Gate`.
+  bool planning = false;
 };
 /// A robot becomes unavailable (a fault) or available again. An unavailable robot's running
 /// primitive fails at once, and every primitive it is asked to perform fails, with the reason.
@@ -166,6 +128,8 @@ struct InjectFault {
 };
 /// Answered (with the simulated time) once the messages the sender sent before it are applied:
 /// a sender that must know a change is in force (a robot available again) before it goes on.
+/// After an `ExecutionReport`, the answer comes after every other report the simulation has
+/// sent so far: whoever asks has every report of the instant and can act on them together.
 struct Sync {
   using Reply = double;
 };
@@ -218,13 +182,15 @@ struct DriveReport {
   std::string reason;
 };
 
-using SimulationProtocol =
-    std::variant<Perform, Advance, Snapshot, Gate, RunUntil, SetWireframe, Drag, WireframeOf, Sync,
-                 Describe, SetAvailable, InjectFault, MoveByHand, Quiescent, DriveReport>;
+using SimulationProtocol = std::variant<ExecutePlan, Interrupt, Perform, Advance, Snapshot, Gate,
+                                        RunUntil, SetWireframe, Drag, WireframeOf, Sync, Describe,
+                                        SetAvailable, InjectFault, MoveByHand, DriveReport>;
 
-/// Owns the Workcell: every ODE call happens on this actor's strand. Steps the world at a fixed
-/// step while any robot is moving, as fast as possible, and answers each Perform when its
-/// primitive is complete.
+/// Owns the Workcell and the plans' schedule: every ODE call happens on this actor's strand.
+/// Runs any number of plans at once, each reported on its own when its steps have ended (the
+/// steps that depend on a failed one are not started). Steps the world at a fixed step while
+/// any robot is moving, as fast as possible, and answers each Perform when its primitive is
+/// complete.
 class SimulationActor : public actors::Actor<SimulationProtocol> {
  public:
   struct Options {
@@ -246,8 +212,14 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
     /// Set to 1 while the world waits for a driver's report, 0 otherwise: a runner on the
     /// thread pool, whose actors are idle then, knows that the work is not over.
     std::shared_ptr<std::atomic<int>> waiting_for_drivers;
+    /// Where each plan's report goes, and each step's outcome as it comes (either may be
+    /// unconnected).
+    actors::Sink<ExecutionReport> reports;
+    actors::Sink<StepDone> progress;
   };
   SimulationActor(std::shared_ptr<Workcell> world, Options options);
+  void on(ExecutePlan p);
+  void on(Interrupt i);
   void on(Perform p, actors::Promise<StepOutcome> done);
   void on(Advance);
   Snapshot::Reply on(Snapshot) const;
@@ -261,20 +233,24 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(SetAvailable a);
   void on(InjectFault f);
   void on(MoveByHand m);
-  void on(Quiescent, actors::Promise<double> done);
   void on(DriveReport r);
   /// Simulated time, for whoever owns the actor (read it when the runtime is idle).
   [[nodiscard]] double time_s() const noexcept { return world_->time_s(); }
 
  private:
+  /// Whom a step's outcome goes to: a `Perform`'s sender, or the schedule.
+  struct Scheduled {
+    std::uint64_t plan = 0;
+    std::string step;
+  };
+  using Requester = std::variant<actors::Promise<StepOutcome>, Scheduled>;
   struct Active {
     std::string robot;
     Primitive primitive;
     std::optional<Motion> motion;
     double start_s;
     double end_s;
-    actors::Promise<StepOutcome> done;
-    bool coordinated;
+    Requester done;
     // A driver performs it (Options::drivers): its step id, its last two reports and the end
     // it reported.
     std::uint64_t drive = 0;
@@ -285,9 +261,17 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void publish();
   void continue_advancing();
   [[nodiscard]] bool may_advance() const noexcept { return gate_.open(); }
-  void start(Perform p, actors::Promise<StepOutcome> done);
+  void start(const std::string& robot, const Primitive& prim, Requester done);
   void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = std::nullopt,
               std::string touched_robot = "");
+  /// Gives `out` to whoever asked for the step: a Perform's reply, or an outcome the schedule
+  /// takes in `settle`.
+  void deliver(const std::string& robot, Requester& to, StepOutcome out);
+  /// Acts on the steps' outcomes (the schedule's next steps start now, plans that ended are
+  /// reported), until none is left. Called at the end of every handler that ends steps.
+  void settle();
+  void start_ready(std::uint64_t plan);
+  void report(ExecutionReport r);
   void completed(const std::string& robot);
   /// The grasp, release or weld of `a` in the twin, as it completes; the reason if it failed.
   std::optional<std::string> take_effect(const std::string& robot, const Primitive& prim,
@@ -321,124 +305,11 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   std::set<std::string> slips_;  // objects whose next grasp fails
   std::map<std::string, std::string>
       emptied_;  // robot -> why its next step fails (a part taken from it)
-  std::vector<actors::Promise<double>> quiescent_;  // waiting for no outcome unread
+  Schedule schedule_;
+  std::deque<StepDone> outcomes_;    // of scheduled steps, not acted on yet (settle)
+  std::set<std::uint64_t> reading_;  // plans whose report takes a kReportUnread
   std::uint64_t drive_ids_ = 0;
   double granted_s_ = 0;  // the drivers may run up to here (DriveClock)
-};
-
-// ---- RobotActor
-
-struct StepDone {
-  std::string step_id;
-  std::string robot;
-  StepOutcome outcome;
-  std::uint64_t plan = 0;  ///< the executing plan the step belongs to
-};
-/// Execute `primitive`; report the outcome to `report`.
-struct RunStep {
-  std::string step_id;
-  Primitive primitive;
-  actors::Sink<StepDone> report;
-  bool coordinated = false;  ///< passed on to the simulation (see `Perform`)
-  std::uint64_t plan = 0;    ///< echoed in the StepDone
-};
-using RobotProtocol = std::variant<RunStep>;
-
-/// One per robot: executes its primitives through the simulation and reports each to whoever
-/// asked (the executive).
-class RobotActor : public actors::Actor<RobotProtocol> {
- public:
-  RobotActor(std::string robot, actors::Address<SimulationProtocol> sim);
-  void on(RunStep s);
-
- private:
-  std::string robot_;
-  actors::Address<SimulationProtocol> sim_;
-};
-
-// ---- Executive
-
-/// One step of a plan: a robot's primitive and the steps it waits for.
-struct PlanStep {
-  std::string id;
-  std::string robot;
-  Primitive primitive;
-  std::vector<std::string> after;
-};
-
-struct ExecutionReport {
-  std::uint64_t plan = 0;  ///< the ExecutePlan's id
-  struct Step {
-    std::string id;
-    std::string robot;
-    std::string primitive;
-    StepOutcome outcome;
-  };
-  std::vector<Step> steps;  ///< in completion order
-  double makespan_s = 0;
-  double sequential_s = 0;  ///< sum of step durations
-  bool ok = true;
-  std::string failure;       ///< the first failed step and why
-  bool interrupted = false;  ///< stopped by `Interrupt` (then not ok)
-  /// The composites the plan's welds made, as the simulation reported them.
-  std::vector<Composite> composites;
-  /// The ids of the steps that were not started (a failure or an interrupt stopped the plan).
-  std::vector<std::string> not_started;
-};
-
-struct ExecutePlan {
-  std::vector<PlanStep> steps;
-  /// The sender took a `Pause::kPlanning` while it made this plan: the executive gives it back
-  /// with the plan's first steps (or with the refusal).
-  bool release_hold = false;
-  /// The sender acts on the report before time goes on: the executive takes a
-  /// `Pause::kReportUnread` with the plan's last outcome (or at once, for an empty or refused
-  /// plan), and the sender gives it back once it has read the report.
-  bool report_pause = false;
-  /// Names the plan in its report. Plans run side by side; their robots must differ (the
-  /// sender's business: two plans' steps for one robot would interleave).
-  std::uint64_t id = 0;
-};
-/// Stop plan `plan`: the steps under way finish, nothing new starts; the report (marked
-/// `interrupted`) comes when the last running step has ended. Robots keep what they hold.
-struct Interrupt {
-  std::uint64_t plan = 0;
-};
-using ExecutiveProtocol = std::variant<ExecutePlan, StepDone, Interrupt>;
-
-/// Releases each step when the steps it waits for are done; reports the execution when every
-/// step has ended, or when a step failed (the steps that depend on it are not started). Runs
-/// any number of plans at once, each reported on its own.
-class ExecutiveActor : public actors::Actor<ExecutiveProtocol> {
- public:
-  /// Each step's outcome is also sent to `progress`, if given, as it comes.
-  ExecutiveActor(std::unordered_map<std::string, actors::Address<RobotProtocol>> robots,
-                 actors::Address<SimulationProtocol> sim, actors::Sink<ExecutionReport> report,
-                 std::optional<actors::Sink<StepDone>> progress = std::nullopt);
-  void on(ExecutePlan p);
-  void on(StepDone d);
-  void on(Interrupt i);
-
- private:
-  struct Run {
-    std::vector<PlanStep> steps;
-    std::unordered_map<std::string, int> state;  // 0 waiting, 1 running, 2 done, 3 failed
-    ExecutionReport report;
-    bool interrupted = false;
-    bool report_pause = false;
-  };
-  /// Steps whose predecessors are all done and that have not started.
-  static int count_ready(Run& run);
-  /// Releases them.
-  void release_ready(std::uint64_t id, Run& run);
-  /// Reports `id` if none of its steps is running; true if it did.
-  bool finish_if_done(std::uint64_t id, Run& run);
-
-  std::unordered_map<std::string, actors::Address<RobotProtocol>> robots_;
-  actors::Address<SimulationProtocol> sim_;
-  actors::Sink<ExecutionReport> report_;
-  std::optional<actors::Sink<StepDone>> progress_;
-  std::map<std::uint64_t, Run> runs_;
 };
 
 }  // namespace mrs::sim
