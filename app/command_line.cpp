@@ -188,9 +188,12 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
       "task's first plan with that alternative executed instead of the best. Prints each plan's "
       "outcome; exit 1 if any failed");
   dry->excludes(live);
-  run->add_option("--inject-crash", crashes,
-                  "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
-                  "--deterministic). The supervisor restarts it and hands it the message again")
+  run->add_option(
+         "--inject-crash", crashes,
+         "ACTOR:N: make the actor's handler throw on its Nth message (repeatable; with "
+         "--deterministic). The supervisor restarts it; deduction, the planner and the session get "
+         "the message again and carry on, the simulation loses its state "
+         "(docs/architecture.md 3.1)")
       ->needs(det);
   add_robots(*run, a.robots);
   run->callback([&cl] { cl.command = CommandLine::Command::kRun; });

@@ -196,7 +196,10 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
   wiring->scenario = &s;
   wiring->world = published;
   wiring->output = o.output;
-  auto session = rt->spawn<SessionActor>({.name = "session"}, state, wiring);
+  // A handler of the session that throws: a fresh instance carries on from `state` and gets the
+  // message again.
+  auto session = rt->spawn<SessionActor>(
+      {.name = "session", .supervision = {.redeliver_failed = true}}, state, wiring);
   // Robots whose drivers run elsewhere: a proxy each, through which the simulation drives them.
   std::vector<actors::Address<dds::ProxyProtocol>> proxies;
   for (const auto& robot : o.remote_robots) {

@@ -55,8 +55,8 @@ void SessionActor::emit(const nlohmann::json& j) const {
 }
 
 void SessionActor::update_idle() {
-  s_->idle.store(s_->policy.idle() && s_->pending.empty() && !s_->busy && todo_.empty() &&
-                 !waiting_);
+  s_->idle.store(s_->policy.idle() && s_->pending.empty() && !s_->busy && s_->todo.empty() &&
+                 !s_->waiting);
 }
 
 void SessionActor::on(core::TaskDescription t) {
@@ -94,12 +94,26 @@ void SessionActor::on(sim::ExecutionReport e) {
   s_->reports.push_back(std::move(e));
   if (s_->syncing) return;
   s_->syncing = true;
+  ask_reports_synced();
+}
+
+void SessionActor::ask_reports_synced() {
   request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
     s_->syncing = false;
     auto batch = std::exchange(s_->reports, {});
-    give_back_reports_ += static_cast<int>(batch.size());
+    s_->give_back_reports += static_cast<int>(batch.size());
     run(s_->policy.reports(std::move(batch), now_s()));
   });
+}
+
+void SessionActor::on_start() {
+  if (s_->syncing) ask_reports_synced();
+  if (s_->waiting) ask_available_synced();
+  for (const auto& [seq, cmd] : s_->describing) ask_description(seq, false);
+  if (s_->locating) ask_location();
+  for (const auto& [look, what] : s_->looking) ask_snapshot(look);
+  // Commands the instance before did not carry out (it threw in between).
+  if (!s_->waiting) drain();
 }
 
 void SessionActor::add_work(nlohmann::json& j) const {
@@ -138,27 +152,13 @@ void SessionActor::on(FromOperator m) {
   std::visit(
       [&](auto& msg) {
         using T = std::decay_t<decltype(msg)>;
-        if constexpr (std::is_same_v<T, Hello>) {
-          if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
-          request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
-                  [this, hello = msg](actors::Reply<sim::Snapshot::Reply> r) {
-                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
-                                           "welcome");
-                    add_work(j);
-                    j["operator"] = hello.operator_id;
-                    j["approval"] = s_->policy.approval_for(hello.operator_id);
-                    if (!hello.ref.empty()) j["ref"] = hello.ref;
-                    emit(j);
-                  });
-        } else if constexpr (std::is_same_v<T, StateQuery>) {
-          request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
-                  [this, ref = msg.ref](actors::Reply<sim::Snapshot::Reply> r) {
-                    auto j = scene_message(*w_->scenario, r ? *r : sim::Snapshot::Reply{}, now_s(),
-                                           "scene");
-                    if (!ref.empty()) j["ref"] = ref;
-                    add_work(j);
-                    emit(j);
-                  });
+        if constexpr (std::is_same_v<T, Hello> || std::is_same_v<T, StateQuery>) {
+          if constexpr (std::is_same_v<T, Hello>) {
+            if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
+          }
+          const auto look = ++s_->next_look;
+          s_->looking.emplace(look, msg);
+          ask_snapshot(look);
         } else if constexpr (std::is_same_v<T, MoveByHand>) {
           if (!w_->world->object_pose(msg.object)) {
             ++s_->operator_errors;
@@ -180,6 +180,30 @@ void SessionActor::on(FromOperator m) {
         }
       },
       m.message);
+}
+
+void SessionActor::ask_snapshot(std::uint64_t look) {
+  request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
+          [this, look](actors::Reply<sim::Snapshot::Reply> r) {
+            const auto it = s_->looking.find(look);
+            if (it == s_->looking.end()) return;
+            const auto what = std::move(it->second);
+            s_->looking.erase(it);
+            const auto snapshot = r ? *r : sim::Snapshot::Reply{};
+            if (const auto* hello = std::get_if<Hello>(&what)) {
+              auto j = scene_message(*w_->scenario, snapshot, now_s(), "welcome");
+              add_work(j);
+              j["operator"] = hello->operator_id;
+              j["approval"] = s_->policy.approval_for(hello->operator_id);
+              if (!hello->ref.empty()) j["ref"] = hello->ref;
+              emit(j);
+              return;
+            }
+            auto j = scene_message(*w_->scenario, snapshot, now_s(), "scene");
+            if (const auto& ref = std::get<StateQuery>(what).ref; !ref.empty()) j["ref"] = ref;
+            add_work(j);
+            emit(j);
+          });
 }
 
 void SessionActor::command(const core::OperatorCommand& c) {
@@ -213,27 +237,27 @@ void SessionActor::reload(const core::OperatorCommand& c) {
 }
 
 void SessionActor::run(Commands cmds) {
-  for (auto& c : cmds) todo_.push_back(std::move(c));
+  for (auto& c : cmds) s_->todo.push_back(std::move(c));
   drain();
 }
 
 void SessionActor::drain() {
-  while (!waiting_) {
-    if (!todo_.empty()) {
-      Command cmd = std::move(todo_.front());
-      todo_.pop_front();
+  while (!s_->waiting) {
+    if (!s_->todo.empty()) {
+      Command cmd = std::move(s_->todo.front());
+      s_->todo.pop_front();
       carry_out(cmd);
       continue;
     }
-    if (answers_.empty()) break;
+    if (s_->answers.empty()) break;
     // Answers the script gives at the moment a request opens: now, before time goes on.
-    const auto a = std::move(answers_.front());
-    answers_.pop_front();
+    const auto a = std::move(s_->answers.front());
+    s_->answers.pop_front();
     spdlog::info("t={:.1f}s {} answers request {}: {}", now_s(), a.operator_id, a.request,
                  core::to_string(a.kind));
     command(a);
   }
-  if (!waiting_ && todo_.empty() && answers_.empty()) flush();
+  if (!s_->waiting && s_->todo.empty() && s_->answers.empty()) flush();
   update_idle();
 }
 
@@ -243,40 +267,20 @@ void SessionActor::carry_out(Command& cmd) {
         using T = std::decay_t<decltype(c)>;
         if constexpr (std::is_same_v<T, PlanCmd>) {
           // Simulated time stands still while the plan is made, from the description on.
-          request(
-              w_->sim, sim::Describe{.planning = true}, actors::Duration{10min},
-              [this, c](actors::Reply<core::WorkcellModel> m) mutable {
-                if (!m) {
-                  planner::Plan failed;
-                  failed.action = c.task.action;
-                  failed.failure = "the workcell could not be described: " + m.error().message;
-                  run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(),
-                                            wall_s()));
-                  return;
-                }
-                if (!s_->policy.described(c.task.seq, *m, now_s())) {
-                  ++give_back_planning_;
-                  drain();
-                  return;
-                }
-                w_->planner.send(planner::PlanTask{
-                    std::move(c.task), std::make_shared<const core::WorkcellModel>(std::move(*m)),
-                    std::move(c.bypass), std::move(c.bypassed_by), std::move(c.keep_apart)});
-              });
+          const auto seq = c.task.seq;
+          s_->describing.insert_or_assign(seq, std::move(c));
+          ask_description(seq, true);
         } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
           // A plan just made gives its planning pause back as its first steps start.
           w_->sim.send(sim::ExecutePlan{to_sim(c.plan), c.id, c.ends_planning, true});
         } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
-          ++give_back_planning_;
+          ++s_->give_back_planning;
         } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
           w_->detector.send(c.created);
         } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
           w_->sim.send(sim::SetAvailable{c.robot, c.available, c.driver});
-          waiting_ = true;
-          request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
-            waiting_ = false;
-            drain();
-          });
+          s_->waiting = true;
+          ask_available_synced();
         } else if constexpr (std::is_same_v<T, InterruptCmd>) {
           w_->sim.send(sim::Interrupt{c.plan});
         } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
@@ -304,7 +308,7 @@ void SessionActor::carry_out(Command& cmd) {
         } else if constexpr (std::is_same_v<T, RequestOpened>) {
           emit(request_opened_message(*s_->policy.request(c.id)));
           auto [a, b] = s_->on_request.equal_range(c.id);
-          for (auto it = a; it != b; ++it) answers_.push_back(it->second);
+          for (auto it = a; it != b; ++it) s_->answers.push_back(it->second);
           s_->on_request.erase(a, b);
         } else if constexpr (std::is_same_v<T, RequestClosed>) {
           emit(request_closed_message(c, now_s()));
@@ -316,10 +320,44 @@ void SessionActor::carry_out(Command& cmd) {
       cmd);
 }
 
+void SessionActor::ask_available_synced() {
+  request(w_->sim, sim::Sync{}, actors::Duration{10min}, [this](actors::Reply<double>) {
+    s_->waiting = false;
+    drain();
+  });
+}
+
+void SessionActor::ask_description(std::uint64_t seq, bool planning) {
+  request(w_->sim, sim::Describe{.planning = planning}, actors::Duration{10min},
+          [this, seq](actors::Reply<core::WorkcellModel> m) { described(seq, std::move(m)); });
+}
+
+void SessionActor::described(std::uint64_t seq, actors::Reply<core::WorkcellModel> m) {
+  const auto it = s_->describing.find(seq);
+  if (it == s_->describing.end()) return;
+  PlanCmd c = std::move(it->second);
+  s_->describing.erase(it);
+  if (!m) {
+    planner::Plan failed;
+    failed.action = c.task.action;
+    failed.failure = "the workcell could not be described: " + m.error().message;
+    run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(), wall_s()));
+    return;
+  }
+  if (!s_->policy.described(c.task.seq, *m, now_s())) {
+    ++s_->give_back_planning;
+    drain();
+    return;
+  }
+  w_->planner.send(planner::PlanTask{
+      std::move(c.task), std::make_shared<const core::WorkcellModel>(std::move(*m)),
+      std::move(c.bypass), std::move(c.bypassed_by), std::move(c.keep_apart)});
+}
+
 void SessionActor::flush() {
   sim::Gate g;
-  g = g.plus(sim::Pause::kPlanning, -std::exchange(give_back_planning_, 0));
-  g = g.plus(sim::Pause::kReportUnread, -std::exchange(give_back_reports_, 0));
+  g = g.plus(sim::Pause::kPlanning, -std::exchange(s_->give_back_planning, 0));
+  g = g.plus(sim::Pause::kReportUnread, -std::exchange(s_->give_back_reports, 0));
   if (g.delta != sim::Gate{}.delta) w_->sim.send(g);
 }
 
@@ -356,22 +394,30 @@ void SessionActor::next_event() {
   }
 }
 
-template <typename Ask>
-void SessionActor::locate(Ask ask, OperatorEvent e) {
+void SessionActor::locate(Locate ask, OperatorEvent e) {
   // Events wait behind this one until the simulation says where its wireframe is.
   s_->busy = true;
-  request(w_->sim, std::move(ask), actors::Duration{10min},
-          [this, e = std::move(e)](actors::Reply<core::Result<Eigen::Vector3d>> r) {
-            s_->busy = false;
-            Eigen::Vector3d at = Eigen::Vector3d::Zero();
-            if (r && *r) {
-              at = **r;
-              s_->wireframe[e.event.object] = at;
-            }
-            send_event(e, at);
-            next_event();
-            update_idle();
-          });
+  s_->locating.emplace(std::move(ask), std::move(e));
+  ask_location();
+}
+
+void SessionActor::ask_location() {
+  const auto on_reply = [this](actors::Reply<core::Result<Eigen::Vector3d>> r) {
+    if (!s_->locating) return;
+    const OperatorEvent e = std::move(s_->locating->second);
+    s_->locating.reset();
+    s_->busy = false;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    if (r && *r) {
+      at = **r;
+      s_->wireframe[e.event.object] = at;
+    }
+    send_event(e, at);
+    next_event();
+    update_idle();
+  };
+  std::visit([&](const auto& ask) { request(w_->sim, ask, actors::Duration{10min}, on_reply); },
+             s_->locating->first);
 }
 
 void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& position) {

@@ -32,8 +32,14 @@ using SessionProtocol =
     std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
                  sim::ExecutionReport, sim::StepDone, FromOperator, dds::DriverLiveliness>;
 
+/// Where an operator event's wireframe is asked for (the event waits for the answer).
+using Locate = std::variant<sim::Drag, sim::WireframeOf>;
+
 /// What the session keeps; outlives a restart of its actor, and is read by the driver once the
-/// runtime is idle (and `idle`, from any thread, while pacing).
+/// runtime is idle (and `idle`, from any thread, while pacing). A fresh instance (after a
+/// handler threw) carries on from it: the answers the old instance waited for are lost with it,
+/// so the new one asks again for each (`SessionActor::on_start`), without taking the pauses
+/// the first asks took.
 struct SessionState {
   explicit SessionState(Policy::Options o) : policy(std::move(o)) {}
   Policy policy;
@@ -57,6 +63,17 @@ struct SessionState {
   // reloads read and checked, until they are put in force
   std::map<std::uint64_t, config::Rules> reloads;
   std::uint64_t reloads_checked = 0;
+  // the actor's work in hand
+  int give_back_planning = 0;  // pauses to give back at the end of the handler
+  int give_back_reports = 0;
+  std::deque<Command> todo;                   // commands not carried out yet
+  std::deque<core::OperatorCommand> answers;  // scripted answers to requests just opened
+  bool waiting = false;  // for the simulation to confirm a robot's availability (Sync)
+  // answers asked of the simulation and not come yet
+  std::map<std::uint64_t, PlanCmd> describing;  // by task: the plan's description
+  std::optional<std::pair<Locate, OperatorEvent>> locating;
+  std::uint64_t next_look = 0;
+  std::map<std::uint64_t, std::variant<Hello, StateQuery>> looking;  // a snapshot for these
 };
 
 struct SessionWiring {
@@ -83,6 +100,8 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void on(sim::StepDone d);
   void on(FromOperator m);
   void on(dds::DriverLiveliness l);
+  /// A fresh instance asks again what the one before it waited for.
+  void on_start() override;
 
  private:
   [[nodiscard]] double now_s() const;
@@ -103,18 +122,22 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void next_event();
   /// Asks the simulation where `e`'s wireframe is (`sim::Drag` or `sim::WireframeOf`), then
   /// sends `e` with it and goes on with the events behind it.
-  template <typename Ask>
-  void locate(Ask ask, OperatorEvent e);
+  void locate(Locate ask, OperatorEvent e);
+  void ask_location();
+  /// Asks for the description task `seq`'s plan is made from (`describing`).
+  void ask_description(std::uint64_t seq, bool planning);
+  void described(std::uint64_t seq, actors::Reply<core::WorkcellModel> m);
+  /// Asks for the end of the instant's reports (`syncing`), then hands them to the policy.
+  void ask_reports_synced();
+  /// Waits until a robot's availability is in force (`waiting`).
+  void ask_available_synced();
+  /// Asks for a snapshot of the world for a welcome or a scene (`looking`).
+  void ask_snapshot(std::uint64_t look);
   void send_event(const OperatorEvent& e, const Eigen::Vector3d& position);
   void update_idle();
 
   std::shared_ptr<SessionState> s_;
   std::shared_ptr<SessionWiring> w_;
-  int give_back_planning_ = 0;  // pauses to give back at the end of the handler
-  int give_back_reports_ = 0;
-  std::deque<Command> todo_;                   // commands not carried out yet
-  std::deque<core::OperatorCommand> answers_;  // scripted answers to requests just opened
-  bool waiting_ = false;                       // for the simulation to confirm a change
 };
 
 }  // namespace mrs::session

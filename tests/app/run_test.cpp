@@ -224,5 +224,30 @@ TEST(RunTest, AnActorThatThrowsIsRestartedAndTheRunEndsTheSame) {
   EXPECT_NE(bad.error().message.find("task_interpreter"), std::string::npos);
 }
 
+// The session's actor restarted at every third of its messages (a planning pause taken, a
+// description or a report's Sync asked for, an event waiting for its wireframe, commands not
+// carried out): the fresh instance carries on from the session's state and asks again what
+// the one before waited for. Time goes on, and the run ends as it does without the fault.
+TEST(RunTest, TheSessionRestartedMidRunCarriesOnAndTimeGoesOn) {
+  RunOptions o;
+  o.deterministic = true;
+  o.seed = 1;
+  const auto clean = run_case_study(o);
+  const auto session = std::find_if(clean.metrics.begin(), clean.metrics.end(),
+                                    [](const auto& a) { return a.name == "session"; });
+  ASSERT_NE(session, clean.metrics.end());
+  ASSERT_GT(session->handled, 30u);
+  for (std::uint64_t nth = 1; nth <= session->handled; nth += 3) {
+    o.crashes = {{"session", nth}};
+    const auto r = run_case_study(o);
+    EXPECT_EQ(outcome(r), outcome(clean)) << "the session crashed at its message " << nth;
+    EXPECT_DOUBLE_EQ(r.sim_time_s, clean.sim_time_s) << "at its message " << nth;
+    const auto m = std::find_if(r.metrics.begin(), r.metrics.end(),
+                                [](const auto& a) { return a.name == "session"; });
+    ASSERT_NE(m, r.metrics.end());
+    EXPECT_EQ(m->restarts, 1U) << nth;
+  }
+}
+
 }  // namespace
 }  // namespace mrs::session
