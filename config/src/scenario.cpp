@@ -451,9 +451,8 @@ class ScenarioReader {
     cmd.operator_id = r_.text(n, "operator", false);
     if (cmd.operator_id.empty()) cmd.operator_id = "operator_1";
     const auto name = r_.text(n, "command");
-    if (auto k = core::operator_command_kind(name)) {
-      cmd.kind = *k;
-    } else if (!name.empty()) {
+    const auto kind = core::operator_command_kind(name);
+    if (!kind && !name.empty()) {
       std::string msg = "unknown command '" + name + "' (" +
                         fmt::format("{}", fmt::join(core::operator_command_names(), ", ")) + ")";
       if (auto near = core::closest_match(name, core::operator_command_names()))
@@ -470,45 +469,61 @@ class ScenarioReader {
       return static_cast<std::uint64_t>(v);
     };
     cmd.request = n["request"] ? count("request") : c.when_request;
-    cmd.task = count("task");
-    cmd.robot = r_.text(n, "robot", false);
-    if (!cmd.robot.empty() && !s_.model.robot(cmd.robot)) {
+    const auto task = count("task");
+    const auto robot = r_.text(n, "robot", false);
+    if (!robot.empty() && !s_.model.robot(robot)) {
       std::vector<std::string> ids;
       for (const auto& r : s_.model.robots) ids.push_back(r.id);
-      std::string msg = "unknown robot '" + cmd.robot + "'";
-      if (auto near = core::closest_match(cmd.robot, ids)) msg += "; did you mean '" + *near + "'?";
+      std::string msg = "unknown robot '" + robot + "'";
+      if (auto near = core::closest_match(robot, ids)) msg += "; did you mean '" + *near + "'?";
       r_.error(n["robot"], msg);
     }
-    cmd.on = r_.flag(n, n["available"] ? "available" : "on", true);
-    cmd.constraint = r_.text(n, "constraint", false);
-    if (n["alternative"]) cmd.alternative = static_cast<int>(count("alternative"));
-    cmd.replan = r_.flag(n, "replan", false);
-    if (n["then"]) cmd.then = r_.text(n, "then");
-    using K = core::OperatorCommand::Kind;
+    const bool on = r_.flag(n, n["available"] ? "available" : "on", true);
+    const auto constraint = r_.text(n, "constraint", false);
+    const int alternative = n["alternative"] ? static_cast<int>(count("alternative")) : 1;
+    const bool replan = r_.flag(n, "replan", false);
+    const std::string then = n["then"] ? r_.text(n, "then") : "ask";
     auto need = [&](bool ok, const char* what) {
       if (!ok) r_.error(n, fmt::format("'{}' needs {}", name, what));
     };
-    switch (cmd.kind) {
+    const char* answers = "the request it answers ('request' or 'when_request')";
+    namespace command = core::command;
+    using K = core::OperatorCommand::Kind;
+    switch (kind.value_or(K::kReload)) {
       case K::kRetry:
+        need(cmd.request != 0, answers);
+        cmd.action = command::Retry{};
+        break;
       case K::kApprove:
+        need(cmd.request != 0, answers);
+        cmd.action = command::Approve{alternative};
+        break;
       case K::kReject:
-        need(cmd.request != 0, "the request it answers ('request' or 'when_request')");
+        need(cmd.request != 0, answers);
+        cmd.action = command::Reject{replan};
         break;
       case K::kBypass:
-        need(cmd.request != 0, "the request it answers ('request' or 'when_request')");
-        need(!cmd.constraint.empty(), "'constraint'");
+        need(cmd.request != 0, answers);
+        need(!constraint.empty(), "'constraint'");
+        cmd.action = command::Bypass{constraint};
         break;
       case K::kRobotAvailable:
-        need(!cmd.robot.empty(), "'robot'");
+        need(!robot.empty(), "'robot'");
+        cmd.action = command::RobotAvailable{robot, on};
         break;
       case K::kCancel:
-        need(cmd.request != 0 || cmd.task != 0, "'request', 'when_request' or 'task'");
+        need(cmd.request != 0 || task != 0, "'request', 'when_request' or 'task'");
+        cmd.action = command::Cancel{task};
         break;
       case K::kInterrupt:
-        need(cmd.task != 0, "'task'");
+        need(task != 0, "'task'");
+        cmd.action = command::Interrupt{task, then};
         break;
       case K::kReload:
+        cmd.action = command::Reload{};
+        break;
       case K::kApproval:
+        cmd.action = command::Approval{on};
         break;
     }
     s_.commands.push_back(std::move(c));

@@ -1,5 +1,7 @@
 #include "mrs/core/events.hpp"
 
+#include <utility>
+
 namespace mrs::core {
 
 const char* to_string(PhysicalEvent::Kind k) noexcept {
@@ -25,6 +27,16 @@ const char* to_string(OperatorCommand::Kind k) noexcept {
   const auto i = static_cast<std::size_t>(k);
   const auto& names = operator_command_names();
   return i < names.size() ? names[i].c_str() : "?";
+}
+
+CommandAction OperatorCommand::action_of(Kind k) {
+  // Every alternative is default-constructible: the one at the kind's index.
+  return [k]<std::size_t... I>(std::index_sequence<I...>) {
+    CommandAction out;
+    ((static_cast<std::size_t>(k) == I ? (out.emplace<I>(), 0) : 0), ...);
+    return out;
+  }
+  (std::make_index_sequence<std::variant_size_v<CommandAction>>{});
 }
 
 std::optional<OperatorCommand::Kind> operator_command_kind(const std::string& name) noexcept {

@@ -280,58 +280,73 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
         fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
   }
   core::OperatorCommand c;
-  c.kind = *kind;
   c.ref = ref;
   c.operator_id = op;
+  namespace cmd = core::command;
   using K = core::OperatorCommand::Kind;
-  switch (c.kind) {
+  switch (*kind) {
     case K::kRetry:
       f.allow({"request"});
       c.request = f.count("request", true);
+      c.action = cmd::Retry{};
       break;
-    case K::kRobotAvailable:
+    case K::kRobotAvailable: {
       f.allow({"robot", "available", "request"});
-      c.robot = f.text("robot", true);
-      c.on = f.flag("available", false).value_or(true);
+      cmd::RobotAvailable r;
+      r.robot = f.text("robot", true);
+      r.available = f.flag("available", false).value_or(true);
       c.request = f.count("request", false);
+      c.action = std::move(r);
       break;
-    case K::kBypass:
+    }
+    case K::kBypass: {
       f.allow({"request", "constraint"});
       c.request = f.count("request", true);
-      c.constraint = f.text("constraint", true);
+      c.action = cmd::Bypass{f.text("constraint", true)};
       break;
-    case K::kCancel:
+    }
+    case K::kCancel: {
       f.allow({"request", "task"});
       c.request = f.count("request", false);
-      c.task = f.count("task", false);
-      if (f.ok() && (c.request == 0) == (c.task == 0))
+      const auto task = f.count("task", false);
+      if (f.ok() && (c.request == 0) == (task == 0))
         f.fail("a cancel names exactly one of \"request\" and \"task\"");
+      c.action = cmd::Cancel{task};
       break;
-    case K::kApprove:
+    }
+    case K::kApprove: {
       f.allow({"request", "alternative"});
       c.request = f.count("request", true);
+      cmd::Approve approve;
       if (f.has("alternative"))
-        c.alternative =
+        approve.alternative =
             static_cast<int>(std::min<std::uint64_t>(f.count("alternative", true), 1000000));
+      c.action = approve;
       break;
+    }
     case K::kReject:
       f.allow({"request", "replan"});
       c.request = f.count("request", true);
-      c.replan = f.flag("replan", false).value_or(false);
+      c.action = cmd::Reject{f.flag("replan", false).value_or(false)};
       break;
-    case K::kInterrupt:
+    case K::kInterrupt: {
       f.allow({"task", "then"});
-      c.task = f.count("task", true);
-      if (f.has("then")) c.then = f.text("then", true);
-      if (f.ok() && c.then != "ask" && c.then != "replan" && c.then != "cancel")
+      cmd::Interrupt interrupt;
+      interrupt.task = f.count("task", true);
+      if (f.has("then")) interrupt.then = f.text("then", true);
+      if (f.ok() && interrupt.then != "ask" && interrupt.then != "replan" &&
+          interrupt.then != "cancel")
         f.fail("\"then\" is \"ask\", \"replan\" or \"cancel\"");
+      c.action = std::move(interrupt);
       break;
+    }
     case K::kReload:
       f.allow({});
+      c.action = cmd::Reload{};
       break;
     case K::kApproval:
       f.allow({"on"});
-      c.on = f.flag("on", true).value_or(false);
+      c.action = cmd::Approval{f.flag("on", true).value_or(false)};
       break;
   }
   if (!f.ok()) return error(f.error());

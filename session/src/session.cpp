@@ -349,7 +349,7 @@ core::Result<RunResult> run(const config::Scenario& s, const RunOptions& o) {
       }
       for (; k < timed.size() && *timed[k]->time_s == t; ++k) {
         spdlog::info("t={:.1f}s {}: {}", t, timed[k]->command.operator_id,
-                     core::to_string(timed[k]->command.kind));
+                     core::to_string(timed[k]->command.kind()));
         to_session(timed[k]->command);
         if (!o.bursts) settle(t);
       }

@@ -149,38 +149,42 @@ void SessionActor::add_work(nlohmann::json& j) const {
 }
 
 void SessionActor::on(FromOperator m) {
-  std::visit(
-      [&](auto& msg) {
-        using T = std::decay_t<decltype(msg)>;
-        if constexpr (std::is_same_v<T, Hello> || std::is_same_v<T, StateQuery>) {
-          if constexpr (std::is_same_v<T, Hello>) {
-            if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
-          }
-          const auto look = ++s_->next_look;
-          s_->looking.emplace(look, msg);
-          ask_snapshot(look);
-        } else if constexpr (std::is_same_v<T, MoveByHand>) {
-          if (!w_->world->object_pose(msg.object)) {
-            ++s_->operator_errors;
-            emit(
-                reply_message(CommandReply{msg.ref, "move_by_hand", false,
-                                           "the workcell has no object '" + msg.object + "'", ""}));
-            return;
-          }
-          spdlog::warn("t={:.1f}s {}: {} was moved by hand", now_s(), msg.operator_id, msg.object);
-          w_->sim.send(sim::MoveByHand{msg.object, msg.position});
-          emit(reply_message(
-              CommandReply{msg.ref, "move_by_hand", true, "", msg.object + " moved by hand"}));
-        } else if constexpr (std::is_same_v<T, OperatorEvent>) {
-          s_->pending.push_back(std::move(msg));
-          next_event();
-          update_idle();
-        } else {
-          command(msg);
-        }
-      },
-      m.message);
+  std::visit([&](auto& msg) { take(std::move(msg)); }, m.message);
 }
+
+void SessionActor::take(Hello msg) {
+  if (msg.approval) s_->policy.set_approval(msg.operator_id, *msg.approval);
+  const auto look = ++s_->next_look;
+  s_->looking.emplace(look, std::move(msg));
+  ask_snapshot(look);
+}
+
+void SessionActor::take(StateQuery msg) {
+  const auto look = ++s_->next_look;
+  s_->looking.emplace(look, std::move(msg));
+  ask_snapshot(look);
+}
+
+void SessionActor::take(MoveByHand msg) {
+  if (!w_->world->object_pose(msg.object)) {
+    ++s_->operator_errors;
+    emit(reply_message(CommandReply{msg.ref, "move_by_hand", false,
+                                    "the workcell has no object '" + msg.object + "'", ""}));
+    return;
+  }
+  spdlog::warn("t={:.1f}s {}: {} was moved by hand", now_s(), msg.operator_id, msg.object);
+  w_->sim.send(sim::MoveByHand{msg.object, msg.position});
+  emit(reply_message(
+      CommandReply{msg.ref, "move_by_hand", true, "", msg.object + " moved by hand"}));
+}
+
+void SessionActor::take(OperatorEvent msg) {
+  s_->pending.push_back(std::move(msg));
+  next_event();
+  update_idle();
+}
+
+void SessionActor::take(core::OperatorCommand msg) { command(msg); }
 
 void SessionActor::ask_snapshot(std::uint64_t look) {
   request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
@@ -207,7 +211,7 @@ void SessionActor::ask_snapshot(std::uint64_t look) {
 }
 
 void SessionActor::command(const core::OperatorCommand& c) {
-  if (c.kind == core::OperatorCommand::Kind::kReload) {
+  if (std::holds_alternative<core::command::Reload>(c.action)) {
     reload(c);
     return;
   }
@@ -254,7 +258,7 @@ void SessionActor::drain() {
     const auto a = std::move(s_->answers.front());
     s_->answers.pop_front();
     spdlog::info("t={:.1f}s {} answers request {}: {}", now_s(), a.operator_id, a.request,
-                 core::to_string(a.kind));
+                 core::to_string(a.kind()));
     command(a);
   }
   if (!s_->waiting && s_->todo.empty() && s_->answers.empty()) flush();
@@ -262,62 +266,71 @@ void SessionActor::drain() {
 }
 
 void SessionActor::carry_out(Command& cmd) {
-  std::visit(
-      [&](auto& c) {
-        using T = std::decay_t<decltype(c)>;
-        if constexpr (std::is_same_v<T, PlanCmd>) {
-          // Simulated time stands still while the plan is made, from the description on.
-          const auto seq = c.task.seq;
-          s_->describing.insert_or_assign(seq, std::move(c));
-          ask_description(seq, true);
-        } else if constexpr (std::is_same_v<T, ExecuteCmd>) {
-          // A plan just made gives its planning pause back as its first steps start.
-          w_->sim.send(sim::ExecutePlan{to_sim(c.plan), c.id, c.ends_planning, true});
-        } else if constexpr (std::is_same_v<T, EndPlanningCmd>) {
-          ++s_->give_back_planning;
-        } else if constexpr (std::is_same_v<T, AnnounceCmd>) {
-          w_->detector.send(c.created);
-        } else if constexpr (std::is_same_v<T, SetAvailableCmd>) {
-          w_->sim.send(sim::SetAvailable{c.robot, c.available, c.driver});
-          s_->waiting = true;
-          ask_available_synced();
-        } else if constexpr (std::is_same_v<T, InterruptCmd>) {
-          w_->sim.send(sim::Interrupt{c.plan});
-        } else if constexpr (std::is_same_v<T, ApplyReloadCmd>) {
-          auto it = s_->reloads.find(c.reload);
-          if (it != s_->reloads.end()) {
-            w_->patterns->replace(it->second.patterns);
-            std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
-            for (const auto& n : it->second.task_nets) {
-              if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
-            }
-            if (auto db = deduction::TaskDBase::build(nets))
-              w_->manager.send(deduction::UseNets{*db});
-            s_->reloads.erase(it);
-            spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
-            emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
-          }
-        } else if constexpr (std::is_same_v<T, TaskNotice>) {
-          // A task that ended frees its objects: each may be a weld partner again.
-          if (is_final(c.state)) w_->manager.send(deduction::TaskEnded{c.task});
-          emit(task_message(c, now_s()));
-        } else if constexpr (std::is_same_v<T, PlanNotice>) {
-          emit(plan_message(s_->policy.runs()[c.run], c.task));
-        } else if constexpr (std::is_same_v<T, ExecutionNotice>) {
-          emit(execution_message(s_->policy.runs()[c.run], c.task));
-        } else if constexpr (std::is_same_v<T, RequestOpened>) {
-          emit(request_opened_message(*s_->policy.request(c.id)));
-          auto [a, b] = s_->on_request.equal_range(c.id);
-          for (auto it = a; it != b; ++it) s_->answers.push_back(it->second);
-          s_->on_request.erase(a, b);
-        } else if constexpr (std::is_same_v<T, RequestClosed>) {
-          emit(request_closed_message(c, now_s()));
-        } else if constexpr (std::is_same_v<T, CommandReply>) {
-          if (!c.ok) ++s_->operator_errors;
-          emit(reply_message(c));
-        }
-      },
-      cmd);
+  std::visit([&](auto& c) { apply(std::move(c)); }, cmd);
+}
+
+void SessionActor::apply(PlanCmd c) {
+  // Simulated time stands still while the plan is made, from the description on.
+  const auto seq = c.task.seq;
+  s_->describing.insert_or_assign(seq, std::move(c));
+  ask_description(seq, true);
+}
+
+void SessionActor::apply(ExecuteCmd c) {
+  // A plan just made gives its planning pause back as its first steps start.
+  w_->sim.send(sim::ExecutePlan{to_sim(c.plan), c.id, c.ends_planning, true});
+}
+
+void SessionActor::apply(EndPlanningCmd) { ++s_->give_back_planning; }
+
+void SessionActor::apply(AnnounceCmd c) { w_->detector.send(std::move(c.created)); }
+
+void SessionActor::apply(SetAvailableCmd c) {
+  w_->sim.send(sim::SetAvailable{c.robot, c.available, c.driver});
+  s_->waiting = true;
+  ask_available_synced();
+}
+
+void SessionActor::apply(InterruptCmd c) { w_->sim.send(sim::Interrupt{c.plan}); }
+
+void SessionActor::apply(ApplyReloadCmd c) {
+  auto it = s_->reloads.find(c.reload);
+  if (it == s_->reloads.end()) return;
+  w_->patterns->replace(it->second.patterns);
+  std::vector<std::shared_ptr<const deduction::CompiledTaskNet>> nets;
+  for (const auto& n : it->second.task_nets) {
+    if (auto compiled = deduction::CompiledTaskNet::build(n)) nets.push_back(*compiled);
+  }
+  if (auto db = deduction::TaskDBase::build(nets)) w_->manager.send(deduction::UseNets{*db});
+  s_->reloads.erase(it);
+  spdlog::info("reload {} in force at t={:.1f}s", c.reload, now_s());
+  emit({{"type", "reloaded"}, {"reload", c.reload}, {"time_s", now_s()}});
+}
+
+void SessionActor::apply(TaskNotice c) {
+  // A task that ended frees its objects: each may be a weld partner again.
+  if (is_final(c.state)) w_->manager.send(deduction::TaskEnded{c.task});
+  emit(task_message(c, now_s()));
+}
+
+void SessionActor::apply(PlanNotice c) { emit(plan_message(s_->policy.runs()[c.run], c.task)); }
+
+void SessionActor::apply(ExecutionNotice c) {
+  emit(execution_message(s_->policy.runs()[c.run], c.task));
+}
+
+void SessionActor::apply(RequestOpened c) {
+  emit(request_opened_message(*s_->policy.request(c.id)));
+  auto [a, b] = s_->on_request.equal_range(c.id);
+  for (auto it = a; it != b; ++it) s_->answers.push_back(it->second);
+  s_->on_request.erase(a, b);
+}
+
+void SessionActor::apply(RequestClosed c) { emit(request_closed_message(c, now_s())); }
+
+void SessionActor::apply(CommandReply c) {
+  if (!c.ok) ++s_->operator_errors;
+  emit(reply_message(c));
 }
 
 void SessionActor::ask_available_synced() {

@@ -116,6 +116,26 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void run(Commands cmds);
   void drain();
   void carry_out(Command& cmd);
+  // One per policy command (policy.hpp): a command without one does not compile.
+  void apply(PlanCmd c);
+  void apply(ExecuteCmd c);
+  void apply(EndPlanningCmd c);
+  void apply(AnnounceCmd c);
+  void apply(SetAvailableCmd c);
+  void apply(InterruptCmd c);
+  void apply(ApplyReloadCmd c);
+  void apply(TaskNotice c);
+  void apply(PlanNotice c);
+  void apply(ExecutionNotice c);
+  void apply(RequestOpened c);
+  void apply(RequestClosed c);
+  void apply(CommandReply c);
+  // One per operator message (protocol.hpp).
+  void take(Hello msg);
+  void take(StateQuery msg);
+  void take(MoveByHand msg);
+  void take(OperatorEvent msg);
+  void take(core::OperatorCommand msg);
   void flush();
   void command(const core::OperatorCommand& c);
   void reload(const core::OperatorCommand& c);

@@ -107,10 +107,16 @@ std::vector<T> all(const Commands& cmds) {
 
 core::OperatorCommand answer(K kind, std::uint64_t request) {
   core::OperatorCommand c;
-  c.kind = kind;
+  c.action = core::OperatorCommand::action_of(kind);
   c.request = request;
   c.operator_id = "operator_1";
   return c;
+}
+
+/// What command `c` says, to fill in.
+template <typename T>
+T& what(core::OperatorCommand& c) {
+  return std::get<T>(c.action);
 }
 
 Policy::Options options() {
@@ -198,8 +204,8 @@ TEST(PolicyTest, NoPlanOpensARequestThatRetryAnswers) {
 TEST(PolicyTest, RobotAvailableAnswersARequestOrStandsAlone) {
   Policy p(options());
   auto alone = answer(K::kRobotAvailable, 0);
-  alone.robot = "r2";
-  alone.on = false;
+  what<core::command::RobotAvailable>(alone).robot = "r2";
+  what<core::command::RobotAvailable>(alone).available = false;
   auto c = p.command(alone, 1);
   ASSERT_EQ(all<SetAvailableCmd>(c).size(), 1u);
   EXPECT_FALSE(all<SetAvailableCmd>(c)[0].available);
@@ -207,7 +213,7 @@ TEST(PolicyTest, RobotAvailableAnswersARequestOrStandsAlone) {
   (void)p.task_deduced(task(1, {"a", "b"}), 4);
   (void)p.plan_ready(task(1, {"a", "b"}), needs_user("IsAgentAvailable", false), 4, 0);
   auto back = answer(K::kRobotAvailable, 1);
-  back.robot = "r3";
+  what<core::command::RobotAvailable>(back).robot = "r3";
   c = p.command(back, 9);
   ASSERT_EQ(all<SetAvailableCmd>(c).size(), 1u);
   EXPECT_EQ(all<SetAvailableCmd>(c)[0].robot, "r3");
@@ -227,14 +233,14 @@ TEST(PolicyTest, BypassOnlyForTheRequestsBypassableConstraint) {
   EXPECT_EQ(p.request(1)->accepts,
             (std::vector<std::string>{"retry", "robot_available", "bypass", "cancel"}));
   auto wrong = answer(K::kBypass, 1);
-  wrong.constraint = "IsAgentAvailable";
+  what<core::command::Bypass>(wrong).constraint = "IsAgentAvailable";
   auto c = p.command(wrong, 5);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_FALSE(std::get<CommandReply>(c[0]).ok);
   EXPECT_NE(std::get<CommandReply>(c[0]).error.find("is about AgentGoalPos_Clear"),
             std::string::npos);
   auto right = answer(K::kBypass, 1);
-  right.constraint = "AgentGoalPos_Clear";
+  what<core::command::Bypass>(right).constraint = "AgentGoalPos_Clear";
   c = p.command(right, 5);
   auto plan = all<PlanCmd>(c);
   ASSERT_EQ(plan.size(), 1u);
@@ -247,7 +253,7 @@ TEST(PolicyTest, ACriticalConstraintIsNotBypassedAndTheRequestStaysOpen) {
   (void)p.task_deduced(task(1, {"a", "b"}), 4);
   (void)p.plan_ready(task(1, {"a", "b"}), needs_user("AgentObject_Suitable", false), 4, 0);
   auto c = answer(K::kBypass, 1);
-  c.constraint = "AgentObject_Suitable";
+  what<core::command::Bypass>(c).constraint = "AgentObject_Suitable";
   auto out = p.command(c, 5);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_FALSE(std::get<CommandReply>(out[0]).ok);
@@ -266,11 +272,11 @@ TEST(PolicyTest, EveryBadAnswerGetsAReasonAndChangesNothing) {
   (void)p.plan_ready(task(1, {"a", "b"}), needs_user("IsAgentAvailable", false), 4, 0);
   const auto before = p.states();
   auto robot = answer(K::kRobotAvailable, 1);
-  robot.robot = "r9";
+  what<core::command::RobotAvailable>(robot).robot = "r9";
   auto interrupt = answer(K::kInterrupt, 0);
-  interrupt.task = 1;
+  what<core::command::Interrupt>(interrupt).task = 1;
   auto cancel_unknown = answer(K::kCancel, 0);
-  cancel_unknown.task = 42;
+  what<core::command::Cancel>(cancel_unknown).task = 42;
   const std::vector<std::pair<core::OperatorCommand, std::string>> bad = {
       {answer(K::kRetry, 7), "there is no request 7"},
       {answer(K::kApprove, 1), "does not accept 'approve'"},
@@ -316,10 +322,10 @@ TEST(PolicyTest, ApprovalOffersRankedPlansAndExecutesTheChosenOne) {
   EXPECT_EQ(r->proposals[1].robots, (std::vector<std::string>{"r2"}));
   EXPECT_EQ(r->proposals[1].differences.front(), "grasp a: r1 -> r2");
   auto bad = answer(K::kApprove, 1);
-  bad.alternative = 4;
+  what<core::command::Approve>(bad).alternative = 4;
   EXPECT_FALSE(std::get<CommandReply>(p.command(bad, 2)[0]).ok);
   auto choose = answer(K::kApprove, 1);
-  choose.alternative = 2;
+  what<core::command::Approve>(choose).alternative = 2;
   c = p.command(choose, 2);
   auto exec = all<ExecuteCmd>(c);
   ASSERT_EQ(exec.size(), 1u);
@@ -425,7 +431,7 @@ TEST(PolicyTest, AFailureAfterTheWeldFinishesWhatIsLeftNotTheTaskAgain) {
 TEST(PolicyTest, InterruptStopsThePlanAndAsksWhatNext) {
   Executing x;
   auto i = answer(K::kInterrupt, 0);
-  i.task = 1;
+  what<core::command::Interrupt>(i).task = 1;
   auto c = x.p.command(i, 6);
   ASSERT_EQ(all<InterruptCmd>(c).size(), 1u);
   EXPECT_EQ(all<InterruptCmd>(c)[0].plan, 1u);

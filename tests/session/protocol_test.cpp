@@ -42,17 +42,18 @@ TEST(ProtocolTest, EveryMessageTypeBecomesItsValue) {
 
   auto r = std::get<core::OperatorCommand>(
       ok(R"({"type":"robot_available","robot":"robot_3","available":false,"request":2})"));
-  EXPECT_EQ(r.kind, K::kRobotAvailable);
-  EXPECT_FALSE(r.on);
+  EXPECT_EQ(r.kind(), K::kRobotAvailable);
+  EXPECT_EQ(std::get<core::command::RobotAvailable>(r.action).robot, "robot_3");
+  EXPECT_FALSE(std::get<core::command::RobotAvailable>(r.action).available);
   EXPECT_EQ(r.request, 2u);
 
   auto a = std::get<core::OperatorCommand>(ok(R"({"type":"approve","request":1,"alternative":3})"));
-  EXPECT_EQ(a.kind, K::kApprove);
-  EXPECT_EQ(a.alternative, 3);
+  EXPECT_EQ(a.kind(), K::kApprove);
+  EXPECT_EQ(std::get<core::command::Approve>(a.action).alternative, 3);
 
   auto i = std::get<core::OperatorCommand>(ok(R"({"type":"interrupt","task":4,"then":"cancel"})"));
-  EXPECT_EQ(i.task, 4u);
-  EXPECT_EQ(i.then, "cancel");
+  EXPECT_EQ(std::get<core::command::Interrupt>(i.action).task, 4u);
+  EXPECT_EQ(std::get<core::command::Interrupt>(i.action).then, "cancel");
 
   auto m = std::get<MoveByHand>(
       ok(R"({"type":"move_by_hand","object":"obstacle","position":[1.2,-0.6,0.06]})"));

@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <variant>
 #include <vector>
 
 namespace mrs::core {
@@ -64,31 +66,86 @@ struct ObjectCreated {
 
 /// What an operator tells a live session besides physical events: answers to its requests,
 /// and commands (docs/operator-protocol.md). Checked by the session; a command it cannot take
-/// gets an error reply with the reason and changes nothing.
+/// gets an error reply with the reason and changes nothing. One struct per command, with what
+/// that command says; `OperatorCommand` carries one of them.
+namespace command {
+/// Request: the cell was changed by hand; plan again from the state now.
+struct Retry {};
+/// Robot back (`available`) or taken out; with a request, also retry.
+struct RobotAvailable {
+  std::string robot;
+  bool available = true;
+};
+/// Request: plan again, bypassing `constraint` (if its pattern allows).
+struct Bypass {
+  std::string constraint;
+};
+/// A request's task (or `task`) ends; its objects are free.
+struct Cancel {
+  std::uint64_t task = 0;  ///< 0: the task of the request answered
+};
+/// Approval request: execute the plan ranked `alternative` (1: the best).
+struct Approve {
+  int alternative = 1;
+};
+/// Approval request: cancel the task, or plan again with `replan`.
+struct Reject {
+  bool replan = false;
+};
+/// `task`: finish the primitives under way, start nothing new; afterwards `then`: ask, replan
+/// or cancel.
+struct Interrupt {
+  std::uint64_t task = 0;
+  std::string then = "ask";
+};
+/// Read task nets and patterns again; in force between plans.
+struct Reload {};
+/// This operator's plans wait for approval (`wait`) or execute at once.
+struct Approval {
+  bool wait = true;
+};
+}  // namespace command
+
+/// The commands, in the order of `OperatorCommand::Kind` (checked below).
+using CommandAction = std::variant<command::Retry, command::RobotAvailable, command::Bypass,
+                                   command::Cancel, command::Approve, command::Reject,
+                                   command::Interrupt, command::Reload, command::Approval>;
+
 struct OperatorCommand {
   enum class Kind : std::uint8_t {
-    kRetry,           ///< request: the cell was changed by hand; plan again from the state now
-    kRobotAvailable,  ///< robot back (true) or taken out (false); with a request, also retry
-    kBypass,          ///< request: plan again, bypassing `constraint` (if its pattern allows)
-    kCancel,          ///< request (or `task`): the task ends, its objects are free
-    kApprove,         ///< approval request: execute the plan ranked `alternative` (1: best)
-    kReject,          ///< approval request: cancel the task, or plan again with `replan`
-    kInterrupt,       ///< `task`: finish the primitives under way, start nothing new
-    kReload,          ///< read task nets and patterns again; in force between plans
-    kApproval,        ///< this operator's plans wait for approval (`on`) or execute at once
+    kRetry,
+    kRobotAvailable,
+    kBypass,
+    kCancel,
+    kApprove,
+    kReject,
+    kInterrupt,
+    kReload,
+    kApproval,
   };
-  Kind kind = Kind::kRetry;
   std::string operator_id;
   std::string ref;            ///< the sender's id for this message, echoed in the reply
   std::uint64_t request = 0;  ///< the request answered (0: none)
-  std::uint64_t task = 0;     ///< cancel, interrupt: the task
-  std::string robot;          ///< robot_available
-  bool on = true;             ///< robot_available: available; approval: wait for approval
-  std::string constraint;     ///< bypass
-  int alternative = 1;        ///< approve: the rank of the plan, 1 = the best
-  bool replan = false;        ///< reject: plan again instead of cancelling
-  std::string then = "ask";   ///< interrupt: afterwards ask, replan or cancel
+  CommandAction action;
+
+  [[nodiscard]] Kind kind() const noexcept { return static_cast<Kind>(action.index()); }
+  /// The command of kind `k` with what it says left at its defaults.
+  [[nodiscard]] static CommandAction action_of(Kind k);
 };
+
+template <OperatorCommand::Kind K, typename T>
+inline constexpr bool kCommandIs =
+    std::is_same_v<std::variant_alternative_t<static_cast<std::size_t>(K), CommandAction>, T>;
+static_assert(kCommandIs<OperatorCommand::Kind::kRetry, command::Retry> &&
+              kCommandIs<OperatorCommand::Kind::kRobotAvailable, command::RobotAvailable> &&
+              kCommandIs<OperatorCommand::Kind::kBypass, command::Bypass> &&
+              kCommandIs<OperatorCommand::Kind::kCancel, command::Cancel> &&
+              kCommandIs<OperatorCommand::Kind::kApprove, command::Approve> &&
+              kCommandIs<OperatorCommand::Kind::kReject, command::Reject> &&
+              kCommandIs<OperatorCommand::Kind::kInterrupt, command::Interrupt> &&
+              kCommandIs<OperatorCommand::Kind::kReload, command::Reload> &&
+              kCommandIs<OperatorCommand::Kind::kApproval, command::Approval> &&
+              std::variant_size_v<CommandAction> == 9);
 
 [[nodiscard]] const char* to_string(OperatorCommand::Kind k) noexcept;
 /// By protocol name ("retry", "robot_available", ...).

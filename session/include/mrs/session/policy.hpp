@@ -295,7 +295,34 @@ class Policy {
   Task* corrected_by(const Task& t);
   void notify(const Task& t, std::string detail, Commands& out) const;
   void retry(Task& t, std::string why, Commands& out);
-  CommandReply check(const core::OperatorCommand& c, Request** req);
+  /// One operator command being handled: the request it answers and that request's task (or
+  /// none), the reply so far, and what it leads to. `fail` refuses it: nothing it did stays.
+  struct Answer {
+    const core::OperatorCommand& c;
+    double now_s;
+    std::string who;  ///< the operator, for the record
+    std::string how;  ///< "retry by op", how a request it answers is closed
+    Request* req = nullptr;
+    Task* task = nullptr;
+    CommandReply reply;
+    Commands out;
+    void fail(std::string why);
+    [[nodiscard]] bool failed() const noexcept { return !reply.ok; }
+    /// False, and refused, if no request is answered.
+    bool needs_request(const char* what);
+  };
+  /// Finds and checks the request `a.c` answers, if any; false if refused.
+  bool find_request(Answer& a);
+  // One handler per command (core::command): a command without one does not compile.
+  void on(Answer& a, const core::command::Retry& c);
+  void on(Answer& a, const core::command::RobotAvailable& c);
+  void on(Answer& a, const core::command::Bypass& c);
+  void on(Answer& a, const core::command::Cancel& c);
+  void on(Answer& a, const core::command::Approve& c);
+  void on(Answer& a, const core::command::Reject& c);
+  void on(Answer& a, const core::command::Interrupt& c);
+  void on(Answer& a, const core::command::Reload& c);
+  void on(Answer& a, const core::command::Approval& c);
   bool wants_approval(const Task& t) const;
   bool clashes(const planner::Plan& p, const Task& t) const;
   void claim_objects(const Task& t, int delta);
