@@ -262,7 +262,7 @@ double realtime_factor(const CellSetup& c, int round_trips) {
     std::string prev;
     for (int k = 0; k < 2 * round_trips; ++k) {
       sim::Primitive p;
-      p.kind = sim::Primitive::Kind::kMoveTo;
+      p.kind = core::StepKind::kMoveTo;
       p.target = c.bases[i] * c.robots[i].second->forward(k % 2 == 0 ? wp[i].second : wp[i].first);
       const std::string step = fmt::format("{}_{}", id, k);
       plan.push_back({step, id, p, prev.empty() ? std::vector<std::string>{} : std::vector{prev}});

@@ -2,6 +2,7 @@ add_library(mrs_core
   src/diagnostics.cpp
   src/escape.cpp
   src/events.cpp
+  src/plan.cpp
   src/log.cpp
   src/spelling.cpp
   src/version.cpp

@@ -4,12 +4,14 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -153,14 +155,24 @@ struct CommandSample {
   std::vector<trajectory_msgs_msg_dds__JointTrajectoryPoint_> points;
 };
 
-sim::ToDriver command_of(const mrs_msg_dds__PrimitiveCommand_& c, const std::string& robot) {
+/// The command as the simulation sent it; none (logged) for a primitive kind this build does not
+/// know (a session of another version).
+std::optional<sim::ToDriver> command_of(const mrs_msg_dds__PrimitiveCommand_& c,
+                                        const std::string& robot) {
   const auto& pts = c.trajectory.points;
   const Eigen::VectorXd at = pts._length > 0 ? joints(pts._buffer[0].positions) : Eigen::VectorXd();
   if (c.action == 1) return sim::DriveStop{c.id, robot, c.time_s, at};
   sim::DriveStep s;
   s.id = c.id;
   s.robot = robot;
-  s.primitive.kind = static_cast<sim::Primitive::Kind>(std::min<std::uint8_t>(c.primitive, 4));
+  const auto kind = core::step_kind_at(c.primitive);
+  if (!kind) {
+    spdlog::error("{}: command {} has primitive kind {}, which this driver does not know ({}): "
+                  "dropped; are the session and the driver of the same version?",
+                  robot, c.id, c.primitive, fmt::join(core::step_kind_names(), ", "));
+    return std::nullopt;
+  }
+  s.primitive.kind = *kind;
   s.primitive.object = text(c.object);
   s.primitive.other = text(c.other);
   s.primitive.composite = text(c.composite);
@@ -545,10 +557,12 @@ void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
     for (int i = 0; i < n; ++i) {
       const auto& info = infos[static_cast<std::size_t>(i)];
       if (!info.valid_data) continue;
-      d.held.emplace_back(d.participant_of(d.commands, info.publication_handle),
-                          command_of(*static_cast<const mrs_msg_dds__PrimitiveCommand_*>(
-                                         samples[static_cast<std::size_t>(i)]),
-                                     d.robot));
+      auto command = command_of(
+          *static_cast<const mrs_msg_dds__PrimitiveCommand_*>(samples[static_cast<std::size_t>(i)]),
+          d.robot);
+      if (command)
+        d.held.emplace_back(d.participant_of(d.commands, info.publication_handle),
+                            std::move(*command));
     }
     dds_return_loan(d.commands, samples.data(), n);
     if (n < static_cast<int>(kTakeBatch)) break;

@@ -23,7 +23,7 @@ core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
   motion_.reset();
   at_ = step.from;
   switch (step.primitive.kind) {
-    case sim::Primitive::Kind::kMoveTo: {
+    case core::StepKind::kMoveTo: {
       if (step.goal.size() != dof) {
         return core::Failure{
             core::Error{fmt::format("the move's goal has {} joint values; {} has {}",
@@ -40,11 +40,11 @@ core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
       motion_.emplace(step.from, step.goal, *model_);
       return motion_->duration_s();
     }
-    case sim::Primitive::Kind::kGrasp:
-    case sim::Primitive::Kind::kRelease:
+    case core::StepKind::kGrasp:
+    case core::StepKind::kRelease:
       return 0.0;
-    case sim::Primitive::Kind::kHold:
-    case sim::Primitive::Kind::kWeld:
+    case core::StepKind::kHold:
+    case core::StepKind::kWeld:
       return std::max(0.0, step.primitive.duration_s);
   }
   return core::Failure{core::Error{"unknown primitive"}};

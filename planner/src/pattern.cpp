@@ -1,5 +1,7 @@
 #include "mrs/planner/pattern.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -423,18 +425,19 @@ class PatternReader {
       StepTemplate t;
       t.label = r_.text(s, "id", false);
       const auto kind = r_.text(s, "do");
-      static const std::vector<std::string> kinds = {"move_to", "grasp", "release", "hold", "weld"};
-      const auto k = std::find(kinds.begin(), kinds.end(), kind);
-      if (k == kinds.end()) {
+      const auto k = core::step_kind(kind);
+      if (!k) {
         if (!kind.empty()) {
-          std::string msg = "unknown step '" + kind + "' (move_to, grasp, release, hold, weld)";
+          const auto& kinds = core::step_kind_names();
+          std::string msg =
+              "unknown step '" + kind + "' (" + fmt::format("{}", fmt::join(kinds, ", ")) + ")";
           if (auto near = core::closest_match(kind, kinds))
             msg += "; did you mean '" + *near + "'?";
           r_.error(s["do"], msg);
         }
         continue;
       }
-      t.kind = static_cast<StepKind>(k - kinds.begin());
+      t.kind = *k;
       auto need = [&](const char* key, Expr& out) {
         if (!s[key]) {
           r_.error(s, std::string("a ") + kind + " step needs '" + key + "'");
@@ -557,22 +560,6 @@ core::Result<std::vector<DispatchRule>, core::Diagnostics> read_dispatch(const s
 }
 
 }  // namespace
-
-const char* to_string(StepKind k) noexcept {
-  switch (k) {
-    case StepKind::kMoveTo:
-      return "move_to";
-    case StepKind::kGrasp:
-      return "grasp";
-    case StepKind::kRelease:
-      return "release";
-    case StepKind::kHold:
-      return "hold";
-    case StepKind::kWeld:
-      return "weld";
-  }
-  return "?";
-}
 
 int Pattern::variable(const std::string& var) const {
   for (std::size_t i = 0; i < variables.size(); ++i) {

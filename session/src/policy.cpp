@@ -9,22 +9,6 @@
 namespace mrs::session {
 namespace {
 
-const char* step_kind(planner::StepKind k) {
-  switch (k) {
-    case planner::StepKind::kMoveTo:
-      return "move_to";
-    case planner::StepKind::kGrasp:
-      return "grasp";
-    case planner::StepKind::kRelease:
-      return "release";
-    case planner::StepKind::kHold:
-      return "hold";
-    case planner::StepKind::kWeld:
-      return "weld";
-  }
-  return "?";
-}
-
 const planner::PlanStep* step_of(const planner::Plan& p, const std::string& id) {
   auto it = std::find_if(p.steps.begin(), p.steps.end(),
                          [&](const planner::PlanStep& s) { return s.id == id; });
@@ -123,7 +107,7 @@ std::vector<Proposal> proposals_of(const planner::Plan& best) {
     std::map<std::string, std::string> out;
     for (const auto& s : p.steps) {
       if (s.kind == planner::StepKind::kMoveTo || s.object.empty()) continue;
-      auto& who = out[fmt::format("{} {}", step_kind(s.kind), s.object)];
+      auto& who = out[fmt::format("{} {}", core::to_string(s.kind), s.object)];
       const auto role = s.grip_point.empty() ? s.robot : s.robot + " at " + s.grip_point;
       if (who.find(role) == std::string::npos) who += (who.empty() ? "" : ", ") + role;
     }

@@ -10,27 +10,11 @@ namespace {
 
 using namespace std::chrono_literals;
 
-sim::Primitive::Kind primitive_kind(planner::StepKind k) {
-  switch (k) {
-    case planner::StepKind::kMoveTo:
-      return sim::Primitive::Kind::kMoveTo;
-    case planner::StepKind::kGrasp:
-      return sim::Primitive::Kind::kGrasp;
-    case planner::StepKind::kRelease:
-      return sim::Primitive::Kind::kRelease;
-    case planner::StepKind::kHold:
-      return sim::Primitive::Kind::kHold;
-    case planner::StepKind::kWeld:
-      return sim::Primitive::Kind::kWeld;
-  }
-  return sim::Primitive::Kind::kHold;
-}
-
 std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
   std::vector<sim::PlanStep> out;
   for (const auto& s : plan.steps) {
     sim::Primitive p;
-    p.kind = primitive_kind(s.kind);
+    p.kind = s.kind;
     p.object = s.object;
     p.target = s.target;
     p.joints = s.joints;

@@ -286,9 +286,9 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
     // it (a plan made before); one that does not (a plan made since) goes ahead.
     const std::string why = e->second;
     emptied_.erase(e);
-    const bool counts_on_it = (prim.kind == Primitive::Kind::kMoveTo && !prim.object.empty()) ||
-                              prim.kind == Primitive::Kind::kRelease ||
-                              prim.kind == Primitive::Kind::kHold;
+    const bool counts_on_it = (prim.kind == StepKind::kMoveTo && !prim.object.empty()) ||
+                              prim.kind == StepKind::kRelease ||
+                              prim.kind == StepKind::kHold;
     if (counts_on_it && !world_->held_by(robot)) {
       reply(false, what + ": " + why);
       return;
@@ -296,7 +296,7 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
   }
   try {
     switch (prim.kind) {
-      case Primitive::Kind::kMoveTo: {
+      case StepKind::kMoveTo: {
         const auto& model = world_->model(robot);
         const Eigen::Isometry3d in_base = world_->base(robot).inverse() * prim.target;
         const Eigen::VectorXd& q = world_->joints(robot);
@@ -330,14 +330,14 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
         active_.back().end_s = now + active_.back().motion->duration_s();
         return;
       }
-      case Primitive::Kind::kGrasp: {
+      case StepKind::kGrasp: {
         if (slips_.erase(prim.object)) {
           reply(false, what + ": " + prim.object + " slipped out of the gripper");
           return;
         }
         [[fallthrough]];
       }
-      case Primitive::Kind::kRelease: {
+      case StepKind::kRelease: {
         if (remote) {
           drive({});
           return;
@@ -347,9 +347,9 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
         reply(!failed, failed.value_or(""));
         return;
       }
-      case Primitive::Kind::kHold:
-      case Primitive::Kind::kWeld:
-        if (prim.kind == Primitive::Kind::kWeld &&
+      case StepKind::kHold:
+      case StepKind::kWeld:
+        if (prim.kind == StepKind::kWeld &&
             (!world_->has_object(prim.object) || !world_->has_object(prim.other))) {
           reply(false, what + ": " + prim.object + " and " + prim.other + " must both be there");
           return;
@@ -452,7 +452,7 @@ void SimulationActor::on(Advance) {
     for (const auto& c : world_->collisions()) {
       for (auto it = active_.begin(); it != active_.end(); ++it) {
         const bool moving =
-            it->motion || (it->drive != 0 && it->primitive.kind == Primitive::Kind::kMoveTo);
+            it->motion || (it->drive != 0 && it->primitive.kind == StepKind::kMoveTo);
         if (it->robot != c.robot || !moving) continue;
         if (it->drive != 0) stop_driver(*it);
         const auto slash = c.other.find('/');  // "robot_x/link_y": another arm
@@ -491,12 +491,12 @@ std::optional<std::string> SimulationActor::take_effect(const std::string& robot
                                                         std::optional<Composite>& made) {
   const std::string what = std::string(to_string(prim.kind)) + " by " + robot;
   switch (prim.kind) {
-    case Primitive::Kind::kGrasp: {
+    case StepKind::kGrasp: {
       const auto s = world_->grasp(robot, prim.object);
       if (!s) return what + ": " + s.error().message;
       return std::nullopt;
     }
-    case Primitive::Kind::kRelease: {
+    case StepKind::kRelease: {
       const auto held = world_->held_by(robot);
       const auto s = world_->release(robot);
       if (!s) return what + ": " + s.error().message;
@@ -506,14 +506,14 @@ std::optional<std::string> SimulationActor::take_effect(const std::string& robot
         world_->set_wireframe_pose(*held, world_->solid_pose(*held));
       return std::nullopt;
     }
-    case Primitive::Kind::kWeld: {
+    case StepKind::kWeld: {
       const auto s = world_->weld(prim.object, prim.other, prim.composite);
       if (!s) return "weld: " + s.error().message;
       made = Composite{prim.composite, world_->parts_of(prim.composite)};
       return std::nullopt;
     }
-    case Primitive::Kind::kMoveTo:
-    case Primitive::Kind::kHold:
+    case StepKind::kMoveTo:
+    case StepKind::kHold:
       return std::nullopt;
   }
   return std::nullopt;
@@ -559,7 +559,7 @@ void SimulationActor::on(DriveReport r) {
     const bool now = it->end_s <= world_->time_s() + 1e-9;
     const auto kind = it->primitive.kind;
     if (now && (it->ended->status == DriveReport::Status::kFailed ||
-                kind == Primitive::Kind::kGrasp || kind == Primitive::Kind::kRelease)) {
+                kind == StepKind::kGrasp || kind == StepKind::kRelease)) {
       if (it->ended->status == DriveReport::Status::kFailed) {
         finish(*it, false, it->ended->reason);
       } else {

@@ -7,22 +7,6 @@
 
 namespace mrs::sim {
 
-const char* to_string(Primitive::Kind k) noexcept {
-  switch (k) {
-    case Primitive::Kind::kMoveTo:
-      return "move_to";
-    case Primitive::Kind::kGrasp:
-      return "grasp";
-    case Primitive::Kind::kRelease:
-      return "release";
-    case Primitive::Kind::kHold:
-      return "hold";
-    case Primitive::Kind::kWeld:
-      return "weld";
-  }
-  return "?";
-}
-
 namespace {
 
 /// Why `steps` cannot run as a partial order, or nothing.

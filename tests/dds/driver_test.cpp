@@ -36,7 +36,7 @@ sim::DriveStep move(std::uint64_t id, double start_s, const Eigen::VectorXd& fro
   sim::DriveStep s;
   s.id = id;
   s.robot = "robot_1";
-  s.primitive.kind = sim::Primitive::Kind::kMoveTo;
+  s.primitive.kind = core::StepKind::kMoveTo;
   s.start_s = start_s;
   s.from = from;
   s.goal = goal;

@@ -65,14 +65,14 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
     Eigen::VectorXd q = home;
     q[0] = -M_PI / 2;
     Primitive p;
-    p.kind = Primitive::Kind::kMoveTo;
+    p.kind = StepKind::kMoveTo;
     p.target = world->base(robot) * model->forward(q);
     return p;
   };
-  Primitive grasp_a{Primitive::Kind::kGrasp, "a"};
-  Primitive grasp_b{Primitive::Kind::kGrasp, "b"};
-  Primitive weld{Primitive::Kind::kWeld, "a", Eigen::Isometry3d::Identity(), "b", "ab", 0.5};
-  Primitive release{Primitive::Kind::kRelease};
+  Primitive grasp_a{StepKind::kGrasp, "a"};
+  Primitive grasp_b{StepKind::kGrasp, "b"};
+  Primitive weld{StepKind::kWeld, "a", Eigen::Isometry3d::Identity(), "b", "ab", 0.5};
+  Primitive release{StepKind::kRelease};
   std::vector<PlanStep> plan{
       {"g1", "robot_1", grasp_a, {}},
       {"g2", "robot_2", grasp_b, {}},

@@ -62,7 +62,7 @@ struct Cell {
 
 Primitive move_to(const Eigen::Isometry3d& target) {
   Primitive p;
-  p.kind = Primitive::Kind::kMoveTo;
+  p.kind = StepKind::kMoveTo;
   p.target = target;
   return p;
 }
@@ -110,7 +110,7 @@ TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
   Cell cell(2);
   const auto grasp = [&](const char* id) {
     Primitive g;
-    g.kind = Primitive::Kind::kGrasp;
+    g.kind = StepKind::kGrasp;
     g.object = "part";
     cell.sim.send(ExecutePlan{{{id, "robot_1", g, {}}}, cell.reports->size()});
     cell.rt.run_until_idle();
@@ -134,10 +134,10 @@ TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
 TEST(ExecutionTest, ARobotCarriesAPart) {
   Cell cell(3);
   Primitive grasp;
-  grasp.kind = Primitive::Kind::kGrasp;
+  grasp.kind = StepKind::kGrasp;
   grasp.object = "part";
   Primitive release;
-  release.kind = Primitive::Kind::kRelease;
+  release.kind = StepKind::kRelease;
   {
     // The part where robot_1's gripper is (at home).
     Eigen::Isometry3d pose = cell.world->solid_pose("part");
@@ -277,7 +277,7 @@ TEST(WorldSnapshotTest, TheSimulationPublishesAsItRuns) {
   Eigen::VectorXd q = home;
   q[0] = 1.0;
   Primitive p;
-  p.kind = Primitive::Kind::kMoveTo;
+  p.kind = StepKind::kMoveTo;
   p.target = model->forward(q);
   sim.send(Perform{"robot_1", p});
   rt.run_until_idle();

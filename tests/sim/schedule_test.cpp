@@ -17,7 +17,7 @@ PlanStep step(std::string id, std::string robot, std::vector<std::string> after 
   PlanStep s;
   s.id = std::move(id);
   s.robot = std::move(robot);
-  s.primitive.kind = Primitive::Kind::kHold;
+  s.primitive.kind = StepKind::kHold;
   s.after = std::move(after);
   return s;
 }

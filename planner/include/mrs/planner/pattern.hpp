@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mrs/core/plan.hpp"
 #include "mrs/core/diagnostics.hpp"
 #include "mrs/core/result.hpp"
 #include "mrs/planner/library.hpp"
@@ -58,8 +59,8 @@ struct ConstraintUse {
   std::vector<int> reads;   ///< variables its arguments read
 };
 
-enum class StepKind { kMoveTo, kGrasp, kRelease, kHold, kWeld };
-[[nodiscard]] const char* to_string(StepKind k) noexcept;
+using core::StepKind;  // core/plan.hpp
+using core::to_string;
 
 /// One step a pattern emits once its constraints hold.
 struct StepTemplate {

@@ -16,23 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "mrs/core/plan.hpp"
+
 namespace mrs::sim {
 
-/// One primitive action of a robot (thesis: the output of the task planner).
-struct Primitive {
-  enum class Kind { kMoveTo, kGrasp, kRelease, kHold, kWeld };
-  Kind kind = Kind::kMoveTo;
-  std::string object;                                        ///< grasp/weld: the object
-  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
-  std::string other;                                         ///< weld: the second object
-  std::string composite;                                     ///< weld: the new object's id
-  double duration_s = 0;                                     ///< hold: how long; weld: weld time
-  /// move_to: the planner's joint values for `target` (the configuration its collision check
-  /// used); empty, or not matching `target`, and the simulation solves the inverse kinematics.
-  Eigen::VectorXd joints;
-};
-
-[[nodiscard]] const char* to_string(Primitive::Kind k) noexcept;
+using core::Primitive;
+using core::StepKind;
 
 /// A composite object the simulation made (a weld): its id and the parts it joined.
 struct Composite {
@@ -52,13 +41,7 @@ struct StepOutcome {
   std::string touched_robot;
 };
 
-/// One step of a plan: a robot's primitive and the steps it waits for.
-struct PlanStep {
-  std::string id;
-  std::string robot;
-  Primitive primitive;
-  std::vector<std::string> after;
-};
+using core::PlanStep;
 
 /// A step of plan `plan` ended.
 struct StepDone {

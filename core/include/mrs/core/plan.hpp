@@ -1,0 +1,54 @@
+#pragma once
+
+/// The plan vocabulary every module speaks: the kinds of step a robot performs, the primitive
+/// a step performs, and a plan's executable step. The planner emits plans of these steps
+/// (planner::Plan carries them with what the search knows besides), the simulation executes
+/// them unchanged (sim/schedule.hpp), and the DDS link puts the kind on the wire by its number
+/// (`step_kind_at`).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mrs::core {
+
+/// What a step does (thesis: the primitive actions of a robot).
+enum class StepKind : std::uint8_t { kMoveTo, kGrasp, kRelease, kHold, kWeld };
+inline constexpr std::size_t kStepKinds = 5;
+
+/// "move_to", "grasp", "release", "hold", "weld": the names in patterns, reports and the
+/// operator protocol.
+[[nodiscard]] const char* to_string(StepKind k) noexcept;
+/// Every name, in the order of the enum.
+[[nodiscard]] const std::vector<std::string>& step_kind_names();
+/// By name; none for an unknown one.
+[[nodiscard]] std::optional<StepKind> step_kind(std::string_view name) noexcept;
+/// By number (the enum's order, as on the wire); none outside it.
+[[nodiscard]] std::optional<StepKind> step_kind_at(std::uint64_t n) noexcept;
+
+/// One primitive action of a robot (thesis: the output of the task planner).
+struct Primitive {
+  StepKind kind = StepKind::kMoveTo;
+  std::string object;                                        ///< grasp/weld: the object
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
+  std::string other;                                         ///< weld: the second object
+  std::string composite;                                     ///< weld: the new object's id
+  double duration_s = 0;                                     ///< hold: how long; weld: weld time
+  /// move_to: the planner's joint values for `target` (the configuration its collision check
+  /// used); empty, or not matching `target`, and the simulation solves the inverse kinematics.
+  Eigen::VectorXd joints;
+};
+
+/// One step of a plan as it is executed: a robot's primitive and the steps it waits for.
+struct PlanStep {
+  std::string id;
+  std::string robot;
+  Primitive primitive;
+  std::vector<std::string> after;
+};
+
+}  // namespace mrs::core
