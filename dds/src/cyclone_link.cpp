@@ -305,24 +305,55 @@ class CycloneSessionLink final : public SessionLink {
   }
 
  private:
+  using Guid = std::array<std::uint8_t, 16>;
   struct Robot {
     CycloneSessionLink* link = nullptr;
     std::string robot;
     dds_entity_t command = 0, feedback = 0;
     Handlers handlers;
-    std::uint32_t alive = 0, matched = 0;
+    // A driver is there when one participant has both a live feedback writer and a command
+    // reader the session's command writer has matched. Counting the two apart is not enough:
+    // a killed driver's command reader stays matched until its participant's lease ends, so a
+    // driver started again would count as there once its feedback writer is seen, before the
+    // session has matched its command reader, and a step written in between would reach only
+    // the dead reader (commands are volatile) and never be reported.
+    std::map<dds_instance_handle_t, Guid> alive_writers;  // feedback writers, by participant
+    std::set<Guid> readers;                               // command readers' participants
     std::mutex telling;
     // Told to the handler last. The first appearance is told too (the proxy counts the driver
     // alive from the start, so it changes nothing); before it, discovery's steps are not news.
     bool reported_present = false;
-    [[nodiscard]] bool present() const { return alive > 0 && matched > 0; }
+    [[nodiscard]] bool present() const {
+      return std::any_of(alive_writers.begin(), alive_writers.end(),
+                         [&](const auto& w) { return readers.count(w.second) > 0; });
+    }
   };
+  static Guid participant(const dds_builtintopic_endpoint_t& e) {
+    Guid g{};
+    std::copy(std::begin(e.participant_key.v), std::end(e.participant_key.v), g.begin());
+    return g;
+  }
+  /// The participants of the readers `writer` has matched.
+  static std::set<Guid> matched_readers(dds_entity_t writer) {
+    std::set<Guid> out;
+    std::array<dds_instance_handle_t, 16> handles{};
+    const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, handles.size()); ++i) {
+      dds_builtintopic_endpoint_t* e =
+          dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(i)]);
+      if (e == nullptr) continue;
+      out.insert(participant(*e));
+      dds_builtintopic_free_endpoint(e);
+    }
+    return out;
+  }
 
-  static void on_matched(dds_entity_t /*writer*/, const dds_publication_matched_status_t st,
+  static void on_matched(dds_entity_t writer, const dds_publication_matched_status_t /*st*/,
                          void* arg) {
     auto* r = static_cast<Robot*>(arg);
+    auto readers = matched_readers(writer);
     r->link->changed(
-        *r, [&] { r->matched = st.current_count; }, "its driver left");
+        *r, [&] { r->readers = std::move(readers); }, "its driver left");
   }
   static void on_incompatible(dds_entity_t /*reader*/,
                               const dds_requested_incompatible_qos_status_t /*st*/, void* arg) {
@@ -332,11 +363,29 @@ class CycloneSessionLink final : public SessionLink {
         "session's --lease-ms ({} ms)",
         r->robot, r->link->options_.lease.count());
   }
-  static void on_liveliness(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t st,
+  static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t st,
                             void* arg) {
     auto* r = static_cast<Robot*>(arg);
+    // The writer whose liveliness changed: alive now (its participant looked up while it is
+    // matched), or lapsed or gone.
+    std::optional<Guid> from;
+    if (st.alive_count_change > 0) {
+      if (dds_builtintopic_endpoint_t* e =
+              dds_get_matched_publication_data(reader, st.last_publication_handle)) {
+        from = participant(*e);
+        dds_builtintopic_free_endpoint(e);
+      }
+    }
     r->link->changed(
-        *r, [&] { r->alive = st.alive_count; },
+        *r,
+        [&] {
+          if (from) {
+            r->alive_writers[st.last_publication_handle] = *from;
+          } else if (st.alive_count_change < 0) {
+            r->alive_writers.erase(st.last_publication_handle);
+          }
+          if (st.alive_count == 0) r->alive_writers.clear();
+        },
         fmt::format("its driver's liveliness lapsed (no sign of life for {} ms)",
                     r->link->options_.lease.count()));
   }
