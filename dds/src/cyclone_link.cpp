@@ -13,6 +13,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <thread>
 #include <utility>
 
 #include "mrs/msg/Primitive.h"
@@ -167,9 +168,10 @@ std::optional<sim::ToDriver> command_of(const mrs_msg_dds__PrimitiveCommand_& c,
   s.robot = robot;
   const auto kind = core::step_kind_at(c.primitive);
   if (!kind) {
-    spdlog::error("{}: command {} has primitive kind {}, which this driver does not know ({}): "
-                  "dropped; are the session and the driver of the same version?",
-                  robot, c.id, c.primitive, fmt::join(core::step_kind_names(), ", "));
+    spdlog::error(
+        "{}: command {} has primitive kind {}, which this driver does not know ({}): "
+        "dropped; are the session and the driver of the same version?",
+        robot, c.id, c.primitive, fmt::join(core::step_kind_names(), ", "));
     return std::nullopt;
   }
   s.primitive.kind = *kind;
@@ -210,6 +212,12 @@ class CycloneSessionLink final : public SessionLink {
                      std::map<std::string, std::vector<std::string>> joint_names)
       : options_(options), names_(std::move(joint_names)) {}
   ~CycloneSessionLink() override {
+    {
+      std::lock_guard lock(mu_);
+      stopping_ = true;
+    }
+    stop_cv_.notify_all();
+    if (watch_.joinable()) watch_.join();
     if (participant_ > 0) dds_delete(participant_);
   }
   CycloneSessionLink(const CycloneSessionLink&) = delete;
@@ -246,6 +254,7 @@ class CycloneSessionLink final : public SessionLink {
       dds_listener_t* rl = dds_create_listener(&r);
       dds_lset_data_available(rl, &CycloneSessionLink::on_feedback);
       dds_lset_liveliness_changed(rl, &CycloneSessionLink::on_liveliness);
+      dds_lset_subscription_matched(rl, &CycloneSessionLink::on_writer_matched);
       dds_lset_requested_incompatible_qos(rl, &CycloneSessionLink::on_incompatible);
       // The session's lease: a driver that offers a longer one does not match (and is named).
       Qos reader_qos;
@@ -255,6 +264,7 @@ class CycloneSessionLink final : public SessionLink {
       dds_delete_listener(rl);
     }
     if (m.failed) return core::Failure{*m.failed};
+    watch_ = std::thread([this] { watch(); });
     return core::ok();
   }
 
@@ -300,7 +310,21 @@ class CycloneSessionLink final : public SessionLink {
       }
       return out;
     };
-    cv_.wait_for(lock, timeout, [&] { return missing().empty(); });
+    // Polled as well as woken: a participant is looked up as it becomes known.
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (!missing().empty() && std::chrono::steady_clock::now() < until)
+      cv_.wait_for(lock, std::chrono::milliseconds(20));
+    for (const auto& robot : missing()) {
+      auto it = robots_.find(robot);
+      if (it == robots_.end()) continue;
+      const auto& r = it->second;
+      const auto known = std::count_if(r.alive_writers.begin(), r.alive_writers.end(),
+                                       [](const auto& w) { return w.second.has_value(); });
+      spdlog::warn(
+          "DDS: {}: {} live feedback writer(s) ({} of known participant), command readers of {} "
+          "participant(s); a driver is there when one participant has both",
+          robot, r.alive_writers.size(), known, r.readers.size());
+    }
     return missing();
   }
 
@@ -317,15 +341,26 @@ class CycloneSessionLink final : public SessionLink {
     // driver started again would count as there once its feedback writer is seen, before the
     // session has matched its command reader, and a step written in between would reach only
     // the dead reader (commands are volatile) and never be reported.
-    std::map<dds_instance_handle_t, Guid> alive_writers;  // feedback writers, by participant
-    std::set<Guid> readers;                               // command readers' participants
+    // Live feedback writers and their participants (looked up once the reader lists the
+    // writer as matched: a liveliness change may come before that).
+    std::map<dds_instance_handle_t, std::optional<Guid>> alive_writers;
+    std::set<Guid> readers;  // command readers' participants, as last looked up
     std::mutex telling;
     // Told to the handler last. The first appearance is told too (the proxy counts the driver
     // alive from the start, so it changes nothing); before it, discovery's steps are not news.
     bool reported_present = false;
-    [[nodiscard]] bool present() const {
-      return std::any_of(alive_writers.begin(), alive_writers.end(),
-                         [&](const auto& w) { return readers.count(w.second) > 0; });
+    [[nodiscard]] bool present() {
+      readers = matched_readers(command);
+      for (auto& [handle, from] : alive_writers) {
+        if (!from) {
+          if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(feedback, handle)) {
+            from = participant(*e);
+            dds_builtintopic_free_endpoint(e);
+          }
+        }
+        if (from && readers.count(*from) > 0) return true;
+      }
+      return false;
     }
   };
   static Guid participant(const dds_builtintopic_endpoint_t& e) {
@@ -348,12 +383,33 @@ class CycloneSessionLink final : public SessionLink {
     return out;
   }
 
-  static void on_matched(dds_entity_t writer, const dds_publication_matched_status_t /*st*/,
+  static void on_matched(dds_entity_t /*writer*/, const dds_publication_matched_status_t /*st*/,
                          void* arg) {
     auto* r = static_cast<Robot*>(arg);
-    auto readers = matched_readers(writer);
     r->link->changed(
-        *r, [&] { r->readers = std::move(readers); }, "its driver left");
+        *r, [] {}, "its driver left");
+  }
+  /// Discovery's listeners may run before the match they tell of is listed (then the lookups
+  /// in `present` miss it, and nothing would tell again): every robot is looked at again
+  /// every 20 ms, and a change is told as from a listener.
+  void watch() {
+    std::unique_lock lock(mu_);
+    while (!stopping_) {
+      stop_cv_.wait_for(lock, std::chrono::milliseconds(20));
+      if (stopping_) break;
+      lock.unlock();
+      for (auto& [name, r] : robots_)
+        changed(
+            r, [] {}, "its driver left");
+      lock.lock();
+    }
+  }
+  static void on_writer_matched(dds_entity_t /*reader*/,
+                                const dds_subscription_matched_status_t /*st*/, void* arg) {
+    // A live writer's participant can be looked up now.
+    auto* r = static_cast<Robot*>(arg);
+    r->link->changed(
+        *r, [] {}, "its driver left");
   }
   static void on_incompatible(dds_entity_t /*reader*/,
                               const dds_requested_incompatible_qos_status_t /*st*/, void* arg) {
@@ -366,21 +422,12 @@ class CycloneSessionLink final : public SessionLink {
   static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t st,
                             void* arg) {
     auto* r = static_cast<Robot*>(arg);
-    // The writer whose liveliness changed: alive now (its participant looked up while it is
-    // matched), or lapsed or gone.
-    std::optional<Guid> from;
-    if (st.alive_count_change > 0) {
-      if (dds_builtintopic_endpoint_t* e =
-              dds_get_matched_publication_data(reader, st.last_publication_handle)) {
-        from = participant(*e);
-        dds_builtintopic_free_endpoint(e);
-      }
-    }
+    // The writer whose liveliness changed: alive now, or lapsed or gone.
     r->link->changed(
         *r,
         [&] {
-          if (from) {
-            r->alive_writers[st.last_publication_handle] = *from;
+          if (st.alive_count_change > 0) {
+            r->alive_writers.try_emplace(st.last_publication_handle);
           } else if (st.alive_count_change < 0) {
             r->alive_writers.erase(st.last_publication_handle);
           }
@@ -445,6 +492,9 @@ class CycloneSessionLink final : public SessionLink {
   std::map<std::string, Robot> robots_;  // made in open(), never changed after
   std::mutex mu_;
   std::condition_variable cv_;
+  bool stopping_ = false;
+  std::condition_variable stop_cv_;  // wakes `watch` to stop
+  std::thread watch_;
   std::mutex clock_mu_;
   double clock_s_ = 0;
 };
