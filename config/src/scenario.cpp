@@ -587,12 +587,9 @@ class ScenarioReader {
 
 }  // namespace
 
-Eigen::Vector3d Scenario::drag_position(const ScriptEvent& e, double object_height_m) const {
-  if (e.position) return *e.position + e.offset_m;
-  const auto* loc = model.location(e.location);
-  Eigen::Vector3d floor = loc->center.translation();
-  floor.z() -= loc->size_m.z() / 2;
-  return floor + e.offset_m + Eigen::Vector3d(0, 0, object_height_m / 2);
+Eigen::Vector3d Scenario::drag_position(const ScriptEvent& e, const core::ObjectSpec& o) const {
+  if (e.position) return core::drag_destination(*e.position, e.offset_m);
+  return core::drag_destination(*model.location(e.location), e.offset_m, o.pose.linear(), o.size_m);
 }
 
 core::Result<Scenario, core::Diagnostics> parse_scenario(const std::string& text,
@@ -647,8 +644,7 @@ std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, 
   auto m = std::make_shared<core::WorkcellModel>(s.model);
   for (const auto& e : s.script) {
     if (e.time_s > until_s || e.kind != core::PhysicalEvent::Kind::kDrag) continue;
-    if (auto* o = m->object(e.object))
-      o->wireframe.translation() = s.drag_position(e, o->size_m.z());
+    if (auto* o = m->object(e.object)) o->wireframe.translation() = s.drag_position(e, *o);
   }
   return m;
 }

@@ -43,6 +43,14 @@ const LocationSpec* WorkcellModel::location(const std::string& name) const {
   return it == locations.end() ? nullptr : &*it;
 }
 
+Eigen::Vector3d drag_destination(const LocationSpec& location, const Eigen::Vector3d& offset,
+                                 const Eigen::Matrix3d& orientation,
+                                 const Eigen::Vector3d& box_size) {
+  Eigen::Vector3d centre = location.center.translation() + offset;
+  centre.z() += (-location.size_m.z() + (orientation.cwiseAbs() * box_size).z()) / 2;
+  return centre;
+}
+
 std::string composite_id(const std::string& a, const std::string& b) { return a + "+" + b; }
 
 }  // namespace mrs::core

@@ -364,15 +364,11 @@ void SessionActor::next_event() {
     s_->pending.pop_front();
     const auto& ev = e.event;
     if (ev.kind == core::PhysicalEvent::Kind::kDrag) {
-      sim::Drag d{ev.object, ev.offset_m, true};
+      sim::Drag d{ev.object, ev.location, ev.position.value_or(Eigen::Vector3d::Zero()),
+                  ev.offset_m};
       if (ev.position) {
-        d.point = *ev.position + ev.offset_m;
-        d.on_floor = false;
-      } else if (const auto* loc = w_->scenario->model.location(ev.location)) {
-        Eigen::Vector3d floor = loc->center.translation();
-        floor.z() -= loc->size_m.z() / 2;
-        d.point = floor + ev.offset_m;
-      } else {
+        d.location.clear();
+      } else if (!w_->scenario->model.location(ev.location)) {
         ++s_->operator_errors;
         if (e.admitted) w_->admission->leave();  // it never reaches deduction
         emit(error_message(ProtocolError{"unknown location '" + ev.location + "'", e.ref}));

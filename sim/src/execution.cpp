@@ -176,11 +176,14 @@ WireframeOf::Reply SimulationActor::on(WireframeOf w) const {
 Drag::Reply SimulationActor::on(Drag d) {
   if (!world_->has_object(d.object))
     return core::Failure{core::Error{"the workcell has no object '" + d.object + "'"}};
-  Eigen::Vector3d centre = d.point;
-  if (d.on_floor) {
+  Eigen::Vector3d centre = core::drag_destination(d.point, d.offset);
+  if (!d.location.empty()) {
+    const auto* loc = options_.model ? options_.model->location(d.location) : nullptr;
+    if (!loc)
+      return core::Failure{core::Error{"the workcell has no location '" + d.location + "'"}};
     // The wireframe rests on the floor as the solid stands (its orientation is kept).
-    const auto box = world_->bounding_box(d.object);
-    centre.z() += (world_->solid_pose(d.object).linear().cwiseAbs() * box.size_m).z() / 2;
+    centre = core::drag_destination(*loc, d.offset, world_->solid_pose(d.object).linear(),
+                                    world_->bounding_box(d.object).size_m);
   }
   on(SetWireframe{d.object, centre});
   return centre;
@@ -287,8 +290,7 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
     const std::string why = e->second;
     emptied_.erase(e);
     const bool counts_on_it = (prim.kind == StepKind::kMoveTo && !prim.object.empty()) ||
-                              prim.kind == StepKind::kRelease ||
-                              prim.kind == StepKind::kHold;
+                              prim.kind == StepKind::kRelease || prim.kind == StepKind::kHold;
     if (counts_on_it && !world_->held_by(robot)) {
       reply(false, what + ": " + why);
       return;
@@ -558,8 +560,8 @@ void SimulationActor::on(DriveReport r) {
     // and a failure reported at the start ends the step there.
     const bool now = it->end_s <= world_->time_s() + 1e-9;
     const auto kind = it->primitive.kind;
-    if (now && (it->ended->status == DriveReport::Status::kFailed ||
-                kind == StepKind::kGrasp || kind == StepKind::kRelease)) {
+    if (now && (it->ended->status == DriveReport::Status::kFailed || kind == StepKind::kGrasp ||
+                kind == StepKind::kRelease)) {
       if (it->ended->status == DriveReport::Status::kFailed) {
         finish(*it, false, it->ended->reason);
       } else {

@@ -232,7 +232,7 @@ TEST(CaseStudyPlanTest, TheCompositeGoesToThePalletWithThePlaceOnPalletPattern) 
       });
   ASSERT_NE(drag, cs.scenario.script.end());
   composite.wireframe = composite.pose;
-  composite.wireframe.translation() = cs.scenario.drag_position(*drag, composite.size_m.z());
+  composite.wireframe.translation() = cs.scenario.drag_position(*drag, composite);
   for (int i = 0; i < world.object_count(); ++i) {
     const auto& o = world.object(i);
     if (!o.exists || i == c) continue;

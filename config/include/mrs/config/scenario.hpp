@@ -74,8 +74,10 @@ struct Scenario {
   std::vector<ScriptCommand> commands;  ///< timed ones in time order, then the others
   std::vector<FaultEvent> faults;       ///< in time order
 
-  /// Where a drag puts object `object` (its centre) given its height.
-  [[nodiscard]] Eigen::Vector3d drag_position(const ScriptEvent& e, double object_height_m) const;
+  /// Where drag `e` puts the wireframe (its box centre) of object `o` as it stands in the
+  /// scenario (core::drag_destination).
+  [[nodiscard]] Eigen::Vector3d drag_position(const ScriptEvent& e,
+                                              const core::ObjectSpec& o) const;
 };
 
 /// Loads `path` and everything it names. Every problem is reported, as

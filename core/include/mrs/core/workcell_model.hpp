@@ -105,6 +105,20 @@ struct WorkcellModel {
   [[nodiscard]] ObjectSpec* object(const std::string& id);
 };
 
+/// Where a drag puts an object's wireframe (the centre of its box): the one rule, for the
+/// script, the live operator and the simulation. At `point` + `offset` when the operator gave a
+/// point; else resting on the floor of `location` (its centre) + `offset`: the centre raised by
+/// half the height of the object's box (`box_size`) as the object stands (`orientation`, the
+/// solid's: a part turned on its side rests on its side).
+[[nodiscard]] Eigen::Vector3d drag_destination(const LocationSpec& location,
+                                               const Eigen::Vector3d& offset,
+                                               const Eigen::Matrix3d& orientation,
+                                               const Eigen::Vector3d& box_size);
+[[nodiscard]] inline Eigen::Vector3d drag_destination(const Eigen::Vector3d& point,
+                                                      const Eigen::Vector3d& offset) {
+  return point + offset;
+}
+
 /// The id a weld gives the composite of `a` and `b` ("a+b"): the planner names it in the weld
 /// step, the simulation creates it, deduction starts tracking it.
 [[nodiscard]] std::string composite_id(const std::string& a, const std::string& b);

@@ -92,15 +92,16 @@ struct SetWireframe {
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
-/// The operator drags an object's wireframe to `point`. With `on_floor`, `point` is a point of
-/// the floor (or of a location's floor) and the wireframe rests on it: its box centre is raised
-/// by half the object's height as it stands. Answered with where the box centre went, or an
-/// error for an unknown object.
+/// The operator drags an object's wireframe onto `location` (resting on its floor, at its
+/// centre + `offset`), or to `point` + `offset` when no location is named: the rule is
+/// core::drag_destination's, with the object's box and orientation as it stands now. Answered
+/// with where the box centre went, or an error for an unknown object or location.
 struct Drag {
   using Reply = core::Result<Eigen::Vector3d>;
   std::string object;
+  std::string location;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  bool on_floor = true;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
 /// The workcell as the planner sees it (`describe()`, world_model.hpp), from the physics.
 struct Describe {
