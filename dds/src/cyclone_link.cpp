@@ -202,6 +202,30 @@ struct StateSample {
   std::vector<double> position, empty;
 };
 
+/// A DDS participant's GUID: which process an endpoint belongs to.
+using Guid = std::array<std::uint8_t, 16>;
+
+Guid participant_key(const dds_builtintopic_endpoint_t& e) {
+  Guid g{};
+  std::copy(std::begin(e.participant_key.v), std::end(e.participant_key.v), g.begin());
+  return g;
+}
+
+/// The participants of the readers `writer` has matched.
+std::set<Guid> matched_readers(dds_entity_t writer) {
+  std::set<Guid> out;
+  std::array<dds_instance_handle_t, 16> handles{};
+  const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, handles.size()); ++i) {
+    dds_builtintopic_endpoint_t* e =
+        dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(i)]);
+    if (e == nullptr) continue;
+    out.insert(participant_key(*e));
+    dds_builtintopic_free_endpoint(e);
+  }
+  return out;
+}
+
 }  // namespace
 
 // ---- the session's side
@@ -329,7 +353,6 @@ class CycloneSessionLink final : public SessionLink {
   }
 
  private:
-  using Guid = std::array<std::uint8_t, 16>;
   struct Robot {
     CycloneSessionLink* link = nullptr;
     std::string robot;
@@ -354,7 +377,7 @@ class CycloneSessionLink final : public SessionLink {
       for (auto& [handle, from] : alive_writers) {
         if (!from) {
           if (dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(feedback, handle)) {
-            from = participant(*e);
+            from = participant_key(*e);
             dds_builtintopic_free_endpoint(e);
           }
         }
@@ -363,26 +386,6 @@ class CycloneSessionLink final : public SessionLink {
       return false;
     }
   };
-  static Guid participant(const dds_builtintopic_endpoint_t& e) {
-    Guid g{};
-    std::copy(std::begin(e.participant_key.v), std::end(e.participant_key.v), g.begin());
-    return g;
-  }
-  /// The participants of the readers `writer` has matched.
-  static std::set<Guid> matched_readers(dds_entity_t writer) {
-    std::set<Guid> out;
-    std::array<dds_instance_handle_t, 16> handles{};
-    const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
-    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, handles.size()); ++i) {
-      dds_builtintopic_endpoint_t* e =
-          dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(i)]);
-      if (e == nullptr) continue;
-      out.insert(participant(*e));
-      dds_builtintopic_free_endpoint(e);
-    }
-    return out;
-  }
-
   static void on_matched(dds_entity_t /*writer*/, const dds_publication_matched_status_t /*st*/,
                          void* arg) {
     auto* r = static_cast<Robot*>(arg);
@@ -419,7 +422,7 @@ class CycloneSessionLink final : public SessionLink {
         "session's --lease-ms ({} ms)",
         r->robot, r->link->options_.lease.count());
   }
-  static void on_liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t st,
+  static void on_liveliness(dds_entity_t /*reader*/, const dds_liveliness_changed_status_t st,
                             void* arg) {
     auto* r = static_cast<Robot*>(arg);
     // The writer whose liveliness changed: alive now, or lapsed or gone.
@@ -510,7 +513,6 @@ core::Result<std::shared_ptr<SessionLink>> make_session_link(
 // ---- a driver's side
 
 struct CycloneDriverLink::Impl {
-  using Guid = std::array<std::uint8_t, 16>;
   CycloneOptions options;
   std::string robot;
   dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0;
@@ -533,21 +535,9 @@ struct CycloneDriverLink::Impl {
   /// Whether the feedback writer has matched a reader of participant `p`.
   bool feedback_reaches(const Guid& p) {
     if (reached.count(p) != 0) return true;
-    std::array<dds_instance_handle_t, 16> readers{};
-    const dds_return_t n = dds_get_matched_subscriptions(feedback, readers.data(), readers.size());
-    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, readers.size()); ++i) {
-      dds_builtintopic_endpoint_t* e =
-          dds_get_matched_subscription_data(feedback, readers[static_cast<std::size_t>(i)]);
-      if (e == nullptr) continue;
-      Guid g{};
-      std::copy(std::begin(e->participant_key.v), std::end(e->participant_key.v), g.begin());
-      dds_builtintopic_free_endpoint(e);
-      if (g == p) {
-        reached.insert(p);
-        return true;
-      }
-    }
-    return false;
+    if (matched_readers(feedback).count(p) == 0) return false;
+    reached.insert(p);
+    return true;
   }
 
   std::optional<Guid> participant_of(dds_entity_t reader, dds_instance_handle_t writer) {
@@ -555,8 +545,7 @@ struct CycloneDriverLink::Impl {
       return it->second;
     dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer);
     if (e == nullptr) return std::nullopt;
-    Guid g{};
-    std::copy(std::begin(e->participant_key.v), std::end(e->participant_key.v), g.begin());
+    const Guid g = participant_key(*e);
     dds_builtintopic_free_endpoint(e);
     participant_of_writer[writer] = g;
     return g;
