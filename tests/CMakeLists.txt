@@ -2,6 +2,7 @@ include(GoogleTest)
 
 # Deterministic tests: every module's logic, and actors on the deterministic runtime.
 add_executable(mrs_tests
+  core/plan_vocabulary_test.cpp
   core/result_test.cpp
   core/strong_id_test.cpp
   actors/deterministic_runtime_test.cpp
