@@ -37,19 +37,11 @@ void ActionControllerActor::on(PlanTask t) {
   if (!t.world) return reject(t, "no snapshot of the workcell to plan against");
   for (const auto& o : t.task.objects) {
     if (!t.world->object(o)) return reject(t, "the workcell has no object '" + o + "'");
-    if (auto it = planning_.find(o); it != planning_.end()) {
-      return reject(t, o + " is already being planned for task " + std::to_string(it->second));
-    }
   }
-  for (const auto& o : t.task.objects) planning_[o] = t.task.seq;
   dispatcher_.send(Dispatch{std::move(t), self()});
 }
 
 void ActionControllerActor::on(Planned p) {
-  for (const auto& o : p.request.task.objects) {
-    if (auto it = planning_.find(o); it != planning_.end() && it->second == p.request.task.seq)
-      planning_.erase(it);
-  }
   std::function<void(const PlanNode&)> record = [&](const PlanNode& n) {
     if (n.pattern.empty()) return;
     log_.push_back({p.request.task.seq, p.request.task.operator_id, p.request.task.time_s,

@@ -91,18 +91,16 @@ TEST(PlannerActorsTest, TheControllerRejectsWhatCannotBePlannedWithAReason) {
   p.controller.send(PlanTask{task(1, "Paint_Part", {"metal_part_1"}), world});
   p.controller.send(PlanTask{task(2, "Move_Metal_Part", {"metal_part_9"}), world});
   p.controller.send(PlanTask{task(3, "Weld_Metal_Part", {"metal_part_1", "metal_part_2"}), world});
-  p.controller.send(
-      PlanTask{task(4, "Move_Metal_Part", {"metal_part_2"}), world});  // while 3 is planned
   rt.run_until_idle();
-  ASSERT_EQ(out->ready.size(), 4u);
+  // Which objects a plan may be made for is the session's policy's to say (PolicyTest), not
+  // the controller's.
+  ASSERT_EQ(out->ready.size(), 3u);
   std::map<std::uint64_t, Plan> by_seq;
   for (auto& r : out->ready) by_seq[r.task.seq] = r.plan;
   EXPECT_EQ(by_seq[1].status, Plan::Status::kFailed);
   EXPECT_EQ(by_seq[1].failure, "no action pattern plans Paint_Part");
   EXPECT_EQ(by_seq[2].failure, "the workcell has no object 'metal_part_9'");
   EXPECT_EQ(by_seq[3].status, Plan::Status::kPlanned);
-  EXPECT_EQ(by_seq[4].status, Plan::Status::kFailed);
-  EXPECT_EQ(by_seq[4].failure, "metal_part_2 is already being planned for task 3");
 }
 
 }  // namespace

@@ -117,14 +117,14 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
  public:
   /// Kept by the spawner, so that an instance restarted after a failure carries on.
   struct State {
-    std::map<std::string, std::uint64_t> planning;  // object -> task being planned
     std::vector<PatternUse> log;
   };
   ActionControllerActor(std::shared_ptr<const PatternSlot> patterns,
                         actors::Address<DispatcherProtocol> dispatcher, actors::Sink<PlanReady> out,
                         std::shared_ptr<State> state = std::make_shared<State>());
-  /// Rejects at once a task no dispatch rule names, a task about objects the workcell does not
-  /// have, and a task about objects another plan is being made for.
+  /// Rejects at once a task no dispatch rule names and a task about objects the workcell does
+  /// not have. Which objects a plan may be made for is the session's policy's to say (it owns
+  /// the robots and objects taken).
   void on(PlanTask t);
   void on(Planned p);
   GetUsageLog::Reply on(GetUsageLog) const { return log_; }
@@ -136,7 +136,6 @@ class ActionControllerActor : public actors::Actor<ControllerProtocol> {
   actors::Address<DispatcherProtocol> dispatcher_;
   actors::Sink<PlanReady> out_;
   std::shared_ptr<State> state_;
-  std::map<std::string, std::uint64_t>& planning_ = state_->planning;
   std::vector<PatternUse>& log_ = state_->log;
 };
 
