@@ -908,7 +908,7 @@ class Explorer {
     State st{Trace{world, {}, {}, {}}, {}, nullptr, 0, 0};
     auto in = std::make_shared<Inputs>(inputs.begin(), inputs.end());
     st.active.push_back(std::hash<std::string>{}(invocation_key(root.name, *in)));
-    F f = start(root, std::move(in), 1, root.name, st);
+    Branch f = start(root, std::move(in), 1, root.name, st);
     const Cont leaf = [this, &root, &world](State& s) {
       ++report_.plans;
       if (!promising(s.makespan_s)) return;
@@ -939,7 +939,7 @@ class Explorer {
       offer(Found{makespan, std::move(pins), std::move(sig), std::move(cleared.added),
                   std::move(steps), s.chosen, s.frames});
     };
-    go(f, 0, -1, st, leaf);
+    check_from(f, 0, -1, st, leaf);
     report_.exhausted = !stopped_;
   }
 
@@ -978,7 +978,7 @@ class Explorer {
     int frames = 1;  // frames started on the way here (the root is 1): their order
   };
   /// One pattern being planned, on one branch.
-  struct F {
+  struct Branch {
     const Pattern* p = nullptr;
     int level = 1;
     std::string key;
@@ -992,11 +992,11 @@ class Explorer {
     std::vector<ChildRange> ranges;
   };
   using Cont = std::function<void(State&)>;
-  using Then = std::function<void(F&, State&)>;
+  using Then = std::function<void(Branch&, State&)>;
 
-  F start(const Pattern& p, std::shared_ptr<const Inputs> inputs, int level, std::string key,
-          const State& st) const {
-    F f;
+  Branch start(const Pattern& p, std::shared_ptr<const Inputs> inputs, int level, std::string key,
+               const State& st) const {
+    Branch f;
     f.p = &p;
     f.level = level;
     f.key = std::move(key);
@@ -1033,7 +1033,7 @@ class Explorer {
 
   /// A branch ended at `what` (a constraint's or a variable's name, or kSteps: both live as
   /// long as the patterns). Counted by address; named in report().
-  void dead(const F& f, const std::string& what, const State& st) {
+  void dead(const Branch& f, const std::string& what, const State& st) {
     dead_at(f.p, what, st.progress);
   }
   void dead_at(const Pattern* p, const std::string& what, long progress) {
@@ -1070,12 +1070,12 @@ class Explorer {
 
   /// Computes variable `i`'s candidates (its dependencies fixed first); one candidate is its
   /// value, several its domain, none a dead end.
-  void need(F& f, int i, State& st, const Then& then) {
+  void candidates_of(Branch& f, int i, State& st, const Then& then) {
     const auto k = static_cast<std::size_t>(i);
     const auto& v = f.p->variables[k];
     for (int d : v.depends_on) {
       if (f.state[static_cast<std::size_t>(d)] != kOne) {
-        fix(f, d, st, [&](F& g, State& s) { need(g, i, s, then); });
+        choose_value(f, d, st, [&](Branch& g, State& s) { candidates_of(g, i, s, then); });
         return;
       }
     }
@@ -1109,10 +1109,10 @@ class Explorer {
 
   /// Gives variable `i` one value: `then` is called for each value of its domain, each with
   /// its own copy of the frame and the state (the choice point).
-  void fix(F& f, int i, State& st, const Then& then) {
+  void choose_value(Branch& f, int i, State& st, const Then& then) {
     const auto k = static_cast<std::size_t>(i);
     if (f.state[k] == kUnset) {
-      need(f, i, st, [&](F& g, State& s) { fix(g, i, s, then); });
+      candidates_of(f, i, st, [&](Branch& g, State& s) { choose_value(g, i, s, then); });
       return;
     }
     if (f.state[k] == kOne) {
@@ -1130,7 +1130,7 @@ class Explorer {
         then(f, st);
         return;
       }
-      F g = f;
+      Branch g = f;
       State s = st;
       g.values[k] = domain[n];
       then(g, s);
@@ -1138,7 +1138,7 @@ class Explorer {
   }
 
   /// The first variable of `vars` that is not `wanted` yet (unset, or not one value), or -1.
-  [[nodiscard]] static int lacking(const F& f, const std::vector<int>& vars, char wanted) {
+  [[nodiscard]] static int lacking(const Branch& f, const std::vector<int>& vars, char wanted) {
     for (int v : vars) {
       const char s = f.state[static_cast<std::size_t>(v)];
       if (s == kUnset || (wanted == kOne && s != kOne)) return v;
@@ -1148,7 +1148,7 @@ class Explorer {
 
   /// Whether constraint `c` holds with the frame's values (a domain variable's value set to
   /// the candidate being tried).
-  bool holds(const F& f, const ConstraintUse& c, const State& st) {
+  bool holds(const Branch& f, const ConstraintUse& c, const State& st) {
     ++report_.nodes;
     const EvalContext ctx{st.tr.world, kin_, task_, false};
     Args& args = scratch_;  // reused: a check allocates no argument list
@@ -1182,7 +1182,7 @@ class Explorer {
   /// (a repair's sub-plan) is planned once for all of them. It becomes a choice point when a
   /// repair, the reserved robots, a second domain in the same constraint or the steps need its
   /// value.
-  void go(F& f, std::size_t ci, int repaired, State& st, const Cont& k) {
+  void check_from(Branch& f, std::size_t ci, int repaired, State& st, const Cont& k) {
     const Pattern& p = *f.p;
     while (true) {
       if (stop()) return;
@@ -1191,9 +1191,11 @@ class Explorer {
         return;
       }
       const auto& c = p.constraints[ci];
-      const auto again = [&, ci, repaired](F& g, State& s) { go(g, ci, repaired, s, k); };
+      const auto again = [&, ci, repaired](Branch& g, State& s) {
+        check_from(g, ci, repaired, s, k);
+      };
       if (int v = lacking(f, c.reads, kDomain); v >= 0) {
-        need(f, v, st, again);
+        candidates_of(f, v, st, again);
         return;
       }
       // The domains this constraint reads: a repair needs one value of each; of several, all
@@ -1206,11 +1208,11 @@ class Explorer {
           continue;
         }
         const auto size = [&](int x) { return f.domain[static_cast<std::size_t>(x)].size(); };
-        fix(f, size(v) < size(narrow) ? v : narrow, st, again);
+        choose_value(f, size(v) < size(narrow) ? v : narrow, st, again);
         return;
       }
       if (narrow >= 0 && c.rule.kind == Rule::Kind::kInvoke) {
-        fix(f, narrow, st, again);
+        choose_value(f, narrow, st, again);
         return;
       }
       if (narrow >= 0) {
@@ -1246,17 +1248,17 @@ class Explorer {
     }
   }
 
-  void invoke(F& f, std::size_t ci, State& st, const Cont& k) {
+  void invoke(Branch& f, std::size_t ci, State& st, const Cont& k) {
     const Pattern& p = *f.p;
     const auto& c = p.constraints[ci];
     // The repair's inputs, and the robots this pattern reserves while it is planned.
-    const auto again = [&, ci](F& g, State& s) { go(g, ci, -1, s, k); };
+    const auto again = [&, ci](Branch& g, State& s) { check_from(g, ci, -1, s, k); };
     if (int v = lacking(f, c.rule.reads, kOne); v >= 0) {
-      fix(f, v, st, again);
+      choose_value(f, v, st, again);
       return;
     }
     if (int v = lacking(f, p.reserve, kDomain); v >= 0) {
-      need(f, v, st, again);
+      candidates_of(f, v, st, again);
       return;
     }
     const auto* target = patterns_.find(c.rule.pattern);
@@ -1293,14 +1295,14 @@ class Explorer {
     }
     st.active.push_back(signature);
     const std::size_t begin = st.tr.steps.size();
-    F child = start(*target, std::move(inputs), f.level + 1,
-                    f.key + "/" + c.name + ">" + c.rule.pattern, st);
+    Branch child = start(*target, std::move(inputs), f.level + 1,
+                         f.key + "/" + c.name + ">" + c.rule.pattern, st);
     child.order = ++st.frames;
     child.cause = &c.name;
     const Cont back = [&, ci, begin, reserved, deferred](State& s) {
       for (int r : reserved) s.tr.world.set_reserved(r, false);
       s.active.pop_back();
-      F g = f;
+      Branch g = f;
       for (int v : deferred) {
         auto& d = g.domain[static_cast<std::size_t>(v)];
         std::erase_if(d, [&](const Value& robot) {
@@ -1314,16 +1316,16 @@ class Explorer {
         }
       }
       g.ranges.push_back({c.name, begin, s.tr.steps.size()});
-      go(g, ci, static_cast<int>(ci), s, k);
+      check_from(g, ci, static_cast<int>(ci), s, k);
     };
-    go(child, 0, -1, st, back);
+    check_from(child, 0, -1, st, back);
   }
 
   /// Every variable gets one value, then the steps are emitted and the frame above goes on.
-  void finish(F& f, State& st, const Cont& k) {
+  void finish(Branch& f, State& st, const Cont& k) {
     for (std::size_t i = 0; i < f.p->variables.size(); ++i) {
       if (f.state[i] == kOne) continue;
-      fix(f, static_cast<int>(i), st, [&](F& g, State& s) { finish(g, s, k); });
+      choose_value(f, static_cast<int>(i), st, [&](Branch& g, State& s) { finish(g, s, k); });
       return;
     }
     const std::size_t before = st.tr.steps.size();
