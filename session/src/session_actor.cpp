@@ -45,7 +45,7 @@ void SessionActor::update_idle() {
 
 void SessionActor::on(core::TaskDescription t) {
   const double now = t.time_s;
-  run(s_->policy.task_deduced(std::move(t), now));
+  perform(s_->policy.task_deduced(std::move(t), now));
 }
 
 void SessionActor::on(core::RejectedEvent r) {
@@ -56,7 +56,7 @@ void SessionActor::on(core::RejectedEvent r) {
 
 void SessionActor::on(planner::PlanReady r) {
   // The planning pause holds time still: the last published instant is the description's.
-  run(s_->policy.plan_ready(std::move(r.task), std::move(r.plan), now_s(), wall_s()));
+  perform(s_->policy.plan_ready(std::move(r.task), std::move(r.plan), now_s(), wall_s()));
 }
 
 void SessionActor::on(dds::DriverLiveliness l) {
@@ -67,7 +67,7 @@ void SessionActor::on(dds::DriverLiveliness l) {
     spdlog::warn("t={:.3f} s: {} is unavailable: {}", now_s(), l.robot, l.why);
   }
   emit(driver_message(l.robot, l.alive, l.why, now_s()));
-  run(s_->policy.driver_changed(l.robot, l.alive, now_s()));
+  perform(s_->policy.driver_changed(l.robot, l.alive, now_s()));
 }
 
 void SessionActor::on(sim::StepDone d) { emit(step_message(d, s_->policy.task_of_plan(d.plan))); }
@@ -86,7 +86,7 @@ void SessionActor::ask_reports_synced() {
     s_->syncing = false;
     auto batch = std::exchange(s_->reports, {});
     s_->give_back_reports += static_cast<int>(batch.size());
-    run(s_->policy.reports(std::move(batch), now_s()));
+    perform(s_->policy.reports(std::move(batch), now_s()));
   });
 }
 
@@ -199,7 +199,7 @@ void SessionActor::command(const core::OperatorCommand& c) {
     reload(c);
     return;
   }
-  run(s_->policy.command(c, now_s()));
+  perform(s_->policy.command(c, now_s()));
 }
 
 void SessionActor::reload(const core::OperatorCommand& c) {
@@ -221,10 +221,10 @@ void SessionActor::reload(const core::OperatorCommand& c) {
   const auto id = ++s_->reloads_checked;
   s_->reloads.emplace(id, std::move(*rules));
   spdlog::info("reload {}: task nets and patterns read; in force from the next plan", id);
-  run(s_->policy.reload_checked(c.operator_id, c.ref, now_s()));
+  perform(s_->policy.reload_checked(c.operator_id, c.ref, now_s()));
 }
 
-void SessionActor::run(Commands cmds) {
+void SessionActor::perform(Commands cmds) {
   for (auto& c : cmds) s_->todo.push_back(std::move(c));
   drain();
 }
@@ -338,7 +338,7 @@ void SessionActor::described(std::uint64_t seq, actors::Reply<core::WorkcellMode
     planner::Plan failed;
     failed.action = c.task.action;
     failed.failure = "the workcell could not be described: " + m.error().message;
-    run(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(), wall_s()));
+    perform(s_->policy.plan_ready(std::move(c.task), std::move(failed), now_s(), wall_s()));
     return;
   }
   if (!s_->policy.described(c.task.seq, *m, now_s())) {

@@ -35,7 +35,7 @@ using SessionProtocol =
 /// Where an operator event's wireframe is asked for (the event waits for the answer).
 using Locate = std::variant<sim::Drag, sim::WireframeOf>;
 
-/// What the session keeps; outlives a restart of its actor, and is read by the driver once the
+/// What the session keeps; outlives a restart of its actor, and is read by the session loop once the
 /// runtime is idle (and `idle`, from any thread, while pacing). A fresh instance (after a
 /// handler threw) carries on from it: the answers the old instance waited for are lost with it,
 /// so the new one asks again for each (`SessionActor::on_start`), without taking the pauses
@@ -50,7 +50,7 @@ struct SessionState {
   // physical events
   std::uint64_t next_event_seq = 0;
   std::size_t events_sent = 0;
-  std::atomic<std::size_t> events_refused{0};  // by the driver (admission) or here (mailbox)
+  std::atomic<std::size_t> events_refused{0};  // by the session loop (admission) or here (mailbox)
   std::vector<double> event_sent_wall_s;
   std::map<std::string, Eigen::Vector3d> wireframe;  // where each wireframe's box centre is
   std::deque<OperatorEvent> pending;                 // waiting for the event before them
@@ -113,7 +113,7 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   /// given at once. A robot's availability is in force in the simulation before the commands
   /// after it are carried out. Pauses given back are sent last (`flush`), after every pause the
   /// commands took, once nothing is left to do.
-  void run(Commands cmds);
+  void perform(Commands cmds);
   void drain();
   void carry_out(Command& cmd);
   // One per policy command (policy.hpp): a command without one does not compile.

@@ -37,7 +37,7 @@ struct Hello {
 struct OperatorEvent {
   config::ScriptEvent event;
   std::string ref;
-  /// Taken in by deduction's admission control where it entered the session (the driver):
+  /// Taken in by deduction's admission control where it entered the session (the session loop):
   /// its place is given back once deduction has handled or rejected it.
   bool admitted = false;
 };

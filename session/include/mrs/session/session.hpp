@@ -35,7 +35,7 @@ namespace mrs::session {
 
 /// Where a live session's operator messages come from (the scenario's script is the other
 /// source). `next` blocks until a message has come, and returns nullopt once the source has
-/// ended; it is called from the session's driver thread only.
+/// ended; it is called from the session loop's thread only.
 class OperatorSource {
  public:
   struct Item {
@@ -89,7 +89,7 @@ struct RunOptions {
   /// events in the pipeline; one more is refused and counted in `RunResult::events_refused`.
   std::uint64_t max_in_flight = 0;
   /// Send all the script's events of one instant before waiting for the pipeline (default:
-  /// wait after each). A burst reaches the detector as fast as the driver can send.
+  /// wait after each). A burst reaches the detector as fast as the session loop can send.
   bool bursts = false;
   /// Robots whose drivers run elsewhere, reached over `drivers` (docs/dds.md): each gets a
   /// proxy actor instead of moving in the simulation. Empty: every robot is in the process.

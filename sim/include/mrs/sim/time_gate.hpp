@@ -3,7 +3,7 @@
 /// Why simulated time stands still: the one mechanism that pauses it.
 ///
 /// Simulated time is the `Workcell`'s clock and only the `SimulationActor` advances it. It runs
-/// while the gate below is open and the horizon (`RunUntil`, set by the session's driver) is
+/// while the gate below is open and the horizon (`RunUntil`, set by the session loop) is
 /// ahead. Each reason to stand still is a count with one writer that takes it and one that
 /// gives it back:
 ///
