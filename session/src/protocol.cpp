@@ -460,7 +460,7 @@ json rejected_message(const core::RejectedEvent& e) {
           {"reason", e.reason}};
 }
 
-json scene_message(const config::Scenario& s, const sim::Snapshot::Reply& now, double time_s,
+json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, double time_s,
                    const char* type) {
   json robots = json::array();
   for (const auto& r : s.model.robots) {

@@ -171,13 +171,13 @@ void SessionActor::take(OperatorEvent msg) {
 void SessionActor::take(core::OperatorCommand msg) { command(msg); }
 
 void SessionActor::ask_snapshot(std::uint64_t look) {
-  request(w_->sim, sim::Snapshot{}, actors::Duration{10min},
-          [this, look](actors::Reply<sim::Snapshot::Reply> r) {
+  request(w_->sim, sim::ReadCell{}, actors::Duration{10min},
+          [this, look](actors::Reply<sim::ReadCell::Reply> r) {
             const auto it = s_->looking.find(look);
             if (it == s_->looking.end()) return;
             const auto what = std::move(it->second);
             s_->looking.erase(it);
-            const auto snapshot = r ? *r : sim::Snapshot::Reply{};
+            const auto snapshot = r ? *r : sim::ReadCell::Reply{};
             if (const auto* hello = std::get_if<Hello>(&what)) {
               auto j = scene_message(*w_->scenario, snapshot, now_s(), "welcome");
               add_work(j);

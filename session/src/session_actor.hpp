@@ -35,8 +35,8 @@ using SessionProtocol =
 /// Where an operator event's wireframe is asked for (the event waits for the answer).
 using Locate = std::variant<sim::Drag, sim::WireframeOf>;
 
-/// What the session keeps; outlives a restart of its actor, and is read by the session loop once the
-/// runtime is idle (and `idle`, from any thread, while pacing). A fresh instance (after a
+/// What the session keeps; outlives a restart of its actor, and is read by the session loop once
+/// the runtime is idle (and `idle`, from any thread, while pacing). A fresh instance (after a
 /// handler threw) carries on from it: the answers the old instance waited for are lost with it,
 /// so the new one asks again for each (`SessionActor::on_start`), without taking the pauses
 /// the first asks took.

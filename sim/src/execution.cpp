@@ -577,8 +577,8 @@ void SimulationActor::on(DriveReport r) {
   resume();
 }
 
-Snapshot::Reply SimulationActor::on(Snapshot) const {
-  Snapshot::Reply out;
+ReadCell::Reply SimulationActor::on(ReadCell) const {
+  ReadCell::Reply out;
   for (const auto& id : world_->objects()) {
     out.objects.push_back(
         {id, world_->solid_pose(id).translation(), world_->wireframe_pose(id).translation()});

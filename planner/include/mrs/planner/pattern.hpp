@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "mrs/core/plan.hpp"
 #include "mrs/core/diagnostics.hpp"
+#include "mrs/core/plan.hpp"
 #include "mrs/core/result.hpp"
 #include "mrs/planner/library.hpp"
 #include "mrs/planner/value.hpp"

@@ -92,7 +92,7 @@ struct ProtocolError {
 /// availability as the simulation has it now), objects with their solids and wireframes,
 /// locations.
 [[nodiscard]] nlohmann::json scene_message(const config::Scenario& s,
-                                           const sim::Snapshot::Reply& now, double time_s,
+                                           const sim::ReadCell::Reply& now, double time_s,
                                            const char* type);
 
 }  // namespace mrs::session

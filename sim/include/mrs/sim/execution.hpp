@@ -69,7 +69,7 @@ struct MoveByHand {
 struct Advance {};
 /// Read the workcell (on the simulation's strand): poses for reports and tests, and the robots
 /// out of use now (taken out by the operator, a fault or the scenario, or their driver gone).
-struct Snapshot {
+struct ReadCell {
   struct Object {
     std::string id;
     Eigen::Vector3d solid;
@@ -183,7 +183,7 @@ struct DriveReport {
   std::string reason;
 };
 
-using SimulationProtocol = std::variant<ExecutePlan, Interrupt, Perform, Advance, Snapshot, Gate,
+using SimulationProtocol = std::variant<ExecutePlan, Interrupt, Perform, Advance, ReadCell, Gate,
                                         RunUntil, SetWireframe, Drag, WireframeOf, Sync, Describe,
                                         SetAvailable, InjectFault, MoveByHand, DriveReport>;
 
@@ -223,7 +223,7 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void on(Interrupt i);
   void on(Perform p, actors::Promise<StepOutcome> done);
   void on(Advance);
-  Snapshot::Reply on(Snapshot) const;
+  ReadCell::Reply on(ReadCell) const;
   void on(Gate g);
   void on(RunUntil r);
   void on(SetWireframe w);
