@@ -80,8 +80,10 @@ void SimulationActor::on(ExecutePlan p) {
   };
   if (auto ended = schedule_.add(p.id, std::move(p.steps), known)) {
     // Refused or empty: time stands still until the sender has read it, as after any plan.
-    if (p.report_pause) reading_.insert(ended->plan);
-    report(std::move(*ended));
+    // (Not through reading_: a refused id may be a plan under way, whose own report takes its
+    // own pause.)
+    if (p.report_pause) gate_.add(Pause::kReportUnread, 1);
+    options_.reports.send(std::move(*ended));
   } else {
     if (p.report_pause) reading_.insert(p.id);
     start_ready(p.id);
