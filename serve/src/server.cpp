@@ -453,7 +453,6 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
     }
     Item item;
     item.message = std::move(*m);
-    item.line = id_;
     if (!s_.push(std::move(item))) {
       if (!acts) asking_ = false;
       return refuse(s_.counts.rejected_busy,

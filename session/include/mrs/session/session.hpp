@@ -41,7 +41,9 @@ class OperatorSource {
   struct Item {
     std::optional<OperatorMessage> message;  ///< or, when it could not be read:
     std::optional<ProtocolError> error;
-    std::uint64_t line = 0;  ///< where it was in the source (1, 2, ...), for errors
+    /// The message's line in a JSONL source (1, 2, ...), for errors; 0 where the source has
+    /// no lines (the server's connections: their errors go back to the connection instead).
+    std::uint64_t line = 0;
   };
   virtual ~OperatorSource() = default;
   virtual std::optional<Item> next() = 0;
