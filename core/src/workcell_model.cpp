@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace mrs::core {
 namespace {
@@ -52,5 +53,51 @@ Eigen::Vector3d drag_destination(const LocationSpec& location, const Eigen::Vect
 }
 
 std::string composite_id(const std::string& a, const std::string& b) { return a + "+" + b; }
+
+ObjectSpec compose(const std::string& id, const ObjectSpec& a, const Eigen::Isometry3d& pose_a,
+                   const ObjectSpec& b, const Eigen::Isometry3d& pose_b) {
+  ObjectSpec c;
+  c.id = id;
+  c.kind = kCompositeKind;
+  c.mass_kg = a.mass_kg + b.mass_kg;
+  c.parts = {a.id, b.id};
+  for (const auto& sa : a.welding_spots) {
+    for (const auto& sb : b.welding_spots) {
+      const double d = (pose_a * sa.position - pose_b * sb.position).norm();
+      if (!c.weld_gap_m || d < *c.weld_gap_m) c.weld_gap_m = d;
+    }
+  }
+  // A first frame: the axes of `a` at the parts' centre of mass; then centred on their box.
+  Eigen::Isometry3d frame = pose_a;
+  frame.translation() =
+      (pose_a.translation() * a.mass_kg + pose_b.translation() * b.mass_kg) / c.mass_kg;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  const std::pair<const ObjectSpec*, const Eigen::Isometry3d*> parts[] = {{&a, &pose_a},
+                                                                          {&b, &pose_b}};
+  for (const auto& [part, pose] : parts) {
+    const Eigen::Isometry3d local = frame.inverse() * *pose;
+    const Eigen::Vector3d h = local.linear().cwiseAbs() * (part->size_m / 2);
+    lo = lo.cwiseMin(local.translation() - h);
+    hi = hi.cwiseMax(local.translation() + h);
+    for (auto g : part->grip_points) {
+      g.name = part->id + "/" + g.name;
+      g.pose = local * g.pose;
+      c.grip_points.push_back(std::move(g));
+    }
+    for (auto w : part->welding_spots) {
+      w.name = part->id + "/" + w.name;
+      w.position = local * w.position;
+      c.welding_spots.push_back(std::move(w));
+    }
+  }
+  const Eigen::Vector3d centre = (lo + hi) / 2;
+  c.size_m = hi - lo;
+  frame.translation() += frame.linear() * centre;
+  for (auto& g : c.grip_points) g.pose.translation() -= centre;
+  for (auto& w : c.welding_spots) w.position -= centre;
+  c.pose = frame;
+  c.wireframe = frame;
+  return c;
+}
 
 }  // namespace mrs::core

@@ -189,46 +189,10 @@ void Projection::release(int robot) {
 int Projection::weld(int a, int b, const std::string& id) {
   const ObjectState oa = objects_[static_cast<std::size_t>(a)];
   const ObjectState ob = objects_[static_cast<std::size_t>(b)];
-  auto spec = std::make_shared<core::ObjectSpec>();
-  spec->id = id;
-  spec->kind = "composite";
-  spec->mass_kg = oa.spec->mass_kg + ob.spec->mass_kg;
-  spec->parts = {oa.spec->id, ob.spec->id};
-  // The planned weld's record: where the plan puts the parts, their nearest welding spots.
-  for (const auto& sa : oa.spec->welding_spots) {
-    for (const auto& sb : ob.spec->welding_spots) {
-      const double d = (oa.pose * sa.position - ob.pose * sb.position).norm();
-      if (!spec->weld_gap_m || d < *spec->weld_gap_m) spec->weld_gap_m = d;
-    }
-  }
-  Eigen::Isometry3d frame = oa.pose;
-  frame.translation() =
-      (oa.pose.translation() * oa.spec->mass_kg + ob.pose.translation() * ob.spec->mass_kg) /
-      spec->mass_kg;
-  // The composite's box: the bounding box of both parts in its frame.
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
-  for (const auto* part : {&oa, &ob}) {
-    const Eigen::Isometry3d local = frame.inverse() * part->pose;
-    const Eigen::Vector3d h = half_extent(local, part->spec->size_m);
-    lo = lo.cwiseMin(local.translation() - h);
-    hi = hi.cwiseMax(local.translation() + h);
-    for (auto g : part->spec->grip_points) {
-      g.name = part->spec->id + "/" + g.name;
-      g.pose = local * g.pose;
-      spec->grip_points.push_back(std::move(g));
-    }
-    for (auto w : part->spec->welding_spots) {
-      w.name = part->spec->id + "/" + w.name;
-      w.position = local * w.position;
-      spec->welding_spots.push_back(std::move(w));
-    }
-  }
-  spec->size_m = hi - lo;
-  frame.translation() += frame.linear() * ((lo + hi) / 2);
-  for (auto& g : spec->grip_points) g.pose.translation() -= (lo + hi) / 2;
-  for (auto& w : spec->welding_spots) w.position -= (lo + hi) / 2;
-  spec->pose = frame;
-  spec->wireframe = frame;
+  // The planned weld's record: where the plan puts the parts (`weld_gap_m`, the planned gap).
+  auto spec =
+      std::make_shared<core::ObjectSpec>(core::compose(id, *oa.spec, oa.pose, *ob.spec, ob.pose));
+  const Eigen::Isometry3d frame = spec->pose;
   objects_.edit(static_cast<std::size_t>(a)).exists = false;
   objects_.edit(static_cast<std::size_t>(b)).exists = false;
   const int c = static_cast<int>(objects_.size());

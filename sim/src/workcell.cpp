@@ -4,6 +4,8 @@
 
 #include <ode/ode.h>
 
+#include "mrs/core/workcell_model.hpp"
+
 #include <cmath>
 #include <limits>
 #include <map>
@@ -71,7 +73,8 @@ struct Workcell::Impl {
     dBodyID body = nullptr;
     std::vector<Part> geoms;
     Eigen::Isometry3d wireframe = Eigen::Isometry3d::Identity();
-    std::vector<std::string> parts;  // for composites
+    std::vector<std::string> parts;              // for composites
+    std::vector<Eigen::Isometry3d> part_frames;  // each part's object frame, in the body's frame
     Workcell::ObjectSpec spec;
   };
   struct Robot {
@@ -144,6 +147,15 @@ struct Workcell::Impl {
   const Robot& robot(const std::string& id) const { return const_cast<Impl*>(this)->robot(id); }
 
   static const Eigen::Isometry3d& tool(const Robot& r) { return r.tool; }
+
+  // A weld's steps (Workcell::weld).
+  /// How far apart the nearest welding spots of `a` and `b` are, where they stand.
+  [[nodiscard]] double weld_gap(const Object& a, const Object& b) const;
+  /// One body of both parts' boxes, where they stand, its origin at their centre of mass.
+  Object merge_bodies(Object& oa, Object& ob, const std::string& composite);
+  /// The robots that held `a` or `b` now hold the composite `c`.
+  void hand_over(const std::string& a, const std::string& b, const std::string& composite,
+                 const Object& c);
 
   // Held objects are kinematic: they go exactly where the tool takes them.
   void follow_tool(const Robot& r) {
@@ -624,6 +636,84 @@ std::vector<std::string> Workcell::parts_of(const std::string& composite) const 
   return impl_->object(composite).parts;
 }
 
+std::vector<Eigen::Isometry3d> Workcell::part_poses(const std::string& composite) const {
+  const auto& o = impl_->object(composite);
+  std::vector<Eigen::Isometry3d> out;
+  for (const auto& f : o.part_frames) out.push_back(pose_of(o.body) * f);
+  return out;
+}
+
+namespace {
+
+/// A geom's offset from its body, set so that it stays at `world` in the cell.
+void keep_geom_at(dGeomID g, const Eigen::Isometry3d& world) {
+  const Eigen::Quaterniond q(world.linear());
+  const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+  dGeomSetOffsetWorldPosition(g, world.translation().x(), world.translation().y(),
+                              world.translation().z());
+  dGeomSetOffsetWorldQuaternion(g, dq);
+}
+
+/// The mass of a box of `mass_kg` and `size_m` standing at `local` in a body's frame.
+dMass box_mass(double mass_kg, const Eigen::Vector3d& size_m, const Eigen::Isometry3d& local) {
+  dMass m;
+  dMassSetBoxTotal(&m, mass_kg, size_m.x(), size_m.y(), size_m.z());
+  dMatrix3 rot;
+  const Eigen::Matrix3d lr = local.linear();
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) rot[i * 4 + k] = lr(i, k);
+    rot[i * 4 + 3] = 0;
+  }
+  dMassRotate(&m, rot);
+  dMassTranslate(&m, local.translation().x(), local.translation().y(), local.translation().z());
+  return m;
+}
+
+}  // namespace
+
+double Workcell::Impl::weld_gap(const Object& a, const Object& b) const {
+  double gap = std::numeric_limits<double>::infinity();
+  const Eigen::Isometry3d pa = pose_of(a.body), pb = pose_of(b.body);
+  for (const auto& sa : a.spec.welding_spots) {
+    for (const auto& sb : b.spec.welding_spots) gap = std::min(gap, (pa * sa - pb * sb).norm());
+  }
+  return gap;
+}
+
+Workcell::Impl::Object Workcell::Impl::merge_bodies(Object& oa, Object& ob,
+                                                    const std::string& composite) {
+  Object c;
+  c.body = dBodyCreate(world);
+  const Eigen::Isometry3d frame = pose_of(oa.body);
+  set_pose(c.body, frame);
+  dMass total;
+  dMassSetZero(&total);
+  for (auto* part : {&oa, &ob}) {
+    for (const auto& g : part->geoms) {
+      // Keep each box where it is in the world, now as part of the composite body.
+      const Eigen::Isometry3d at = geom_world_pose(g.geom);
+      dGeomSetBody(g.geom, c.body);
+      object_info.at(g.geom)->owner = composite;
+      keep_geom_at(g.geom, at);
+      dMass m = box_mass(g.mass_kg, g.size_m, frame.inverse() * at);
+      dMassAdd(&total, &m);
+      c.geoms.push_back(g);
+    }
+  }
+  // ODE wants the centre of mass at the body origin: shift the body, keep the geoms in place.
+  const Eigen::Vector3d com(total.c[0], total.c[1], total.c[2]);
+  dMassTranslate(&total, -com.x(), -com.y(), -com.z());
+  Eigen::Isometry3d centred = frame;
+  centred.translation() = frame * com;
+  std::vector<Eigen::Isometry3d> keep;
+  for (const auto& g : c.geoms) keep.push_back(geom_world_pose(g.geom));
+  set_pose(c.body, centred);
+  for (std::size_t i = 0; i < c.geoms.size(); ++i) keep_geom_at(c.geoms[i].geom, keep[i]);
+  dBodySetMass(c.body, &total);
+  c.wireframe = pose_of(c.body);
+  return c;
+}
+
 core::Status Workcell::weld(const std::string& a, const std::string& b,
                             const std::string& composite) {
   if (a == b) return fail("cannot weld " + a + " to itself");
@@ -639,70 +729,26 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
     if (part->spec.welding_spots.empty())
       return fail((part == &oa ? a : b) + " has no welding spots");
   }
-  double gap = std::numeric_limits<double>::infinity();
-  const Eigen::Isometry3d pa = pose_of(oa.body), pb = pose_of(ob.body);
-  for (const auto& sa : oa.spec.welding_spots) {
-    for (const auto& sb : ob.spec.welding_spots) gap = std::min(gap, (pa * sa - pb * sb).norm());
-  }
+  const double gap = impl_->weld_gap(oa, ob);
   if (gap > kWeldContactM) {
     return fail(
         fmt::format("the welding spots of {} and {} are {:.1f} cm apart (a weld needs "
                     "them within {:.0f} cm)",
                     a, b, gap * 100, kWeldContactM * 100));
   }
-  Impl::Object c;
-  c.body = dBodyCreate(impl_->world);
-  const Eigen::Isometry3d frame = pose_of(oa.body);
-  set_pose(c.body, frame);
-  dMass total;
-  dMassSetZero(&total);
-  for (auto* part : {&oa, &ob}) {
-    for (const auto& g : part->geoms) {
-      // Keep each box where it is in the world, now as part of the composite body.
-      const Eigen::Isometry3d world = geom_world_pose(g.geom);
-      dGeomSetBody(g.geom, c.body);
-      impl_->object_info.at(g.geom)->owner = composite;
-      const Eigen::Quaterniond q(world.linear());
-      const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-      dGeomSetOffsetWorldPosition(g.geom, world.translation().x(), world.translation().y(),
-                                  world.translation().z());
-      dGeomSetOffsetWorldQuaternion(g.geom, dq);
-      const Eigen::Isometry3d local = frame.inverse() * world;
-      dMass m;
-      dMassSetBoxTotal(&m, g.mass_kg, g.size_m.x(), g.size_m.y(), g.size_m.z());
-      dMatrix3 rot;
-      const Eigen::Matrix3d lr = local.linear();
-      for (int i = 0; i < 3; ++i) {
-        for (int k = 0; k < 3; ++k) rot[i * 4 + k] = lr(i, k);
-        rot[i * 4 + 3] = 0;
-      }
-      dMassRotate(&m, rot);
-      dMassTranslate(&m, local.translation().x(), local.translation().y(), local.translation().z());
-      dMassAdd(&total, &m);
-      c.geoms.push_back(g);
-    }
+  // Each part's object frame (its box's centre) as it stands, before its boxes change body.
+  std::vector<Eigen::Isometry3d> part_frames;
+  for (const auto& id : {a, b}) {
+    part_frames.push_back(pose_of(impl_->object(id).body) *
+                          Eigen::Translation3d(bounding_box(id).center));
   }
-  // ODE wants the centre of mass at the body origin: shift the body, keep the geoms in place.
-  const Eigen::Vector3d com(total.c[0], total.c[1], total.c[2]);
-  dMassTranslate(&total, -com.x(), -com.y(), -com.z());
-  Eigen::Isometry3d centred = frame;
-  centred.translation() = frame * com;
-  std::vector<Eigen::Isometry3d> keep;
-  for (const auto& g : c.geoms) keep.push_back(geom_world_pose(g.geom));
-  set_pose(c.body, centred);
-  for (std::size_t i = 0; i < c.geoms.size(); ++i) {
-    const Eigen::Quaterniond q(keep[i].linear());
-    const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-    dGeomSetOffsetWorldPosition(c.geoms[i].geom, keep[i].translation().x(),
-                                keep[i].translation().y(), keep[i].translation().z());
-    dGeomSetOffsetWorldQuaternion(c.geoms[i].geom, dq);
-  }
-  dBodySetMass(c.body, &total);
-  c.wireframe = pose_of(c.body);
+  Impl::Object c = impl_->merge_bodies(oa, ob, composite);
   c.parts = {a, b};
-  // The composite keeps its parts' grip points and welding spots, now in its own frame.
+  // The composite keeps its parts' grip points and welding spots, now in its body's frame
+  // (what a composite is for the cell's model: core::compose, from `part_poses`).
   const Eigen::Isometry3d to_c = pose_of(c.body).inverse();
-  c.spec.kind = "composite";
+  for (const auto& f : part_frames) c.part_frames.push_back(to_c * f);
+  c.spec.kind = core::kCompositeKind;
   c.spec.weld_gap_m = gap;
   c.spec.mass_kg = oa.spec.mass_kg + ob.spec.mass_kg;
   for (const auto* part : {&oa, &ob}) {
@@ -713,16 +759,7 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
     for (const auto& ws : part->spec.welding_spots)
       c.spec.welding_spots.push_back(to_c * part_pose * ws);
   }
-  // A robot that held a part now holds the composite.
-  bool held = false;
-  for (auto& [id, r] : impl_->robots) {
-    if (r.holding == a || r.holding == b) {
-      r.holding = composite;
-      r.held_relative = impl_->tool(r).inverse() * pose_of(c.body);
-      held = true;
-    }
-  }
-  if (held) dBodySetKinematic(c.body);
+  impl_->hand_over(a, b, composite, c);
   dBodyDestroy(oa.body);
   dBodyDestroy(ob.body);
   impl_->objects.erase(a);
@@ -730,6 +767,20 @@ core::Status Workcell::weld(const std::string& a, const std::string& b,
   impl_->objects.emplace(composite, std::move(c));
   impl_->static_dirty = true;
   return core::ok();
+}
+
+void Workcell::Impl::hand_over(const std::string& a, const std::string& b,
+                               const std::string& composite, const Object& c) {
+  // A robot that held a part now holds the composite.
+  bool held = false;
+  for (auto& [id, r] : robots) {
+    if (r.holding == a || r.holding == b) {
+      r.holding = composite;
+      r.held_relative = tool(r).inverse() * pose_of(c.body);
+      held = true;
+    }
+  }
+  if (held) dBodySetKinematic(c.body);
 }
 
 const std::vector<Workcell::Collision>& Workcell::collisions() const noexcept {

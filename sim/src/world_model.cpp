@@ -45,37 +45,20 @@ core::WorkcellModel describe(const Workcell& w, const core::WorkcellModel& scena
     if (const auto* known = spec_of(id)) {
       o = *known;
     } else {
-      // A composite the simulation made: its parts' points, in its own frame (centred on its box).
+      // A composite the simulation made, from its parts as they were welded.
       const auto parts = w.parts_of(id);
-      const auto box = w.bounding_box(id);
-      const auto& sim_spec = w.spec(id);
-      o.id = id;
-      o.kind = "composite";
-      o.parts = parts;
-      o.weld_gap_m = sim_spec.weld_gap_m;
-      o.size_m = box.size_m;
-      o.mass_kg = 0;
-      std::size_t g = 0, s = 0;
-      for (const auto& p : parts) {
-        const auto* part = spec_of(p);
-        if (!part) continue;
-        o.mass_kg += part->mass_kg;
-        for (const auto& gp : part->grip_points) {
-          if (g >= sim_spec.grip_points.size()) break;
-          core::GripPointSpec c = gp;
-          c.name = p + "/" + gp.name;
-          c.pose = sim_spec.grip_points[g++].pose;
-          c.pose.translation() -= box.center;
-          o.grip_points.push_back(std::move(c));
-        }
-        for (const auto& ws : part->welding_spots) {
-          if (s >= sim_spec.welding_spots.size()) break;
-          core::WeldingSpotSpec c = ws;
-          c.name = p + "/" + ws.name;
-          c.position = sim_spec.welding_spots[s++] - box.center;
-          o.welding_spots.push_back(std::move(c));
-        }
+      const auto poses = w.part_poses(id);
+      const auto* a = parts.size() == 2 ? spec_of(parts[0]) : nullptr;
+      const auto* b = parts.size() == 2 ? spec_of(parts[1]) : nullptr;
+      if (a && b) {
+        o = core::compose(id, *a, poses[0], *b, poses[1]);
+      } else {  // parts the model never described: the composite's box alone
+        o.id = id;
+        o.kind = core::kCompositeKind;
+        o.parts = parts;
+        o.size_m = w.bounding_box(id).size_m;
       }
+      o.weld_gap_m = w.spec(id).weld_gap_m;  // the simulation's record of the weld it made
       composites[id] = o;
     }
     Eigen::Isometry3d solid = w.solid_pose(id);

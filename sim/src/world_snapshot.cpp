@@ -11,8 +11,9 @@ WorldSnapshot::WorldSnapshot(const Workcell& w, const std::set<std::string>& una
                               w.held_by(id), unavailable.count(id) == 0});
   }
   for (const auto& id : w.objects()) {
+    const auto& spec = w.spec(id);
     objects_.emplace(id, Object{w.solid_pose(id), w.wireframe_pose(id), w.bounding_box(id),
-                                w.spec(id).welding_spots});
+                                spec.welding_spots, spec.kind, w.parts_of(id)});
   }
   auto in = w.objects_in_locations();
   for (std::size_t i = 0; i < locations_.size(); ++i)

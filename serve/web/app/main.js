@@ -37,6 +37,7 @@ const model = {
   selectedTask: null,
   pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
   robots: [],
+  parts: new Map(),  // composite id -> the objects it was welded from (from state frames)
   log: [],
   counts: { state: 0, applied: 0, messages: 0 },
   ended: null,
@@ -89,6 +90,7 @@ view.beforeFrame = () => {
   newestState = null;
   model.counts.applied++;
   model.timeS = m.time_s;
+  for (const [id, o] of Object.entries(m.objects)) if (o.parts?.length) model.parts.set(id, o.parts);
   view.setState(m);
 };
 
@@ -235,7 +237,7 @@ function refused(id) {
 function selectObject(id) {
   view.select(id);
   for (const t of model.tasks.values()) {
-    if (t.objects.includes(id) || t.objects.some((o) => id.split('+').includes(o))) {
+    if (t.objects.includes(id) || t.objects.some((o) => (model.parts.get(id) ?? []).includes(o))) {
       model.selectedTask = t.task;
     }
   }

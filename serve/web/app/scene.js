@@ -161,7 +161,7 @@ export class CellView {
     const seen = new Set();
     for (const [id, o] of Object.entries(frame.objects)) {
       seen.add(id);
-      const entry = this.#ensureObject(id, id.includes('+') ? 'composite' : '', o.box);
+      const entry = this.#ensureObject(id, o.kind, o.box);
       pose(entry.solid, o.solid);
       if (!this.drag || this.drag.id !== id) pose(entry.wire, o.wireframe);
     }

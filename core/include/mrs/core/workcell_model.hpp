@@ -123,4 +123,19 @@ struct WorkcellModel {
 /// step, the simulation creates it, deduction starts tracking it.
 [[nodiscard]] std::string composite_id(const std::string& a, const std::string& b);
 
+/// The kind of an object a weld made.
+inline constexpr const char* kCompositeKind = "composite";
+
+/// What a weld makes of parts `a` and `b` standing at `pose_a` and `pose_b`: the one definition
+/// of a composite, for the planner's projected welds and the simulation's real ones.
+/// - id `id`, kind `kCompositeKind`, parts {a, b}, mass the sum of theirs;
+/// - its frame: the axes of `a`, the origin at the centre of the box that bounds both parts
+///   (`size_m` is that box), so the composite's box is centred on its pose like every object's;
+/// - the parts' grip points and welding spots, now in that frame, named "part/point";
+/// - `weld_gap_m`: how far apart the parts' nearest welding spots are at these poses.
+/// `pose` and `wireframe` are set to the composite's frame in the cell.
+[[nodiscard]] ObjectSpec compose(const std::string& id, const ObjectSpec& a,
+                                 const Eigen::Isometry3d& pose_a, const ObjectSpec& b,
+                                 const Eigen::Isometry3d& pose_b);
+
 }  // namespace mrs::core

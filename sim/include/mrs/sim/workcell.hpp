@@ -125,6 +125,9 @@ class Workcell {
   static constexpr double kWeldContactM = 0.01;
   /// The parts a composite was welded from (empty for a plain object).
   [[nodiscard]] std::vector<std::string> parts_of(const std::string& composite) const;
+  /// Where a composite's parts stand now, in the order of `parts_of`: each part's object frame
+  /// (the centre of its box) as it was welded, carried with the composite's body.
+  [[nodiscard]] std::vector<Eigen::Isometry3d> part_poses(const std::string& composite) const;
 
   /// A robot link (not its tool) touching an object or another robot, seen in the last step.
   struct Collision {

@@ -48,6 +48,8 @@ class WorldSnapshot final : public core::WorldQuery {
     Eigen::Isometry3d wireframe;
     Workcell::Box box;                           ///< in the object's frame
     std::vector<Eigen::Vector3d> welding_spots;  ///< in the object's frame
+    std::string kind;                            ///< the scenario's, or core::kCompositeKind
+    std::vector<std::string> parts;              ///< a composite: what it was welded from
   };
   /// Everything in the picture, by id (what a viewer draws).
   [[nodiscard]] const std::map<std::string, Robot>& robots() const noexcept { return robots_; }
