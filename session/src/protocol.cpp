@@ -175,121 +175,111 @@ std::string utf8_clean(const std::string& s) {
 
 }  // namespace
 
-core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text,
-                                                           const std::string& default_operator) {
+namespace {
+
+/// What every message has: a JSON object, and its "ref" (a string, or a whole number).
+struct Envelope {
+  json j;
+  std::string ref;
+};
+
+core::Result<Envelope, ProtocolError> read_envelope(std::string_view text) {
   using core::Failure;
   if (text.size() > kMaxMessageBytes) {
     return Failure{ProtocolError{
         fmt::format("a message of {} bytes is over the limit of {}", text.size(), kMaxMessageBytes),
         ""}};
   }
-  json j;
+  Envelope e;
   try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
+    e.j = json::parse(text);
+  } catch (const json::exception& x) {
     // "[json.exception.parse_error.101] parse error at line 1, column 2: syntax error ...", or
     // "[json.exception.out_of_range.406] number overflow parsing '1e999'".
-    std::string what = e.what();
+    std::string what = x.what();
     if (const auto at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
     return Failure{ProtocolError{utf8_clean("not JSON: " + what), ""}};
   }
-  if (!j.is_object()) {
+  if (!e.j.is_object()) {
     return Failure{ProtocolError{
-        fmt::format("a message is a JSON object with a \"type\", not {}", j.type_name()), ""}};
+        fmt::format("a message is a JSON object with a \"type\", not {}", e.j.type_name()), ""}};
   }
-  std::string ref;
-  if (j.contains("ref")) {
-    const auto& r = j.at("ref");
+  if (e.j.contains("ref")) {
+    const auto& r = e.j.at("ref");
     if (r.is_string() && r.get<std::string>().size() <= kMaxStringBytes) {
-      ref = r.get<std::string>();
+      e.ref = r.get<std::string>();
     } else if (r.is_number_integer()) {
-      ref = r.dump();
+      e.ref = r.dump();
     } else {
       return Failure{
           ProtocolError{"\"ref\" is a string of at most 256 bytes or a whole number", ""}};
     }
   }
-  auto error = [&](const std::string& why) { return Failure{ProtocolError{utf8_clean(why), ref}}; };
-  if (!j.contains("type")) return error("a message needs \"type\"");
-  if (!j.at("type").is_string()) return error("\"type\" is a string");
-  const auto type = j.at("type").get<std::string>();
-  Fields f(j, type);
-  std::string op = f.text("operator", false);
-  if (op.empty()) op = default_operator;
+  return e;
+}
 
-  if (type == "hello") {
-    f.allow({"v", "approval"});
-    Hello h;
-    h.ref = ref;
-    h.operator_id = op;
-    h.approval = f.flag("approval", false);
-    if (f.has("v")) {
-      const auto v = f.count("v", true);
-      if (f.ok() && v != static_cast<std::uint64_t>(kProtocolVersion)) {
-        f.fail(fmt::format("protocol version {} is not spoken here; this session speaks {}", v,
-                           kProtocolVersion));
-      }
+OperatorMessage hello_of(Fields& f, const std::string& ref, const std::string& op) {
+  f.allow({"v", "approval"});
+  Hello h;
+  h.ref = ref;
+  h.operator_id = op;
+  h.approval = f.flag("approval", false);
+  if (f.has("v")) {
+    const auto v = f.count("v", true);
+    if (f.ok() && v != static_cast<std::uint64_t>(kProtocolVersion)) {
+      f.fail(fmt::format("protocol version {} is not spoken here; this session speaks {}", v,
+                         kProtocolVersion));
     }
-    if (!f.ok()) return error(f.error());
-    return OperatorMessage{std::move(h)};
   }
-  if (type == "state") {
-    f.allow({});
-    if (!f.ok()) return error(f.error());
-    return OperatorMessage{StateQuery{ref}};
+  return h;
+}
+
+OperatorMessage move_by_hand_of(Fields& f, const std::string& ref, const std::string& op) {
+  f.allow({"object", "position"});
+  MoveByHand m;
+  m.ref = ref;
+  m.operator_id = op;
+  m.object = f.text("object", true);
+  if (f.ok() && !f.has("position")) f.fail("a 'move_by_hand' message needs \"position\"");
+  if (auto p = f.vec3("position")) m.position = *p;
+  return m;
+}
+
+/// A select, drag or release (`type`).
+OperatorMessage event_of(Fields& f, const std::string& type, const std::string& ref,
+                         const std::string& op) {
+  OperatorEvent e;
+  e.ref = ref;
+  auto& ev = e.event;
+  ev.time_s = -1;  // now
+  ev.operator_id = op;
+  if (type == "drag") {
+    f.allow({"object", "to", "position", "offset_m"});
+    ev.kind = core::PhysicalEvent::Kind::kDrag;
+    ev.location = f.text("to", false);
+    ev.position = f.vec3("position");
+    ev.offset_m = f.vec3("offset_m").value_or(Eigen::Vector3d::Zero());
+    if (f.ok() && ev.location.empty() == !ev.position)
+      f.fail("a drag needs exactly one of \"to\" (a location) and \"position\" [x, y, z]");
+  } else {
+    f.allow({"object"});
+    ev.kind =
+        type == "select" ? core::PhysicalEvent::Kind::kSelect : core::PhysicalEvent::Kind::kRelease;
   }
-  if (type == "move_by_hand") {
-    f.allow({"object", "position"});
-    MoveByHand m;
-    m.ref = ref;
-    m.operator_id = op;
-    m.object = f.text("object", true);
-    if (f.ok() && !f.has("position")) f.fail("a 'move_by_hand' message needs \"position\"");
-    if (auto p = f.vec3("position")) m.position = *p;
-    if (!f.ok()) return error(f.error());
-    return OperatorMessage{std::move(m)};
-  }
-  if (type == "select" || type == "drag" || type == "release") {
-    OperatorEvent e;
-    e.ref = ref;
-    auto& ev = e.event;
-    ev.time_s = -1;  // now
-    ev.operator_id = op;
-    if (type == "drag") {
-      f.allow({"object", "to", "position", "offset_m"});
-      ev.kind = core::PhysicalEvent::Kind::kDrag;
-      ev.location = f.text("to", false);
-      ev.position = f.vec3("position");
-      ev.offset_m = f.vec3("offset_m").value_or(Eigen::Vector3d::Zero());
-      if (f.ok() && ev.location.empty() == !ev.position)
-        f.fail("a drag needs exactly one of \"to\" (a location) and \"position\" [x, y, z]");
-    } else {
-      f.allow({"object"});
-      ev.kind = type == "select" ? core::PhysicalEvent::Kind::kSelect
-                                 : core::PhysicalEvent::Kind::kRelease;
-    }
-    ev.object = f.text("object", true);
-    if (!f.ok()) return error(f.error());
-    return OperatorMessage{std::move(e)};
-  }
-  const auto kind = core::operator_command_kind(type);
-  if (!kind) {
-    std::string known = "hello, state, select, drag, release, move_by_hand";
-    for (const auto& n : core::operator_command_names()) known += ", " + n;
-    return error(
-        fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
-  }
-  core::OperatorCommand c;
-  c.ref = ref;
-  c.operator_id = op;
+  ev.object = f.text("object", true);
+  return e;
+}
+
+/// The fields of command `kind` into `c`: its request and its action.
+void read_command(Fields& f, core::OperatorCommand::Kind kind, core::OperatorCommand& c) {
   namespace cmd = core::command;
   using K = core::OperatorCommand::Kind;
-  switch (*kind) {
+  switch (kind) {
     case K::kRetry:
       f.allow({"request"});
       c.request = f.count("request", true);
       c.action = cmd::Retry{};
-      break;
+      return;
     case K::kRobotAvailable: {
       f.allow({"robot", "available", "request"});
       cmd::RobotAvailable r;
@@ -297,14 +287,13 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
       r.available = f.flag("available", false).value_or(true);
       c.request = f.count("request", false);
       c.action = std::move(r);
-      break;
+      return;
     }
-    case K::kBypass: {
+    case K::kBypass:
       f.allow({"request", "constraint"});
       c.request = f.count("request", true);
       c.action = cmd::Bypass{f.text("constraint", true)};
-      break;
-    }
+      return;
     case K::kCancel: {
       f.allow({"request", "task"});
       c.request = f.count("request", false);
@@ -312,7 +301,7 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
       if (f.ok() && (c.request == 0) == (task == 0))
         f.fail("a cancel names exactly one of \"request\" and \"task\"");
       c.action = cmd::Cancel{task};
-      break;
+      return;
     }
     case K::kApprove: {
       f.allow({"request", "alternative"});
@@ -322,13 +311,13 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
         approve.alternative =
             static_cast<int>(std::min<std::uint64_t>(f.count("alternative", true), 1000000));
       c.action = approve;
-      break;
+      return;
     }
     case K::kReject:
       f.allow({"request", "replan"});
       c.request = f.count("request", true);
       c.action = cmd::Reject{f.flag("replan", false).value_or(false)};
-      break;
+      return;
     case K::kInterrupt: {
       f.allow({"task", "then"});
       cmd::Interrupt interrupt;
@@ -338,19 +327,61 @@ core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text
           interrupt.then != "cancel")
         f.fail("\"then\" is \"ask\", \"replan\" or \"cancel\"");
       c.action = std::move(interrupt);
-      break;
+      return;
     }
     case K::kReload:
       f.allow({});
       c.action = cmd::Reload{};
-      break;
+      return;
     case K::kApproval:
       f.allow({"on"});
       c.action = cmd::Approval{f.flag("on", true).value_or(false)};
-      break;
+      return;
+  }
+}
+
+}  // namespace
+
+core::Result<OperatorMessage, ProtocolError> parse_message(std::string_view text,
+                                                           const std::string& default_operator) {
+  auto envelope = read_envelope(text);
+  if (!envelope) return core::Failure{envelope.error()};
+  const json& j = envelope->j;
+  const std::string& ref = envelope->ref;
+  auto error = [&](const std::string& why) {
+    return core::Failure{ProtocolError{utf8_clean(why), ref}};
+  };
+  if (!j.contains("type")) return error("a message needs \"type\"");
+  if (!j.at("type").is_string()) return error("\"type\" is a string");
+  const auto type = j.at("type").get<std::string>();
+  Fields f(j, type);
+  std::string op = f.text("operator", false);
+  if (op.empty()) op = default_operator;
+
+  std::optional<OperatorMessage> m;
+  if (type == "hello") {
+    m = hello_of(f, ref, op);
+  } else if (type == "state") {
+    f.allow({});
+    m = StateQuery{ref};
+  } else if (type == "move_by_hand") {
+    m = move_by_hand_of(f, ref, op);
+  } else if (type == "select" || type == "drag" || type == "release") {
+    m = event_of(f, type, ref, op);
+  } else if (const auto kind = core::operator_command_kind(type)) {
+    core::OperatorCommand c;
+    c.ref = ref;
+    c.operator_id = op;
+    read_command(f, *kind, c);
+    m = std::move(c);
+  } else {
+    std::string known = "hello, state, select, drag, release, move_by_hand";
+    for (const auto& n : core::operator_command_names()) known += ", " + n;
+    return error(
+        fmt::format("unknown message type '{}' (the types: {})", Fields::clip(type), known));
   }
   if (!f.ok()) return error(f.error());
-  return OperatorMessage{std::move(c)};
+  return std::move(*m);
 }
 
 json error_message(const ProtocolError& e, std::uint64_t line) {
@@ -497,7 +528,7 @@ json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, d
   for (const auto& o : now.objects) {
     const auto* spec = s.model.object(o.id);
     objs.push_back({{"id", o.id},
-                    {"kind", spec ? spec->kind : std::string("composite")},
+                    {"kind", spec ? spec->kind : std::string(core::kCompositeKind)},
                     {"size_m", spec ? vec(spec->size_m) : json(nullptr)},
                     {"solid", vec(o.solid)},
                     {"wireframe", vec(o.wireframe)}});
@@ -555,7 +586,9 @@ json state_frame(const sim::WorldSnapshot& w) {
   }
   json objects = json::object();
   for (const auto& [id, o] : w.objects()) {
-    objects[id] = {{"solid", pose7(o.solid)},
+    objects[id] = {{"kind", o.kind},
+                   {"parts", o.parts},
+                   {"solid", pose7(o.solid)},
                    {"wireframe", pose7(o.wireframe)},
                    {"box", {{"center", vec(o.box.center)}, {"size_m", vec(o.box.size_m)}}}};
   }
