@@ -95,16 +95,6 @@ double trace_engine(const deduction::CompiledTaskNet& net, std::uint64_t events)
   return static_cast<double>(events) / s;
 }
 
-// Every release is inside the workspace and nowhere near a welding location: a move.
-class OpenWorld final : public core::EmptyWorld {
- public:
-  bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
-  std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {
-    return std::nullopt;
-  }
-  std::vector<std::string> wireframes_at(const std::string&) const override { return {}; }
-};
-
 struct Probe {
   std::atomic<std::uint64_t> tasks{0};
   std::atomic<std::uint64_t> rejected{0};
@@ -217,7 +207,8 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   probe.latency_us.reserve(events / 2);
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
   // The detector's mailbox is bounded, as a cell under load should be: operators back off.
-  auto p = deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096);
+  auto p =
+      deduction::spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink, 4096);
   std::vector<std::vector<std::string>> names(static_cast<std::size_t>(operators));
   for (int o = 0; o < operators; ++o) {
     for (int k = 0; k < objects_per_operator; ++k) {
@@ -311,8 +302,8 @@ OverloadRun overload(std::shared_ptr<const deduction::CompiledTaskNet> net, std:
   probe.expected = ~std::uint64_t{0};
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
   // At most 4096 events in the pipeline, and as many in the detector's mailbox.
-  auto p =
-      deduction::spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink, 4096, 4096);
+  auto p = deduction::spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink, 4096,
+                                      4096);
   std::vector<std::vector<std::string>> names(kOperators);
   for (int o = 0; o < kOperators; ++o) {
     for (int k = 0; k < kObjects; ++k) {

@@ -62,6 +62,7 @@ add_dependencies(mrs_tests mrs mrs_sim_probe)
 
 # Runs the determinism scene in a process of its own (tests/sim/determinism_test.cpp).
 add_executable(mrs_sim_probe sim/sim_probe.cpp)
+target_include_directories(mrs_sim_probe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_sim_probe PRIVATE mrs::sim mrs::actors spdlog::spdlog mrs::build_flags)
 target_compile_definitions(mrs_tests PRIVATE MRS_SIM_PROBE="$<TARGET_FILE:mrs_sim_probe>")
 gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)

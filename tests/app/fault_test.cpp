@@ -8,15 +8,13 @@
 
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
 
 config::Scenario with_fault(config::FaultEvent f) {
-  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-  EXPECT_TRUE(s) << s.error().to_string();
-  s->faults.push_back(std::move(f));
-  return std::move(*s);
+  return testing::case_study_with([&](config::Scenario& s) { s.faults.push_back(f); });
 }
 
 config::Scenario with_fault(double time_s, const std::string& robot) {

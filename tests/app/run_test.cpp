@@ -11,18 +11,12 @@
 #include <algorithm>
 
 #include "mrs/planner/plan_json.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
 
-const config::Scenario& case_study() {
-  static const config::Scenario s = [] {
-    auto r = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-    EXPECT_TRUE(r) << r.error().to_string();
-    return std::move(*r);
-  }();
-  return s;
-}
+using testing::case_study;
 
 RunResult run_case_study(RunOptions o) {
   auto r = run(case_study(), o);

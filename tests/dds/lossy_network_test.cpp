@@ -27,6 +27,7 @@
 #include "mrs/session/session.hpp"
 #include "processes.hpp"
 #include "same_run.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
@@ -105,8 +106,7 @@ TEST(DdsLossTest, InsideTheLossyNamespace) {
   ASSERT_TRUE(loopback_up());
   ASSERT_TRUE(drop_udp_at_random(kLossPercent));
 
-  auto scenario = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-  ASSERT_TRUE(scenario) << scenario.error().to_string();
+  const auto* scenario = &mrs::testing::case_study();
   const std::vector<std::string> robots = {"robot_1", "robot_2", "robot_3"};
   // A lease long enough that a resend under loss is not taken for a death.
   mrs::testing::DriverProcesses drivers(scenario->file, {"--lease-ms", "2000"});

@@ -15,7 +15,6 @@
 #include <map>
 #include <mutex>
 
-#include "case_study_operator.hpp"
 #include "cli.hpp"
 #include "mrs/dds/cyclone_link.hpp"
 #include "mrs/dds/driver.hpp"
@@ -24,13 +23,14 @@
 #include "mrs/session/session.hpp"
 #include "processes.hpp"
 #include "same_run.hpp"
+#include "support/case_study_operator.hpp"
 
 namespace mrs::session {
 namespace {
 
 using mrs::testing::DriverProcesses;
 
-const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
+using mrs::testing::case_study;
 
 const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
 // The drivers' liveliness lease: longer than the default 500 ms, because these tests share two

@@ -11,17 +11,17 @@
 #include <fstream>
 #include <iterator>
 
-#include "case_study_operator.hpp"
 #include "mrs/dds/memory_link.hpp"
 #include "mrs/session/protocol.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
 #include "same_run.hpp"
+#include "support/case_study_operator.hpp"
 
 namespace mrs::session {
 namespace {
 
-const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
+using mrs::testing::case_study;
 
 const std::set<std::string> kAll = {"robot_1", "robot_2", "robot_3"};
 
@@ -67,26 +67,26 @@ TEST(RemoteSessionTest, TheCaseStudyWithEveryRobotDrivenRemotelyIsTheInProcessRu
 TEST(RemoteSessionTest, APhysicsStepThatDoesNotDivideTheScriptsTimesChangesNothing) {
   // 3 ms: an operator's event at 5.0005 s, while the robots move, falls between two physics
   // steps, and the world steps past it as it does with no driver (it once waited there).
-  std::ifstream in(config::shipped_scenario(MRS_SOURCE_DIR));
-  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  const auto at = text.find("\nseed:");
-  ASSERT_NE(at, std::string::npos);
-  text.insert(at + 1, "step_s: 0.003\n");
-  // And an operator's event while the robots move (a select of the pallet deduces nothing).
-  const auto later = text.find("  - {time_s: 60.0");
-  ASSERT_NE(later, std::string::npos);
-  text.insert(later, "  - {time_s: 5.0005, operator: operator_1, event: select, object: pallet}\n");
-  auto s =
-      config::parse_scenario(text, "step3.yaml", std::string(MRS_SOURCE_DIR) + "/config/scenarios");
-  ASSERT_TRUE(s) << s.error().to_string();
+  const auto s = mrs::testing::case_study_with([](config::Scenario& c) {
+    c.step_s = 0.003;
+    // And an operator's event while the robots move (a select of the pallet deduces nothing).
+    config::ScriptEvent select;
+    select.time_s = 5.0005;
+    select.operator_id = "operator_1";
+    select.kind = core::PhysicalEvent::Kind::kSelect;
+    select.object = "pallet";
+    const auto at = std::find_if(c.script.begin(), c.script.end(),
+                                 [](const config::ScriptEvent& e) { return e.time_s > 5.0005; });
+    c.script.insert(at, select);
+  });
   for (const bool threads : {false, true}) {
     RunOptions a, b;
     a.deterministic = b.deterministic = !threads;
     a.seed = b.seed = 1;
     b.remote_robots = kAll;
     b.memory_drivers = dds::MemoryBus::make();
-    const auto local = run(*s, a);
-    const auto remote = run(*s, b);
+    const auto local = run(s, a);
+    const auto remote = run(s, b);
     ASSERT_TRUE(local && remote);
     expect_same(*local, *remote, threads ? "3 ms steps, threads" : "3 ms steps");
   }

@@ -23,8 +23,10 @@ std::vector<std::uint8_t> serialize(const void* sample, const dds_topic_descript
   dds_ostreamLE_t os;
   dds_ostreamLE_init(&os, 0, 1);  // XCDR version 1
   dds_stream_writeLE(&os, static_cast<const char*>(sample), desc.m_ops);
-  std::vector<std::uint8_t> out = {0x00, 0x01, 0x00, 0x00};
-  out.insert(out.end(), os.x.m_buffer, os.x.m_buffer + os.x.m_index);
+  // Sized once and copied into: growing a 4-byte vector trips GCC 12's -Warray-bounds at -O3.
+  std::vector<std::uint8_t> out(4 + os.x.m_index, 0);
+  out[1] = 0x01;
+  if (os.x.m_index > 0) std::memcpy(out.data() + 4, os.x.m_buffer, os.x.m_index);
   dds_ostreamLE_fini(&os);
   return out;
 }

@@ -11,6 +11,9 @@
 
 #include "mrs/actors/deterministic_runtime.hpp"
 #include "mrs/deduction/task_net_yaml.hpp"
+#include "support/collector.hpp"
+#include "support/trace.hpp"
+#include "support/world_fakes.hpp"
 
 namespace mrs::deduction {
 namespace {
@@ -18,46 +21,13 @@ namespace {
 using core::PhysicalEvent;
 using Kind = core::PhysicalEvent::Kind;
 
-// A workcell seen through the world-query interface: one welding location (a 10 cm sphere at
-// x = 1), a pallet at x = -1, every robot's workspace |x| < 2; wireframes where the test puts them.
-class FakeWorld final : public core::EmptyWorld {
- public:
-  std::map<std::string, Eigen::Vector3d> wireframes;
+using testing::PointWorld;
+using Task = core::TaskDescription;
+using Rejected = core::RejectedEvent;
+using Inbox = testing::Inbox<Task, Rejected>;
 
-  bool inside_any_workspace(const Eigen::Vector3d& p) const override {
-    return std::abs(p.x()) < 2.0;
-  }
-  std::optional<std::string> welding_location_at(const Eigen::Vector3d& p) const override {
-    if ((p - kWelding).norm() < 0.1) return "welding";
-    return std::nullopt;
-  }
-  std::vector<std::string> wireframes_at(const std::string& name) const override {
-    std::vector<std::string> out;
-    for (const auto& [o, p] : wireframes) {
-      if (name == "welding" && (p - kWelding).norm() < 0.1) out.push_back(o);
-    }
-    return out;
-  }
-  static inline const Eigen::Vector3d kWelding{1.0, 0.0, 0.0};
-};
-
-const Eigen::Vector3d kPallet{-1.0, 0.0, 0.0};
-const Eigen::Vector3d kOutside{5.0, 0.0, 0.0};
-
-struct Collected {
-  std::vector<core::TaskDescription> tasks;
-  std::vector<core::RejectedEvent> rejected;
-};
-using CollectorProtocol = std::variant<core::TaskDescription, core::RejectedEvent>;
-class Collector : public actors::Actor<CollectorProtocol> {
- public:
-  explicit Collector(std::shared_ptr<Collected> out) : out_(std::move(out)) {}
-  void on(core::TaskDescription t) { out_->tasks.push_back(std::move(t)); }
-  void on(core::RejectedEvent r) { out_->rejected.push_back(std::move(r)); }
-
- private:
-  std::shared_ptr<Collected> out_;
-};
+const Eigen::Vector3d kPallet = PointWorld::kPallet;
+const Eigen::Vector3d kOutside = PointWorld::kOutside;
 
 std::shared_ptr<const TaskDBase> metal_part_db() {
   auto tn = load_task_net_file(std::string(MRS_SOURCE_DIR) + "/config/nets/metal_part.yaml");
@@ -70,10 +40,10 @@ std::shared_ptr<const TaskDBase> metal_part_db() {
 // with that index is sent.
 class Cell {
  public:
-  explicit Cell(std::uint64_t seed) : rt(seed), world(std::make_shared<FakeWorld>()) {
-    out = std::make_shared<Collected>();
-    auto collector = rt.spawn<Collector>({.name = "collector"}, out);
-    p = spawn_deduction(rt, metal_part_db(), world, collector, collector);
+  explicit Cell(std::uint64_t seed) : rt(seed), world(std::make_shared<PointWorld>()) {
+    auto sink = testing::collect<Task, Rejected>(rt);
+    out = sink.inbox;
+    p = spawn_deduction(rt, metal_part_db(), world, sink.address, sink.address);
     for (const char* o : {"metal_part_1", "metal_part_2", "obstacle"}) {
       p.detector.send(core::ObjectCreated{
           o, std::string(o) == "obstacle" ? "obstacle" : "metal_part", false, {}});
@@ -93,8 +63,8 @@ class Cell {
   }
 
   actors::DeterministicRuntime rt;
-  std::shared_ptr<FakeWorld> world;
-  std::shared_ptr<Collected> out;
+  std::shared_ptr<PointWorld> world;
+  std::shared_ptr<Inbox> out;
   DeductionPipeline p;
   std::uint64_t seq = 0;
 };
@@ -102,11 +72,11 @@ class Cell {
 TEST(DeductionPipelineTest, CaseStudyDeducesWeldThenMoveOfTheComposite) {
   for (std::uint64_t seed = 0; seed < 50; ++seed) {
     Cell cell(seed);
-    cell.move("metal_part_1", FakeWorld::kWelding);  // 5.3: one part there, no action
-    EXPECT_TRUE(cell.out->tasks.empty());
-    cell.move("metal_part_2", FakeWorld::kWelding);  // 5.3: the second part: weld
-    ASSERT_EQ(cell.out->tasks.size(), 1U) << "seed " << seed;
-    const auto& weld = cell.out->tasks[0];
+    cell.move("metal_part_1", PointWorld::kWelding);  // 5.3: one part there, no action
+    EXPECT_TRUE(cell.out->of<Task>().empty());
+    cell.move("metal_part_2", PointWorld::kWelding);  // 5.3: the second part: weld
+    ASSERT_EQ(cell.out->of<Task>().size(), 1U) << "seed " << seed;
+    const auto& weld = cell.out->of<Task>()[0];
     EXPECT_EQ(weld.action, "Weld_Metal_Part");
     EXPECT_EQ(weld.objects, (std::vector<std::string>{"metal_part_1", "metal_part_2"}));
     EXPECT_EQ(weld.seq, 1U);
@@ -116,22 +86,22 @@ TEST(DeductionPipelineTest, CaseStudyDeducesWeldThenMoveOfTheComposite) {
     cell.p.detector.send(
         core::ObjectCreated{"composite_1", "composite", true, {"metal_part_1", "metal_part_2"}});
     cell.move("composite_1", kPallet);
-    ASSERT_EQ(cell.out->tasks.size(), 2U);
-    EXPECT_EQ(cell.out->tasks[1].action, "Move_Metal_Part");
-    EXPECT_EQ(cell.out->tasks[1].objects, std::vector<std::string>{"composite_1"});
-    ASSERT_TRUE(cell.out->tasks[1].goal);
-    EXPECT_TRUE(cell.out->tasks[1].goal->isApprox(kPallet));
-    EXPECT_TRUE(cell.out->rejected.empty());
+    ASSERT_EQ(cell.out->of<Task>().size(), 2U);
+    EXPECT_EQ(cell.out->of<Task>()[1].action, "Move_Metal_Part");
+    EXPECT_EQ(cell.out->of<Task>()[1].objects, std::vector<std::string>{"composite_1"});
+    ASSERT_TRUE(cell.out->of<Task>()[1].goal);
+    EXPECT_TRUE(cell.out->of<Task>()[1].goal->isApprox(kPallet));
+    EXPECT_TRUE(cell.out->of<Rejected>().empty());
     // The parts are gone: moving one is an unknown object now, and the reason names the
     // composite to drag.
     cell.event(Kind::kSelect, "metal_part_1");
-    ASSERT_EQ(cell.out->rejected.size(), 1U);
-    EXPECT_EQ(cell.out->rejected[0].reason,
+    ASSERT_EQ(cell.out->of<Rejected>().size(), 1U);
+    EXPECT_EQ(cell.out->of<Rejected>()[0].reason,
               "unknown object: metal_part_1 is now part of composite_1; drag composite_1 to move "
               "it");
     cell.event(Kind::kSelect, "no_such_part");
-    ASSERT_EQ(cell.out->rejected.size(), 2U);
-    EXPECT_EQ(cell.out->rejected[1].reason, "unknown object");
+    ASSERT_EQ(cell.out->of<Rejected>().size(), 2U);
+    EXPECT_EQ(cell.out->of<Rejected>()[1].reason, "unknown object");
   }
 }
 
@@ -144,56 +114,56 @@ TEST(DeductionPipelineTest, AWeldNamesTwoFreePartsAndAThirdPartBesideAPairIsAMov
     for (const char* o : {"metal_part_3", "metal_part_4", "metal_part_5"})
       cell.p.detector.send(core::ObjectCreated{o, "metal_part", false, {}});
     cell.rt.run_until_idle();
-    cell.move("metal_part_1", FakeWorld::kWelding);
-    cell.move("metal_part_2", FakeWorld::kWelding);
-    ASSERT_EQ(cell.out->tasks.size(), 1U);
-    EXPECT_EQ(cell.out->tasks[0].objects,
+    cell.move("metal_part_1", PointWorld::kWelding);
+    cell.move("metal_part_2", PointWorld::kWelding);
+    ASSERT_EQ(cell.out->of<Task>().size(), 1U);
+    EXPECT_EQ(cell.out->of<Task>()[0].objects,
               (std::vector<std::string>{"metal_part_1", "metal_part_2"}));
     // The pair is in task 1 (say it waits for the operator): the third part is not alone at the
     // welding location, and has no partner there.
-    cell.move("metal_part_3", FakeWorld::kWelding);
-    ASSERT_EQ(cell.out->tasks.size(), 2U) << "seed " << seed;
-    EXPECT_EQ(cell.out->tasks[1].action, "Move_Metal_Part");
-    EXPECT_EQ(cell.out->tasks[1].objects, std::vector<std::string>{"metal_part_3"});
+    cell.move("metal_part_3", PointWorld::kWelding);
+    ASSERT_EQ(cell.out->of<Task>().size(), 2U) << "seed " << seed;
+    EXPECT_EQ(cell.out->of<Task>()[1].action, "Move_Metal_Part");
+    EXPECT_EQ(cell.out->of<Task>()[1].objects, std::vector<std::string>{"metal_part_3"});
     // Its move is done: the fourth part welds with it, and only with it.
-    cell.p.manager.send(TaskEnded{cell.out->tasks[1].seq});
+    cell.p.manager.send(TaskEnded{cell.out->of<Task>()[1].seq});
     cell.rt.run_until_idle();
-    cell.move("metal_part_4", FakeWorld::kWelding);
-    ASSERT_EQ(cell.out->tasks.size(), 3U);
-    EXPECT_EQ(cell.out->tasks[2].action, "Weld_Metal_Part");
-    EXPECT_EQ(cell.out->tasks[2].objects,
+    cell.move("metal_part_4", PointWorld::kWelding);
+    ASSERT_EQ(cell.out->of<Task>().size(), 3U);
+    EXPECT_EQ(cell.out->of<Task>()[2].action, "Weld_Metal_Part");
+    EXPECT_EQ(cell.out->of<Task>()[2].objects,
               (std::vector<std::string>{"metal_part_3", "metal_part_4"}));
     // The first weld is cancelled: its parts are free again; a fifth part pairs with one of them.
-    cell.p.manager.send(TaskEnded{cell.out->tasks[0].seq});
+    cell.p.manager.send(TaskEnded{cell.out->of<Task>()[0].seq});
     cell.rt.run_until_idle();
-    cell.move("metal_part_5", FakeWorld::kWelding);
-    ASSERT_EQ(cell.out->tasks.size(), 4U);
-    EXPECT_EQ(cell.out->tasks[3].action, "Weld_Metal_Part");
-    ASSERT_EQ(cell.out->tasks[3].objects.size(), 2U);
-    EXPECT_EQ(cell.out->tasks[3].objects[1], "metal_part_5");
-    EXPECT_NE(cell.out->tasks[3].objects[0], "metal_part_3");
-    EXPECT_NE(cell.out->tasks[3].objects[0], "metal_part_4");
-    EXPECT_TRUE(cell.out->rejected.empty());
+    cell.move("metal_part_5", PointWorld::kWelding);
+    ASSERT_EQ(cell.out->of<Task>().size(), 4U);
+    EXPECT_EQ(cell.out->of<Task>()[3].action, "Weld_Metal_Part");
+    ASSERT_EQ(cell.out->of<Task>()[3].objects.size(), 2U);
+    EXPECT_EQ(cell.out->of<Task>()[3].objects[1], "metal_part_5");
+    EXPECT_NE(cell.out->of<Task>()[3].objects[0], "metal_part_3");
+    EXPECT_NE(cell.out->of<Task>()[3].objects[0], "metal_part_4");
+    EXPECT_TRUE(cell.out->of<Rejected>().empty());
   }
 }
 
 TEST(DeductionPipelineTest, PartReleasedElsewhereInTheWorkspaceIsAMove) {
   Cell cell(3);
-  cell.move("metal_part_1", FakeWorld::kWelding);
+  cell.move("metal_part_1", PointWorld::kWelding);
   cell.move("metal_part_2", Eigen::Vector3d{0.5, 0.5, 0.0});
-  ASSERT_EQ(cell.out->tasks.size(), 1U);
-  EXPECT_EQ(cell.out->tasks[0].action, "Move_Metal_Part");
-  EXPECT_EQ(cell.out->tasks[0].objects, std::vector<std::string>{"metal_part_2"});
+  ASSERT_EQ(cell.out->of<Task>().size(), 1U);
+  EXPECT_EQ(cell.out->of<Task>()[0].action, "Move_Metal_Part");
+  EXPECT_EQ(cell.out->of<Task>()[0].objects, std::vector<std::string>{"metal_part_2"});
 }
 
 TEST(DeductionPipelineTest, ReleaseOutsideEveryWorkspaceDeducesNothingAndCanBeRetried) {
   Cell cell(4);
   cell.move("metal_part_1", kOutside);  // Undefined Position
-  EXPECT_TRUE(cell.out->tasks.empty());
-  EXPECT_TRUE(cell.out->rejected.empty());
+  EXPECT_TRUE(cell.out->of<Task>().empty());
+  EXPECT_TRUE(cell.out->of<Rejected>().empty());
   cell.move("metal_part_1", kPallet);  // from Undefined Position, grasp again: a move
-  ASSERT_EQ(cell.out->tasks.size(), 1U);
-  EXPECT_EQ(cell.out->tasks[0].action, "Move_Metal_Part");
+  ASSERT_EQ(cell.out->of<Task>().size(), 1U);
+  EXPECT_EQ(cell.out->of<Task>()[0].action, "Move_Metal_Part");
 }
 
 TEST(DeductionPipelineTest, InvalidSequencesAreRejectedWithAReasonAndNothingElseIsLost) {
@@ -205,32 +175,32 @@ TEST(DeductionPipelineTest, InvalidSequencesAreRejectedWithAReasonAndNothingElse
   cell.event(Kind::kDrag, "metal_part_2", kPallet);            // not held
   cell.event(Kind::kSelect, "no_such_part");                   // unknown
   cell.event(Kind::kRelease, "metal_part_1", kPallet);         // ok: a move
-  ASSERT_EQ(cell.out->rejected.size(), 5U);
-  EXPECT_EQ(cell.out->rejected[0].reason, "RELEASE of an object that is not held");
-  EXPECT_EQ(cell.out->rejected[1].reason, "GRASP while the object is already held by operator op1");
-  EXPECT_EQ(cell.out->rejected[2].reason, "RELEASE of an object held by operator op1");
-  EXPECT_EQ(cell.out->rejected[3].reason, "drag of an object that is not held");
-  EXPECT_EQ(cell.out->rejected[4].reason, "unknown object");
-  EXPECT_EQ(cell.out->rejected[4].event_seq, 6U);
-  ASSERT_EQ(cell.out->tasks.size(), 1U);  // the valid grasp/release still deduced its move
-  EXPECT_EQ(cell.out->tasks[0].event_seq, 7U);
+  ASSERT_EQ(cell.out->of<Rejected>().size(), 5U);
+  EXPECT_EQ(cell.out->of<Rejected>()[0].reason, "RELEASE of an object that is not held");
+  EXPECT_EQ(cell.out->of<Rejected>()[1].reason,
+            "GRASP while the object is already held by operator op1");
+  EXPECT_EQ(cell.out->of<Rejected>()[2].reason, "RELEASE of an object held by operator op1");
+  EXPECT_EQ(cell.out->of<Rejected>()[3].reason, "drag of an object that is not held");
+  EXPECT_EQ(cell.out->of<Rejected>()[4].reason, "unknown object");
+  EXPECT_EQ(cell.out->of<Rejected>()[4].event_seq, 6U);
+  ASSERT_EQ(cell.out->of<Task>().size(), 1U);  // the valid grasp/release still deduced its move
+  EXPECT_EQ(cell.out->of<Task>()[0].event_seq, 7U);
 }
 
 TEST(DeductionPipelineTest, ObjectWithoutATaskNetIsRejectedAtTheManager) {
   Cell cell(6);
   cell.move("obstacle", kPallet);  // kind "obstacle" has no task net
-  EXPECT_TRUE(cell.out->tasks.empty());
-  ASSERT_EQ(cell.out->rejected.size(), 2U);  // its GRASP and its RELEASE
-  EXPECT_EQ(cell.out->rejected[0].reason, "no task net for this object's kind");
+  EXPECT_TRUE(cell.out->of<Task>().empty());
+  ASSERT_EQ(cell.out->of<Rejected>().size(), 2U);  // its GRASP and its RELEASE
+  EXPECT_EQ(cell.out->of<Rejected>()[0].reason, "no task net for this object's kind");
 }
 
 TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
   // 8 operators each move their own 10 parts back and forth; every release inside the workspace
   // is a move, and every event arrives: deduced moves = releases.
   actors::DeterministicRuntime rt(11);
-  auto world = std::make_shared<FakeWorld>();
-  auto out = std::make_shared<Collected>();
-  auto collector = rt.spawn<Collector>({}, out);
+  auto world = std::make_shared<PointWorld>();
+  auto [collector, out] = testing::collect<Task, Rejected>(rt);
   auto p = spawn_deduction(rt, metal_part_db(), world, collector, collector);
   std::uint64_t seq = 0;
   for (int op = 0; op < 8; ++op) {
@@ -250,8 +220,8 @@ TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
     }
   }
   rt.run_until_idle();
-  EXPECT_TRUE(out->rejected.empty());
-  EXPECT_EQ(out->tasks.size(), 8U * 10U * 5U);
+  EXPECT_TRUE(out->of<Rejected>().empty());
+  EXPECT_EQ(out->of<Task>().size(), 8U * 10U * 5U);
 }
 
 // Admission control: at most the limit of events is in the pipeline; more are refused at the
@@ -259,9 +229,8 @@ TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
 // balance taken = drags + traced + rejected holds.
 TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOne) {
   actors::DeterministicRuntime rt(12);
-  auto world = std::make_shared<FakeWorld>();
-  auto out = std::make_shared<Collected>();
-  auto collector = rt.spawn<Collector>({}, out);
+  auto world = std::make_shared<PointWorld>();
+  auto [collector, out] = testing::collect<Task, Rejected>(rt);
   auto p = spawn_deduction(rt, metal_part_db(), world, collector, collector, 0, 16);
   for (int k = 0; k < 50; ++k)
     p.detector.send(core::ObjectCreated{fmt::format("part_{}", k), "metal_part", false, {}});
@@ -291,10 +260,10 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   EXPECT_EQ(p.admission->in_flight(), 0u);  // every admitted event gave its place back
   auto a = p.accounting();
   EXPECT_EQ(a.received, taken);
-  EXPECT_EQ(a.drags + a.traced + out->rejected.size(), taken);
+  EXPECT_EQ(a.drags + a.traced + out->of<Rejected>().size(), taken);
   // 16 events: parts 0-4 moved (15 events), part 5 selected: 5 moves deduced.
-  EXPECT_EQ(out->tasks.size(), 5u);
-  EXPECT_TRUE(out->rejected.empty());
+  EXPECT_EQ(out->of<Task>().size(), 5u);
+  EXPECT_TRUE(out->of<Rejected>().empty());
   // Room again: the next events are admitted; events seen by the runtime in between leave too.
   for (int k = 0; k < 20; ++k) {
     offer(Kind::kRelease, "part_5",
@@ -304,9 +273,47 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   EXPECT_EQ(taken, 36u);
   EXPECT_EQ(p.admission->in_flight(), 0u);
   a = p.accounting();
-  EXPECT_EQ(out->tasks.size(), 6u);
-  EXPECT_EQ(out->rejected.size(), 19u);
-  EXPECT_EQ(a.drags + a.traced + out->rejected.size(), taken);
+  EXPECT_EQ(out->of<Task>().size(), 6u);
+  EXPECT_EQ(out->of<Rejected>().size(), 19u);
+  EXPECT_EQ(a.drags + a.traced + out->of<Rejected>().size(), taken);
+}
+
+// The release that completes the weld, as the pipeline's message trace: one delivery per stage,
+// the task to the session's stand-in, and the task manager's demand for the next batch, which
+// the seed may deliver before, between or after the last two; then nothing.
+TEST(DeductionPipelineTest, TheReleaseThatMakesTheWeldIsThisTrace) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    testing::TraceFixture f(seed);
+    auto world = std::make_shared<PointWorld>();
+    auto sink = f.collect<Task, Rejected>("session");
+    auto p = spawn_deduction(f.rt, metal_part_db(), world, sink.address, sink.address);
+    for (const char* o : {"metal_part_1", "metal_part_2"})
+      f.inject(p.detector, core::ObjectCreated{o, "metal_part", false, {}});
+    std::uint64_t seq = 0;
+    const auto send = [&](Kind k, const std::string& o) {
+      if (k != Kind::kSelect) world->wireframes[o] = PointWorld::kWelding;
+      f.inject(p.detector, PhysicalEvent{++seq, 1.0 * static_cast<double>(seq), "op1", k, o,
+                                         PointWorld::kWelding});
+    };
+    for (const auto k : {Kind::kSelect, Kind::kDrag, Kind::kRelease}) send(k, "metal_part_1");
+    send(Kind::kSelect, "metal_part_2");
+    send(Kind::kDrag, "metal_part_2");
+    f.forget();
+    send(Kind::kRelease, "metal_part_2");
+    EXPECT_TRUE(f.expect("test -> user_action_detector: PhysicalEvent")) << "seed " << seed;
+    EXPECT_TRUE(f.expect("user_action_detector -> messenger: Put")) << "seed " << seed;
+    EXPECT_TRUE(f.expect("messenger -> task_manager: Batch")) << "seed " << seed;
+    // The manager sends the batch on and demands the next one at once: the demand may be
+    // delivered before, between or after the interpretation and its task.
+    EXPECT_TRUE(f.expect_unordered({"task_manager -> task_interpreter: InterpretBatch",
+                                    "task_interpreter -> session: TaskDescription",
+                                    "task_manager -> messenger: Demand"}))
+        << "seed " << seed;
+    EXPECT_TRUE(f.expect_quiet()) << "seed " << seed;
+    ASSERT_EQ(sink.inbox->of<Task>().size(), 1u);
+    EXPECT_EQ(sink.inbox->of<Task>()[0].action, "Weld_Metal_Part");
+    EXPECT_TRUE(sink.inbox->of<Rejected>().empty());
+  }
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
-#include <atomic>
 
 #include <future>
 #include <thread>
@@ -12,61 +11,35 @@
 #include "mrs/actors/thread_pool_runtime.hpp"
 #include "mrs/deduction/deduction_actors.hpp"
 #include "mrs/deduction/task_net_yaml.hpp"
+#include "support/collector.hpp"
 
 namespace mrs::deduction {
 namespace {
-
-class OpenWorld final : public core::EmptyWorld {
- public:
-  bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
-  std::optional<std::string> welding_location_at(const Eigen::Vector3d&) const override {
-    return std::nullopt;
-  }
-  std::vector<std::string> wireframes_at(const std::string&) const override { return {}; }
-};
-
-struct Counts {
-  std::atomic<std::uint64_t> tasks{0};
-  std::atomic<std::uint64_t> rejected{0};
-  std::uint64_t expected = 0;
-  std::promise<void> done;
-};
-using CountProtocol = std::variant<core::TaskDescription, core::RejectedEvent>;
-class Counter : public actors::Actor<CountProtocol> {
- public:
-  explicit Counter(Counts* c) : c_(c) {}
-  void on(core::TaskDescription) { bump(c_->tasks); }
-  void on(core::RejectedEvent) { bump(c_->rejected); }
-
- private:
-  void bump(std::atomic<std::uint64_t>& n) {
-    n.fetch_add(1);
-    if (c_->tasks.load() + c_->rejected.load() == c_->expected) c_->done.set_value();
-  }
-  Counts* c_;
-};
 
 TEST(DeductionPipelineStressTest, FourOperatorThreadsNothingLost) {
   auto tn = load_task_net_file(std::string(MRS_SOURCE_DIR) + "/config/nets/metal_part.yaml");
   ASSERT_TRUE(tn);
   auto db = *TaskDBase::build({*CompiledTaskNet::build(std::move(*tn))});
   actors::ThreadPoolRuntime rt(2);
-  Counts counts;
   constexpr int kOperators = 4;
   constexpr int kObjects = 50;
   constexpr int kRounds = 500;
   // Per operator and round: a valid select/release of each object (a task), plus one release
   // of an object not held (a rejection).
-  counts.expected = std::uint64_t{kOperators} * kRounds * (kObjects + 1);
-  auto sink = rt.spawn<Counter>({}, &counts);
-  auto p = spawn_deduction(rt, db, std::make_shared<OpenWorld>(), sink, sink);
+  const std::uint64_t expected = std::uint64_t{kOperators} * kRounds * (kObjects + 1);
+  auto [sink, inbox] = testing::collect<core::TaskDescription, core::RejectedEvent>(rt);
+  std::promise<void> done;
+  inbox->on_each = [&](const auto& in) {
+    if (in.size() == expected) done.set_value();
+  };
+  auto p = spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink);
   for (int o = 0; o < kOperators; ++o) {
     for (int k = 0; k < kObjects; ++k) {
       p.detector.send(core::ObjectCreated{fmt::format("p{}_{}", o, k), "metal_part", false, {}});
     }
   }
   ASSERT_TRUE(rt.wait_idle(std::chrono::seconds(60)));
-  auto fut = counts.done.get_future();
+  auto fut = done.get_future();
   std::vector<std::thread> operators;
   for (int o = 0; o < kOperators; ++o) {
     operators.emplace_back([&, o] {
@@ -86,8 +59,10 @@ TEST(DeductionPipelineStressTest, FourOperatorThreadsNothingLost) {
   }
   for (auto& t : operators) t.join();
   fut.wait();
-  EXPECT_EQ(counts.tasks.load(), std::uint64_t{kOperators} * kRounds * kObjects);
-  EXPECT_EQ(counts.rejected.load(), std::uint64_t{kOperators} * kRounds);
+  ASSERT_TRUE(rt.wait_idle(std::chrono::seconds(60)));
+  EXPECT_EQ(inbox->of<core::TaskDescription>().size(),
+            std::uint64_t{kOperators} * kRounds * kObjects);
+  EXPECT_EQ(inbox->of<core::RejectedEvent>().size(), std::uint64_t{kOperators} * kRounds);
   rt.shutdown();
 }
 

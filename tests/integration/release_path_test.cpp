@@ -23,6 +23,8 @@
 #include <sstream>
 
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
+#include "support/trace.hpp"
 
 namespace mrs::session {
 namespace {
@@ -32,34 +34,17 @@ struct Trace {
   RunResult result;
 };
 
-std::string short_type(std::string_view type) {
-  const auto at = type.rfind("::");
-  return std::string(at == std::string_view::npos ? type : type.substr(at + 2));
-}
-
 Trace case_study_trace() {
   spdlog::set_level(spdlog::level::warn);
-  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-  EXPECT_TRUE(s) << s.error().to_string();
   RunOptions o;
   o.deterministic = true;
-  std::vector<std::tuple<std::uint64_t, std::uint64_t, std::string, bool>> raw;
-  o.on_delivery = [&](const actors::TraceEvent& e) {
-    std::string_view type = e.type;
-    if (type.starts_with("sys:")) type.remove_prefix(4);
-    raw.emplace_back(e.sender.value(), e.receiver.value(), short_type(type), e.system);
-  };
-  auto r = run(*s, o);
+  testing::DeliveryLog log("script");
+  o.on_delivery = log.hook();
+  auto r = run(testing::case_study(), o);
   EXPECT_TRUE(r) << r.error().message;
-  std::map<std::uint64_t, std::string> names;
-  for (const auto& m : r->metrics) names[m.id.value()] = m.name;
-  Trace t{{}, std::move(*r)};
-  for (const auto& [from, to, type, system] : raw) {
-    const auto f = names.find(from);
-    t.lines.push_back(fmt::format("{} -> {}: {}{}", f == names.end() ? "script" : f->second,
-                                  names[to], type, system ? " (system)" : ""));
-  }
-  return t;
+  if (!r) return {};
+  auto lines = log.lines(r->metrics);
+  return {std::move(lines), std::move(*r)};
 }
 
 bool is_time(const std::string& line) {

@@ -17,6 +17,7 @@
 #include "mrs/session/report.hpp"
 #include "serve/served_session.hpp"
 #include "serve/ws_client.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs {
 namespace {
@@ -29,11 +30,7 @@ using namespace std::chrono_literals;
 constexpr auto kWait = 60s;  // a bound, never a timing assertion
 const std::string kToken = "s3cret-token";
 
-config::Scenario case_study() {
-  auto s = config::load_scenario(std::string(MRS_SOURCE_DIR) + "/config/scenarios/weld_cell.yaml");
-  EXPECT_TRUE(s) << s.error().to_string();
-  return *s;
-}
+using testing::case_study;
 
 serve::ServerOptions token_options() {
   serve::ServerOptions o;

@@ -15,33 +15,10 @@
 #include "mrs/config/generate.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string edited(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
-config::Scenario parse(const std::string& text) {
-  auto s = config::parse_scenario(text, "variant.yaml",
-                                  std::string(MRS_SOURCE_DIR) + "/config/scenarios");
-  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
-  return s ? std::move(*s) : config::Scenario{};
-}
-
-const std::string& case_study_text() {
-  static const std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
-  return text;
-}
 
 const std::string kParking2 =
     "  - {name: parking_2, kind: parking, at: [0.35, 0.45, 0.0], size_m: [0.2, 0.2, 0.2]}\n";
@@ -72,13 +49,14 @@ std::size_t dry_run(const config::Scenario& s, const std::string& where, bool by
 }
 
 TEST(DryRunTest, EveryOfferedPlanOfTheCaseStudyAndItsVariantsExecutes) {
-  const auto shipped = case_study_text();
-  const std::size_t n = dry_run(parse(shipped), "case study") +
-                        dry_run(parse(edited(shipped, kParking2, "")), "without parking_2");
+  const auto shipped = testing::case_study_text();
+  const std::size_t n = dry_run(testing::parse_variant(shipped), "case study") +
+                        dry_run(testing::parse_variant(testing::replaced(shipped, kParking2, "")),
+                                "without parking_2");
   EXPECT_GE(n, 10u);
   // The robots listed in other orders: the search meets them in another order.
   for (int turn = 1; turn <= 2; ++turn) {
-    auto s = parse(shipped);
+    auto s = testing::parse_variant(shipped);
     std::rotate(s.model.robots.begin(), s.model.robots.begin() + turn, s.model.robots.end());
     dry_run(s, fmt::format("robots rotated by {}", turn));
   }
@@ -92,7 +70,7 @@ config::Scenario generated(int robots, std::uint64_t seed) {
   g.operators = robots / 3;
   g.seed = seed;
   g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
-  return parse(config::generate_scenario(g));
+  return testing::parse_variant(config::generate_scenario(g));
 }
 
 TEST(DryRunTest, EveryOfferedPlanOfGeneratedCellsOfTenRobotsExecutes) {
@@ -112,7 +90,8 @@ INSTANTIATE_TEST_SUITE_P(Seeds, ThirtyRobotDryRunTest, ::testing::Values(1, 2, 3
 TEST(DryRunTest, WithoutParking2TheFirstPlanExecutesAtTheFirstAttempt) {
   RunOptions o;
   o.deterministic = true;
-  auto r = run(parse(edited(case_study_text(), kParking2, "")), o);
+  auto r =
+      run(testing::parse_variant(testing::replaced(testing::case_study_text(), kParking2, "")), o);
   ASSERT_TRUE(r) << r.error().message;
   for (const auto& t : r->tasks) {
     EXPECT_EQ(t.attempt, 1) << "task " << t.task.seq << " was planned again: " << t.repairs;
@@ -126,7 +105,7 @@ TEST(DryRunTest, WithoutParking2TheFirstPlanExecutesAtTheFirstAttempt) {
 TEST(DryRunTest, TheWeldsSecondPlanApprovedByTheOperatorIsThePlanExecuted) {
   const std::string end =
       "  - {time_s: 61.0, operator: operator_1, event: release, object: metal_part_1+metal_part_2}";
-  const auto s = parse(edited(case_study_text(), end, end + R"(
+  const auto s = testing::parse_variant(testing::replaced(testing::case_study_text(), end, end + R"(
   - {time_s: 0.5, command: approval, on: true}
   - {when_request: 1, command: approve, alternative: 2}
   - {when_request: 2, command: approve, alternative: 1})"));

@@ -20,6 +20,7 @@
 
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
@@ -70,12 +71,10 @@ class GoldenReportTest : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(GoldenReportTest, TheCaseStudysReportIsTheStoredOne) {
   spdlog::set_level(spdlog::level::warn);
-  auto s = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-  ASSERT_TRUE(s) << s.error().to_string();
   RunOptions o;
   o.deterministic = true;
   o.seed = GetParam();
-  const auto r = run(*s, o);
+  const auto r = run(testing::case_study(), o);
   ASSERT_TRUE(r) << r.error().message;
   const json got = stable(report_json(*r));
   const std::string path =

@@ -12,6 +12,7 @@
 #include "mrs/core/diagnostics.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
@@ -19,35 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::uint64_t kSeeds = 3;
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-const std::string& case_study_text() {
-  static const std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
-  return text;
-}
-
-/// The case study with `from` replaced by `to` (each must occur).
-std::string edited(std::string text,
-                   const std::vector<std::pair<std::string, std::string>>& edits) {
-  for (const auto& [from, to] : edits) {
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) text.replace(at, from.size(), to);
-  }
-  return text;
-}
-
-config::Scenario scenario(const std::string& text,
-                          const std::string& dir = std::string(MRS_SOURCE_DIR) +
-                                                   "/config/scenarios") {
-  auto s = config::parse_scenario(text, "variant.yaml", dir);
-  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
-  return s ? std::move(*s) : config::Scenario{};
-}
 
 RunResult run_with(const config::Scenario& s, std::uint64_t seed, bool threads = false,
                    RunOptions o = {}) {
@@ -96,12 +68,11 @@ bool names(const std::vector<std::string>& v, const std::string& x) {
 }
 
 const std::string kWelderOut = "    capabilities: [weld]\n    available: false";
-const std::string kScriptEnd =
-    "  - {time_s: 61.0, operator: operator_1, event: release, object: metal_part_1+metal_part_2}";
+const std::string& kScriptEnd = testing::kCaseStudyScriptEnd;
 
 TEST(SessionTest, TheWelderIsBackAndTheRequestForItIsAnswered) {
-  const auto s = scenario(edited(
-      case_study_text(),
+  const auto s = testing::parse_variant(testing::replaced(
+      testing::case_study_text(),
       {{"    capabilities: [weld]", kWelderOut},
        {kScriptEnd, kScriptEnd + "\n  - {time_s: 20.0, command: robot_available, robot: robot_3, "
                                  "available: true, request: 1}"}}));
@@ -127,10 +98,10 @@ TEST(SessionTest, TheWelderIsBackAndTheRequestForItIsAnswered) {
 }
 
 TEST(SessionTest, AnObstacleNoRobotCanLiftIsMovedByHandAndRetried) {
-  const auto s =
-      scenario(edited(case_study_text(), {{"    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 0.8",
-                                           "    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 40"},
-                                          {kScriptEnd, kScriptEnd + R"(
+  const auto s = testing::parse_variant(testing::replaced(
+      testing::case_study_text(), {{"    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 0.8",
+                                    "    size_m: [0.12, 0.12, 0.12]\n    mass_kg: 40"},
+                                   {kScriptEnd, kScriptEnd + R"(
   - {time_s: 8.5, command: retry, request: 1}
 faults:
   - {time_s: 8.0, event: moved_by_hand, object: obstacle, to: [1.2, -0.6, 0.06]})"}}));
@@ -152,9 +123,9 @@ faults:
 TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
   // Smaller parts put side by side: the two grippers' tips would be 0.18 m apart, under the
   // 0.2 m margin of AgentGoalPos_Clear, which the pattern marks bypassable.
-  std::string text = case_study_text();
+  std::string text = testing::case_study_text();
   for (int i = 0; i < 2; ++i) {
-    text = edited(
+    text = testing::replaced(
         text,
         {{"    size_m: [0.16, 0.08, 0.08]", "    size_m: [0.12, 0.08, 0.08]"},
          {"{name: east_top, xyz: [0.04, 0, 0.04]", "{name: east_top, xyz: [0.03, 0, 0.04]"},
@@ -162,11 +133,12 @@ TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
          {"{name: west_edge, xyz: [-0.08, 0, 0.04]", "{name: west_edge, xyz: [-0.06, 0, 0.04]"},
          {"{name: east_edge, xyz: [0.08, 0, 0.04]", "{name: east_edge, xyz: [0.06, 0, 0.04]"}});
   }
-  text = edited(text, {{"offset_m: [0.08, 0, 0]", "offset_m: [0.06, 0, 0]"},
-                       {"offset_m: [-0.08, 0, 0]", "offset_m: [-0.06, 0, 0]"},
-                       {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, "
-                                                 "constraint: AgentGoalPos_Clear}"}});
-  const auto s = scenario(text);
+  text =
+      testing::replaced(text, {{"offset_m: [0.08, 0, 0]", "offset_m: [0.06, 0, 0]"},
+                               {"offset_m: [-0.08, 0, 0]", "offset_m: [-0.06, 0, 0]"},
+                               {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, "
+                                                         "constraint: AgentGoalPos_Clear}"}});
+  const auto s = testing::parse_variant(text);
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const auto r = run_with(s, seed);
     ASSERT_GE(r.requests.size(), 1u) << summary_text(r);
@@ -188,11 +160,11 @@ TEST(SessionTest, ABypassableConstraintIsBypassedAndTheExplanationSaysSo) {
 }
 
 TEST(SessionTest, ACriticalConstraintIsNotBypassedAndItsRequestStaysOpen) {
-  const auto s = scenario(
-      edited(case_study_text(),
-             {{"    capabilities: [weld]", kWelderOut},
-              {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, constraint: "
-                                        "IsAgentAvailable}"}}));
+  const auto s = testing::parse_variant(testing::replaced(
+      testing::case_study_text(),
+      {{"    capabilities: [weld]", kWelderOut},
+       {kScriptEnd, kScriptEnd + "\n  - {when_request: 1, command: bypass, constraint: "
+                                 "IsAgentAvailable}"}}));
   std::vector<nlohmann::json> out;
   std::mutex mu;
   RunOptions o;
@@ -221,7 +193,8 @@ TEST(SessionTest, ACriticalConstraintIsNotBypassedAndItsRequestStaysOpen) {
 TEST(SessionTest, ApprovingTheSecondPlanExecutesItsSteps) {
   // The operator's plans wait for approval: the weld's best plan is approved, and for the
   // pallet the second ranked one (the composite taken at its other grip point).
-  const auto s = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + R"(
+  const auto s = testing::parse_variant(
+      testing::replaced(testing::case_study_text(), {{kScriptEnd, kScriptEnd + R"(
   - {time_s: 0.5, command: approval, on: true}
   - {when_request: 1, command: approve, alternative: 1}
   - {when_request: 2, command: approve, alternative: 2})"}}));
@@ -276,7 +249,8 @@ TEST(SessionTest, ApprovingTheSecondPlanExecutesItsSteps) {
 }
 
 TEST(SessionTest, AnInterruptedWeldIsPlannedAgainAndEndsOnThePallet) {
-  const auto s = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + R"(
+  const auto s = testing::parse_variant(
+      testing::replaced(testing::case_study_text(), {{kScriptEnd, kScriptEnd + R"(
   - {time_s: 7.0, command: interrupt, task: 1}
   - {when_request: 1, command: retry})"}}));
   for (std::uint64_t seed = 1; seed <= kSeeds + 1; ++seed) {
@@ -303,10 +277,11 @@ TEST(SessionTest, AnInterruptedWeldIsPlannedAgainAndEndsOnThePallet) {
 // rest; when the composite's wireframe goes to the pallet, robot_1 carries it from where it holds
 // it (no approach, no grasp), and robot_2 lets go first and gets clear.
 TEST(SessionTest, AHolderStillHoldingTheCompositeCarriesItToThePallet) {
-  const auto s = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + R"(
+  const auto s = testing::parse_variant(
+      testing::replaced(testing::case_study_text(), {{kScriptEnd, kScriptEnd + R"(
   - {time_s: 11.0, command: interrupt, task: 1, then: cancel})"}}));
   // The same placement from the composite nobody holds any more (the case study as shipped).
-  const auto usual = run_with(scenario(case_study_text()), 1);
+  const auto usual = run_with(testing::parse_variant(testing::case_study_text()), 1);
   const TaskRun* from_free = executed(usual, 2);
   ASSERT_NE(from_free, nullptr);
   for (std::uint64_t seed = 1; seed <= kSeeds + 1; ++seed) {
@@ -346,13 +321,14 @@ TEST(SessionTest, AFailureAfterTheWeldAsksTheOperatorAndNeverLosesThePart) {
   // robot_2 is lost once it has held metal_part_1 for the weld (its 7th step): its release
   // fails after the weld was made.
   const std::string faults = "\nfaults:\n  - {robot: robot_2, event: unavailable, after_steps: 7}";
-  const auto lost = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + faults}}));
-  const auto back = scenario(
-      edited(case_study_text(),
-             {{kScriptEnd, kScriptEnd +
-                               "\n  - {when_request: 1, command: robot_available, robot: robot_2, "
-                               "available: true}" +
-                               faults}}));
+  const auto lost = testing::parse_variant(
+      testing::replaced(testing::case_study_text(), {{kScriptEnd, kScriptEnd + faults}}));
+  const auto back = testing::parse_variant(testing::replaced(
+      testing::case_study_text(),
+      {{kScriptEnd, kScriptEnd +
+                        "\n  - {when_request: 1, command: robot_available, robot: robot_2, "
+                        "available: true}" +
+                        faults}}));
   for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
     const auto where = "seed " + std::to_string(seed);
     auto r = run_with(lost, seed);
@@ -389,10 +365,11 @@ TEST(SessionTest, AReloadWithABrokenPatternKeepsTheOldOnesAndAGoodOneIsUsedNext)
   fs::copy(fs::path(MRS_SOURCE_DIR) / "config/nets", dir / "nets");
   fs::copy(fs::path(MRS_SOURCE_DIR) / "config/robots", dir / "robots");
   const auto weld_file = (dir / "patterns/weld_objects.yaml").string();
-  const auto original = read(weld_file);
-  const auto s = scenario(edited(case_study_text(), {{kScriptEnd, kScriptEnd + R"(
+  const auto original = testing::read_file(weld_file);
+  const auto s = testing::parse_variant(
+      testing::replaced(testing::case_study_text(), {{kScriptEnd, kScriptEnd + R"(
   - {time_s: 0.5, command: reload})"}}),
-                          (dir / "scenarios").string());
+      (dir / "scenarios").string());
   auto write = [&](const std::string& text) { std::ofstream(weld_file) << text; };
   std::vector<nlohmann::json> out;
   std::mutex mu;
@@ -416,8 +393,8 @@ TEST(SessionTest, AReloadWithABrokenPatternKeepsTheOldOnesAndAGoodOneIsUsedNext)
   expect_completed(r, "broken reload");
 
   // Good and changed (the weld takes 3 s): the next task is planned with it.
-  write(edited(original, {{"    composite: ?composite\n    duration_s: 2.0",
-                           "    composite: ?composite\n    duration_s: 3.0"}}));
+  write(testing::replaced(original, {{"    composite: ?composite\n    duration_s: 2.0",
+                                      "    composite: ?composite\n    duration_s: 3.0"}}));
   r = run_with(s, 1, false, o);
   ASSERT_EQ(r.reloads.size(), 1u);
   EXPECT_TRUE(r.reloads[0].applied);

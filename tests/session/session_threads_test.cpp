@@ -10,13 +10,13 @@
 #include <deque>
 #include <mutex>
 
-#include "case_study_operator.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study_operator.hpp"
 
 namespace mrs::session {
 namespace {
 
-const config::Scenario& case_study() { return mrs::testing::shipped_case_study(); }
+using mrs::testing::case_study;
 
 std::string state_of(const RunResult& r, const std::string& id) {
   for (const auto& o : r.objects) {

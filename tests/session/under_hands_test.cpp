@@ -13,28 +13,16 @@
 
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::session {
 namespace {
 
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-const std::string kScriptEnd =
-    "  - {time_s: 61.0, operator: operator_1, event: release, object: metal_part_1+metal_part_2}";
+const std::string& kScriptEnd = testing::kCaseStudyScriptEnd;
 
 /// The case study with `extra` after its script (commands, then optionally a faults section).
 config::Scenario with(const std::string& extra) {
-  std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
-  const auto at = text.find(kScriptEnd);
-  EXPECT_NE(at, std::string::npos);
-  text.insert(at + kScriptEnd.size(), extra);
-  auto s = config::parse_scenario(text, "variant.yaml",
-                                  std::string(MRS_SOURCE_DIR) + "/config/scenarios");
-  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
-  return s ? std::move(*s) : config::Scenario{};
+  return testing::case_study_variant({testing::AfterScript{extra}});
 }
 
 RunResult run_it(const config::Scenario& s, bool threads, std::uint64_t seed = 1) {
@@ -154,18 +142,10 @@ const std::string kPart2Drag =
 /// The case study with its script's lines edited (each `from` must occur) and `extra` after it.
 config::Scenario edited_with(const std::vector<std::pair<std::string, std::string>>& edits,
                              const std::string& extra) {
-  std::string text = read(config::shipped_scenario(MRS_SOURCE_DIR));
-  for (const auto& [from, to] : edits) {
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) text.replace(at, from.size(), to);
-  }
-  const auto at = text.find(kScriptEnd);
-  text.insert(at + kScriptEnd.size(), extra);
-  auto s = config::parse_scenario(text, "variant.yaml",
-                                  std::string(MRS_SOURCE_DIR) + "/config/scenarios");
-  EXPECT_TRUE(s) << (s ? "" : s.error().to_string());
-  return s ? std::move(*s) : config::Scenario{};
+  std::vector<testing::TextEdit> all;
+  for (const auto& [from, to] : edits) all.emplace_back(testing::Replace{from, to});
+  all.emplace_back(testing::AfterScript{extra});
+  return testing::case_study_variant(all);
 }
 
 const std::string kPallet =

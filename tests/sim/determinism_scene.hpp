@@ -11,6 +11,7 @@
 
 #include "mrs/actors/deterministic_runtime.hpp"
 #include "mrs/sim/execution.hpp"
+#include "support/collector.hpp"
 
 namespace mrs::sim::testing {
 
@@ -52,14 +53,9 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   };
   (void)world->add_object("a", part(1.0, 0.05), at_tool("robot_1"));
   (void)world->add_object("b", part(1.5, -0.05), at_tool("robot_2"));
-  struct Sink : actors::Actor<std::variant<ExecutionReport>> {
-    explicit Sink(std::shared_ptr<ExecutionReport> o) : out(std::move(o)) {}
-    void on(ExecutionReport r) { *out = std::move(r); }
-    std::shared_ptr<ExecutionReport> out;
-  };
-  auto report = std::make_shared<ExecutionReport>();
+  auto sink = mrs::testing::collect<ExecutionReport>(rt, "sink");
   SimulationActor::Options options;
-  options.reports = rt.spawn<Sink>({}, report);
+  options.reports = sink.address;
   auto sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, options);
   auto move = [&](const std::string& robot) {
     Eigen::VectorXd q = home;
@@ -86,6 +82,9 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
   rt.run_until_idle();
   // Let the released composite settle (no primitive runs, so step the world directly).
   for (int i = 0; i < 500; ++i) world->step(0.001);
+  const auto& reports = sink.inbox->of<ExecutionReport>();
+  const ExecutionReport last = reports.empty() ? ExecutionReport{} : reports.back();
+  const ExecutionReport* report = &last;
   std::string out = fmt::format("ok={} failure='{}' makespan={:a}\n", report->ok, report->failure,
                                 report->makespan_s);
   for (const auto& id : world->objects()) {

@@ -6,20 +6,11 @@
 
 #include "mrs/actors/deterministic_runtime.hpp"
 #include "mrs/sim/world_snapshot.hpp"
+#include "support/collector.hpp"
 #include "test_data.hpp"
 
 namespace mrs::sim {
 namespace {
-
-using ReportProtocol = std::variant<ExecutionReport>;
-class ReportProbe : public actors::Actor<ReportProtocol> {
- public:
-  explicit ReportProbe(std::shared_ptr<std::vector<ExecutionReport>> out) : out_(std::move(out)) {}
-  void on(ExecutionReport r) { out_->push_back(std::move(r)); }
-
- private:
-  std::shared_ptr<std::vector<ExecutionReport>> out_;
-};
 
 Eigen::Isometry3d at(double x, double y, double z) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
@@ -40,10 +31,11 @@ struct Cell {
     world->set_joints("robot_1", home);
     world->set_joints("robot_2", home);
     EXPECT_TRUE(world->add_object("part", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.4, 0.2, 0.05)));
-    reports = std::make_shared<std::vector<ExecutionReport>>();
-    auto probe = rt.spawn<ReportProbe>({.name = "probe"}, reports);
+    auto probe = mrs::testing::collect<ExecutionReport>(rt, "probe");
+    inbox = probe.inbox;
+    reports = &inbox->of<ExecutionReport>();
     SimulationActor::Options o;
-    o.reports = probe;
+    o.reports = probe.address;
     sim = rt.spawn<SimulationActor>({.name = "simulation"}, world, o);
   }
   // A tool pose robot `r` can reach: the forward kinematics of some joint values.
@@ -56,7 +48,8 @@ struct Cell {
   actors::DeterministicRuntime rt;
   std::shared_ptr<Workcell> world;
   std::shared_ptr<const RobotModel> model;
-  std::shared_ptr<std::vector<ExecutionReport>> reports;
+  std::shared_ptr<mrs::testing::Inbox<ExecutionReport>> inbox;
+  std::vector<ExecutionReport>* reports = nullptr;  ///< in arrival order
   actors::Address<SimulationProtocol> sim;
 };
 

@@ -11,18 +11,9 @@
 
 #include "mrs/session/protocol.hpp"
 #include "mrs/session/session.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::testing {
-
-/// config/scenarios/weld_cell.yaml, loaded once.
-inline const config::Scenario& shipped_case_study() {
-  static const config::Scenario s = [] {
-    auto loaded = config::load_scenario(config::shipped_scenario(MRS_SOURCE_DIR));
-    EXPECT_TRUE(loaded) << loaded.error().to_string();
-    return loaded ? std::move(*loaded) : config::Scenario{};
-  }();
-  return s;
-}
 
 inline const std::vector<std::string>& parts_to_welding_location() {
   static const std::vector<std::string> lines = {

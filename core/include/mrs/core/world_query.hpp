@@ -76,4 +76,12 @@ class EmptyWorld : public WorldQuery {
   std::optional<std::string> held_by(const std::string&) const override { return std::nullopt; }
 };
 
+/// A world without bounds and without welding locations: every release is inside some robot's
+/// workspace and welds nothing, so the task nets deduce moves. Deduction's load tests and its
+/// benchmark drive the pipeline with it.
+class OpenWorld final : public EmptyWorld {
+ public:
+  bool inside_any_workspace(const Eigen::Vector3d&) const override { return true; }
+};
+
 }  // namespace mrs::core
