@@ -11,8 +11,13 @@ target_link_libraries(mrs_session_protocol
   PRIVATE mrs::build_flags)
 
 add_library(mrs_session
+  src/cell.cpp
+  src/collect.cpp
+  src/live_feed.cpp
   src/policy.cpp
+  src/policy_commands.cpp
   src/report.cpp
+  src/script.cpp
   src/session.cpp
   src/session_actor.cpp)
 add_library(mrs::session ALIAS mrs_session)
