@@ -285,8 +285,23 @@ class Policy {
   void start_planning(Task& t, Commands& out);
   void requeue(Task& t);
   void apply(Task& t, planner::Plan plan, double now_s, double wall_s, Commands& out);
+  // The steps of `apply`.
+  /// A plan that comes too late (its goal changed meanwhile, its robots were taken): the task
+  /// is planned again. True if so.
+  bool set_aside(Task& t, const planner::Plan& plan, Commands& out);
+  /// The dry run of an alternative (`Options::execute_rank`): it executes instead of the best.
+  void choose_dry_run(const Task& t, TaskRun& run) const;
+  /// A plan that waits for its operator's approval: a request with the ranked plans.
+  void propose(Task& t, TaskRun run, double now_s, Commands& out);
+  /// No plan: a request to the operator, a task merged into a weld, or a failure.
+  void not_planned(Task& t, TaskRun run, double now_s, Commands& out);
   void execute(Task& t, TaskRun run, bool ends_planning, Commands& out);
   void handle(sim::ExecutionReport e, double now_s, Commands& out);
+  /// An execution the operator interrupted: then asked, planned again or cancelled.
+  void interrupted(Task& t, bool goal, double now_s, Commands& out);
+  /// A failed execution: planned again, or (failed the same way again, or too often) a
+  /// request to the operator.
+  void failed(Task& t, const sim::ExecutionReport& e, bool goal, double now_s, Commands& out);
   void open_request(Task& t, Request r, double now_s, Commands& out);
   void close_request(Task& t, const std::string& how, double now_s, Commands& out);
   void finish(Task& t, TaskState s, std::string detail, Commands& out);
