@@ -156,8 +156,6 @@ ClosedFormIk::Solutions ClosedFormIk::solve(const Eigen::Isometry3d& target,
     out.clamped = out.clamped || t1.clamped;
   }
   const Eigen::Matrix3d tool_rot_t = tool_at_zero_.linear().transpose();
-  const Vec3 e6 = perp(std::abs(a[5].w.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY(), a[5].w)
-                      .normalized();  // any direction at right angles to axis 6
   for (const double q1 : q1s) {
     const Eigen::Matrix3d r1 = rot(a[0].w, q1);
     const Vec3 xt = a[0].p + r1.transpose() * (wt - a[0].p);  // the target before joint 1
@@ -182,61 +180,70 @@ ClosedFormIk::Solutions ClosedFormIk::solve(const Eigen::Isometry3d& target,
       const Eigen::Matrix3d r123 = r1 * rot(a[1].w, q2) * r3;
       // The wrist: R4 R5 R6 = what remains of the tool's rotation.
       const Eigen::Matrix3d rest = r123.transpose() * target.linear() * tool_rot_t;
-      const Vec3& w4 = a[3].w;
-      const Vec3& w5 = a[4].w;
-      const Vec3 p = a[5].w;  // axis 6 stays put under R6
-      const Vec3 qv = rest * p;
-      const double c = w4.dot(w5);
-      const double den = 1 - c * c;
-      const double alpha = (w4.dot(qv) - c * w5.dot(p)) / den;
-      const double beta = (w5.dot(p) - c * w4.dot(qv)) / den;
-      const Vec3 n = w4.cross(w5);
-      double g2 =
-          (p.squaredNorm() - alpha * alpha - beta * beta - 2 * alpha * beta * c) / n.squaredNorm();
-      if (g2 < -kCosineSlack) continue;
-      out.clamped = out.clamped || g2 < 0;
-      g2 = std::max(0.0, g2);
-      const double g = std::sqrt(g2);
-      const double gammas[2] = {g, -g};
-      for (int ig = 0; ig < (g > 1e-12 ? 2 : 1); ++ig) {
-        const Vec3 z = alpha * w4 + beta * w5 + gammas[ig] * n;
-        const auto t5 = rotation_onto(w5, p, z);
-        const double q5 = t5 ? *t5 : 0.0;
-        std::vector<double> q4s;
-        if (auto t4 = rotation_onto(w4, z, qv)) {
-          q4s.push_back(*t4);
-        } else {
-          // Axes 4 and 6 in line: only q6 + s q4 is fixed (s = +-1). The values of q4 that
-          // keep both within their limits form intervals whose ends are the limits of q4 or
-          // the values putting q6 at one of its limits: those, and the caller's value, are
-          // tried, so one within the limits is among them if any is.
-          out.singular = true;
-          const Eigen::Matrix3d r5 = rot(w5, q5);
-          const auto at = [&](double q4) {
-            return rotation_onto(a[5].w, e6, (rot(w4, q4) * r5).transpose() * rest * e6);
-          };
-          const auto q6_0 = at(0.0), q6_1 = at(1.0);
-          q4s.push_back(wrap(free[3]));
-          q4s.push_back(wrap(wrist_limits[0]));
-          q4s.push_back(wrap(wrist_limits[1]));
-          if (q6_0 && q6_1) {
-            const double slope = wrap(*q6_1 - *q6_0) > 0 ? 1.0 : -1.0;
-            q4s.push_back(wrap((wrist_limits[2] - *q6_0) / slope));
-            q4s.push_back(wrap((wrist_limits[3] - *q6_0) / slope));
-          }
-        }
-        for (const double q4 : q4s) {
-          const Eigen::Matrix3d r45 = rot(w4, q4) * rot(w5, q5);
-          const auto t6 = rotation_onto(a[5].w, e6, r45.transpose() * rest * e6);
-          if (!t6) continue;
-          Eigen::Matrix<double, 6, 1> q;
-          q << wrap(q1), wrap(q2), wrap(q3), wrap(q4), wrap(q5), wrap(*t6);
-          out.q.push_back(q);
-        }
-      }
+      solve_wrist(rest, {q1, q2, q3}, free, wrist_limits, out);
     }
   }
   return out;
+}
+
+void ClosedFormIk::solve_wrist(const Eigen::Matrix3d& rest, const std::array<double, 3>& arm,
+                               const Eigen::Matrix<double, 6, 1>& free,
+                               const std::array<double, 4>& wrist_limits, Solutions& out) const {
+  const auto& a = axes_;
+  const Vec3 e6 = perp(std::abs(a[5].w.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY(), a[5].w)
+                      .normalized();  // any direction at right angles to axis 6
+  const Vec3& w4 = a[3].w;
+  const Vec3& w5 = a[4].w;
+  const Vec3 p = a[5].w;  // axis 6 stays put under R6
+  const Vec3 qv = rest * p;
+  const double c = w4.dot(w5);
+  const double den = 1 - c * c;
+  const double alpha = (w4.dot(qv) - c * w5.dot(p)) / den;
+  const double beta = (w5.dot(p) - c * w4.dot(qv)) / den;
+  const Vec3 n = w4.cross(w5);
+  double g2 =
+      (p.squaredNorm() - alpha * alpha - beta * beta - 2 * alpha * beta * c) / n.squaredNorm();
+  if (g2 < -kCosineSlack) return;
+  out.clamped = out.clamped || g2 < 0;
+  g2 = std::max(0.0, g2);
+  const double g = std::sqrt(g2);
+  const double gammas[2] = {g, -g};
+  for (int ig = 0; ig < (g > 1e-12 ? 2 : 1); ++ig) {
+    const Vec3 z = alpha * w4 + beta * w5 + gammas[ig] * n;
+    const auto t5 = rotation_onto(w5, p, z);
+    const double q5 = t5 ? *t5 : 0.0;
+    std::vector<double> q4s;
+    if (auto t4 = rotation_onto(w4, z, qv)) {
+      q4s.push_back(*t4);
+    } else {
+      // Axes 4 and 6 in line: only q6 + s q4 is fixed (s = +-1). The values of q4 that
+      // keep both within their limits form intervals whose ends are the limits of q4 or
+      // the values putting q6 at one of its limits: those, and the caller's value, are
+      // tried, so one within the limits is among them if any is.
+      out.singular = true;
+      const Eigen::Matrix3d r5 = rot(w5, q5);
+      const auto at = [&](double q4) {
+        return rotation_onto(a[5].w, e6, (rot(w4, q4) * r5).transpose() * rest * e6);
+      };
+      const auto q6_0 = at(0.0), q6_1 = at(1.0);
+      q4s.push_back(wrap(free[3]));
+      q4s.push_back(wrap(wrist_limits[0]));
+      q4s.push_back(wrap(wrist_limits[1]));
+      if (q6_0 && q6_1) {
+        const double slope = wrap(*q6_1 - *q6_0) > 0 ? 1.0 : -1.0;
+        q4s.push_back(wrap((wrist_limits[2] - *q6_0) / slope));
+        q4s.push_back(wrap((wrist_limits[3] - *q6_0) / slope));
+      }
+    }
+    for (const double q4 : q4s) {
+      const Eigen::Matrix3d r45 = rot(w4, q4) * rot(w5, q5);
+      const auto t6 = rotation_onto(a[5].w, e6, r45.transpose() * rest * e6);
+      if (!t6) continue;
+      Eigen::Matrix<double, 6, 1> q;
+      q << wrap(arm[0]), wrap(arm[1]), wrap(arm[2]), wrap(q4), wrap(q5), wrap(*t6);
+      out.q.push_back(q);
+    }
+  }
 }
 
 std::string ClosedFormIk::describe() const {

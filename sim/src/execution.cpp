@@ -262,6 +262,44 @@ void SimulationActor::on(SetAvailable a) {
   resume();
 }
 
+std::optional<Eigen::VectorXd> SimulationActor::move_goal(const std::string& robot,
+                                                          const Primitive& prim) {
+  const auto& model = world_->model(robot);
+  const Eigen::Isometry3d in_base = world_->base(robot).inverse() * prim.target;
+  const Eigen::VectorXd& q = world_->joints(robot);
+  // The planner's configuration, when it puts the tool where the target says (its collision
+  // check was made in it); else a solution from where the arm is.
+  if (prim.joints.size() == q.size()) {
+    const Eigen::Isometry3d got = model.forward(prim.joints);
+    const double dp = (got.translation() - in_base.translation()).norm();
+    const double da = Eigen::AngleAxisd(got.linear().transpose() * in_base.linear()).angle();
+    bool inside = true;
+    for (std::size_t j = 0; j < model.dof(); ++j) {
+      const auto& limit = model.joints()[j];
+      const double v = prim.joints[static_cast<Eigen::Index>(j)];
+      inside = inside && v >= limit.lower - 1e-9 && v <= limit.upper + 1e-9;
+    }
+    if (inside && dp <= kPlannedPoseToleranceM && da <= kPlannedPoseToleranceRad)
+      return prim.joints;
+  }
+  return model.inverse(in_base, q, ik_rng_);
+}
+
+std::optional<std::string> SimulationActor::refusal(const std::string& robot,
+                                                    const Primitive& prim) {
+  if (unavailable(robot)) return robot + " is unavailable";
+  if (auto e = emptied_.find(robot); e != emptied_.end()) {
+    // Its part was taken by hand between steps: the next step fails if it counts on holding
+    // it (a plan made before); one that does not (a plan made since) goes ahead.
+    const std::string why = e->second;
+    emptied_.erase(e);
+    const bool counts_on_it = (prim.kind == StepKind::kMoveTo && !prim.object.empty()) ||
+                              prim.kind == StepKind::kRelease || prim.kind == StepKind::kHold;
+    if (counts_on_it && !world_->held_by(robot)) return why;
+  }
+  return std::nullopt;
+}
+
 void SimulationActor::start(const std::string& robot, const Primitive& prim, Requester done) {
   const double now = world_->time_s();
   const auto reply = [&](bool ok, std::string reason) {
@@ -282,45 +320,14 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
     active_.push_back(std::move(a));
   };
   const bool remote = driver != options_.drivers.end();
-  if (unavailable(robot)) {
-    reply(false, what + ": " + robot + " is unavailable");
+  if (auto why = refusal(robot, prim)) {
+    reply(false, what + ": " + *why);
     return;
-  }
-  if (auto e = emptied_.find(robot); e != emptied_.end()) {
-    // Its part was taken by hand between steps: the next step fails if it counts on holding
-    // it (a plan made before); one that does not (a plan made since) goes ahead.
-    const std::string why = e->second;
-    emptied_.erase(e);
-    const bool counts_on_it = (prim.kind == StepKind::kMoveTo && !prim.object.empty()) ||
-                              prim.kind == StepKind::kRelease || prim.kind == StepKind::kHold;
-    if (counts_on_it && !world_->held_by(robot)) {
-      reply(false, what + ": " + why);
-      return;
-    }
   }
   try {
     switch (prim.kind) {
       case StepKind::kMoveTo: {
-        const auto& model = world_->model(robot);
-        const Eigen::Isometry3d in_base = world_->base(robot).inverse() * prim.target;
-        const Eigen::VectorXd& q = world_->joints(robot);
-        // The planner's configuration, when it puts the tool where the target says (its
-        // collision check was made in it); else a solution from where the arm is.
-        std::optional<Eigen::VectorXd> goal;
-        if (prim.joints.size() == q.size()) {
-          const Eigen::Isometry3d got = model.forward(prim.joints);
-          const double dp = (got.translation() - in_base.translation()).norm();
-          const double da = Eigen::AngleAxisd(got.linear().transpose() * in_base.linear()).angle();
-          bool inside = true;
-          for (std::size_t j = 0; j < model.dof(); ++j) {
-            const auto& limit = model.joints()[j];
-            const double v = prim.joints[static_cast<Eigen::Index>(j)];
-            inside = inside && v >= limit.lower - 1e-9 && v <= limit.upper + 1e-9;
-          }
-          if (inside && dp <= kPlannedPoseToleranceM && da <= kPlannedPoseToleranceRad)
-            goal = prim.joints;
-        }
-        if (!goal) goal = model.inverse(in_base, q, ik_rng_);
+        auto goal = move_goal(robot, prim);
         if (!goal) {
           reply(false, what + ": no inverse kinematics solution for the target (unreachable)");
           return;
@@ -329,7 +336,7 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
           drive(std::move(*goal));
           return;
         }
-        Motion motion(q, *goal, model);
+        Motion motion(world_->joints(robot), *goal, world_->model(robot));
         active_.push_back({robot, prim, std::move(motion), now, now, std::move(done)});
         active_.back().end_s = now + active_.back().motion->duration_s();
         return;
@@ -378,6 +385,19 @@ void SimulationActor::finish(Active& a, bool ok, std::string reason, std::option
                       std::move(touched_robot)});
 }
 
+void SimulationActor::grant_drivers(int steps) {
+  // The drivers may run a turn ahead; the world goes on when they have reported. At least the
+  // next physics step, which may go past the horizon (as a world with no driver does: it stops
+  // at the first step at or past it).
+  double until = world_->time_s() + steps * options_.step_s;
+  if (std::isfinite(horizon_)) until = std::min(until, horizon_);
+  until = std::max(until, world_->time_s() + options_.step_s);
+  if (until > granted_s_) {
+    granted_s_ = until;
+    for (const auto& [robot, sink] : options_.drivers) sink.send(DriveClock{until});
+  }
+}
+
 void SimulationActor::completed(const std::string& robot) {
   auto it = lose_after_.find(robot);
   if (it == lose_after_.end() || ++completed_[robot] < it->second) return;
@@ -417,16 +437,7 @@ void SimulationActor::on(Advance) {
       return;
     }
     if (!drivers_reached(world_->time_s() + options_.step_s)) {
-      // The drivers may run a turn ahead; the world goes on when they have reported.
-      // At least the next physics step, which may go past the horizon (as a world with no
-      // driver does: it stops at the first step at or past it).
-      double until = world_->time_s() + steps * options_.step_s;
-      if (bounded) until = std::min(until, horizon_);
-      until = std::max(until, world_->time_s() + options_.step_s);
-      if (until > granted_s_) {
-        granted_s_ = until;
-        for (const auto& [robot, sink] : options_.drivers) sink.send(DriveClock{until});
-      }
+      grant_drivers(steps);
       wait_for_drivers(true);
       advancing_ = false;
       publish();
@@ -434,60 +445,71 @@ void SimulationActor::on(Advance) {
     }
     world_->step(options_.step_s);
     const double t = world_->time_s();
-    for (auto& a : active_) {
-      if (a.motion) {
-        world_->set_joints(a.robot, a.motion->at(t - a.start_s));
-      } else if (a.drive != 0) {
-        // The arm follows its driver's reports, linearly between two of them.
-        auto& r = a.reported;
-        while (r.size() > 1 && r[1].first <= t + 1e-12) r.pop_front();
-        if (a.ended && a.ended->joints.size() > 0 && t + 1e-9 >= a.end_s) {
-          world_->set_joints(a.robot, a.ended->joints);
-        } else if (r.size() > 1) {
-          const double u = (t - r[0].first) / (r[1].first - r[0].first);
-          world_->set_joints(a.robot,
-                             r[0].second + std::clamp(u, 0.0, 1.0) * (r[1].second - r[0].second));
-        } else if (r.size() == 1 && r[0].first > a.start_s) {
-          world_->set_joints(a.robot, r[0].second);
-        }
-      }
-    }
-    // A moving robot that touches something stops there, and its move fails with the reason.
-    for (const auto& c : world_->collisions()) {
-      for (auto it = active_.begin(); it != active_.end(); ++it) {
-        const bool moving =
-            it->motion || (it->drive != 0 && it->primitive.kind == StepKind::kMoveTo);
-        if (it->robot != c.robot || !moving) continue;
-        if (it->drive != 0) stop_driver(*it);
-        const auto slash = c.other.find('/');  // "robot_x/link_y": another arm
-        finish(*it, false,
-               fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot, c.link,
-                           c.other, t),
-               std::nullopt, slash == std::string::npos ? "" : c.other.substr(0, slash));
-        active_.erase(it);
-        break;
-      }
-    }
-    // Completed primitives, in the order they were started (deterministic).
-    for (auto it = active_.begin(); it != active_.end();) {
-      if (t + 1e-9 < it->end_s) {
-        ++it;
-        continue;
-      }
-      if (it->ended && it->ended->status == DriveReport::Status::kFailed) {
-        finish(*it, false, it->ended->reason);
-      } else {
-        std::optional<Composite> made;
-        const auto failed = take_effect(it->robot, it->primitive, made);
-        finish(*it, !failed, failed.value_or(""), std::move(made));
-      }
-      it = active_.erase(it);
-    }
+    follow_arms(t);
+    stop_collided(t);
+    finish_completed(t);
     // The steps these outcomes release start now, before the world steps again.
     settle();
   }
   publish();
   continue_advancing();
+}
+
+void SimulationActor::follow_arms(double t) {
+  for (auto& a : active_) {
+    if (a.motion) {
+      world_->set_joints(a.robot, a.motion->at(t - a.start_s));
+    } else if (a.drive != 0) {
+      // The arm follows its driver's reports, linearly between two of them.
+      auto& r = a.reported;
+      while (r.size() > 1 && r[1].first <= t + 1e-12) r.pop_front();
+      if (a.ended && a.ended->joints.size() > 0 && t + 1e-9 >= a.end_s) {
+        world_->set_joints(a.robot, a.ended->joints);
+      } else if (r.size() > 1) {
+        const double u = (t - r[0].first) / (r[1].first - r[0].first);
+        world_->set_joints(a.robot,
+                           r[0].second + std::clamp(u, 0.0, 1.0) * (r[1].second - r[0].second));
+      } else if (r.size() == 1 && r[0].first > a.start_s) {
+        world_->set_joints(a.robot, r[0].second);
+      }
+    }
+  }
+}
+
+void SimulationActor::stop_collided(double t) {
+  // A moving robot that touches something stops there, and its move fails with the reason.
+  for (const auto& c : world_->collisions()) {
+    for (auto it = active_.begin(); it != active_.end(); ++it) {
+      const bool moving = it->motion || (it->drive != 0 && it->primitive.kind == StepKind::kMoveTo);
+      if (it->robot != c.robot || !moving) continue;
+      if (it->drive != 0) stop_driver(*it);
+      const auto slash = c.other.find('/');  // "robot_x/link_y": another arm
+      finish(*it, false,
+             fmt::format("move_to by {}: collision of {} with {} at t={:.3f} s", c.robot, c.link,
+                         c.other, t),
+             std::nullopt, slash == std::string::npos ? "" : c.other.substr(0, slash));
+      active_.erase(it);
+      break;
+    }
+  }
+}
+
+void SimulationActor::finish_completed(double t) {
+  // Completed primitives, in the order they were started (deterministic).
+  for (auto it = active_.begin(); it != active_.end();) {
+    if (t + 1e-9 < it->end_s) {
+      ++it;
+      continue;
+    }
+    if (it->ended && it->ended->status == DriveReport::Status::kFailed) {
+      finish(*it, false, it->ended->reason);
+    } else {
+      std::optional<Composite> made;
+      const auto failed = take_effect(it->robot, it->primitive, made);
+      finish(*it, !failed, failed.value_or(""), std::move(made));
+    }
+    it = active_.erase(it);
+  }
 }
 
 std::optional<std::string> SimulationActor::take_effect(const std::string& robot,

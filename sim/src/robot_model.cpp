@@ -50,6 +50,99 @@ struct UrdfJoint {
   int line = 0;
 };
 
+/// A <joint> element as written, with its line.
+UrdfJoint read_joint(const tinyxml2::XMLElement& j) {
+  UrdfJoint u;
+  u.name = j.Attribute("name") ? j.Attribute("name") : "";
+  u.type = j.Attribute("type") ? j.Attribute("type") : "";
+  u.line = j.GetLineNum();
+  if (const auto* p = j.FirstChildElement("parent"))
+    u.parent = p->Attribute("link") ? p->Attribute("link") : "";
+  if (const auto* c = j.FirstChildElement("child"))
+    u.child = c->Attribute("link") ? c->Attribute("link") : "";
+  if (const auto* a = j.FirstChildElement("axis")) {
+    std::istringstream in(a->Attribute("xyz") ? a->Attribute("xyz") : "1 0 0");
+    in >> u.axis.x() >> u.axis.y() >> u.axis.z();
+  }
+  if (const auto* lim = j.FirstChildElement("limit")) {
+    u.has_limit = true;
+    u.lower = lim->DoubleAttribute("lower", 0.0);
+    u.upper = lim->DoubleAttribute("upper", 0.0);
+  }
+  return u;
+}
+
+bool moves(const UrdfJoint& u) {
+  return u.type == "revolute" || u.type == "continuous" || u.type == "prismatic";
+}
+
+/// What is wrong with joint `u` alone: its axis, its limits.
+void check_joint(const UrdfJoint& u, const std::string& file, core::Diagnostics& diags) {
+  if (moves(u) && u.axis.norm() < 1e-12) {
+    diags.add(file, u.line, 0, "joint '" + u.name + "': zero joint axis");
+  }
+  if (u.has_limit && (u.type == "revolute" || u.type == "prismatic") && u.lower > u.upper) {
+    std::ostringstream msg;
+    msg << "joint '" << u.name << "': lower limit " << u.lower << " is above upper limit "
+        << u.upper;
+    diags.add(file, u.line, 0, msg.str());
+  }
+}
+
+/// What is wrong with the links joint `u` names (`links`, and the explicit masses `link_mass`
+/// with their lines).
+void check_joint_links(const UrdfJoint& u, const std::set<std::string>& links,
+                       const std::map<std::string, std::pair<double, int>>& link_mass,
+                       const std::string& file, core::Diagnostics& diags) {
+  if (moves(u)) {
+    if (auto m = link_mass.find(u.child); m != link_mass.end() && m->second.first <= 0) {
+      std::ostringstream msg;
+      msg << "link '" << u.child << "': mass " << m->second.first
+          << " on a moving link (it must be positive)";
+      diags.add(file, m->second.second, 0, msg.str());
+    }
+  }
+  if (!u.parent.empty() && u.parent == u.child) {
+    diags.add(file, u.line, 0,
+              "joint '" + u.name + "': its parent and child are the same link '" + u.child + "'");
+  }
+  for (const auto* end : {&u.parent, &u.child}) {
+    if (!end->empty() && !links.contains(*end)) {
+      diags.add(file, u.line, 0,
+                "joint '" + u.name + "' names link '" + *end + "', which the robot does not have");
+    }
+  }
+}
+
+/// A link that is its own ancestor: the tree has a cycle (urdfdom would build it, and leak it).
+/// One report per cycle.
+void check_cycles(const std::vector<UrdfJoint>& joints, const std::string& file,
+                  core::Diagnostics& diags) {
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const auto& j : joints) parent_of.emplace(j.child, j.parent);
+  std::set<std::string> reported;
+  for (const auto& j : joints) {
+    std::string at = j.parent;
+    for (std::size_t hops = 0; hops <= joints.size() && !at.empty(); ++hops) {
+      if (at == j.child) {
+        if (j.parent != j.child && !reported.contains(j.child)) {
+          // Every link on the cycle is marked.
+          for (std::string l = j.parent; reported.insert(l).second && l != j.child;) {
+            l = parent_of[l];
+          }
+          reported.insert(j.child);
+          diags.add(
+              file, j.line, 0,
+              "joint '" + j.name + "' closes a cycle: link '" + j.child + "' is its own ancestor");
+        }
+        break;
+      }
+      const auto p = parent_of.find(at);
+      at = p == parent_of.end() ? std::string() : p->second;
+    }
+  }
+}
+
 // What urdfdom lets through, found on the XML itself: every problem, with its line.
 void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagnostics& diags) {
   tinyxml2::XMLDocument doc;
@@ -78,83 +171,17 @@ void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagn
   std::vector<UrdfJoint> joints;
   std::map<std::string, std::string> parent_joint_of;  // child link -> joint
   for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
-    UrdfJoint u;
-    u.name = j->Attribute("name") ? j->Attribute("name") : "";
-    u.type = j->Attribute("type") ? j->Attribute("type") : "";
-    u.line = j->GetLineNum();
-    if (const auto* p = j->FirstChildElement("parent"))
-      u.parent = p->Attribute("link") ? p->Attribute("link") : "";
-    if (const auto* c = j->FirstChildElement("child"))
-      u.child = c->Attribute("link") ? c->Attribute("link") : "";
-    if (const auto* a = j->FirstChildElement("axis")) {
-      std::istringstream in(a->Attribute("xyz") ? a->Attribute("xyz") : "1 0 0");
-      in >> u.axis.x() >> u.axis.y() >> u.axis.z();
-    }
-    if (const auto* lim = j->FirstChildElement("limit")) {
-      u.has_limit = true;
-      u.lower = lim->DoubleAttribute("lower", 0.0);
-      u.upper = lim->DoubleAttribute("upper", 0.0);
-    }
-    const bool moving = u.type == "revolute" || u.type == "continuous" || u.type == "prismatic";
-    if (moving && u.axis.norm() < 1e-12) {
-      diags.add(file, u.line, 0, "joint '" + u.name + "': zero joint axis");
-    }
-    if (u.has_limit && (u.type == "revolute" || u.type == "prismatic") && u.lower > u.upper) {
-      std::ostringstream msg;
-      msg << "joint '" << u.name << "': lower limit " << u.lower << " is above upper limit "
-          << u.upper;
-      diags.add(file, u.line, 0, msg.str());
-    }
+    UrdfJoint u = read_joint(*j);
+    check_joint(u, file, diags);
     if (auto [it, fresh] = parent_joint_of.emplace(u.child, u.name); !fresh) {
       diags.add(file, u.line, 0,
                 "link '" + u.child + "': has two parents (joints '" + it->second + "' and '" +
                     u.name + "')");
     }
-    if (moving) {
-      if (auto m = link_mass.find(u.child); m != link_mass.end() && m->second.first <= 0) {
-        std::ostringstream msg;
-        msg << "link '" << u.child << "': mass " << m->second.first
-            << " on a moving link (it must be positive)";
-        diags.add(file, m->second.second, 0, msg.str());
-      }
-    }
-    if (!u.parent.empty() && u.parent == u.child) {
-      diags.add(file, u.line, 0,
-                "joint '" + u.name + "': its parent and child are the same link '" + u.child + "'");
-    }
-    for (const auto* end : {&u.parent, &u.child}) {
-      if (!end->empty() && !links.contains(*end)) {
-        diags.add(
-            file, u.line, 0,
-            "joint '" + u.name + "' names link '" + *end + "', which the robot does not have");
-      }
-    }
+    check_joint_links(u, links, link_mass, file, diags);
     joints.push_back(std::move(u));
   }
-  // A link that is its own ancestor: the tree has a cycle (urdfdom would build it, and leak it).
-  std::map<std::string, std::string> parent_of;  // child link -> parent link
-  for (const auto& j : joints) parent_of.emplace(j.child, j.parent);
-  std::set<std::string> reported;
-  for (const auto& j : joints) {
-    std::string at = j.parent;
-    for (std::size_t hops = 0; hops <= joints.size() && !at.empty(); ++hops) {
-      if (at == j.child) {
-        if (j.parent != j.child && !reported.contains(j.child)) {
-          // One report per cycle: every link on it is marked.
-          for (std::string l = j.parent; reported.insert(l).second && l != j.child;) {
-            l = parent_of[l];
-          }
-          reported.insert(j.child);
-          diags.add(
-              file, j.line, 0,
-              "joint '" + j.name + "' closes a cycle: link '" + j.child + "' is its own ancestor");
-        }
-        break;
-      }
-      const auto p = parent_of.find(at);
-      at = p == parent_of.end() ? std::string() : p->second;
-    }
-  }
+  check_cycles(joints, file, diags);
 }
 
 KDL::Frame to_kdl(const urdf::Pose& p) {
@@ -596,88 +623,97 @@ std::optional<std::string> RobotModel::self_contact(const Eigen::VectorXd& q) co
   return std::nullopt;
 }
 
-RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
-                                       const Eigen::VectorXd& preferred, std::mt19937_64& rng,
-                                       const IkOptions& options) const {
-  const auto& m = *impl_;
+std::optional<RobotModel::IkAnswer> RobotModel::outside_bounds(const Eigen::Isometry3d& target,
+                                                               const IkOptions& options) const {
+  const auto& b = impl_->bounds;
+  const double d = (target.translation() - b.centre).norm();
+  if (d <= b.outer_m + options.position_tolerance_m &&
+      d >= b.inner_m - options.position_tolerance_m)
+    return std::nullopt;
+  std::ostringstream why;
+  why.precision(4);
+  why << "the pose is " << d << " m from the arm's first joint, outside its reach bounds ["
+      << b.inner_m << ", " << b.outer_m << "] m";
   IkAnswer answer;
-  const auto accept = [&](const Eigen::VectorXd& q) {
-    const Eigen::Isometry3d got = forward(q);
-    return pose_error_m(got, target) <= options.position_tolerance_m &&
-           pose_error_rad(got, target) <= options.angle_tolerance_rad;
-  };
-  {
-    const double d = (target.translation() - m.bounds.centre).norm();
-    if (d > m.bounds.outer_m + options.position_tolerance_m ||
-        d < m.bounds.inner_m - options.position_tolerance_m) {
-      std::ostringstream why;
-      why.precision(4);
-      why << "the pose is " << d << " m from the arm's first joint, outside its reach bounds ["
-          << m.bounds.inner_m << ", " << m.bounds.outer_m << "] m";
-      answer.status = IkAnswer::Status::kUnreachable;
-      answer.why = why.str();
-      return answer;
-    }
+  answer.status = IkAnswer::Status::kUnreachable;
+  answer.why = why.str();
+  return answer;
+}
+
+bool RobotModel::reproduces(const Eigen::VectorXd& q, const Eigen::Isometry3d& target,
+                            const IkOptions& options) const {
+  const Eigen::Isometry3d got = forward(q);
+  return pose_error_m(got, target) <= options.position_tolerance_m &&
+         pose_error_rad(got, target) <= options.angle_tolerance_rad;
+}
+
+std::optional<RobotModel::IkAnswer> RobotModel::closed_form_answer(const Eigen::Isometry3d& target,
+                                                                   const Eigen::VectorXd& seed,
+                                                                   const IkOptions& options,
+                                                                   bool& proof_spoilt) const {
+  const auto& m = *impl_;
+  Eigen::Matrix<double, 6, 1> free;
+  for (Eigen::Index k = 0; k < 6; ++k) free[k] = seed[k];
+  const auto raw = m.closed_form->solve(target, free, wrist_limits(m.joints));
+  // Every configuration within the limits that reproduces the pose, nearest first.
+  std::vector<std::pair<std::pair<double, double>, Eigen::VectorXd>> found;
+  std::map<std::string, int> limiting;  // joint -> how many solutions it rules out
+  for (const auto& r : raw.q) {
+    std::size_t outside = 0;
+    const bool any = for_each_turn(
+        r, m.joints,
+        [&](const Eigen::VectorXd& q) {
+          if (reproduces(q, target, options)) {
+            found.emplace_back(distance(q, seed, m.joints), q);
+          } else {
+            proof_spoilt = true;  // (not expected: the closed form is exact)
+          }
+        },
+        &outside);
+    if (!any) ++limiting[m.joints[outside].name];
   }
-  Eigen::VectorXd seed = preferred;
-  if (seed.size() != static_cast<Eigen::Index>(dof()))
-    seed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
-  bool proof_spoilt = false;  // a branch the closed form could not settle
-  if (m.closed_form && options.closed_form) {
-    Eigen::Matrix<double, 6, 1> free;
-    for (Eigen::Index k = 0; k < 6; ++k) free[k] = seed[k];
-    const auto raw = m.closed_form->solve(target, free, wrist_limits(m.joints));
-    // Every configuration within the limits that reproduces the pose, nearest first.
-    std::vector<std::pair<std::pair<double, double>, Eigen::VectorXd>> found;
-    std::map<std::string, int> limiting;  // joint -> how many solutions it rules out
-    for (const auto& r : raw.q) {
-      std::size_t outside = 0;
-      const bool any = for_each_turn(
-          r, m.joints,
-          [&](const Eigen::VectorXd& q) {
-            if (accept(q)) {
-              found.emplace_back(distance(q, seed, m.joints), q);
-            } else {
-              proof_spoilt = true;  // (not expected: the closed form is exact)
-            }
-          },
-          &outside);
-      if (!any) ++limiting[m.joints[outside].name];
-    }
-    if (!found.empty()) {
-      std::stable_sort(found.begin(), found.end(),
-                       [](const auto& x, const auto& y) { return x.first < y.first; });
-      // The nearest clear of the arm's own body, else the nearest: the capsules are the
-      // simulation's approximation, so a contact between them orders the choice but proves
-      // nothing about reach.
-      const auto clear = std::find_if(found.begin(), found.end(),
-                                      [&](const auto& f) { return !self_contact(f.second); });
-      answer.status = IkAnswer::Status::kFound;
-      answer.q = (clear == found.end() ? found.front() : *clear).second;
-      return answer;
-    }
-    if (!raw.singular && !raw.clamped && !proof_spoilt) {
-      answer.status = IkAnswer::Status::kUnreachable;
-      if (raw.q.empty()) {
-        answer.why = "no configuration of the arm puts its wrist centre there (closed form)";
-      } else {
-        std::ostringstream why;
-        why << "each of the " << raw.q.size()
-            << " configurations reaching it (closed form) is outside the joint limits (";
-        bool first = true;
-        for (const auto& [joint, n] : limiting) {
-          why << (first ? "" : ", ") << joint << ": " << n;
-          first = false;
-        }
-        why << ")";
-        answer.why = why.str();
-      }
-      return answer;
-    }
+  IkAnswer answer;
+  if (!found.empty()) {
+    std::stable_sort(found.begin(), found.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    // The nearest clear of the arm's own body, else the nearest: the capsules are the
+    // simulation's approximation, so a contact between them orders the choice but proves
+    // nothing about reach.
+    const auto clear = std::find_if(found.begin(), found.end(),
+                                    [&](const auto& f) { return !self_contact(f.second); });
+    answer.status = IkAnswer::Status::kFound;
+    answer.q = (clear == found.end() ? found.front() : *clear).second;
+    return answer;
+  }
+  if (raw.singular || raw.clamped || proof_spoilt) {
     proof_spoilt = true;  // a singular or tangent pose: the numerical solver looks further
+    return std::nullopt;
   }
-  // The numerical solver: KDL's LMA (no limits; its answer wrapped into them), then KDL's
-  // joint-limited Newton-Raphson from the same start, from the seed and each restart.
+  answer.status = IkAnswer::Status::kUnreachable;
+  if (raw.q.empty()) {
+    answer.why = "no configuration of the arm puts its wrist centre there (closed form)";
+    return answer;
+  }
+  std::ostringstream why;
+  why << "each of the " << raw.q.size()
+      << " configurations reaching it (closed form) is outside the joint limits (";
+  bool first = true;
+  for (const auto& [joint, n] : limiting) {
+    why << (first ? "" : ", ") << joint << ": " << n;
+    first = false;
+  }
+  why << ")";
+  answer.why = why.str();
+  return answer;
+}
+
+std::optional<Eigen::VectorXd> RobotModel::numerical_solution(const Eigen::Isometry3d& target,
+                                                              const Eigen::VectorXd& seed,
+                                                              std::mt19937_64& rng,
+                                                              const IkOptions& options) const {
+  // KDL's LMA (no limits; its answer wrapped into them), then KDL's joint-limited
+  // Newton-Raphson from the same start, from the seed and each restart.
+  const auto& m = *impl_;
   const auto n = static_cast<unsigned>(dof());
   KDL::ChainIkSolverPos_LMA lma(m.chain, 1e-6, 500, 1e-15);
   KDL::JntArray lo(n), hi(n);
@@ -697,21 +733,35 @@ RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {
     const Eigen::VectorXd s = attempt == 0 ? seed : random_configuration(rng);
     for (unsigned i = 0; i < n; ++i) start(i) = s[i];
+    // The solver's own convergence test is not ours: check the pose it found.
     if (lma.CartToJnt(start, goal, out) >= 0) {
-      // The solver's own convergence test is not ours: check the pose it found.
-      if (const auto q = within_limits(out, m.joints); q && accept(*q)) {
-        answer.status = IkAnswer::Status::kFound;
-        answer.q = *q;
-        return answer;
-      }
+      if (const auto q = within_limits(out, m.joints); q && reproduces(*q, target, options))
+        return q;
     }
     if (nr.CartToJnt(start, goal, out) >= 0) {
-      if (const auto q = within_limits(out, m.joints); q && accept(*q)) {
-        answer.status = IkAnswer::Status::kFound;
-        answer.q = *q;
-        return answer;
-      }
+      if (const auto q = within_limits(out, m.joints); q && reproduces(*q, target, options))
+        return q;
     }
+  }
+  return std::nullopt;
+}
+
+RobotModel::IkAnswer RobotModel::solve(const Eigen::Isometry3d& target,
+                                       const Eigen::VectorXd& preferred, std::mt19937_64& rng,
+                                       const IkOptions& options) const {
+  if (auto out = outside_bounds(target, options)) return *out;
+  Eigen::VectorXd seed = preferred;
+  if (seed.size() != static_cast<Eigen::Index>(dof()))
+    seed = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof()));
+  bool proof_spoilt = false;  // a branch the closed form could not settle
+  if (impl_->closed_form && options.closed_form) {
+    if (auto settled = closed_form_answer(target, seed, options, proof_spoilt)) return *settled;
+  }
+  IkAnswer answer;
+  if (auto q = numerical_solution(target, seed, rng, options)) {
+    answer.status = IkAnswer::Status::kFound;
+    answer.q = *q;
+    return answer;
   }
   answer.status = IkAnswer::Status::kNotFound;
   answer.why = "the numerical solver found no solution within the limits from " +

@@ -60,6 +60,11 @@ class ClosedFormIk {
   [[nodiscard]] std::string describe() const;
 
  private:
+  /// The wrist's joints (4, 5, 6) for the rotation `rest` left after the arm's joints `arm`
+  /// (1, 2, 3): each solution found is added to `out` with them.
+  void solve_wrist(const Eigen::Matrix3d& rest, const std::array<double, 3>& arm,
+                   const Eigen::Matrix<double, 6, 1>& free,
+                   const std::array<double, 4>& wrist_limits, Solutions& out) const;
   std::array<Axis, 6> axes_;
   Eigen::Isometry3d tool_at_zero_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d wrist_ = Eigen::Vector3d::Zero();          ///< at zero, base frame

@@ -263,6 +263,17 @@ class SimulationActor : public actors::Actor<SimulationProtocol> {
   void continue_advancing();
   [[nodiscard]] bool may_advance() const noexcept { return gate_.open(); }
   void start(const std::string& robot, const Primitive& prim, Requester done);
+  /// Why `robot` cannot start `prim` now (unavailable, its part taken by hand), if it cannot.
+  std::optional<std::string> refusal(const std::string& robot, const Primitive& prim);
+  /// The joint values a move ends at: the plan's, when they put the tool on the target; else
+  /// a solution of the inverse kinematics from where the arm is; none if it has none.
+  std::optional<Eigen::VectorXd> move_goal(const std::string& robot, const Primitive& prim);
+  // One physics step's work for the primitives under way (on(Advance)).
+  void follow_arms(double t);       ///< arms to their motions' or drivers' joint values
+  void stop_collided(double t);     ///< a moving arm that touched something fails its move
+  void finish_completed(double t);  ///< primitives whose time is up take effect
+  /// Lets the drivers run up to `steps` physics steps ahead (DriveClock).
+  void grant_drivers(int steps);
   void finish(Active& a, bool ok, std::string reason, std::optional<Composite> made = std::nullopt,
               std::string touched_robot = "");
   /// Gives `out` to whoever asked for the step: a Perform's reply, or an outcome the schedule

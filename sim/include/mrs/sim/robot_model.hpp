@@ -148,6 +148,25 @@ class RobotModel {
   [[nodiscard]] Eigen::VectorXd random_configuration(std::mt19937_64& rng) const;
 
  private:
+  // The steps of `solve`.
+  /// The answer for a target outside the arm's reach bounds (a proof of unreachability).
+  [[nodiscard]] std::optional<IkAnswer> outside_bounds(const Eigen::Isometry3d& target,
+                                                       const IkOptions& options) const;
+  /// `q` puts the tool on `target`, within the options' tolerances.
+  [[nodiscard]] bool reproduces(const Eigen::VectorXd& q, const Eigen::Isometry3d& target,
+                                const IkOptions& options) const;
+  /// The closed form's answer, when it settles the question: found, or proved unreachable.
+  /// None, and `proof_spoilt` set, when it cannot (a singular or tangent pose).
+  [[nodiscard]] std::optional<IkAnswer> closed_form_answer(const Eigen::Isometry3d& target,
+                                                           const Eigen::VectorXd& seed,
+                                                           const IkOptions& options,
+                                                           bool& proof_spoilt) const;
+  /// The numerical solver's solution within the limits, from the seed and the restarts.
+  [[nodiscard]] std::optional<Eigen::VectorXd> numerical_solution(const Eigen::Isometry3d& target,
+                                                                  const Eigen::VectorXd& seed,
+                                                                  std::mt19937_64& rng,
+                                                                  const IkOptions& options) const;
+
   struct Impl;
   explicit RobotModel(std::unique_ptr<Impl> impl);
   void fit_solver();  ///< after the chain changes: the closed form's geometry, or why not
