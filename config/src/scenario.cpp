@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include "mrs/core/spelling.hpp"
@@ -426,13 +427,19 @@ class ScenarioReader {
     s_.faults.push_back(std::move(f));
   }
 
-  void command(const YAML::Node& n) {
-    r_.check_keys(n,
-                  {"time_s", "when_request", "operator", "command", "request", "task", "robot",
-                   "available", "constraint", "alternative", "replan", "then", "on"},
-                  "a script command");
-    ScriptCommand c;
-    c.line = n.Mark().line + 1;
+  /// A whole number >= 1 under `key` (0 when absent or wrong, which is reported).
+  std::uint64_t count(const YAML::Node& n, const char* key) {
+    if (!n[key]) return 0;
+    const double v = r_.number(n, key, 0, "");
+    if (v < 1 || v != std::floor(v)) {
+      r_.error(n[key], std::string(key) + " is a number: 1, 2, 3, ...");
+      return 0;
+    }
+    return static_cast<std::uint64_t>(v);
+  }
+
+  /// When a script command is given: at `time_s`, or when request `when_request` opens.
+  void command_when(const YAML::Node& n, ScriptCommand& c) {
     if (n["time_s"]) {
       c.time_s = r_.number(n, "time_s", 0, "s");
       if (*c.time_s < 0) r_.error(n["time_s"], "time_s must be >= 0");
@@ -447,10 +454,11 @@ class ScenarioReader {
     }
     if (c.time_s.has_value() == (n["when_request"].IsDefined()))
       r_.error(n, "a script command needs exactly one of 'time_s' and 'when_request'");
-    auto& cmd = c.command;
-    cmd.operator_id = r_.text(n, "operator", false);
-    if (cmd.operator_id.empty()) cmd.operator_id = "operator_1";
-    const auto name = r_.text(n, "command");
+  }
+
+  /// The command named under `command` (unknown: reported, with the nearest name).
+  std::optional<core::OperatorCommand::Kind> command_kind(const YAML::Node& n,
+                                                          const std::string& name) {
     const auto kind = core::operator_command_kind(name);
     if (!kind && !name.empty()) {
       std::string msg = "unknown command '" + name + "' (" +
@@ -459,17 +467,11 @@ class ScenarioReader {
         msg += "; did you mean '" + *near + "'?";
       r_.error(n["command"], msg);
     }
-    auto count = [&](const char* key) -> std::uint64_t {
-      if (!n[key]) return 0;
-      const double v = r_.number(n, key, 0, "");
-      if (v < 1 || v != std::floor(v)) {
-        r_.error(n[key], std::string(key) + " is a number: 1, 2, 3, ...");
-        return 0;
-      }
-      return static_cast<std::uint64_t>(v);
-    };
-    cmd.request = n["request"] ? count("request") : c.when_request;
-    const auto task = count("task");
+    return kind;
+  }
+
+  /// The robot under `robot`, which must be the scenario's ("" when absent).
+  std::string command_robot(const YAML::Node& n) {
     const auto robot = r_.text(n, "robot", false);
     if (!robot.empty() && !s_.model.robot(robot)) {
       std::vector<std::string> ids;
@@ -478,9 +480,17 @@ class ScenarioReader {
       if (auto near = core::closest_match(robot, ids)) msg += "; did you mean '" + *near + "'?";
       r_.error(n["robot"], msg);
     }
+    return robot;
+  }
+
+  /// The action of command `kind` (`name` in the file) from its fields, each it needs checked.
+  void command_action(const YAML::Node& n, const std::string& name,
+                      std::optional<core::OperatorCommand::Kind> kind, core::OperatorCommand& cmd) {
+    const auto task = count(n, "task");
+    const auto robot = command_robot(n);
     const bool on = r_.flag(n, n["available"] ? "available" : "on", true);
     const auto constraint = r_.text(n, "constraint", false);
-    const int alternative = n["alternative"] ? static_cast<int>(count("alternative")) : 1;
+    const int alternative = n["alternative"] ? static_cast<int>(count(n, "alternative")) : 1;
     const bool replan = r_.flag(n, "replan", false);
     const std::string then = n["then"] ? r_.text(n, "then") : "ask";
     auto need = [&](bool ok, const char* what) {
@@ -526,6 +536,23 @@ class ScenarioReader {
         cmd.action = command::Approval{on};
         break;
     }
+  }
+
+  void command(const YAML::Node& n) {
+    r_.check_keys(n,
+                  {"time_s", "when_request", "operator", "command", "request", "task", "robot",
+                   "available", "constraint", "alternative", "replan", "then", "on"},
+                  "a script command");
+    ScriptCommand c;
+    c.line = n.Mark().line + 1;
+    command_when(n, c);
+    auto& cmd = c.command;
+    cmd.operator_id = r_.text(n, "operator", false);
+    if (cmd.operator_id.empty()) cmd.operator_id = "operator_1";
+    const auto name = r_.text(n, "command");
+    const auto kind = command_kind(n, name);
+    cmd.request = n["request"] ? count(n, "request") : c.when_request;
+    command_action(n, name, kind, cmd);
     s_.commands.push_back(std::move(c));
   }
 

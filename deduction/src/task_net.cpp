@@ -156,14 +156,15 @@ PtNet TaskNet::compile() const {
   return net;
 }
 
-core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) {
-  core::Diagnostics diags;
-  const std::string file = net.id.empty() ? "net" : net.id;
-  TaskNet tn;
-  tn.name = net.name.empty() ? net.id : net.name;
-  auto text_of = [](const tinyxml2::XMLElement* e) {
-    return std::string(e && e->GetText() ? e->GetText() : "");
-  };
+namespace {
+
+std::string text_of(const tinyxml2::XMLElement* e) {
+  return std::string(e && e->GetText() ? e->GetText() : "");
+}
+
+/// The net's own TaskDeduction data: its conditions, the state of a new composite, the kinds
+/// of objects it is for.
+void read_net_data(const PtNet& net, TaskNet& tn) {
   for (const auto& ts : net.tool_specific) {
     if (ts.tool != kTool) continue;
     tinyxml2::XMLDocument doc;
@@ -187,6 +188,12 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
       tn.object_kinds.push_back(text_of(k));
     }
   }
+}
+
+/// Each transition's quadruple (start, event, guard, action, end); false if none carries
+/// TaskDeduction data.
+bool read_quadruples(const PtNet& net, const std::string& file, TaskNet& tn,
+                     core::Diagnostics& diags) {
   bool any = false;
   for (const auto& t : net.transitions) {
     const ToolSpecific* mine = nullptr;
@@ -220,7 +227,18 @@ core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) 
     q.action = text_of(root ? root->FirstChildElement("action") : nullptr);
     tn.quadruples.push_back(std::move(q));
   }
-  if (!any) {
+  return any;
+}
+
+}  // namespace
+
+core::Result<TaskNet, core::Diagnostics> TaskNet::from_pt_net(const PtNet& net) {
+  core::Diagnostics diags;
+  const std::string file = net.id.empty() ? "net" : net.id;
+  TaskNet tn;
+  tn.name = net.name.empty() ? net.id : net.name;
+  read_net_data(net, tn);
+  if (!read_quadruples(net, file, tn, diags)) {
     core::Diagnostics none;
     none.add(file, 0, 0, "not a task net: no transition carries TaskDeduction data");
     return core::Failure{std::move(none)};

@@ -31,9 +31,137 @@ void write_dot(const config::Scenario& s, const RunResult& r, const std::string&
   }
 }
 
+namespace {
+
+using nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json deduced_json(const RunResult& r) {
+  json deduced = json::array();
+  for (const auto& t : r.deduced) {
+    auto st = r.task_states.find(t.seq);
+    deduced.push_back({{"seq", t.seq},
+                       {"action", t.action},
+                       {"objects", t.objects},
+                       {"time_s", t.time_s},
+                       {"operator", t.operator_id},
+                       {"state", st == r.task_states.end() ? "unknown" : to_string(st->second)}});
+  }
+  return deduced;
+}
+
+json reloads_json(const RunResult& r) {
+  json reloads = json::array();
+  for (const auto& l : r.reloads) {
+    reloads.push_back({{"id", l.id},
+                       {"requested_by", l.requested_by},
+                       {"requested_at_s", l.requested_at_s},
+                       {"applied", l.applied},
+                       {"from_task", l.from_task}});
+  }
+  return reloads;
+}
+
+json rejected_json(const RunResult& r) {
+  json rejected = json::array();
+  for (const auto& e : r.rejected) {
+    rejected.push_back({{"time_s", e.time_s},
+                        {"operator", e.operator_id},
+                        {"event", e.event},
+                        {"object", e.object},
+                        {"reason", e.reason}});
+  }
+  return rejected;
+}
+
+/// A task's plan with, next to each step's planned times, its executed ones; and how the
+/// execution ended.
+json plan_json(const TaskRun& t) {
+  json p = planner::to_json(t.plan);
+  p["task_seq"] = t.task.seq;
+  p["planned_at_s"] = t.planned_at_s;
+  p["attempt"] = t.attempt;
+  if (!t.repairs.empty()) p["repairs"] = t.repairs;
+  if (!t.origin.empty()) p["origin"] = t.origin;
+  std::map<std::string, const sim::ExecutionReport::Step*> done;
+  if (t.execution) {
+    for (const auto& s : t.execution->steps) done[s.id] = &s;
+  }
+  for (auto& s : p["steps"]) {
+    auto it = done.find(s["id"].get<std::string>());
+    if (it == done.end()) {
+      s["start_s"] = nullptr;
+      s["end_s"] = nullptr;
+      s["ok"] = nullptr;
+      continue;
+    }
+    s["start_s"] = it->second->outcome.start_s;
+    s["end_s"] = it->second->outcome.end_s;
+    s["ok"] = it->second->outcome.ok;
+    if (!it->second->outcome.ok) s["reason"] = it->second->outcome.reason;
+  }
+  if (t.execution) {
+    json made = json::array();
+    for (const auto& c : t.execution->composites)
+      made.push_back({{"id", c.id}, {"parts", c.parts}});
+    p["execution"] = {{"ok", t.execution->ok},
+                      {"makespan_s", t.execution->makespan_s},
+                      {"sequential_s", t.execution->sequential_s},
+                      {"failure", t.execution->failure},
+                      {"interrupted", t.execution->interrupted},
+                      {"composites", made}};
+  }
+  return p;
+}
+
+json execution_json(const RunResult& r) {
+  json objects = json::object();
+  for (const auto& o : r.objects) {
+    objects[o.id] = {{"solid", vec(o.solid)}, {"wireframe", vec(o.wireframe)}, {"state", o.state}};
+  }
+  json composites = json::array();
+  for (const auto& [id, parts] : r.composites) composites.push_back({{"id", id}, {"parts", parts}});
+  return {{"makespan_s", r.makespan_s},
+          {"sequential_s", r.sequential_s},
+          {"objects", objects},
+          {"composites", composites},
+          {"sim_time_s", r.sim_time_s}};
+}
+
+json metrics_json(const RunResult& r) {
+  json metrics = json::object();
+  for (const auto& m : r.metrics) {
+    metrics[m.name] = {{"handled", m.handled},
+                       {"mailbox_high_water", m.mailbox_high_water},
+                       {"failures", m.failures},
+                       {"restarts", m.restarts}};
+  }
+  return metrics;
+}
+
+json balance_json(const RunResult& r) {
+  const auto b = balance(r);
+  return {{"events_in", b.events_in},
+          {"events_refused", r.events_refused},
+          {"events_handled", b.events_handled},
+          {"events_rejected", b.events_rejected},
+          {"events_unaccounted", b.events_unaccounted},
+          {"tasks_deduced", b.tasks_deduced},
+          {"tasks_done", b.tasks_done},
+          {"tasks_cancelled", b.tasks_cancelled},
+          {"tasks_needing_operator", b.tasks_needing_operator},
+          {"tasks_failed", b.tasks_failed},
+          {"tasks_merged", b.tasks_merged},
+          {"tasks_stopped", b.tasks_stopped},
+          {"tasks_unaccounted", b.tasks_unaccounted},
+          {"requests_opened", b.requests_opened},
+          {"requests_open", b.requests_open}};
+}
+
+}  // namespace
+
 nlohmann::json report_json(const RunResult& r) {
-  using nlohmann::json;
-  auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
   json j;
   j["scenario"] = r.scenario;
   j["file"] = r.file;
@@ -45,111 +173,19 @@ nlohmann::json report_json(const RunResult& r) {
   j["trace_digest"] = actors::digest_hex(r.trace_digest);
   j["locations"] = json::object();
   for (const auto& l : r.locations) j["locations"][l.name] = vec(l.center.translation());
-  auto& deduced = j["deduced_tasks"] = json::array();
-  for (const auto& t : r.deduced) {
-    auto st = r.task_states.find(t.seq);
-    deduced.push_back({{"seq", t.seq},
-                       {"action", t.action},
-                       {"objects", t.objects},
-                       {"time_s", t.time_s},
-                       {"operator", t.operator_id},
-                       {"state", st == r.task_states.end() ? "unknown" : to_string(st->second)}});
-  }
+  j["deduced_tasks"] = deduced_json(r);
   auto& requests = j["requests"] = json::array();
   for (const auto& q : r.requests) requests.push_back(request_json(q));
-  auto& reloads = j["reloads"] = json::array();
-  for (const auto& l : r.reloads) {
-    reloads.push_back({{"id", l.id},
-                       {"requested_by", l.requested_by},
-                       {"requested_at_s", l.requested_at_s},
-                       {"applied", l.applied},
-                       {"from_task", l.from_task}});
-  }
+  j["reloads"] = reloads_json(r);
   j["operator_errors"] = r.operator_errors;
-  auto& rejected = j["rejected_events"] = json::array();
-  for (const auto& e : r.rejected) {
-    rejected.push_back({{"time_s", e.time_s},
-                        {"operator", e.operator_id},
-                        {"event", e.event},
-                        {"object", e.object},
-                        {"reason", e.reason}});
-  }
+  j["rejected_events"] = rejected_json(r);
   auto& plans = j["plans"] = json::array();
-  for (const auto& t : r.tasks) {
-    json p = planner::to_json(t.plan);
-    p["task_seq"] = t.task.seq;
-    p["planned_at_s"] = t.planned_at_s;
-    p["attempt"] = t.attempt;
-    if (!t.repairs.empty()) p["repairs"] = t.repairs;
-    if (!t.origin.empty()) p["origin"] = t.origin;
-    // The executed times of each step, next to the plan's.
-    std::map<std::string, const sim::ExecutionReport::Step*> done;
-    if (t.execution) {
-      for (const auto& s : t.execution->steps) done[s.id] = &s;
-    }
-    for (auto& s : p["steps"]) {
-      auto it = done.find(s["id"].get<std::string>());
-      if (it == done.end()) {
-        s["start_s"] = nullptr;
-        s["end_s"] = nullptr;
-        s["ok"] = nullptr;
-        continue;
-      }
-      s["start_s"] = it->second->outcome.start_s;
-      s["end_s"] = it->second->outcome.end_s;
-      s["ok"] = it->second->outcome.ok;
-      if (!it->second->outcome.ok) s["reason"] = it->second->outcome.reason;
-    }
-    if (t.execution) {
-      json made = json::array();
-      for (const auto& c : t.execution->composites)
-        made.push_back({{"id", c.id}, {"parts", c.parts}});
-      p["execution"] = {{"ok", t.execution->ok},
-                        {"makespan_s", t.execution->makespan_s},
-                        {"sequential_s", t.execution->sequential_s},
-                        {"failure", t.execution->failure},
-                        {"interrupted", t.execution->interrupted},
-                        {"composites", made}};
-    }
-    plans.push_back(std::move(p));
-  }
-  json objects = json::object();
-  for (const auto& o : r.objects) {
-    objects[o.id] = {{"solid", vec(o.solid)}, {"wireframe", vec(o.wireframe)}, {"state", o.state}};
-  }
-  json composites = json::array();
-  for (const auto& [id, parts] : r.composites) composites.push_back({{"id", id}, {"parts", parts}});
-  j["execution"] = {{"makespan_s", r.makespan_s},
-                    {"sequential_s", r.sequential_s},
-                    {"objects", objects},
-                    {"composites", composites},
-                    {"sim_time_s", r.sim_time_s}};
-  json metrics = json::object();
-  for (const auto& m : r.metrics) {
-    metrics[m.name] = {{"handled", m.handled},
-                       {"mailbox_high_water", m.mailbox_high_water},
-                       {"failures", m.failures},
-                       {"restarts", m.restarts}};
-  }
-  j["metrics"] = metrics;
+  for (const auto& t : r.tasks) plans.push_back(plan_json(t));
+  j["execution"] = execution_json(r);
+  j["metrics"] = metrics_json(r);
   j["events_sent"] = r.events_sent;
   j["stopped"] = r.stopped;
-  const auto b = balance(r);
-  j["balance"] = {{"events_in", b.events_in},
-                  {"events_refused", r.events_refused},
-                  {"events_handled", b.events_handled},
-                  {"events_rejected", b.events_rejected},
-                  {"events_unaccounted", b.events_unaccounted},
-                  {"tasks_deduced", b.tasks_deduced},
-                  {"tasks_done", b.tasks_done},
-                  {"tasks_cancelled", b.tasks_cancelled},
-                  {"tasks_needing_operator", b.tasks_needing_operator},
-                  {"tasks_failed", b.tasks_failed},
-                  {"tasks_merged", b.tasks_merged},
-                  {"tasks_stopped", b.tasks_stopped},
-                  {"tasks_unaccounted", b.tasks_unaccounted},
-                  {"requests_opened", b.requests_opened},
-                  {"requests_open", b.requests_open}};
+  j["balance"] = balance_json(r);
   j["wall_s"] = r.wall_s;
   return j;
 }
@@ -169,118 +205,146 @@ nlohmann::json end_message(const RunResult& r) {
           {"operator_errors", r.operator_errors}};
 }
 
-std::string summary_text(const RunResult& r) {
-  std::string out;
-  auto line = [&](const std::string& s) { out += s + "\n"; };
-  line(fmt::format("scenario {} (seed {}, {} runtime{})", r.scenario, r.seed, r.runtime,
-                   r.runtime == "threads" ? fmt::format(", {} threads", r.threads) : ""));
-  if (!r.remote_robots.empty()) {
-    line(fmt::format("robots {} driven by their drivers over {}", fmt::join(r.remote_robots, ", "),
-                     r.drivers_over == "dds" ? "DDS" : "memory"));
-  }
-  line("");
-  line("Deduced:");
-  if (r.deduced.empty()) line("  nothing");
+namespace {
+
+void line(std::string& out, const std::string& s) { out += s + "\n"; }
+
+void summary_deduced(std::string& out, const RunResult& r) {
+  line(out, "Deduced:");
+  if (r.deduced.empty()) line(out, "  nothing");
   for (const auto& t : r.deduced) {
-    line(fmt::format("  t={:>6.1f}s  task {}  {} of {}", t.time_s, t.seq, t.action,
-                     fmt::join(t.objects, ", ")));
+    line(out, fmt::format("  t={:>6.1f}s  task {}  {} of {}", t.time_s, t.seq, t.action,
+                          fmt::join(t.objects, ", ")));
   }
   if (!r.rejected.empty()) {
-    line("Rejected operator events:");
+    line(out, "Rejected operator events:");
     for (const auto& e : r.rejected) {
-      line(fmt::format("  t={:>6.1f}s  {} {} of {}: {}", e.time_s, e.operator_id, e.event, e.object,
-                       e.reason));
+      line(out, fmt::format("  t={:>6.1f}s  {} {} of {}: {}", e.time_s, e.operator_id, e.event,
+                            e.object, e.reason));
     }
   }
-  for (const auto& t : r.tasks) {
-    line("");
-    line(fmt::format("Task {} {}: {}{}", t.task.seq, t.plan.action,
-                     planner::to_string(t.plan.status),
-                     t.origin.empty() ? "" : " (" + t.origin + ")"));
-    if (t.attempt > 1)
-      line(fmt::format("  attempt {}{}", t.attempt,
-                       t.repairs.empty() ? "" : ", after: " + t.repairs));
-    if (t.plan.status == planner::Plan::Status::kPlanned) {
-      std::string tree = planner::tree_text(t.plan.tree);
-      for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size();
-           p += 3) {
-        tree.insert(p + 1, "  ");
-      }
-      out += "  " + tree;
-      if (!t.plan.alternatives.empty()) {
-        line(fmt::format("  estimated makespan {:.1f} s; {} alternative(s), the next at {:.1f} s",
-                         t.plan.makespan_s, t.plan.alternatives.size(),
-                         t.plan.alternatives.front().makespan_s));
-      }
-    } else if (t.plan.user_request) {
-      const auto& u = *t.plan.user_request;
-      line(fmt::format("  NEEDS THE OPERATOR: {} ({} in {}, level {})", u.message, u.constraint,
-                       u.pattern, u.level));
-    } else {
-      line("  " + t.plan.failure);
+}
+
+/// A task's plan: its tree, or what it needs of the operator, or why there is none.
+void summary_plan(std::string& out, const TaskRun& t) {
+  if (t.plan.status == planner::Plan::Status::kPlanned) {
+    std::string tree = planner::tree_text(t.plan.tree);
+    for (std::size_t p = 0; (p = tree.find('\n', p)) != std::string::npos && p + 1 < tree.size();
+         p += 3) {
+      tree.insert(p + 1, "  ");
     }
-    if (t.execution) {
-      line(fmt::format("  executed: {}, makespan {:.2f} s (steps one after another: {:.2f} s)",
-                       t.execution->ok ? "ok" : "FAILED: " + t.execution->failure,
-                       t.execution->makespan_s, t.execution->sequential_s));
-      std::map<std::string, std::vector<const sim::ExecutionReport::Step*>> by_robot;
-      for (const auto& s : t.execution->steps) by_robot[s.robot].push_back(&s);
-      for (auto& [robot, steps] : by_robot) {
-        std::sort(steps.begin(), steps.end(),
-                  [](auto* a, auto* b) { return a->outcome.start_s < b->outcome.start_s; });
-        std::string tl;
-        for (const auto* s : steps) {
-          tl += fmt::format(" {}[{:.1f}-{:.1f}]{}", s->primitive, s->outcome.start_s,
-                            s->outcome.end_s, s->outcome.ok ? "" : "!");
-        }
-        line(fmt::format("    {:<8}{}", robot, tl));
-      }
+    out += "  " + tree;
+    if (!t.plan.alternatives.empty()) {
+      line(out,
+           fmt::format("  estimated makespan {:.1f} s; {} alternative(s), the next at {:.1f} s",
+                       t.plan.makespan_s, t.plan.alternatives.size(),
+                       t.plan.alternatives.front().makespan_s));
     }
+  } else if (t.plan.user_request) {
+    const auto& u = *t.plan.user_request;
+    line(out, fmt::format("  NEEDS THE OPERATOR: {} ({} in {}, level {})", u.message, u.constraint,
+                          u.pattern, u.level));
+  } else {
+    line(out, "  " + t.plan.failure);
   }
+}
+
+/// A task's execution: how it ended, and each robot's steps on a line in time order.
+void summary_execution(std::string& out, const sim::ExecutionReport& e) {
+  line(out, fmt::format("  executed: {}, makespan {:.2f} s (steps one after another: {:.2f} s)",
+                        e.ok ? "ok" : "FAILED: " + e.failure, e.makespan_s, e.sequential_s));
+  std::map<std::string, std::vector<const sim::ExecutionReport::Step*>> by_robot;
+  for (const auto& s : e.steps) by_robot[s.robot].push_back(&s);
+  for (auto& [robot, steps] : by_robot) {
+    std::sort(steps.begin(), steps.end(),
+              [](auto* a, auto* b) { return a->outcome.start_s < b->outcome.start_s; });
+    std::string tl;
+    for (const auto* s : steps) {
+      tl += fmt::format(" {}[{:.1f}-{:.1f}]{}", s->primitive, s->outcome.start_s, s->outcome.end_s,
+                        s->outcome.ok ? "" : "!");
+    }
+    line(out, fmt::format("    {:<8}{}", robot, tl));
+  }
+}
+
+void summary_requests(std::string& out, const RunResult& r) {
   if (!r.requests.empty()) {
-    line("");
-    line("Operator requests:");
+    line(out, "");
+    line(out, "Operator requests:");
     for (const auto& q : r.requests) {
-      line(fmt::format("  {} task {} {} at t={:.1f}s: {}", q.id, q.task, to_string(q.kind),
-                       q.opened_at_s, q.message));
-      line(q.open ? fmt::format("      OPEN; it accepts: {}", fmt::join(q.accepts, ", "))
-                  : fmt::format("      closed at t={:.1f}s: {}", q.closed_at_s, q.closed_by));
+      line(out, fmt::format("  {} task {} {} at t={:.1f}s: {}", q.id, q.task, to_string(q.kind),
+                            q.opened_at_s, q.message));
+      line(out, q.open ? fmt::format("      OPEN; it accepts: {}", fmt::join(q.accepts, ", "))
+                       : fmt::format("      closed at t={:.1f}s: {}", q.closed_at_s, q.closed_by));
     }
   }
   for (const auto& l : r.reloads) {
-    line(fmt::format("Reload {} by {} at t={:.1f}s: {}", l.id, l.requested_by, l.requested_at_s,
+    line(out,
+         fmt::format("Reload {} by {} at t={:.1f}s: {}", l.id, l.requested_by, l.requested_at_s,
                      !l.applied    ? std::string("not yet in force")
                      : l.from_task ? fmt::format("in force from task {} on", l.from_task)
                                    : std::string("in force (no task planned since)")));
   }
-  line("");
-  line("Final state:");
+}
+
+/// The final state, the balance and the time taken.
+void summary_end(std::string& out, const RunResult& r) {
+  line(out, "");
+  line(out, "Final state:");
   for (const auto& o : r.objects) {
-    line(fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(), o.solid.y(),
-                     o.solid.z(), o.state));
+    line(out, fmt::format("  {:<28} solid [{:.3f}, {:.3f}, {:.3f}]  {}", o.id, o.solid.x(),
+                          o.solid.y(), o.solid.z(), o.state));
   }
   const auto b = balance(r);
-  line(fmt::format(
-      "Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} done, {} "
-      "cancelled, {} wait for the operator, {} failed to plan{}, {} unaccounted.",
-      b.events_in,
-      r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
-      b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_done,
-      b.tasks_cancelled, b.tasks_needing_operator, b.tasks_failed,
-      (b.tasks_merged ? fmt::format(", {} merged into other tasks", b.tasks_merged) : "") +
-          (r.stopped
-               ? fmt::format(", {} stopped unfinished (the session was stopped)", b.tasks_stopped)
-               : ""),
-      b.tasks_unaccounted));
+  line(out,
+       fmt::format(
+           "Events: {} taken{}: {} handled, {} rejected, {} unaccounted. Tasks: {} deduced: {} "
+           "done, {} cancelled, {} wait for the operator, {} failed to plan{}, {} unaccounted.",
+           b.events_in,
+           r.events_refused ? fmt::format(" ({} refused, mailbox full)", r.events_refused) : "",
+           b.events_handled, b.events_rejected, b.events_unaccounted, b.tasks_deduced, b.tasks_done,
+           b.tasks_cancelled, b.tasks_needing_operator, b.tasks_failed,
+           (b.tasks_merged ? fmt::format(", {} merged into other tasks", b.tasks_merged) : "") +
+               (r.stopped ? fmt::format(", {} stopped unfinished (the session was stopped)",
+                                        b.tasks_stopped)
+                          : ""),
+           b.tasks_unaccounted));
   if (b.requests_opened) {
-    line(fmt::format("Operator requests: {} opened, {} still open.", b.requests_opened,
-                     b.requests_open));
+    line(out, fmt::format("Operator requests: {} opened, {} still open.", b.requests_opened,
+                          b.requests_open));
   }
-  line(
-      fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one after "
-                  "another: {:.1f} s).",
-                  r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
-  for (const auto& f : r.files_written) line("wrote " + f);
+  line(out, fmt::format("Simulated {:.1f} s in {:.2f} s of wall time; robots busy {:.1f} s (one "
+                        "after another: {:.1f} s).",
+                        r.sim_time_s, r.wall_s, r.makespan_s, r.sequential_s));
+  for (const auto& f : r.files_written) line(out, "wrote " + f);
+}
+
+}  // namespace
+
+std::string summary_text(const RunResult& r) {
+  std::string out;
+  line(out, fmt::format("scenario {} (seed {}, {} runtime{})", r.scenario, r.seed, r.runtime,
+                        r.runtime == "threads" ? fmt::format(", {} threads", r.threads) : ""));
+  if (!r.remote_robots.empty()) {
+    line(out,
+         fmt::format("robots {} driven by their drivers over {}", fmt::join(r.remote_robots, ", "),
+                     r.drivers_over == "dds" ? "DDS" : "memory"));
+  }
+  line(out, "");
+  summary_deduced(out, r);
+  for (const auto& t : r.tasks) {
+    line(out, "");
+    line(out, fmt::format("Task {} {}: {}{}", t.task.seq, t.plan.action,
+                          planner::to_string(t.plan.status),
+                          t.origin.empty() ? "" : " (" + t.origin + ")"));
+    if (t.attempt > 1)
+      line(out, fmt::format("  attempt {}{}", t.attempt,
+                            t.repairs.empty() ? "" : ", after: " + t.repairs));
+    summary_plan(out, t);
+    if (t.execution) summary_execution(out, *t.execution);
+  }
+  summary_requests(out, r);
+  summary_end(out, r);
   return out;
 }
 
