@@ -5,6 +5,11 @@ add_library(mrs_planner
   src/planner_actors.cpp
   src/projection.cpp
   src/solver.cpp
+  src/engine.cpp
+  src/first_answer.cpp
+  src/branch_and_bound.cpp
+  src/plan_steps.cpp
+  src/put_downs.cpp
   src/causal.cpp
   src/validate.cpp
   src/arms.cpp
