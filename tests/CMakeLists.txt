@@ -28,6 +28,7 @@ add_executable(mrs_tests
   planner/search_test.cpp
   planner/plan_validation_test.cpp
   planner/arms_order_test.cpp
+  planner/strategies_test.cpp
   dds/wire_test.cpp
   dds/remote_session_test.cpp
   dds/driver_test.cpp
