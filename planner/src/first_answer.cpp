@@ -32,7 +32,7 @@ struct Run {
 
 using Outcome = std::variant<PlanNode, UserRequest>;
 
-/// A constraint check fails this often in one frame before the frame gives up.
+/// The constraint checks one frame makes before it gives up.
 constexpr int kMaxChecks = 20000;
 
 /// One pattern being planned: its variables' values and candidates, its constraints checked in
@@ -94,7 +94,9 @@ class Frame {
     }
     const auto& c = p_.constraints[ci_];
     if (++checks_ > kMaxChecks) {
-      out_ = request(c, {}, "", "the search checked 20000 constraints without a plan");
+      out_ = request(
+          c, {}, "",
+          "the search checked " + std::to_string(kMaxChecks) + " constraints without a plan");
       return;
     }
     Args args;
