@@ -47,27 +47,40 @@ struct BruteForce {
   std::set<std::string> uncovered;  // frame keys a plan had that the enumeration did not pin
 };
 
-/// Fixes every choice of the weld of `a` and `b` in turn.
-BruteForce brute_force(const Cell& cell, const Assembly& as, const Projection& world,
-                       const TaskView& task) {
-  const auto& model = world.model();
-  struct Pick {
-    std::string robot, tool;
-  };
-  std::vector<Pick> picks;  // every robot with every tool it has
+struct Pick {
+  std::string robot, tool;
+};
+
+/// Every robot with every tool it has.
+std::vector<Pick> picks_of(const core::WorkcellModel& model) {
+  std::vector<Pick> picks;
   for (const auto& r : model.robots) {
     for (const auto& t : r.tools) picks.push_back({r.id, t.name});
   }
-  const auto grips = [&](const std::string& object) {
-    std::vector<std::string> out;
-    for (const auto& o : model.objects) {
-      if (o.id != object) continue;
-      for (const auto& g : o.grip_points) out.push_back(g.name);
-    }
-    return out;
-  };
-  // An obstacle in the way of either part at its wireframe: where it could go (each parking
-  // place, resting on its floor) and how it is gripped.
+  return picks;
+}
+
+/// The grip points of `object`.
+std::vector<std::string> grips(const core::WorkcellModel& model, const std::string& object) {
+  std::vector<std::string> out;
+  for (const auto& o : model.objects) {
+    if (o.id != object) continue;
+    for (const auto& g : o.grip_points) out.push_back(g.name);
+  }
+  return out;
+}
+
+/// How an obstacle in the way is cleared: by whom, gripped where, parked where.
+struct Clear {
+  Pick pick;
+  std::string grip, place;
+};
+
+/// An obstacle in the way of either part at its wireframe: where it could go (each parking
+/// place, resting on its floor) and how it is gripped. One empty clear when nothing is in the way.
+std::vector<Clear> clears_of(const Assembly& as, const Projection& world,
+                             const std::vector<Pick>& picks) {
+  const auto& model = world.model();
   std::vector<int> blockers;
   for (const auto& part : {as.a, as.b}) {
     const int o = world.object_index(part);
@@ -75,36 +88,42 @@ BruteForce brute_force(const Cell& cell, const Assembly& as, const Projection& w
       if (std::find(blockers.begin(), blockers.end(), x) == blockers.end()) blockers.push_back(x);
     }
   }
-  struct Clear {
-    Pick pick;
-    std::string grip, place;
-  };
   std::vector<Clear> clears;
   if (blockers.empty()) {
     clears.push_back({});  // nothing to clear: no pins for it
-  } else {
-    EXPECT_EQ(blockers.size(), 1U) << "the brute force clears one obstacle";
-    const auto& ob = world.object(blockers.front());
-    const double half = (ob.pose.linear().cwiseAbs() * ob.spec->size_m).z() / 2;
-    for (const auto& loc : model.locations) {
-      if (loc.kind != "parking") continue;
-      Pose p = ob.pose;
-      p.translation() = loc.center.translation();
-      p.translation().z() = loc.center.translation().z() - loc.size_m.z() / 2 + half;
-      for (const auto& pick : picks) {
-        for (const auto& g : grips(ob.spec->id)) clears.push_back({pick, g, Value(p).to_string()});
-      }
+    return clears;
+  }
+  EXPECT_EQ(blockers.size(), 1U) << "the brute force clears one obstacle";
+  const auto& ob = world.object(blockers.front());
+  const double half = (ob.pose.linear().cwiseAbs() * ob.spec->size_m).z() / 2;
+  for (const auto& loc : model.locations) {
+    if (loc.kind != "parking") continue;
+    Pose p = ob.pose;
+    p.translation() = loc.center.translation();
+    p.translation().z() = loc.center.translation().z() - loc.size_m.z() / 2 + half;
+    for (const auto& pick : picks) {
+      for (const auto& g : grips(model, ob.spec->id))
+        clears.push_back({pick, g, Value(p).to_string()});
     }
   }
+  return clears;
+}
+
+/// Fixes every choice of the weld of `a` and `b` in turn.
+BruteForce brute_force(const Cell& cell, const Assembly& as, const Projection& world,
+                       const TaskView& task) {
+  const auto& model = world.model();
+  const std::vector<Pick> picks = picks_of(model);
+  const std::vector<Clear> clears = clears_of(as, world, picks);
   BruteForce out;
   SolverOptions options;
   options.backtrack = false;  // the thesis's search, every choice fixed
   options.alternatives = 0;
   for (const auto& torch : picks) {
     for (const auto& p1 : picks) {
-      for (const auto& g1 : grips(as.a)) {
+      for (const auto& g1 : grips(model, as.a)) {
         for (const auto& p2 : picks) {
-          for (const auto& g2 : grips(as.b)) {
+          for (const auto& g2 : grips(model, as.b)) {
             for (const auto& clear : clears) {
               Pins pins;
               pins[kRoot] = {{"?agent", torch.robot}, {"?end_effector", torch.tool}};
