@@ -4,7 +4,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <variant>
+#include <optional>
+#include <set>
 
 #include "arms.hpp"
 #include "branch_and_bound.hpp"
