@@ -90,6 +90,7 @@ add_executable(mrs_concurrency_tests
   actors/stress_test.cpp
   deduction/pipeline_stress_test.cpp
   deduction/parallel_reachability_test.cpp)
+target_include_directories(mrs_concurrency_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_concurrency_tests PRIVATE mrs::actors mrs::deduction spdlog::spdlog
   GTest::gtest_main mrs::build_flags)
 target_compile_definitions(mrs_concurrency_tests PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
