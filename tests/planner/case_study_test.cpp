@@ -8,7 +8,7 @@
 #include <set>
 
 #include "mrs/planner/plan_json.hpp"
-#include "planner/case_study.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::planner {
 namespace {

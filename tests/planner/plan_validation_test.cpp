@@ -18,7 +18,7 @@
 #include "mrs/planner/solver.hpp"
 #include "mrs/planner/validate.hpp"
 #include "mrs/sim/kinematics_cache.hpp"
-#include "planner/case_study.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::planner {
 namespace {

@@ -7,36 +7,14 @@
 
 #include "mrs/actors/deterministic_runtime.hpp"
 #include "mrs/planner/plan_json.hpp"
-#include "planner/case_study.hpp"
+#include "support/case_study.hpp"
+#include "support/collector.hpp"
 
 namespace mrs::planner {
 namespace {
 
 using namespace std::chrono_literals;
 using testing::CaseStudy;
-
-struct Outcome {
-  std::vector<PlanReady> ready;
-  std::vector<PatternUse> log;
-};
-struct AskLog {
-  actors::Address<ControllerProtocol> controller;
-};
-using ProbeProtocol = std::variant<PlanReady, AskLog>;
-class Probe : public actors::Actor<ProbeProtocol> {
- public:
-  explicit Probe(std::shared_ptr<Outcome> out) : out_(std::move(out)) {}
-  void on(PlanReady r) { out_->ready.push_back(std::move(r)); }
-  void on(AskLog a) {
-    request(a.controller, GetUsageLog{}, actors::Duration{1s},
-            [out = out_](actors::Reply<std::vector<PatternUse>> r) {
-              if (r) out->log = *r;
-            });
-  }
-
- private:
-  std::shared_ptr<Outcome> out_;
-};
 
 core::TaskDescription task(std::uint64_t seq, std::string action,
                            std::vector<std::string> objects) {
@@ -59,25 +37,26 @@ TEST(PlannerActorsTest, TheWeldPlanIsTheSameUnderEverySeed) {
           .dump();
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     actors::DeterministicRuntime rt(seed);
-    auto out = std::make_shared<Outcome>();
-    auto probe = rt.spawn<Probe>({.name = "probe"}, out);
+    auto [probe, out] = testing::collect<PlanReady>(rt, "probe");
     auto p = spawn_planner(rt, cs.scenario.patterns, *cs.kinematics, {}, probe);
     p.controller.send(
         PlanTask{task(1, "Weld_Metal_Part", {"metal_part_1", "metal_part_2"}), world});
     rt.run_until_idle();
-    ASSERT_EQ(out->ready.size(), 1u);
-    auto plan = out->ready[0].plan;
+    ASSERT_EQ(out->of<PlanReady>().size(), 1u);
+    auto plan = out->of<PlanReady>()[0].plan;
     EXPECT_EQ(plan.task_seq, 1u);
     plan.task_seq = 0;
     EXPECT_EQ(to_json(plan).dump(), expected) << "seed " << seed;
 
-    probe.send(AskLog{p.controller});
+    const auto asked = testing::ask(rt, p.controller, GetUsageLog{}, actors::Duration{1s});
     rt.run_until_idle();
-    ASSERT_EQ(out->log.size(), 4u);
-    EXPECT_EQ(out->log[0].pattern, "weld_objects");
-    EXPECT_EQ(out->log[0].operator_id, "operator_1");
-    EXPECT_EQ(out->log[2].pattern, "move_object");
-    EXPECT_EQ(out->log[2].level, 3);
+    ASSERT_TRUE(asked->has_value());
+    const auto& log = **asked;
+    ASSERT_EQ(log.size(), 4u);
+    EXPECT_EQ(log[0].pattern, "weld_objects");
+    EXPECT_EQ(log[0].operator_id, "operator_1");
+    EXPECT_EQ(log[2].pattern, "move_object");
+    EXPECT_EQ(log[2].level, 3);
   }
 }
 
@@ -85,8 +64,7 @@ TEST(PlannerActorsTest, TheControllerRejectsWhatCannotBePlannedWithAReason) {
   const auto cs = CaseStudy::load();
   const auto world = cs.model_at(4.0);
   actors::DeterministicRuntime rt(3);
-  auto out = std::make_shared<Outcome>();
-  auto probe = rt.spawn<Probe>({.name = "probe"}, out);
+  auto [probe, out] = testing::collect<PlanReady>(rt, "probe");
   auto p = spawn_planner(rt, cs.scenario.patterns, *cs.kinematics, {}, probe);
   p.controller.send(PlanTask{task(1, "Paint_Part", {"metal_part_1"}), world});
   p.controller.send(PlanTask{task(2, "Move_Metal_Part", {"metal_part_9"}), world});
@@ -94,9 +72,9 @@ TEST(PlannerActorsTest, TheControllerRejectsWhatCannotBePlannedWithAReason) {
   rt.run_until_idle();
   // Which objects a plan may be made for is the session's policy's to say (PolicyTest), not
   // the controller's.
-  ASSERT_EQ(out->ready.size(), 3u);
+  ASSERT_EQ(out->of<PlanReady>().size(), 3u);
   std::map<std::uint64_t, Plan> by_seq;
-  for (auto& r : out->ready) by_seq[r.task.seq] = r.plan;
+  for (auto& r : out->of<PlanReady>()) by_seq[r.task.seq] = r.plan;
   EXPECT_EQ(by_seq[1].status, Plan::Status::kFailed);
   EXPECT_EQ(by_seq[1].failure, "no action pattern plans Paint_Part");
   EXPECT_EQ(by_seq[2].failure, "the workcell has no object 'metal_part_9'");

@@ -18,7 +18,7 @@
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/planner/solver.hpp"
 #include "mrs/sim/kinematics_cache.hpp"
-#include "planner/case_study.hpp"
+#include "support/case_study.hpp"
 #include "planner/generated_cells.hpp"
 
 namespace mrs::planner {

@@ -28,7 +28,7 @@
 #include "../../planner/src/first_answer.hpp"
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/planner/solver.hpp"
-#include "planner/case_study.hpp"
+#include "support/case_study.hpp"
 #include "planner/generated_cells.hpp"
 
 namespace mrs::planner {

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -75,6 +76,37 @@ Collecting<Ms...> collect(actors::Runtime& rt, std::string name = "collector",
   options.name = std::move(name);
   auto address = rt.spawn<Collector<Ms...>>(std::move(options), inbox);
   return {std::move(address), std::move(inbox)};
+}
+
+/// Asks `to` the request `msg` from an actor of its own (named "asker") and keeps the answer:
+/// for a test that needs a reply where no actor of its own asks. Returns the answer's holder,
+/// filled when the reply is delivered (empty after an error or a timeout of `timeout`).
+template <typename P, typename M>
+std::shared_ptr<std::optional<typename M::Reply>> ask(actors::Runtime& rt,
+                                                      const actors::Address<P>& to, M msg,
+                                                      actors::Duration timeout) {
+  using R = typename M::Reply;
+  struct Nothing {};
+  class Asker : public actors::Actor<std::variant<Nothing>> {
+   public:
+    Asker(actors::Address<P> t, M m, actors::Duration d, std::shared_ptr<std::optional<R>> o)
+        : to_(std::move(t)), msg_(std::move(m)), timeout_(d), out_(std::move(o)) {}
+    void on_start() override {
+      this->request(to_, msg_, timeout_, [out = out_](actors::Reply<R> r) {
+        if (r) *out = std::move(*r);
+      });
+    }
+    void on(Nothing) {}
+
+   private:
+    actors::Address<P> to_;
+    M msg_;
+    actors::Duration timeout_;
+    std::shared_ptr<std::optional<R>> out_;
+  };
+  auto out = std::make_shared<std::optional<R>>();
+  (void)rt.spawn<Asker>({.name = "asker"}, to, std::move(msg), timeout, out);
+  return out;
 }
 
 }  // namespace mrs::testing
