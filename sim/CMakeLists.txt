@@ -5,6 +5,7 @@ add_library(mrs_sim
   src/kinematics_cache.cpp
   src/robot_model.cpp
   src/time_gate.cpp
+  src/weld.cpp
   src/workcell.cpp
   src/world_model.cpp
   src/world_snapshot.cpp)
