@@ -101,6 +101,17 @@ int dry_run(const mrs::config::Scenario& scenario, mrs::session::RunOptions o) {
   return failed == 0 ? 0 : kExitFailed;
 }
 
+/// The options of planning and approval, which `run` and `serve` share.
+template <typename Args>
+void set_planning(const Args& a, mrs::session::RunOptions& o) {
+  o.solver.alternatives = a.alternatives;
+  o.solver.max_nodes = a.plan_budget;
+  o.solver.max_seconds = a.plan_seconds;
+  o.solver.check_arms = !a.no_arm_check;
+  o.approval = a.approve;
+  o.max_attempts = a.max_attempts;
+}
+
 int run(const RunArgs& a) {
   auto scenario = load(a.scenario);
   if (!scenario) return kExitBadInput;
@@ -111,12 +122,7 @@ int run(const RunArgs& a) {
   o.realtime = a.realtime;
   o.trace_file = a.trace;
   o.dot_dir = a.dot;
-  o.solver.alternatives = a.alternatives;
-  o.solver.max_nodes = a.plan_budget;
-  o.solver.max_seconds = a.plan_seconds;
-  o.solver.check_arms = !a.no_arm_check;
-  o.approval = a.approve;
-  o.max_attempts = a.max_attempts;
+  set_planning(a, o);
   for (const auto& [actor, n] : a.crashes) o.crashes.push_back({actor, n});
   if (auto why = connect_drivers(a.robots, *scenario, o); !why.empty()) {
     std::cerr << "mrs run: " << why << "\n";
@@ -186,12 +192,7 @@ int serve(const ServeArgs& a) {
   o.threads = a.threads;
   o.realtime = !a.unpaced;
   o.speed = a.speed;
-  o.solver.alternatives = a.alternatives;
-  o.solver.max_nodes = a.plan_budget;
-  o.solver.max_seconds = a.plan_seconds;
-  o.solver.check_arms = !a.no_arm_check;
-  o.approval = a.approve;
-  o.max_attempts = a.max_attempts;
+  set_planning(a, o);
   o.live = &srv;
   o.stop = so.stop;
   o.world = world;

@@ -37,42 +37,40 @@ using nlohmann::json;
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+/// A JSON array of `f(x)` for each `x` of `range`.
+template <typename Range, typename F>
+json array_of(const Range& range, F&& f) {
+  json out = json::array();
+  for (const auto& x : range) out.push_back(f(x));
+  return out;
+}
+
 json deduced_json(const RunResult& r) {
-  json deduced = json::array();
-  for (const auto& t : r.deduced) {
+  return array_of(r.deduced, [&](const core::TaskDescription& t) {
     auto st = r.task_states.find(t.seq);
-    deduced.push_back({{"seq", t.seq},
-                       {"action", t.action},
-                       {"objects", t.objects},
-                       {"time_s", t.time_s},
-                       {"operator", t.operator_id},
-                       {"state", st == r.task_states.end() ? "unknown" : to_string(st->second)}});
-  }
-  return deduced;
+    return json{{"seq", t.seq},
+                {"action", t.action},
+                {"objects", t.objects},
+                {"time_s", t.time_s},
+                {"operator", t.operator_id},
+                {"state", st == r.task_states.end() ? "unknown" : to_string(st->second)}};
+  });
 }
 
-json reloads_json(const RunResult& r) {
-  json reloads = json::array();
-  for (const auto& l : r.reloads) {
-    reloads.push_back({{"id", l.id},
-                       {"requested_by", l.requested_by},
-                       {"requested_at_s", l.requested_at_s},
-                       {"applied", l.applied},
-                       {"from_task", l.from_task}});
-  }
-  return reloads;
+json reload_json(const Reload& l) {
+  return {{"id", l.id},
+          {"requested_by", l.requested_by},
+          {"requested_at_s", l.requested_at_s},
+          {"applied", l.applied},
+          {"from_task", l.from_task}};
 }
 
-json rejected_json(const RunResult& r) {
-  json rejected = json::array();
-  for (const auto& e : r.rejected) {
-    rejected.push_back({{"time_s", e.time_s},
-                        {"operator", e.operator_id},
-                        {"event", e.event},
-                        {"object", e.object},
-                        {"reason", e.reason}});
-  }
-  return rejected;
+json rejected_json(const core::RejectedEvent& e) {
+  return {{"time_s", e.time_s},
+          {"operator", e.operator_id},
+          {"event", e.event},
+          {"object", e.object},
+          {"reason", e.reason}};
 }
 
 /// A task's plan with, next to each step's planned times, its executed ones; and how the
@@ -140,23 +138,29 @@ json metrics_json(const RunResult& r) {
   return metrics;
 }
 
+/// How the tasks ended, into `j` (the report's balance and the end message share them).
+void put_task_ends(json& j, const Balance& b) {
+  j["tasks_done"] = b.tasks_done;
+  j["tasks_cancelled"] = b.tasks_cancelled;
+  j["tasks_needing_operator"] = b.tasks_needing_operator;
+  j["tasks_failed"] = b.tasks_failed;
+  j["tasks_merged"] = b.tasks_merged;
+  j["tasks_stopped"] = b.tasks_stopped;
+}
+
 json balance_json(const RunResult& r) {
   const auto b = balance(r);
-  return {{"events_in", b.events_in},
-          {"events_refused", r.events_refused},
-          {"events_handled", b.events_handled},
-          {"events_rejected", b.events_rejected},
-          {"events_unaccounted", b.events_unaccounted},
-          {"tasks_deduced", b.tasks_deduced},
-          {"tasks_done", b.tasks_done},
-          {"tasks_cancelled", b.tasks_cancelled},
-          {"tasks_needing_operator", b.tasks_needing_operator},
-          {"tasks_failed", b.tasks_failed},
-          {"tasks_merged", b.tasks_merged},
-          {"tasks_stopped", b.tasks_stopped},
-          {"tasks_unaccounted", b.tasks_unaccounted},
-          {"requests_opened", b.requests_opened},
-          {"requests_open", b.requests_open}};
+  json j = {{"events_in", b.events_in},
+            {"events_refused", r.events_refused},
+            {"events_handled", b.events_handled},
+            {"events_rejected", b.events_rejected},
+            {"events_unaccounted", b.events_unaccounted},
+            {"tasks_deduced", b.tasks_deduced}};
+  put_task_ends(j, b);
+  j["tasks_unaccounted"] = b.tasks_unaccounted;
+  j["requests_opened"] = b.requests_opened;
+  j["requests_open"] = b.requests_open;
+  return j;
 }
 
 }  // namespace
@@ -174,13 +178,11 @@ nlohmann::json report_json(const RunResult& r) {
   j["locations"] = json::object();
   for (const auto& l : r.locations) j["locations"][l.name] = vec(l.center.translation());
   j["deduced_tasks"] = deduced_json(r);
-  auto& requests = j["requests"] = json::array();
-  for (const auto& q : r.requests) requests.push_back(request_json(q));
-  j["reloads"] = reloads_json(r);
+  j["requests"] = array_of(r.requests, request_json);
+  j["reloads"] = array_of(r.reloads, reload_json);
   j["operator_errors"] = r.operator_errors;
-  j["rejected_events"] = rejected_json(r);
-  auto& plans = j["plans"] = json::array();
-  for (const auto& t : r.tasks) plans.push_back(plan_json(t));
+  j["rejected_events"] = array_of(r.rejected, rejected_json);
+  j["plans"] = array_of(r.tasks, plan_json);
   j["execution"] = execution_json(r);
   j["metrics"] = metrics_json(r);
   j["events_sent"] = r.events_sent;
@@ -192,17 +194,12 @@ nlohmann::json report_json(const RunResult& r) {
 
 nlohmann::json end_message(const RunResult& r) {
   const auto b = balance(r);
-  return {{"type", "end"},
-          {"exit_code", exit_code(r)},
-          {"tasks_done", b.tasks_done},
-          {"tasks_cancelled", b.tasks_cancelled},
-          {"tasks_needing_operator", b.tasks_needing_operator},
-          {"tasks_failed", b.tasks_failed},
-          {"tasks_merged", b.tasks_merged},
-          {"tasks_stopped", b.tasks_stopped},
-          {"stopped", r.stopped},
-          {"requests_open", b.requests_open},
-          {"operator_errors", r.operator_errors}};
+  json j = {{"type", "end"}, {"exit_code", exit_code(r)}};
+  put_task_ends(j, b);
+  j["stopped"] = r.stopped;
+  j["requests_open"] = b.requests_open;
+  j["operator_errors"] = r.operator_errors;
+  return j;
 }
 
 namespace {
