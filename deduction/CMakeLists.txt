@@ -5,6 +5,7 @@ add_library(mrs_deduction
   src/pnml.cpp
   src/pt_net.cpp
   src/reachability.cpp
+  src/state_graph.cpp
   src/task_net.cpp
   src/task_net_yaml.cpp)
 add_library(mrs::deduction ALIAS mrs_deduction)
