@@ -412,90 +412,111 @@ class PatternReader {
                "steps must be a list of {robot: ..., do: move_to|grasp|release|hold|weld, ...}");
       return;
     }
-    std::set<std::string> labels;
+    std::set<std::string> labels;  // the ids of the steps read so far
     for (const auto& s : list) {
       if (!s.IsMap()) {
         r_.error(s, "a step is a mapping {robot: ..., do: ...}");
         continue;
       }
-      r_.check_keys(s,
-                    {"id", "robot", "do", "object", "other", "composite", "duration_s", "at",
-                     "grip", "weld_point", "home", "approach", "when", "after"},
-                    "a step");
-      StepTemplate t;
-      t.label = r_.text(s, "id", false);
-      const auto kind = r_.text(s, "do");
-      const auto k = core::step_kind(kind);
-      if (!k) {
-        if (!kind.empty()) {
-          const auto& kinds = core::step_kind_names();
-          std::string msg =
-              "unknown step '" + kind + "' (" + fmt::format("{}", fmt::join(kinds, ", ")) + ")";
-          if (auto near = core::closest_match(kind, kinds))
-            msg += "; did you mean '" + *near + "'?";
-          r_.error(s["do"], msg);
+      read_step(s, labels);
+    }
+  }
+
+  void read_step(const YAML::Node& s, std::set<std::string>& labels) {
+    r_.check_keys(s,
+                  {"id", "robot", "do", "object", "other", "composite", "duration_s", "at", "grip",
+                   "weld_point", "home", "approach", "when", "after"},
+                  "a step");
+    StepTemplate t;
+    t.label = r_.text(s, "id", false);
+    const auto kind = r_.text(s, "do");
+    const auto k = kind_of(s, kind);
+    if (!k) return;
+    t.kind = *k;
+    need(s, kind, "robot", t.robot);
+    read_step_arguments(s, kind, t);
+    if (s["when"]) {
+      if (auto e = expr(s["when"], "step when", all())) t.when = std::move(*e);
+    }
+    if (s["after"]) {
+      t.after = r_.texts(s, "after");
+      check_after(s["after"], *t.after, labels);
+    }
+    if (!t.label.empty() && !labels.insert(t.label).second)
+      r_.error(s["id"], "step id '" + t.label + "' is used twice");
+    p_.steps.push_back(std::move(t));
+  }
+
+  /// The kind the step's `do` names; an unknown one is an error that names the nearest.
+  std::optional<StepKind> kind_of(const YAML::Node& s, const std::string& kind) {
+    const auto k = core::step_kind(kind);
+    if (!k && !kind.empty()) {
+      const auto& kinds = core::step_kind_names();
+      std::string msg =
+          "unknown step '" + kind + "' (" + fmt::format("{}", fmt::join(kinds, ", ")) + ")";
+      if (auto near = core::closest_match(kind, kinds)) msg += "; did you mean '" + *near + "'?";
+      r_.error(s["do"], msg);
+    }
+    return k;
+  }
+
+  /// The expression under `key` of step `s` (a `kind` step) into `out`; an error if missing.
+  void need(const YAML::Node& s, const std::string& kind, const char* key, Expr& out) {
+    if (!s[key]) {
+      r_.error(s, std::string("a ") + kind + " step needs '" + key + "'");
+      return;
+    }
+    if (auto e = expr(s[key], std::string("step ") + key, all())) out = std::move(*e);
+  }
+
+  /// What a step of `t.kind` takes besides its robot.
+  void read_step_arguments(const YAML::Node& s, const std::string& kind, StepTemplate& t) {
+    switch (t.kind) {
+      case StepKind::kMoveTo:
+        t.weld_point = r_.flag(s, "weld_point", false);
+        t.home = r_.flag(s, "home", false);
+        t.approach = r_.flag(s, "approach", false);
+        if (t.home) break;
+        need(s, kind, "object", t.object);
+        if (t.weld_point) {
+          need(s, kind, "other", t.other);
+        } else {
+          need(s, kind, "at", t.at);
+          need(s, kind, "grip", t.grip);
         }
-        continue;
-      }
-      t.kind = *k;
-      auto need = [&](const char* key, Expr& out) {
-        if (!s[key]) {
-          r_.error(s, std::string("a ") + kind + " step needs '" + key + "'");
-          return;
+        break;
+      case StepKind::kGrasp:
+        need(s, kind, "object", t.object);
+        break;
+      case StepKind::kRelease:
+        break;
+      case StepKind::kHold:
+        t.duration_s = r_.number(s, "duration_s", 0, "s");
+        break;
+      case StepKind::kWeld:
+        need(s, kind, "object", t.object);
+        need(s, kind, "other", t.other);
+        need(s, kind, "composite", t.composite);
+        t.duration_s = r_.number(s, "duration_s", 0, "s");
+        break;
+    }
+  }
+
+  /// A step's `after` list (at node `at`): "repairs", "repairs:<constraint>" of the pattern, or
+  /// the id of an earlier step (one of `labels`).
+  void check_after(const YAML::Node& at, const std::vector<std::string>& after,
+                   const std::set<std::string>& labels) {
+    for (const auto& a : after) {
+      if (a == "repairs") continue;
+      if (a.rfind("repairs:", 0) == 0) {
+        const auto c = a.substr(8);
+        if (std::none_of(p_.constraints.begin(), p_.constraints.end(),
+                         [&](const auto& u) { return u.name == c; })) {
+          r_.error(at, "'" + a + "': the pattern has no constraint " + c);
         }
-        if (auto e = expr(s[key], std::string("step ") + key, all())) out = std::move(*e);
-      };
-      need("robot", t.robot);
-      switch (t.kind) {
-        case StepKind::kMoveTo:
-          t.weld_point = r_.flag(s, "weld_point", false);
-          t.home = r_.flag(s, "home", false);
-          t.approach = r_.flag(s, "approach", false);
-          if (t.home) break;
-          need("object", t.object);
-          if (t.weld_point) {
-            need("other", t.other);
-          } else {
-            need("at", t.at);
-            need("grip", t.grip);
-          }
-          break;
-        case StepKind::kGrasp:
-          need("object", t.object);
-          break;
-        case StepKind::kRelease:
-          break;
-        case StepKind::kHold:
-          t.duration_s = r_.number(s, "duration_s", 0, "s");
-          break;
-        case StepKind::kWeld:
-          need("object", t.object);
-          need("other", t.other);
-          need("composite", t.composite);
-          t.duration_s = r_.number(s, "duration_s", 0, "s");
-          break;
+      } else if (!labels.count(a)) {
+        r_.error(at, "'" + a + "' is not the id of an earlier step");
       }
-      if (s["when"]) {
-        if (auto e = expr(s["when"], "step when", all())) t.when = std::move(*e);
-      }
-      if (s["after"]) {
-        t.after = r_.texts(s, "after");
-        for (const auto& a : *t.after) {
-          if (a == "repairs") continue;
-          if (a.rfind("repairs:", 0) == 0) {
-            const auto c = a.substr(8);
-            if (std::none_of(p_.constraints.begin(), p_.constraints.end(),
-                             [&](const auto& u) { return u.name == c; })) {
-              r_.error(s["after"], "'" + a + "': the pattern has no constraint " + c);
-            }
-          } else if (!labels.count(a)) {
-            r_.error(s["after"], "'" + a + "' is not the id of an earlier step");
-          }
-        }
-      }
-      if (!t.label.empty() && !labels.insert(t.label).second)
-        r_.error(s["id"], "step id '" + t.label + "' is used twice");
-      p_.steps.push_back(std::move(t));
     }
   }
 
