@@ -1,5 +1,9 @@
 add_library(mrs_planner
   src/library.cpp
+  src/library_functions.cpp
+  src/cell_checks.cpp
+  src/reach_checks.cpp
+  src/weld_checks.cpp
   src/pattern.cpp
   src/plan_json.cpp
   src/planner_actors.cpp
