@@ -81,7 +81,7 @@ std::vector<double> round_trips(dds::SessionLink& link, int n, int dof) {
     s.id = ++next_id;
     s.robot = "robot_1";
     s.primitive.kind = core::StepKind::kGrasp;
-    s.primitive.object = "metal_part_2";
+    s.primitive.object = core::ObjectId{"metal_part_2"};
     s.from = Eigen::VectorXd::Zero(dof);
     const auto t0 = Clock::now();
     link.send(s);

@@ -265,7 +265,8 @@ double realtime_factor(const CellSetup& c, int round_trips) {
       p.kind = core::StepKind::kMoveTo;
       p.target = c.bases[i] * c.robots[i].second->forward(k % 2 == 0 ? wp[i].second : wp[i].first);
       const std::string step = fmt::format("{}_{}", id, k);
-      plan.push_back({step, id, p, prev.empty() ? std::vector<std::string>{} : std::vector{prev}});
+      plan.push_back(core::plan_step(
+          step, id, p, prev.empty() ? std::vector<std::string>{} : std::vector{prev}));
       prev = step;
     }
   }

@@ -120,9 +120,9 @@ struct CommandSample {
       msg.id = s->id;
       msg.action = 0;
       msg.primitive = static_cast<std::uint8_t>(s->primitive.kind);
-      object = s->primitive.object;
-      other = s->primitive.other;
-      composite = s->primitive.composite;
+      object = s->primitive.object.str();
+      other = s->primitive.other.str();
+      composite = s->primitive.composite.str();
       msg.duration_s = s->primitive.duration_s;
       msg.time_s = s->start_s;
       from = values(s->from);
@@ -175,9 +175,9 @@ std::optional<sim::ToDriver> command_of(const mrs_msg_dds__PrimitiveCommand_& c,
     return std::nullopt;
   }
   s.primitive.kind = *kind;
-  s.primitive.object = text(c.object);
-  s.primitive.other = text(c.other);
-  s.primitive.composite = text(c.composite);
+  s.primitive.object = core::ObjectId{text(c.object)};
+  s.primitive.other = core::ObjectId{text(c.other)};
+  s.primitive.composite = core::ObjectId{text(c.composite)};
   s.primitive.duration_s = c.duration_s;
   s.start_s = c.time_s;
   s.from = at;

@@ -15,13 +15,15 @@ std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
   for (const auto& s : plan.steps) {
     sim::Primitive p;
     p.kind = s.kind;
-    p.object = s.object;
+    p.object = core::ObjectId{s.object};
     p.target = s.target;
     p.joints = s.joints;
-    p.other = s.other;
-    p.composite = s.composite;
+    p.other = core::ObjectId{s.other};
+    p.composite = core::ObjectId{s.composite};
     p.duration_s = s.duration_s;
-    out.push_back({s.id, s.robot, std::move(p), s.after});
+    std::vector<core::StepId> after;
+    for (const auto& a : s.after) after.emplace_back(a);
+    out.push_back({core::StepId{s.id}, core::RobotId{s.robot}, std::move(p), std::move(after)});
   }
   return out;
 }

@@ -75,8 +75,8 @@ void SimulationActor::continue_advancing() {
 void SimulationActor::on(ExecutePlan p) {
   if (p.ends_planning) gate_.add(Pause::kPlanning, -1);
   const auto robots = world_->robots();
-  const auto known = [&](const std::string& r) {
-    return std::find(robots.begin(), robots.end(), r) != robots.end();
+  const auto known = [&](const core::RobotId& r) {
+    return std::find(robots.begin(), robots.end(), r.str()) != robots.end();
   };
   if (auto ended = schedule_.add(p.id, std::move(p.steps), known)) {
     // Refused or empty: time stands still until the sender has read it, as after any plan.
@@ -100,7 +100,7 @@ void SimulationActor::on(Interrupt i) {
 
 void SimulationActor::start_ready(std::uint64_t plan) {
   for (const auto& s : schedule_.take_ready(plan))
-    start(s.step->robot, s.step->primitive, Scheduled{plan, s.step->id});
+    start(s.step->robot.str(), s.step->primitive, Scheduled{plan, s.step->id.str()});
 }
 
 void SimulationActor::deliver(const std::string& robot, Requester& to, StepOutcome out) {
@@ -342,8 +342,8 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
         return;
       }
       case StepKind::kGrasp: {
-        if (slips_.erase(prim.object)) {
-          reply(false, what + ": " + prim.object + " slipped out of the gripper");
+        if (slips_.erase(prim.object.str())) {
+          reply(false, what + ": " + prim.object.str() + " slipped out of the gripper");
           return;
         }
         [[fallthrough]];
@@ -361,8 +361,9 @@ void SimulationActor::start(const std::string& robot, const Primitive& prim, Req
       case StepKind::kHold:
       case StepKind::kWeld:
         if (prim.kind == StepKind::kWeld &&
-            (!world_->has_object(prim.object) || !world_->has_object(prim.other))) {
-          reply(false, what + ": " + prim.object + " and " + prim.other + " must both be there");
+            (!world_->has_object(prim.object.str()) || !world_->has_object(prim.other.str()))) {
+          reply(false,
+                fmt::format("{}: {} and {} must both be there", what, prim.object, prim.other));
           return;
         }
         if (remote) {
@@ -518,7 +519,7 @@ std::optional<std::string> SimulationActor::take_effect(const std::string& robot
   const std::string what = std::string(to_string(prim.kind)) + " by " + robot;
   switch (prim.kind) {
     case StepKind::kGrasp: {
-      const auto s = world_->grasp(robot, prim.object);
+      const auto s = world_->grasp(robot, prim.object.str());
       if (!s) return what + ": " + s.error().message;
       return std::nullopt;
     }
@@ -533,9 +534,10 @@ std::optional<std::string> SimulationActor::take_effect(const std::string& robot
       return std::nullopt;
     }
     case StepKind::kWeld: {
-      const auto s = world_->weld(prim.object, prim.other, prim.composite);
+      const auto& id = prim.composite.str();
+      const auto s = world_->weld(prim.object.str(), prim.other.str(), id);
       if (!s) return "weld: " + s.error().message;
-      made = Composite{prim.composite, world_->parts_of(prim.composite)};
+      made = Composite{id, world_->parts_of(id)};
       return std::nullopt;
     }
     case StepKind::kMoveTo:

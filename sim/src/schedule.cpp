@@ -1,5 +1,6 @@
 #include "mrs/sim/schedule.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -11,32 +12,33 @@ namespace {
 
 /// Why `steps` cannot run as a partial order, or nothing.
 std::optional<std::string> refusal(const std::vector<PlanStep>& steps,
-                                   const std::function<bool(const std::string&)>& known_robot) {
-  std::map<std::string, const PlanStep*> by_id;
+                                   const std::function<bool(const core::RobotId&)>& known_robot) {
+  std::map<core::StepId, const PlanStep*> by_id;
   for (const auto& s : steps) {
-    if (!by_id.emplace(s.id, &s).second) return "two steps are named " + s.id;
+    if (!by_id.emplace(s.id, &s).second) return "two steps are named " + s.id.str();
   }
   for (const auto& s : steps) {
-    if (!known_robot(s.robot)) return "step " + s.id + " is for unknown robot " + s.robot;
+    if (!known_robot(s.robot)) return fmt::format("step {} is for unknown robot {}", s.id, s.robot);
     for (const auto& d : s.after) {
-      if (!by_id.count(d)) return "step " + s.id + " waits for unknown step " + d;
+      if (!by_id.count(d)) return fmt::format("step {} waits for unknown step {}", s.id, d);
     }
   }
   // Kahn's algorithm: what is left when no step can be taken waits in a cycle.
-  std::set<std::string> taken;
+  std::set<core::StepId> taken;
   for (bool progress = true; progress;) {
     progress = false;
     for (const auto& s : steps) {
       if (taken.count(s.id)) continue;
       if (std::all_of(s.after.begin(), s.after.end(),
-                      [&](const std::string& d) { return taken.count(d) > 0; })) {
+                      [&](const core::StepId& d) { return taken.count(d) > 0; })) {
         taken.insert(s.id);
         progress = true;
       }
     }
   }
   for (const auto& s : steps) {
-    if (!taken.count(s.id)) return "step " + s.id + " waits for itself through a cycle of steps";
+    if (!taken.count(s.id))
+      return "step " + s.id.str() + " waits for itself through a cycle of steps";
   }
   return std::nullopt;
 }
@@ -45,7 +47,7 @@ std::optional<std::string> refusal(const std::vector<PlanStep>& steps,
 
 std::optional<ExecutionReport> Schedule::add(
     std::uint64_t id, std::vector<PlanStep> steps,
-    const std::function<bool(const std::string&)>& known_robot) {
+    const std::function<bool(const core::RobotId&)>& known_robot) {
   std::optional<std::string> why;
   if (runs_.count(id)) {
     why = "plan " + std::to_string(id) + " is already executing";
@@ -57,7 +59,7 @@ std::optional<ExecutionReport> Schedule::add(
     r.plan = id;
     r.ok = false;
     r.failure = std::move(*why);
-    for (const auto& s : steps) r.not_started.push_back(s.id);
+    for (const auto& s : steps) r.not_started.push_back(s.id.str());
     return r;
   }
   Run run;
@@ -78,7 +80,7 @@ std::vector<Schedule::Start> Schedule::take_ready(std::uint64_t plan) {
   for (const auto& s : run.steps) {
     if (run.state[s.id] != State::kWaiting) continue;
     if (std::all_of(s.after.begin(), s.after.end(),
-                    [&](const std::string& d) { return run.state[d] == State::kDone; }))
+                    [&](const core::StepId& d) { return run.state[d] == State::kDone; }))
       out.push_back({plan, &s});
   }
   for (const auto& s : out) run.state[s.step->id] = State::kRunning;
@@ -89,11 +91,12 @@ std::optional<ExecutionReport> Schedule::ended(const StepDone& d) {
   const auto found = runs_.find(d.plan);
   if (found == runs_.end()) return std::nullopt;
   Run& run = found->second;
-  const auto st = run.state.find(d.step_id);
+  const core::StepId id{d.step_id};
+  const auto st = run.state.find(id);
   if (st == run.state.end() || st->second != State::kRunning) return std::nullopt;
   st->second = d.outcome.ok ? State::kDone : State::kFailed;
   const auto step = std::find_if(run.steps.begin(), run.steps.end(),
-                                 [&](const PlanStep& s) { return s.id == d.step_id; });
+                                 [&](const PlanStep& s) { return s.id == id; });
   if (d.outcome.made) run.report.composites.push_back(*d.outcome.made);
   run.report.steps.push_back({d.step_id, d.robot, to_string(step->primitive.kind), d.outcome});
   if (!d.outcome.ok && run.report.ok) {
@@ -139,7 +142,7 @@ std::optional<ExecutionReport> Schedule::finish_if_done(std::uint64_t id) {
   }
   report.makespan_s = last - first;
   for (const auto& s : run.steps) {
-    if (run.state[s.id] == State::kWaiting) report.not_started.push_back(s.id);
+    if (run.state[s.id] == State::kWaiting) report.not_started.push_back(s.id.str());
   }
   runs_.erase(id);
   return report;

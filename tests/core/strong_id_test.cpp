@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include "mrs/core/plan.hpp"
+
 #include <type_traits>
 #include <unordered_set>
 
@@ -25,6 +29,24 @@ TEST(StrongIdTest, DifferentTagsDoNotConvert) {
   static_assert(!std::is_convertible_v<unsigned, RobotId>);
   static_assert(!std::is_convertible_v<RobotId, unsigned>);
   EXPECT_EQ(to_string(ObjectId{42}), "42");
+}
+
+TEST(StrongIdTest, NamesAreTypedStringsThatDoNotConvert) {
+  static_assert(!std::is_convertible_v<core::RobotId, core::ObjectId>);
+  static_assert(!std::is_convertible_v<std::string, core::StepId>);
+  static_assert(!std::is_convertible_v<const char*, core::StepId>);
+  static_assert(!std::is_convertible_v<core::StepId, std::string>);
+  const core::RobotId a{"robot_1"}, b{"robot_2"};
+  EXPECT_LT(a, b);
+  EXPECT_EQ(a, core::RobotId{std::string("robot_1")});
+  EXPECT_EQ(a.str(), "robot_1");
+  EXPECT_EQ(fmt::format("{} then {}", a, b), "robot_1 then robot_2");
+  EXPECT_TRUE(core::ObjectId{}.empty());
+  std::unordered_set<core::StepId> set{core::StepId{"s1"}, core::StepId{"s1"}, core::StepId{"s2"}};
+  EXPECT_EQ(set.size(), 2U);
+  const auto step = core::plan_step("s2", "robot_1", core::Primitive{}, {"s1"});
+  EXPECT_EQ(step.after, (std::vector<core::StepId>{core::StepId{"s1"}}));
+  EXPECT_EQ(core::strings_of(step.after), (std::vector<std::string>{"s1"}));
 }
 
 }  // namespace

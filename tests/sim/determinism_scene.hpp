@@ -65,18 +65,21 @@ inline std::string run_determinism_scene(const std::string& test_data, std::uint
     p.target = world->base(robot) * model->forward(q);
     return p;
   };
-  Primitive grasp_a{StepKind::kGrasp, "a"};
-  Primitive grasp_b{StepKind::kGrasp, "b"};
-  Primitive weld{StepKind::kWeld, "a", Eigen::Isometry3d::Identity(), "b", "ab", 0.5};
+  using core::ObjectId;
+  using core::plan_step;
+  Primitive grasp_a{StepKind::kGrasp, ObjectId{"a"}};
+  Primitive grasp_b{StepKind::kGrasp, ObjectId{"b"}};
+  Primitive weld{StepKind::kWeld, ObjectId{"a"},  Eigen::Isometry3d::Identity(),
+                 ObjectId{"b"},   ObjectId{"ab"}, 0.5};
   Primitive release{StepKind::kRelease};
   std::vector<PlanStep> plan{
-      {"g1", "robot_1", grasp_a, {}},
-      {"g2", "robot_2", grasp_b, {}},
-      {"m1", "robot_1", move("robot_1"), {"g1"}},
-      {"m2", "robot_2", move("robot_2"), {"g2"}},
-      {"w", "robot_1", weld, {"m1", "m2"}},
-      {"r1", "robot_1", release, {"w"}},
-      {"r2", "robot_2", release, {"w"}},
+      plan_step("g1", "robot_1", grasp_a),
+      plan_step("g2", "robot_2", grasp_b),
+      plan_step("m1", "robot_1", move("robot_1"), {"g1"}),
+      plan_step("m2", "robot_2", move("robot_2"), {"g2"}),
+      plan_step("w", "robot_1", weld, {"m1", "m2"}),
+      plan_step("r1", "robot_1", release, {"w"}),
+      plan_step("r2", "robot_2", release, {"w"}),
   };
   sim.send(ExecutePlan{plan});
   rt.run_until_idle();

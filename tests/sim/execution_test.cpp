@@ -63,9 +63,9 @@ Primitive move_to(const Eigen::Isometry3d& target) {
 TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
   Cell cell(1);
   std::vector<PlanStep> plan{
-      {"s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
-      {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
-      {"s3", "robot_1", move_to(cell.reachable("robot_1", 1.0)), {"s1"}},
+      core::plan_step("s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
+      core::plan_step("s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
+      core::plan_step("s3", "robot_1", move_to(cell.reachable("robot_1", 1.0)), {"s1"}),
   };
   cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
@@ -87,8 +87,8 @@ TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
 TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) {
   Cell cell(2);
   std::vector<PlanStep> plan{
-      {"far", "robot_1", move_to(at(10, 0, 0)), {}},
-      {"then", "robot_1", move_to(cell.reachable("robot_1", 0.3)), {"far"}},
+      core::plan_step("far", "robot_1", move_to(at(10, 0, 0)), {}),
+      core::plan_step("then", "robot_1", move_to(cell.reachable("robot_1", 0.3)), {"far"}),
   };
   cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
@@ -104,8 +104,8 @@ TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
   const auto grasp = [&](const char* id) {
     Primitive g;
     g.kind = StepKind::kGrasp;
-    g.object = "part";
-    cell.sim.send(ExecutePlan{{{id, "robot_1", g, {}}}, cell.reports->size()});
+    g.object = core::ObjectId{"part"};
+    cell.sim.send(ExecutePlan{{core::plan_step(id, "robot_1", g)}, cell.reports->size()});
     cell.rt.run_until_idle();
     return cell.reports->back();
   };
@@ -128,7 +128,7 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
   Cell cell(3);
   Primitive grasp;
   grasp.kind = StepKind::kGrasp;
-  grasp.object = "part";
+  grasp.object = core::ObjectId{"part"};
   Primitive release;
   release.kind = StepKind::kRelease;
   {
@@ -140,9 +140,9 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
   }
   const Eigen::Vector3d before = cell.world->solid_pose("part").translation();
   std::vector<PlanStep> plan{
-      {"g", "robot_1", grasp, {}},
-      {"m", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"g"}},
-      {"r", "robot_1", release, {"m"}},
+      core::plan_step("g", "robot_1", grasp, {}),
+      core::plan_step("m", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"g"}),
+      core::plan_step("r", "robot_1", release, {"m"}),
   };
   cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
@@ -158,7 +158,7 @@ TEST(ExecutionTest, AMoveThatHitsAnObstacleFailsNamingIt) {
   const Eigen::Isometry3d target = cell.reachable("robot_1", 0.8);
   ASSERT_TRUE(
       cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0, at(0.25, 0.25, 0.6)));
-  std::vector<PlanStep> plan{{"hit", "robot_1", move_to(target), {}}};
+  std::vector<PlanStep> plan{core::plan_step("hit", "robot_1", move_to(target))};
   cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
   ASSERT_EQ(cell.reports->size(), 1U);
@@ -172,8 +172,8 @@ TEST(ExecutionTest, SameSeedSamePosesAndTrace) {
   auto run = [](std::uint64_t seed) {
     Cell cell(seed);
     std::vector<PlanStep> plan{
-        {"s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
-        {"s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
+        core::plan_step("s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
+        core::plan_step("s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
     };
     cell.sim.send(ExecutePlan{plan});
     cell.rt.run_until_idle();
@@ -197,10 +197,10 @@ TEST(ExecutionTest, StepsReleasedTogetherStartTogetherUnderEveryInterleaving) {
   for (std::uint64_t seed = 0; seed < 12; ++seed) {
     Cell cell(seed);
     std::vector<PlanStep> plan{
-        {"a1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}},
-        {"b1", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}},
-        {"a2", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"a1"}},
-        {"b2", "robot_2", move_to(cell.reachable("robot_2", -0.1)), {"a1"}},
+        core::plan_step("a1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
+        core::plan_step("b1", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
+        core::plan_step("a2", "robot_1", move_to(cell.reachable("robot_1", 0.9)), {"a1"}),
+        core::plan_step("b2", "robot_2", move_to(cell.reachable("robot_2", -0.1)), {"a1"}),
     };
     cell.sim.send(ExecutePlan{plan});
     cell.rt.run_until_idle();

@@ -11,20 +11,17 @@
 namespace mrs::sim {
 namespace {
 
-bool any_robot(const std::string&) { return true; }
+bool any_robot(const core::RobotId&) { return true; }
 
-PlanStep step(std::string id, std::string robot, std::vector<std::string> after = {}) {
-  PlanStep s;
-  s.id = std::move(id);
-  s.robot = std::move(robot);
-  s.primitive.kind = StepKind::kHold;
-  s.after = std::move(after);
-  return s;
+PlanStep step(std::string id, std::string robot, const std::vector<std::string>& after = {}) {
+  Primitive hold;
+  hold.kind = StepKind::kHold;
+  return core::plan_step(std::move(id), std::move(robot), hold, after);
 }
 
 std::vector<std::string> ids(const std::vector<Schedule::Start>& starts) {
   std::vector<std::string> out;
-  for (const auto& s : starts) out.push_back(s.step->id);
+  for (const auto& s : starts) out.push_back(s.step->id.str());
   return out;
 }
 
@@ -97,7 +94,7 @@ TEST(ScheduleTest, AnInterruptLetsTheRunningStepsEndAndStartsNothing) {
 
 TEST(ScheduleTest, APlanThatCannotRunIsRefusedWithEveryStepNotStarted) {
   Schedule s;
-  const auto only_robot_1 = [](const std::string& r) { return r == "robot_1"; };
+  const auto only_robot_1 = [](const core::RobotId& r) { return r == core::RobotId{"robot_1"}; };
   struct Case {
     std::vector<PlanStep> steps;
     std::string why;
@@ -155,8 +152,8 @@ TEST(ScheduleTest, RandomPartialOrdersRunEveryStepOnceAfterItsPredecessors) {
     std::shuffle(steps.begin(), steps.end(), rng);  // the list's order is not the order
     Schedule s;
     ASSERT_FALSE(s.add(1, steps, any_robot));
-    std::set<std::string> finished;
-    std::vector<std::string> running;
+    std::set<core::StepId> finished;
+    std::vector<core::StepId> running;
     std::optional<ExecutionReport> report;
     for (int guard = 0; guard < 1000 && !report; ++guard) {
       for (const auto& st : s.take_ready(1)) {
@@ -168,10 +165,10 @@ TEST(ScheduleTest, RandomPartialOrdersRunEveryStepOnceAfterItsPredecessors) {
       }
       ASSERT_FALSE(running.empty()) << "nothing runs and the plan has not ended";
       const auto k = rng() % running.size();
-      const std::string id = running[k];
+      const core::StepId id = running[k];
       running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
       finished.insert(id);
-      report = s.ended(done(1, id, 0, 1));
+      report = s.ended(done(1, id.str(), 0, 1));
     }
     ASSERT_TRUE(report);
     EXPECT_TRUE(report->ok);

@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "mrs/core/strong_id.hpp"
+
 namespace mrs::core {
 
 /// What a step does (thesis: the primitive actions of a robot).
@@ -33,10 +35,10 @@ inline constexpr std::size_t kStepKinds = 5;
 /// One primitive action of a robot (thesis: the output of the task planner).
 struct Primitive {
   StepKind kind = StepKind::kMoveTo;
-  std::string object;                                        ///< grasp/weld: the object
+  ObjectId object;                                           ///< grasp/weld: the object
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();  ///< move_to: tool pose (world)
-  std::string other;                                         ///< weld: the second object
-  std::string composite;                                     ///< weld: the new object's id
+  ObjectId other;                                            ///< weld: the second object
+  ObjectId composite;                                        ///< weld: the new object's id
   double duration_s = 0;                                     ///< hold: how long; weld: weld time
   /// move_to: the planner's joint values for `target` (the configuration its collision check
   /// used); empty, or not matching `target`, and the simulation solves the inverse kinematics.
@@ -45,10 +47,19 @@ struct Primitive {
 
 /// One step of a plan as it is executed: a robot's primitive and the steps it waits for.
 struct PlanStep {
-  std::string id;
-  std::string robot;
+  StepId id;
+  RobotId robot;
   Primitive primitive;
-  std::vector<std::string> after;
+  std::vector<StepId> after;  ///< the steps it waits for
 };
+
+/// Step `id` of `robot`, doing `p` after the steps `after`: a plan written by hand (a script,
+/// a benchmark, a test) names its steps and robots as text.
+[[nodiscard]] inline PlanStep plan_step(std::string id, std::string robot, Primitive p,
+                                        const std::vector<std::string>& after = {}) {
+  PlanStep s{StepId{std::move(id)}, RobotId{std::move(robot)}, std::move(p), {}};
+  for (const auto& a : after) s.after.emplace_back(a);
+  return s;
+}
 
 }  // namespace mrs::core

@@ -106,7 +106,7 @@ class Schedule {
   /// id, a robot `known_robot` does not know; every step is then not started), or empty.
   [[nodiscard]] std::optional<ExecutionReport> add(
       std::uint64_t id, std::vector<PlanStep> steps,
-      const std::function<bool(const std::string&)>& known_robot);
+      const std::function<bool(const core::RobotId&)>& known_robot);
   /// The steps of plan `plan` whose predecessors are all done and that have not started; they
   /// are running from now on. None for an interrupted plan. (After a failure the steps that do
   /// not depend on the failed one go on.)
@@ -124,7 +124,7 @@ class Schedule {
   enum class State { kWaiting, kRunning, kDone, kFailed };
   struct Run {
     std::vector<PlanStep> steps;
-    std::map<std::string, State> state;
+    std::map<core::StepId, State> state;
     ExecutionReport report;
     bool interrupted = false;  // nothing new starts
   };
