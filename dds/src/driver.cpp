@@ -86,7 +86,7 @@ void RobotDriver::on(const sim::DriveStep& step) {
     return;
   }
   current_ = Current{step, step.start_s + *took, step.start_s};
-  run();
+  report_until_clock();
 }
 
 void RobotDriver::on(const sim::DriveStop& stop) {
@@ -105,10 +105,10 @@ void RobotDriver::republish_state() {
 void RobotDriver::on(const sim::DriveClock& clock) {
   if (clock.until_s <= clock_s_) return;
   clock_s_ = clock.until_s;
-  run();
+  report_until_clock();
 }
 
-void RobotDriver::run() {
+void RobotDriver::report_until_clock() {
   if (!current_) return;
   Current& c = *current_;
   const double start = c.step.start_s;

@@ -179,7 +179,7 @@ class Exploration {
   }
 
   /// The report, or nullopt if some place exceeds what `Cells` holds.
-  std::optional<ReachabilityReport> run() {
+  std::optional<ReachabilityReport> explore() {
     if (!start()) return std::nullopt;
     for (std::uint64_t level = 0; level < count_;) {
       const std::uint64_t level_end = count_;
@@ -363,10 +363,10 @@ ReachabilityReport analyse_reachability(const PtNet& net, const ReachabilityOpti
   options.max_states = std::min<std::uint64_t>(options.max_states, std::uint64_t{1} << 31);
   const reach::FlatNet flat(net);
   std::optional<ReachabilityReport> r;
-  r = reach::Exploration<reach::BitCells>(net, flat, options).run();
-  if (!r) r = reach::Exploration<reach::WordCells<std::uint8_t>>(net, flat, options).run();
-  if (!r) r = reach::Exploration<reach::WordCells<std::uint16_t>>(net, flat, options).run();
-  if (!r) r = reach::Exploration<reach::WordCells<std::uint32_t>>(net, flat, options).run();
+  r = reach::Exploration<reach::BitCells>(net, flat, options).explore();
+  if (!r) r = reach::Exploration<reach::WordCells<std::uint8_t>>(net, flat, options).explore();
+  if (!r) r = reach::Exploration<reach::WordCells<std::uint16_t>>(net, flat, options).explore();
+  if (!r) r = reach::Exploration<reach::WordCells<std::uint32_t>>(net, flat, options).explore();
   if (!r) {
     // Beyond 2^32 tokens in a place: report what a 32-bit exploration cannot say.
     ReachabilityReport out;

@@ -143,7 +143,7 @@ class Clearer {
     }
   }
 
-  ArmsCleared run() {
+  ArmsCleared clear() {
     ArmsCleared out;
     if (pairs_.empty()) return out;
     if (!order_.build(steps_, index_)) {
@@ -359,7 +359,7 @@ ArmsCleared clear_arms(std::vector<PlanStep>& steps, const Projection& world,
                        const core::Kinematics& kin,
                        const std::set<std::pair<std::string, std::string>>& keep_apart,
                        bool geometry) {
-  return Clearer(steps, world, kin, keep_apart, geometry).run();
+  return Clearer(steps, world, kin, keep_apart, geometry).clear();
 }
 
 }  // namespace mrs::planner

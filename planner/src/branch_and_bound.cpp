@@ -41,8 +41,8 @@ BranchAndBound::BranchAndBound(const engine::Net& net, std::size_t keep) : net_(
   }
 }
 
-void BranchAndBound::run(const Pattern& root, const engine::Inputs& inputs,
-                         const Projection& world) {
+void BranchAndBound::search(const Pattern& root, const engine::Inputs& inputs,
+                            const Projection& world) {
   State st{Trace{world, {}, {}, {}}, {}, nullptr, 0, 0};
   auto in = std::make_shared<engine::Inputs>(inputs);
   st.active.push_back(engine::invocation_hash(root.name, *in));

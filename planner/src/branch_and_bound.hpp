@@ -57,7 +57,7 @@ class BranchAndBound {
   void seed(Found f) { offer(std::move(f)); }
 
   /// Searches the invocation of `root` with `inputs` on `world`.
-  void run(const Pattern& root, const engine::Inputs& inputs, const Projection& world);
+  void search(const Pattern& root, const engine::Inputs& inputs, const Projection& world);
 
   /// The plans kept, cheapest first.
   [[nodiscard]] const std::vector<Found>& found() const noexcept { return found_; }

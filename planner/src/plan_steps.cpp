@@ -53,7 +53,7 @@ class Emitter {
         tr_(tr),
         ctx_{tr.world, kin, task, explain} {}
 
-  std::optional<std::string> run(std::vector<std::string>& emitted) {
+  std::optional<std::string> emit(std::vector<std::string>& emitted) {
     ready_.reserve(p_.steps.size());
     for (const auto& t : p_.steps) {
       if (auto f = instantiate(t)) return f;
@@ -338,7 +338,7 @@ std::optional<std::string> emit_steps(const Pattern& p, int level, const std::ve
                                       const std::vector<ChildRange>& ranges,
                                       const core::Kinematics& kin, const TaskView& task,
                                       bool explain, Trace& tr, std::vector<std::string>& emitted) {
-  return Emitter(p, level, values, ranges, kin, task, explain, tr).run(emitted);
+  return Emitter(p, level, values, ranges, kin, task, explain, tr).emit(emitted);
 }
 
 void sign(std::string& out, const PlanStep& s) {

@@ -76,7 +76,7 @@ class CallSearch {
         world_(world),
         check_arms_(net.options().check_arms || !net.task().keep_apart.empty()) {}
 
-  Plan run() {
+  Plan plan() {
     Pins first_pins;
     Plan first = search(net_.options().pins, &first_pins);
     clear(first);
@@ -88,7 +88,7 @@ class CallSearch {
     const bool first_planned = first.status == Plan::Status::kPlanned;
     const std::string first_signature = signature(first.steps);
     if (first_planned) bb.seed({first.makespan_s, first_pins, first_signature});
-    bb.run(root_, call_.inputs, world_);
+    bb.search(root_, call_.inputs, world_);
     SearchReport report = bb.report();
     Offered offered = offer(bb, first_planned ? &first_signature : nullptr);
     report.arm_checks += arm_checks_;
@@ -461,7 +461,7 @@ Plan Solver::plan_call(const Invocation& call, const TaskView& task,
     return p;
   }
   const engine::Net net(patterns_, kinematics_, task, options_);
-  return CallSearch(net, call, *root, world).run();
+  return CallSearch(net, call, *root, world).plan();
 }
 
 Projection Solver::apply(const Plan& plan, const Projection& world) const {

@@ -69,7 +69,7 @@ class Validation {
   Validation(const Plan& plan, const Projection& start)
       : plan_(plan), start_(start), n_(plan.steps.size()), order_(n_), w_(start) {}
 
-  PlanValidation run() {
+  PlanValidation check() {
     link_steps();
     if (!sort_steps()) {
       fault({"", "an order", "", "", {}, "the steps wait for each other in a cycle"});
@@ -404,7 +404,7 @@ class Validation {
 }  // namespace
 
 PlanValidation validate(const Plan& plan, const Projection& start) {
-  return Validation(plan, start).run();
+  return Validation(plan, start).check();
 }
 
 std::string replay_fault(const Plan& plan, const Projection& start,

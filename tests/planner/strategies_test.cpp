@@ -88,7 +88,7 @@ void compare(const testing::Cell& cell, const TaskView& task, const Projection& 
       pinned_options.pins = pinned.chosen;
       const engine::Net pinned_net(patterns, *cell.kinematics, task, pinned_options);
       BranchAndBound bb(pinned_net, 2);
-      bb.run(root, call->inputs, world);
+      bb.search(root, call->inputs, world);
       ASSERT_EQ(bb.found().size(), 1U) << "the first answer's choices make one plan";
       expect_same(again.plan, bb.found().front(), "the first answer's choices");
       EXPECT_EQ(bb.found().front().pins, pinned.chosen);
@@ -99,7 +99,7 @@ void compare(const testing::Cell& cell, const TaskView& task, const Projection& 
   }
 
   BranchAndBound bb(net, 4);
-  bb.run(root, call->inputs, world);
+  bb.search(root, call->inputs, world);
   ASSERT_TRUE(bb.report().exhausted) << bb.report().stopped_by;
   if (first.plan.status == Plan::Status::kPlanned) {
     EXPECT_FALSE(bb.found().empty());

@@ -68,7 +68,8 @@ class RobotDriver {
   [[nodiscard]] std::uint64_t steps_done() const noexcept { return steps_done_; }
 
  private:
-  void run();
+  /// Reports the step under way up to the clock granted (and its end, if it ends by then).
+  void report_until_clock();
   void report(sim::DriveReport::Status status, double stamp_s, const Eigen::VectorXd& q,
               std::string reason = "");
 
