@@ -28,8 +28,8 @@
 #include "../../planner/src/first_answer.hpp"
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/planner/solver.hpp"
-#include "support/case_study.hpp"
 #include "planner/generated_cells.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::planner {
 namespace {
