@@ -18,8 +18,8 @@
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/planner/solver.hpp"
 #include "mrs/sim/kinematics_cache.hpp"
-#include "support/case_study.hpp"
 #include "planner/generated_cells.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::planner {
 namespace {
