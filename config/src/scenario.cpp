@@ -472,7 +472,7 @@ class ScenarioReader {
 
   /// The robot under `robot`, which must be the scenario's ("" when absent).
   std::string command_robot(const YAML::Node& n) {
-    const auto robot = r_.text(n, "robot", false);
+    auto robot = r_.text(n, "robot", false);
     if (!robot.empty() && !s_.model.robot(robot)) {
       std::vector<std::string> ids;
       for (const auto& r : s_.model.robots) ids.push_back(r.id);

@@ -18,8 +18,6 @@
 namespace mrs::session {
 namespace {
 
-const std::string& kScriptEnd = testing::kCaseStudyScriptEnd;
-
 /// The case study with `extra` after its script (commands, then optionally a faults section).
 config::Scenario with(const std::string& extra) {
   return testing::case_study_variant({testing::AfterScript{extra}});
