@@ -735,12 +735,10 @@ std::optional<Eigen::VectorXd> RobotModel::numerical_solution(const Eigen::Isome
     for (unsigned i = 0; i < n; ++i) start(i) = s[i];
     // The solver's own convergence test is not ours: check the pose it found.
     if (lma.CartToJnt(start, goal, out) >= 0) {
-      if (auto q = within_limits(out, m.joints); q && reproduces(*q, target, options))
-        return q;
+      if (auto q = within_limits(out, m.joints); q && reproduces(*q, target, options)) return q;
     }
     if (nr.CartToJnt(start, goal, out) >= 0) {
-      if (auto q = within_limits(out, m.joints); q && reproduces(*q, target, options))
-        return q;
+      if (auto q = within_limits(out, m.joints); q && reproduces(*q, target, options)) return q;
     }
   }
   return std::nullopt;
