@@ -99,6 +99,9 @@ class DeliveryLog {
 };
 
 class TraceFixture {
+  // Before the runtime: its destructor still delivers (the actors' stops) to the hook.
+  DeliveryLog log_;
+
  public:
   explicit TraceFixture(std::uint64_t seed = 1) : rt(seed) { rt.set_trace_hook(log_.hook()); }
 
@@ -176,7 +179,6 @@ class TraceFixture {
   [[nodiscard]] const DeliveryLog& log() const noexcept { return log_; }
 
  private:
-  DeliveryLog log_;
   std::size_t read_ = 0;
   std::function<bool(const std::string&)> skip_;
 };
