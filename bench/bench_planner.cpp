@@ -113,17 +113,9 @@ int generated_welds(const std::vector<int>& cells, int seeds) {
       const auto s = load(write_cell(robots, static_cast<std::uint64_t>(seed)));
       auto kin = config::make_kinematics(s);
       const planner::Solver solver(*s.patterns, *kin);
-      std::string pending;
-      for (const auto& e : s.script) {
-        if (e.kind != core::PhysicalEvent::Kind::kDrag || e.object.find('+') != std::string::npos)
-          continue;
-        if (pending.empty()) {
-          pending = e.object;
-          continue;
-        }
-        const planner::TaskView task{"Weld_Metal_Part", {pending, e.object}};
-        pending.clear();
-        const planner::Projection world(config::model_after_drags(s, e.time_s));
+      for (const auto& pair : config::dragged_pairs(s)) {
+        const planner::TaskView task{"Weld_Metal_Part", {pair.a, pair.b}};
+        const planner::Projection world(config::model_after_drags(s, pair.time_s));
         (void)solver.plan(task, world);  // the IK cache warms
         const auto t0 = Clock::now();
         const auto plan = solver.plan(task, world);

@@ -676,6 +676,21 @@ std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s, 
   return m;
 }
 
+std::vector<DraggedPair> dragged_pairs(const Scenario& s) {
+  std::vector<DraggedPair> out;
+  std::string pending;
+  for (const auto& e : s.script) {
+    if (e.kind != core::PhysicalEvent::Kind::kDrag || !s.model.object(e.object)) continue;
+    if (pending.empty()) {
+      pending = e.object;
+      continue;
+    }
+    out.push_back({pending, e.object, e.location, e.time_s});
+    pending.clear();
+  }
+  return out;
+}
+
 std::string shipped_scenario(const std::string& source_dir) {
   return (fs::path(source_dir) / "config" / "scenarios" / "weld_cell.yaml").string();
 }

@@ -49,16 +49,8 @@ struct Assembly {
 inline std::vector<Assembly> first_assemblies(const config::Scenario& s) {
   std::vector<Assembly> out;
   std::set<std::string> stations;
-  std::string pending;
-  for (const auto& e : s.script) {
-    if (e.kind != core::PhysicalEvent::Kind::kDrag || e.object.find('+') != std::string::npos)
-      continue;
-    if (pending.empty()) {
-      pending = e.object;
-      continue;
-    }
-    if (stations.insert(e.location).second) out.push_back({pending, e.object, e.time_s});
-    pending.clear();
+  for (const auto& p : config::dragged_pairs(s)) {
+    if (stations.insert(p.location).second) out.push_back({p.a, p.b, p.time_s});
   }
   return out;
 }

@@ -105,6 +105,17 @@ struct Rules {
 [[nodiscard]] std::shared_ptr<const core::WorkcellModel> model_after_drags(const Scenario& s,
                                                                            double until_s);
 
+/// Two of the scenario's objects the script drags one right after the other (parts brought
+/// together for a weld): `b`'s drag ends the pair, to `location` at `time_s`.
+struct DraggedPair {
+  std::string a, b;
+  std::string location;
+  double time_s = 0;
+};
+/// The script's drags of the scenario's own objects (not of composites it will weld), taken
+/// two by two in script order.
+[[nodiscard]] std::vector<DraggedPair> dragged_pairs(const Scenario& s);
+
 /// The shipped case study (config/scenarios/weld_cell.yaml under `source_dir`).
 [[nodiscard]] std::string shipped_scenario(const std::string& source_dir);
 
