@@ -30,7 +30,7 @@ class Order {
   explicit Order(std::size_t n) : n_(n), words_((n + 63) / 64), before_(n * words_, 0) {}
 
   /// Recomputes from the after lists; false if they have a cycle.
-  bool build(const std::vector<PlanStep>& steps, const std::map<std::string, int>& index) {
+  bool build(const std::vector<PlanStep>& steps, const std::map<core::StepId, int>& index) {
     std::fill(before_.begin(), before_.end(), 0);
     std::vector<std::vector<int>> preds(n_);
     std::vector<int> waiting(n_, 0);
@@ -94,14 +94,14 @@ class Clearer {
     for (std::size_t r = 0; r < robots.size(); ++r) at[r] = robots[r].tool;
     for (std::size_t i = 0; i < steps_.size(); ++i) {
       const auto& s = steps_[i];
-      if (s.kind != StepKind::kMoveTo) continue;
+      if (s.primitive.kind != StepKind::kMoveTo) continue;
       const int r = world_.robot_index(s.robot);
       if (r < 0) continue;
       const auto ru = static_cast<std::size_t>(r);
       const int k = static_cast<int>(i);
       stretches_.push_back({r, at[ru], at[ru], last_move[ru], k, -1, last_move[ru] < 0});
-      stretches_.push_back({r, at[ru], s.target, k, k, k, false});
-      at[ru] = s.target;
+      stretches_.push_back({r, at[ru], s.primitive.target, k, k, k, false});
+      at[ru] = s.primitive.target;
       last_move[ru] = k;
     }
     for (std::size_t r = 0; r < robots.size(); ++r) {
@@ -215,14 +215,14 @@ class Clearer {
 
   [[nodiscard]] std::string describe(const Stretch& s) const {
     const auto& id = world_.robot(s.robot).spec->id;
-    if (s.move >= 0) return id + " moving (" + steps_[static_cast<std::size_t>(s.move)].id + ")";
+    const auto step = [&](int i) -> const std::string& {
+      return steps_[static_cast<std::size_t>(i)].id.str();
+    };
+    if (s.move >= 0) return id + " moving (" + step(s.move) + ")";
     if (s.end < 0 && s.start < 0) return id + " standing where it is";
     if (s.end < 0) return id + " where its last move leaves it";
-    if (s.start < 0)
-      return id + " standing before its first move (" + steps_[static_cast<std::size_t>(s.end)].id +
-             ")";
-    return id + " standing between " + steps_[static_cast<std::size_t>(s.start)].id + " and " +
-           steps_[static_cast<std::size_t>(s.end)].id;
+    if (s.start < 0) return id + " standing before its first move (" + step(s.end) + ")";
+    return id + " standing between " + step(s.start) + " and " + step(s.end);
   }
 
   [[nodiscard]] std::string explain(const Conflict& c) const {
@@ -314,7 +314,7 @@ class Clearer {
   const core::Kinematics& kin_;
   const std::set<std::pair<std::string, std::string>>& keep_apart_;
   bool geometry_;
-  std::map<std::string, int> index_;
+  std::map<core::StepId, int> index_;
   Order order_;
   std::vector<Stretch> stretches_;
   std::vector<std::pair<std::size_t, std::size_t>> ranges_;  // per robot, into stretches_
@@ -333,7 +333,7 @@ class Clearer {
 }  // namespace
 
 void reschedule(std::vector<PlanStep>& steps) {
-  std::map<std::string, std::size_t> index;
+  std::map<core::StepId, std::size_t> index;
   for (std::size_t i = 0; i < steps.size(); ++i) index[steps[i].id] = i;
   std::vector<int> state(steps.size(), 0);  // 0 not yet, 1 in progress, 2 done
   // Depth first from each step: its start is the latest end of what it waits for.

@@ -18,8 +18,8 @@ namespace mrs::planner {
 struct ArmsCleared {
   /// One ordering the check added: `step` now waits for `waits_for`, and why.
   struct Ordering {
-    std::string step;
-    std::string waits_for;
+    core::StepId step;
+    core::StepId waits_for;
     std::string why;
   };
   std::vector<Ordering> added;

@@ -363,9 +363,9 @@ void BranchAndBound::invoke(Branch& f, std::size_t ci, State& st, const Cont& k)
     for (int v : deferred) {
       auto& d = g.domain[static_cast<std::size_t>(v)];
       std::erase_if(d, [&](const Value& robot) {
-        return std::any_of(s.tr.steps.begin() + static_cast<std::ptrdiff_t>(begin),
-                           s.tr.steps.end(),
-                           [&](const auto& x) { return robot.is_id() && x->robot == robot.id(); });
+        return std::any_of(
+            s.tr.steps.begin() + static_cast<std::ptrdiff_t>(begin), s.tr.steps.end(),
+            [&](const auto& x) { return robot.is_id() && x->robot.str() == robot.id(); });
       });
       if (d.empty()) {
         dead(g, p.variables[static_cast<std::size_t>(v)].name, s);
@@ -404,7 +404,7 @@ void BranchAndBound::finish(Branch& f, State& st, const Cont& k) {
     return;
   }
   const std::size_t before = st.tr.steps.size();
-  std::vector<std::string> emitted;
+  std::vector<core::StepId> emitted;
   if (emit_steps(*f.p, f.level, f.values, f.ranges, net_.kinematics(), net_.task(), false, st.tr,
                  emitted)) {
     dead(f, kSteps, st);

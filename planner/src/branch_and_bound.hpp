@@ -76,7 +76,7 @@ class BranchAndBound {
     int order = 1;
     const std::string* cause = nullptr;  // the parent's constraint; null for the root
     std::vector<Value> all;              // every variable's value, in the pattern's order
-    std::vector<std::string> steps;      // the ids of the steps it emitted itself
+    std::vector<core::StepId> steps;     // the steps it emitted itself
   };
   /// What one branch has built: it is copied where the search branches.
   struct State {

@@ -17,7 +17,7 @@ Touch touch(const PlanStep& s, const Projection& before) {
   t.robot = before.robot_index(s.robot);
   if (t.robot < 0) return t;
   const auto& rs = before.robot(t.robot);
-  switch (s.kind) {
+  switch (s.primitive.kind) {
     case StepKind::kMoveTo:
       // Where the target was computed from: those objects must still stand there.
       for (const auto& id : s.target_of) {
@@ -26,12 +26,12 @@ Touch touch(const PlanStep& s, const Projection& before) {
       }
       if (rs.holding >= 0) {
         t.carried = rs.holding;
-        t.carried_to = s.target * rs.grasp;
+        t.carried_to = s.primitive.target * rs.grasp;
         add(t.changes, rs.holding);
       }
       break;
     case StepKind::kGrasp: {
-      const int o = before.object_index(s.object);
+      const int o = before.object_index(s.primitive.object);
       add(t.needs_at, o);
       add(t.changes, o);
       break;
@@ -42,7 +42,8 @@ Touch touch(const PlanStep& s, const Projection& before) {
     case StepKind::kHold:
       break;
     case StepKind::kWeld: {
-      const int a = before.object_index(s.object), b = before.object_index(s.other);
+      const int a = before.object_index(s.primitive.object),
+                b = before.object_index(s.primitive.other);
       add(t.needs_at, a);
       add(t.needs_at, b);
       add(t.changes, a);
@@ -56,12 +57,12 @@ Touch touch(const PlanStep& s, const Projection& before) {
 int apply(const PlanStep& s, Projection& w) {
   const int r = w.robot_index(s.robot);
   if (r < 0) return -1;
-  switch (s.kind) {
+  switch (s.primitive.kind) {
     case StepKind::kMoveTo:
-      w.move_tool(r, s.target);
+      w.move_tool(r, s.primitive.target);
       break;
     case StepKind::kGrasp:
-      if (const int o = w.object_index(s.object); o >= 0) w.grasp(r, o, s.grip_point);
+      if (const int o = w.object_index(s.primitive.object); o >= 0) w.grasp(r, o, s.grip_point);
       break;
     case StepKind::kRelease:
       w.release(r);
@@ -69,8 +70,8 @@ int apply(const PlanStep& s, Projection& w) {
     case StepKind::kHold:
       break;
     case StepKind::kWeld: {
-      const int a = w.object_index(s.object), b = w.object_index(s.other);
-      if (a >= 0 && b >= 0) return w.weld(a, b, s.composite);
+      const int a = w.object_index(s.primitive.object), b = w.object_index(s.primitive.other);
+      if (a >= 0 && b >= 0) return w.weld(a, b, s.primitive.composite.str());
       break;
     }
   }
@@ -103,7 +104,8 @@ bool Effect::needs(int object) const {
   return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) != touch.needs_at.end();
 }
 
-std::size_t step_index(const std::string& id) {
+std::size_t step_index(const core::StepId& step) {
+  const std::string& id = step.str();
   std::size_t n = 0;
   if (id.size() < 2 || id[0] != 's') return std::string::npos;
   const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
@@ -111,8 +113,8 @@ std::size_t step_index(const std::string& id) {
   return n - 1;
 }
 
-bool precedes(std::size_t i, const std::vector<std::string>& after, std::size_t n,
-              const std::function<const std::vector<std::string>&(std::size_t)>& after_of,
+bool precedes(std::size_t i, const std::vector<core::StepId>& after, std::size_t n,
+              const std::function<const std::vector<core::StepId>&(std::size_t)>& after_of,
               std::vector<char>& seen) {
   seen.assign(n, 0);
   std::vector<std::size_t> todo;
@@ -135,7 +137,7 @@ void waits(const Effects& effects, const Projection& world, const PlanStep& s, c
   // A change waits for the object's last change; a change of where it is (or whether it
   // exists) also for every step since its last such change that needed it there.
   for (const int o : t.changes) {
-    const bool moves = o == t.carried || s.kind == StepKind::kWeld;
+    const bool moves = o == t.carried || s.primitive.kind == StepKind::kWeld;
     bool last = false;
     for (std::size_t i = n; i-- > 0;) {
       const auto& e = *effects[i];
@@ -188,7 +190,7 @@ Projection order(std::vector<PlanStep>& steps, const Projection& start) {
   Projection w = start;
   Effects effects;
   std::vector<char> seen;
-  const auto after_of = [&](std::size_t j) -> const std::vector<std::string>& {
+  const auto after_of = [&](std::size_t j) -> const std::vector<core::StepId>& {
     return steps[j].after;
   };
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -196,7 +198,7 @@ Projection order(std::vector<PlanStep>& steps, const Projection& start) {
     auto e = std::make_shared<Effect>();
     e->touch = touch(s, w);
     waits(effects, w, s, e->touch, [&](std::size_t i) {
-      const std::string& id = steps[i].id;
+      const core::StepId& id = steps[i].id;
       if (std::find(s.after.begin(), s.after.end(), id) != s.after.end()) return;
       if (!precedes(i, s.after, k, after_of, seen)) s.after.push_back(id);
     });

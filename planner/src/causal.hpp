@@ -67,13 +67,13 @@ void waits(const Effects& effects, const Projection& world, const PlanStep& s, c
            const std::function<void(std::size_t)>& wait);
 
 /// The index of step `id` ("s<n>", numbered from 1 in order), or npos.
-[[nodiscard]] std::size_t step_index(const std::string& id);
+[[nodiscard]] std::size_t step_index(const core::StepId& id);
 
 /// Whether step `i` comes before any step that waits for `after` (directly or not); `after_of`
 /// gives the wait list of steps 0..n-1 (steps wait only for steps before them). `seen`: scratch.
 [[nodiscard]] bool precedes(
-    std::size_t i, const std::vector<std::string>& after, std::size_t n,
-    const std::function<const std::vector<std::string>&(std::size_t)>& after_of,
+    std::size_t i, const std::vector<core::StepId>& after, std::size_t n,
+    const std::function<const std::vector<core::StepId>&(std::size_t)>& after_of,
     std::vector<char>& seen);
 
 /// Steps made apart and put together (ids s1.. in order, each waiting only for earlier ones),

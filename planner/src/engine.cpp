@@ -134,7 +134,7 @@ int reservable(const Value& v, const Projection& world) {
 }
 
 PlanNode node_of(const Pattern& p, int level, int order, std::string cause,
-                 const std::vector<Value>& values, std::vector<std::string> steps) {
+                 const std::vector<Value>& values, std::vector<core::StepId> steps) {
   PlanNode n;
   n.pattern = p.name;
   n.level = level;

@@ -112,6 +112,6 @@ class Net {
 
 /// A frame that finished, as a node of the plan tree (without its children).
 [[nodiscard]] PlanNode node_of(const Pattern& p, int level, int order, std::string cause,
-                               const std::vector<Value>& values, std::vector<std::string> steps);
+                               const std::vector<Value>& values, std::vector<core::StepId> steps);
 
 }  // namespace mrs::planner::engine

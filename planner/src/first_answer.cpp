@@ -206,7 +206,7 @@ class Frame {
       if (engine::is_choice(p_.variables[i]))
         run_.chosen[key_][p_.variables[i].name] = values_[i].to_string();
     }
-    std::vector<std::string> steps;
+    std::vector<core::StepId> steps;
     if (auto e = emit_steps(p_, level_, values_, child_ranges_, run_.net.kinematics(),
                             run_.net.task(), run_.explain, run_.tr, steps)) {
       return variable_request("", std::move(*e));

@@ -1,5 +1,7 @@
 #include "mrs/planner/plan_json.hpp"
 
+#include "mrs/core/strong_id_json.hpp"
+
 #include "mrs/core/escape.hpp"
 
 namespace mrs::planner {
@@ -57,20 +59,21 @@ nlohmann::json to_json(const Plan& plan) {
   for (const auto& s : plan.steps) {
     nlohmann::json step = {{"id", s.id},
                            {"robot", s.robot},
-                           {"primitive", to_string(s.kind)},
-                           {"object", s.object},
+                           {"primitive", to_string(s.primitive.kind)},
+                           {"object", s.primitive.object},
                            {"after", s.after},
                            {"pattern", s.pattern},
                            {"level", s.level},
                            {"estimated_start_s", s.start_s},
                            {"estimated_end_s", s.end_s}};
-    if (s.kind == StepKind::kMoveTo) step["target"] = position(s.target);
+    if (s.primitive.kind == StepKind::kMoveTo) step["target"] = position(s.primitive.target);
     if (!s.target_of.empty()) step["target_of"] = s.target_of;
-    if (s.kind == StepKind::kWeld) {
-      step["other"] = s.other;
-      step["composite"] = s.composite;
+    if (s.primitive.kind == StepKind::kWeld) {
+      step["other"] = s.primitive.other;
+      step["composite"] = s.primitive.composite;
     }
-    if (s.kind == StepKind::kHold || s.kind == StepKind::kWeld) step["duration_s"] = s.duration_s;
+    if (s.primitive.kind == StepKind::kHold || s.primitive.kind == StepKind::kWeld)
+      step["duration_s"] = s.primitive.duration_s;
     steps.push_back(std::move(step));
   }
   if (plan.user_request) {

@@ -12,9 +12,9 @@ namespace {
 using causal::step_index;
 
 /// Steps of the children ranges that nothing else in their range waits for.
-std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& ranges,
-                               const std::string& cause) {
-  std::vector<std::string> out;
+std::vector<core::StepId> sinks(const Trace& tr, const std::vector<ChildRange>& ranges,
+                                const std::string& cause) {
+  std::vector<core::StepId> out;
   std::vector<char> waited;
   for (const auto& r : ranges) {
     if (!cause.empty() && r.cause != cause) continue;
@@ -33,7 +33,7 @@ std::vector<std::string> sinks(const Trace& tr, const std::vector<ChildRange>& r
 }
 
 /// Adds `id` to what `s` waits for, once.
-void add(PlanStep& s, const std::string& id) {
+void add(PlanStep& s, const core::StepId& id) {
   if (!id.empty() && std::find(s.after.begin(), s.after.end(), id) == s.after.end())
     s.after.push_back(id);
 }
@@ -53,7 +53,7 @@ class Emitter {
         tr_(tr),
         ctx_{tr.world, kin, task, explain} {}
 
-  std::optional<std::string> emit(std::vector<std::string>& emitted) {
+  std::optional<std::string> emit(std::vector<core::StepId>& emitted) {
     ready_.reserve(p_.steps.size());
     for (const auto& t : p_.steps) {
       if (auto f = instantiate(t)) return f;
@@ -84,12 +84,12 @@ class Emitter {
   }
 
   /// The object `e` names, into `id`; why not.
-  std::optional<std::string> object_of(const StepTemplate& t, const Expr& e, std::string& id) {
+  std::optional<std::string> object_of(const StepTemplate& t, const Expr& e, core::ObjectId& id) {
     auto o = one(e);
     if (!o) return fail(t, o.error().message);
     if (!o->is_id() || tr_.world.object_index(o->id()) < 0)
       return fail(t, "'" + o->to_string() + "' is not an object");
-    id = o->id();
+    id = core::ObjectId{o->id()};
     return std::nullopt;
   }
 
@@ -107,30 +107,30 @@ class Emitter {
     if (robot->is_none()) return std::nullopt;  // e.g. holder() of an object nobody holds
     Ready r{&t, {}, tr_.world.robot_index(robot->is_id() ? robot->id() : ""), -1};
     if (r.robot < 0) return fail(t, "'" + robot->to_string() + "' is not a robot");
-    r.step.robot = robot->id();
-    r.step.kind = t.kind;
+    r.step.robot = core::RobotId{robot->id()};
+    r.step.primitive.kind = t.kind;
     r.step.pattern = p_.name;
     r.step.level = level_;
-    r.step.duration_s = t.duration_s;
+    r.step.primitive.duration_s = t.duration_s;
     switch (t.kind) {
       case StepKind::kMoveTo:
         if (auto f = move_target(t, r)) return f;
         break;
       case StepKind::kGrasp:
-        if (auto f = object_of(t, t.object, r.step.object)) return f;
-        r.object = tr_.world.object_index(r.step.object);
+        if (auto f = object_of(t, t.object, r.step.primitive.object)) return f;
+        r.object = tr_.world.object_index(r.step.primitive.object.str());
         break;
       case StepKind::kRelease:
         break;
       case StepKind::kHold:
         break;
       case StepKind::kWeld:
-        if (auto f = object_of(t, t.object, r.step.object)) return f;
-        if (auto f = object_of(t, t.other, r.step.other)) return f;
+        if (auto f = object_of(t, t.object, r.step.primitive.object)) return f;
+        if (auto f = object_of(t, t.other, r.step.primitive.other)) return f;
         {
           auto c = one(t.composite);
           if (!c || !c->is_id()) return fail(t, "the composite needs an id");
-          r.step.composite = c->id();
+          r.step.primitive.composite = core::ObjectId{c->id()};
         }
         break;
     }
@@ -141,19 +141,21 @@ class Emitter {
   /// A move's target: home, a welding spot, or a grip point of an object at a pose.
   std::optional<std::string> move_target(const StepTemplate& t, Ready& r) {
     if (t.home) {
-      r.step.target = tr_.world.robot(r.robot).spec->home_tool_pose;
+      r.step.primitive.target = tr_.world.robot(r.robot).spec->home_tool_pose;
       return std::nullopt;
     }
-    std::string obj;
+    core::ObjectId obj;
     if (auto f = object_of(t, t.object, obj)) return f;
-    const int o = tr_.world.object_index(obj);
+    const int o = tr_.world.object_index(obj.str());
     if (t.weld_point) {
-      std::string other;
+      core::ObjectId other;
       if (auto f = object_of(t, t.other, other)) return f;
-      auto spot = weld_point(tr_.world, o, tr_.world.object_index(other));
-      if (!spot) return fail(t, "the welding spots of " + obj + " and " + other + " do not meet");
-      r.step.target = torch_pose(*spot, t.approach);
-      r.step.target_of = {obj, other};
+      auto spot = weld_point(tr_.world, o, tr_.world.object_index(other.str()));
+      if (!spot)
+        return fail(t,
+                    "the welding spots of " + obj.str() + " and " + other.str() + " do not meet");
+      r.step.primitive.target = torch_pose(*spot, t.approach);
+      r.step.target_of = {obj.str(), other.str()};
       return std::nullopt;
     }
     auto at = one(t.at);
@@ -161,9 +163,9 @@ class Emitter {
     if (!at || !grip) return fail(t, (!at ? at.error() : grip.error()).message);
     if (!at->is_pose()) return fail(t, "'at' is not a pose");
     const auto* g = grip->is_id() ? tr_.world.grip_point(o, grip->id()) : nullptr;
-    if (!g) return fail(t, "no grip point " + grip->to_string() + " on " + obj);
-    r.step.target = grip_tool_pose(at->pose(), *g, t.approach);
-    r.step.target_of = {obj};
+    if (!g) return fail(t, "no grip point " + grip->to_string() + " on " + obj.str());
+    r.step.primitive.target = grip_tool_pose(at->pose(), *g, t.approach);
+    r.step.target_of = {obj.str()};
     return std::nullopt;
   }
 
@@ -184,15 +186,15 @@ class Emitter {
   /// Orders, times and applies one step; why not.
   std::optional<std::string> place(Ready& r) {
     PlanStep& s = r.step;
-    s.id = "s" + std::to_string(tr_.steps.size() + 1);
+    s.id = core::StepId{"s" + std::to_string(tr_.steps.size() + 1)};
     wait_as_written(r);
     wait_in_order(r);
     // What it needs of the steps of other robots and patterns.
     const causal::Touch touched = causal::touch(s, tr_.world);
     causal::waits(tr_.effects, tr_.world, s, touched, [&](std::size_t i) {
-      const std::string& id = tr_.step(i).id;
+      const core::StepId& id = tr_.step(i).id;
       if (std::find(s.after.begin(), s.after.end(), id) != s.after.end()) return;
-      const auto after_of = [&](std::size_t j) -> const std::vector<std::string>& {
+      const auto after_of = [&](std::size_t j) -> const std::vector<core::StepId>& {
         return tr_.step(j).after;
       };
       if (!causal::precedes(i, s.after, tr_.steps.size(), after_of, seen_)) s.after.push_back(id);
@@ -235,15 +237,15 @@ class Emitter {
     PlanStep& s = r.step;
     if (const auto* last = tr_.last_of_robot.find(s.robot)) add(s, *last);
     const auto& rs = tr_.world.robot(r.robot);
-    if (s.kind == StepKind::kRelease && rs.holding >= 0)
-      s.object = tr_.world.object(rs.holding).spec->id;
-    if (s.kind == StepKind::kMoveTo && rs.holding >= 0)
-      s.object = tr_.world.object(rs.holding).spec->id;
-    for (const auto* o : {&s.object, &s.other}) {
+    if (s.primitive.kind == StepKind::kRelease && rs.holding >= 0)
+      s.primitive.object = core::ObjectId{tr_.world.object(rs.holding).spec->id};
+    if (s.primitive.kind == StepKind::kMoveTo && rs.holding >= 0)
+      s.primitive.object = core::ObjectId{tr_.world.object(rs.holding).spec->id};
+    for (const auto* o : {&s.primitive.object, &s.primitive.other}) {
       if (o->empty()) continue;
       if (const auto* last = tr_.last_of_object.find(*o); last && !tr_.steps.empty()) {
         // Moves of a held object are ordered by its holder already.
-        if (s.kind != StepKind::kMoveTo) add(s, *last);
+        if (s.primitive.kind != StepKind::kMoveTo) add(s, *last);
       }
     }
   }
@@ -256,12 +258,13 @@ class Emitter {
       if (const std::size_t j = step_index(a); j < tr_.steps.size())
         start = std::max(start, tr_.step(j).end_s);
     }
-    double duration = s.duration_s;
-    if (s.kind == StepKind::kMoveTo) {
-      duration = kin_.travel_time_s(s.robot, tr_.world.robot(r.robot).tool, s.target);
+    double duration = s.primitive.duration_s;
+    if (s.primitive.kind == StepKind::kMoveTo) {
+      duration =
+          kin_.travel_time_s(s.robot.str(), tr_.world.robot(r.robot).tool, s.primitive.target);
       if (!std::isfinite(duration)) {
-        return fail(
-            *r.t, s.robot + " cannot reach the target of this move " + Value(s.target).to_string());
+        return fail(*r.t, s.robot.str() + " cannot reach the target of this move " +
+                              Value(s.primitive.target).to_string());
       }
     }
     s.start_s = start;
@@ -277,9 +280,9 @@ class Emitter {
     effect->touch = touched;
     for (const int o : touched.changes)
       effect->changes.push_back({o, causal::state_of(tr_.world, o), {}});
-    switch (s.kind) {
+    switch (s.primitive.kind) {
       case StepKind::kMoveTo:
-        tr_.world.move_tool(r.robot, s.target);
+        tr_.world.move_tool(r.robot, s.primitive.target);
         break;
       case StepKind::kGrasp:
         s.grip_point = grip_ >= 0 ? values_[static_cast<std::size_t>(grip_)].to_string() : "";
@@ -291,15 +294,16 @@ class Emitter {
       case StepKind::kHold:
         break;
       case StepKind::kWeld:
-        effect->touch.made = tr_.world.weld(tr_.world.object_index(s.object),
-                                            tr_.world.object_index(s.other), s.composite);
+        effect->touch.made = tr_.world.weld(tr_.world.object_index(s.primitive.object.str()),
+                                            tr_.world.object_index(s.primitive.other.str()),
+                                            s.primitive.composite.str());
         effect->changes.push_back({effect->touch.made, {}, {}});
         break;
     }
     for (auto& c : effect->changes) c.after = causal::state_of(tr_.world, c.object);
     tr_.effects.push_back(std::move(effect));
     tr_.last_of_robot.set(s.robot, s.id);
-    for (const auto* o : {&s.object, &s.other, &s.composite}) {
+    for (const auto* o : {&s.primitive.object, &s.primitive.other, &s.primitive.composite}) {
       if (!o->empty()) tr_.last_of_object.set(*o, s.id);
     }
     if (!r.t->label.empty()) {
@@ -325,8 +329,8 @@ class Emitter {
   std::vector<Ready> ready_;
   /// The grip point a grasp uses: the pattern's ?grip_point, if it has one.
   const int grip_ = p_.variable("?grip_point");
-  std::vector<std::pair<const std::string*, std::string>> labelled_;  // label -> step id
-  std::string previous_;
+  std::vector<std::pair<const std::string*, core::StepId>> labelled_;  // label -> step id
+  core::StepId previous_;
   bool first_ = true;
   std::vector<std::string_view> claimed_;
   std::vector<char> seen_;  // scratch of `precedes`
@@ -337,19 +341,19 @@ class Emitter {
 std::optional<std::string> emit_steps(const Pattern& p, int level, const std::vector<Value>& values,
                                       const std::vector<ChildRange>& ranges,
                                       const core::Kinematics& kin, const TaskView& task,
-                                      bool explain, Trace& tr, std::vector<std::string>& emitted) {
+                                      bool explain, Trace& tr, std::vector<core::StepId>& emitted) {
   return Emitter(p, level, values, ranges, kin, task, explain, tr).emit(emitted);
 }
 
 void sign(std::string& out, const PlanStep& s) {
-  out += s.robot;
+  out += s.robot.str();
   out += ':';
-  out += to_string(s.kind);
+  out += to_string(s.primitive.kind);
   out += ':';
-  out += s.object;
+  out += s.primitive.object.str();
   for (int i = 0; i < 3; ++i) {
     out += ':';
-    out += std::to_string(std::lround(s.target.translation()[i] * 1000));
+    out += std::to_string(std::lround(s.primitive.target.translation()[i] * 1000));
   }
   out += '|';
 }

@@ -25,16 +25,17 @@ namespace mrs::planner {
 /// A search branches by copying it: the steps are shared, and the maps are flat (a handful of
 /// short ids).
 struct Trace {
-  /// id -> the id of its last step, in the order they first acted.
+  /// A robot's or an object's id -> its last step, in the order they first acted.
+  template <typename Id>
   class Last {
    public:
-    [[nodiscard]] const std::string* find(const std::string& id) const {
+    [[nodiscard]] const core::StepId* find(const Id& id) const {
       for (const auto& [k, v] : entries_) {
         if (k == id) return &v;
       }
       return nullptr;
     }
-    void set(const std::string& id, const std::string& step) {
+    void set(const Id& id, const core::StepId& step) {
       for (auto& [k, v] : entries_) {
         if (k == id) {
           v = step;
@@ -45,13 +46,13 @@ struct Trace {
     }
 
    private:
-    std::vector<std::pair<std::string, std::string>> entries_;
+    std::vector<std::pair<Id, core::StepId>> entries_;
   };
   Projection world;
   std::vector<std::shared_ptr<const PlanStep>> steps;
   std::vector<std::shared_ptr<const causal::Effect>> effects;
-  Last last_of_robot;
-  Last last_of_object;
+  Last<core::RobotId> last_of_robot;
+  Last<core::ObjectId> last_of_object;
 
   [[nodiscard]] const PlanStep& step(std::size_t i) const { return *steps[i]; }
   [[nodiscard]] std::vector<PlanStep> copy_steps() const {
@@ -76,7 +77,7 @@ struct ChildRange {
                                                     const std::vector<ChildRange>& ranges,
                                                     const core::Kinematics& kin,
                                                     const TaskView& task, bool explain, Trace& tr,
-                                                    std::vector<std::string>& emitted);
+                                                    std::vector<core::StepId>& emitted);
 
 /// What makes two plans the same plan: each step's robot, kind, object and target (to the mm),
 /// appended to `out`.

@@ -24,12 +24,13 @@ bool belongs_to(const Projection& w, int object, const TaskView& task) {
 
 void after_put_downs(Plan& plan, const std::vector<Plan>& put_downs, const Projection& world) {
   std::vector<PlanStep> steps;
-  std::vector<std::string> ends;  // the put-downs' steps nothing of theirs waits for
+  std::vector<core::StepId> ends;  // the put-downs' steps nothing of theirs waits for
   for (const auto& d : put_downs) {
     const std::size_t base = steps.size();
-    std::map<std::string, std::string> id;
-    for (const auto& s : d.steps) id[s.id] = "s" + std::to_string(steps.size() + 1 + id.size());
-    std::set<std::string> waited;
+    std::map<core::StepId, core::StepId> id;
+    for (const auto& s : d.steps)
+      id[s.id] = core::StepId{"s" + std::to_string(steps.size() + 1 + id.size())};
+    std::set<core::StepId> waited;
     for (auto s : d.steps) {
       s.id = id.at(s.id);
       for (auto& a : s.after) a = id.at(a);
@@ -41,9 +42,9 @@ void after_put_downs(Plan& plan, const std::vector<Plan>& put_downs, const Proje
     }
   }
   const std::size_t shift = steps.size();
-  auto renamed = [&](const std::string& x) {
+  auto renamed = [&](const core::StepId& x) {
     const std::size_t i = step_index(x);
-    return i == std::string::npos ? x : "s" + std::to_string(i + 1 + shift);
+    return i == std::string::npos ? x : core::StepId{"s" + std::to_string(i + 1 + shift)};
   };
   for (auto s : plan.steps) {
     s.id = renamed(s.id);
@@ -68,7 +69,7 @@ void after_put_downs(Plan& plan, const std::vector<Plan>& put_downs, const Proje
     std::function<void(PlanNode&, int)> relevel = [&](PlanNode& x, int level) {
       x.level = level;
       x.order = ++order;
-      for (auto& id : x.steps) id = "s" + std::to_string(step_index(id) + 1 + at);
+      for (auto& id : x.steps) id = core::StepId{"s" + std::to_string(step_index(id) + 1 + at)};
       for (auto& c : x.children) relevel(c, level + 1);
     };
     relevel(n, plan.tree.level + 1);

@@ -30,7 +30,7 @@ ExplanationEntry ordering_entry(const std::string& pattern, ArmsCleared::Orderin
   e.holds = true;
   e.detail = std::move(o.why);
   e.rule = "order";
-  e.solution = o.step + " waits for " + o.waits_for;
+  e.solution = o.step.str() + " waits for " + o.waits_for.str();
   return e;
 }
 
@@ -38,8 +38,8 @@ ExplanationEntry ordering_entry(const std::string& pattern, ArmsCleared::Orderin
 /// the executing robot is sent them.
 void with_joints(Plan& p, const core::Kinematics& kin) {
   for (auto& s : p.steps) {
-    if (s.kind != StepKind::kMoveTo) continue;
-    if (auto q = kin.joints(s.robot, s.target)) s.joints = std::move(*q);
+    if (s.primitive.kind != StepKind::kMoveTo) continue;
+    if (auto q = kin.joints(s.robot.str(), s.primitive.target)) s.primitive.joints = std::move(*q);
   }
 }
 
@@ -280,7 +280,7 @@ class CallSearch {
   /// check.
   void reorder(Plan& p, std::vector<ArmsCleared::Ordering> orderings) {
     if (p.status != Plan::Status::kPlanned || !check_arms_) return;
-    auto find = [&](const std::string& id) {
+    auto find = [&](const core::StepId& id) {
       return std::find_if(p.steps.begin(), p.steps.end(),
                           [&](const PlanStep& x) { return x.id == id; });
     };
@@ -312,10 +312,10 @@ std::optional<std::string> keep_motions_apart(
   auto model = std::make_shared<core::WorkcellModel>();
   for (const auto& s : plan.steps) {
     const bool known = std::any_of(model->robots.begin(), model->robots.end(),
-                                   [&](const core::RobotSpec& r) { return r.id == s.robot; });
+                                   [&](const core::RobotSpec& r) { return r.id == s.robot.str(); });
     if (known) continue;
     core::RobotSpec r;
-    r.id = s.robot;
+    r.id = s.robot.str();
     model->robots.push_back(std::move(r));
   }
   struct NoGeometry final : core::Kinematics {

@@ -20,9 +20,10 @@ std::string where(const Eigen::Isometry3d& p) {
 }
 
 std::string name(const PlanStep& s) {
-  std::string out = s.id + " (" + to_string(s.kind) + " by " + s.robot;
-  if (s.kind == StepKind::kMoveTo && !s.object.empty()) out += " carrying " + s.object;
-  if (s.kind != StepKind::kMoveTo && !s.object.empty()) out += " of " + s.object;
+  const auto& p = s.primitive;
+  std::string out = s.id.str() + " (" + to_string(p.kind) + " by " + s.robot.str();
+  if (p.kind == StepKind::kMoveTo && !p.object.empty()) out += " carrying " + p.object.str();
+  if (p.kind != StepKind::kMoveTo && !p.object.empty()) out += " of " + p.object.str();
   return out + ")";
 }
 
@@ -72,7 +73,7 @@ class Validation {
   PlanValidation check() {
     link_steps();
     if (!sort_steps()) {
-      fault({"", "an order", "", "", {}, "the steps wait for each other in a cycle"});
+      fault({{}, "an order", {}, {}, {}, "the steps wait for each other in a cycle"});
       return std::move(out_);
     }
     close_order();
@@ -90,7 +91,7 @@ class Validation {
 
   // The `after` lists as predecessor and successor indices; an unknown step is a fault.
   void link_steps() {
-    std::map<std::string, std::size_t> index;
+    std::map<core::StepId, std::size_t> index;
     for (std::size_t i = 0; i < n_; ++i) index.emplace(plan_.steps[i].id, i);
     preds_.resize(n_);
     succs_.resize(n_);
@@ -99,11 +100,12 @@ class Validation {
         auto it = index.find(a);
         if (it == index.end()) {
           fault({plan_.steps[i].id,
-                 "waits for " + a,
-                 "",
-                 "",
+                 "waits for " + a.str(),
                  {},
-                 name(plan_.steps[i]) + " waits for " + a + ", which is not a step of the plan"});
+                 {},
+                 {},
+                 name(plan_.steps[i]) + " waits for " + a.str() +
+                     ", which is not a step of the plan"});
           continue;
         }
         preds_[i].push_back(it->second);
@@ -147,13 +149,13 @@ class Validation {
   // a step names no robot of the cell.
   bool replay() {
     planned_.resize(n_);
-    std::map<std::string, std::size_t> last_of_robot;
+    std::map<core::RobotId, std::size_t> last_of_robot;
     for (std::size_t i = 0; i < n_; ++i) {
       const auto& s = plan_.steps[i];
       auto& p = planned_[i];
       p.touch = causal::touch(s, w_);
       if (p.touch.robot < 0) {
-        fault({s.id, "a robot", "", "", {}, name(s) + " names no robot of the cell"});
+        fault({s.id, "a robot", {}, {}, {}, name(s) + " names no robot of the cell"});
         return false;
       }
       if (auto it = last_of_robot.find(s.robot); it != last_of_robot.end()) {
@@ -173,9 +175,9 @@ class Validation {
     const auto& s = plan_.steps[i];
     const auto& prev = plan_.steps[before];
     fault({s.id,
-           s.robot + " done with " + prev.id,
+           s.robot.str() + " done with " + prev.id.str(),
            prev.id,
-           "",
+           {},
            {},
            name(s) + " does not wait for " + name(prev) + ": a robot does one thing at a time"});
   }
@@ -224,12 +226,13 @@ class Validation {
         if (order_.before(a, b)) continue;
         const std::string id = w_.object(o).spec->id;
         fault({plan_.steps[b].id,
-               id + " as " + plan_.steps[a].id + " leaves it",
+               id + " as " + plan_.steps[a].id.str() + " leaves it",
                plan_.steps[a].id,
-               "",
+               {},
                {},
                name(plan_.steps[b]) + " and " + name(plan_.steps[a]) + " both change " + id +
-                   " and " + plan_.steps[b].id + " does not wait for " + plan_.steps[a].id});
+                   " and " + plan_.steps[b].id.str() + " does not wait for " +
+                   plan_.steps[a].id.str()});
       }
     }
   }
@@ -248,14 +251,14 @@ class Validation {
 
   // An order the plan allows in which step `i` sees state `v` of `h`: the steps before `i` and
   // (for v > 0) those up to the change that made `v`, then `i`, then the rest.
-  [[nodiscard]] std::vector<std::string> witness(const History& h, std::size_t i,
-                                                 std::size_t v) const {
+  [[nodiscard]] std::vector<core::StepId> witness(const History& h, std::size_t i,
+                                                  std::size_t v) const {
     std::vector<char> first(n_, 0);
     for (std::size_t j = 0; j < n_; ++j) {
       if (order_.before(j, i)) first[j] = 1;
       if (v > 0 && (j == h.writers[v - 1] || order_.before(j, h.writers[v - 1]))) first[j] = 1;
     }
-    std::vector<std::string> ids;
+    std::vector<core::StepId> ids;
     for (std::size_t j : topo_) {
       if (first[j]) ids.push_back(plan_.steps[j].id);
     }
@@ -346,8 +349,8 @@ class Validation {
       ++out_.preconditions;
       fault({plan_.steps[i].id,
              spec.id + " clear of " + mover.id + " at " + where(t.carried_to),
-             "",
-             "",
+             {},
+             {},
              {},
              name(plan_.steps[i]) + " brings " + mover.id + " to " + where(t.carried_to) +
                  ", where " + spec.id + " stands"});
@@ -377,8 +380,8 @@ class Validation {
       if (v == e) {
         fault({plan_.steps[i].id,
                need,
-               "",
-               "",
+               {},
+               {},
                {},
                name(plan_.steps[i]) + " brings " + mover.id + " to " + where(t.carried_to) +
                    ", where " + spec.id + " stands in the plan's own order"});
@@ -408,7 +411,7 @@ PlanValidation validate(const Plan& plan, const Projection& start) {
 }
 
 std::string replay_fault(const Plan& plan, const Projection& start,
-                         const std::vector<std::string>& order) {
+                         const std::vector<core::StepId>& order) {
   // What each step was planned against: the listed order replayed.
   struct Expect {
     int robot = -1;
@@ -436,7 +439,7 @@ std::string replay_fault(const Plan& plan, const Projection& start,
     }
     return e;
   };
-  std::map<std::string, std::pair<const PlanStep*, Expect>> planned;
+  std::map<core::StepId, std::pair<const PlanStep*, Expect>> planned;
   {
     Projection w = start;
     for (const auto& s : plan.steps) {
@@ -447,10 +450,11 @@ std::string replay_fault(const Plan& plan, const Projection& start,
   Projection w = start;
   for (const auto& id : order) {
     auto it = planned.find(id);
-    if (it == planned.end()) return id + " is not a step of the plan";
+    if (it == planned.end()) return id.str() + " is not a step of the plan";
     const auto& [s, want] = it->second;
     const Expect got = expect(*s, w);
-    const std::string who = s->id + " (" + to_string(s->kind) + " by " + s->robot + ")";
+    const std::string who =
+        s->id.str() + " (" + to_string(s->primitive.kind) + " by " + s->robot.str() + ")";
     if (got.robot < 0) return who + ": no such robot";
     if (!got.tool.isApprox(want.tool, 1e-9) ||
         (got.tool.translation() - want.tool.translation()).norm() > 1e-9)

@@ -11,31 +11,32 @@ namespace {
 
 const planner::PlanStep* step_of(const planner::Plan& p, const std::string& id) {
   auto it = std::find_if(p.steps.begin(), p.steps.end(),
-                         [&](const planner::PlanStep& s) { return s.id == id; });
+                         [&](const planner::PlanStep& s) { return s.id.str() == id; });
   return it == p.steps.end() ? nullptr : &*it;
 }
 
-std::set<std::string> done_ok(const sim::ExecutionReport& e) {
-  std::set<std::string> out;
+std::set<core::StepId> done_ok(const sim::ExecutionReport& e) {
+  std::set<core::StepId> out;
   for (const auto& s : e.steps) {
-    if (s.outcome.ok) out.insert(s.id);
+    if (s.outcome.ok) out.emplace(s.id);
   }
   return out;
 }
 
 /// The steps whose completion is the task's goal: its welds, or else the last release of each
 /// of the task's objects (where the object was put).
-std::vector<std::string> goal_steps(const planner::Plan& p, const core::TaskDescription& t) {
-  std::vector<std::string> welds;
+std::vector<core::StepId> goal_steps(const planner::Plan& p, const core::TaskDescription& t) {
+  std::vector<core::StepId> welds;
   for (const auto& s : p.steps) {
-    if (s.kind == planner::StepKind::kWeld) welds.push_back(s.id);
+    if (s.primitive.kind == planner::StepKind::kWeld) welds.push_back(s.id);
   }
   if (!welds.empty()) return welds;
-  std::vector<std::string> out;
+  std::vector<core::StepId> out;
   for (const auto& o : t.objects) {
     const planner::PlanStep* last = nullptr;
     for (const auto& s : p.steps) {
-      if (s.kind == planner::StepKind::kRelease && s.object == o) last = &s;
+      if (s.primitive.kind == planner::StepKind::kRelease && s.primitive.object.str() == o)
+        last = &s;
     }
     if (!last) return {};  // the plan never puts the object down: no goal step to know
     out.push_back(last->id);
@@ -61,7 +62,7 @@ planner::Plan remainder_of(const planner::Plan& p, const sim::ExecutionReport& e
     if (ok.count(s.id)) continue;
     planner::PlanStep k = s;
     k.after.erase(std::remove_if(k.after.begin(), k.after.end(),
-                                 [&](const std::string& d) { return ok.count(d) > 0; }),
+                                 [&](const core::StepId& d) { return ok.count(d) > 0; }),
                   k.after.end());
     r.steps.push_back(std::move(k));
   }
@@ -78,7 +79,8 @@ std::string failure_key(const planner::Plan& p, const sim::ExecutionReport& e) {
     for (char c : s.outcome.reason) {
       if (!std::isdigit(static_cast<unsigned char>(c))) reason += c;
     }
-    return fmt::format("{} {} {}: {}", s.robot, s.primitive, step ? step->object : "", reason);
+    return fmt::format("{} {} {}: {}", s.robot, s.primitive,
+                       step ? step->primitive.object.str() : "", reason);
   }
   return e.interrupted ? "interrupted" : e.failure;
 }
@@ -88,15 +90,15 @@ std::string failed_step_text(const planner::Plan& p, const sim::ExecutionReport&
     if (s.outcome.ok) continue;
     const auto* step = step_of(p, s.id);
     return fmt::format("step {} ({} {}{}{}): {}", s.id, s.robot, s.primitive,
-                       step && !step->object.empty() ? " " : "", step ? step->object : "",
-                       s.outcome.reason);
+                       step && !step->primitive.object.empty() ? " " : "",
+                       step ? step->primitive.object.str() : "", s.outcome.reason);
   }
   return e.failure;
 }
 
 std::vector<std::string> robots_of(const planner::Plan& p) {
   std::set<std::string> r;
-  for (const auto& s : p.steps) r.insert(s.robot);
+  for (const auto& s : p.steps) r.insert(s.robot.str());
   return {r.begin(), r.end()};
 }
 
@@ -106,9 +108,11 @@ std::vector<Proposal> proposals_of(const planner::Plan& best) {
   auto roles = [](const planner::Plan& p) {
     std::map<std::string, std::string> out;
     for (const auto& s : p.steps) {
-      if (s.kind == planner::StepKind::kMoveTo || s.object.empty()) continue;
-      auto& who = out[fmt::format("{} {}", core::to_string(s.kind), s.object)];
-      const auto role = s.grip_point.empty() ? s.robot : s.robot + " at " + s.grip_point;
+      const auto& prim = s.primitive;
+      if (prim.kind == planner::StepKind::kMoveTo || prim.object.empty()) continue;
+      auto& who = out[fmt::format("{} {}", core::to_string(prim.kind), prim.object)];
+      const auto role =
+          s.grip_point.empty() ? s.robot.str() : s.robot.str() + " at " + s.grip_point;
       if (who.find(role) == std::string::npos) who += (who.empty() ? "" : ", ") + role;
     }
     return out;
@@ -148,9 +152,9 @@ std::pair<std::set<std::string>, std::set<std::string>> takes(const planner::Pla
                                                               const core::TaskDescription& t) {
   std::set<std::string> robots, objects(t.objects.begin(), t.objects.end());
   for (const auto& s : p.steps) {
-    robots.insert(s.robot);
-    for (const auto* o : {&s.object, &s.other}) {
-      if (!o->empty()) objects.insert(*o);
+    robots.insert(s.robot.str());
+    for (const auto* o : {&s.primitive.object, &s.primitive.other}) {
+      if (!o->empty()) objects.insert(o->str());
     }
   }
   return {std::move(robots), std::move(objects)};

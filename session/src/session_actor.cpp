@@ -6,29 +6,8 @@
 #include "mrs/deduction/task_net.hpp"
 
 namespace mrs::session {
-namespace {
 
 using namespace std::chrono_literals;
-
-std::vector<sim::PlanStep> to_sim(const planner::Plan& plan) {
-  std::vector<sim::PlanStep> out;
-  for (const auto& s : plan.steps) {
-    sim::Primitive p;
-    p.kind = s.kind;
-    p.object = core::ObjectId{s.object};
-    p.target = s.target;
-    p.joints = s.joints;
-    p.other = core::ObjectId{s.other};
-    p.composite = core::ObjectId{s.composite};
-    p.duration_s = s.duration_s;
-    std::vector<core::StepId> after;
-    for (const auto& a : s.after) after.emplace_back(a);
-    out.push_back({core::StepId{s.id}, core::RobotId{s.robot}, std::move(p), std::move(after)});
-  }
-  return out;
-}
-
-}  // namespace
 
 double SessionActor::now_s() const { return w_->world->current()->time_s(); }
 
@@ -264,7 +243,7 @@ void SessionActor::apply(PlanCmd c) {
 
 void SessionActor::apply(ExecuteCmd c) {
   // A plan just made gives its planning pause back as its first steps start.
-  w_->sim.send(sim::ExecutePlan{to_sim(c.plan), c.id, c.ends_planning, true});
+  w_->sim.send(sim::ExecutePlan{planner::executable(c.plan.steps), c.id, c.ends_planning, true});
 }
 
 void SessionActor::apply(EndPlanningCmd) { ++s_->give_back_planning; }

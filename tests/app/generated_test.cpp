@@ -89,8 +89,8 @@ TEST(GeneratedCellTest, TwoStationsWorkSideBySideAndEverythingIsAccountedFor) {
   EXPECT_LT(std::max(a0, b0), std::min(a1, b1))
       << "[" << a0 << ", " << a1 << "] and [" << b0 << ", " << b1 << "]";
   std::set<std::string> robots1, robots2;
-  for (const auto& st : w1.plan.steps) robots1.insert(st.robot);
-  for (const auto& st : w2.plan.steps) robots2.insert(st.robot);
+  for (const auto& st : w1.plan.steps) robots1.insert(st.robot.str());
+  for (const auto& st : w2.plan.steps) robots2.insert(st.robot.str());
   for (const auto& robot : robots1) EXPECT_FALSE(robots2.count(robot)) << robot;
 
   // Each composite is on a pallet of its own.
@@ -154,7 +154,7 @@ TEST(GeneratedCellTest, EveryWeldIsPlannedAndTheSeedChangesNoPlan) {
     for (const auto& t : r.tasks) {
       std::string line = t.task.action + " " + planner::to_string(t.plan.status) + " " +
                          fmt::format("{:.3f}", t.plan.makespan_s);
-      for (const auto& st : t.plan.steps) line += " " + st.robot;
+      for (const auto& st : t.plan.steps) line += " " + st.robot.str();
       out.push_back(std::move(line));
     }
     return out;
@@ -204,7 +204,7 @@ TEST(GeneratedCellTest, EverySeedAndTheThreadPoolGiveTheSamePlans) {
     std::map<std::uint64_t, std::string> out;
     for (const auto& t : r.tasks) {
       std::string steps;
-      for (const auto& st : t.plan.steps) steps += st.id + ":" + st.robot + " ";
+      for (const auto& st : t.plan.steps) steps += st.id.str() + ":" + st.robot.str() + " ";
       out[t.task.seq] += std::string(planner::to_string(t.plan.status)) + " " + steps +
                          (t.execution && t.execution->ok ? "ok" : "-");
     }

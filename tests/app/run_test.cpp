@@ -32,7 +32,8 @@ std::string outcome(const RunResult& r) {
     out += t.task.action + " " + planner::to_string(t.plan.status) + " " +
            planner::tree_text(t.plan.tree);
     for (const auto& s : t.plan.steps)
-      out += s.id + ":" + s.robot + ":" + planner::to_string(s.kind) + ":" + s.object + " ";
+      out += fmt::format("{}:{}:{}:{} ", s.id, s.robot, planner::to_string(s.primitive.kind),
+                         s.primitive.object);
     out += t.execution && t.execution->ok ? " executed\n" : " NOT executed\n";
   }
   for (const auto& o : r.objects) {

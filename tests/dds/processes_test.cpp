@@ -142,7 +142,8 @@ std::string after_grasp(const RunResult& r, const std::string& robot, const std:
     });
     for (std::size_t i = 0; i + 1 < mine.size(); ++i) {
       for (const auto& s : t.plan.steps) {
-        if (s.id == mine[i].id && s.kind == planner::StepKind::kGrasp && s.object == object)
+        if (s.id == mine[i].id && s.primitive.kind == planner::StepKind::kGrasp &&
+            s.primitive.object == object)
           return mine[i + 1].id;
       }
     }

@@ -109,8 +109,9 @@ std::uint64_t grasp_ordinal(const RunResult& r, const std::string& robot,
       if (e.robot != robot) continue;
       const auto p = std::find_if(t.plan.steps.begin(), t.plan.steps.end(),
                                   [&](const planner::PlanStep& s) { return s.id == e.id; });
-      const bool grasp =
-          p != t.plan.steps.end() && p->kind == planner::StepKind::kGrasp && p->object == object;
+      const bool grasp = p != t.plan.steps.end() &&
+                         p->primitive.kind == planner::StepKind::kGrasp &&
+                         p->primitive.object == object;
       steps.emplace_back(e.outcome.start_s, grasp);
     }
   }

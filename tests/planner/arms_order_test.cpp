@@ -71,11 +71,11 @@ Case random_case(std::mt19937& rng, int robots) {
     for (int k = 0; k < n; ++k) {
       PlanStep s;
       const int i = static_cast<int>(c.steps.size());
-      s.id = "s" + std::to_string(i + 1);
-      s.robot = "robot_" + std::to_string(r);
-      s.kind = StepKind::kMoveTo;
-      s.target = Pose::Identity();
-      s.target.translation().x() = i;
+      s.id = core::StepId{"s" + std::to_string(i + 1)};
+      s.robot = core::RobotId{"robot_" + std::to_string(r)};
+      s.primitive.kind = StepKind::kMoveTo;
+      s.primitive.target = Pose::Identity();
+      s.primitive.target.translation().x() = i;
       auto& mine = of[static_cast<std::size_t>(r)];
       if (!mine.empty()) s.after.push_back(c.steps[static_cast<std::size_t>(mine.back())].id);
       if (i > 0 && coin(rng) == 0) {  // waits for an earlier step of another robot
@@ -112,7 +112,7 @@ bool before(const std::vector<PlanStep>& steps, std::size_t i, std::size_t j) {
     const std::size_t k = todo.back();
     todo.pop_back();
     for (const auto& a : steps[k].after) {
-      const auto p = static_cast<std::size_t>(std::stoul(a.substr(1)) - 1);
+      const auto p = static_cast<std::size_t>(std::stoul(a.str().substr(1)) - 1);
       if (p == i) return true;
       if (!seen[p]) {
         seen[p] = 1;

@@ -31,7 +31,7 @@ Plan plan_weld(const CaseStudy& cs, SolverOptions options = {}) {
 
 const PlanStep* step_of(const Plan& p, const std::string& robot, StepKind kind) {
   for (const auto& s : p.steps) {
-    if (s.robot == robot && s.kind == kind) return &s;
+    if (s.robot == robot && s.primitive.kind == kind) return &s;
   }
   return nullptr;
 }
@@ -90,7 +90,7 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   const auto* hold_2 = step_of(plan, "robot_2", StepKind::kHold);
   const auto* hold_1 = step_of(plan, "robot_1", StepKind::kHold);
   ASSERT_TRUE(weld_step && hold_1 && hold_2);
-  EXPECT_EQ(weld_step->composite, "metal_part_1+metal_part_2");
+  EXPECT_EQ(weld_step->primitive.composite, "metal_part_1+metal_part_2");
   for (const auto* h : {hold_1, hold_2}) {
     EXPECT_LT(h->start_s, weld_step->end_s);
     EXPECT_GT(h->end_s, weld_step->start_s);
@@ -98,7 +98,8 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   }
   // The parts are let go only after the weld.
   for (const auto& s : plan.steps) {
-    if (s.kind == StepKind::kRelease && s.object == "metal_part_1+metal_part_2") {
+    if (s.primitive.kind == StepKind::kRelease &&
+        s.primitive.object == "metal_part_1+metal_part_2") {
       EXPECT_NE(std::find(s.after.begin(), s.after.end(), weld_step->id), s.after.end());
     }
   }
@@ -109,11 +110,11 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
 }
 
 /// Whether step `a` ends before step `b` starts, through the after lists.
-bool before(const Plan& p, const std::string& a, const std::string& b) {
-  std::map<std::string, const PlanStep*> by_id;
+bool before(const Plan& p, const core::StepId& a, const core::StepId& b) {
+  std::map<core::StepId, const PlanStep*> by_id;
   for (const auto& s : p.steps) by_id[s.id] = &s;
-  std::vector<std::string> todo{b};
-  std::set<std::string> seen;
+  std::vector<core::StepId> todo{b};
+  std::set<core::StepId> seen;
   while (!todo.empty()) {
     const auto id = todo.back();
     todo.pop_back();
@@ -152,8 +153,8 @@ TEST(CaseStudyPlanTest, TheArmCheckLeavesTheThesissPlanAsItIs) {
   for (std::size_t i = 0; i < checked.steps.size(); ++i)
     EXPECT_EQ(checked.steps[i].after, unchecked.steps[i].after) << checked.steps[i].id;
   for (const auto& s : checked.steps) {
-    if (s.kind == StepKind::kMoveTo) {
-      EXPECT_EQ(s.joints.size(), 6) << s.id;
+    if (s.primitive.kind == StepKind::kMoveTo) {
+      EXPECT_EQ(s.primitive.joints.size(), 6) << s.id;
     }
   }
 }
@@ -178,14 +179,15 @@ TEST(CaseStudyPlanTest, RobotsThatTouchedInExecutionArePlannedApart) {
     // Each ordering is in the steps.
     const auto waits = e->solution.find(" waits for ");
     ASSERT_NE(waits, std::string::npos) << e->solution;
-    EXPECT_TRUE(before(plan, e->solution.substr(waits + 11), e->solution.substr(0, waits)))
+    EXPECT_TRUE(before(plan, core::StepId{e->solution.substr(waits + 11)},
+                       core::StepId{e->solution.substr(0, waits)}))
         << e->solution;
   }
   EXPECT_TRUE(said);
   for (const auto& a : plan.steps) {
-    if (a.robot != "robot_1" || a.kind != StepKind::kMoveTo) continue;
+    if (a.robot != "robot_1" || a.primitive.kind != StepKind::kMoveTo) continue;
     for (const auto& b : plan.steps) {
-      if (b.robot != "robot_2" || b.kind != StepKind::kMoveTo) continue;
+      if (b.robot != "robot_2" || b.primitive.kind != StepKind::kMoveTo) continue;
       EXPECT_TRUE(before(plan, a.id, b.id) || before(plan, b.id, a.id)) << a.id << " " << b.id;
     }
   }

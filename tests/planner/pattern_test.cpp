@@ -287,9 +287,9 @@ TEST(SolverExtensionTest, ANewPatternNeedsAFileAndOnePredicate) {
   ASSERT_EQ(plan.status, Plan::Status::kPlanned) << to_json(plan).dump(1);
   ASSERT_EQ(plan.steps.size(), 3u);
   EXPECT_EQ(plan.steps[1].robot, "right");
-  EXPECT_EQ(plan.steps[1].kind, StepKind::kGrasp);
+  EXPECT_EQ(plan.steps[1].primitive.kind, StepKind::kGrasp);
   EXPECT_EQ(plan.steps[2].robot, "left");
-  EXPECT_EQ(plan.steps[2].kind, StepKind::kRelease);
+  EXPECT_EQ(plan.steps[2].primitive.kind, StepKind::kRelease);
   // "left" was considered first and refused by the new predicate.
   EXPECT_EQ(plan.explanation[1].constraint, "AgentsDiffer(left, left)");
   EXPECT_FALSE(plan.explanation[1].holds);

@@ -111,8 +111,8 @@ std::vector<Made> generated_plans(int robots, std::uint64_t seed) {
 }
 
 /// A random order the plan's `after` lists allow (Kahn's algorithm, a random ready step first).
-std::vector<std::string> random_order(const Plan& p, std::mt19937_64& rng) {
-  std::map<std::string, std::size_t> index;
+std::vector<core::StepId> random_order(const Plan& p, std::mt19937_64& rng) {
+  std::map<core::StepId, std::size_t> index;
   for (std::size_t i = 0; i < p.steps.size(); ++i) index.emplace(p.steps[i].id, i);
   std::vector<std::size_t> missing(p.steps.size());
   std::vector<std::vector<std::size_t>> succs(p.steps.size());
@@ -126,7 +126,7 @@ std::vector<std::string> random_order(const Plan& p, std::mt19937_64& rng) {
   for (std::size_t i = 0; i < p.steps.size(); ++i) {
     if (missing[i] == 0) ready.push_back(i);
   }
-  std::vector<std::string> out;
+  std::vector<core::StepId> out;
   while (!ready.empty()) {
     std::uniform_int_distribution<std::size_t> pick(0, ready.size() - 1);
     const std::size_t k = pick(rng);
@@ -178,7 +178,7 @@ TEST(PlanValidationTest, EveryPlanAndAlternativeIsValid) {
       // The plan's own order, and a sample of the others, replayed.
       EXPECT_EQ(replay_fault(*p, world,
                              [&] {
-                               std::vector<std::string> ids;
+                               std::vector<core::StepId> ids;
                                for (const auto& s : p->steps) ids.push_back(s.id);
                                return ids;
                              }()),
@@ -204,7 +204,7 @@ TEST(PlanValidationTest, RemovingAnEdgeACausalLinkNeedsIsCaughtAndNamed) {
       for (std::size_t i = 0; i < p->steps.size(); ++i) {
         for (std::size_t k = 0; k < p->steps[i].after.size(); ++k) {
           Plan cut = *p;
-          const std::string edge = cut.steps[i].id + " after " + cut.steps[i].after[k];
+          const std::string edge = cut.steps[i].id.str() + " after " + cut.steps[i].after[k].str();
           cut.steps[i].after.erase(cut.steps[i].after.begin() + static_cast<std::ptrdiff_t>(k));
           ++removals;
           const auto v = validate(cut, world);
@@ -214,7 +214,7 @@ TEST(PlanValidationTest, RemovingAnEdgeACausalLinkNeedsIsCaughtAndNamed) {
             for (const auto& f : v.faults) {
               EXPECT_FALSE(f.step.empty()) << f.message;
               EXPECT_FALSE(f.precondition.empty()) << f.message;
-              EXPECT_NE(f.message.find(f.step), std::string::npos) << f.message;
+              EXPECT_NE(f.message.find(f.step.str()), std::string::npos) << f.message;
               if (!f.witness.empty()) {
                 EXPECT_NE(replay_fault(cut, world, f.witness), "")
                     << m.what << ", without " << edge << ": " << f.message;
@@ -245,17 +245,18 @@ TEST(PlanValidationTest, APlacedPartWaitsForTheObstacleAnotherPatternClears) {
   for (const auto& m : plans()) {
     if (m.what != "case study without parking_2 weld") continue;
     const Plan& p = m.plan;
-    std::map<std::string, const PlanStep*> by_id;
+    std::map<core::StepId, const PlanStep*> by_id;
     for (const auto& s : p.steps) by_id[s.id] = &s;
     const auto v = validate(p, Projection(m.model));
     EXPECT_TRUE(v.ok());
     bool waits = false;
     for (const auto& s : p.steps) {
-      if (s.robot != "robot_1" || s.object != "metal_part_2" || s.kind != StepKind::kMoveTo)
+      if (s.robot != "robot_1" || s.primitive.object != "metal_part_2" ||
+          s.primitive.kind != StepKind::kMoveTo)
         continue;
       for (const auto& a : s.after) {
         const auto* w = by_id.at(a);
-        if (w->robot != s.robot && w->object == "obstacle") waits = true;
+        if (w->robot != s.robot && w->primitive.object == "obstacle") waits = true;
       }
     }
     EXPECT_TRUE(waits) << to_json(p).dump(1);

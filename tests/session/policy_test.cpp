@@ -27,12 +27,10 @@ core::TaskDescription task(std::uint64_t seq, std::vector<std::string> objects,
 planner::PlanStep step(std::string id, std::string robot, StepKind kind, std::string object = "",
                        std::vector<std::string> after = {}) {
   planner::PlanStep s;
-  s.id = std::move(id);
-  s.robot = std::move(robot);
-  s.kind = kind;
-  s.object = std::move(object);
-  s.after = std::move(after);
-  if (kind == StepKind::kWeld) s.composite = "a+b";
+  static_cast<core::PlanStep&>(s) = core::plan_step(std::move(id), std::move(robot), {}, after);
+  s.primitive.kind = kind;
+  s.primitive.object = core::ObjectId{std::move(object)};
+  if (kind == StepKind::kWeld) s.primitive.composite = core::ObjectId{"a+b"};
   return s;
 }
 
@@ -77,21 +75,21 @@ sim::ExecutionReport report(std::uint64_t plan, const planner::Plan& p, std::vec
   e.plan = plan;
   for (const auto& id : ok) {
     auto s = std::find_if(p.steps.begin(), p.steps.end(), [&](auto& x) { return x.id == id; });
-    e.steps.push_back({id, s->robot, "x", {true, "", 0, 1, std::nullopt}});
-    if (s->kind == StepKind::kWeld) {
+    e.steps.push_back({id, s->robot.str(), "x", {true, "", 0, 1, std::nullopt}});
+    if (s->primitive.kind == StepKind::kWeld) {
       e.composites.push_back({"a+b", {"a", "b"}});
       e.steps.back().outcome.made = e.composites.back();
     }
   }
   if (!failed.empty()) {
     auto s = std::find_if(p.steps.begin(), p.steps.end(), [&](auto& x) { return x.id == failed; });
-    e.steps.push_back({failed, s->robot, "move_to", {false, reason, 1, 2, std::nullopt}});
+    e.steps.push_back({failed, s->robot.str(), "move_to", {false, reason, 1, 2, std::nullopt}});
     e.ok = false;
     e.failure = "step " + failed + " failed: " + reason;
   }
   for (const auto& s : p.steps) {
-    if (std::find(ok.begin(), ok.end(), s.id) == ok.end() && s.id != failed)
-      e.not_started.push_back(s.id);
+    if (std::find(ok.begin(), ok.end(), s.id.str()) == ok.end() && s.id != failed)
+      e.not_started.push_back(s.id.str());
   }
   return e;
 }
@@ -171,8 +169,8 @@ TEST(PolicyTest, TasksOfOneObjectKeepTheirOrderAndPlansApplyInTaskOrder) {
                         3, 0);
   auto exec = all<ExecuteCmd>(c);
   ASSERT_EQ(exec.size(), 2u);
-  EXPECT_EQ(exec[0].plan.steps[0].object, "a");
-  EXPECT_EQ(exec[1].plan.steps[0].object, "c");
+  EXPECT_EQ(exec[0].plan.steps[0].primitive.object, "a");
+  EXPECT_EQ(exec[1].plan.steps[0].primitive.object, "c");
   EXPECT_EQ(p.states().at(2), TaskState::kWaiting);
   c = p.reports({report(1, planned({step("s1", "r1", StepKind::kGrasp, "a")}), {"s1"})}, 5);
   EXPECT_EQ(all<PlanCmd>(c).size(), 1u);  // now task 2
@@ -386,8 +384,8 @@ TEST(PolicyTest, ArmsThatTouchedAfterTheWeldMoveOneAfterTheOtherInWhatIsLeft) {
   ASSERT_EQ(rest.size(), 2u);  // r1's retreat that failed, r2's that did not start
   EXPECT_EQ(rest[0].id, "s5");
   EXPECT_EQ(rest[1].id, "s7");
-  const bool ordered = (rest[0].after == std::vector<std::string>{"s7"}) !=
-                       (rest[1].after == std::vector<std::string>{"s5"});
+  const bool ordered = (rest[0].after == std::vector{core::StepId{"s7"}}) !=
+                       (rest[1].after == std::vector{core::StepId{"s5"}});
   EXPECT_TRUE(ordered) << "s5 after: " << rest[0].after.size()
                        << ", s7 after: " << rest[1].after.size();
   const auto& why = exec[0].plan.explanation;

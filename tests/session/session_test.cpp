@@ -63,7 +63,8 @@ void expect_completed(const RunResult& r, const std::string& where, std::uint64_
   EXPECT_EQ(exit_code(r), 0) << where << "\n" << summary_text(r);
 }
 
-bool names(const std::vector<std::string>& v, const std::string& x) {
+template <typename Name>
+bool names(const std::vector<Name>& v, const std::string& x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
@@ -225,14 +226,14 @@ TEST(SessionTest, ApprovingTheSecondPlanExecutesItsSteps) {
       const auto& b = second.steps[i];
       EXPECT_EQ(a.id, b.id);
       EXPECT_EQ(a.robot, b.robot);
-      EXPECT_EQ(a.kind, b.kind);
-      EXPECT_EQ(a.object, b.object);
+      EXPECT_EQ(a.primitive.kind, b.primitive.kind);
+      EXPECT_EQ(a.primitive.object, b.primitive.object);
       EXPECT_EQ(a.grip_point, b.grip_point);
-      EXPECT_TRUE(a.target.isApprox(b.target));
+      EXPECT_TRUE(a.primitive.target.isApprox(b.primitive.target));
       if (i < best.steps.size()) {
         differs = differs || a.robot != best.steps[i].robot ||
                   a.grip_point != best.steps[i].grip_point ||
-                  !a.target.isApprox(best.steps[i].target);
+                  !a.primitive.target.isApprox(best.steps[i].primitive.target);
       }
     }
     EXPECT_TRUE(differs);
@@ -303,13 +304,13 @@ TEST(SessionTest, AHolderStillHoldingTheCompositeCarriesItToThePallet) {
     ASSERT_NE(carrier, steps.end()) << where;
     ASSERT_NE(other, steps.end()) << where;
     for (const auto& x : steps) {
-      EXPECT_FALSE(x.robot == "robot_1" && x.kind == planner::StepKind::kGrasp) << where;
+      EXPECT_FALSE(x.robot == "robot_1" && x.primitive.kind == planner::StepKind::kGrasp) << where;
       EXPECT_NE(x.robot, "robot_3") << where;
     }
     // robot_2 lets go before robot_1 moves the composite.
-    EXPECT_EQ(other->kind, planner::StepKind::kRelease) << where;
-    EXPECT_EQ(carrier->object, "metal_part_1+metal_part_2") << where;
-    EXPECT_TRUE(names(carrier->after, other->id)) << where;
+    EXPECT_EQ(other->primitive.kind, planner::StepKind::kRelease) << where;
+    EXPECT_EQ(carrier->primitive.object, "metal_part_1+metal_part_2") << where;
+    EXPECT_TRUE(names(carrier->after, other->id.str())) << where;
     ASSERT_TRUE(place->execution->ok) << where << ": " << place->execution->failure;
     // Cheaper than reaching for it and grasping it again.
     EXPECT_LT(place->plan.makespan_s, from_free->plan.makespan_s - 0.3) << where;
@@ -401,10 +402,11 @@ TEST(SessionTest, AReloadWithABrokenPatternKeepsTheOldOnesAndAGoodOneIsUsedNext)
   EXPECT_EQ(r.reloads[0].from_task, 1u);
   const auto* weld = executed(r, 1);
   ASSERT_NE(weld, nullptr);
-  const auto step = std::find_if(weld->plan.steps.begin(), weld->plan.steps.end(),
-                                 [](const auto& x) { return x.kind == planner::StepKind::kWeld; });
+  const auto step =
+      std::find_if(weld->plan.steps.begin(), weld->plan.steps.end(),
+                   [](const auto& x) { return x.primitive.kind == planner::StepKind::kWeld; });
   ASSERT_NE(step, weld->plan.steps.end());
-  EXPECT_DOUBLE_EQ(step->duration_s, 3.0);
+  EXPECT_DOUBLE_EQ(step->primitive.duration_s, 3.0);
   expect_completed(r, "good reload");
   fs::remove_all(dir);
 }

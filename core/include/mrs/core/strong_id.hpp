@@ -56,6 +56,8 @@ class Name {
 
   auto operator<=>(const Name&) const = default;
   bool operator==(const Name&) const = default;
+  /// Whether it is this text: a name is compared with what a person or a file wrote.
+  bool operator==(std::string_view text) const noexcept { return value_ == text; }
 
  private:
   std::string value_;

@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mrs/core/strong_id.hpp"
 #include "mrs/core/workcell_model.hpp"
 
 namespace mrs::planner {
@@ -38,6 +39,8 @@ class Projection {
   [[nodiscard]] const core::WorkcellModel& model() const noexcept { return *model_; }
   [[nodiscard]] int robot_index(const std::string& id) const;
   [[nodiscard]] int object_index(const std::string& id) const;  ///< -1 if unknown or gone
+  [[nodiscard]] int robot_index(const core::RobotId& id) const { return robot_index(id.str()); }
+  [[nodiscard]] int object_index(const core::ObjectId& id) const { return object_index(id.str()); }
   [[nodiscard]] const std::vector<RobotState>& robots() const noexcept { return robots_; }
   /// Objects by index, composites made while planning included (check `exists`).
   [[nodiscard]] int object_count() const noexcept { return static_cast<int>(objects_.size()); }

@@ -9,36 +9,34 @@
 #include <vector>
 
 #include "mrs/core/kinematics.hpp"
+#include "mrs/core/plan.hpp"
 #include "mrs/planner/library.hpp"
 #include "mrs/planner/pattern.hpp"
 #include "mrs/planner/projection.hpp"
 
 namespace mrs::planner {
 
-/// One primitive action of a plan: a robot, what it does, on what, and the steps it waits for.
-/// `start_s`/`end_s` are the planner's estimate (joint-space travel within velocity limits).
-struct PlanStep {
-  std::string id;  ///< s1, s2, ... in the order the search emitted them
-  std::string robot;
-  StepKind kind = StepKind::kMoveTo;
-  std::string object;      ///< grasp, release, weld: the object; move_to: what it carries, if any
-  std::string other;       ///< weld: the second object
-  std::string composite;   ///< weld: the new object
+/// One step of a plan: the step as it is executed (core::PlanStep: its id, robot, primitive
+/// and the steps it waits for; the simulation executes it unchanged) and what the search knows
+/// about it besides. Step ids are s1, s2, ... in the order the search emitted them. For a
+/// move_to, `primitive.object` is what the robot carries, if anything. `start_s`/`end_s` are
+/// the planner's estimate (joint-space travel within velocity limits).
+struct PlanStep : core::PlanStep {
   std::string grip_point;  ///< grasp: where
-  Pose target = Pose::Identity();  ///< move_to: the tool pose
   /// move_to: the objects the target was computed from (a grip point's object, the two parts of
   /// a welding spot); they must stand where the plan has them when the move starts.
   std::vector<std::string> target_of;
-  /// move_to: the joint values the target was planned with (and the arms checked in); the robot
-  /// is sent them. Empty when the kinematics gives none.
-  Eigen::VectorXd joints;
-  double duration_s = 0;  ///< hold, weld
-  std::vector<std::string> after;
   std::string pattern;  ///< the pattern that emitted it
   int level = 1;
   double start_s = 0;
   double end_s = 0;
 };
+
+/// The steps of a plan as the simulation executes them: each step itself, without what the
+/// search knows about it.
+[[nodiscard]] inline std::vector<core::PlanStep> executable(const std::vector<PlanStep>& steps) {
+  return {steps.begin(), steps.end()};
+}
 
 /// The plan tree (thesis figure 5-6): which pattern ran at which level, in which order, with
 /// which bindings, and the constraint of the parent whose repair invoked it.
@@ -49,7 +47,7 @@ struct PlanNode {
   std::string cause;  ///< the parent's constraint; "" for the root
   std::vector<std::pair<std::string, std::string>> bindings;  ///< ?variable -> value
   std::vector<PlanNode> children;
-  std::vector<std::string> steps;  ///< ids of the steps this pattern emitted itself
+  std::vector<core::StepId> steps;  ///< the steps this pattern emitted itself
 };
 
 /// One constraint check, in the order the search made them.

@@ -10,15 +10,15 @@ namespace mrs::planner {
 
 /// A precondition of a step that some order of the plan's steps does not give it.
 struct PlanFault {
-  std::string step;          ///< the step whose precondition can fail
+  core::StepId step;         ///< the step whose precondition can fail
   std::string precondition;  ///< what it needs, in words
   /// The step that makes it true and that `step` does not wait for ("" when the precondition
   /// holds at the start, or when the fault is a threat).
-  std::string producer;
-  std::string threat;  ///< a step that undoes it and may come between ("" when none)
+  core::StepId producer;
+  core::StepId threat;  ///< a step that undoes it and may come between (empty when none)
   /// An order of all the steps that the plan allows and in which the precondition fails (empty
   /// when the plan's own order already fails it, or for two steps that must be ordered).
-  std::vector<std::string> witness;
+  std::vector<core::StepId> witness;
   std::string message;  ///< all of it in one sentence
 };
 
@@ -44,6 +44,6 @@ struct PlanValidation {
 /// validator's independent check in the tests: it simulates one total order instead of
 /// reasoning over the partial order.
 [[nodiscard]] std::string replay_fault(const Plan& plan, const Projection& start,
-                                       const std::vector<std::string>& order);
+                                       const std::vector<core::StepId>& order);
 
 }  // namespace mrs::planner
