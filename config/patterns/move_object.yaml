@@ -33,14 +33,14 @@ unary:
     args: ?agent
     rule:
       reassign: ?agent
-  - constraint: IsActualPositionBlocked     # something stands on the object
+  - constraint: IsActualPositionFree     # something stands on the object
     args: ?object
     rule:
       invoke: move_object
       bind:
         ?object: blocker_on(?object)
         ?goal_position: free_places(blocker_on(?object))
-  - constraint: IsGoalPositionBlocked       # something stands where it must go
+  - constraint: IsGoalPositionFree       # something stands where it must go
     args: ?object, ?goal_position
     rule:
       invoke: move_object
@@ -138,7 +138,7 @@ steps:
     at: ?goal_position
     grip: ?grip_point
     approach: true
-    after: repairs:IsGoalPositionBlocked
+    after: repairs:IsGoalPositionFree
   - robot: ?agent
     do: move_to
     object: ?object

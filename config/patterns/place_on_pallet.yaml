@@ -24,7 +24,7 @@ unary:
     args: ?agent
     rule:
       reassign: ?agent
-  - constraint: IsActualPositionBlocked
+  - constraint: IsActualPositionFree
     args: ?compound_object
     rule:
       invoke: move_object
@@ -39,7 +39,7 @@ unary:
     args: ?goal_position, ?pallet
     rule:
       ask_user: "the wireframe of {?compound_object} is not on {?pallet}"
-  - constraint: IsPalletBlocked
+  - constraint: IsPalletFree
     args: ?compound_object, ?pallet
     rule:
       invoke: move_object
@@ -138,7 +138,7 @@ steps:
     grip: ?grip_point
     approach: true
     when: not_held_by(?agent, ?compound_object)
-    after: let_go_1, let_go_2, repairs:IsActualPositionBlocked
+    after: let_go_1, let_go_2, repairs:IsActualPositionFree
   - robot: ?agent
     do: move_to
     object: ?compound_object
@@ -156,14 +156,14 @@ steps:
     at: ?actual_position
     grip: ?grip_point
     approach: true
-    after: take, let_go_1, let_go_2, repairs:IsActualPositionBlocked
+    after: take, let_go_1, let_go_2, repairs:IsActualPositionFree
   - robot: ?agent
     do: move_to
     object: ?compound_object
     at: ?goal_position
     grip: ?grip_point
     approach: true
-    after: repairs:IsPalletBlocked
+    after: repairs:IsPalletFree
   - robot: ?agent
     do: move_to
     object: ?compound_object

@@ -15,7 +15,7 @@ namespace {
 constexpr double kPitch = 3.5;  // m between stations
 
 // A station's pallets (offsets from its first robot's base), each in reach of a gripper robot
-// and clear of the welder. A pallet takes one composite (IsPalletBlocked), so a station makes
+// and clear of the welder. A pallet takes one composite (IsPalletFree), so a station makes
 // as many assemblies as it has pallets; the other parts are stock the script leaves alone.
 constexpr double kPallets[][2] = {{0.2, 0.8}, {2.0, 1.0}, {-0.45, 0.75}};
 constexpr std::size_t kPalletsPerStation = std::size(kPallets);

@@ -14,8 +14,12 @@ void Library::add(FunctionDef f) {
   auto name = f.name;
   functions_.insert_or_assign(std::move(name), std::move(f));
 }
+void Library::alias(std::string old_name, std::string name) {
+  aliases_.insert_or_assign(std::move(old_name), std::move(name));
+}
 const ConstraintDef* Library::constraint(const std::string& name) const {
-  auto it = constraints_.find(name);
+  const auto a = aliases_.find(name);
+  auto it = constraints_.find(a == aliases_.end() ? name : a->second);
   return it == constraints_.end() ? nullptr : &it->second;
 }
 const FunctionDef* Library::function(const std::string& name) const {
@@ -40,9 +44,9 @@ const Library& Library::standard() {
     // Constraints an answer of the operator can make hold: a robot made available again, or
     // the cell changed by hand (an object moved, a wireframe dragged where it belongs).
     const std::set<std::string> by_robot{"IsAgentAvailable"};
-    const std::set<std::string> by_hand{"IsActualPositionBlocked", "IsGoalPositionBlocked",
-                                        "IsObjectMovable",         "IsPallet_InPosition",
-                                        "IsPalletBlocked",         "Aligned",
+    const std::set<std::string> by_hand{"IsActualPositionFree",   "IsGoalPositionFree",
+                                        "IsObjectMovable",        "IsPallet_InPosition",
+                                        "IsPalletFree",           "Aligned",
                                         "Object1Object2_Matching"};
     auto c = [&](std::string name, std::vector<std::string> params, std::string doc, auto fn) {
       ConstraintDef d{std::move(name), std::move(params), std::move(doc), fn};
@@ -53,9 +57,9 @@ const Library& Library::standard() {
     // Unary (thesis 5.3-5.5)
     c("IsAgentAvailable", {"robot"}, "the robot is available and not reserved by a pattern above",
       agent_available);
-    c("IsActualPositionBlocked", {"object"}, "holds when nothing stands on or in the object",
+    c("IsActualPositionFree", {"object"}, "holds when nothing stands on or in the object",
       actual_position_free);
-    c("IsGoalPositionBlocked", {"object", "goal"},
+    c("IsGoalPositionFree", {"object", "goal"},
       "holds when the object's box at the goal overlaps nothing", goal_position_free);
     c("IsObjectMovable", {"object"}, "the object is not part of the cell (a pallet)",
       object_movable);
@@ -66,7 +70,7 @@ const Library& Library::standard() {
       compound_safe);
     c("IsPallet_InPosition", {"goal", "location"}, "the goal lies on the pallet location",
       pallet_in_position);
-    c("IsPalletBlocked", {"object", "location"}, "holds when no other object is on the pallet",
+    c("IsPalletFree", {"object", "location"}, "holds when no other object is on the pallet",
       pallet_free);
     // Binary: moving (table 5-5) and placing on the pallet (table 5-9)
     c("AgentActualPos_WithinReach", {"robot", "object", "grip_point"},
@@ -159,6 +163,10 @@ const Library& Library::standard() {
     f("composite_of", {"object", "object"}, "the id a weld gives the composite", false,
       composite_of);
     f("task_object", {"index"}, "the task description's objects, from 0", false, task_object);
+    // The thesis's names, which say the opposite of when they hold.
+    l.alias("IsActualPositionBlocked", "IsActualPositionFree");
+    l.alias("IsGoalPositionBlocked", "IsGoalPositionFree");
+    l.alias("IsPalletBlocked", "IsPalletFree");
     return l;
   }();
   return lib;

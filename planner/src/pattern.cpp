@@ -315,6 +315,7 @@ class PatternReader {
     u.name = r_.text(c, "constraint");
     u.group = group;
     u.def = lib_.constraint(u.name);
+    if (u.def) u.name = u.def->name;  // a thesis name reads as MRS's
     if (!u.name.empty() && !u.def) {
       std::string msg = "unknown constraint '" + u.name + "'";
       if (auto near = core::closest_match(u.name, lib_.constraint_names()))
@@ -503,12 +504,14 @@ class PatternReader {
   }
 
   /// A step's `after` list (at node `at`): "repairs", "repairs:<constraint>" of the pattern, or
-  /// the id of an earlier step (one of `labels`).
-  void check_after(const YAML::Node& at, const std::vector<std::string>& after,
+  /// the id of an earlier step (one of `labels`). A constraint named by an alias is renamed.
+  void check_after(const YAML::Node& at, std::vector<std::string>& after,
                    const std::set<std::string>& labels) {
-    for (const auto& a : after) {
+    for (auto& a : after) {
       if (a == "repairs") continue;
       if (a.rfind("repairs:", 0) == 0) {
+        const auto* def = lib_.constraint(a.substr(8));
+        if (def) a = "repairs:" + def->name;
         const auto c = a.substr(8);
         if (std::none_of(p_.constraints.begin(), p_.constraints.end(),
                          [&](const auto& u) { return u.name == c; })) {

@@ -82,7 +82,7 @@ TEST(IndustrialCaseStudyTest, AKukaKr16AsRobotTwoPlansAndExecutesWithoutCollisio
       planner::tree_text(weld.plan.tree),
       "1. weld_objects (level 1)  ?object_1=metal_part_1  ?object_2=metal_part_2  ?agent=robot_3\n"
       "  2. move_object (level 2) <- IsObj_1_InPosition  ?object=metal_part_1  ?agent=robot_2\n"
-      "    3. move_object (level 3) <- IsGoalPositionBlocked  ?object=obstacle  ?agent=robot_1\n"
+      "    3. move_object (level 3) <- IsGoalPositionFree  ?object=obstacle  ?agent=robot_1\n"
       "  4. move_object (level 2) <- IsObj_2_InPosition  ?object=metal_part_2  ?agent=robot_1\n");
   EXPECT_GT(weld.plan.search.arm_checks, 0);
   for (const auto& t : r.tasks) {

@@ -63,7 +63,7 @@ TEST(CaseStudyPlanTest, WeldPlansAsInTheThesis) {
   const PlanNode& obstacle = move_1.children[0];
   EXPECT_EQ(obstacle.level, 3);
   EXPECT_EQ(obstacle.order, 3);
-  EXPECT_EQ(obstacle.cause, "IsGoalPositionBlocked");
+  EXPECT_EQ(obstacle.cause, "IsGoalPositionFree");
   EXPECT_EQ(binding(obstacle, "?object"), "obstacle");
   EXPECT_EQ(binding(obstacle, "?agent"), "robot_1");
   EXPECT_TRUE(obstacle.children.empty());

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string_view>
 
 #include "mrs/core/diagnostics.hpp"
 #include "mrs/planner/plan_json.hpp"
@@ -78,6 +81,49 @@ TEST(PatternLoaderTest, TheShippedPatternsLoad) {
             (std::vector<std::string>{"move_object", "place_on_pallet", "weld_objects"}));
   ASSERT_EQ(set->dispatch().size(), 4u);
   EXPECT_EQ(set->dispatch().back().task, "Put_Down");  // the cell's own: docs/patterns.md
+}
+
+TEST(PatternLoaderTest, TheThesisNamesOfTheFreePositionConstraintsStillLoad) {
+  // The shipped patterns written with the thesis's names read as the shipped patterns.
+  const auto text = [](const char* file) {
+    std::ifstream in(shipped(file));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const auto thesis = [](std::string t) {
+    for (const auto& [mine, theirs] : {std::pair{"IsActualPositionFree", "IsActualPositionBlocked"},
+                                       {"IsGoalPositionFree", "IsGoalPositionBlocked"},
+                                       {"IsPalletFree", "IsPalletBlocked"}}) {
+      for (auto at = t.find(mine); at != std::string::npos; at = t.find(mine, at))
+        t.replace(at, std::string_view(mine).size(), theirs);
+    }
+    return t;
+  };
+  std::vector<std::pair<std::string, std::string>> as_shipped, as_thesis;
+  for (const char* f : {"move_object.yaml", "place_on_pallet.yaml", "weld_objects.yaml"}) {
+    as_shipped.emplace_back(f, text(f));
+    as_thesis.emplace_back(f, thesis(text(f)));
+  }
+  EXPECT_NE(as_shipped[0].second, as_thesis[0].second);  // move_object names two of them
+  EXPECT_NE(as_shipped[1].second, as_thesis[1].second);  // place_on_pallet the other
+  const std::pair<std::string, std::string> dispatch{"dispatch.yaml", text("dispatch.yaml")};
+  auto mine = PatternSet::parse(as_shipped, dispatch);
+  auto theirs = PatternSet::parse(as_thesis, dispatch);
+  ASSERT_TRUE(mine) << mine.error().to_string();
+  ASSERT_TRUE(theirs) << theirs.error().to_string();
+  for (const auto& name : mine->names()) {
+    const auto& a = *mine->find(name);
+    const auto& b = *theirs->find(name);
+    ASSERT_EQ(a.constraints.size(), b.constraints.size()) << name;
+    for (std::size_t i = 0; i < a.constraints.size(); ++i) {
+      EXPECT_EQ(a.constraints[i].name, b.constraints[i].name) << name;
+      EXPECT_EQ(a.constraints[i].def, b.constraints[i].def) << name;
+    }
+    ASSERT_EQ(a.steps.size(), b.steps.size()) << name;
+    for (std::size_t i = 0; i < a.steps.size(); ++i)
+      EXPECT_EQ(a.steps[i].after, b.steps[i].after) << name << " step " << i;
+  }
 }
 
 TEST(PatternLoaderTest, EveryMistakeIsReportedWithItsPlace) {

@@ -32,7 +32,7 @@ using testing::generated;
 const std::string kRoot = "weld_objects";
 const std::string kPart1 = kRoot + "/IsObj_1_InPosition>move_object";
 const std::string kPart2 = kRoot + "/IsObj_2_InPosition>move_object";
-const std::string kBlocked = "/IsGoalPositionBlocked>move_object";
+const std::string kBlocked = "/IsGoalPositionFree>move_object";
 
 /// Every frame key of a plan tree.
 void keys(const PlanNode& n, const std::string& key, std::set<std::string>& out) {

@@ -51,8 +51,9 @@ struct Check {
 using Args = std::vector<Value>;
 
 /// A named predicate over the world (thesis tables 5-5, 5-6, 5-9 and the unary constraints of
-/// 5.3-5.5). `holds` is true when the pattern can go on: `IsGoalPositionBlocked` holds when
-/// the goal is free, as in the thesis ("(3) is false, since we placed the obstacle there").
+/// 5.3-5.5). `holds` is true when the pattern can go on: `IsGoalPositionFree` holds when
+/// the goal is free (the thesis calls it IsGoalPositionBlocked and means the same: "(3) is
+/// false, since we placed the obstacle there").
 struct ConstraintDef {
   std::string name;
   std::vector<std::string> params;  ///< names, for documentation and arity
@@ -83,6 +84,10 @@ class Library {
 
   void add(ConstraintDef c);
   void add(FunctionDef f);
+  /// `old_name` names constraint `name` too: a pattern written with it loads, and reads as
+  /// `name` (the thesis's names whose sense MRS's names turn around, docs/patterns.md).
+  void alias(std::string old_name, std::string name);
+  /// By its name or an alias.
   [[nodiscard]] const ConstraintDef* constraint(const std::string& name) const;
   [[nodiscard]] const FunctionDef* function(const std::string& name) const;
   [[nodiscard]] std::vector<std::string> constraint_names() const;
@@ -90,6 +95,7 @@ class Library {
 
  private:
   std::map<std::string, ConstraintDef> constraints_;
+  std::map<std::string, std::string> aliases_;  // old name -> name
   std::map<std::string, FunctionDef> functions_;
 };
 
