@@ -103,6 +103,9 @@ void add_robots(CLI::App& cmd, RobotsArgs& a) {
                  "is gone and its robot unavailable (as the drivers' --lease-ms)")
       ->check(CLI::Range(20, 60000))
       ->default_val(500);
+  cmd.add_option("--joint-prefix", a.joint_prefix,
+                 "With --robots dds: the drivers' --joint-prefix (the same pattern for every "
+                 "robot, e.g. {robot}_)");
 }
 
 void add_robot(CLI::App& app, CommandLine& cl) {
@@ -112,8 +115,9 @@ void add_robot(CLI::App& app, CommandLine& cl) {
       "Run one robot's driver: it performs the primitives a session (mrs run or mrs serve with "
       "--robots dds) sends it over DDS, on the session's clock, moving the joints within the "
       "URDF's velocity limits; publishes its joint states (rt/ROBOT/joint_states, "
-      "sensor_msgs/msg/JointState) and asserts its liveliness. Runs until interrupted "
-      "(docs/dds.md). The network is Cyclone DDS's own configuration (CYCLONEDDS_URI).");
+      "sensor_msgs/msg/JointState) from its start, the arm at the scenario's home until the "
+      "first step, and asserts its liveliness. Runs until interrupted (docs/dds.md). The network "
+      "is Cyclone DDS's own configuration (CYCLONEDDS_URI).");
   robot->add_option(
       "scenario", a.scenario,
       "Scenario file, the session's (default: the shipped case study, " + default_scenario() + ")");
@@ -130,6 +134,10 @@ void add_robot(CLI::App& app, CommandLine& cl) {
   robot->add_option("--lease-ms", a.lease_ms, "The liveliness lease (the session's --lease-ms)")
       ->check(CLI::Range(20, 60000))
       ->default_val(500);
+  robot->add_option("--joint-prefix", a.joint_prefix,
+                    "Put before each joint's URDF name in the joint states, {robot} standing for "
+                    "the robot's id: {robot}_ gives robot_1_joint_1, so that the robots of one "
+                    "cell have joints of different names (default: the URDF's names)");
   robot->callback([&cl] { cl.command = CommandLine::Command::kRobot; });
 }
 

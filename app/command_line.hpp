@@ -38,6 +38,7 @@ struct RobotsArgs {
   std::uint32_t domain = 0;         ///< --domain: the DDS domain id
   double driver_wait_s = 30;        ///< --driver-wait
   int lease_ms = 500;               ///< --lease-ms: the drivers' liveliness lease
+  std::string joint_prefix;         ///< --joint-prefix: the drivers' (dds::joint_prefix)
 };
 
 /// Reads `--robots MODE` into `a`: "" if it is valid, else why not.
@@ -50,6 +51,7 @@ struct RobotArgs {
   std::uint32_t domain = 0;
   double rate_hz = 100;
   int lease_ms = 500;
+  std::string joint_prefix;  ///< --joint-prefix (dds::joint_prefix)
 };
 
 struct RunArgs {

@@ -47,7 +47,11 @@ int robot_driver(const RobotArgs& a) {
     return kExitFailed;
   }
   dds::SimulatedController controller(model->second);
-  dds::RobotDriver driver(a.robot, dds::joint_names(*model->second), controller, **link, a.rate_hz);
+  dds::RobotDriver driver(
+      a.robot, dds::joint_names(*model->second, dds::joint_prefix(a.joint_prefix, a.robot)),
+      controller, **link, a.rate_hz);
+  if (const auto home = scenario->home.find(a.robot); home != scenario->home.end())
+    driver.start_at(home->second);
   (*link)->attach(dds::DriverLink::Handlers{
       [&](sim::DriveStep s) {
         spdlog::debug("{}: step {} ({}) from t={:.3f} s", a.robot, s.id,
@@ -108,7 +112,7 @@ std::string connect_drivers(const RobotsArgs& a, const config::Scenario& s,
       return fmt::format("--robots names '{}', which {} has not; its robots are: {}", r, s.file,
                          robots_of(s));
     }
-    names[r] = dds::joint_names(*m->second);
+    names[r] = dds::joint_names(*m->second, dds::joint_prefix(a.joint_prefix, r));
   }
   dds::CycloneOptions options;
   options.domain = a.domain;

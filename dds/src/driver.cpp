@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <string_view>
 #include <utility>
 
 namespace mrs::dds {
@@ -73,6 +74,11 @@ void RobotDriver::reset() {
   current_.reset();
   clock_s_ = 0;
   last_id_ = 0;
+}
+
+void RobotDriver::start_at(const Eigen::VectorXd& joints) {
+  state_s_ = 0;
+  state_ = joints;
 }
 
 void RobotDriver::on(const sim::DriveStep& step) {
@@ -148,9 +154,22 @@ void RobotDriver::report(sim::DriveReport::Status status, double stamp_s, const 
 
 namespace mrs::dds {
 
-std::vector<std::string> joint_names(const sim::RobotModel& model) {
+std::vector<std::string> joint_names(const sim::RobotModel& model, const std::string& prefix) {
   std::vector<std::string> out;
-  for (const auto& j : model.joints()) out.push_back(j.name);
+  for (const auto& j : model.joints()) out.push_back(prefix + j.name);
+  return out;
+}
+
+std::string joint_prefix(const std::string& pattern, const std::string& robot) {
+  static constexpr std::string_view kRobot = "{robot}";
+  std::string out;
+  std::size_t from = 0;
+  for (auto at = pattern.find(kRobot); at != std::string::npos; at = pattern.find(kRobot, from)) {
+    out.append(pattern, from, at - from);
+    out += robot;
+    from = at + kRobot.size();
+  }
+  out.append(pattern, from);
   return out;
 }
 

@@ -114,5 +114,32 @@ TEST(DriverTest, TheLastJointStateIsPublishedAgainOnlyOnceThereIsOne) {
   EXPECT_TRUE(link.states.back().second.isApprox(goal));
 }
 
+TEST(DriverTest, AnArmStartedAtHomeIsPublishedBeforeAnyStep) {
+  const auto model = arm();
+  SimulatedController controller(model);
+  Recorder link;
+  RobotDriver driver("robot_1", joint_names(*model), controller, link);
+  const Eigen::VectorXd home = Eigen::VectorXd::LinSpaced(model->dof(), 0.1, 0.6);
+  driver.start_at(home);
+  driver.republish_state();
+  driver.republish_state();
+  ASSERT_EQ(link.states.size(), 2u);
+  EXPECT_DOUBLE_EQ(link.states.back().first, 0.0);
+  EXPECT_TRUE(link.states.back().second.isApprox(home));
+  EXPECT_TRUE(link.reports.empty());  // a state, not a report of a step
+}
+
+TEST(DriverTest, AJointPrefixNamesEachRobotsJointsApart) {
+  const auto model = arm();
+  EXPECT_EQ(joint_prefix("{robot}_", "robot_1"), "robot_1_");
+  EXPECT_EQ(joint_prefix("left_", "robot_1"), "left_");
+  EXPECT_EQ(joint_prefix("{robot}/{robot}.", "r2"), "r2/r2.");
+  EXPECT_EQ(joint_prefix("", "robot_1"), "");
+  const auto plain = joint_names(*model);
+  const auto named = joint_names(*model, joint_prefix("{robot}_", "robot_2"));
+  ASSERT_EQ(plain.size(), named.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(named[i], "robot_2_" + plain[i]);
+}
+
 }  // namespace
 }  // namespace mrs::dds

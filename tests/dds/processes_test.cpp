@@ -15,6 +15,8 @@
 #include <map>
 #include <mutex>
 
+#include <dds/dds.h>
+
 #include "cli.hpp"
 #include "mrs/dds/cyclone_link.hpp"
 #include "mrs/dds/driver.hpp"
@@ -23,6 +25,7 @@
 #include "mrs/session/session.hpp"
 #include "processes.hpp"
 #include "same_run.hpp"
+#include "sensor_msgs/msg/JointState.h"
 #include "support/case_study_operator.hpp"
 
 namespace mrs::session {
@@ -234,6 +237,53 @@ TEST(DdsProcessesTest, ASessionSaysWhichDriversAreMissingAndWhichRobotsDoNotExis
   const auto driver = mrs::testing::run_mrs("robot " + scenario + " --robot robot_9");
   EXPECT_EQ(driver.exit_code, 2) << driver.out;
   EXPECT_NE(driver.out.find("has no robot 'robot_9'"), std::string::npos) << driver.out;
+}
+
+TEST(DdsProcessesTest, ADriverPublishesItsArmAtHomeFromItsStartUnderItsJointPrefix) {
+  // No session at all: a ROS 2 listener sees the robot at once, with joints named apart.
+  auto args = kDriverArgs;
+  args.insert(args.end(), {"--joint-prefix", "{robot}_"});
+  DriverProcesses drivers(case_study().file, args);
+  const auto domain = drivers.domain();  // also points this process at the loopback config
+  const dds_entity_t participant = dds_create_participant(domain, nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 10);
+  const dds_entity_t topic = dds_create_topic(participant, &sensor_msgs_msg_dds__JointState__desc,
+                                              "rt/robot_2/joint_states", qos, nullptr);
+  const dds_entity_t reader = dds_create_reader(participant, topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(reader, 0);
+  ASSERT_TRUE(drivers.start("robot_2"));
+  const dds_entity_t waitset = dds_create_waitset(participant);
+  const dds_entity_t ready = dds_create_readcondition(reader, DDS_ANY_STATE);
+  ASSERT_EQ(dds_waitset_attach(waitset, ready, reader), 0);
+  std::vector<std::string> names;
+  std::vector<double> positions;
+  double stamp = -1;
+  // Bounded: the driver's start and discovery on loopback take well under a second.
+  for (int tries = 0; tries < 60 && names.empty(); ++tries) {
+    dds_waitset_wait(waitset, nullptr, 0, DDS_SECS(1));
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    if (dds_take(reader, samples, info, 1, 1) == 1 && info[0].valid_data) {
+      const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[0]);
+      for (std::uint32_t k = 0; k < m->name._length; ++k) names.emplace_back(m->name._buffer[k]);
+      positions.assign(m->position._buffer, m->position._buffer + m->position._length);
+      stamp = m->header.stamp.sec + m->header.stamp.nanosec * 1e-9;
+    }
+    if (samples[0]) dds_return_loan(reader, samples, 1);
+  }
+  dds_delete(participant);
+  const auto& model = *case_study().robot_models.at("robot_2");
+  ASSERT_EQ(names, dds::joint_names(model, "robot_2_"));
+  EXPECT_EQ(names.front().rfind("robot_2_", 0), 0u);
+  const Eigen::VectorXd& home = case_study().home.at("robot_2");
+  ASSERT_EQ(positions.size(), static_cast<std::size_t>(home.size()));
+  for (std::size_t k = 0; k < positions.size(); ++k)
+    EXPECT_DOUBLE_EQ(positions[k], home[static_cast<Eigen::Index>(k)]) << names[k];
+  EXPECT_DOUBLE_EQ(stamp, 0.0);
 }
 
 }  // namespace

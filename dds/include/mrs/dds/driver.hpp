@@ -60,9 +60,12 @@ class RobotDriver {
   void on(const sim::DriveClock& clock);
   /// A new session: the last one's step, clock and step numbers are forgotten.
   void reset();
+  /// The arm as it stands before the first step (the scenario's home): published from now on
+  /// (stamped 0, the start of a session's clock), so that a listener sees the robot at once.
+  void start_at(const Eigen::VectorXd& joints);
   /// Publishes the arm's joint state as it was last reported (stamped with that report's time),
   /// for listeners that want it at a fixed rate of the wall clock whether or not the session's
-  /// clock runs; nothing before the first step (the driver does not know the arm before).
+  /// clock runs; nothing before `start_at` or the first step (the arm is not known before).
   void republish_state();
   [[nodiscard]] double clock_s() const noexcept { return clock_s_; }
   [[nodiscard]] std::uint64_t steps_done() const noexcept { return steps_done_; }
@@ -114,7 +117,12 @@ class DriverActor : public actors::Actor<DriverProtocol> {
   RobotDriver driver_;
 };
 
-/// The joint names of `model`'s chain, in order.
-[[nodiscard]] std::vector<std::string> joint_names(const sim::RobotModel& model);
+/// The joint names of `model`'s chain, in order, each after `prefix` (empty: the URDF's names).
+[[nodiscard]] std::vector<std::string> joint_names(const sim::RobotModel& model,
+                                                   const std::string& prefix = "");
+
+/// The prefix `--joint-prefix PATTERN` gives `robot`'s joints: the pattern with each "{robot}"
+/// replaced by the robot's id ("{robot}_" -> "robot_1_"; "left_" stays "left_").
+[[nodiscard]] std::string joint_prefix(const std::string& pattern, const std::string& robot);
 
 }  // namespace mrs::dds
