@@ -14,6 +14,9 @@ set(MRS_IDL_FILES
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectoryPoint.idl
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectory.idl
   ${MRS_IDL_DIR}/rosgraph_msgs/msg/Clock.idl
+  ${MRS_IDL_DIR}/rmw_dds_common/msg/Gid.idl
+  ${MRS_IDL_DIR}/rmw_dds_common/msg/NodeEntitiesInfo.idl
+  ${MRS_IDL_DIR}/rmw_dds_common/msg/ParticipantEntitiesInfo.idl
   ${MRS_IDL_DIR}/mrs/msg/Primitive.idl)
 idlc_generate(TARGET mrs_dds_idl FILES ${MRS_IDL_FILES} BASE_DIR ${MRS_IDL_DIR}
   INCLUDES ${MRS_IDL_DIR} DEFAULT_EXTENSIBILITY final)

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -17,6 +19,7 @@
 #include <utility>
 
 #include "mrs/msg/Primitive.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/JointState.h"
 
@@ -224,6 +227,65 @@ std::set<Guid> matched_readers(dds_entity_t writer) {
     dds_builtintopic_free_endpoint(e);
   }
   return out;
+}
+
+/// A participant as ROS 2's middleware makes one: its user data names its security enclave
+/// ("enclave=/;", the default one), which ROS 2's tools read.
+dds_entity_t ros2_participant(std::uint32_t domain) {
+  Qos qos;
+  static constexpr char kEnclave[] = "enclave=/;";
+  dds_qset_userdata(qos.q, kEnclave, sizeof kEnclave - 1);
+  return dds_create_participant(domain, qos.q, nullptr);
+}
+
+/// An entity's gid as ROS 2 Humble's Gid holds it: its DDS GUID, then zeros.
+rmw_dds_common_msg_dds__Gid_ gid_of(dds_entity_t e) {
+  rmw_dds_common_msg_dds__Gid_ g{};
+  dds_guid_t guid{};
+  if (dds_get_guid(e, &guid) == DDS_RETCODE_OK)
+    std::copy(std::begin(guid.v), std::end(guid.v), g.data);
+  return g;
+}
+
+/// The ROS 2 node name of `robot`'s driver: "<robot>_driver", with what a node name may not
+/// hold (anything but letters, digits and '_') as '_'.
+std::string driver_node_name(const std::string& robot) {
+  std::string out = robot + "_driver";
+  for (char& c : out) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '_';
+  }
+  if (std::isdigit(static_cast<unsigned char>(out.front()))) out.insert(out.begin(), '_');
+  return out;
+}
+
+/// Announces one ROS 2 node, `name` in namespace "/", with `readers` and `writers`, on
+/// ros_discovery_info as ROS 2's middleware does (reliable, transient local, the last one
+/// kept): `ros2 node list` then lists the participant as that node, with its topics.
+void announce_node(Maker& m, const std::string& name, const std::vector<dds_entity_t>& readers,
+                   const std::vector<dds_entity_t>& writers) {
+  Qos qos;
+  qos.reliable().keep_last(1).transient_local();
+  const dds_entity_t w =
+      m.check(dds_create_writer(m.participant,
+                                m.topic_of(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                                           "ros_discovery_info", qos),
+                                qos.q, nullptr),
+              "the ros_discovery_info writer");
+  if (w <= 0) return;
+  std::vector<rmw_dds_common_msg_dds__Gid_> rg, wg;
+  for (auto e : readers) rg.push_back(gid_of(e));
+  for (auto e : writers) wg.push_back(gid_of(e));
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
+  std::snprintf(node.node_namespace, sizeof node.node_namespace, "%s", "/");
+  std::snprintf(node.node_name, sizeof node.node_name, "%s", name.c_str());
+  node.reader_gid_seq = {static_cast<std::uint32_t>(rg.size()),
+                         static_cast<std::uint32_t>(rg.size()), rg.data(), false};
+  node.writer_gid_seq = {static_cast<std::uint32_t>(wg.size()),
+                         static_cast<std::uint32_t>(wg.size()), wg.data(), false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ info{};
+  info.gid = gid_of(m.participant);
+  info.node_entities_info_seq = {1, 1, &node, false};
+  m.check(dds_write(w, &info), "the node's announcement");
 }
 
 }  // namespace
@@ -560,7 +622,7 @@ core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
   d.options = options;
   d.robot = robot;
   Maker m;
-  d.participant = m.check(dds_create_participant(options.domain, nullptr, nullptr),
+  d.participant = m.check(ros2_participant(options.domain),
                           fmt::format("a participant on domain {}", options.domain));
   if (m.failed) return core::Failure{*m.failed};
   m.participant = d.participant;
@@ -592,6 +654,8 @@ core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
                                                   topic("rt", robot, "joint_states"), state_qos),
                                        state_qos.q, nullptr),
                      "the joint-state writer");
+  // Its ROS 2 topics (rt/...) as the node's; MRS's own command and feedback are not ROS topics.
+  if (!m.failed) announce_node(m, driver_node_name(robot), {d.clock}, {d.states});
   d.waitset = m.check(dds_create_waitset(d.participant), "a waitset");
   if (!m.failed) {
     for (auto rd : {d.commands, d.clock}) {

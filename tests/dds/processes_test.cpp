@@ -24,6 +24,7 @@
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
 #include "processes.hpp"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "same_run.hpp"
 #include "sensor_msgs/msg/JointState.h"
 #include "support/case_study_operator.hpp"
@@ -239,6 +240,28 @@ TEST(DdsProcessesTest, ASessionSaysWhichDriversAreMissingAndWhichRobotsDoNotExis
   EXPECT_NE(driver.out.find("has no robot 'robot_9'"), std::string::npos) << driver.out;
 }
 
+/// Takes one sample from `reader` within `seconds` (bounded waits on a waitset); calls `use` on
+/// it and returns true, or false if none came.
+template <typename Use>
+bool take_one(dds_entity_t participant, dds_entity_t reader, int seconds, const Use& use) {
+  const dds_entity_t waitset = dds_create_waitset(participant);
+  const dds_entity_t ready = dds_create_readcondition(reader, DDS_ANY_STATE);
+  dds_waitset_attach(waitset, ready, reader);
+  bool got = false;
+  for (int tries = 0; tries < seconds && !got; ++tries) {
+    dds_waitset_wait(waitset, nullptr, 0, DDS_SECS(1));
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    while (!got && dds_take(reader, samples, info, 1, 1) == 1) {
+      if (info[0].valid_data) got = use(samples[0]);
+      dds_return_loan(reader, samples, 1);
+      samples[0] = nullptr;
+    }
+  }
+  dds_delete(waitset);
+  return got;
+}
+
 TEST(DdsProcessesTest, ADriverPublishesItsArmAtHomeFromItsStartUnderItsJointPrefix) {
   // No session at all: a ROS 2 listener sees the robot at once, with joints named apart.
   auto args = kDriverArgs;
@@ -256,25 +279,17 @@ TEST(DdsProcessesTest, ADriverPublishesItsArmAtHomeFromItsStartUnderItsJointPref
   dds_delete_qos(qos);
   ASSERT_GT(reader, 0);
   ASSERT_TRUE(drivers.start("robot_2"));
-  const dds_entity_t waitset = dds_create_waitset(participant);
-  const dds_entity_t ready = dds_create_readcondition(reader, DDS_ANY_STATE);
-  ASSERT_EQ(dds_waitset_attach(waitset, ready, reader), 0);
   std::vector<std::string> names;
   std::vector<double> positions;
   double stamp = -1;
   // Bounded: the driver's start and discovery on loopback take well under a second.
-  for (int tries = 0; tries < 60 && names.empty(); ++tries) {
-    dds_waitset_wait(waitset, nullptr, 0, DDS_SECS(1));
-    void* samples[1] = {nullptr};
-    dds_sample_info_t info[1];
-    if (dds_take(reader, samples, info, 1, 1) == 1 && info[0].valid_data) {
-      const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[0]);
-      for (std::uint32_t k = 0; k < m->name._length; ++k) names.emplace_back(m->name._buffer[k]);
-      positions.assign(m->position._buffer, m->position._buffer + m->position._length);
-      stamp = m->header.stamp.sec + m->header.stamp.nanosec * 1e-9;
-    }
-    if (samples[0]) dds_return_loan(reader, samples, 1);
-  }
+  take_one(participant, reader, 60, [&](const void* sample) {
+    const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(sample);
+    for (std::uint32_t k = 0; k < m->name._length; ++k) names.emplace_back(m->name._buffer[k]);
+    positions.assign(m->position._buffer, m->position._buffer + m->position._length);
+    stamp = m->header.stamp.sec + m->header.stamp.nanosec * 1e-9;
+    return true;
+  });
   dds_delete(participant);
   const auto& model = *case_study().robot_models.at("robot_2");
   ASSERT_EQ(names, dds::joint_names(model, "robot_2_"));
@@ -284,6 +299,58 @@ TEST(DdsProcessesTest, ADriverPublishesItsArmAtHomeFromItsStartUnderItsJointPref
   for (std::size_t k = 0; k < positions.size(); ++k)
     EXPECT_DOUBLE_EQ(positions[k], home[static_cast<Eigen::Index>(k)]) << names[k];
   EXPECT_DOUBLE_EQ(stamp, 0.0);
+}
+
+TEST(DdsProcessesTest, ADriverIsARos2NodeWithItsTopics) {
+  DriverProcesses drivers(case_study().file, kDriverArgs);
+  const auto domain = drivers.domain();
+  const dds_entity_t participant = dds_create_participant(domain, nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t info_reader = dds_create_reader(
+      participant,
+      dds_create_topic(participant, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                       "ros_discovery_info", qos, nullptr),
+      qos, nullptr);
+  dds_delete_qos(qos);
+  const dds_entity_t publications =
+      dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  ASSERT_GT(info_reader, 0);
+  ASSERT_GT(publications, 0);
+  ASSERT_TRUE(drivers.start("robot_2"));
+  std::string ns, name;
+  std::vector<std::vector<std::uint8_t>> writers, readers;
+  const bool announced = take_one(participant, info_reader, 30, [&](const void* sample) {
+    const auto* m = static_cast<const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_*>(sample);
+    if (m->node_entities_info_seq._length != 1) return false;
+    const auto& n = m->node_entities_info_seq._buffer[0];
+    ns = n.node_namespace;
+    name = n.node_name;
+    for (std::uint32_t k = 0; k < n.writer_gid_seq._length; ++k)
+      writers.emplace_back(n.writer_gid_seq._buffer[k].data, n.writer_gid_seq._buffer[k].data + 24);
+    for (std::uint32_t k = 0; k < n.reader_gid_seq._length; ++k)
+      readers.emplace_back(n.reader_gid_seq._buffer[k].data, n.reader_gid_seq._buffer[k].data + 24);
+    return true;
+  });
+  ASSERT_TRUE(announced) << "no ros_discovery_info within 30 s";
+  EXPECT_EQ(ns, "/");
+  EXPECT_EQ(name, "robot_2_driver");
+  ASSERT_EQ(writers.size(), 1u);
+  EXPECT_EQ(readers.size(), 1u);  // the clock
+  // The writer it names is the joint-state writer, as DDS's own discovery tells it.
+  std::vector<std::uint8_t> joint_states;
+  take_one(participant, publications, 30, [&](const void* sample) {
+    const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(sample);
+    if (std::string(e->topic_name) != "rt/robot_2/joint_states") return false;
+    joint_states.assign(e->key.v, e->key.v + 16);
+    joint_states.resize(24, 0);
+    return true;
+  });
+  dds_delete(participant);
+  EXPECT_EQ(writers[0], joint_states);
 }
 
 }  // namespace

@@ -10,9 +10,11 @@
 
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "sensor_msgs/msg/JointState.h"
 #include "trajectory_msgs/msg/JointTrajectory.h"
 
@@ -106,6 +108,102 @@ TEST(DdsWireTest, AJointTrajectoryReadsBackAsWritten) {
   EXPECT_EQ(back.points._buffer[1].positions._buffer[1], -1.0);
   EXPECT_EQ(back.points._buffer[0].velocities._length, 0u);
   dds_sample_free(&back, &trajectory_msgs_msg_dds__JointTrajectory__desc, DDS_FREE_CONTENTS);
+}
+
+/// rmw_dds_common/msg/ParticipantEntitiesInfo read from its XCDR1 bytes as the ROS 2 Humble
+/// definitions lay it out (Gid: uint8[24]; NodeEntitiesInfo: string node_namespace, string
+/// node_name, Gid[] reader_gid_seq, Gid[] writer_gid_seq), written from them, not generated.
+struct DecodedNode {
+  std::string ns, name;
+  std::vector<std::vector<std::uint8_t>> readers, writers;
+};
+struct DecodedParticipant {
+  std::vector<std::uint8_t> gid;
+  std::vector<DecodedNode> nodes;
+};
+class CdrReader {
+ public:
+  explicit CdrReader(const std::vector<std::uint8_t>& b) : b_(b) {
+    if (b.size() < 4 || b[0] != 0x00 || b[1] != 0x01) throw std::runtime_error("not CDR_LE");
+  }
+  std::uint32_t u32() {
+    align(4);
+    need(4);
+    std::uint32_t v = 0;
+    for (int k = 3; k >= 0; --k) v = (v << 8) | b_[at_ + static_cast<std::size_t>(k)];
+    at_ += 4;
+    return v;
+  }
+  std::vector<std::uint8_t> octets(std::size_t n) {
+    need(n);
+    std::vector<std::uint8_t> out(b_.begin() + static_cast<std::ptrdiff_t>(at_),
+                                  b_.begin() + static_cast<std::ptrdiff_t>(at_ + n));
+    at_ += n;
+    return out;
+  }
+  std::string string() {
+    const std::uint32_t n = u32();  // with its NUL
+    auto o = octets(n);
+    if (n == 0 || o.back() != 0) throw std::runtime_error("a string without its NUL");
+    return {o.begin(), o.end() - 1};
+  }
+  [[nodiscard]] bool at_end() const { return at_ == b_.size(); }
+
+ private:
+  // Alignment counts from the stream's start, after the 4-byte encapsulation.
+  void align(std::size_t n) { at_ = 4 + (at_ - 4 + n - 1) / n * n; }
+  void need(std::size_t n) const {
+    if (at_ + n > b_.size()) throw std::runtime_error("the bytes end early");
+  }
+  const std::vector<std::uint8_t>& b_;
+  std::size_t at_ = 4;
+};
+DecodedParticipant decode_participant(const std::vector<std::uint8_t>& bytes) {
+  CdrReader r(bytes);
+  DecodedParticipant p;
+  p.gid = r.octets(24);
+  for (std::uint32_t n = r.u32(), i = 0; i < n; ++i) {
+    DecodedNode node;
+    node.ns = r.string();
+    node.name = r.string();
+    for (std::uint32_t k = r.u32(), j = 0; j < k; ++j) node.readers.push_back(r.octets(24));
+    for (std::uint32_t k = r.u32(), j = 0; j < k; ++j) node.writers.push_back(r.octets(24));
+    p.nodes.push_back(std::move(node));
+  }
+  if (!r.at_end()) throw std::runtime_error("bytes after the message");
+  return p;
+}
+
+TEST(DdsWireTest, ADriversNodeAnnouncementIsRos2sParticipantEntitiesInfo) {
+  rmw_dds_common_msg_dds__Gid_ gids[3]{};
+  for (std::uint8_t k = 0; k < 24; ++k) {
+    gids[0].data[k] = k;
+    gids[1].data[k] = static_cast<std::uint8_t>(100 + k);
+    gids[2].data[k] = static_cast<std::uint8_t>(200 + k % 8);
+  }
+  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
+  std::strcpy(node.node_namespace, "/");
+  std::strcpy(node.node_name, "robot_2_driver");
+  node.reader_gid_seq = {1, 1, &gids[1], false};
+  node.writer_gid_seq = {1, 1, &gids[2], false};
+  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ info{};
+  info.gid = gids[0];
+  info.node_entities_info_seq = {1, 1, &node, false};
+  EXPECT_STREQ(rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_typename,
+               "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
+  const auto bytes = serialize(&info, rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc);
+  // 4 + 24 (gid) + 4 (1 node) + 4+2+2 ("/" and padding) + 4+15+1 ("robot_2_driver", padding)
+  // + 4+24 (1 reader) + 4+24 (1 writer)
+  EXPECT_EQ(bytes.size(), 4u + 24 + 4 + 8 + 20 + 28 + 28);
+  const auto p = decode_participant(bytes);
+  EXPECT_EQ(p.gid, std::vector<std::uint8_t>(gids[0].data, gids[0].data + 24));
+  ASSERT_EQ(p.nodes.size(), 1u);
+  EXPECT_EQ(p.nodes[0].ns, "/");
+  EXPECT_EQ(p.nodes[0].name, "robot_2_driver");
+  ASSERT_EQ(p.nodes[0].readers.size(), 1u);
+  EXPECT_EQ(p.nodes[0].readers[0], std::vector<std::uint8_t>(gids[1].data, gids[1].data + 24));
+  ASSERT_EQ(p.nodes[0].writers.size(), 1u);
+  EXPECT_EQ(p.nodes[0].writers[0], std::vector<std::uint8_t>(gids[2].data, gids[2].data + 24));
 }
 
 }  // namespace
