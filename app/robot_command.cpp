@@ -47,11 +47,12 @@ int robot_driver(const RobotArgs& a) {
     return kExitFailed;
   }
   dds::SimulatedController controller(model->second);
-  dds::RobotDriver driver(
-      a.robot, dds::joint_names(*model->second, dds::joint_prefix(a.joint_prefix, a.robot)),
-      controller, **link, a.rate_hz);
+  const auto prefix = dds::joint_prefix(a.joint_prefix, a.robot);
+  dds::RobotDriver driver(a.robot, dds::joint_names(*model->second, prefix), controller, **link,
+                          a.rate_hz);
   if (const auto home = scenario->home.find(a.robot); home != scenario->home.end())
     driver.start_at(home->second);
+  (*link)->describe(sim::urdf_with_joint_prefix(model->second->urdf_xml(), prefix));
   (*link)->attach(dds::DriverLink::Handlers{
       [&](sim::DriveStep s) {
         spdlog::debug("{}: step {} ({}) from t={:.3f} s", a.robot, s.id,

@@ -10,6 +10,7 @@ set(MRS_IDL_FILES
   ${MRS_IDL_DIR}/builtin_interfaces/msg/Time.idl
   ${MRS_IDL_DIR}/builtin_interfaces/msg/Duration.idl
   ${MRS_IDL_DIR}/std_msgs/msg/Header.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/String.idl
   ${MRS_IDL_DIR}/sensor_msgs/msg/JointState.idl
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectoryPoint.idl
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectory.idl

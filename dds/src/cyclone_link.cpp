@@ -22,6 +22,7 @@
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/JointState.h"
+#include "std_msgs/msg/String.h"
 
 namespace mrs::dds {
 namespace {
@@ -577,7 +578,7 @@ core::Result<std::shared_ptr<SessionLink>> make_session_link(
 struct CycloneDriverLink::Impl {
   CycloneOptions options;
   std::string robot;
-  dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0;
+  dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0, description = 0;
   dds_entity_t waitset = 0;
   Handlers handlers;
   std::vector<std::string> names;
@@ -654,8 +655,16 @@ core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
                                                   topic("rt", robot, "joint_states"), state_qos),
                                        state_qos.q, nullptr),
                      "the joint-state writer");
+  Qos description_qos;  // as robot_state_publisher offers it
+  description_qos.reliable().keep_last(1).transient_local();
+  d.description = m.check(
+      dds_create_writer(d.participant,
+                        m.topic_of(&std_msgs_msg_dds__String__desc,
+                                   topic("rt", robot, "robot_description"), description_qos),
+                        description_qos.q, nullptr),
+      "the robot_description writer");
   // Its ROS 2 topics (rt/...) as the node's; MRS's own command and feedback are not ROS topics.
-  if (!m.failed) announce_node(m, driver_node_name(robot), {d.clock}, {d.states});
+  if (!m.failed) announce_node(m, driver_node_name(robot), {d.clock}, {d.states, d.description});
   d.waitset = m.check(dds_create_waitset(d.participant), "a waitset");
   if (!m.failed) {
     for (auto rd : {d.commands, d.clock}) {
@@ -690,6 +699,12 @@ void CycloneDriverLink::joint_state(double stamp_s, const std::vector<std::strin
   if (impl_->names.empty()) impl_->names = names;
   StateSample state(stamp_s, names, positions);
   dds_write(impl_->states, &state.msg);
+}
+
+void CycloneDriverLink::describe(const std::string& urdf) {
+  std_msgs_msg_dds__String_ msg{};
+  msg.data = view(urdf);
+  dds_write(impl_->description, &msg);
 }
 
 void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {

@@ -21,6 +21,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 namespace mrs::sim {
 namespace {
@@ -245,6 +246,7 @@ std::optional<Eigen::VectorXd> within_limits(const KDL::JntArray& out,
 
 struct RobotModel::Impl {
   std::string name;
+  std::string xml;  ///< the URDF as read
   KDL::Chain chain;
   std::vector<JointInfo> joints;
   std::optional<ClosedFormIk> closed_form;
@@ -269,6 +271,29 @@ void RobotModel::mount_tool(const std::string& name, const Eigen::Isometry3d& tc
 }
 
 const std::string& RobotModel::name() const noexcept { return impl_->name; }
+const std::string& RobotModel::urdf_xml() const noexcept { return impl_->xml; }
+
+std::string urdf_with_joint_prefix(const std::string& xml, const std::string& prefix) {
+  if (prefix.empty()) return xml;
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) return xml;
+  const auto rename = [&](tinyxml2::XMLElement* e, const char* attribute) {
+    if (const char* v = e->Attribute(attribute)) e->SetAttribute(attribute, (prefix + v).c_str());
+  };
+  // Every element that names a joint: the joints, their mimics, and transmissions' joints.
+  const auto walk = [&](auto&& self, tinyxml2::XMLElement* e) -> void {
+    for (; e != nullptr; e = e->NextSiblingElement()) {
+      const std::string_view tag = e->Name();
+      if (tag == "joint") rename(e, "name");
+      if (tag == "mimic") rename(e, "joint");
+      self(self, e->FirstChildElement());
+    }
+  };
+  walk(walk, doc.FirstChildElement());
+  tinyxml2::XMLPrinter out;
+  doc.Print(&out);
+  return out.CStr();
+}
 std::size_t RobotModel::dof() const noexcept { return impl_->joints.size(); }
 const std::vector<JointInfo>& RobotModel::joints() const noexcept { return impl_->joints; }
 
@@ -305,6 +330,7 @@ core::Result<RobotModel, core::Diagnostics> RobotModel::parse(const std::string&
   add_children(model->getRoot(), tree);
   auto impl = std::make_unique<Impl>();
   impl->name = model->getName();
+  impl->xml = xml;
   if (!tree.getChain(base, tip, impl->chain)) {
     diags.add(file, 0, 0, "no kinematic chain from link '" + base + "' to link '" + tip + "'");
     return core::Failure{std::move(diags)};

@@ -27,6 +27,7 @@
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "same_run.hpp"
 #include "sensor_msgs/msg/JointState.h"
+#include "std_msgs/msg/String.h"
 #include "support/case_study_operator.hpp"
 
 namespace mrs::session {
@@ -290,8 +291,27 @@ TEST(DdsProcessesTest, ADriverPublishesItsArmAtHomeFromItsStartUnderItsJointPref
     stamp = m->header.stamp.sec + m->header.stamp.nanosec * 1e-9;
     return true;
   });
+  // The robot's URDF, read late (transient local), names its joints under the same prefix.
+  dds_qos_t* latched = dds_create_qos();
+  dds_qset_reliability(latched, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_durability(latched, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(latched, DDS_HISTORY_KEEP_LAST, 1);
+  const dds_entity_t description =
+      dds_create_reader(participant,
+                        dds_create_topic(participant, &std_msgs_msg_dds__String__desc,
+                                         "rt/robot_2/robot_description", latched, nullptr),
+                        latched, nullptr);
+  dds_delete_qos(latched);
+  std::string urdf;
+  take_one(participant, description, 30, [&](const void* sample) {
+    urdf = static_cast<const std_msgs_msg_dds__String_*>(sample)->data;
+    return true;
+  });
   dds_delete(participant);
   const auto& model = *case_study().robot_models.at("robot_2");
+  auto described = sim::RobotModel::parse(urdf, "robot_description");
+  ASSERT_TRUE(described) << described.error().to_string();
+  EXPECT_EQ(dds::joint_names(*described), names);
   ASSERT_EQ(names, dds::joint_names(model, "robot_2_"));
   EXPECT_EQ(names.front().rfind("robot_2_", 0), 0u);
   const Eigen::VectorXd& home = case_study().home.at("robot_2");
@@ -338,7 +358,7 @@ TEST(DdsProcessesTest, ADriverIsARos2NodeWithItsTopics) {
   ASSERT_TRUE(announced) << "no ros_discovery_info within 30 s";
   EXPECT_EQ(ns, "/");
   EXPECT_EQ(name, "robot_2_driver");
-  ASSERT_EQ(writers.size(), 1u);
+  EXPECT_EQ(writers.size(), 2u);  // the joint states and the robot description
   EXPECT_EQ(readers.size(), 1u);  // the clock
   // The writer it names is the joint-state writer, as DDS's own discovery tells it.
   std::vector<std::uint8_t> joint_states;
@@ -350,7 +370,7 @@ TEST(DdsProcessesTest, ADriverIsARos2NodeWithItsTopics) {
     return true;
   });
   dds_delete(participant);
-  EXPECT_EQ(writers[0], joint_states);
+  EXPECT_NE(std::find(writers.begin(), writers.end(), joint_states), writers.end());
 }
 
 }  // namespace

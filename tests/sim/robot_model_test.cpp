@@ -51,6 +51,37 @@ TEST(RobotModelTest, ASmallGoodArmLoadsWithItsLimits) {
   EXPECT_NEAR(home.translation().z(), 0.5, 1e-12);
 }
 
+// A joint prefix renames every joint and nothing else: the prefixed URDF loads with the same
+// chain, its joints named as a joint state under that prefix names them.
+TEST(RobotModelTest, AJointPrefixRenamesTheJointsOfTheUrdf) {
+  for (const auto& file : {kShipped + "mrs_arm_gripper_s.urdf", kShipped + "mrs_arm_welder.urdf",
+                           kData + "six_axis_arm.urdf"}) {
+    auto plain = RobotModel::load(file);
+    ASSERT_TRUE(plain) << plain.error().to_string();
+    EXPECT_EQ(urdf_with_joint_prefix(plain->urdf_xml(), ""), plain->urdf_xml());
+    const auto text = urdf_with_joint_prefix(plain->urdf_xml(), "robot_2_");
+    auto prefixed = RobotModel::parse(text, file);
+    ASSERT_TRUE(prefixed) << file << ": " << prefixed.error().to_string();
+    ASSERT_EQ(prefixed->dof(), plain->dof()) << file;
+    const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(plain->dof(), -0.4, 0.7);
+    EXPECT_TRUE(prefixed->forward(q).isApprox(plain->forward(q), 1e-12)) << file;
+    for (std::size_t j = 0; j < plain->dof(); ++j)
+      EXPECT_EQ(prefixed->joints()[j].name, "robot_2_" + plain->joints()[j].name) << file;
+  }
+  // A mimic names its joint under the prefix too.
+  const std::string mimic = R"(<robot name="m"><link name="base_link"/><link name="a"/>
+    <link name="tool0"/>
+    <joint name="j1" type="revolute"><parent link="base_link"/><child link="a"/>
+      <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="a"/><child link="tool0"/>
+      <origin xyz="0 0 0.5"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+      <mimic joint="j1"/></joint></robot>)";
+  const auto renamed = urdf_with_joint_prefix(mimic, "left_");
+  EXPECT_NE(renamed.find(R"(<mimic joint="left_j1")"), std::string::npos) << renamed;
+  EXPECT_NE(renamed.find(R"(<joint name="left_j2")"), std::string::npos) << renamed;
+  EXPECT_NE(renamed.find(R"(<link name="a")"), std::string::npos) << renamed;
+}
+
 // A tool centre point declared past the URDF's tip: forward and inverse kinematics answer for
 // it, and the chain ends in the tool (the simulation's last capsule).
 TEST(RobotModelTest, AMountedToolMovesTheToolFrameToItsCentrePoint) {

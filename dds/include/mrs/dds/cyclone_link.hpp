@@ -49,6 +49,9 @@ class CycloneDriverLink : public DriverLink {
   void report(const sim::DriveReport& report) override;
   void joint_state(double stamp_s, const std::vector<std::string>& names,
                    const Eigen::VectorXd& positions) override;
+  /// Publishes the robot's URDF on rt/<robot>/robot_description (std_msgs/msg/String;
+  /// reliable, transient local, the last one kept, as ROS 2's robot_state_publisher offers it).
+  void describe(const std::string& urdf);
   /// Asserts the driver's liveliness, then waits up to `timeout` for messages and hands each
   /// to its handler.
   void spin(std::chrono::milliseconds timeout);

@@ -62,6 +62,8 @@ class RobotModel {
 
   [[nodiscard]] const std::string& name() const noexcept;
   [[nodiscard]] std::size_t dof() const noexcept;
+  /// The URDF it was read from, as text (what a ROS 2 robot_description carries).
+  [[nodiscard]] const std::string& urdf_xml() const noexcept;
   [[nodiscard]] const std::vector<JointInfo>& joints() const noexcept;
 
   /// The tool frame in the base frame for joint values `q` (dof() entries).
@@ -172,5 +174,10 @@ class RobotModel {
   void fit_solver();  ///< after the chain changes: the closed form's geometry, or why not
   std::unique_ptr<Impl> impl_;
 };
+
+/// `xml` with `prefix` before the name of every joint (a <joint>'s name, a <mimic>'s joint, a
+/// transmission's <joint>): the URDF whose joints are those of a joint state published with
+/// that prefix. Links keep their names. `xml` itself if the prefix is empty or it is not XML.
+[[nodiscard]] std::string urdf_with_joint_prefix(const std::string& xml, const std::string& prefix);
 
 }  // namespace mrs::sim
