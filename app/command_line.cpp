@@ -309,6 +309,10 @@ void add_nets(CLI::App& app, CommandLine& cl) {
       ->required()
       ->check(CLI::ExistingFile);
   check->add_flag("--json", c.json, "Print a JSON object instead of the text report");
+  check->add_flag("--deadlock", c.deadlock,
+                  "Answer only whether a deadlock is reachable, with a witness if so, by a search "
+                  "reduced with stubborn sets (it keeps every reachable deadlock, so the answer is "
+                  "exact; the other figures are not computed)");
   check
       ->add_option("--max-states", c.max_states,
                    "Stop exploring after this many markings, at most 2^31 (the report then says it "

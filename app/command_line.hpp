@@ -102,6 +102,7 @@ struct ServeArgs {
 struct NetsCheckArgs {
   std::string file;
   bool json = false;
+  bool deadlock = false;  ///< Answer only the deadlock question, by the reduced search.
   std::uint64_t max_states = deduction::ReachabilityOptions{}.max_states;
   unsigned threads = std::max(1U, std::thread::hardware_concurrency());
 };

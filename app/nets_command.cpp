@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "mrs/deduction/deadlock.hpp"
 #include "mrs/deduction/dot.hpp"
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
@@ -47,6 +48,15 @@ std::optional<LoadedNet> load(const std::string& path) {
 int nets_check(const NetsCheckArgs& args) {
   auto loaded = load(args.file);
   if (!loaded) return kExitBadInput;
+  if (args.deadlock) {
+    const auto report = deduction::find_deadlock(loaded->net, {.max_states = args.max_states});
+    if (args.json) {
+      std::cout << deduction::deadlock_json(loaded->net, report).dump(2) << '\n';
+    } else {
+      std::cout << deduction::deadlock_text(loaded->net, report);
+    }
+    return 0;
+  }
   const auto report = deduction::analyse_reachability(
       loaded->net, {.max_states = args.max_states, .threads = args.threads});
   std::optional<deduction::TaskNetReport> task;

@@ -1,4 +1,5 @@
 add_library(mrs_deduction
+  src/deadlock.cpp
   src/deduction_actors.cpp
   src/dot.cpp
   src/net_report.cpp

@@ -11,6 +11,7 @@ add_executable(mrs_tests
   actors/mailbox_test.cpp
   actors/block_queue_test.cpp
   actors/trace_test.cpp
+  deduction/deadlock_test.cpp
   deduction/deduction_actors_test.cpp
   deduction/reachability_test.cpp
   deduction/pnml_test.cpp
@@ -74,6 +75,7 @@ gtest_discover_tests(mrs_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 # MRS_REQUIRE_CORPUS=1 (as CI runs) they fail instead.
 add_executable(mrs_corpus_tests
   corpus/mcc_test.cpp
+  corpus/mcc_deadlock_test.cpp
   corpus/pnml_dialects_test.cpp
   corpus/industrial_urdf_test.cpp
   corpus/industrial_case_study_test.cpp)

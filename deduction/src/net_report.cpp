@@ -72,4 +72,46 @@ std::string reachability_text(const PtNet& net, const ReachabilityReport& r) {
   return out;
 }
 
+nlohmann::json deadlock_json(const PtNet& net, const DeadlockReport& r) {
+  return {
+      {"net", net.id},
+      {"places", net.places.size()},
+      {"transitions", net.transitions.size()},
+      {"arcs", net.arc_count()},
+      {"question", "deadlock"},
+      {"search", r.stubborn_sets ? "stubborn_sets" : "full"},
+      {"exact", true},
+      {"complete", r.complete},
+      {"states", r.states},
+      {"edges", r.edges},
+      {"deadlock", r.deadlock},
+      {"deadlock_witness", transition_ids(net, r.witness)},
+  };
+}
+
+std::string deadlock_text(const PtNet& net, const DeadlockReport& r) {
+  std::string out = fmt::format("net {}: {} places, {} transitions, {} arcs\n",
+                                net.id.empty() ? "(unnamed)" : net.id, net.places.size(),
+                                net.transitions.size(), net.arc_count());
+  const char* search = r.stubborn_sets
+                           ? "reduced search (stubborn sets, which keep every reachable deadlock: "
+                             "the answer is exact)"
+                           : "full exploration";
+  out += fmt::format("deadlock question only, by {}: {} markings, {} firings\n", search, r.states,
+                     r.edges);
+  if (r.deadlock) {
+    const auto ids = transition_ids(net, r.witness);
+    out += fmt::format("deadlock: yes, reached by firing [{}] ({} step(s))\n", fmt::join(ids, " "),
+                       ids.size());
+  } else if (r.complete) {
+    out += "deadlock: none\n";
+  } else {
+    out += fmt::format(
+        "INCOMPLETE: stopped at the state limit after {} markings; deadlock: none found so far, "
+        "its absence is not established\n",
+        r.states);
+  }
+  return out;
+}
+
 }  // namespace mrs::deduction

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "mrs/deduction/deadlock.hpp"
 #include "mrs/deduction/pt_net.hpp"
 #include "mrs/deduction/reachability.hpp"
 
@@ -15,5 +16,14 @@ namespace mrs::deduction {
 
 /// The same for a person: a few lines, saying plainly when the exploration is incomplete.
 [[nodiscard]] std::string reachability_text(const PtNet& net, const ReachabilityReport& r);
+
+/// The `mrs nets check --deadlock --json` object: `question` ("deadlock"), `search`
+/// ("stubborn_sets" or "full"), `exact` (whether a complete search's answer is a proof: true for
+/// both searches), `complete`, `states` and `edges` of the graph searched, `deadlock`,
+/// `deadlock_witness` (transition ids), and the net's size.
+[[nodiscard]] nlohmann::json deadlock_json(const PtNet& net, const DeadlockReport& r);
+
+/// The same for a person, saying which search answered and that it is exact for deadlocks.
+[[nodiscard]] std::string deadlock_text(const PtNet& net, const DeadlockReport& r);
 
 }  // namespace mrs::deduction
