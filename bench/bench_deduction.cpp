@@ -8,6 +8,8 @@
 //                               measured throughput
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
 //                               on the six models of $MRS_SHARED_DATA/mcc-large
+//   reachability_bytes_per_state_MODEL   its peak resident memory over the resident memory
+//                               before it, over the states (the larger of the two runs)
 //
 // With --overload instead: the pipeline's throughput R is measured as above, then a thread of 8
 // operators floods it at 10 R (admission limit 4096 events in the pipeline, detector mailbox
@@ -427,10 +429,18 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "{}", pt.error().to_string());
         return 2;
       }
+      // The exploration's own memory: the peak resident memory during it over the resident
+      // memory before it (the net read, the program), reset before each run.
+      double peak_growth_mb = 0;
       const auto timed = [&](unsigned threads) {
+        malloc_trim(0);
+        bench::reset_peak_rss();
+        const double rss_before = rss_mb();
         const auto t0 = Clock::now();
         auto r = deduction::analyse_reachability(*pt, {.threads = threads});
-        return std::pair{std::move(r), std::chrono::duration<double>(Clock::now() - t0).count()};
+        const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+        peak_growth_mb = std::max(peak_growth_mb, peak_rss_mb() - rss_before);
+        return std::pair{std::move(r), s};
       };
       const auto [r, s] = timed(2);
       const auto [r1, s1] = timed(1);
@@ -438,10 +448,14 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "{}: one thread and two disagree\n", model);
         return 1;
       }
-      fmt::print("{}: {} states, {} edges, {:.2f} s on two threads, {:.2f} s on one\n", model,
-                 r.states, r.edges, s, s1);
+      const double bytes_per_state = peak_growth_mb * 1024 * 1024 / static_cast<double>(r.states);
+      fmt::print(
+          "{}: {} states, {} edges, {:.2f} s on two threads, {:.2f} s on one, {:.1f} bytes per "
+          "state\n",
+          model, r.states, r.edges, s, s1, bytes_per_state);
       result(fmt::format("reachability_states_per_s_{}", model), static_cast<double>(r.states) / s,
              "1/s");
+      result(fmt::format("reachability_bytes_per_state_{}", model), bytes_per_state, "B");
       states += r.states;
       seconds += s;
       seconds_one_thread += s1;

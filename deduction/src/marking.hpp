@@ -51,7 +51,7 @@ inline std::uint64_t mix(std::uint64_t h) {
   return h ^ (h >> 33);
 }
 
-// How a marking is packed: one bit per place (one-safe nets: most MCC models), or 8-, 16- or
+// How a marking is packed: one bit per place (one-safe nets: most MCC models), or 4-, 8-, 16- or
 // 32-bit cells. Smaller markings hash, compare and cache better.
 struct BitCells {
   static constexpr std::uint64_t kMax = 1;
@@ -73,6 +73,26 @@ struct BitCells {
         f(static_cast<std::uint32_t>(b * 8 + static_cast<std::size_t>(std::countr_zero(w))), 1U);
         w &= w - 1;
       }
+    }
+  }
+};
+// Four bits per place: nets whose places hold at most 15 tokens (Kanban, FMS) take half the
+// bytes of 8-bit cells.
+struct NibbleCells {
+  static constexpr std::uint64_t kMax = 15;
+  static std::size_t bytes(std::size_t n) { return (n + 1) / 2; }
+  static std::uint32_t get(const std::uint8_t* m, std::uint32_t p) {
+    return (m[p >> 1] >> ((p & 1) * 4)) & 15U;
+  }
+  static void set(std::uint8_t* m, std::uint32_t p, std::uint64_t v) {
+    const unsigned shift = (p & 1) * 4;
+    m[p >> 1] = static_cast<std::uint8_t>((m[p >> 1] & ~(15U << shift)) | (v << shift));
+  }
+  template <typename F>
+  static void for_each_marked(const std::uint8_t* m, std::size_t n, F&& f) {
+    for (std::uint32_t p = 0; p < n; ++p) {
+      const std::uint32_t v = get(m, p);
+      if (v != 0) f(p, v);
     }
   }
 };

@@ -25,28 +25,67 @@ bool pop_component(std::uint32_t v, std::vector<std::uint32_t>& stack,
 
 }  // namespace
 
-// An iterative Tarjan search over the stored edges that notes, as it goes, which states have an
-// edge into a finished component, so a component is known terminal when it is popped, without a
-// second pass over its edges.
+// Each chain of lowest successors is followed once: the states on it take the answer of where
+// it ends (state 0, a state already answered, no successor, or a state already on the chain).
+// (Sweeps over the states marking those whose lowest successor is marked read sequentially, but
+// took more time on SwimmingPool-PT-02: its chains turn between higher and lower states often.)
+std::vector<std::uint8_t> reach_initial_by_lowest(const Graph& g, std::uint64_t states) {
+  constexpr std::uint8_t kUnknown = 2;
+  constexpr std::uint8_t kOnChain = 3;
+  std::vector<std::uint8_t> reaches(states, kUnknown);
+  if (states == 0) return reaches;
+  reaches[0] = 1;
+  std::vector<std::uint32_t> chain;
+  for (std::uint64_t start = 1; start < states; ++start) {
+    auto v = static_cast<std::uint32_t>(start);
+    while (v != kNone && reaches[v] == kUnknown) {
+      reaches[v] = kOnChain;
+      chain.push_back(v);
+      v = g.lowest[v];
+    }
+    const std::uint8_t answer = (v != kNone && reaches[v] == 1) ? 1 : 0;
+    for (const auto c : chain) reaches[c] = answer;
+    chain.clear();
+  }
+  return reaches;
+}
+
+// In state order: a lower successor's chain end is already in place.
+void chain_ends(Graph& g, std::uint64_t states) {
+  for (std::uint64_t v = 0; v < states; ++v) {
+    const std::uint32_t low = g.lowest[v];
+    g.lowest.set(v, low < v ? g.lowest[low] : static_cast<std::uint32_t>(v));
+  }
+}
+
+// An iterative Tarjan search that notes, as it goes, which states have an edge into a finished
+// component, so a component is known terminal when it is popped, without a second pass over its
+// edges.
 void for_each_terminal_component(
-    const Graph& g, std::uint64_t states,
+    std::uint64_t states, const Successors& successors,
     const std::function<void(const std::vector<std::uint32_t>&)>& on_terminal) {
   std::vector<std::uint32_t> low(states, 0);  // 0: not yet visited; else the Tarjan low-link
   std::vector<std::uint8_t> flags(states, 0);
   std::vector<std::uint32_t> stack;  // visited states whose component is not finished
   std::vector<std::uint32_t> members;
+  std::vector<std::uint32_t> edges;  // the successors of the states on the call stack
+  std::vector<std::uint32_t> scratch;
   struct Frame {
     std::uint32_t v;
     std::uint32_t index;
+    std::uint64_t begin;  // of v's successors in `edges`
     std::uint64_t edge;
-    std::uint64_t end;
   };
   std::vector<Frame> call;
   std::uint32_t next_index = 1;
 
   const auto enter = [&](std::uint32_t v) {
     low[v] = next_index;
-    call.push_back({v, next_index, g.offsets[v], g.offsets[v + 1]});
+    scratch.clear();
+    successors(v, scratch);
+    const std::uint64_t begin = edges.size();
+    edges.insert(edges.end(), scratch.begin(), scratch.end());
+    call.push_back({v, next_index, begin, begin});
     ++next_index;
     stack.push_back(v);
   };
@@ -55,10 +94,9 @@ void for_each_terminal_component(
     enter(root);
     while (!call.empty()) {
       Frame& f = call.back();
-      if (f.edge < f.end) {
-        // The targets' entries are random accesses into large arrays: ask for them early.
-        if (f.edge + 4 < f.end) __builtin_prefetch(&low[g.targets[f.edge + 4]]);
-        const std::uint32_t w = g.targets[f.edge];
+      // The frame on top owns the end of `edges`: the frames above it are gone.
+      if (f.edge < edges.size()) {
+        const std::uint32_t w = edges[f.edge];
         if (low[w] == 0) {
           enter(w);  // the edge is looked at again when w is finished
           continue;
@@ -73,46 +111,11 @@ void for_each_terminal_component(
       }
       const std::uint32_t v = f.v;
       const bool is_root = low[v] == f.index;
+      edges.resize(f.begin);
       call.pop_back();
       if (is_root && pop_component(v, stack, flags, members)) on_terminal(members);
     }
   }
-}
-
-// Whether every state reaches the initial one (state 0), which, as state 0 reaches every state,
-// makes the graph one strongly connected component. Sweeps over the stored edges mark the
-// states with an edge to a marked one, in descending then ascending state order by turns, so
-// that a path back to state 0 is followed within one sweep as long as it runs the sweep's way
-// through the breadth-first numbering (the models of the contest need two to eight sweeps).
-// Reads are sequential and the marks fit in cache. Exact when it answers: all marked, or a sweep
-// marking nothing (no unmarked state has an edge to a marked one). After `max_sweeps`, nullopt.
-std::optional<bool> reaches_initial_everywhere(const Graph& g, std::uint64_t states,
-                                               int max_sweeps) {
-  std::vector<bool> reaches(states, false);
-  reaches[0] = true;
-  std::uint64_t marked = 1;
-  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
-    std::uint64_t added = 0;
-    const auto visit = [&](std::uint64_t v) {
-      if (reaches[v]) return;
-      for (auto e = g.offsets[v]; e < g.offsets[v + 1]; ++e) {
-        if (reaches[g.targets[e]]) {
-          reaches[v] = true;
-          ++added;
-          return;
-        }
-      }
-    };
-    if (sweep % 2 == 0) {
-      for (std::uint64_t v = states; v-- > 1;) visit(v);
-    } else {
-      for (std::uint64_t v = 1; v < states; ++v) visit(v);
-    }
-    marked += added;
-    if (marked == states) return true;
-    if (added == 0) return false;
-  }
-  return std::nullopt;
 }
 
 }  // namespace mrs::deduction::reach

@@ -1,11 +1,10 @@
-// The reachability graph as the explorer stores it, and what its liveness check reads from it:
+// The reachability graph as the explorer keeps it, and what its liveness check reads from it:
 // the terminal strongly connected components, and whether every state leads back to the initial
 // one. Internal to mrs_deduction.
 #pragma once
 
 #include <cstdint>
 #include <functional>
-#include <optional>
 #include <vector>
 
 #include "mrs/deduction/reachability.hpp"
@@ -13,26 +12,33 @@
 
 namespace mrs::deduction::reach {
 
+// The graph's edges are not stored (at 4 bytes an edge they were most of the memory: Dekker has
+// 60 a marking); successors are recomputed from the markings when needed, predecessors by
+// firing backwards. What is kept per state is its successor of lowest index, which mostly shows
+// with little work that every state leads back to the initial one.
 struct Graph {
-  explicit Graph(Memory& memory)
-      : offsets(memory), targets(memory), parent(memory), parent_transition(memory) {}
-  Chunked<std::uint64_t> offsets;  // per state, into targets
-  Chunked<std::uint32_t> targets;
-  Chunked<std::uint32_t> parent;  // BFS tree, for witnesses
-  Chunked<std::uint32_t> parent_transition;
+  explicit Graph(Memory& memory) : lowest(memory) {}
+  Chunked<std::uint32_t> lowest;  // the successor of lowest index (kNone: none, or not stored)
 };
 
-/// Calls `on_terminal(members)` for each terminal strongly connected component of the first
-/// `states` states of `g` (one that no edge leaves), in the order an iterative Tarjan search
-/// from state 0 finishes them.
-void for_each_terminal_component(
-    const Graph& g, std::uint64_t states,
-    const std::function<void(const std::vector<std::uint32_t>&)>& on_terminal);
+/// A state's successors: appends them to the vector.
+using Successors = std::function<void(std::uint32_t, std::vector<std::uint32_t>&)>;
 
-/// Whether every state reaches the initial one (state 0); nullopt if `max_sweeps` sweeps over
-/// the edges did not settle it.
-std::optional<bool> reaches_initial_everywhere(const Graph& g, std::uint64_t states,
-                                               int max_sweeps);
+/// For each of the first `states` states of `g`, 1 if following the edges to lowest successors
+/// from it reaches state 0, else 0 (the chain ends, or runs in a circle, elsewhere).
+std::vector<std::uint8_t> reach_initial_by_lowest(const Graph& g, std::uint64_t states);
+
+/// Replaces each of the first `states` entries of `g.lowest` by where following lower successors
+/// (lowest successors lower than their state) from the state ends: a state without a lower
+/// successor (a local minimum, itself included).
+void chain_ends(Graph& g, std::uint64_t states);
+
+/// Calls `on_terminal(members)` for each terminal strongly connected component of the `states`
+/// states (one that no edge leaves), in the order an iterative Tarjan search from state 0
+/// finishes them. The successor lists of the states on the search's path are kept meanwhile.
+void for_each_terminal_component(
+    std::uint64_t states, const Successors& successors,
+    const std::function<void(const std::vector<std::uint32_t>&)>& on_terminal);
 
 // Whether the `members` of a terminal component together enable every one of `transitions`:
 // `enabled(state)` recomputes a marking's enabled transitions, and the look stops as soon as all
@@ -58,12 +64,12 @@ bool enables_every_transition(const std::vector<std::uint32_t>& members, std::ui
 // Liveness from the terminal strongly connected components: the net is live when every terminal
 // component's labels, the transitions its markings enable, are all the transitions.
 template <typename EnabledAt>
-void check_liveness(const Graph& g, std::uint64_t states, std::uint32_t transitions,
+void check_liveness(std::uint64_t states, const Successors& successors, std::uint32_t transitions,
                     EnabledAt&& enabled, ReachabilityReport& r) {
   std::uint64_t terminals = 0;
   bool live = true;
   std::vector<std::uint32_t> seen_mark(transitions, kNone);
-  for_each_terminal_component(g, states, [&](const std::vector<std::uint32_t>& members) {
+  for_each_terminal_component(states, successors, [&](const std::vector<std::uint32_t>& members) {
     const auto component = static_cast<std::uint32_t>(terminals);
     if (!enables_every_transition(members, transitions, enabled, seen_mark, component)) {
       live = false;

@@ -109,10 +109,12 @@ class Chunked {
     ++size_;
   }
   T operator[](std::uint64_t i) const { return chunk(i >> kBits)[i & kMask]; }
+  void set(std::uint64_t i, T v) { chunk(i >> kBits)[i & kMask] = v; }
   [[nodiscard]] std::uint64_t size() const noexcept { return size_; }
 
  private:
-  static constexpr unsigned kBits = 20;
+  // Chunks of 64 Ki entries: small enough that a small exploration does not touch megabytes.
+  static constexpr unsigned kBits = 16;
   static constexpr std::uint64_t kMask = (std::uint64_t{1} << kBits) - 1;
   T* chunk(std::uint64_t c) const { return chunks_[c]; }
   Memory* memory_;

@@ -149,6 +149,49 @@ TEST(ReachabilityTest, WideTokenCountsAreExploredExactly) {
   EXPECT_EQ(r.deadlock_witness.size(), 300U);
 }
 
+// Places that can never hold a token and transitions that can never fire are left out of the
+// exploration; the report still speaks of the whole net, in its own numbering.
+TEST(ReachabilityTest, ThePartThatNeverActsIsReportedAsTheWholeNet) {
+  PtNet net;
+  const auto never = net.add_place("never");  // no transition puts a token here
+  const auto a = net.add_place("a", 1);
+  const auto b = net.add_place("b");
+  const auto out = net.add_place("out");
+  const auto dead = net.add_transition("dead");
+  net.add_input(dead, never);
+  net.add_output(dead, out);
+  const auto go = net.add_transition("go");
+  net.add_input(go, a);
+  net.add_output(go, b);
+  const auto both = net.add_transition("both");  // needs `never` as well
+  net.add_input(both, b);
+  net.add_input(both, never);
+  net.add_output(both, a);
+  const auto r = analyse_reachability(net);
+  EXPECT_EQ(r.states, 2U);
+  EXPECT_EQ(r.edges, 1U);
+  EXPECT_EQ(r.place_bounds, (std::vector<std::uint32_t>{0, 1, 1, 0}));
+  EXPECT_EQ(r.dead_transitions, (std::vector<std::uint32_t>{dead, both}));
+  EXPECT_FALSE(r.quasi_live);
+  ASSERT_TRUE(r.deadlock);
+  EXPECT_EQ(r.deadlock_witness, (std::vector<std::uint32_t>{go}));
+  EXPECT_EQ(r.deadlock_marking, (Marking{0, 0, 1, 0}));
+  test_support::expect_witness_reaches_the_deadlock(net, r);
+  EXPECT_FALSE(r.live);
+  EXPECT_FALSE(r.terminal_sccs.has_value());
+
+  // Going back and forth: no deadlock, but the dead transitions still make the net not live,
+  // without the search over components.
+  const auto back = net.add_transition("back");
+  net.add_input(back, b);
+  net.add_output(back, a);
+  const auto cycle = analyse_reachability(net);
+  EXPECT_FALSE(cycle.deadlock);
+  EXPECT_EQ(cycle.dead_transitions, (std::vector<std::uint32_t>{dead, both}));
+  EXPECT_FALSE(cycle.live);
+  EXPECT_FALSE(cycle.terminal_sccs.has_value());
+}
+
 using mrs::testing::run_mrs;
 
 TEST(NetsCommandTest, BadInputExitsWithTwoAndAPlace) {
