@@ -88,11 +88,23 @@ struct NibbleCells {
     const unsigned shift = (p & 1) * 4;
     m[p >> 1] = static_cast<std::uint8_t>((m[p >> 1] & ~(15U << shift)) | (v << shift));
   }
+  /// Calls f(place, tokens) for each marked place, in place order: sixteen places a word, the
+  /// empty ones skipped by the word's bits.
   template <typename F>
   static void for_each_marked(const std::uint8_t* m, std::size_t n, F&& f) {
-    for (std::uint32_t p = 0; p < n; ++p) {
-      const std::uint32_t v = get(m, p);
-      if (v != 0) f(p, v);
+    constexpr std::uint64_t kLowBits = 0x1111111111111111ULL;
+    const std::size_t nbytes = bytes(n);
+    for (std::size_t b = 0; b < nbytes; b += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, m + b, std::min<std::size_t>(8, nbytes - b));
+      // One bit per non-empty cell, at the cell's lowest bit.
+      std::uint64_t marked = (w | (w >> 1) | (w >> 2) | (w >> 3)) & kLowBits;
+      while (marked != 0) {
+        const auto bit = static_cast<unsigned>(std::countr_zero(marked));
+        f(static_cast<std::uint32_t>(b * 2 + bit / 4),
+          static_cast<std::uint32_t>((w >> bit) & 15U));
+        marked &= marked - 1;
+      }
     }
   }
 };

@@ -75,8 +75,8 @@ class MarkingSet {
   }
 
  private:
-  static constexpr unsigned kSegmentBits = 6;
-  static constexpr std::uint64_t kInitialCapacity = 64;  // slots per segment
+  static constexpr unsigned kSegmentBits = 3;
+  static constexpr std::uint64_t kInitialCapacity = 512;  // slots per segment
 
   struct Segment {
     Segment() = default;

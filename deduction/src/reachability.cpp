@@ -191,6 +191,7 @@ class Exploration {
         transitions_(net.transitions.size()),
         bytes_(Cells::bytes(places_)),
         threads_(std::max(1U, options.threads)),
+        round_(std::max<std::uint64_t>(1, options.round_states)),
         hasher_(flat, places_, transitions_),
         set_(bytes_, hasher_),
         graph_(memory_) {
@@ -204,11 +205,19 @@ class Exploration {
     if (!start()) return std::nullopt;
     for (std::uint64_t level = 0; level < count_;) {
       const std::uint64_t level_end = count_;
-      const unsigned slices = slices_for(level_end - level);
-      if (!expand_level(level, level_end, slices)) return std::nullopt;
-      // The merge, in state order: new markings become states of the next level.
       next_level_.clear();
-      for (unsigned i = 0; i < slices; ++i) merge_slice(workers_[i]);
+      // A level is expanded and merged in rounds of a fixed number of states, so that what the
+      // threads hand to the merge stays small however large the level (Dekker-PT-015's took
+      // 9 of 53 bytes a state). The rounds do not depend on the threads, nor then does anything
+      // the exploration keeps.
+      for (std::uint64_t begin = level; begin < level_end;) {
+        const std::uint64_t end = std::min(level_end, begin + round_);
+        const unsigned slices = slices_for(end - begin);
+        if (!expand_round(level, begin, end, slices)) return std::nullopt;
+        // The merge, in state order: new markings become states of the next level.
+        for (unsigned i = 0; i < slices; ++i) merge_slice(workers_[i]);
+        begin = end;
+      }
       level_.swap(next_level_);
       level = level_end;
     }
@@ -247,16 +256,16 @@ class Exploration {
     return size >= std::max<std::uint64_t>(options_.min_parallel_level, threads_) ? threads_ : 1;
   }
 
-  // Expands states [level, level_end) in `slices` slices, one a thread, this thread taking the
-  // first. False if a place would exceed what `Cells` holds.
-  bool expand_level(std::uint64_t level, std::uint64_t level_end, unsigned slices) {
-    const std::uint64_t size = level_end - level;
+  // Expands states [begin, end) of the level starting at `level` in `slices` slices, one a
+  // thread, this thread taking the first. False if a place would exceed what `Cells` holds.
+  bool expand_round(std::uint64_t level, std::uint64_t begin, std::uint64_t end, unsigned slices) {
+    const std::uint64_t size = end - begin;
     std::vector<char> ok(slices, 1);
     {
       const auto slice = [&](unsigned i) {
-        const std::uint64_t begin = level + size * i / slices;
-        ok[i] = workers_[i].expand(begin, level + size * (i + 1) / slices,
-                                   level_.data() + (begin - level) * bytes_, set_, hasher_);
+        const std::uint64_t from = begin + size * i / slices;
+        ok[i] = workers_[i].expand(from, begin + size * (i + 1) / slices,
+                                   level_.data() + (from - level) * bytes_, set_, hasher_);
       };
       std::vector<std::jthread> helpers;
       for (unsigned i = 1; i < slices; ++i) helpers.emplace_back(slice, i);
@@ -479,6 +488,7 @@ class Exploration {
   std::size_t transitions_;
   std::size_t bytes_;
   unsigned threads_;
+  std::uint64_t round_;  // states expanded before a merge
   Memory memory_;
   const MarkingHash<Cells> hasher_;
   MarkingSet<MarkingHash<Cells>> set_;

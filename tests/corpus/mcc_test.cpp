@@ -116,7 +116,8 @@ TEST(MccReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
   test_support::expect_witness_reaches_the_deadlock(*net, analyse_reachability(*net));
 }
 
-// Several threads give the very report one thread gives, on nets of every shape the contest has.
+// Several threads give the very report one thread gives, on nets of every shape the contest has,
+// whatever the rounds a level is expanded in.
 TEST(MccReachabilityTest, ThreadsDoNotChangeTheAnswer) {
   MRS_REQUIRE_CORPUS();
   for (const char* model : {"Philosophers-PT-000005", "IBM319-PT-none", "Peterson-PT-2",
@@ -126,6 +127,10 @@ TEST(MccReachabilityTest, ThreadsDoNotChangeTheAnswer) {
     const auto one = analyse_reachability(*net);
     const auto three = analyse_reachability(*net, {.threads = 3, .min_parallel_level = 1});
     EXPECT_EQ(reachability_json(*net, one), reachability_json(*net, three)) << model;
+    // Levels in rounds of 500 states, each split between the threads.
+    const auto rounds =
+        analyse_reachability(*net, {.threads = 3, .min_parallel_level = 1, .round_states = 500});
+    EXPECT_EQ(reachability_json(*net, one), reachability_json(*net, rounds)) << model;
     EXPECT_EQ(one.place_bounds, three.place_bounds) << model;
     EXPECT_EQ(one.deadlock_marking, three.deadlock_marking) << model;
     const auto limited =

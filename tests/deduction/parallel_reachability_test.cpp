@@ -47,6 +47,15 @@ TEST(ParallelReachabilityTest, TwoThreadsFindWhatOneFinds) {
       EXPECT_EQ(two.deadlock_witness.size(), 18U);
     }
     EXPECT_EQ(two.place_bounds, one.place_bounds);
+    // Levels in rounds of 100 states, each split between the threads: the same answer again.
+    const auto rounds =
+        analyse_reachability(net, {.threads = 2, .min_parallel_level = 1, .round_states = 100});
+    EXPECT_EQ(rounds.states, one.states);
+    EXPECT_EQ(rounds.edges, one.edges);
+    EXPECT_EQ(rounds.live, one.live);
+    EXPECT_EQ(rounds.terminal_sccs, one.terminal_sccs);
+    EXPECT_EQ(rounds.deadlock_witness, one.deadlock_witness);
+    EXPECT_EQ(rounds.deadlock_marking, one.deadlock_marking);
   }
 }
 

@@ -17,6 +17,10 @@ struct ReachabilityOptions {
   /// Levels with fewer states than this are expanded by one thread (starting threads costs
   /// more than such a level); tests set it to 1 to split every level.
   std::uint64_t min_parallel_level = 2048;
+  /// A level is expanded in rounds of this many states, each merged before the next, which
+  /// bounds what the threads hand to the merge; tests set it small so that levels take several
+  /// rounds. The result does not depend on it either.
+  std::uint64_t round_states = 16384;
 };
 
 /// What the reachability graph of a net says about it. Counts follow the Model Checking Contest:
@@ -47,8 +51,10 @@ struct ReachabilityReport {
 };
 
 /// Explores the reachability graph breadth-first (so witnesses are shortest) with markings packed
-/// one bit per place for one-safe nets, else into 8-, 16- or 32-bit cells (the narrowest that
-/// holds the net's bounds, found by trying).
+/// one bit per place for one-safe nets, else into 4-, 8-, 16- or 32-bit cells (the narrowest
+/// that holds the net's bounds, found by trying), over the places that can ever be marked. Each
+/// marking is kept once, in the hash table that numbers it; edges are not kept (liveness and
+/// witnesses recompute what they need), so memory grows per state, not per edge.
 [[nodiscard]] ReachabilityReport analyse_reachability(const PtNet& net,
                                                       const ReachabilityOptions& options = {});
 
