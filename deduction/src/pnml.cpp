@@ -159,6 +159,19 @@ class Reader {
   }
 
   void connect_arcs() {
+    // Nodes by id: looking each arc's ends up in the lists was quadratic (NeoElection-PT-3,
+    // 5840 arcs among 1988 nodes, spent a fifth of `mrs nets check --deadlock` on it).
+    std::unordered_map<std::string, std::uint32_t> place_of, transition_of;
+    for (std::uint32_t i = 0; i < net_.places.size(); ++i) place_of.emplace(net_.places[i].id, i);
+    for (std::uint32_t i = 0; i < net_.transitions.size(); ++i) {
+      transition_of.emplace(net_.transitions[i].id, i);
+    }
+    const auto lookup = [](const auto& index,
+                           const std::string& id) -> std::optional<std::uint32_t> {
+      const auto it = index.find(id);
+      if (it == index.end()) return std::nullopt;
+      return it->second;
+    };
     for (const auto* a : arcs_) {
       const std::string id = a->Attribute("id") ? a->Attribute("id") : "";
       const std::string what = "arc " + (id.empty() ? std::string("(no id)") : id);
@@ -178,10 +191,10 @@ class Reader {
         error(a, what + " has weight 0");
         continue;
       }
-      const auto sp = net_.find_place(src);
-      const auto st = net_.find_transition(src);
-      const auto dp = net_.find_place(dst);
-      const auto dt = net_.find_transition(dst);
+      const auto sp = lookup(place_of, src);
+      const auto st = lookup(transition_of, src);
+      const auto dp = lookup(place_of, dst);
+      const auto dt = lookup(transition_of, dst);
       if (sp && dt) {
         net_.add_input(*dt, *sp, weight);
       } else if (st && dp) {
