@@ -304,7 +304,8 @@ void add_nets(CLI::App& app, CommandLine& cl) {
       "check",
       "Explore the reachability graph of a net (PNML, or a YAML task net) and report states, "
       "edges, bounds, deadlocks, dead transitions, liveness and one-safety; for task nets also "
-      "nondeterminism and unreachable states");
+      "nondeterminism and unreachable states. With --deadlock, answer only whether a deadlock "
+      "is reachable");
   check->add_option("file", c.file, "Net file: .pnml, or .yaml/.yml task net")
       ->required()
       ->check(CLI::ExistingFile);
@@ -315,12 +316,13 @@ void add_nets(CLI::App& app, CommandLine& cl) {
                   "exact; the other figures are not computed)");
   check
       ->add_option("--max-states", c.max_states,
-                   "Stop exploring after this many markings, at most 2^31 (the report then says it "
-                   "is incomplete)")
+                   "Stop exploring (or, with --deadlock, searching) after this many markings, at "
+                   "most 2^31 (the report then says it is incomplete)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 31));
   check
       ->add_option("--threads", c.threads,
-                   "Threads exploring the reachability graph (the answer does not depend on it)")
+                   "Threads exploring the reachability graph (the answer does not depend on it; "
+                   "--deadlock searches on one)")
       ->capture_default_str()
       ->check(CLI::Range(1U, 64U));
   check->callback([&cl] { cl.command = CommandLine::Command::kNetsCheck; });
