@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <malloc.h>
+
 #include <fstream>
 #include <iostream>
 
@@ -48,6 +50,9 @@ std::optional<LoadedNet> load(const std::string& path) {
 int nets_check(const NetsCheckArgs& args) {
   auto loaded = load(args.file);
   if (!loaded) return kExitBadInput;
+  // Reading a large PNML file leaves megabytes of freed heap (NeoElection-PT-3's 960 KB: about
+  // 5 MiB) that the exploration's tables, mapped on their own, never reuse: give it back first.
+  malloc_trim(0);
   if (args.deadlock) {
     const auto report = deduction::find_deadlock(loaded->net, {.max_states = args.max_states});
     if (args.json) {
