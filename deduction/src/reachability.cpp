@@ -1,8 +1,11 @@
 #include "mrs/deduction/reachability.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <thread>
 #include <utility>
@@ -356,7 +359,12 @@ class Exploration {
           parent_marking.swap(before);
         }
       }
-      r_.deadlock_witness.push_back(step);  // a reached state other than 0 has a predecessor
+      if (parent == kNone) {
+        // Every reached state but the initial one was reached from a state in the set.
+        spdlog::critical("reachability: state {} has no predecessor among the states found", v);
+        std::abort();
+      }
+      r_.deadlock_witness.push_back(step);
       m.swap(parent_marking);
       v = parent;
     }
