@@ -15,8 +15,8 @@ namespace mrs::deduction {
 namespace reach {
 namespace {
 
-// Transitions indexed by place, as flat arrays: those taking tokens from a place, and those
-// adding tokens to it (more put than taken).
+// What the closure rules look up, as flat arrays: per place the transitions adding tokens to it
+// (more put than taken), per transition those taking tokens from one of its input places.
 struct PlaceIndex {
   explicit PlaceIndex(const PtNet& net) {
     const std::size_t places = net.places.size();
@@ -40,11 +40,22 @@ struct PlaceIndex {
         begin.push_back(static_cast<std::uint32_t>(all.size()));
       }
     };
-    flatten(takes, takes_begin, takers);
     flatten(adds, adds_begin, adders);
+    // Per transition, those taking from one of its input places, each once (Dekker-PT-015's
+    // transitions share input places with many others, several places at a time).
+    std::vector<std::vector<std::uint32_t>> conflicts(net.transitions.size());
+    for (std::uint32_t t = 0; t < net.transitions.size(); ++t) {
+      auto& c = conflicts[t];
+      for (const auto& a : net.transitions[t].pre) {
+        c.insert(c.end(), takes[a.place].begin(), takes[a.place].end());
+      }
+      std::sort(c.begin(), c.end());
+      c.erase(std::unique(c.begin(), c.end()), c.end());
+    }
+    flatten(conflicts, conflicts_begin, conflicting);
   }
-  std::vector<std::uint32_t> takes_begin, takers;
   std::vector<std::uint32_t> adds_begin, adders;
+  std::vector<std::uint32_t> conflicts_begin, conflicting;
 };
 
 // Stubborn sets of markings, built by closure from a seed transition. The closure from a seed
@@ -95,11 +106,8 @@ class StubbornSets {
         members_.push_back(t);
         if (members_.size() >= limit) return false;
         // Whatever takes tokens from an input place of t could disable it or be disabled by it.
-        for (auto i = flat_.pre_begin[t]; i < flat_.pre_begin[t + 1]; ++i) {
-          const auto p = flat_.pre[i].place;
-          for (auto k = index_.takes_begin[p]; k < index_.takes_begin[p + 1]; ++k) {
-            add(index_.takers[k]);
-          }
+        for (auto k = index_.conflicts_begin[t]; k < index_.conflicts_begin[t + 1]; ++k) {
+          add(index_.conflicting[k]);
         }
       } else {
         // t stays disabled until a transition adds tokens to a place it waits on.
