@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <malloc.h>
+
 #include <fstream>
 #include <iostream>
 
+#include "mrs/deduction/deadlock.hpp"
 #include "mrs/deduction/dot.hpp"
 #include "mrs/deduction/net_report.hpp"
 #include "mrs/deduction/pnml.hpp"
@@ -47,6 +50,18 @@ std::optional<LoadedNet> load(const std::string& path) {
 int nets_check(const NetsCheckArgs& args) {
   auto loaded = load(args.file);
   if (!loaded) return kExitBadInput;
+  // Reading a large PNML file leaves megabytes of freed heap (NeoElection-PT-3's 960 KB: about
+  // 5 MiB) that the exploration's tables, mapped on their own, never reuse: give it back first.
+  malloc_trim(0);
+  if (args.deadlock) {
+    const auto report = deduction::find_deadlock(loaded->net, {.max_states = args.max_states});
+    if (args.json) {
+      std::cout << deduction::deadlock_json(loaded->net, report).dump(2) << '\n';
+    } else {
+      std::cout << deduction::deadlock_text(loaded->net, report);
+    }
+    return 0;
+  }
   const auto report = deduction::analyse_reachability(
       loaded->net, {.max_states = args.max_states, .threads = args.threads});
   std::optional<deduction::TaskNetReport> task;

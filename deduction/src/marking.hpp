@@ -51,7 +51,7 @@ inline std::uint64_t mix(std::uint64_t h) {
   return h ^ (h >> 33);
 }
 
-// How a marking is packed: one bit per place (one-safe nets: most MCC models), or 8-, 16- or
+// How a marking is packed: one bit per place (one-safe nets: most MCC models), or 4-, 8-, 16- or
 // 32-bit cells. Smaller markings hash, compare and cache better.
 struct BitCells {
   static constexpr std::uint64_t kMax = 1;
@@ -72,6 +72,38 @@ struct BitCells {
       while (w != 0) {
         f(static_cast<std::uint32_t>(b * 8 + static_cast<std::size_t>(std::countr_zero(w))), 1U);
         w &= w - 1;
+      }
+    }
+  }
+};
+// Four bits per place: nets whose places hold at most 15 tokens (Kanban, FMS) take half the
+// bytes of 8-bit cells.
+struct NibbleCells {
+  static constexpr std::uint64_t kMax = 15;
+  static std::size_t bytes(std::size_t n) { return (n + 1) / 2; }
+  static std::uint32_t get(const std::uint8_t* m, std::uint32_t p) {
+    return (m[p >> 1] >> ((p & 1) * 4)) & 15U;
+  }
+  static void set(std::uint8_t* m, std::uint32_t p, std::uint64_t v) {
+    const unsigned shift = (p & 1) * 4;
+    m[p >> 1] = static_cast<std::uint8_t>((m[p >> 1] & ~(15U << shift)) | (v << shift));
+  }
+  /// Calls f(place, tokens) for each marked place, in place order: sixteen places a word, the
+  /// empty ones skipped by the word's bits.
+  template <typename F>
+  static void for_each_marked(const std::uint8_t* m, std::size_t n, F&& f) {
+    constexpr std::uint64_t kLowBits = 0x1111111111111111ULL;
+    const std::size_t nbytes = bytes(n);
+    for (std::size_t b = 0; b < nbytes; b += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, m + b, std::min<std::size_t>(8, nbytes - b));
+      // One bit per non-empty cell, at the cell's lowest bit.
+      std::uint64_t marked = (w | (w >> 1) | (w >> 2) | (w >> 3)) & kLowBits;
+      while (marked != 0) {
+        const auto bit = static_cast<unsigned>(std::countr_zero(marked));
+        f(static_cast<std::uint32_t>(b * 2 + bit / 4),
+          static_cast<std::uint32_t>((w >> bit) & 15U));
+        marked &= marked - 1;
       }
     }
   }
