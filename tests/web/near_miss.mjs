@@ -16,24 +16,45 @@ await browserTest('a near miss corrected by a drag, then Retry',
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
   // 2.5 cm short of the aligned pose (-0.08).
   await dragTo(page, 'metal_part_2', 'welding_location', [-0.105, 0]);
-  await waitFor(page, 'a request', () => document.querySelector('#bubbles .bubble'));
+  await waitFor(page, 'a request', () => document.querySelector('#requests .request'));
   const request = await page.evaluate(() => {
     const r = [...window.mrs.model.requests.values()][0];
     return { id: r.id, kind: r.kind, message: r.message, accepts: r.accepts, objects: r.objects };
   });
   assert(request.accepts.includes('retry'), `the request accepts retry: ${JSON.stringify(request)}`);
   assert(/do not meet/.test(request.message), `the request says the welding spots do not meet: ${JSON.stringify(request)}`);
-  // The request's text is in the log once.
-  const logged = await page.evaluate((m) => window.mrs.model.log.filter((l) => l.text.includes(m)).length,
-    request.message.split('\n')[0]);
-  assert(logged === 1, `the request's text is logged once, not ${logged} times`);
+  // Its headline: the pattern's words for the operator, then what to do; in the log once.
+  const headline = await page.locator('#requests .request .headline').innerText();
+  const words = 'The welding spots of metal_part_1 and metal_part_2 do not meet; place the wireframes so that they touch. Then press Retry, or cancel the task.';
+  assert(headline === `${request.id}. ${words}`, `the request's headline: '${headline}'`);
+  const logged = await page.evaluate((m) => window.mrs.model.log.filter((l) => l.text.includes(m)).length, words);
+  assert(logged === 1, `the request is logged once, not ${logged} times`);
   // Each line has the wall-clock time of day beside the simulated time.
   const first = await page.evaluate(() => document.querySelector('#log .log-line').textContent);
   assert(/^\d\d:\d\d:\d\d t=\d+\.\ds /.test(first), `a log line reads 'HH:MM:SS t=S.Ss ...': ${first}`);
   await page.screenshot({ path: join(out, 'near-miss-request.png') });
 
+  // Pressing the centre of metal_part_2, which stands on the welding location where the
+  // obstacle's wireframe is too, takes metal_part_2.
+  const aim = await page.evaluate(() => {
+    const v = window.mrs.view;
+    const s = window.mrs.objectScreen('metal_part_2');
+    const r = v.renderer.domElement.getBoundingClientRect();
+    const ray = new v.raycaster.ray.constructor();
+    v.raycaster.setFromCamera({ x: ((s.x - r.left) / r.width) * 2 - 1, y: -((s.y - r.top) / r.height) * 2 + 1 }, v.camera);
+    ray.copy(v.raycaster.ray);
+    const meets = (id) => v.raycaster.intersectObject(v.objects.get(id).pick, false).length > 0;
+    return { s, obstacle: meets('obstacle'), part: meets('metal_part_2') };
+  });
+  assert(aim.obstacle && aim.part, `the press at metal_part_2's centre meets the obstacle's wireframe too: ${JSON.stringify(aim)}`);
+  await page.mouse.move(aim.s.x, aim.s.y);
+  const hovered = await page.evaluate(() => window.mrs.view.hovered);
+  assert(hovered === 'metal_part_2', `the pointer at metal_part_2's centre highlights metal_part_2, not ${hovered}`);
+
   // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.
   await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
+  const rejected = await page.evaluate(() => window.mrs.model.log.filter((l) => l.kind === 'rejected').map((l) => l.text));
+  assert(rejected.length === 0, `the press took metal_part_2, not the obstacle: ${rejected}`);
   await waitFor(page, 'the drag to be merged into the weld\'s task',
     () => [...window.mrs.model.tasks.values()].some((t) => t.state === 'merged'));
   const tasks = await page.evaluate(() => [...window.mrs.model.tasks.values()]
@@ -42,7 +63,7 @@ await browserTest('a near miss corrected by a drag, then Retry',
     `the drag is no task of its own: ${JSON.stringify(tasks)}`);
   assert(await page.evaluate(() => window.mrs.model.requests.size) === 1, 'the request is still open');
 
-  await page.locator('#bubbles .bubble button[data-answer="retry"]').click();
+  await page.locator('#requests .request button[data-answer="retry"]').click();
   await waitFor(page, 'the request to close', () => window.mrs.model.requests.size === 0);
   await waitTaskDone(page, 'Weld_Metal_Part');
   await waitFor(page, 'the composite', (id) => window.mrs.view.objects.has(id) && !window.mrs.view.objects.has('metal_part_1'), composite);

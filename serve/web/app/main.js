@@ -4,6 +4,7 @@
 
 import { CellView } from './scene.js';
 import { enableXR } from './xr.js';
+import { headline, markerObject } from './requests.js';
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token') || '';
@@ -167,7 +168,7 @@ function handle(m) {
       break;
     case 'request_opened':
       model.requests.set(m.request.id, m.request);
-      addLog('error', `request ${m.request.id} (${m.request.kind}) for task ${m.request.task}: ${m.request.message.split('\n')[0]}`);
+      addLog('error', `request ${m.request.id} for task ${m.request.task}: ${headlineOf(m.request)}`);
       renderRequests();
       break;
     case 'request_closed':
@@ -348,7 +349,7 @@ function renderTimeline() {
   }
 }
 
-// ---- requests: in the panel, and as a bubble at the object they concern
+// ---- requests: in the panel, and a marker at the object they concern
 
 function answers(r) {
   const buttons = [];
@@ -379,57 +380,58 @@ function answers(r) {
   return { buttons, proposals };
 }
 
-function requestCard(r, cls) {
+/// A request in the requests panel: its headline, the answers, and the session's details
+/// (constraint, search, chain) folded below.
+function requestCard(r) {
   const { buttons, proposals } = answers(r);
-  return el('div', { class: cls, 'data-request': r.id, 'data-kind': r.kind },
-    el('strong', {}, `Request ${r.id}: ${r.kind.replaceAll('_', ' ')}`),
-    el('span', { class: 'log-line' }, ` task ${r.task} ${r.action}${r.constraint ? ', ' + r.constraint : ''}`),
+  const details = el('details', { class: 'details' }, el('summary', {}, 'details'),
+    el('div', { class: 'log-line' }, `${r.kind.replaceAll('_', ' ')}, task ${r.task} ${r.action}` +
+      (r.pattern ? `, pattern ${r.pattern}` : '') + (r.constraint ? `, constraint ${r.constraint}` : '') +
+      (r.variable ? `, variable ${r.variable}` : '')),
     el('div', { class: 'message' }, r.message),
+    r.chain && r.chain.length ? el('div', { class: 'log-line' }, `repairs that led here: ${r.chain.join(' > ')}`) : null);
+  return el('div', { class: 'request', 'data-request': r.id, 'data-kind': r.kind },
+    el('div', { class: 'headline' }, el('strong', {}, `${r.id}. `), headlineOf(r)),
     ...proposals,
-    el('div', { class: 'answers' }, ...buttons));
+    el('div', { class: 'answers' }, ...buttons),
+    details);
 }
+
+const headlineOf = (r) => headline(r, view.robots);
 
 function renderRequests() {
   const box = $('requests');
   box.replaceChildren();
   if (model.requests.size === 0) box.append(el('p', { class: 'empty' }, 'none open'));
-  for (const r of model.requests.values()) box.append(requestCard(r, 'request'));
-  const bubbles = $('bubbles');
-  bubbles.replaceChildren();
+  for (const r of model.requests.values()) box.append(requestCard(r));
+  // In the view, a small marker at what each request is about; a click there looks at it.
+  const layer = $('markers');
+  layer.replaceChildren();
   for (const r of model.requests.values()) {
-    bubbles.append(requestCard(r, 'bubble'));
+    const id = markerObject(r, view.robots, view.objects);
+    if (!id) continue;
+    layer.append(el('button', { class: 'marker', 'data-request': r.id, 'data-object': id,
+      title: `request ${r.id}: ${headlineOf(r)} (click to look at ${id})`,
+      onclick: () => view.focus(id) }, `! ${r.id}`));
   }
-  placeBubbles();
+  placeMarkers();
 }
 
-/// Where a request is shown in the view: above the wireframes of the objects it concerns, never
-/// over them (the operator may have to drag one of them again), or below them when there is no
-/// room above.
-function placeBubbles() {
-  const view3d = $('view').getBoundingClientRect();
-  for (const b of $('bubbles').children) {
-    const r = model.requests.get(Number(b.dataset.request));
-    let around = null;
-    for (const id of (r ? r.objects : [])) {
-      for (const which of ['wire', 'solid']) {
-        const s = view.objects.has(id) ? view.screenBox(id, which) : null;
-        if (!s) continue;
-        around = around ? { minX: Math.min(around.minX, s.minX), maxX: Math.max(around.maxX, s.maxX), minY: Math.min(around.minY, s.minY), maxY: Math.max(around.maxY, s.maxY) } : s;
-        if (which === 'wire') break;  // the solid only for an object with no wireframe on screen
-      }
-    }
-    const gap = 12;
-    const x = around ? (around.minX + around.maxX) / 2 - view3d.left : view3d.width / 2;
-    const above = around ? around.minY - view3d.top - gap : 120;
-    const room = above - b.offsetHeight >= 0;
-    b.style.left = `${Math.min(Math.max(x, b.offsetWidth / 2), view3d.width - b.offsetWidth / 2)}px`;
-    b.style.top = `${room || !around ? above : around.maxY - view3d.top + gap}px`;
-    b.style.transform = room || !around ? 'translate(-50%, -100%)' : 'translate(-50%, 0)';
+/// Each request's marker stands just above the object it is about (a robot: its tool).
+function placeMarkers() {
+  const box = $('view').getBoundingClientRect();
+  for (const m of $('markers').children) {
+    const p = view.anchorOf(m.dataset.object, true);
+    const s = p ? view.screenOf(p) : null;
+    m.hidden = !s;
+    if (!s) continue;
+    m.style.left = `${s.x - box.left}px`;
+    m.style.top = `${s.y - box.top}px`;
   }
 }
 
 view.onFrame = () => {
-  placeBubbles();
+  placeMarkers();
   $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
 };
 setInterval(renderTimeline, 250);

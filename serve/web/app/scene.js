@@ -251,6 +251,36 @@ export class CellView {
     return box;
   }
 
+  /// A point of the world that stands for `id`: an object's wireframe centre (its solid's when
+  /// it has no wireframe), or a robot's tool centre point; null when the view has neither.
+  /// `top`: the top of an object's box instead of its centre (a marker there covers nothing
+  /// the operator presses).
+  anchorOf(id, top = false) {
+    if (this.objects.has(id)) {
+      const c = this.objectCentre(id, 'wire');
+      if (top) c[2] += this.objects.get(id).box.size_m[2] / 2;
+      return c;
+    }
+    const robot = this.robots.get(id);
+    if (!robot) return null;
+    robot.tool.updateMatrix();
+    return robot.tool.position.toArray();
+  }
+
+  /// Turns the camera to `id` (an object or a robot) from where it looks now, and comes within
+  /// a metre and a half of it.
+  focus(id) {
+    const p = this.anchorOf(id);
+    if (!p) return;
+    const target = new THREE.Vector3(...p);
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    if (offset.length() > 1.5) offset.setLength(1.5);
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).add(offset);
+    this.controls.update();
+    this.dirty = true;
+  }
+
   objectCentre(id, which = 'wire') {
     const entry = this.objects.get(id);
     if (!entry) return null;
