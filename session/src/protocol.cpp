@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "mrs/planner/library.hpp"
 #include "mrs/planner/plan_json.hpp"
 
 namespace mrs::session {
@@ -527,11 +528,19 @@ json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, d
   json objs = json::array();
   for (const auto& o : now.objects) {
     const auto* spec = s.model.object(o.id);
+    // The welding spots, in the object's frame: with `weld_contact_m` below, what a page needs
+    // to show where a part would meet another (its snapping targets).
+    json spots = json::array();
+    if (spec) {
+      for (const auto& w : spec->welding_spots)
+        spots.push_back({{"name", w.name}, {"xyz", vec(w.position)}, {"process", w.process}});
+    }
     objs.push_back({{"id", o.id},
                     {"kind", spec ? spec->kind : std::string(core::kCompositeKind)},
                     {"size_m", spec ? vec(spec->size_m) : json(nullptr)},
                     {"solid", vec(o.solid)},
-                    {"wireframe", vec(o.wireframe)}});
+                    {"wireframe", vec(o.wireframe)},
+                    {"welding_spots", std::move(spots)}});
   }
   json locations = json::array();
   for (const auto& l : s.model.locations) {
@@ -540,8 +549,10 @@ json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, d
                          {"center", vec(l.center.translation())},
                          {"size_m", vec(l.size_m)}});
   }
-  return {{"type", type},     {"v", kProtocolVersion}, {"scenario", s.name},    {"time_s", time_s},
-          {"robots", robots}, {"objects", objs},       {"locations", locations}};
+  return {{"type", type},           {"v", kProtocolVersion},
+          {"scenario", s.name},     {"time_s", time_s},
+          {"robots", robots},       {"objects", objs},
+          {"locations", locations}, {"weld_contact_m", planner::kWeldContactM}};
 }
 
 json step_message(const sim::StepDone& d, std::uint64_t task) {

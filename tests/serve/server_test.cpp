@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "mrs/config/scenario.hpp"
+#include "mrs/planner/library.hpp"
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/session/report.hpp"
 #include "serve/served_session.hpp"
@@ -98,6 +99,33 @@ std::string outcome(const session::RunResult& r) {
   for (const auto& run : r.tasks) out += planner::tree_text(run.plan.tree);
   for (const auto& o : r.objects) out += o.id + ": " + o.state + "\n";
   return out;
+}
+
+// A page shows where a dragged part would meet another from the welcome alone: each object's
+// welding spots in its own frame, as the scenario gives them, and how close spots must be.
+TEST(Server, TheWelcomeCarriesEachObjectsWeldingSpotsAndTheirTolerance) {
+  const auto s = case_study();
+  ServedSession served(s, token_options());
+  ASSERT_EQ(served.error(), "");
+  WsClient op(served.port(), kToken);
+  ASSERT_TRUE(op.connected()) << op.error();
+  op.send(json{{"type", "hello"}, {"operator", "operator_1"}});
+  auto welcome = op.wait_type("welcome", kWait);
+  ASSERT_TRUE(welcome);
+  EXPECT_DOUBLE_EQ((*welcome)["weld_contact_m"].get<double>(), planner::kWeldContactM);
+  for (const auto& o : (*welcome)["objects"]) {
+    const auto* spec = s.model.object(o["id"].get<std::string>());
+    ASSERT_NE(spec, nullptr) << o.dump();
+    ASSERT_EQ(o["welding_spots"].size(), spec->welding_spots.size()) << o.dump();
+    for (std::size_t i = 0; i < spec->welding_spots.size(); ++i) {
+      const auto& w = o["welding_spots"][i];
+      EXPECT_EQ(w["name"], spec->welding_spots[i].name);
+      EXPECT_EQ(w["process"], spec->welding_spots[i].process);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_DOUBLE_EQ(w["xyz"][k].get<double>(), spec->welding_spots[i].position[k]);
+    }
+  }
+  EXPECT_EQ((*welcome)["objects"][0]["welding_spots"].size(), 2U) << "metal_part_1 has two";
 }
 
 TEST(Server, WatchOnlyWithoutTheTokenActsWithIt) {

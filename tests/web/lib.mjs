@@ -99,8 +99,8 @@ export async function launch(pw) {
 }
 
 /// Drags an object's wireframe with the mouse: press on it, move in steps, let go at `to`
-/// (screen coordinates).
-export async function dragObject(page, object, to) {
+/// (screen coordinates). `beforeUp(page)`, if given, runs while the button is still down at `to`.
+export async function dragObject(page, object, to, beforeUp = null) {
   const from = await page.evaluate((id) => window.mrs.objectScreen(id), object);
   if (!from) fail(`${object} is not on screen`);
   await page.mouse.move(from.x, from.y);
@@ -109,6 +109,7 @@ export async function dragObject(page, object, to) {
     await page.mouse.move(from.x + (to.x - from.x) * i / 12, from.y + (to.y - from.y) * i / 12);
     await page.waitForTimeout(40);
   }
+  if (beforeUp) await beforeUp(page);
   await page.mouse.up();
   await waitFor(page, `the page to take the drag of ${object} (its release)`,
     (id) => window.mrs.model.log.some((l) => l.text.endsWith(`releases ${id}`)), object, 30000);
@@ -116,13 +117,13 @@ export async function dragObject(page, object, to) {
 
 /// Drags an object's wireframe so that it rests on a location's floor, its box centre `offset`
 /// (x, y) from the location's centre: the pointer goes where that box centre will be.
-export async function dragTo(page, object, location, offset = [0, 0]) {
+export async function dragTo(page, object, location, offset = [0, 0], beforeUp = null) {
   const to = await page.evaluate(([id, l, o]) => {
     const half = window.mrs.view.objects.get(id).box.size_m[2] / 2;
     return window.mrs.locationScreen(l, [o[0], o[1], half]);
   }, [object, location, offset]);
   if (!to) fail(`location ${location} is not on screen`);
-  await dragObject(page, object, to);
+  await dragObject(page, object, to, beforeUp);
 }
 
 /// Starts keeping, in the page, the largest change of any joint of each robot from its values

@@ -1,5 +1,7 @@
-// A near miss corrected in the browser: metal_part_2's wireframe dropped 2.5 cm from the pose
-// where its welding spot meets metal_part_1's. The weld cannot be planned and a request opens;
+// A near miss corrected in the browser: metal_part_2's wireframe dropped 6 cm from the pose
+// where its welding spot meets metal_part_1's, beyond the page's snapping distance (4 cm; a drop
+// 2.5 cm off snaps: snap.mjs), so it stays where it was dropped. The weld cannot be planned and a
+// request opens;
 // the operator drags metal_part_2 again to the aligned pose (a correction of the weld's task,
 // not a task of its own), clicks Retry, and the weld runs; the composite is dragged to the
 // pallet and ends there. Ctrl-C: exit 0, and the report accounts for every task and event.
@@ -14,8 +16,15 @@ await browserTest('a near miss corrected by a drag, then Retry',
   join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'), ['--speed', '2', '--report', report],
   async (page, out) => {
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
-  // 2.5 cm short of the aligned pose (-0.08).
-  await dragTo(page, 'metal_part_2', 'welding_location', [-0.105, 0]);
+  // 6 cm short of the aligned pose (-0.08): no snapping.
+  let snapped = null;
+  await dragTo(page, 'metal_part_2', 'welding_location', [-0.14, 0], async (p) => {
+    snapped = await p.evaluate(() => (document.querySelector('#snap').hidden ? null : document.querySelector('#snap').innerText));
+  });
+  assert(snapped === null, `a drop 6 cm off does not snap: ${snapped}`);
+  const dropped = await page.evaluate(() => window.mrs.view.objectCentre('metal_part_2', 'wire'));
+  const at = await page.evaluate(() => window.mrs.view.objectCentre('metal_part_1', 'wire'));
+  assert(Math.abs(at[0] - 0.16 - dropped[0] - 0.06) < 0.01, `metal_part_2 stays about 6 cm off: ${dropped} beside ${at}`);
   await waitFor(page, 'a request', () => document.querySelector('#requests .request'));
   const request = await page.evaluate(() => {
     const r = [...window.mrs.model.requests.values()][0];
@@ -34,8 +43,11 @@ await browserTest('a near miss corrected by a drag, then Retry',
   assert(/^\d\d:\d\d:\d\d t=\d+\.\ds /.test(first), `a log line reads 'HH:MM:SS t=S.Ss ...': ${first}`);
   await page.screenshot({ path: join(out, 'near-miss-request.png') });
 
-  // Pressing the centre of metal_part_2, which stands on the welding location where the
-  // obstacle's wireframe is too, takes metal_part_2.
+  // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.
+  await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
+  // Pressing the centre of metal_part_2, which stands now on the welding location where the
+  // obstacle's wireframe is too, takes metal_part_2 (a press and a release in place: one more
+  // correction of the weld's task).
   const aim = await page.evaluate(() => {
     const v = window.mrs.view;
     const s = window.mrs.objectScreen('metal_part_2');
@@ -50,9 +62,13 @@ await browserTest('a near miss corrected by a drag, then Retry',
   await page.mouse.move(aim.s.x, aim.s.y);
   const hovered = await page.evaluate(() => window.mrs.view.hovered);
   assert(hovered === 'metal_part_2', `the pointer at metal_part_2's centre highlights metal_part_2, not ${hovered}`);
+  await page.mouse.down();
+  const taken = await page.evaluate(() => window.mrs.view.drag?.id ?? null);
+  await page.mouse.up();
+  assert(taken === 'metal_part_2', `the press takes metal_part_2, not ${taken}`);
+  await waitFor(page, 'the release of the part pressed', () =>
+    window.mrs.model.log.filter((l) => l.text.endsWith('releases metal_part_2')).length >= 3);
 
-  // The correction: metal_part_2 to the aligned pose. No new task: it is the weld's.
-  await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
   const rejected = await page.evaluate(() => window.mrs.model.log.filter((l) => l.kind === 'rejected').map((l) => l.text));
   assert(rejected.length === 0, `the press took metal_part_2, not the obstacle: ${rejected}`);
   await waitFor(page, 'the drag to be merged into the weld\'s task',
@@ -78,8 +94,8 @@ await browserTest('a near miss corrected by a drag, then Retry',
     const b = r.balance;
     const final = r.execution.objects[composite];
     assert(final && final.state === 'on pallet_top', `the report has the composite on the pallet: ${JSON.stringify(final)}`);
-    assert(b.tasks_done === 2 && b.tasks_failed === 0 && b.tasks_merged === 1,
-      `two tasks done, none failed, the correction merged: ${JSON.stringify(b)}`);
+    assert(b.tasks_done === 2 && b.tasks_failed === 0 && b.tasks_merged === 2,
+      `two tasks done, none failed, the correction and the press in place merged: ${JSON.stringify(b)}`);
     assert(b.tasks_unaccounted === 0 && b.events_unaccounted === 0 && b.requests_open === 0,
       `nothing unaccounted, no request open: ${JSON.stringify(b)}`);
   };

@@ -59,6 +59,7 @@ const view = new CellView($('view'), {
   select: (id) => send({ type: 'select', object: id }),
   drag: (id, position) => send({ type: 'drag', object: id, position }),
   release: (id) => send({ type: 'release', object: id }),
+  snap: (id, snap, dropped) => showSnap(id, snap, dropped),
 });
 enableXR(view, $('xr'));
 
@@ -98,6 +99,7 @@ view.beforeFrame = () => {
 let messageTime = 0;
 
 function handle(m) {
+  if (window.mrs.onMessage) window.mrs.onMessage(m);  // a test's or a console's look at each message
   if (m.type === 'state') {
     model.counts.state++;
     newestState = m;
@@ -235,8 +237,34 @@ function refused(id) {
   refusedTimer = setTimeout(() => n.classList.remove('refused'), 2500);
 }
 
+/// What the dragged part snaps to, while it is dragged (and, once dropped, where it went).
+function showSnap(id, snap, dropped) {
+  const n = $('snap');
+  if (dropped) {
+    n.hidden = true;
+    addLog('event', `${id} snapped: ${dropped.text}`);
+    return;
+  }
+  n.hidden = !snap;
+  if (snap) n.textContent = `Snaps: ${snap.text}. Hold Alt to place it freely.`;
+}
+
+// The snapping distance: ?snap_cm=N, or the toolbar's field (0: no snapping).
+{
+  const field = $('snap-cm');
+  const given = Number(params.get('snap_cm'));
+  if (params.has('snap_cm') && Number.isFinite(given) && given >= 0) field.value = String(given);
+  const apply = () => {
+    const v = Number(field.value);
+    view.snapper.distanceM = Number.isFinite(v) && v > 0 ? v / 100 : 0;
+  };
+  field.addEventListener('change', apply);
+  apply();
+}
+
 function selectObject(id) {
   view.select(id);
+  renderInspector(true);
   for (const t of model.tasks.values()) {
     if (t.objects.includes(id) || t.objects.some((o) => (model.parts.get(id) ?? []).includes(o))) {
       model.selectedTask = t.task;
@@ -247,6 +275,70 @@ function selectObject(id) {
 }
 
 // ---- panels
+
+/// The selected object: its kind, where its wireframe and its solid are, its task; the
+/// wireframe's box centre can be typed and placed. `rebuild`: a new selection (else only the
+/// numbers change, and never under the operator's typing).
+function renderInspector(rebuild = false) {
+  const box = $('inspector');
+  const id = view.selected;
+  const entry = id ? view.objects.get(id) : null;
+  if (!entry) {
+    if (box.dataset.object !== '') {
+      box.dataset.object = '';
+      box.replaceChildren(el('p', { class: 'empty' }, 'press a wireframe to select it'));
+    }
+    return;
+  }
+  const wire = view.objectCentre(id, 'wire');
+  const solid = view.objectCentre(id, 'solid');
+  const fixed = (v) => (Math.abs(v) < 5e-4 ? 0 : v).toFixed(3);  // no "-0.000"
+  const fmt = (p) => `[${p.map(fixed).join(', ')}]`;
+  const task = [...model.tasks.values()].filter((t) => t.objects.includes(id)).pop();
+  if (rebuild || box.dataset.object !== id) {
+    box.dataset.object = id;
+    const field = (axis, i) => el('label', {}, `${axis} `, el('input', { type: 'number', step: '0.001', 'data-axis': axis,
+      'aria-label': `${id} wireframe ${axis} (m)`, value: fixed(wire[i]),
+      oninput: (e) => { e.target.dataset.edited = '1'; } }));
+    const place = () => {
+      const p = ['x', 'y', 'z'].map((a) => Number(box.querySelector(`input[data-axis="${a}"]`).value));
+      if (p.some((v) => !Number.isFinite(v))) return;
+      if (!view.placeWireframe(id, p)) refused(id);
+      renderInspector(true);
+    };
+    box.replaceChildren(
+      el('div', {}, el('strong', {}, id), el('span', { class: 'log-line' }, ` ${entry.kind || ''}`)),
+      el('div', { class: 'log-line', 'data-field': 'solid' }, ''),
+      el('div', { class: 'log-line', 'data-field': 'wire' }, ''),
+      el('div', { class: 'log-line', 'data-field': 'task' }, ''),
+      el('form', { class: 'pose', onsubmit: (e) => { e.preventDefault(); place(); } },
+        field('x', 0), field('y', 1), field('z', 2),
+        el('button', { type: 'submit', disabled: !model.canAct }, 'Place')),
+      el('div', { class: 'log-line' }, 'Arrow keys move the wireframe 1 cm (with Shift 1 mm).'));
+  }
+  box.querySelector('[data-field="solid"]').textContent = `solid at ${fmt(solid)} m`;
+  box.querySelector('[data-field="wire"]').textContent = `wireframe at ${fmt(wire)} m`;
+  box.querySelector('[data-field="task"]').textContent = task ? `task ${task.task} ${task.action}: ${task.state.replaceAll('_', ' ')}` : 'in no task';
+  ['x', 'y', 'z'].forEach((a, i) => {
+    const input = box.querySelector(`input[data-axis="${a}"]`);
+    if (input && document.activeElement !== input && !input.dataset.edited) input.value = fixed(wire[i]);
+  });
+}
+
+// Arrow keys nudge the selected wireframe on the floor, as the screen shows it (Shift: finer).
+document.addEventListener('keydown', (e) => {
+  const arrows = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
+  if (!arrows[e.key] || e.target.closest?.('input, textarea, select')) return;
+  const id = view.selected;
+  if (!id || !view.objects.has(id)) return;
+  e.preventDefault();
+  if (!model.canAct) { refused(id); return; }
+  const step = e.shiftKey ? 0.001 : 0.01;
+  const d = view.floorStep(arrows[e.key][0] * step, arrows[e.key][1] * step);
+  const p = view.objectCentre(id, 'wire').map((v, i) => v + d[i]);
+  view.placeWireframe(id, p);
+  renderInspector(true);
+});
 
 function renderAll() {
   renderRequests();
@@ -434,7 +526,7 @@ view.onFrame = () => {
   placeMarkers();
   $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
 };
-setInterval(renderTimeline, 250);
+setInterval(() => { renderTimeline(); renderInspector(); }, 250);
 
 $('interrupt').addEventListener('click', () => {
   const t = model.tasks.get(model.selectedTask);

@@ -5,6 +5,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { Snapper } from './snap.js';
 
 const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
 
@@ -113,6 +114,9 @@ export class CellView {
     this.renderer.domElement.after(this.labelLayer);  // under the notices and requests
     this.labelElements = new Map();  // anchor -> its element
     this.canAct = false;
+    // Where a dragged wireframe fits (snap.js); the welding spots drawn while a part is dragged.
+    this.snapper = new Snapper();
+    this.snapMarks = null;
     this.resize();
     window.addEventListener('resize', () => this.resize());
     this.#pointerEvents();
@@ -130,6 +134,7 @@ export class CellView {
   /// The scene of a welcome or scene message: locations and robots (built once), objects.
   setScene(scene) {
     this.dirty = true;
+    this.snapper.setScene(scene);
     if (this.locations.length === 0) {
       for (const l of scene.locations) this.#addLocation(l);
       this.#frameCell(scene);
@@ -468,22 +473,69 @@ export class CellView {
     const drop = this.dropPoint(ray, half);
     // Keep where the hand took hold of it: the wireframe does not jump to the pointer.
     const offset = drop ? centre.clone().sub(drop.p).setZ(0) : new THREE.Vector3();
-    this.drag = { id, offset, half, lastSent: 0, last: null, centreOffset: new THREE.Vector3(...entry.box.center) };
+    this.root.updateMatrixWorld(true);
+    // The other wireframes stand still while this one is dragged: its targets are made once.
+    const targets = this.snapper.targets(id, this);
+    this.drag = { id, offset, half, lastSent: 0, last: null, snap: null, targets,
+      centreOffset: new THREE.Vector3(...entry.box.center) };
+    this.#showSpots(id, targets);
     this.select(id);
     this.callbacks.select(id);
     return true;
   }
 
-  moveDrag(ray, force = false) {
+  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), as a drag does: select,
+  /// drag there, release; no snapping (a typed pose, a nudge). False when the page may not act.
+  placeWireframe(id, p) {
+    const entry = this.objects.get(id);
+    if (!entry || !this.canAct || this.drag) return false;
+    this.select(id);
+    this.callbacks.select(id);
+    entry.wire.position.set(...p).sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
+    this.dirty = true;
+    this.callbacks.drag(id, p);
+    this.callbacks.release(id);
+    return true;
+  }
+
+  /// A step on the floor by the arrow keys, as the operator sees it: `right` metres to the
+  /// right on screen, `away` metres away from the camera, along the cell's x or y axis
+  /// (whichever the screen direction is nearer), so that steps add up exactly.
+  floorStep(right, away) {
+    const forward = new THREE.Vector3();
+    this.camera.getWorldDirection(forward);
+    forward.applyQuaternion(this.root.getWorldQuaternion(new THREE.Quaternion()).invert()).setZ(0);
+    if (forward.lengthSq() < 1e-9) forward.set(0, 1, 0);
+    forward.normalize();
+    const side = new THREE.Vector3(forward.y, -forward.x, 0);  // to the right of forward, z up
+    const axis = (v) => (Math.abs(v.x) >= Math.abs(v.y) ? new THREE.Vector3(Math.sign(v.x), 0, 0) : new THREE.Vector3(0, Math.sign(v.y), 0));
+    return axis(side).multiplyScalar(right).add(axis(forward).multiplyScalar(away)).toArray();
+  }
+
+  /// `free`: no snapping (the operator holds Alt).
+  moveDrag(ray, force = false, free = false) {
     this.dirty = true;
     if (!this.drag) return;
     const drop = this.dropPoint(ray, this.drag.half);
     if (!drop) return;
     const p = drop.p.add(this.drag.offset);
+    const snap = free ? null : this.snapper.nearest(this.drag.targets, p);
+    if (snap) p.set(...snap.centre);
+    this.#placeDragged(p, snap, force);
+  }
+
+  /// The dragged wireframe's box centre to `p` (Vector3): drawn there at once, sent to the
+  /// session (at most 30 a second, unless `force`).
+  #placeDragged(p, snap, force) {
     const entry = this.objects.get(this.drag.id);
     if (entry) {
       // Local prediction: the wireframe follows the hand; the session's answer confirms it.
       entry.wire.position.copy(p).sub(this.drag.centreOffset.clone().applyQuaternion(entry.wire.quaternion));
+    }
+    if ((snap?.text ?? null) !== (this.drag.snap?.text ?? null)) {
+      this.drag.snap = snap;
+      this.#colourSpots(snap);
+      if (this.callbacks.snap) this.callbacks.snap(this.drag.id, snap);
     }
     this.drag.last = [p.x, p.y, p.z];
     const now = performance.now();
@@ -493,14 +545,63 @@ export class CellView {
     }
   }
 
-  endDrag(ray) {
+  endDrag(ray, free = false) {
     this.dirty = true;
     if (!this.drag) return;
-    if (ray) this.moveDrag(ray, true);
+    if (ray) this.moveDrag(ray, true, free);
     else if (this.drag.last) this.callbacks.drag(this.drag.id, this.drag.last);
     const id = this.drag.id;
+    const snap = this.drag.snap;
     this.drag = null;
+    this.#hideSpots();
+    if (this.callbacks.snap && snap) this.callbacks.snap(id, null, snap);
     this.callbacks.release(id);
+  }
+
+  /// While a part is dragged: its welding spots (moving with it) and those of the parts it could
+  /// meet, small; the pair that meets at the snapped pose, large and green.
+  #showSpots(id, targets) {
+    this.#hideSpots();
+    const group = new THREE.Group();
+    const geometry = new THREE.SphereGeometry(0.008, 12, 8);
+    const marks = new Map();  // "object/spot" -> mesh
+    const mark = (parent, key, xyz) => {
+      const m = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ color: 0xff9f43, depthTest: false }));
+      m.renderOrder = 10;
+      m.position.set(...xyz);
+      parent.add(m);
+      marks.set(key, m);
+    };
+    const entry = this.objects.get(id);
+    for (const s of this.snapper.spots.get(id) || []) mark(entry.wire, `${id}/${s.name}`, s.xyz);
+    for (const t of targets) {
+      if (t.kind === 'weld' && !marks.has(`${t.mate}/${t.mateSpot}`)) mark(group, `${t.mate}/${t.mateSpot}`, t.spotAt);
+    }
+    this.root.add(group);
+    this.snapMarks = { group, geometry, marks, dragged: id };
+  }
+
+  #colourSpots(snap) {
+    if (!this.snapMarks) return;
+    const on = snap && snap.kind === 'weld'
+      ? new Set([`${this.snapMarks.dragged}/${snap.spot}`, `${snap.mate}/${snap.mateSpot}`]) : new Set();
+    for (const [key, m] of this.snapMarks.marks) {
+      m.material.color.setHex(on.has(key) ? 0x5fff8a : 0xff9f43);
+      m.scale.setScalar(on.has(key) ? 1.8 : 1);
+    }
+    this.dirty = true;
+  }
+
+  #hideSpots() {
+    if (!this.snapMarks) return;
+    for (const m of this.snapMarks.marks.values()) {
+      m.parent.remove(m);
+      m.material.dispose();
+    }
+    this.snapMarks.geometry.dispose();
+    this.root.remove(this.snapMarks.group);
+    this.snapMarks = null;
+    this.dirty = true;
   }
 
   #pointerRay(event) {
@@ -535,7 +636,7 @@ export class CellView {
     });
     el.addEventListener('pointermove', (e) => {
       if (this.drag) {
-        this.moveDrag(this.#pointerRay(e));
+        this.moveDrag(this.#pointerRay(e), false, e.altKey);
         return;
       }
       if (e.buttons !== 0) return;  // orbiting or panning
@@ -549,7 +650,7 @@ export class CellView {
         this.controls.enabled = true;
       }
       if (!this.drag) return;
-      this.endDrag(this.#pointerRay(e));
+      this.endDrag(this.#pointerRay(e), e.altKey);
       this.controls.enabled = true;
     };
     el.addEventListener('pointerup', up);
