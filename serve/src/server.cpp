@@ -60,9 +60,35 @@ void Server::Impl::tick() {
 }
 
 void Server::Impl::broadcast(const std::shared_ptr<const std::string>& text) {
+  const double now_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  history.emplace_back(now_s, text);
+  history_bytes += text->size();
+  while (history.size() > kHistoryKept || history_bytes > kHistoryBytes) {
+    history_bytes -= history.front().second->size();
+    history.pop_front();
+  }
   // A copy: a connection closing for being slow leaves the map while we go through it.
   auto all = connections;
   for (auto& [id, c] : all) c->queue(text);
+}
+
+std::shared_ptr<const std::string> Server::Impl::history_message() const {
+  if (history.empty()) return nullptr;
+  // The messages as they were sent, spliced in: no parse and dump of each again. Keys in the
+  // order nlohmann::json writes them (sorted), so that "type" comes last as in every message.
+  std::string out = fmt::format(R"({{"kept":{},"messages":[)", kHistoryKept);
+  out.reserve(history_bytes + history.size() * 40 + 64);
+  bool first = true;
+  for (const auto& [at_s, text] : history) {
+    out += first ? "" : ",";
+    first = false;
+    out += fmt::format(R"({{"at_unix_s":{:.3f},"message":)", at_s);  // "message" after: sorted
+    out += *text;
+    out += '}';
+  }
+  out += R"(],"type":"history"})";
+  return std::make_shared<const std::string>(std::move(out));
 }
 
 void Server::Impl::unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text,

@@ -50,6 +50,11 @@ constexpr std::size_t kOperatorSlots = 16;
 constexpr std::size_t kMaxHttpConnections = 512;
 /// Operator messages waiting for the session; beyond, messages are refused ("busy").
 constexpr std::size_t kMaxInbox = 10000;
+/// What a connection that opens late gets of what was said before it (its `history`): the last
+/// this many messages sent to every connection, state frames aside, and no more than
+/// kHistoryBytes of them (the oldest go first), well under a slow client's limit.
+constexpr std::size_t kHistoryKept = 500;
+constexpr std::size_t kHistoryBytes = std::size_t{2} << 20;
 
 /// A session message routed to one connection carries the connection in its ref, put there by
 /// the server when it forwarded the message that asked: "@<connection>:<the client's ref>".
@@ -117,6 +122,10 @@ struct Server::Impl {
   asio::steady_timer accept_retry{ioc};
   std::shared_ptr<const sim::WorldSnapshot> last_published;
   std::shared_ptr<const std::string> last_frame;
+  /// The messages sent to everyone, oldest first, each with the wall-clock time (Unix seconds)
+  /// it was sent; `history_bytes` is the sum of their sizes.
+  std::deque<std::pair<double, std::shared_ptr<const std::string>>> history;
+  std::size_t history_bytes = 0;
   bool stopping = false;
   int interrupts = 0;
 
@@ -161,6 +170,8 @@ struct Server::Impl {
     cv.notify_all();
   }
   void broadcast(const std::shared_ptr<const std::string>& text);
+  /// The `history` message of what was sent to everyone so far (null when nothing was).
+  [[nodiscard]] std::shared_ptr<const std::string> history_message() const;
   void unicast(std::uint64_t id, const std::shared_ptr<const std::string>& text, bool scene);
   void on_signal();
   void stop_all();

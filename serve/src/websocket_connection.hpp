@@ -75,6 +75,8 @@ class Server::Impl::Connection : public std::enable_shared_from_this<Connection>
                         {"connection", id_},   {"operator", operator_},
                         {"can_act", can_act_}, {"state_hz", s_.options.state_hz}};
     queue(std::make_shared<const std::string>(j.dump()));
+    // What was said before it opened, so that a page joining late has the log and the steps.
+    if (auto h = s_.history_message()) queue(std::move(h));
     if (s_.last_frame) state(s_.last_frame);
   }
 

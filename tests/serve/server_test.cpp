@@ -8,6 +8,7 @@
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
+#include <map>
 #include <set>
 #include <thread>
 #include <vector>
@@ -126,6 +127,46 @@ TEST(Server, TheWelcomeCarriesEachObjectsWeldingSpotsAndTheirTolerance) {
     }
   }
   EXPECT_EQ((*welcome)["objects"][0]["welding_spots"].size(), 2U) << "metal_part_1 has two";
+}
+
+// A page that opens after the weld gets what was said before it: the tasks, the plan, every
+// step and the execution, in the order they were sent, each with when it was sent.
+TEST(Server, AConnectionThatOpensLateGetsTheHistory) {
+  const auto s = case_study();
+  ServedSession served(s, token_options());
+  ASSERT_EQ(served.error(), "");
+  WsClient op(served.port(), kToken);
+  ASSERT_TRUE(op.connected()) << op.error();
+  op.send(json{{"type", "hello"}, {"operator", "operator_1"}});
+  ASSERT_TRUE(op.wait_type("welcome", kWait));
+  for (const auto& [part, dx] : {std::pair{"metal_part_1", 0.08}, {"metal_part_2", -0.08}}) {
+    op.send(json{{"type", "select"}, {"object", part}});
+    op.send(json{
+        {"type", "drag"}, {"object", part}, {"to", "welding_location"}, {"offset_m", {dx, 0, 0}}});
+    op.send(json{{"type", "release"}, {"object", part}});
+  }
+  ASSERT_TRUE(wait_task(op, "Weld_Metal_Part", "done"));
+
+  WsClient late(served.port());
+  ASSERT_TRUE(late.connected()) << late.error();
+  ASSERT_TRUE(late.wait_type("connected", kWait));
+  auto h = late.wait_type("history", kWait);
+  ASSERT_TRUE(h);
+  EXPECT_EQ((*h)["kept"], 500);
+  std::map<std::string, int> types;
+  double last_at = 0;
+  for (const auto& e : (*h)["messages"]) {
+    types[e["message"]["type"].get<std::string>()] += 1;
+    EXPECT_GE(e["at_unix_s"].get<double>(), last_at) << "oldest first";
+    last_at = e["at_unix_s"].get<double>();
+  }
+  EXPECT_EQ(types["step"], 34) << "every step of the weld's plan";
+  EXPECT_EQ(types["plan"], 1);
+  EXPECT_EQ(types["execution"], 1);
+  EXPECT_GE(types["event"], 6) << "the operator's selects, drags and releases";
+  EXPECT_GE(types["task"], 3) << "waiting, planning, executing, done";
+  EXPECT_EQ(types.count("welcome") + types.count("state") + types.count("connected"), 0U)
+      << "only what was sent to everyone";
 }
 
 TEST(Server, WatchOnlyWithoutTheTokenActsWithIt) {

@@ -134,6 +134,12 @@ await browserTest('the case study in the browser',
   }));
   assert(lateView.pattern === 'weld_objects' && lateView.bars === 34 && lateView.done === 34,
     `a late page shows the weld's plan with 34 of 34 steps done: ${JSON.stringify(lateView)}`);
+  // And the event history from before it opened, as the operator's page has it.
+  const lateLog = await late.locator('#log').innerText();
+  for (const line of ['releases metal_part_1', 'releases metal_part_2', 'Weld_Metal_Part (metal_part_1, metal_part_2): done',
+    'welded: metal_part_1+metal_part_2', 'what happened before this page opened']) {
+    assert(lateLog.includes(line), `the late page's event log has '${line}':\n${lateLog}`);
+  }
   await late.screenshot({ path: join(out, '4-late-joiner.png') });
   await late.close();
 

@@ -97,6 +97,7 @@ view.beforeFrame = () => {
 };
 
 let messageTime = 0;
+let replayWall = null;  // while a history is replayed: when its message was sent
 
 function handle(m) {
   if (window.mrs.onMessage) window.mrs.onMessage(m);  // a test's or a console's look at each message
@@ -109,6 +110,21 @@ function handle(m) {
   // The log's stamp: the message's own simulated time, else the newest the page has.
   messageTime = typeof m.time_s === 'number' ? m.time_s : model.timeS;
   switch (m.type) {
+    case 'history':
+      // What was said before this page opened (the server keeps the last `kept`): the log,
+      // tasks, plans and steps as they came; the welcome that follows has the cell as it is.
+      // After a reconnection it replaces what the page had, so that nothing is written twice.
+      model.log.length = 0;
+      $('log').replaceChildren();
+      model.steps.clear();
+      for (const h of m.messages) {
+        replayWall = new Date(h.at_unix_s * 1000);
+        handle(h.message);
+      }
+      replayWall = null;
+      messageTime = model.timeS;
+      addLog('task', `above: what happened before this page opened, ${m.messages.length} message(s) (the server keeps the last ${m.kept})`);
+      break;
     case 'connected':
       model.canAct = m.can_act;
       model.told = true;  // whether this page may act
@@ -211,7 +227,7 @@ function addLog(kind, text, key = null) {
   const log = $('log');
   // Simulated time stands still while nothing moves (operator actions between tasks share a
   // stamp), so the wall-clock time of day is written beside it.
-  const now = new Date();
+  const now = replayWall || new Date();
   const wall = [now.getHours(), now.getMinutes(), now.getSeconds()].map((v) => String(v).padStart(2, '0')).join(':');
   const line = `${wall} t=${messageTime.toFixed(1)}s ${text}`;
   const last = model.log[model.log.length - 1];
