@@ -98,8 +98,14 @@ await browserTest('the case study in the browser',
   });
   const figure56 = 'weld_objects[robot_3](move_object[metal_part_1,robot_2](move_object[obstacle,robot_1]) move_object[metal_part_2,robot_1])';
   assert(tree === figure56, `the plan tree is figure 5-6:\n  got  ${tree}\n  want ${figure56}`);
+  // In the operator's words, the bindings folded.
+  const actions = await page.locator('#plan-tree .action').allInnerTexts();
+  const words = ['1. robot_3 welds metal_part_1 and metal_part_2 into metal_part_1+metal_part_2',
+    '2. robot_2 moves metal_part_1 to welding_location', '3. robot_1 moves obstacle to parking_2',
+    '4. robot_1 moves metal_part_2 to welding_location'];
+  assert(JSON.stringify(actions) === JSON.stringify(words), `the plan's steps as actions:\n  ${actions.join('\n  ')}`);
+  assert(!(await page.locator('#plan-tree .bindings .log-line').first().isVisible()), 'the bindings are folded');
   await page.screenshot({ path: join(out, '2-planned.png') });
-
   // The robots move: joint values streamed from the simulation change.
   await waitFor(page, 'the robots to move', (q) => {
     for (const [id, r] of window.mrs.view.robots) {
@@ -110,6 +116,15 @@ await browserTest('the case study in the browser',
   await page.screenshot({ path: join(out, '3-executing.png') });
   await waitTaskDone(page, 'Weld_Metal_Part');
   const highlight = await page.evaluate(() => { clearInterval(window.__highlightTimer); return window.__highlight; });
+  // The timeline has an axis in simulated seconds, and says what a step is when pointed at.
+  const ticks = await page.evaluate(() => [...document.querySelectorAll('#timeline .axis .tick')].map((t) => t.textContent));
+  const seconds = ticks.map((t) => Number(t.replace(/ s$/, '')));
+  assert(ticks.length >= 3 && ticks.every((t) => / s$/.test(t)) && seconds.every((v, i) => i === 0 || v > seconds[i - 1]),
+    `the timeline's axis is in seconds: ${ticks}`);
+  await page.locator('#timeline .lane[data-robot="robot_3"] .bar').first().hover();
+  const info = await page.locator('#timeline-info').innerText();
+  assert(/^s\d+: robot_3 \w+/.test(info) && / s, done$/.test(info), `pointing at robot_3's first step says what it is, done: ${info}`);
+
   assert(highlight.running > 0, `a running step was highlighted while the weld executed: ${JSON.stringify(highlight)}`);
   assert(highlight.wrong.length === 0, `the running step is each robot's first not done: ${highlight.wrong.slice(0, 3).join('\n')}`);
   const travel = await jointTravel(page);

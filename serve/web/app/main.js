@@ -5,24 +5,15 @@
 import { CellView } from './scene.js';
 import { enableXR } from './xr.js';
 import { headline, markerObject } from './requests.js';
+import { renderTimeline as renderTimelineOf } from './timeline.js';
+import { $, el } from './dom.js';
+import { treeNode } from './plan.js';
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token') || '';
 const operatorName = params.get('operator') || sessionStorage.getItem('mrs-operator') ||
   'operator_' + Math.random().toString(36).slice(2, 6);
 sessionStorage.setItem('mrs-operator', operatorName);
-
-const $ = (id) => document.getElementById(id);
-const el = (tag, attrs = {}, ...children) => {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') e.className = v;
-    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
-    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children) if (c !== null && c !== undefined) e.append(c);
-  return e;
-};
 
 // What the page knows, kept from the session's messages.
 const model = {
@@ -378,16 +369,6 @@ function renderTasks() {
   }
 }
 
-function treeNode(n) {
-  const bindings = Object.entries(n.bindings).map(([k, v]) => `${k}=${v}`).join('  ');
-  return el('li', { 'data-pattern': n.pattern, 'data-level': n.level, 'data-cause': n.cause,
-    'data-agent': n.bindings['?agent'], 'data-object': n.bindings['?object'] || n.bindings['?compound_object'] },
-    el('span', {}, `${n.order}. ${n.pattern}`),
-    el('span', { class: 'log-line' }, ` level ${n.level}${n.cause ? ', for ' + n.cause : ''}`),
-    bindings ? el('div', { class: 'log-line' }, bindings) : null,
-    n.children.length ? el('ul', {}, ...n.children.map(treeNode)) : null);
-}
-
 function renderPlan() {
   const box = $('plan');
   box.replaceChildren();
@@ -401,7 +382,7 @@ function renderPlan() {
   box.append(el('div', { class: 'log-line' },
     `${plan.status}, estimated makespan ${plan.estimated_makespan_s.toFixed(1)} s, ${plan.steps.length} steps` +
     (p.repairs ? `; repairs: ${p.repairs}` : '')));
-  box.append(el('ul', { id: 'plan-tree' }, treeNode(plan.tree)));
+  box.append(el('ul', { id: 'plan-tree' }, treeNode(plan.tree, view.locations.map((l) => l.spec))));
   const checks = el('details', {}, el('summary', {}, `explanation (${plan.explanation.length} checks)`));
   for (const e of plan.explanation) {
     checks.append(el('div', { class: 'check' },
@@ -415,46 +396,8 @@ function renderPlan() {
 }
 
 function renderTimeline() {
-  const box = $('timeline');
-  box.replaceChildren();
-  const p = model.plans.get(model.selectedTask);
-  if (!p) return;
-  const steps = p.plan.steps;
-  const x = model.executions.get(p.task);
-  // The steps ended of this task's latest execution (a repair's plan reuses the step ids): from
-  // its `execution` once it has ended (what a page that joined later knows), else as they come.
-  const ended = [...model.steps.values()].filter((s) => s.task === p.task);
-  const latest = Math.max(0, ...ended.map((s) => s.plan));
-  const over = x && x.attempt === p.attempt;  // this plan's execution has ended
-  const done = over
-    ? new Map(x.steps.map((s) => [s.id, { ...s, step: s.id }]))
-    : new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
-  const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
-  const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
-  const robots = [...new Set(steps.map((s) => s.robot))].sort();
-  const span = t1 - t0;
-  for (const robot of robots) {
-    const track = el('div', { class: 'track' });
-    // A robot's steps in the plan's order (ids are names, "s10" after "s9": never compared).
-    const own = steps.filter((q) => q.robot === robot);
-    for (const [i, s] of own.entries()) {
-      const d = done.get(s.id);
-      const start = d ? d.start_s : s.estimated_start_s;
-      const end = d ? d.end_s : s.estimated_end_s;
-      // Running: its robot has finished the steps before it and it has not ended.
-      const running = !d && !over && [...done.values()].some((q) => q.robot === robot) &&
-        own.slice(0, i).every((q) => done.has(q.id));
-      const cls = d ? (d.ok ? 'done' : 'failed') : running ? 'running' : '';
-      track.append(el('div', {
-        class: 'bar ' + cls, 'data-step': s.id, title: `${s.id} ${s.primitive} ${s.object}`,
-        style: `left:${((start - t0) / span) * 100}%;width:${Math.max(0.5, ((end - start) / span) * 100)}%`,
-      }, s.primitive));
-    }
-    if (model.timeS >= t0 && model.timeS <= t1) {
-      track.append(el('div', { class: 'now', style: `left:${((model.timeS - t0) / span) * 100}%` }));
-    }
-    box.append(el('div', { class: 'lane', 'data-robot': robot }, el('span', { class: 'name' }, robot), track));
-  }
+  renderTimelineOf($('timeline'), { plan: model.plans.get(model.selectedTask),
+    execution: model.executions.get(model.selectedTask), steps: model.steps, timeS: model.timeS }, $('timeline-info'));
 }
 
 // ---- requests: in the panel, and a marker at the object they concern
