@@ -8,6 +8,7 @@ import { headline, markerObject } from './requests.js';
 import { renderTimeline as renderTimelineOf } from './timeline.js';
 import { $, el } from './dom.js';
 import { treeNode } from './plan.js';
+import { renderTree } from './tree.js';
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token') || '';
@@ -270,6 +271,7 @@ function showSnap(id, snap, dropped) {
 }
 
 function selectObject(id) {
+  model.inspectRobot = null;
   view.select(id);
   renderInspector(true);
   for (const t of model.tasks.values()) {
@@ -290,6 +292,10 @@ function renderInspector(rebuild = false) {
   const box = $('inspector');
   const id = view.selected;
   const entry = id ? view.objects.get(id) : null;
+  if (!entry && model.inspectRobot && view.robots.has(model.inspectRobot)) {
+    renderRobotInspector(box, model.inspectRobot, rebuild);
+    return;
+  }
   if (!entry) {
     if (box.dataset.object !== '') {
       box.dataset.object = '';
@@ -330,6 +336,29 @@ function renderInspector(rebuild = false) {
     const input = box.querySelector(`input[data-axis="${a}"]`);
     if (input && document.activeElement !== input && !input.dataset.edited) input.value = fixed(wire[i]);
   });
+}
+
+/// A robot in the Selected panel: available or not, what it holds, its tool centre point, and
+/// each joint's value (radians and degrees; metres for a prismatic joint).
+function renderRobotInspector(box, id, rebuild) {
+  const r = view.robots.get(id);
+  const spec = model.robots.find((q) => q.id === id);
+  if (rebuild || box.dataset.object !== 'robot:' + id) {
+    box.dataset.object = 'robot:' + id;
+    box.replaceChildren(el('div', {}, el('strong', {}, id), el('span', { class: 'log-line' }, ` robot: ${(spec?.capabilities || []).join(', ')}; tools ${(spec?.tools || []).join(', ')}`)),
+      el('div', { class: 'log-line', 'data-field': 'state' }, ''),
+      el('table', { class: 'joints' }));
+  }
+  const tool = r.tool.position.toArray().map((v) => (Math.abs(v) < 5e-4 ? 0 : v).toFixed(3));
+  box.querySelector('[data-field="state"]').textContent =
+    `${r.available ? 'available' : 'out of service'}; tool centre point at [${tool.join(', ')}] m`;
+  const kinds = (spec?.segments || []).filter((g) => g.joint !== 'fixed').map((g) => g.joint);
+  const rows = (spec?.joints || []).map((j, i) => {
+    const v = r.q ? r.q[i] : 0;
+    const value = kinds[i] === 'prismatic' ? `${v.toFixed(3)} m` : `${v.toFixed(3)} rad (${(v * 180 / Math.PI).toFixed(1)}°)`;
+    return el('tr', { 'data-joint': j }, el('td', {}, j), el('td', {}, value));
+  });
+  box.querySelector('table.joints').replaceChildren(...rows);
 }
 
 // Arrow keys nudge the selected wireframe on the floor, as the screen shows it (Shift: finer).
@@ -485,7 +514,23 @@ view.onFrame = () => {
   placeMarkers();
   $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
 };
-setInterval(() => { renderTimeline(); renderInspector(); }, 250);
+setInterval(() => { renderTimeline(); renderInspector(); renderTree($('tree'), view, pickInTree); }, 250);
+
+/// A name clicked in the scene tree: the object is selected (a robot is shown in the Selected
+/// panel), and the camera turns to it.
+function pickInTree(kind, id) {
+  if (kind === 'robot') {
+    model.inspectRobot = id;
+    view.select(null);
+    renderInspector(true);
+  } else {
+    model.inspectRobot = null;
+    selectObject(id);
+  }
+  view.focus(id);
+}
+
+for (const b of document.querySelectorAll('#camera button')) b.addEventListener('click', () => view.look(b.dataset.look));
 
 $('interrupt').addEventListener('click', () => {
   const t = model.tasks.get(model.selectedTask);

@@ -306,14 +306,78 @@ export class CellView {
     for (const l of scene.locations) box.expandByPoint(new THREE.Vector3(...l.center));
     for (const o of scene.objects) box.expandByPoint(new THREE.Vector3(...o.solid));
     if (box.isEmpty()) return;
+    this.cellBox = box;
+    this.look('default');
+  }
+
+  /// The camera to a preset: `default` (the view the page opens with), `top`, `front` (from
+  /// -y), `side` (from +x), or `fit` (the present direction, the whole cell in view). Each frames
+  /// the cell as the welcome gave it.
+  look(preset) {
+    const box = this.cellBox;
+    if (!box) return;
     const centre = box.getCenter(new THREE.Vector3());
-    const size = box.getSize(new THREE.Vector3()).length();
     centre.z = 0.2;
-    this.controls.target.copy(centre);
+    const size = box.getSize(new THREE.Vector3()).length();
     const fov = (this.camera.fov * Math.PI) / 180;
-    const distance = (size / 2) / Math.tan(fov / 2) * 1.05;
-    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, -0.75, 0.62).normalize().multiplyScalar(distance));
+    // Far enough that a sphere around the cell fits the narrower of the view's two angles.
+    const narrow = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
+    const distance = (size / 2) / Math.tan(narrow / 2) * 1.05;
+    const directions = {
+      default: new THREE.Vector3(0.45, -0.75, 0.62),
+      top: new THREE.Vector3(0, -1e-3, 1),
+      front: new THREE.Vector3(0, -1, 0.08),
+      side: new THREE.Vector3(1, 0, 0.08),
+      fit: this.camera.position.clone().sub(this.controls.target),
+    };
+    const dir = (directions[preset] ?? directions.default).normalize();
+    // The default view as it always was (its distance from the cell's diagonal alone).
+    const d = preset === 'default' ? (size / 2) / Math.tan(fov / 2) * 1.05 : distance;
+    this.controls.target.copy(centre);
+    this.camera.position.copy(centre).add(dir.multiplyScalar(d));
     this.controls.update();
+    this.dirty = true;
+  }
+
+  /// Frame axes: the world's at the origin (x red, y green, z blue, 0.3 m), and each robot's at
+  /// its base; `on` shows or hides them.
+  showAxes(on) {
+    if (!this.axes) {
+      this.axes = new THREE.Group();
+      this.axes.add(new THREE.AxesHelper(0.3));
+      for (const r of this.robots.values()) {
+        const a = new THREE.AxesHelper(0.15);
+        r.group.add(a);
+        r.baseAxes = a;
+      }
+      this.root.add(this.axes);
+    }
+    this.axes.visible = on;
+    for (const r of this.robots.values()) if (r.baseAxes) r.baseAxes.visible = on;
+    this.dirty = true;
+  }
+
+  /// Shows or hides a part of the scene: `kind` is `robot`, `solid`, `wire` or `location`, `id`
+  /// its name; hidden wireframes cannot be taken either.
+  setVisible(kind, id, on) {
+    if (kind === 'robot') {
+      const r = this.robots.get(id);
+      if (r) { r.group.visible = on; r.tool.visible = on; }
+    } else if (kind === 'solid' || kind === 'wire') {
+      const e = this.objects.get(id);
+      if (e) e[kind].visible = on;
+      (this.hidden ??= new Set())[on ? 'delete' : 'add'](`${kind}:${id}`);
+    } else if (kind === 'location') {
+      const l = this.locations.find((q) => q.spec.name === id);
+      if (l) for (const o of [l.mesh, l.pad, l.label]) o.visible = on;
+    }
+    this.dirty = true;
+  }
+
+  /// Whether the labels are drawn.
+  showLabels(on) {
+    this.labelLayer.hidden = !on;
+    this.dirty = true;
   }
 
   #addLocation(l) {
@@ -333,7 +397,7 @@ export class CellView {
     const label = labelAnchor(l.name, '#' + colour.toString(16).padStart(6, '0'), 2);
     label.position.set(l.center[0], l.center[1], l.center[2] + sz / 2);
     this.root.add(mesh, pad, label);
-    this.locations.push({ spec: l, floorZ, mesh });
+    this.locations.push({ spec: l, floorZ, mesh, pad, label });
   }
 
   #addRobot(r, colour) {
@@ -412,6 +476,8 @@ export class CellView {
     this.root.add(solid, wire);
     entry = { solid, wire, pick, box: { center: box.center, size_m: size }, kind };
     this.objects.set(id, entry);
+    // What the operator hid stays hidden when the object is made again.
+    for (const k of ['solid', 'wire']) if (this.hidden?.has(`${k}:${id}`)) entry[k].visible = false;
     if (this.selected === id) this.select(id);
     return entry;
   }
@@ -425,7 +491,7 @@ export class CellView {
     // The poses of the last frames may not have been rendered yet (a busy machine).
     this.root.updateMatrixWorld(true);
     this.raycaster.ray.copy(ray);
-    const picks = [...this.objects.values()].map((e) => e.pick);
+    const picks = [...this.objects.values()].filter((e) => e.wire.visible).map((e) => e.pick);
     let best = null;
     for (const hit of this.raycaster.intersectObjects(picks, false)) {
       const id = hit.object.userData.object;
