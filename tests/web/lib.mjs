@@ -149,6 +149,23 @@ export async function joints(page) {
   return page.evaluate(() => Object.fromEntries([...window.mrs.view.robots].map(([id, r]) => [id, r.q])));
 }
 
+/// The labels shown in the view: their texts, the smallest font size (px), and how many pairs
+/// overlap.
+export async function labels(page) {
+  return page.evaluate(() => {
+    const shown = [...document.querySelectorAll('#labels .label')].filter((e) => !e.hidden);
+    const boxes = shown.map((e) => e.getBoundingClientRect());
+    let overlaps = 0;
+    for (let i = 0; i < boxes.length; ++i) {
+      for (let j = i + 1; j < boxes.length; ++j) {
+        const a = boxes[i], b = boxes[j];
+        if (a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom) overlaps += 1;
+      }
+    }
+    return { texts: shown.map((e) => e.textContent), smallest: Math.min(...shown.map((e) => parseFloat(getComputedStyle(e).fontSize))), overlaps };
+  });
+}
+
 export function assert(condition, message) {
   if (!condition) fail(message);
 }
@@ -181,7 +198,7 @@ export async function waitTaskDone(page, action, timeoutMs = 90000) {
 /// Ctrl-C and exit code 0. A failure prints what went wrong and the server's log, and exits 1.
 /// `body` may return a function, run with the server's exit (for checks of its report).
 /// `options.init`: a script run in the page before its own (page.addInitScript), e.g. a stand-in
-/// for a browser API.
+/// for a browser API. `options.viewport`: the page's size (1280x760 unless given).
 export async function browserTest(name, scenario, extra, body, options = {}) {
   const a = args();
   const pw = await playwright();
@@ -190,7 +207,7 @@ export async function browserTest(name, scenario, extra, body, options = {}) {
   try {
     const url = await serve.url;
     browser = await launch(pw);
-    const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
+    const page = await browser.newPage({ viewport: options.viewport ?? { width: 1280, height: 760 } });
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
     if (options.init) await page.addInitScript(options.init);

@@ -20,7 +20,7 @@ await browserTest('a drop 2.5 cm off the aligned pose snaps, and the weld needs 
     await waitFor(p, 'the snap notice', () => !document.querySelector('#snap').hidden, null, 10000);
     held = await p.evaluate(() => ({
       notice: document.querySelector('#snap').innerText,
-      lit: [...window.mrs.view.snapMarks.marks].filter(([, m]) => m.scale.x > 1).map(([k]) => k).sort(),
+      lit: [...window.mrs.view.snapMarks.marks].filter(([, m]) => m.userData.lit).map(([k]) => k).sort(),
     }));
     await p.screenshot({ path: join(out, 'snap-held.png') });
   });

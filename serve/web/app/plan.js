@@ -20,7 +20,9 @@ export function actionOf(node, locations) {
   const b = node.bindings || {};
   const verb = node.pattern.split('_')[0];
   const objects = Object.keys(b).filter((k) => /^\?(compound_)?object(_\d+)?$/.test(k)).sort().map((k) => b[k]);
-  let words = `${b['?agent'] || 'a robot'} ${verb}s ${objects.join(' and ') || node.pattern}`;
+  // A node the planner found no way for has no bindings: its pattern's name is all there is.
+  if (!b['?agent'] && objects.length === 0) return node.pattern.replaceAll('_', ' ');
+  let words = `${b['?agent'] || 'a robot'} ${verb}s ${objects.join(' and ')}`;
   if (b['?composite']) words += ` into ${b['?composite']}`;
   if (b['?pallet']) {
     words += ` on ${b['?pallet']}`;

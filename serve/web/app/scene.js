@@ -629,10 +629,13 @@ export class CellView {
   #showSpots(id, targets) {
     this.#hideSpots();
     const group = new THREE.Group();
-    const geometry = new THREE.SphereGeometry(0.008, 12, 8);
-    const marks = new Map();  // "object/spot" -> mesh
+    // A dot of a few pixels whatever the distance: a spot is a point, and a millimetre-sized
+    // ball would vanish at the default view.
+    const geometry = new THREE.BufferGeometry().setAttribute('position', new THREE.Float32BufferAttribute([0, 0, 0], 3));
+    const marks = new Map();  // "object/spot" -> points
     const mark = (parent, key, xyz) => {
-      const m = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ color: 0xff9f43, depthTest: false }));
+      const m = new THREE.Points(geometry, new THREE.PointsMaterial({
+        color: 0xff9f43, size: 7, sizeAttenuation: false, depthTest: false }));
       m.renderOrder = 10;
       m.position.set(...xyz);
       parent.add(m);
@@ -653,7 +656,8 @@ export class CellView {
       ? new Set([`${this.snapMarks.dragged}/${snap.spot}`, `${snap.mate}/${snap.mateSpot}`]) : new Set();
     for (const [key, m] of this.snapMarks.marks) {
       m.material.color.setHex(on.has(key) ? 0x5fff8a : 0xff9f43);
-      m.scale.setScalar(on.has(key) ? 1.8 : 1);
+      m.material.size = on.has(key) ? 13 : 7;
+      m.userData.lit = on.has(key);
     }
     this.dirty = true;
   }

@@ -20,6 +20,11 @@ export function renderTimeline(box, { plan: p, execution: x, steps: seen, timeS 
     return;
   }
   const steps = p.plan.steps;
+  if (steps.length === 0) {
+    if (box.dataset.key !== 'none') box.replaceChildren(el('p', { class: 'empty' }, 'this plan has no steps'));
+    box.dataset.key = 'none';
+    return;
+  }
   // The steps ended of this task's latest execution (a repair's plan reuses the step ids): from
   // its `execution` once it has ended (what a page that joined later knows), else as they come.
   const ended = [...seen.values()].filter((s) => s.task === p.task);
