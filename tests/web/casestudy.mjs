@@ -7,7 +7,7 @@
 import { join } from 'node:path';
 import { readFileSync } from 'node:fs';
 import {
-  SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, recordJointTravel, waitFor,
+  SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, labels, recordJointTravel, waitFor,
   waitOnPallet, waitTaskDone,
 } from './lib.mjs';
 
@@ -27,20 +27,9 @@ await browserTest('the case study in the browser',
   assert(JSON.stringify(scene.objects) === JSON.stringify(['metal_part_1', 'metal_part_2', 'obstacle', 'pallet']), `objects: ${scene.objects}`);
   assert(scene.canAct, 'the page with the token may act');
   // Labels: readable (at least 12 px) and none over another; the robots' all shown.
-  const labels = await page.evaluate(() => {
-    const shown = [...document.querySelectorAll('#labels .label')].filter((e) => !e.hidden);
-    const boxes = shown.map((e) => e.getBoundingClientRect());
-    let overlaps = 0;
-    for (let i = 0; i < boxes.length; ++i) {
-      for (let j = i + 1; j < boxes.length; ++j) {
-        const a = boxes[i], b = boxes[j];
-        if (a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom) overlaps += 1;
-      }
-    }
-    return { texts: shown.map((e) => e.textContent), smallest: Math.min(...shown.map((e) => parseFloat(getComputedStyle(e).fontSize))), overlaps };
-  });
-  assert(labels.smallest >= 12 && labels.overlaps === 0 && ['robot_1', 'robot_2', 'robot_3'].every((r) => labels.texts.includes(r)),
-    `labels of 12 px or more, none overlapping, every robot named: ${JSON.stringify(labels)}`);
+  const shown = await labels(page);
+  assert(shown.smallest >= 12 && shown.overlaps === 0 && ['robot_1', 'robot_2', 'robot_3'].every((r) => shown.texts.includes(r)),
+    `labels of 12 px or more, none overlapping, every robot named: ${JSON.stringify(shown)}`);
   await page.screenshot({ path: join(out, '1-scene.png') });
   const geometries = () => page.evaluate(() => window.mrs.view.renderer.info.memory.geometries);
   const geometriesBefore = await geometries();

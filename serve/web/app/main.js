@@ -1,14 +1,18 @@
 // The operator's page: one WebSocket to `mrs serve` carrying the operator protocol
-// (docs/operator-protocol.md), the 3-D view (scene.js), and the panels: requests, tasks, the
-// selected task's plan and explanation, a timeline per robot, the event log.
+// (docs/operator-protocol.md), what the page knows from its messages (the model), the event log,
+// the tasks and plan panels, and the wiring of the page's modules: the 3-D view and its drags
+// (scene.js, snap.js, xr.js), requests (requests.js), the Selected panel and the keys
+// (inspector.js), the plan tree's words (plan.js), the timeline (timeline.js), the scene tree
+// (tree.js).
 
 import { CellView } from './scene.js';
 import { enableXR } from './xr.js';
-import { headline, markerObject } from './requests.js';
+import { headline, placeMarkers as placeMarkersOf, renderRequests as renderRequestsOf } from './requests.js';
 import { renderTimeline as renderTimelineOf } from './timeline.js';
 import { $, el } from './dom.js';
 import { treeNode } from './plan.js';
 import { renderTree } from './tree.js';
+import { nudgeWithKeys, renderInspector as renderInspectorOf } from './inspector.js';
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token') || '';
@@ -285,96 +289,9 @@ function selectObject(id) {
 
 // ---- panels
 
-/// The selected object: its kind, where its wireframe and its solid are, its task; the
-/// wireframe's box centre can be typed and placed. `rebuild`: a new selection (else only the
-/// numbers change, and never under the operator's typing).
-function renderInspector(rebuild = false) {
-  const box = $('inspector');
-  const id = view.selected;
-  const entry = id ? view.objects.get(id) : null;
-  if (!entry && model.inspectRobot && view.robots.has(model.inspectRobot)) {
-    renderRobotInspector(box, model.inspectRobot, rebuild);
-    return;
-  }
-  if (!entry) {
-    if (box.dataset.object !== '') {
-      box.dataset.object = '';
-      box.replaceChildren(el('p', { class: 'empty' }, 'press a wireframe to select it'));
-    }
-    return;
-  }
-  const wire = view.objectCentre(id, 'wire');
-  const solid = view.objectCentre(id, 'solid');
-  const fixed = (v) => (Math.abs(v) < 5e-4 ? 0 : v).toFixed(3);  // no "-0.000"
-  const fmt = (p) => `[${p.map(fixed).join(', ')}]`;
-  const task = [...model.tasks.values()].filter((t) => t.objects.includes(id)).pop();
-  if (rebuild || box.dataset.object !== id) {
-    box.dataset.object = id;
-    const field = (axis, i) => el('label', {}, `${axis} `, el('input', { type: 'number', step: '0.001', 'data-axis': axis,
-      'aria-label': `${id} wireframe ${axis} (m)`, value: fixed(wire[i]),
-      oninput: (e) => { e.target.dataset.edited = '1'; } }));
-    const place = () => {
-      const p = ['x', 'y', 'z'].map((a) => Number(box.querySelector(`input[data-axis="${a}"]`).value));
-      if (p.some((v) => !Number.isFinite(v))) return;
-      if (!view.placeWireframe(id, p)) refused(id);
-      renderInspector(true);
-    };
-    box.replaceChildren(
-      el('div', {}, el('strong', {}, id), el('span', { class: 'log-line' }, ` ${entry.kind || ''}`)),
-      el('div', { class: 'log-line', 'data-field': 'solid' }, ''),
-      el('div', { class: 'log-line', 'data-field': 'wire' }, ''),
-      el('div', { class: 'log-line', 'data-field': 'task' }, ''),
-      el('form', { class: 'pose', onsubmit: (e) => { e.preventDefault(); place(); } },
-        field('x', 0), field('y', 1), field('z', 2),
-        el('button', { type: 'submit', disabled: !model.canAct }, 'Place')),
-      el('div', { class: 'log-line' }, 'Arrow keys move the wireframe 1 cm (with Shift 1 mm).'));
-  }
-  box.querySelector('[data-field="solid"]').textContent = `solid at ${fmt(solid)} m`;
-  box.querySelector('[data-field="wire"]').textContent = `wireframe at ${fmt(wire)} m`;
-  box.querySelector('[data-field="task"]').textContent = task ? `task ${task.task} ${task.action}: ${task.state.replaceAll('_', ' ')}` : 'in no task';
-  ['x', 'y', 'z'].forEach((a, i) => {
-    const input = box.querySelector(`input[data-axis="${a}"]`);
-    if (input && document.activeElement !== input && !input.dataset.edited) input.value = fixed(wire[i]);
-  });
-}
-
-/// A robot in the Selected panel: available or not, what it holds, its tool centre point, and
-/// each joint's value (radians and degrees; metres for a prismatic joint).
-function renderRobotInspector(box, id, rebuild) {
-  const r = view.robots.get(id);
-  const spec = model.robots.find((q) => q.id === id);
-  if (rebuild || box.dataset.object !== 'robot:' + id) {
-    box.dataset.object = 'robot:' + id;
-    box.replaceChildren(el('div', {}, el('strong', {}, id), el('span', { class: 'log-line' }, ` robot: ${(spec?.capabilities || []).join(', ')}; tools ${(spec?.tools || []).join(', ')}`)),
-      el('div', { class: 'log-line', 'data-field': 'state' }, ''),
-      el('table', { class: 'joints' }));
-  }
-  const tool = r.tool.position.toArray().map((v) => (Math.abs(v) < 5e-4 ? 0 : v).toFixed(3));
-  box.querySelector('[data-field="state"]').textContent =
-    `${r.available ? 'available' : 'out of service'}; tool centre point at [${tool.join(', ')}] m`;
-  const kinds = (spec?.segments || []).filter((g) => g.joint !== 'fixed').map((g) => g.joint);
-  const rows = (spec?.joints || []).map((j, i) => {
-    const v = r.q ? r.q[i] : 0;
-    const value = kinds[i] === 'prismatic' ? `${v.toFixed(3)} m` : `${v.toFixed(3)} rad (${(v * 180 / Math.PI).toFixed(1)}°)`;
-    return el('tr', { 'data-joint': j }, el('td', {}, j), el('td', {}, value));
-  });
-  box.querySelector('table.joints').replaceChildren(...rows);
-}
-
-// Arrow keys nudge the selected wireframe on the floor, as the screen shows it (Shift: finer).
-document.addEventListener('keydown', (e) => {
-  const arrows = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
-  if (!arrows[e.key] || e.target.closest?.('input, textarea, select')) return;
-  const id = view.selected;
-  if (!id || !view.objects.has(id)) return;
-  e.preventDefault();
-  if (!model.canAct) { refused(id); return; }
-  const step = e.shiftKey ? 0.001 : 0.01;
-  const d = view.floorStep(arrows[e.key][0] * step, arrows[e.key][1] * step);
-  const p = view.objectCentre(id, 'wire').map((v, i) => v + d[i]);
-  view.placeWireframe(id, p);
-  renderInspector(true);
-});
+const inspectorContext = () => ({ model, view, refused });
+const renderInspector = (rebuild = false) => renderInspectorOf(inspectorContext(), rebuild);
+nudgeWithKeys(inspectorContext());
 
 function renderAll() {
   renderRequests();
@@ -431,84 +348,10 @@ function renderTimeline() {
 
 // ---- requests: in the panel, and a marker at the object they concern
 
-function answers(r) {
-  const buttons = [];
-  const act = (m) => () => send(m);
-  const disabled = !model.canAct;
-  for (const a of r.accepts) {
-    if (a === 'retry') buttons.push(el('button', { disabled, 'data-answer': 'retry', onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
-    if (a === 'robot_available') {
-      // Offer the robots that are out (and, failing that, those the request names).
-      const out = [...view.robots].filter(([, q]) => !q.available).map(([id]) => id);
-      const named = r.objects.filter((o) => model.robots.some((q) => q.id === o));
-      for (const robot of (out.length ? out : named)) {
-        buttons.push(el('button', { disabled, 'data-answer': 'robot_available', 'data-robot': robot,
-          onclick: act({ type: 'robot_available', robot, request: r.id }) }, `${robot} available`));
-      }
-    }
-    if (a === 'bypass' && r.bypassable) {
-      buttons.push(el('button', { disabled, onclick: act({ type: 'bypass', request: r.id, constraint: r.constraint }) }, `Bypass ${r.constraint}`));
-    }
-    if (a === 'cancel') buttons.push(el('button', { disabled, onclick: act({ type: 'cancel', request: r.id }) }, 'Cancel task'));
-    if (a === 'reject') buttons.push(el('button', { disabled, onclick: act({ type: 'reject', request: r.id, replan: true }) }, 'Reject, plan again'));
-  }
-  const proposals = (r.proposals || []).map((p) => el('div', { class: 'proposal' },
-    `#${p.rank}: ${p.makespan_s.toFixed(1)} s, ${p.robots.join(', ')}, ${p.steps} steps`,
-    p.differences && p.differences.length ? el('div', { class: 'log-line' }, p.differences.join('; ')) : null,
-    el('div', {}, el('button', { class: 'primary', disabled, 'data-answer': 'approve', 'data-rank': p.rank,
-      onclick: act({ type: 'approve', request: r.id, alternative: p.rank }) }, `Approve #${p.rank}`))));
-  return { buttons, proposals };
-}
-
-/// A request in the requests panel: its headline, the answers, and the session's details
-/// (constraint, search, chain) folded below.
-function requestCard(r) {
-  const { buttons, proposals } = answers(r);
-  const details = el('details', { class: 'details' }, el('summary', {}, 'details'),
-    el('div', { class: 'log-line' }, `${r.kind.replaceAll('_', ' ')}, task ${r.task} ${r.action}` +
-      (r.pattern ? `, pattern ${r.pattern}` : '') + (r.constraint ? `, constraint ${r.constraint}` : '') +
-      (r.variable ? `, variable ${r.variable}` : '')),
-    el('div', { class: 'message' }, r.message),
-    r.chain && r.chain.length ? el('div', { class: 'log-line' }, `repairs that led here: ${r.chain.join(' > ')}`) : null);
-  return el('div', { class: 'request', 'data-request': r.id, 'data-kind': r.kind },
-    el('div', { class: 'headline' }, el('strong', {}, `${r.id}. `), headlineOf(r)),
-    ...proposals,
-    el('div', { class: 'answers' }, ...buttons),
-    details);
-}
-
+const requestContext = () => ({ model, view, send });
 const headlineOf = (r) => headline(r, view.robots);
-
-function renderRequests() {
-  const box = $('requests');
-  box.replaceChildren();
-  if (model.requests.size === 0) box.append(el('p', { class: 'empty' }, 'none open'));
-  for (const r of model.requests.values()) box.append(requestCard(r));
-  // In the view, a small marker at what each request is about; a click there looks at it.
-  const layer = $('markers');
-  layer.replaceChildren();
-  for (const r of model.requests.values()) {
-    const id = markerObject(r, view.robots, view.objects);
-    if (!id) continue;
-    layer.append(el('button', { class: 'marker', 'data-request': r.id, 'data-object': id,
-      title: `request ${r.id}: ${headlineOf(r)} (click to look at ${id})`,
-      onclick: () => view.focus(id) }, `! ${r.id}`));
-  }
-  placeMarkers();
-}
-
-/// Each request's marker stands just above the object it is about (a robot: its tool).
-function placeMarkers() {
-  const box = $('view').getBoundingClientRect();
-  for (const m of $('markers').children) {
-    const p = view.anchorOf(m.dataset.object, true);
-    const s = p ? view.screenOf(p) : null;
-    m.hidden = !s;
-    if (!s) continue;
-    m.style.left = `${s.x - box.left}px`;
-    m.style.top = `${s.y - box.top}px`;
-  }
-}
+const renderRequests = () => renderRequestsOf(requestContext());
+const placeMarkers = () => placeMarkersOf(view);
 
 view.onFrame = () => {
   placeMarkers();

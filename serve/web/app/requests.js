@@ -1,7 +1,10 @@
-// Requests in the operator's words: the headline, one sentence saying what happened and what
-// the operator can do, made from the request's own fields (its kind, the message its pattern's
-// `ask_user` wrote, the robots it names, the answers it accepts); the session's wording of the
-// constraint and the search is kept, folded below it.
+// Requests in the operator's words, in the requests panel and as a small marker in the view:
+// the headline, one sentence saying what happened and what the operator can do, made from the
+// request's own fields (its kind, the message its pattern's `ask_user` wrote, the robots it
+// names, the answers it accepts); the session's wording of the constraint and the search is
+// kept, folded below it.
+
+import { $, el } from './dom.js';
 
 // A sentence starts with a capital, unless it starts with a name (robot_3 stays robot_3).
 const sentence = (s) => {
@@ -62,4 +65,82 @@ export function markerObject(r, robots, objects) {
   const out = r.objects.find((o) => robots.has(o) && !robots.get(o).available);
   if (out) return out;
   return r.objects.find((o) => objects.has(o)) ?? r.objects.find((o) => robots.has(o)) ?? null;
+}
+
+function answers({ model, view, send }, r) {
+  const buttons = [];
+  const act = (m) => () => send(m);
+  const disabled = !model.canAct;
+  for (const a of r.accepts) {
+    if (a === 'retry') buttons.push(el('button', { disabled, 'data-answer': 'retry', onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
+    if (a === 'robot_available') {
+      // Offer the robots that are out (and, failing that, those the request names).
+      const out = [...view.robots].filter(([, q]) => !q.available).map(([id]) => id);
+      const named = r.objects.filter((o) => model.robots.some((q) => q.id === o));
+      for (const robot of (out.length ? out : named)) {
+        buttons.push(el('button', { disabled, 'data-answer': 'robot_available', 'data-robot': robot,
+          onclick: act({ type: 'robot_available', robot, request: r.id }) }, `${robot} available`));
+      }
+    }
+    if (a === 'bypass' && r.bypassable) {
+      buttons.push(el('button', { disabled, onclick: act({ type: 'bypass', request: r.id, constraint: r.constraint }) }, `Bypass ${r.constraint}`));
+    }
+    if (a === 'cancel') buttons.push(el('button', { disabled, onclick: act({ type: 'cancel', request: r.id }) }, 'Cancel task'));
+    if (a === 'reject') buttons.push(el('button', { disabled, onclick: act({ type: 'reject', request: r.id, replan: true }) }, 'Reject, plan again'));
+  }
+  const proposals = (r.proposals || []).map((p) => el('div', { class: 'proposal' },
+    `#${p.rank}: ${p.makespan_s.toFixed(1)} s, ${p.robots.join(', ')}, ${p.steps} steps`,
+    p.differences && p.differences.length ? el('div', { class: 'log-line' }, p.differences.join('; ')) : null,
+    el('div', {}, el('button', { class: 'primary', disabled, 'data-answer': 'approve', 'data-rank': p.rank,
+      onclick: act({ type: 'approve', request: r.id, alternative: p.rank }) }, `Approve #${p.rank}`))));
+  return { buttons, proposals };
+}
+
+/// A request in the requests panel: its headline, the answers, and the session's details
+/// (constraint, search, chain) folded below.
+function requestCard(ctx, r) {
+  const { buttons, proposals } = answers(ctx, r);
+  const details = el('details', { class: 'details' }, el('summary', {}, 'details'),
+    el('div', { class: 'log-line' }, `${r.kind.replaceAll('_', ' ')}, task ${r.task} ${r.action}` +
+      (r.pattern ? `, pattern ${r.pattern}` : '') + (r.constraint ? `, constraint ${r.constraint}` : '') +
+      (r.variable ? `, variable ${r.variable}` : '')),
+    el('div', { class: 'message' }, r.message),
+    r.chain && r.chain.length ? el('div', { class: 'log-line' }, `repairs that led here: ${r.chain.join(' > ')}`) : null);
+  return el('div', { class: 'request', 'data-request': r.id, 'data-kind': r.kind },
+    el('div', { class: 'headline' }, el('strong', {}, `${r.id}. `), headline(r, ctx.view.robots)),
+    ...proposals,
+    el('div', { class: 'answers' }, ...buttons),
+    details);
+}
+
+export function renderRequests(ctx) {
+  const { model, view } = ctx;
+  const box = $('requests');
+  box.replaceChildren();
+  if (model.requests.size === 0) box.append(el('p', { class: 'empty' }, 'none open'));
+  for (const r of model.requests.values()) box.append(requestCard(ctx, r));
+  // In the view, a small marker at what each request is about; a click there looks at it.
+  const layer = $('markers');
+  layer.replaceChildren();
+  for (const r of model.requests.values()) {
+    const id = markerObject(r, view.robots, view.objects);
+    if (!id) continue;
+    layer.append(el('button', { class: 'marker', 'data-request': r.id, 'data-object': id,
+      title: `request ${r.id}: ${headline(r, view.robots)} (click to look at ${id})`,
+      onclick: () => view.focus(id) }, `! ${r.id}`));
+  }
+  placeMarkers(view);
+}
+
+/// Each request's marker stands just above the object it is about (a robot: its tool).
+export function placeMarkers(view) {
+  const box = $('view').getBoundingClientRect();
+  for (const m of $('markers').children) {
+    const p = view.anchorOf(m.dataset.object, true);
+    const s = p ? view.screenOf(p) : null;
+    m.hidden = !s;
+    if (!s) continue;
+    m.style.left = `${s.x - box.left}px`;
+    m.style.top = `${s.y - box.top}px`;
+  }
 }
