@@ -112,6 +112,15 @@ await browserTest('the case study in the browser',
     `the timeline's axis is in seconds: ${ticks}`);
   await page.locator('#timeline .lane[data-robot="robot_3"] .bar').first().hover();
   const info = await page.locator('#timeline-info').innerText();
+  // The wheel zooms the time axis about the pointer; a double click shows it all again.
+  const axisBox = await page.locator('#timeline .axis').boundingBox();
+  await page.mouse.move(axisBox.x + axisBox.width * 0.75, axisBox.y + 40);
+  for (let i = 0; i < 4; ++i) await page.mouse.wheel(0, -100);
+  const zoomed = await page.evaluate(() => document.querySelector('#timeline').shown);
+  assert(zoomed[0] > 2 && zoomed[1] - zoomed[0] < 6, `four wheel steps zoom in about the pointer: ${zoomed}`);
+  await page.mouse.dblclick(axisBox.x + axisBox.width / 2, axisBox.y + 40);
+  const whole = await page.evaluate(() => document.querySelector('#timeline').shown);
+  assert(whole[0] === 0 && whole[1] > 10, `a double click shows the whole plan: ${whole}`);
   assert(/^s\d+: robot_3 \w+/.test(info) && / s, done$/.test(info), `pointing at robot_3's first step says what it is, done: ${info}`);
 
   assert(highlight.running > 0, `a running step was highlighted while the weld executed: ${JSON.stringify(highlight)}`);

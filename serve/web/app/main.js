@@ -289,6 +289,8 @@ function selectObject(id) {
 
 // ---- panels
 
+$('timeline').addEventListener('zoom', () => renderTimeline());
+
 const inspectorContext = () => ({ model, view, refused });
 const renderInspector = (rebuild = false) => renderInspectorOf(inspectorContext(), rebuild);
 nudgeWithKeys(inspectorContext());

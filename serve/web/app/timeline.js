@@ -10,6 +10,32 @@ function tickStep(span, n = 6) {
   return [1, 2, 5, 10].map((k) => k * p).find((s) => s >= raw) ?? 10 * p;
 }
 
+/// The wheel over `box` zooms its time axis about the pointer (down: in), a double click shows
+/// the whole plan again; wired once.
+function wheelZoom(box) {
+  if (box.dataset.wheel) return;
+  box.dataset.wheel = '1';
+  box.addEventListener('wheel', (e) => {
+    const track = box.querySelector('.track.axis');
+    if (!track || !box.shown) return;
+    e.preventDefault();
+    const r = track.getBoundingClientRect();
+    const [a, b] = box.shown;
+    const at = a + Math.min(1, Math.max(0, (e.clientX - r.left) / r.width)) * (b - a);
+    const k = e.deltaY > 0 ? 1.25 : 0.8;
+    const width = Math.max(0.2, (b - a) * k);
+    const from = at - (at - a) * (width / (b - a));
+    box.zoom = [from, from + width];
+    box.dataset.key = '';
+    box.dispatchEvent(new Event('zoom'));
+  }, { passive: false });
+  box.addEventListener('dblclick', () => {
+    box.zoom = null;
+    box.dataset.key = '';
+    box.dispatchEvent(new Event('zoom'));
+  });
+}
+
 /// Draws the timeline into `box`. `plan`: the task's latest plan message; `execution`: its
 /// latest execution message (if any); `steps`: the step messages seen; `timeS`: simulated now;
 /// `info`: the element that says what the step under the pointer is.
@@ -33,8 +59,14 @@ export function renderTimeline(box, { plan: p, execution: x, steps: seen, timeS 
   const done = over
     ? new Map(x.steps.map((s) => [s.id, { ...s, step: s.id }]))
     : new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
-  const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
-  const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
+  const all0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
+  const all1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), all0 + 1);
+  wheelZoom(box);
+  // The operator's zoom (the wheel over the timeline; a double click shows it all again).
+  const z = box.zoom;
+  const t0 = z ? Math.max(all0, z[0]) : all0;
+  const t1 = z ? Math.min(all1, z[1]) : all1;
+  box.shown = [t0, t1];
   const robots = [...new Set(steps.map((s) => s.robot))].sort();
   const span = t1 - t0;
   const at = (t) => `${((t - t0) / span) * 100}%`;
