@@ -35,7 +35,7 @@ export class Snapper {
       // The spot from the box centre, turned as the wireframe stands.
       const d = new THREE.Vector3(...s.xyz).sub(boxCentre).applyQuaternion(q);
       for (const [other, o] of view.objects) {
-        if (other === id) continue;
+        if (other === id || !o.wire.visible) continue;  // a hidden wireframe is no mate
         o.wire.updateMatrix();
         const oCentre = new THREE.Vector3(...o.box.center).applyMatrix4(o.wire.matrix);
         const oHalf = halfExtents(o.box.size_m, o.wire.quaternion);
