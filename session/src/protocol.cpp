@@ -518,10 +518,15 @@ json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, d
       for (const auto& c : sim::Workcell::arm_capsules(*m->second))
         capsules.push_back({{"segment", c.segment}, {"radius_m", c.radius_m}});
       json joints = json::array();
-      for (const auto& j : m->second->joints()) joints.push_back(j.name);
+      json limits = json::array();  // [lower, upper] of each joint, rad or m, from the URDF
+      for (const auto& j : m->second->joints()) {
+        joints.push_back(j.name);
+        limits.push_back({j.lower, j.upper});
+      }
       robot["segments"] = std::move(segments);
       robot["capsules"] = std::move(capsules);
       robot["joints"] = std::move(joints);
+      robot["joint_limits"] = std::move(limits);
     }
     robots.push_back(std::move(robot));
   }

@@ -103,8 +103,9 @@ std::string outcome(const session::RunResult& r) {
 }
 
 // A page shows where a dragged part would meet another from the welcome alone: each object's
-// welding spots in its own frame, as the scenario gives them, and how close spots must be.
-TEST(Server, TheWelcomeCarriesEachObjectsWeldingSpotsAndTheirTolerance) {
+// welding spots in its own frame, as the scenario gives them, and how close spots must be; and
+// the inspector shows each robot's joints against their limits.
+TEST(Server, TheWelcomeCarriesWeldingSpotsTheirToleranceAndJointLimits) {
   const auto s = case_study();
   ServedSession served(s, token_options());
   ASSERT_EQ(served.error(), "");
@@ -127,6 +128,15 @@ TEST(Server, TheWelcomeCarriesEachObjectsWeldingSpotsAndTheirTolerance) {
     }
   }
   EXPECT_EQ((*welcome)["objects"][0]["welding_spots"].size(), 2U) << "metal_part_1 has two";
+  // Each robot's joint limits, for the inspector, in the order of its joints.
+  for (const auto& r : (*welcome)["robots"]) {
+    const auto& model = s.robot_models.at(r["id"].get<std::string>());
+    ASSERT_EQ(r["joint_limits"].size(), model->joints().size()) << r["id"];
+    for (std::size_t i = 0; i < model->joints().size(); ++i) {
+      EXPECT_DOUBLE_EQ(r["joint_limits"][i][0].get<double>(), model->joints()[i].lower);
+      EXPECT_DOUBLE_EQ(r["joint_limits"][i][1].get<double>(), model->joints()[i].upper);
+    }
+  }
 }
 
 // A page that opens after the weld gets what was said before it: the tasks, the plan, every

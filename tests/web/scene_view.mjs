@@ -1,7 +1,8 @@
 // The view an engineer trusts: the scene tree's toggles hide what they name (a hidden
 // wireframe cannot be taken), labels and frame axes go on and off, a robot clicked in the tree
-// shows its joint values and the camera turns to it, and the camera presets frame the cell
-// (Top looks down, Fit all has every robot in view, Reset goes back to the opening view).
+// shows its joint values and limits and the camera turns to it, and the camera presets frame
+// the cell (Top looks down, Fit all has every robot in view, Reset goes back to the opening
+// view).
 
 import { join } from 'node:path';
 import { SOURCE, assert, browserTest, waitFor } from './lib.mjs';
@@ -43,6 +44,8 @@ await browserTest('the scene tree, the inspector of a robot and the camera prese
   const joints = await page.evaluate(() => window.mrs.model.robots.find((r) => r.id === 'robot_2').joints);
   assert(/robot_2/.test(text) && /available/.test(text) && joints.every((j) => text.includes(j)) && /rad \(-?\d+\.\d°\)/.test(text),
     `the panel shows robot_2 and each of its joints' values: ${text}`);
+  const limits = await page.locator('#inspector tr[data-joint] .range').count();
+  assert(limits === joints.length && / -?\d+\.\d° to -?\d+\.\d°/.test(text), `and each joint's limits: ${text}`);
   const focused = await page.evaluate(() => {
     const t = window.mrs.view.controls.target, p = window.mrs.view.anchorOf('robot_2');
     return Math.hypot(t.x - p[0], t.y - p[1], t.z - p[2]);

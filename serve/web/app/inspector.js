@@ -58,7 +58,7 @@ export function renderInspector({ model, view, refused }, rebuild = false) {
 }
 
 /// A robot in the Selected panel: available or not, what it holds, its tool centre point, and
-/// each joint's value (radians and degrees; metres for a prismatic joint).
+/// each joint's value (radians and degrees; metres for a prismatic joint) between its limits.
 function renderRobotInspector({ model, view }, box, id, rebuild) {
   const r = view.robots.get(id);
   const spec = model.robots.find((q) => q.id === id);
@@ -72,10 +72,21 @@ function renderRobotInspector({ model, view }, box, id, rebuild) {
   box.querySelector('[data-field="state"]').textContent =
     `${r.available ? 'available' : 'out of service'}; tool centre point at [${tool.join(', ')}] m`;
   const kinds = (spec?.segments || []).filter((g) => g.joint !== 'fixed').map((g) => g.joint);
+  const deg = (v) => `${(v * 180 / Math.PI).toFixed(1)}°`;
   const rows = (spec?.joints || []).map((j, i) => {
     const v = r.q ? r.q[i] : 0;
-    const value = kinds[i] === 'prismatic' ? `${v.toFixed(3)} m` : `${v.toFixed(3)} rad (${(v * 180 / Math.PI).toFixed(1)}°)`;
-    return el('tr', { 'data-joint': j }, el('td', {}, j), el('td', {}, value));
+    const prismatic = kinds[i] === 'prismatic';
+    const value = prismatic ? `${v.toFixed(3)} m` : `${v.toFixed(3)} rad (${deg(v)})`;
+    const lim = spec.joint_limits?.[i];
+    // Where the joint stands between its limits: a bar, red within 5 % of either end.
+    let range = null;
+    if (lim && lim[1] > lim[0]) {
+      const f = Math.min(1, Math.max(0, (v - lim[0]) / (lim[1] - lim[0])));
+      range = el('td', { class: 'log-line' },
+        el('span', { class: 'range' + (f < 0.05 || f > 0.95 ? ' near' : '') }, el('span', { style: `left:${(f * 100).toFixed(1)}%` })),
+        prismatic ? ` ${lim[0].toFixed(3)} to ${lim[1].toFixed(3)} m` : ` ${deg(lim[0])} to ${deg(lim[1])}`);
+    }
+    return el('tr', { 'data-joint': j }, el('td', {}, j), el('td', {}, value), range);
   });
   box.querySelector('table.joints').replaceChildren(...rows);
 }
