@@ -62,6 +62,15 @@ await browserTest('a near miss corrected by a drag, then Retry',
   await page.mouse.move(aim.s.x, aim.s.y);
   const hovered = await page.evaluate(() => window.mrs.view.hovered);
   assert(hovered === 'metal_part_2', `the pointer at metal_part_2's centre highlights metal_part_2, not ${hovered}`);
+  // Both are under the pointer: the page says so, and Tab chooses the other, then back.
+  const picks = page.locator('#picks');
+  assert(await picks.isVisible() && /Here: metal_part_2, obstacle\./.test(await picks.innerText()) &&
+    await picks.locator('strong').innerText() === 'metal_part_2', `the overlap is named: ${await picks.innerText()}`);
+  await page.keyboard.press('Tab');
+  const other = await page.evaluate(() => window.mrs.view.hovered);
+  assert(other === 'obstacle' && await picks.locator('strong').innerText() === 'obstacle', `Tab chooses the obstacle: ${other}`);
+  await page.keyboard.press('Tab');
+  assert(await page.evaluate(() => window.mrs.view.hovered) === 'metal_part_2', 'Tab again: metal_part_2');
   await page.mouse.down();
   const taken = await page.evaluate(() => window.mrs.view.drag?.id ?? null);
   await page.mouse.up();

@@ -56,6 +56,23 @@ const view = new CellView($('view'), {
   drag: (id, position) => send({ type: 'drag', object: id, position }),
   release: (id) => send({ type: 'release', object: id }),
   snap: (id, snap, dropped) => showSnap(id, snap, dropped),
+  overlap: (all, id) => showOverlap(all, id),
+});
+
+/// Where wireframes overlap under the pointer: which are there, which a press takes, and that
+/// Tab takes the next.
+function showOverlap(all, id) {
+  const n = $('picks');
+  n.hidden = all.length < 2;
+  if (all.length < 2) return;
+  n.replaceChildren('Here: ', ...all.flatMap((o, i) => [i ? ', ' : '', o === id ? el('strong', {}, o) : o]),
+    '. A press takes the one in bold; Tab: the next.');
+}
+
+document.addEventListener('keydown', (e) => {
+  // Only while the pointer is over overlapping wireframes: Tab moves the focus otherwise.
+  if (e.key !== 'Tab' || e.target.closest?.('input, textarea, select')) return;
+  if (view.cyclePick()) e.preventDefault();
 });
 enableXR(view, $('xr'));
 

@@ -209,8 +209,14 @@ export class CellView {
   }
 
   /// The wireframe under the pointer (null: none), drawn brighter; the cursor says it can be
-  /// taken (or, on a watching page, that it cannot).
-  hover(id) {
+  /// taken (or, on a watching page, that it cannot). `all`, when given: every wireframe under
+  /// the pointer (more than one: callbacks.overlap says which, and Tab chooses among them).
+  hover(id, all = null) {
+    if (all) {
+      this.underPointer = all;
+      if (this.pickChoice && !all.includes(this.pickChoice)) this.pickChoice = null;
+      if (this.callbacks.overlap) this.callbacks.overlap(all.length > 1 ? all : [], id);
+    }
     if (id === this.hovered) return;
     this.hovered = id;
     this.renderer.domElement.style.cursor = id ? (this.canAct ? 'grab' : 'not-allowed') : '';
@@ -488,20 +494,41 @@ export class CellView {
   /// whose centre is nearest the ray in angle (what the hand points at), not the first met: a
   /// part dropped where an obstacle stands is taken by pressing on its centre.
   pickRay(ray) {
+    const all = this.picksOf(ray);
+    if (all.length === 0) return null;
+    // The operator chose another of those under the pointer (Tab): that one, while it is there.
+    const chosen = this.pickChoice && all.find((h) => h.id === this.pickChoice);
+    const h = chosen ?? all[0];
+    return { id: h.id, point: h.point, all: all.map((q) => q.id) };
+  }
+
+  /// Every visible wireframe a ray meets, the one whose centre is nearest the ray in angle first.
+  picksOf(ray) {
     // The poses of the last frames may not have been rendered yet (a busy machine).
     this.root.updateMatrixWorld(true);
     this.raycaster.ray.copy(ray);
     const picks = [...this.objects.values()].filter((e) => e.wire.visible).map((e) => e.pick);
-    let best = null;
+    const out = [];
     for (const hit of this.raycaster.intersectObjects(picks, false)) {
       const id = hit.object.userData.object;
+      if (out.some((q) => q.id === id)) continue;
       const entry = this.objects.get(id);
       const centre = new THREE.Vector3(...entry.box.center).applyMatrix4(entry.wire.matrixWorld);
       const along = centre.clone().sub(ray.origin).dot(ray.direction);
-      const angle = Math.atan2(ray.distanceToPoint(centre), Math.max(along, 1e-6));
-      if (!best || angle < best.angle) best = { id, point: hit.point, angle };
+      out.push({ id, point: hit.point, angle: Math.atan2(ray.distanceToPoint(centre), Math.max(along, 1e-6)) });
     }
-    return best ? { id: best.id, point: best.point } : null;
+    return out.sort((a, b) => a.angle - b.angle);
+  }
+
+  /// Tab over overlapping wireframes: the next of those under the pointer is the one a press
+  /// takes (and is highlighted). False when there is nothing to choose from.
+  cyclePick() {
+    const all = this.underPointer || [];
+    if (all.length < 2) return false;
+    const at = all.indexOf(this.hovered);
+    this.pickChoice = all[(at + 1) % all.length];
+    this.hover(this.pickChoice, all);
+    return true;
   }
 
   /// Where a ray puts a dragged wireframe's box centre: on a location's floor when it meets one
@@ -711,9 +738,9 @@ export class CellView {
       }
       if (e.buttons !== 0) return;  // orbiting or panning
       const hit = this.pickRay(this.#pointerRay(e));
-      this.hover(hit ? hit.id : null);
+      this.hover(hit ? hit.id : null, hit ? hit.all : []);
     });
-    el.addEventListener('pointerleave', () => this.hover(null));
+    el.addEventListener('pointerleave', () => this.hover(null, []));
     const up = (e) => {
       if (this.refusedPress) {
         this.refusedPress = false;
