@@ -34,7 +34,8 @@ await browserTest('the scene tree, the inspector of a robot and the camera prese
   assert(await page.locator('#labels').isHidden(), 'labels off');
   await page.getByLabel('show labels').check();
   await page.getByLabel('show frame axes').check();
-  assert(await page.evaluate(() => window.mrs.view.axes.visible), 'the frame axes are drawn');
+  assert(await page.evaluate(() => window.mrs.view.axes.visible && [...window.mrs.view.robots.values()].every((r) => r.toolAxes.visible && r.baseAxes.visible)),
+    'the frame axes are drawn: the world\'s, and each robot\'s base and tool');
 
   // A robot from the tree: its joints in the Selected panel, the camera on its tool.
   await page.locator('#tree button[data-name="robot_2"]').click();

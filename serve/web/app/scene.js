@@ -345,8 +345,8 @@ export class CellView {
     this.dirty = true;
   }
 
-  /// Frame axes: the world's at the origin (x red, y green, z blue, 0.3 m), and each robot's at
-  /// its base; `on` shows or hides them.
+  /// Frame axes: the world's at the origin (x red, y green, z blue, 0.3 m), each robot's at its
+  /// base and at its tool centre point; `on` shows or hides them.
   showAxes(on) {
     if (!this.axes) {
       this.axes = new THREE.Group();
@@ -359,7 +359,10 @@ export class CellView {
       this.root.add(this.axes);
     }
     this.axes.visible = on;
-    for (const r of this.robots.values()) if (r.baseAxes) r.baseAxes.visible = on;
+    for (const r of this.robots.values()) {
+      if (r.baseAxes) r.baseAxes.visible = on;
+      r.toolAxes.visible = on;
+    }
     this.dirty = true;
   }
 
@@ -431,9 +434,11 @@ export class CellView {
     const tool = new THREE.Group();
     tool.add(new THREE.Mesh(new THREE.TorusGeometry(0.035, 0.006, 8, 24),
       new THREE.MeshBasicMaterial({ color: 0xffffff })));
-    tool.add(new THREE.AxesHelper(0.07));
+    const toolAxes = new THREE.AxesHelper(0.07);
+    toolAxes.visible = !!this.axes?.visible;  // with the frame axes, on demand
+    tool.add(toolAxes);
     this.root.add(group, tool);
-    const robot = { spec: r, group, capsules, tool, colour, q: null, available: r.available };
+    const robot = { spec: r, group, capsules, tool, toolAxes, colour, q: null, available: r.available };
     this.robots.set(r.id, robot);
     this.#poseRobot(robot);
   }

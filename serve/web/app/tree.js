@@ -33,6 +33,6 @@ export function renderTree(box, view, pick) {
   rows.push(el('div', { class: 'tree-group' }, 'Drawn'));
   rows.push(el('div', { class: 'tree-row' },
     toggle('labels', !view.labelLayer.hidden, (on) => view.showLabels(on), { 'aria-label': 'show labels' }),
-    toggle('frame axes (world, robot bases)', !!view.axes?.visible, (on) => view.showAxes(on), { 'aria-label': 'show frame axes' })));
+    toggle('frame axes (world, robot bases and tools)', !!view.axes?.visible, (on) => view.showAxes(on), { 'aria-label': 'show frame axes' })));
   box.replaceChildren(...rows);
 }
