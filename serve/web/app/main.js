@@ -33,6 +33,7 @@ const model = {
   requests: new Map(),   // id -> request (open ones)
   selectedTask: null,
   pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
+  inspectRobot: null,  // the robot the Selected panel shows (picked in the scene tree), if any
   robots: [],
   parts: new Map(),  // composite id -> the objects it was welded from (from state frames)
   log: [],
