@@ -103,6 +103,8 @@ export async function launch(pw) {
 export async function dragObject(page, object, to, beforeUp = null) {
   const from = await page.evaluate((id) => window.mrs.objectScreen(id), object);
   if (!from) fail(`${object} is not on screen`);
+  const released = (id) => window.mrs.model.log.filter((l) => l.text.endsWith(`releases ${id}`)).length;
+  const before = await page.evaluate(released, object);
   await page.mouse.move(from.x, from.y);
   await page.mouse.down();
   for (let i = 1; i <= 12; ++i) {
@@ -111,8 +113,9 @@ export async function dragObject(page, object, to, beforeUp = null) {
   }
   if (beforeUp) await beforeUp(page);
   await page.mouse.up();
+  // This drag's release, not an earlier one of the same object.
   await waitFor(page, `the page to take the drag of ${object} (its release)`,
-    (id) => window.mrs.model.log.some((l) => l.text.endsWith(`releases ${id}`)), object, 30000);
+    ([id, n]) => window.mrs.model.log.filter((l) => l.text.endsWith(`releases ${id}`)).length > n, [object, before], 30000);
 }
 
 /// Drags an object's wireframe so that it rests on a location's floor, its box centre `offset`
