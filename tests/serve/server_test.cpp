@@ -8,11 +8,13 @@
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
+#include <map>
 #include <set>
 #include <thread>
 #include <vector>
 
 #include "mrs/config/scenario.hpp"
+#include "mrs/planner/library.hpp"
 #include "mrs/planner/plan_json.hpp"
 #include "mrs/session/report.hpp"
 #include "serve/served_session.hpp"
@@ -98,6 +100,83 @@ std::string outcome(const session::RunResult& r) {
   for (const auto& run : r.tasks) out += planner::tree_text(run.plan.tree);
   for (const auto& o : r.objects) out += o.id + ": " + o.state + "\n";
   return out;
+}
+
+// A page shows where a dragged part would meet another from the welcome alone: each object's
+// welding spots in its own frame, as the scenario gives them, and how close spots must be; and
+// the inspector shows each robot's joints against their limits.
+TEST(Server, TheWelcomeCarriesWeldingSpotsTheirToleranceAndJointLimits) {
+  const auto s = case_study();
+  ServedSession served(s, token_options());
+  ASSERT_EQ(served.error(), "");
+  WsClient op(served.port(), kToken);
+  ASSERT_TRUE(op.connected()) << op.error();
+  op.send(json{{"type", "hello"}, {"operator", "operator_1"}});
+  auto welcome = op.wait_type("welcome", kWait);
+  ASSERT_TRUE(welcome);
+  EXPECT_DOUBLE_EQ((*welcome)["weld_contact_m"].get<double>(), planner::kWeldContactM);
+  for (const auto& o : (*welcome)["objects"]) {
+    const auto* spec = s.model.object(o["id"].get<std::string>());
+    ASSERT_NE(spec, nullptr) << o.dump();
+    ASSERT_EQ(o["welding_spots"].size(), spec->welding_spots.size()) << o.dump();
+    for (std::size_t i = 0; i < spec->welding_spots.size(); ++i) {
+      const auto& w = o["welding_spots"][i];
+      EXPECT_EQ(w["name"], spec->welding_spots[i].name);
+      EXPECT_EQ(w["process"], spec->welding_spots[i].process);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_DOUBLE_EQ(w["xyz"][k].get<double>(), spec->welding_spots[i].position[k]);
+    }
+  }
+  EXPECT_EQ((*welcome)["objects"][0]["welding_spots"].size(), 2U) << "metal_part_1 has two";
+  // Each robot's joint limits, for the inspector, in the order of its joints.
+  for (const auto& r : (*welcome)["robots"]) {
+    const auto& model = s.robot_models.at(r["id"].get<std::string>());
+    ASSERT_EQ(r["joint_limits"].size(), model->joints().size()) << r["id"];
+    for (std::size_t i = 0; i < model->joints().size(); ++i) {
+      EXPECT_DOUBLE_EQ(r["joint_limits"][i][0].get<double>(), model->joints()[i].lower);
+      EXPECT_DOUBLE_EQ(r["joint_limits"][i][1].get<double>(), model->joints()[i].upper);
+    }
+  }
+}
+
+// A page that opens after the weld gets what was said before it: the tasks, the plan, every
+// step and the execution, in the order they were sent, each with when it was sent.
+TEST(Server, AConnectionThatOpensLateGetsTheHistory) {
+  const auto s = case_study();
+  ServedSession served(s, token_options());
+  ASSERT_EQ(served.error(), "");
+  WsClient op(served.port(), kToken);
+  ASSERT_TRUE(op.connected()) << op.error();
+  op.send(json{{"type", "hello"}, {"operator", "operator_1"}});
+  ASSERT_TRUE(op.wait_type("welcome", kWait));
+  for (const auto& [part, dx] : {std::pair{"metal_part_1", 0.08}, {"metal_part_2", -0.08}}) {
+    op.send(json{{"type", "select"}, {"object", part}});
+    op.send(json{
+        {"type", "drag"}, {"object", part}, {"to", "welding_location"}, {"offset_m", {dx, 0, 0}}});
+    op.send(json{{"type", "release"}, {"object", part}});
+  }
+  ASSERT_TRUE(wait_task(op, "Weld_Metal_Part", "done"));
+
+  WsClient late(served.port());
+  ASSERT_TRUE(late.connected()) << late.error();
+  ASSERT_TRUE(late.wait_type("connected", kWait));
+  auto h = late.wait_type("history", kWait);
+  ASSERT_TRUE(h);
+  EXPECT_EQ((*h)["kept"], 500);
+  std::map<std::string, int> types;
+  double last_at = 0;
+  for (const auto& e : (*h)["messages"]) {
+    types[e["message"]["type"].get<std::string>()] += 1;
+    EXPECT_GE(e["at_unix_s"].get<double>(), last_at) << "oldest first";
+    last_at = e["at_unix_s"].get<double>();
+  }
+  EXPECT_EQ(types["step"], 34) << "every step of the weld's plan";
+  EXPECT_EQ(types["plan"], 1);
+  EXPECT_EQ(types["execution"], 1);
+  EXPECT_GE(types["event"], 6) << "the operator's selects, drags and releases";
+  EXPECT_GE(types["task"], 3) << "waiting, planning, executing, done";
+  EXPECT_EQ(types.count("welcome") + types.count("state") + types.count("connected"), 0U)
+      << "only what was sent to everyone";
 }
 
 TEST(Server, WatchOnlyWithoutTheTokenActsWithIt) {

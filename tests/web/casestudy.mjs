@@ -7,7 +7,7 @@
 import { join } from 'node:path';
 import { readFileSync } from 'node:fs';
 import {
-  SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, recordJointTravel, waitFor,
+  SOURCE, args, assert, browserTest, dragTo, jointTravel, joints, labels, recordJointTravel, waitFor,
   waitOnPallet, waitTaskDone,
 } from './lib.mjs';
 
@@ -27,20 +27,9 @@ await browserTest('the case study in the browser',
   assert(JSON.stringify(scene.objects) === JSON.stringify(['metal_part_1', 'metal_part_2', 'obstacle', 'pallet']), `objects: ${scene.objects}`);
   assert(scene.canAct, 'the page with the token may act');
   // Labels: readable (at least 12 px) and none over another; the robots' all shown.
-  const labels = await page.evaluate(() => {
-    const shown = [...document.querySelectorAll('#labels .label')].filter((e) => !e.hidden);
-    const boxes = shown.map((e) => e.getBoundingClientRect());
-    let overlaps = 0;
-    for (let i = 0; i < boxes.length; ++i) {
-      for (let j = i + 1; j < boxes.length; ++j) {
-        const a = boxes[i], b = boxes[j];
-        if (a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom) overlaps += 1;
-      }
-    }
-    return { texts: shown.map((e) => e.textContent), smallest: Math.min(...shown.map((e) => parseFloat(getComputedStyle(e).fontSize))), overlaps };
-  });
-  assert(labels.smallest >= 12 && labels.overlaps === 0 && ['robot_1', 'robot_2', 'robot_3'].every((r) => labels.texts.includes(r)),
-    `labels of 12 px or more, none overlapping, every robot named: ${JSON.stringify(labels)}`);
+  const shown = await labels(page);
+  assert(shown.smallest >= 12 && shown.overlaps === 0 && ['robot_1', 'robot_2', 'robot_3'].every((r) => shown.texts.includes(r)),
+    `labels of 12 px or more, none overlapping, every robot named: ${JSON.stringify(shown)}`);
   await page.screenshot({ path: join(out, '1-scene.png') });
   const geometries = () => page.evaluate(() => window.mrs.view.renderer.info.memory.geometries);
   const geometriesBefore = await geometries();
@@ -98,8 +87,14 @@ await browserTest('the case study in the browser',
   });
   const figure56 = 'weld_objects[robot_3](move_object[metal_part_1,robot_2](move_object[obstacle,robot_1]) move_object[metal_part_2,robot_1])';
   assert(tree === figure56, `the plan tree is figure 5-6:\n  got  ${tree}\n  want ${figure56}`);
+  // In the operator's words, the bindings folded.
+  const actions = await page.locator('#plan-tree .action').allInnerTexts();
+  const words = ['1. robot_3 welds metal_part_1 and metal_part_2 into metal_part_1+metal_part_2',
+    '2. robot_2 moves metal_part_1 to welding_location', '3. robot_1 moves obstacle to parking_2',
+    '4. robot_1 moves metal_part_2 to welding_location'];
+  assert(JSON.stringify(actions) === JSON.stringify(words), `the plan's steps as actions:\n  ${actions.join('\n  ')}`);
+  assert(!(await page.locator('#plan-tree .bindings .log-line').first().isVisible()), 'the bindings are folded');
   await page.screenshot({ path: join(out, '2-planned.png') });
-
   // The robots move: joint values streamed from the simulation change.
   await waitFor(page, 'the robots to move', (q) => {
     for (const [id, r] of window.mrs.view.robots) {
@@ -110,6 +105,24 @@ await browserTest('the case study in the browser',
   await page.screenshot({ path: join(out, '3-executing.png') });
   await waitTaskDone(page, 'Weld_Metal_Part');
   const highlight = await page.evaluate(() => { clearInterval(window.__highlightTimer); return window.__highlight; });
+  // The timeline has an axis in simulated seconds, and says what a step is when pointed at.
+  const ticks = await page.evaluate(() => [...document.querySelectorAll('#timeline .axis .tick')].map((t) => t.textContent));
+  const seconds = ticks.map((t) => Number(t.replace(/ s$/, '')));
+  assert(ticks.length >= 3 && ticks.every((t) => / s$/.test(t)) && seconds.every((v, i) => i === 0 || v > seconds[i - 1]),
+    `the timeline's axis is in seconds: ${ticks}`);
+  await page.locator('#timeline .lane[data-robot="robot_3"] .bar').first().hover();
+  const info = await page.locator('#timeline-info').innerText();
+  // The wheel zooms the time axis about the pointer; a double click shows it all again.
+  const axisBox = await page.locator('#timeline .axis').boundingBox();
+  await page.mouse.move(axisBox.x + axisBox.width * 0.75, axisBox.y + 40);
+  for (let i = 0; i < 4; ++i) await page.mouse.wheel(0, -100);
+  const zoomed = await page.evaluate(() => document.querySelector('#timeline').shown);
+  assert(zoomed[0] > 2 && zoomed[1] - zoomed[0] < 6, `four wheel steps zoom in about the pointer: ${zoomed}`);
+  await page.mouse.dblclick(axisBox.x + axisBox.width / 2, axisBox.y + 40);
+  const whole = await page.evaluate(() => document.querySelector('#timeline').shown);
+  assert(whole[0] === 0 && whole[1] > 10, `a double click shows the whole plan: ${whole}`);
+  assert(/^s\d+: robot_3 \w+/.test(info) && / s, done$/.test(info), `pointing at robot_3's first step says what it is, done: ${info}`);
+
   assert(highlight.running > 0, `a running step was highlighted while the weld executed: ${JSON.stringify(highlight)}`);
   assert(highlight.wrong.length === 0, `the running step is each robot's first not done: ${highlight.wrong.slice(0, 3).join('\n')}`);
   const travel = await jointTravel(page);
@@ -134,6 +147,12 @@ await browserTest('the case study in the browser',
   }));
   assert(lateView.pattern === 'weld_objects' && lateView.bars === 34 && lateView.done === 34,
     `a late page shows the weld's plan with 34 of 34 steps done: ${JSON.stringify(lateView)}`);
+  // And the event history from before it opened, as the operator's page has it.
+  const lateLog = await late.locator('#log').innerText();
+  for (const line of ['releases metal_part_1', 'releases metal_part_2', 'Weld_Metal_Part (metal_part_1, metal_part_2): done',
+    'welded: metal_part_1+metal_part_2', 'what happened before this page opened']) {
+    assert(lateLog.includes(line), `the late page's event log has '${line}':\n${lateLog}`);
+  }
   await late.screenshot({ path: join(out, '4-late-joiner.png') });
   await late.close();
 

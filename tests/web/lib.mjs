@@ -99,30 +99,34 @@ export async function launch(pw) {
 }
 
 /// Drags an object's wireframe with the mouse: press on it, move in steps, let go at `to`
-/// (screen coordinates).
-export async function dragObject(page, object, to) {
+/// (screen coordinates). `beforeUp(page)`, if given, runs while the button is still down at `to`.
+export async function dragObject(page, object, to, beforeUp = null) {
   const from = await page.evaluate((id) => window.mrs.objectScreen(id), object);
   if (!from) fail(`${object} is not on screen`);
+  const released = (id) => window.mrs.model.log.filter((l) => l.text.endsWith(`releases ${id}`)).length;
+  const before = await page.evaluate(released, object);
   await page.mouse.move(from.x, from.y);
   await page.mouse.down();
   for (let i = 1; i <= 12; ++i) {
     await page.mouse.move(from.x + (to.x - from.x) * i / 12, from.y + (to.y - from.y) * i / 12);
     await page.waitForTimeout(40);
   }
+  if (beforeUp) await beforeUp(page);
   await page.mouse.up();
+  // This drag's release, not an earlier one of the same object.
   await waitFor(page, `the page to take the drag of ${object} (its release)`,
-    (id) => window.mrs.model.log.some((l) => l.text.endsWith(`releases ${id}`)), object, 30000);
+    ([id, n]) => window.mrs.model.log.filter((l) => l.text.endsWith(`releases ${id}`)).length > n, [object, before], 30000);
 }
 
 /// Drags an object's wireframe so that it rests on a location's floor, its box centre `offset`
 /// (x, y) from the location's centre: the pointer goes where that box centre will be.
-export async function dragTo(page, object, location, offset = [0, 0]) {
+export async function dragTo(page, object, location, offset = [0, 0], beforeUp = null) {
   const to = await page.evaluate(([id, l, o]) => {
     const half = window.mrs.view.objects.get(id).box.size_m[2] / 2;
     return window.mrs.locationScreen(l, [o[0], o[1], half]);
   }, [object, location, offset]);
   if (!to) fail(`location ${location} is not on screen`);
-  await dragObject(page, object, to);
+  await dragObject(page, object, to, beforeUp);
 }
 
 /// Starts keeping, in the page, the largest change of any joint of each robot from its values
@@ -146,6 +150,23 @@ export async function jointTravel(page) {
 
 export async function joints(page) {
   return page.evaluate(() => Object.fromEntries([...window.mrs.view.robots].map(([id, r]) => [id, r.q])));
+}
+
+/// The labels shown in the view: their texts, the smallest font size (px), and how many pairs
+/// overlap.
+export async function labels(page) {
+  return page.evaluate(() => {
+    const shown = [...document.querySelectorAll('#labels .label')].filter((e) => !e.hidden);
+    const boxes = shown.map((e) => e.getBoundingClientRect());
+    let overlaps = 0;
+    for (let i = 0; i < boxes.length; ++i) {
+      for (let j = i + 1; j < boxes.length; ++j) {
+        const a = boxes[i], b = boxes[j];
+        if (a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom) overlaps += 1;
+      }
+    }
+    return { texts: shown.map((e) => e.textContent), smallest: Math.min(...shown.map((e) => parseFloat(getComputedStyle(e).fontSize))), overlaps };
+  });
 }
 
 export function assert(condition, message) {
@@ -180,7 +201,7 @@ export async function waitTaskDone(page, action, timeoutMs = 90000) {
 /// Ctrl-C and exit code 0. A failure prints what went wrong and the server's log, and exits 1.
 /// `body` may return a function, run with the server's exit (for checks of its report).
 /// `options.init`: a script run in the page before its own (page.addInitScript), e.g. a stand-in
-/// for a browser API.
+/// for a browser API. `options.viewport`: the page's size (1280x760 unless given).
 export async function browserTest(name, scenario, extra, body, options = {}) {
   const a = args();
   const pw = await playwright();
@@ -189,7 +210,7 @@ export async function browserTest(name, scenario, extra, body, options = {}) {
   try {
     const url = await serve.url;
     browser = await launch(pw);
-    const page = await browser.newPage({ viewport: { width: 1280, height: 760 } });
+    const page = await browser.newPage({ viewport: options.viewport ?? { width: 1280, height: 760 } });
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
     if (options.init) await page.addInitScript(options.init);

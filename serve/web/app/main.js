@@ -1,27 +1,24 @@
 // The operator's page: one WebSocket to `mrs serve` carrying the operator protocol
-// (docs/operator-protocol.md), the 3-D view (scene.js), and the panels: requests, tasks, the
-// selected task's plan and explanation, a timeline per robot, the event log.
+// (docs/operator-protocol.md), what the page knows from its messages (the model), the event log,
+// the tasks and plan panels, and the wiring of the page's modules: the 3-D view and its drags
+// (scene.js, snap.js, xr.js), requests (requests.js), the Selected panel and the keys
+// (inspector.js), the plan tree's words (plan.js), the timeline (timeline.js), the scene tree
+// (tree.js).
 
 import { CellView } from './scene.js';
 import { enableXR } from './xr.js';
+import { headline, placeMarkers as placeMarkersOf, renderRequests as renderRequestsOf } from './requests.js';
+import { renderTimeline as renderTimelineOf } from './timeline.js';
+import { $, el } from './dom.js';
+import { treeNode } from './plan.js';
+import { renderTree } from './tree.js';
+import { nudgeWithKeys, renderInspector as renderInspectorOf } from './inspector.js';
 
 const params = new URLSearchParams(location.search);
 const token = params.get('token') || '';
 const operatorName = params.get('operator') || sessionStorage.getItem('mrs-operator') ||
   'operator_' + Math.random().toString(36).slice(2, 6);
 sessionStorage.setItem('mrs-operator', operatorName);
-
-const $ = (id) => document.getElementById(id);
-const el = (tag, attrs = {}, ...children) => {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') e.className = v;
-    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
-    else if (v !== undefined && v !== null && v !== false) e.setAttribute(k, v === true ? '' : v);
-  }
-  for (const c of children) if (c !== null && c !== undefined) e.append(c);
-  return e;
-};
 
 // What the page knows, kept from the session's messages.
 const model = {
@@ -36,6 +33,7 @@ const model = {
   requests: new Map(),   // id -> request (open ones)
   selectedTask: null,
   pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
+  inspectRobot: null,  // the robot the Selected panel shows (picked in the scene tree), if any
   robots: [],
   parts: new Map(),  // composite id -> the objects it was welded from (from state frames)
   log: [],
@@ -58,6 +56,24 @@ const view = new CellView($('view'), {
   select: (id) => send({ type: 'select', object: id }),
   drag: (id, position) => send({ type: 'drag', object: id, position }),
   release: (id) => send({ type: 'release', object: id }),
+  snap: (id, snap, dropped) => showSnap(id, snap, dropped),
+  overlap: (all, id) => showOverlap(all, id),
+});
+
+/// Where wireframes overlap under the pointer: which are there, which a press takes, and that
+/// Tab takes the next.
+function showOverlap(all, id) {
+  const n = $('picks');
+  n.hidden = all.length < 2;
+  if (all.length < 2) return;
+  n.replaceChildren('Here: ', ...all.flatMap((o, i) => [i ? ', ' : '', o === id ? el('strong', {}, o) : o]),
+    '. A press takes the one in bold; Tab: the next.');
+}
+
+document.addEventListener('keydown', (e) => {
+  // Only while the pointer is over overlapping wireframes: Tab moves the focus otherwise.
+  if (e.key !== 'Tab' || e.target.closest?.('input, textarea, select')) return;
+  if (view.cyclePick()) e.preventDefault();
 });
 enableXR(view, $('xr'));
 
@@ -95,8 +111,10 @@ view.beforeFrame = () => {
 };
 
 let messageTime = 0;
+let replayWall = null;  // while a history is replayed: when its message was sent
 
 function handle(m) {
+  if (window.mrs.onMessage) window.mrs.onMessage(m);  // a test's or a console's look at each message
   if (m.type === 'state') {
     model.counts.state++;
     newestState = m;
@@ -106,6 +124,21 @@ function handle(m) {
   // The log's stamp: the message's own simulated time, else the newest the page has.
   messageTime = typeof m.time_s === 'number' ? m.time_s : model.timeS;
   switch (m.type) {
+    case 'history':
+      // What was said before this page opened (the server keeps the last `kept`): the log,
+      // tasks, plans and steps as they came; the welcome that follows has the cell as it is.
+      // After a reconnection it replaces what the page had, so that nothing is written twice.
+      model.log.length = 0;
+      $('log').replaceChildren();
+      model.steps.clear();
+      for (const h of m.messages) {
+        replayWall = new Date(h.at_unix_s * 1000);
+        handle(h.message);
+      }
+      replayWall = null;
+      messageTime = model.timeS;
+      addLog('task', `above: what happened before this page opened, ${m.messages.length} message(s) (the server keeps the last ${m.kept})`);
+      break;
     case 'connected':
       model.canAct = m.can_act;
       model.told = true;  // whether this page may act
@@ -167,7 +200,7 @@ function handle(m) {
       break;
     case 'request_opened':
       model.requests.set(m.request.id, m.request);
-      addLog('error', `request ${m.request.id} (${m.request.kind}) for task ${m.request.task}: ${m.request.message.split('\n')[0]}`);
+      addLog('error', `request ${m.request.id} for task ${m.request.task}: ${headlineOf(m.request)}`);
       renderRequests();
       break;
     case 'request_closed':
@@ -208,7 +241,7 @@ function addLog(kind, text, key = null) {
   const log = $('log');
   // Simulated time stands still while nothing moves (operator actions between tasks share a
   // stamp), so the wall-clock time of day is written beside it.
-  const now = new Date();
+  const now = replayWall || new Date();
   const wall = [now.getHours(), now.getMinutes(), now.getSeconds()].map((v) => String(v).padStart(2, '0')).join(':');
   const line = `${wall} t=${messageTime.toFixed(1)}s ${text}`;
   const last = model.log[model.log.length - 1];
@@ -234,8 +267,35 @@ function refused(id) {
   refusedTimer = setTimeout(() => n.classList.remove('refused'), 2500);
 }
 
+/// What the dragged part snaps to, while it is dragged (and, once dropped, where it went).
+function showSnap(id, snap, dropped) {
+  const n = $('snap');
+  if (dropped) {
+    n.hidden = true;
+    addLog('event', `${id} snapped: ${dropped.text}`);
+    return;
+  }
+  n.hidden = !snap;
+  if (snap) n.textContent = `Snaps: ${snap.text}. Hold Alt to place it freely.`;
+}
+
+// The snapping distance: ?snap_cm=N, or the toolbar's field (0: no snapping).
+{
+  const field = $('snap-cm');
+  const given = Number(params.get('snap_cm'));
+  if (params.has('snap_cm') && Number.isFinite(given) && given >= 0) field.value = String(given);
+  const apply = () => {
+    const v = Number(field.value);
+    view.snapper.distanceM = Number.isFinite(v) && v > 0 ? v / 100 : 0;
+  };
+  field.addEventListener('change', apply);
+  apply();
+}
+
 function selectObject(id) {
+  model.inspectRobot = null;
   view.select(id);
+  renderInspector(true);
   for (const t of model.tasks.values()) {
     if (t.objects.includes(id) || t.objects.some((o) => (model.parts.get(id) ?? []).includes(o))) {
       model.selectedTask = t.task;
@@ -246,6 +306,12 @@ function selectObject(id) {
 }
 
 // ---- panels
+
+$('timeline').addEventListener('zoom', () => renderTimeline());
+
+const inspectorContext = () => ({ model, view, refused });
+const renderInspector = (rebuild = false) => renderInspectorOf(inspectorContext(), rebuild);
+nudgeWithKeys(inspectorContext());
 
 function renderAll() {
   renderRequests();
@@ -269,16 +335,6 @@ function renderTasks() {
   }
 }
 
-function treeNode(n) {
-  const bindings = Object.entries(n.bindings).map(([k, v]) => `${k}=${v}`).join('  ');
-  return el('li', { 'data-pattern': n.pattern, 'data-level': n.level, 'data-cause': n.cause,
-    'data-agent': n.bindings['?agent'], 'data-object': n.bindings['?object'] || n.bindings['?compound_object'] },
-    el('span', {}, `${n.order}. ${n.pattern}`),
-    el('span', { class: 'log-line' }, ` level ${n.level}${n.cause ? ', for ' + n.cause : ''}`),
-    bindings ? el('div', { class: 'log-line' }, bindings) : null,
-    n.children.length ? el('ul', {}, ...n.children.map(treeNode)) : null);
-}
-
 function renderPlan() {
   const box = $('plan');
   box.replaceChildren();
@@ -292,7 +348,7 @@ function renderPlan() {
   box.append(el('div', { class: 'log-line' },
     `${plan.status}, estimated makespan ${plan.estimated_makespan_s.toFixed(1)} s, ${plan.steps.length} steps` +
     (p.repairs ? `; repairs: ${p.repairs}` : '')));
-  box.append(el('ul', { id: 'plan-tree' }, treeNode(plan.tree)));
+  box.append(el('ul', { id: 'plan-tree' }, treeNode(plan.tree, view.locations.map((l) => l.spec))));
   const checks = el('details', {}, el('summary', {}, `explanation (${plan.explanation.length} checks)`));
   for (const e of plan.explanation) {
     checks.append(el('div', { class: 'check' },
@@ -306,133 +362,38 @@ function renderPlan() {
 }
 
 function renderTimeline() {
-  const box = $('timeline');
-  box.replaceChildren();
-  const p = model.plans.get(model.selectedTask);
-  if (!p) return;
-  const steps = p.plan.steps;
-  const x = model.executions.get(p.task);
-  // The steps ended of this task's latest execution (a repair's plan reuses the step ids): from
-  // its `execution` once it has ended (what a page that joined later knows), else as they come.
-  const ended = [...model.steps.values()].filter((s) => s.task === p.task);
-  const latest = Math.max(0, ...ended.map((s) => s.plan));
-  const over = x && x.attempt === p.attempt;  // this plan's execution has ended
-  const done = over
-    ? new Map(x.steps.map((s) => [s.id, { ...s, step: s.id }]))
-    : new Map(ended.filter((s) => s.plan === latest).map((s) => [s.step, s]));
-  const t0 = Math.min(...steps.map((s) => s.estimated_start_s), ...[...done.values()].map((s) => s.start_s));
-  const t1 = Math.max(...steps.map((s) => s.estimated_end_s), ...[...done.values()].map((s) => s.end_s), t0 + 1);
-  const robots = [...new Set(steps.map((s) => s.robot))].sort();
-  const span = t1 - t0;
-  for (const robot of robots) {
-    const track = el('div', { class: 'track' });
-    // A robot's steps in the plan's order (ids are names, "s10" after "s9": never compared).
-    const own = steps.filter((q) => q.robot === robot);
-    for (const [i, s] of own.entries()) {
-      const d = done.get(s.id);
-      const start = d ? d.start_s : s.estimated_start_s;
-      const end = d ? d.end_s : s.estimated_end_s;
-      // Running: its robot has finished the steps before it and it has not ended.
-      const running = !d && !over && [...done.values()].some((q) => q.robot === robot) &&
-        own.slice(0, i).every((q) => done.has(q.id));
-      const cls = d ? (d.ok ? 'done' : 'failed') : running ? 'running' : '';
-      track.append(el('div', {
-        class: 'bar ' + cls, 'data-step': s.id, title: `${s.id} ${s.primitive} ${s.object}`,
-        style: `left:${((start - t0) / span) * 100}%;width:${Math.max(0.5, ((end - start) / span) * 100)}%`,
-      }, s.primitive));
-    }
-    if (model.timeS >= t0 && model.timeS <= t1) {
-      track.append(el('div', { class: 'now', style: `left:${((model.timeS - t0) / span) * 100}%` }));
-    }
-    box.append(el('div', { class: 'lane', 'data-robot': robot }, el('span', { class: 'name' }, robot), track));
-  }
+  renderTimelineOf($('timeline'), { plan: model.plans.get(model.selectedTask),
+    execution: model.executions.get(model.selectedTask), steps: model.steps, timeS: model.timeS }, $('timeline-info'));
 }
 
-// ---- requests: in the panel, and as a bubble at the object they concern
+// ---- requests: in the panel, and a marker at the object they concern
 
-function answers(r) {
-  const buttons = [];
-  const act = (m) => () => send(m);
-  const disabled = !model.canAct;
-  for (const a of r.accepts) {
-    if (a === 'retry') buttons.push(el('button', { disabled, 'data-answer': 'retry', onclick: act({ type: 'retry', request: r.id }) }, 'Retry'));
-    if (a === 'robot_available') {
-      // Offer the robots that are out (and, failing that, those the request names).
-      const out = [...view.robots].filter(([, q]) => !q.available).map(([id]) => id);
-      const named = r.objects.filter((o) => model.robots.some((q) => q.id === o));
-      for (const robot of (out.length ? out : named)) {
-        buttons.push(el('button', { disabled, 'data-answer': 'robot_available', 'data-robot': robot,
-          onclick: act({ type: 'robot_available', robot, request: r.id }) }, `${robot} available`));
-      }
-    }
-    if (a === 'bypass' && r.bypassable) {
-      buttons.push(el('button', { disabled, onclick: act({ type: 'bypass', request: r.id, constraint: r.constraint }) }, `Bypass ${r.constraint}`));
-    }
-    if (a === 'cancel') buttons.push(el('button', { disabled, onclick: act({ type: 'cancel', request: r.id }) }, 'Cancel task'));
-    if (a === 'reject') buttons.push(el('button', { disabled, onclick: act({ type: 'reject', request: r.id, replan: true }) }, 'Reject, plan again'));
-  }
-  const proposals = (r.proposals || []).map((p) => el('div', { class: 'proposal' },
-    `#${p.rank}: ${p.makespan_s.toFixed(1)} s, ${p.robots.join(', ')}, ${p.steps} steps`,
-    p.differences && p.differences.length ? el('div', { class: 'log-line' }, p.differences.join('; ')) : null,
-    el('div', {}, el('button', { class: 'primary', disabled, 'data-answer': 'approve', 'data-rank': p.rank,
-      onclick: act({ type: 'approve', request: r.id, alternative: p.rank }) }, `Approve #${p.rank}`))));
-  return { buttons, proposals };
-}
-
-function requestCard(r, cls) {
-  const { buttons, proposals } = answers(r);
-  return el('div', { class: cls, 'data-request': r.id, 'data-kind': r.kind },
-    el('strong', {}, `Request ${r.id}: ${r.kind.replaceAll('_', ' ')}`),
-    el('span', { class: 'log-line' }, ` task ${r.task} ${r.action}${r.constraint ? ', ' + r.constraint : ''}`),
-    el('div', { class: 'message' }, r.message),
-    ...proposals,
-    el('div', { class: 'answers' }, ...buttons));
-}
-
-function renderRequests() {
-  const box = $('requests');
-  box.replaceChildren();
-  if (model.requests.size === 0) box.append(el('p', { class: 'empty' }, 'none open'));
-  for (const r of model.requests.values()) box.append(requestCard(r, 'request'));
-  const bubbles = $('bubbles');
-  bubbles.replaceChildren();
-  for (const r of model.requests.values()) {
-    bubbles.append(requestCard(r, 'bubble'));
-  }
-  placeBubbles();
-}
-
-/// Where a request is shown in the view: above the wireframes of the objects it concerns, never
-/// over them (the operator may have to drag one of them again), or below them when there is no
-/// room above.
-function placeBubbles() {
-  const view3d = $('view').getBoundingClientRect();
-  for (const b of $('bubbles').children) {
-    const r = model.requests.get(Number(b.dataset.request));
-    let around = null;
-    for (const id of (r ? r.objects : [])) {
-      for (const which of ['wire', 'solid']) {
-        const s = view.objects.has(id) ? view.screenBox(id, which) : null;
-        if (!s) continue;
-        around = around ? { minX: Math.min(around.minX, s.minX), maxX: Math.max(around.maxX, s.maxX), minY: Math.min(around.minY, s.minY), maxY: Math.max(around.maxY, s.maxY) } : s;
-        if (which === 'wire') break;  // the solid only for an object with no wireframe on screen
-      }
-    }
-    const gap = 12;
-    const x = around ? (around.minX + around.maxX) / 2 - view3d.left : view3d.width / 2;
-    const above = around ? around.minY - view3d.top - gap : 120;
-    const room = above - b.offsetHeight >= 0;
-    b.style.left = `${Math.min(Math.max(x, b.offsetWidth / 2), view3d.width - b.offsetWidth / 2)}px`;
-    b.style.top = `${room || !around ? above : around.maxY - view3d.top + gap}px`;
-    b.style.transform = room || !around ? 'translate(-50%, -100%)' : 'translate(-50%, 0)';
-  }
-}
+const requestContext = () => ({ model, view, send });
+const headlineOf = (r) => headline(r, view.robots);
+const renderRequests = () => renderRequestsOf(requestContext());
+const placeMarkers = () => placeMarkersOf(view);
 
 view.onFrame = () => {
-  placeBubbles();
+  placeMarkers();
   $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
 };
-setInterval(renderTimeline, 250);
+setInterval(() => { renderTimeline(); renderInspector(); renderTree($('tree'), view, pickInTree); }, 250);
+
+/// A name clicked in the scene tree: the object is selected (a robot is shown in the Selected
+/// panel), and the camera turns to it.
+function pickInTree(kind, id) {
+  if (kind === 'robot') {
+    model.inspectRobot = id;
+    view.select(null);
+    renderInspector(true);
+  } else {
+    model.inspectRobot = null;
+    selectObject(id);
+  }
+  view.focus(id);
+}
+
+for (const b of document.querySelectorAll('#camera button')) b.addEventListener('click', () => view.look(b.dataset.look));
 
 $('interrupt').addEventListener('click', () => {
   const t = model.tasks.get(model.selectedTask);

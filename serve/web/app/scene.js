@@ -5,6 +5,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { Snapper } from './snap.js';
 
 const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
 
@@ -113,6 +114,9 @@ export class CellView {
     this.renderer.domElement.after(this.labelLayer);  // under the notices and requests
     this.labelElements = new Map();  // anchor -> its element
     this.canAct = false;
+    // Where a dragged wireframe fits (snap.js); the welding spots drawn while a part is dragged.
+    this.snapper = new Snapper();
+    this.snapMarks = null;
     this.resize();
     window.addEventListener('resize', () => this.resize());
     this.#pointerEvents();
@@ -130,6 +134,7 @@ export class CellView {
   /// The scene of a welcome or scene message: locations and robots (built once), objects.
   setScene(scene) {
     this.dirty = true;
+    this.snapper.setScene(scene);
     if (this.locations.length === 0) {
       for (const l of scene.locations) this.#addLocation(l);
       this.#frameCell(scene);
@@ -204,8 +209,14 @@ export class CellView {
   }
 
   /// The wireframe under the pointer (null: none), drawn brighter; the cursor says it can be
-  /// taken (or, on a watching page, that it cannot).
-  hover(id) {
+  /// taken (or, on a watching page, that it cannot). `all`, when given: every wireframe under
+  /// the pointer (more than one: callbacks.overlap says which, and Tab chooses among them).
+  hover(id, all = null) {
+    if (all) {
+      this.underPointer = all;
+      if (this.pickChoice && !all.includes(this.pickChoice)) this.pickChoice = null;
+      if (this.callbacks.overlap) this.callbacks.overlap(all.length > 1 ? all : [], id);
+    }
     if (id === this.hovered) return;
     this.hovered = id;
     this.renderer.domElement.style.cursor = id ? (this.canAct ? 'grab' : 'not-allowed') : '';
@@ -251,6 +262,36 @@ export class CellView {
     return box;
   }
 
+  /// A point of the world that stands for `id`: an object's wireframe centre (its solid's when
+  /// it has no wireframe), or a robot's tool centre point; null when the view has neither.
+  /// `top`: the top of an object's box instead of its centre (a marker there covers nothing
+  /// the operator presses).
+  anchorOf(id, top = false) {
+    if (this.objects.has(id)) {
+      const c = this.objectCentre(id, 'wire');
+      if (top) c[2] += this.objects.get(id).box.size_m[2] / 2;
+      return c;
+    }
+    const robot = this.robots.get(id);
+    if (!robot) return null;
+    robot.tool.updateMatrix();
+    return robot.tool.position.toArray();
+  }
+
+  /// Turns the camera to `id` (an object or a robot) from where it looks now, and comes within
+  /// a metre and a half of it.
+  focus(id) {
+    const p = this.anchorOf(id);
+    if (!p) return;
+    const target = new THREE.Vector3(...p);
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    if (offset.length() > 1.5) offset.setLength(1.5);
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).add(offset);
+    this.controls.update();
+    this.dirty = true;
+  }
+
   objectCentre(id, which = 'wire') {
     const entry = this.objects.get(id);
     if (!entry) return null;
@@ -271,14 +312,81 @@ export class CellView {
     for (const l of scene.locations) box.expandByPoint(new THREE.Vector3(...l.center));
     for (const o of scene.objects) box.expandByPoint(new THREE.Vector3(...o.solid));
     if (box.isEmpty()) return;
+    this.cellBox = box;
+    this.look('default');
+  }
+
+  /// The camera to a preset: `default` (the view the page opens with), `top`, `front` (from
+  /// -y), `side` (from +x), or `fit` (the present direction, the whole cell in view). Each frames
+  /// the cell as the welcome gave it.
+  look(preset) {
+    const box = this.cellBox;
+    if (!box) return;
     const centre = box.getCenter(new THREE.Vector3());
-    const size = box.getSize(new THREE.Vector3()).length();
     centre.z = 0.2;
-    this.controls.target.copy(centre);
+    const size = box.getSize(new THREE.Vector3()).length();
     const fov = (this.camera.fov * Math.PI) / 180;
-    const distance = (size / 2) / Math.tan(fov / 2) * 1.05;
-    this.camera.position.copy(centre).add(new THREE.Vector3(0.45, -0.75, 0.62).normalize().multiplyScalar(distance));
+    // Far enough that a sphere around the cell fits the narrower of the view's two angles.
+    const narrow = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
+    const distance = (size / 2) / Math.tan(narrow / 2) * 1.05;
+    const directions = {
+      default: new THREE.Vector3(0.45, -0.75, 0.62),
+      top: new THREE.Vector3(0, -1e-3, 1),
+      front: new THREE.Vector3(0, -1, 0.08),
+      side: new THREE.Vector3(1, 0, 0.08),
+      fit: this.camera.position.clone().sub(this.controls.target),
+    };
+    const dir = (directions[preset] ?? directions.default).normalize();
+    // The default view as it always was (its distance from the cell's diagonal alone).
+    const d = preset === 'default' ? (size / 2) / Math.tan(fov / 2) * 1.05 : distance;
+    this.controls.target.copy(centre);
+    this.camera.position.copy(centre).add(dir.multiplyScalar(d));
     this.controls.update();
+    this.dirty = true;
+  }
+
+  /// Frame axes: the world's at the origin (x red, y green, z blue, 0.3 m), each robot's at its
+  /// base and at its tool centre point; `on` shows or hides them.
+  showAxes(on) {
+    if (!this.axes) {
+      this.axes = new THREE.Group();
+      this.axes.add(new THREE.AxesHelper(0.3));
+      for (const r of this.robots.values()) {
+        const a = new THREE.AxesHelper(0.15);
+        r.group.add(a);
+        r.baseAxes = a;
+      }
+      this.root.add(this.axes);
+    }
+    this.axes.visible = on;
+    for (const r of this.robots.values()) {
+      if (r.baseAxes) r.baseAxes.visible = on;
+      r.toolAxes.visible = on;
+    }
+    this.dirty = true;
+  }
+
+  /// Shows or hides a part of the scene: `kind` is `robot`, `solid`, `wire` or `location`, `id`
+  /// its name; hidden wireframes cannot be taken either.
+  setVisible(kind, id, on) {
+    if (kind === 'robot') {
+      const r = this.robots.get(id);
+      if (r) { r.group.visible = on; r.tool.visible = on; }
+    } else if (kind === 'solid' || kind === 'wire') {
+      const e = this.objects.get(id);
+      if (e) e[kind].visible = on;
+      (this.hidden ??= new Set())[on ? 'delete' : 'add'](`${kind}:${id}`);
+    } else if (kind === 'location') {
+      const l = this.locations.find((q) => q.spec.name === id);
+      if (l) for (const o of [l.mesh, l.pad, l.label]) o.visible = on;
+    }
+    this.dirty = true;
+  }
+
+  /// Whether the labels are drawn.
+  showLabels(on) {
+    this.labelLayer.hidden = !on;
+    this.dirty = true;
   }
 
   #addLocation(l) {
@@ -298,7 +406,7 @@ export class CellView {
     const label = labelAnchor(l.name, '#' + colour.toString(16).padStart(6, '0'), 2);
     label.position.set(l.center[0], l.center[1], l.center[2] + sz / 2);
     this.root.add(mesh, pad, label);
-    this.locations.push({ spec: l, floorZ, mesh });
+    this.locations.push({ spec: l, floorZ, mesh, pad, label });
   }
 
   #addRobot(r, colour) {
@@ -326,9 +434,11 @@ export class CellView {
     const tool = new THREE.Group();
     tool.add(new THREE.Mesh(new THREE.TorusGeometry(0.035, 0.006, 8, 24),
       new THREE.MeshBasicMaterial({ color: 0xffffff })));
-    tool.add(new THREE.AxesHelper(0.07));
+    const toolAxes = new THREE.AxesHelper(0.07);
+    toolAxes.visible = !!this.axes?.visible;  // with the frame axes, on demand
+    tool.add(toolAxes);
     this.root.add(group, tool);
-    const robot = { spec: r, group, capsules, tool, colour, q: null, available: r.available };
+    const robot = { spec: r, group, capsules, tool, toolAxes, colour, q: null, available: r.available };
     this.robots.set(r.id, robot);
     this.#poseRobot(robot);
   }
@@ -377,6 +487,8 @@ export class CellView {
     this.root.add(solid, wire);
     entry = { solid, wire, pick, box: { center: box.center, size_m: size }, kind };
     this.objects.set(id, entry);
+    // What the operator hid stays hidden when the object is made again.
+    for (const k of ['solid', 'wire']) if (this.hidden?.has(`${k}:${id}`)) entry[k].visible = false;
     if (this.selected === id) this.select(id);
     return entry;
   }
@@ -387,20 +499,41 @@ export class CellView {
   /// whose centre is nearest the ray in angle (what the hand points at), not the first met: a
   /// part dropped where an obstacle stands is taken by pressing on its centre.
   pickRay(ray) {
+    const all = this.picksOf(ray);
+    if (all.length === 0) return null;
+    // The operator chose another of those under the pointer (Tab): that one, while it is there.
+    const chosen = this.pickChoice && all.find((h) => h.id === this.pickChoice);
+    const h = chosen ?? all[0];
+    return { id: h.id, point: h.point, all: all.map((q) => q.id) };
+  }
+
+  /// Every visible wireframe a ray meets, the one whose centre is nearest the ray in angle first.
+  picksOf(ray) {
     // The poses of the last frames may not have been rendered yet (a busy machine).
     this.root.updateMatrixWorld(true);
     this.raycaster.ray.copy(ray);
-    const picks = [...this.objects.values()].map((e) => e.pick);
-    let best = null;
+    const picks = [...this.objects.values()].filter((e) => e.wire.visible).map((e) => e.pick);
+    const out = [];
     for (const hit of this.raycaster.intersectObjects(picks, false)) {
       const id = hit.object.userData.object;
+      if (out.some((q) => q.id === id)) continue;
       const entry = this.objects.get(id);
       const centre = new THREE.Vector3(...entry.box.center).applyMatrix4(entry.wire.matrixWorld);
       const along = centre.clone().sub(ray.origin).dot(ray.direction);
-      const angle = Math.atan2(ray.distanceToPoint(centre), Math.max(along, 1e-6));
-      if (!best || angle < best.angle) best = { id, point: hit.point, angle };
+      out.push({ id, point: hit.point, angle: Math.atan2(ray.distanceToPoint(centre), Math.max(along, 1e-6)) });
     }
-    return best ? { id: best.id, point: best.point } : null;
+    return out.sort((a, b) => a.angle - b.angle);
+  }
+
+  /// Tab over overlapping wireframes: the next of those under the pointer is the one a press
+  /// takes (and is highlighted). False when there is nothing to choose from.
+  cyclePick() {
+    const all = this.underPointer || [];
+    if (all.length < 2) return false;
+    const at = all.indexOf(this.hovered);
+    this.pickChoice = all[(at + 1) % all.length];
+    this.hover(this.pickChoice, all);
+    return true;
   }
 
   /// Where a ray puts a dragged wireframe's box centre: on a location's floor when it meets one
@@ -438,22 +571,69 @@ export class CellView {
     const drop = this.dropPoint(ray, half);
     // Keep where the hand took hold of it: the wireframe does not jump to the pointer.
     const offset = drop ? centre.clone().sub(drop.p).setZ(0) : new THREE.Vector3();
-    this.drag = { id, offset, half, lastSent: 0, last: null, centreOffset: new THREE.Vector3(...entry.box.center) };
+    this.root.updateMatrixWorld(true);
+    // The other wireframes stand still while this one is dragged: its targets are made once.
+    const targets = this.snapper.targets(id, this);
+    this.drag = { id, offset, half, lastSent: 0, last: null, snap: null, targets,
+      centreOffset: new THREE.Vector3(...entry.box.center) };
+    this.#showSpots(id, targets);
     this.select(id);
     this.callbacks.select(id);
     return true;
   }
 
-  moveDrag(ray, force = false) {
+  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), as a drag does: select,
+  /// drag there, release; no snapping (a typed pose, a nudge). False when the page may not act.
+  placeWireframe(id, p) {
+    const entry = this.objects.get(id);
+    if (!entry || !this.canAct || this.drag) return false;
+    this.select(id);
+    this.callbacks.select(id);
+    entry.wire.position.set(...p).sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
+    this.dirty = true;
+    this.callbacks.drag(id, p);
+    this.callbacks.release(id);
+    return true;
+  }
+
+  /// A step on the floor by the arrow keys, as the operator sees it: `right` metres to the
+  /// right on screen, `away` metres away from the camera, along the cell's x or y axis
+  /// (whichever the screen direction is nearer), so that steps add up exactly.
+  floorStep(right, away) {
+    const forward = new THREE.Vector3();
+    this.camera.getWorldDirection(forward);
+    forward.applyQuaternion(this.root.getWorldQuaternion(new THREE.Quaternion()).invert()).setZ(0);
+    if (forward.lengthSq() < 1e-9) forward.set(0, 1, 0);
+    forward.normalize();
+    const side = new THREE.Vector3(forward.y, -forward.x, 0);  // to the right of forward, z up
+    const axis = (v) => (Math.abs(v.x) >= Math.abs(v.y) ? new THREE.Vector3(Math.sign(v.x), 0, 0) : new THREE.Vector3(0, Math.sign(v.y), 0));
+    return axis(side).multiplyScalar(right).add(axis(forward).multiplyScalar(away)).toArray();
+  }
+
+  /// `free`: no snapping (the operator holds Alt).
+  moveDrag(ray, force = false, free = false) {
     this.dirty = true;
     if (!this.drag) return;
     const drop = this.dropPoint(ray, this.drag.half);
     if (!drop) return;
     const p = drop.p.add(this.drag.offset);
+    const snap = free ? null : this.snapper.nearest(this.drag.targets, p);
+    if (snap) p.set(...snap.centre);
+    this.#placeDragged(p, snap, force);
+  }
+
+  /// The dragged wireframe's box centre to `p` (Vector3): drawn there at once, sent to the
+  /// session (at most 30 a second, unless `force`).
+  #placeDragged(p, snap, force) {
     const entry = this.objects.get(this.drag.id);
     if (entry) {
       // Local prediction: the wireframe follows the hand; the session's answer confirms it.
       entry.wire.position.copy(p).sub(this.drag.centreOffset.clone().applyQuaternion(entry.wire.quaternion));
+    }
+    if ((snap?.text ?? null) !== (this.drag.snap?.text ?? null)) {
+      this.drag.snap = snap;
+      this.#colourSpots(snap);
+      if (this.callbacks.snap) this.callbacks.snap(this.drag.id, snap);
     }
     this.drag.last = [p.x, p.y, p.z];
     const now = performance.now();
@@ -463,14 +643,67 @@ export class CellView {
     }
   }
 
-  endDrag(ray) {
+  endDrag(ray, free = false) {
     this.dirty = true;
     if (!this.drag) return;
-    if (ray) this.moveDrag(ray, true);
+    if (ray) this.moveDrag(ray, true, free);
     else if (this.drag.last) this.callbacks.drag(this.drag.id, this.drag.last);
     const id = this.drag.id;
+    const snap = this.drag.snap;
     this.drag = null;
+    this.#hideSpots();
+    if (this.callbacks.snap && snap) this.callbacks.snap(id, null, snap);
     this.callbacks.release(id);
+  }
+
+  /// While a part is dragged: its welding spots (moving with it) and those of the parts it could
+  /// meet, small; the pair that meets at the snapped pose, large and green.
+  #showSpots(id, targets) {
+    this.#hideSpots();
+    const group = new THREE.Group();
+    // A dot of a few pixels whatever the distance: a spot is a point, and a millimetre-sized
+    // ball would vanish at the default view.
+    const geometry = new THREE.BufferGeometry().setAttribute('position', new THREE.Float32BufferAttribute([0, 0, 0], 3));
+    const marks = new Map();  // "object/spot" -> points
+    const mark = (parent, key, xyz) => {
+      const m = new THREE.Points(geometry, new THREE.PointsMaterial({
+        color: 0xff9f43, size: 7, sizeAttenuation: false, depthTest: false }));
+      m.renderOrder = 10;
+      m.position.set(...xyz);
+      parent.add(m);
+      marks.set(key, m);
+    };
+    const entry = this.objects.get(id);
+    for (const s of this.snapper.spots.get(id) || []) mark(entry.wire, `${id}/${s.name}`, s.xyz);
+    for (const t of targets) {
+      if (t.kind === 'weld' && !marks.has(`${t.mate}/${t.mateSpot}`)) mark(group, `${t.mate}/${t.mateSpot}`, t.spotAt);
+    }
+    this.root.add(group);
+    this.snapMarks = { group, geometry, marks, dragged: id };
+  }
+
+  #colourSpots(snap) {
+    if (!this.snapMarks) return;
+    const on = snap && snap.kind === 'weld'
+      ? new Set([`${this.snapMarks.dragged}/${snap.spot}`, `${snap.mate}/${snap.mateSpot}`]) : new Set();
+    for (const [key, m] of this.snapMarks.marks) {
+      m.material.color.setHex(on.has(key) ? 0x5fff8a : 0xff9f43);
+      m.material.size = on.has(key) ? 13 : 7;
+      m.userData.lit = on.has(key);
+    }
+    this.dirty = true;
+  }
+
+  #hideSpots() {
+    if (!this.snapMarks) return;
+    for (const m of this.snapMarks.marks.values()) {
+      m.parent.remove(m);
+      m.material.dispose();
+    }
+    this.snapMarks.geometry.dispose();
+    this.root.remove(this.snapMarks.group);
+    this.snapMarks = null;
+    this.dirty = true;
   }
 
   #pointerRay(event) {
@@ -505,21 +738,21 @@ export class CellView {
     });
     el.addEventListener('pointermove', (e) => {
       if (this.drag) {
-        this.moveDrag(this.#pointerRay(e));
+        this.moveDrag(this.#pointerRay(e), false, e.altKey);
         return;
       }
       if (e.buttons !== 0) return;  // orbiting or panning
       const hit = this.pickRay(this.#pointerRay(e));
-      this.hover(hit ? hit.id : null);
+      this.hover(hit ? hit.id : null, hit ? hit.all : []);
     });
-    el.addEventListener('pointerleave', () => this.hover(null));
+    el.addEventListener('pointerleave', () => this.hover(null, []));
     const up = (e) => {
       if (this.refusedPress) {
         this.refusedPress = false;
         this.controls.enabled = true;
       }
       if (!this.drag) return;
-      this.endDrag(this.#pointerRay(e));
+      this.endDrag(this.#pointerRay(e), e.altKey);
       this.controls.enabled = true;
     };
     el.addEventListener('pointerup', up);
