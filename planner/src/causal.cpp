@@ -104,12 +104,12 @@ bool Effect::needs(int object) const {
   return std::find(touch.needs_at.begin(), touch.needs_at.end(), object) != touch.needs_at.end();
 }
 
-std::size_t step_index(const core::StepId& step) {
-  const std::string& id = step.str();
+std::size_t step_index(const core::StepId& id) {
+  const std::string& text = id.str();
   std::size_t n = 0;
-  if (id.size() < 2 || id[0] != 's') return std::string::npos;
-  const auto [end, ec] = std::from_chars(id.data() + 1, id.data() + id.size(), n);
-  if (ec != std::errc() || end != id.data() + id.size() || n == 0) return std::string::npos;
+  if (text.size() < 2 || text[0] != 's') return std::string::npos;
+  const auto [end, ec] = std::from_chars(text.data() + 1, text.data() + text.size(), n);
+  if (ec != std::errc() || end != text.data() + text.size() || n == 0) return std::string::npos;
   return n - 1;
 }
 
