@@ -23,27 +23,6 @@ namespace {
 
 const std::string kPhilosophers = mrs::testing::test_data() + "/nets/two_philosophers.pnml";
 
-// `k` processes of three places each, one token each; with `cycle` each goes round
-// a -> b -> c -> a (3^k markings, live), without it stops at c (one deadlock, 2k steps away).
-PtNet processes(int k, bool cycle) {
-  PtNet net;
-  for (int i = 0; i < k; ++i) {
-    const std::string n = std::to_string(i);
-    const auto a = net.add_place("a" + n, 1);
-    const auto b = net.add_place("b" + n);
-    const auto c = net.add_place("c" + n);
-    const auto step = [&](const std::string& id, std::uint32_t from, std::uint32_t to) {
-      const auto t = net.add_transition(id + n);
-      net.add_input(t, from);
-      net.add_output(t, to);
-    };
-    step("ab", a, b);
-    step("bc", b, c);
-    if (cycle) step("ca", c, a);
-  }
-  return net;
-}
-
 // Whether `net` can reach a deadlock, by a search over every reachable marking; nullopt beyond
 // `limit` markings (the search goes on past a deadlock, so that a net it answers is bounded and
 // the searches under test terminate on it).
@@ -120,14 +99,14 @@ TEST(DeadlockSearchTest, TwoPhilosophersDeadlockWithAWitness) {
 // Independent processes: the stubborn sets fire one process at a time, so the search stores a
 // line of markings instead of the 3^k of the full graph, and finds the one deadlock.
 TEST(DeadlockSearchTest, IndependentProcessesAreNotInterleaved) {
-  const PtNet stopping = processes(9, false);
+  const PtNet stopping = test_support::processes(9, false);
   const auto r = find_deadlock(stopping);
   expect_witness_is_a_deadlock(stopping, r);
   EXPECT_EQ(r.witness.size(), 18U);
   EXPECT_LE(r.states, 19U);
   EXPECT_TRUE(find_deadlock(stopping, {.stubborn_sets = false}).deadlock);
 
-  const PtNet cycling = processes(9, true);
+  const PtNet cycling = test_support::processes(9, true);
   const auto live = find_deadlock(cycling);
   EXPECT_TRUE(live.complete);
   EXPECT_FALSE(live.deadlock);
@@ -138,7 +117,8 @@ TEST(DeadlockSearchTest, IndependentProcessesAreNotInterleaved) {
 }
 
 TEST(DeadlockSearchTest, StateLimitLeavesTheAnswerOpen) {
-  const auto r = find_deadlock(processes(9, true), {.max_states = 5, .stubborn_sets = false});
+  const auto r =
+      find_deadlock(test_support::processes(9, true), {.max_states = 5, .stubborn_sets = false});
   EXPECT_FALSE(r.complete);
   EXPECT_FALSE(r.deadlock);
   EXPECT_EQ(r.states, 5U);

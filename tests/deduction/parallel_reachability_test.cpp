@@ -7,34 +7,14 @@
 #include <string>
 
 #include "mrs/deduction/reachability.hpp"
+#include "reachability_checks.hpp"
 
 namespace mrs::deduction {
 namespace {
 
-// `k` processes of three places each, one token each; with `cycle` each goes round
-// a -> b -> c -> a (3^k markings, live), without it stops at c (one deadlock, 2k steps away).
-PtNet processes(int k, bool cycle) {
-  PtNet net;
-  for (int i = 0; i < k; ++i) {
-    const std::string n = std::to_string(i);
-    const auto a = net.add_place("a" + n, 1);
-    const auto b = net.add_place("b" + n);
-    const auto c = net.add_place("c" + n);
-    const auto step = [&](const std::string& id, std::uint32_t from, std::uint32_t to) {
-      const auto t = net.add_transition(id + n);
-      net.add_input(t, from);
-      net.add_output(t, to);
-    };
-    step("ab", a, b);
-    step("bc", b, c);
-    if (cycle) step("ca", c, a);
-  }
-  return net;
-}
-
 TEST(ParallelReachabilityTest, TwoThreadsFindWhatOneFinds) {
   for (const bool cycle : {true, false}) {
-    const PtNet net = processes(9, cycle);
+    const PtNet net = test_support::processes(9, cycle);
     const auto one = analyse_reachability(net);
     const auto two = analyse_reachability(net, {.threads = 2, .min_parallel_level = 1});
     EXPECT_EQ(two.states, 19683U);
