@@ -18,6 +18,7 @@
 #include <thread>
 #include <utility>
 
+#include "cyclone_util.hpp"
 #include "mrs/msg/Primitive.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "rosgraph_msgs/msg/Clock.h"
@@ -27,92 +28,7 @@
 namespace mrs::dds {
 namespace {
 
-constexpr std::size_t kTakeBatch = 32;
-
-std::string topic(const std::string& prefix, const std::string& robot, const char* name) {
-  return prefix + "/" + robot + "/" + name;
-}
-
-builtin_interfaces_msg_dds__Time_ to_time(double s) {
-  double whole = std::floor(s);
-  auto ns = static_cast<std::int64_t>(std::llround((s - whole) * 1e9));
-  if (ns >= 1'000'000'000) {
-    whole += 1;
-    ns -= 1'000'000'000;
-  }
-  return {static_cast<std::int32_t>(whole), static_cast<std::uint32_t>(ns)};
-}
-
-double from_time(const builtin_interfaces_msg_dds__Time_& t) {
-  return static_cast<double>(t.sec) + static_cast<double>(t.nanosec) * 1e-9;
-}
-
-/// A sequence that points at `v` (dds_write copies it).
-dds_sequence_double view(std::vector<double>& v) {
-  return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), v.data(),
-          false};
-}
-dds_sequence_string view(std::vector<char*>& v) {
-  return {static_cast<std::uint32_t>(v.size()), static_cast<std::uint32_t>(v.size()), v.data(),
-          false};
-}
-char* view(const std::string& s) { return const_cast<char*>(s.c_str()); }  // NOLINT: read only
-
-std::vector<double> values(const Eigen::VectorXd& q) { return {q.data(), q.data() + q.size()}; }
-Eigen::VectorXd joints(const dds_sequence_double& s) {
-  Eigen::VectorXd q(static_cast<Eigen::Index>(s._length));
-  for (std::uint32_t i = 0; i < s._length; ++i) q[static_cast<Eigen::Index>(i)] = s._buffer[i];
-  return q;
-}
-std::string text(const char* s) { return s ? std::string(s) : std::string(); }
-
-/// QoS, freed on scope exit.
-struct Qos {
-  Qos() : q(dds_create_qos()) {}
-  ~Qos() { dds_delete_qos(q); }
-  Qos(const Qos&) = delete;
-  Qos& operator=(const Qos&) = delete;
-  Qos& reliable() {
-    dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    return *this;
-  }
-  Qos& keep_all() {
-    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-    return *this;
-  }
-  Qos& keep_last(std::int32_t n) {
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, n);
-    return *this;
-  }
-  Qos& transient_local() {
-    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-    return *this;
-  }
-  Qos& lease(std::chrono::milliseconds l) {
-    dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, DDS_MSECS(l.count()));
-    return *this;
-  }
-  dds_qos_t* q;
-};
-
-core::Error dds_error(const std::string& what, dds_return_t rc) {
-  return core::Error{fmt::format("DDS: {}: {}", what, dds_strretcode(rc))};
-}
-
-/// Entities made in order; the first failure is kept.
-struct Maker {
-  dds_entity_t participant = 0;
-  std::optional<core::Error> failed;
-  dds_entity_t check(dds_entity_t e, const std::string& what) {
-    if (e < 0 && !failed) failed = dds_error(what, e);
-    return e;
-  }
-  dds_entity_t topic_of(const dds_topic_descriptor_t* desc, const std::string& name,
-                        const Qos& qos) {
-    return check(dds_create_topic(participant, desc, name.c_str(), qos.q, nullptr),
-                 "topic " + name);
-  }
-};
+using namespace cyclone;  // NOLINT(google-build-using-namespace): this library's own helpers
 
 // ---- the messages
 
@@ -189,65 +105,6 @@ std::optional<sim::ToDriver> command_of(const mrs_msg_dds__PrimitiveCommand_& c,
   return s;
 }
 
-struct StateSample {
-  StateSample(double stamp_s, const std::vector<std::string>& names, const Eigen::VectorXd& q) {
-    for (const auto& n : names) name_ptrs.push_back(view(n));
-    position = values(q);
-    msg.header.stamp = to_time(stamp_s);
-    msg.header.frame_id = view(frame);
-    msg.name = view(name_ptrs);
-    msg.position = view(position);
-    msg.velocity = view(empty);
-    msg.effort = view(empty);
-  }
-  sensor_msgs_msg_dds__JointState_ msg{};
-  std::string frame;
-  std::vector<char*> name_ptrs;
-  std::vector<double> position, empty;
-};
-
-/// A DDS participant's GUID: which process an endpoint belongs to.
-using Guid = std::array<std::uint8_t, 16>;
-
-Guid participant_key(const dds_builtintopic_endpoint_t& e) {
-  Guid g{};
-  std::copy(std::begin(e.participant_key.v), std::end(e.participant_key.v), g.begin());
-  return g;
-}
-
-/// The participants of the readers `writer` has matched.
-std::set<Guid> matched_readers(dds_entity_t writer) {
-  std::set<Guid> out;
-  std::array<dds_instance_handle_t, 16> handles{};
-  const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
-  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, handles.size()); ++i) {
-    dds_builtintopic_endpoint_t* e =
-        dds_get_matched_subscription_data(writer, handles[static_cast<std::size_t>(i)]);
-    if (e == nullptr) continue;
-    out.insert(participant_key(*e));
-    dds_builtintopic_free_endpoint(e);
-  }
-  return out;
-}
-
-/// A participant as ROS 2's middleware makes one: its user data names its security enclave
-/// ("enclave=/;", the default one), which ROS 2's tools read.
-dds_entity_t ros2_participant(std::uint32_t domain) {
-  Qos qos;
-  static constexpr char kEnclave[] = "enclave=/;";
-  dds_qset_userdata(qos.q, kEnclave, sizeof kEnclave - 1);
-  return dds_create_participant(domain, qos.q, nullptr);
-}
-
-/// An entity's gid as ROS 2 Humble's Gid holds it: its DDS GUID, then zeros.
-rmw_dds_common_msg_dds__Gid_ gid_of(dds_entity_t e) {
-  rmw_dds_common_msg_dds__Gid_ g{};
-  dds_guid_t guid{};
-  if (dds_get_guid(e, &guid) == DDS_RETCODE_OK)
-    std::copy(std::begin(guid.v), std::end(guid.v), g.data);
-  return g;
-}
-
 /// The ROS 2 node name of `robot`'s driver: "<robot>_driver", with what a node name may not
 /// hold (anything but letters, digits and '_') as '_'.
 std::string driver_node_name(const std::string& robot) {
@@ -257,36 +114,6 @@ std::string driver_node_name(const std::string& robot) {
   }
   if (std::isdigit(static_cast<unsigned char>(out.front()))) out.insert(out.begin(), '_');
   return out;
-}
-
-/// Announces one ROS 2 node, `name` in namespace "/", with `readers` and `writers`, on
-/// ros_discovery_info as ROS 2's middleware does (reliable, transient local, the last one
-/// kept): `ros2 node list` then lists the participant as that node, with its topics.
-void announce_node(Maker& m, const std::string& name, const std::vector<dds_entity_t>& readers,
-                   const std::vector<dds_entity_t>& writers) {
-  Qos qos;
-  qos.reliable().keep_last(1).transient_local();
-  const dds_entity_t w =
-      m.check(dds_create_writer(m.participant,
-                                m.topic_of(&rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
-                                           "ros_discovery_info", qos),
-                                qos.q, nullptr),
-              "the ros_discovery_info writer");
-  if (w <= 0) return;
-  std::vector<rmw_dds_common_msg_dds__Gid_> rg, wg;
-  for (auto e : readers) rg.push_back(gid_of(e));
-  for (auto e : writers) wg.push_back(gid_of(e));
-  rmw_dds_common_msg_dds__NodeEntitiesInfo_ node{};
-  std::snprintf(node.node_namespace, sizeof node.node_namespace, "%s", "/");
-  std::snprintf(node.node_name, sizeof node.node_name, "%s", name.c_str());
-  node.reader_gid_seq = {static_cast<std::uint32_t>(rg.size()),
-                         static_cast<std::uint32_t>(rg.size()), rg.data(), false};
-  node.writer_gid_seq = {static_cast<std::uint32_t>(wg.size()),
-                         static_cast<std::uint32_t>(wg.size()), wg.data(), false};
-  rmw_dds_common_msg_dds__ParticipantEntitiesInfo_ info{};
-  info.gid = gid_of(m.participant);
-  info.node_entities_info_seq = {1, 1, &node, false};
-  m.check(dds_write(w, &info), "the node's announcement");
 }
 
 }  // namespace
@@ -580,6 +407,7 @@ struct CycloneDriverLink::Impl {
   std::string robot;
   dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0, description = 0;
   dds_entity_t waitset = 0;
+  NodeAnnouncement node;
   Handlers handlers;
   std::vector<std::string> names;
   // A session is the participant its commands come from; the clock followed is that
@@ -664,7 +492,12 @@ core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
                         description_qos.q, nullptr),
       "the robot_description writer");
   // Its ROS 2 topics (rt/...) as the node's; MRS's own command and feedback are not ROS topics.
-  if (!m.failed) announce_node(m, driver_node_name(robot), {d.clock}, {d.states, d.description});
+  if (!m.failed) {
+    d.node.open(m, driver_node_name(robot));
+    d.node.readers = {d.clock};
+    d.node.writers = {d.states, d.description};
+    m.check(d.node.write(), "the node's announcement");
+  }
   d.waitset = m.check(dds_create_waitset(d.participant), "a waitset");
   if (!m.failed) {
     for (auto rd : {d.commands, d.clock}) {
@@ -697,6 +530,7 @@ void CycloneDriverLink::report(const sim::DriveReport& report) {
 void CycloneDriverLink::joint_state(double stamp_s, const std::vector<std::string>& names,
                                     const Eigen::VectorXd& positions) {
   if (impl_->names.empty()) impl_->names = names;
+  if (impl_->states <= 0) return;  // the robot's own controller publishes them
   StateSample state(stamp_s, names, positions);
   dds_write(impl_->states, &state.msg);
 }
@@ -707,10 +541,36 @@ void CycloneDriverLink::describe(const std::string& urdf) {
   dds_write(impl_->description, &msg);
 }
 
-void CycloneDriverLink::spin(std::chrono::milliseconds timeout) {
+void CycloneDriverLink::publish_joint_states(bool on) {
   auto& d = *impl_;
-  dds_assert_liveliness(d.participant);
-  std::array<dds_attach_t, 2> ready{};
+  if (on || d.states <= 0) return;
+  auto& w = d.node.writers;
+  w.erase(std::remove(w.begin(), w.end(), d.states), w.end());
+  dds_delete(d.states);
+  d.states = 0;
+  if (const auto rc = d.node.write(); rc < 0)
+    spdlog::warn("{}: the node's announcement: {}", d.robot, dds_strretcode(rc));
+}
+
+std::int32_t CycloneDriverLink::participant() const { return impl_->participant; }
+
+void CycloneDriverLink::add_to_node(const std::vector<std::int32_t>& readers,
+                                    const std::vector<std::int32_t>& writers) {
+  auto& d = *impl_;
+  d.node.readers.insert(d.node.readers.end(), readers.begin(), readers.end());
+  d.node.writers.insert(d.node.writers.end(), writers.begin(), writers.end());
+  for (auto rd : readers) {
+    const auto cond = dds_create_readcondition(rd, DDS_ANY_STATE);
+    if (cond > 0) dds_waitset_attach(d.waitset, cond, rd);
+  }
+  if (const auto rc = d.node.write(); rc < 0)
+    spdlog::warn("{}: the node's announcement: {}", d.robot, dds_strretcode(rc));
+}
+
+void CycloneDriverLink::spin(std::chrono::milliseconds timeout, bool alive) {
+  auto& d = *impl_;
+  if (alive) dds_assert_liveliness(d.participant);
+  std::array<dds_attach_t, 4> ready{};
   // Held commands are looked at again soon: the match they wait for wakes nothing here.
   const auto wait = d.held.empty() ? timeout : std::min(timeout, std::chrono::milliseconds(5));
   if (dds_waitset_wait(d.waitset, ready.data(), ready.size(), DDS_MSECS(wait.count())) <= 0 &&

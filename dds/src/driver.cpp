@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <string_view>
 #include <utility>
 
 namespace mrs::dds {
+
+double Controller::known_s() const { return std::numeric_limits<double>::infinity(); }
 
 // ---- SimulatedController
 
@@ -23,6 +26,7 @@ core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
   }
   motion_.reset();
   at_ = step.from;
+  duration_s_ = 0;
   switch (step.primitive.kind) {
     case core::StepKind::kMoveTo: {
       if (step.goal.size() != dof) {
@@ -39,20 +43,26 @@ core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
         }
       }
       motion_.emplace(step.from, step.goal, *model_);
-      return motion_->duration_s();
+      duration_s_ = motion_->duration_s();
+      return duration_s_;
     }
     case core::StepKind::kGrasp:
     case core::StepKind::kRelease:
       return 0.0;
     case core::StepKind::kHold:
     case core::StepKind::kWeld:
-      return std::max(0.0, step.primitive.duration_s);
+      duration_s_ = std::max(0.0, step.primitive.duration_s);
+      return duration_s_;
   }
   return core::Failure{core::Error{"unknown primitive"}};
 }
 
 Eigen::VectorXd SimulatedController::joints_at(double t_s) const {
   return motion_ ? motion_->at(t_s) : at_;
+}
+
+std::optional<Controller::Ending> SimulatedController::ending() const {
+  return Ending{duration_s_, false, ""};
 }
 
 void SimulatedController::stop(const Eigen::VectorXd& joints) {
@@ -91,7 +101,7 @@ void RobotDriver::on(const sim::DriveStep& step) {
                        robot_, took.error().message));
     return;
   }
-  current_ = Current{step, step.start_s + *took, step.start_s};
+  current_ = Current{step, step.start_s};
   report_until_clock();
 }
 
@@ -118,9 +128,12 @@ void RobotDriver::report_until_clock() {
   if (!current_) return;
   Current& c = *current_;
   const double start = c.step.start_s;
+  const auto ending = controller_.ending();
   // The simulation's tolerance: a step ends at the clock it ends within a nanosecond of.
-  const bool ends = c.end_s <= start || c.end_s <= clock_s_ + 1e-9;
-  const double until = ends ? c.end_s : clock_s_;
+  const double end_s = ending ? start + ending->at_s : 0;
+  const bool ends = ending && (end_s <= start || end_s <= clock_s_ + 1e-9);
+  // No further than the clock, nor than the controller knows where the arm is.
+  const double until = ends ? end_s : std::min(clock_s_, start + controller_.known_s());
   // On the rate's grid of simulated time, then at the clock (or the end).
   for (auto k = static_cast<std::int64_t>(std::floor(c.reported_s / period_s_ + 1e-9)) + 1;; ++k) {
     const double t = static_cast<double>(k) * period_s_;
@@ -129,11 +142,16 @@ void RobotDriver::report_until_clock() {
     c.reported_s = t;
   }
   if (ends) {
-    const Eigen::VectorXd q = controller_.joints_at(c.end_s - start);
-    const double end = c.end_s;
+    const Eigen::VectorXd q = controller_.joints_at(end_s - start);
+    const auto kind = c.step.primitive.kind;
     current_.reset();
+    if (ending->failed) {
+      report(sim::DriveReport::Status::kFailed, end_s, q,
+             fmt::format("{} by {}: {}", to_string(kind), robot_, ending->reason));
+      return;
+    }
     ++steps_done_;
-    report(sim::DriveReport::Status::kDone, end, q);
+    report(sim::DriveReport::Status::kDone, end_s, q);
     return;
   }
   if (until > c.reported_s + 1e-9) {

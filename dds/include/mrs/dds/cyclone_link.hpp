@@ -52,9 +52,19 @@ class CycloneDriverLink : public DriverLink {
   /// Publishes the robot's URDF on rt/<robot>/robot_description (std_msgs/msg/String;
   /// reliable, transient local, the last one kept, as ROS 2's robot_state_publisher offers it).
   void describe(const std::string& urdf);
-  /// Asserts the driver's liveliness, then waits up to `timeout` for messages and hands each
-  /// to its handler.
-  void spin(std::chrono::milliseconds timeout);
+  /// Asserts the driver's liveliness (unless `alive` is false: the driver lets its lease lapse,
+  /// as when the robot's own controller is gone), then waits up to `timeout` for messages and
+  /// hands each to its handler (and wakes for the readers of `add_to_node`).
+  void spin(std::chrono::milliseconds timeout, bool alive = true);
+  /// Off: the driver writes no rt/<robot>/joint_states (the robot's own controller publishes
+  /// them, as a ros2_control robot's joint_state_broadcaster does).
+  void publish_joint_states(bool on);
+  /// The DDS participant (a `dds_entity_t`), for more topics of the driver's node.
+  [[nodiscard]] std::int32_t participant() const;
+  /// Readers and writers made on `participant()` become the driver's node's (announced again);
+  /// a sample for one of the readers ends `spin`'s wait.
+  void add_to_node(const std::vector<std::int32_t>& readers,
+                   const std::vector<std::int32_t>& writers);
   /// Whether the session's command writer has been seen.
   [[nodiscard]] bool session_seen() const;
 

@@ -19,15 +19,27 @@
 
 namespace mrs::dds {
 
-/// Where a real controller would be called.
+/// What moves the arm: the simulated controller, or a real robot's (ros2_control.hpp).
 class Controller {
  public:
+  /// How a step ends, in seconds into it: done, or failed (why).
+  struct Ending {
+    double at_s = 0;
+    bool failed = false;
+    std::string reason;
+  };
   virtual ~Controller() = default;
-  /// Begins `step`, the arm at `step.from`: how long it takes (simulated seconds), or why it
+  /// Begins `step`, the arm at `step.from`: how long it is planned to take (seconds), or why it
   /// cannot be performed.
   virtual core::Result<double> begin(const sim::DriveStep& step) = 0;
   /// The arm's joints `t_s` seconds into the step begun last.
   [[nodiscard]] virtual Eigen::VectorXd joints_at(double t_s) const = 0;
+  /// How far into the step the controller can tell where the arm is: without bound for one
+  /// that computes the motion; for a real robot, as far as its joint states have come.
+  [[nodiscard]] virtual double known_s() const;
+  /// When the step ends, once that is known (a real robot's step ends when its joints reach
+  /// the goal, or fails when they have not by a deadline).
+  [[nodiscard]] virtual std::optional<Ending> ending() const = 0;
   /// The session ended the step: the arm stays at `joints`.
   virtual void stop(const Eigen::VectorXd& joints) = 0;
 };
@@ -40,10 +52,12 @@ class SimulatedController final : public Controller {
   explicit SimulatedController(std::shared_ptr<const sim::RobotModel> model);
   core::Result<double> begin(const sim::DriveStep& step) override;
   [[nodiscard]] Eigen::VectorXd joints_at(double t_s) const override;
+  [[nodiscard]] std::optional<Ending> ending() const override;
   void stop(const Eigen::VectorXd& joints) override;
 
  private:
   std::shared_ptr<const sim::RobotModel> model_;
+  double duration_s_ = 0;              // of the step begun last
   Eigen::VectorXd at_;                 // where the arm is between motions
   std::optional<sim::Motion> motion_;  // the move under way
 };
@@ -58,6 +72,8 @@ class RobotDriver {
   void on(const sim::DriveStep& step);
   void on(const sim::DriveStop& stop);
   void on(const sim::DriveClock& clock);
+  /// Reports what the controller has learnt since (a real robot's joint states).
+  void poll() { report_until_clock(); }
   /// A new session: the last one's step, clock and step numbers are forgotten.
   void reset();
   /// The arm as it stands before the first step (the scenario's home): published from now on
@@ -78,7 +94,6 @@ class RobotDriver {
 
   struct Current {
     sim::DriveStep step;
-    double end_s = 0;
     double reported_s = 0;  // the last report's time
   };
   std::string robot_;
