@@ -108,6 +108,53 @@ void add_robots(CLI::App& cmd, RobotsArgs& a) {
                  "robot, e.g. {robot}_)");
 }
 
+void add_robot_controller(CLI::App& robot, RobotArgs& a) {
+  robot
+      .add_option("--controller", a.controller,
+                  "What moves the arm: sim (the simulation's motion), or ros2_control"
+                  "[:NAMESPACE/CONTROLLER], a ros2_control robot: each move a "
+                  "trajectory_msgs/msg/JointTrajectory to NAMESPACE/CONTROLLER/joint_trajectory, "
+                  "the arm followed on NAMESPACE/joint_states, done when every joint is within "
+                  "--goal-tolerance (default NAMESPACE /ROBOT, CONTROLLER "
+                  "joint_trajectory_controller; docs/ros2.md)")
+      ->default_val("sim");
+  robot
+      .add_option("--goal-tolerance", a.goal_tolerance,
+                  "ros2_control: how near its goal every joint must come (rad or m)")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->default_val(0.01);
+  robot
+      .add_option("--goal-time", a.goal_time_s,
+                  "ros2_control: seconds after the trajectory's end the joints may take to reach "
+                  "the goal; then the step fails, naming the joints off it")
+      ->check(CLI::Range(0.0, 600.0))
+      ->default_val(0.5);
+  robot
+      .add_option("--gripper", a.gripper,
+                  "ros2_control: the gripper's forward command controller's topic "
+                  "(std_msgs/msg/Float64MultiArray), under NAMESPACE unless it starts with /; "
+                  "none: no gripper command")
+      ->default_val("gripper_controller/commands");
+  robot
+      .add_option("--gripper-closed", a.gripper_closed, "ros2_control: the grasp's command values")
+      ->delimiter(',')
+      ->default_str("1.0");
+  robot.add_option("--gripper-open", a.gripper_open, "ros2_control: the release's command values")
+      ->delimiter(',')
+      ->default_str("0.0");
+  robot
+      .add_option("--gripper-time", a.gripper_s,
+                  "ros2_control: seconds a grasp or release is given to close or open")
+      ->check(CLI::Range(0.0, 60.0))
+      ->default_val(0.5);
+  robot
+      .add_option("--torch", a.torch,
+                  "ros2_control: the torch's topic (std_msgs/msg/Float64MultiArray, 1.0 on for "
+                  "a weld's duration, then 0.0), under NAMESPACE unless it starts with /; none: "
+                  "no torch command")
+      ->default_val("torch_controller/commands");
+}
+
 void add_robot(CLI::App& app, CommandLine& cl) {
   RobotArgs& a = cl.robot;
   auto* robot = app.add_subcommand(
@@ -138,6 +185,7 @@ void add_robot(CLI::App& app, CommandLine& cl) {
                     "Put before each joint's URDF name in the joint states, {robot} standing for "
                     "the robot's id: {robot}_ gives robot_1_joint_1, so that the robots of one "
                     "cell have joints of different names (default: the URDF's names)");
+  add_robot_controller(*robot, a);
   robot->callback([&cl] { cl.command = CommandLine::Command::kRobot; });
 }
 

@@ -52,6 +52,15 @@ struct RobotArgs {
   double rate_hz = 100;
   int lease_ms = 500;
   std::string joint_prefix;  ///< --joint-prefix (dds::joint_prefix)
+  /// "sim", or "ros2_control[:NAMESPACE/CONTROLLER]" (dds::Ros2ControlOptions::parse), with
+  /// what the ros2_control one takes (its defaults: dds::Ros2ControlOptions).
+  std::string controller = "sim";
+  double goal_tolerance = 0.01;
+  double goal_time_s = 0.5;
+  std::string gripper = "gripper_controller/commands";
+  std::vector<double> gripper_closed{1.0}, gripper_open{0.0};
+  double gripper_s = 0.5;
+  std::string torch = "torch_controller/commands";
 };
 
 struct RunArgs {

@@ -11,6 +11,9 @@ set(MRS_IDL_FILES
   ${MRS_IDL_DIR}/builtin_interfaces/msg/Duration.idl
   ${MRS_IDL_DIR}/std_msgs/msg/Header.idl
   ${MRS_IDL_DIR}/std_msgs/msg/String.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/MultiArrayDimension.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/MultiArrayLayout.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/Float64MultiArray.idl
   ${MRS_IDL_DIR}/sensor_msgs/msg/JointState.idl
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectoryPoint.idl
   ${MRS_IDL_DIR}/trajectory_msgs/msg/JointTrajectory.idl
@@ -30,12 +33,13 @@ target_include_directories(mrs_dds_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 add_library(mrs_dds
   src/driver.cpp
   src/memory_link.cpp
-  src/proxy.cpp)
+  src/proxy.cpp
+  src/ros2_control.cpp)
 add_library(mrs::dds ALIAS mrs_dds)
 target_include_directories(mrs_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mrs_dds PUBLIC mrs::sim mrs::actors mrs::core PRIVATE mrs::build_flags)
 
 # The transport over Cyclone DDS (cyclone_link.hpp): for the command line and the process tests.
-add_library(mrs_dds_cyclone src/cyclone_link.cpp)
+add_library(mrs_dds_cyclone src/cyclone_link.cpp src/cyclone_ros2_control.cpp)
 add_library(mrs::dds_cyclone ALIAS mrs_dds_cyclone)
 target_link_libraries(mrs_dds_cyclone PUBLIC mrs::dds PRIVATE mrs::dds_types mrs::build_flags)

@@ -33,6 +33,7 @@ add_executable(mrs_tests
   dds/wire_test.cpp
   dds/remote_session_test.cpp
   dds/driver_test.cpp
+  dds/ros2_control_controller_test.cpp
   session/policy_test.cpp
   session/session_test.cpp
   session/dry_run_test.cpp
@@ -134,10 +135,16 @@ else()
 endif()
 
 # Robots driven by `mrs robot` processes over Cyclone DDS, on loopback only (tests/dds).
-add_executable(mrs_dds_tests dds/processes_test.cpp dds/lossy_network_test.cpp)
+add_executable(mrs_dds_tests dds/processes_test.cpp dds/lossy_network_test.cpp
+  dds/ros2_control_test.cpp)
 target_include_directories(mrs_dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_dds_tests PRIVATE mrs::session mrs::dds mrs::dds_cyclone mrs::dds_types mrs::config
   spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
-target_compile_definitions(mrs_dds_tests PRIVATE ${MRS_TEST_DEFINITIONS})
-add_dependencies(mrs_dds_tests mrs)
+target_compile_definitions(mrs_dds_tests PRIVATE ${MRS_TEST_DEFINITIONS}
+  MRS_FAKE_ROS2_CONTROL="$<TARGET_FILE:mrs_fake_ros2_control>")
+add_dependencies(mrs_dds_tests mrs mrs_fake_ros2_control)
+# A fake ros2_control robot (joint_trajectory_controller and joint_state_broadcaster as
+# documented) for the ros2_control tests: nothing of MRS in it but the ROS 2 message types.
+add_executable(mrs_fake_ros2_control dds/fake_ros2_control.cpp)
+target_link_libraries(mrs_fake_ros2_control PRIVATE mrs::dds_types mrs::build_flags)
 gtest_discover_tests(mrs_dds_tests PROPERTIES LABELS "dds" DISCOVERY_TIMEOUT 60)

@@ -17,31 +17,36 @@ SimulatedController::SimulatedController(std::shared_ptr<const sim::RobotModel> 
     : model_(std::move(model)),
       at_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model_->dof()))) {}
 
-core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
-  const auto dof = static_cast<Eigen::Index>(model_->dof());
+core::Status check_step(const sim::RobotModel& model, const sim::DriveStep& step) {
+  const auto dof = static_cast<Eigen::Index>(model.dof());
   if (step.from.size() != dof) {
     return core::Failure{
         core::Error{fmt::format("the step starts from {} joint values; {} has {} joints",
-                                step.from.size(), model_->name(), dof)}};
+                                step.from.size(), model.name(), dof)}};
   }
+  if (step.primitive.kind != core::StepKind::kMoveTo) return core::ok();
+  if (step.goal.size() != dof) {
+    return core::Failure{core::Error{fmt::format("the move's goal has {} joint values; {} has {}",
+                                                 step.goal.size(), model.name(), dof)}};
+  }
+  for (Eigen::Index j = 0; j < dof; ++j) {
+    const auto& limit = model.joints()[static_cast<std::size_t>(j)];
+    if (step.goal[j] < limit.lower - 1e-9 || step.goal[j] > limit.upper + 1e-9) {
+      return core::Failure{core::Error{fmt::format(
+          "the move's goal puts joint {} at {:.4f}, outside its limits [{:.4f}, {:.4f}]",
+          limit.name, step.goal[j], limit.lower, limit.upper)}};
+    }
+  }
+  return core::ok();
+}
+
+core::Result<double> SimulatedController::begin(const sim::DriveStep& step) {
+  if (auto ok = check_step(*model_, step); !ok) return core::Failure{ok.error()};
   motion_.reset();
   at_ = step.from;
   duration_s_ = 0;
   switch (step.primitive.kind) {
     case core::StepKind::kMoveTo: {
-      if (step.goal.size() != dof) {
-        return core::Failure{
-            core::Error{fmt::format("the move's goal has {} joint values; {} has {}",
-                                    step.goal.size(), model_->name(), dof)}};
-      }
-      for (Eigen::Index j = 0; j < dof; ++j) {
-        const auto& limit = model_->joints()[static_cast<std::size_t>(j)];
-        if (step.goal[j] < limit.lower - 1e-9 || step.goal[j] > limit.upper + 1e-9) {
-          return core::Failure{core::Error{fmt::format(
-              "the move's goal puts joint {} at {:.4f}, outside its limits [{:.4f}, {:.4f}]",
-              limit.name, step.goal[j], limit.lower, limit.upper)}};
-        }
-      }
       motion_.emplace(step.from, step.goal, *model_);
       duration_s_ = motion_->duration_s();
       return duration_s_;

@@ -40,6 +40,12 @@ Eigen::VectorXd Motion::at(double t_s) const {
   return from_ + s * (to_ - from_);
 }
 
+Eigen::VectorXd Motion::velocity_at(double t_s) const {
+  if (duration_s_ <= 0) return Eigen::VectorXd::Zero(to_.size());
+  const double u = std::clamp(t_s / duration_s_, 0.0, 1.0);
+  return (6.0 * u * (1.0 - u) / duration_s_) * (to_ - from_);
+}
+
 // ---- SimulationActor
 
 SimulationActor::SimulationActor(std::shared_ptr<Workcell> world, Options options)

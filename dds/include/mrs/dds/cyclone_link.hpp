@@ -21,6 +21,7 @@
 
 #include "mrs/core/result.hpp"
 #include "mrs/dds/link.hpp"
+#include "mrs/dds/ros2_control.hpp"
 
 namespace mrs::dds {
 
@@ -70,6 +71,34 @@ class CycloneDriverLink : public DriverLink {
 
  private:
   CycloneDriverLink() = default;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A ros2_control robot's topics on a driver's participant, as its driver's node's (docs/ros2.md):
+///   rt/<ns>/<controller>/joint_trajectory  trajectory_msgs/msg/JointTrajectory  driver -> robot
+///   rt/<ns>/<joint_states>                 sensor_msgs/msg/JointState           robot -> driver
+///   rt/<ns>/<gripper>, rt/<ns>/<torch>     std_msgs/msg/Float64MultiArray       driver -> robot
+/// Writers reliable, volatile, the last 10 kept (ROS 2's default); the joint-state reader best
+/// effort, so that it matches a broadcaster of either reliability.
+class CycloneRos2ControlPort final : public Ros2ControlPort {
+ public:
+  [[nodiscard]] static core::Result<std::unique_ptr<CycloneRos2ControlPort>> make(
+      CycloneDriverLink& link, const Ros2ControlOptions& options);
+  ~CycloneRos2ControlPort() override;
+  CycloneRos2ControlPort(const CycloneRos2ControlPort&) = delete;
+  CycloneRos2ControlPort& operator=(const CycloneRos2ControlPort&) = delete;
+
+  void send(const JointTrajectory& trajectory) override;
+  void command(const std::string& topic, const std::vector<double>& values) override;
+  /// Hands each joint state come since (names, positions), oldest first.
+  void take(const std::function<void(const std::vector<std::string>&, const std::vector<double>&)>&
+                handler);
+  /// The topics' full ROS 2 names, for the log.
+  [[nodiscard]] std::string describe() const;
+
+ private:
+  CycloneRos2ControlPort() = default;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

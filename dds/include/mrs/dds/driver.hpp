@@ -44,6 +44,10 @@ class Controller {
   virtual void stop(const Eigen::VectorXd& joints) = 0;
 };
 
+/// Whether `model` can begin `step`: the arm's joints as many as the model's, a move's goal
+/// within the joints' limits.
+[[nodiscard]] core::Status check_step(const sim::RobotModel& model, const sim::DriveStep& step);
+
 /// Moves the joints as the in-process simulation does (sim::Motion: straight in joint space,
 /// cubic time scaling, the slowest joint at its URDF velocity limit). A grasp or release takes
 /// no time; a hold or weld takes its duration.

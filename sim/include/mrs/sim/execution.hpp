@@ -43,6 +43,8 @@ class Motion {
   Motion(Eigen::VectorXd from, Eigen::VectorXd to, const RobotModel& model);
   [[nodiscard]] double duration_s() const noexcept { return duration_s_; }
   [[nodiscard]] Eigen::VectorXd at(double t_s) const;
+  /// The joints' velocities `t_s` into the motion (zero at both ends).
+  [[nodiscard]] Eigen::VectorXd velocity_at(double t_s) const;
 
  private:
   Eigen::VectorXd from_, to_;
