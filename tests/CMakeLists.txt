@@ -136,7 +136,7 @@ endif()
 
 # Robots driven by `mrs robot` processes over Cyclone DDS, on loopback only (tests/dds).
 add_executable(mrs_dds_tests dds/processes_test.cpp dds/lossy_network_test.cpp
-  dds/ros2_control_test.cpp)
+  dds/ros2_control_test.cpp dds/ros2_control_wire_test.cpp)
 target_include_directories(mrs_dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrs_dds_tests PRIVATE mrs::session mrs::dds mrs::dds_cyclone mrs::dds_types mrs::config
   spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json mrs::build_flags)
