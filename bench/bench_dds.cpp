@@ -22,8 +22,16 @@
 //                                        telling it gone (its liveliness lapsed), against
 //   driver_lease_ms                     the lease
 //   driver_started_to_back_ms           the driver started again (a new process) to back
+//   motion_latency_sim_p50_ms, _p99_ms  a move sent to robot_1's `mrs robot` (the simulated
+//                                        controller) to the first report of the arm moving,
+//                                        --moves of them one at a time, each to its end
+//   motion_latency_ros2_control_p50_ms, _p99_ms  the same through `--controller ros2_control`
+//                                        to a fake ros2_control robot (tests/dds/
+//                                        fake_ros2_control.cpp, 100 Hz): trajectory, the robot's
+//                                        interpolation, its joint state, the driver's report
+//   motion_latency_ros2_control_over_sim the ratio of the medians, same run
 //
-// Usage: bench_dds [--commands N] [--runs N] [--seconds S]
+// Usage: bench_dds [--commands N] [--runs N] [--seconds S] [--moves N]
 // Also, as its own child: bench_dds --publish DOMAIN TOPICS HZ SECONDS
 
 #include <dds/dds.h>
@@ -93,6 +101,134 @@ std::vector<double> round_trips(dds::SessionLink& link, int n, int dof) {
     us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
   }
   return us;
+}
+
+/// `n` moves of robot_1 over `link`, between `a` and `b`, one at a time, each waited for to its
+/// end: the milliseconds from each command to the first report of the arm off where it stood
+/// (as the last move's end reported it: a real arm ends within its tolerance, not on the goal).
+std::vector<double> motion_latencies(dds::SessionLink& link, int n, const Eigen::VectorXd& a,
+                                     const Eigen::VectorXd& b) {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::uint64_t id = 0;
+  std::optional<Clock::time_point> moved;
+  bool ended = false;
+  Eigen::VectorXd from = a, stood = a;
+  link.attach("robot_1",
+              dds::SessionLink::Handlers{[&](sim::DriveReport r) {
+                                           std::lock_guard lock(mu);
+                                           if (r.id != id) return;
+                                           if (!moved && r.joints.size() == from.size() &&
+                                               (r.joints - from).cwiseAbs().maxCoeff() > 1e-6)
+                                             moved = Clock::now();
+                                           if (r.status != sim::DriveReport::Status::kRunning) {
+                                             ended = true;
+                                             stood = r.joints;
+                                           }
+                                           cv.notify_all();
+                                         },
+                                         [](bool, const std::string&) {}});
+  link.send(sim::DriveClock{1e9});  // no bound of simulated time
+  std::vector<double> ms;
+  for (int i = 0; i < n; ++i) {
+    sim::DriveStep s;
+    s.robot = "robot_1";
+    s.primitive.kind = core::StepKind::kMoveTo;
+    s.from = i % 2 == 0 ? a : b;
+    s.goal = i % 2 == 0 ? b : a;
+    Clock::time_point t0;
+    {
+      std::lock_guard lock(mu);
+      s.id = id = static_cast<std::uint64_t>(i + 1);
+      moved.reset();
+      ended = false;
+      from = stood;
+      t0 = Clock::now();
+    }
+    link.send(s);
+    std::unique_lock lock(mu);
+    if (!cv.wait_for(lock, std::chrono::seconds(10), [&] { return ended; }) || !moved) {
+      spdlog::error("move {} did not move or end within 10 s", s.id);
+      break;
+    }
+    ms.push_back(std::chrono::duration<double, std::milli>(*moved - t0).count());
+  }
+  return ms;
+}
+
+/// The command-to-motion figures: robot_1's driver with the simulated controller, and with
+/// ros2_control before a fake robot.
+int command_to_motion(const config::Scenario& scenario, int moves) {
+  const Eigen::VectorXd home = scenario.home.at("robot_1");
+  Eigen::VectorXd other = home;
+  const auto& joints = scenario.robot_models.at("robot_1")->joints();
+  for (Eigen::Index j = 0; j < other.size(); ++j) {
+    const auto& l = joints[static_cast<std::size_t>(j)];
+    other[j] = std::clamp(home[j] + 0.3, l.lower, l.upper);
+  }
+  const auto measure = [&](testing::DriverProcesses& drivers) -> std::vector<double> {
+    dds::CycloneOptions c;
+    c.domain = drivers.domain();
+    auto link = dds::make_session_link(c, {"robot_1"});
+    if (!link || !(*link)->wait_for({"robot_1"}, std::chrono::seconds(30)).empty()) return {};
+    return motion_latencies(**link, moves, home, other);
+  };
+  // One driver process at a time: the process helper's domain is the first whose ports are free,
+  // and the participants of this configuration do not all take fixed ports.
+  std::vector<double> sim;
+  {
+    testing::DriverProcesses sim_drivers(scenario.file);
+    sim_drivers.start("robot_1");
+    sim = measure(sim_drivers);
+  }
+#ifdef MRS_FAKE_ROS2_CONTROL
+  // A goal tolerance of a micro-radian: each move ends with the fake robot on its goal, so the
+  // next one's first motion is not the last one's settling.
+  testing::DriverProcesses drivers(scenario.file,
+                                   {"--controller", "ros2_control", "--goal-tolerance", "1e-6"});
+  std::string names, at;
+  for (const auto& n : dds::joint_names(*scenario.robot_models.at("robot_1")))
+    names += (names.empty() ? "" : ",") + n;
+  for (Eigen::Index j = 0; j < home.size(); ++j)
+    at += fmt::format("{}{:.17g}", j ? "," : "", home[j]);
+  const auto robot = fmt::format("{} --domain {} --namespace /robot_1 --joints {} --initial {}",
+                                 MRS_FAKE_ROS2_CONTROL, drivers.domain(), names, at);
+  std::vector<std::string> args = {MRS_FAKE_ROS2_CONTROL,
+                                   "--domain",
+                                   std::to_string(drivers.domain()),
+                                   "--namespace",
+                                   "/robot_1",
+                                   "--joints",
+                                   names,
+                                   "--initial",
+                                   at};
+  std::vector<char*> argv;
+  for (auto& x : args) argv.push_back(x.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, MRS_FAKE_ROS2_CONTROL, nullptr, nullptr, argv.data(), environ) != 0) {
+    fmt::print(stderr, "the fake ros2_control robot did not start: {}\n", robot);
+    return 1;
+  }
+  drivers.start("robot_1");
+  const auto ros2 = measure(drivers);
+  ::kill(pid, SIGTERM);
+  ::waitpid(pid, nullptr, 0);
+#else
+  const std::vector<double> ros2;
+  fmt::print(
+      "no fake ros2_control robot in this build (configure with MRS_BUILD_TESTS=ON): "
+      "the ros2_control figures are left out\n");
+#endif
+  if (sim.size() != static_cast<std::size_t>(moves)) return 1;
+  result("motion_latency_sim_p50_ms", percentile(sim, 0.5), "ms");
+  result("motion_latency_sim_p99_ms", percentile(sim, 0.99), "ms");
+  if (ros2.empty()) return 0;
+  if (ros2.size() != static_cast<std::size_t>(moves)) return 1;
+  result("motion_latency_ros2_control_p50_ms", percentile(ros2, 0.5), "ms");
+  result("motion_latency_ros2_control_p99_ms", percentile(ros2, 0.99), "ms");
+  result("motion_latency_ros2_control_over_sim", percentile(ros2, 0.5) / percentile(sim, 0.5), "x");
+  return 0;
 }
 
 int publish(std::uint32_t domain, int topics, double hz, double seconds) {
@@ -187,8 +323,10 @@ int main(int argc, char** argv) {
   int commands = 2000;
   int runs = 3;
   double seconds = 5;
+  int moves = 100;
   std::vector<double> publish_args;
   app.add_option("--commands", commands, "Primitive commands per round-trip measurement");
+  app.add_option("--moves", moves, "Moves per command-to-motion measurement");
   app.add_option("--runs", runs, "Case-study runs per mode (the median is reported)");
   app.add_option("--seconds", seconds, "Seconds of joint states at 100 Hz");
   app.add_option("--publish", publish_args, "(internal) DOMAIN TOPICS HZ SECONDS")->expected(4);
@@ -206,6 +344,9 @@ int main(int argc, char** argv) {
   }
   const int dof = static_cast<int>(scenario->robot_models.at("robot_1")->dof());
   const std::vector<std::string> robots = {"robot_1", "robot_2", "robot_3"};
+  // ---- command to motion, before the other figures' drivers are there
+  if (const int rc = command_to_motion(*scenario, moves); rc != 0) return rc;
+
   testing::DriverProcesses drivers(scenario->file);
   fmt::print("domain {} on loopback ({})\n", drivers.domain(), std::getenv("CYCLONEDDS_URI"));
 
