@@ -27,8 +27,9 @@
 //                                        --moves of them one at a time, each to its end
 //   motion_latency_ros2_control_p50_ms, _p99_ms  the same through `--controller ros2_control`
 //                                        to a fake ros2_control robot (tests/dds/
-//                                        fake_ros2_control.cpp, 100 Hz): trajectory, the robot's
-//                                        interpolation, its joint state, the driver's report
+//                                        fake_ros2_control.cpp) whose cycle is 1 kHz (a
+//                                        controller_manager's update rate): trajectory, a cycle
+//                                        to take it, one to move, its joint state, the report
 //   motion_latency_ros2_control_over_sim the ratio of the medians, same run
 //
 // Usage: bench_dds [--commands N] [--runs N] [--seconds S] [--moves N]
@@ -191,8 +192,9 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
     names += (names.empty() ? "" : ",") + n;
   for (Eigen::Index j = 0; j < home.size(); ++j)
     at += fmt::format("{}{:.17g}", j ? "," : "", home[j]);
-  const auto robot = fmt::format("{} --domain {} --namespace /robot_1 --joints {} --initial {}",
-                                 MRS_FAKE_ROS2_CONTROL, drivers.domain(), names, at);
+  const auto robot =
+      fmt::format("{} --domain {} --namespace /robot_1 --joints {} --initial {} --rate 1000",
+                  MRS_FAKE_ROS2_CONTROL, drivers.domain(), names, at);
   std::vector<std::string> args = {MRS_FAKE_ROS2_CONTROL,
                                    "--domain",
                                    std::to_string(drivers.domain()),
@@ -201,7 +203,9 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
                                    "--joints",
                                    names,
                                    "--initial",
-                                   at};
+                                   at,
+                                   "--rate",
+                                   "1000"};
   std::vector<char*> argv;
   for (auto& x : args) argv.push_back(x.data());
   argv.push_back(nullptr);
