@@ -25,7 +25,10 @@ run: build
 
 # The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan, the format and
 # lint checks, and 500 inputs of each fuzz target from a fixed seed.
-test: test-debug test-tsan lint fuzz-smoke
+# Each stage's wall time is printed at the end (scripts/stage), also when one fails.
+test: deps
+	@scripts/stage --reset
+	@$(MAKE) --no-print-directory test-debug test-tsan lint fuzz-smoke; rc=$$?; scripts/stage --report; exit $$rc
 
 # The browser tests (label `browser`) need Chromium and the npm packages, which deps installs:
 # here they fail rather than skip when those are missing.
@@ -33,19 +36,19 @@ test: test-debug test-tsan lint fuzz-smoke
 # skip when it is missing, or fail with MRS_REQUIRE_CORPUS=1 (as CI runs them).
 test-debug: deps
 	cmake --preset debug >/dev/null
-	cmake --build --preset debug -j $(JOBS)
+	scripts/stage "debug build" cmake --build --preset debug -j $(JOBS)
 	@if [ "$${MRS_REQUIRE_CORPUS:-0}" != 0 ]; then scripts/corpus-status build/debug; fi
-	@MRS_REQUIRE_BROWSER=1 ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
+	@MRS_REQUIRE_BROWSER=1 scripts/stage "debug tests" ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
 
 test-tsan: deps
 	cmake --preset tsan >/dev/null
-	cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests
-	ctest --preset tsan
+	scripts/stage "tsan build" cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests
+	scripts/stage "tsan tests" ctest --preset tsan
 
 # clang-format over the tree and clang-tidy over every source of the debug build.
 lint: deps
 	cmake --preset debug >/dev/null
-	scripts/lint build/debug
+	scripts/stage lint scripts/lint build/debug
 
 # The loaders' libFuzzer targets (clang, ASan, UBSan): FUZZ_SECONDS each (default 10 minutes),
 # FUZZ_JOBS at a time. `make test` runs 500 inputs of each from a fixed seed (scripts/fuzz --smoke).
@@ -55,7 +58,7 @@ fuzz: deps
 	FUZZ_JOBS=$(FUZZ_JOBS) scripts/fuzz $(FUZZ_SECONDS)
 
 fuzz-smoke: deps
-	scripts/fuzz --smoke
+	scripts/stage "fuzz smoke" scripts/fuzz --smoke
 
 bench: build
 	@for b in build/bin/bench_*; do echo "== $$b"; $$b || exit 1; done
