@@ -44,8 +44,11 @@ target_link_libraries(bench_dds PRIVATE mrs::session mrs::dds mrs::dds_cyclone m
 target_compile_definitions(bench_dds PRIVATE MRS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRS_CLI="$<TARGET_FILE:mrs>")
 add_dependencies(bench_dds mrs)
-# The fake ros2_control robot of the tests, for the command-to-motion figure through ros2_control.
-if(TARGET mrs_fake_ros2_control)
-  target_compile_definitions(bench_dds PRIVATE MRS_FAKE_ROS2_CONTROL="$<TARGET_FILE:mrs_fake_ros2_control>")
-  add_dependencies(bench_dds mrs_fake_ros2_control)
+# The fake ros2_control robot of the tests (tests/dds/fake_ros2_control.cpp), for the
+# command-to-motion figure through ros2_control; built here too when the tests are not.
+if(NOT TARGET mrs_fake_ros2_control)
+  add_executable(mrs_fake_ros2_control ${PROJECT_SOURCE_DIR}/tests/dds/fake_ros2_control.cpp)
+  target_link_libraries(mrs_fake_ros2_control PRIVATE mrs::dds_types mrs::build_flags)
 endif()
+target_compile_definitions(bench_dds PRIVATE MRS_FAKE_ROS2_CONTROL="$<TARGET_FILE:mrs_fake_ros2_control>")
+add_dependencies(bench_dds mrs_fake_ros2_control)

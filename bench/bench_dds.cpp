@@ -27,10 +27,14 @@
 //                                        --moves of them one at a time, each to its end
 //   motion_latency_ros2_control_p50_ms, _p99_ms  the same through `--controller ros2_control`
 //                                        to a fake ros2_control robot (tests/dds/
-//                                        fake_ros2_control.cpp) whose cycle is 1 kHz (a
-//                                        controller_manager's update rate): trajectory, a cycle
-//                                        to take it, one to move, its joint state, the report
+//                                        fake_ros2_control.cpp, built with the benchmarks) whose
+//                                        cycle is 1 kHz (a controller_manager's update rate):
+//                                        trajectory, a cycle to take it, one to move, its joint
+//                                        state, the report
 //   motion_latency_ros2_control_over_sim the ratio of the medians, same run
+//   controller_killed_to_gone_ms        the fake robot killed (SIGKILL) to the session's link
+//                                        telling robot_1 gone: its driver asserts its liveliness
+//                                        only as the robot's joint states come (lease 500 ms)
 //
 // Usage: bench_dds [--commands N] [--runs N] [--seconds S] [--moves N]
 // Also, as its own child: bench_dds --publish DOMAIN TOPICS HZ SECONDS
@@ -45,6 +49,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -107,28 +112,35 @@ std::vector<double> round_trips(dds::SessionLink& link, int n, int dof) {
 /// `n` moves of robot_1 over `link`, between `a` and `b`, one at a time, each waited for to its
 /// end: the milliseconds from each command to the first report of the arm off where it stood
 /// (as the last move's end reported it: a real arm ends within its tolerance, not on the goal).
+/// `alive` hears the driver's liveliness for as long as the link lives.
 std::vector<double> motion_latencies(dds::SessionLink& link, int n, const Eigen::VectorXd& a,
-                                     const Eigen::VectorXd& b) {
-  std::mutex mu;
-  std::condition_variable cv;
-  std::uint64_t id = 0;
-  std::optional<Clock::time_point> moved;
-  bool ended = false;
-  Eigen::VectorXd from = a, stood = a;
-  link.attach("robot_1",
-              dds::SessionLink::Handlers{[&](sim::DriveReport r) {
-                                           std::lock_guard lock(mu);
-                                           if (r.id != id) return;
-                                           if (!moved && r.joints.size() == from.size() &&
-                                               (r.joints - from).cwiseAbs().maxCoeff() > 1e-6)
-                                             moved = Clock::now();
-                                           if (r.status != sim::DriveReport::Status::kRunning) {
-                                             ended = true;
-                                             stood = r.joints;
-                                           }
-                                           cv.notify_all();
-                                         },
-                                         [](bool, const std::string&) {}});
+                                     const Eigen::VectorXd& b, std::function<void(bool)> alive) {
+  struct Seen {  // shared with the link's handlers, which may outlive this call
+    std::mutex mu;
+    std::condition_variable cv;
+    std::uint64_t id = 0;
+    std::optional<Clock::time_point> moved;
+    bool ended = false;
+    Eigen::VectorXd from, stood;
+  };
+  auto seen = std::make_shared<Seen>();
+  seen->from = seen->stood = a;
+  link.attach("robot_1", dds::SessionLink::Handlers{
+                             [seen](sim::DriveReport r) {
+                               std::lock_guard lock(seen->mu);
+                               if (r.id != seen->id) return;
+                               if (!seen->moved && r.joints.size() == seen->from.size() &&
+                                   (r.joints - seen->from).cwiseAbs().maxCoeff() > 1e-6)
+                                 seen->moved = Clock::now();
+                               if (r.status != sim::DriveReport::Status::kRunning) {
+                                 seen->ended = true;
+                                 seen->stood = r.joints;
+                               }
+                               seen->cv.notify_all();
+                             },
+                             [alive = std::move(alive)](bool up, const std::string&) {
+                               if (alive) alive(up);
+                             }});
   link.send(sim::DriveClock{1e9});  // no bound of simulated time
   std::vector<double> ms;
   for (int i = 0; i < n; ++i) {
@@ -139,20 +151,21 @@ std::vector<double> motion_latencies(dds::SessionLink& link, int n, const Eigen:
     s.goal = i % 2 == 0 ? b : a;
     Clock::time_point t0;
     {
-      std::lock_guard lock(mu);
-      s.id = id = static_cast<std::uint64_t>(i + 1);
-      moved.reset();
-      ended = false;
-      from = stood;
+      std::lock_guard lock(seen->mu);
+      s.id = seen->id = static_cast<std::uint64_t>(i + 1);
+      seen->moved.reset();
+      seen->ended = false;
+      seen->from = seen->stood;
       t0 = Clock::now();
     }
     link.send(s);
-    std::unique_lock lock(mu);
-    if (!cv.wait_for(lock, std::chrono::seconds(10), [&] { return ended; }) || !moved) {
+    std::unique_lock lock(seen->mu);
+    if (!seen->cv.wait_for(lock, std::chrono::seconds(10), [&] { return seen->ended; }) ||
+        !seen->moved) {
       spdlog::error("move {} did not move or end within 10 s", s.id);
       break;
     }
-    ms.push_back(std::chrono::duration<double, std::milli>(*moved - t0).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(*seen->moved - t0).count());
   }
   return ms;
 }
@@ -167,12 +180,15 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
     const auto& l = joints[static_cast<std::size_t>(j)];
     other[j] = std::clamp(home[j] + 0.3, l.lower, l.upper);
   }
-  const auto measure = [&](testing::DriverProcesses& drivers) -> std::vector<double> {
+  std::shared_ptr<dds::SessionLink> link;  // the last one measured over, kept
+  const auto measure = [&](testing::DriverProcesses& drivers,
+                           std::function<void(bool)> alive) -> std::vector<double> {
     dds::CycloneOptions c;
     c.domain = drivers.domain();
-    auto link = dds::make_session_link(c, {"robot_1"});
-    if (!link || !(*link)->wait_for({"robot_1"}, std::chrono::seconds(30)).empty()) return {};
-    return motion_latencies(**link, moves, home, other);
+    auto made = dds::make_session_link(c, {"robot_1"});
+    if (!made || !(*made)->wait_for({"robot_1"}, std::chrono::seconds(30)).empty()) return {};
+    link = *made;
+    return motion_latencies(*link, moves, home, other, std::move(alive));
   };
   // One driver process at a time: the process helper's domain is the first whose ports are free,
   // and the participants of this configuration do not all take fixed ports.
@@ -180,9 +196,9 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
   {
     testing::DriverProcesses sim_drivers(scenario.file);
     sim_drivers.start("robot_1");
-    sim = measure(sim_drivers);
+    sim = measure(sim_drivers, {});
+    link.reset();
   }
-#ifdef MRS_FAKE_ROS2_CONTROL
   // A goal tolerance of a micro-radian: each move ends with the fake robot on its goal, so the
   // next one's first motion is not the last one's settling.
   testing::DriverProcesses drivers(scenario.file,
@@ -215,23 +231,37 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
     return 1;
   }
   drivers.start("robot_1");
-  const auto ros2 = measure(drivers);
-  ::kill(pid, SIGTERM);
+  std::mutex mu;
+  std::condition_variable cv;
+  bool up = true;
+  const auto ros2 = measure(drivers, [&](bool a) {
+    std::lock_guard lock(mu);
+    up = a;
+    cv.notify_all();
+  });
+  // The robot goes away (killed: no goodbye): until the session's link says robot_1 is gone.
+  const auto t0 = Clock::now();
+  ::kill(pid, SIGKILL);
   ::waitpid(pid, nullptr, 0);
-#else
-  const std::vector<double> ros2;
-  fmt::print(
-      "no fake ros2_control robot in this build (configure with MRS_BUILD_TESTS=ON): "
-      "the ros2_control figures are left out\n");
-#endif
+  double gone_ms = -1;
+  {
+    std::unique_lock lock(mu);
+    if (cv.wait_for(lock, std::chrono::seconds(30), [&] { return !up; }))
+      gone_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
+  link.reset();
   if (sim.size() != static_cast<std::size_t>(moves)) return 1;
   result("motion_latency_sim_p50_ms", percentile(sim, 0.5), "ms");
   result("motion_latency_sim_p99_ms", percentile(sim, 0.99), "ms");
-  if (ros2.empty()) return 0;
   if (ros2.size() != static_cast<std::size_t>(moves)) return 1;
   result("motion_latency_ros2_control_p50_ms", percentile(ros2, 0.5), "ms");
   result("motion_latency_ros2_control_p99_ms", percentile(ros2, 0.99), "ms");
   result("motion_latency_ros2_control_over_sim", percentile(ros2, 0.5) / percentile(sim, 0.5), "x");
+  if (gone_ms < 0) {
+    fmt::print(stderr, "robot_1 was not gone within 30 s of its controller's end\n");
+    return 1;
+  }
+  result("controller_killed_to_gone_ms", gone_ms, "ms");
   return 0;
 }
 
