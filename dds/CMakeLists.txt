@@ -19,6 +19,21 @@ set(MRS_IDL_FILES
   ${MRS_IDL_DIR}/rmw_dds_common/msg/NodeEntitiesInfo.idl
   ${MRS_IDL_DIR}/rmw_dds_common/msg/ParticipantEntitiesInfo.idl
   ${MRS_IDL_DIR}/mrs/msg/Primitive.idl)
+# The cell for ROS 2 viewers and bags (docs/ros2.md): tf, markers.
+list(APPEND MRS_IDL_FILES
+  ${MRS_IDL_DIR}/geometry_msgs/msg/Vector3.idl
+  ${MRS_IDL_DIR}/geometry_msgs/msg/Point.idl
+  ${MRS_IDL_DIR}/geometry_msgs/msg/Quaternion.idl
+  ${MRS_IDL_DIR}/geometry_msgs/msg/Pose.idl
+  ${MRS_IDL_DIR}/geometry_msgs/msg/Transform.idl
+  ${MRS_IDL_DIR}/geometry_msgs/msg/TransformStamped.idl
+  ${MRS_IDL_DIR}/tf2_msgs/msg/TFMessage.idl
+  ${MRS_IDL_DIR}/std_msgs/msg/ColorRGBA.idl
+  ${MRS_IDL_DIR}/sensor_msgs/msg/CompressedImage.idl
+  ${MRS_IDL_DIR}/visualization_msgs/msg/UVCoordinate.idl
+  ${MRS_IDL_DIR}/visualization_msgs/msg/MeshFile.idl
+  ${MRS_IDL_DIR}/visualization_msgs/msg/Marker.idl
+  ${MRS_IDL_DIR}/visualization_msgs/msg/MarkerArray.idl)
 idlc_generate(TARGET mrs_dds_idl FILES ${MRS_IDL_FILES} BASE_DIR ${MRS_IDL_DIR}
   INCLUDES ${MRS_IDL_DIR} DEFAULT_EXTENSIBILITY final)
 add_library(mrs_dds_types STATIC)
