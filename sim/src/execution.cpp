@@ -451,6 +451,7 @@ void SimulationActor::on(Advance) {
     finish_completed(t);
     // The steps these outcomes release start now, before the world steps again.
     settle();
+    if (options_.publish_to && options_.publish_to->due(t)) publish();
   }
   publish();
   continue_advancing();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -67,7 +68,25 @@ class WorldSnapshot final : public core::WorldQuery {
 /// whose answers are always from one consistent instant.
 class PublishedWorld final : public core::WorldQuery {
  public:
-  void publish(std::shared_ptr<const WorldSnapshot> s) { current_.store(std::move(s)); }
+  void publish(std::shared_ptr<const WorldSnapshot> s) {
+    last_s_ = s->time_s();
+    if (observer_) observer_(s);
+    current_.store(std::move(s));
+  }
+  /// Called with every snapshot published, on the publisher's thread (the simulation's strand,
+  /// one call at a time): keep it short. `every_s` > 0: the simulation publishes within its
+  /// turns too, whenever this much simulated time has passed since the last snapshot (a viewer
+  /// or a recording at 30 Hz of simulated time when the world runs unpaced, 5 turns a second).
+  /// Set before the simulation starts; not thread-safe against publish().
+  void observe(std::function<void(const std::shared_ptr<const WorldSnapshot>&)> observer,
+               double every_s = 0) {
+    observer_ = std::move(observer);
+    every_s_ = every_s;
+  }
+  /// Whether an observer wants a snapshot at simulated time `time_s` (the publisher's thread).
+  [[nodiscard]] bool due(double time_s) const noexcept {
+    return every_s_ > 0 && time_s >= last_s_ + every_s_ - 1e-9;
+  }
   [[nodiscard]] std::shared_ptr<const WorldSnapshot> current() const { return current_.load(); }
 
   bool inside_any_workspace(const Eigen::Vector3d& p) const override {
@@ -106,6 +125,10 @@ class PublishedWorld final : public core::WorldQuery {
 
  private:
   std::atomic<std::shared_ptr<const WorldSnapshot>> current_;
+  // The publisher's (the simulation strand's) own.
+  std::function<void(const std::shared_ptr<const WorldSnapshot>&)> observer_;
+  double every_s_ = 0;
+  double last_s_ = 0;
 };
 
 }  // namespace mrs::sim
