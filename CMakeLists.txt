@@ -47,6 +47,7 @@ add_subdirectory(config)
 add_subdirectory(dds)
 add_subdirectory(session)
 add_subdirectory(serve)
+add_subdirectory(ros2)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)
