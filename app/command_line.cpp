@@ -8,6 +8,7 @@
 #include <random>
 
 #include "mrs/core/version.hpp"
+#include "ros2_options.hpp"
 
 namespace mrs::app {
 
@@ -91,7 +92,7 @@ void add_robots(CLI::App& cmd, RobotsArgs& a) {
         RobotsArgs scratch;
         return parse_robots(v, scratch);
       });
-  cmd.add_option("--domain", a.domain, "With --robots dds: the DDS domain id")
+  cmd.add_option("--domain", a.domain, "The DDS domain id (of --robots dds and --ros2)")
       ->check(CLI::Range(0, 232))
       ->default_val(0);
   cmd.add_option("--driver-wait", a.driver_wait_s,
@@ -204,6 +205,7 @@ void add_run(CLI::App& app, CommandLine& cl, std::vector<std::string>& crashes) 
          "(docs/architecture.md 3.1)")
       ->needs(det);
   add_robots(*run, a.robots);
+  add_ros2_options(*run, a.ros2);
   run->callback([&cl] { cl.command = CommandLine::Command::kRun; });
 }
 
@@ -273,6 +275,7 @@ void add_serve(CLI::App& app, CommandLine& cl, std::string& listen, bool& listen
   serve->add_option("--report", a.report,
                     "At the end, write the JSON report here (with the server's counters)");
   add_robots(*serve, a.robots);
+  add_ros2_options(*serve, a.ros2);
   serve->callback([&cl] { cl.command = CommandLine::Command::kServe; });
 }
 
@@ -371,6 +374,9 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
   bool listen_given = false;
   add_serve(app, cl, listen, listen_given);
   add_robot(app, cl);
+  std::string replay_listen;
+  bool replay_listen_given = false;
+  add_replay(app, cl, replay_listen, replay_listen_given);
   add_check(app, cl);
   add_generate(app, cl);
   add_nets(app, cl);
@@ -395,6 +401,15 @@ std::variant<CommandLine, int> parse_command_line(int argc, const char* const* a
     err << "mrs serve: --listen wants HOST:PORT (e.g. 127.0.0.1:8080, [::1]:8080, :0), not '"
         << listen << "'\n";
     return kExitBadInput;
+  }
+  if (ServeArgs at; replay_listen_given) {
+    if (!parse_listen(replay_listen, at)) {
+      err << "mrs replay: --listen wants HOST:PORT (e.g. 127.0.0.1:8080, :0), not '"
+          << replay_listen << "'\n";
+      return kExitBadInput;
+    }
+    cl.replay.host = at.host;
+    cl.replay.port = at.port;
   }
   if (cl.command == CommandLine::Command::kNone) cl.help = app.help();
   return cl;

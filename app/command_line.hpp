@@ -54,6 +54,14 @@ struct RobotArgs {
   std::string joint_prefix;  ///< --joint-prefix (dds::joint_prefix)
 };
 
+/// The cell for ROS 2 tools (docs/ros2.md), for `run` and `serve`: over DDS on the robots'
+/// `--domain`, and into a rosbag2 bag.
+struct Ros2Args {
+  bool publish = false;  ///< --ros2
+  std::string record;    ///< --record DIR
+  [[nodiscard]] bool any() const { return publish || !record.empty(); }
+};
+
 struct RunArgs {
   std::string scenario;  ///< empty: default_scenario()
   std::optional<std::uint64_t> seed;
@@ -74,6 +82,7 @@ struct RunArgs {
   int max_attempts = 3;
   bool dry_run_alternatives = false;  ///< --dry-run-alternatives
   RobotsArgs robots;
+  Ros2Args ros2;
 };
 
 /// The folder of the page `mrs serve` serves: `$MRS_WEB_ROOT`, else the source tree's serve/web.
@@ -99,6 +108,16 @@ struct ServeArgs {
   int max_attempts = 3;
   std::string report;
   RobotsArgs robots;
+  Ros2Args ros2;
+};
+
+/// `mrs replay`: a recorded bag played into the page of `mrs serve`, watch-only.
+struct ReplayArgs {
+  std::string dir;
+  std::string host = "127.0.0.1";
+  std::uint16_t port = 8080;
+  double speed = 1.0;
+  std::string web_root;  ///< empty: web_root()
 };
 
 struct NetsCheckArgs {
@@ -117,13 +136,24 @@ struct NetsExportArgs {
 
 /// One parsed invocation of `mrs`.
 struct CommandLine {
-  enum class Command { kNone, kRun, kServe, kRobot, kCheck, kGenerate, kNetsCheck, kNetsExport };
+  enum class Command {
+    kNone,
+    kRun,
+    kServe,
+    kRobot,
+    kReplay,
+    kCheck,
+    kGenerate,
+    kNetsCheck,
+    kNetsExport
+  };
   Command command = Command::kNone;
   int verbose = 0;
   bool quiet = false;
   RunArgs run;
   ServeArgs serve;
   RobotArgs robot;
+  ReplayArgs replay;
   std::string check_path;
   config::GenerateOptions generate;
   std::string generate_output;

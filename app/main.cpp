@@ -26,6 +26,7 @@
 #include "mrs/session/session.hpp"
 #include "nets_command.hpp"
 #include "robot_command.hpp"
+#include "ros2_command.hpp"
 
 namespace {
 
@@ -144,8 +145,15 @@ int run(const RunArgs& a) {
     o.output = [output](const nlohmann::json& j) { (*output)(j); };
     o.realtime = !a.unpaced && !a.deterministic;
   }
+  std::string why;
+  auto cell = start_cell(a.ros2, a.robots, *scenario, o, why);
+  if (!why.empty()) {
+    std::cerr << "mrs run: " << why << "\n";
+    return kExitBadInput;
+  }
   auto result = mrs::session::run(*scenario, o);
   if (!result) {
+    (void)finish_cell(std::move(cell), a.ros2, nullptr);
     std::cerr << "mrs run: " << result.error().message << "\n";
     return result.error().message.starts_with(mrs::session::kNoSuchActor) ? kExitBadInput
                                                                           : kExitFailed;
@@ -155,6 +163,8 @@ int run(const RunArgs& a) {
       return rc;
     result->files_written.push_back(a.report);
   }
+  const auto end = mrs::session::end_message(*result);
+  if (int bag_rc = finish_cell(std::move(cell), a.ros2, &end); bag_rc != 0) return bag_rc;
   const int rc = mrs::session::exit_code(*result);
   if (live) {
     (*output)(mrs::session::end_message(*result));
@@ -168,6 +178,10 @@ int run(const RunArgs& a) {
 int serve(const ServeArgs& a) {
   auto scenario = load(a.scenario);
   if (!scenario) return kExitBadInput;
+  if (auto why = record_problem(a.ros2); !why.empty()) {
+    std::cerr << "mrs serve: " << why << "\n";
+    return kExitBadInput;
+  }
   auto world = std::make_shared<mrs::sim::PublishedWorld>();
   mrs::serve::ServerOptions so;
   so.host = a.host;
@@ -202,14 +216,25 @@ int serve(const ServeArgs& a) {
     return kExitBadInput;
   }
   o.output = [&srv](const nlohmann::json& j) { srv.send(j); };
+  std::string why;
+  auto cell = start_cell(a.ros2, a.robots, *scenario, o, why);
+  if (!why.empty()) {
+    srv.shutdown();
+    std::cerr << "mrs serve: " << why << "\n";
+    return kExitBadInput;
+  }
   auto result = mrs::session::run(*scenario, o);
   if (!result) {
+    (void)finish_cell(std::move(cell), a.ros2, nullptr);
     srv.shutdown();
     std::cerr << "mrs serve: " << result.error().message << "\n";
     return kExitFailed;
   }
-  srv.send(mrs::session::end_message(*result));
+  const auto end = mrs::session::end_message(*result);
+  srv.send(end);
+  const int bag_rc = finish_cell(std::move(cell), a.ros2, &end);
   srv.shutdown();
+  if (bag_rc != 0) return bag_rc;
   if (!a.report.empty()) {
     auto report = mrs::session::report_json(*result);
     report["serve"] = mrs::serve::to_json(srv.counters());
@@ -260,6 +285,8 @@ int main(int argc, char** argv) {
       return serve(cl.serve);
     case CommandLine::Command::kRobot:
       return robot_driver(cl.robot);
+    case CommandLine::Command::kReplay:
+      return replay(cl.replay);
     case CommandLine::Command::kCheck:
       return check(cl.check_path);
     case CommandLine::Command::kGenerate: {

@@ -261,6 +261,15 @@ void Server::send(const nlohmann::json& message) {
   });
 }
 
+void Server::send_state(std::string frame) {
+  if (impl_->shut) return;
+  auto text = std::make_shared<const std::string>(std::move(frame));
+  asio::post(impl_->ioc, [i = impl_.get(), text] {
+    i->last_frame = text;
+    for (auto& [id, c] : i->connections) c->state(text);
+  });
+}
+
 void Server::close_input() { impl_->close_input(); }
 
 bool Server::input_closed() const { return impl_->input_closed; }

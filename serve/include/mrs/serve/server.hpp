@@ -95,6 +95,10 @@ class Server final : public session::OperatorSource {
   /// A message of the session's (session::RunOptions::output): to the connection it answers,
   /// or to every connection. From any thread.
   void send(const nlohmann::json& message);
+  /// A `state` frame made elsewhere than from the world's snapshots (`mrs replay`: one
+  /// recorded): to every connection as the latest, replacing one not yet written, as the
+  /// world's frames are. From any thread.
+  void send_state(std::string frame);
   /// Ends the operators' input: next() returns nullopt once the messages in hand are taken;
   /// frames that act are refused from now on. Connections stay open and keep watching.
   void close_input();
