@@ -122,7 +122,7 @@ gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" RESOURCE_LOCK bro
 find_program(MRS_NODE node)
 if(MRS_NODE)
   foreach(t casestudy robot_unavailable approval near_miss watcher vr_failure snap snap_second_cell
-      nudge scene_view screenshots)
+      nudge scene_view screenshots replay)
     add_test(NAME browser_${t}
       COMMAND ${MRS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/${t}.mjs
               --mrs $<TARGET_FILE:mrs> --out ${CMAKE_BINARY_DIR}/web-screens)
