@@ -19,7 +19,9 @@
 
 #include "cli.hpp"
 #include "mrs/ros2/bag.hpp"
+#include "mrs/ros2/cell_publisher.hpp"
 #include "ros2/ros2_decode.hpp"
+#include "support/case_study.hpp"
 #include "support/case_study_operator.hpp"
 
 namespace mrs::testing {
@@ -385,6 +387,28 @@ TEST(ReplayTest, AFolderThatIsNotABagOfASessionIsRefusedSayingWhy) {
   const auto other = run_mrs("replay " + shell_quoted((tmp / "other").string()));
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_NE(other.out.find("not one of an MRS session"), std::string::npos) << other.out;
+}
+
+// A remote robot's driver publishes its joint states and robot_description, and the session's
+// link to the drivers the clock (docs/dds.md): the cell does not write them again over DDS (one
+// writer per topic), but records them in the bag all the same.
+TEST(CellPublisherTest, ARemoteRobotsTopicsAndTheClockAreLeftToItsDriverOverDds) {
+  mrs::ros2::CellOptions o;
+  o.remote_robots = {"robot_2"};
+  auto cell =
+      mrs::ros2::CellPublisher::start(case_study(), o, std::make_shared<sim::PublishedWorld>());
+  ASSERT_TRUE(cell) << cell.error().message;
+  std::map<std::string, std::pair<bool, bool>> dds_bag;
+  for (const auto& t : (*cell)->topics()) dds_bag[t.name] = {t.dds, t.bag};
+  using P = std::pair<bool, bool>;
+  EXPECT_EQ(dds_bag["/robot_2/joint_states"], P(false, true));
+  EXPECT_EQ(dds_bag["/robot_2/robot_description"], P(false, true));
+  EXPECT_EQ(dds_bag["/clock"], P(false, true));
+  EXPECT_EQ(dds_bag["/robot_1/joint_states"], P(true, true));
+  EXPECT_EQ(dds_bag["/tf"], P(true, true));
+  EXPECT_EQ(dds_bag["/mrs/operator"], P(true, true));
+  EXPECT_EQ(dds_bag["/mrs/state"], P(false, true));
+  EXPECT_TRUE((*cell)->finish());
 }
 
 }  // namespace
