@@ -8,7 +8,8 @@ void add_ros2_options(CLI::App& cmd, Ros2Args& a) {
                "/tf_static (the robots' bases and the locations under 'world'), /tf (each "
                "object's solid), /mrs/markers (visualization_msgs/MarkerArray: solids, "
                "wireframes, locations), each in-process robot's joint states and "
-               "robot_description, /clock, and the operator messages on /mrs/operator "
+               "robot_description, /clock (unless the drivers' link publishes it), and the "
+               "operator messages on /mrs/operator "
                "(docs/ros2.md). The network is Cyclone DDS's own configuration "
                "(CYCLONEDDS_URI)");
   cmd.add_option("--record", a.record,
