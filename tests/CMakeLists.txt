@@ -145,10 +145,11 @@ gtest_discover_tests(mrs_dds_tests PROPERTIES LABELS "dds" DISCOVERY_TIMEOUT 60)
 # The cell for ROS 2 tools (tests/ros2, docs/ros2.md): the messages' bytes decoded by hand, and
 # bags of sessions read with sqlite3's own API.
 find_package(SQLite3 REQUIRED)
-add_executable(mrs_ros2_tests ros2/wire_test.cpp ros2/bag_test.cpp ros2/dds_test.cpp)
+add_executable(mrs_ros2_tests ros2/wire_test.cpp ros2/bag_test.cpp ros2/dds_test.cpp
+  ros2/command_line_test.cpp)
 target_include_directories(mrs_ros2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/ros2/src)
-target_link_libraries(mrs_ros2_tests PRIVATE mrs::ros2 mrs::ros2_bag mrs::dds_types mrs::session
+target_link_libraries(mrs_ros2_tests PRIVATE mrs::ros2 mrs::ros2_bag mrs::dds_types mrs::session mrs_cli
   SQLite::SQLite3 yaml-cpp spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json
   mrs::build_flags)
 target_compile_definitions(mrs_ros2_tests PRIVATE ${MRS_TEST_DEFINITIONS})
