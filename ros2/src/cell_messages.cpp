@@ -112,6 +112,28 @@ MarkerArraySample::MarkerArraySample(double stamp_s, std::vector<MarkerSpec> mar
   msg_.markers = {n, n, markers_.data(), false};
 }
 
+void add_capsule(std::vector<MarkerSpec>& out, const std::string& frame, const std::string& ns,
+                 const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                 const std::array<float, 4>& rgba) {
+  const Eigen::Vector3d d = b - a;
+  if (d.norm() > 1e-9) {
+    // A CYLINDER's axis is its frame's z: turned onto a -> b, centred between them.
+    MarkerSpec c{frame, ns, kCylinder};
+    c.pose = Eigen::Translation3d((a + b) / 2) *
+             Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d);
+    c.scale = Eigen::Vector3d(2 * radius, 2 * radius, d.norm());
+    c.rgba = rgba;
+    out.push_back(std::move(c));
+  }
+  for (const auto& end : {a, b}) {
+    MarkerSpec s{frame, ns, kSphere};
+    s.pose = Eigen::Translation3d(end) * Eigen::Isometry3d::Identity();
+    s.scale = Eigen::Vector3d::Constant(2 * radius);
+    s.rgba = rgba;
+    out.push_back(std::move(s));
+  }
+}
+
 std::vector<Eigen::Vector3d> box_edges(const Eigen::Isometry3d& pose, const Eigen::Vector3d& center,
                                        const Eigen::Vector3d& size) {
   std::vector<Eigen::Vector3d> corners;

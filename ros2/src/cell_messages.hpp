@@ -80,7 +80,7 @@ class StringSample {
 [[nodiscard]] rosgraph_msgs_msg_dds__Clock_ clock_sample(double time_s);
 
 /// visualization_msgs/Marker's type and action constants.
-inline constexpr std::int32_t kCube = 1, kLineList = 5;
+inline constexpr std::int32_t kCube = 1, kSphere = 2, kCylinder = 3, kLineList = 5;
 inline constexpr std::int32_t kAdd = 0, kDeleteAll = 3;
 
 /// One marker as MRS draws the cell: a box (CUBE) or lines (LINE_LIST, pairs of points).
@@ -114,6 +114,11 @@ class MarkerArraySample {
 
 /// The 12 edges of a box of `size` centred at `center` in a frame posed `pose`, as the 24
 /// points of a LINE_LIST in the parent frame.
+/// A capsule from `a` to `b` of `radius` as a CYLINDER along it and a SPHERE at each end.
+void add_capsule(std::vector<MarkerSpec>& out, const std::string& frame, const std::string& ns,
+                 const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                 const std::array<float, 4>& rgba);
+
 [[nodiscard]] std::vector<Eigen::Vector3d> box_edges(const Eigen::Isometry3d& pose,
                                                      const Eigen::Vector3d& center,
                                                      const Eigen::Vector3d& size);

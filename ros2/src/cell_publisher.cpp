@@ -97,8 +97,8 @@ struct CellPublisher::Impl {
   std::unique_ptr<BagWriter> bag;
   dds_entity_t participant = 0;
   std::vector<Topic> topics;
-  std::size_t clock = 0, tf = 0, tf_static = 0, markers = 0, operator_topic = 0, scene = 0,
-              state = 0;
+  std::size_t clock = 0, tf = 0, tf_static = 0, markers = 0, arms = 0, operator_topic = 0,
+              scene = 0, state = 0;
   struct Robot {
     std::vector<std::string> joints;
     std::size_t joint_states = 0, description = 0;
@@ -139,6 +139,7 @@ struct CellPublisher::Impl {
   void frame(const sim::WorldSnapshot& s, bool dds_only = false);
   void publish_markers(const sim::WorldSnapshot& s);
   void publish_scene(const sim::WorldSnapshot& s);
+  void publish_arms(const sim::WorldSnapshot& s, bool dds_only);
 };
 
 void CellPublisher::Impl::declare_topics() {
@@ -152,6 +153,8 @@ void CellPublisher::Impl::declare_topics() {
   tf = add({"/tf", "tf2_msgs/msg/TFMessage", true, false, 100}, &tf2_msgs_msg_dds__TFMessage__desc);
   markers = add({"/mrs/markers", "visualization_msgs/msg/MarkerArray", true, true, 1},
                 &visualization_msgs_msg_dds__MarkerArray__desc);
+  arms = add({"/mrs/arms", "visualization_msgs/msg/MarkerArray", true, false, 1},
+             &visualization_msgs_msg_dds__MarkerArray__desc);
   for (const auto& r : scenario.model.robots) {
     const auto m = scenario.robot_models.find(r.id);
     if (m == scenario.robot_models.end() || !m->second) continue;
@@ -271,6 +274,30 @@ void CellPublisher::Impl::publish_markers(const sim::WorldSnapshot& s) {
   emit(markers, &sample.msg(), s.time_s());
 }
 
+void CellPublisher::Impl::publish_arms(const sim::WorldSnapshot& s, bool dds_only) {
+  // The arms as the simulation collides them (sim::Workcell::arm_capsules), from the joints
+  // of the frame: a viewer sees them without robot_state_publisher (the shipped URDFs have no
+  // visuals). The same markers, by the same ids, every frame.
+  static constexpr std::array<std::array<float, 4>, 3> kColours{
+      {{0.85F, 0.50F, 0.15F, 1.0F}, {0.25F, 0.50F, 0.85F, 1.0F}, {0.55F, 0.30F, 0.75F, 1.0F}}};
+  std::vector<msgs::MarkerSpec> m;
+  std::size_t k = 0;
+  for (const auto& [id, r] : s.robots()) {
+    const auto& colour = kColours[k++ % kColours.size()];
+    if (!r.model || r.q.size() != static_cast<Eigen::Index>(r.model->dof())) continue;
+    const auto frames = r.model->segment_frames(r.q);
+    for (const auto& c : sim::Workcell::arm_capsules(*r.model)) {
+      if (c.segment >= frames.size()) continue;
+      const Eigen::Vector3d from =
+          (c.segment == 0 ? r.base : r.base * frames[c.segment - 1]).translation();
+      const Eigen::Vector3d to = (r.base * frames[c.segment]).translation();
+      msgs::add_capsule(m, kWorld, id, from, to, c.radius_m, colour);
+    }
+  }
+  const msgs::MarkerArraySample sample(s.time_s(), std::move(m));
+  emit(arms, &sample.msg(), s.time_s(), dds_only);
+}
+
 void CellPublisher::Impl::frame(const sim::WorldSnapshot& s, bool dds_only) {
   const double t = s.time_s();
   const auto clock_sample = msgs::clock_sample(t);
@@ -285,6 +312,7 @@ void CellPublisher::Impl::frame(const sim::WorldSnapshot& s, bool dds_only) {
     const msgs::JointStateSample js(t, robot->second.joints, r.q);
     emit(robot->second.joint_states, &js.msg(), t, dds_only);
   }
+  publish_arms(s, dds_only);
   if (!dds_only && bag) {
     const msgs::StringSample text(
         session::state_frame(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));

@@ -192,6 +192,7 @@ TEST(BagTest, ARecordedCaseStudyIsARosbag2BagOfWhatTheSessionReported) {
                                  {"/tf_static", "tf2_msgs/msg/TFMessage"},
                                  {"/tf", "tf2_msgs/msg/TFMessage"},
                                  {"/mrs/markers", "visualization_msgs/msg/MarkerArray"},
+                                 {"/mrs/arms", "visualization_msgs/msg/MarkerArray"},
                                  {"/robot_1/joint_states", "sensor_msgs/msg/JointState"},
                                  {"/robot_2/joint_states", "sensor_msgs/msg/JointState"},
                                  {"/robot_3/joint_states", "sensor_msgs/msg/JointState"},
@@ -243,6 +244,15 @@ TEST(BagTest, ARecordedCaseStudyIsARosbag2BagOfWhatTheSessionReported) {
       last_state = json::parse(wire::string(r.data));
     } else if (r.topic == "/mrs/markers") {
       EXPECT_NO_THROW((void)wire::marker_array(r.data));
+    } else if (r.topic == "/mrs/arms") {
+      // Each robot's arm: capsules (cylinders and spheres) in world, by robot.
+      std::set<std::string> robots;
+      for (const auto& m : wire::marker_array(r.data)) {
+        EXPECT_TRUE(m.type == 2 || m.type == 3) << m.type;
+        EXPECT_EQ(m.header.frame_id, "world");
+        robots.insert(m.ns);
+      }
+      EXPECT_EQ(robots, (std::set<std::string>{"robot_1", "robot_2", "robot_3"}));
     } else if (r.topic.ends_with("/robot_description")) {
       EXPECT_NE(wire::string(r.data).find("<robot"), std::string::npos);
     }

@@ -130,6 +130,8 @@ TEST(Ros2DdsTest, ALiveSessionPublishesTheCellForRos2ViewersOnItsDomain) {
   auto tf = read(p, &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", true, false, 100);
   auto markers =
       read(p, &visualization_msgs_msg_dds__MarkerArray__desc, "rt/mrs/markers", true, true, 1);
+  auto arms =
+      read(p, &visualization_msgs_msg_dds__MarkerArray__desc, "rt/mrs/arms", true, false, 1);
   auto joints =
       read(p, &sensor_msgs_msg_dds__JointState__desc, "rt/robot_1/joint_states", true, false, 10);
   auto urdf =
@@ -141,6 +143,7 @@ TEST(Ros2DdsTest, ALiveSessionPublishesTheCellForRos2ViewersOnItsDomain) {
   std::size_t joint_names = 0;
   bool is_urdf = false;
   int wireframes = 0;
+  std::size_t arm_markers = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   for (;;) {
     take<tf2_msgs_msg_dds__TFMessage_>(tf_static, [&](const auto& m) {
@@ -163,6 +166,8 @@ TEST(Ros2DdsTest, ALiveSessionPublishesTheCellForRos2ViewersOnItsDomain) {
         if (std::string(k.ns) == "wireframes") ++wireframes;
       }
     });
+    take<visualization_msgs_msg_dds__MarkerArray_>(
+        arms, [&](const auto& m) { arm_markers = m.markers._length; });
     take<sensor_msgs_msg_dds__JointState_>(joints,
                                            [&](const auto& m) { joint_names = m.name._length; });
     take<std_msgs_msg_dds__String_>(urdf, [&](const auto& m) {
@@ -170,13 +175,15 @@ TEST(Ros2DdsTest, ALiveSessionPublishesTheCellForRos2ViewersOnItsDomain) {
     });
     take<rosgraph_msgs_msg_dds__Clock_>(clock, [](const auto& m) { EXPECT_GE(m.clock.sec, 0); });
     const bool all = tf_static.samples > 0 && tf.samples > 0 && markers.samples > 0 &&
-                     joints.samples > 0 && urdf.samples > 0 && clock.samples > 0;
+                     arms.samples > 0 && joints.samples > 0 && urdf.samples > 0 &&
+                     clock.samples > 0;
     if (all || std::chrono::steady_clock::now() > deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_GT(tf_static.samples, 0);
   EXPECT_GT(tf.samples, 0);
   EXPECT_GT(markers.samples, 0);
+  EXPECT_GT(arm_markers, 3U * 3);  // three arms of a few capsules each
   EXPECT_GT(joints.samples, 0);
   EXPECT_GT(urdf.samples, 0);
   EXPECT_GT(clock.samples, 0);
@@ -191,7 +198,7 @@ TEST(Ros2DdsTest, ALiveSessionPublishesTheCellForRos2ViewersOnItsDomain) {
   EXPECT_EQ(joint_names, 6U);
   EXPECT_TRUE(is_urdf);
   // One writer each: the session's.
-  for (const auto* r : {&tf_static, &tf, &markers, &joints, &urdf, &clock})
+  for (const auto* r : {&tf_static, &tf, &markers, &arms, &joints, &urdf, &clock})
     EXPECT_EQ(writers_of(*r), 1);
   EXPECT_EQ(session.end(), 0);
   dds_delete(p);

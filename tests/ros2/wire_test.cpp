@@ -121,6 +121,32 @@ TEST(Ros2WireTest, AMarkerArrayDecodesAsRos2HumblesMarkers) {
   }
 }
 
+// An arm's capsule (/mrs/arms): a CYLINDER whose z axis is turned onto the segment, centred on
+// it, as long as it and as wide as the capsule, and a SPHERE at each end.
+TEST(Ros2WireTest, AnArmsCapsuleIsACylinderAlongItsSegmentAndTwoSpheres) {
+  std::vector<msgs::MarkerSpec> specs;
+  msgs::add_capsule(specs, "world", "robot_1", Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 0, 1),
+                    0.05, {1, 0, 0, 1});
+  const msgs::MarkerArraySample sample(0, specs);
+  const auto m = decode::marker_array(
+      msgs::serialize(&sample.msg(), visualization_msgs_msg_dds__MarkerArray__desc));
+  ASSERT_EQ(m.size(), 3U);
+  EXPECT_EQ(m[0].type, 3);  // CYLINDER
+  EXPECT_EQ(m[0].ns, "robot_1");
+  EXPECT_EQ(m[0].position, (std::array<double, 3>{0.5, 0, 1}));
+  EXPECT_EQ(m[0].scale, (std::array<double, 3>{0.1, 0.1, 1.0}));
+  // z onto x: a quarter turn about y.
+  const Eigen::Quaterniond q(m[0].orientation[3], m[0].orientation[0], m[0].orientation[1],
+                             m[0].orientation[2]);
+  EXPECT_TRUE((q * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  for (std::size_t i : {1U, 2U}) {
+    EXPECT_EQ(m[i].type, 2);  // SPHERE
+    EXPECT_EQ(m[i].scale, (std::array<double, 3>{0.1, 0.1, 0.1}));
+  }
+  EXPECT_EQ(m[1].position, (std::array<double, 3>{0, 0, 1}));
+  EXPECT_EQ(m[2].position, (std::array<double, 3>{1, 0, 1}));
+}
+
 TEST(Ros2WireTest, AJointStateStringAndClockDecodeAsBuilt) {
   Eigen::VectorXd q(3);
   q << 0.5, -1.25, 2.0;

@@ -4,13 +4,13 @@
 /// them (`mrs run|serve --ros2`), and into a rosbag2 bag (`--record DIR`). From the simulation's
 /// snapshots (sim::PublishedWorld) and the session's messages to its operators: `/tf_static`
 /// (the robots' bases and the locations under `world`), `/tf` (each object's solid), markers of
-/// the solids, wireframes and locations, each robot's joint states and robot_description, the
-/// clock, and the operator protocol's messages as JSON strings. The bag also holds what the
-/// page of `mrs serve` needs to show the session again (`mrs replay`): the scene at the start
-/// and the state frames.
+/// the solids, wireframes and locations, the arms' capsules (`/mrs/arms`), each robot's joint
+/// states and robot_description, the clock, and the operator protocol's messages as JSON
+/// strings. The bag also holds what the page of `mrs serve` needs to show the session again
+/// (`mrs replay`): the scene at the start and the state frames.
 ///
-/// Frames (tf, joint states, clock, state) follow simulated time: one at most every 1/30 s of
-/// it (`frame_hz`), and the last state before the clock stands. DDS, sqlite3 and the work of
+/// Frames (tf, joint states, arms, clock, state) follow simulated time: one at most every 1/30 s
+/// of it (`frame_hz`), and the last state before the clock stands. DDS, sqlite3 and the work of
 /// serializing are on a thread of the publisher's own: the simulation's strand only hands the
 /// snapshot over. Cyclone and sqlite3 stay in the .cpp files.
 
