@@ -75,7 +75,9 @@ std::string bag_target_problem(const std::string& dir) {
     if (!fs::is_empty(p, ec)) return dir + " exists and is not empty: give a new folder";
     return "";
   }
-  const auto parent = fs::absolute(p, ec).parent_path();
+  auto whole = fs::absolute(p, ec).lexically_normal();
+  if (!whole.has_filename()) whole = whole.parent_path();  // "bags/x/"
+  const auto parent = whole.parent_path();
   if (!fs::is_directory(parent, ec)) return "the folder " + parent.string() + " does not exist";
   return "";
 }
