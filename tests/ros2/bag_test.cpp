@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -259,6 +260,18 @@ TEST(BagTest, ARecordedCaseStudyIsARosbag2BagOfWhatTheSessionReported) {
   }
   EXPECT_EQ(last_clock, last_stamp);
   EXPECT_EQ(scene["type"], "scene");
+  // Frames at 30 a second of simulated time at most: while things move, every 34 ms of it (the
+  // first 1 ms step past 1/30 s), however fast the unpaced run went through it.
+  std::vector<std::int64_t> gaps;
+  std::int64_t previous = -1;
+  for (const auto& r : rows) {
+    if (r.topic != "/tf") continue;
+    if (previous >= 0) gaps.push_back(r.stamp - previous);
+    previous = r.stamp;
+  }
+  ASSERT_GT(gaps.size(), 300U);  // the case study's robots move for about 11 s of its 64
+  std::sort(gaps.begin(), gaps.end());
+  EXPECT_EQ(gaps[gaps.size() / 2], 34'000'000);
 
   // The robots' bases and the locations under world, as the scene has them.
   std::map<std::string, std::array<double, 3>> static_at;
