@@ -134,6 +134,28 @@ void add_capsule(std::vector<MarkerSpec>& out, const std::string& frame, const s
   }
 }
 
+std::vector<Eigen::Isometry3d> segment_frames(const std::vector<sim::RobotModel::Segment>& chain,
+                                              const Eigen::VectorXd& q) {
+  std::vector<Eigen::Isometry3d> out;
+  Eigen::Isometry3d f = Eigen::Isometry3d::Identity();
+  Eigen::Index j = 0;
+  for (const auto& seg : chain) {
+    f = f * seg.origin;
+    using Joint = sim::RobotModel::Segment::Joint;
+    if (seg.joint != Joint::kFixed) {
+      const double v = j < q.size() ? q[j] : 0.0;
+      ++j;
+      if (seg.joint == Joint::kRevolute) {
+        f = f * Eigen::AngleAxisd(v, seg.axis.normalized());
+      } else {
+        f = f * Eigen::Translation3d(v * seg.axis.normalized());
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 std::vector<Eigen::Vector3d> box_edges(const Eigen::Isometry3d& pose, const Eigen::Vector3d& center,
                                        const Eigen::Vector3d& size) {
   std::vector<Eigen::Vector3d> corners;

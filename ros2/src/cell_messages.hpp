@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "builtin_interfaces/msg/Time.h"
+#include "mrs/sim/robot_model.hpp"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/JointState.h"
 #include "std_msgs/msg/String.h"
@@ -114,6 +115,13 @@ class MarkerArraySample {
 
 /// The 12 edges of a box of `size` centred at `center` in a frame posed `pose`, as the 24
 /// points of a LINE_LIST in the parent frame.
+/// The frame each segment of `chain` ends in (the base's frame) for joint values `q`: the
+/// previous one times the segment's origin times its joint's motion (sim::RobotModel::Segment),
+/// with Eigen alone (orocos-kdl's joints cache their last pose: not to be called from two
+/// threads, see cell_publisher.cpp).
+[[nodiscard]] std::vector<Eigen::Isometry3d> segment_frames(
+    const std::vector<sim::RobotModel::Segment>& chain, const Eigen::VectorXd& q);
+
 /// A capsule from `a` to `b` of `radius` as a CYLINDER along it and a SPHERE at each end.
 void add_capsule(std::vector<MarkerSpec>& out, const std::string& frame, const std::string& ns,
                  const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,

@@ -102,6 +102,12 @@ struct CellPublisher::Impl {
   struct Robot {
     std::vector<std::string> joints;
     std::size_t joint_states = 0, description = 0;
+    // The chain and the capsules, taken once before the simulation runs: orocos-kdl's joints
+    // cache their last pose in mutable members, so a RobotModel's kinematics must not be
+    // called here while the simulation calls them (a data race that moved the simulation's
+    // arms). The arms are posed from these with Eigen alone.
+    std::vector<sim::RobotModel::Segment> segments;
+    std::vector<sim::Workcell::ArmCapsule> capsules;
   };
   std::map<std::string, Robot> robots;
 
@@ -115,6 +121,7 @@ struct CellPublisher::Impl {
   // The worker's own.
   std::shared_ptr<const sim::WorldSnapshot> last_frame, pending;
   double latest_t = 0;
+  std::string scene_text;  // the scene at the start, made before the simulation runs
   bool scene_sent = false;
   std::vector<MarkerKey> last_markers;
   std::chrono::steady_clock::time_point last_dds = std::chrono::steady_clock::now();
@@ -138,6 +145,7 @@ struct CellPublisher::Impl {
   void take(const std::shared_ptr<const sim::WorldSnapshot>& s);
   void frame(const sim::WorldSnapshot& s, bool dds_only = false);
   void publish_markers(const sim::WorldSnapshot& s);
+  void make_scene();
   void publish_scene(const sim::WorldSnapshot& s);
   void publish_arms(const sim::WorldSnapshot& s, bool dds_only);
 };
@@ -160,6 +168,8 @@ void CellPublisher::Impl::declare_topics() {
     if (m == scenario.robot_models.end() || !m->second) continue;
     auto& robot = robots[r.id];
     robot.joints = dds::joint_names(*m->second, dds::joint_prefix(o.joint_prefix, r.id));
+    robot.segments = m->second->segments();
+    robot.capsules = sim::Workcell::arm_capsules(*m->second);
     const bool local = o.remote_robots.count(r.id) == 0;
     robot.joint_states = add({topic_of(r.id, "joint_states"), "sensor_msgs/msg/JointState", true,
                               false, 10, local, true},
@@ -228,16 +238,22 @@ void CellPublisher::Impl::publish_static() {
   }
 }
 
-void CellPublisher::Impl::publish_scene(const sim::WorldSnapshot& s) {
+void CellPublisher::Impl::make_scene() {
+  // As the scenario sets the cell up (the simulation's first snapshot: the state frames that
+  // follow have it as it is). Made here, before the simulation runs: scene_message reads the
+  // robots' kinematics (see Robot).
   sim::ReadCell::Reply now;
-  for (const auto& [id, obj] : s.objects())
-    now.objects.push_back({id, obj.solid.translation(), obj.wireframe.translation()});
-  for (const auto& [id, r] : s.robots()) {
-    if (!r.available) now.unavailable.insert(id);
+  for (const auto& obj : scenario.model.objects)
+    now.objects.push_back({obj.id, obj.pose.translation(), obj.wireframe.translation()});
+  for (const auto& r : scenario.model.robots) {
+    if (!r.available) now.unavailable.insert(r.id);
   }
-  const msgs::StringSample text(
-      session::scene_message(scenario, now, s.time_s(), "scene")
-          .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  scene_text = session::scene_message(scenario, now, 0, "scene")
+                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+void CellPublisher::Impl::publish_scene(const sim::WorldSnapshot& s) {
+  const msgs::StringSample text(scene_text);
   emit(scene, &text.msg(), s.time_s());
 }
 
@@ -284,9 +300,10 @@ void CellPublisher::Impl::publish_arms(const sim::WorldSnapshot& s, bool dds_onl
   std::size_t k = 0;
   for (const auto& [id, r] : s.robots()) {
     const auto& colour = kColours[k++ % kColours.size()];
-    if (!r.model || r.q.size() != static_cast<Eigen::Index>(r.model->dof())) continue;
-    const auto frames = r.model->segment_frames(r.q);
-    for (const auto& c : sim::Workcell::arm_capsules(*r.model)) {
+    const auto robot = robots.find(id);
+    if (robot == robots.end()) continue;
+    const auto frames = msgs::segment_frames(robot->second.segments, r.q);
+    for (const auto& c : robot->second.capsules) {
       if (c.segment >= frames.size()) continue;
       const Eigen::Vector3d from =
           (c.segment == 0 ? r.base : r.base * frames[c.segment - 1]).translation();
@@ -389,6 +406,7 @@ core::Result<std::unique_ptr<CellPublisher>> CellPublisher::start(
   auto impl = std::make_unique<Impl>(scenario, std::move(options));
   impl->world = std::move(world);
   impl->declare_topics();
+  impl->make_scene();
   if (auto st = impl->open(); !st) {
     if (impl->participant > 0) dds_delete(impl->participant);
     return core::Failure{st.error()};

@@ -13,6 +13,7 @@
 
 #include "cell_messages.hpp"
 #include "ros2/ros2_decode.hpp"
+#include "support/case_study.hpp"
 
 namespace mrs::ros2 {
 namespace {
@@ -145,6 +146,23 @@ TEST(Ros2WireTest, AnArmsCapsuleIsACylinderAlongItsSegmentAndTwoSpheres) {
   }
   EXPECT_EQ(m[1].position, (std::array<double, 3>{0, 0, 1}));
   EXPECT_EQ(m[2].position, (std::array<double, 3>{1, 0, 1}));
+}
+
+// The arms are posed from the chain's segments with Eigen (not the model's kinematics, which
+// the simulation uses meanwhile): the same frames as the model's forward kinematics.
+TEST(Ros2WireTest, TheArmsArePosedAsTheModelsKinematicsPoseThem) {
+  for (const auto& [id, model] : testing::case_study().robot_models) {
+    const auto chain = model->segments();
+    for (int k = 0; k < 5; ++k) {
+      Eigen::VectorXd q(static_cast<Eigen::Index>(model->dof()));
+      for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = 0.3 * (k + 1) * std::sin(1.7 * i + k);
+      const auto want = model->segment_frames(q);
+      const auto got = msgs::segment_frames(chain, q);
+      ASSERT_EQ(got.size(), want.size()) << id;
+      for (std::size_t i = 0; i < got.size(); ++i)
+        EXPECT_TRUE(got[i].isApprox(want[i], 1e-12)) << id << " segment " << i;
+    }
+  }
 }
 
 TEST(Ros2WireTest, AJointStateStringAndClockDecodeAsBuilt) {
