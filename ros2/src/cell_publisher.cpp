@@ -28,6 +28,8 @@ constexpr auto kIdle = std::chrono::milliseconds(200);
 /// Over DDS only, the last frame again this often while nothing changes, for viewers that
 /// start late (tf and joint states are volatile, as ROS 2 publishes them).
 constexpr auto kRepublish = std::chrono::seconds(1);
+/// Items waiting for the publisher's thread before a new snapshot replaces the last waiting.
+constexpr std::size_t kMaxWaiting = 1024;
 
 std::string topic_of(const std::string& robot, const char* name) {
   return "/" + robot + "/" + name;
@@ -116,6 +118,7 @@ struct CellPublisher::Impl {
   std::deque<Item> queue;
   bool stopping = false;
   bool finished = false;
+  std::uint64_t skipped = 0;  // snapshots replaced by newer ones while the worker was behind
   std::thread worker;
 
   // The worker's own.
@@ -416,7 +419,18 @@ core::Result<std::unique_ptr<CellPublisher>> CellPublisher::start(
       [i](const std::shared_ptr<const sim::WorldSnapshot>& s) {
         {
           std::lock_guard lock(i->mu);
-          i->queue.emplace_back(s);
+          // Behind (a large cell, a slow disk): the newest snapshot takes the place of the
+          // last one waiting, so that the simulation never waits and memory stays bounded.
+          auto* back =
+              i->queue.empty()
+                  ? nullptr
+                  : std::get_if<std::shared_ptr<const sim::WorldSnapshot>>(&i->queue.back());
+          if (back && i->queue.size() >= kMaxWaiting) {
+            *back = s;
+            ++i->skipped;
+          } else {
+            i->queue.emplace_back(s);
+          }
         }
         i->cv.notify_one();
       },
@@ -455,6 +469,11 @@ core::Status CellPublisher::finish() {
   d.cv.notify_all();
   if (d.worker.joinable()) d.worker.join();
   if (d.pending) d.frame(*d.pending);
+  if (d.skipped > 0) {
+    spdlog::warn(
+        "ros2: {} snapshot(s) were not published: the publisher fell behind the simulation",
+        d.skipped);
+  }
   if (d.bag) return d.bag->close();
   return core::ok();
 }
