@@ -47,6 +47,7 @@ add_subdirectory(config)
 add_subdirectory(dds)
 add_subdirectory(session)
 add_subdirectory(serve)
+add_subdirectory(dds/ros2)  # after session/: the cell for ROS 2 tools (docs/ros2.md)
 add_subdirectory(app)
 
 if(MRS_BUILD_TESTS)

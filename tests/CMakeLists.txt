@@ -123,7 +123,7 @@ gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" RESOURCE_LOCK bro
 find_program(MRS_NODE node)
 if(MRS_NODE)
   foreach(t casestudy robot_unavailable approval near_miss watcher vr_failure snap snap_second_cell
-      nudge scene_view screenshots)
+      nudge scene_view screenshots replay)
     add_test(NAME browser_${t}
       COMMAND ${MRS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/${t}.mjs
               --mrs $<TARGET_FILE:mrs> --out ${CMAKE_BINARY_DIR}/web-screens)
@@ -148,3 +148,17 @@ add_dependencies(mrs_dds_tests mrs mrs_fake_ros2_control)
 add_executable(mrs_fake_ros2_control dds/fake_ros2_control.cpp)
 target_link_libraries(mrs_fake_ros2_control PRIVATE mrs::dds_types mrs::build_flags)
 gtest_discover_tests(mrs_dds_tests PROPERTIES LABELS "dds" DISCOVERY_TIMEOUT 60)
+
+# The cell for ROS 2 tools (tests/ros2, docs/ros2.md): the messages' bytes decoded by hand, and
+# bags of sessions read with sqlite3's own API.
+find_package(SQLite3 REQUIRED)
+add_executable(mrs_ros2_tests ros2/wire_test.cpp ros2/bag_test.cpp ros2/dds_test.cpp
+  ros2/command_line_test.cpp)
+target_include_directories(mrs_ros2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/dds/ros2/src)
+target_link_libraries(mrs_ros2_tests PRIVATE mrs::ros2 mrs::ros2_bag mrs::dds_types mrs::session mrs_cli
+  SQLite::SQLite3 yaml-cpp spdlog::spdlog GTest::gtest_main nlohmann_json::nlohmann_json
+  mrs::build_flags)
+target_compile_definitions(mrs_ros2_tests PRIVATE ${MRS_TEST_DEFINITIONS})
+add_dependencies(mrs_ros2_tests mrs)
+gtest_discover_tests(mrs_ros2_tests PROPERTIES LABELS "ros2" DISCOVERY_TIMEOUT 60)
