@@ -4,6 +4,7 @@ add_library(mrs_sim
   src/schedule.cpp
   src/kinematics_cache.cpp
   src/robot_model.cpp
+  src/urdf_xml.cpp
   src/time_gate.cpp
   src/weld.cpp
   src/workcell.cpp

@@ -3,13 +3,14 @@
 #include "mrs/sim/closed_form_ik.hpp"
 #include "mrs/sim/workcell.hpp"
 #include "segment_distance.hpp"
+#include "urdf_xml.hpp"
 
 #include <console_bridge/console.h>
-#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
@@ -17,6 +18,7 @@
 #include <kdl/chainiksolvervel_pinv.hpp>
 #include <kdl/tree.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <set>
@@ -41,148 +43,6 @@ class CollectingHandler final : public console_bridge::OutputHandler {
 std::mutex& console_mutex() {
   static std::mutex m;
   return m;
-}
-
-struct UrdfJoint {
-  std::string name, type, parent, child;
-  Eigen::Vector3d axis{1, 0, 0};
-  bool has_limit = false;
-  double lower = 0, upper = 0;
-  int line = 0;
-};
-
-/// A <joint> element as written, with its line.
-UrdfJoint read_joint(const tinyxml2::XMLElement& j) {
-  UrdfJoint u;
-  u.name = j.Attribute("name") ? j.Attribute("name") : "";
-  u.type = j.Attribute("type") ? j.Attribute("type") : "";
-  u.line = j.GetLineNum();
-  if (const auto* p = j.FirstChildElement("parent"))
-    u.parent = p->Attribute("link") ? p->Attribute("link") : "";
-  if (const auto* c = j.FirstChildElement("child"))
-    u.child = c->Attribute("link") ? c->Attribute("link") : "";
-  if (const auto* a = j.FirstChildElement("axis")) {
-    std::istringstream in(a->Attribute("xyz") ? a->Attribute("xyz") : "1 0 0");
-    in >> u.axis.x() >> u.axis.y() >> u.axis.z();
-  }
-  if (const auto* lim = j.FirstChildElement("limit")) {
-    u.has_limit = true;
-    u.lower = lim->DoubleAttribute("lower", 0.0);
-    u.upper = lim->DoubleAttribute("upper", 0.0);
-  }
-  return u;
-}
-
-bool moves(const UrdfJoint& u) {
-  return u.type == "revolute" || u.type == "continuous" || u.type == "prismatic";
-}
-
-/// What is wrong with joint `u` alone: its axis, its limits.
-void check_joint(const UrdfJoint& u, const std::string& file, core::Diagnostics& diags) {
-  if (moves(u) && u.axis.norm() < 1e-12) {
-    diags.add(file, u.line, 0, "joint '" + u.name + "': zero joint axis");
-  }
-  if (u.has_limit && (u.type == "revolute" || u.type == "prismatic") && u.lower > u.upper) {
-    std::ostringstream msg;
-    msg << "joint '" << u.name << "': lower limit " << u.lower << " is above upper limit "
-        << u.upper;
-    diags.add(file, u.line, 0, msg.str());
-  }
-}
-
-/// What is wrong with the links joint `u` names (`links`, and the explicit masses `link_mass`
-/// with their lines).
-void check_joint_links(const UrdfJoint& u, const std::set<std::string>& links,
-                       const std::map<std::string, std::pair<double, int>>& link_mass,
-                       const std::string& file, core::Diagnostics& diags) {
-  if (moves(u)) {
-    if (auto m = link_mass.find(u.child); m != link_mass.end() && m->second.first <= 0) {
-      std::ostringstream msg;
-      msg << "link '" << u.child << "': mass " << m->second.first
-          << " on a moving link (it must be positive)";
-      diags.add(file, m->second.second, 0, msg.str());
-    }
-  }
-  if (!u.parent.empty() && u.parent == u.child) {
-    diags.add(file, u.line, 0,
-              "joint '" + u.name + "': its parent and child are the same link '" + u.child + "'");
-  }
-  for (const auto* end : {&u.parent, &u.child}) {
-    if (!end->empty() && !links.contains(*end)) {
-      diags.add(file, u.line, 0,
-                "joint '" + u.name + "' names link '" + *end + "', which the robot does not have");
-    }
-  }
-}
-
-/// A link that is its own ancestor: the tree has a cycle (urdfdom would build it, and leak it).
-/// One report per cycle.
-void check_cycles(const std::vector<UrdfJoint>& joints, const std::string& file,
-                  core::Diagnostics& diags) {
-  std::map<std::string, std::string> parent_of;  // child link -> parent link
-  for (const auto& j : joints) parent_of.emplace(j.child, j.parent);
-  std::set<std::string> reported;
-  for (const auto& j : joints) {
-    std::string at = j.parent;
-    for (std::size_t hops = 0; hops <= joints.size() && !at.empty(); ++hops) {
-      if (at == j.child) {
-        if (j.parent != j.child && !reported.contains(j.child)) {
-          // Every link on the cycle is marked.
-          for (std::string l = j.parent; reported.insert(l).second && l != j.child;) {
-            l = parent_of[l];
-          }
-          reported.insert(j.child);
-          diags.add(
-              file, j.line, 0,
-              "joint '" + j.name + "' closes a cycle: link '" + j.child + "' is its own ancestor");
-        }
-        break;
-      }
-      const auto p = parent_of.find(at);
-      at = p == parent_of.end() ? std::string() : p->second;
-    }
-  }
-}
-
-// What urdfdom lets through, found on the XML itself: every problem, with its line.
-void check_urdf_xml(const std::string& xml, const std::string& file, core::Diagnostics& diags) {
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
-    diags.add(file, doc.ErrorLineNum(), 0, std::string("not well-formed XML: ") + doc.ErrorName());
-    return;
-  }
-  const auto* robot = doc.RootElement();
-  if (!robot || std::string(robot->Name()) != "robot") {
-    diags.add(file, robot ? robot->GetLineNum() : 1, 0,
-              "not a URDF: the root element is not <robot>");
-    return;
-  }
-  std::map<std::string, std::pair<double, int>> link_mass;  // explicit masses
-  std::set<std::string> links;
-  for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
-    const char* name = l->Attribute("name");
-    if (!name) continue;
-    links.insert(name);
-    if (const auto* in = l->FirstChildElement("inertial")) {
-      if (const auto* m = in->FirstChildElement("mass")) {
-        link_mass[name] = {m->DoubleAttribute("value", 0.0), m->GetLineNum()};
-      }
-    }
-  }
-  std::vector<UrdfJoint> joints;
-  std::map<std::string, std::string> parent_joint_of;  // child link -> joint
-  for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
-    UrdfJoint u = read_joint(*j);
-    check_joint(u, file, diags);
-    if (auto [it, fresh] = parent_joint_of.emplace(u.child, u.name); !fresh) {
-      diags.add(file, u.line, 0,
-                "link '" + u.child + "': has two parents (joints '" + it->second + "' and '" +
-                    u.name + "')");
-    }
-    check_joint_links(u, links, link_mass, file, diags);
-    joints.push_back(std::move(u));
-  }
-  check_cycles(joints, file, diags);
 }
 
 KDL::Frame to_kdl(const urdf::Pose& p) {
@@ -244,10 +104,35 @@ std::optional<Eigen::VectorXd> within_limits(const KDL::JntArray& out,
 
 }  // namespace
 
+namespace {
+/// A number no other chain has had: a thread's copy of a chain is known by it.
+std::uint64_t next_chain_id() {
+  static std::atomic<std::uint64_t> next{0};
+  return ++next;
+}
+}  // namespace
+
 struct RobotModel::Impl {
   std::string name;
   std::string xml;  ///< the URDF as read
+  /// Only ever read through here(), on the thread of the call: KDL's joints keep their last
+  /// pose in mutable members, so two threads posing one KDL::Chain at once race on them.
   KDL::Chain chain;
+  std::uint64_t chain_id = next_chain_id();  ///< a new one whenever `chain` changes
+  /// This thread's copy of `chain`, made on its first use here.
+  [[nodiscard]] const KDL::Chain& here() const {
+    struct Copy {
+      std::uint64_t id;
+      KDL::Chain chain;
+    };
+    thread_local std::vector<std::unique_ptr<Copy>> copies;  // the newest last
+    for (auto it = copies.rbegin(); it != copies.rend(); ++it) {
+      if ((*it)->id == chain_id) return (*it)->chain;
+    }
+    if (copies.size() >= 256) copies.erase(copies.begin());  // the longest unused
+    copies.push_back(std::make_unique<Copy>(Copy{chain_id, chain}));
+    return copies.back()->chain;
+  }
   std::vector<JointInfo> joints;
   std::optional<ClosedFormIk> closed_form;
   std::string solver_note;
@@ -267,33 +152,13 @@ void RobotModel::mount_tool(const std::string& name, const Eigen::Isometry3d& tc
     f.p[r] = tcp.translation()[r];
   }
   impl_->chain.addSegment(KDL::Segment(name, KDL::Joint(name + "_mount", KDL::Joint::None), f));
+  impl_->chain_id = next_chain_id();
   fit_solver();
 }
 
 const std::string& RobotModel::name() const noexcept { return impl_->name; }
 const std::string& RobotModel::urdf_xml() const noexcept { return impl_->xml; }
 
-std::string urdf_with_joint_prefix(const std::string& xml, const std::string& prefix) {
-  if (prefix.empty()) return xml;
-  tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) return xml;
-  const auto rename = [&](tinyxml2::XMLElement* e, const char* attribute) {
-    if (const char* v = e->Attribute(attribute)) e->SetAttribute(attribute, (prefix + v).c_str());
-  };
-  // Every element that names a joint: the joints, their mimics, and transmissions' joints.
-  const auto walk = [&](auto&& self, tinyxml2::XMLElement* e) -> void {
-    for (; e != nullptr; e = e->NextSiblingElement()) {
-      const std::string_view tag = e->Name();
-      if (tag == "joint") rename(e, "name");
-      if (tag == "mimic") rename(e, "joint");
-      self(self, e->FirstChildElement());
-    }
-  };
-  walk(walk, doc.FirstChildElement());
-  tinyxml2::XMLPrinter out;
-  doc.Print(&out);
-  return out.CStr();
-}
 std::size_t RobotModel::dof() const noexcept { return impl_->joints.size(); }
 const std::vector<JointInfo>& RobotModel::joints() const noexcept { return impl_->joints; }
 
@@ -381,7 +246,7 @@ KDL::JntArray to_kdl(const Eigen::VectorXd& q) {
 }  // namespace
 
 Eigen::Isometry3d RobotModel::forward(const Eigen::VectorXd& q) const {
-  KDL::ChainFkSolverPos_recursive fk(impl_->chain);
+  KDL::ChainFkSolverPos_recursive fk(impl_->here());
   KDL::Frame f;
   fk.JntToCart(to_kdl(q), f);
   return to_eigen(f);
@@ -390,10 +255,11 @@ Eigen::Isometry3d RobotModel::forward(const Eigen::VectorXd& q) const {
 std::vector<Eigen::Isometry3d> RobotModel::segment_frames(const Eigen::VectorXd& q) const {
   // One pass down the chain (JntToCart per segment would redo the whole prefix each time).
   std::vector<Eigen::Isometry3d> out;
-  out.reserve(impl_->chain.getNrOfSegments());
+  const auto& chain = impl_->here();
+  out.reserve(chain.getNrOfSegments());
   KDL::Frame f = KDL::Frame::Identity();
   unsigned j = 0;
-  for (const auto& seg : impl_->chain.segments) {
+  for (const auto& seg : chain.segments) {
     const bool moving = seg.getJoint().getType() != KDL::Joint::None;
     f = f * seg.pose(moving ? q[j] : 0.0);
     if (moving) ++j;
@@ -410,7 +276,7 @@ std::vector<std::string> RobotModel::segment_names() const {
 
 std::vector<RobotModel::Segment> RobotModel::segments() const {
   std::vector<Segment> out;
-  for (const auto& seg : impl_->chain.segments) {
+  for (const auto& seg : impl_->here().segments) {
     Segment s;
     s.link = seg.getName();
     s.origin = to_eigen(seg.pose(0.0));
@@ -436,7 +302,7 @@ bool RobotModel::can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& 
   // Position only: the LMA solver with no weight on orientation.
   Eigen::Matrix<double, 6, 1> weights;
   weights << 1, 1, 1, 0, 0, 0;
-  KDL::ChainIkSolverPos_LMA ik(impl_->chain, weights, 1e-6, 500, 1e-15);
+  KDL::ChainIkSolverPos_LMA ik(impl_->here(), weights, 1e-6, 500, 1e-15);
   KDL::Frame goal(KDL::Vector(point.x(), point.y(), point.z()));
   const auto n = static_cast<unsigned>(dof());
   KDL::JntArray out(n);
@@ -741,15 +607,16 @@ std::optional<Eigen::VectorXd> RobotModel::numerical_solution(const Eigen::Isome
   // Newton-Raphson from the same start, from the seed and each restart.
   const auto& m = *impl_;
   const auto n = static_cast<unsigned>(dof());
-  KDL::ChainIkSolverPos_LMA lma(m.chain, 1e-6, 500, 1e-15);
+  const auto& chain = m.here();
+  KDL::ChainIkSolverPos_LMA lma(chain, 1e-6, 500, 1e-15);
   KDL::JntArray lo(n), hi(n);
   for (unsigned i = 0; i < n; ++i) {
     lo(i) = m.joints[i].lower;
     hi(i) = m.joints[i].upper;
   }
-  KDL::ChainFkSolverPos_recursive fk(m.chain);
-  KDL::ChainIkSolverVel_pinv vel(m.chain);
-  KDL::ChainIkSolverPos_NR_JL nr(m.chain, lo, hi, fk, vel, 200, 1e-7);
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainIkSolverVel_pinv vel(chain);
+  KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, 200, 1e-7);
   KDL::Frame goal;
   for (unsigned r = 0; r < 3; ++r) {
     for (unsigned c = 0; c < 3; ++c) goal.M(r, c) = target.linear()(r, c);

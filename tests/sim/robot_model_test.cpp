@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <thread>
 
 #include "sim/robot_checks.hpp"
 #include "test_data.hpp"
@@ -216,6 +218,43 @@ TEST(RobotModelTest, AJointThatIsItsOwnParentOrACycleIsRefusedByName) {
       << cycle.error().to_string();
   EXPECT_NE(cycle.error().to_string().find("is its own ancestor"), std::string::npos);
   EXPECT_EQ(cycle.error().items().size(), 1U) << "one report per cycle";
+}
+
+}  // namespace
+}  // namespace mrs::sim
+
+namespace mrs::sim {
+namespace {
+
+// KDL's joints keep their last pose in mutable members: two threads posing one chain at once
+// would read each other's. A model's kinematics are called from several threads at once (the
+// planner's and the simulation's, a server thread answering a page), so each thread poses its
+// own copy. Two threads pose one model with configurations of their own, many times over, and
+// every pose is the one a single thread computes.
+TEST(RobotModelTest, TwoThreadsPosingOneModelEachGetTheirOwnPoses) {
+  auto loaded = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
+  ASSERT_TRUE(loaded);
+  const RobotModel& model = *loaded;
+  std::mt19937_64 rng(3);
+  std::vector<Eigen::VectorXd> qs;
+  std::vector<Eigen::Isometry3d> expected;
+  for (int i = 0; i < 8; ++i) {
+    qs.push_back(model.random_configuration(rng));
+    expected.push_back(model.forward(qs.back()));
+  }
+  std::atomic<int> wrong{0};
+  const auto pose = [&](int first) {
+    for (int k = 0; k < 20000; ++k) {
+      const auto i = static_cast<std::size_t>(first + 2 * (k % 4));
+      const auto f = model.forward(qs[i]);
+      const auto frames = model.segment_frames(qs[i]);
+      if (!f.isApprox(expected[i], 1e-12) || !frames.back().isApprox(expected[i], 1e-9)) ++wrong;
+    }
+  };
+  std::thread a(pose, 0), b(pose, 1);
+  a.join();
+  b.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 }  // namespace

@@ -28,7 +28,8 @@ struct JointInfo {
 /// The URDF is checked beyond what urdfdom checks: a link with two parents, a zero joint axis,
 /// a lower limit above the upper one, a negative or zero mass on a moving link, a missing
 /// base-to-tool chain. Missing mesh files are not an error (the simulation uses capsules).
-/// Immutable after loading and safe to share between threads (solvers are made per call).
+/// Immutable after loading and safe to share between threads: solvers are made per call, and
+/// each thread poses a copy of the KDL chain of its own (KDL's joints cache their last pose).
 class RobotModel {
  public:
   struct IkOptions {
