@@ -222,11 +222,8 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
                                    at,
                                    "--rate",
                                    "1000"};
-  std::vector<char*> argv;
-  for (auto& x : args) argv.push_back(x.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (::posix_spawn(&pid, MRS_FAKE_ROS2_CONTROL, nullptr, nullptr, argv.data(), environ) != 0) {
+  const pid_t pid = testing::spawn(args);
+  if (pid == 0) {
     fmt::print(stderr, "the fake ros2_control robot did not start: {}\n", robot);
     return 1;
   }
@@ -241,8 +238,7 @@ int command_to_motion(const config::Scenario& scenario, int moves) {
   });
   // The robot goes away (killed: no goodbye): until the session's link says robot_1 is gone.
   const auto t0 = Clock::now();
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
+  testing::kill_now(pid);
   double gone_ms = -1;
   {
     std::unique_lock lock(mu);

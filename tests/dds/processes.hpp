@@ -50,6 +50,32 @@ inline std::uint32_t loopback_domain() {
   return 1 + start;
 }
 
+/// Ends process `pid` at once (SIGKILL: no goodbye on the network) and reaps it.
+inline void kill_now(pid_t pid) {
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
+
+/// SIGTERM, and SIGKILL if it has not ended within 5 s.
+inline void stop(pid_t pid) {
+  ::kill(pid, SIGTERM);
+  for (int i = 0; i < 100; ++i) {
+    if (::waitpid(pid, nullptr, WNOHANG) != 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill_now(pid);
+}
+
+/// Starts `args` (args[0] the program) as a process; 0 if it could not be started.
+inline pid_t spawn(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return 0;
+  return pid;
+}
+
 class DriverProcesses {
  public:
   explicit DriverProcesses(std::string scenario, std::vector<std::string> extra = {})
@@ -68,11 +94,8 @@ class DriverProcesses {
     std::vector<std::string> args = {
         MRS_CLI, "robot", scenario_, "--robot", robot, "--domain", std::to_string(domain_), "-q"};
     args.insert(args.end(), extra_.begin(), extra_.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    if (::posix_spawn(&pid, MRS_CLI, nullptr, nullptr, argv.data(), environ) != 0) return false;
+    const pid_t pid = spawn(std::move(args));
+    if (pid == 0) return false;
     std::lock_guard lock(mu_);
     pids_[robot] = pid;
     return true;
@@ -82,8 +105,7 @@ class DriverProcesses {
     std::lock_guard lock(mu_);
     auto it = pids_.find(robot);
     if (it == pids_.end()) return;
-    ::kill(it->second, SIGKILL);
-    ::waitpid(it->second, nullptr, 0);
+    kill_now(it->second);
     pids_.erase(it);
   }
   [[nodiscard]] bool running(const std::string& robot) {
@@ -93,16 +115,6 @@ class DriverProcesses {
   }
 
  private:
-  // SIGTERM, and SIGKILL if it has not ended within 5 s.
-  static void stop(pid_t pid) {
-    ::kill(pid, SIGTERM);
-    for (int i = 0; i < 100; ++i) {
-      if (::waitpid(pid, nullptr, WNOHANG) != 0) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, nullptr, 0);
-  }
   std::string scenario_;
   std::vector<std::string> extra_;
   std::uint32_t domain_;

@@ -23,6 +23,7 @@
 #include "mrs/session/protocol.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "over_dds.hpp"
 #include "processes.hpp"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "same_run.hpp"
@@ -37,29 +38,11 @@ using mrs::testing::DriverProcesses;
 
 using mrs::testing::case_study;
 
-const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
-// The drivers' liveliness lease: longer than the default 500 ms, because these tests share two
-// cores with other tests (and CI's builds), and a driver starved of the processor for half a
-// second would be taken for dead.
-constexpr int kLeaseMs = 2000;
+const auto& kRobots = mrs::testing::kCaseStudyRobots;
+constexpr int kLeaseMs = mrs::testing::kProcessLeaseMs;
 const std::vector<std::string> kDriverArgs = {"--lease-ms", std::to_string(kLeaseMs)};
 
-/// A session on the thread pool whose robots are the drivers on `domain`.
-RunOptions over_dds(std::uint32_t domain) {
-  RunOptions o;
-  o.threads = 2;
-  dds::CycloneOptions c;
-  c.domain = domain;
-  c.lease = std::chrono::milliseconds(kLeaseMs);
-  std::map<std::string, std::vector<std::string>> names;
-  for (const auto& r : kRobots) names[r] = dds::joint_names(*case_study().robot_models.at(r));
-  auto link = dds::make_session_link(c, kRobots, names);
-  EXPECT_TRUE(link) << (link ? "" : link.error().message);
-  if (link) o.drivers = *link;
-  o.remote_robots = {kRobots.begin(), kRobots.end()};
-  o.driver_wait = std::chrono::seconds(60);
-  return o;
-}
+using mrs::testing::over_dds;
 
 TEST(DdsProcessesTest, TheCaseStudyWithThreeDriverProcessesIsTheInProcessRun) {
   DriverProcesses drivers(case_study().file, kDriverArgs);

@@ -27,6 +27,7 @@
 #include "mrs/dds/driver.hpp"
 #include "mrs/session/report.hpp"
 #include "mrs/session/session.hpp"
+#include "over_dds.hpp"
 #include "processes.hpp"
 #include "support/case_study_operator.hpp"
 
@@ -36,8 +37,8 @@ namespace {
 using mrs::testing::case_study;
 using mrs::testing::DriverProcesses;
 
-const std::vector<std::string> kRobots = {"robot_1", "robot_2", "robot_3"};
-constexpr int kLeaseMs = 2000;  // as tests/dds/processes_test.cpp: two shared cores
+const auto& kRobots = mrs::testing::kCaseStudyRobots;
+constexpr int kLeaseMs = mrs::testing::kProcessLeaseMs;
 const std::vector<std::string> kDriverArgs = {"--lease-ms", std::to_string(kLeaseMs),
                                               "--controller", "ros2_control"};
 
@@ -52,7 +53,7 @@ class FakeRobots {
     std::filesystem::create_directories(dir_);
   }
   ~FakeRobots() {
-    for (auto& [robot, pid] : pids_) stop(pid);
+    for (auto& [robot, pid] : pids_) mrs::testing::stop(pid);
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
@@ -83,12 +84,9 @@ class FakeRobots {
                                      "--log",
                                      log_path(robot)};
     args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    if (::posix_spawn(&pid, MRS_FAKE_ROS2_CONTROL, nullptr, nullptr, argv.data(), environ) != 0)
-      return false;
+    const pid_t pid = mrs::testing::spawn(std::move(args));
+    if (pid == 0) return false;
+    std::lock_guard lock(mu_);
     pids_[robot] = pid;
     return true;
   }
@@ -97,8 +95,7 @@ class FakeRobots {
     std::lock_guard lock(mu_);
     auto it = pids_.find(robot);
     if (it == pids_.end()) return;
-    ::kill(it->second, SIGKILL);
-    ::waitpid(it->second, nullptr, 0);
+    mrs::testing::kill_now(it->second);
     pids_.erase(it);
   }
   /// The lines the robot logged: each trajectory and command it took.
@@ -113,31 +110,13 @@ class FakeRobots {
   std::string log_path(const std::string& robot) const {
     return (dir_ / (robot + ".log")).string();
   }
-  static void stop(pid_t pid) {
-    ::kill(pid, SIGTERM);
-    ::waitpid(pid, nullptr, 0);
-  }
   std::uint32_t domain_;
   std::filesystem::path dir_;
   std::mutex mu_;
   std::map<std::string, pid_t> pids_;
 };
 
-RunOptions over_dds(std::uint32_t domain) {
-  RunOptions o;
-  o.threads = 2;
-  dds::CycloneOptions c;
-  c.domain = domain;
-  c.lease = std::chrono::milliseconds(kLeaseMs);
-  std::map<std::string, std::vector<std::string>> names;
-  for (const auto& r : kRobots) names[r] = dds::joint_names(*case_study().robot_models.at(r));
-  auto link = dds::make_session_link(c, kRobots, names);
-  EXPECT_TRUE(link) << (link ? "" : link.error().message);
-  if (link) o.drivers = *link;
-  o.remote_robots = {kRobots.begin(), kRobots.end()};
-  o.driver_wait = std::chrono::seconds(60);
-  return o;
-}
+using mrs::testing::over_dds;
 
 /// How many of `run`'s executed steps of `robot` are of `kind`.
 std::size_t steps_of(const RunResult& run, const std::string& robot, core::StepKind kind) {

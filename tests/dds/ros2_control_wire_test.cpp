@@ -11,11 +11,11 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
-#include "cdr.hpp"
 #include "mrs/dds/cyclone_link.hpp"
 #include "mrs/dds/ros2_control.hpp"
 #include "processes.hpp"
 #include "std_msgs/msg/Float64MultiArray.h"
+#include "support/cdr_reader.hpp"
 #include "test_data.hpp"
 #include "trajectory_msgs/msg/JointTrajectory.h"
 

@@ -16,6 +16,7 @@
 
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "sensor_msgs/msg/JointState.h"
+#include "support/cdr_reader.hpp"
 #include "trajectory_msgs/msg/JointTrajectory.h"
 
 namespace {
@@ -121,43 +122,8 @@ struct DecodedParticipant {
   std::vector<std::uint8_t> gid;
   std::vector<DecodedNode> nodes;
 };
-class CdrReader {
- public:
-  explicit CdrReader(const std::vector<std::uint8_t>& b) : b_(b) {
-    if (b.size() < 4 || b[0] != 0x00 || b[1] != 0x01) throw std::runtime_error("not CDR_LE");
-  }
-  std::uint32_t u32() {
-    align(4);
-    need(4);
-    std::uint32_t v = 0;
-    for (int k = 3; k >= 0; --k) v = (v << 8) | b_[at_ + static_cast<std::size_t>(k)];
-    at_ += 4;
-    return v;
-  }
-  std::vector<std::uint8_t> octets(std::size_t n) {
-    need(n);
-    std::vector<std::uint8_t> out(b_.begin() + static_cast<std::ptrdiff_t>(at_),
-                                  b_.begin() + static_cast<std::ptrdiff_t>(at_ + n));
-    at_ += n;
-    return out;
-  }
-  std::string string() {
-    const std::uint32_t n = u32();  // with its NUL
-    auto o = octets(n);
-    if (n == 0 || o.back() != 0) throw std::runtime_error("a string without its NUL");
-    return {o.begin(), o.end() - 1};
-  }
-  [[nodiscard]] bool at_end() const { return at_ == b_.size(); }
+using mrs::testing::CdrReader;
 
- private:
-  // Alignment counts from the stream's start, after the 4-byte encapsulation.
-  void align(std::size_t n) { at_ = 4 + (at_ - 4 + n - 1) / n * n; }
-  void need(std::size_t n) const {
-    if (at_ + n > b_.size()) throw std::runtime_error("the bytes end early");
-  }
-  const std::vector<std::uint8_t>& b_;
-  std::size_t at_ = 4;
-};
 DecodedParticipant decode_participant(const std::vector<std::uint8_t>& bytes) {
   CdrReader r(bytes);
   DecodedParticipant p;

@@ -10,14 +10,15 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mrs::testing {
 
 class CdrReader {
  public:
-  explicit CdrReader(const std::vector<std::uint8_t>& b) : b_(b) {
-    if (b.size() < 4 || b[0] != 0x00 || b[1] != 0x01) throw std::runtime_error("not CDR_LE");
+  explicit CdrReader(std::vector<std::uint8_t> b) : b_(std::move(b)) {
+    if (b_.size() < 4 || b_[0] != 0x00 || b_[1] != 0x01) throw std::runtime_error("not CDR_LE");
   }
   std::uint8_t u8() {
     need(1);
@@ -41,6 +42,18 @@ class CdrReader {
     if (n == 0 || o.back() != 0) throw std::runtime_error("a string without its NUL");
     return {o.begin(), o.end() - 1};
   }
+  /// A sequence of float64 (its count, then the values).
+  std::vector<double> f64s() {
+    std::vector<double> out(u32());
+    for (auto& v : out) v = f64();
+    return out;
+  }
+  /// A sequence of strings.
+  std::vector<std::string> strings() {
+    std::vector<std::string> out(u32());
+    for (auto& s : out) s = string();
+    return out;
+  }
   [[nodiscard]] bool at_end() const { return at_ == b_.size(); }
 
  private:
@@ -58,7 +71,7 @@ class CdrReader {
   void need(std::size_t n) const {
     if (at_ + n > b_.size()) throw std::runtime_error("the bytes end early");
   }
-  const std::vector<std::uint8_t>& b_;
+  std::vector<std::uint8_t> b_;
   std::size_t at_ = 4;
 };
 
