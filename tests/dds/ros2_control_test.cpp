@@ -3,10 +3,10 @@
 // (tests/dds/fake_ros2_control.cpp: a process written to the joint_trajectory_controller's
 // documented behaviour, nothing of MRS in it) and follows the robot's joint states.
 //
-//   - the case study behind three fake robots completes with the in-process run's plans, every
-//     step done, the parts where the in-process run leaves them within what the goal tolerance
-//     allows, and each robot took a trajectory per move and a gripper or torch command per grasp,
-//     release and weld;
+//   - the case study behind three fake robots (one of them lagging) completes with the
+//     in-process run's plans, every step done, the parts where the in-process run leaves them
+//     within what the goal tolerance allows, and each robot took a trajectory per move and a
+//     gripper or torch command per grasp, release and weld;
 //   - a joint that stalls fails its step, naming the joint and its error, and the session
 //     repairs the task or asks the operator as for any failed step;
 //   - a robot whose controller goes away (its process killed) makes the robot unavailable: its
@@ -140,8 +140,10 @@ std::size_t lines_with(const std::vector<std::string>& log, const std::string& t
 TEST(DdsRos2ControlTest, TheCaseStudyBehindThreeFakeRos2ControlRobotsCompletes) {
   DriverProcesses drivers(case_study().file, kDriverArgs);
   FakeRobots robots(drivers.domain());
+  // robot_1's arm follows its commands 0.2 s late, within the goal time of 0.5 s.
   for (const auto& r : kRobots) {
-    ASSERT_TRUE(robots.start(r));
+    ASSERT_TRUE(robots.start(
+        r, r == "robot_1" ? std::vector<std::string>{"--lag", "0.2"} : std::vector<std::string>{}));
     ASSERT_TRUE(drivers.start(r));
   }
   RunOptions local;
