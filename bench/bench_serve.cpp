@@ -10,6 +10,14 @@
 //   serve_drag_to_clients_p99_ms       `event`) at each of 10 other clients         goal < 20 ms
 //   serve_release_to_plan_p50_ms     the release that completes a task to its plan at each
 //   serve_release_to_plan_p99_ms       watching client (the unpaced runs with clients)
+//   serve_r99_wall_s_clients_0, _4   a generated cell of 99 robots (33 stations): 5 welds by one
+//                                    operator one after another, unpaced, with 0 and 4 clients
+//                                    that parse every
+//                                    state frame as a page does (median of --runs)
+//   serve_r99_slowdown_4_vs_0        the ratio of the two
+//   serve_r99_release_to_plan_p50_ms, _p99_ms  each weld's release to its plan at each client
+//   serve_r99_state_fps_per_client_min  state frames a second each decoding client gets while
+//                                    the 5 welds run, paced to the wall clock        goal 30
 //
 // Usage: bench_serve [--runs N] [-v]
 
@@ -21,12 +29,15 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include "bench_common.hpp"
+#include "mrs/config/generate.hpp"
 #include "mrs/config/scenario.hpp"
 #include "mrs/session/report.hpp"
 #include "serve/served_session.hpp"
@@ -60,18 +71,25 @@ struct Crowd {
     std::map<std::uint64_t, Clock::time_point> plan_at;  // task -> first plan
     std::map<std::string, Clock::time_point> event_at;   // ref -> event
     std::vector<Clock::time_point> frames;
+    std::size_t decoded = 0;  // the parsed frames' members, so that the parse is not idle
     std::unique_ptr<WsClient> client;
   };
   std::vector<std::unique_ptr<Watcher>> watchers;
 
-  Crowd(std::uint16_t port, int n) {
+  /// `decode`: each client parses every state frame whole, as a page does.
+  Crowd(std::uint16_t port, int n, bool decode = false) {
     for (int i = 0; i < n; ++i) {
       auto w = std::make_unique<Watcher>();
       auto* raw = w.get();
       w->client = std::make_unique<WsClient>(
           port, "",
-          [raw](std::string_view text, Clock::time_point at) {
+          [raw, decode](std::string_view text, Clock::time_point at) {
             const auto type = WsClient::type_of(text);
+            if (type == "state" && decode) {
+              const auto frame = json::parse(text);
+              std::lock_guard lock(raw->mu);
+              raw->decoded += frame.size();
+            }
             std::lock_guard lock(raw->mu);
             if (type == "state") {
               raw->frames.push_back(at);
@@ -143,6 +161,109 @@ Run drive(std::uint16_t port) {
   if (!wait_task(op, "Move_Metal_Part")) throw std::runtime_error("the move was not done");
   run.wall_s = bench::seconds_since(t0);
   return run;
+}
+
+/// The operator message of a script event.
+json message_of(const config::ScriptEvent& e) {
+  static const char* const kTypes[] = {"select", "drag", "release"};
+  json m{{"type", kTypes[static_cast<int>(e.kind)]}, {"object", e.object}};
+  if (e.kind != core::PhysicalEvent::Kind::kDrag) return m;
+  if (e.position) {
+    m["position"] = {e.position->x(), e.position->y(), e.position->z()};
+  } else {
+    m["to"] = e.location;
+    m["offset_m"] = {e.offset_m.x(), e.offset_m.y(), e.offset_m.z()};
+  }
+  return m;
+}
+
+/// The first `welds` welds of `cell`'s script, by one operator over WebSocket, one after another
+/// (the next two parts once the last weld is done): the times of the releases that complete
+/// them.
+std::vector<Clock::time_point> weld(std::uint16_t port, const config::Scenario& cell, int welds) {
+  WsClient op(port, kToken);
+  op.send(json{{"type", "hello"}, {"operator", "operator_1"}});
+  op.wait_type("welcome", 120s);
+  std::vector<Clock::time_point> releases;
+  int releases_of_parts = 0;
+  for (const auto& e : cell.script) {
+    if (static_cast<int>(releases.size()) == welds) break;
+    if (e.object.find('+') != std::string::npos) continue;  // a composite to its pallet
+    const bool completes =
+        e.kind == core::PhysicalEvent::Kind::kRelease && ++releases_of_parts % 2 == 0;
+    if (completes) releases.push_back(Clock::now());
+    op.send(message_of(e));
+    if (completes && !wait_task(op, "Weld_Metal_Part"))
+      throw std::runtime_error("a weld was not done");
+  }
+  return releases;
+}
+
+/// A generated cell of 99 robots (33 stations) served to 4 clients that parse every state frame:
+/// the session's slowdown against no client (5 welds one after another, unpaced, median of
+/// `runs`), release ->
+/// plan at each client, and each client's state frames a second while the robots move, paced.
+int generated_cell(int runs) {
+  config::GenerateOptions g;
+  g.robots = 99;
+  g.parts = 66;
+  g.config_dir = std::string(MRS_SOURCE_DIR) + "/config";
+  const auto path = std::filesystem::temp_directory_path() / "mrs_bench_serve_r99.yaml";
+  {
+    std::ofstream out(path);
+    out << config::generate_scenario(g);
+  }
+  auto cell = config::load_scenario(path.string());
+  if (!cell) {
+    fmt::print(stderr, "{}", cell.error().to_string());
+    return 2;
+  }
+  serve::ServerOptions so;
+  so.token = kToken;
+  constexpr int kWelds = 5, kClients = 4;
+  std::map<int, std::vector<double>> walls;
+  std::vector<double> release_to_plan;
+  for (int r = 0; r < runs; ++r) {
+    for (const int n : {0, kClients}) {
+      ServedSession served(*cell, so);
+      Crowd crowd(served.port(), n, /*decode=*/true);
+      const auto t0 = Clock::now();
+      const auto releases = weld(served.port(), *cell, kWelds);
+      walls[n].push_back(bench::seconds_since(t0));
+      if (!served.finish()) throw std::runtime_error("the generated cell's session failed");
+      for (auto& w : crowd.watchers) {
+        std::lock_guard lock(w->mu);
+        for (std::size_t t = 0; t < releases.size(); ++t) {
+          if (auto it = w->plan_at.find(t + 1); it != w->plan_at.end())
+            release_to_plan.push_back(ms(it->second - releases[t]));
+        }
+      }
+    }
+  }
+  result("serve_r99_wall_s_clients_0", percentile(walls[0], 0.5), "s");
+  result("serve_r99_wall_s_clients_4", percentile(walls[kClients], 0.5), "s");
+  result("serve_r99_slowdown_4_vs_0", percentile(walls[kClients], 0.5) / percentile(walls[0], 0.5),
+         "x");
+  result("serve_r99_release_to_plan_p50_ms", percentile(release_to_plan, 0.5), "ms");
+  result("serve_r99_release_to_plan_p99_ms", percentile(release_to_plan, 0.99), "ms");
+  // Paced: the frames each decoding client gets while the 5 welds run.
+  session::RunOptions ro;
+  ro.realtime = true;
+  ServedSession served(*cell, so, ro);
+  Crowd crowd(served.port(), kClients, /*decode=*/true);
+  const auto from = Clock::now();
+  weld(served.port(), *cell, kWelds);
+  const auto to = Clock::now();
+  std::vector<double> fps;
+  for (auto& w : crowd.watchers) {
+    std::lock_guard lock(w->mu);
+    const auto n = std::count_if(w->frames.begin(), w->frames.end(),
+                                 [&](auto t) { return t >= from && t <= to; });
+    fps.push_back(static_cast<double>(n) / std::chrono::duration<double>(to - from).count());
+  }
+  result("serve_r99_state_fps_per_client_min", *std::min_element(fps.begin(), fps.end()), "Hz");
+  if (!served.finish()) throw std::runtime_error("the paced generated cell's session failed");
+  return 0;
 }
 
 int main_(int runs, bool verbose) {
@@ -267,7 +388,7 @@ int main_(int runs, bool verbose) {
     result("serve_drag_updates_missing", static_cast<double>(missing), "count");
     if (!served.finish()) throw std::runtime_error("the drag session failed");
   }
-  return 0;
+  return generated_cell(runs);
 }
 
 }  // namespace
