@@ -38,6 +38,9 @@ const model = {
   parts: new Map(),  // composite id -> the objects it was welded from (from state frames)
   log: [],
   counts: { state: 0, applied: 0, messages: 0 },
+  // How old each drawn state was, from its frame's arrival to its drawing (ms; the last 10,000):
+  // the page's lag behind the newest frame, which bench/bench_page.mjs reads.
+  displayLagMs: [],
   ended: null,
 };
 
@@ -100,10 +103,12 @@ function connect() {
 // State frames are applied once per drawn frame, the newest only: a page that falls behind
 // skips frames instead of working off a backlog of old positions.
 let newestState = null;
+let drawnArrival = null;  // when the state being drawn arrived (performance.now())
 view.beforeFrame = () => {
   if (!newestState) return;
   const m = newestState;
   newestState = null;
+  drawnArrival = m.arrivedMs;
   model.counts.applied++;
   model.timeS = m.time_s;
   for (const [id, o] of Object.entries(m.objects)) if (o.parts?.length) model.parts.set(id, o.parts);
@@ -117,6 +122,7 @@ function handle(m) {
   if (window.mrs.onMessage) window.mrs.onMessage(m);  // a test's or a console's look at each message
   if (m.type === 'state') {
     model.counts.state++;
+    m.arrivedMs = performance.now();
     newestState = m;
     return;
   }
@@ -374,6 +380,11 @@ const renderRequests = () => renderRequestsOf(requestContext());
 const placeMarkers = () => placeMarkersOf(view);
 
 view.onFrame = () => {
+  if (drawnArrival !== null) {
+    model.displayLagMs.push(performance.now() - drawnArrival);
+    if (model.displayLagMs.length > 10000) model.displayLagMs.shift();
+    drawnArrival = null;
+  }
   placeMarkers();
   $('clock').textContent = `t = ${model.timeS.toFixed(1)} s`;
 };
