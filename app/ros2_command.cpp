@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <random>
 #include <thread>
 
 #include "mrs/ros2/bag.hpp"
@@ -133,6 +134,20 @@ void answer_pages(serve::Server& srv, const nlohmann::json& scene) {
   }
 }
 
+/// A token nobody is told: 128 bits from the system's random device, in hex.
+std::string unguessable_token() {
+  std::random_device rd;
+  std::string out;
+  for (int i = 0; i < 4; ++i) out += fmt::format("{:08x}", rd());
+  return out;
+}
+
+/// The page's address without its token (a replay's page only watches).
+std::string watch_url(std::string url) {
+  if (const auto q = url.find("?token="); q != std::string::npos) url.erase(q);
+  return url;
+}
+
 }  // namespace
 
 int replay(const ReplayArgs& a) {
@@ -149,7 +164,10 @@ int replay(const ReplayArgs& a) {
   serve::ServerOptions so;
   so.host = a.host;
   so.port = a.port;
-  so.token = "";  // watch-only: no page may act
+  // Watch-only: no page may act. Away from loopback the server wants a token, which then
+  // nobody is given.
+  so.token = serve::is_loopback(a.host) ? "" : unguessable_token();
+  so.interrupted = "replay: interrupted: the replay ends";
   so.web_root = a.web_root.empty() ? web_root() : a.web_root;
   so.handle_signals = true;
   static const config::Scenario kNoScenario{};
@@ -160,8 +178,8 @@ int replay(const ReplayArgs& a) {
   }
   auto& srv = **server;
   std::cout << "mrs replay: " << a.dir << " (" << scene.value("scenario", "?")
-            << ") is being replayed. Open this address in a browser:\n\n    " << srv.url()
-            << "\n\nThe page watches; Ctrl-C ends the replay.\n"
+            << ") is being replayed. Open this address in a browser:\n\n    "
+            << watch_url(srv.url()) << "\n\nThe page watches; Ctrl-C ends the replay.\n"
             << std::flush;
   std::thread answers([&] { answer_pages(srv, scene); });
   // Paced by the bag's timestamps (the simulated time) at --speed, from the first.

@@ -27,8 +27,8 @@ void add_replay(CLI::App& app, CommandLine& cl, std::string& listen, bool& liste
       "Play a bag of `mrs run|serve --record` back into the page of `mrs serve`, watch-only: the "
       "page shows the recorded session (its scene, the robots and parts moving, the tasks, "
       "plans, steps and requests) as a live server would have sent them, paced by the bag's "
-      "simulated time. Prints the address to open; ends with the recording (the page stays "
-      "until Ctrl-C).");
+      "simulated time. Prints the address to open; once the recording has played, the page "
+      "stays until Ctrl-C. No page may act, also away from loopback.");
   replay->add_option("dir", a.dir, "The bag's folder (with metadata.yaml)")->required();
   replay->add_option("--listen", listen, "HOST:PORT to listen on (port 0: any free one)")
       ->default_str("127.0.0.1:8080")

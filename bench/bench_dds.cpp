@@ -152,7 +152,7 @@ std::vector<double> motion_latencies(dds::SessionLink& link, int n, const Eigen:
     Clock::time_point t0;
     {
       std::lock_guard lock(seen->mu);
-      s.id = seen->id = static_cast<std::uint64_t>(i + 1);
+      s.id = seen->id = static_cast<std::uint64_t>(i) + 1;
       seen->moved.reset();
       seen->ended = false;
       seen->from = seen->stood;

@@ -407,6 +407,7 @@ struct CycloneDriverLink::Impl {
   std::string robot;
   dds_entity_t participant = 0, commands = 0, clock = 0, feedback = 0, states = 0, description = 0;
   dds_entity_t waitset = 0;
+  dds_entity_t feedback_topic = 0;  // the feedback writer's, kept for present()
   NodeAnnouncement node;
   Handlers handlers;
   std::vector<std::string> names;
@@ -444,7 +445,7 @@ struct CycloneDriverLink::Impl {
 };
 
 core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
-    const CycloneOptions& options, const std::string& robot) {
+    const CycloneOptions& options, const std::string& robot, bool present) {
   std::unique_ptr<CycloneDriverLink> link(new CycloneDriverLink);
   link->impl_ = std::make_unique<Impl>();
   auto& d = *link->impl_;
@@ -471,11 +472,13 @@ core::Result<std::unique_ptr<CycloneDriverLink>> CycloneDriverLink::make(
       "the clock reader");
   Qos feedback_qos;
   feedback_qos.reliable().keep_all().lease(options.lease);
-  d.feedback = m.check(dds_create_writer(d.participant,
-                                         m.topic_of(&mrs_msg_dds__PrimitiveFeedback__desc,
-                                                    topic("mrs", robot, "feedback"), feedback_qos),
-                                         feedback_qos.q, nullptr),
-                       "the feedback writer");
+  d.feedback_topic = m.topic_of(&mrs_msg_dds__PrimitiveFeedback__desc,
+                                topic("mrs", robot, "feedback"), feedback_qos);
+  if (present) {
+    d.feedback =
+        m.check(dds_create_writer(d.participant, d.feedback_topic, feedback_qos.q, nullptr),
+                "the feedback writer");
+  }
   Qos state_qos;
   state_qos.reliable().keep_last(10);
   d.states = m.check(dds_create_writer(d.participant,
@@ -516,7 +519,26 @@ CycloneDriverLink::~CycloneDriverLink() {
 
 void CycloneDriverLink::attach(Handlers handlers) { impl_->handlers = std::move(handlers); }
 
+void CycloneDriverLink::present(bool there) {
+  auto& d = *impl_;
+  if (there == (d.feedback > 0)) return;
+  if (!there) {
+    dds_delete(d.feedback);
+    d.feedback = 0;
+    d.reached.clear();  // a writer made again is matched again
+    return;
+  }
+  Qos qos;
+  qos.reliable().keep_all().lease(d.options.lease);
+  d.feedback = dds_create_writer(d.participant, d.feedback_topic, qos.q, nullptr);
+  if (d.feedback < 0) {
+    spdlog::error("{}: the feedback writer: {}", d.robot, dds_strretcode(d.feedback));
+    d.feedback = 0;
+  }
+}
+
 void CycloneDriverLink::report(const sim::DriveReport& report) {
+  if (impl_->feedback <= 0) return;  // not there for the session
   StateSample state(report.stamp_s, impl_->names, report.joints);
   mrs_msg_dds__PrimitiveFeedback_ msg{};
   msg.id = report.id;

@@ -17,6 +17,22 @@ std::string Ros2ControlOptions::under_ns(const std::string& name) const {
   return (ns == "/" ? "" : ns) + "/" + name;
 }
 
+bool Ros2ControlOptions::valid_name(const std::string& name) {
+  // ROS 2's names: tokens of letters, digits and '_', none starting with a digit, joined by '/'.
+  if (name.empty() || name.back() == '/') return false;
+  std::size_t from = name.front() == '/' ? 1 : 0;
+  while (from <= name.size()) {
+    const auto to = std::min(name.find('/', from), name.size());
+    if (to == from || std::isdigit(static_cast<unsigned char>(name[from]))) return false;
+    for (auto k = from; k < to; ++k) {
+      const auto c = static_cast<unsigned char>(name[k]);
+      if (!std::isalnum(c) && c != '_') return false;
+    }
+    from = to + 1;
+  }
+  return true;
+}
+
 core::Result<Ros2ControlOptions> Ros2ControlOptions::parse(const std::string& spec,
                                                            const std::string& robot) {
   static constexpr std::string_view kKind = "ros2_control";
@@ -26,24 +42,27 @@ core::Result<Ros2ControlOptions> Ros2ControlOptions::parse(const std::string& sp
     return core::Failure{core::Error{fmt::format(
         "--controller '{}': expected 'sim' or 'ros2_control[:NAMESPACE/CONTROLLER]'", spec)}};
   }
-  if (spec.size() <= kKind.size() + 1) return o;
-  std::string path = spec.substr(kKind.size() + 1);
-  if (path.front() != '/') path.insert(path.begin(), '/');
-  const auto slash = path.rfind('/');
-  const std::string controller = path.substr(slash + 1);
-  const auto valid = [](const std::string& name) {
-    return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/';
-    });
-  };
-  if (!valid(controller) || path.find("//") != std::string::npos) {
-    return core::Failure{core::Error{
-        fmt::format("--controller '{}': '{}' is not a ROS 2 name of a namespace and a controller "
-                    "(letters, digits, '_' and '/', as /robot_2/joint_trajectory_controller)",
-                    spec, path)}};
+  if (spec.size() == kKind.size()) {
+    if (!valid_name(o.ns)) {
+      return core::Failure{core::Error{fmt::format(
+          "--controller ros2_control: the robot's id '{}' is not a ROS 2 namespace; give one: "
+          "ros2_control:/NAMESPACE/CONTROLLER",
+          robot)}};
+    }
+    return o;
   }
+  std::string path = spec.substr(kKind.size() + 1);
+  if (!path.empty() && path.front() != '/') path.insert(path.begin(), '/');
+  if (!valid_name(path)) {
+    return core::Failure{core::Error{fmt::format(
+        "--controller '{}': '{}' is not a ROS 2 name of a namespace and a controller (tokens of "
+        "letters, digits and '_', none starting with a digit, joined by '/', as "
+        "/robot_2/joint_trajectory_controller)",
+        spec, spec.substr(kKind.size() + 1))}};
+  }
+  const auto slash = path.rfind('/');
   o.ns = slash == 0 ? "/" : path.substr(0, slash);
-  o.controller = controller;
+  o.controller = path.substr(slash + 1);
   return o;
 }
 
@@ -123,7 +142,11 @@ void Ros2ControlController::on_joint_state(const std::vector<std::string>& names
   for (std::size_t j = 0; j < names_.size(); ++j) {
     const auto at = std::find(names.begin(), names.end(), names_[j]);
     const auto i = static_cast<std::size_t>(at - names.begin());
-    if (at == names.end() || i >= positions.size()) return;  // not the arm's whole state
+    if (at == names.end() || i >= positions.size()) {  // not the arm's whole state
+      if (ignored_ != names) ignored_ = names;
+      ++ignored_count_;
+      return;
+    }
     q[static_cast<Eigen::Index>(j)] = positions[i];
   }
   measured_ = std::move(q);

@@ -104,9 +104,7 @@ void Server::Impl::on_signal() {
     spdlog::error("serve: interrupted again: stopping at once (no report)");
     std::_Exit(130);
   }
-  spdlog::warn(
-      "serve: interrupted: taking no more operator messages; the session stops within seconds "
-      "(Ctrl-C again to stop at once, without a report)");
+  spdlog::warn("{}", options.interrupted);
   if (options.stop) options.stop->store(true);
   close_input();
   signals->async_wait([this](beast::error_code ec, int) {

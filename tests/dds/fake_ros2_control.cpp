@@ -87,7 +87,20 @@ bool parse(int argc, char** argv, Args& a) {
     else
       return false;
   }
-  return !a.joints.empty() && a.initial.size() == a.joints.size();
+  if (a.joints.empty()) {
+    std::cerr << "mrs_fake_ros2_control: --joints names no joint\n";
+    return false;
+  }
+  if (a.initial.size() != a.joints.size()) {
+    std::cerr << "mrs_fake_ros2_control: --initial gives " << a.initial.size() << " values for "
+              << a.joints.size() << " joints\n";
+    return false;
+  }
+  if (a.ns.empty() || a.ns.front() != '/') {
+    std::cerr << "mrs_fake_ros2_control: --namespace '" << a.ns << "' must start with /\n";
+    return false;
+  }
+  return true;
 }
 
 double now_s() {

@@ -301,8 +301,15 @@ TEST(Ros2ControlControllerTest, TheControllerSpecNamesTheNamespaceAndTheControll
   auto top = Ros2ControlOptions::parse("ros2_control:arm_controller", "robot_2");
   ASSERT_TRUE(top);
   EXPECT_EQ(top->under_ns(top->joint_states), "/joint_states");
+  EXPECT_FALSE(Ros2ControlOptions::parse("ros2_control", "robot-2"))
+      << "a robot id that is no ROS 2 namespace needs one given";
+  for (const auto* name : {"/robot_2/gripper_controller/commands", "gripper/commands", "_g"})
+    EXPECT_TRUE(Ros2ControlOptions::valid_name(name)) << name;
+  for (const auto* name : {"", "/", "a b", "x/", "2x", "a//b", "a-b"})
+    EXPECT_FALSE(Ros2ControlOptions::valid_name(name)) << name;
   for (const auto* bad : {"ros2", "ros2_controller", "ros2_control:/a//b", "ros2_control:/a/b-c",
-                          "ros2_control:/a/"}) {
+                          "ros2_control:/a/", "ros2_control:", "ros2_control:/robot-2/jtc",
+                          "ros2_control:/a b/c", "ros2_control:/1robot/jtc"}) {
     const auto r = Ros2ControlOptions::parse(bad, "robot_2");
     EXPECT_FALSE(r) << bad;
     if (!r) {

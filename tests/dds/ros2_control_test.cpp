@@ -9,8 +9,10 @@
 //     gripper or torch command per grasp, release and weld;
 //   - a joint that stalls fails its step, naming the joint and its error, and the session
 //     repairs the task or asks the operator as for any failed step;
+//   - a driver is there for a session only once its robot's joint states come;
 //   - a robot whose controller goes away (its process killed) makes the robot unavailable: its
-//     driver stops asserting its liveliness, and the session's lease decides.
+//     driver stops asserting its liveliness, and the session's lease decides; when its joint
+//     states come again, the session takes it back.
 //
 // Loopback only, a DDS domain of the test's own; every process is stopped by the test.
 
@@ -248,6 +250,18 @@ TEST(DdsRos2ControlTest, AStalledJointFailsItsStepNamingTheJointAndTheSessionRep
   EXPECT_TRUE(replanned || !r->requests.empty()) << summary_text(*r);
 }
 
+TEST(DdsRos2ControlTest, ADriverWhoseRobotSendsNoJointStateIsNotThereForASession) {
+  DriverProcesses drivers(case_study().file, kDriverArgs);
+  ASSERT_TRUE(drivers.start("robot_2"));  // and no robot behind it
+  auto o = over_dds(drivers.domain());
+  o.driver_wait = std::chrono::seconds(3);
+  const auto r = run(case_study(), o);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("no driver for robot_1, robot_2, robot_3 within 3 s"),
+            std::string::npos)
+      << r.error().message;
+}
+
 TEST(DdsRos2ControlTest, ARobotWhoseControllerGoesAwayIsUnavailableByItsDriversLease) {
   DriverProcesses drivers(case_study().file, kDriverArgs);
   FakeRobots robots(drivers.domain());
@@ -256,12 +270,15 @@ TEST(DdsRos2ControlTest, ARobotWhoseControllerGoesAwayIsUnavailableByItsDriversL
     ASSERT_TRUE(drivers.start(r));
   }
   Heard heard;
-  std::atomic<bool> killed{false};
-  // robot_2's controller goes away as robot_2's first step is done.
+  std::atomic<bool> killed{false}, restarted{false};
+  // robot_2's controller goes away as robot_2's first step is done; once the session has seen
+  // robot_2 gone, it comes back (at its home: a controller restarted).
   heard.on_message = [&](const nlohmann::json& j) {
     if (j.value("type", "") == "step" && j.value("robot", "") == "robot_2" &&
         j.value("ok", false) && !killed.exchange(true))
       robots.kill("robot_2");
+    if (j.value("type", "") == "driver" && !j.value("alive", true) && !restarted.exchange(true))
+      robots.start("robot_2");
   };
   auto o = over_dds(drivers.domain());
   o.output = [&](const nlohmann::json& j) { heard(j); };
@@ -274,8 +291,12 @@ TEST(DdsRos2ControlTest, ARobotWhoseControllerGoesAwayIsUnavailableByItsDriversL
   EXPECT_EQ(gone[0]["alive"], false);
   EXPECT_NE(gone[0].value("reason", "").find("liveliness lapsed"), std::string::npos)
       << gone[0].dump();
-  // The driver itself is still there: it is the robot that went away.
+  // The driver itself is still there: it is the robot that went away. With the robot's joint
+  // states back, the session takes robot_2 back.
   EXPECT_TRUE(drivers.running("robot_2"));
+  ASSERT_GE(gone.size(), 2u) << summary_text(*r);
+  EXPECT_EQ(gone[1]["robot"], "robot_2");
+  EXPECT_EQ(gone[1]["alive"], true) << gone[1].dump();
   // The session took robot_2 out: a step of robot_2's failed naming it, or none was under way
   // and the task was planned without it; either way nothing is unaccounted.
   const auto b = balance(*r);

@@ -40,8 +40,10 @@ struct CycloneOptions {
 /// lock.
 class CycloneDriverLink : public DriverLink {
  public:
+  /// `present` false: the driver is not there for a session until `present(true)` (its
+  /// feedback writer, by which a session knows its drivers, is not made before).
   [[nodiscard]] static core::Result<std::unique_ptr<CycloneDriverLink>> make(
-      const CycloneOptions& options, const std::string& robot);
+      const CycloneOptions& options, const std::string& robot, bool present = true);
   ~CycloneDriverLink() override;
   CycloneDriverLink(const CycloneDriverLink&) = delete;
   CycloneDriverLink& operator=(const CycloneDriverLink&) = delete;
@@ -57,6 +59,10 @@ class CycloneDriverLink : public DriverLink {
   /// as when the robot's own controller is gone), then waits up to `timeout` for messages and
   /// hands each to its handler (and wakes for the readers of `add_to_node`).
   void spin(std::chrono::milliseconds timeout, bool alive = true);
+  /// Whether the driver is there for a session: its feedback writer made (a session waiting for
+  /// it goes on), or deleted (a session takes the robot for gone at once, and back when it is
+  /// made again). A ros2_control robot's driver is there while the robot's joint states come.
+  void present(bool there);
   /// Off: the driver writes no rt/<robot>/joint_states (the robot's own controller publishes
   /// them, as a ros2_control robot's joint_state_broadcaster does).
   void publish_joint_states(bool on);

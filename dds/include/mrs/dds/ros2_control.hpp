@@ -13,6 +13,7 @@
 /// test runs it deterministically.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -55,8 +56,12 @@ struct Ros2ControlOptions {
 
   /// A topic's full ROS 2 name under `ns` ("" stays "").
   [[nodiscard]] std::string under_ns(const std::string& name) const;
+  /// Whether `name` is a ROS 2 name (tokens of letters, digits and '_', none starting with a
+  /// digit, joined by '/'; absolute with a leading '/').
+  [[nodiscard]] static bool valid_name(const std::string& name);
   /// `ros2_control[:NAMESPACE/CONTROLLER]` of `--controller` for `robot`: the namespace is
-  /// "/<robot>" and the controller "joint_trajectory_controller" unless given.
+  /// "/<robot>" and the controller "joint_trajectory_controller" unless given;
+  /// `ros2_control:CONTROLLER` is that controller in the root namespace ("/").
   [[nodiscard]] static core::Result<Ros2ControlOptions> parse(const std::string& spec,
                                                               const std::string& robot);
 };
@@ -105,6 +110,11 @@ class Ros2ControlController final : public Controller {
   /// driver asserts its liveliness only as the robot's joint states come, so a robot whose
   /// controller is gone makes its driver's lease lapse.
   [[nodiscard]] double last_state_at() const noexcept { return measured_at_; }
+  /// The joint names of the last state ignored for lacking one of the arm's joints, and how
+  /// many were (a robot whose joints are named otherwise: another --joint-prefix).
+  [[nodiscard]] const std::vector<std::string>& ignored_names() const noexcept { return ignored_; }
+  [[nodiscard]] std::uint64_t ignored_count() const noexcept { return ignored_count_; }
+  [[nodiscard]] const std::vector<std::string>& joint_names() const noexcept { return names_; }
   /// The arm as the robot last reported it (empty before its first joint state).
   [[nodiscard]] const Eigen::VectorXd& measured() const noexcept { return measured_; }
   [[nodiscard]] const Ros2ControlOptions& options() const noexcept { return options_; }
@@ -123,7 +133,9 @@ class Ros2ControlController final : public Controller {
   Ros2ControlPort& port_;
   std::function<double()> now_;
   Eigen::VectorXd measured_;
-  double measured_at_ = -1;  // when the last joint state came (the clock's seconds)
+  double measured_at_ = -1;
+  std::vector<std::string> ignored_;
+  std::uint64_t ignored_count_ = 0;  // when the last joint state came (the clock's seconds)
   struct Step {
     sim::DriveStep step;
     double began_at = 0;   // the clock's seconds

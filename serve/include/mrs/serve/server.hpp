@@ -52,6 +52,10 @@ struct ServerOptions {
   /// gets a few seconds to finish the work in hand, then stops where it is: RunOptions::stop),
   /// the second ends the process at once.
   bool handle_signals = false;
+  /// What the first Ctrl-C says.
+  std::string interrupted =
+      "serve: interrupted: taking no more operator messages; the session stops within seconds "
+      "(Ctrl-C again to stop at once, without a report)";
   /// Set by the first Ctrl-C when `handle_signals`; give it to the session's RunOptions::stop.
   std::shared_ptr<std::atomic<bool>> stop = std::make_shared<std::atomic<bool>>(false);
 };
