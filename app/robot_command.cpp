@@ -94,9 +94,10 @@ struct Arm {
                    robot, states_topic);
     } else if (!fresh && present && quiet > lease_s && !quiet_said) {
       quiet_said = true;
-      spdlog::warn("{}: no joint state from the robot on {} for {:.2f} s: the driver lets its "
-                   "lease lapse, and a session takes the robot for unavailable",
-                   robot, states_topic, quiet);
+      spdlog::warn(
+          "{}: no joint state from the robot on {} for {:.2f} s: the driver lets its "
+          "lease lapse, and a session takes the robot for unavailable",
+          robot, states_topic, quiet);
     }
     say_why_not_there(robot, quiet);
     return fresh;
