@@ -76,6 +76,18 @@ struct Crowd {
   };
   std::vector<std::unique_ptr<Watcher>> watchers;
 
+  /// The state frames a second each client got from `from` to `to`.
+  std::vector<double> frames_per_s(Clock::time_point from, Clock::time_point to) {
+    std::vector<double> fps;
+    for (auto& w : watchers) {
+      std::lock_guard lock(w->mu);
+      const auto n = std::count_if(w->frames.begin(), w->frames.end(),
+                                   [&](auto t) { return t >= from && t <= to; });
+      fps.push_back(static_cast<double>(n) / std::chrono::duration<double>(to - from).count());
+    }
+    return fps;
+  }
+
   /// `decode`: each client parses every state frame whole, as a page does.
   Crowd(std::uint16_t port, int n, bool decode = false) {
     for (int i = 0; i < n; ++i) {
@@ -254,13 +266,7 @@ int generated_cell(int runs) {
   const auto from = Clock::now();
   weld(served.port(), *cell, kWelds);
   const auto to = Clock::now();
-  std::vector<double> fps;
-  for (auto& w : crowd.watchers) {
-    std::lock_guard lock(w->mu);
-    const auto n = std::count_if(w->frames.begin(), w->frames.end(),
-                                 [&](auto t) { return t >= from && t <= to; });
-    fps.push_back(static_cast<double>(n) / std::chrono::duration<double>(to - from).count());
-  }
+  const auto fps = crowd.frames_per_s(from, to);
   result("serve_r99_state_fps_per_client_min", *std::min_element(fps.begin(), fps.end()), "Hz");
   if (!served.finish()) throw std::runtime_error("the paced generated cell's session failed");
   return 0;
@@ -335,13 +341,7 @@ int main_(int runs, bool verbose) {
     const auto from = Clock::now();
     if (!executing || !wait_task(op, "Weld_Metal_Part")) throw std::runtime_error("no weld");
     const auto to = Clock::now();
-    std::vector<double> fps;
-    for (auto& w : crowd.watchers) {
-      std::lock_guard lock(w->mu);
-      const auto n = std::count_if(w->frames.begin(), w->frames.end(),
-                                   [&](auto t) { return t >= from && t <= to; });
-      fps.push_back(static_cast<double>(n) / std::chrono::duration<double>(to - from).count());
-    }
+    const auto fps = crowd.frames_per_s(from, to);
     result("serve_state_fps_per_client_min", *std::min_element(fps.begin(), fps.end()), "Hz");
     result("serve_state_fps_per_client_p50", percentile(fps, 0.5), "Hz");
     if (!served.finish()) throw std::runtime_error("the paced session failed");

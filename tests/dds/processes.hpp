@@ -76,16 +76,49 @@ inline pid_t spawn(std::vector<std::string> args) {
   return pid;
 }
 
+/// Processes known by name (a robot's id), each stopped when this ends.
+class NamedProcesses {
+ public:
+  NamedProcesses() = default;
+  ~NamedProcesses() {
+    std::lock_guard lock(mu_);
+    for (auto& [name, pid] : pids_) stop(pid);
+  }
+  NamedProcesses(const NamedProcesses&) = delete;
+  NamedProcesses& operator=(const NamedProcesses&) = delete;
+
+  /// Starts `args` as `name`'s process (again); false if it could not be started.
+  bool start(const std::string& name, std::vector<std::string> args) {
+    const pid_t pid = spawn(std::move(args));
+    if (pid == 0) return false;
+    std::lock_guard lock(mu_);
+    pids_[name] = pid;
+    return true;
+  }
+  /// Kills `name`'s process at once (SIGKILL: no goodbye on the network).
+  void kill(const std::string& name) {
+    std::lock_guard lock(mu_);
+    auto it = pids_.find(name);
+    if (it == pids_.end()) return;
+    kill_now(it->second);
+    pids_.erase(it);
+  }
+  [[nodiscard]] bool running(const std::string& name) {
+    std::lock_guard lock(mu_);
+    auto it = pids_.find(name);
+    return it != pids_.end() && ::waitpid(it->second, nullptr, WNOHANG) == 0;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::string, pid_t> pids_;
+};
+
+/// `mrs robot` driver processes, one per robot, on a DDS domain of their own.
 class DriverProcesses {
  public:
   explicit DriverProcesses(std::string scenario, std::vector<std::string> extra = {})
       : scenario_(std::move(scenario)), extra_(std::move(extra)), domain_(loopback_domain()) {}
-  ~DriverProcesses() {
-    std::lock_guard lock(mu_);
-    for (auto& [robot, pid] : pids_) stop(pid);
-  }
-  DriverProcesses(const DriverProcesses&) = delete;
-  DriverProcesses& operator=(const DriverProcesses&) = delete;
 
   [[nodiscard]] std::uint32_t domain() const { return domain_; }
 
@@ -94,32 +127,17 @@ class DriverProcesses {
     std::vector<std::string> args = {
         MRS_CLI, "robot", scenario_, "--robot", robot, "--domain", std::to_string(domain_), "-q"};
     args.insert(args.end(), extra_.begin(), extra_.end());
-    const pid_t pid = spawn(std::move(args));
-    if (pid == 0) return false;
-    std::lock_guard lock(mu_);
-    pids_[robot] = pid;
-    return true;
+    return processes_.start(robot, std::move(args));
   }
   /// Kills `robot`'s driver at once (SIGKILL: no goodbye on the network).
-  void kill(const std::string& robot) {
-    std::lock_guard lock(mu_);
-    auto it = pids_.find(robot);
-    if (it == pids_.end()) return;
-    kill_now(it->second);
-    pids_.erase(it);
-  }
-  [[nodiscard]] bool running(const std::string& robot) {
-    std::lock_guard lock(mu_);
-    auto it = pids_.find(robot);
-    return it != pids_.end() && ::waitpid(it->second, nullptr, WNOHANG) == 0;
-  }
+  void kill(const std::string& robot) { processes_.kill(robot); }
+  [[nodiscard]] bool running(const std::string& robot) { return processes_.running(robot); }
 
  private:
   std::string scenario_;
   std::vector<std::string> extra_;
   std::uint32_t domain_;
-  std::mutex mu_;
-  std::map<std::string, pid_t> pids_;
+  NamedProcesses processes_;
 };
 
 }  // namespace mrs::testing

@@ -55,7 +55,6 @@ class FakeRobots {
     std::filesystem::create_directories(dir_);
   }
   ~FakeRobots() {
-    for (auto& [robot, pid] : pids_) mrs::testing::stop(pid);
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
@@ -86,20 +85,10 @@ class FakeRobots {
                                      "--log",
                                      log_path(robot)};
     args.insert(args.end(), extra.begin(), extra.end());
-    const pid_t pid = mrs::testing::spawn(std::move(args));
-    if (pid == 0) return false;
-    std::lock_guard lock(mu_);
-    pids_[robot] = pid;
-    return true;
+    return processes_.start(robot, std::move(args));
   }
   /// Kills `robot`'s controller at once: no goodbye on the network.
-  void kill(const std::string& robot) {
-    std::lock_guard lock(mu_);
-    auto it = pids_.find(robot);
-    if (it == pids_.end()) return;
-    mrs::testing::kill_now(it->second);
-    pids_.erase(it);
-  }
+  void kill(const std::string& robot) { processes_.kill(robot); }
   /// The lines the robot logged: each trajectory and command it took.
   std::vector<std::string> log(const std::string& robot) const {
     std::ifstream in(log_path(robot));
@@ -114,8 +103,7 @@ class FakeRobots {
   }
   std::uint32_t domain_;
   std::filesystem::path dir_;
-  std::mutex mu_;
-  std::map<std::string, pid_t> pids_;
+  mrs::testing::NamedProcesses processes_;
 };
 
 using mrs::testing::over_dds;
