@@ -6,6 +6,8 @@
 //                               interpreter on ThreadPoolRuntime(2), many objects and operators
 //   pipeline_p50/p99_latency_us physical release sent -> task description received, at half the
 //                               measured throughput
+//   ..._until_drained           the same with stages that gather events until their mailbox
+//                               runs empty (no kMaxStageBatch): the baseline, in the same run
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
 //                               on the six models of $MRS_SHARED_DATA/mcc-large
 //   reachability_bytes_per_state_MODEL   its peak resident memory over the resident memory
@@ -198,7 +200,8 @@ class OperatorActor : public actors::Actor<OperatorProtocol> {
 
 // `rate_per_s` 0: as fast as possible; otherwise events are paced to that rate in total.
 PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int operators,
-                     int objects_per_operator, std::uint64_t events, double rate_per_s) {
+                     int objects_per_operator, std::uint64_t events, double rate_per_s,
+                     std::size_t max_batch = deduction::kMaxStageBatch) {
   actors::ThreadPoolRuntime rt(2);
   auto db = *deduction::TaskDBase::build({std::move(net)});
   Probe probe;
@@ -209,8 +212,8 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   probe.latency_us.reserve(events / 2);
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
   // The detector's mailbox is bounded, as a cell under load should be: operators back off.
-  auto p =
-      deduction::spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink, 4096);
+  auto p = deduction::spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink, 4096,
+                                      0, max_batch);
   std::vector<std::vector<std::string>> names(static_cast<std::size_t>(operators));
   for (int o = 0; o < operators; ++o) {
     for (int k = 0; k < objects_per_operator; ++k) {
@@ -409,13 +412,21 @@ int main(int argc, char** argv) {
   }
   result("trace_engine_events_per_s", trace_engine(*net, engine_events), "1/s");
 
-  const auto full = pipeline(net, operators, objects, pipeline_events, 0);
-  result("pipeline_events_per_s", full.events_per_s, "1/s");
-  const auto half = pipeline(net, operators, objects, pipeline_events / 4, full.events_per_s / 2);
-  result("pipeline_half_load_events_per_s", half.events_per_s, "1/s");
-  result("pipeline_p50_latency_us", half.p50_us, "us");
-  result("pipeline_p99_latency_us", half.p99_us, "us");
-  result("pipeline_rejected_events", static_cast<double>(full.rejected + half.rejected), "count");
+  // The pipeline as it runs (stages pass on at most kMaxStageBatch events at a time), then the
+  // baseline in the same run: stages that gather everything until their mailbox runs empty.
+  std::uint64_t rejected = 0;
+  for (const std::size_t batch : {deduction::kMaxStageBatch, std::size_t{0}}) {
+    const std::string suffix = batch == 0 ? "_until_drained" : "";
+    const auto full = pipeline(net, operators, objects, pipeline_events, 0, batch);
+    result("pipeline_events_per_s" + suffix, full.events_per_s, "1/s");
+    const auto half =
+        pipeline(net, operators, objects, pipeline_events / 4, full.events_per_s / 2, batch);
+    result("pipeline_half_load_events_per_s" + suffix, half.events_per_s, "1/s");
+    result("pipeline_p50_latency_us" + suffix, half.p50_us, "us");
+    result("pipeline_p99_latency_us" + suffix, half.p99_us, "us");
+    rejected += full.rejected + half.rejected;
+  }
+  result("pipeline_rejected_events", static_cast<double>(rejected), "count");
 
   if (!skip_large) {
     // Both cores, as the cell runs; then one thread, to show what the second core adds.

@@ -296,6 +296,7 @@ void TaskManagerActor::on(Batch b) {
       continue;
     }
     pending_.items.emplace_back(Interpret{std::move(msg)});
+    if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
   }
   state_->batch_done = 0;
   messenger_.send(Demand{b.items.size(), self()});
@@ -363,6 +364,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kGrasp, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted});
+      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
       return;
     case core::PhysicalEvent::Kind::kDrag:
       // Dragging moves the wireframe (the world shows it); it is no logical event.
@@ -387,6 +389,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted, std::move(e.world)});
+      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
       return;
   }
 }
@@ -395,7 +398,8 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox, std::uint64_t max_in_flight) {
+                                  std::size_t detector_mailbox, std::uint64_t max_in_flight,
+                                  std::size_t max_batch) {
   DeductionPipeline p;
   p.admission = std::make_shared<Admission>(max_in_flight);
   const actors::SupervisionOptions restart{.redeliver_failed = true};
@@ -403,6 +407,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
   auto detector_state = std::make_shared<UserActionDetectorActor::State>();
   auto manager_state = std::make_shared<TaskManagerActor::State>();
   interpreter_state->admission = detector_state->admission = manager_state->admission = p.admission;
+  detector_state->max_batch = manager_state->max_batch = max_batch;
   p.interpreter_state = interpreter_state;
   p.detector_state = detector_state;
   p.interpreter = rt.spawn<TaskInterpreterActor>(

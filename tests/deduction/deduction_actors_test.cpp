@@ -224,6 +224,88 @@ TEST(DeductionPipelineTest, ManyOperatorsAndObjectsLoseNothing) {
   EXPECT_EQ(out->of<Task>().size(), 8U * 10U * 5U);
 }
 
+// How many events a stage gathers before passing them on (kMaxStageBatch) changes when tasks come
+// out, never which or in what order: a burst of 8 operators' selects, releases and invalid
+// events gives the same tasks and rejections batched by 1, 7, 32 or until drained. With a cap,
+// the first task comes out while the detector still has most of the burst before it.
+class FirstTaskProbe : public actors::Actor<std::variant<Task, Rejected>> {
+ public:
+  FirstTaskProbe(std::shared_ptr<Inbox> inbox, std::shared_ptr<std::uint64_t> received_then,
+                 std::shared_ptr<std::shared_ptr<const UserActionDetectorActor::State>> detector)
+      : inbox_(std::move(inbox)),
+        received_then_(std::move(received_then)),
+        detector_(std::move(detector)) {}
+  void on(Task t) {
+    if (inbox_->of<Task>().empty()) *received_then_ = (*detector_)->received.load();
+    inbox_->of<Task>().push_back(std::move(t));
+  }
+  void on(Rejected r) { inbox_->of<Rejected>().push_back(std::move(r)); }
+
+ private:
+  std::shared_ptr<Inbox> inbox_;
+  std::shared_ptr<std::uint64_t> received_then_;
+  std::shared_ptr<std::shared_ptr<const UserActionDetectorActor::State>> detector_;
+};
+
+struct BurstOutcome {
+  std::vector<std::string> tasks, rejections;
+  std::uint64_t events = 0, received_at_first_task = 0;
+};
+
+BurstOutcome burst(std::size_t max_batch) {
+  actors::DeterministicRuntime rt(13);
+  auto world = std::make_shared<PointWorld>();
+  auto inbox = std::make_shared<Inbox>();
+  auto received_then = std::make_shared<std::uint64_t>(0);
+  auto detector = std::make_shared<std::shared_ptr<const UserActionDetectorActor::State>>();
+  auto probe = rt.spawn<FirstTaskProbe>({.name = "probe"}, inbox, received_then, detector);
+  auto p = spawn_deduction(rt, metal_part_db(), world, probe, probe, 0, 0, max_batch);
+  *detector = p.detector_state;
+  for (int op = 0; op < 8; ++op) {
+    for (int k = 0; k < 10; ++k) {
+      p.detector.send(
+          core::ObjectCreated{fmt::format("part_{}_{}", op, k), "metal_part", false, {}});
+    }
+  }
+  rt.run_until_idle();
+  BurstOutcome o;
+  for (int round = 0; round < 3; ++round) {
+    for (int k = 0; k < 10; ++k) {
+      for (int op = 0; op < 8; ++op) {
+        const auto obj = fmt::format("part_{}_{}", op, k);
+        const auto who = fmt::format("op{}", op);
+        p.detector.send(PhysicalEvent{++o.events, 0, who, Kind::kSelect, obj, {}});
+        // Every third part is released twice: the second is rejected.
+        p.detector.send(PhysicalEvent{++o.events, 0, who, Kind::kRelease, obj, kPallet});
+        if (k % 3 == 0)
+          p.detector.send(PhysicalEvent{++o.events, 0, who, Kind::kRelease, obj, kPallet});
+      }
+    }
+  }
+  rt.run_until_idle();
+  for (const auto& t : inbox->of<Task>()) {
+    o.tasks.push_back(fmt::format("{} {} {}", t.event_seq, t.action, fmt::join(t.objects, ",")));
+  }
+  for (const auto& r : inbox->of<Rejected>())
+    o.rejections.push_back(fmt::format("{} {}", r.event_seq, r.reason));
+  o.received_at_first_task = *received_then;
+  return o;
+}
+
+TEST(DeductionPipelineTest, HowManyEventsAStagePassesOnAtOnceChangesWhenNotWhat) {
+  const auto drained = burst(0);
+  ASSERT_EQ(drained.tasks.size(), 8U * 10U * 3U);
+  ASSERT_EQ(drained.rejections.size(), 8U * 4U * 3U);
+  for (const std::size_t cap : {std::size_t{1}, std::size_t{7}, kMaxStageBatch}) {
+    const auto capped = burst(cap);
+    EXPECT_EQ(capped.tasks, drained.tasks) << "batches of " << cap;
+    EXPECT_EQ(capped.rejections, drained.rejections) << "batches of " << cap;
+  }
+  // Until drained, the detector takes the whole burst before anything is passed on.
+  EXPECT_EQ(drained.received_at_first_task, drained.events);
+  EXPECT_LT(burst(kMaxStageBatch).received_at_first_task, drained.events / 2);
+}
+
 // Admission control: at most the limit of events is in the pipeline; more are refused at the
 // door (counted), every admitted one is handled or rejected and gives its place back, and the
 // balance taken = drags + traced + rejected holds.

@@ -102,6 +102,12 @@ struct TaskEnded {
 struct InterpretBatch {
   std::vector<std::variant<Interpret, Track, TaskEnded>> items;
 };
+
+/// The most items a stage gathers before it passes them on, even while its mailbox still has
+/// work: a burst of events then flows through the stages a batch at a time, each stage working
+/// on one batch while the next works on the one before, instead of every event of the burst
+/// waiting until the whole burst has passed each stage in turn.
+inline constexpr std::size_t kMaxStageBatch = 32;
 using InterpreterProtocol = std::variant<Interpret, Track, TaskEnded, InterpretBatch>;
 
 /// Traces task nets, keeping each object's state across tasks, and emits task descriptions.
@@ -207,8 +213,9 @@ class TaskManagerActor : public actors::Actor<ManagerProtocol> {
     InterpretBatch pending;
     // Objects whose net, found in the TaskDBase by kind when they appeared, the interpreter has.
     std::unordered_set<std::string> traced;
-    std::shared_ptr<Admission> admission;  ///< given back each admitted event it rejects
-    std::shared_ptr<const TaskDBase> db;   ///< the nets in force (the constructor's, or UseNets')
+    std::shared_ptr<Admission> admission;    ///< given back each admitted event it rejects
+    std::size_t max_batch = kMaxStageBatch;  ///< see kMaxStageBatch; 0: until drained
+    std::shared_ptr<const TaskDBase> db;     ///< the nets in force (the constructor's, or UseNets')
   };
   TaskManagerActor(std::shared_ptr<const TaskDBase> db,
                    actors::Address<MessengerProtocol> messenger,
@@ -248,7 +255,8 @@ class UserActionDetectorActor : public actors::Actor<DetectorProtocol> {
     /// Physical events handled, and the drags among them (which end here: they only move the
     /// wireframe). Read by others once the runtime is idle.
     std::atomic<std::uint64_t> received{0}, drags{0};
-    std::shared_ptr<Admission> admission;  ///< given back each admitted drag or rejection
+    std::shared_ptr<Admission> admission;    ///< given back each admitted drag or rejection
+    std::size_t max_batch = kMaxStageBatch;  ///< see kMaxStageBatch; 0: until drained
   };
   UserActionDetectorActor(actors::Address<MessengerProtocol> messenger,
                           actors::Sink<core::RejectedEvent> rejected,
@@ -293,15 +301,17 @@ struct DeductionPipeline {
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
 /// given sinks. `detector_mailbox` bounds the detector's mailbox (0: unbounded);
-/// `max_in_flight` is the admission limit (see Admission; 0: none). Each unit keeps its state
-/// in an object of its own, and a message whose handler throws is handed again to the instance
-/// its supervisor starts in place of the failed one: a unit that fails and restarts loses
+/// `max_in_flight` is the admission limit (see Admission; 0: none); `max_batch` the most events
+/// the detector and the manager gather before passing them on (kMaxStageBatch; 0: as many as
+/// come before their mailbox runs empty, which bench_deduction measures against). Each unit keeps
+/// its state in an object of its own, and a message whose handler throws is handed again to the
+/// instance its supervisor starts in place of the failed one: a unit that fails and restarts loses
 /// nothing.
 DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const TaskDBase> db,
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox = 0,
-                                  std::uint64_t max_in_flight = 0);
+                                  std::size_t detector_mailbox = 0, std::uint64_t max_in_flight = 0,
+                                  std::size_t max_batch = kMaxStageBatch);
 
 }  // namespace mrs::deduction
