@@ -41,6 +41,10 @@ if(MRS_SANITIZE)
     # -O1, as the ASan documentation advises: Eigen and ODE at -O0 made whole-scenario tests
     # 15x slower than release; at -O1 the reports keep their line numbers.
     target_compile_options(mrs_build_flags INTERFACE -O1)
+    # Executables not position-independent: a PIE of the test suite's size spends most of its
+    # start in the dynamic loader's relocations (mrs_tests: 0.73 s a start as a PIE, 0.35 s
+    # without), and ctest starts one process per test. Only here: the release build stays PIE.
+    target_link_options(mrs_build_flags INTERFACE -no-pie)
   endif()
   if("thread" IN_LIST MRS_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # GCC's TSan warns about Asio's atomic_thread_fence; it is not a bug in our code.

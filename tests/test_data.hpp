@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -12,6 +13,15 @@ namespace mrs::testing {
 /// defects the loader must catch, a net with known answers, the link checker's fixture, the
 /// fuzzers' kept inputs. Always present.
 inline std::string test_data() { return std::string(MRS_SOURCE_DIR) + "/tests/data"; }
+
+/// A parameterised test's name from a model name: every character GoogleTest would refuse as `_`.
+inline std::string model_test_name(const ::testing::TestParamInfo<const char*>& param_info) {
+  std::string n = param_info.param;
+  for (auto& c : n) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return n;
+}
 
 /// The outside corpus (Model Checking Contest nets, PNML dialects found in the wild, industrial
 /// robot URDFs): `$MRS_SHARED_DATA` if set, else `../shared/data` next to the source tree, as on

@@ -25,9 +25,9 @@ struct Stretch {
 };
 
 /// Which steps come before which, under the `after` lists (transitively).
-class Order {
+class AfterOrder {
  public:
-  explicit Order(std::size_t n) : n_(n), words_((n + 63) / 64), before_(n * words_, 0) {}
+  explicit AfterOrder(std::size_t n) : n_(n), words_((n + 63) / 64), before_(n * words_, 0) {}
 
   /// Recomputes from the after lists; false if they have a cycle.
   bool build(const std::vector<PlanStep>& steps, const std::map<core::StepId, int>& index) {
@@ -315,7 +315,7 @@ class Clearer {
   const std::set<std::pair<std::string, std::string>>& keep_apart_;
   bool geometry_;
   std::map<core::StepId, int> index_;
-  Order order_;
+  AfterOrder order_;
   std::vector<Stretch> stretches_;
   std::vector<std::pair<std::size_t, std::size_t>> ranges_;  // per robot, into stretches_
   std::vector<std::pair<int, int>> pairs_;                   // robots whose arms may meet

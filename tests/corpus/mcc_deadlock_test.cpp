@@ -81,16 +81,8 @@ TEST_P(MccLargeDeadlockTest, ReducedSearchGivesTheContestAnswer) {
   if (r.deadlock) expect_witness_is_a_deadlock(*net, r);
 }
 
-std::string model_test_name(const ::testing::TestParamInfo<const char*>& param_info) {
-  std::string n = param_info.param;
-  for (auto& c : n) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return n;
-}
-
 INSTANTIATE_TEST_SUITE_P(Models, MccLargeDeadlockTest, ::testing::ValuesIn(kLargeModels),
-                         model_test_name);
+                         mrs::testing::model_test_name);
 
 }  // namespace
 }  // namespace mrs::deduction

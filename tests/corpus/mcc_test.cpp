@@ -91,15 +91,8 @@ TEST_P(MccTest, ReachabilityMatchesTheContestAnswers) {
   EXPECT_EQ(j["one_safe"].get<bool>(), e.one_safe);
 }
 
-std::string model_test_name(const ::testing::TestParamInfo<const char*>& param_info) {
-  std::string n = param_info.param;
-  for (auto& c : n) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return n;
-}
-
-INSTANTIATE_TEST_SUITE_P(Models, MccTest, ::testing::ValuesIn(kModels), model_test_name);
+INSTANTIATE_TEST_SUITE_P(Models, MccTest, ::testing::ValuesIn(kModels),
+                         mrs::testing::model_test_name);
 
 TEST(MccSetTest, TheExpectedAnswersListExactlyTheseModels) {
   MRS_REQUIRE_CORPUS();

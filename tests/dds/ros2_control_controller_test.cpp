@@ -27,7 +27,7 @@ class Port final : public Ros2ControlPort {
   std::vector<std::pair<std::string, std::vector<double>>> commands;
 };
 
-class Recorder final : public DriverLink {
+class ReportRecorder final : public DriverLink {
  public:
   void attach(Handlers /*handlers*/) override {}
   void report(const sim::DriveReport& r) override { reports.push_back(r); }
@@ -41,7 +41,7 @@ std::shared_ptr<const sim::RobotModel> load(const std::string& path) {
   EXPECT_TRUE(m) << (m ? "" : m.error().to_string());
   return m ? std::make_shared<const sim::RobotModel>(std::move(*m)) : nullptr;
 }
-std::shared_ptr<const sim::RobotModel> arm() {
+std::shared_ptr<const sim::RobotModel> test_arm() {
   return load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
 }
 
@@ -108,7 +108,7 @@ void expect_trajectory_of_motion(const sim::RobotModel& m, const JointTrajectory
 }
 
 TEST(Ros2ControlControllerTest, TheTrajectoryIsTheMotionWithinEveryJointsVelocityLimit) {
-  std::vector<std::shared_ptr<const sim::RobotModel>> models = {arm()};
+  std::vector<std::shared_ptr<const sim::RobotModel>> models = {test_arm()};
   const auto corpus = mrs::testing::shared_data() + "/urdf";
   if (std::filesystem::exists(corpus)) {
     for (const auto& e : std::filesystem::directory_iterator(corpus)) {
@@ -134,9 +134,9 @@ TEST(Ros2ControlControllerTest, TheTrajectoryIsTheMotionWithinEveryJointsVelocit
   }
 }
 
-/// A controller of `arm()` on the test's clock, and a driver of it.
+/// A controller of `test_arm()` on the test's clock, and a driver of it.
 struct Rig {
-  Rig() : model(arm()), names(joint_names(*model)) {
+  Rig() : model(test_arm()), names(joint_names(*model)) {
     options.ns = "/robot_1";
     controller = std::make_unique<Ros2ControlController>(model, names, options, port,
                                                          [this] { return clock; });
@@ -152,7 +152,7 @@ struct Rig {
   std::vector<std::string> names;
   Ros2ControlOptions options;
   Port port;
-  Recorder link;
+  ReportRecorder link;
   double clock = 100;
   std::unique_ptr<Ros2ControlController> controller;
   std::unique_ptr<RobotDriver> driver;

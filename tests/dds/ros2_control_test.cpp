@@ -39,10 +39,8 @@ namespace {
 using mrs::testing::case_study;
 using mrs::testing::DriverProcesses;
 
-const auto& kRobots = mrs::testing::kCaseStudyRobots;
-constexpr int kLeaseMs = mrs::testing::kProcessLeaseMs;
-const std::vector<std::string> kDriverArgs = {"--lease-ms", std::to_string(kLeaseMs),
-                                              "--controller", "ros2_control"};
+const std::vector<std::string> kRos2ControlDriverArgs = {
+    "--lease-ms", std::to_string(mrs::testing::kProcessLeaseMs), "--controller", "ros2_control"};
 
 /// Fake ros2_control robots, one process each, on `domain`: robot R in namespace /R, its joints
 /// the URDF's, standing at the scenario's home.
@@ -128,10 +126,10 @@ std::size_t lines_with(const std::vector<std::string>& log, const std::string& t
 }
 
 TEST(DdsRos2ControlTest, TheCaseStudyBehindThreeFakeRos2ControlRobotsCompletes) {
-  DriverProcesses drivers(case_study().file, kDriverArgs);
+  DriverProcesses drivers(case_study().file, kRos2ControlDriverArgs);
   FakeRobots robots(drivers.domain());
   // robot_1's arm follows its commands 0.2 s late, within the goal time of 0.5 s.
-  for (const auto& r : kRobots) {
+  for (const auto& r : mrs::testing::kCaseStudyRobots) {
     ASSERT_TRUE(robots.start(
         r, r == "robot_1" ? std::vector<std::string>{"--lag", "0.2"} : std::vector<std::string>{}));
     ASSERT_TRUE(drivers.start(r));
@@ -169,7 +167,7 @@ TEST(DdsRos2ControlTest, TheCaseStudyBehindThreeFakeRos2ControlRobotsCompletes) 
   }
   EXPECT_EQ(r->composites, in_process->composites);
   // Each robot took a trajectory per move, and its gripper or torch a command per primitive.
-  for (const auto& robot : kRobots) {
+  for (const auto& robot : mrs::testing::kCaseStudyRobots) {
     const auto log = robots.log(robot);
     EXPECT_EQ(lines_with(log, "rejected"), 0u) << robot;
     EXPECT_GE(lines_with(log, "trajectory "), steps_of(*r, robot, core::StepKind::kMoveTo))
@@ -208,10 +206,10 @@ struct Heard {
 };
 
 TEST(DdsRos2ControlTest, AStalledJointFailsItsStepNamingTheJointAndTheSessionRepairsOrAsks) {
-  DriverProcesses drivers(case_study().file, kDriverArgs);
+  DriverProcesses drivers(case_study().file, kRos2ControlDriverArgs);
   FakeRobots robots(drivers.domain());
   const auto joint = dds::joint_names(*case_study().robot_models.at("robot_2"))[0];
-  for (const auto& r : kRobots) {
+  for (const auto& r : mrs::testing::kCaseStudyRobots) {
     ASSERT_TRUE(robots.start(r, r == "robot_2" ? std::vector<std::string>{"--stall", joint}
                                                : std::vector<std::string>{}));
     ASSERT_TRUE(drivers.start(r));
@@ -239,7 +237,7 @@ TEST(DdsRos2ControlTest, AStalledJointFailsItsStepNamingTheJointAndTheSessionRep
 }
 
 TEST(DdsRos2ControlTest, ADriverWhoseRobotSendsNoJointStateIsNotThereForASession) {
-  DriverProcesses drivers(case_study().file, kDriverArgs);
+  DriverProcesses drivers(case_study().file, kRos2ControlDriverArgs);
   ASSERT_TRUE(drivers.start("robot_2"));  // and no robot behind it
   auto o = over_dds(drivers.domain());
   o.driver_wait = std::chrono::seconds(3);
@@ -251,9 +249,9 @@ TEST(DdsRos2ControlTest, ADriverWhoseRobotSendsNoJointStateIsNotThereForASession
 }
 
 TEST(DdsRos2ControlTest, ARobotWhoseControllerGoesAwayIsUnavailableByItsDriversLease) {
-  DriverProcesses drivers(case_study().file, kDriverArgs);
+  DriverProcesses drivers(case_study().file, kRos2ControlDriverArgs);
   FakeRobots robots(drivers.domain());
-  for (const auto& r : kRobots) {
+  for (const auto& r : mrs::testing::kCaseStudyRobots) {
     ASSERT_TRUE(robots.start(r));
     ASSERT_TRUE(drivers.start(r));
   }

@@ -15,10 +15,10 @@
 namespace mrs::deduction {
 namespace {
 
-const std::string kPhilosophers = mrs::testing::test_data() + "/nets/two_philosophers.pnml";
+const std::string kTwoPhilosophers = mrs::testing::test_data() + "/nets/two_philosophers.pnml";
 
 TEST(ReachabilityTest, TwoPhilosophersHaveTheirKnownAnswers) {
-  auto net = read_pnml_file(kPhilosophers);
+  auto net = read_pnml_file(kTwoPhilosophers);
   ASSERT_TRUE(net) << net.error().to_string();
   const auto r = analyse_reachability(*net);
   EXPECT_TRUE(r.complete);
@@ -31,7 +31,7 @@ TEST(ReachabilityTest, TwoPhilosophersHaveTheirKnownAnswers) {
 }
 
 TEST(ReachabilityTest, DeadlockWitnessIsAShortestFiringSequence) {
-  auto net = read_pnml_file(kPhilosophers);
+  auto net = read_pnml_file(kTwoPhilosophers);
   ASSERT_TRUE(net);
   const auto r = analyse_reachability(*net);
   ASSERT_TRUE(r.deadlock);
@@ -69,7 +69,7 @@ PtNet ring(int n, std::uint32_t tokens) {
 // Several threads give the very report one thread gives: states are numbered alike, so the
 // witness is the same too. Every level is split, however small.
 TEST(ReachabilityTest, ThreadsDoNotChangeTheAnswer) {
-  auto philosophers = read_pnml_file(kPhilosophers);
+  auto philosophers = read_pnml_file(kTwoPhilosophers);
   ASSERT_TRUE(philosophers);
   std::vector<PtNet> nets;
   nets.push_back(std::move(*philosophers));
@@ -211,7 +211,7 @@ TEST(NetsCommandTest, BadInputExitsWithTwoAndAPlace) {
 }
 
 TEST(NetsCommandTest, CheckJsonOnTheCommandLine) {
-  const auto r = run_mrs("nets check --json " + kPhilosophers);
+  const auto r = run_mrs("nets check --json " + kTwoPhilosophers);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["states"], 6);

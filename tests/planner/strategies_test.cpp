@@ -34,7 +34,7 @@
 namespace mrs::planner {
 namespace {
 
-struct Tally {
+struct StrategyTally {
   int tasks = 0;
   int first_planned = 0;
   int first_is_its_pinned_plan = 0;    // no sub-plan of a rejected candidate in the first answer
@@ -62,7 +62,7 @@ void expect_same(const Plan& first, const BranchAndBound::Found& found, const st
 
 /// Both strategies on `task` in `world`, each from the other's choices.
 void compare(const testing::Cell& cell, const TaskView& task, const Projection& world,
-             const std::string& what, Tally& tally) {
+             const std::string& what, StrategyTally& tally) {
   SCOPED_TRACE(what);
   const auto& patterns = *cell.scenario.patterns;
   const auto call = dispatch(patterns, task, world, *cell.kinematics);
@@ -134,7 +134,7 @@ Projection after_weld(const testing::CaseStudy& cs, const Plan& weld, const std:
 }
 
 TEST(PlanStrategiesTest, BothStrategiesMakeTheSamePlanFromTheSameChoices) {
-  Tally tally;
+  StrategyTally tally;
   for (const int robots : {3, 6, 10}) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       const auto cell = testing::generated(robots, 2 * robots, seed);

@@ -12,25 +12,26 @@
 namespace mrs::sim {
 namespace {
 
-Eigen::Isometry3d at(double x, double y, double z) {
+Eigen::Isometry3d placed_at(double x, double y, double z) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.translation() = Eigen::Vector3d(x, y, z);
   return p;
 }
 
-struct Cell {
-  explicit Cell(std::uint64_t seed) : rt(seed), world(std::make_shared<Workcell>(seed)) {
+struct TwoArmCell {
+  explicit TwoArmCell(std::uint64_t seed) : rt(seed), world(std::make_shared<Workcell>(seed)) {
     auto m = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
     EXPECT_TRUE(m) << m.error().to_string();
     model = std::make_shared<const RobotModel>(std::move(*m));
-    EXPECT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));
-    EXPECT_TRUE(world->add_robot("robot_2", model, at(2, 0, 0)));
+    EXPECT_TRUE(world->add_robot("robot_1", model, placed_at(0, 0, 0)));
+    EXPECT_TRUE(world->add_robot("robot_2", model, placed_at(2, 0, 0)));
     // Upright, clear of the floor (at zero the six-axis arm lies along the floor).
     Eigen::VectorXd home(6);
     home << 0, -1.57, 0, -1.57, 0, 0;
     world->set_joints("robot_1", home);
     world->set_joints("robot_2", home);
-    EXPECT_TRUE(world->add_object("part", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.4, 0.2, 0.05)));
+    EXPECT_TRUE(
+        world->add_object("part", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, placed_at(0.4, 0.2, 0.05)));
     auto probe = mrs::testing::collect<ExecutionReport>(rt, "probe");
     inbox = probe.inbox;
     reports = &inbox->of<ExecutionReport>();
@@ -61,7 +62,7 @@ Primitive move_to(const Eigen::Isometry3d& target) {
 }
 
 TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
-  Cell cell(1);
+  TwoArmCell cell(1);
   std::vector<PlanStep> plan{
       core::plan_step("s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
       core::plan_step("s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
@@ -85,9 +86,9 @@ TEST(ExecutionTest, IndependentStepsOfTwoRobotsRunAtTheSameSimulatedTime) {
 }
 
 TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) {
-  Cell cell(2);
+  TwoArmCell cell(2);
   std::vector<PlanStep> plan{
-      core::plan_step("far", "robot_1", move_to(at(10, 0, 0)), {}),
+      core::plan_step("far", "robot_1", move_to(placed_at(10, 0, 0)), {}),
       core::plan_step("then", "robot_1", move_to(cell.reachable("robot_1", 0.3)), {"far"}),
   };
   cell.sim.send(ExecutePlan{plan});
@@ -100,7 +101,7 @@ TEST(ExecutionTest, AnUnreachableTargetFailsWithAReasonAndDependentsDoNotStart) 
 }
 
 TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
-  Cell cell(2);
+  TwoArmCell cell(2);
   const auto grasp = [&](const char* id) {
     Primitive g;
     g.kind = StepKind::kGrasp;
@@ -125,7 +126,7 @@ TEST(ExecutionTest, ADriverThatComesBackLeavesARobotTakenOutUnavailable) {
 }
 
 TEST(ExecutionTest, ARobotCarriesAPart) {
-  Cell cell(3);
+  TwoArmCell cell(3);
   Primitive grasp;
   grasp.kind = StepKind::kGrasp;
   grasp.object = core::ObjectId{"part"};
@@ -153,11 +154,11 @@ TEST(ExecutionTest, ARobotCarriesAPart) {
 }
 
 TEST(ExecutionTest, AMoveThatHitsAnObstacleFailsNamingIt) {
-  Cell cell(4);
+  TwoArmCell cell(4);
   // A box right where robot_1's forearm will sweep.
   const Eigen::Isometry3d target = cell.reachable("robot_1", 0.8);
-  ASSERT_TRUE(
-      cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0, at(0.25, 0.25, 0.6)));
+  ASSERT_TRUE(cell.world->add_object("obstacle", Eigen::Vector3d(0.3, 0.3, 1.2), 5.0,
+                                     placed_at(0.25, 0.25, 0.6)));
   std::vector<PlanStep> plan{core::plan_step("hit", "robot_1", move_to(target))};
   cell.sim.send(ExecutePlan{plan});
   cell.rt.run_until_idle();
@@ -170,7 +171,7 @@ TEST(ExecutionTest, AMoveThatHitsAnObstacleFailsNamingIt) {
 
 TEST(ExecutionTest, SameSeedSamePosesAndTrace) {
   auto run = [](std::uint64_t seed) {
-    Cell cell(seed);
+    TwoArmCell cell(seed);
     std::vector<PlanStep> plan{
         core::plan_step("s1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
         core::plan_step("s2", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
@@ -195,7 +196,7 @@ namespace {
 
 TEST(ExecutionTest, StepsReleasedTogetherStartTogetherUnderEveryInterleaving) {
   for (std::uint64_t seed = 0; seed < 12; ++seed) {
-    Cell cell(seed);
+    TwoArmCell cell(seed);
     std::vector<PlanStep> plan{
         core::plan_step("a1", "robot_1", move_to(cell.reachable("robot_1", 0.5)), {}),
         core::plan_step("b1", "robot_2", move_to(cell.reachable("robot_2", -0.5)), {}),
@@ -225,13 +226,14 @@ namespace mrs::sim {
 namespace {
 
 TEST(WorldSnapshotTest, AnswersTheWorldQueriesFromOneInstant) {
-  Cell cell(5);
+  TwoArmCell cell(5);
   ASSERT_TRUE(
-      cell.world->add_location({"welding", "welding", at(0.5, -0.3, 0.1), {0.3, 0.3, 0.2}}));
-  ASSERT_TRUE(cell.world->add_location({"pallet", "pallet", at(-0.5, 0.0, 0.1), {0.4, 0.4, 0.2}}));
+      cell.world->add_location({"welding", "welding", placed_at(0.5, -0.3, 0.1), {0.3, 0.3, 0.2}}));
   ASSERT_TRUE(
-      cell.world->add_object("obstacle", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0, at(0.5, -0.3, 0.05)));
-  cell.world->set_wireframe_pose("part", at(0.55, -0.3, 0.05));  // the operator's intent
+      cell.world->add_location({"pallet", "pallet", placed_at(-0.5, 0.0, 0.1), {0.4, 0.4, 0.2}}));
+  ASSERT_TRUE(cell.world->add_object("obstacle", Eigen::Vector3d(0.1, 0.1, 0.1), 1.0,
+                                     placed_at(0.5, -0.3, 0.05)));
+  cell.world->set_wireframe_pose("part", placed_at(0.55, -0.3, 0.05));  // the operator's intent
   const WorldSnapshot snap(*cell.world);
   EXPECT_EQ(snap.objects_at("welding"), std::vector<std::string>{"obstacle"});
   EXPECT_TRUE(snap.objects_at("pallet").empty());
@@ -240,7 +242,7 @@ TEST(WorldSnapshotTest, AnswersTheWorldQueriesFromOneInstant) {
   const auto wf = snap.wireframes_at("welding");
   EXPECT_NE(std::find(wf.begin(), wf.end(), "part"), wf.end());
   EXPECT_TRUE(snap.can_reach("robot_1", cell.reachable("robot_1", 0.4)));
-  EXPECT_FALSE(snap.can_reach("robot_1", at(5, 5, 0)));
+  EXPECT_FALSE(snap.can_reach("robot_1", placed_at(5, 5, 0)));
   EXPECT_TRUE(snap.inside_workspace("robot_1", Eigen::Vector3d(0.4, 0.2, 0.3)));
   EXPECT_FALSE(snap.inside_workspace("robot_1", Eigen::Vector3d(3, 0, 0.3)));
   EXPECT_TRUE(snap.inside_any_workspace(Eigen::Vector3d(2.3, 0.2, 0.3)));  // robot_2's
@@ -255,7 +257,7 @@ TEST(WorldSnapshotTest, TheSimulationPublishesAsItRuns) {
   auto m = RobotModel::load(mrs::testing::test_data() + "/urdf/six_axis_arm.urdf");
   ASSERT_TRUE(m);
   auto model = std::make_shared<const RobotModel>(std::move(*m));
-  ASSERT_TRUE(world->add_robot("robot_1", model, at(0, 0, 0)));
+  ASSERT_TRUE(world->add_robot("robot_1", model, placed_at(0, 0, 0)));
   Eigen::VectorXd home(6);
   home << 0, -1.57, 0, -1.57, 0, 0;
   world->set_joints("robot_1", home);

@@ -19,7 +19,7 @@
 namespace mrs::sim {
 namespace {
 
-const std::string kShipped = std::string(MRS_SOURCE_DIR) + "/config/robots/";
+const std::string kShippedRobots = std::string(MRS_SOURCE_DIR) + "/config/robots/";
 
 std::shared_ptr<const RobotModel> load(const std::string& path) {
   auto m = RobotModel::load(path);
@@ -32,9 +32,9 @@ class ShippedArmTest : public ::testing::TestWithParam<std::string> {};
 // 10,000 poses over the whole joint ranges and 200 with the tool pointing down, through the
 // planner's path: every one found, reproduced to 1e-6 m and rad.
 TEST_P(ShippedArmTest, ClosedFormFindsEveryPoseMadeByForwardKinematics) {
-  auto m = load(kShipped + GetParam());
+  auto m = load(kShippedRobots + GetParam());
   ASSERT_EQ(m->ik_solver(), RobotModel::IkSolver::kClosedForm) << m->ik_solver_note();
-  testing::expect_complete_ik(kShipped + GetParam(), nullptr, 10000, 200);
+  testing::expect_complete_ik(kShippedRobots + GetParam(), nullptr, 10000, 200);
 }
 
 // The closed form against the numerical solver (KDL's LMA and joint-limited Newton-Raphson,
@@ -42,7 +42,7 @@ TEST_P(ShippedArmTest, ClosedFormFindsEveryPoseMadeByForwardKinematics) {
 // numerical solver finds, the closed form finds; whatever the closed form proves unreachable,
 // the numerical solver finds nothing for; and the closed form's solutions are all exact.
 TEST_P(ShippedArmTest, ClosedFormAgreesWithTheNumericalSolver) {
-  auto m = load(kShipped + GetParam());
+  auto m = load(kShippedRobots + GetParam());
   std::mt19937_64 rng(4242);
   std::uniform_real_distribution<double> u(-1, 1);
   const double r = m->reach_bounds().outer_m;
@@ -82,7 +82,7 @@ TEST_P(ShippedArmTest, ClosedFormAgreesWithTheNumericalSolver) {
 // (reachable ones and not) at 20 random base poses, and with other seeds, get identical
 // answers.
 TEST_P(ShippedArmTest, SameRelativePoseSameAnswerAtAnyStationAndSeed) {
-  auto m = load(kShipped + GetParam());
+  auto m = load(kShippedRobots + GetParam());
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Isometry3d> relative;
@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(Shipped, ShippedArmTest,
 // body: asked from each of the solutions, the solver gives that one back when it is clear, and a
 // clear one when it is not (if any is).
 TEST(ClosedFormIk, TakesTheNearestSolutionClearOfTheArmsOwnBody) {
-  auto m = load(kShipped + "mrs_arm_gripper_m.urdf");
+  auto m = load(kShippedRobots + "mrs_arm_gripper_m.urdf");
   EXPECT_FALSE(m->self_contact(Eigen::VectorXd::Zero(6)));
   std::mt19937_64 rng(5);
   int checked = 0, self = 0;

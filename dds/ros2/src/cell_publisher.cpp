@@ -46,7 +46,11 @@ std::array<float, 4> colour_of(const std::string& kind) {
   return {0.62F, 0.65F, 0.70F, 1.0F};  // a part
 }
 
+}  // namespace
+
 /// What the markers show of one object; the markers are published again when any changes.
+/// Outside the anonymous namespace: CellPublisher::Impl keeps the last ones, and a unity build
+/// (which includes this file in another) would otherwise give Impl a member of internal type.
 struct MarkerKey {
   std::string id;
   Eigen::Matrix4d wireframe;
@@ -55,6 +59,8 @@ struct MarkerKey {
     return a.id == b.id && a.wireframe == b.wireframe && a.center == b.center && a.size == b.size;
   }
 };
+
+namespace {
 
 bool same_state(const sim::WorldSnapshot& a, const sim::WorldSnapshot& b) {
   if (a.objects().size() != b.objects().size() || a.robots().size() != b.robots().size())
