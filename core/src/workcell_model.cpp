@@ -1,7 +1,9 @@
 #include "mrs/core/workcell_model.hpp"
 
 #include <algorithm>
+#include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 namespace mrs::core {
@@ -50,6 +52,18 @@ Eigen::Vector3d drag_destination(const LocationSpec& location, const Eigen::Vect
   Eigen::Vector3d centre = location.center.translation() + offset;
   centre.z() += (-location.size_m.z() + (orientation.cwiseAbs() * box_size).z()) / 2;
   return centre;
+}
+
+double yaw_of(const Eigen::Matrix3d& orientation) {
+  const Eigen::Vector3d x = orientation.col(0);
+  if (std::hypot(x.x(), x.y()) > 1e-9) return std::atan2(x.y(), x.x());
+  const Eigen::Vector3d y = orientation.col(1);
+  return std::remainder(std::atan2(y.y(), y.x()) - std::numbers::pi / 2, 2 * std::numbers::pi);
+}
+
+Eigen::Matrix3d with_yaw(const Eigen::Matrix3d& orientation, double yaw_rad) {
+  const double turn = std::remainder(yaw_rad - yaw_of(orientation), 2 * std::numbers::pi);
+  return Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * orientation;
 }
 
 std::string composite_id(const std::string& a, const std::string& b) { return a + "+" + b; }

@@ -143,6 +143,8 @@ void TaskInterpreterActor::on(Track m) {
   const auto state = m.created.composite && !net.composite_initial_state.empty()
                          ? *m.net->state(net.composite_initial_state)
                          : m.net->initial_state();
+  state_->states.send(core::ObjectTaskState{m.created.object, net.name, m.net->state_name(state),
+                                            std::nullopt, m.created.parts});
   objects_[m.created.object] = ObjectState{std::move(m.net), state};
 }
 
@@ -192,6 +194,8 @@ void TaskInterpreterActor::on(Interpret m) {
   spdlog::debug("{}: {} -> {}", msg.object, obj.net->state_name(obj.state),
                 obj.net->state_name(trace.state));
   obj.state = trace.state;
+  state_->states.send(core::ObjectTaskState{msg.object, obj.net->net().name,
+                                            obj.net->state_name(obj.state), msg.time_s, {}});
   state_->traced.fetch_add(1, std::memory_order_relaxed);
   leave();
   for (std::uint8_t i = 0; i < trace.action_count; ++i) {
@@ -395,7 +399,8 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox, std::uint64_t max_in_flight) {
+                                  std::size_t detector_mailbox, std::uint64_t max_in_flight,
+                                  actors::Sink<core::ObjectTaskState> states) {
   DeductionPipeline p;
   p.admission = std::make_shared<Admission>(max_in_flight);
   const actors::SupervisionOptions restart{.redeliver_failed = true};
@@ -403,6 +408,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
   auto detector_state = std::make_shared<UserActionDetectorActor::State>();
   auto manager_state = std::make_shared<TaskManagerActor::State>();
   interpreter_state->admission = detector_state->admission = manager_state->admission = p.admission;
+  interpreter_state->states = std::move(states);
   p.interpreter_state = interpreter_state;
   p.detector_state = detector_state;
   p.interpreter = rt.spawn<TaskInterpreterActor>(

@@ -200,7 +200,7 @@ core::Result<std::unique_ptr<Cell>> build_cell(const config::Scenario& s, const 
   c->wiring->planner = planner.controller;
   c->wiring->patterns = planner.patterns;
   c->deduction = deduction::spawn_deduction(*c->rt, c->db, c->published, c->session, c->session,
-                                            o.detector_mailbox, o.max_in_flight);
+                                            o.detector_mailbox, o.max_in_flight, c->session);
   c->wiring->detector = c->deduction.detector;
   c->wiring->manager = c->deduction.manager;
   c->wiring->admission = c->deduction.admission;

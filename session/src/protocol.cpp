@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "mrs/core/workcell_model.hpp"
 #include "mrs/planner/library.hpp"
 #include "mrs/planner/plan_json.hpp"
 
@@ -103,6 +104,22 @@ class Fields {
       return std::nullopt;
     }
     return out;
+  }
+
+  /// An angle in radians: a finite number within 1000 rad (none: the field is absent).
+  std::optional<double> angle(const char* key) {
+    if (!j_.contains(key)) return std::nullopt;
+    const auto& v = j_.at(key);
+    if (!v.is_number()) {
+      fail(fmt::format("\"{}\" must be a number (radians)", key));
+      return std::nullopt;
+    }
+    const double a = v.get<double>();
+    if (!std::isfinite(a) || std::abs(a) > 1000) {
+      fail(fmt::format("\"{}\" is out of range (finite radians, within 1000)", key));
+      return std::nullopt;
+    }
+    return a;
   }
 
   /// At most 40 bytes of `s`, cut before a character, not inside one.
@@ -255,11 +272,12 @@ OperatorMessage event_of(Fields& f, const std::string& type, const std::string& 
   ev.time_s = -1;  // now
   ev.operator_id = op;
   if (type == "drag") {
-    f.allow({"object", "to", "position", "offset_m"});
+    f.allow({"object", "to", "position", "offset_m", "yaw_rad"});
     ev.kind = core::PhysicalEvent::Kind::kDrag;
     ev.location = f.text("to", false);
     ev.position = f.vec3("position");
     ev.offset_m = f.vec3("offset_m").value_or(Eigen::Vector3d::Zero());
+    ev.yaw_rad = f.angle("yaw_rad");
     if (f.ok() && ev.location.empty() == !ev.position)
       f.fail("a drag needs exactly one of \"to\" (a location) and \"position\" [x, y, z]");
   } else {
@@ -486,6 +504,13 @@ json request_closed_message(const RequestClosed& c, double time_s) {
           {"time_s", time_s}};
 }
 
+json object_state_message(const core::ObjectTaskState& s) {
+  json j = {{"type", "object_state"}, {"object", s.object}, {"net", s.net}, {"state", s.state}};
+  if (s.time_s) j["time_s"] = *s.time_s;
+  if (!s.gone.empty()) j["gone"] = s.gone;
+  return j;
+}
+
 json rejected_message(const core::RejectedEvent& e) {
   return {{"type", "event_rejected"},  {"event_seq", e.event_seq}, {"time_s", e.time_s},
           {"operator", e.operator_id}, {"event", e.event},         {"object", e.object},
@@ -585,7 +610,8 @@ json event_message(const core::PhysicalEvent& e, const std::string& ref) {
             {"operator", e.operator_id},
             {"kind", core::to_string(e.kind)},
             {"object", e.object},
-            {"position", vec(e.position)}};
+            {"position", vec(e.position)},
+            {"yaw_rad", core::yaw_of(e.orientation.toRotationMatrix())}};
   if (!ref.empty()) j["ref"] = ref;
   return j;
 }

@@ -35,6 +35,12 @@ void SessionActor::on(core::RejectedEvent r) {
   s_->rejected.push_back(std::move(r));
 }
 
+void SessionActor::on(core::ObjectTaskState st) {
+  for (const auto& part : st.gone) s_->task_states.erase(part);
+  emit(object_state_message(st));
+  s_->task_states[st.object] = std::move(st);
+}
+
 void SessionActor::on(planner::PlanReady r) {
   // The planning pause holds time still: the last published instant is the description's.
   perform(s_->policy.plan_ready(std::move(r.task), std::move(r.plan), now_s(), wall_s()));
@@ -111,6 +117,14 @@ void SessionActor::add_work(nlohmann::json& j) const {
   j["plans"] = std::move(plans);
   j["executions"] = std::move(executions);
   j["open_requests"] = std::move(requests);
+  nlohmann::json in_nets = nlohmann::json::array();
+  for (const auto& [id, st] : s_->task_states) {
+    auto m = object_state_message(st);
+    m.erase("type");
+    m.erase("gone");
+    in_nets.push_back(std::move(m));
+  }
+  j["object_states"] = std::move(in_nets);
 }
 
 void SessionActor::on(FromOperator m) {
@@ -346,7 +360,7 @@ void SessionActor::next_event() {
     const auto& ev = e.event;
     if (ev.kind == core::PhysicalEvent::Kind::kDrag) {
       sim::Drag d{ev.object, ev.location, ev.position.value_or(Eigen::Vector3d::Zero()),
-                  ev.offset_m};
+                  ev.offset_m, ev.yaw_rad};
       if (ev.position) {
         d.location.clear();
       } else if (!w_->scenario->model.location(ev.location)) {
@@ -376,12 +390,12 @@ void SessionActor::locate(Locate ask, OperatorEvent e) {
 }
 
 void SessionActor::ask_location() {
-  const auto on_reply = [this](actors::Reply<core::Result<Eigen::Vector3d>> r) {
+  const auto on_reply = [this](actors::Reply<core::Result<Eigen::Isometry3d>> r) {
     if (!s_->locating) return;
     const OperatorEvent e = std::move(s_->locating->second);
     s_->locating.reset();
     s_->busy = false;
-    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
     if (r && *r) {
       at = **r;
       s_->wireframe[e.event.object] = at;
@@ -394,7 +408,7 @@ void SessionActor::ask_location() {
              s_->locating->first);
 }
 
-void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& position) {
+void SessionActor::send_event(const OperatorEvent& e, const Eigen::Isometry3d& box) {
   const auto& ev = e.event;
   core::PhysicalEvent pe;
   pe.seq = ++s_->next_event_seq;
@@ -402,7 +416,8 @@ void SessionActor::send_event(const OperatorEvent& e, const Eigen::Vector3d& pos
   pe.operator_id = ev.operator_id;
   pe.kind = ev.kind;
   pe.object = ev.object;
-  pe.position = position;
+  pe.position = box.translation();
+  pe.orientation = Eigen::Quaterniond(box.linear());
   // The world as it is now: the drags before this event are in it, none after it.
   pe.world = w_->world->current();
   spdlog::info("t={:.1f}s {} {}s {}", pe.time_s, pe.operator_id, core::to_string(pe.kind),

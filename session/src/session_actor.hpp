@@ -30,7 +30,8 @@ struct FromOperator {
 
 using SessionProtocol =
     std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
-                 sim::ExecutionReport, sim::StepDone, FromOperator, dds::DriverLiveliness>;
+                 sim::ExecutionReport, sim::StepDone, FromOperator, dds::DriverLiveliness,
+                 core::ObjectTaskState>;
 
 /// Where an operator event's wireframe is asked for (the event waits for the answer).
 using Locate = std::variant<sim::Drag, sim::WireframeOf>;
@@ -44,6 +45,7 @@ struct SessionState {
   explicit SessionState(Policy::Options o) : policy(std::move(o)) {}
   Policy policy;
   std::vector<core::RejectedEvent> rejected;
+  std::map<std::string, core::ObjectTaskState> task_states;  // each object's, in its task net
   std::atomic<bool> idle{true};
   std::chrono::steady_clock::time_point wall0;
   std::uint64_t operator_errors = 0;
@@ -52,7 +54,7 @@ struct SessionState {
   std::size_t events_sent = 0;
   std::atomic<std::size_t> events_refused{0};  // by the session loop (admission) or here (mailbox)
   std::vector<double> event_sent_wall_s;
-  std::map<std::string, Eigen::Vector3d> wireframe;  // where each wireframe's box centre is
+  std::map<std::string, Eigen::Isometry3d> wireframe;  // each wireframe's box: centre, turn
   std::deque<OperatorEvent> pending;                 // waiting for the event before them
   bool busy = false;                                 // an event waits for the simulation
   // execution reports of one instant, gathered until the simulation is quiescent
@@ -100,6 +102,7 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void on(sim::StepDone d);
   void on(FromOperator m);
   void on(dds::DriverLiveliness l);
+  void on(core::ObjectTaskState st);
   /// A fresh instance asks again what the one before it waited for.
   void on_start() override;
 
@@ -153,7 +156,7 @@ class SessionActor : public actors::Actor<SessionProtocol> {
   void ask_available_synced();
   /// Asks for a snapshot of the world for a welcome or a scene (`looking`).
   void ask_snapshot(std::uint64_t look);
-  void send_event(const OperatorEvent& e, const Eigen::Vector3d& position);
+  void send_event(const OperatorEvent& e, const Eigen::Isometry3d& box);
   void update_idle();
 
   std::shared_ptr<SessionState> s_;

@@ -18,6 +18,14 @@ constexpr double kDefaultJointSpeed = 1.0;  // rad/s or m/s, when the URDF gives
 constexpr double kPlannedPoseToleranceM = 0.001;
 constexpr double kPlannedPoseToleranceRad = 0.01;
 
+/// The pose of a box centred at `centre` in the frame `frame`: at its centre, turned as `frame`.
+Eigen::Isometry3d box_pose(const Eigen::Isometry3d& frame, const Eigen::Vector3d& centre) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = frame.linear();
+  out.translation() = frame * centre;
+  return out;
+}
+
 }  // namespace
 
 // ---- Motion
@@ -169,6 +177,7 @@ void SimulationActor::on(SetWireframe w) {
   if (!world_->has_object(w.object)) return;
   // The runner gives where the object's box is; a composite's body origin is its centre of mass.
   Eigen::Isometry3d wire = world_->wireframe_pose(w.object);
+  if (w.orientation) wire.linear() = *w.orientation;
   wire.translation() = w.position - wire.linear() * world_->bounding_box(w.object).center;
   world_->set_wireframe_pose(w.object, wire);
   directed_.insert(w.object);
@@ -178,23 +187,29 @@ void SimulationActor::on(SetWireframe w) {
 WireframeOf::Reply SimulationActor::on(WireframeOf w) const {
   if (!world_->has_object(w.object))
     return core::Failure{core::Error{"the workcell has no object '" + w.object + "'"}};
-  return Eigen::Vector3d(world_->wireframe_pose(w.object) * world_->bounding_box(w.object).center);
+  return box_pose(world_->wireframe_pose(w.object), world_->bounding_box(w.object).center);
 }
 
 Drag::Reply SimulationActor::on(Drag d) {
   if (!world_->has_object(d.object))
     return core::Failure{core::Error{"the workcell has no object '" + d.object + "'"}};
+  if (d.yaw_rad && !std::isfinite(*d.yaw_rad))
+    return core::Failure{core::Error{"a wireframe's heading must be a finite angle"}};
   Eigen::Vector3d centre = core::drag_destination(d.point, d.offset);
+  std::optional<Eigen::Matrix3d> turned;
+  if (d.yaw_rad) turned = core::with_yaw(world_->wireframe_pose(d.object).linear(), *d.yaw_rad);
   if (!d.location.empty()) {
     const auto* loc = options_.model ? options_.model->location(d.location) : nullptr;
     if (!loc)
       return core::Failure{core::Error{"the workcell has no location '" + d.location + "'"}};
-    // The wireframe rests on the floor as the solid stands (its orientation is kept).
-    centre = core::drag_destination(*loc, d.offset, world_->solid_pose(d.object).linear(),
-                                    world_->bounding_box(d.object).size_m);
+    // The wireframe rests on the floor as the solid stands (turned as asked: a turn about the
+    // vertical keeps its height).
+    Eigen::Matrix3d stands = world_->solid_pose(d.object).linear();
+    if (d.yaw_rad) stands = core::with_yaw(stands, *d.yaw_rad);
+    centre = core::drag_destination(*loc, d.offset, stands, world_->bounding_box(d.object).size_m);
   }
-  on(SetWireframe{d.object, centre});
-  return centre;
+  on(SetWireframe{d.object, centre, turned});
+  return box_pose(world_->wireframe_pose(d.object), world_->bounding_box(d.object).center);
 }
 
 Describe::Reply SimulationActor::on(Describe d) {

@@ -62,5 +62,27 @@ TEST(PlanVocabularyTest, ADragRestsTheBoxOnTheLocationsFloorAsTheObjectStands) {
                   .isApprox(Eigen::Vector3d(0.52, 0.49, 0.5)));
 }
 
+TEST(PlanVocabulary, AHeadingAboutTheVerticalIsSetWithTheTiltKept) {
+  const auto rz = [](double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).matrix(); };
+  EXPECT_NEAR(yaw_of(Eigen::Matrix3d::Identity()), 0, 1e-12);
+  EXPECT_NEAR(yaw_of(rz(M_PI / 2)), M_PI / 2, 1e-12);
+  EXPECT_NEAR(yaw_of(rz(-2.5)), -2.5, 1e-12);
+  // Set from any heading to any other: the heading is the one asked, within a turn.
+  const Eigen::Matrix3d on_side = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
+  for (double from : {0.0, 0.7, -3.0}) {
+    for (double to : {0.0, M_PI / 2, -M_PI / 3, 3.1, 7.0}) {
+      const Eigen::Matrix3d r = with_yaw(rz(from) * on_side, to);
+      EXPECT_NEAR(std::remainder(yaw_of(r) - to, 2 * M_PI), 0, 1e-12) << from << " to " << to;
+      // A turn about the vertical only: the part still lies on its side (its y axis vertical).
+      EXPECT_NEAR(std::abs((r * Eigen::Vector3d::UnitY()).z()), 1, 1e-12);
+      EXPECT_TRUE((r * r.transpose()).isIdentity(1e-12));
+    }
+  }
+  // Its x axis vertical: the heading is the y axis's, less a quarter turn; still exact.
+  const Eigen::Matrix3d upright = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).matrix();
+  EXPECT_NEAR(yaw_of(with_yaw(upright, 1.0)), 1.0, 1e-12);
+  EXPECT_NEAR(yaw_of(upright), 0, 1e-12);
+}
+
 }  // namespace
 }  // namespace mrs::core

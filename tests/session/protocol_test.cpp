@@ -40,6 +40,15 @@ TEST(ProtocolTest, EveryMessageTypeBecomesItsValue) {
   EXPECT_EQ(d.ref, "7");
   EXPECT_LT(d.event.time_s, 0);  // now
 
+  EXPECT_FALSE(d.event.yaw_rad);  // no heading: the wireframe keeps its orientation
+  auto turned = std::get<OperatorEvent>(
+      ok(R"({"type":"drag","object":"p","position":[0.8,0,0.04],"yaw_rad":-1.5})"));
+  EXPECT_EQ(turned.event.yaw_rad, std::optional<double>(-1.5));
+  EXPECT_EQ(std::get<OperatorEvent>(
+                ok(R"({"type":"drag","object":"p","to":"pallet_top","yaw_rad":3})"))
+                .event.yaw_rad,
+            std::optional<double>(3));
+
   auto r = std::get<core::OperatorCommand>(
       ok(R"({"type":"robot_available","robot":"robot_3","available":false,"request":2})"));
   EXPECT_EQ(r.kind(), K::kRobotAvailable);
@@ -89,6 +98,15 @@ TEST(ProtocolTest, EachRefusalSaysWhatIsWrong) {
             std::string::npos);
   EXPECT_NE(refused(R"({"type":"hello","v":3})").find("version 3"), std::string::npos);
   EXPECT_NE(refused(R"({"type":"drag","object":"p"})").find("exactly one of"), std::string::npos);
+  // A heading that is not a finite number of radians.
+  const std::string at = R"({"type":"drag","object":"p","position":[0,0,0],"yaw_rad":)";
+  EXPECT_NE(refused(at + R"("90"})").find("\"yaw_rad\" must be a number (radians)"),
+            std::string::npos);
+  EXPECT_NE(refused(at + "null}").find("must be a number"), std::string::npos);
+  EXPECT_NE(refused(at + "5000}").find("\"yaw_rad\" is out of range"), std::string::npos);
+  EXPECT_NE(refused(at + "1e999}").find("overflow"), std::string::npos);
+  EXPECT_NE(refused(R"({"type":"select","object":"p","yaw_rad":1})").find("yaw_rad"),
+            std::string::npos);
   EXPECT_NE(refused(R"({"type":"move_by_hand","object":"p"})").find("needs \"position\""),
             std::string::npos);
   EXPECT_NE(refused(R"({"type":"select","object":")" + std::string(257, 'a') + R"("})")

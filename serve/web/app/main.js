@@ -31,6 +31,7 @@ const model = {
   executions: new Map(), // task -> the latest execution message
   steps: new Map(),      // "task/plan/step" -> step message
   requests: new Map(),   // id -> request (open ones)
+  netStates: new Map(),  // object -> { net, state }: where it is in its task net (object_state)
   selectedTask: null,
   pinnedTask: false,  // the operator chose the task shown; otherwise the newest is shown
   inspectRobot: null,  // the robot the Selected panel shows (picked in the scene tree), if any
@@ -57,7 +58,7 @@ const view = new CellView($('view'), {
   pick: (id) => selectObject(id),
   refused: (id) => refused(id),
   select: (id) => send({ type: 'select', object: id }),
-  drag: (id, position) => send({ type: 'drag', object: id, position }),
+  drag: (id, position, yaw) => send({ type: 'drag', object: id, position, ...(typeof yaw === 'number' ? { yaw_rad: yaw } : {}) }),
   release: (id) => send({ type: 'release', object: id }),
   snap: (id, snap, dropped) => showSnap(id, snap, dropped),
   overlap: (all, id) => showOverlap(all, id),
@@ -161,12 +162,18 @@ function handle(m) {
       for (const x of m.executions || []) model.executions.set(x.task, x);
       model.requests.clear();
       for (const r of m.open_requests || []) model.requests.set(r.id, r);
+      model.netStates.clear();
+      for (const o of m.object_states || []) model.netStates.set(o.object, o);
       if (!model.pinnedTask && model.tasks.size) model.selectedTask = Math.max(...model.tasks.keys());
       renderAll();
       break;
     case 'event':
-      if (m.kind === 'drag') view.moveWireframe(m.object, m.position);
+      if (m.kind === 'drag') view.moveWireframe(m.object, m.position, m.yaw_rad, m.operator === model.operator ? m.ref : undefined);
       addLog('event', `${m.operator} ${m.kind}s ${m.object}`, `${m.operator}/${m.kind}/${m.object}`);
+      break;
+    case 'object_state':
+      for (const g of m.gone || []) model.netStates.delete(g);
+      model.netStates.set(m.object, m);
       break;
     case 'event_rejected':
       addLog('rejected', `${m.operator}'s ${m.event} of ${m.object} was rejected: ${m.reason}`);
@@ -218,6 +225,7 @@ function handle(m) {
       addLog('event', `${m.command}: ${m.detail || 'taken'}`);
       break;
     case 'error':
+      if (m.ref) view.refusedRef(m.ref);
       addLog('error', m.error);
       break;
     case 'reloaded':

@@ -5,7 +5,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { Snapper } from './snap.js';
+import { Snapper, turnTo, yawOf } from './snap.js';
 
 const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
 
@@ -116,6 +116,9 @@ export class CellView {
     this.canAct = false;
     // Where a dragged wireframe fits (snap.js); the welding spots drawn while a part is dragged.
     this.snapper = new Snapper();
+    // Wireframes this page placed (a key, a typed pose) whose drag the session has not answered
+    // yet: id -> the drag's ref. State frames do not move them back meanwhile.
+    this.placing = new Map();
     this.snapMarks = null;
     this.resize();
     window.addEventListener('resize', () => this.resize());
@@ -168,7 +171,7 @@ export class CellView {
       seen.add(id);
       const entry = this.#ensureObject(id, o.kind, o.box);
       pose(entry.solid, o.solid);
-      if (!this.drag || this.drag.id !== id) pose(entry.wire, o.wireframe);
+      if ((!this.drag || this.drag.id !== id) && !this.placing.has(id)) pose(entry.wire, o.wireframe);
     }
     // Parts welded into a composite are no longer objects of their own.
     for (const [id, entry] of this.objects) {
@@ -181,12 +184,20 @@ export class CellView {
     }
   }
 
-  /// A drag by another operator (or this one, confirmed): the wireframe moves at once.
-  moveWireframe(id, position) {
+  /// A drag by another operator (or this one, confirmed): the wireframe moves at once, turned
+  /// to `yaw` (radians) when given. `ref`: the drag message's; while this page's own placement
+  /// of the wireframe (placeWireframe) waits for the session, only its answer moves it.
+  moveWireframe(id, position, yaw = undefined, ref = undefined) {
     this.dirty = true;
     // `position` is the box centre.
     const entry = this.objects.get(id);
-    if (!entry || (this.drag && this.drag.id === id)) return;
+    if (!entry) return;
+    if (this.placing.has(id)) {
+      if (this.placing.get(id) !== ref) return;
+      this.placing.delete(id);
+    }
+    if (this.drag && this.drag.id === id) return;
+    if (typeof yaw === 'number') turnTo(entry.wire.quaternion, yaw);
     entry.wire.position.set(position[0], position[1], position[2])
       .sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
   }
@@ -582,18 +593,32 @@ export class CellView {
     return true;
   }
 
-  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), as a drag does: select,
-  /// drag there, release; no snapping (a typed pose, a nudge). False when the page may not act.
-  placeWireframe(id, p) {
+  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), turned to heading `yaw`
+  /// (radians about the vertical; undefined: as it is), as a drag does: select, drag there,
+  /// release; no snapping (a typed pose, a nudge, a turn). False when the page may not act.
+  placeWireframe(id, p, yaw = undefined) {
     const entry = this.objects.get(id);
     if (!entry || !this.canAct || this.drag) return false;
     this.select(id);
     this.callbacks.select(id);
+    if (typeof yaw === 'number') turnTo(entry.wire.quaternion, yaw);
     entry.wire.position.set(...p).sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
     this.dirty = true;
-    this.callbacks.drag(id, p);
+    const ref = this.callbacks.drag(id, p, yaw);
+    if (ref) this.placing.set(id, ref);
     this.callbacks.release(id);
     return true;
+  }
+
+  /// The heading of the wireframe of `id` about the vertical (radians), or null.
+  wireYaw(id) {
+    const entry = this.objects.get(id);
+    return entry ? yawOf(entry.wire.quaternion) : null;
+  }
+
+  /// The session refused the message `ref`: a placement waiting for it waits no more.
+  refusedRef(ref) {
+    for (const [id, r] of this.placing) if (r === ref) this.placing.delete(id);
   }
 
   /// A step on the floor by the arrow keys, as the operator sees it: `right` metres to the

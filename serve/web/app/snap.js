@@ -80,3 +80,25 @@ function halfExtents(size, q) {
   return [0, 1, 2].map((row) =>
     (Math.abs(e[row]) * size[0] + Math.abs(e[row + 3]) * size[1] + Math.abs(e[row + 6]) * size[2]) / 2);
 }
+
+/// The heading of an orientation `q` (a THREE.Quaternion, in the cell's frame) about the cell's
+/// vertical axis, radians in [-pi, pi]: the angle of its x axis seen from above; for an x axis
+/// standing vertical, the angle of its y axis less a quarter turn (core::yaw_of, the session's).
+export function yawOf(q) {
+  const x = new THREE.Vector3(1, 0, 0).applyQuaternion(q);
+  if (Math.hypot(x.x, x.y) > 1e-9) return Math.atan2(x.y, x.x);
+  const y = new THREE.Vector3(0, 1, 0).applyQuaternion(q);
+  return normalAngle(Math.atan2(y.y, y.x) - Math.PI / 2);
+}
+
+/// Turns `q` in place about the cell's vertical axis until its heading is `yaw` (its tilt kept:
+/// core::with_yaw).
+export function turnTo(q, yaw) {
+  const turn = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 0, 1), normalAngle(yaw - yawOf(q)));
+  return q.premultiply(turn);
+}
+
+/// An angle in radians brought into [-pi, pi].
+export function normalAngle(a) {
+  return a - 2 * Math.PI * Math.round(a / (2 * Math.PI));
+}

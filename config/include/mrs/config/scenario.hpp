@@ -30,6 +30,9 @@ struct ScriptEvent {
   std::string location;
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   std::optional<Eigen::Vector3d> position;
+  /// drag: the wireframe's heading about the cell's vertical axis afterwards (core::with_yaw);
+  /// none: its orientation is kept.
+  std::optional<double> yaw_rad;
   int line = 0;  ///< in the scenario file, for messages
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -23,6 +24,9 @@ struct PhysicalEvent {
   Kind kind = Kind::kSelect;
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  /// How the wireframe is turned in the cell, for drags and releases (with `position`, its
+  /// box's pose).
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   /// Admitted by deduction's admission control (deduction::Admission): the pipeline gives its
   /// place back once the event is handled or rejected.
   bool admitted = false;
@@ -62,6 +66,17 @@ struct ObjectCreated {
   std::string kind;
   bool composite = false;
   std::vector<std::string> parts;  ///< For a composite: the objects it is made of.
+};
+
+/// Where an object is in its task net, as deduction traces it: sent when deduction starts
+/// tracing the object (in its net's initial state, a composite in the composite state) and each
+/// time an event moves it.
+struct ObjectTaskState {
+  std::string object;
+  std::string net;    ///< the task net's name
+  std::string state;  ///< the net's state (its place) the object is in
+  std::optional<double> time_s;  ///< the event's simulated time (none: a new object)
+  std::vector<std::string> gone;  ///< objects no longer traced: the parts welded into `object`
 };
 
 /// What an operator tells a live session besides physical events: answers to its requests,

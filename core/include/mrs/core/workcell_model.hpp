@@ -119,6 +119,14 @@ struct WorkcellModel {
   return point + offset;
 }
 
+/// The heading of an orientation about the cell's vertical axis (z), radians in [-pi, pi]: the
+/// angle of the object's x axis seen from above (the yaw of its z-y-x Euler angles). For an
+/// object whose x axis stands vertical, the angle of its y axis less a quarter turn.
+[[nodiscard]] double yaw_of(const Eigen::Matrix3d& orientation);
+/// `orientation` turned about the cell's vertical axis until its heading is `yaw_rad` (a finite
+/// angle): its tilt is kept, so a part on its side stays on its side.
+[[nodiscard]] Eigen::Matrix3d with_yaw(const Eigen::Matrix3d& orientation, double yaw_rad);
+
 /// The id a weld gives the composite of `a` and `b` ("a+b"): the planner names it in the weld
 /// step, the simulation creates it, deduction starts tracking it.
 [[nodiscard]] std::string composite_id(const std::string& a, const std::string& b);

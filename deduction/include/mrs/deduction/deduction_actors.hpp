@@ -123,6 +123,8 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
     /// Logical events a net took (read by others once the runtime is idle).
     std::atomic<std::uint64_t> traced{0};
     std::shared_ptr<Admission> admission;  ///< given back each admitted event traced or rejected
+    /// Told where each object is in its net, whenever that changes (unconnected: nobody).
+    actors::Sink<core::ObjectTaskState> states;
   };
   TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                        actors::Sink<core::TaskDescription> tasks,
@@ -292,7 +294,7 @@ struct DeductionPipeline {
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
-/// given sinks. `detector_mailbox` bounds the detector's mailbox (0: unbounded);
+/// given sinks, and each object's state in its task net to `states` (if connected). `detector_mailbox` bounds the detector's mailbox (0: unbounded);
 /// `max_in_flight` is the admission limit (see Admission; 0: none). Each unit keeps its state
 /// in an object of its own, and a message whose handler throws is handed again to the instance
 /// its supervisor starts in place of the failed one: a unit that fails and restarts loses
@@ -302,6 +304,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
                                   std::size_t detector_mailbox = 0,
-                                  std::uint64_t max_in_flight = 0);
+                                  std::uint64_t max_in_flight = 0,
+                                  actors::Sink<core::ObjectTaskState> states = {});
 
 }  // namespace mrs::deduction

@@ -79,6 +79,8 @@ struct ProtocolError {
 [[nodiscard]] nlohmann::json request_opened_message(const Request& r);
 [[nodiscard]] nlohmann::json request_closed_message(const RequestClosed& c, double time_s);
 [[nodiscard]] nlohmann::json rejected_message(const core::RejectedEvent& e);
+/// `object_state`: where an object is in its task net now (deduction's trace).
+[[nodiscard]] nlohmann::json object_state_message(const core::ObjectTaskState& s);
 [[nodiscard]] nlohmann::json step_message(const sim::StepDone& d, std::uint64_t task);
 /// A robot's driver (docs/dds.md) is gone, and the robot unavailable, or back and available.
 [[nodiscard]] nlohmann::json driver_message(const std::string& robot, bool alive,

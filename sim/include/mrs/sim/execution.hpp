@@ -89,21 +89,27 @@ struct ReadCell {
 struct RunUntil {
   double time_s = 0;
 };
-/// The operator moved an object's wireframe: its box centre is now at `position`.
+/// The operator moved an object's wireframe: its box centre is now at `position`, and it is
+/// turned as `orientation` says (none: as it was).
 struct SetWireframe {
   std::string object;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Matrix3d> orientation;
 };
 /// The operator drags an object's wireframe onto `location` (resting on its floor, at its
 /// centre + `offset`), or to `point` + `offset` when no location is named: the rule is
-/// core::drag_destination's, with the object's box and orientation as it stands now. Answered
-/// with where the box centre went, or an error for an unknown object or location.
+/// core::drag_destination's, with the object's box and orientation as it stands now. With
+/// `yaw_rad`, the wireframe is also turned about the cell's vertical axis to that heading
+/// (core::with_yaw: its tilt kept); without, its orientation is kept. Answered with the pose of
+/// the wireframe's box (its centre, how it is turned), or an error for an unknown object or
+/// location (and nothing changes).
 struct Drag {
-  using Reply = core::Result<Eigen::Vector3d>;
+  using Reply = core::Result<Eigen::Isometry3d>;
   std::string object;
   std::string location;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  std::optional<double> yaw_rad;
 };
 /// The workcell as the planner sees it (`describe()`, world_model.hpp), from the physics.
 struct Describe {
@@ -136,9 +142,9 @@ struct InjectFault {
 struct Sync {
   using Reply = double;
 };
-/// Where the box centre of `object`'s wireframe is.
+/// The pose of `object`'s wireframe's box: where its centre is, how it is turned.
 struct WireframeOf {
-  using Reply = core::Result<Eigen::Vector3d>;
+  using Reply = core::Result<Eigen::Isometry3d>;
   std::string object;
 };
 // ---- Robots whose primitives a driver performs (docs/dds.md)
