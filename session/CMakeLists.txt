@@ -3,7 +3,8 @@
 add_library(mrs_session_protocol
   src/jsonl.cpp
   src/policy_names.cpp
-  src/protocol.cpp)
+  src/protocol.cpp
+  src/scenario_files.cpp)
 add_library(mrs::session_protocol ALIAS mrs_session_protocol)
 target_include_directories(mrs_session_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mrs_session_protocol

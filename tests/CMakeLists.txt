@@ -42,6 +42,7 @@ add_executable(mrs_tests
   session/session_threads_test.cpp
   session/golden_report_test.cpp
   session/operator_page_test.cpp
+  session/urdf_visuals_test.cpp
   integration/release_path_test.cpp
   bench/bench_arithmetic_test.cpp
   app/run_test.cpp
@@ -124,7 +125,7 @@ gtest_discover_tests(mrs_serve_tests PROPERTIES LABELS "serve" RESOURCE_LOCK bro
 find_program(MRS_NODE node)
 if(MRS_NODE)
   foreach(t casestudy robot_unavailable approval near_miss watcher vr_failure snap snap_second_cell
-      nudge scene_view screenshots replay rotate task_state snap_composite)
+      nudge scene_view screenshots replay rotate task_state snap_composite urdf_visuals)
     add_test(NAME browser_${t}
       COMMAND ${MRS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/${t}.mjs
               --mrs $<TARGET_FILE:mrs> --out ${CMAKE_BINARY_DIR}/web-screens)

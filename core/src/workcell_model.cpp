@@ -1,7 +1,7 @@
 #include "mrs/core/workcell_model.hpp"
 
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <utility>

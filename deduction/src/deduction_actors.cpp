@@ -194,8 +194,8 @@ void TaskInterpreterActor::on(Interpret m) {
   spdlog::debug("{}: {} -> {}", msg.object, obj.net->state_name(obj.state),
                 obj.net->state_name(trace.state));
   obj.state = trace.state;
-  state_->states.send(core::ObjectTaskState{msg.object, obj.net->net().name,
-                                            obj.net->state_name(obj.state), msg.time_s, {}});
+  state_->states.send(core::ObjectTaskState{
+      msg.object, obj.net->net().name, obj.net->state_name(obj.state), msg.time_s, {}});
   state_->traced.fetch_add(1, std::memory_order_relaxed);
   leave();
   for (std::uint8_t i = 0; i < trace.action_count; ++i) {

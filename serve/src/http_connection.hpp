@@ -16,6 +16,8 @@ inline const char* mime_type(const std::filesystem::path& p) {
   if (ext == ".json" || ext == ".map") return "application/json";
   if (ext == ".png") return "image/png";
   if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".stl" || ext == ".STL") return "model/stl";
+  if (ext == ".dae" || ext == ".DAE") return "model/vnd.collada+xml";
   return "application/octet-stream";
 }
 
@@ -134,7 +136,12 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     }
     if (path == "/favicon.ico")
       return respond(http::status::no_content, "text/plain", "", req.keep_alive());
-    const auto file = file_for(s_.web_root, path);
+    // The scenario's meshes (a robot's URDF visuals), under its folder only.
+    constexpr std::string_view kFiles = "/files/";
+    const auto file =
+        path.starts_with(kFiles)
+            ? session::scenario_file(s_.scenario, std::string_view(path).substr(kFiles.size()))
+            : file_for(s_.web_root, path);
     if (!file) return not_found(req.keep_alive());
     std::error_code fec;
     if (!std::filesystem::is_regular_file(*file, fec)) return not_found(req.keep_alive());

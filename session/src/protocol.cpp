@@ -517,6 +517,46 @@ json rejected_message(const core::RejectedEvent& e) {
           {"reason", e.reason}};
 }
 
+namespace {
+
+/// A robot's URDF visuals, for a viewer: each in its segment's frame (-1: the base), with its
+/// shape and, for a mesh, where a page fetches it (`url`, null when it may not).
+json visuals_json(const config::Scenario& s, const std::string& urdf, const sim::RobotModel& m) {
+  using Shape = sim::RobotModel::Visual::Shape;
+  json out = json::array();
+  for (const auto& v : m.visuals()) {
+    json j = {{"segment", v.segment}, {"link", v.link}, {"origin", pose7(v.origin)}};
+    switch (v.shape) {
+      case Shape::kBox:
+        j["shape"] = "box";
+        j["size_m"] = vec(v.size);
+        break;
+      case Shape::kCylinder:
+        j["shape"] = "cylinder";
+        j["radius_m"] = v.size.x();
+        j["length_m"] = v.size.z();
+        break;
+      case Shape::kSphere:
+        j["shape"] = "sphere";
+        j["radius_m"] = v.size.x();
+        break;
+      case Shape::kMesh: {
+        j["shape"] = "mesh";
+        j["mesh"] = v.mesh;
+        j["scale"] = vec(v.scale);
+        const auto url = mesh_url(s, urdf, v.mesh);
+        j["url"] = url ? json(*url) : json(nullptr);
+        break;
+      }
+    }
+    if (v.rgba) j["rgba"] = {v.rgba->x(), v.rgba->y(), v.rgba->z(), v.rgba->w()};
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+}  // namespace
+
 json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, double time_s,
                    const char* type) {
   json robots = json::array();
@@ -550,6 +590,7 @@ json scene_message(const config::Scenario& s, const sim::ReadCell::Reply& now, d
       }
       robot["segments"] = std::move(segments);
       robot["capsules"] = std::move(capsules);
+      robot["visuals"] = visuals_json(s, r.urdf, *m->second);
       robot["joints"] = std::move(joints);
       robot["joint_limits"] = std::move(limits);
     }

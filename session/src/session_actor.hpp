@@ -28,10 +28,9 @@ struct FromOperator {
   OperatorMessage message;
 };
 
-using SessionProtocol =
-    std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
-                 sim::ExecutionReport, sim::StepDone, FromOperator, dds::DriverLiveliness,
-                 core::ObjectTaskState>;
+using SessionProtocol = std::variant<core::TaskDescription, core::RejectedEvent, planner::PlanReady,
+                                     sim::ExecutionReport, sim::StepDone, FromOperator,
+                                     dds::DriverLiveliness, core::ObjectTaskState>;
 
 /// Where an operator event's wireframe is asked for (the event waits for the answer).
 using Locate = std::variant<sim::Drag, sim::WireframeOf>;
@@ -55,8 +54,8 @@ struct SessionState {
   std::atomic<std::size_t> events_refused{0};  // by the session loop (admission) or here (mailbox)
   std::vector<double> event_sent_wall_s;
   std::map<std::string, Eigen::Isometry3d> wireframe;  // each wireframe's box: centre, turn
-  std::deque<OperatorEvent> pending;                 // waiting for the event before them
-  bool busy = false;                                 // an event waits for the simulation
+  std::deque<OperatorEvent> pending;                   // waiting for the event before them
+  bool busy = false;                                   // an event waits for the simulation
   // execution reports of one instant, gathered until the simulation is quiescent
   std::vector<sim::ExecutionReport> reports;
   bool syncing = false;

@@ -82,6 +82,77 @@ void add_children(const urdf::LinkConstSharedPtr& link, KDL::Tree& tree) {
   }
 }
 
+Eigen::Isometry3d to_eigen(const urdf::Pose& p) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
+  out.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return out;
+}
+
+/// One `<visual>` of link `link`, drawn in the frame of segment `segment` (-1: the base); none
+/// for a visual without a geometry.
+std::optional<RobotModel::Visual> visual_of(const urdf::Visual& v, int segment,
+                                            const std::string& link) {
+  if (!v.geometry) return std::nullopt;
+  RobotModel::Visual out;
+  out.segment = segment;
+  out.link = link;
+  out.origin = to_eigen(v.origin);
+  switch (v.geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& d = static_cast<const urdf::Box&>(*v.geometry).dim;
+      out.shape = RobotModel::Visual::Shape::kBox;
+      out.size = Eigen::Vector3d(d.x, d.y, d.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(*v.geometry);
+      out.shape = RobotModel::Visual::Shape::kCylinder;
+      out.size = Eigen::Vector3d(c.radius, c.radius, c.length);
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const double r = static_cast<const urdf::Sphere&>(*v.geometry).radius;
+      out.shape = RobotModel::Visual::Shape::kSphere;
+      out.size = Eigen::Vector3d(r, r, r);
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(*v.geometry);
+      out.shape = RobotModel::Visual::Shape::kMesh;
+      out.mesh = m.filename;
+      out.scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      break;
+    }
+  }
+  if (v.material) {
+    const auto& c = v.material->color;
+    out.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
+  }
+  return out;
+}
+
+/// The visuals of the base link and of each segment's link, in chain order.
+std::vector<RobotModel::Visual> visuals_of(const urdf::ModelInterface& model,
+                                           const std::string& base, const KDL::Chain& chain) {
+  std::vector<RobotModel::Visual> out;
+  const auto add = [&](const std::string& name, int segment) {
+    const auto link = model.getLink(name);
+    if (!link) return;
+    auto all = link->visual_array;
+    if (all.empty() && link->visual) all.push_back(link->visual);
+    for (const auto& v : all) {
+      if (!v) continue;
+      if (auto x = visual_of(*v, segment, name)) out.push_back(std::move(*x));
+    }
+  };
+  add(base, -1);
+  for (unsigned i = 0; i < chain.getNrOfSegments(); ++i)
+    add(chain.getSegment(i).getName(), static_cast<int>(i));
+  return out;
+}
+
 double wrap_into(double v, double lo, double hi) {
   constexpr double kTwoPi = 2 * std::numbers::pi;
   while (v > hi && v - kTwoPi >= lo) v -= kTwoPi;
@@ -138,6 +209,7 @@ struct RobotModel::Impl {
   std::string solver_note;
   ReachBounds bounds;
   std::vector<Workcell::ArmCapsule> capsules;  ///< the simulation's, for self_contact()
+  std::vector<RobotModel::Visual> visuals;
 };
 
 RobotModel::RobotModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -154,6 +226,10 @@ void RobotModel::mount_tool(const std::string& name, const Eigen::Isometry3d& tc
   impl_->chain.addSegment(KDL::Segment(name, KDL::Joint(name + "_mount", KDL::Joint::None), f));
   impl_->chain_id = next_chain_id();
   fit_solver();
+}
+
+const std::vector<RobotModel::Visual>& RobotModel::visuals() const noexcept {
+  return impl_->visuals;
 }
 
 const std::string& RobotModel::name() const noexcept { return impl_->name; }
@@ -221,6 +297,7 @@ core::Result<RobotModel, core::Diagnostics> RobotModel::parse(const std::string&
     diags.add(file, 0, 0, "the chain from '" + base + "' to '" + tip + "' has no moving joint");
     return core::Failure{std::move(diags)};
   }
+  impl->visuals = visuals_of(*model, base, impl->chain);
   RobotModel out(std::move(impl));
   out.fit_solver();
   return out;

@@ -57,9 +57,8 @@ Outcome run_live(std::vector<std::string> lines) {
 /// turned to heading `yaw` (none: as they stand).
 std::vector<std::string> side_by_side(double dy, const std::string& yaw) {
   const auto drag = [&](const std::string& id, double y) {
-    return R"({"type":"drag","object":")" + id +
-           R"(","to":"welding_location","offset_m":[0,)" + std::to_string(y) + "," + "0]" +
-           (yaw.empty() ? "" : R"(,"yaw_rad":)" + yaw) + "}";
+    return R"({"type":"drag","object":")" + id + R"(","to":"welding_location","offset_m":[0,)" +
+           std::to_string(y) + "," + "0]" + (yaw.empty() ? "" : R"(,"yaw_rad":)" + yaw) + "}";
   };
   return {R"({"type":"hello","v":1})",
           R"({"type":"select","object":"metal_part_1"})",
@@ -121,9 +120,10 @@ TEST(TurnedWireframeTest, TheSamePlacesUnturnedDoNotWeld) {
 TEST(TurnedWireframeTest, ABadHeadingIsRefusedAndChangesNothing) {
   auto lines = side_by_side(0.08, "1.5707963267948966");
   // Before the first part's drag: a heading that is not a number, and one out of range.
-  lines.insert(lines.begin() + 2,
-               {R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":"90"})",
-                R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":1e4})"});
+  lines.insert(
+      lines.begin() + 2,
+      {R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":"90"})",
+       R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":1e4})"});
   const auto out = run_live(lines);
   int errors = 0;
   for (const auto& m : out.messages) {
@@ -158,8 +158,9 @@ TEST(TaskNetStateTest, EachObjectsStateInItsNetIsToldAsItChanges) {
   EXPECT_EQ(states_of(out.messages, "metal_part_1"),
             (std::vector<std::string>{"Free Position", "Metal_Part In Motion", "Free Position"}));
   // Part 2: let go beside it, the weld deduced.
-  EXPECT_EQ(states_of(out.messages, "metal_part_2"),
-            (std::vector<std::string>{"Free Position", "Metal_Part In Motion", "Welding Position"}));
+  EXPECT_EQ(
+      states_of(out.messages, "metal_part_2"),
+      (std::vector<std::string>{"Free Position", "Metal_Part In Motion", "Welding Position"}));
   // The composite the weld made starts in the net's composite state; its parts are gone.
   const std::string c = "metal_part_1+metal_part_2";
   EXPECT_EQ(states_of(out.messages, c), std::vector<std::string>{"Welding Position"});
@@ -170,8 +171,7 @@ TEST(TaskNetStateTest, EachObjectsStateInItsNetIsToldAsItChanges) {
         EXPECT_EQ(m.at("gone"), nlohmann::json({"metal_part_1", "metal_part_2"}));
     }
     // Objects of kinds no net takes (the obstacle, the pallet) have no state to tell.
-    if (m.value("type", "") == "object_state")
-      EXPECT_NE(m.value("object", ""), "obstacle");
+    if (m.value("type", "") == "object_state") EXPECT_NE(m.value("object", ""), "obstacle");
   }
   // A page that says hello late is told the states as they are: the composite's alone.
   const auto late = std::find_if(out.messages.begin(), out.messages.end(), [](const auto& m) {

@@ -44,10 +44,10 @@ TEST(ProtocolTest, EveryMessageTypeBecomesItsValue) {
   auto turned = std::get<OperatorEvent>(
       ok(R"({"type":"drag","object":"p","position":[0.8,0,0.04],"yaw_rad":-1.5})"));
   EXPECT_EQ(turned.event.yaw_rad, std::optional<double>(-1.5));
-  EXPECT_EQ(std::get<OperatorEvent>(
-                ok(R"({"type":"drag","object":"p","to":"pallet_top","yaw_rad":3})"))
-                .event.yaw_rad,
-            std::optional<double>(3));
+  EXPECT_EQ(
+      std::get<OperatorEvent>(ok(R"({"type":"drag","object":"p","to":"pallet_top","yaw_rad":3})"))
+          .event.yaw_rad,
+      std::optional<double>(3));
 
   auto r = std::get<core::OperatorCommand>(
       ok(R"({"type":"robot_available","robot":"robot_3","available":false,"request":2})"));

@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { Snapper, turnTo, yawOf } from './snap.js';
+import { buildVisuals, poseVisuals } from './visuals.js';
 
 const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
 
@@ -116,6 +117,7 @@ export class CellView {
     this.canAct = false;
     // Where a dragged wireframe fits (snap.js); the welding spots drawn while a part is dragged.
     this.snapper = new Snapper();
+    this.robotDrawing = { visuals: true, capsules: false };  // see drawRobots
     // Wireframes this page placed (a key, a typed pose) whose drag the session has not answered
     // yet: id -> the drag's ref. State frames do not move them back meanwhile.
     this.placing = new Map();
@@ -207,10 +209,12 @@ export class CellView {
     const robot = this.robots.get(id);
     if (!robot) return;
     robot.available = available;
-    for (const c of robot.capsules) {
-      c.mesh.material.color.setHex(available ? robot.colour : 0x555a63);
-      c.mesh.material.opacity = available ? 1 : 0.45;
-      c.mesh.material.transparent = !available;
+    const materials = [...robot.capsules.map((c) => c.mesh.material),
+      ...robot.visuals.filter((v) => !v.ownColour).map((v) => v.material)];
+    for (const m of materials) {
+      m.color.setHex(available ? robot.colour : 0x555a63);
+      m.opacity = available ? 1 : 0.45;
+      m.transparent = !available;
     }
   }
 
@@ -449,9 +453,27 @@ export class CellView {
     toolAxes.visible = !!this.axes?.visible;  // with the frame axes, on demand
     tool.add(toolAxes);
     this.root.add(group, tool);
-    const robot = { spec: r, group, capsules, tool, toolAxes, colour, q: null, available: r.available };
+    const visuals = buildVisuals(r, colour, group, () => { this.dirty = true; });
+    const robot = { spec: r, group, capsules, visuals, tool, toolAxes, colour, q: null, available: r.available };
     this.robots.set(r.id, robot);
+    this.#drawRobot(robot);
     this.#poseRobot(robot);
+  }
+
+  /// How robots are drawn: from their URDF visuals (`visuals`) and as the capsules the
+  /// simulation collides (`capsules`). A robot whose URDF has no visual is drawn as capsules
+  /// whatever the choice: the fallback.
+  drawRobots({ visuals = this.robotDrawing.visuals, capsules = this.robotDrawing.capsules } = {}) {
+    this.robotDrawing = { visuals, capsules };
+    for (const r of this.robots.values()) this.#drawRobot(r);
+    this.dirty = true;
+  }
+
+  #drawRobot(robot) {
+    const { visuals, capsules } = this.robotDrawing;
+    const drawn = robot.visuals.some((v) => v.state !== 'not served');
+    for (const v of robot.visuals) v.holder.visible = visuals;
+    for (const c of robot.capsules) c.mesh.visible = capsules || !drawn || !visuals;
   }
 
   #poseRobot(robot) {
@@ -464,6 +486,7 @@ export class CellView {
       const dir = b.clone().sub(a);
       if (dir.lengthSq() > 1e-12) c.mesh.quaternion.setFromUnitVectors(up, dir.normalize());
     }
+    poseVisuals(robot.visuals, frames);
   }
 
   #ensureObject(id, kind, box) {

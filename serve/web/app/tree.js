@@ -34,5 +34,15 @@ export function renderTree(box, view, pick) {
   rows.push(el('div', { class: 'tree-row' },
     toggle('labels', !view.labelLayer.hidden, (on) => view.showLabels(on), { 'aria-label': 'show labels' }),
     toggle('frame axes (world, robot bases and tools)', !!view.axes?.visible, (on) => view.showAxes(on), { 'aria-label': 'show frame axes' })));
+  // Robots: from their URDF visuals, or as the capsules the simulation collides (always for a
+  // robot whose URDF draws nothing).
+  const visuals = [...view.robots.values()].flatMap((r) => r.visuals);
+  rows.push(el('div', { class: 'tree-row' },
+    toggle('robots from their URDF visuals', view.robotDrawing.visuals, (on) => view.drawRobots({ visuals: on }), { 'aria-label': 'draw robots from their URDF visuals' }),
+    toggle('robots as capsules (what the simulation checks)', view.robotDrawing.capsules, (on) => view.drawRobots({ capsules: on }), { 'aria-label': 'draw robots as capsules' })));
+  const unserved = visuals.filter((v) => v.state === 'not served').length;
+  rows.push(el('div', { class: 'log-line', 'data-field': 'visuals' }, visuals.length
+    ? `${visuals.length} URDF visual(s)` + (unserved ? `; ${unserved} mesh(es) not drawn: not under the scenario's folder` : '')
+    : 'no URDF visuals: robots drawn as capsules'));
   box.replaceChildren(...rows);
 }

@@ -73,9 +73,9 @@ struct ObjectCreated {
 /// time an event moves it.
 struct ObjectTaskState {
   std::string object;
-  std::string net;    ///< the task net's name
-  std::string state;  ///< the net's state (its place) the object is in
-  std::optional<double> time_s;  ///< the event's simulated time (none: a new object)
+  std::string net;                ///< the task net's name
+  std::string state;              ///< the net's state (its place) the object is in
+  std::optional<double> time_s;   ///< the event's simulated time (none: a new object)
   std::vector<std::string> gone;  ///< objects no longer traced: the parts welded into `object`
 };
 

@@ -294,17 +294,16 @@ struct DeductionPipeline {
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
-/// given sinks, and each object's state in its task net to `states` (if connected). `detector_mailbox` bounds the detector's mailbox (0: unbounded);
-/// `max_in_flight` is the admission limit (see Admission; 0: none). Each unit keeps its state
-/// in an object of its own, and a message whose handler throws is handed again to the instance
-/// its supervisor starts in place of the failed one: a unit that fails and restarts loses
-/// nothing.
+/// given sinks, and each object's state in its task net to `states` (if connected).
+/// `detector_mailbox` bounds the detector's mailbox (0: unbounded); `max_in_flight` is the
+/// admission limit (see Admission; 0: none). Each unit keeps its state in an object of its own, and
+/// a message whose handler throws is handed again to the instance its supervisor starts in place of
+/// the failed one: a unit that fails and restarts loses nothing.
 DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const TaskDBase> db,
                                   std::shared_ptr<const core::WorldQuery> world,
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
-                                  std::size_t detector_mailbox = 0,
-                                  std::uint64_t max_in_flight = 0,
+                                  std::size_t detector_mailbox = 0, std::uint64_t max_in_flight = 0,
                                   actors::Sink<core::ObjectTaskState> states = {});
 
 }  // namespace mrs::deduction

@@ -6,7 +6,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -79,6 +81,17 @@ struct ProtocolError {
 [[nodiscard]] nlohmann::json request_opened_message(const Request& r);
 [[nodiscard]] nlohmann::json request_closed_message(const RequestClosed& c, double time_s);
 [[nodiscard]] nlohmann::json rejected_message(const core::RejectedEvent& e);
+/// Where a page fetches mesh file `mesh` of the URDF `urdf` (a robot's, as the scenario names
+/// it): `files/PATH`, PATH the file's path under the scenario file's folder, which `mrs serve`
+/// serves (scenario_file). Nothing for a mesh elsewhere, named by a scheme other than
+/// `file://` (`package://`), not STL or COLLADA, or with a character outside [A-Za-z0-9._/-].
+[[nodiscard]] std::optional<std::string> mesh_url(const config::Scenario& s,
+                                                  const std::string& urdf, const std::string& mesh);
+/// The file `rel` (a `files/` path without its prefix) names under the scenario file's folder,
+/// if a page may fetch it: an STL or COLLADA file there, by a path of [A-Za-z0-9._/-] without
+/// "..", that stays in the folder once links are followed. Nothing for any other.
+[[nodiscard]] std::optional<std::filesystem::path> scenario_file(const config::Scenario& s,
+                                                                 std::string_view rel);
 /// `object_state`: where an object is in its task net now (deduction's trace).
 [[nodiscard]] nlohmann::json object_state_message(const core::ObjectTaskState& s);
 [[nodiscard]] nlohmann::json step_message(const sim::StepDone& d, std::uint64_t task);

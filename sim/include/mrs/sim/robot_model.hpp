@@ -86,6 +86,23 @@ class RobotModel {
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< in the joint's frame
   };
   [[nodiscard]] std::vector<Segment> segments() const;
+  /// What the URDF draws of the chain's links (their `<visual>`s), for a viewer; the simulation
+  /// collides capsules, not these. `segment`: the link's frame is that segment's end frame, -1
+  /// the base link's (the chain's root).
+  struct Visual {
+    enum class Shape { kBox, kCylinder, kSphere, kMesh };
+    int segment = -1;
+    std::string link;
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< in the link's frame
+    Shape shape = Shape::kBox;
+    /// box: its sides; cylinder: radius and length (z: along its axis, the frame's z); sphere:
+    /// radius (x).
+    Eigen::Vector3d size = Eigen::Vector3d::Zero();
+    std::string mesh;                                 ///< as the URDF gives it (a mesh)
+    Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< a mesh's
+    std::optional<Eigen::Vector4d> rgba;              ///< its material's colour, if given
+  };
+  [[nodiscard]] const std::vector<Visual>& visuals() const noexcept;
   /// Whether the tool can put its centre point at `point` (base frame) in some orientation.
   [[nodiscard]] bool can_reach_point(const Eigen::Vector3d& point, std::mt19937_64& rng,
                                      double tolerance_m = 1e-3) const;
