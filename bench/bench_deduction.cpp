@@ -276,8 +276,14 @@ FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint6
       ++c.refused;
       continue;
     }
-    if (p.detector.send(core::PhysicalEvent{
-            i + 1, 0.0, ops[o], kind, obj, {0.5, 0.2, 0.0}, true}) != actors::SendStatus::kOk) {
+    if (p.detector.send(core::PhysicalEvent{i + 1,
+                                            0.0,
+                                            ops[o],
+                                            kind,
+                                            obj,
+                                            {0.5, 0.2, 0.0},
+                                            Eigen::Quaterniond::Identity(),
+                                            true}) != actors::SendStatus::kOk) {
       p.admission->leave();
       ++c.refused;
     }

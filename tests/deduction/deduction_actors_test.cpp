@@ -237,7 +237,7 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   rt.run_until_idle();
   std::uint64_t seq = 0, taken = 0, refused = 0;
   auto offer = [&](Kind kind, const std::string& obj, const Eigen::Vector3d& at) {
-    PhysicalEvent e{++seq, 0, "op1", kind, obj, at, true};
+    PhysicalEvent e{++seq, 0, "op1", kind, obj, at, Eigen::Quaterniond::Identity(), true};
     if (!p.admission->try_enter()) {
       ++refused;
       return;

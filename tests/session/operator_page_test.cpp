@@ -1,8 +1,7 @@
 // What the operator's page needs of a live session (docs/operator-protocol.md):
 // - wireframes turned about the vertical (a drag's `yaw_rad`): the turn reaches the
-//   simulation's wireframe, the deduction's alignment check and the plan, so two parts turned a
-//   quarter turn weld where their turned welding spots meet, and do not where only unturned
-//   spots would;
+//   simulation's wireframe and the planner's alignment check (Aligned), so a part turned half a
+//   turn meets another where its turned welding spot is, and not where the unturned spot was;
 // - where each object is in its task net (`object_state`, and the welcome's `object_states`).
 
 #include <gtest/gtest.h>
@@ -40,32 +39,49 @@ struct Outcome {
   std::vector<nlohmann::json> messages;
 };
 
-Outcome run_live(std::vector<std::string> lines) {
+/// The case study with metal_part_2's welding spot on its west edge taken out: one spot left,
+/// on its east edge (+x of its frame). Turned half a turn, that spot faces -x.
+const config::Scenario& one_sided_part_2() {
+  static const auto s = [] {
+    std::string text = mrs::testing::case_study_text();
+    const auto part = text.find("- id: metal_part_2");
+    const std::string spot = "      - {name: west_edge, xyz: [-0.08, 0, 0.04], process: arc}\n";
+    const auto at = text.find(spot, part);
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) text.erase(at, spot.size());
+    return mrs::testing::parse_variant(text);
+  }();
+  return s;
+}
+
+Outcome run_live(std::vector<std::string> lines,
+                 const config::Scenario& s = mrs::testing::case_study()) {
   Lines op(std::move(lines));
   Outcome out;
   RunOptions o;
   o.deterministic = true;
   o.live = &op;
   o.output = [&](const nlohmann::json& j) { out.messages.push_back(j); };
-  auto r = run(mrs::testing::case_study(), o);
+  auto r = run(s, o);
   EXPECT_TRUE(r) << r.error().message;
   if (r) out.result = std::move(*r);
   return out;
 }
 
-/// Both parts to the welding location, side by side along y (`dy` from its centre), each
-/// turned to heading `yaw` (none: as they stand).
-std::vector<std::string> side_by_side(double dy, const std::string& yaw) {
-  const auto drag = [&](const std::string& id, double y) {
-    return R"({"type":"drag","object":")" + id + R"(","to":"welding_location","offset_m":[0,)" +
-           std::to_string(y) + "," + "0]" + (yaw.empty() ? "" : R"(,"yaw_rad":)" + yaw) + "}";
+/// Both parts to the welding location, side by side along x: metal_part_1 8 cm to the -x of
+/// its centre, metal_part_2 8 cm to the +x (the case study's places, swapped); metal_part_2
+/// turned to heading `yaw` (none: as it stands).
+std::vector<std::string> side_by_side(const std::string& yaw) {
+  const auto drag = [&](const std::string& id, double x, const std::string& turn) {
+    return R"({"type":"drag","object":")" + id + R"(","to":"welding_location","offset_m":[)" +
+           std::to_string(x) + ",0,0]" + (turn.empty() ? "" : R"(,"yaw_rad":)" + turn) + "}";
   };
   return {R"({"type":"hello","v":1})",
           R"({"type":"select","object":"metal_part_1"})",
-          drag("metal_part_1", dy),
+          drag("metal_part_1", -0.08, ""),
           R"({"type":"release","object":"metal_part_1"})",
           R"({"type":"select","object":"metal_part_2"})",
-          drag("metal_part_2", -dy),
+          drag("metal_part_2", 0.08, yaw),
           R"({"type":"release","object":"metal_part_2"})"};
 }
 
@@ -76,55 +92,65 @@ const ObjectState* object(const RunResult& r, const std::string& id) {
   return nullptr;
 }
 
-TEST(TurnedWireframeTest, PartsTurnedAQuarterWeldWhereTheirTurnedSpotsMeet) {
-  // Each part's welding spots lie on its x axis, 8 cm from its centre. Turned a quarter turn,
-  // they lie along y: parts 16 cm apart along y meet at the welding location's centre.
-  const auto turned = run_live(side_by_side(0.08, "1.5707963267948966"));
+/// The constraint of each request opened, in order.
+std::vector<std::string> request_constraints(const std::vector<nlohmann::json>& messages) {
+  std::vector<std::string> out;
+  for (const auto& m : messages) {
+    if (m.value("type", "") == "request_opened")
+      out.push_back(m.at("request").value("constraint", ""));
+  }
+  return out;
+}
+
+TEST(TurnedWireframeTest, APartTurnedHalfATurnMeetsWhereItsTurnedSpotIs) {
+  // metal_part_2's one spot is on its east edge: turned half a turn and put east of
+  // metal_part_1, it faces metal_part_1's east edge, and the weld's Aligned holds. (Its plan
+  // then needs the operator for another reason: robot_1's wrist cannot turn the part half a
+  // turn at that place within its joint limits. The welding spots are not the reason.)
+  const auto turned = run_live(side_by_side("3.141592653589793"), one_sided_part_2());
   const auto& r = turned.result;
-  EXPECT_EQ(exit_code(r), 0) << summary_text(r);
   const auto b = balance(r);
   EXPECT_EQ(b.tasks_deduced, 1u);
-  EXPECT_EQ(b.tasks_done, 1u);
-  EXPECT_EQ(b.requests_opened, 0u);
-  ASSERT_EQ(r.tasks.size() > 0, true);
+  ASSERT_FALSE(r.tasks.empty());
   EXPECT_EQ(r.tasks.back().task.action, "Weld_Metal_Part");
-  const auto* c = object(r, "metal_part_1+metal_part_2");
-  ASSERT_NE(c, nullptr) << summary_text(r);
-  // The composite stands where the wireframes were: its centre on the location's centre.
-  EXPECT_NEAR(c->solid.x(), 0.8, 0.01);
-  EXPECT_NEAR(c->solid.y(), 0.0, 0.01);
+  for (const auto& c : request_constraints(turned.messages)) EXPECT_NE(c, "Aligned");
   // The session's drag events say how each wireframe is turned.
   int drags = 0;
   for (const auto& m : turned.messages) {
     if (m.value("type", "") != "event" || m.value("kind", "") != "drag") continue;
     ++drags;
-    EXPECT_NEAR(m.at("yaw_rad").get<double>(), std::numbers::pi / 2, 1e-9) << m.dump();
+    const double want = m.value("object", "") == "metal_part_2" ? std::numbers::pi : 0;
+    EXPECT_NEAR(std::abs(m.at("yaw_rad").get<double>()), want, 1e-9) << m.dump();
   }
   EXPECT_EQ(drags, 2);
 }
 
 TEST(TurnedWireframeTest, TheSamePlacesUnturnedDoNotWeld) {
-  // Unturned, the spots of parts side by side along y are 16 cm apart: no weld is deduced, and
-  // a drag without `yaw_rad` keeps the wireframe as it was (heading 0).
-  const auto unturned = run_live(side_by_side(0.08, ""));
+  // Unturned, metal_part_2's one spot faces away from metal_part_1 (16 cm from its nearest):
+  // the weld deduced (two parts let go on the welding location) cannot be planned, and asks
+  // the operator; a drag without `yaw_rad` keeps the wireframe as it was (heading 0).
+  const auto unturned = run_live(side_by_side(""), one_sided_part_2());
   const auto& r = unturned.result;
-  EXPECT_EQ(exit_code(r), 0) << summary_text(r);
-  EXPECT_EQ(balance(r).tasks_deduced, 0u);
+  EXPECT_EQ(exit_code(r), 4) << summary_text(r);
+  const auto b = balance(r);
+  EXPECT_EQ(b.tasks_deduced, 1u);
+  EXPECT_EQ(b.requests_open, 1u);
   EXPECT_EQ(object(r, "metal_part_1+metal_part_2"), nullptr);
   for (const auto& m : unturned.messages) {
     if (m.value("type", "") == "event" && m.value("kind", "") == "drag")
       EXPECT_NEAR(m.at("yaw_rad").get<double>(), 0, 1e-12) << m.dump();
   }
+  EXPECT_EQ(request_constraints(unturned.messages), std::vector<std::string>{"Aligned"});
 }
 
 TEST(TurnedWireframeTest, ABadHeadingIsRefusedAndChangesNothing) {
-  auto lines = side_by_side(0.08, "1.5707963267948966");
+  auto lines = side_by_side("3.141592653589793");
   // Before the first part's drag: a heading that is not a number, and one out of range.
   lines.insert(
       lines.begin() + 2,
       {R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":"90"})",
        R"({"type":"drag","object":"metal_part_1","position":[0.8,0,0.04],"yaw_rad":1e4})"});
-  const auto out = run_live(lines);
+  const auto out = run_live(lines, one_sided_part_2());
   int errors = 0;
   for (const auto& m : out.messages) {
     if (m.value("type", "") == "error") {
@@ -134,8 +160,14 @@ TEST(TurnedWireframeTest, ABadHeadingIsRefusedAndChangesNothing) {
   }
   EXPECT_EQ(errors, 2);
   EXPECT_EQ(out.result.operator_errors, 2u);
-  // The refused drags moved nothing: the weld is as without them.
-  EXPECT_NE(object(out.result, "metal_part_1+metal_part_2"), nullptr);
+  // The refused drags never reached the session: two drag events, the weld deduced as without
+  // them, and the spots meeting.
+  int drags = 0;
+  for (const auto& m : out.messages)
+    drags += m.value("type", "") == "event" && m.value("kind", "") == "drag";
+  EXPECT_EQ(drags, 2);
+  EXPECT_EQ(balance(out.result).tasks_deduced, 1u);
+  for (const auto& c : request_constraints(out.messages)) EXPECT_NE(c, "Aligned");
 }
 
 /// The states `object_state` messages gave `id`, in order.

@@ -47,4 +47,4 @@ await browserTest('a composite snaps to a location\'s centre as a part does',
   const requests = await page.evaluate(() => window.mrs.model.log.filter((l) => /^request \d/.test(l.text)).map((l) => l.text));
   assert(requests.length === 0, `no request opened: ${requests}`);
   await page.screenshot({ path: join(out, 'composite-on-pallet.png') });
-});
+}, { viewport: { width: 1280, height: 800 } });

@@ -57,4 +57,4 @@ await browserTest('the Selected panel shows the object\'s state in its task net,
   const mine = await page.evaluate(() => Object.fromEntries([...window.mrs.model.netStates].map(([k, v]) => [k, v.state])));
   assert(JSON.stringify(states) === JSON.stringify(mine), `the late page knows the same states: ${JSON.stringify(states)} and ${JSON.stringify(mine)}`);
   await late.close();
-});
+}, { viewport: { width: 1280, height: 800 } });

@@ -87,4 +87,4 @@ await browserTest('robots drawn from their URDF visuals, following the joints',
   });
   assert(gap < 1e-6, `the wrist's visual stands where the simulation's tool frame is: ${gap} m apart`);
   await page.screenshot({ path: join(out, 'urdf-visuals-moving.png') });
-});
+}, { viewport: { width: 1280, height: 800 } });
