@@ -92,14 +92,17 @@ const ObjectState* object(const RunResult& r, const std::string& id) {
   return nullptr;
 }
 
-/// The constraint of each request opened, in order.
-std::vector<std::string> request_constraints(const std::vector<nlohmann::json>& messages) {
-  std::vector<std::string> out;
+/// Whether a request opened that names the weld's Aligned check (as its constraint, or as the
+/// check that got furthest): the welding spots do not meet.
+bool spots_apart(const std::vector<nlohmann::json>& messages) {
   for (const auto& m : messages) {
-    if (m.value("type", "") == "request_opened")
-      out.push_back(m.at("request").value("constraint", ""));
+    if (m.value("type", "") != "request_opened") continue;
+    const auto& q = m.at("request");
+    if (q.value("constraint", "") == "Aligned" ||
+        q.value("message", "").find("Aligned") != std::string::npos)
+      return true;
   }
-  return out;
+  return false;
 }
 
 TEST(TurnedWireframeTest, APartTurnedHalfATurnMeetsWhereItsTurnedSpotIs) {
@@ -113,7 +116,7 @@ TEST(TurnedWireframeTest, APartTurnedHalfATurnMeetsWhereItsTurnedSpotIs) {
   EXPECT_EQ(b.tasks_deduced, 1u);
   ASSERT_FALSE(r.tasks.empty());
   EXPECT_EQ(r.tasks.back().task.action, "Weld_Metal_Part");
-  for (const auto& c : request_constraints(turned.messages)) EXPECT_NE(c, "Aligned");
+  EXPECT_FALSE(spots_apart(turned.messages));
   // The session's drag events say how each wireframe is turned.
   int drags = 0;
   for (const auto& m : turned.messages) {
@@ -140,7 +143,7 @@ TEST(TurnedWireframeTest, TheSamePlacesUnturnedDoNotWeld) {
     if (m.value("type", "") == "event" && m.value("kind", "") == "drag")
       EXPECT_NEAR(m.at("yaw_rad").get<double>(), 0, 1e-12) << m.dump();
   }
-  EXPECT_EQ(request_constraints(unturned.messages), std::vector<std::string>{"Aligned"});
+  EXPECT_TRUE(spots_apart(unturned.messages));
 }
 
 TEST(TurnedWireframeTest, ABadHeadingIsRefusedAndChangesNothing) {
@@ -167,7 +170,7 @@ TEST(TurnedWireframeTest, ABadHeadingIsRefusedAndChangesNothing) {
     drags += m.value("type", "") == "event" && m.value("kind", "") == "drag";
   EXPECT_EQ(drags, 2);
   EXPECT_EQ(balance(out.result).tasks_deduced, 1u);
-  for (const auto& c : request_constraints(out.messages)) EXPECT_NE(c, "Aligned");
+  EXPECT_FALSE(spots_apart(out.messages));
 }
 
 /// The states `object_state` messages gave `id`, in order.

@@ -34,7 +34,7 @@ TEST(UrdfVisualsTest, TheModelReadsEachLinksVisualsAsTheUrdfGivesThem) {
   EXPECT_TRUE(v[0].size.isApprox(Eigen::Vector3d(0.1, 0.1, 0.4)));
   EXPECT_TRUE(v[0].origin.translation().isApprox(Eigen::Vector3d(0, 0, 0.2)));
   ASSERT_TRUE(v[0].rgba);
-  EXPECT_NEAR(v[0].rgba->x(), 0.3, 1e-12);
+  EXPECT_NEAR(v[0].rgba->x(), 0.3, 1e-6);  // urdfdom keeps colours as floats
   EXPECT_EQ(v[1].shape, Shape::kBox);
   EXPECT_EQ(v[1].segment, 0);  // link_1: the end frame of the chain's first segment
   EXPECT_TRUE(v[1].size.isApprox(Eigen::Vector3d(0.2, 0.14, 0.12)));

@@ -50,7 +50,7 @@ await browserTest('the Selected panel shows the object\'s state in its task net,
   assert(gone.length === 0, `the welded parts have no state of their own: ${gone}`);
 
   // A late page: told the states as they are (the welcome's object_states).
-  const late = await page.context().newPage();
+  const late = await page.context().browser().newPage();
   await late.goto(page.url());
   await waitFor(late, 'the late page\'s scene', () => window.mrs && window.mrs.model.robots.length > 0);
   const states = await late.evaluate(() => Object.fromEntries([...window.mrs.model.netStates].map(([k, v]) => [k, v.state])));

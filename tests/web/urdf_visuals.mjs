@@ -67,6 +67,8 @@ await browserTest('robots drawn from their URDF visuals, following the joints',
   await page.screenshot({ path: join(out, 'urdf-visuals.png') });
 
   // robot_1 moves metal_part_2 (a drag onto a parking place): its visuals go with its joints.
+  await page.getByRole('button', { name: 'Reset' }).click();
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const q0 = await page.evaluate(() => window.mrs.view.robots.get('robot_1').q.slice());
   await dragTo(page, 'metal_part_2', 'parking_2');
   await waitFor(page, 'robot_1 to move', (q) => {

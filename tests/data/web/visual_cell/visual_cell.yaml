@@ -74,3 +74,6 @@ locations:
 
 task_nets: [../../../../config/nets/metal_part.yaml]
 patterns: ../../../../config/patterns
+
+# No script: the page acts (mrs serve does not play it anyway).
+operator_script: []
