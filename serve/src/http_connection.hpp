@@ -136,20 +136,24 @@ class Server::Impl::HttpConnection : public std::enable_shared_from_this<HttpCon
     }
     if (path == "/favicon.ico")
       return respond(http::status::no_content, "text/plain", "", req.keep_alive());
-    // The scenario's meshes (a robot's URDF visuals), under its folder only.
+    serve_file(path, req.keep_alive());
+  }
+
+  /// A file of the page, or one of the scenario's meshes (a robot's URDF visuals, `/files/`:
+  /// under its folder only), or a 404.
+  void serve_file(std::string_view path, bool keep_alive) {
     constexpr std::string_view kFiles = "/files/";
-    const auto file =
-        path.starts_with(kFiles)
-            ? session::scenario_file(s_.scenario, std::string_view(path).substr(kFiles.size()))
-            : file_for(s_.web_root, path);
-    if (!file) return not_found(req.keep_alive());
+    const auto file = path.starts_with(kFiles)
+                          ? session::scenario_file(s_.scenario, path.substr(kFiles.size()))
+                          : file_for(s_.web_root, path);
+    if (!file) return not_found(keep_alive);
     std::error_code fec;
-    if (!std::filesystem::is_regular_file(*file, fec)) return not_found(req.keep_alive());
+    if (!std::filesystem::is_regular_file(*file, fec)) return not_found(keep_alive);
     std::ifstream in(*file, std::ios::binary);
-    if (!in) return not_found(req.keep_alive());
+    if (!in) return not_found(keep_alive);
     std::ostringstream body;
     body << in.rdbuf();
-    respond(http::status::ok, mime_type(*file), body.str(), req.keep_alive());
+    respond(http::status::ok, mime_type(*file), body.str(), keep_alive);
   }
 
   void not_found(bool keep_alive) {

@@ -37,7 +37,9 @@ void SessionActor::on(core::RejectedEvent r) {
 
 void SessionActor::on(core::ObjectTaskState st) {
   for (const auto& part : st.gone) s_->task_states.erase(part);
-  emit(object_state_message(st));
+  // The objects of the scenario start in their nets as the welcome says; a composite a weld
+  // made, and every change, is told.
+  if (st.time_s || !st.gone.empty()) emit(object_state_message(st));
   s_->task_states[st.object] = std::move(st);
 }
 

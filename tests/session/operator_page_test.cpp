@@ -189,13 +189,19 @@ TEST(TaskNetStateTest, EachObjectsStateInItsNetIsToldAsItChanges) {
   lines.emplace_back(R"({"type":"hello","v":1,"ref":"late"})");  // once the weld is done
   const auto out = run_live(lines);
   ASSERT_EQ(exit_code(out.result), 0) << summary_text(out.result);
-  // Part 1: traced from the start, taken (select), let go alone at the welding location.
+  // The first welcome: every part in its net's initial state (no message before it).
+  ASSERT_FALSE(out.messages.empty());
+  EXPECT_EQ(out.messages.front().value("type", ""), "welcome");
+  EXPECT_EQ(out.messages.front().at("object_states"),
+            nlohmann::json::array(
+                {{{"object", "metal_part_1"}, {"net", "metal_part"}, {"state", "Free Position"}},
+                 {{"object", "metal_part_2"}, {"net", "metal_part"}, {"state", "Free Position"}}}));
+  // Part 1: taken (select), let go alone at the welding location.
   EXPECT_EQ(states_of(out.messages, "metal_part_1"),
-            (std::vector<std::string>{"Free Position", "Metal_Part In Motion", "Free Position"}));
+            (std::vector<std::string>{"Metal_Part In Motion", "Free Position"}));
   // Part 2: let go beside it, the weld deduced.
-  EXPECT_EQ(
-      states_of(out.messages, "metal_part_2"),
-      (std::vector<std::string>{"Free Position", "Metal_Part In Motion", "Welding Position"}));
+  EXPECT_EQ(states_of(out.messages, "metal_part_2"),
+            (std::vector<std::string>{"Metal_Part In Motion", "Welding Position"}));
   // The composite the weld made starts in the net's composite state; its parts are gone.
   const std::string c = "metal_part_1+metal_part_2";
   EXPECT_EQ(states_of(out.messages, c), std::vector<std::string>{"Welding Position"});
