@@ -146,9 +146,11 @@ TEST(ReleasePathTest, TheReleaseOfMetalPart2IsThisTrace) {
       "session -> user_action_detector: PhysicalEvent",
       "user_action_detector -> messenger: Put",
       "messenger -> task_manager: Batch",
-      "task_manager -> task_interpreter: InterpretBatch",
-      "task_interpreter -> session: TaskDescription",
       "task_manager -> messenger: Demand",
+      "task_manager -> task_interpreter: InterpretBatch",
+      // Where the part now is in its task net, for the operators' pages (object_state).
+      "task_interpreter -> session: ObjectTaskState",
+      "task_interpreter -> session: TaskDescription",
       "session -> simulation: Describe",
       "simulation -> session: reply (system)",
       "session -> action_controller: PlanTask",
@@ -159,7 +161,7 @@ TEST(ReleasePathTest, TheReleaseOfMetalPart2IsThisTrace) {
       "session -> simulation: ExecutePlan",
   };
   EXPECT_EQ(path, pinned);
-  EXPECT_LE(path.size(), 15u);
+  EXPECT_LE(path.size(), 16u);
   expect_every_actor_has_a_job(path);
 
   int total = 0;
