@@ -300,6 +300,7 @@ void TaskManagerActor::on(Batch b) {
       continue;
     }
     pending_.items.emplace_back(Interpret{std::move(msg)});
+    if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
   }
   state_->batch_done = 0;
   messenger_.send(Demand{b.items.size(), self()});
@@ -367,6 +368,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kGrasp, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted});
+      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
       return;
     case core::PhysicalEvent::Kind::kDrag:
       // Dragging moves the wireframe (the world shows it); it is no logical event.
@@ -391,6 +393,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted, std::move(e.world)});
+      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
       return;
   }
 }
@@ -400,7 +403,8 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
                                   std::size_t detector_mailbox, std::uint64_t max_in_flight,
-                                  actors::Sink<core::ObjectTaskState> states) {
+                                  actors::Sink<core::ObjectTaskState> states,
+                                  std::size_t max_batch) {
   DeductionPipeline p;
   p.admission = std::make_shared<Admission>(max_in_flight);
   const actors::SupervisionOptions restart{.redeliver_failed = true};
@@ -409,6 +413,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
   auto manager_state = std::make_shared<TaskManagerActor::State>();
   interpreter_state->admission = detector_state->admission = manager_state->admission = p.admission;
   interpreter_state->states = std::move(states);
+  detector_state->max_batch = manager_state->max_batch = max_batch;
   p.interpreter_state = interpreter_state;
   p.detector_state = detector_state;
   p.interpreter = rt.spawn<TaskInterpreterActor>(
