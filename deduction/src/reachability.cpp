@@ -6,13 +6,14 @@
 #include <bit>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <optional>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include "marking.hpp"
 #include "marking_set.hpp"
+#include "round_threads.hpp"
 #include "state_graph.hpp"
 #include "state_store.hpp"
 
@@ -42,9 +43,9 @@ struct Expander {
         place_bounds(places, 0),
         fired(transitions, 0) {}
 
-  // Expands states [begin, end), whose markings follow each other from `markings`. False if a
-  // place would exceed what `Cells` holds.
-  bool expand(std::uint64_t begin, std::uint64_t end, const std::uint8_t* markings, const Set& set,
+  // Expands states [begin, end), whose markings are in `queue`. False if a place would exceed
+  // what `Cells` holds.
+  bool expand(std::uint64_t begin, std::uint64_t end, const StateQueue& queue, const Set& set,
               const MarkingHash<Cells>& hasher) {
     lowest.clear();
     known_edges = 0;
@@ -53,7 +54,7 @@ struct Expander {
     candidate_edges.clear();
     seen.assign(std::bit_ceil(std::max<std::uint64_t>(1024, 4 * (end - begin))), 0);
     for (std::uint64_t s = begin; s < end; ++s) {
-      copy_bytes(current.data(), markings + (s - begin) * bytes, bytes);
+      copy_bytes(current.data(), queue.at(s), bytes);
       std::uint64_t tokens = 0;
       const auto& enabled = enabling.of(current.data(), [&](std::uint32_t p, std::uint32_t v) {
         tokens += v;
@@ -84,6 +85,15 @@ struct Expander {
       lowest.push_back(low != kNone ? low : first_new != kNone ? kCandidate | first_new : kNone);
     }
     return true;
+  }
+
+  // Gives back the buffers of the rounds (liveness uses current, next, succ and succ_hash).
+  void release_rounds() {
+    seen = {};
+    lowest = {};
+    candidates = {};
+    candidate_hash = {};
+    candidate_edges = {};
   }
 
   // The successors of `current` by `enabled` into succ, their hashes into succ_hash, each
@@ -127,18 +137,18 @@ struct Expander {
   // (one thread) should see it once per slice, not once per edge.
   std::uint32_t candidate(const std::uint8_t* m, std::uint64_t hash) {
     const std::uint64_t mask = seen.size() - 1;
-    const auto tag = static_cast<std::uint32_t>(hash >> 32);
     std::uint64_t pos = hash;
     for (;; ++pos) {
-      const std::uint64_t slot = seen[pos & mask];
+      const std::uint32_t slot = seen[pos & mask];
       if (slot == 0) break;
-      const auto c = static_cast<std::uint32_t>(slot) - 1;
-      if ((slot >> 32) == tag && same_bytes(candidates.data() + std::size_t{c} * bytes, m, bytes)) {
+      const std::uint32_t c = slot - 1;
+      if (candidate_hash[c] == hash &&
+          same_bytes(candidates.data() + std::size_t{c} * bytes, m, bytes)) {
         return c;
       }
     }
     const auto c = static_cast<std::uint32_t>(candidate_hash.size());
-    seen[pos & mask] = (std::uint64_t{tag} << 32) | (c + 1);
+    seen[pos & mask] = c + 1;
     const std::size_t at = candidates.size();
     candidates.resize(at + bytes);
     copy_bytes(candidates.data() + at, m, bytes);
@@ -150,7 +160,7 @@ struct Expander {
       for (std::uint32_t k = 0; k < candidate_hash.size(); ++k) {
         std::uint64_t p = candidate_hash[k];
         while (seen[p & bigger] != 0) ++p;
-        seen[p & bigger] = ((candidate_hash[k] >> 32) << 32) | (k + 1);
+        seen[p & bigger] = k + 1;
       }
     }
     return c;
@@ -159,7 +169,9 @@ struct Expander {
   const FlatNet& flat;
   Enabling<Cells> enabling;
   std::size_t bytes;
-  std::vector<std::uint64_t> seen;  // this expand's candidates: tag << 32 | number + 1
+  // This expand's candidates by hash: number + 1 (0: empty), the full hash compared in
+  // candidate_hash first (4 bytes a slot: 256 KiB a thread for a round of 16,384 states).
+  std::vector<std::uint32_t> seen;
   std::vector<std::uint8_t> current, next, succ;
   std::vector<std::uint64_t> succ_hash;
   // Of the last expand:
@@ -197,7 +209,9 @@ class Exploration {
         round_(std::max<std::uint64_t>(1, options.round_states)),
         hasher_(flat, places_, transitions_),
         set_(bytes_, hasher_),
-        graph_(memory_) {
+        queue_(bytes_),
+        graph_(memory_),
+        round_threads_(threads_ - 1) {
     workers_.reserve(threads_);
     for (unsigned i = 0; i < threads_; ++i)
       workers_.emplace_back(flat, places_, transitions_, bytes_);
@@ -208,7 +222,6 @@ class Exploration {
     if (!start()) return std::nullopt;
     for (std::uint64_t level = 0; level < count_;) {
       const std::uint64_t level_end = count_;
-      next_level_.clear();
       // A level is expanded and merged in rounds of a fixed number of states, so that what the
       // threads hand to the merge stays small however large the level (Dekker-PT-015's took
       // 9 of 53 bytes a state). The rounds do not depend on the threads, nor then does anything
@@ -216,16 +229,18 @@ class Exploration {
       for (std::uint64_t begin = level; begin < level_end;) {
         const std::uint64_t end = std::min(level_end, begin + round_);
         const unsigned slices = slices_for(end - begin);
-        if (!expand_round(level, begin, end, slices)) return std::nullopt;
+        if (!expand_round(begin, end, slices)) return std::nullopt;
         // The merge, in state order: new markings become states of the next level.
         for (unsigned i = 0; i < slices; ++i) merge_slice(workers_[i]);
+        queue_.pop_until(end);
         begin = end;
       }
-      level_.swap(next_level_);
       level = level_end;
     }
-    level_ = {};
-    next_level_ = {};
+    // What the rounds used goes before the liveness analysis takes its own.
+    queue_ = StateQueue(bytes_);
+    resolved_ = {};
+    for (auto& w : workers_) w.release_rounds();
     summarise();
     return std::move(r_);
   }
@@ -242,15 +257,14 @@ class Exploration {
     const std::uint64_t h = hasher_(initial.data());
     (void)set_.find(initial.data(), h, pos);
     add(initial.data(), h, pos);
-    level_.swap(next_level_);
     return true;
   }
 
   // A new state of marking `m` (hash `hash`, to go at `pos` of the set); its marking joins the
-  // next level.
+  // queue of states to expand.
   std::uint32_t add(const std::uint8_t* m, std::uint64_t hash, std::uint64_t pos) {
     set_.insert(m, hash, static_cast<std::uint32_t>(count_), pos);
-    next_level_.insert(next_level_.end(), m, m + bytes_);
+    queue_.push(m);
     return static_cast<std::uint32_t>(count_++);
   }
 
@@ -259,21 +273,20 @@ class Exploration {
     return size >= std::max<std::uint64_t>(options_.min_parallel_level, threads_) ? threads_ : 1;
   }
 
-  // Expands states [begin, end) of the level starting at `level` in `slices` slices, one a
-  // thread, this thread taking the first. False if a place would exceed what `Cells` holds.
-  bool expand_round(std::uint64_t level, std::uint64_t begin, std::uint64_t end, unsigned slices) {
+  // Expands states [begin, end) in `slices` slices, each by this thread or a helper. False if a
+  // place would exceed what `Cells` holds.
+  bool expand_round(std::uint64_t begin, std::uint64_t end, unsigned slices) {
     const std::uint64_t size = end - begin;
     std::vector<char> ok(slices, 1);
-    {
-      const auto slice = [&](unsigned i) {
-        const std::uint64_t from = begin + size * i / slices;
-        ok[i] = workers_[i].expand(from, begin + size * (i + 1) / slices,
-                                   level_.data() + (from - level) * bytes_, set_, hasher_);
-      };
-      std::vector<std::jthread> helpers;
-      for (unsigned i = 1; i < slices; ++i) helpers.emplace_back(slice, i);
+    const std::function<void(unsigned)> slice = [&](unsigned i) {
+      const std::uint64_t from = begin + size * i / slices;
+      ok[i] = workers_[i].expand(from, begin + size * (i + 1) / slices, queue_, set_, hasher_);
+    };
+    if (slices == 1) {
       slice(0);
-    }  // joined
+    } else {
+      round_threads_.run(slices, slice);
+    }
     return std::find(ok.begin(), ok.end(), 0) == ok.end();
   }
 
@@ -500,12 +513,13 @@ class Exploration {
   Memory memory_;
   const MarkingHash<Cells> hasher_;
   MarkingSet<MarkingHash<Cells>> set_;
+  StateQueue queue_;  // the markings of the states not yet expanded
   Graph graph_;
   std::vector<Expander<Cells>> workers_;
   ReachabilityReport r_;
   std::uint64_t count_ = 0;
-  std::vector<std::uint8_t> level_, next_level_;  // the markings of the level expanded, the next
-  std::vector<std::uint32_t> resolved_;           // per candidate of the slice merged: its state
+  std::vector<std::uint32_t> resolved_;  // per candidate of the slice merged: its state
+  RoundThreads round_threads_;           // last: its threads stop before the rest goes
 };
 
 // The part of a net that can ever act: the places that can ever hold a token and the

@@ -156,6 +156,51 @@ class MarkingStore {
   std::vector<std::uint8_t*> chunks_;
 };
 
+// The markings of the states still to expand, by state number: the rest of the breadth-first
+// level being expanded, then what the merges have found of the next. They are kept in chunks of
+// about 64 KiB, taken from the kernel and given back once expanded (one kept for the next), so
+// that what the queue holds follows the breadth-first frontier: two vectors of whole levels held
+// their largest level's capacity, twice over, to the end (Dekker-PT-015: 1.3 MiB, 5 bytes of its
+// 56 a state). Threads may call `at` together while none pushes or pops.
+class StateQueue {
+ public:
+  explicit StateQueue(std::size_t bytes)
+      : bytes_(std::max<std::size_t>(bytes, 1)),
+        per_chunk_(std::max<std::size_t>(1, kChunkBytes / bytes_)) {}
+  /// Appends the marking of the next state (numbered from 0 in push order).
+  void push(const std::uint8_t* m) {
+    const std::uint64_t c = end_ / per_chunk_;
+    if (c - first_ == chunks_.size()) {
+      chunks_.push_back(spare_.data() != nullptr ? std::move(spare_)
+                                                 : ZeroedBlock(per_chunk_ * bytes_));
+      spare_ = ZeroedBlock{};
+    }
+    copy_bytes(chunks_.back().data() + (end_ % per_chunk_) * bytes_, m, bytes_);
+    ++end_;
+  }
+  /// The marking of state `s`, pushed and not yet popped.
+  [[nodiscard]] const std::uint8_t* at(std::uint64_t s) const {
+    return chunks_[s / per_chunk_ - first_].data() + (s % per_chunk_) * bytes_;
+  }
+  /// States below `s` are done with: their chunks go.
+  void pop_until(std::uint64_t s) {
+    while (!chunks_.empty() && (first_ + 1) * per_chunk_ <= s) {
+      spare_ = std::move(chunks_.front());  // the one spare before goes back to the kernel
+      chunks_.erase(chunks_.begin());
+      ++first_;
+    }
+  }
+
+ private:
+  static constexpr std::size_t kChunkBytes = std::size_t{64} << 10;
+  std::size_t bytes_;
+  std::size_t per_chunk_;    // markings a chunk
+  std::uint64_t first_ = 0;  // the chunk number of chunks_[0]
+  std::uint64_t end_ = 0;    // states pushed
+  std::vector<ZeroedBlock> chunks_;
+  ZeroedBlock spare_;
+};
+
 // Whether the `n` bytes at `a` and `b` are equal; markings are short, and a call to memcmp
 // with a length known only at run time cost more than the comparison.
 inline bool same_bytes(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {

@@ -20,7 +20,7 @@ struct ReachabilityOptions {
   /// A level is expanded in rounds of this many states, each merged before the next, which
   /// bounds what the threads hand to the merge; tests set it small so that levels take several
   /// rounds. The result does not depend on it either.
-  std::uint64_t round_states = 16384;
+  std::uint64_t round_states = 4096;
 };
 
 /// What the reachability graph of a net says about it. Counts follow the Model Checking Contest:
