@@ -16,9 +16,11 @@ namespace mrs::deduction::reach {
 // line and no other copy of the marking is kept (the explorer keeps only the breadth-first
 // level it expands). It is split into 8 segments by the hash's top bits, each growing on its
 // own, so that a growth holds the old and the new copy of one segment, not of the whole table,
-// and the peak memory stays near the table's size. A segment grows by half at 80% load, so its
-// load stays within 53-80% (doubling, it was 40-80%: Dekker-PT-015 ended at 53% in 7.0 MiB,
-// now 79% in 4.7 MiB); a slot's place is the hash's low 32 bits scaled to the segment's size.
+// and the peak memory stays near the table's size. A segment doubles at 80% load, so its load
+// is 40-80% (Dekker-PT-015 ends at 53%, 7.0 MiB). Growing by half would keep it within 53-80%
+// (Dekker-PT-015: 79%, 4.7 MiB) but rehashes each marking twice on average instead of once:
+// Kanban-PT-00005 took 2.09 s instead of 1.82 s on one thread. A slot's place is the hash's
+// low 32 bits scaled to the segment's size.
 // Growing places the slots by their markings' hashes, recomputed by `hash` (a slot keeps no
 // hash bits: they would cost more memory per state than recomputing costs time).
 //
@@ -99,7 +101,7 @@ class MarkingSet {
     return seg.block.data() + pos * slot_;
   }
   void grow(Segment& seg) {
-    Segment bigger(seg.capacity + seg.capacity / 2, slot_);
+    Segment bigger(seg.capacity * 2, slot_);
     bigger.size = seg.size;
     for (std::uint64_t i = 0; i < seg.capacity; ++i) {
       const std::uint8_t* s = seg.block.data() + i * slot_;
