@@ -13,6 +13,7 @@ add_executable(mrs_tests
   actors/trace_test.cpp
   deduction/deadlock_test.cpp
   deduction/deduction_actors_test.cpp
+  deduction/marking_set_test.cpp
   deduction/reachability_test.cpp
   deduction/pnml_test.cpp
   deduction/task_net_test.cpp
@@ -55,6 +56,9 @@ add_executable(mrs_tests
   fuzz_regression_test.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The explorer's set of markings is internal to mrs_deduction: its test reads it from there.
+set_source_files_properties(deduction/marking_set_test.cpp PROPERTIES
+  INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/deduction/src)
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.
