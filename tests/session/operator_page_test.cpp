@@ -85,7 +85,7 @@ std::vector<std::string> side_by_side(const std::string& yaw) {
           R"({"type":"release","object":"metal_part_2"})"};
 }
 
-const ObjectState* object(const RunResult& r, const std::string& id) {
+const ObjectState* object_named(const RunResult& r, const std::string& id) {
   for (const auto& o : r.objects) {
     if (o.id == id) return &o;
   }
@@ -138,10 +138,11 @@ TEST(TurnedWireframeTest, TheSamePlacesUnturnedDoNotWeld) {
   const auto b = balance(r);
   EXPECT_EQ(b.tasks_deduced, 1u);
   EXPECT_EQ(b.requests_open, 1u);
-  EXPECT_EQ(object(r, "metal_part_1+metal_part_2"), nullptr);
+  EXPECT_EQ(object_named(r, "metal_part_1+metal_part_2"), nullptr);
   for (const auto& m : unturned.messages) {
-    if (m.value("type", "") == "event" && m.value("kind", "") == "drag")
+    if (m.value("type", "") == "event" && m.value("kind", "") == "drag") {
       EXPECT_NEAR(m.at("yaw_rad").get<double>(), 0, 1e-12) << m.dump();
+    }
   }
   EXPECT_TRUE(spots_apart(unturned.messages));
 }
@@ -208,11 +209,14 @@ TEST(TaskNetStateTest, EachObjectsStateInItsNetIsToldAsItChanges) {
   for (const auto& m : out.messages) {
     if (m.value("type", "") == "object_state") {
       EXPECT_EQ(m.value("net", ""), "metal_part") << m.dump();
-      if (m.value("object", "") == c)
+      if (m.value("object", "") == c) {
         EXPECT_EQ(m.at("gone"), nlohmann::json({"metal_part_1", "metal_part_2"}));
+      }
     }
     // Objects of kinds no net takes (the obstacle, the pallet) have no state to tell.
-    if (m.value("type", "") == "object_state") EXPECT_NE(m.value("object", ""), "obstacle");
+    if (m.value("type", "") == "object_state") {
+      EXPECT_NE(m.value("object", ""), "obstacle");
+    }
   }
   // A page that says hello late is told the states as they are: the composite's alone.
   const auto late = std::find_if(out.messages.begin(), out.messages.end(), [](const auto& m) {
