@@ -213,7 +213,7 @@ PipelineRun pipeline(std::shared_ptr<const deduction::CompiledTaskNet> net, int 
   auto sink = rt.spawn<ProbeActor>({.name = "probe"}, &probe);
   // The detector's mailbox is bounded, as a cell under load should be: operators back off.
   auto p = deduction::spawn_deduction(rt, db, std::make_shared<core::OpenWorld>(), sink, sink, 4096,
-                                      0, max_batch);
+                                      0, {}, max_batch);
   std::vector<std::vector<std::string>> names(static_cast<std::size_t>(operators));
   for (int o = 0; o < operators; ++o) {
     for (int k = 0; k < objects_per_operator; ++k) {
@@ -279,8 +279,14 @@ FloodCounts flood(const std::vector<std::vector<std::string>>& names, std::uint6
       ++c.refused;
       continue;
     }
-    if (p.detector.send(core::PhysicalEvent{
-            i + 1, 0.0, ops[o], kind, obj, {0.5, 0.2, 0.0}, true}) != actors::SendStatus::kOk) {
+    if (p.detector.send(core::PhysicalEvent{i + 1,
+                                            0.0,
+                                            ops[o],
+                                            kind,
+                                            obj,
+                                            {0.5, 0.2, 0.0},
+                                            Eigen::Quaterniond::Identity(),
+                                            true}) != actors::SendStatus::kOk) {
       p.admission->leave();
       ++c.refused;
     }

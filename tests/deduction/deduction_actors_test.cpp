@@ -259,7 +259,7 @@ BurstOutcome burst(std::size_t max_batch) {
   auto received_then = std::make_shared<std::uint64_t>(0);
   auto detector = std::make_shared<std::shared_ptr<const UserActionDetectorActor::State>>();
   auto probe = rt.spawn<FirstTaskProbe>({.name = "probe"}, inbox, received_then, detector);
-  auto p = spawn_deduction(rt, metal_part_db(), world, probe, probe, 0, 0, max_batch);
+  auto p = spawn_deduction(rt, metal_part_db(), world, probe, probe, 0, 0, {}, max_batch);
   *detector = p.detector_state;
   for (int op = 0; op < 8; ++op) {
     for (int k = 0; k < 10; ++k) {
@@ -319,7 +319,7 @@ TEST(DeductionPipelineTest, AdmissionBoundsTheEventsInFlightAndLosesNoAdmittedOn
   rt.run_until_idle();
   std::uint64_t seq = 0, taken = 0, refused = 0;
   auto offer = [&](Kind kind, const std::string& obj, const Eigen::Vector3d& at) {
-    PhysicalEvent e{++seq, 0, "op1", kind, obj, at, true};
+    PhysicalEvent e{++seq, 0, "op1", kind, obj, at, Eigen::Quaterniond::Identity(), true};
     if (!p.admission->try_enter()) {
       ++refused;
       return;

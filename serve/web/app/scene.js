@@ -5,7 +5,8 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { Snapper } from './snap.js';
+import { Snapper, turnTo, yawOf } from './snap.js';
+import { buildVisuals, poseVisuals } from './visuals.js';
 
 const ROBOT_COLOURS = [0xd98b3a, 0x4f8fd9, 0x8f62c9, 0x3aa88f, 0xc9566f, 0x9aa83a];
 
@@ -116,6 +117,10 @@ export class CellView {
     this.canAct = false;
     // Where a dragged wireframe fits (snap.js); the welding spots drawn while a part is dragged.
     this.snapper = new Snapper();
+    this.robotDrawing = { visuals: true, capsules: false };  // see drawRobots
+    // Wireframes this page placed (a key, a typed pose) whose drag the session has not answered
+    // yet: id -> the drag's ref. State frames do not move them back meanwhile.
+    this.placing = new Map();
     this.snapMarks = null;
     this.resize();
     window.addEventListener('resize', () => this.resize());
@@ -168,7 +173,7 @@ export class CellView {
       seen.add(id);
       const entry = this.#ensureObject(id, o.kind, o.box);
       pose(entry.solid, o.solid);
-      if (!this.drag || this.drag.id !== id) pose(entry.wire, o.wireframe);
+      if ((!this.drag || this.drag.id !== id) && !this.placing.has(id)) pose(entry.wire, o.wireframe);
     }
     // Parts welded into a composite are no longer objects of their own.
     for (const [id, entry] of this.objects) {
@@ -181,12 +186,20 @@ export class CellView {
     }
   }
 
-  /// A drag by another operator (or this one, confirmed): the wireframe moves at once.
-  moveWireframe(id, position) {
+  /// A drag by another operator (or this one, confirmed): the wireframe moves at once, turned
+  /// to `yaw` (radians) when given. `ref`: the drag message's; while this page's own placement
+  /// of the wireframe (placeWireframe) waits for the session, only its answer moves it.
+  moveWireframe(id, position, yaw = undefined, ref = undefined) {
     this.dirty = true;
     // `position` is the box centre.
     const entry = this.objects.get(id);
-    if (!entry || (this.drag && this.drag.id === id)) return;
+    if (!entry) return;
+    if (this.placing.has(id)) {
+      if (this.placing.get(id) !== ref) return;
+      this.placing.delete(id);
+    }
+    if (this.drag && this.drag.id === id) return;
+    if (typeof yaw === 'number') turnTo(entry.wire.quaternion, yaw);
     entry.wire.position.set(position[0], position[1], position[2])
       .sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
   }
@@ -196,10 +209,12 @@ export class CellView {
     const robot = this.robots.get(id);
     if (!robot) return;
     robot.available = available;
-    for (const c of robot.capsules) {
-      c.mesh.material.color.setHex(available ? robot.colour : 0x555a63);
-      c.mesh.material.opacity = available ? 1 : 0.45;
-      c.mesh.material.transparent = !available;
+    const materials = [...robot.capsules.map((c) => c.mesh.material),
+      ...robot.visuals.filter((v) => !v.ownColour).map((v) => v.material)];
+    for (const m of materials) {
+      m.color.setHex(available ? robot.colour : 0x555a63);
+      m.opacity = available ? 1 : 0.45;
+      m.transparent = !available;
     }
   }
 
@@ -438,9 +453,27 @@ export class CellView {
     toolAxes.visible = !!this.axes?.visible;  // with the frame axes, on demand
     tool.add(toolAxes);
     this.root.add(group, tool);
-    const robot = { spec: r, group, capsules, tool, toolAxes, colour, q: null, available: r.available };
+    const visuals = buildVisuals(r, colour, group, () => { this.dirty = true; });
+    const robot = { spec: r, group, capsules, visuals, tool, toolAxes, colour, q: null, available: r.available };
     this.robots.set(r.id, robot);
+    this.#drawRobot(robot);
     this.#poseRobot(robot);
+  }
+
+  /// How robots are drawn: from their URDF visuals (`visuals`) and as the capsules the
+  /// simulation collides (`capsules`). A robot whose URDF has no visual is drawn as capsules
+  /// whatever the choice: the fallback.
+  drawRobots({ visuals = this.robotDrawing.visuals, capsules = this.robotDrawing.capsules } = {}) {
+    this.robotDrawing = { visuals, capsules };
+    for (const r of this.robots.values()) this.#drawRobot(r);
+    this.dirty = true;
+  }
+
+  #drawRobot(robot) {
+    const { visuals, capsules } = this.robotDrawing;
+    const drawn = robot.visuals.some((v) => v.state !== 'not served');
+    for (const v of robot.visuals) v.holder.visible = visuals;
+    for (const c of robot.capsules) c.mesh.visible = capsules || !drawn || !visuals;
   }
 
   #poseRobot(robot) {
@@ -453,6 +486,7 @@ export class CellView {
       const dir = b.clone().sub(a);
       if (dir.lengthSq() > 1e-12) c.mesh.quaternion.setFromUnitVectors(up, dir.normalize());
     }
+    poseVisuals(robot.visuals, frames);
   }
 
   #ensureObject(id, kind, box) {
@@ -582,18 +616,32 @@ export class CellView {
     return true;
   }
 
-  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), as a drag does: select,
-  /// drag there, release; no snapping (a typed pose, a nudge). False when the page may not act.
-  placeWireframe(id, p) {
+  /// Puts the wireframe of `id` with its box centre at `p` ([x, y, z]), turned to heading `yaw`
+  /// (radians about the vertical; undefined: as it is), as a drag does: select, drag there,
+  /// release; no snapping (a typed pose, a nudge, a turn). False when the page may not act.
+  placeWireframe(id, p, yaw = undefined) {
     const entry = this.objects.get(id);
     if (!entry || !this.canAct || this.drag) return false;
     this.select(id);
     this.callbacks.select(id);
+    if (typeof yaw === 'number') turnTo(entry.wire.quaternion, yaw);
     entry.wire.position.set(...p).sub(new THREE.Vector3(...entry.box.center).applyQuaternion(entry.wire.quaternion));
     this.dirty = true;
-    this.callbacks.drag(id, p);
+    const ref = this.callbacks.drag(id, p, yaw);
+    if (ref) this.placing.set(id, ref);
     this.callbacks.release(id);
     return true;
+  }
+
+  /// The heading of the wireframe of `id` about the vertical (radians), or null.
+  wireYaw(id) {
+    const entry = this.objects.get(id);
+    return entry ? yawOf(entry.wire.quaternion) : null;
+  }
+
+  /// The session refused the message `ref`: a placement waiting for it waits no more.
+  refusedRef(ref) {
+    for (const [id, r] of this.placing) if (r === ref) this.placing.delete(id);
   }
 
   /// A step on the floor by the arrow keys, as the operator sees it: `right` metres to the

@@ -129,6 +129,8 @@ class TaskInterpreterActor : public actors::Actor<InterpreterProtocol> {
     /// Logical events a net took (read by others once the runtime is idle).
     std::atomic<std::uint64_t> traced{0};
     std::shared_ptr<Admission> admission;  ///< given back each admitted event traced or rejected
+    /// Told where each object is in its net, whenever that changes (unconnected: nobody).
+    actors::Sink<core::ObjectTaskState> states;
   };
   TaskInterpreterActor(std::shared_ptr<const core::WorldQuery> world,
                        actors::Sink<core::TaskDescription> tasks,
@@ -300,7 +302,8 @@ struct DeductionPipeline {
 };
 
 /// Spawns detector, messenger, manager and interpreter on `rt`; tasks and rejections go to the
-/// given sinks. `detector_mailbox` bounds the detector's mailbox (0: unbounded);
+/// given sinks, and each object's state in its task net to `states` (if connected).
+/// `detector_mailbox` bounds the detector's mailbox (0: unbounded);
 /// `max_in_flight` is the admission limit (see Admission; 0: none); `max_batch` the most events
 /// the detector and the manager gather before passing them on (kMaxStageBatch; 0: as many as
 /// come before their mailbox runs empty, which bench_deduction measures against). Each unit keeps
@@ -312,6 +315,7 @@ DeductionPipeline spawn_deduction(actors::Runtime& rt, std::shared_ptr<const Tas
                                   actors::Sink<core::TaskDescription> tasks,
                                   actors::Sink<core::RejectedEvent> rejected,
                                   std::size_t detector_mailbox = 0, std::uint64_t max_in_flight = 0,
+                                  actors::Sink<core::ObjectTaskState> states = {},
                                   std::size_t max_batch = kMaxStageBatch);
 
 }  // namespace mrs::deduction
