@@ -27,7 +27,7 @@ TEST(UrdfVisualsTest, TheModelReadsEachLinksVisualsAsTheUrdfGivesThem) {
   const auto& model = *visual_cell().robot_models.at("robot_1");
   using Shape = sim::RobotModel::Visual::Shape;
   const auto& v = model.visuals();
-  ASSERT_EQ(v.size(), 7u);
+  ASSERT_EQ(v.size(), 8u);
   EXPECT_EQ(v[0].link, "base_link");
   EXPECT_EQ(v[0].segment, -1);
   EXPECT_EQ(v[0].shape, Shape::kCylinder);
@@ -40,13 +40,17 @@ TEST(UrdfVisualsTest, TheModelReadsEachLinksVisualsAsTheUrdfGivesThem) {
   EXPECT_TRUE(v[1].size.isApprox(Eigen::Vector3d(0.2, 0.14, 0.12)));
   // link_3's cylinder is turned a quarter about y: its axis along the link's x.
   EXPECT_TRUE((v[3].origin.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX()));
-  EXPECT_EQ(v[4].shape, Shape::kSphere);
-  EXPECT_DOUBLE_EQ(v[4].size.x(), 0.055);
-  EXPECT_EQ(v[6].shape, Shape::kMesh);
-  EXPECT_EQ(v[6].mesh, "meshes/wrist.stl");
-  EXPECT_TRUE(v[6].scale.isApprox(Eigen::Vector3d::Constant(0.8)));
+  // link_3 has a second visual, a COLLADA mesh.
+  EXPECT_EQ(v[4].link, "link_3");
+  EXPECT_EQ(v[4].shape, Shape::kMesh);
+  EXPECT_EQ(v[4].mesh, "meshes/elbow.dae");
+  EXPECT_EQ(v[5].shape, Shape::kSphere);
+  EXPECT_DOUBLE_EQ(v[5].size.x(), 0.055);
+  EXPECT_EQ(v[7].shape, Shape::kMesh);
+  EXPECT_EQ(v[7].mesh, "meshes/wrist.stl");
+  EXPECT_TRUE(v[7].scale.isApprox(Eigen::Vector3d::Constant(0.8)));
   const auto names = model.segment_names();
-  EXPECT_EQ(names.at(static_cast<std::size_t>(v[6].segment)), "link_6");
+  EXPECT_EQ(names.at(static_cast<std::size_t>(v[7].segment)), "link_6");
   // The shipped URDFs draw nothing: the page draws their capsules.
   EXPECT_TRUE(visual_cell().robot_models.at("robot_2")->visuals().empty());
 }
@@ -55,13 +59,14 @@ TEST(UrdfVisualsTest, TheWelcomeSaysWhereAPageFetchesAMeshAndOnlyUnderTheScenari
   const auto& s = visual_cell();
   const auto j = scene_message(s, sim::ReadCell::Reply{}, 0, "welcome");
   const auto& visuals = j.at("robots").at(0).at("visuals");
-  ASSERT_EQ(visuals.size(), 7u);
+  ASSERT_EQ(visuals.size(), 8u);
   EXPECT_EQ(visuals.at(0).at("shape"), "cylinder");
   EXPECT_DOUBLE_EQ(visuals.at(0).at("length_m").get<double>(), 0.4);
   EXPECT_EQ(visuals.at(1).at("size_m"), nlohmann::json({0.2, 0.14, 0.12}));
-  EXPECT_EQ(visuals.at(6).at("url"), "files/meshes/wrist.stl");
+  EXPECT_EQ(visuals.at(4).at("url"), "files/meshes/elbow.dae");
+  EXPECT_EQ(visuals.at(7).at("url"), "files/meshes/wrist.stl");
   // ../outside.stl exists, beside the scenario's folder: no address for it.
-  EXPECT_TRUE(visuals.at(5).at("url").is_null()) << visuals.at(5).dump();
+  EXPECT_TRUE(visuals.at(6).at("url").is_null()) << visuals.at(6).dump();
   EXPECT_TRUE(j.at("robots").at(1).at("visuals").empty());
 
   EXPECT_TRUE(scenario_file(s, "meshes/wrist.stl"));

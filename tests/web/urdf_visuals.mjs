@@ -1,5 +1,6 @@
 // Robots drawn from their URDF visuals (tests/data/web/visual_cell: robot_1's URDF has a
-// cylinder, boxes, a sphere, with origins, the STL meshes/wrist.stl, and a mesh outside the
+// cylinder, boxes, a sphere, with origins, the STL meshes/wrist.stl, the COLLADA meshes/elbow.dae
+// (in centimetres), and a mesh outside the
 // scenario's folder): the page draws each as the URDF gives it, fetches the STL from `mrs serve`
 // (which serves nothing outside the scenario's folder), keeps the capsules for robots without
 // visuals and as a toggle in the scene tree, and the visuals follow the joints: the wrist's mesh
@@ -13,8 +14,19 @@ await browserTest('robots drawn from their URDF visuals, following the joints',
   async (page, out) => {
   await waitFor(page, 'the wrist\'s STL drawn', () => {
     const r = window.mrs.view.robots.get('robot_1');
-    return r && r.visuals.some((v) => v.link === 'link_6' && v.state === 'drawn');
+    return r && r.visuals.some((v) => v.link === 'link_6' && v.state === 'drawn')
+      && r.visuals.some((v) => v.link === 'link_3' && v.shape === 'mesh' && v.state !== 'loading');
   }, null, 20000);
+  // The COLLADA elbow (meshes/elbow.dae, in centimetres): drawn at its unit, 0.01 m.
+  const elbow = await page.evaluate(() => {
+    const v = window.mrs.view.robots.get('robot_1').visuals.find((x) => x.link === 'link_3' && x.shape === 'mesh');
+    const o = v.holder.children[0];
+    let vertices = 0;
+    v.holder.traverse((m) => { if (m.geometry) vertices += m.geometry.attributes.position.count; });
+    return { state: v.state, scale: o ? [o.scale.x, o.scale.y, o.scale.z] : null, vertices };
+  });
+  assert(elbow.state === 'drawn' && elbow.vertices >= 4, `the COLLADA elbow is drawn: ${JSON.stringify(elbow)}`);
+  assert(elbow.scale.every((x) => Math.abs(x - 0.01) < 1e-12), `at its file's unit: ${elbow.scale}`);
   const drawn = await page.evaluate(() => {
     const r = window.mrs.view.robots.get('robot_1');
     const wrist = r.visuals.find((v) => v.link === 'link_6');
@@ -29,7 +41,7 @@ await browserTest('robots drawn from their URDF visuals, following the joints',
     };
   });
   assert(JSON.stringify(drawn.shapes) === JSON.stringify(['base_link:cylinder:drawn', 'link_1:box:drawn',
-    'link_2:box:drawn', 'link_3:cylinder:drawn', 'link_4:sphere:drawn', 'link_5:mesh:not served', 'link_6:mesh:drawn']),
+    'link_2:box:drawn', 'link_3:cylinder:drawn', 'link_3:mesh:drawn', 'link_4:sphere:drawn', 'link_5:mesh:not served', 'link_6:mesh:drawn']),
   `robot_1's visuals as its URDF gives them: ${drawn.shapes}`);
   assert(drawn.vertices === 72, `the STL's 24 triangles are drawn: ${drawn.vertices} vertices`);
   assert(drawn.capsules1 === 0, `robot_1 is drawn from its visuals, not as capsules: ${drawn.capsules1}`);
@@ -53,7 +65,7 @@ await browserTest('robots drawn from their URDF visuals, following the joints',
 
   // The scene tree says what is drawn, and toggles it.
   await page.getByText('Scene', { exact: true }).click();
-  await waitFor(page, 'the scene tree\'s note on visuals', () => /7 URDF visual\(s\); 1 mesh\(es\) not drawn: not under the scenario's folder/
+  await waitFor(page, 'the scene tree\'s note on visuals', () => /8 URDF visual\(s\); 1 mesh\(es\) not drawn: not under the scenario's folder/
     .test(document.querySelector('#tree [data-field="visuals"]')?.innerText || ''));
   await page.getByLabel('draw robots as capsules').check();
   const both = await page.evaluate(() => window.mrs.view.robots.get('robot_1').capsules.every((c) => c.mesh.visible));

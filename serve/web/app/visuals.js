@@ -71,7 +71,9 @@ function loadMesh(entry, v, changed) {
       // The loader turns a Z-up file to three.js's Y-up; the cell is Z-up, as URDF meshes are.
       object.rotation.set(0, 0, 0);
     }
-    object.scale.set(...(v.scale || [1, 1, 1]));
+    // The URDF's scale on top of the file's own (a COLLADA file's unit: the loader scales the
+    // scene by it).
+    object.scale.multiply(new THREE.Vector3(...(v.scale || [1, 1, 1])));
     entry.holder.add(object);
     entry.state = 'drawn';
     changed();

@@ -20,6 +20,7 @@
   <link name="link_3">
     <inertial><origin xyz="0.225 0 0"/><mass value="8.0"/><inertia ixx="0.05" ixy="0" ixz="0" iyy="0.3" iyz="0" izz="0.3"/></inertial>
     <visual><origin xyz="0.225 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.04" length="0.45"/></geometry></visual>
+    <visual><origin xyz="0.1 0 0.04"/><geometry><mesh filename="meshes/elbow.dae"/></geometry></visual>
   </link>
   <link name="link_4">
     <inertial><mass value="2.4"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
