@@ -5,7 +5,8 @@
 //   pipeline_events_per_s       physical events through detector -> messenger -> manager ->
 //                               interpreter on ThreadPoolRuntime(2), many objects and operators
 //   pipeline_p50/p99_latency_us physical release sent -> task description received, at half the
-//                               measured throughput
+//                               measured throughput, each operator sending --pace-burst events
+//                               (24) per wake-up, the operators' wake-ups staggered
 //   ..._until_drained           the same with stages that gather events until their mailbox
 //                               runs empty (no kMaxStageBatch): the baseline, in the same run
 //   reachability_states_per_s   analyse_reachability (exploration, bounds, deadlocks, liveness)
@@ -134,7 +135,11 @@ struct PipelineRun {
 
 // Replays one operator's script: select and release each of its objects in turn, 64 events per
 // handler (as an operator-script actor of the runner would). Paced to a rate if set: each
-// handler sends what is due by now, then sleeps on a 200 us timer (never busy-waits a pool thread).
+// handler sends what is due by now, then sleeps on a timer (never busy-waits a pool thread)
+// until its next pace_burst events are due. The operators' wake-ups are staggered (operator o of
+// K wakes when its count reaches a multiple of pace_burst plus o * pace_burst / K), so the
+// detector sees a few events every few microseconds, not every operator's burst at once.
+std::uint64_t pace_burst = 24;  // --pace-burst
 struct Continue {};
 using OperatorProtocol = std::variant<Continue>;
 class OperatorActor : public actors::Actor<OperatorProtocol> {
@@ -158,10 +163,7 @@ class OperatorActor : public actors::Actor<OperatorProtocol> {
       const bool select = sent_ % 2 == 0;
       const auto& obj = objects_[(sent_ / 2) % objects_.size()];
       if (rate_ > 0) {
-        const auto due =
-            t0_ + std::chrono::duration_cast<Clock::duration>(
-                      std::chrono::duration<double>(static_cast<double>(seq_) / rate_));
-        if (due > now) break;
+        if (due(sent_) > now) break;
         probe_->sent[seq_] = Clock::now();
       }
       const auto status = detector_.send(core::PhysicalEvent{
@@ -178,13 +180,25 @@ class OperatorActor : public actors::Actor<OperatorProtocol> {
     }
     if (sent_ >= events_) return;
     if (rate_ > 0) {
-      after(std::chrono::microseconds(200), [this] { self().send(Continue{}); });
+      // The next wake-up: the first index at or after the next unsent one on this operator's
+      // staggered grid.
+      const std::uint64_t phase = (seq_ - 1) % stride_ * pace_burst / stride_;
+      const std::uint64_t wake = sent_ + (phase + pace_burst - sent_ % pace_burst) % pace_burst;
+      const auto delay = due(std::min(wake, events_ - 1)) - Clock::now();
+      after(std::max(delay, Clock::duration::zero()), [this] { self().send(Continue{}); });
     } else {
       self().send(Continue{});
     }
   }
 
  private:
+  // When this operator's event number `k` (counting from 0) is due.
+  Clock::time_point due(std::uint64_t k) const {
+    const auto seq = static_cast<double>(seq_ + (k - sent_) * stride_);
+    return t0_ +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seq / rate_));
+  }
+
   std::string op_;
   std::vector<std::string> objects_;
   std::uint64_t events_;
@@ -379,6 +393,10 @@ int main(int argc, char** argv) {
   app.add_option("--operators", operators, "Operators in the pipeline run");
   app.add_option("--objects-per-operator", objects, "Objects each operator moves");
   app.add_flag("--skip-large", skip_large, "Skip the mcc-large reachability runs");
+  app.add_option("--pace-burst", pace_burst,
+                 "At a paced rate, the events an operator sends per wake-up (staggered)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
   app.add_option("--data", data_dir, "The shared data folder (with mcc-large/)");
   bool overload_mode = false;
   std::uint64_t flood_events = 4'000'000;
