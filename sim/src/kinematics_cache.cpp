@@ -113,11 +113,14 @@ std::shared_ptr<const KinematicsCache::Sweep> KinematicsCache::sweep(
     const Eigen::VectorXd q = *qa + (*qb - *qa) * (static_cast<double>(i) / n);
     const auto frames = e.arm.model->segment_frames(q);
     Sample sample;
+    sample.capsules.reserve(e.links.size());
     for (const auto& l : e.links) {
+      // The frames' origins as points: no product of whole transforms (Workcell::place_arm).
       const auto seg = static_cast<std::size_t>(l.segment);
-      const Eigen::Vector3d a =
-          (e.arm.base * (seg == 0 ? Eigen::Isometry3d::Identity() : frames[seg - 1])).translation();
-      const Eigen::Vector3d b = (e.arm.base * frames[seg]).translation();
+      const Eigen::Vector3d a = seg == 0
+                                    ? e.arm.base.translation()
+                                    : Eigen::Vector3d(e.arm.base * frames[seg - 1].translation());
+      const Eigen::Vector3d b = e.arm.base * frames[seg].translation();
       // The Workcell's capsule: centred between the frames, its cylinder as long as the link
       // less a radius at each end (at least 1 mm), so its caps end at the frames.
       const Eigen::Vector3d mid = (a + b) / 2;

@@ -125,22 +125,23 @@ struct Workcell::Impl {
     r.moved = true;
     const auto frames = r.model->segment_frames(r.q);
     r.tool = r.base * frames.back();  // the whole chain: RobotModel::forward(q)
+    // A link's capsule runs between two frames' origins: points, so each is the base's
+    // transform of a point (a product of whole transforms per link was most of a step's time
+    // in a thirty-robot cell).
     for (auto& l : r.links) {
       const Eigen::Vector3d a =
-          (r.base * (l.segment == 0 ? Eigen::Isometry3d::Identity()
-                                    : frames[static_cast<std::size_t>(l.segment - 1)]))
-              .translation();
-      const Eigen::Vector3d b =
-          (r.base * frames[static_cast<std::size_t>(l.segment)]).translation();
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      pose.translation() = (a + b) / 2;
-      pose.linear() =
+          l.segment == 0
+              ? r.base.translation()
+              : Eigen::Vector3d(r.base *
+                                frames[static_cast<std::size_t>(l.segment - 1)].translation());
+      const Eigen::Vector3d b = r.base * frames[static_cast<std::size_t>(l.segment)].translation();
+      const Eigen::Vector3d at = (a + b) / 2;
+      const Eigen::Matrix3d linear =
           Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized())
               .toRotationMatrix();
-      const Eigen::Quaterniond q(pose.linear());
+      const Eigen::Quaterniond q(linear);
       const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
-      dGeomSetPosition(l.geom, pose.translation().x(), pose.translation().y(),
-                       pose.translation().z());
+      dGeomSetPosition(l.geom, at.x(), at.y(), at.z());
       dGeomSetQuaternion(l.geom, dq);
     }
   }
