@@ -78,6 +78,11 @@ struct ThreadPoolRuntime::Impl {
 
 ThreadPoolRuntime::ThreadPoolRuntime(std::size_t threads)
     : impl_(std::make_unique<Impl>(threads == 0 ? 1 : threads)) {
+  // spdlog makes its registry and default logger on first use. Made here, before the threads
+  // start, so that two actors' first log lines on two threads do not race to make them (TSan
+  // saw one actor's thread read the logger the other's was making: libspdlog is not
+  // instrumented, so the guard of its function-local static is invisible to TSan).
+  (void)spdlog::default_logger_raw();
   for (std::size_t i = 0; i < impl_->thread_count; ++i) {
     impl_->threads.emplace_back([this] { impl_->io.run(); });
   }

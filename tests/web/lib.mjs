@@ -118,6 +118,15 @@ export async function dragObject(page, object, to, beforeUp = null) {
     ([id, n]) => window.mrs.model.log.filter((l) => l.text.endsWith(`releases ${id}`)).length > n, [object, before], 30000);
 }
 
+/// Keeps, in the page's `window.__drags[object]`, the position of the last drag event the
+/// session sent for each object: where the session put the wireframe.
+export async function recordDrags(page) {
+  await page.evaluate(() => {
+    window.__drags = {};
+    window.mrs.onMessage = (m) => { if (m.type === 'event' && m.kind === 'drag') window.__drags[m.object] = m.position; };
+  });
+}
+
 /// Drags an object's wireframe so that it rests on a location's floor, its box centre `offset`
 /// (x, y) from the location's centre: the pointer goes where that box centre will be.
 export async function dragTo(page, object, location, offset = [0, 0], beforeUp = null) {

@@ -3,16 +3,12 @@
 // Each lands where the session puts the wireframe (its `event`), exactly.
 
 import { join } from 'node:path';
-import { SOURCE, assert, browserTest, dragTo, waitFor } from './lib.mjs';
+import { SOURCE, assert, browserTest, dragTo, recordDrags, waitFor } from './lib.mjs';
 
 await browserTest('arrow keys and a typed pose place a wireframe',
   join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'), ['--speed', '2'],
   async (page, out) => {
-  // Keep the positions of the session's drag events.
-  await page.evaluate(() => {
-    window.__drags = {};
-    window.mrs.onMessage = (m) => { if (m.type === 'event' && m.kind === 'drag') window.__drags[m.object] = m.position; };
-  });
+  await recordDrags(page);  // where the session puts each wireframe
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
   const inspector = page.locator('#inspector');
   assert(/metal_part_1/.test(await inspector.innerText()), `the Selected panel shows metal_part_1: ${await inspector.innerText()}`);

@@ -6,17 +6,14 @@
 // page.
 
 import { join } from 'node:path';
-import { SOURCE, assert, browserTest, dragTo, waitFor, waitOnPallet, waitTaskDone } from './lib.mjs';
+import { SOURCE, assert, browserTest, dragTo, recordDrags, waitFor, waitOnPallet, waitTaskDone } from './lib.mjs';
 
 const composite = 'metal_part_1+metal_part_2';
 
 await browserTest('a composite snaps to a location\'s centre as a part does',
   join(SOURCE, 'config', 'scenarios', 'weld_cell.yaml'), ['--speed', '2'],
   async (page, out) => {
-  await page.evaluate(() => {
-    window.__drags = {};
-    window.mrs.onMessage = (m) => { if (m.type === 'event' && m.kind === 'drag') window.__drags[m.object] = m.position; };
-  });
+  await recordDrags(page);  // where the session puts each wireframe
   await dragTo(page, 'metal_part_1', 'welding_location', [0.08, 0]);
   await dragTo(page, 'metal_part_2', 'welding_location', [-0.08, 0]);
   await waitTaskDone(page, 'Weld_Metal_Part');
