@@ -14,6 +14,11 @@
 //   reachability_bytes_per_state_MODEL   its peak resident memory over the resident memory
 //                               before it, over the states (the larger of the two runs)
 //
+//   machine_stall_pct           before the pipeline runs: two threads that only read the clock
+//   machine_stalls_over_1ms     for 3 s; the share of their time in gaps of over 50 us between
+//                               two readings, and how many gaps were over 1 ms (what the
+//                               machine, not the pipeline, adds to a latency's tail)
+//
 // With --overload instead: the pipeline's throughput R is measured as above, then a thread of 8
 // operators floods it at 10 R (admission limit 4096 events in the pipeline, detector mailbox
 // 4096), not retrying what is refused, once with N events and once with 4N:
@@ -63,6 +68,32 @@ std::shared_ptr<const deduction::CompiledTaskNet> metal_part_net(const std::stri
   auto c = deduction::CompiledTaskNet::build(std::move(*tn));
   if (!c) throw std::runtime_error(c.error().to_string());
   return *c;
+}
+
+// Two threads that only read the clock for `seconds`: the time they lost in gaps of over 50 us
+// (the thread not running), as a share of their time, and the gaps of over 1 ms.
+struct ClockGaps {
+  double stall_pct = 0;
+  int over_1ms = 0;
+};
+ClockGaps clock_gaps(double seconds) {
+  std::atomic<std::int64_t> lost_ns{0};
+  std::atomic<int> long_gaps{0};
+  auto reader = [&] {
+    const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(seconds));
+    auto last = Clock::now();
+    for (auto now = last; now < end; last = now) {
+      now = Clock::now();
+      const auto gap = std::chrono::duration_cast<std::chrono::nanoseconds>(now - last).count();
+      if (gap > 50'000) lost_ns += gap;
+      if (gap > 1'000'000) ++long_gaps;
+    }
+  };
+  std::thread a(reader), b(reader);
+  a.join();
+  b.join();
+  return {100.0 * static_cast<double>(lost_ns.load()) / (2 * seconds * 1e9), long_gaps.load()};
 }
 
 // Position answers decided up front, cycling through the net's four release outcomes.
@@ -435,6 +466,10 @@ int main(int argc, char** argv) {
     return off == 0 ? 0 : 1;
   }
   result("trace_engine_events_per_s", trace_engine(*net, engine_events), "1/s");
+
+  const auto gaps = clock_gaps(3.0);
+  result("machine_stall_pct", gaps.stall_pct, "%");
+  result("machine_stalls_over_1ms", static_cast<double>(gaps.over_1ms), "count");
 
   // The pipeline as it runs (stages pass on at most kMaxStageBatch events at a time), then the
   // baseline in the same run: stages that gather everything until their mailbox runs empty.
