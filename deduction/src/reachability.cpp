@@ -170,7 +170,7 @@ struct Expander {
   Enabling<Cells> enabling;
   std::size_t bytes;
   // This expand's candidates by hash: number + 1 (0: empty), the full hash compared in
-  // candidate_hash first (4 bytes a slot: 256 KiB a thread for a round of 16,384 states).
+  // candidate_hash first (4 bytes a slot: 64 KiB a thread for a round of 4,096 states).
   std::vector<std::uint32_t> seen;
   std::vector<std::uint8_t> current, next, succ;
   std::vector<std::uint64_t> succ_hash;

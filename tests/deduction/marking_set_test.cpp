@@ -9,12 +9,14 @@
 #include <random>
 #include <string>
 
+#include "marking.hpp"
 #include "marking_set.hpp"
 
 namespace mrs::deduction::reach {
 namespace {
 
-// The hash the explorer's tables use (marking.hpp's mix) over the marking's bytes, or a poor one.
+// marking.hpp's mix (the explorer's tables spread their hashes with it) over the marking's bytes,
+// or a poor hash.
 struct BytesHash {
   std::size_t bytes;
   bool poor = false;
@@ -22,10 +24,7 @@ struct BytesHash {
     std::uint64_t h = 0;
     for (std::size_t i = 0; i < bytes; ++i) h = h * 131 + m[i];
     if (poor) return (h % 5) * 0x9e3779b97f4a7c15ULL;  // five distinct hashes
-    h ^= h >> 33;
-    h *= 0xff51afd7ed558ccdULL;
-    h ^= h >> 33;
-    return h;
+    return mix(h);
   }
 };
 
