@@ -54,6 +54,7 @@ add_executable(mrs_tests
   app/command_line_test.cpp
   app/operator_jsonl_test.cpp
   fuzz_regression_test.cpp
+  fuzz/fuzz_targets.cpp
   docs/check_links_test.cpp)
 target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The explorer's set of markings is internal to mrs_deduction: its test reads it from there.
