@@ -20,6 +20,7 @@ add_executable(mrs_tests
   sim/robot_model_test.cpp
   sim/inverse_kinematics_test.cpp
   sim/arm_check_test.cpp
+  sim/capsule_rotation_test.cpp
   sim/determinism_test.cpp
   sim/execution_test.cpp
   sim/schedule_test.cpp
@@ -60,6 +61,9 @@ target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The explorer's set of markings is internal to mrs_deduction: its test reads it from there.
 set_source_files_properties(deduction/marking_set_test.cpp PROPERTIES
   INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/deduction/src)
+# So is the closed-form rotation of an arm's capsules to mrs_sim.
+set_source_files_properties(sim/capsule_rotation_test.cpp PROPERTIES
+  INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/sim/src)
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.

@@ -109,28 +109,26 @@ std::shared_ptr<const KinematicsCache::Sweep> KinematicsCache::sweep(
   auto out = std::make_shared<Sweep>();
   out->key = key;
   out->samples.reserve(static_cast<std::size_t>(n) + 1);
+  std::vector<Eigen::Vector3d> origins;
   for (int i = 0; i <= n; ++i) {
     const Eigen::VectorXd q = *qa + (*qb - *qa) * (static_cast<double>(i) / n);
-    const auto frames = e.arm.model->segment_frames(q);
+    // The frames' origins in the world, as Workcell::place_arm places the capsules.
+    (void)e.arm.model->segment_origins(e.arm.base, q, origins);
     Sample sample;
     sample.capsules.reserve(e.links.size());
     for (const auto& l : e.links) {
-      // The frames' origins as points: no product of whole transforms (Workcell::place_arm).
       const auto seg = static_cast<std::size_t>(l.segment);
-      const Eigen::Vector3d a = seg == 0
-                                    ? e.arm.base.translation()
-                                    : Eigen::Vector3d(e.arm.base * frames[seg - 1].translation());
-      const Eigen::Vector3d b = e.arm.base * frames[seg].translation();
+      const Eigen::Vector3d& a = seg == 0 ? e.arm.base.translation() : origins[seg - 1];
+      const Eigen::Vector3d& b = origins[seg];
       // The Workcell's capsule: centred between the frames, its cylinder as long as the link
       // less a radius at each end (at least 1 mm), so its caps end at the frames.
       const Eigen::Vector3d mid = (a + b) / 2;
       const Eigen::Vector3d axis = (b - a).normalized();
       const double half = std::max((b - a).norm() - 2 * l.radius_m, 1e-3) / 2;
       sample.capsules.emplace_back(mid - axis * half, mid + axis * half);
-      sample.box.extend(a - Eigen::Vector3d::Constant(l.radius_m));
-      sample.box.extend(b + Eigen::Vector3d::Constant(l.radius_m));
-      sample.box.extend(a + Eigen::Vector3d::Constant(l.radius_m));
-      sample.box.extend(b - Eigen::Vector3d::Constant(l.radius_m));
+      const Eigen::Vector3d r = Eigen::Vector3d::Constant(l.radius_m);
+      sample.box.extend(a.cwiseMin(b) - r);  // both ends, a radius around each
+      sample.box.extend(a.cwiseMax(b) + r);
     }
     out->box.extend(sample.box);
     out->samples.push_back(std::move(sample));

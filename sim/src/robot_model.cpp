@@ -345,6 +345,27 @@ std::vector<Eigen::Isometry3d> RobotModel::segment_frames(const Eigen::VectorXd&
   return out;
 }
 
+Eigen::Isometry3d RobotModel::segment_origins(const Eigen::Isometry3d& base,
+                                              const Eigen::VectorXd& q,
+                                              std::vector<Eigen::Vector3d>& out) const {
+  const auto& chain = impl_->here();
+  out.resize(chain.getNrOfSegments());
+  KDL::Frame f;
+  for (unsigned r = 0; r < 3; ++r) {
+    for (unsigned c = 0; c < 3; ++c) f.M(r, c) = base.linear()(r, c);
+    f.p[r] = base.translation()[r];
+  }
+  unsigned j = 0;
+  std::size_t k = 0;
+  for (const auto& seg : chain.segments) {
+    const bool moving = seg.getJoint().getType() != KDL::Joint::None;
+    f = f * seg.pose(moving ? q[j] : 0.0);
+    if (moving) ++j;
+    out[k++] = Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z());
+  }
+  return to_eigen(f);
+}
+
 std::vector<std::string> RobotModel::segment_names() const {
   std::vector<std::string> out;
   for (const auto& seg : impl_->chain.segments) out.push_back(seg.getName());

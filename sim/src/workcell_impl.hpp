@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "capsule_rotation.hpp"
 #include "mrs/sim/workcell.hpp"
 
 namespace mrs::sim {
@@ -97,6 +98,7 @@ struct Workcell::Impl {
     std::optional<std::string> holding;
     bool moved = true;  // its arm was placed since the last collide()
     Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  // world frame, set by place_arm
+    std::vector<Eigen::Vector3d> origins;  // each segment's end in the world, set by place_arm
     Eigen::Isometry3d held_relative = Eigen::Isometry3d::Identity();  // tool^-1 * object
   };
 
@@ -123,24 +125,16 @@ struct Workcell::Impl {
   // Puts each link capsule between the origins of consecutive segment frames.
   void place_arm(Robot& r) {
     r.moved = true;
-    const auto frames = r.model->segment_frames(r.q);
-    r.tool = r.base * frames.back();  // the whole chain: RobotModel::forward(q)
-    // A link's capsule runs between two frames' origins: points, so each is the base's
-    // transform of a point (a product of whole transforms per link was most of a step's time
-    // in a thirty-robot cell).
+    // The frames' origins in the world, the chain walked once from the base (a product of
+    // whole transforms per link was most of a step's time in a thirty-robot cell).
+    r.tool = r.model->segment_origins(r.base, r.q, r.origins);
     for (auto& l : r.links) {
-      const Eigen::Vector3d a =
-          l.segment == 0
-              ? r.base.translation()
-              : Eigen::Vector3d(r.base *
-                                frames[static_cast<std::size_t>(l.segment - 1)].translation());
-      const Eigen::Vector3d b = r.base * frames[static_cast<std::size_t>(l.segment)].translation();
+      const auto seg = static_cast<std::size_t>(l.segment);
+      const Eigen::Vector3d& a = seg == 0 ? r.base.translation() : r.origins[seg - 1];
+      const Eigen::Vector3d& b = r.origins[seg];
       const Eigen::Vector3d at = (a + b) / 2;
-      const Eigen::Matrix3d linear =
-          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized())
-              .toRotationMatrix();
-      const Eigen::Quaterniond q(linear);
-      const dQuaternion dq = {q.w(), q.x(), q.y(), q.z()};
+      dQuaternion dq;
+      capsule_rotation(b - a, dq);
       dGeomSetPosition(l.geom, at.x(), at.y(), at.z());
       dGeomSetQuaternion(l.geom, dq);
     }

@@ -112,6 +112,38 @@ TEST(RobotModelTest, AMountedToolMovesTheToolFrameToItsCentrePoint) {
   EXPECT_LT((tooled->forward(*back).translation() - got.translation()).norm(), 1e-3);
 }
 
+// The segments' origins the simulation places the capsules with, walked from the base in one
+// pass, are the base's transforms of segment_frames' origins, and the frame it returns is the
+// base times forward(): random configurations of every arm, a tool mounted on one.
+TEST_P(RobotModelFileTest, SegmentOriginsAreTheBaseTimesTheSegmentFrames) {
+  auto robot = RobotModel::load(GetParam());
+  ASSERT_TRUE(robot);
+  if (GetParam().find("six_axis") != std::string::npos) {
+    Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+    tcp.translation() = Eigen::Vector3d(0.02, 0, 0.15);
+    robot->mount_tool("tool", tcp);
+  }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3, 3);
+  std::vector<Eigen::Vector3d> origins;
+  for (int i = 0; i < 50; ++i) {
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    base.translation() = Eigen::Vector3d(u(rng), u(rng), u(rng) / 3);
+    base.linear() = Eigen::AngleAxisd(u(rng), Eigen::Vector3d(u(rng), u(rng), 1).normalized())
+                        .toRotationMatrix();
+    Eigen::VectorXd q(static_cast<Eigen::Index>(robot->dof()));
+    for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = u(rng);
+    const Eigen::Isometry3d tool = robot->segment_origins(base, q, origins);
+    const auto frames = robot->segment_frames(q);
+    ASSERT_EQ(origins.size(), frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      EXPECT_LT((origins[k] - base * frames[k].translation()).norm(), 1e-9) << "segment " << k;
+    const Eigen::Isometry3d expected = base * robot->forward(q);
+    EXPECT_LT((tool.translation() - expected.translation()).norm(), 1e-9);
+    EXPECT_TRUE(tool.linear().isApprox(expected.linear(), 1e-9));
+  }
+}
+
 TEST(RobotModelTest, WhatUrdfdomLetsThroughIsReportedByName) {
   struct Case {
     const char* file;

@@ -72,6 +72,12 @@ class RobotModel {
   /// The frame at the end of every segment of the chain (base frame), base to tool: where the
   /// simulation puts the arm's collision capsules. The last one is the tool frame.
   [[nodiscard]] std::vector<Eigen::Isometry3d> segment_frames(const Eigen::VectorXd& q) const;
+  /// The origin of every segment's end frame at `q`, seen from the frame in which the base
+  /// stands at `base`, into `out` (resized to one per segment); returns the tool frame there,
+  /// base * forward(q). What placing the capsules needs, each step of each moving arm: the
+  /// frames' positions only, the chain walked once, nothing allocated once `out` has its size.
+  Eigen::Isometry3d segment_origins(const Eigen::Isometry3d& base, const Eigen::VectorXd& q,
+                                    std::vector<Eigen::Vector3d>& out) const;
   /// The links the segments end in (URDF link names), in the same order.
   [[nodiscard]] std::vector<std::string> segment_names() const;
   /// One segment of the chain as the URDF gives it: the frame it ends in is the previous one's
