@@ -138,8 +138,12 @@ if(MRS_NODE)
     add_test(NAME browser_${t}
       COMMAND ${MRS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/${t}.mjs
               --mrs $<TARGET_FILE:mrs> --out ${CMAKE_BINARY_DIR}/web-screens)
+    # COST: started first (without a record of earlier runs, ctest starts tests in the order
+    # they are declared). They run one at a time, about 200-260 s in all: first, that chain
+    # runs beside the other tests on the other core; last, as declared, it ran with that core
+    # idle (the debug tests took 412 s, and 368 s with the chain first).
     set_tests_properties(browser_${t} PROPERTIES LABELS "browser" SKIP_RETURN_CODE 77
-      TIMEOUT 300 RESOURCE_LOCK browser)
+      TIMEOUT 300 RESOURCE_LOCK browser COST 1000)
   endforeach()
 else()
   message(WARNING "node not found: the browser tests (tests/web) are not run; scripts/install-web installs it")
