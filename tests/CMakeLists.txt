@@ -61,9 +61,10 @@ target_include_directories(mrs_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The explorer's set of markings is internal to mrs_deduction: its test reads it from there.
 set_source_files_properties(deduction/marking_set_test.cpp PROPERTIES
   INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/deduction/src)
-# So is the closed-form rotation of an arm's capsules to mrs_sim.
-set_source_files_properties(sim/capsule_rotation_test.cpp PROPERTIES
-  INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/sim/src)
+# So is the closed-form rotation of an arm's capsules to mrs_sim: sim/src is searched last, for
+# the whole target, so that its test stays in a unity file (a source with include folders of
+# its own is compiled alone: 20 s of ASan for one small test).
+target_include_directories(mrs_tests AFTER PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 target_link_libraries(mrs_tests PRIVATE mrs::actors mrs::deduction mrs::sim mrs::planner mrs::config mrs::session mrs::dds mrs::dds_types mrs_cli spdlog::spdlog GTest::gtest_main
   nlohmann_json::nlohmann_json mrs::build_flags)
 # Tests read the project's own inputs from tests/data and run the command line.
