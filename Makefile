@@ -26,16 +26,9 @@ run: build
 # The whole suite: every test with ASan+UBSan, then the concurrency tests with TSan, the format and
 # lint checks, and 500 inputs of each fuzz target from a fixed seed.
 # Each stage's wall time is printed at the end (scripts/stage), also when one fails.
-# The TSan and fuzz builds start at once in the background, on the CPU the debug build and
-# tests leave idle (scripts/background); their stages wait for them, then build what is left.
 test: deps
 	@scripts/stage --reset
-	@scripts/background start tsan sh -c 'cmake --preset tsan >/dev/null && \
-	  cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests'
-	@scripts/background start fuzz --after tsan sh -c 'cmake --preset fuzz >/dev/null && \
-	  cmake --build --preset fuzz -j $(JOBS)'
-	@$(MAKE) --no-print-directory test-debug test-tsan lint fuzz-smoke; rc=$$?; \
-	  scripts/background stop; scripts/stage --report; exit $$rc
+	@$(MAKE) --no-print-directory test-debug test-tsan lint fuzz-smoke; rc=$$?; scripts/stage --report; exit $$rc
 
 # The browser tests (label `browser`) need Chromium and the npm packages, which deps installs:
 # here they fail rather than skip when those are missing.
@@ -48,7 +41,6 @@ test-debug: deps
 	@MRS_REQUIRE_BROWSER=1 scripts/stage "debug tests" ctest --preset debug; rc=$$?; scripts/corpus-status build/debug || rc=1; exit $$rc
 
 test-tsan: deps
-	@scripts/background wait tsan
 	cmake --preset tsan >/dev/null
 	scripts/stage "tsan build" cmake --build --preset tsan -j $(JOBS) --target mrs_concurrency_tests
 	scripts/stage "tsan tests" ctest --preset tsan
@@ -66,7 +58,6 @@ fuzz: deps
 	FUZZ_JOBS=$(FUZZ_JOBS) scripts/fuzz $(FUZZ_SECONDS)
 
 fuzz-smoke: deps
-	@scripts/background wait fuzz
 	scripts/stage "fuzz smoke" scripts/fuzz --smoke
 
 bench: build
