@@ -314,6 +314,30 @@ Eigen::Isometry3d to_eigen(const KDL::Frame& f) {
   return out;
 }
 
+KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
+  KDL::Frame f;
+  for (unsigned r = 0; r < 3; ++r) {
+    for (unsigned c = 0; c < 3; ++c) f.M(r, c) = t.linear()(r, c);
+    f.p[r] = t.translation()[r];
+  }
+  return f;
+}
+
+/// Walks `chain` at `q` once from the frame `f`, calling `at(k, frame)` with the frame at the end
+/// of each segment k; returns the last.
+template <typename At>
+KDL::Frame walk_chain(const KDL::Chain& chain, const Eigen::VectorXd& q, KDL::Frame f, At&& at) {
+  unsigned j = 0;
+  std::size_t k = 0;
+  for (const auto& seg : chain.segments) {
+    const bool moving = seg.getJoint().getType() != KDL::Joint::None;
+    f = f * seg.pose(moving ? q[j] : 0.0);
+    if (moving) ++j;
+    at(k++, f);
+  }
+  return f;
+}
+
 KDL::JntArray to_kdl(const Eigen::VectorXd& q) {
   KDL::JntArray jq(static_cast<unsigned>(q.size()));
   for (Eigen::Index i = 0; i < q.size(); ++i) jq(static_cast<unsigned>(i)) = q[i];
@@ -334,14 +358,8 @@ std::vector<Eigen::Isometry3d> RobotModel::segment_frames(const Eigen::VectorXd&
   std::vector<Eigen::Isometry3d> out;
   const auto& chain = impl_->here();
   out.reserve(chain.getNrOfSegments());
-  KDL::Frame f = KDL::Frame::Identity();
-  unsigned j = 0;
-  for (const auto& seg : chain.segments) {
-    const bool moving = seg.getJoint().getType() != KDL::Joint::None;
-    f = f * seg.pose(moving ? q[j] : 0.0);
-    if (moving) ++j;
-    out.push_back(to_eigen(f));
-  }
+  walk_chain(chain, q, KDL::Frame::Identity(),
+             [&](std::size_t, const KDL::Frame& f) { out.push_back(to_eigen(f)); });
   return out;
 }
 
@@ -350,20 +368,9 @@ Eigen::Isometry3d RobotModel::segment_origins(const Eigen::Isometry3d& base,
                                               std::vector<Eigen::Vector3d>& out) const {
   const auto& chain = impl_->here();
   out.resize(chain.getNrOfSegments());
-  KDL::Frame f;
-  for (unsigned r = 0; r < 3; ++r) {
-    for (unsigned c = 0; c < 3; ++c) f.M(r, c) = base.linear()(r, c);
-    f.p[r] = base.translation()[r];
-  }
-  unsigned j = 0;
-  std::size_t k = 0;
-  for (const auto& seg : chain.segments) {
-    const bool moving = seg.getJoint().getType() != KDL::Joint::None;
-    f = f * seg.pose(moving ? q[j] : 0.0);
-    if (moving) ++j;
-    out[k++] = Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z());
-  }
-  return to_eigen(f);
+  return to_eigen(walk_chain(chain, q, to_kdl(base), [&](std::size_t k, const KDL::Frame& f) {
+    out[k] = Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z());
+  }));
 }
 
 std::vector<std::string> RobotModel::segment_names() const {
@@ -715,11 +722,7 @@ std::optional<Eigen::VectorXd> RobotModel::numerical_solution(const Eigen::Isome
   KDL::ChainFkSolverPos_recursive fk(chain);
   KDL::ChainIkSolverVel_pinv vel(chain);
   KDL::ChainIkSolverPos_NR_JL nr(chain, lo, hi, fk, vel, 200, 1e-7);
-  KDL::Frame goal;
-  for (unsigned r = 0; r < 3; ++r) {
-    for (unsigned c = 0; c < 3; ++c) goal.M(r, c) = target.linear()(r, c);
-    goal.p[r] = target.translation()[r];
-  }
+  const KDL::Frame goal = to_kdl(target);
   KDL::JntArray start(n), out(n);
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {
     const Eigen::VectorXd s = attempt == 0 ? seed : random_configuration(rng);
