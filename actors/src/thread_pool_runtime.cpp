@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "asio.hpp"
@@ -18,10 +19,27 @@ namespace {
 
 /// Messages one drain handles before yielding its thread to other actors.
 constexpr std::size_t kBatch = 64;
+/// Drains one executor handler runs at most: the first, then each next cell in turn. Then the
+/// next cell goes to the back of the executor's queue, so two actors that keep sending to each
+/// other do not hold a thread from the rest.
+constexpr int kChain = 32;
 
 struct PoolSlot final : detail::RuntimeSlot {
   explicit PoolSlot(asio::strand<asio::any_io_executor> s) : strand(std::move(s)) {}
   asio::strand<asio::any_io_executor> strand;
+};
+
+// The pool whose drains run on this thread now, and the cell whose drain runs next here: the
+// last one a handler here sent to that was idle.
+thread_local const ThreadPoolRuntime* tl_pool = nullptr;
+thread_local CellBase* tl_next = nullptr;
+
+struct PoolScope {
+  explicit PoolScope(const ThreadPoolRuntime* pool) : outer(std::exchange(tl_pool, pool)) {}
+  PoolScope(const PoolScope&) = delete;
+  PoolScope& operator=(const PoolScope&) = delete;
+  ~PoolScope() { tl_pool = outer; }
+  const ThreadPoolRuntime* outer;
 };
 
 }  // namespace
@@ -106,21 +124,40 @@ void ThreadPoolRuntime::prepare_cell(CellBase& cell) {
       asio::strand<asio::any_io_executor>(asio::any_io_executor(impl_->io.get_executor()))));
 }
 
+// A cell has at most one drain queued or running (it is scheduled again only once a drain has
+// found it idle, under the cell's lock), so a drain run here, outside the cell's strand, still
+// runs alone; the cell's lock orders it after the cell's drain before, on whatever thread.
+void ThreadPoolRuntime::run_drains(CellBase& first) {
+  {
+    PoolScope scope(this);
+    first.drain(kBatch);
+    for (int n = 1; n < kChain && tl_next != nullptr; ++n) {
+      std::exchange(tl_next, nullptr)->drain(kBatch);
+    }
+  }
+  if (CellBase* next = std::exchange(tl_next, nullptr)) defer_drains(*next);
+}
+
+void ThreadPoolRuntime::defer_drains(CellBase& cell) {
+  // A continuation of the running handler: on this thread's private queue until the handler
+  // returns, then at the back of the executor's, without waking another thread for it.
+  asio::defer(cell.slot<PoolSlot>().strand, [this, c = &cell] { run_drains(*c); });
+}
+
 void ThreadPoolRuntime::schedule(CellBase& cell) {
   impl_->busy.fetch_add(1, std::memory_order_relaxed);
-  auto& strand = cell.slot<PoolSlot>().strand;
-  auto drain = [c = &cell] { c->drain(kBatch); };
-  // Sent from a handler on this pool: a continuation of the running handler, kept on this
-  // thread's private queue instead of waking another thread.
-  if (detail::tl_current_cell != nullptr && &detail::tl_current_cell->runtime() == this) {
-    asio::defer(strand, std::move(drain));
-  } else {
-    asio::post(strand, std::move(drain));
+  if (tl_pool == this) {
+    // Sent from a handler on this pool: the receiver runs next on this thread, once the running
+    // drain is done, as the next stage of a pipeline should (an event goes through every stage
+    // before the thread turns to older work). The cell that was to run next goes to the queue.
+    if (CellBase* older = std::exchange(tl_next, &cell)) defer_drains(*older);
+    return;
   }
+  asio::post(cell.slot<PoolSlot>().strand, [this, c = &cell] { run_drains(*c); });
 }
 
 void ThreadPoolRuntime::resume(CellBase& cell) {
-  asio::post(cell.slot<PoolSlot>().strand, [c = &cell] { c->drain(kBatch); });
+  asio::post(cell.slot<PoolSlot>().strand, [this, c = &cell] { run_drains(*c); });
 }
 
 void ThreadPoolRuntime::on_idle(CellBase& /*cell*/) {

@@ -12,10 +12,12 @@ namespace mrs::actors {
 /// run on its own `boost::asio::strand<any_io_executor>`, so an actor never runs on two threads
 /// at once while different actors run in parallel.
 ///
-/// A message sent from inside a handler is scheduled as a continuation (`asio::defer`): it stays
-/// on the sending thread when that thread is about to be free, so a conversation between two
-/// actors does not pay a cross-thread wake-up per hop. Messages from outside the pool are posted
-/// and wake an idle thread.
+/// An idle actor sent a message from inside a handler is drained next on the sending thread,
+/// once the running drain is done (up to 32 drains in a row, then it goes to the back of the
+/// queue): a pipeline's event passes through every stage before the thread turns to older work,
+/// and a conversation between two actors pays no cross-thread wake-up per hop. Of two actors a
+/// handler wakes, the last runs next and the other is queued as a continuation (`asio::defer`).
+/// Messages from outside the pool are posted and wake an idle thread.
 class ThreadPoolRuntime final : public Runtime {
  public:
   struct ShutdownOptions {
@@ -48,6 +50,8 @@ class ThreadPoolRuntime final : public Runtime {
 
  private:
   void prepare_cell(CellBase& cell) override;
+  void run_drains(CellBase& first);
+  void defer_drains(CellBase& cell);
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
