@@ -97,6 +97,12 @@ core::RejectedEvent rejection(const LogicalMessage& m, std::string reason) {
                              event,       m.object, std::move(reason)};
 }
 
+// Whether a stage holding `items` passes its batch on now, before its mailbox runs empty
+// (`max_batch` 0: only then).
+bool batch_full(std::size_t items, std::size_t max_batch) {
+  return max_batch != 0 && items >= max_batch;
+}
+
 }  // namespace
 
 // ---- TaskDBase
@@ -300,7 +306,7 @@ void TaskManagerActor::on(Batch b) {
       continue;
     }
     pending_.items.emplace_back(Interpret{std::move(msg)});
-    if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
+    if (batch_full(pending_.items.size(), state_->max_batch)) on_drained();
   }
   state_->batch_done = 0;
   messenger_.send(Demand{b.items.size(), self()});
@@ -368,7 +374,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kGrasp, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted});
-      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
+      if (batch_full(pending_.items.size(), state_->max_batch)) on_drained();
       return;
     case core::PhysicalEvent::Kind::kDrag:
       // Dragging moves the wireframe (the world shows it); it is no logical event.
@@ -393,7 +399,7 @@ void UserActionDetectorActor::on(core::PhysicalEvent e) {
       pending_.items.emplace_back(LogicalMessage{LogicalEvent::kRelease, std::move(e.object),
                                                  std::move(e.operator_id), e.position, e.time_s,
                                                  e.seq, e.admitted, std::move(e.world)});
-      if (state_->max_batch != 0 && pending_.items.size() >= state_->max_batch) on_drained();
+      if (batch_full(pending_.items.size(), state_->max_batch)) on_drained();
       return;
   }
 }
